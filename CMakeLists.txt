@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.22)
+project(rubble VERSION 0.1.0 LANGUAGES C CXX)
+
+# rubble: sea-ice rubble with the discrete and the combined finite-discrete
+# element method. Every dependency comes from Debian 12 packages
+# (scripts/install-deps.sh); nothing is downloaded at build time.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RUBBLE_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(RUBBLE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(RUBBLE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(RUBBLE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(RubbleDependencies)
+
+add_subdirectory(src/rubble)
+add_subdirectory(meshing)
+add_subdirectory(apps)
+if(RUBBLE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,6 @@
+# Geometry scripts (*.geo) are data; the ridge generator library lives here.
+file(GLOB RUBBLE_MESHING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(RUBBLE_MESHING_SOURCES)
+  add_library(rubble_meshing STATIC ${RUBBLE_MESHING_SOURCES})
+  target_link_libraries(rubble_meshing PUBLIC rubble PRIVATE rubble_gmsh CGAL::CGAL)
+endif()

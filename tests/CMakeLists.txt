@@ -1,0 +1,25 @@
+# One GoogleTest binary for the unit tests (label "unit": they run under the
+# sanitizers too) and one for the small-scene tests (label "scene").
+include(GoogleTest)
+
+file(GLOB RUBBLE_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
+add_executable(rubble_unit_tests ${RUBBLE_UNIT_TESTS})
+target_link_libraries(rubble_unit_tests PRIVATE rubble GTest::gtest GTest::gmock)
+target_compile_definitions(rubble_unit_tests PRIVATE
+  RUBBLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" RUBBLE_BINARY="$<TARGET_FILE:rubble_cli>")
+add_dependencies(rubble_unit_tests rubble_cli)
+gtest_discover_tests(rubble_unit_tests
+  PROPERTIES LABELS unit
+  DISCOVERY_MODE PRE_TEST
+  DISCOVERY_TIMEOUT 60)
+
+file(GLOB RUBBLE_SCENE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scene/*.cpp)
+if(RUBBLE_SCENE_TESTS)
+  add_executable(rubble_scene_tests ${RUBBLE_SCENE_TESTS})
+  target_link_libraries(rubble_scene_tests PRIVATE rubble GTest::gtest GTest::gtest_main)
+  target_compile_definitions(rubble_scene_tests PRIVATE RUBBLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(rubble_scene_tests
+    PROPERTIES LABELS scene
+    DISCOVERY_MODE PRE_TEST
+    DISCOVERY_TIMEOUT 60)
+endif()

@@ -1,0 +1,8 @@
+// Test main: PETSc is initialised lazily (la::ensure_petsc) by the tests that
+// use it, once per process, and finalised at exit.
+#include <gtest/gtest.h>
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
