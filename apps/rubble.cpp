@@ -1,1 +1,149 @@
-int main() { return 0; }
+// The `rubble` command: mesh, inspect and run scenes.
+//
+// Exit codes: 0 success, 2 bad input (the message says what and where),
+// 1 internal failure.
+
+#include "rubble/common/error.h"
+#include "rubble/common/format.h"
+#include "rubble/mesh/builtin.h"
+#include "rubble/mesh/gmsh_io.h"
+#include "rubble/mesh/quality.h"
+#include "rubble/scene/Scene.h"
+#include "rubble/solve/run.h"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+using namespace rubble;
+
+namespace {
+
+// A .geo path may be "builtin:NAME.geo": the embedded script is written to a
+// temporary file so that gmsh reads a real file.
+std::filesystem::path resolve_geo(const std::string& arg) {
+  if (arg.rfind("builtin:", 0) != 0) return arg;
+  const std::string name = arg.substr(8);
+  const std::string* text = mesh::builtin_geo(name);
+  if (!text) throw InputError(cat(arg, ": no such builtin geometry (builtin: ", mesh::builtin_geo_names(), ")"));
+  const auto p = std::filesystem::temp_directory_path() / cat("rubble_builtin_", ::getpid(), "_", name);
+  std::ofstream(p) << *text;
+  return p;
+}
+
+mesh::Mesh load_any(const std::string& arg, const mesh::GeoOptions& opts) {
+  const auto p = resolve_geo(arg);
+  return p.extension() == ".geo" ? mesh::mesh_geo(p, opts) : mesh::read_gmsh(p);
+}
+
+void print_info(const std::string& name, const mesh::Mesh& m) {
+  const auto q = mesh::quality(m);
+  double bond_len = 0;
+  const auto& b = m.bonds();
+  const int nf = mesh::num_facet_nodes(m.cell_type());
+  if (m.gdim() == 2)
+    for (std::size_t f = 0; f < b.size(); ++f) {
+      const auto p = m.point(b.nodes_a[f * nf]), r = m.point(b.nodes_a[f * nf + 1]);
+      bond_len += std::hypot(p[0] - r[0], p[1] - r[1]);
+    }
+  std::cout << name << "\n"
+            << "  dimension        " << m.gdim() << "D, " << mesh::to_string(m.cell_type()) << " cells\n"
+            << "  nodes            " << m.num_nodes() << " (every body owns its nodes)\n"
+            << "  cells            " << m.num_cells() << "\n"
+            << "  bodies           " << m.num_bodies() << "\n"
+            << "  materials        ";
+  for (std::size_t i = 0; i < m.material_names().size(); ++i)
+    std::cout << (i ? ", " : "") << m.material_names()[i];
+  std::cout << "\n  bond facets      " << b.size();
+  if (m.gdim() == 2) std::cout << " (total length " << fmt_g(bond_len) << " m)";
+  std::cout << "\n  interfaces       ";
+  for (std::size_t i = 0; i < m.interface_names().size(); ++i)
+    std::cout << (i ? ", " : "") << m.interface_names()[i];
+  std::cout << "\n  boundary groups  ";
+  for (std::size_t i = 0; i < m.boundaries().size(); ++i)
+    std::cout << (i ? ", " : "") << m.boundaries()[i].name << " (" << m.boundaries()[i].facets.size()
+              << " facets)";
+  std::cout << "\n  " << (m.gdim() == 2 ? "area             " : "volume           ")
+            << fmt_g(q.total_measure) << (m.gdim() == 2 ? " m^2" : " m^3") << "\n"
+            << "  edge length      " << fmt_g(q.min_edge) << " .. " << fmt_g(q.max_edge) << " m\n"
+            << "  min angle        " << fmt_g(q.min_angle_deg, 4) << " deg (cell " << q.min_angle_cell
+            << (m.gdim() == 3 ? ", dihedral" : "") << ")\n"
+            << "  aspect ratio     mean " << fmt_g(q.mean_aspect, 4) << ", max " << fmt_g(q.max_aspect, 4)
+            << " (cell " << q.max_aspect_cell << "; 1 is ideal)\n"
+            << "  bounding box     [" << fmt_g(q.box_min[0]) << ", " << fmt_g(q.box_max[0]) << "] x ["
+            << fmt_g(q.box_min[1]) << ", " << fmt_g(q.box_max[1]) << "]";
+  if (m.gdim() == 3) std::cout << " x [" << fmt_g(q.box_min[2]) << ", " << fmt_g(q.box_max[2]) << "]";
+  std::cout << " m\n";
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"rubble: sea-ice rubble with the discrete and combined finite-discrete element method"};
+  app.set_version_flag("--version", std::string(RUBBLE_VERSION));
+  app.require_subcommand(1);
+
+  auto* info = app.add_subcommand("info", "Print counts and quality statistics of a mesh (.msh or .geo)");
+  std::string info_mesh;
+  info->add_option("MESH", info_mesh, "a .msh file, a .geo script, or builtin:NAME.geo")->required();
+
+  auto* meshcmd = app.add_subcommand("mesh", "Mesh a gmsh geometry script (.geo) into a .msh file");
+  std::string geo, out_msh;
+  mesh::GeoOptions geo_opts;
+  meshcmd->add_option("GEO", geo, "a .geo script, or builtin:NAME.geo")->required();
+  meshcmd->add_option("-o,--output", out_msh, "the .msh file to write")->required();
+  meshcmd->add_option("--size", geo_opts.element_size, "cap on the element size [m] (default: the script's)")
+      ->check(CLI::NonNegativeNumber);
+  meshcmd->add_option("--order", geo_opts.order, "element order: 1 (tri3/tet4) or 2 (tri6)")
+      ->check(CLI::Range(1, 2));
+
+  auto* run = app.add_subcommand("run", "Run a scene (with no scene: the embedded default scene)");
+  std::string scene_file, out_dir;
+  std::vector<std::string> sets;
+  bool quiet = false;
+  run->add_option("SCENE", scene_file, "the scene file (.toml); omit for the embedded default");
+  run->add_option("--out", out_dir, "the run directory (default: output.dir of the scene)");
+  run->add_option("--set", sets, "override a scene key: --set time.dt=1e-5 (repeatable)");
+  run->add_flag("-q,--quiet", quiet, "print only errors and where the outputs are");
+
+  auto* list = app.add_subcommand("builtins", "List the embedded geometry scripts");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // CLI11 2.1 returns 100-127 for parse errors: those are bad input (2).
+    const int code = app.exit(e);
+    return code == 0 ? exit_success : exit_bad_input;
+  }
+
+  try {
+    if (*info) {
+      print_info(info_mesh, load_any(info_mesh, {}));
+    } else if (*meshcmd) {
+      const auto m = mesh::mesh_geo(resolve_geo(geo), geo_opts, out_msh);
+      std::cout << "wrote " << out_msh << ": " << m.num_bodies() << " bodies, " << m.num_cells()
+                << " cells, " << m.bonds().size() << " bond facets\n";
+    } else if (*list) {
+      std::cout << mesh::builtin_geo_names() << "\n";
+    } else if (*run) {
+      scene::Scene s = scene_file.empty() ? scene::default_scene(sets) : scene::load_scene(scene_file, sets);
+      if (!out_dir.empty()) s.output.dir = out_dir;
+      solve::RunOptions opts;
+      opts.quiet = quiet;
+      const auto result = solve::run_scene(s, opts, std::cout);
+      std::cout << "outputs in " << result.dir.string() << "\n";
+    }
+  } catch (const InputError& e) {
+    std::cerr << "rubble: error: " << e.what() << "\n";
+    return exit_bad_input;
+  } catch (const RunError& e) {
+    std::cerr << "rubble: run failed: " << e.what() << "\n";
+    return exit_bad_input;
+  } catch (const std::exception& e) {
+    std::cerr << "rubble: internal error: " << e.what() << "\n";
+    return exit_internal;
+  }
+  return exit_success;
+}

@@ -10,3 +10,15 @@ target_link_libraries(rubble
   PUBLIC Eigen3::Eigen PkgConfig::PETSC MPI::MPI_C MPI::MPI_CXX
   PRIVATE rubble_gmsh tomlplusplus::tomlplusplus ${HDF5_C_LIBRARIES} ${VTK_LIBRARIES})
 target_include_directories(rubble SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
+
+# Embed meshing/*.geo (reconfigured when a script changes).
+file(GLOB RUBBLE_GEO_SCRIPTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/meshing/*.geo)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${RUBBLE_GEO_SCRIPTS})
+set(_geo_entries "")
+foreach(_geo IN LISTS RUBBLE_GEO_SCRIPTS)
+  get_filename_component(_name ${_geo} NAME)
+  file(READ ${_geo} _text)
+  string(APPEND _geo_entries "    {\"${_name}\", R\"rubble_geo(${_text})rubble_geo\"},\n")
+endforeach()
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/mesh/builtin.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/builtin_geo.cpp @ONLY)
+target_sources(rubble PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/builtin_geo.cpp)

@@ -1,0 +1,210 @@
+#include "rubble/scene/Scene.h"
+
+#include "rubble/common/format.h"
+#include "rubble/mesh/builtin.h"
+#include "rubble/scene/reader.h"
+
+#include <fstream>
+#include <sstream>
+
+namespace rubble::scene {
+namespace {
+
+// Applies "a.b.c=value" to the table, creating sub-tables as needed. The
+// value is TOML; a bare word that is not TOML is taken as a string. The
+// parsed node keeps "--set a.b.c" as its source, so messages name it.
+void apply_override(toml::table& root, const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError(cat("--set ", text, ": expected key=value"));
+  const std::string key = text.substr(0, eq), value = text.substr(eq + 1);
+  const std::string origin = cat("--set ", key);
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + value, origin);
+  } catch (const toml::parse_error&) {
+    std::string quoted = "\"";
+    for (char c : value) {
+      if (c == '"' || c == '\\') quoted += '\\';
+      quoted += c;
+    }
+    quoted += '"';
+    try {
+      parsed = toml::parse("v = " + quoted, origin);
+    } catch (const toml::parse_error& e) {
+      throw InputError(cat(origin, ": cannot read the value '", value, "': ", e.description()));
+    }
+  }
+  toml::table* t = &root;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = key.find('.', start);
+    const std::string part =
+        key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (part.empty()) throw InputError(cat("--set ", text, ": empty key component"));
+    if (dot == std::string::npos) {
+      parsed["v"].visit([&](auto&& node) { t->insert_or_assign(part, std::move(node)); });
+      return;
+    }
+    auto [it, inserted] = t->insert(part, toml::table{});
+    (void)inserted;
+    if (!it->second.is_table())
+      throw InputError(cat("--set ", text, ": '", key.substr(0, dot), "' is not a table"));
+    t = it->second.as_table();
+    start = dot + 1;
+  }
+}
+
+std::filesystem::path resolve_path(const std::string& p, const std::filesystem::path& base) {
+  std::filesystem::path path(p);
+  return path.is_absolute() ? path : base / path;
+}
+
+} // namespace
+
+Scene parse_scene(const std::string& text, const std::string& source,
+                  const std::filesystem::path& base_dir, const std::vector<std::string>& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw InputError(cat(source, ":", e.source().begin.line, ":", e.source().begin.column, ": ",
+                         e.description()));
+  }
+  for (const auto& o : overrides) apply_override(root, o);
+
+  Scene s;
+  s.source = source;
+  toml::table resolved;
+  Reader top(root, resolved, "", source);
+
+  {
+    Reader r = top.table("scene");
+    const std::string stem = std::filesystem::path(source).stem().string();
+    s.name = r.string("name", stem.empty() || stem[0] == '<' ? std::string("default") : stem);
+    if (s.name.empty() || s.name.find('/') != std::string::npos)
+      throw InputError(cat(r.where("name"), ": must be a non-empty name without '/'"));
+    s.description = r.string("description", std::string());
+    s.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, INT64_MAX));
+    s.dimension = static_cast<int>(r.integer("dimension", 2, 2, 3));
+    r.finish();
+  }
+  {
+    Reader r = top.table("mesh");
+    const std::string file = r.string("file", std::nullopt);
+    if (file.rfind("builtin:", 0) == 0) {
+      s.mesh.builtin = true;
+      s.mesh.file = file.substr(8);
+      if (!mesh::builtin_geo(s.mesh.file.string()))
+        throw InputError(cat(r.where("file"), ": no builtin geometry '", s.mesh.file.string(),
+                             "' (builtin: ", mesh::builtin_geo_names(), ")"));
+    } else {
+      s.mesh.file = resolve_path(file, base_dir);
+      std::error_code ec;
+      if (!std::filesystem::is_regular_file(s.mesh.file, ec))
+        throw InputError(cat(r.where("file"), ": no such file '", s.mesh.file.string(), "'"));
+    }
+    const auto ext = s.mesh.file.extension();
+    if (ext != ".msh" && ext != ".geo")
+      throw InputError(cat(r.where("file"), ": expected a .msh mesh or a .geo script, got '",
+                           s.mesh.file.filename().string(), "'"));
+    s.mesh.element_size = r.number("element_size", 0.0, Range::non_negative(), "m");
+    s.mesh.order = static_cast<int>(r.integer("order", 1, 1, 2));
+    s.mesh.bond_tolerance = r.number("bond_tolerance", 1e-6, Range::non_negative(), "m");
+    r.finish();
+  }
+  {
+    Reader r = top.table("materials");
+    for (const auto& name : r.keys()) {
+      Reader m = r.table(name);
+      MaterialSpec spec;
+      spec.density = m.number("density", std::nullopt, Range::open_closed(0, 1e5), "kg/m^3");
+      spec.young = m.number("young", std::nullopt, Range::positive(), "Pa");
+      spec.poisson = m.number("poisson", 0.3, {-1, 0.5, true, true}, "-");
+      spec.viscosity = m.number("viscosity", 0.0, Range::non_negative(), "Pa s");
+      spec.rigid = m.boolean("rigid", false);
+      m.finish();
+      s.materials[name] = spec;
+    }
+    if (s.materials.empty())
+      throw InputError(cat(source, ": the scene defines no [materials.NAME] table"));
+  }
+  {
+    Reader r = top.table("time");
+    s.time.duration = r.number("duration", 0.0, Range::non_negative(), "s");
+    s.time.dt = r.number("dt", 0.0, Range::non_negative(), "s");
+    s.time.safety = r.number("safety", 0.5, Range::open_closed(0, 1), "-");
+    s.time.allow_unstable = r.boolean("allow_unstable", false);
+    r.finish();
+  }
+  {
+    Reader r = top.table("environment");
+    s.environment.gravity = r.number("gravity", 9.81, Range::non_negative(), "m/s^2");
+    s.environment.water = r.boolean("water", false);
+    s.environment.water_density = r.number("water_density", 1010.0, Range::open_closed(0, 1e5), "kg/m^3");
+    s.environment.water_level = r.number("water_level", 0.0, {}, "m");
+    r.finish();
+  }
+  {
+    Reader r = top.table("output");
+    s.output.dir = resolve_path(r.string("dir", cat("runs/", s.name)), std::filesystem::current_path());
+    s.output.interval = r.number("interval", 0.0, Range::non_negative(), "s");
+    s.output.history_interval = r.number("history_interval", 0.0, Range::non_negative(), "s");
+    s.output.vtk = r.boolean("vtk", true);
+    s.output.csv = r.boolean("csv", true);
+    s.output.hdf5 = r.boolean("hdf5", true);
+    r.finish();
+  }
+  top.finish();
+
+  std::ostringstream out;
+  out << "# Effective scene (defaults filled in), from " << source << "\n" << resolved << "\n";
+  s.resolved_toml = out.str();
+  return s;
+}
+
+Scene load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw InputError(cat(file.string(), ": no such scene file"));
+  std::ifstream in(file);
+  if (!in) throw InputError(cat(file.string(), ": cannot be read"));
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse_scene(text.str(), file.string(), file.parent_path(), overrides);
+}
+
+const std::string& default_scene_text() {
+  static const std::string text = R"(# rubble's embedded default scene: a small stack of ice blocks on a floor.
+# (The demo punch-through test replaces it when the mechanics land.)
+[scene]
+name = "default"
+description = "Four ice blocks in a running-bond stack, meshed from the builtin stack2d.geo"
+seed = 1
+dimension = 2
+
+[mesh]
+file = "builtin:stack2d.geo"
+element_size = 0.1
+
+[materials.ice]
+density = 920.0     # kg/m^3, sea ice
+young = 5.0e9       # Pa
+poisson = 0.3
+
+[time]
+duration = 0.0
+
+[environment]
+gravity = 9.81
+water = false
+)";
+  return text;
+}
+
+Scene default_scene(const std::vector<std::string>& overrides) {
+  return parse_scene(default_scene_text(), "<default scene>", std::filesystem::current_path(),
+                     overrides);
+}
+
+} // namespace rubble::scene

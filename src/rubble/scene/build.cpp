@@ -1,0 +1,41 @@
+#include "rubble/scene/build.h"
+
+#include "rubble/common/error.h"
+#include "rubble/common/format.h"
+#include "rubble/mesh/builtin.h"
+#include "rubble/mesh/gmsh_io.h"
+#include "rubble/mesh/quality.h"
+
+#include <fstream>
+
+namespace rubble::scene {
+
+mesh::Mesh build_mesh(const Scene& s, const std::filesystem::path& run_dir) {
+  std::filesystem::path file = s.mesh.file;
+  if (s.mesh.builtin) {
+    // Builtin scripts are written out so that gmsh reads a real file and the
+    // run directory records the geometry it used.
+    const auto dir = run_dir.empty() ? std::filesystem::temp_directory_path() : run_dir;
+    std::filesystem::create_directories(dir);
+    file = dir / s.mesh.file.filename();
+    std::ofstream(file) << *mesh::builtin_geo(s.mesh.file.string());
+  }
+  mesh::Mesh m = file.extension() == ".geo"
+                     ? mesh::mesh_geo(file, {s.mesh.element_size, s.mesh.order},
+                                      run_dir.empty() ? std::filesystem::path() : run_dir / "mesh.msh")
+                     : mesh::read_gmsh(file);
+  const std::string where = file.string();
+  if (m.gdim() != s.dimension)
+    throw InputError(cat(s.source, ": key 'scene.dimension' = ", s.dimension, " but the mesh ", where,
+                         " is ", m.gdim(), "D"));
+  mesh::check_cells(m, where);
+  mesh::check_bond_facets(m, s.mesh.bond_tolerance, where);
+  for (const auto& name : m.material_names())
+    if (!s.materials.count(name))
+      throw InputError(cat(s.source, ": the mesh ", where, " has blocks of material '", name,
+                           "' (physical group 'block:", name, "') but the scene has no [materials.",
+                           name, "]"));
+  return m;
+}
+
+} // namespace rubble::scene

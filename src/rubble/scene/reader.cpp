@@ -1,0 +1,152 @@
+#include "rubble/scene/reader.h"
+
+#include "rubble/common/format.h"
+
+#include <cmath>
+
+namespace rubble::scene {
+
+std::string Range::describe() const {
+  const bool has_lo = lo > -1e299, has_hi = hi < 1e299;
+  if (has_lo && has_hi)
+    return cat("must be in ", lo_open ? "(" : "[", lo, ", ", hi, hi_open ? ")" : "]");
+  if (has_lo) return cat("must be ", lo_open ? "> " : ">= ", lo);
+  if (has_hi) return cat("must be ", hi_open ? "< " : "<= ", hi);
+  return "any value";
+}
+
+std::string location(const toml::node& node, const std::string& file) {
+  const auto& src = node.source();
+  if (src.path && src.path->rfind("--set", 0) == 0) return *src.path;
+  if (!src.begin) return file;
+  return cat(file, ":", src.begin.line, ":", src.begin.column);
+}
+
+Reader::Reader(const toml::table& table, toml::table& resolved, std::string path, std::string file)
+    : _table(table), _resolved(resolved), _path(std::move(path)), _file(std::move(file)) {}
+
+std::string Reader::where(const std::string& key) const {
+  const toml::node* n = _table.get(key);
+  const std::string loc = n ? location(*n, _file) : _file;
+  return cat(loc, ": key '", full(key), "'");
+}
+
+const toml::node* Reader::get(const std::string& key) {
+  _read.insert(key);
+  return _table.get(key);
+}
+
+namespace {
+const char* type_name(const toml::node& n) {
+  switch (n.type()) {
+  case toml::node_type::string: return "a string";
+  case toml::node_type::integer: return "an integer";
+  case toml::node_type::floating_point: return "a number";
+  case toml::node_type::boolean: return "a boolean";
+  case toml::node_type::table: return "a table";
+  case toml::node_type::array: return "an array";
+  default: return "a date or time";
+  }
+}
+} // namespace
+
+double Reader::number(const std::string& key, std::optional<double> fallback, Range range,
+                      const char* unit) {
+  const toml::node* n = get(key);
+  double v = 0;
+  if (!n) {
+    if (!fallback) throw InputError(cat(where(key), " [", unit, "] is required"));
+    v = *fallback;
+  } else if (auto f = n->value_exact<double>()) {
+    v = *f;
+  } else if (auto i = n->value_exact<std::int64_t>()) {
+    v = static_cast<double>(*i);
+  } else {
+    throw InputError(cat(where(key), ": expected a number [", unit, "], got ", type_name(*n)));
+  }
+  if (n && (!std::isfinite(v) || !range.contains(v)))
+    throw InputError(cat(where(key), " = ", v, " [", unit, "] is out of range: ", range.describe()));
+  _resolved.insert_or_assign(key, v);
+  return v;
+}
+
+std::int64_t Reader::integer(const std::string& key, std::optional<std::int64_t> fallback,
+                             std::int64_t lo, std::int64_t hi) {
+  const toml::node* n = get(key);
+  std::int64_t v = 0;
+  if (!n) {
+    if (!fallback) throw InputError(cat(where(key), " is required"));
+    v = *fallback;
+  } else if (auto i = n->value_exact<std::int64_t>()) {
+    v = *i;
+  } else {
+    throw InputError(cat(where(key), ": expected an integer, got ", type_name(*n)));
+  }
+  if (n && (v < lo || v > hi))
+    throw InputError(cat(where(key), " = ", v, " is out of range: must be in [", lo, ", ", hi, "]"));
+  _resolved.insert_or_assign(key, v);
+  return v;
+}
+
+std::string Reader::string(const std::string& key, std::optional<std::string> fallback) {
+  const toml::node* n = get(key);
+  std::string v;
+  if (!n) {
+    if (!fallback) throw InputError(cat(where(key), " is required"));
+    v = *fallback;
+  } else if (auto s = n->value_exact<std::string>()) {
+    v = *s;
+  } else {
+    throw InputError(cat(where(key), ": expected a string, got ", type_name(*n)));
+  }
+  _resolved.insert_or_assign(key, v);
+  return v;
+}
+
+bool Reader::boolean(const std::string& key, std::optional<bool> fallback) {
+  const toml::node* n = get(key);
+  bool v = false;
+  if (!n) {
+    if (!fallback) throw InputError(cat(where(key), " is required"));
+    v = *fallback;
+  } else if (auto b = n->value_exact<bool>()) {
+    v = *b;
+  } else {
+    throw InputError(cat(where(key), ": expected true or false, got ", type_name(*n)));
+  }
+  _resolved.insert_or_assign(key, v);
+  return v;
+}
+
+Reader Reader::table(const std::string& key) {
+  static const toml::table empty;
+  const toml::node* n = get(key);
+  if (n && !n->is_table())
+    throw InputError(cat(where(key), ": expected a table, got ", type_name(*n)));
+  auto [it, inserted] = _resolved.insert(key, toml::table{});
+  (void)inserted;
+  return Reader(n ? *n->as_table() : empty, *it->second.as_table(), full(key), _file);
+}
+
+std::vector<std::string> Reader::keys() const {
+  std::vector<std::string> k;
+  for (const auto& [key, node] : _table) k.emplace_back(key.str());
+  return k;
+}
+
+void Reader::finish() const {
+  for (const auto& [key, node] : _table) {
+    if (_read.count(std::string(key.str()))) continue;
+    std::string known;
+    for (const auto& r : _read) known += (known.empty() ? "" : ", ") + r;
+    // Point at the key itself, not at its value.
+    const auto& ks = key.source();
+    const std::string loc = ks.path && ks.path->rfind("--set", 0) == 0 ? *ks.path
+                            : ks.begin ? cat(_file, ":", ks.begin.line, ":", ks.begin.column)
+                                       : location(node, _file);
+    throw InputError(cat(loc, ": unknown key '", full(std::string(key.str())), "'",
+                         known.empty() ? "" : cat(" (known keys here: ", known, ")")));
+  }
+}
+
+} // namespace rubble::scene

@@ -1,0 +1,76 @@
+#pragma once
+// Typed, validated reading of a TOML table (internal to rubble::scene).
+//
+// Every read names its key, unit and range; a wrong type, a value out of
+// range, a missing required key and, at finish(), any key nobody read, end
+// in rubble::InputError with "file:line:column: key 'a.b.c': ...". Each
+// value read (or its default) is also written into a resolved table, so the
+// run directory records the full effective scene, defaults included.
+
+#include "rubble/common/error.h"
+
+#include <toml++/toml.h>
+
+#include <cstdint>
+#include <optional>
+#include <set>
+#include <string>
+
+namespace rubble::scene {
+
+/// A numeric range; open or closed at each end.
+struct Range {
+  double lo = -1e300, hi = 1e300;
+  bool lo_open = false, hi_open = false;
+  static Range positive() { return {0, 1e300, true, false}; }
+  static Range non_negative() { return {0, 1e300, false, false}; }
+  static Range closed(double a, double b) { return {a, b, false, false}; }
+  static Range open_closed(double a, double b) { return {a, b, true, false}; }
+  bool contains(double v) const {
+    return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  }
+  std::string describe() const;
+};
+
+class Reader {
+public:
+  /// `table` is read, `resolved` receives the values; `path` is the dotted
+  /// prefix of the table's keys ("" at the top).
+  Reader(const toml::table& table, toml::table& resolved, std::string path, std::string file);
+
+  double number(const std::string& key, std::optional<double> fallback, Range range,
+                const char* unit);
+  std::int64_t integer(const std::string& key, std::optional<std::int64_t> fallback,
+                       std::int64_t lo, std::int64_t hi);
+  std::string string(const std::string& key, std::optional<std::string> fallback);
+  bool boolean(const std::string& key, std::optional<bool> fallback);
+  bool has(const std::string& key) const { return _table.contains(key); }
+
+  /// A sub-table; an absent one reads as empty (all defaults).
+  Reader table(const std::string& key);
+  /// Keys of a table of tables (e.g. materials.NAME), in file order.
+  std::vector<std::string> keys() const;
+
+  /// Refuses the keys that were not read.
+  void finish() const;
+
+  /// "file:line:col: key 'path.key'" for messages about a key.
+  std::string where(const std::string& key) const;
+  const std::string& path() const { return _path; }
+  const std::string& file() const { return _file; }
+
+private:
+  const toml::node* get(const std::string& key);
+  std::string full(const std::string& key) const { return _path.empty() ? key : _path + "." + key; }
+
+  const toml::table& _table;
+  toml::table& _resolved;
+  std::string _path;
+  std::string _file;
+  std::set<std::string> _read;
+};
+
+/// Location "file:line:col" of a node, or the command-line override it came from.
+std::string location(const toml::node& node, const std::string& file);
+
+} // namespace rubble::scene

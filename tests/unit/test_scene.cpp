@@ -1,0 +1,186 @@
+// Scene files: typed values, defaults, and every kind of bad input named by
+// file, line, column and key; --set overrides.
+#include "rubble/common/error.h"
+#include "rubble/scene/Scene.h"
+#include "rubble/scene/build.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+using namespace rubble;
+using ::testing::HasSubstr;
+
+namespace {
+
+const std::filesystem::path source_dir = RUBBLE_SOURCE_DIR;
+
+const std::string good = R"([scene]
+name = "t"
+seed = 7
+
+[mesh]
+file = "builtin:bond_pair.geo"
+
+[materials.ice]
+density = 920.0
+young = 5000000000
+poisson = 0.3
+
+[time]
+duration = 0.5
+)";
+
+std::string error_of(const std::string& text, const std::vector<std::string>& sets = {}) {
+  try {
+    scene::parse_scene(text, "s.toml", source_dir, sets);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto p = s.find(from);
+  EXPECT_NE(p, std::string::npos) << from;
+  return s.replace(p, from.size(), to);
+}
+
+} // namespace
+
+TEST(Scene, ValuesAndDefaults) {
+  const auto s = scene::parse_scene(good, "s.toml", source_dir);
+  EXPECT_EQ(s.name, "t");
+  EXPECT_EQ(s.seed, 7u);
+  EXPECT_EQ(s.dimension, 2);
+  EXPECT_TRUE(s.mesh.builtin);
+  ASSERT_EQ(s.materials.count("ice"), 1u);
+  // An integer is accepted where a number is expected.
+  EXPECT_EQ(s.materials.at("ice").young, 5e9);
+  EXPECT_EQ(s.materials.at("ice").viscosity, 0.0);
+  EXPECT_EQ(s.time.duration, 0.5);
+  EXPECT_EQ(s.time.safety, 0.5);
+  EXPECT_DOUBLE_EQ(s.environment.gravity, 9.81);
+  // The resolved scene records the defaults too.
+  EXPECT_THAT(s.resolved_toml, HasSubstr("safety = 0.5"));
+  EXPECT_THAT(s.resolved_toml, HasSubstr("seed = 7"));
+  EXPECT_THAT(s.resolved_toml, HasSubstr("viscosity = 0.0"));
+  // ... and parses again to the same values.
+  const auto again = scene::parse_scene(s.resolved_toml, "resolved.toml", source_dir);
+  EXPECT_EQ(again.seed, 7u);
+  EXPECT_EQ(again.time.safety, s.time.safety);
+}
+
+TEST(Scene, UnknownKeyIsNamedWithLine) {
+  EXPECT_THAT(error_of(replace(good, "duration = 0.5", "duration = 0.5\ndurations = 1")),
+              HasSubstr("s.toml:15:1: unknown key 'time.durations' (known keys here: allow_unstable, dt, duration, safety)"));
+  EXPECT_THAT(error_of(good + "\n[solver]\nx = 1\n"), HasSubstr("unknown key 'solver'"));
+}
+
+TEST(Scene, WrongTypeIsNamed) {
+  EXPECT_THAT(error_of(replace(good, "density = 920.0", "density = \"heavy\"")),
+              HasSubstr("s.toml:9:11: key 'materials.ice.density': expected a number [kg/m^3], got a string"));
+  EXPECT_THAT(error_of(replace(good, "seed = 7", "seed = 7.5")),
+              HasSubstr("key 'scene.seed': expected an integer, got a number"));
+  EXPECT_THAT(error_of("time = 3\n" + replace(good, "[time]", "[timex]")),
+              HasSubstr("s.toml:1:8: key 'time': expected a table, got an integer"));
+}
+
+TEST(Scene, OutOfRangeIsNamed) {
+  EXPECT_THAT(error_of(replace(good, "poisson = 0.3", "poisson = 0.5")),
+              HasSubstr("s.toml:11:11: key 'materials.ice.poisson' = 0.5 [-] is out of range: must be in (-1, 0.5)"));
+  EXPECT_THAT(error_of(replace(good, "young = 5000000000", "young = -1")),
+              HasSubstr("key 'materials.ice.young' = -1 [Pa] is out of range: must be > 0"));
+  EXPECT_THAT(error_of(replace(good, "duration = 0.5", "duration = nan")), HasSubstr("out of range"));
+}
+
+TEST(Scene, MissingRequiredKeysAndFiles) {
+  EXPECT_THAT(error_of(replace(good, "young = 5000000000", "")),
+              HasSubstr("key 'materials.ice.young' [Pa] is required"));
+  EXPECT_THAT(error_of(replace(good, "builtin:bond_pair.geo", "meshes/none.msh")),
+              HasSubstr("s.toml:6:8: key 'mesh.file': no such file"));
+  EXPECT_THAT(error_of(replace(good, "builtin:bond_pair.geo", "builtin:nothing.geo")),
+              HasSubstr("no builtin geometry 'nothing.geo'"));
+  EXPECT_THAT(error_of(replace(good, "builtin:bond_pair.geo", "CMakeLists.txt")),
+              HasSubstr("expected a .msh mesh or a .geo script"));
+  EXPECT_THAT(error_of("[scene\n"), HasSubstr("s.toml:1:"));
+  try {
+    scene::load_scene("/nonexistent/scene.toml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("/nonexistent/scene.toml: no such scene file"));
+  }
+}
+
+TEST(Scene, SetOverridesAnyKey) {
+  const auto s = scene::parse_scene(good, "s.toml", source_dir,
+                                    {"time.dt=1e-5", "materials.ice.young=9e9", "scene.name=other",
+                                     "output.vtk=false", "environment.water=true"});
+  EXPECT_EQ(s.time.dt, 1e-5);
+  EXPECT_EQ(s.materials.at("ice").young, 9e9);
+  EXPECT_EQ(s.name, "other");
+  EXPECT_FALSE(s.output.vtk);
+  EXPECT_TRUE(s.environment.water);
+  // A new material from the command line; a bare word is a string.
+  const auto t = scene::parse_scene(good, "s.toml", source_dir,
+                                    {"materials.steel.density=7850", "materials.steel.young=2e11",
+                                     "scene.description=bare words"});
+  EXPECT_EQ(t.materials.count("steel"), 1u);
+  EXPECT_EQ(t.description, "bare words");
+  // Errors in overrides name the override.
+  EXPECT_THAT(error_of(good, {"time.dt=-1"}), HasSubstr("--set time.dt: key 'time.dt' = -1 [s] is out of range"));
+  EXPECT_THAT(error_of(good, {"time.dtt=1"}), HasSubstr("--set time.dtt: unknown key 'time.dtt'"));
+  EXPECT_THAT(error_of(good, {"time"}), HasSubstr("expected key=value"));
+  EXPECT_THAT(error_of(good, {"time.duration.x=1"}), HasSubstr("'time.duration' is not a table"));
+}
+
+TEST(Scene, DefaultSceneBuildsItsMesh) {
+  const auto s = scene::default_scene();
+  EXPECT_EQ(s.name, "default");
+  const auto dir = std::filesystem::temp_directory_path() / "rubble_test_scene_default";
+  std::filesystem::remove_all(dir);
+  const auto m = scene::build_mesh(s, dir);
+  EXPECT_EQ(m.num_bodies(), 4);
+  EXPECT_TRUE(std::filesystem::exists(dir / "mesh.msh"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "stack2d.geo"));
+  // A mesh material the scene does not define is refused with its name.
+  const auto t = scene::parse_scene(replace(good, "[materials.ice]", "[materials.snow]"), "s.toml",
+                                    source_dir);
+  try {
+    scene::build_mesh(t);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("has blocks of material 'ice' (physical group 'block:ice') but "
+                                    "the scene has no [materials.ice]"));
+  }
+  const auto d3 = scene::parse_scene(good, "s.toml", source_dir, {"scene.dimension=3"});
+  EXPECT_THROW(scene::build_mesh(d3), InputError);
+}
+
+TEST(Scene, EveryKeyIsDocumented) {
+  // Every key of the resolved default scene (all keys with defaults) must be
+  // described in docs/scenes.md as `section.key`.
+  std::ifstream doc(source_dir / "docs/scenes.md");
+  ASSERT_TRUE(doc) << "docs/scenes.md is missing";
+  std::stringstream text;
+  text << doc.rdbuf();
+  const auto s = scene::parse_scene(good, "s.toml", source_dir);
+  std::istringstream resolved(s.resolved_toml);
+  std::string line, section;
+  int checked = 0;
+  while (std::getline(resolved, line)) {
+    std::smatch m;
+    if (std::regex_match(line, m, std::regex(R"(\[(.+)\])"))) {
+      section = std::regex_replace(m[1].str(), std::regex(R"(^materials\.[^.]+)"), "materials.NAME");
+    } else if (std::regex_match(line, m, std::regex(R"((\w+) = .*)"))) {
+      const std::string key = "`" + section + "." + m[1].str() + "`";
+      EXPECT_THAT(text.str(), HasSubstr(key)) << key << " is not documented in docs/scenes.md";
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 20);
+}
