@@ -5,6 +5,7 @@
 
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
+#include "rubble/common/sanitizer_support.h"
 #include "rubble/mesh/builtin.h"
 #include "rubble/mesh/gmsh_io.h"
 #include "rubble/mesh/quality.h"

@@ -164,10 +164,8 @@ TEST(MeshQuality, IdealCellsScoreOne) {
   EXPECT_NEAR(aspect, (1 + std::sqrt(2.0)) / 2, 1e-12);
   // Regular tetrahedron: dihedral angle acos(1/3) = 70.53 deg, R = 3 r.
   Mesh tet(3, CellType::tet4, {1, 1, 1, 1, -1, -1, -1, 1, -1, -1, -1, 1},
-           AdjacencyList<std::int32_t>::uniform({0, 1, 2, 3}, 4), {0}, {0}, {"ice"});
-  const double vol = cell_measure(tet, 0);
-  if (vol < 0) GTEST_SKIP() << "orientation of the test tetrahedron";
-  EXPECT_NEAR(vol, 8.0 / 3.0, 1e-12);
+           AdjacencyList<std::int32_t>::uniform({0, 2, 1, 3}, 4), {0}, {0}, {"ice"});
+  EXPECT_NEAR(cell_measure(tet, 0), 8.0 / 3.0, 1e-12); // edge 2 sqrt 2: V = a^3 / (6 sqrt 2)
   std::tie(angle, aspect) = cell_quality(tet, 0);
   EXPECT_NEAR(angle, std::acos(1.0 / 3.0) * 180 / M_PI, 1e-9);
   EXPECT_NEAR(aspect, 1.0, 1e-12);
