@@ -1,0 +1,405 @@
+#pragma once
+// Potential contact between two triangles: the 2D narrow phase (thesis
+// section 3.2: Eq. 3.1-3.2 penalty force from the potential, Eq. 3.3 viscous
+// contact damping, the no-tension rule of the lost Eq. 3.4, Eq. 3.5 Coulomb
+// friction; derivation in MECHANICS-NOTES section 2).
+//
+// Target T with area coordinates lambda_i; its potential phi_T = 3 min_i
+// lambda_i is 1 at the centroid, 0 on the edges and linear in each of the
+// three sub-triangles that the centroid cuts T into. The force on the
+// contactor C is Eq. 3.2 as a boundary integral over C's own edges inside T,
+//   f_C = -s * int_{edges of C in T} phi_T n_C dl,
+// (phi_T vanishes on T's edges, so they add nothing). Each edge of C is
+// clipped by T and cut where the minimum of the lambda_i switches; phi_T is
+// linear on every piece, so two-point Gauss integrates the nodal loads
+// (shape function times phi, quadratic) exactly. At every Gauss point the
+// load goes to C's edge nodes through the edge's shape functions and the
+// opposite load to T's nodes through lambda_i at that point, so each
+// ordering conserves linear and angular momentum on its own. A pair is
+// evaluated in both orderings (C = A, T = B and C = B, T = A) and summed.
+//
+// Penalty energy (per metre of thickness) of one ordering, exact:
+//   E = s * int_{C cap T} phi_T dA
+//     = s/3 * int_{edges of C in T} phi_T (x - g_T).n_C dl + s/3 * Gamma_o,
+// from div((x - g_T) phi_T / 3) = phi_T - 1/3 in each sub-triangle (g_T the
+// centroid of T, Gamma_o the overlap area). The contactor's nodal loads are
+// exactly -dE/dx_C. The target's are not: moving T's nodes also stretches
+// the region on which phi_T is defined, and -dE/dt_i has one more term,
+// -E grad(lambda_i), self-equilibrated (no net force, no net moment).
+// ContactParams::conservative (default) adds it, which makes the penalty
+// force the exact gradient of the energy (energy balance closes, no energy
+// pumped into deformable blocks). The target's loads are then
+// s int_{C cap T} lambda_i grad(phi_T) dA: Eq. 3.1's force on every area
+// element of the overlap with its reaction at that element. With it off, the
+// loads are Munjiza's classical ones. Rigid blocks, which reduce nodal loads to a force and a
+// torque, see no difference.
+//
+// Per Gauss point i of an ordering (penalty load magnitude q_i, normal
+// n = n_C, relative velocity v_r = v_C - v_T interpolated at the point):
+// - Damping (Eq. 3.3): the ordering's damping force c Gamma_o (v_r.n) spread
+//   over the points in proportion to q_i, each with its own v_r.n, signed so
+//   that it resists approach (v_r.n > 0) and separation.
+// - No tension (Eq. 3.4): the normal load f_n,i = -(q_i + damping) along n on
+//   C is set to zero where it would pull C towards T. This holds point by
+//   point. Where the points of one ordering see the relative motion with
+//   opposite signs of v_r.n (a triangle's tilted sides inside a flat face
+//   while the pair separates: the sides sweep into the other triangle as its
+//   face leaves), damping well above the penalty load clamps the separating
+//   points to zero but pushes hard at the approaching ones, and the pair's
+//   net force can then pull. Keep c Gamma_o |v_r.n| of the order of the
+//   penalty load (about critical damping) or below.
+// - Friction (Eq. 3.5) with a velocity regularisation:
+//     f_t,i = -mu |f_n,i| v_t / sqrt(|v_t|^2 + v_reg^2),
+//   v_t the tangential part of v_r. Below the friction angle a block does
+//   not stick: it creeps at the speed where mu N v / sqrt(v^2 + v_reg^2)
+//   balances the driving force T, v = v_reg t / sqrt(mu^2 - t^2) with
+//   t = T / N, which vanishes as v_reg -> 0. Choose v_reg well below the
+//   speeds of interest.
+// Units: positions m, velocities m/s, forces N/m (per metre of thickness),
+// penalty s in Pa, damping c in N s/m^4, energy J/m, dissipation W/m.
+
+#include <algorithm>
+#include <cmath>
+#include <span>
+
+namespace rubble::contact {
+
+/// Parameters of the contact law. Zero damping or friction disables it.
+struct ContactParams {
+  double penalty = 0;       ///< s [Pa]
+  double damping = 0;       ///< c [N s/m^4] of Eq. 3.3, applied in each ordering
+  double friction = 0;      ///< mu [-] of Eq. 3.5
+  double v_reg = 1e-3;      ///< friction regularisation velocity [m/s], > 0
+  bool conservative = true; ///< penalty force = -grad(energy) (see above)
+};
+
+/// Result of one pair: both orderings summed.
+struct PairResult {
+  double f[12];       ///< forces [N/m] on A's 3 nodes (x, y each), then B's
+  double energy;      ///< penalty energy [J/m] of the pair
+  double dissipation; ///< rate [W/m] of work done against damping and friction, >= 0
+  int npoints;        ///< Gauss points evaluated (both orderings)
+};
+
+namespace detail {
+
+inline double cross(double ax, double ay, double bx, double by) {
+  return ax * by - ay * bx;
+}
+
+/// Area coordinates of a counter-clockwise triangle as functions of position.
+struct AreaCoords {
+  double t[6];  // vertices
+  double e[6];  // e_i = t_{i+2} - t_{i+1}: the edge opposite vertex i
+  double inv2a; // 1 / (2 area)
+
+  /// Builds from vertices; false for a triangle of non-positive area.
+  bool set(const double* x) {
+    for (int k = 0; k < 6; ++k) t[k] = x[k];
+    for (int i = 0; i < 3; ++i) {
+      const int j = (i + 1) % 3, k = (i + 2) % 3;
+      e[2 * i] = t[2 * k] - t[2 * j];
+      e[2 * i + 1] = t[2 * k + 1] - t[2 * j + 1];
+    }
+    const double a2 = cross(t[2] - t[0], t[3] - t[1], t[4] - t[0], t[5] - t[1]);
+    if (!(a2 > 0)) return false;
+    inv2a = 1.0 / a2;
+    return true;
+  }
+  /// lambda_i at (x, y). The cross product first, then the scale: a point
+  /// exactly on an edge gives exactly 0, so touching triangles stay at zero.
+  double lambda(int i, double x, double y) const {
+    const int j = (i + 1) % 3;
+    return cross(e[2 * i], e[2 * i + 1], x - t[2 * j], y - t[2 * j + 1]) * inv2a;
+  }
+  double grad_x(int i) const { return -e[2 * i + 1] * inv2a; }
+  double grad_y(int i) const { return e[2 * i] * inv2a; }
+};
+
+/// Area of A's intersection with the triangle whose area coordinates are
+/// given: Sutherland-Hodgman clipping of A by the half-planes lambda_i >= 0
+/// (a triangle cut by three half-planes has at most 6 corners), then the
+/// shoelace formula.
+inline double overlap_area(const double* xa, const AreaCoords& b) {
+  double p[2][14];
+  int n = 3;
+  for (int k = 0; k < 6; ++k) p[0][k] = xa[k];
+  int cur = 0;
+  for (int i = 0; i < 3 && n > 0; ++i) {
+    const double* in = p[cur];
+    double* out = p[1 - cur];
+    double d[7];
+    for (int k = 0; k < n; ++k) d[k] = b.lambda(i, in[2 * k], in[2 * k + 1]);
+    int m = 0;
+    for (int k = 0; k < n; ++k) {
+      const int l = (k + 1) % n;
+      if (d[k] >= 0) {
+        out[2 * m] = in[2 * k];
+        out[2 * m + 1] = in[2 * k + 1];
+        ++m;
+      }
+      if ((d[k] > 0 && d[l] < 0) || (d[k] < 0 && d[l] > 0)) {
+        const double u = d[k] / (d[k] - d[l]);
+        out[2 * m] = in[2 * k] + u * (in[2 * l] - in[2 * k]);
+        out[2 * m + 1] = in[2 * k + 1] + u * (in[2 * l + 1] - in[2 * k + 1]);
+        ++m;
+      }
+    }
+    n = m;
+    cur = 1 - cur;
+  }
+  if (n < 3) return 0.0;
+  const double* q = p[cur];
+  double a2 = 0;
+  for (int k = 1; k + 1 < n; ++k)
+    a2 += cross(q[2 * k] - q[0], q[2 * k + 1] - q[1], q[2 * k + 2] - q[0], q[2 * k + 3] - q[1]);
+  return std::max(0.0, 0.5 * a2);
+}
+
+/// One Gauss point on a contactor edge inside the target.
+struct GaussPoint {
+  double x, y;   // position
+  double w;      // weight: length of the piece / 2
+  double phi;    // target potential at the point
+  double nb;     // shape function of the edge's end node (start node: 1 - nb)
+  double lam[3]; // target area coordinates at the point
+  int edge;      // contactor edge (from node edge to node edge + 1)
+};
+
+/// Most Gauss points of one ordering: 3 edges, each clipped and cut at up to
+/// 3 switch points of the minimum (4 pieces; a segment inside T crosses at
+/// most 2 of its centroid-to-vertex lines, but the tolerant test may keep a
+/// third near the centroid), 2 points a piece.
+inline constexpr int max_points = 24;
+
+/// Gauss points of the contactor's edges inside the target; normals n (2 per
+/// edge, outward of C). Returns the number of points.
+inline int gauss_points(const double* xc, const AreaCoords& tg, GaussPoint* gp, double* n) {
+  constexpr double g = 0.57735026918962576451; // 1/sqrt(3)
+  int np = 0;
+  for (int ed = 0; ed < 3; ++ed) {
+    const int eb = (ed + 1) % 3;
+    const double ax = xc[2 * ed], ay = xc[2 * ed + 1];
+    const double dx = xc[2 * eb] - ax, dy = xc[2 * eb + 1] - ay;
+    const double len = std::sqrt(dx * dx + dy * dy);
+    if (!(len > 0)) {
+      n[2 * ed] = n[2 * ed + 1] = 0;
+      continue;
+    }
+    // Counter-clockwise C: the outward normal is the edge direction turned
+    // clockwise.
+    n[2 * ed] = dy / len;
+    n[2 * ed + 1] = -dx / len;
+    double la[3], lb[3];
+    for (int i = 0; i < 3; ++i) {
+      la[i] = tg.lambda(i, ax, ay);
+      lb[i] = tg.lambda(i, ax + dx, ay + dy);
+    }
+    // Liang-Barsky clipping of the parameter interval by lambda_i >= 0.
+    double u0 = 0, u1 = 1;
+    bool outside = false;
+    for (int i = 0; i < 3; ++i) {
+      if (la[i] < 0 && lb[i] < 0) {
+        outside = true;
+        break;
+      }
+      if (la[i] < 0)
+        u0 = std::max(u0, la[i] / (la[i] - lb[i]));
+      else if (lb[i] < 0)
+        u1 = std::min(u1, la[i] / (la[i] - lb[i]));
+    }
+    if (outside || !(u1 > u0)) continue;
+    // Cut where phi = 3 min lambda has a kink: where two area coordinates
+    // are equal and not above the third (a centroid-to-vertex line). A cut
+    // too many only costs two points, a missing one loses exactness, so the
+    // test leans to cutting: lambda values are O(1) here and 1e-12 is far
+    // above their round-off.
+    double cut[5];
+    int nc = 0;
+    cut[nc++] = u0;
+    for (int i = 0; i < 3; ++i) {
+      const int j = (i + 1) % 3, k = (i + 2) % 3;
+      const double da = la[i] - la[j], db = lb[i] - lb[j];
+      if ((da > 0 && db < 0) || (da < 0 && db > 0)) {
+        const double u = da / (da - db);
+        const double li = la[i] + u * (lb[i] - la[i]), lk = la[k] + u * (lb[k] - la[k]);
+        if (u > u0 && u < u1 && li <= lk + 1e-12) {
+          int m = nc++;
+          while (m > 1 && cut[m - 1] > u) {
+            cut[m] = cut[m - 1];
+            --m;
+          }
+          cut[m] = u;
+        }
+      }
+    }
+    cut[nc++] = u1;
+    for (int k = 0; k + 1 < nc; ++k) {
+      const double mid = 0.5 * (cut[k] + cut[k + 1]), half = 0.5 * (cut[k + 1] - cut[k]);
+      if (!(half > 0)) continue;
+      for (int s = -1; s <= 1; s += 2) {
+        const double u = mid + s * g * half;
+        GaussPoint& p = gp[np++];
+        p.x = ax + u * dx;
+        p.y = ay + u * dy;
+        p.w = half * len;
+        double mn = 1;
+        for (int i = 0; i < 3; ++i) {
+          p.lam[i] = la[i] + u * (lb[i] - la[i]);
+          mn = std::min(mn, p.lam[i]);
+        }
+        p.phi = std::max(0.0, 3 * mn); // round-off must not turn a push into a pull
+        p.nb = u;
+        p.edge = ed;
+      }
+    }
+  }
+  return np;
+}
+
+/// One ordering: contactor C (positions xc, velocities vc) pushed out of
+/// target tg (velocities vt). Adds the loads to fc (C's nodes) and ft (T's
+/// nodes), the dissipation rate to diss, the number of points to npoints;
+/// returns the ordering's penalty energy.
+inline double push_out(const double* xc, const double* vc, const AreaCoords& tg, const double* vt,
+                       double overlap, const ContactParams& prm, double* fc, double* ft,
+                       double& diss, int& npoints) {
+  GaussPoint gp[max_points];
+  double n[6];
+  const int np = gauss_points(xc, tg, gp, n);
+  npoints += np;
+  if (np == 0 && overlap <= 0) return 0.0;
+  const double s = prm.penalty;
+  const double gx = (tg.t[0] + tg.t[2] + tg.t[4]) / 3, gy = (tg.t[1] + tg.t[3] + tg.t[5]) / 3;
+  double sum_q = 0, eb = 0;
+  for (int k = 0; k < np; ++k) {
+    const GaussPoint& p = gp[k];
+    const double wphi = p.w * p.phi;
+    sum_q += wphi;
+    eb += wphi * ((p.x - gx) * n[2 * p.edge] + (p.y - gy) * n[2 * p.edge + 1]);
+  }
+  sum_q *= s;
+  const double energy = s * (eb + overlap) / 3;
+  // Damping per unit penalty load: the ordering's c Gamma_o shared out in
+  // proportion to q_i.
+  const double cq = (prm.damping > 0 && sum_q > 0) ? prm.damping * overlap / sum_q : 0.0;
+  const double mu = prm.friction;
+  const double vreg2 = prm.v_reg * prm.v_reg;
+  for (int k = 0; k < np; ++k) {
+    const GaussPoint& p = gp[k];
+    const int a = p.edge, b = (p.edge + 1) % 3;
+    const double nx = n[2 * a], ny = n[2 * a + 1];
+    const double q = s * p.w * p.phi;
+    const double na = 1 - p.nb, nb = p.nb;
+    double fx, fy;
+    if (cq == 0 && mu == 0) {
+      fx = -q * nx;
+      fy = -q * ny;
+    } else {
+      const double vrx =
+          na * vc[2 * a] + nb * vc[2 * b] - p.lam[0] * vt[0] - p.lam[1] * vt[2] - p.lam[2] * vt[4];
+      const double vry = na * vc[2 * a + 1] + nb * vc[2 * b + 1] - p.lam[0] * vt[1] -
+                         p.lam[1] * vt[3] - p.lam[2] * vt[5];
+      const double vn = vrx * nx + vry * ny;
+      // Normal load on C along n: the penalty pushes (negative), damping
+      // opposes the normal relative velocity; never a pull (Eq. 3.4).
+      const double fn = std::min(0.0, -q - cq * q * vn);
+      fx = fn * nx;
+      fy = fn * ny;
+      double work = (fn + q) * vn; // power of the non-penalty normal part
+      if (mu > 0) {
+        const double vtx = vrx - vn * nx, vty = vry - vn * ny;
+        const double den = std::sqrt(vtx * vtx + vty * vty + vreg2);
+        if (den > 0) {
+          const double c = -mu * (-fn) / den;
+          fx += c * vtx;
+          fy += c * vty;
+          work += c * (vtx * vtx + vty * vty);
+        }
+      }
+      diss -= work;
+    }
+    fc[2 * a] += na * fx;
+    fc[2 * a + 1] += na * fy;
+    fc[2 * b] += nb * fx;
+    fc[2 * b + 1] += nb * fy;
+    for (int i = 0; i < 3; ++i) {
+      ft[2 * i] -= p.lam[i] * fx;
+      ft[2 * i + 1] -= p.lam[i] * fy;
+    }
+  }
+  if (prm.conservative) {
+    // -dE/dt_i beyond the pointwise reaction: the stretch of T's potential.
+    for (int i = 0; i < 3; ++i) {
+      ft[2 * i] -= energy * tg.grad_x(i);
+      ft[2 * i + 1] -= energy * tg.grad_y(i);
+    }
+  }
+  return energy;
+}
+
+} // namespace detail
+
+/// Area [m^2] of the intersection of two counter-clockwise triangles (0 when
+/// either has non-positive area).
+inline double overlap_area(std::span<const double, 6> xa, std::span<const double, 6> xb) {
+  detail::AreaCoords b;
+  if (!b.set(xb.data())) return 0.0;
+  return detail::overlap_area(xa.data(), b);
+}
+
+/// One ordering alone: contactor C pushed out of target T, given their
+/// overlap area (overlap_area(xc, xt)). Adds the loads to fc and ft, the
+/// dissipation rate to dissipation and the points to npoints; returns the
+/// ordering's penalty energy. For tests and for one-sided contact; a pair
+/// of cells takes contact_tri_tri.
+inline double push_out(std::span<const double, 6> xc, std::span<const double, 6> vc,
+                       std::span<const double, 6> xt, std::span<const double, 6> vt, double overlap,
+                       const ContactParams& prm, std::span<double, 6> fc, std::span<double, 6> ft,
+                       double& dissipation, int& npoints) {
+  detail::AreaCoords t;
+  if (!t.set(xt.data())) return 0.0;
+  return detail::push_out(xc.data(), vc.data(), t, vt.data(), overlap, prm, fc.data(), ft.data(),
+                          dissipation, npoints);
+}
+
+/// Contact of triangles A and B (vertices counter-clockwise, x0 y0 x1 y1 x2
+/// y2; velocities alike), both orderings. Returns false, with zero forces,
+/// energy and dissipation, when their overlap has no area (apart, touching,
+/// or a triangle of non-positive area). Allocates nothing.
+inline bool contact_tri_tri(std::span<const double, 6> xa, std::span<const double, 6> va,
+                            std::span<const double, 6> xb, std::span<const double, 6> vb,
+                            const ContactParams& prm, PairResult& out) {
+  std::fill(std::begin(out.f), std::end(out.f), 0.0);
+  out.energy = 0;
+  out.dissipation = 0;
+  out.npoints = 0;
+  // Fast reject: bounding boxes apart.
+  const double amin_x = std::min({xa[0], xa[2], xa[4]}), amax_x = std::max({xa[0], xa[2], xa[4]});
+  const double bmin_x = std::min({xb[0], xb[2], xb[4]}), bmax_x = std::max({xb[0], xb[2], xb[4]});
+  if (amax_x < bmin_x || bmax_x < amin_x) return false;
+  const double amin_y = std::min({xa[1], xa[3], xa[5]}), amax_y = std::max({xa[1], xa[3], xa[5]});
+  const double bmin_y = std::min({xb[1], xb[3], xb[5]}), bmax_y = std::max({xb[1], xb[3], xb[5]});
+  if (amax_y < bmin_y || bmax_y < amin_y) return false;
+  // Work relative to a vertex of A: coordinates far from the origin would
+  // otherwise lose digits in every cross product.
+  const double ox = xa[0], oy = xa[1];
+  double a[6], b[6];
+  for (int k = 0; k < 6; k += 2) {
+    a[k] = xa[k] - ox;
+    a[k + 1] = xa[k + 1] - oy;
+    b[k] = xb[k] - ox;
+    b[k + 1] = xb[k + 1] - oy;
+  }
+  detail::AreaCoords ta, tb;
+  if (!ta.set(a) || !tb.set(b)) return false;
+  const double overlap = detail::overlap_area(a, tb);
+  if (!(overlap > 0)) return false;
+  out.energy = detail::push_out(a, va.data(), tb, vb.data(), overlap, prm, out.f, out.f + 6,
+                                out.dissipation, out.npoints);
+  out.energy += detail::push_out(b, vb.data(), ta, va.data(), overlap, prm, out.f + 6, out.f,
+                                 out.dissipation, out.npoints);
+  return true;
+}
+
+} // namespace rubble::contact
