@@ -1,0 +1,165 @@
+#pragma once
+// Contact broad phase in 2D: the candidate pairs of surface triangles (and of surface triangles
+// and fixed boundary segments) for the potential contact force of Eq. 3.1-3.2, found in time
+// linear in the number of triangles. Thesis Sec. 3.1 uses the neighbour search of Munjiza and
+// Andrews (1998, NBS); this is the same idea written from scratch: a counting sort of the
+// triangles into a uniform grid of square bins as large as the largest triangle bounding box plus
+// the search margin, so that two triangles that can touch sit in the same or in adjacent bins.
+//
+// Candidate criterion (pure kernels below): two bounding boxes are candidates when the gap
+// between them is at most the margin along both axes, i.e. one box grown by the margin on every
+// side overlaps the other. A triangle and a segment are candidates when the segment meets the
+// triangle's box grown by the margin. Since a node may move by up to margin/2 before
+// needs_rebuild() says so, two triangles approach each other by at most the margin between
+// rebuilds, and a triangle and a fixed segment by at most margin/2: the list stays valid.
+
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <utility>
+#include <vector>
+
+namespace rubble::contact {
+
+/// A candidate pair: (triangle i, triangle j) with i < j, or (triangle, segment).
+using IndexPair = std::pair<std::int32_t, std::int32_t>;
+
+/// Axis-aligned bounding box: lo_x, lo_y, hi_x, hi_y.
+struct Box2 {
+  double lo_x, lo_y, hi_x, hi_y;
+};
+
+/// True when the gap between boxes a and b is at most `margin` along both axes. Symmetric in a
+/// and b to the last bit (the same four comparisons either way round), so a pair's fate does not
+/// depend on which triangle the loop sees first.
+inline bool boxes_within(const Box2& a, const Box2& b, double margin) {
+  return a.lo_x <= b.hi_x + margin && b.lo_x <= a.hi_x + margin && a.lo_y <= b.hi_y + margin &&
+         b.lo_y <= a.hi_y + margin;
+}
+
+/// True when the closed segment p-q meets the closed box b. Separating axes: the box's two axes
+/// (bounding-box test) and the segment's normal (the box's projection radius on the normal
+/// against the distance of its centre from the line). A zero-length segment is a point test.
+inline bool segment_meets_box(double px, double py, double qx, double qy, const Box2& b) {
+  if (std::fmax(px, qx) < b.lo_x || std::fmin(px, qx) > b.hi_x) return false;
+  if (std::fmax(py, qy) < b.lo_y || std::fmin(py, qy) > b.hi_y) return false;
+  const double nx = py - qy, ny = qx - px; // normal of the segment's line (not unit)
+  const double cx = 0.5 * (b.lo_x + b.hi_x), cy = 0.5 * (b.lo_y + b.hi_y);
+  const double dist = nx * (cx - px) + ny * (cy - py);
+  const double radius =
+      std::fabs(nx) * 0.5 * (b.hi_x - b.lo_x) + std::fabs(ny) * 0.5 * (b.hi_y - b.lo_y);
+  return std::fabs(dist) <= radius;
+}
+
+/// Diagnostics of the last build.
+struct BroadPhaseStats {
+  std::int64_t num_builds = 0; ///< builds since construction (the rebuild count)
+  bool hashed = false;         ///< bins in a hash table (true) or a dense nx*ny array
+  std::int64_t nx = 0, ny = 0; ///< grid size in bins
+  std::int64_t num_bins = 0;   ///< bins stored: nx*ny (dense) or occupied bins (hashed)
+  std::int32_t num_occupied_bins = 0;
+  std::int32_t max_bin_occupancy = 0;
+  double bin_size = 0.0;                 ///< [m]
+  double origin_x = 0.0, origin_y = 0.0; ///< lower-left corner of bin (0, 0) [m]
+  std::size_t num_candidates = 0;        ///< triangle pairs before the exclusions
+};
+
+/// Linked-cell broad phase for surface triangles and fixed boundary segments.
+///
+/// Layout: bins are a dense row-major array when nx*ny <= 4 n + 64 (n triangles), which is the
+/// case for packed rubble; otherwise (blocks spread far apart) the occupied bins are numbered
+/// through an open-addressing hash table of 2n..4n slots keyed by the bin coordinates. Either way
+/// the memory is linear in n, never in the domain's area.
+///
+/// Exclusions (triangle pairs joined by an intact bond, which must not contact each other) are a
+/// sorted list applied to the sorted candidates by one linear merge, so the binning loop carries
+/// no test for them, and changing them (a bond breaks) needs no new binning.
+///
+/// Every array is a member whose capacity is kept: once warm, build() does not allocate unless
+/// the problem grows.
+class BroadPhase2D {
+public:
+  /// Bin the triangles and find the candidate pairs.
+  /// tri_nodes: 3 node ids per triangle (the surface triangles only); x: 2 coordinates per node
+  /// [m]; tri_body: body id per triangle (pairs of one body are never reported); margin >= 0 [m].
+  /// Throws InputError for inconsistent input, RunError for non-finite coordinates.
+  void build(std::span<const std::int32_t> tri_nodes, std::span<const double> x,
+             std::span<const std::int32_t> tri_body, double margin);
+
+  /// True when build() has not run, the segments changed since, x has another size, or some
+  /// node of a triangle moved more than margin/2 since the last build.
+  bool needs_rebuild(std::span<const double> x) const;
+
+  /// Candidate triangle pairs (i < j), sorted, without the same-body and the excluded pairs.
+  std::span<const IndexPair> pairs() const { return _pairs; }
+
+  /// Fixed boundaries: 4 numbers per segment (x0, y0, x1, y1) [m]; a segment's id is its index.
+  /// Segments do not enter the bin size. They take effect at the next build (needs_rebuild()
+  /// turns true).
+  void set_segments(std::span<const double> endpoints);
+  std::int32_t num_segments() const { return static_cast<std::int32_t>(_seg.size() / 4); }
+
+  /// Candidate (triangle, segment) pairs, sorted by triangle, then segment.
+  std::span<const IndexPair> segment_pairs() const { return _seg_pairs; }
+
+  /// Triangle pairs never to report, sorted strictly increasing with first < second. Applied at
+  /// once to the current candidates (no rebinning) and at every later build.
+  void set_excluded_pairs(std::span<const IndexPair> excluded);
+
+  const BroadPhaseStats& stats() const { return _stats; }
+  double margin() const { return _margin; }
+
+private:
+  struct Entry { // one triangle in bin order: what the pair loop reads, contiguous
+    Box2 box;
+    std::int32_t body;
+    std::int32_t id;
+  };
+
+  void compute_boxes(std::span<const std::int32_t> tri_nodes, std::span<const double> x);
+  void bin_dense();
+  void bin_hashed();
+  template <typename Coords, typename BinAt>
+  void find_pairs(Coords coords, BinAt bin_at);
+  void sort_pairs();
+  void apply_exclusions();
+  void find_segment_pairs();
+  template <typename Visit>
+  void walk_segment(double u0, double v0, double u1, double v1, Visit visit) const;
+  std::int32_t hashed_bin(std::int64_t ix, std::int64_t iy) const;
+
+  double _margin = 0.0;
+  BroadPhaseStats _stats;
+  bool _built = false;
+  bool _segments_changed = false;
+
+  // Per triangle, in input order.
+  std::vector<Box2> _box;
+  std::vector<std::int32_t> _bin_of; // compact bin index
+  std::vector<std::int32_t> _body_in;
+
+  // Bins: CSR offsets into _entry; bin coordinates of each compact bin (hashed layout).
+  std::vector<std::int32_t> _bin_offsets;
+  std::vector<Entry> _entry;
+  std::vector<std::int32_t> _bin_ix, _bin_iy;
+  std::vector<std::uint64_t> _hash_key;
+  std::vector<std::int32_t> _hash_val;
+  std::uint64_t _hash_mask = 0;
+
+  // Pairs: raw (unsorted) candidates, sort scratch, sorted candidates, filtered output.
+  std::vector<IndexPair> _raw, _scratch, _candidates, _pairs;
+  std::vector<std::int64_t> _count;
+  std::vector<IndexPair> _excluded;
+
+  // Segments and their pairs.
+  std::vector<double> _seg;
+  std::vector<IndexPair> _seg_raw, _seg_pairs;
+
+  // Reference positions of the triangles' nodes at the last build (for needs_rebuild).
+  std::vector<std::int32_t> _ref_nodes;
+  std::vector<double> _ref_x;
+  std::vector<std::uint8_t> _node_mark;
+  std::size_t _x_size = 0;
+};
+
+} // namespace rubble::contact
