@@ -567,6 +567,28 @@ TEST(BroadPhaseDegenerate, FarFromOrigin) {
   }
 }
 
+TEST(BroadPhaseDegenerate, ExtremeSpread) {
+  // Millimetre triangles in two groups 1e7 m apart: 1e10 bins of the natural size per axis. The
+  // bins grow to keep 2^30 per axis (still exact, hashed, and linear in memory).
+  rubble::Random rng(91);
+  Soup s;
+  for (int t = 0; t < 600; ++t) {
+    const double px = rng.uniform(0, 0.05) + (t % 2) * 1e7, py = rng.uniform(0, 0.05);
+    const auto a = add_node(s, px, py), b = add_node(s, px + 1e-3, py),
+               c = add_node(s, px, py + 1e-3);
+    s.tri.insert(s.tri.end(), {a, b, c});
+    s.body.push_back(t);
+  }
+  BroadPhase2D bp;
+  build(bp, s, 1e-4);
+  EXPECT_TRUE(bp.stats().hashed);
+  EXPECT_LE(bp.stats().nx, (std::int64_t{1} << 30) + 1);
+  EXPECT_LE(bp.stats().num_bins, s.num_tri());
+  const auto expected = brute_pairs(s, 1e-4);
+  EXPECT_GT(expected.size(), 50u);
+  EXPECT_EQ(as_vector(bp.pairs()), expected);
+}
+
 TEST(BroadPhaseDegenerate, BadInputIsRefused) {
   BroadPhase2D bp;
   const std::vector<double> x{0.0, 0.0, 1.0, 0.0, 0.0, 1.0};

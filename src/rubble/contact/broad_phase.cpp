@@ -104,6 +104,7 @@ void BroadPhase2D::build(std::span<const std::int32_t> tri_nodes, std::span<cons
   if (!(margin >= 0.0) || !std::isfinite(margin))
     throw InputError(cat("BroadPhase2D::build: the margin must be finite and >= 0, got ", margin));
 
+  _built = false; // until this build completes (a throw below leaves a state to rebuild)
   _margin = margin;
   _body_in.assign(tri_body.begin(), tri_body.end());
   compute_boxes(tri_nodes, x);
