@@ -1,0 +1,315 @@
+#pragma once
+// The constant-strain triangle (CST) in plane strain with large rigid motion
+// (thesis section 3.4, after Munjiza 2004; MECHANICS-NOTES section 1).
+//
+// Formulation (co-rotational, hyperelastic, objective):
+//   F = Ds Dm^-1,  Ds = [x1-x0, x2-x0],  Dm = [X1-X0, X2-X0]
+//   F = R U (closed-form polar decomposition, theta = atan2(F21-F12, F11+F22))
+//   E = U - I (Biot strain),  T = lambda tr(E) I + 2 mu E,  P = R T
+//   W = A0 (lambda/2 tr(E)^2 + mu E:E)      (strain energy per metre)
+//   viscous damping: L = Fdot F^-1, D = sym(L), sigma_v = eta D,
+//                    P_v = det(F) sigma_v F^-T
+//   nodal internal force f_a = -A0 (P + P_v) g_a, g_a the reference
+//   gradients of the shape functions (rows of Dm^-1; g_0 = -g_1 - g_2).
+// P = R T is exactly dW/dF (T commutes with U), so the elastic forces are
+// minus the gradient of W: energy is conserved by the elastic part, and a
+// rigid motion gives U = I, hence no strain, no stress, no force.
+//
+// Data are flat: 2 coordinates per node, 3 node ids per cell, 4 doubles of
+// Dm^-1 (row-major) and one reference area per cell. The kernel is a pure
+// inline function of one cell's data; the passes in cst.cpp gather, call it
+// and scatter, without allocating. Units: SI, forces per metre of
+// out-of-plane thickness [N/m], energies [J/m], powers [W/m].
+
+#include "rubble/fem/material.h"
+
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace rubble::fem {
+
+/// A cell is refused when its reference area is at most this fraction of its
+/// squared longest edge. An equilateral triangle has 0.43; 1e-10 only
+/// catches cells that are degenerate to round-off (collinear nodes), whose
+/// Dm^-1 would be meaningless, and inverted (clockwise) cells.
+inline constexpr double cst_degenerate_area_ratio = 1e-10;
+
+/// Per-cell constants of the reference configuration.
+struct CstGeometry {
+  std::vector<double> dm_inv; ///< Dm^-1 row-major, 4 per cell [1/m]
+  std::vector<double> area0;  ///< reference area A0 > 0, 1 per cell [m^2]
+  std::int32_t num_cells() const { return static_cast<std::int32_t>(area0.size()); }
+};
+
+/// Dm^-1 and A0 of every cell from reference coordinates X (2 per node) and
+/// cells (3 node ids per cell, counter-clockwise). Throws rubble::InputError
+/// for a node id out of range, or for a cell whose area is <= 1e-10 of its
+/// squared longest edge (degenerate or clockwise, i.e. inverted), naming the
+/// cell and its node coordinates.
+CstGeometry precompute_cst(std::span<const double> X, std::span<const std::int32_t> cells);
+
+namespace detail {
+
+/// A 2x2 matrix [xx xy; yx yy].
+struct Mat2 {
+  double xx, xy, yx, yy;
+};
+
+/// [p1-p0, p2-p0] Dm^-1 for p = 3 points (x: F; v: its rate Fdot).
+inline Mat2 edge_gradient(const double* p, const double* dm_inv) {
+  const double e1x = p[2] - p[0], e1y = p[3] - p[1];
+  const double e2x = p[4] - p[0], e2y = p[5] - p[1];
+  return {e1x * dm_inv[0] + e2x * dm_inv[2], e1x * dm_inv[1] + e2x * dm_inv[3],
+          e1y * dm_inv[0] + e2y * dm_inv[2], e1y * dm_inv[1] + e2y * dm_inv[3]};
+}
+
+/// Symmetric 2x2 tensor [xx xy; xy yy].
+struct Sym2 {
+  double xx, yy, xy;
+};
+
+/// Biot strain E = R^T F - I with R the rotation by (co, si) = (cos, sin)
+/// theta. U = R^T F is symmetric analytically for this theta; the average of
+/// the off-diagonal terms removes the round-off asymmetry.
+inline Sym2 biot_strain(const Mat2& F, double co, double si) {
+  return {co * F.xx + si * F.yx - 1.0, co * F.yy - si * F.xy - 1.0,
+          0.5 * (co * F.xy + si * F.yy - si * F.xx + co * F.yx)};
+}
+
+/// Biot stress T = lambda tr(E) I + 2 mu E.
+inline Sym2 biot_stress(const Sym2& e, const ElasticMaterial& m) {
+  const double lt = m.lambda * (e.xx + e.yy);
+  return {lt + 2.0 * m.mu * e.xx, lt + 2.0 * m.mu * e.yy, 2.0 * m.mu * e.xy};
+}
+
+/// P = R T.
+inline Mat2 rotate(const Sym2& t, double co, double si) {
+  return {co * t.xx - si * t.xy, co * t.xy - si * t.yy, si * t.xx + co * t.xy,
+          si * t.xy + co * t.yy};
+}
+
+/// Viscous first Piola stress P_v = det(F) eta D F^-T = eta D cof(F), with
+/// D = sym(Fdot adj(F)) / det(F) and cof(F) = det(F) F^-T = [F22 -F21; -F12 F11].
+inline Mat2 viscous_piola(const Mat2& F, const Mat2& Fd, double inv_J, double eta) {
+  // Fdot adj(F), adj(F) = [F22 -F12; -F21 F11]: L = that / det(F).
+  const double s = eta * inv_J;
+  const double dxx = s * (Fd.xx * F.yy - Fd.xy * F.yx);
+  const double dyy = s * (Fd.yy * F.xx - Fd.yx * F.xy);
+  const double dxy = 0.5 * s * ((Fd.xy * F.xx - Fd.xx * F.xy) + (Fd.yx * F.yy - Fd.yy * F.yx));
+  return {dxx * F.yy - dxy * F.xy, -dxx * F.yx + dxy * F.xx, dxy * F.yy - dyy * F.xy,
+          -dxy * F.yx + dyy * F.xx};
+}
+
+/// f_a = -A0 P g_a for the three nodes; g_1, g_2 are the rows of Dm^-1 and
+/// g_0 = -g_1 - g_2, so the forces sum to zero exactly in exact arithmetic.
+inline void nodal_forces(const Mat2& P, const double* dm_inv, double area0, double* f) {
+  const double f1x = -area0 * (P.xx * dm_inv[0] + P.xy * dm_inv[1]);
+  const double f1y = -area0 * (P.yx * dm_inv[0] + P.yy * dm_inv[1]);
+  const double f2x = -area0 * (P.xx * dm_inv[2] + P.xy * dm_inv[3]);
+  const double f2y = -area0 * (P.yx * dm_inv[2] + P.yy * dm_inv[3]);
+  f[0] = -f1x - f2x;
+  f[1] = -f1y - f2y;
+  f[2] = f1x;
+  f[3] = f1y;
+  f[4] = f2x;
+  f[5] = f2y;
+}
+
+/// The elastic-only forces of a cell with det F <= 0 (or NaN coordinates):
+/// off the hot path. The co-rotational stress is still defined when F is not
+/// a scaled reflection (r > 0) and pushes the cell back; the viscous term
+/// needs F^-1 and is left out. Forces are zero when r = 0 or NaN.
+inline void inverted_cell_forces(const Mat2& F, const double* dm_inv, double area0,
+                                 const ElasticMaterial& m, double* f) {
+  const double c = F.xx + F.yy, s = F.yx - F.xy;
+  const double r = std::sqrt(c * c + s * s);
+  if (!(r > 0.0) || !std::isfinite(r)) {
+    for (int i = 0; i < 6; ++i) f[i] = 0.0;
+    return;
+  }
+  const double co = c / r, si = s / r;
+  nodal_forces(rotate(biot_stress(biot_strain(F, co, si), m), co, si), dm_inv, area0, f);
+}
+
+} // namespace detail
+
+/// The CST kernel: internal forces f (3 nodes x 2, [N/m]) of one cell from
+/// its node positions x and velocities v (3 x 2 each), its Dm^-1 and A0, and
+/// its material. Returns det F: a value <= 0 (or NaN) means the cell is
+/// inverted, and then f holds only the elastic co-rotational force (finite,
+/// restoring) for the caller to report, not to trust.
+///
+/// One square root and one division per cell: cos and sin of theta come
+/// from (F11 + F22, F21 - F12) / r, and 1/r and 1/det F share one reciprocal.
+inline double cst_kernel(const double x[6], const double v[6], const double dm_inv[4], double area0,
+                         const ElasticMaterial& m, double f[6]) {
+  using namespace detail;
+  const Mat2 F = edge_gradient(x, dm_inv);
+  const double J = F.xx * F.yy - F.xy * F.yx;
+  if (!(J > 0.0)) [[unlikely]] {
+    inverted_cell_forces(F, dm_inv, area0, m, f);
+    return J;
+  }
+  // J > 0 implies r > 0: r = 0 needs F22 = -F11 and F12 = F21, so J <= 0.
+  const double c = F.xx + F.yy, s = F.yx - F.xy;
+  const double r = std::sqrt(c * c + s * s);
+  const double q = 1.0 / (r * J);
+  const double inv_r = J * q;
+  const double co = c * inv_r, si = s * inv_r;
+  Mat2 P = rotate(biot_stress(biot_strain(F, co, si), m), co, si);
+  if (m.eta > 0.0) {
+    const Mat2 Pv = viscous_piola(F, edge_gradient(v, dm_inv), r * q, m.eta);
+    P.xx += Pv.xx;
+    P.xy += Pv.xy;
+    P.yx += Pv.yx;
+    P.yy += Pv.yy;
+  }
+  nodal_forces(P, dm_inv, area0, f);
+  return J;
+}
+
+/// Strain energy A0 W(U) of one cell [J/m] (any F with r > 0, else 0).
+inline double cst_cell_strain_energy(const double x[6], const double dm_inv[4], double area0,
+                                     const ElasticMaterial& m) {
+  using namespace detail;
+  const Mat2 F = edge_gradient(x, dm_inv);
+  const double c = F.xx + F.yy, s = F.yx - F.xy;
+  const double r = std::sqrt(c * c + s * s);
+  if (!(r > 0.0)) return 0.0;
+  const Sym2 e = biot_strain(F, c / r, s / r);
+  const double tr = e.xx + e.yy;
+  return area0 *
+         (0.5 * m.lambda * tr * tr + m.mu * (e.xx * e.xx + e.yy * e.yy + 2.0 * e.xy * e.xy));
+}
+
+/// Rate of viscous dissipation A sigma_v:D = A eta D:D of one cell [W/m],
+/// A = det(F) A0 the current area (0 for an inverted cell).
+inline double cst_cell_damping_power(const double x[6], const double v[6], const double dm_inv[4],
+                                     double area0, const ElasticMaterial& m) {
+  using namespace detail;
+  const Mat2 F = edge_gradient(x, dm_inv);
+  const double J = F.xx * F.yy - F.xy * F.yx;
+  if (!(J > 0.0)) return 0.0;
+  const Mat2 Fd = edge_gradient(v, dm_inv);
+  const double dxx = (Fd.xx * F.yy - Fd.xy * F.yx) / J;
+  const double dyy = (Fd.yy * F.xx - Fd.yx * F.xy) / J;
+  const double dxy = 0.5 * ((Fd.xy * F.xx - Fd.xx * F.xy) + (Fd.yx * F.yy - Fd.yy * F.yx)) / J;
+  return J * area0 * m.eta * (dxx * dxx + dyy * dyy + 2.0 * dxy * dxy);
+}
+
+/// Number of values cst_cauchy_stress writes per cell.
+inline constexpr int cst_stress_size = 5;
+
+/// Cauchy stress of one cell, sigma = (P + P_v) F^T / det F, as
+/// {sigma_xx, sigma_yy, sigma_xy, sigma_zz, von Mises} [Pa]. In plane strain
+/// the out-of-plane Biot stress is lambda tr(E) and the rotation leaves z
+/// alone, so sigma_zz = lambda tr(E) / det F (the viscous stress has no zz
+/// part: D_zz = 0). v == nullptr leaves out the viscous stress. An inverted
+/// cell gets NaN.
+inline void cst_cell_cauchy_stress(const double x[6], const double* v, const double dm_inv[4],
+                                   const ElasticMaterial& m, double out[5]) {
+  using namespace detail;
+  const Mat2 F = edge_gradient(x, dm_inv);
+  const double J = F.xx * F.yy - F.xy * F.yx;
+  if (!(J > 0.0)) {
+    for (int i = 0; i < cst_stress_size; ++i) out[i] = std::nan("");
+    return;
+  }
+  const double c = F.xx + F.yy, s = F.yx - F.xy;
+  const double r = std::sqrt(c * c + s * s);
+  const double co = c / r, si = s / r;
+  const Sym2 e = biot_strain(F, co, si);
+  const Sym2 t = biot_stress(e, m);
+  const Mat2 P = rotate(t, co, si);
+  // sigma = P F^T / J, symmetric analytically (R T U R^T with T U = U T).
+  double sxx = (P.xx * F.xx + P.xy * F.xy) / J;
+  double syy = (P.yx * F.yx + P.yy * F.yy) / J;
+  double sxy = 0.5 * ((P.xx * F.yx + P.xy * F.yy) + (P.yx * F.xx + P.yy * F.xy)) / J;
+  if (v != nullptr && m.eta > 0.0) {
+    const Mat2 Fd = edge_gradient(v, dm_inv);
+    sxx += m.eta * (Fd.xx * F.yy - Fd.xy * F.yx) / J;
+    syy += m.eta * (Fd.yy * F.xx - Fd.yx * F.xy) / J;
+    sxy += m.eta * 0.5 * ((Fd.xy * F.xx - Fd.xx * F.xy) + (Fd.yx * F.yy - Fd.yy * F.yx)) / J;
+  }
+  const double szz = m.lambda * (e.xx + e.yy) / J;
+  out[0] = sxx;
+  out[1] = syy;
+  out[2] = sxy;
+  out[3] = szz;
+  out[4] = std::sqrt(
+      0.5 * ((sxx - syy) * (sxx - syy) + (syy - szz) * (syy - szz) + (szz - sxx) * (szz - sxx)) +
+      3.0 * sxy * sxy);
+}
+
+// ---------------------------------------------------------------------------
+// Passes over cells. Common arguments: cells (3 node ids per cell),
+// cell_material (material index per cell), materials, and node fields with
+// 2 values per node (x current positions [m], v velocities [m/s]).
+
+/// Adds the internal forces of every cell into f (2 per node) [N/m].
+/// Returns -1, or the id of the first cell found inverted (det F <= 0 or
+/// NaN); the loop always completes, so f stays finite for the caller to save.
+std::int32_t cst_internal_forces(const CstGeometry& geometry, std::span<const std::int32_t> cells,
+                                 std::span<const std::int32_t> cell_material,
+                                 std::span<const ElasticMaterial> materials,
+                                 std::span<const double> x, std::span<const double> v,
+                                 std::span<double> f);
+
+/// The same over a subset of cells (ids into cells: the deformable ones).
+std::int32_t cst_internal_forces(const CstGeometry& geometry, std::span<const std::int32_t> cells,
+                                 std::span<const std::int32_t> cell_material,
+                                 std::span<const ElasticMaterial> materials,
+                                 std::span<const std::int32_t> subset, std::span<const double> x,
+                                 std::span<const double> v, std::span<double> f);
+
+/// Elastic strain energy, sum of A0 W(U) [J/m].
+double cst_strain_energy(const CstGeometry& geometry, std::span<const std::int32_t> cells,
+                         std::span<const std::int32_t> cell_material,
+                         std::span<const ElasticMaterial> materials, std::span<const double> x);
+
+/// Rate of viscous dissipation, sum of A sigma_v:D [W/m] (>= 0): the power
+/// that the viscous forces take out of the kinetic energy.
+double cst_damping_power(const CstGeometry& geometry, std::span<const std::int32_t> cells,
+                         std::span<const std::int32_t> cell_material,
+                         std::span<const ElasticMaterial> materials, std::span<const double> x,
+                         std::span<const double> v);
+
+/// Cauchy stress per cell, cst_stress_size (5) values per cell into stress:
+/// sigma_xx, sigma_yy, sigma_xy, sigma_zz, von Mises [Pa]. An empty v gives
+/// the elastic stress only.
+void cst_cauchy_stress(const CstGeometry& geometry, std::span<const std::int32_t> cells,
+                       std::span<const std::int32_t> cell_material,
+                       std::span<const ElasticMaterial> materials, std::span<const double> x,
+                       std::span<const double> v, std::span<double> stress);
+
+/// Lumped (row-sum) mass: rho A0 / 3 to each node of each cell [kg/m],
+/// 1 value per node.
+std::vector<double> lumped_mass(const CstGeometry& geometry, std::span<const std::int32_t> cells,
+                                std::span<const std::int32_t> cell_material,
+                                std::span<const ElasticMaterial> materials, std::int32_t num_nodes);
+
+/// The critical time step of the element pass and the cell that sets it.
+struct StableStep {
+  double dt;         ///< [s]; +inf when there are no cells
+  std::int32_t cell; ///< -1 when there are no cells
+};
+
+/// dt_crit = min over cells of (h_min / c_p) (sqrt(1 + xi^2) - xi), h_min
+/// the smallest altitude of the cell in the configuration x (use the
+/// reference X for the initial estimate), c_p the P-wave speed and
+/// xi = eta / (rho c_p h_min) the damping ratio of the cell's highest mode.
+/// A cell with area <= 0 in x gives dt = 0.
+///
+/// This is an estimate, not a bound: the exact limit 2 / omega_max of a free
+/// cell with lumped mass (which bounds any mesh, and which a one-cell body
+/// reaches) is down to (2/3) sqrt((lambda + 2 mu) / (lambda + mu)) of it, the
+/// uniform dilatation of an equilateral cell: 0.79 at nu = 0.3, 2/3 as
+/// nu -> 0.5, and never below 2/3 (tests/unit/test_cst.cpp). The stepper's
+/// safety factor must therefore be at most 2/3.
+StableStep cst_stable_step(std::span<const double> x, std::span<const std::int32_t> cells,
+                           std::span<const std::int32_t> cell_material,
+                           std::span<const ElasticMaterial> materials);
+
+} // namespace rubble::fem
