@@ -1,0 +1,113 @@
+#pragma once
+// File helpers shared by rubble's writers (no thesis equation: this is the
+// plumbing that makes the outputs of a run survive the run being killed).
+//
+// write_file_atomic writes a temporary file next to the target and renames it
+// over the target, so a reader (or a run killed mid-write) sees either the old
+// or the new file, never half of one. rename(2) is atomic within one file
+// system, hence the temporary in the same directory. There is no fsync: the
+// guarantee is against a killed process, not against a power cut, and an
+// fsync per output frame costs milliseconds on network file systems.
+//
+// Every file-system failure throws rubble::InputError naming the path and the
+// reason: the user can fix it (a path, permissions, a full disk).
+
+#include "rubble/common/error.h"
+#include "rubble/common/format.h"
+
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <system_error>
+
+namespace rubble::io {
+
+/// "cannot <what> '<path>': <reason>" as an InputError.
+inline InputError file_error(std::string_view what, const std::filesystem::path& path,
+                             std::string_view reason) {
+  return InputError(cat("cannot ", what, " '", path.string(), "': ", reason));
+}
+
+namespace detail {
+
+/// A fresh name for a temporary next to `target`: hidden, unique within the
+/// process by a counter and across processes by the clock (the exclusive
+/// open below retries on the rare collision).
+inline std::filesystem::path temp_name(const std::filesystem::path& target) {
+  static std::atomic<unsigned long> counter{0};
+  const auto ticks = std::chrono::steady_clock::now().time_since_epoch().count();
+  return target.parent_path() /
+         cat(".", target.filename().string(), ".", counter++, "-", ticks, ".tmp");
+}
+
+} // namespace detail
+
+/// Writes `content` to `path` through a temporary file and an atomic rename.
+/// The directory must exist. On failure the target is left untouched and the
+/// temporary is removed.
+inline void write_file_atomic(const std::filesystem::path& path, std::string_view content) {
+  std::filesystem::path tmp;
+  std::FILE* f = nullptr;
+  for (int attempt = 0; attempt < 100 && f == nullptr; ++attempt) {
+    tmp = detail::temp_name(path);
+    // "x": exclusive create (C11), so two writers never share a temporary.
+    f = std::fopen(tmp.c_str(), "wbx");
+    if (f == nullptr && errno != EEXIST) throw file_error("write", path, std::strerror(errno));
+  }
+  if (f == nullptr) throw file_error("write", path, "no free temporary file name");
+  const bool wrote = std::fwrite(content.data(), 1, content.size(), f) == content.size();
+  const int write_errno = errno;
+  const bool closed = std::fclose(f) == 0;
+  const int close_errno = errno;
+  if (!wrote || !closed) {
+    std::remove(tmp.c_str());
+    throw file_error("write", path, std::strerror(wrote ? close_errno : write_errno));
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw file_error("write", path, ec.message());
+  }
+}
+
+/// Creates `dir` and its parents if needed and checks that files can be
+/// created in it (by creating and removing a probe file: permission bits do
+/// not tell the whole story on read-only or network mounts, or for root).
+inline void ensure_directory(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw file_error("create the directory", dir, ec.message());
+  if (!std::filesystem::is_directory(dir, ec))
+    throw file_error("use the directory", dir, "it exists and is not a directory");
+  const auto probe = detail::temp_name(dir / "write-probe");
+  std::FILE* f = std::fopen(probe.c_str(), "wbx");
+  if (f == nullptr) throw file_error("write into the directory", dir, std::strerror(errno));
+  std::fclose(f);
+  std::remove(probe.c_str());
+}
+
+/// Names of output quantities carry their unit in brackets at the end
+/// ("F_I [N/m]", "damage [-]"), and avoid the characters that would need
+/// quoting in CSV headers or XML attributes. Throws std::invalid_argument:
+/// names come from code, so a bad one is a programming error.
+inline void check_quantity_name(std::string_view name, std::string_view what) {
+  const auto open = name.rfind(" [");
+  if (name.size() < 4 || open == std::string_view::npos || open == 0 || name.back() != ']' ||
+      open + 3 > name.size() - 1)
+    throw std::invalid_argument(
+        cat(what, " '", name, "': the name must end with its unit in brackets, e.g. 'F [N]'"));
+  for (char c : name)
+    if (static_cast<unsigned char>(c) < 0x20 || c == ',' || c == '"' || c == '&' || c == '<' ||
+        c == '>')
+      throw std::invalid_argument(
+          cat(what, " '", name, "': control characters and , \" & < > are not allowed"));
+}
+
+} // namespace rubble::io
