@@ -8,6 +8,10 @@ target_link_libraries(rubble_unit_tests PRIVATE rubble GTest::gtest GTest::gmock
 target_compile_definitions(rubble_unit_tests PRIVATE
   RUBBLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" RUBBLE_BINARY="$<TARGET_FILE:rubble_cli>")
 add_dependencies(rubble_unit_tests rubble_cli)
+# test_io.cpp reads history files back with the HDF5 C API itself rather
+# than through rubble's reader (rubble links HDF5 privately).
+target_include_directories(rubble_unit_tests SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_link_libraries(rubble_unit_tests PRIVATE ${HDF5_C_LIBRARIES})
 gtest_discover_tests(rubble_unit_tests
   PROPERTIES LABELS unit
   DISCOVERY_MODE PRE_TEST
