@@ -840,6 +840,25 @@ TEST(IoFs, WriteFileAtomicReplaces) {
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"a.txt"});
 }
 
+TEST(IoFs, AtomicFileRemovesUncommittedTemporary) {
+  TempDir dir;
+  const auto file = dir / "a.txt";
+  {
+    io::AtomicFile out(file);
+    EXPECT_TRUE(fs::exists(out.temp()));
+    EXPECT_EQ(out.temp().parent_path(), dir.path()) << "rename is atomic within a directory";
+  } // e.g. the writer threw
+  EXPECT_TRUE(dir.entries().empty());
+  {
+    io::AtomicFile out(file);
+    std::ofstream(out.temp()) << "done";
+    EXPECT_FALSE(fs::exists(file)) << "visible before commit";
+    out.commit();
+  }
+  EXPECT_EQ(read_text(file), "done");
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"a.txt"});
+}
+
 TEST(IoFs, EnsureDirectory) {
   TempDir dir;
   const auto nested = dir / "a" / "b" / "c";

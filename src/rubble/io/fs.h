@@ -48,33 +48,60 @@ inline std::filesystem::path temp_name(const std::filesystem::path& target) {
 
 } // namespace detail
 
+/// A file written under a temporary name next to its target and renamed
+/// over the target by commit(); destroyed uncommitted, it removes the
+/// temporary. For writers that want a file name (VTK); write_file_atomic
+/// below is the simple form for text in memory.
+class AtomicFile {
+public:
+  /// Creates the empty temporary (exclusive create: two writers never share
+  /// one). The directory must exist.
+  explicit AtomicFile(std::filesystem::path target) : _target(std::move(target)) {
+    for (int attempt = 0; attempt < 100; ++attempt) {
+      auto tmp = detail::temp_name(_target);
+      if (std::FILE* f = std::fopen(tmp.c_str(), "wbx")) {
+        std::fclose(f);
+        _temp = std::move(tmp);
+        return;
+      }
+      if (errno != EEXIST) throw file_error("write", _target, std::strerror(errno));
+    }
+    throw file_error("write", _target, "no free temporary file name");
+  }
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  ~AtomicFile() {
+    if (!_temp.empty()) std::remove(_temp.c_str());
+  }
+
+  const std::filesystem::path& target() const { return _target; }
+  const std::filesystem::path& temp() const { return _temp; }
+
+  /// Renames the temporary over the target.
+  void commit() {
+    std::error_code ec;
+    std::filesystem::rename(_temp, _target, ec);
+    if (ec) throw file_error("write", _target, ec.message());
+    _temp.clear();
+  }
+
+private:
+  std::filesystem::path _target, _temp;
+};
+
 /// Writes `content` to `path` through a temporary file and an atomic rename.
 /// The directory must exist. On failure the target is left untouched and the
 /// temporary is removed.
 inline void write_file_atomic(const std::filesystem::path& path, std::string_view content) {
-  std::filesystem::path tmp;
-  std::FILE* f = nullptr;
-  for (int attempt = 0; attempt < 100 && f == nullptr; ++attempt) {
-    tmp = detail::temp_name(path);
-    // "x": exclusive create (C11), so two writers never share a temporary.
-    f = std::fopen(tmp.c_str(), "wbx");
-    if (f == nullptr && errno != EEXIST) throw file_error("write", path, std::strerror(errno));
-  }
-  if (f == nullptr) throw file_error("write", path, "no free temporary file name");
+  AtomicFile out(path);
+  std::FILE* f = std::fopen(out.temp().c_str(), "wb");
+  if (f == nullptr) throw file_error("write", path, std::strerror(errno));
   const bool wrote = std::fwrite(content.data(), 1, content.size(), f) == content.size();
   const int write_errno = errno;
-  const bool closed = std::fclose(f) == 0;
-  const int close_errno = errno;
-  if (!wrote || !closed) {
-    std::remove(tmp.c_str());
-    throw file_error("write", path, std::strerror(wrote ? close_errno : write_errno));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw file_error("write", path, ec.message());
-  }
+  // fclose is where buffered data reach the kernel: its failure counts too.
+  if (std::fclose(f) != 0 || !wrote)
+    throw file_error("write", path, std::strerror(wrote ? errno : write_errno));
+  out.commit();
 }
 
 /// Creates `dir` and its parents if needed and checks that files can be

@@ -5,8 +5,9 @@
 // state the mechanics of chapter 3 computes.
 //
 // Files are written with VTK's own vtkXMLUnstructuredGridWriter (binary
-// appended data, zlib compressed, 64-bit headers) into memory and then to
-// disk with write_file_atomic, so that a .pvd never points at half a frame.
+// appended data, zlib compressed, 64-bit headers) under a temporary name and
+// renamed into place (io::AtomicFile), so that a .pvd never points at half a
+// frame.
 //
 // Cell types: tri3 -> VTK_TRIANGLE, tri6 -> VTK_QUADRATIC_TRIANGLE, tet4 ->
 // VTK_TETRA. rubble's node orders already are VTK's (tri6: corners
