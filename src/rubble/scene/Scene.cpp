@@ -118,11 +118,25 @@ Scene parse_scene(const std::string& text, const std::string& source,
     for (const auto& name : r.keys()) {
       Reader m = r.table(name);
       MaterialSpec spec;
-      spec.density = m.number("density", std::nullopt, Range::open_closed(0, 1e5), "kg/m^3");
-      spec.young = m.number("young", std::nullopt, Range::positive(), "Pa");
+      spec.motion = m.string("motion", std::string("free"));
+      if (spec.motion != "free" && spec.motion != "fixed" && spec.motion != "velocity")
+        throw InputError(cat(m.where("motion"), ": must be \"free\", \"fixed\" or \"velocity\", not \"",
+                             spec.motion, "\""));
+      // Prescribed bodies need no material data: their motion is given.
+      const bool p = spec.prescribed();
+      spec.density = m.number("density", p ? std::optional<double>(1000.0) : std::nullopt,
+                              Range::open_closed(0, 1e5), "kg/m^3");
+      spec.young = m.number("young", p ? std::optional<double>(1e9) : std::nullopt, Range::positive(), "Pa");
       spec.poisson = m.number("poisson", 0.3, {-1, 0.5, true, true}, "-");
       spec.viscosity = m.number("viscosity", 0.0, Range::non_negative(), "Pa s");
       spec.rigid = m.boolean("rigid", false);
+      if (spec.motion == "velocity") {
+        const auto v = m.vector("velocity", 2, "m/s");
+        spec.velocity[0] = v[0];
+        spec.velocity[1] = v[1];
+      } else if (m.has("velocity")) {
+        throw InputError(cat(m.where("velocity"), ": only for motion = \"velocity\""));
+      }
       m.finish();
       s.materials[name] = spec;
     }
@@ -138,6 +152,27 @@ Scene parse_scene(const std::string& text, const std::string& source,
     r.finish();
   }
   {
+    Reader r = top.table("contact");
+    s.contact.penalty = r.number("penalty", 0.0, Range::non_negative(), "Pa");
+    s.contact.friction = r.number("friction", 0.3, Range::non_negative(), "-");
+    s.contact.v_reg = r.number("v_reg", 1e-4, Range::positive(), "m/s");
+    s.contact.damping = r.number("damping", 0.0, Range::non_negative(), "N s/m^4");
+    s.contact.margin = r.number("margin", 0.0, Range::non_negative(), "m");
+    r.finish();
+  }
+  {
+    Reader r = top.table("settle");
+    s.settle.enabled = r.boolean("enabled", false);
+    s.settle.ramp = r.number("ramp", 1.0, Range::positive(), "s");
+    s.settle.max_duration = r.number("max_duration", 10.0, Range::positive(), "s");
+    s.settle.damping = r.number("damping", 0.0, Range::non_negative(), "1/s");
+    s.settle.kinetic_threshold = r.number("kinetic_threshold", 1e-3, Range::positive(), "J/m");
+    if (s.settle.max_duration < s.settle.ramp)
+      throw InputError(cat(r.where("max_duration"), " = ", s.settle.max_duration,
+                           " s is shorter than settle.ramp = ", s.settle.ramp, " s"));
+    r.finish();
+  }
+  {
     Reader r = top.table("environment");
     s.environment.gravity = r.number("gravity", 9.81, Range::non_negative(), "m/s^2");
     s.environment.water = r.boolean("water", false);
@@ -150,9 +185,9 @@ Scene parse_scene(const std::string& text, const std::string& source,
     s.output.dir = resolve_path(r.string("dir", cat("runs/", s.name)), std::filesystem::current_path());
     s.output.interval = r.number("interval", 0.0, Range::non_negative(), "s");
     s.output.history_interval = r.number("history_interval", 0.0, Range::non_negative(), "s");
+    s.output.checkpoint_interval = r.number("checkpoint_interval", 0.0, Range::non_negative(), "s");
     s.output.vtk = r.boolean("vtk", true);
-    s.output.csv = r.boolean("csv", true);
-    s.output.hdf5 = r.boolean("hdf5", true);
+    s.output.progress_interval = r.number("progress_interval", 2.0, Range::positive(), "s");
     r.finish();
   }
   top.finish();

@@ -24,6 +24,27 @@ struct MaterialSpec {
   double poisson = 0;   ///< Poisson's ratio [-]
   double viscosity = 0; ///< viscous damping coefficient eta [Pa s]
   bool rigid = false;   ///< rigid block (2D DEM): no element pass
+  /// "free" (moves under the forces), "fixed" or "velocity" (prescribed:
+  /// walls, floors, indentors; the contact force on them is recorded).
+  std::string motion = "free";
+  double velocity[2] = {0, 0}; ///< prescribed velocity [m/s] for motion = "velocity"
+  bool prescribed() const { return motion != "free"; }
+};
+
+struct ContactSpec {
+  double penalty = 0;     ///< s [Pa]; 0 = 10 x the largest Young's modulus
+  double friction = 0.3;  ///< Coulomb mu [-]
+  double v_reg = 1e-4;    ///< friction regularisation velocity [m/s]
+  double damping = 0;     ///< Eq. 3.3 c [N s/m^4], for pairs with a rigid block
+  double margin = 0;      ///< broad-phase margin [m]; 0 = a quarter of the mean surface edge
+};
+
+struct SettleSpec {
+  bool enabled = false;
+  double ramp = 1.0;          ///< time over which gravity and buoyancy ramp in [s]
+  double max_duration = 10.0; ///< the settling phase ends at the latest here [s]
+  double damping = 0.0;       ///< mass-proportional damping rate [1/s]; 0 = 2 / ramp
+  double kinetic_threshold = 1e-3; ///< ends when E_kin [J/m] falls below this (after the ramp)
 };
 
 struct TimeSpec {
@@ -43,8 +64,10 @@ struct EnvironmentSpec {
 struct OutputSpec {
   std::filesystem::path dir; ///< run directory
   double interval = 0;       ///< snapshot interval in simulated time [s]; 0 = start and end only
-  double history_interval = 0; ///< history record interval [s]; 0 = every snapshot
-  bool vtk = true, csv = true, hdf5 = true;
+  double history_interval = 0; ///< history record interval [s]; 0 = 1/100 of the duration
+  double checkpoint_interval = 0; ///< [s]; 0 = only at the end and on a stop request
+  bool vtk = true;
+  double progress_interval = 2.0; ///< wall-clock seconds between progress lines
 };
 
 struct Scene {
@@ -55,6 +78,8 @@ struct Scene {
   MeshSpec mesh;
   std::map<std::string, MaterialSpec> materials;
   TimeSpec time;
+  ContactSpec contact;
+  SettleSpec settle;
   EnvironmentSpec environment;
   OutputSpec output;
 

@@ -118,6 +118,27 @@ bool Reader::boolean(const std::string& key, std::optional<bool> fallback) {
   return v;
 }
 
+std::vector<double> Reader::vector(const std::string& key, std::size_t n, const char* unit) {
+  const toml::node* node = get(key);
+  if (!node) throw InputError(cat(where(key), " [", unit, "] is required (an array of ", n, " numbers)"));
+  const toml::array* a = node->as_array();
+  if (!a || a->size() != n)
+    throw InputError(cat(where(key), ": expected an array of ", n, " numbers [", unit, "]"));
+  std::vector<double> out;
+  toml::array resolved;
+  for (const auto& e : *a) {
+    double v;
+    if (auto f = e.value_exact<double>()) v = *f;
+    else if (auto i = e.value_exact<std::int64_t>()) v = static_cast<double>(*i);
+    else throw InputError(cat(where(key), ": expected an array of ", n, " numbers [", unit, "], got ", type_name(e)));
+    if (!std::isfinite(v)) throw InputError(cat(where(key), ": values must be finite"));
+    out.push_back(v);
+    resolved.push_back(v);
+  }
+  _resolved.insert_or_assign(key, std::move(resolved));
+  return out;
+}
+
 Reader Reader::table(const std::string& key) {
   static const toml::table empty;
   const toml::node* n = get(key);

@@ -44,6 +44,8 @@ public:
                        std::int64_t lo, std::int64_t hi);
   std::string string(const std::string& key, std::optional<std::string> fallback);
   bool boolean(const std::string& key, std::optional<bool> fallback);
+  /// A required array of exactly n numbers (e.g. a velocity [vx, vy]).
+  std::vector<double> vector(const std::string& key, std::size_t n, const char* unit);
   bool has(const std::string& key) const { return _table.contains(key); }
 
   /// A sub-table; an absent one reads as empty (all defaults).

@@ -2,24 +2,355 @@
 
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
+#include "rubble/io/checkpoint.h"
+#include "rubble/io/fs.h"
+#include "rubble/io/history.h"
+#include "rubble/io/json.h"
+#include "rubble/io/vtk.h"
 #include "rubble/scene/build.h"
+#include "rubble/solve/model2d.h"
 
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
 #include <fstream>
 #include <ostream>
 
 namespace rubble::solve {
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop = true; }
+
+// Installs SIGINT/SIGTERM handlers for the run's lifetime: a stop request
+// ends the run at the next step with a checkpoint.
+class StopHandler {
+public:
+  StopHandler() {
+    g_stop = false;
+    _int = std::signal(SIGINT, on_signal);
+    _term = std::signal(SIGTERM, on_signal);
+  }
+  StopHandler(const StopHandler&) = delete;
+  StopHandler& operator=(const StopHandler&) = delete;
+  ~StopHandler() {
+    std::signal(SIGINT, _int);
+    std::signal(SIGTERM, _term);
+  }
+
+private:
+  void (*_int)(int);
+  void (*_term)(int);
+};
+
+} // namespace
+
+void request_stop() { g_stop = true; }
+
+ModelSetup model_setup(const scene::Scene& s, const mesh::Mesh& mesh) {
+  ModelSetup m;
+  double max_young = 0;
+  for (const auto& name : mesh.material_names()) {
+    const auto& spec = s.materials.at(name);
+    m.materials.push_back(fem::plane_strain(spec.young, spec.poisson, spec.viscosity, spec.density));
+    m.kind.push_back(spec.prescribed() ? BodyKind::prescribed
+                     : spec.rigid      ? BodyKind::rigid
+                                       : BodyKind::deformable);
+    m.velocity.push_back({spec.motion == "velocity" ? spec.velocity[0] : 0.0,
+                          spec.motion == "velocity" ? spec.velocity[1] : 0.0});
+    if (!spec.prescribed()) max_young = std::max(max_young, spec.young);
+  }
+  m.penalty = s.contact.penalty > 0 ? s.contact.penalty : 10 * max_young;
+  m.friction = s.contact.friction;
+  m.v_reg = s.contact.v_reg;
+  m.contact_damping = s.contact.damping;
+  m.margin = s.contact.margin;
+  m.gravity = s.environment.gravity;
+  m.water = s.environment.water;
+  m.water_density = s.environment.water_density;
+  m.water_level = s.environment.water_level;
+  return m;
+}
+
+namespace {
+
+io::Checkpoint to_checkpoint(const Model2D::Snapshot& s, const std::string& phase) {
+  io::Checkpoint c;
+  c.reals["x"] = s.x;
+  c.reals["v"] = s.v;
+  c.reals["rigid"] = s.rigid;
+  const Energies& e = s.energy;
+  c.reals["scalars"] = {s.time,       e.kinetic,  e.strain,     e.contact, e.gravity, e.buoyancy,
+                        e.work_in,    e.dissipated, e.residual, s.energy0};
+  c.integers["counters"] = {s.steps, s.energy0_set ? 1 : 0};
+  c.strings["phase"] = phase;
+  return c;
+}
+
+Model2D::Snapshot from_checkpoint(const io::Checkpoint& c, const std::filesystem::path& file) {
+  auto need = [&](const char* name) -> const std::vector<double>& {
+    auto it = c.reals.find(name);
+    if (it == c.reals.end()) throw InputError(cat(file.string(), ": checkpoint has no '", name, "'"));
+    return it->second;
+  };
+  const auto& sc = need("scalars");
+  auto it = c.integers.find("counters");
+  if (sc.size() != 10 || it == c.integers.end() || it->second.size() != 2)
+    throw InputError(cat(file.string(), ": not a rubble 2D checkpoint"));
+  Model2D::Snapshot s;
+  s.time = sc[0];
+  s.energy = {sc[1], sc[2], sc[3], sc[4], sc[5], sc[6], sc[7], sc[8]};
+  s.energy0 = sc[9];
+  s.steps = it->second[0];
+  s.energy0_set = it->second[1] != 0;
+  s.x = need("x");
+  s.v = need("v");
+  s.rigid = need("rigid");
+  return s;
+}
+
+std::string hms(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const auto t = static_cast<long>(seconds + 0.5);
+  return t >= 3600 ? cat(t / 3600, "h", (t % 3600) / 60, "m") : t >= 60 ? cat(t / 60, "m", t % 60, "s") : cat(t, "s");
+}
+
+} // namespace
 
 RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostream& log) {
+  using clock = std::chrono::steady_clock;
+  const auto wall0 = clock::now();
   RunResult result;
   result.dir = s.output.dir;
-  std::error_code ec;
-  std::filesystem::create_directories(result.dir, ec);
-  if (ec) throw InputError(cat(result.dir.string(), ": cannot create the run directory: ", ec.message()));
-  std::ofstream(result.dir / "scene.toml") << s.resolved_toml;
-  const auto mesh = scene::build_mesh(s, result.dir);
-  if (!options.quiet)
-    log << "scene " << s.name << ": " << mesh.num_bodies() << " bodies, " << mesh.num_cells()
-        << " cells, " << mesh.bonds().size() << " bond facets\n";
+  io::ensure_directory(result.dir);
+  const bool resume = !options.resume.empty();
+  if (!resume) io::write_file_atomic(result.dir / "scene.toml", s.resolved_toml);
+  const auto mesh = scene::build_mesh(s, resume ? std::filesystem::path() : result.dir);
+  Model2D model(mesh, model_setup(s, mesh));
+
+  // Time step: the scene's, or the safety factor times the stable limit.
+  const StepLimits lim = model.step_limits();
+  const double limit = lim.limit();
+  double dt = s.time.dt > 0 ? s.time.dt : s.time.safety * limit;
+  if (!std::isfinite(dt) || dt <= 0)
+    throw InputError(cat(s.source, ": no stable time step can be computed (no deformable cells and no "
+                                   "contact): set time.dt"));
+  if (s.time.dt > limit && !s.time.allow_unstable)
+    throw InputError(cat(s.source, ": key 'time.dt' = ", s.time.dt, " s is above the stable limit ", limit,
+                         " s (element limit ", lim.element, " s",
+                         lim.element_cell >= 0 ? cat(" set by cell ", lim.element_cell) : std::string(),
+                         ", contact limit ", lim.contact, " s); lower it, or set time.allow_unstable = true "
+                         "for a stability study"));
+  const double settle_time = s.settle.enabled ? s.settle.max_duration : 0.0;
+  const double total = s.time.duration;
+  const auto estimate = static_cast<std::int64_t>(std::ceil((total + settle_time) / dt));
+  if (!options.quiet) {
+    log << "scene " << s.name << ": " << mesh.num_bodies() << " bodies, " << mesh.num_cells() << " cells, "
+        << mesh.bonds().size() << " bond facets\n"
+        << "passes: " << model.describe_passes() << "\n"
+        << "time step " << fmt_g(dt) << " s (limit " << fmt_g(limit) << " s: element " << fmt_g(lim.element)
+        << ", contact " << fmt_g(lim.contact) << "), about " << estimate << " steps\n";
+  }
+
+  // Outputs.
+  std::vector<std::string> columns = {"t [s]",          "step [-]",      "phase [-]",      "E_kin [J/m]",
+                                      "E_strain [J/m]", "E_contact [J/m]", "E_grav [J/m]", "E_buoy [J/m]",
+                                      "W_in [J/m]",     "E_diss [J/m]",  "E_residual [J/m]", "overlap_max [-]",
+                                      "contacts [-]"};
+  std::vector<std::int32_t> force_materials;
+  for (std::size_t m = 0; m < mesh.material_names().size(); ++m)
+    if (s.materials.at(mesh.material_names()[m]).prescribed()) {
+      force_materials.push_back(static_cast<std::int32_t>(m));
+      columns.push_back(cat("F_", mesh.material_names()[m], "_x [N/m]"));
+      columns.push_back(cat("F_", mesh.material_names()[m], "_y [N/m]"));
+    }
+  double phase = s.settle.enabled ? 0.0 : 1.0; // 0 settling, 1 test
+  double t_offset = 0;                          // simulated time of the test phase's start
+  if (resume) {
+    const auto cp = io::read_checkpoint(options.resume);
+    model.restore(from_checkpoint(cp, options.resume));
+    auto it = cp.strings.find("phase");
+    phase = it != cp.strings.end() && it->second == "settle" ? 0.0 : 1.0;
+  }
+  const std::filesystem::path pvd_path = result.dir / "rubble.pvd";
+  std::unique_ptr<io::PvdSeries> pvd;
+  if (s.output.vtk) {
+    io::ensure_directory(result.dir / "vtk");
+    pvd = std::make_unique<io::PvdSeries>(resume ? io::PvdSeries::resume(pvd_path, model.time() + 0.5 * dt)
+                                                 : io::PvdSeries(pvd_path));
+  }
+  io::HistoryMetadata meta{s.seed, s.name};
+  io::HistoryWriter history = resume ? io::HistoryWriter::resume(result.dir / "history", columns,
+                                                                 model.time() + 0.5 * dt)
+                                     : io::HistoryWriter(result.dir / "history", columns, meta);
+
+  std::int64_t frame = pvd ? static_cast<std::int64_t>(pvd->entries().size()) : 0;
+  auto write_frame = [&](double t) {
+    if (!pvd) return;
+    const auto n = mesh.num_nodes();
+    std::vector<double> x3(3 * static_cast<std::size_t>(n), 0.0), v3(x3.size(), 0.0);
+    for (std::int32_t i = 0; i < n; ++i)
+      for (int d = 0; d < 2; ++d) {
+        x3[3 * i + d] = model.x()[2 * i + d];
+        v3[3 * i + d] = model.v()[2 * i + d];
+      }
+    const auto stress = model.cell_stress();
+    std::vector<double> comp[5];
+    for (int k = 0; k < 5; ++k) comp[k].resize(mesh.num_cells());
+    for (std::int32_t c = 0; c < mesh.num_cells(); ++c)
+      for (int k = 0; k < 5; ++k) comp[k][c] = stress[5 * c + k];
+    const io::Field cell_fields[] = {{"sigma_xx [Pa]", 1, comp[0]}, {"sigma_yy [Pa]", 1, comp[1]},
+                                     {"sigma_xy [Pa]", 1, comp[2]}, {"sigma_zz [Pa]", 1, comp[3]},
+                                     {"von_mises [Pa]", 1, comp[4]}};
+    const std::string name = cat("vtk/state_", std::string(6 - std::min<std::size_t>(6, std::to_string(frame).size()), '0'),
+                                 frame, ".vtu");
+    io::write_vtu(result.dir / name, mesh, x3, v3, {}, cell_fields);
+    pvd->add(t, name);
+    ++frame;
+  };
+  auto record = [&]() {
+    const Energies& e = model.energies();
+    std::vector<double> row = {model.energy_time(), static_cast<double>(model.steps() - 1), phase,
+                               e.kinetic, e.strain, e.contact, e.gravity, e.buoyancy, e.work_in,
+                               e.dissipated, e.residual, model.max_overlap_ratio(),
+                               static_cast<double>(model.active_pairs())};
+    for (auto m : force_materials) {
+      row.push_back(model.material_force()[m][0]);
+      row.push_back(model.material_force()[m][1]);
+    }
+    history.record(row);
+    // Blow-up: an energy error as large as all the energy in play.
+    const double scale = std::abs(e.kinetic) + std::abs(e.strain) + std::abs(e.contact) +
+                         std::abs(e.work_in) + std::abs(e.dissipated) + 1e-30;
+    if (phase > 0 && model.steps() > 10 && std::abs(e.residual) > 0.5 * scale + 1e-12 &&
+        e.residual > 0)
+      throw RunError(cat("energy grows without cause at t = ", model.energy_time(), " s (step ",
+                         model.steps() - 1, "): residual ", e.residual, " J/m against ", scale,
+                         " J/m in play; the time step is probably above the stable limit"));
+  };
+  auto save_checkpoint = [&](const char* why) {
+    io::write_checkpoint(result.dir / "checkpoint.h5", to_checkpoint(model.snapshot(), phase > 0 ? "test" : "settle"));
+    if (!options.quiet) log << "checkpoint (" << why << ") at t = " << fmt_g(model.time()) << " s\n";
+  };
+
+  const double hist_dt = s.output.history_interval > 0 ? s.output.history_interval
+                         : total > 0                    ? total / 100
+                                                        : dt;
+  StopHandler stop_handler;
+  double next_hist = model.time(), next_frame = model.time(), next_cp =
+      s.output.checkpoint_interval > 0 ? model.time() + s.output.checkpoint_interval : INFINITY;
+  auto last_progress = clock::now();
+  const std::int64_t start_steps = model.steps();
+  bool stopped = false;
+  try {
+    if (!resume) write_frame(0.0);
+    // Settling phase: gravity and buoyancy ramp in with mass-proportional
+    // damping, until the kinetic energy is small.
+    if (phase == 0.0) {
+      const double alpha = s.settle.damping > 0 ? s.settle.damping : 2.0 / s.settle.ramp;
+      model.set_mass_damping(alpha);
+      while (model.time() < s.settle.max_duration) {
+        model.set_load_scale(std::min(1.0, model.time() / s.settle.ramp));
+        const bool rec = model.time() >= next_hist;
+        if (rec) model.request_energy();
+        model.step(dt);
+        if (rec) {
+          record();
+          next_hist += hist_dt;
+          if (model.time() > s.settle.ramp && model.energies().kinetic < s.settle.kinetic_threshold) break;
+        }
+        if (g_stop) break;
+      }
+      model.set_mass_damping(0);
+      model.set_load_scale(1);
+      if (!options.quiet)
+        log << "settled at t = " << fmt_g(model.time()) << " s, E_kin = " << fmt_g(model.energies().kinetic)
+            << " J/m\n";
+      if (!g_stop) {
+        model.reset_energy_balance();
+        phase = 1.0;
+        t_offset = model.time();
+        save_checkpoint("settled");
+        std::filesystem::copy_file(result.dir / "checkpoint.h5", result.dir / "settled.h5",
+                                   std::filesystem::copy_options::overwrite_existing);
+        next_hist = next_frame = model.time();
+      }
+    }
+    const double t_end = t_offset + total;
+    while (!g_stop && model.time() < t_end - 0.5 * dt) {
+      const bool rec = model.time() >= next_hist - 0.5 * dt;
+      const bool frame_due = s.output.interval > 0 && model.time() >= next_frame - 0.5 * dt;
+      if (rec) model.request_energy();
+      model.step(dt);
+      if (rec) {
+        record();
+        next_hist += hist_dt;
+      }
+      if (frame_due) {
+        write_frame(model.time());
+        next_frame += s.output.interval;
+      }
+      if (model.time() >= next_cp) {
+        save_checkpoint("interval");
+        next_cp += s.output.checkpoint_interval;
+      }
+      const auto now = clock::now();
+      if (!options.quiet && std::chrono::duration<double>(now - last_progress).count() > s.output.progress_interval) {
+        last_progress = now;
+        const double elapsed = std::chrono::duration<double>(now - wall0).count();
+        const double done = (model.time() - t_offset) / std::max(total, 1e-300);
+        const double rate = static_cast<double>(model.steps() - start_steps) / elapsed;
+        log << "step " << model.steps() << "  t = " << fmt_g(model.time()) << " s  (" << fmt_g(100 * done, 3)
+            << "%)  " << fmt_g(rate * mesh.num_cells() / 1e6, 3) << " M element-steps/s  left ~"
+            << hms(elapsed * (1 - done) / std::max(done, 1e-9)) << std::endl;
+      }
+    }
+    stopped = g_stop;
+    // The final state: one more energy record and frame.
+    model.request_energy();
+    model.step(0.0);
+    record();
+    write_frame(model.time());
+    save_checkpoint(stopped ? "stop request" : "end");
+  } catch (const RunError& e) {
+    // Keep what was written readable, and a checkpoint of the last state.
+    try {
+      io::write_checkpoint(result.dir / "failed.h5", to_checkpoint(model.snapshot(), phase > 0 ? "test" : "settle"));
+    } catch (...) {
+    }
+    io::Json summary = io::Json::object({{"status", "failed"}, {"error", e.what()}, {"seed", s.seed},
+                                         {"scene", s.name}, {"t [s]", model.time()}, {"steps", model.steps()}});
+    io::write_json(result.dir / "summary.json", summary);
+    throw;
+  }
+
+  const double wall = std::chrono::duration<double>(clock::now() - wall0).count();
+  const std::int64_t steps_done = model.steps() - start_steps;
+  const Energies& e = model.energies();
+  io::Json summary = io::Json::object({
+      {"status", stopped ? "stopped" : "complete"},
+      {"scene", s.name},
+      {"seed", s.seed},
+      {"rubble_version", RUBBLE_VERSION},
+      {"bodies", mesh.num_bodies()},
+      {"cells", mesh.num_cells()},
+      {"nodes", mesh.num_nodes()},
+      {"bond_facets", static_cast<std::int64_t>(mesh.bonds().size())},
+      {"dt [s]", dt},
+      {"dt_limit [s]", limit},
+      {"steps", model.steps()},
+      {"t_end [s]", model.time()},
+      {"t_test_start [s]", t_offset},
+      {"wall_time [s]", wall},
+      {"element_steps_per_second", wall > 0 ? static_cast<double>(steps_done) * mesh.num_cells() / wall : 0.0},
+      {"E_residual [J/m]", e.residual},
+      {"passes", model.describe_passes()},
+  });
+  io::write_json(result.dir / "summary.json", summary);
+  result.steps = model.steps();
+  result.time = model.time();
+  result.stopped = stopped;
   return result;
 }
 

@@ -1,0 +1,26 @@
+#pragma once
+// Checkpoints: named arrays of doubles and 64-bit integers in one HDF5
+// file, written to a temporary file and renamed, so a checkpoint on disk is
+// always complete (a run killed while writing keeps the previous one).
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace rubble::io {
+
+struct Checkpoint {
+  std::map<std::string, std::vector<double>> reals;
+  std::map<std::string, std::vector<std::int64_t>> integers;
+  std::map<std::string, std::string> strings;
+};
+
+/// Writes the checkpoint atomically. Throws rubble::InputError naming the file.
+void write_checkpoint(const std::filesystem::path& file, const Checkpoint& c);
+/// Reads a checkpoint. Throws rubble::InputError naming the file when it is
+/// missing or not a rubble checkpoint.
+Checkpoint read_checkpoint(const std::filesystem::path& file);
+
+} // namespace rubble::io

@@ -1,0 +1,476 @@
+#include "rubble/solve/model2d.h"
+
+#include "rubble/common/error.h"
+#include "rubble/common/format.h"
+#include "rubble/loads/body_forces.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+namespace rubble::solve {
+namespace {
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+// Smallest altitude of a triangle: twice its area over its longest edge.
+double min_altitude(const double* a, const double* b, const double* c) {
+  const double area2 = std::abs((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]));
+  const double l = std::max({std::hypot(b[0] - a[0], b[1] - a[1]), std::hypot(c[0] - b[0], c[1] - b[1]),
+                             std::hypot(a[0] - c[0], a[1] - c[1])});
+  return l > 0 ? area2 / l : 0.0;
+}
+
+} // namespace
+
+Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup(std::move(setup)) {
+  if (mesh.gdim() != 2 || mesh.cell_type() != mesh::CellType::tri3)
+    throw InputError(cat("the 2D FEM-DEM needs a 2D mesh of 3-node triangles, not ",
+                         mesh::to_string(mesh.cell_type()), " (use mesh.order = 1)"));
+  const std::size_t nmat = mesh.material_names().size();
+  if (_setup.materials.size() != nmat || _setup.kind.size() != nmat || _setup.velocity.size() != nmat)
+    throw std::invalid_argument("Model2D: one material, kind and velocity per mesh material");
+
+  const std::int32_t nn = mesh.num_nodes(), nc = mesh.num_cells();
+  _X.resize(2 * static_cast<std::size_t>(nn));
+  for (std::int32_t n = 0; n < nn; ++n) {
+    _X[2 * n] = mesh.x()[3 * n];
+    _X[2 * n + 1] = mesh.x()[3 * n + 1];
+  }
+  _x = _X;
+  _v.assign(_X.size(), 0.0);
+  _f.assign(_X.size(), 0.0);
+  _cells = mesh.cells().array();
+  _cell_material.resize(nc);
+  for (std::int32_t c = 0; c < nc; ++c) _cell_material[c] = mesh.body_material()[mesh.cell_body()[c]];
+  _node_body = mesh.node_body();
+  _body_material.assign(mesh.body_material().begin(), mesh.body_material().end());
+  _body_kind.resize(mesh.num_bodies());
+  for (std::int32_t b = 0; b < mesh.num_bodies(); ++b) _body_kind[b] = _setup.kind[_body_material[b]];
+
+  _geometry = fem::precompute_cst(_X, _cells);
+  _m = fem::lumped_mass(_geometry, _cells, _cell_material, _setup.materials, nn);
+  _inv_m.resize(_m.size());
+  for (std::size_t i = 0; i < _m.size(); ++i) _inv_m[i] = _m[i] > 0 ? 1.0 / _m[i] : 0.0;
+
+  for (std::int32_t c = 0; c < nc; ++c) {
+    const BodyKind k = _body_kind[mesh.cell_body()[c]];
+    if (k == BodyKind::deformable) _deformable_cells.push_back(c);
+    if (k != BodyKind::prescribed) _loaded_cells.insert(_loaded_cells.end(), &_cells[3 * c], &_cells[3 * c] + 3);
+    _has_viscosity |= k == BodyKind::deformable && _setup.materials[_cell_material[c]].eta > 0;
+  }
+  for (std::int32_t n = 0; n < nn; ++n) {
+    const BodyKind k = _body_kind[_node_body[n]];
+    if (k == BodyKind::deformable) _free_nodes.push_back(n);
+    if (k == BodyKind::prescribed) _kinematic_nodes.push_back(n);
+    if (k != BodyKind::prescribed) _loaded_nodes.push_back(n);
+  }
+
+  // Rigid blocks: mass, centre and exact polar moment of their triangles.
+  std::vector<std::int32_t> rigid_index(mesh.num_bodies(), -1);
+  for (std::int32_t b = 0; b < mesh.num_bodies(); ++b)
+    if (_body_kind[b] == BodyKind::rigid) {
+      rigid_index[b] = static_cast<std::int32_t>(_rigid.size());
+      _rigid.push_back({b, {0, 0}, 0, {0, 0}, 0, 0, 0});
+    }
+  if (!_rigid.empty()) {
+    for (std::int32_t c = 0; c < nc; ++c) {
+      const std::int32_t r = rigid_index[mesh.cell_body()[c]];
+      if (r < 0) continue;
+      const double mc = _setup.materials[_cell_material[c]].rho * _geometry.area0[c];
+      for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 2; ++k) _rigid[r].c[k] += mc / 3 * _X[2 * _cells[3 * c + i] + k];
+      _rigid[r].mass += mc;
+    }
+    for (auto& rb : _rigid)
+      for (double& ck : rb.c) ck /= rb.mass;
+    for (std::int32_t c = 0; c < nc; ++c) {
+      const std::int32_t r = rigid_index[mesh.cell_body()[c]];
+      if (r < 0) continue;
+      const double rho = _setup.materials[_cell_material[c]].rho;
+      double p[3][2];
+      for (int i = 0; i < 3; ++i)
+        for (int k = 0; k < 2; ++k) p[i][k] = _X[2 * _cells[3 * c + i] + k] - _rigid[r].c[k];
+      auto dot = [](const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1]; };
+      // Integral of |r|^2 over a triangle with corners p_i (relative to the centre).
+      const double s = dot(p[0], p[0]) + dot(p[1], p[1]) + dot(p[2], p[2]) + dot(p[0], p[1]) +
+                       dot(p[1], p[2]) + dot(p[2], p[0]);
+      _rigid[r].inertia += rho * _geometry.area0[c] / 6.0 * s;
+    }
+    std::vector<std::int32_t> count(_rigid.size() + 1, 0);
+    for (std::int32_t n = 0; n < nn; ++n)
+      if (rigid_index[_node_body[n]] >= 0) ++count[rigid_index[_node_body[n]] + 1];
+    for (std::size_t i = 1; i < count.size(); ++i) count[i] += count[i - 1];
+    std::vector<std::int32_t> data(count.back());
+    std::vector<std::int32_t> pos(count.begin(), count.end() - 1);
+    for (std::int32_t n = 0; n < nn; ++n) {
+      const std::int32_t r = rigid_index[_node_body[n]];
+      if (r >= 0) data[pos[r]++] = n;
+    }
+    _rigid_nodes = graph::AdjacencyList<std::int32_t>(std::move(data), std::move(count));
+    _rigid_offset.resize(2 * _rigid_nodes.array().size());
+    for (std::int32_t r = 0; r < static_cast<std::int32_t>(_rigid.size()); ++r) {
+      const auto nodes = _rigid_nodes.links(r);
+      const std::size_t base = static_cast<std::size_t>(_rigid_nodes.offsets()[r]);
+      for (std::size_t i = 0; i < nodes.size(); ++i)
+        for (int k = 0; k < 2; ++k) _rigid_offset[2 * (base + i) + k] = _X[2 * nodes[i] + k] - _rigid[r].c[k];
+    }
+  }
+
+  // Surface triangles: cells with an edge that no other cell of their body shares.
+  std::map<std::pair<std::int32_t, std::int32_t>, int> edge_count;
+  for (std::int32_t c = 0; c < nc; ++c)
+    for (int e = 0; e < 3; ++e) {
+      std::int32_t a = _cells[3 * c + e], b = _cells[3 * c + (e + 1) % 3];
+      ++edge_count[{std::min(a, b), std::max(a, b)}];
+    }
+  _cell_h.resize(nc);
+  double edge_sum = 0;
+  std::int64_t edge_n = 0;
+  for (std::int32_t c = 0; c < nc; ++c) {
+    const std::int32_t* cn = &_cells[3 * c];
+    _cell_h[c] = min_altitude(&_X[2 * cn[0]], &_X[2 * cn[1]], &_X[2 * cn[2]]);
+    bool surface = false;
+    for (int e = 0; e < 3; ++e) {
+      std::int32_t a = cn[e], b = cn[(e + 1) % 3];
+      if (edge_count[{std::min(a, b), std::max(a, b)}] == 1) {
+        surface = true;
+        edge_sum += std::hypot(_X[2 * a] - _X[2 * b], _X[2 * a + 1] - _X[2 * b + 1]);
+        ++edge_n;
+      }
+    }
+    if (!surface) continue;
+    _surface.push_back(c);
+    _surface_nodes.insert(_surface_nodes.end(), cn, cn + 3);
+    const std::int32_t body = mesh.cell_body()[c];
+    _surface_body.push_back(body);
+    _surface_kinematic.push_back(_body_kind[body] == BodyKind::prescribed);
+    _surface_rigid.push_back(_body_kind[body] != BodyKind::deformable);
+  }
+  _margin = _setup.margin > 0 ? _setup.margin : (edge_n ? 0.25 * edge_sum / edge_n : 0.0);
+  _contact_pass = mesh.num_bodies() > 1 && _setup.penalty > 0 && !_surface.empty();
+  if (_contact_pass) rebuild_contacts();
+  _material_force.assign(nmat, {0.0, 0.0});
+}
+
+void Model2D::rebuild_contacts() { _broad.build(_surface_nodes, _x, _surface_body, _margin); }
+
+StepLimits Model2D::step_limits() const {
+  StepLimits lim;
+  lim.element = inf;
+  if (!_deformable_cells.empty()) {
+    std::vector<std::int32_t> cells, mats;
+    cells.reserve(3 * _deformable_cells.size());
+    for (auto c : _deformable_cells) {
+      cells.insert(cells.end(), &_cells[3 * c], &_cells[3 * c] + 3);
+      mats.push_back(_cell_material[c]);
+    }
+    const auto s = fem::cst_stable_step(_X, cells, mats, _setup.materials);
+    // cst_stable_step is h / c_p; a free cell with lumped mass is stable up
+    // to (2/3) sqrt((lambda + 2 mu)/(lambda + mu)) of it (fem/cst.h), so the
+    // limit carries that factor and a safety factor of 1 is stable.
+    double factor = 1;
+    for (auto c : _deformable_cells) {
+      const auto& m = _setup.materials[_cell_material[c]];
+      factor = std::min(factor, 2.0 / 3.0 * std::sqrt((m.lambda + 2 * m.mu) / (m.lambda + m.mu)));
+    }
+    lim.element = s.dt * factor;
+    lim.element_cell = s.cell >= 0 ? _deformable_cells[s.cell] : -1;
+  }
+  lim.contact = inf;
+  if (_contact_pass) {
+    // A node pressed into a triangle feels a stiffness of a few s (both
+    // orderings, two edges): take 4 s against the smallest free nodal mass,
+    // and for a rigid block 4 s per unit of perimeter over its smallest
+    // altitude against its mass and its inertia over the largest radius.
+    const double k = 4 * _setup.penalty;
+    for (auto n : _free_nodes) lim.contact = std::min(lim.contact, 2 * std::sqrt(_m[n] / k));
+    for (std::size_t r = 0; r < _rigid.size(); ++r) {
+      const auto nodes = _rigid_nodes.links(static_cast<std::int32_t>(r));
+      double rmax2 = 0, hmin = inf, perimeter = 0;
+      const std::size_t base = static_cast<std::size_t>(_rigid_nodes.offsets()[r]);
+      for (std::size_t i = 0; i < nodes.size(); ++i)
+        rmax2 = std::max(rmax2, _rigid_offset[2 * (base + i)] * _rigid_offset[2 * (base + i)] +
+                                    _rigid_offset[2 * (base + i) + 1] * _rigid_offset[2 * (base + i) + 1]);
+      for (std::size_t s = 0; s < _surface.size(); ++s)
+        if (_surface_body[s] == _rigid[r].body) {
+          hmin = std::min(hmin, _cell_h[_surface[s]]);
+          const std::int32_t* cn = &_surface_nodes[3 * s];
+          for (int e = 0; e < 3; ++e)
+            perimeter += std::hypot(_X[2 * cn[e]] - _X[2 * cn[(e + 1) % 3]],
+                                    _X[2 * cn[e] + 1] - _X[2 * cn[(e + 1) % 3] + 1]) / 3;
+        }
+      const double kb = k * perimeter / hmin;
+      const double meff = std::min(_rigid[r].mass, _rigid[r].inertia / std::max(rmax2, 1e-300));
+      lim.contact = std::min(lim.contact, 2 * std::sqrt(meff / kb));
+    }
+  }
+  return lim;
+}
+
+void Model2D::compute_forces() {
+  std::fill(_f.begin(), _f.end(), 0.0);
+  if (!_deformable_cells.empty()) {
+    const std::int32_t bad = fem::cst_internal_forces(_geometry, _cells, _cell_material, _setup.materials,
+                                                      _deformable_cells, _x, _v, _f);
+    if (bad >= 0) {
+      const std::int32_t* cn = &_cells[3 * bad];
+      throw RunError(cat("cell ", bad, " (body ", _mesh.cell_body()[bad], ") inverted at t = ", _time,
+                         " s (step ", _steps, "), corners (", _x[2 * cn[0]], ", ", _x[2 * cn[0] + 1], ") (",
+                         _x[2 * cn[1]], ", ", _x[2 * cn[1] + 1], ") (", _x[2 * cn[2]], ", ",
+                         _x[2 * cn[2] + 1], "): the time step or the penalty may be too large for "
+                         "this deformation, or the material too soft"));
+    }
+  }
+  _contact_energy = 0;
+  double dissipation = 0;
+  _active_pairs = 0;
+  if (_contact_pass) {
+    if (_broad.needs_rebuild(_x)) rebuild_contacts();
+    contact::ContactParams p{_setup.penalty, 0.0, _setup.friction, _setup.v_reg, true};
+    contact::PairResult r;
+    double xa[6], va[6], xb[6], vb[6];
+    for (const auto& [i, j] : _broad.pairs()) {
+      if (_surface_kinematic[i] && _surface_kinematic[j]) continue;
+      const std::int32_t* na = &_surface_nodes[3 * i];
+      const std::int32_t* nb = &_surface_nodes[3 * j];
+      for (int k = 0; k < 3; ++k)
+        for (int d = 0; d < 2; ++d) {
+          xa[2 * k + d] = _x[2 * na[k] + d];
+          va[2 * k + d] = _v[2 * na[k] + d];
+          xb[2 * k + d] = _x[2 * nb[k] + d];
+          vb[2 * k + d] = _v[2 * nb[k] + d];
+        }
+      // Eq. 3.3 damping acts where a rigid block takes part; deformable
+      // blocks dissipate through their material damping (thesis 3.2).
+      p.damping = (_surface_rigid[i] || _surface_rigid[j]) ? _setup.contact_damping : 0.0;
+      if (!contact::contact_tri_tri(xa, va, xb, vb, p, r)) continue;
+      ++_active_pairs;
+      for (int k = 0; k < 3; ++k)
+        for (int d = 0; d < 2; ++d) {
+          _f[2 * na[k] + d] += r.f[2 * k + d];
+          _f[2 * nb[k] + d] += r.f[6 + 2 * k + d];
+        }
+      _contact_energy += r.energy;
+      dissipation += r.dissipation;
+    }
+  }
+  // Forces on prescribed bodies: what the others do to them.
+  for (auto& mf : _material_force) mf = {0.0, 0.0};
+  double power_in = 0;
+  for (auto n : _kinematic_nodes) {
+    const std::int32_t mat = _body_material[_node_body[n]];
+    _material_force[mat][0] += _f[2 * n];
+    _material_force[mat][1] += _f[2 * n + 1];
+    power_in -= _f[2 * n] * _v[2 * n] + _f[2 * n + 1] * _v[2 * n + 1];
+  }
+  const double g = _setup.gravity * _load_scale;
+  if (g != 0)
+    for (auto n : _loaded_nodes) _f[2 * n + 1] -= _m[n] * g;
+  _buoyancy_energy = 0;
+  if (_setup.water && g != 0)
+    _buoyancy_energy = loads::add_buoyancy(_loaded_cells, _x, _setup.water_density, g, _setup.water_level, _f);
+  if (_alpha > 0)
+    for (auto n : _free_nodes) {
+      _f[2 * n] -= _alpha * _m[n] * _v[2 * n];
+      _f[2 * n + 1] -= _alpha * _m[n] * _v[2 * n + 1];
+      dissipation += _alpha * _m[n] * (_v[2 * n] * _v[2 * n] + _v[2 * n + 1] * _v[2 * n + 1]);
+    }
+  if (_has_viscosity)
+    dissipation += fem::cst_damping_power(_geometry, _cells, _cell_material, _setup.materials, _x, _v);
+  _dissipation_rate = dissipation;
+  _power_in = power_in;
+}
+
+void Model2D::step(double dt) {
+  compute_forces();
+  const bool want_energy = _want_energy || !_energy0_set;
+  _want_energy = false;
+  if (want_energy) {
+    // Strain and gravitational energy at x(n), before the update.
+    _energy.strain = _deformable_cells.empty()
+                         ? 0.0
+                         : fem::cst_strain_energy(_geometry, _cells, _cell_material, _setup.materials, _x);
+    double gravity = 0;
+    const double g = _setup.gravity * _load_scale;
+    for (auto n : _loaded_nodes) gravity += _m[n] * g * _x[2 * n + 1];
+    _energy.gravity = gravity;
+  }
+
+  // Energies at x(n) with v(n) = v(n-1/2) + dt/2 a(n) (state functions).
+  double kinetic = 0;
+  for (auto n : _free_nodes)
+    for (int d = 0; d < 2; ++d) {
+      const double vn = _v[2 * n + d] + 0.5 * dt * _f[2 * n + d] * _inv_m[n];
+      kinetic += 0.5 * _m[n] * vn * vn;
+    }
+
+  // Deformable nodes.
+  for (auto n : _free_nodes) {
+    _v[2 * n] += dt * _f[2 * n] * _inv_m[n];
+    _v[2 * n + 1] += dt * _f[2 * n + 1] * _inv_m[n];
+    _x[2 * n] += dt * _v[2 * n];
+    _x[2 * n + 1] += dt * _v[2 * n + 1];
+  }
+  // Rigid blocks: force and torque about the centre.
+  for (std::size_t r = 0; r < _rigid.size(); ++r) {
+    Rigid& rb = _rigid[r];
+    const auto nodes = _rigid_nodes.links(static_cast<std::int32_t>(r));
+    double F[2] = {0, 0}, T = 0;
+    for (auto n : nodes) {
+      F[0] += _f[2 * n];
+      F[1] += _f[2 * n + 1];
+      T += (_x[2 * n] - rb.c[0]) * _f[2 * n + 1] - (_x[2 * n + 1] - rb.c[1]) * _f[2 * n];
+    }
+    if (_alpha > 0) {
+      F[0] -= _alpha * rb.mass * rb.vc[0];
+      F[1] -= _alpha * rb.mass * rb.vc[1];
+      T -= _alpha * rb.inertia * rb.omega;
+      _dissipation_rate += _alpha * (rb.mass * (rb.vc[0] * rb.vc[0] + rb.vc[1] * rb.vc[1]) +
+                                     rb.inertia * rb.omega * rb.omega);
+    }
+    for (int d = 0; d < 2; ++d) {
+      const double vn = rb.vc[d] + 0.5 * dt * F[d] / rb.mass;
+      kinetic += 0.5 * rb.mass * vn * vn;
+    }
+    const double wn = rb.omega + 0.5 * dt * T / rb.inertia;
+    kinetic += 0.5 * rb.inertia * wn * wn;
+    rb.vc[0] += dt * F[0] / rb.mass;
+    rb.vc[1] += dt * F[1] / rb.mass;
+    rb.omega += dt * T / rb.inertia;
+    rb.c[0] += dt * rb.vc[0];
+    rb.c[1] += dt * rb.vc[1];
+    rb.theta += dt * rb.omega;
+    const double co = std::cos(rb.theta), si = std::sin(rb.theta);
+    const std::size_t base = static_cast<std::size_t>(_rigid_nodes.offsets()[r]);
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      const double ox = _rigid_offset[2 * (base + i)], oy = _rigid_offset[2 * (base + i) + 1];
+      const double rx = co * ox - si * oy, ry = si * ox + co * oy;
+      const std::int32_t n = nodes[i];
+      _x[2 * n] = rb.c[0] + rx;
+      _x[2 * n + 1] = rb.c[1] + ry;
+      _v[2 * n] = rb.vc[0] - rb.omega * ry;
+      _v[2 * n + 1] = rb.vc[1] + rb.omega * rx;
+    }
+  }
+  // Prescribed bodies.
+  for (auto n : _kinematic_nodes) {
+    const auto& vp = _setup.velocity[_body_material[_node_body[n]]];
+    _v[2 * n] = vp[0];
+    _v[2 * n + 1] = vp[1];
+    _x[2 * n] += dt * vp[0];
+    _x[2 * n + 1] += dt * vp[1];
+  }
+
+  // Energy balance at time n: the potentials were taken at x(n) in
+  // evaluate_potentials(), before the update.
+  Energies& e = _energy;
+  if (want_energy) {
+    e.kinetic = kinetic;
+    e.contact = _contact_energy;
+    e.buoyancy = _buoyancy_energy;
+    if (!_energy0_set) {
+      _energy0 = e.total();
+      _energy0_set = true;
+    }
+    e.residual = e.total() - _energy0 - e.work_in + e.dissipated;
+    _energy_time = _time;
+  }
+  // Work and dissipation over [t(n), t(n+1)].
+  e.dissipated += _dissipation_rate * dt;
+  e.work_in += _power_in * dt;
+  _time += dt;
+  ++_steps;
+
+  if (!std::isfinite(kinetic) || !std::isfinite(_contact_energy)) {
+    std::int32_t bad = -1;
+    for (std::int32_t n = 0; n < num_nodes() && bad < 0; ++n)
+      if (!std::isfinite(_x[2 * n]) || !std::isfinite(_x[2 * n + 1]) || !std::isfinite(_v[2 * n]) ||
+          !std::isfinite(_v[2 * n + 1]))
+        bad = n;
+    throw RunError(cat("the solution blew up at t = ", _time, " s (step ", _steps, "): ",
+                       bad >= 0 ? cat("node ", bad, " (body ", _node_body[bad], ") is not finite")
+                                : std::string("the energy is not finite"),
+                       "; is the time step above the stable limit?"));
+  }
+}
+
+double Model2D::max_overlap_ratio() const {
+  if (!_contact_pass) return 0;
+  double worst = 0;
+  double xa[6], xb[6];
+  for (const auto& [i, j] : _broad.pairs()) {
+    const std::int32_t* na = &_surface_nodes[3 * i];
+    const std::int32_t* nb = &_surface_nodes[3 * j];
+    for (int k = 0; k < 3; ++k)
+      for (int d = 0; d < 2; ++d) {
+        xa[2 * k + d] = _x[2 * na[k] + d];
+        xb[2 * k + d] = _x[2 * nb[k] + d];
+      }
+    const double a = contact::overlap_area(xa, xb);
+    if (a <= 0) continue;
+    const double h = std::min(_cell_h[_surface[i]], _cell_h[_surface[j]]);
+    worst = std::max(worst, std::sqrt(a) / h);
+  }
+  return worst;
+}
+
+std::vector<double> Model2D::cell_stress() const {
+  std::vector<double> stress(static_cast<std::size_t>(fem::cst_stress_size) * _mesh.num_cells(), 0.0);
+  if (_deformable_cells.empty()) return stress;
+  fem::cst_cauchy_stress(_geometry, _cells, _cell_material, _setup.materials, _x, _v, stress);
+  for (std::int32_t c = 0; c < _mesh.num_cells(); ++c)
+    if (_body_kind[_mesh.cell_body()[c]] != BodyKind::deformable)
+      for (int k = 0; k < fem::cst_stress_size; ++k) stress[fem::cst_stress_size * c + k] = 0.0;
+  return stress;
+}
+
+std::string Model2D::describe_passes() const {
+  std::string s;
+  auto add = [&](const std::string& p) { s += (s.empty() ? "" : ", ") + p; };
+  if (!_deformable_cells.empty())
+    add(cat("elements (", _deformable_cells.size(), " CST", _has_viscosity ? ", viscous" : "", ")"));
+  if (!_rigid.empty()) add(cat("rigid blocks (", _rigid.size(), ")"));
+  if (!_kinematic_nodes.empty()) add("prescribed bodies");
+  if (_contact_pass)
+    add(cat("contact (", _surface.size(), " surface triangles, margin ", _margin, " m",
+            _setup.friction > 0 ? ", friction" : "", ")"));
+  if (_setup.gravity > 0) add("gravity");
+  if (_setup.water && _setup.gravity > 0) add("buoyancy");
+  return s.empty() ? "none" : s;
+}
+
+Model2D::Snapshot Model2D::snapshot() const {
+  Snapshot s{_time, _steps, _x, _v, {}, _energy, _energy0, _energy0_set};
+  for (const auto& r : _rigid)
+    s.rigid.insert(s.rigid.end(), {r.c[0], r.c[1], r.theta, r.vc[0], r.vc[1], r.omega});
+  return s;
+}
+
+void Model2D::restore(const Snapshot& s) {
+  if (s.x.size() != _x.size() || s.v.size() != _v.size() || s.rigid.size() != 6 * _rigid.size())
+    throw InputError("checkpoint does not match the model (different mesh or scene)");
+  _time = s.time;
+  _steps = s.steps;
+  _x = s.x;
+  _v = s.v;
+  for (std::size_t r = 0; r < _rigid.size(); ++r) {
+    const double* q = &s.rigid[6 * r];
+    _rigid[r].c[0] = q[0];
+    _rigid[r].c[1] = q[1];
+    _rigid[r].theta = q[2];
+    _rigid[r].vc[0] = q[3];
+    _rigid[r].vc[1] = q[4];
+    _rigid[r].omega = q[5];
+  }
+  _energy = s.energy;
+  _energy0 = s.energy0;
+  _energy0_set = s.energy0_set;
+  // Pairs that overlap are found whatever the positions of the last build,
+  // and non-overlapping candidates add exact zeros, so a rebuild here keeps
+  // the run bit for bit.
+  if (_contact_pass) rebuild_contacts();
+}
+
+} // namespace rubble::solve

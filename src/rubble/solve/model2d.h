@@ -1,0 +1,201 @@
+#pragma once
+// The 2D FEM-DEM model: blocks of constant-strain triangles (deformable),
+// rigid blocks (2D DEM) and bodies with prescribed motion (walls, floors,
+// indentors), potential contact with friction, gravity and buoyancy, and an
+// explicit central-difference (leapfrog) step (thesis chapter 3).
+//
+// State: positions x(n) and velocities v(n-1/2), 2 values per node, in flat
+// arrays; lumped nodal masses. A step is built from the passes the model
+// needs (no element pass without deformable cells, no contact pass with a
+// single body, no buoyancy without water):
+//   1. broad phase, only when some node moved more than half the margin;
+//   2. forces at x(n): internal (deformable cells), contact (surface
+//      triangles of different bodies), gravity and buoyancy (free bodies),
+//      mass-proportional damping (settling);
+//   3. deformable nodes: v += dt f/m, x += dt v; rigid blocks: the nodal
+//      forces reduce to a force and a torque on the block, which moves as a
+//      rigid body; prescribed bodies follow their velocity, and the contact
+//      force on them is measured.
+// Units: SI, per metre of out-of-plane thickness (forces N/m, energies J/m,
+// masses kg/m).
+
+#include "rubble/contact/broad_phase.h"
+#include "rubble/contact/potential2d.h"
+#include "rubble/fem/cst.h"
+#include "rubble/fem/material.h"
+#include "rubble/mesh/Mesh.h"
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace rubble::solve {
+
+enum class BodyKind : std::uint8_t { deformable, rigid, prescribed };
+
+/// What the model is built from, besides the mesh.
+struct ModelSetup {
+  /// Per mesh material (Mesh::material_names order).
+  std::vector<fem::ElasticMaterial> materials;
+  std::vector<BodyKind> kind;
+  /// Velocity [m/s] of prescribed bodies, per material.
+  std::vector<std::array<double, 2>> velocity;
+
+  double penalty = 0;    ///< contact penalty s [Pa]
+  double friction = 0;   ///< Coulomb friction coefficient mu [-]
+  double v_reg = 1e-3;   ///< friction regularisation velocity [m/s]
+  double contact_damping = 0; ///< Eq. 3.3 c [N s/m^4], pairs with a rigid block only
+  double margin = 0;     ///< broad-phase search margin [m]; 0 = a quarter of the mean edge
+
+  double gravity = 0;    ///< [m/s^2] along -y
+  bool water = false;
+  double water_density = 1010; ///< [kg/m^3]
+  double water_level = 0;      ///< [m]
+};
+
+/// Energies [J/m] and accumulated work [J/m] at the current step.
+struct Energies {
+  double kinetic = 0;
+  double strain = 0;     ///< elastic strain energy of deformable blocks
+  double contact = 0;    ///< penalty energy of the contacts
+  double gravity = 0;    ///< m g y of free bodies (relative to y = 0)
+  double buoyancy = 0;   ///< rho_w g integral (y_w - y) over the submerged part
+  double work_in = 0;    ///< work done on the model by prescribed bodies
+  double dissipated = 0; ///< by material damping, contact damping, friction, mass damping
+  /// E(t) - E(0) - work_in + dissipated: zero for a perfect integration.
+  double residual = 0;
+  double total() const { return kinetic + strain + contact + gravity + buoyancy; }
+};
+
+/// Limits on the time step.
+struct StepLimits {
+  double element = 0;     ///< deformable cells [s] (+inf without them)
+  std::int32_t element_cell = -1;
+  double contact = 0;     ///< penalty against nodal / block mass [s]
+  double limit() const { return element < contact ? element : contact; }
+};
+
+class Model2D {
+public:
+  Model2D(const mesh::Mesh& mesh, ModelSetup setup);
+
+  /// Stable-step limits (no safety factor applied).
+  StepLimits step_limits() const;
+
+  /// One leapfrog step of size dt. Throws rubble::RunError (naming the time,
+  /// step and cell or node) on an inverted cell or a non-finite state.
+  void step(double dt);
+
+  /// Mass-proportional damping rate alpha [1/s]: f -= alpha m v (settling).
+  void set_mass_damping(double alpha) { _alpha = alpha; }
+  /// Scale on gravity and buoyancy in [0, 1] (ramped in while settling).
+  void set_load_scale(double s) { _load_scale = s; }
+
+  // --- state --------------------------------------------------------------
+  double time() const { return _time; }
+  std::int64_t steps() const { return _steps; }
+  std::int32_t num_nodes() const { return static_cast<std::int32_t>(_m.size()); }
+  std::span<const double> x() const { return _x; }
+  std::span<const double> v() const { return _v; }
+  std::span<const double> reference() const { return _X; }
+  std::span<const double> mass() const { return _m; }
+  const mesh::Mesh& mesh() const { return _mesh; }
+
+  /// Ask for the energies at the start of the next step (state functions
+  /// cost a pass over the cells; they are evaluated only when asked for).
+  void request_energy() { _want_energy = true; }
+  /// Energies at the start of the last step that asked for them, time
+  /// energy_time(), with v(n) = v(n-1/2) + dt/2 a(n). Work and dissipation
+  /// are accumulated every step.
+  const Energies& energies() const { return _energy; }
+  double energy_time() const { return _energy_time; }
+  /// Restart the energy balance from the current state (after settling).
+  void reset_energy_balance() {
+    _energy = Energies{};
+    _energy0_set = false;
+  }
+  /// Contact force [N/m] of the other bodies on the bodies of each material
+  /// (zero for materials that are not prescribed), at the last step.
+  const std::vector<std::array<double, 2>>& material_force() const { return _material_force; }
+  /// Largest overlap depth estimate over element size, at the last step [-].
+  double max_overlap_ratio() const;
+  /// Number of contacting pairs at the last step.
+  std::int64_t active_pairs() const { return _active_pairs; }
+  /// Cauchy stress per cell (5 values: xx, yy, xy, zz, von Mises) [Pa];
+  /// zero for rigid and prescribed cells.
+  std::vector<double> cell_stress() const;
+  /// The passes the model runs, for the log.
+  std::string describe_passes() const;
+
+  /// Everything needed to continue bit for bit (checkpoint).
+  struct Snapshot {
+    double time;
+    std::int64_t steps;
+    std::vector<double> x, v, rigid;
+    Energies energy;
+    double energy0;
+    bool energy0_set;
+  };
+  Snapshot snapshot() const;
+  void restore(const Snapshot& s);
+
+private:
+  void compute_forces();
+  void rebuild_contacts();
+
+  const mesh::Mesh& _mesh;
+  ModelSetup _setup;
+
+  std::vector<double> _X, _x, _v, _f, _m, _inv_m;
+  std::vector<std::int32_t> _cells;         // 3 per cell
+  std::vector<std::int32_t> _cell_material; // per cell
+  std::vector<std::int32_t> _node_body;
+  std::vector<BodyKind> _body_kind;
+  std::vector<std::int32_t> _body_material;
+
+  // Deformable cells and nodes.
+  fem::CstGeometry _geometry;
+  std::vector<std::int32_t> _deformable_cells;
+  std::vector<std::int32_t> _free_nodes;       // nodes of deformable bodies
+  std::vector<std::int32_t> _kinematic_nodes;  // nodes of prescribed bodies
+  std::vector<std::int32_t> _loaded_cells;     // cells of non-prescribed bodies (buoyancy)
+  std::vector<std::int32_t> _loaded_nodes;     // nodes of non-prescribed bodies (gravity)
+
+  // Rigid blocks: per rigid body, centre, angle, velocities, mass, inertia,
+  // and its nodes with their offsets from the centre at angle 0.
+  struct Rigid {
+    std::int32_t body;
+    double c[2], theta, vc[2], omega, mass, inertia;
+  };
+  std::vector<Rigid> _rigid;
+  graph::AdjacencyList<std::int32_t> _rigid_nodes;
+  std::vector<double> _rigid_offset; // 2 per entry of _rigid_nodes
+
+  // Contact.
+  std::vector<std::int32_t> _surface;      // surface triangle -> cell
+  std::vector<std::int32_t> _surface_nodes; // 3 per surface triangle
+  std::vector<std::int32_t> _surface_body;
+  std::vector<std::uint8_t> _surface_kinematic; // prescribed body
+  std::vector<std::uint8_t> _surface_rigid;     // rigid or prescribed body
+  contact::BroadPhase2D _broad;
+  double _margin = 0;
+  bool _contact_pass = false;
+  std::int64_t _active_pairs = 0;
+  std::vector<double> _cell_h; // smallest altitude per cell, for overlap ratios
+
+  std::vector<std::array<double, 2>> _material_force;
+  double _alpha = 0, _load_scale = 1;
+  double _time = 0;
+  std::int64_t _steps = 0;
+  bool _has_viscosity = false;
+  bool _want_energy = false;
+  double _energy_time = 0;
+
+  Energies _energy;
+  double _energy0 = 0;
+  bool _energy0_set = false;
+  double _contact_energy = 0, _buoyancy_energy = 0, _dissipation_rate = 0, _power_in = 0;
+};
+
+} // namespace rubble::solve
