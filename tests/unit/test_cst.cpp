@@ -384,8 +384,7 @@ TEST(CstEnergy, ForcesAndMomentsOfEachCellSumToZero) {
         xe[2 * a + k] = x[2 * m.cells[3 * c + a] + k] + 3.0; // off the origin
         ve[2 * a + k] = rng.uniform(-500.0, 500.0);
       }
-    const double J = cst_kernel(xe, ve, g.dm_inv.data() + 4 * c, g.area0[c], mat, fe);
-    ASSERT_GT(J, 0.0);
+    ASSERT_TRUE(cst_kernel(xe, ve, g.dm_inv.data() + 4 * c, g.area0[c], mat, fe));
     double fx = 0, fy = 0, mz = 0, fmax = 0, xmax = 0;
     for (int a = 0; a < 3; ++a) {
       fx += fe[2 * a];
@@ -634,8 +633,9 @@ BarRun run_bar(const TestMesh& m, const CstGeometry& g, const ElasticMaterial& m
 // Stability in practice: a bar on rollers (a 1D chain of CST strips) run at
 // 0.9 of the element estimate keeps its energy; run 5 % above its exact
 // limit 2 / omega_max (from the assembled K), it blows up. The exact limit of
-// this mesh is about sqrt(2) times the estimate, because h_min is the
-// altitude on the diagonal, while uniaxial waves see the cell length.
+// this mesh is 1.21 times the estimate: h_min is the altitude on the
+// diagonal, dx / sqrt(2), while the highest mode with the y dofs held mixes
+// the uniaxial (limit dx / c_p) and shear coupling of the cell pairs.
 TEST(CstStableStep, BarIsStableBelowTheLimitAndBlowsUpAbove) {
   const int nx = 20;
   const double dx = 0.05;

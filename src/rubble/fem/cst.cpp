@@ -49,8 +49,8 @@ std::int32_t internal_forces(const CstGeometry& g, std::span<const std::int32_t>
     double xe[6], ve[6], fe[6];
     gather(x, n, xe);
     gather(v, n, ve);
-    const double J = cst_kernel(xe, ve, dm_inv + 4 * c, area0[c], materials[cell_material[c]], fe);
-    if (!(J > 0.0) && inverted < 0) [[unlikely]]
+    const bool ok = cst_kernel(xe, ve, dm_inv + 4 * c, area0[c], materials[cell_material[c]], fe);
+    if (!ok && inverted < 0) [[unlikely]]
       inverted = c;
     for (int a = 0; a < 3; ++a) {
       fp[2 * n[a]] += fe[2 * a];

@@ -13,7 +13,9 @@
 //   gradients of the shape functions (rows of Dm^-1; g_0 = -g_1 - g_2).
 // P = R T is exactly dW/dF (T commutes with U), so the elastic forces are
 // minus the gradient of W: energy is conserved by the elastic part, and a
-// rigid motion gives U = I, hence no strain, no stress, no force.
+// rigid motion gives U = I, hence no strain, no stress, no force. The
+// kernel evaluates an equivalent, cheaper form (see cst_kernel); energy and
+// stress output use the form above, so the tests compare the two.
 //
 // Data are flat: 2 coordinates per node, 3 node ids per cell, 4 doubles of
 // Dm^-1 (row-major) and one reference area per cell. The kernel is a pure
@@ -90,31 +92,15 @@ inline Mat2 rotate(const Sym2& t, double co, double si) {
           si * t.xy + co * t.yy};
 }
 
-/// Viscous first Piola stress P_v = det(F) eta D F^-T = eta D cof(F), with
-/// D = sym(Fdot adj(F)) / det(F) and cof(F) = det(F) F^-T = [F22 -F21; -F12 F11].
-inline Mat2 viscous_piola(const Mat2& F, const Mat2& Fd, double inv_J, double eta) {
-  // Fdot adj(F), adj(F) = [F22 -F12; -F21 F11]: L = that / det(F).
-  const double s = eta * inv_J;
-  const double dxx = s * (Fd.xx * F.yy - Fd.xy * F.yx);
-  const double dyy = s * (Fd.yy * F.xx - Fd.yx * F.xy);
-  const double dxy = 0.5 * s * ((Fd.xy * F.xx - Fd.xx * F.xy) + (Fd.yx * F.yy - Fd.yy * F.yx));
-  return {dxx * F.yy - dxy * F.xy, -dxx * F.yx + dxy * F.xx, dxy * F.yy - dyy * F.xy,
-          -dxy * F.yx + dyy * F.xx};
-}
-
-/// f_a = -A0 P g_a for the three nodes; g_1, g_2 are the rows of Dm^-1 and
-/// g_0 = -g_1 - g_2, so the forces sum to zero exactly in exact arithmetic.
-inline void nodal_forces(const Mat2& P, const double* dm_inv, double area0, double* f) {
-  const double f1x = -area0 * (P.xx * dm_inv[0] + P.xy * dm_inv[1]);
-  const double f1y = -area0 * (P.yx * dm_inv[0] + P.yy * dm_inv[1]);
-  const double f2x = -area0 * (P.xx * dm_inv[2] + P.xy * dm_inv[3]);
-  const double f2y = -area0 * (P.yx * dm_inv[2] + P.yy * dm_inv[3]);
-  f[0] = -f1x - f2x;
-  f[1] = -f1y - f2y;
-  f[2] = f1x;
-  f[3] = f1y;
-  f[4] = f2x;
-  f[5] = f2y;
+/// -A0 P with P = R T written as 2 mu F + (lambda (r - 2) - 2 mu) R: since
+/// tr U = tr(R^T F) = (c^2 + s^2) / r = r, tr E = r - 2 and
+/// R T = lambda tr(E) R + 2 mu (R U - R) = 2 mu F + (lambda tr(E) - 2 mu) R.
+/// R = [c -s; s c] / r with c = F11 + F22, s = F21 - F12, inv_r = 1 / r.
+inline Mat2 minus_a0_piola(const Mat2& F, double c, double s, double r, double inv_r, double area0,
+                           const ElasticMaterial& m) {
+  const double a = -2.0 * m.mu * area0;
+  const double b = -area0 * (m.lambda * (r - 2.0) - 2.0 * m.mu) * inv_r;
+  return {a * F.xx + b * c, a * F.xy - b * s, a * F.yx + b * s, a * F.yy + b * c};
 }
 
 /// The elastic-only forces of a cell with det F <= 0 (or NaN coordinates):
@@ -129,45 +115,79 @@ inline void inverted_cell_forces(const Mat2& F, const double* dm_inv, double are
     for (int i = 0; i < 6; ++i) f[i] = 0.0;
     return;
   }
-  const double co = c / r, si = s / r;
-  nodal_forces(rotate(biot_stress(biot_strain(F, co, si), m), co, si), dm_inv, area0, f);
+  const Mat2 P = minus_a0_piola(F, c, s, r, 1.0 / r, area0, m);
+  f[2] = P.xx * dm_inv[0] + P.xy * dm_inv[1];
+  f[3] = P.yx * dm_inv[0] + P.yy * dm_inv[1];
+  f[4] = P.xx * dm_inv[2] + P.xy * dm_inv[3];
+  f[5] = P.yx * dm_inv[2] + P.yy * dm_inv[3];
+  f[0] = -f[2] - f[4];
+  f[1] = -f[3] - f[5];
 }
 
 } // namespace detail
 
 /// The CST kernel: internal forces f (3 nodes x 2, [N/m]) of one cell from
 /// its node positions x and velocities v (3 x 2 each), its Dm^-1 and A0, and
-/// its material. Returns det F: a value <= 0 (or NaN) means the cell is
-/// inverted, and then f holds only the elastic co-rotational force (finite,
-/// restoring) for the caller to report, not to trust.
+/// its material. Returns false when the cell is inverted (det F <= 0, or
+/// NaN coordinates); f then holds only the elastic co-rotational force
+/// (finite, restoring) for the caller to report, not to trust.
 ///
-/// One square root and one division per cell: cos and sin of theta come
-/// from (F11 + F22, F21 - F12) / r, and 1/r and 1/det F share one reciprocal.
-inline double cst_kernel(const double x[6], const double v[6], const double dm_inv[4], double area0,
-                         const ElasticMaterial& m, double f[6]) {
+/// Evaluated in the cheapest equivalent form (the passes run it for every
+/// cell and step):
+/// - elastic: f_a = -A0 P g_a with P = 2 mu F + (lambda (r - 2) - 2 mu) R
+///   (detail::minus_a0_piola), no explicit U, E or T;
+/// - viscous: A0 P_v g_a = A0 det(F) sigma_v F^-T g_a = (1/2) sigma_v n_a, with
+///   n_1 = (d2y, -d2x), n_2 = (-d1y, d1x) from the current edges d1, d2
+///   (F^-T g_a = Ds^-T e_a and det Ds = 2 A0 det F); and
+///   sigma_v = eta sym(dV Ds^-1), dV = [v1-v0, v2-v0], since
+///   L = Fdot F^-1 = dV Dm^-1 Dm Ds^-1.
+/// One square root and one division: cos and sin of theta are
+/// (F11 + F22, F21 - F12) / r, and 1/r and 1/det Ds share one reciprocal.
+/// Forced inline: GCC 12 otherwise keeps it out of line (it is large), and
+/// the call per cell costs about a fifth of the pass.
+[[gnu::always_inline]] inline bool cst_kernel(const double x[6], const double v[6],
+                                              const double dm_inv[4], double area0,
+                                              const ElasticMaterial& m, double f[6]) {
   using namespace detail;
-  const Mat2 F = edge_gradient(x, dm_inv);
-  const double J = F.xx * F.yy - F.xy * F.yx;
-  if (!(J > 0.0)) [[unlikely]] {
+  const double d1x = x[2] - x[0], d1y = x[3] - x[1];
+  const double d2x = x[4] - x[0], d2y = x[5] - x[1];
+  const Mat2 F = {d1x * dm_inv[0] + d2x * dm_inv[2], d1x * dm_inv[1] + d2x * dm_inv[3],
+                  d1y * dm_inv[0] + d2y * dm_inv[2], d1y * dm_inv[1] + d2y * dm_inv[3]};
+  // det Ds = 2 A det F has the sign of det F (A0 > 0).
+  const double det_ds = d1x * d2y - d2x * d1y;
+  if (!(det_ds > 0.0)) [[unlikely]] {
     inverted_cell_forces(F, dm_inv, area0, m, f);
-    return J;
+    return false;
   }
-  // J > 0 implies r > 0: r = 0 needs F22 = -F11 and F12 = F21, so J <= 0.
+  // det F > 0 implies r > 0: r = 0 needs F22 = -F11 and F12 = F21, so det F <= 0.
   const double c = F.xx + F.yy, s = F.yx - F.xy;
   const double r = std::sqrt(c * c + s * s);
-  const double q = 1.0 / (r * J);
-  const double inv_r = J * q;
-  const double co = c * inv_r, si = s * inv_r;
-  Mat2 P = rotate(biot_stress(biot_strain(F, co, si), m), co, si);
+  const double q = 1.0 / (r * det_ds);
+  const Mat2 P = minus_a0_piola(F, c, s, r, det_ds * q, area0, m);
+  double f1x = P.xx * dm_inv[0] + P.xy * dm_inv[1];
+  double f1y = P.yx * dm_inv[0] + P.yy * dm_inv[1];
+  double f2x = P.xx * dm_inv[2] + P.xy * dm_inv[3];
+  double f2y = P.yx * dm_inv[2] + P.yy * dm_inv[3];
   if (m.eta > 0.0) {
-    const Mat2 Pv = viscous_piola(F, edge_gradient(v, dm_inv), r * q, m.eta);
-    P.xx += Pv.xx;
-    P.xy += Pv.xy;
-    P.yx += Pv.yx;
-    P.yy += Pv.yy;
+    const double w1x = v[2] - v[0], w1y = v[3] - v[1];
+    const double w2x = v[4] - v[0], w2y = v[5] - v[1];
+    // M = dV adj(Ds), adj(Ds) = [d2y -d2x; -d1y d1x]; sigma_v / 2 = k sym(M).
+    const double mxx = w1x * d2y - w2x * d1y, myy = w2y * d1x - w1y * d2x;
+    const double mxy = w2x * d1x - w1x * d2x, myx = w1y * d2y - w2y * d1y;
+    const double k = 0.5 * m.eta * r * q;
+    const double sxx = k * mxx, syy = k * myy, sxy = 0.5 * k * (mxy + myx);
+    f1x -= sxx * d2y - sxy * d2x;
+    f1y -= sxy * d2y - syy * d2x;
+    f2x -= sxy * d1x - sxx * d1y;
+    f2y -= syy * d1x - sxy * d1y;
   }
-  nodal_forces(P, dm_inv, area0, f);
-  return J;
+  f[0] = -f1x - f2x;
+  f[1] = -f1y - f2y;
+  f[2] = f1x;
+  f[3] = f1y;
+  f[4] = f2x;
+  f[5] = f2y;
+  return true;
 }
 
 /// Strain energy A0 W(U) of one cell [J/m] (any F with r > 0, else 0).
@@ -278,7 +298,7 @@ double cst_damping_power(const CstGeometry& geometry, std::span<const std::int32
 
 /// Cauchy stress per cell, cst_stress_size (5) values per cell into stress:
 /// sigma_xx, sigma_yy, sigma_xy, sigma_zz, von Mises [Pa]. An empty v gives
-/// the elastic stress only.
+/// the elastic stress only; an inverted cell gets NaN.
 void cst_cauchy_stress(const CstGeometry& geometry, std::span<const std::int32_t> cells,
                        std::span<const std::int32_t> cell_material,
                        std::span<const ElasticMaterial> materials, std::span<const double> x,
