@@ -709,8 +709,9 @@ TEST(CstWave, PWaveFrontTravelsAtTheUniaxialStrainSpeed) {
   run_bar(m, g, ice, dt, steps, v, at_x0, observe);
   ASSERT_GT(arrival, 0.0) << "the front did not reach the station";
   // 2 %: dispersion of the discrete chain spreads the front over a few
-  // cells (Airy-type), shifting its half-amplitude point by well under 1 %
-  // at 150 cells; 19 % (the 2-lambda error) is far outside.
+  // cells (Airy-type) and the time discretisation adds O(dt); the
+  // half-amplitude point arrives 0.7 % late at 150 cells. The 2-lambda
+  // error (arrival 16 % early, a wave 19 % fast) is far outside.
   EXPECT_NEAR(arrival / (x_s / cp), 1.0, 0.02)
       << "arrival " << arrival << " s, expected " << x_s / cp << " s";
 }
