@@ -108,6 +108,8 @@ int main(int argc, char** argv) {
   run->add_option("--out", out_dir, "the run directory (default: output.dir of the scene)");
   run->add_option("--set", sets, "override a scene key: --set time.dt=1e-5 (repeatable)");
   run->add_flag("-q,--quiet", quiet, "print only errors and where the outputs are");
+  std::string resume;
+  run->add_option("--resume", resume, "continue from a checkpoint (RUN_DIR/checkpoint.h5 or settled.h5)");
 
   auto* list = app.add_subcommand("builtins", "List the embedded geometry scripts");
 
@@ -133,8 +135,12 @@ int main(int argc, char** argv) {
       if (!out_dir.empty()) s.output.dir = out_dir;
       solve::RunOptions opts;
       opts.quiet = quiet;
+      opts.resume = resume;
       const auto result = solve::run_scene(s, opts, std::cout);
-      std::cout << "outputs in " << result.dir.string() << "\n";
+      std::cout << (result.stopped ? "stopped on request; resume with --resume " +
+                                         (result.dir / "checkpoint.h5").string() + "\n"
+                                   : std::string())
+                << "outputs in " << result.dir.string() << " (open rubble.pvd in ParaView)\n";
     }
   } catch (const InputError& e) {
     std::cerr << "rubble: error: " << e.what() << "\n";

@@ -154,6 +154,22 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
   _material_force.assign(nmat, {0.0, 0.0});
 }
 
+void Model2D::set_body_velocity(std::int32_t body, double vx, double vy) {
+  if (body < 0 || body >= _mesh.num_bodies() || _body_kind[body] == BodyKind::prescribed)
+    throw std::invalid_argument(cat("set_body_velocity: body ", body, " is not a free body"));
+  for (std::int32_t n = 0; n < num_nodes(); ++n)
+    if (_node_body[n] == body) {
+      _v[2 * n] = vx;
+      _v[2 * n + 1] = vy;
+    }
+  for (auto& r : _rigid)
+    if (r.body == body) {
+      r.vc[0] = vx;
+      r.vc[1] = vy;
+      r.omega = 0;
+    }
+}
+
 void Model2D::rebuild_contacts() { _broad.build(_surface_nodes, _x, _surface_body, _margin); }
 
 StepLimits Model2D::step_limits() const {
@@ -376,12 +392,13 @@ void Model2D::step(double dt) {
     }
     e.residual = e.total() - _energy0 - e.work_in + e.dissipated;
     _energy_time = _time;
+    _energy_step = _steps;
   }
   // Work and dissipation over [t(n), t(n+1)].
   e.dissipated += _dissipation_rate * dt;
   e.work_in += _power_in * dt;
   _time += dt;
-  ++_steps;
+  if (dt > 0) ++_steps; // a zero step only evaluates forces and energies
 
   if (!std::isfinite(kinetic) || !std::isfinite(_contact_energy)) {
     std::int32_t bad = -1;

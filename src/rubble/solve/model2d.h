@@ -87,6 +87,9 @@ public:
   /// step and cell or node) on an inverted cell or a non-finite state.
   void step(double dt);
 
+  /// Sets the velocity [m/s] of every node of a free body (initial conditions).
+  void set_body_velocity(std::int32_t body, double vx, double vy);
+
   /// Mass-proportional damping rate alpha [1/s]: f -= alpha m v (settling).
   void set_mass_damping(double alpha) { _alpha = alpha; }
   /// Scale on gravity and buoyancy in [0, 1] (ramped in while settling).
@@ -110,6 +113,7 @@ public:
   /// are accumulated every step.
   const Energies& energies() const { return _energy; }
   double energy_time() const { return _energy_time; }
+  std::int64_t energy_step() const { return _energy_step; }
   /// Restart the energy balance from the current state (after settling).
   void reset_energy_balance() {
     _energy = Energies{};
@@ -191,6 +195,7 @@ private:
   bool _has_viscosity = false;
   bool _want_energy = false;
   double _energy_time = 0;
+  std::int64_t _energy_step = 0;
 
   Energies _energy;
   double _energy0 = 0;

@@ -211,7 +211,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   };
   auto record = [&]() {
     const Energies& e = model.energies();
-    std::vector<double> row = {model.energy_time(), static_cast<double>(model.steps() - 1), phase,
+    std::vector<double> row = {model.energy_time(), static_cast<double>(model.energy_step()), phase,
                                e.kinetic, e.strain, e.contact, e.gravity, e.buoyancy, e.work_in,
                                e.dissipated, e.residual, model.max_overlap_ratio(),
                                static_cast<double>(model.active_pairs())};
@@ -226,7 +226,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     if (phase > 0 && model.steps() > 10 && std::abs(e.residual) > 0.5 * scale + 1e-12 &&
         e.residual > 0)
       throw RunError(cat("energy grows without cause at t = ", model.energy_time(), " s (step ",
-                         model.steps() - 1, "): residual ", e.residual, " J/m against ", scale,
+                         model.energy_step(), "): residual ", e.residual, " J/m against ", scale,
                          " J/m in play; the time step is probably above the stable limit"));
   };
   auto save_checkpoint = [&](const char* why) {

@@ -3,6 +3,7 @@
 // the outputs (VTK series, histories, summary).
 
 #include "rubble/scene/Scene.h"
+#include "rubble/solve/model2d.h"
 
 #include <filesystem>
 #include <iosfwd>
@@ -11,13 +12,26 @@ namespace rubble::solve {
 
 struct RunOptions {
   bool quiet = false;
+  /// A checkpoint (checkpoint.h5 or settled.h5 of an earlier run of the same
+  /// scene) to continue from; the run directory's histories are kept up to
+  /// its time and appended to.
+  std::filesystem::path resume;
 };
 
 struct RunResult {
   std::filesystem::path dir;
   std::int64_t steps = 0;
   double time = 0; ///< simulated time reached [s]
+  bool stopped = false; ///< ended early on a stop request (SIGINT/SIGTERM)
 };
+
+/// Asks a running run_scene to stop at the next step, with a checkpoint (as
+/// SIGINT does).
+void request_stop();
+
+/// The model's setup from a validated scene (penalty default: 10 x the
+/// largest Young's modulus of the free bodies).
+ModelSetup model_setup(const scene::Scene& scene, const mesh::Mesh& mesh);
 
 /// Runs the scene and writes its outputs into scene.output.dir. Throws
 /// rubble::InputError for bad input, rubble::RunError when the run fails;

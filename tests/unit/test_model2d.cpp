@@ -1,0 +1,111 @@
+// The 2D model on small scenes with analytical answers: conservation in a
+// collision, free fall, rigid blocks, prescribed bodies.
+#include "rubble/mesh/structured.h"
+#include "rubble/solve/model2d.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace rubble;
+using namespace rubble::solve;
+
+namespace {
+
+ModelSetup setup_for(std::size_t nmat, double E = 1e8, double rho = 900, BodyKind kind = BodyKind::deformable) {
+  ModelSetup s;
+  for (std::size_t i = 0; i < nmat; ++i) {
+    s.materials.push_back(fem::plane_strain(E, 0.3, 0.0, rho));
+    s.kind.push_back(kind);
+    s.velocity.push_back({0, 0});
+  }
+  s.penalty = 10 * E;
+  return s;
+}
+
+struct Momentum {
+  double px = 0, py = 0, l = 0;
+};
+Momentum momentum(const Model2D& m) {
+  Momentum p;
+  for (std::int32_t n = 0; n < m.num_nodes(); ++n) {
+    p.px += m.mass()[n] * m.v()[2 * n];
+    p.py += m.mass()[n] * m.v()[2 * n + 1];
+    p.l += m.mass()[n] * (m.x()[2 * n] * m.v()[2 * n + 1] - m.x()[2 * n + 1] * m.v()[2 * n]);
+  }
+  return p;
+}
+
+} // namespace
+
+TEST(Model2D, CollisionConservesMomentumAndEnergyConverges) {
+  // Two 1 m x 0.5 m deformable blocks 1 cm apart, approaching at 1 m/s each,
+  // offset vertically so that they also spin: no friction, no damping.
+  const mesh::RectBlock blocks[] = {{0, 0, 1, 0.5, 8, 4, 0}, {1.01, 0.2, 1, 0.5, 8, 4, 0}};
+  const auto mesh = mesh::rectangles(blocks, {"ice"});
+  std::vector<double> errors, dts;
+  for (double factor : {0.4, 0.2, 0.1}) {
+    Model2D m(mesh, setup_for(1));
+    m.set_body_velocity(0, 1.0, 0.0);
+    m.set_body_velocity(1, -1.0, 0.0);
+    const double dt = factor * m.step_limits().limit();
+    const Momentum p0 = momentum(m);
+    double max_err = 0, e0 = -1, max_contact = 0;
+    const int steps = static_cast<int>(0.03 / dt);
+    for (int i = 0; i < steps; ++i) {
+      m.request_energy();
+      m.step(dt);
+      const auto& e = m.energies();
+      if (e0 < 0) e0 = e.total();
+      max_err = std::max(max_err, std::abs(e.residual));
+      max_contact = std::max(max_contact, e.contact);
+    }
+    const Momentum p1 = momentum(m);
+    // Momentum: every force comes in action-reaction pairs, so it is
+    // conserved to round-off (relative to the initial |p| = 450 kg m/s / m).
+    EXPECT_NEAR(p1.px, p0.px, 1e-9 * 450) << factor;
+    EXPECT_NEAR(p1.py, p0.py, 1e-9 * 450) << factor;
+    EXPECT_NEAR(p1.l, p0.l, 1e-9 * 450) << factor;
+    EXPECT_GT(max_contact, 1e-3 * e0) << "the blocks must actually collide";
+    errors.push_back(max_err / e0);
+    dts.push_back(dt);
+  }
+  // The energy error falls at least linearly with the time step (leapfrog is
+  // second order for smooth forces; contact onset makes it first order).
+  for (std::size_t i = 1; i < errors.size(); ++i) EXPECT_LT(errors[i], 0.6 * errors[i - 1]) << i;
+  EXPECT_LT(errors.back(), 1e-2);
+}
+
+TEST(Model2D, FreeFallOfDeformableAndRigidBlocks) {
+  // No contact: x(t) = x0 - g t^2 / 2 exactly for leapfrog with constant
+  // acceleration (up to the half-step start, v(-dt/2) = 0: x_n = -g dt^2 n^2/2 + O(dt)).
+  const mesh::RectBlock blocks[] = {{0, 0, 1, 0.5, 4, 2, 0}, {3, 0, 1, 0.5, 4, 2, 1}};
+  const auto mesh = mesh::rectangles(blocks, {"ice", "rigid"});
+  auto s = setup_for(2);
+  s.kind[1] = BodyKind::rigid;
+  s.gravity = 9.81;
+  Model2D m(mesh, s);
+  const double dt = 1e-4;
+  const int n = 1000;
+  for (int i = 0; i < n; ++i) m.step(dt);
+  // Leapfrog from v(-1/2) = 0: y_n = -g dt^2 n (n + 1) / 2 exactly.
+  const double expected = -9.81 * dt * dt * n * (n + 1) / 2;
+  for (std::int32_t k = 0; k < m.num_nodes(); ++k)
+    EXPECT_NEAR(m.x()[2 * k + 1] - m.reference()[2 * k + 1], expected, 1e-9) << k;
+}
+
+TEST(Model2D, TimeStepLimits) {
+  const mesh::RectBlock blocks[] = {{0, 0, 1, 0.5, 8, 4, 0}, {1.01, 0, 1, 0.5, 8, 4, 0}};
+  const auto mesh = mesh::rectangles(blocks, {"ice"});
+  Model2D m(mesh, setup_for(1));
+  const auto lim = m.step_limits();
+  // Element limit: (h_min / c_p)(2/3) sqrt((lambda+2mu)/(lambda+mu)); h_min of
+  // a right triangle with legs 0.125 is 0.125/sqrt(2).
+  const auto mat = fem::plane_strain(1e8, 0.3, 0, 900);
+  const double cp = std::sqrt((mat.lambda + 2 * mat.mu) / 900);
+  const double expected = 0.125 / std::sqrt(2.0) / cp * 2.0 / 3.0 *
+                          std::sqrt((mat.lambda + 2 * mat.mu) / (mat.lambda + mat.mu));
+  EXPECT_NEAR(lim.element, expected, 1e-12 * expected);
+  EXPECT_GT(lim.contact, 0);
+  EXPECT_LE(lim.limit(), lim.element);
+}
