@@ -1,4 +1,4 @@
-// A small 2D stack of ice blocks on a floor: three layers in running bond.
+// A small 2D stack of ice blocks on a floor slab: three layers in running bond.
 // Blocks are 0.8 m x 0.25 m; each layer is shifted by half a block so that
 // every block rests on two below. Touching faces are shared lines, so the
 // mesh is conforming across them and rubble records them as bond facets
@@ -31,6 +31,15 @@ Curve Loop(2) = {2, 3, 4, 5, -9};     Plane Surface(2) = {2};   // bottom right
 Curve Loop(3) = {-6, -5, 10, 11, 12, 13}; Plane Surface(3) = {3}; // middle
 Curve Loop(4) = {-11, 17, 14, 15, 16}; Plane Surface(4) = {4};  // top
 
+// The floor: a slab [-0.2, 1.8] x [-0.1, 0] whose top shares the bottom
+// faces of layer 0 (contact only: whether a bond sits there is the scene's
+// choice; the default scene fixes the floor and bonds nothing).
+Point(15) = {-0.2, 0, 0, lc}; Point(16) = {2 * bw + 0.2, 0, 0, lc};
+Point(17) = {2 * bw + 0.2, -0.1, 0, lc}; Point(18) = {-0.2, -0.1, 0, lc};
+Line(18) = {15, 1}; Line(19) = {3, 16}; Line(20) = {16, 17}; Line(21) = {17, 18}; Line(22) = {18, 15};
+Curve Loop(5) = {22, 18, 1, 2, 19, 20, 21}; Plane Surface(5) = {5};
+
 Physical Surface("block:ice") = {1, 2, 3, 4};
+Physical Surface("block:floor") = {5};
 Physical Curve("boundary:floor") = {1, 2};
 Physical Curve("bond:freeze") = {5, 6, 9, 11};

@@ -210,11 +210,12 @@ Scene load_scene(const std::filesystem::path& file, const std::vector<std::strin
 }
 
 const std::string& default_scene_text() {
-  static const std::string text = R"(# rubble's embedded default scene: a small stack of ice blocks on a floor.
-# (The demo punch-through test replaces it when the mechanics land.)
+  static const std::string text = R"toml(# rubble's embedded default scene: a small stack of ice blocks settling on a
+# fixed floor under gravity. (The demo punch-through test replaces it when
+# freeze bonds and the ridge scenes land.)
 [scene]
 name = "default"
-description = "Four ice blocks in a running-bond stack, meshed from the builtin stack2d.geo"
+description = "Four ice blocks in a running-bond stack dropping 0 m onto a fixed floor (builtin stack2d.geo)"
 seed = 1
 dimension = 2
 
@@ -226,14 +227,24 @@ element_size = 0.1
 density = 920.0     # kg/m^3, sea ice
 young = 5.0e9       # Pa
 poisson = 0.3
+viscosity = 2.0e4   # Pa s
+
+[materials.floor]
+motion = "fixed"
+
+[contact]
+friction = 0.3
 
 [time]
-duration = 0.0
+duration = 0.2
 
 [environment]
 gravity = 9.81
-water = false
-)";
+
+[output]
+interval = 0.02
+history_interval = 0.002
+)toml";
   return text;
 }
 

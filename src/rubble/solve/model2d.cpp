@@ -148,6 +148,26 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
     _surface_kinematic.push_back(_body_kind[body] == BodyKind::prescribed);
     _surface_rigid.push_back(_body_kind[body] != BodyKind::deformable);
   }
+  // The mass a contact of each surface triangle moves, for the friction
+  // bound (ContactParams::dt_over_mass): its smallest nodal mass, the
+  // block's effective mass for rigid blocks, infinite for prescribed ones.
+  for (std::size_t t = 0; t < _surface.size(); ++t) {
+    const std::int32_t body = _surface_body[t];
+    double m = inf;
+    if (_body_kind[body] == BodyKind::deformable)
+      for (int i = 0; i < 3; ++i) m = std::min(m, _m[_surface_nodes[3 * t + i]]);
+    _surface_mass.push_back(m);
+  }
+  for (std::size_t r = 0; r < _rigid.size(); ++r) {
+    double rmax2 = 0;
+    const std::size_t base = static_cast<std::size_t>(_rigid_nodes.offsets()[r]);
+    for (std::size_t i = 0; i < _rigid_nodes.links(static_cast<std::int32_t>(r)).size(); ++i)
+      rmax2 = std::max(rmax2, _rigid_offset[2 * (base + i)] * _rigid_offset[2 * (base + i)] +
+                                  _rigid_offset[2 * (base + i) + 1] * _rigid_offset[2 * (base + i) + 1]);
+    const double meff = std::min(_rigid[r].mass, _rigid[r].inertia / std::max(rmax2, 1e-300));
+    for (std::size_t t = 0; t < _surface.size(); ++t)
+      if (_surface_body[t] == _rigid[r].body) _surface_mass[t] = meff;
+  }
   _margin = _setup.margin > 0 ? _setup.margin : (edge_n ? 0.25 * edge_sum / edge_n : 0.0);
   _contact_pass = mesh.num_bodies() > 1 && _setup.penalty > 0 && !_surface.empty();
   if (_contact_pass) rebuild_contacts();
@@ -196,11 +216,15 @@ StepLimits Model2D::step_limits() const {
   }
   lim.contact = inf;
   if (_contact_pass) {
-    // A node pressed into a triangle feels a stiffness of a few s (both
-    // orderings, two edges): take 4 s against the smallest free nodal mass,
-    // and for a rigid block 4 s per unit of perimeter over its smallest
-    // altitude against its mass and its inertia over the largest radius.
-    const double k = 4 * _setup.penalty;
+    // A node pressed into a triangle feels a stiffness of several s: both
+    // orderings, the edges of every surface triangle at the node, and the
+    // stretch term of the conservative target loads. 16 s against the
+    // smallest free nodal mass is what keeps a resting stack's energy from
+    // drifting at the default safety factor 0.5 (at 4 s it drifted by 1e-3
+    // of the energy in play per 0.04 s; at 16 s, 1e-5). For a rigid block:
+    // 16 s per unit of perimeter over its smallest altitude, against its
+    // mass and its inertia over the largest radius.
+    const double k = 16 * _setup.penalty;
     for (auto n : _free_nodes) lim.contact = std::min(lim.contact, 2 * std::sqrt(_m[n] / k));
     for (std::size_t r = 0; r < _rigid.size(); ++r) {
       const auto nodes = _rigid_nodes.links(static_cast<std::int32_t>(r));
@@ -225,7 +249,7 @@ StepLimits Model2D::step_limits() const {
   return lim;
 }
 
-void Model2D::compute_forces() {
+void Model2D::compute_forces(double dt) {
   std::fill(_f.begin(), _f.end(), 0.0);
   if (!_deformable_cells.empty()) {
     const std::int32_t bad = fem::cst_internal_forces(_geometry, _cells, _cell_material, _setup.materials,
@@ -244,7 +268,7 @@ void Model2D::compute_forces() {
   _active_pairs = 0;
   if (_contact_pass) {
     if (_broad.needs_rebuild(_x)) rebuild_contacts();
-    contact::ContactParams p{_setup.penalty, 0.0, _setup.friction, _setup.v_reg, true};
+    contact::ContactParams p{_setup.penalty, 0.0, _setup.friction, _setup.v_reg, 0.0, true};
     contact::PairResult r;
     double xa[6], va[6], xb[6], vb[6];
     for (const auto& [i, j] : _broad.pairs()) {
@@ -261,6 +285,7 @@ void Model2D::compute_forces() {
       // Eq. 3.3 damping acts where a rigid block takes part; deformable
       // blocks dissipate through their material damping (thesis 3.2).
       p.damping = (_surface_rigid[i] || _surface_rigid[j]) ? _setup.contact_damping : 0.0;
+      p.dt_over_mass = dt / std::min(_surface_mass[i], _surface_mass[j]);
       if (!contact::contact_tri_tri(xa, va, xb, vb, p, r)) continue;
       ++_active_pairs;
       for (int k = 0; k < 3; ++k)
@@ -300,7 +325,7 @@ void Model2D::compute_forces() {
 }
 
 void Model2D::step(double dt) {
-  compute_forces();
+  compute_forces(dt);
   const bool want_energy = _want_energy || !_energy0_set;
   _want_energy = false;
   if (want_energy) {

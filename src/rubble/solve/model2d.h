@@ -145,7 +145,7 @@ public:
   void restore(const Snapshot& s);
 
 private:
-  void compute_forces();
+  void compute_forces(double dt);
   void rebuild_contacts();
 
   const mesh::Mesh& _mesh;
@@ -182,6 +182,7 @@ private:
   std::vector<std::int32_t> _surface_body;
   std::vector<std::uint8_t> _surface_kinematic; // prescribed body
   std::vector<std::uint8_t> _surface_rigid;     // rigid or prescribed body
+  std::vector<double> _surface_mass;            // mass a contact moves (friction bound)
   contact::BroadPhase2D _broad;
   double _margin = 0;
   bool _contact_pass = false;
