@@ -206,20 +206,20 @@ TEST(MeshGmsh, StackScriptWritesAndReadsBack) {
   std::filesystem::create_directories(out.parent_path());
   const Mesh a = mesh_geo(source_dir / "meshing/stack2d.geo", {0.05, 1}, out);
   const Mesh b = read_gmsh(out);
-  EXPECT_EQ(a.num_bodies(), 4);
-  EXPECT_EQ(b.num_bodies(), 4);
+  EXPECT_EQ(a.num_bodies(), 5); // four ice blocks and the floor slab
+  EXPECT_EQ(b.num_bodies(), 5);
   EXPECT_EQ(a.num_nodes(), b.num_nodes());
   EXPECT_EQ(a.num_cells(), b.num_cells());
   EXPECT_EQ(a.bonds().size(), b.bonds().size());
   // Four bond interfaces of lengths 0.4 + 0.4 + 0.25... : every facet pairs coincident nodes.
   EXPECT_GT(a.bonds().size(), 0u);
   EXPECT_NO_THROW(check_bond_facets(b, 0.0, "stack2d"));
-  // Total area: four 0.8 x 0.25 blocks.
-  EXPECT_NEAR(quality(b).total_measure, 4 * 0.8 * 0.25, 1e-12);
+  // Total area: four 0.8 x 0.25 blocks and the 2 x 0.1 floor.
+  EXPECT_NEAR(quality(b).total_measure, 4 * 0.8 * 0.25 + 0.2, 1e-12);
   // Second order: tri6 cells, same area, facets of 3 nodes.
   const Mesh c = mesh_geo(source_dir / "meshing/stack2d.geo", {0.1, 2});
   EXPECT_EQ(c.cell_type(), CellType::tri6);
-  EXPECT_NEAR(quality(c).total_measure, 4 * 0.8 * 0.25, 1e-12);
+  EXPECT_NEAR(quality(c).total_measure, 4 * 0.8 * 0.25 + 0.2, 1e-12);
   EXPECT_NO_THROW(check_bond_facets(c, 0.0, "stack2d tri6"));
 }
 

@@ -144,7 +144,7 @@ TEST(Scene, DefaultSceneBuildsItsMesh) {
   const auto dir = std::filesystem::temp_directory_path() / "rubble_test_scene_default";
   std::filesystem::remove_all(dir);
   const auto m = scene::build_mesh(s, dir);
-  EXPECT_EQ(m.num_bodies(), 4);
+  EXPECT_EQ(m.num_bodies(), 5); // four ice blocks and the floor
   EXPECT_TRUE(std::filesystem::exists(dir / "mesh.msh"));
   EXPECT_TRUE(std::filesystem::exists(dir / "stack2d.geo"));
   // A mesh material the scene does not define is refused with its name.

@@ -1,0 +1,153 @@
+// The `rubble` command: exit codes (0 success, 2 bad input), messages, and
+// the outputs of a short run read back with VTK's reader and as CSV/JSON.
+#include "rubble/io/history.h"
+#include "rubble/io/vtk.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path tmp = fs::temp_directory_path() / "rubble_test_cli";
+
+struct Result {
+  int code;
+  std::string out;
+};
+
+Result run_cli(const std::string& args) {
+  fs::create_directories(tmp);
+  // One log per call and process: ctest runs tests in parallel processes.
+  static int calls = 0;
+  const fs::path log = tmp / ("out_" + std::to_string(::getpid()) + "_" + std::to_string(calls++) + ".txt");
+  const std::string cmd = std::string(RUBBLE_BINARY) + " " + args + " > " + log.string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  std::string out;
+  {
+    std::ifstream in(log);
+    std::stringstream s;
+    s << in.rdbuf();
+    out = s.str();
+  }
+  fs::remove(log);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+} // namespace
+
+TEST(Cli, HelpAndUsageErrors) {
+  EXPECT_EQ(run_cli("--help").code, 0);
+  auto r = run_cli("run --help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_THAT(r.out, HasSubstr("--set"));
+  EXPECT_EQ(run_cli("").code, 2);       // a subcommand is required
+  EXPECT_EQ(run_cli("frobnicate").code, 2);
+  EXPECT_EQ(run_cli("mesh").code, 2);   // missing arguments
+  EXPECT_EQ(run_cli("mesh x.geo -o y.msh --order 3").code, 2);
+}
+
+TEST(Cli, BadInputExitsWithTwoAndSaysWhere) {
+  auto r = run_cli("run /nonexistent/scene.toml");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.out, HasSubstr("/nonexistent/scene.toml: no such scene file"));
+  r = run_cli("run --set time.dtt=1 --out " + (tmp / "bad").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.out, HasSubstr("--set time.dtt: unknown key 'time.dtt'"));
+  r = run_cli("run --set time.dt=1.0 --out " + (tmp / "bad").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.out, HasSubstr("key 'time.dt' = 1 s is above the stable limit"));
+  r = run_cli("info /nonexistent/keel.msh");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.out, HasSubstr("no such file"));
+  // A geometry script with a syntax error (in its own process: gmsh's parser
+  // does not recover from one).
+  std::ofstream(tmp / "broken.geo") << "Point(1) = {0, 0, 0;\n";
+  r = run_cli("mesh " + (tmp / "broken.geo").string() + " -o " + (tmp / "broken.msh").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.out, HasSubstr("broken.geo: gmsh could not read the script"));
+}
+
+TEST(Cli, MeshAndInfo) {
+  const auto msh = tmp / "stack.msh";
+  fs::remove(msh);
+  auto r = run_cli("mesh builtin:stack2d.geo -o " + msh.string() + " --size 0.05");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(fs::exists(msh));
+  r = run_cli("info " + msh.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("bodies           5"));
+  EXPECT_THAT(r.out, HasSubstr("materials        ice, floor"));
+  EXPECT_THAT(r.out, HasSubstr("boundary groups  floor"));
+  r = run_cli("info builtin:bond_pair.geo");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("bond facets      10 (total length 1 m)"));
+  EXPECT_THAT(run_cli("builtins").out, HasSubstr("bond_pair.geo, stack2d.geo"));
+}
+
+TEST(Cli, ShortRunWritesReadableOutputs) {
+  const auto dir = tmp / "run";
+  fs::remove_all(dir);
+  auto r = run_cli("run -q --out " + dir.string() +
+                  " --set time.duration=0.002 --set output.interval=0.001 --set output.history_interval=0.0005");
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* f : {"scene.toml", "mesh.msh", "rubble.pvd", "history.csv", "history.h5", "summary.json",
+                        "checkpoint.h5"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  // The series: a frame at t = 0, at each interval, and at the end.
+  const std::string pvd = read(dir / "rubble.pvd");
+  EXPECT_THAT(pvd, HasSubstr("vtk/state_000000.vtu"));
+  EXPECT_THAT(pvd, HasSubstr("vtk/state_000003.vtu"));
+  const auto grid = rubble::io::read_vtu(dir / "vtk/state_000003.vtu");
+  EXPECT_EQ(grid.num_cells(), 304); // builtin stack2d.geo at element size 0.1
+  ASSERT_NE(grid.cell_array("von_mises [Pa]"), nullptr);
+  ASSERT_NE(grid.point_array("displacement [m]"), nullptr);
+  ASSERT_NE(grid.cell_array("body_id"), nullptr);
+  // The blocks have started to fall onto the floor: some stress, some motion.
+  double vm = 0;
+  for (double v : grid.cell_array("von_mises [Pa]")->values) vm = std::max(vm, v);
+  EXPECT_GT(vm, 0.0);
+  // History: named columns with units, one row per record.
+  const auto h = rubble::io::read_history_h5(dir / "history.h5");
+  ASSERT_GE(h.columns.size(), 13u);
+  EXPECT_EQ(h.columns[0], "t [s]");
+  EXPECT_EQ(h.columns.back(), "F_floor_y [N/m]");
+  EXPECT_GE(h.num_rows(), 4);
+  const std::string summary = read(dir / "summary.json");
+  EXPECT_THAT(summary, HasSubstr("\"status\": \"complete\""));
+  EXPECT_THAT(summary, HasSubstr("\"seed\": 1"));
+}
+
+TEST(Cli, ResumeContinuesTheHistory) {
+  const auto dir = tmp / "resume";
+  fs::remove_all(dir);
+  const std::string common = " -q --out " + dir.string() + " --set output.history_interval=0.0005";
+  ASSERT_EQ(run_cli("run" + common + " --set time.duration=0.001").code, 0);
+  const auto first = rubble::io::read_history_h5(dir / "history.h5");
+  auto r = run_cli("run" + common + " --set time.duration=0.002 --resume " + (dir / "checkpoint.h5").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto second = rubble::io::read_history_h5(dir / "history.h5");
+  EXPECT_GT(second.num_rows(), first.num_rows());
+  // The rows before the checkpoint are kept as they were.
+  const std::size_t nc = first.columns.size();
+  for (std::size_t i = 0; i + 1 < static_cast<std::size_t>(first.num_rows()); ++i)
+    EXPECT_EQ(second.values[i * nc], first.values[i * nc]) << i;
+  EXPECT_EQ(run_cli("run" + common + " --resume " + (dir / "nothing.h5").string()).code, 2);
+}
