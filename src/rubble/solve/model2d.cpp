@@ -249,6 +249,45 @@ StepLimits Model2D::step_limits() const {
   return lim;
 }
 
+Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f) const {
+  ContactSums sums;
+  contact::ContactParams p{_setup.penalty, 0.0, _setup.friction, _setup.v_reg, 0.0, true};
+  contact::PairResult r;
+  double xa[6], va[6], xb[6], vb[6];
+  for (const auto& [i, j] : _broad.pairs()) {
+    if (_surface_kinematic[i] && _surface_kinematic[j]) continue;
+    const std::int32_t* na = &_surface_nodes[3 * i];
+    const std::int32_t* nb = &_surface_nodes[3 * j];
+    for (int k = 0; k < 3; ++k)
+      for (int d = 0; d < 2; ++d) {
+        xa[2 * k + d] = _x[2 * na[k] + d];
+        va[2 * k + d] = _v[2 * na[k] + d];
+        xb[2 * k + d] = _x[2 * nb[k] + d];
+        vb[2 * k + d] = _v[2 * nb[k] + d];
+      }
+    // Eq. 3.3 damping acts where a rigid block takes part; deformable
+    // blocks dissipate through their material damping (thesis 3.2).
+    p.damping = (_surface_rigid[i] || _surface_rigid[j]) ? _setup.contact_damping : 0.0;
+    p.dt_over_mass = dt / std::min(_surface_mass[i], _surface_mass[j]);
+    if (!contact::contact_tri_tri(xa, va, xb, vb, p, r)) continue;
+    ++sums.pairs;
+    for (int k = 0; k < 3; ++k)
+      for (int d = 0; d < 2; ++d) {
+        f[2 * na[k] + d] += r.f[2 * k + d];
+        f[2 * nb[k] + d] += r.f[6 + 2 * k + d];
+      }
+    sums.energy += r.energy;
+    sums.dissipation += r.dissipation;
+  }
+  return sums;
+}
+
+std::vector<double> Model2D::contact_force_field() const {
+  std::vector<double> f(_x.size(), 0.0);
+  if (_contact_pass) contact_pass(0.0, f);
+  return f;
+}
+
 void Model2D::compute_forces(double dt) {
   std::fill(_f.begin(), _f.end(), 0.0);
   if (!_deformable_cells.empty()) {
@@ -263,39 +302,15 @@ void Model2D::compute_forces(double dt) {
                          "this deformation, or the material too soft"));
     }
   }
-  _contact_energy = 0;
   double dissipation = 0;
+  _contact_energy = 0;
   _active_pairs = 0;
   if (_contact_pass) {
     if (_broad.needs_rebuild(_x)) rebuild_contacts();
-    contact::ContactParams p{_setup.penalty, 0.0, _setup.friction, _setup.v_reg, 0.0, true};
-    contact::PairResult r;
-    double xa[6], va[6], xb[6], vb[6];
-    for (const auto& [i, j] : _broad.pairs()) {
-      if (_surface_kinematic[i] && _surface_kinematic[j]) continue;
-      const std::int32_t* na = &_surface_nodes[3 * i];
-      const std::int32_t* nb = &_surface_nodes[3 * j];
-      for (int k = 0; k < 3; ++k)
-        for (int d = 0; d < 2; ++d) {
-          xa[2 * k + d] = _x[2 * na[k] + d];
-          va[2 * k + d] = _v[2 * na[k] + d];
-          xb[2 * k + d] = _x[2 * nb[k] + d];
-          vb[2 * k + d] = _v[2 * nb[k] + d];
-        }
-      // Eq. 3.3 damping acts where a rigid block takes part; deformable
-      // blocks dissipate through their material damping (thesis 3.2).
-      p.damping = (_surface_rigid[i] || _surface_rigid[j]) ? _setup.contact_damping : 0.0;
-      p.dt_over_mass = dt / std::min(_surface_mass[i], _surface_mass[j]);
-      if (!contact::contact_tri_tri(xa, va, xb, vb, p, r)) continue;
-      ++_active_pairs;
-      for (int k = 0; k < 3; ++k)
-        for (int d = 0; d < 2; ++d) {
-          _f[2 * na[k] + d] += r.f[2 * k + d];
-          _f[2 * nb[k] + d] += r.f[6 + 2 * k + d];
-        }
-      _contact_energy += r.energy;
-      dissipation += r.dissipation;
-    }
+    const ContactSums c = contact_pass(dt, _f);
+    _contact_energy = c.energy;
+    dissipation += c.dissipation;
+    _active_pairs = c.pairs;
   }
   // Forces on prescribed bodies: what the others do to them.
   for (auto& mf : _material_force) mf = {0.0, 0.0};

@@ -126,6 +126,8 @@ public:
   double max_overlap_ratio() const;
   /// Number of contacting pairs at the last step.
   std::int64_t active_pairs() const { return _active_pairs; }
+  /// Contact forces [N/m] on every node (2 per node) at the current state.
+  std::vector<double> contact_force_field() const;
   /// Cauchy stress per cell (5 values: xx, yy, xy, zz, von Mises) [Pa];
   /// zero for rigid and prescribed cells.
   std::vector<double> cell_stress() const;
@@ -146,6 +148,12 @@ public:
 
 private:
   void compute_forces(double dt);
+  struct ContactSums {
+    double energy = 0, dissipation = 0;
+    std::int64_t pairs = 0;
+  };
+  /// Adds the contact forces of the current pair list into f.
+  ContactSums contact_pass(double dt, std::span<double> f) const;
   void rebuild_contacts();
 
   const mesh::Mesh& _mesh;

@@ -185,16 +185,20 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
                                                                  model.time() + 0.5 * dt)
                                      : io::HistoryWriter(result.dir / "history", columns, meta);
 
+  double max_overlap = 0;
   std::int64_t frame = pvd ? static_cast<std::int64_t>(pvd->entries().size()) : 0;
   auto write_frame = [&](double t) {
     if (!pvd) return;
     const auto n = mesh.num_nodes();
-    std::vector<double> x3(3 * static_cast<std::size_t>(n), 0.0), v3(x3.size(), 0.0);
+    std::vector<double> x3(3 * static_cast<std::size_t>(n), 0.0), v3(x3.size(), 0.0), fc3(x3.size(), 0.0);
+    const auto fc = model.contact_force_field();
     for (std::int32_t i = 0; i < n; ++i)
       for (int d = 0; d < 2; ++d) {
         x3[3 * i + d] = model.x()[2 * i + d];
         v3[3 * i + d] = model.v()[2 * i + d];
+        fc3[3 * i + d] = fc[2 * i + d];
       }
+    const io::Field point_fields[] = {{"contact_force [N/m]", 3, fc3}};
     const auto stress = model.cell_stress();
     std::vector<double> comp[5];
     for (int k = 0; k < 5; ++k) comp[k].resize(mesh.num_cells());
@@ -205,7 +209,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
                                      {"von_mises [Pa]", 1, comp[4]}};
     const std::string name = cat("vtk/state_", std::string(6 - std::min<std::size_t>(6, std::to_string(frame).size()), '0'),
                                  frame, ".vtu");
-    io::write_vtu(result.dir / name, mesh, x3, v3, {}, cell_fields);
+    io::write_vtu(result.dir / name, mesh, x3, v3, point_fields, cell_fields);
     pvd->add(t, name);
     ++frame;
   };
@@ -220,6 +224,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       row.push_back(model.material_force()[m][1]);
     }
     history.record(row);
+    max_overlap = std::max(max_overlap, row[11]);
     // Blow-up: an energy error as large as all the energy in play.
     const double scale = std::abs(e.kinetic) + std::abs(e.strain) + std::abs(e.contact) +
                          std::abs(e.work_in) + std::abs(e.dissipated) + 1e-30;
@@ -345,6 +350,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       {"wall_time [s]", wall},
       {"element_steps_per_second", wall > 0 ? static_cast<double>(steps_done) * mesh.num_cells() / wall : 0.0},
       {"E_residual [J/m]", e.residual},
+      {"overlap_max [-]", max_overlap},
       {"passes", model.describe_passes()},
   });
   io::write_json(result.dir / "summary.json", summary);
