@@ -186,6 +186,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
                                      : io::HistoryWriter(result.dir / "history", columns, meta);
 
   double max_overlap = 0;
+  Energies first;
+  bool have_first = false;
   std::int64_t frame = pvd ? static_cast<std::int64_t>(pvd->entries().size()) : 0;
   auto write_frame = [&](double t) {
     if (!pvd) return;
@@ -225,11 +227,16 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     }
     history.record(row);
     max_overlap = std::max(max_overlap, row[11]);
-    // Blow-up: an energy error as large as all the energy in play.
+    // Blow-up: an energy error as large as all the energy in play (the
+    // potentials count by how much they changed since the test began).
+    if (phase > 0 && !have_first) {
+      first = e;
+      have_first = true;
+    }
     const double scale = std::abs(e.kinetic) + std::abs(e.strain) + std::abs(e.contact) +
-                         std::abs(e.work_in) + std::abs(e.dissipated) + 1e-30;
-    if (phase > 0 && model.steps() > 10 && std::abs(e.residual) > 0.5 * scale + 1e-12 &&
-        e.residual > 0)
+                         std::abs(e.work_in) + std::abs(e.dissipated) + std::abs(e.gravity - first.gravity) +
+                         std::abs(e.buoyancy - first.buoyancy) + 1e-30;
+    if (phase > 0 && model.steps() > 10 && e.residual > 0.5 * scale + 1e-12)
       throw RunError(cat("energy grows without cause at t = ", model.energy_time(), " s (step ",
                          model.energy_step(), "): residual ", e.residual, " J/m against ", scale,
                          " J/m in play; the time step is probably above the stable limit"));
