@@ -109,3 +109,28 @@ TEST(Model2D, TimeStepLimits) {
   EXPECT_GT(lim.contact, 0);
   EXPECT_LE(lim.limit(), lim.element);
 }
+
+TEST(Model2D, FixedBoundaryCarriesTheWeight) {
+  // A 1 m x 1 m elastic block whose bottom nodes are held fixed settles under
+  // gravity with mass damping; the force on the boundary then equals the
+  // weight (static equilibrium; the residual dynamic part decays as
+  // exp(-alpha t / 2), far below the 1e-6 tolerance after 0.5 s).
+  const mesh::RectBlock blocks[] = {{0, 0, 1, 1, 4, 4, 0}};
+  const auto mesh = mesh::rectangles(blocks, {"ice"});
+  auto s = setup_for(1, 1e7, 900);
+  s.gravity = 9.81;
+  BoundaryMotion bottom{"bottom", {}, {0.0, 0.0}};
+  for (std::int32_t n = 0; n < mesh.num_nodes(); ++n)
+    if (mesh.x()[3 * n + 1] == 0.0) bottom.nodes.push_back(n);
+  s.boundaries.push_back(bottom);
+  Model2D m(mesh, s);
+  m.set_mass_damping(200.0);
+  const double dt = 0.5 * m.step_limits().limit();
+  while (m.time() < 0.5) m.step(dt);
+  ASSERT_EQ(m.boundary_force().size(), 1u);
+  const double weight = 900 * 1.0 * 9.81;
+  EXPECT_NEAR(m.boundary_force()[0][1], -weight, 1e-6 * weight);
+  EXPECT_NEAR(m.boundary_force()[0][0], 0.0, 1e-6 * weight);
+  // The fixed nodes did not move.
+  for (auto n : bottom.nodes) EXPECT_EQ(m.x()[2 * n + 1], 0.0);
+}

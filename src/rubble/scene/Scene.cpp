@@ -152,6 +152,26 @@ Scene parse_scene(const std::string& text, const std::string& source,
     r.finish();
   }
   {
+    Reader r = top.table("boundaries");
+    for (const auto& name : r.keys()) {
+      Reader b = r.table(name);
+      BoundarySpec spec;
+      spec.motion = b.string("motion", std::string("fixed"));
+      if (spec.motion != "fixed" && spec.motion != "velocity")
+        throw InputError(cat(b.where("motion"), ": must be \"fixed\" or \"velocity\", not \"", spec.motion, "\""));
+      if (spec.motion == "velocity") {
+        const auto v = b.vector("velocity", 2, "m/s");
+        spec.velocity[0] = v[0];
+        spec.velocity[1] = v[1];
+      }
+      b.finish();
+      if (s.materials.count(name))
+        throw InputError(cat(b.where("motion"), ": boundary '", name, "' has the name of a material; "
+                                                "their force columns would clash"));
+      s.boundaries[name] = spec;
+    }
+  }
+  {
     Reader r = top.table("contact");
     s.contact.penalty = r.number("penalty", 0.0, Range::non_negative(), "Pa");
     s.contact.friction = r.number("friction", 0.3, Range::non_negative(), "-");

@@ -31,6 +31,12 @@ struct MaterialSpec {
   bool prescribed() const { return motion != "free"; }
 };
 
+/// A boundary group of the mesh (boundary:NAME) whose nodes are prescribed.
+struct BoundarySpec {
+  std::string motion = "fixed"; ///< "fixed" or "velocity"
+  double velocity[2] = {0, 0};  ///< [m/s]
+};
+
 struct ContactSpec {
   double penalty = 0;     ///< s [Pa]; 0 = 10 x the largest Young's modulus
   double friction = 0.3;  ///< Coulomb mu [-]
@@ -77,6 +83,7 @@ struct Scene {
   int dimension = 2;
   MeshSpec mesh;
   std::map<std::string, MaterialSpec> materials;
+  std::map<std::string, BoundarySpec> boundaries;
   TimeSpec time;
   ContactSpec contact;
   SettleSpec settle;

@@ -60,9 +60,32 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
     if (k != BodyKind::prescribed) _loaded_cells.insert(_loaded_cells.end(), &_cells[3 * c], &_cells[3 * c] + 3);
     _has_viscosity |= k == BodyKind::deformable && _setup.materials[_cell_material[c]].eta > 0;
   }
+  // Prescribed boundary nodes (deformable bodies only): they leave the free
+  // nodes and follow their velocity.
+  std::vector<std::int32_t> bc_of(static_cast<std::size_t>(nn), -1);
+  for (std::size_t b = 0; b < _setup.boundaries.size(); ++b)
+    for (auto n : _setup.boundaries[b].nodes) {
+      if (n < 0 || n >= nn) throw std::invalid_argument("Model2D: boundary node out of range");
+      if (_body_kind[_node_body[n]] != BodyKind::deformable)
+        throw InputError(cat("boundary '", _setup.boundaries[b].name, "': node ", n, " belongs to body ",
+                             _node_body[n], ", which is not deformable; prescribe the motion of rigid "
+                             "blocks through their material (materials.NAME.motion)"));
+      if (bc_of[n] >= 0 && bc_of[n] != static_cast<std::int32_t>(b))
+        throw InputError(cat("boundaries '", _setup.boundaries[bc_of[n]].name, "' and '",
+                             _setup.boundaries[b].name, "' both prescribe node ", n));
+      bc_of[n] = static_cast<std::int32_t>(b);
+    }
+  for (std::int32_t n = 0; n < nn; ++n)
+    if (bc_of[n] >= 0) {
+      _bc_nodes.push_back(n);
+      _bc_index.push_back(bc_of[n]);
+    }
+  _boundary_force.assign(_setup.boundaries.size(), {0.0, 0.0});
+  for (std::size_t i = 0; i < _bc_nodes.size(); ++i)
+    for (int d = 0; d < 2; ++d) _v[2 * _bc_nodes[i] + d] = _setup.boundaries[_bc_index[i]].velocity[d];
   for (std::int32_t n = 0; n < nn; ++n) {
     const BodyKind k = _body_kind[_node_body[n]];
-    if (k == BodyKind::deformable) _free_nodes.push_back(n);
+    if (k == BodyKind::deformable && bc_of[n] < 0) _free_nodes.push_back(n);
     if (k == BodyKind::prescribed) _kinematic_nodes.push_back(n);
     if (k != BodyKind::prescribed) _loaded_nodes.push_back(n);
   }
@@ -333,6 +356,14 @@ void Model2D::compute_forces(double dt) {
       _f[2 * n + 1] -= _alpha * _m[n] * _v[2 * n + 1];
       dissipation += _alpha * _m[n] * (_v[2 * n] * _v[2 * n] + _v[2 * n + 1] * _v[2 * n + 1]);
     }
+  for (auto& bf : _boundary_force) bf = {0.0, 0.0};
+  for (std::size_t i = 0; i < _bc_nodes.size(); ++i) {
+    const std::int32_t n = _bc_nodes[i];
+    const auto& vp = _setup.boundaries[_bc_index[i]].velocity;
+    _boundary_force[_bc_index[i]][0] += _f[2 * n];
+    _boundary_force[_bc_index[i]][1] += _f[2 * n + 1];
+    power_in -= _f[2 * n] * vp[0] + _f[2 * n + 1] * vp[1];
+  }
   if (_has_viscosity)
     dissipation += fem::cst_damping_power(_geometry, _cells, _cell_material, _setup.materials, _x, _v);
   _dissipation_rate = dissipation;
@@ -410,7 +441,15 @@ void Model2D::step(double dt) {
       _v[2 * n + 1] = rb.vc[1] + rb.omega * rx;
     }
   }
-  // Prescribed bodies.
+  // Prescribed boundary nodes and bodies.
+  for (std::size_t i = 0; i < _bc_nodes.size(); ++i) {
+    const std::int32_t n = _bc_nodes[i];
+    const auto& vp = _setup.boundaries[_bc_index[i]].velocity;
+    _v[2 * n] = vp[0];
+    _v[2 * n + 1] = vp[1];
+    _x[2 * n] += dt * vp[0];
+    _x[2 * n + 1] += dt * vp[1];
+  }
   for (auto n : _kinematic_nodes) {
     const auto& vp = _setup.velocity[_body_material[_node_body[n]]];
     _v[2 * n] = vp[0];
@@ -490,6 +529,7 @@ std::string Model2D::describe_passes() const {
     add(cat("elements (", _deformable_cells.size(), " CST", _has_viscosity ? ", viscous" : "", ")"));
   if (!_rigid.empty()) add(cat("rigid blocks (", _rigid.size(), ")"));
   if (!_kinematic_nodes.empty()) add("prescribed bodies");
+  if (!_bc_nodes.empty()) add(cat("prescribed boundaries (", _bc_nodes.size(), " nodes)"));
   if (_contact_pass)
     add(cat("contact (", _surface.size(), " surface triangles, margin ", _margin, " m",
             _setup.friction > 0 ? ", friction" : "", ")"));

@@ -34,6 +34,14 @@ namespace rubble::solve {
 
 enum class BodyKind : std::uint8_t { deformable, rigid, prescribed };
 
+/// Nodes of a deformable body whose motion is prescribed (a boundary group
+/// held fixed or moved at a velocity: Dirichlet conditions).
+struct BoundaryMotion {
+  std::string name;
+  std::vector<std::int32_t> nodes;
+  std::array<double, 2> velocity{0.0, 0.0}; ///< [m/s]
+};
+
 /// What the model is built from, besides the mesh.
 struct ModelSetup {
   /// Per mesh material (Mesh::material_names order).
@@ -47,6 +55,9 @@ struct ModelSetup {
   double v_reg = 1e-3;   ///< friction regularisation velocity [m/s]
   double contact_damping = 0; ///< Eq. 3.3 c [N s/m^4], pairs with a rigid block only
   double margin = 0;     ///< broad-phase search margin [m]; 0 = a quarter of the mean edge
+
+  /// Prescribed boundary nodes of deformable bodies.
+  std::vector<BoundaryMotion> boundaries;
 
   double gravity = 0;    ///< [m/s^2] along -y
   bool water = false;
@@ -122,6 +133,9 @@ public:
   /// Contact force [N/m] of the other bodies on the bodies of each material
   /// (zero for materials that are not prescribed), at the last step.
   const std::vector<std::array<double, 2>>& material_force() const { return _material_force; }
+  /// Force [N/m] of the model on each prescribed boundary (ModelSetup order):
+  /// the sum of all other forces on its nodes, i.e. what holds them.
+  const std::vector<std::array<double, 2>>& boundary_force() const { return _boundary_force; }
   /// Largest overlap depth estimate over element size, at the last step [-].
   double max_overlap_ratio() const;
   /// Number of contacting pairs at the last step.
@@ -198,6 +212,8 @@ private:
   std::vector<double> _cell_h; // smallest altitude per cell, for overlap ratios
 
   std::vector<std::array<double, 2>> _material_force;
+  std::vector<std::array<double, 2>> _boundary_force;
+  std::vector<std::int32_t> _bc_nodes, _bc_index; // constrained nodes and their boundary
   double _alpha = 0, _load_scale = 1;
   double _time = 0;
   std::int64_t _steps = 0;

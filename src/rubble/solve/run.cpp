@@ -10,6 +10,7 @@
 #include "rubble/scene/build.h"
 #include "rubble/solve/model2d.h"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -66,6 +67,21 @@ ModelSetup model_setup(const scene::Scene& s, const mesh::Mesh& mesh) {
   m.v_reg = s.contact.v_reg;
   m.contact_damping = s.contact.damping;
   m.margin = s.contact.margin;
+  for (const auto& [name, spec] : s.boundaries) {
+    const mesh::BoundaryGroup* g = mesh.find_boundary(name);
+    if (!g) {
+      std::string known;
+      for (const auto& b : mesh.boundaries()) known += (known.empty() ? "" : ", ") + b.name;
+      throw InputError(cat(s.source, ": [boundaries.", name, "]: the mesh has no group 'boundary:", name,
+                           "' (it has: ", known.empty() ? "none" : known, ")"));
+    }
+    BoundaryMotion bm{name, {}, {spec.velocity[0], spec.velocity[1]}};
+    for (const auto& f : g->facets)
+      for (auto n : mesh.facet_node_ids(f)) bm.nodes.push_back(n);
+    std::sort(bm.nodes.begin(), bm.nodes.end());
+    bm.nodes.erase(std::unique(bm.nodes.begin(), bm.nodes.end()), bm.nodes.end());
+    m.boundaries.push_back(std::move(bm));
+  }
   m.gravity = s.environment.gravity;
   m.water = s.environment.water;
   m.water_density = s.environment.water_density;
@@ -165,6 +181,10 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       columns.push_back(cat("F_", mesh.material_names()[m], "_x [N/m]"));
       columns.push_back(cat("F_", mesh.material_names()[m], "_y [N/m]"));
     }
+  for (const auto& [name, spec] : s.boundaries) {
+    columns.push_back(cat("F_", name, "_x [N/m]"));
+    columns.push_back(cat("F_", name, "_y [N/m]"));
+  }
   double phase = s.settle.enabled ? 0.0 : 1.0; // 0 settling, 1 test
   double t_offset = 0;                          // simulated time of the test phase's start
   if (resume) {
@@ -224,6 +244,10 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     for (auto m : force_materials) {
       row.push_back(model.material_force()[m][0]);
       row.push_back(model.material_force()[m][1]);
+    }
+    for (const auto& f : model.boundary_force()) {
+      row.push_back(f[0]);
+      row.push_back(f[1]);
     }
     history.record(row);
     max_overlap = std::max(max_overlap, row[11]);
