@@ -69,3 +69,15 @@ TEST(LaMatrix, AssembledMatrixMultiplies) {
                      std::span<const double>({1.0})),
                std::invalid_argument);
 }
+
+TEST(LaVector, WrapSharesMemoryWithoutCopy) {
+  std::vector<double> field = {3.0, 4.0};
+  Vector v = Vector::wrap(field);
+  PetscReal norm = 0;
+  check(VecNorm(v.raw(), NORM_2, &norm), "VecNorm");
+  EXPECT_EQ(norm, 5.0); // exact: 3-4-5
+  check(VecScale(v.raw(), 2.0), "VecScale");
+  EXPECT_EQ(field[0], 6.0); // PETSc wrote into our array
+  VecSpan s(v);
+  EXPECT_EQ(s.span().data(), field.data());
+}

@@ -184,3 +184,24 @@ TEST(Scene, EveryKeyIsDocumented) {
   }
   EXPECT_GT(checked, 20);
 }
+
+TEST(Scene, SnapshotCadenceByIndentorDisplacement) {
+  const std::string indentor = good + R"(
+[materials.indentor]
+motion = "velocity"
+velocity = [0.0, -0.02]
+)";
+  const auto s = scene::parse_scene(indentor, "s.toml", source_dir,
+                                    {"output.displacement_interval=0.001", "output.displacement_of=indentor"});
+  // 1 mm of travel at 20 mm/s: a snapshot every 0.05 s (exact in binary? 0.001/0.02).
+  EXPECT_DOUBLE_EQ(s.output.interval, 0.05);
+  EXPECT_THAT(error_of(indentor, {"output.displacement_interval=0.001", "output.displacement_of=ice"}),
+              HasSubstr("key 'output.displacement_of': must name a material with motion = \"velocity\""));
+  EXPECT_THAT(error_of(indentor, {"output.displacement_interval=0.001", "output.displacement_of=indentor",
+                                  "output.interval=0.1"}),
+              HasSubstr("set output.interval or output.displacement_interval, not both"));
+  EXPECT_THAT(error_of(replace(indentor, "velocity = [0.0, -0.02]", "velocity = [1, 2, 3]")),
+              HasSubstr("key 'materials.indentor.velocity': expected an array of 2 numbers [m/s]"));
+  EXPECT_THAT(error_of(replace(indentor, "motion = \"velocity\"", "motion = \"sideways\"")),
+              HasSubstr("must be \"free\", \"fixed\" or \"velocity\", not \"sideways\""));
+}

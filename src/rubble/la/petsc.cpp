@@ -51,6 +51,14 @@ Vector::Vector(std::int64_t n) {
   check(VecCreateSeq(PETSC_COMM_SELF, static_cast<PetscInt>(n), &_v), "VecCreateSeq");
 }
 
+Vector Vector::wrap(std::span<double> data) {
+  ensure_petsc();
+  Vector out;
+  check(VecCreateSeqWithArray(PETSC_COMM_SELF, 1, static_cast<PetscInt>(data.size()), data.data(), &out._v),
+        "VecCreateSeqWithArray");
+  return out;
+}
+
 Vector::~Vector() {
   // A Vector that outlives PETSc (destroyed after finalisation) has nothing
   // left to free.

@@ -39,6 +39,11 @@ public:
   }
   ~Vector();
 
+  /// A Vec that views caller-owned memory (no copy): the model's flat
+  /// state arrays (x, v, f, m) are handed to PETSc this way. The memory must
+  /// outlive the Vector.
+  static Vector wrap(std::span<double> data);
+
   std::int64_t size() const;
   Vec raw() const { return _v; }
   void set(double value);

@@ -206,6 +206,23 @@ Scene parse_scene(const std::string& text, const std::string& source,
     s.output.interval = r.number("interval", 0.0, Range::non_negative(), "s");
     s.output.history_interval = r.number("history_interval", 0.0, Range::non_negative(), "s");
     s.output.checkpoint_interval = r.number("checkpoint_interval", 0.0, Range::non_negative(), "s");
+    s.output.displacement_interval = r.number("displacement_interval", 0.0, Range::non_negative(), "m");
+    s.output.displacement_of = r.string("displacement_of", std::string());
+    if (s.output.displacement_interval > 0) {
+      if (s.output.interval > 0)
+        throw InputError(cat(r.where("displacement_interval"), ": set output.interval or "
+                                                                "output.displacement_interval, not both"));
+      auto it = s.materials.find(s.output.displacement_of);
+      if (it == s.materials.end() || it->second.motion != "velocity")
+        throw InputError(cat(r.where("displacement_of"), ": must name a material with motion = "
+                                                          "\"velocity\" (the body whose travel sets the cadence)"));
+      const double speed = std::hypot(it->second.velocity[0], it->second.velocity[1]);
+      if (speed <= 0)
+        throw InputError(cat(r.where("displacement_of"), ": material '", s.output.displacement_of,
+                             "' does not move"));
+      // A constant prescribed velocity makes travel and time proportional.
+      s.output.interval = s.output.displacement_interval / speed;
+    }
     s.output.vtk = r.boolean("vtk", true);
     s.output.progress_interval = r.number("progress_interval", 2.0, Range::positive(), "s");
     r.finish();
