@@ -181,8 +181,11 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
                                                  : io::PvdSeries(pvd_path));
   }
   io::HistoryMetadata meta{s.seed, s.name};
+  // A resumed run records at the checkpoint's time first: drop the rows from
+  // that time on (the end-of-run row of the first part among them), or the
+  // history would hold that time twice.
   io::HistoryWriter history = resume ? io::HistoryWriter::resume(result.dir / "history", columns,
-                                                                 model.time() + 0.5 * dt)
+                                                                 model.time() - 0.5 * dt)
                                      : io::HistoryWriter(result.dir / "history", columns, meta);
 
   std::int64_t frame = pvd ? static_cast<std::int64_t>(pvd->entries().size()) : 0;
