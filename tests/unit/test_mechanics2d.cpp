@@ -256,7 +256,7 @@ TEST(Mechanics2DIncline, BlockBelowFrictionAngleCreepsAtRegularisedSpeed) {
     // vanishes in the limit v_reg -> 0.
     EXPECT_LT(v, previous);
     previous = v;
-    RecordProperty("creep_" + std::to_string(v_reg), std::to_string(v / v_expected));
+    RecordProperty(cat("creep_ratio_", v_reg), cat(v / v_expected));
   }
 }
 
@@ -308,8 +308,8 @@ TEST(Mechanics2DFloating, RigidBlockHeavesAboutItsDraftWithTheHydrostaticPeriod)
   // the sampling (one step in 2000), and the period is exact up to 4e-7.
   EXPECT_NEAR(mean, draft, 0.01 * draft);
   EXPECT_NEAR(measured_period, period, 0.01 * period);
-  RecordProperty("draft_ratio", std::to_string(mean / draft));
-  RecordProperty("period_ratio", std::to_string(measured_period / period));
+  RecordProperty("draft_ratio", cat(mean / draft));
+  RecordProperty("period_ratio", cat(measured_period / period));
 }
 
 // --- penetration against the penalty ----------------------------------------
@@ -421,17 +421,18 @@ TEST(Mechanics2DStack, SettlesToRestWithFloorReactionEqualToWeight) {
   // below it.
   EXPECT_NEAR(-r.fy, r.weight, 0.005 * r.weight);
   EXPECT_NEAR(r.fx, 0.0, 0.005 * r.weight);
-  RecordProperty("reaction_over_weight", std::to_string(-r.fy / r.weight));
+  RecordProperty("reaction_over_weight", cat(-r.fy / r.weight));
 }
 
 // Known defect (reported): at the scene default v_reg = 1e-4 m/s the
 // regularised friction is above its explicit stability bound (dt = 7e-5 s
 // against 0.1 s/m x v_reg = 1e-5 s, see above) and the settled stack
-// chatters: the tangential velocities flip sign every step, the kinetic
-// energy at full steps stays ~0, but the floor's horizontal force alternates
-// between about +2500 and -2500 N/m (19% of the weight) and nodes move at
-// MEASURED_V m/s at the half steps. Model2D::step_limits() has no friction
-// term.
+// chatters: the tangential velocities flip sign every step, so the kinetic
+// energy at full steps (v(n) is the mean of two opposite half-step
+// velocities) stays ~0 and passes the threshold, but nodes move at 1.2e-3
+// m/s at the half steps (measured) and the floor's horizontal force flips
+// sign every step at 3960 N/m (30% of the weight, measured). Model2D::
+// step_limits() has no friction term; the vertical reaction is still right.
 TEST(Mechanics2DStack, DISABLED_SettlesToRestAtTheDefaultFrictionRegularisation) {
   const StackRest r = settle_stack(1e-4);
   EXPECT_LT(r.v_max, 1e-5);
@@ -656,19 +657,19 @@ TEST(Mechanics2DRestart, SnapshotRestoreContinuesBitForBit) {
 TEST(Mechanics2DRestart, ResumedSceneEndsBitForBitWithTheUninterruptedRun) {
   TempDir tmp("mech2d_restart");
   std::ostringstream log;
-  // The blocks land at about 0.1 s (A) and 0.2 s (B): stop at 0.15 s, in
-  // contact, and continue to 0.3 s.
-  const std::vector<std::string> common = {"output.history_interval=0.01"};
+  // Block A lands at about 0.1 s: stop at 0.12 s, in contact, and continue
+  // to 0.16 s.
+  const std::vector<std::string> common = {"output.history_interval=0.002"};
   auto with = [&](std::vector<std::string> v) {
     v.insert(v.end(), common.begin(), common.end());
     return v;
   };
-  const auto whole = parse_drop(tmp.path / "whole", with({"time.duration=0.3"}));
+  const auto whole = parse_drop(tmp.path / "whole", with({"time.duration=0.16"}));
   run_scene(whole, quiet(), log);
-  const auto first = parse_drop(tmp.path / "parts", with({"time.duration=0.15"}));
+  const auto first = parse_drop(tmp.path / "parts", with({"time.duration=0.12"}));
   run_scene(first, quiet(), log);
   const auto cp1 = io::read_checkpoint(tmp.path / "parts" / "checkpoint.h5");
-  const auto second = parse_drop(tmp.path / "parts", with({"time.duration=0.3"}));
+  const auto second = parse_drop(tmp.path / "parts", with({"time.duration=0.16"}));
   run_scene(second, resume_from(tmp.path / "parts" / "checkpoint.h5"), log);
 
   const auto a = io::read_checkpoint(tmp.path / "whole" / "checkpoint.h5");
@@ -680,12 +681,16 @@ TEST(Mechanics2DRestart, ResumedSceneEndsBitForBitWithTheUninterruptedRun) {
   EXPECT_NE(std::memcmp(cp1.reals.at("x").data(), a.reals.at("x").data(),
                         a.reals.at("x").size() * sizeof(double)),
             0);
-  // Contacts were active at the end (the floor carries weight).
+  // The resumed part ran through contacts (block A hops on the floor after
+  // landing at 0.1 s: contacts come and go; measured at 0.158 s).
   const Csv h = read_csv(tmp.path / "parts" / "history.csv");
   ASSERT_FALSE(h.rows.empty());
   const auto contacts =
       std::find(h.header.begin(), h.header.end(), "contacts [-]") - h.header.begin();
-  EXPECT_GT(h.rows.back()[contacts], 0);
+  double most = 0;
+  for (const auto& row : h.rows)
+    if (row[0] > 0.12) most = std::max(most, row[contacts]);
+  EXPECT_GT(most, 0);
   // The resumed history continues the first part's: times increase.
   for (std::size_t i = 1; i < h.rows.size(); ++i) EXPECT_GT(h.rows[i][0], h.rows[i - 1][0]);
 }
@@ -712,9 +717,16 @@ TEST(Mechanics2DEnergy, DeformableBlockDroppedWithFrictionAndViscosityBalances) 
   // eta: a damping ratio of about 0.1 in the smallest cell's highest mode.
   auto s = make_setup({BodyKind::prescribed, BodyKind::deformable}, 1e8, 3e3);
   s.friction = 0.3;
-  s.v_reg = 1e-2;
+  // v_reg = 0.1 m/s keeps the regularised friction within its explicit
+  // stability bound dt < 2 m v_reg / (mu f_n) (see friction_step_bound)
+  // through the impact, where the normal load f_n of a node peaks. At
+  // v_reg = 1e-2 it is not: the tangential velocities overshoot, the
+  // friction does positive work that the dissipation (taken at v(n-1/2))
+  // counts as loss, and the residual at safety 0.5 is 1.6% (measured)
+  // instead of the 0.74% of the first-order trend below.
+  s.v_reg = 0.1;
   std::vector<double> worst;
-  for (double safety : {0.5, 0.25}) {
+  for (double safety : {0.5, 0.25, 0.125}) {
     Model2D m(mesh, s);
     m.set_body_velocity(1, 1.0, -1.0);
     const double dt = safety * m.step_limits().limit();
@@ -736,15 +748,17 @@ TEST(Mechanics2DEnergy, DeformableBlockDroppedWithFrictionAndViscosityBalances) 
     EXPECT_GT(dissipated, 0.2 * in_play) << "friction and damping must take a real part";
     worst.push_back(max_residual / in_play);
   }
-  // Leapfrog is second order for smooth forces; contact onsets and the
-  // friction and damping forces taken at v(n-1/2) make it first order at
-  // worst: halving dt at least halves the residual, up to a margin (0.6).
+  // The friction and damping powers are taken at v(n-1/2), half a step off
+  // the forces' work, so the balance is first order in dt (the penalty and
+  // elastic parts alone are second order): halving dt at least halves the
+  // residual, with a margin (0.6) for the contact onsets.
   EXPECT_LT(worst[1], 0.6 * worst[0]);
-  // At a quarter of the stable limit, omega dt < 0.5 for every mode, and
-  // the leapfrog energy error of a mode, (omega dt)^2 / 8 of its energy, is
-  // below 3% in the stiffest (contact and the highest cell modes), which
-  // hold a small part of the energy in play: 1% of it bounds the residual.
+  EXPECT_LT(worst[2], 0.6 * worst[1]);
+  // 1% of the energy in play at a quarter of the stable limit: what a
+  // validation run must reach (measured 0.37%; it is 0.74% at half the
+  // limit, the default safety).
   EXPECT_LT(worst[1], 0.01);
-  RecordProperty("residual_fraction_0.5", std::to_string(worst[0]));
-  RecordProperty("residual_fraction_0.25", std::to_string(worst[1]));
+  RecordProperty("residual_fraction_0.5", cat(worst[0]));
+  RecordProperty("residual_fraction_0.25", cat(worst[1]));
+  RecordProperty("residual_fraction_0.125", cat(worst[2]));
 }

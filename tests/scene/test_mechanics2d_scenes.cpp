@@ -1,0 +1,289 @@
+// Analytical validation of the 2D FEM-DEM mechanics (issue 3), the slower
+// cases: the scenes/ files run end to end through run_scene (deformable
+// blocks on gmsh meshes, settling phase, histories), their history.csv
+// analysed against the analytical results. The fast versions (small
+// structured meshes, mostly rigid blocks) are in
+// tests/unit/test_mechanics2d.cpp; validation/mechanics2d/run.sh reruns
+// these scenes from the command line and writes summary.md.
+//
+// Positions come from the history: E_grav = sum of m g y over the free
+// nodes is M g y_c for a single free block of mass M (a third of each
+// triangle's mass on each corner: y_c is the exact centre of mass).
+#include "rubble/common/format.h"
+#include "rubble/scene/Scene.h"
+#include "rubble/solve/run.h"
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <sstream>
+
+using namespace rubble;
+
+namespace {
+
+constexpr double g = 9.81;
+constexpr double pi = std::numbers::pi;
+const std::filesystem::path scenes = std::filesystem::path(RUBBLE_SOURCE_DIR) / "scenes";
+
+/// A history.csv as columns by name.
+using History = std::map<std::string, std::vector<double>>;
+
+History read_history(const std::filesystem::path& file) {
+  History h;
+  std::ifstream in(file);
+  EXPECT_TRUE(in.good()) << file;
+  std::string line;
+  std::vector<std::string> names;
+  if (!std::getline(in, line)) return h;
+  std::stringstream hs(line);
+  for (std::string f; std::getline(hs, f, ',');) names.push_back(f);
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::size_t k = 0;
+    for (std::string f; std::getline(ls, f, ','); ++k) {
+      char* end = nullptr;
+      const double v = std::strtod(f.c_str(), &end);
+      EXPECT_TRUE(end != f.c_str() && *end == '\0') << "not a number: '" << f << "'";
+      if (k < names.size()) h[names[k]].push_back(v);
+    }
+    EXPECT_EQ(k, names.size()) << line;
+  }
+  return h;
+}
+
+/// The rows of one phase (0 settling, 1 test).
+History phase(const History& h, double p) {
+  History out;
+  const auto& ph = h.at("phase [-]");
+  for (const auto& [name, col] : h)
+    for (std::size_t i = 0; i < col.size(); ++i)
+      if (ph[i] == p) out[name].push_back(col[i]);
+  return out;
+}
+
+/// Runs scenes/NAME.toml (with overrides) in a fresh temporary directory,
+/// without VTK output; returns its history. The directory is removed.
+History run(const std::string& name, std::vector<std::string> sets = {}) {
+  static int count = 0;
+  const auto dir = std::filesystem::temp_directory_path() /
+                   cat("rubble_scene_", name, "_", ::getpid(), "_", count++);
+  std::filesystem::remove_all(dir);
+  sets.push_back(cat("output.dir=\"", dir.string(), "\""));
+  sets.push_back("output.vtk=false");
+  const auto s = scene::load_scene(scenes / (name + ".toml"), sets);
+  std::ostringstream log;
+  solve::RunOptions options;
+  options.quiet = true;
+  solve::run_scene(s, options, log);
+  History h = read_history(dir / "history.csv");
+  std::filesystem::remove_all(dir);
+  return h;
+}
+
+/// Least-squares polynomial coefficient fit (degree 1 or 2) of u(t), by the
+/// normal equations in centred time; returns the highest coefficient.
+double leading_coefficient(const std::vector<double>& t, const std::vector<double>& u, int degree) {
+  double tm = 0;
+  for (double ti : t) tm += ti;
+  tm /= static_cast<double>(t.size());
+  const int n = degree + 1;
+  double A[3][4] = {};
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const double tau = t[i] - tm;
+    double p[3] = {1, tau, tau * tau};
+    for (int r = 0; r < n; ++r) {
+      for (int c = 0; c < n; ++c) A[r][c] += p[r] * p[c];
+      A[r][n] += p[r] * u[i];
+    }
+  }
+  // Gaussian elimination (n <= 3, symmetric positive definite).
+  for (int k = 0; k < n; ++k)
+    for (int r = k + 1; r < n; ++r) {
+      const double f = A[r][k] / A[k][k];
+      for (int c = k; c <= n; ++c) A[r][c] -= f * A[k][c];
+    }
+  double x[3] = {};
+  for (int r = n - 1; r >= 0; --r) {
+    double v = A[r][n];
+    for (int c = r + 1; c < n; ++c) v -= A[r][c] * x[c];
+    x[r] = v / A[r][r];
+  }
+  return x[degree]; // unchanged by the shift of time origin
+}
+
+/// Down-slope displacement of a single free block of mass M on a slope
+/// rising at theta (the slope's direction is (cos, sin)): u = -dy / sin.
+void down_slope(const History& h, double mass, double theta, std::vector<double>& t,
+                std::vector<double>& u) {
+  const auto& tt = h.at("t [s]");
+  const auto& eg = h.at("E_grav [J/m]");
+  t.clear();
+  u.clear();
+  for (std::size_t i = 0; i < tt.size(); ++i) {
+    t.push_back(tt[i] - tt[0]);
+    u.push_back(-(eg[i] - eg[0]) / (mass * g) / std::sin(theta));
+  }
+}
+
+} // namespace
+
+TEST(Mechanics2DScenes, DeformableBlockSlidesDownTheInclineWithCoulombAcceleration) {
+  // scenes/incline_slide.toml: 30 degrees, mu = 0.3, a 450 kg/m deformable
+  // block (86 cells) settled onto the slab, then released.
+  const double theta = 30 * pi / 180, mu = 0.3;
+  const double a_expected = g * (std::sin(theta) - mu * std::cos(theta));
+  const History h = phase(run("incline_slide"), 1);
+  std::vector<double> t, u;
+  down_slope(h, 450, theta, t, u);
+  ASSERT_GT(t.size(), 50u);
+  const double a = 2 * leading_coefficient(t, u, 2);
+  // 2%: the issue's target. Sliding at 1 mm/s to 1.2 m/s the regularisation
+  // (v_reg = 1e-4) takes (v_reg/v)^2/2 < 1% of the friction after the first
+  // 5 ms; the rest is the block's elastic response to the friction at its
+  // base, far below 1% (measured 0.12%).
+  EXPECT_NEAR(a, a_expected, 0.02 * a_expected);
+  RecordProperty("acceleration_ratio", cat(a / a_expected));
+}
+
+TEST(Mechanics2DScenes, DeformableBlockBelowTheFrictionAngleCreepsAtTheRegularisedSpeed) {
+  // scenes/incline_creep.toml: 15 degrees, mu = 0.5, a deformable block;
+  // v = v_reg t / sqrt(mu^2 - t^2), t = tan theta, at two v_reg. The step is
+  // within the friction bound (see the scene): 1e-6 s at v_reg = 1e-4,
+  // 1e-5 s at 1e-3.
+  const double theta = 15 * pi / 180, mu = 0.5, tt = std::tan(theta);
+  std::vector<double> speeds;
+  for (auto [v_reg, dt] : {std::pair{1e-3, 1e-5}, std::pair{1e-4, 1e-6}}) {
+    const History h =
+        phase(run("incline_creep", {cat("contact.v_reg=", v_reg), cat("time.dt=", dt)}), 1);
+    std::vector<double> t, u, t2, u2;
+    down_slope(h, 450, theta, t, u);
+    // After the transient: the block reaches its creep speed within a few
+    // v_reg / (mu g) < 1 ms of the release; fit from 50 ms on.
+    for (std::size_t i = 0; i < t.size(); ++i)
+      if (t[i] >= 0.05) {
+        t2.push_back(t[i]);
+        u2.push_back(u[i]);
+      }
+    ASSERT_GT(t2.size(), 20u);
+    const double v = leading_coefficient(t2, u2, 1);
+    const double expected = v_reg * tt / std::sqrt(mu * mu - tt * tt);
+    // 5%: the issue's target. A deformable block creeping steadily moves
+    // rigidly (every node at the same speed, the friction balance is the
+    // rigid one); measured within 0.04%.
+    EXPECT_NEAR(v, expected, 0.05 * expected) << "v_reg = " << v_reg;
+    speeds.push_back(v);
+    RecordProperty(cat("creep_ratio_", v_reg), cat(v / expected));
+  }
+  // It vanishes with v_reg: a tenth of v_reg, a tenth of the creep (to the
+  // 5% of each measurement above).
+  EXPECT_NEAR(speeds[1] / speeds[0], 0.1, 0.1 * 0.1);
+}
+
+TEST(Mechanics2DScenes, DeformableBlockFloatsAtItsDraftWithTheHydrostaticPeriod) {
+  // scenes/floating.toml: a 2 m x 1 m deformable block, 1800 kg/m, released
+  // 5 cm below its draft; 4 periods.
+  const double H = 1, rho_i = 900, rho_w = 1010, M = rho_i * 2 * H;
+  const double draft = rho_i / rho_w * H, period = 2 * pi * std::sqrt(rho_i * H / (rho_w * g));
+  const History h = run("floating");
+  const auto& t = h.at("t [s]");
+  std::vector<double> d; // bottom depth below the water line
+  for (double e : h.at("E_grav [J/m]")) d.push_back(H / 2 - e / (M * g));
+  const double mid =
+      0.5 * (*std::max_element(d.begin(), d.end()) + *std::min_element(d.begin(), d.end()));
+  std::vector<double> cross;
+  std::vector<std::size_t> at;
+  for (std::size_t i = 1; i < d.size(); ++i)
+    if (d[i - 1] < mid && d[i] >= mid) {
+      cross.push_back(t[i - 1] + (mid - d[i - 1]) / (d[i] - d[i - 1]) * (t[i] - t[i - 1]));
+      at.push_back(i);
+    }
+  ASSERT_GE(cross.size(), 3u);
+  const double measured = (cross.back() - cross.front()) / static_cast<double>(cross.size() - 1);
+  double mean = 0;
+  for (std::size_t i = at.front(); i < at.back(); ++i) mean += d[i];
+  mean /= static_cast<double>(at.back() - at.front());
+  // 1%: the issue's target. The heave is a rigid motion, on which the
+  // material damping does nothing, and the buoyancy of the exact submerged
+  // part is linear in the draft: a harmonic oscillator, whose mean over
+  // whole periods (sampled every 5 ms, 380 samples a period) and whose
+  // period the leapfrog gets to far below 1e-3 at this step. The block's
+  // elastic compression under its own weight changes the draft by about
+  // rho g H / E = 1e-5.
+  EXPECT_NEAR(mean, draft, 0.01 * draft);
+  EXPECT_NEAR(measured, period, 0.01 * period);
+  RecordProperty("draft_ratio", cat(mean / draft));
+  RecordProperty("period_ratio", cat(measured / period));
+}
+
+TEST(Mechanics2DScenes, PenetrationOfASettledBlockIsInverselyProportionalToThePenalty) {
+  // scenes/penetration.toml: a rigid 450 kg/m block settled on a floor,
+  // structured meshes with contact altitude h = 0.125 m on both sides:
+  // d = M g / (3 s L (2 / h)) (derivation in tests/unit/test_mechanics2d.cpp).
+  std::vector<double> sd;
+  for (double s : {1e7, 1e8, 1e9}) {
+    const History h = phase(run("penetration", {cat("contact.penalty=", s)}), 1);
+    const auto& eg = h.at("E_grav [J/m]");
+    ASSERT_FALSE(eg.empty());
+    double y = 0;
+    for (double e : eg) y += e / (450 * g);
+    y /= static_cast<double>(eg.size());
+    const double depth = 0.25 - y, expected = 450 * g / (3 * s * 1.0 * (2 / 0.125));
+    // 1%: the relation holds to O(d/h) < 1e-4 (measured 1.5e-4 at 1e7).
+    EXPECT_NEAR(depth, expected, 0.01 * expected) << s;
+    sd.push_back(s * depth);
+  }
+  // 1/s to 1e-3: the O(d/h) corrections and the rest left after settling
+  // (E_kin < 1e-12 J/m) are far smaller.
+  for (double v : sd) EXPECT_NEAR(v, sd[0], 1e-3 * sd[0]);
+}
+
+TEST(Mechanics2DScenes, StackOfDeformableBlocksSettlesWithTheFloorCarryingItsWeight) {
+  // scenes/stack.toml: three deformable 450 kg/m blocks in running bond.
+  const double weight = 3 * 450 * g;
+  const History h = run("stack");
+  const History settle = phase(h, 0), test = phase(h, 1);
+  ASSERT_FALSE(settle.at("E_kin [J/m]").empty());
+  ASSERT_FALSE(test.at("F_floor_y [N/m]").empty());
+  // The settling phase ended at rest: below its threshold (1e-6 J/m, a
+  // speed of 4e-5 m/s for 1350 kg/m) before its maximum duration.
+  EXPECT_LT(settle.at("E_kin [J/m]").back(), 1e-6);
+  EXPECT_LT(settle.at("t [s]").back(), 1.0);
+  // 0.5%, the issue's target, for every record of the undamped test phase:
+  // what is left of the settling oscillates about the weight (measured at
+  // most 0.33% off, 0.004% off on average).
+  for (double f : test.at("F_floor_y [N/m]")) EXPECT_NEAR(-f, weight, 0.005 * weight);
+}
+
+TEST(Mechanics2DScenes, EnergyBalanceOfATiltedBlockDroppedWithFrictionAndViscosity) {
+  // scenes/energy_drop.toml: a deformable block tilted by 20 degrees lands
+  // on its corner, tips over and slides; friction 0.3, viscosity 3e3 Pa s.
+  std::vector<double> fraction;
+  for (double safety : {0.5, 0.25}) {
+    const History h = run("energy_drop", {cat("time.safety=", safety)});
+    const auto& eg = h.at("E_grav [J/m]");
+    const double drop =
+        (*std::max_element(eg.begin(), eg.end()) - *std::min_element(eg.begin(), eg.end()));
+    const double in_play = h.at("E_kin [J/m]").front() + drop;
+    double worst = 0;
+    for (double r : h.at("E_residual [J/m]")) worst = std::max(worst, std::abs(r));
+    EXPECT_GT(h.at("E_diss [J/m]").back(), 0.2 * in_play)
+        << "friction and damping must take a real part";
+    fraction.push_back(worst / in_play);
+    RecordProperty(cat("residual_fraction_", safety), cat(worst / in_play));
+  }
+  // First order at worst (the dissipation is taken at v(n-1/2)): halving
+  // the step at least halves the residual, with a margin (0.6).
+  EXPECT_LT(fraction[1], 0.6 * fraction[0]);
+  // Below 1% of the energy in play at a quarter of the stable limit, as in
+  // the unit test.
+  EXPECT_LT(fraction[1], 0.01);
+}
