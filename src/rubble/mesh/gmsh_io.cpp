@@ -21,6 +21,11 @@ public:
   GmshSession() {
     // No config files: a user's ~/.gmshrc must not change rubble's meshes.
     gmsh::initialize(0, nullptr, false);
+    // The ONELAB parameters outlive gmsh::finalize(), and a script's
+    // DefineNumber[v, Name "..."] takes the stored value of that name over
+    // v: without this, a script's mesh would depend on the scripts meshed
+    // before it in the same process.
+    gmsh::onelab::clear();
     gmsh::option::setNumber("General.Terminal", 0);
     gmsh::option::setNumber("General.Verbosity", 2);
   }
