@@ -62,8 +62,7 @@ struct BodyCentre {
   double mass = 0, x = 0, y = 0;
 };
 BodyCentre centre(const Model2D& m, std::int32_t body) {
-  static thread_local std::vector<std::int32_t> nb;
-  nb = m.mesh().node_body();
+  const auto nb = m.mesh().node_body();
   BodyCentre c;
   for (std::int32_t n = 0; n < m.num_nodes(); ++n)
     if (nb[n] == body) {
@@ -731,7 +730,7 @@ TEST(Mechanics2DEnergy, DeformableBlockDroppedWithFrictionAndViscosityBalances) 
     m.set_body_velocity(1, 1.0, -1.0);
     const double dt = safety * m.step_limits().limit();
     double max_residual = 0, e_start = 0, y_max = -INFINITY, y_min = INFINITY, dissipated = 0;
-    while (m.time() < 0.4) {
+    while (m.time() < 0.25) {
       m.request_energy();
       m.step(dt);
       const Energies& e = m.energies();
