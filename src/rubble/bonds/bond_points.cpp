@@ -1,0 +1,680 @@
+#include "rubble/bonds/bond_points.h"
+
+#include "rubble/common/error.h"
+#include "rubble/common/format.h"
+#include "rubble/common/random.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <numeric>
+#include <unordered_map>
+
+namespace rubble::bonds {
+namespace {
+
+std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t i) {
+  while (parent[i] != i) {
+    parent[i] = parent[parent[i]];
+    i = parent[i];
+  }
+  return i;
+}
+
+/// Union keeping the smaller index as the root, so that a component's root
+/// is its first node.
+void unite(std::vector<std::int32_t>& parent, std::int32_t i, std::int32_t j) {
+  i = find_root(parent, i);
+  j = find_root(parent, j);
+  if (i == j) return;
+  if (i < j)
+    parent[j] = i;
+  else
+    parent[i] = j;
+}
+
+// The same on a raw buffer (tie_pass: no allocation).
+std::int32_t find_root(std::int32_t* parent, std::int32_t i) {
+  while (parent[i] != i) {
+    parent[i] = parent[parent[i]];
+    i = parent[i];
+  }
+  return i;
+}
+void unite(std::int32_t* parent, std::int32_t i, std::int32_t j) {
+  i = find_root(parent, i);
+  j = find_root(parent, j);
+  if (i < j)
+    parent[j] = i;
+  else if (j < i)
+    parent[i] = j;
+}
+
+} // namespace
+
+// --- bond points -----------------------------------------------------------
+
+BondPoints make_bond_points(int gdim, std::int32_t num_nodes, std::span<const std::int32_t> node_a,
+                            std::span<const std::int32_t> node_b, std::vector<double> length,
+                            std::vector<double> normal, std::vector<std::int32_t> interface_id) {
+  if (gdim != 2 && gdim != 3) throw InputError(cat("bond points: gdim ", gdim, " is not 2 or 3"));
+  const std::size_t np = node_a.size();
+  if (node_b.size() != np || length.size() != np || interface_id.size() != np ||
+      normal.size() != np * static_cast<std::size_t>(gdim))
+    throw InputError(cat("bond points: array sizes do not match ", np, " points"));
+  if (np > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max() / 2))
+    throw InputError("bond points: too many points");
+
+  std::unordered_map<std::int64_t, std::int32_t> seen;
+  std::vector<std::int32_t> parent(static_cast<std::size_t>(std::max(num_nodes, 0)));
+  std::iota(parent.begin(), parent.end(), 0);
+  for (std::size_t p = 0; p < np; ++p) {
+    const std::int32_t a = node_a[p], b = node_b[p];
+    if (a < 0 || a >= num_nodes || b < 0 || b >= num_nodes)
+      throw InputError(cat("bond point ", p, ": node ", a < 0 || a >= num_nodes ? a : b,
+                           " is not in [0, ", num_nodes, ")"));
+    if (a == b) throw InputError(cat("bond point ", p, ": pairs node ", a, " with itself"));
+    if (!seen.emplace(std::int64_t(a) * num_nodes + b, static_cast<std::int32_t>(p)).second)
+      throw InputError(cat("bond point ", p, ": the pair (", a, ", ", b, ") is listed twice"));
+    if (!(length[p] > 0.0) || !std::isfinite(length[p]))
+      throw InputError(cat("bond point ", p, ": tributary length ", length[p], " is not positive"));
+    double n2 = 0;
+    for (int i = 0; i < gdim; ++i) n2 += normal[gdim * p + i] * normal[gdim * p + i];
+    if (!(std::abs(n2 - 1.0) <= 2e-9))
+      throw InputError(
+          cat("bond point ", p, ": the normal is not a unit vector (|n|^2 = ", n2, ")"));
+    unite(parent, a, b);
+  }
+
+  BondPoints out;
+  out.gdim = gdim;
+  out.node_a.assign(node_a.begin(), node_a.end());
+  out.node_b.assign(node_b.begin(), node_b.end());
+  out.length = std::move(length);
+  out.normal = std::move(normal);
+  out.interface_id = std::move(interface_id);
+
+  // Groups numbered in order of their first point; nodes in a group in
+  // order of first appearance (a before b); points in point order.
+  out.node_group.assign(parent.size(), -1);
+  std::vector<std::int32_t> root_group(parent.size(), -1);
+  std::int32_t ngroups = 0;
+  out.group.resize(np);
+  for (std::size_t p = 0; p < np; ++p) {
+    const std::int32_t root = find_root(parent, node_a[p]);
+    if (root_group[root] < 0) root_group[root] = ngroups++;
+    out.group[p] = root_group[root];
+  }
+  std::vector<std::vector<std::int32_t>> gnodes(ngroups), gpoints(ngroups);
+  out.local.resize(2 * np);
+  for (std::size_t p = 0; p < np; ++p) {
+    const std::int32_t g = out.group[p];
+    gpoints[g].push_back(static_cast<std::int32_t>(p));
+    for (int s = 0; s < 2; ++s) {
+      const std::int32_t node = s == 0 ? node_a[p] : node_b[p];
+      auto& list = gnodes[g];
+      auto it = std::find(list.begin(), list.end(), node);
+      if (it == list.end()) {
+        out.node_group[node] = g;
+        list.push_back(node);
+        it = list.end() - 1;
+      }
+      out.local[2 * p + s] = static_cast<std::int32_t>(it - list.begin());
+    }
+  }
+  auto to_csr = [](const std::vector<std::vector<std::int32_t>>& lists) {
+    std::vector<std::int32_t> data, off{0};
+    for (const auto& l : lists) {
+      data.insert(data.end(), l.begin(), l.end());
+      off.push_back(static_cast<std::int32_t>(data.size()));
+    }
+    return graph::AdjacencyList<std::int32_t>(std::move(data), std::move(off));
+  };
+  out.group_nodes = to_csr(gnodes);
+  out.group_points = to_csr(gpoints);
+  return out;
+}
+
+BondPoints bond_points(const mesh::Mesh& mesh) {
+  using mesh::CellType;
+  const CellType type = mesh.cell_type();
+  if (type != CellType::tri3 && type != CellType::tet4)
+    throw InputError(cat("bond points: ", mesh::to_string(type),
+                         " bond facets are not supported (tri3 and tet4 are)"));
+  const int gdim = type == CellType::tri3 ? 2 : 3;
+  if (mesh.gdim() != gdim)
+    throw InputError(cat("bond points: a ", mesh::to_string(type), " mesh in ", mesh.gdim(), "D"));
+  const int nfn = mesh::num_facet_nodes(type);
+  const auto& bonds = mesh.bonds();
+  const auto x = mesh.x();
+
+  std::unordered_map<std::int64_t, std::int32_t> index;
+  std::vector<std::int32_t> na, nb, iface;
+  std::vector<double> length, nsum, best_trib, best_normal;
+  std::vector<std::int32_t> facet_points(bonds.size() * static_cast<std::size_t>(nfn));
+  const std::int64_t nn = mesh.num_nodes();
+
+  for (std::size_t k = 0; k < bonds.size(); ++k) {
+    const mesh::CellFacet fa = bonds.side_a[k];
+    const auto cell = mesh.cells().links(fa.cell);
+    const auto local = mesh::facet_nodes(type, fa.local);
+    std::array<double, 3> n{};
+    double measure = 0;
+    auto p = [&](int i) { return x.data() + 3 * cell[local[i]]; };
+    if (type == CellType::tri3) {
+      // Counter-clockwise cell: the interior is left of the edge p0 -> p1,
+      // the outward normal (from side a into side b) to its right.
+      const double ex = p(1)[0] - p(0)[0], ey = p(1)[1] - p(0)[1];
+      measure = std::hypot(ex, ey);
+      n = {ey, -ex, 0.0};
+    } else {
+      // tet4 faces are listed outward by the right-hand rule.
+      const double* q0 = p(0);
+      const double* q1 = p(1);
+      const double* q2 = p(2);
+      const double u[3] = {q1[0] - q0[0], q1[1] - q0[1], q1[2] - q0[2]};
+      const double v[3] = {q2[0] - q0[0], q2[1] - q0[1], q2[2] - q0[2]};
+      n = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+      measure = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]); // twice the area
+    }
+    if (!(measure > 0.0))
+      throw InputError(
+          cat("bond facet ", k, " (cell ", fa.cell, ", facet ", int(fa.local), ") is degenerate"));
+    for (int i = 0; i < gdim; ++i) n[i] /= measure;
+    // Tributary share of each node: half an edge, a third of a face.
+    const double trib = type == CellType::tri3 ? 0.5 * measure : measure / 6.0;
+
+    for (int i = 0; i < nfn; ++i) {
+      const std::int32_t a = bonds.nodes_a[k * nfn + i], b = bonds.nodes_b[k * nfn + i];
+      auto [it, fresh] =
+          index.emplace(std::int64_t(a) * nn + b, static_cast<std::int32_t>(na.size()));
+      const std::int32_t pt = it->second;
+      if (fresh) {
+        na.push_back(a);
+        nb.push_back(b);
+        iface.push_back(bonds.interface_id[k]);
+        length.push_back(0.0);
+        nsum.insert(nsum.end(), gdim, 0.0);
+        best_trib.push_back(0.0);
+        best_normal.insert(best_normal.end(), gdim, 0.0);
+      }
+      length[pt] += trib;
+      for (int d = 0; d < gdim; ++d) nsum[gdim * pt + d] += trib * n[d];
+      if (trib > best_trib[pt]) {
+        best_trib[pt] = trib;
+        for (int d = 0; d < gdim; ++d) best_normal[gdim * pt + d] = n[d];
+      }
+      facet_points[k * nfn + i] = pt;
+    }
+  }
+
+  // Normalised tributary-weighted mean normal. Facets folding back onto
+  // each other (a hairpin) could cancel: then the largest facet's normal.
+  std::vector<double> normal(nsum.size());
+  for (std::size_t pt = 0; pt < na.size(); ++pt) {
+    double s2 = 0;
+    for (int d = 0; d < gdim; ++d) s2 += nsum[gdim * pt + d] * nsum[gdim * pt + d];
+    const double s = std::sqrt(s2);
+    const bool ok = s > 1e-6 * length[pt];
+    for (int d = 0; d < gdim; ++d)
+      normal[gdim * pt + d] = ok ? nsum[gdim * pt + d] / s : best_normal[gdim * pt + d];
+  }
+  BondPoints out = make_bond_points(gdim, mesh.num_nodes(), na, nb, std::move(length),
+                                    std::move(normal), std::move(iface));
+  out.facet_points = std::move(facet_points);
+  out.nodes_per_facet = nfn;
+  return out;
+}
+
+// --- properties ------------------------------------------------------------
+
+PointStrengths assign_strengths(const BondPoints& points,
+                                std::span<const std::string> interface_names,
+                                const std::map<std::string, InterfaceProperties>& properties,
+                                std::uint64_t seed) {
+  for (const auto& [name, prop] : properties) {
+    if (std::find(interface_names.begin(), interface_names.end(), name) == interface_names.end()) {
+      std::string known;
+      for (const auto& n : interface_names) known += cat(known.empty() ? "" : ", ", "'", n, "'");
+      throw InputError(cat("bond properties for interface '", name,
+                           "': the mesh has no such interface (it has ", known, ")"));
+    }
+    auto bad = [&](const char* what, double v) {
+      return InputError(
+          cat("bond properties for interface '", name, "': ", what, " = ", v, " is out of range"));
+    };
+    if (prop.bonded) {
+      if (!(prop.sigma_cr > 0.0) || !std::isfinite(prop.sigma_cr))
+        throw bad("sigma_cr", prop.sigma_cr);
+      if (!(prop.tau_cr > 0.0) || !std::isfinite(prop.tau_cr)) throw bad("tau_cr", prop.tau_cr);
+      if (!(prop.fracture_energy > 0.0) || !std::isfinite(prop.fracture_energy))
+        throw bad("fracture_energy", prop.fracture_energy);
+    }
+    if (!(prop.spread_width >= 0.0) || !std::isfinite(prop.spread_width) ||
+        (prop.spread == Spread::uniform && !(prop.spread_width < 1.0)))
+      throw bad("spread_width", prop.spread_width);
+  }
+
+  const std::int32_t np = points.size();
+  std::vector<const InterfaceProperties*> by_id(interface_names.size(), nullptr);
+  for (std::size_t i = 0; i < interface_names.size(); ++i) {
+    auto it = properties.find(interface_names[i]);
+    if (it != properties.end()) by_id[i] = &it->second;
+  }
+  PointStrengths s;
+  s.sigma_cr.resize(np);
+  s.tau_cr.resize(np);
+  s.fracture_energy.resize(np);
+  s.bonded.resize(np);
+  Random rng(seed);
+  for (std::int32_t p = 0; p < np; ++p) {
+    const std::int32_t id = points.interface_id[p];
+    if (id < 0 || static_cast<std::size_t>(id) >= interface_names.size())
+      throw InputError(cat("bond point ", p, ": interface id ", id, " has no name"));
+    const InterfaceProperties* prop = by_id[id];
+    if (!prop)
+      throw InputError(
+          cat("interface '", interface_names[id], "' has bond points but no bond properties"));
+    const double u1 = rng.uniform(), u2 = rng.uniform();
+    double factor = 1.0;
+    const double w = prop->spread_width;
+    if (prop->spread == Spread::lognormal) {
+      // Box-Muller; 1 - u1 lies in (0, 1], so the logarithm is finite.
+      const double z = std::sqrt(-2.0 * std::log(1.0 - u1)) * std::cos(2.0 * std::numbers::pi * u2);
+      factor = std::exp(w * z - 0.5 * w * w);
+    } else if (prop->spread == Spread::uniform) {
+      factor = 1.0 + w * (2.0 * u1 - 1.0);
+    }
+    s.bonded[p] = prop->bonded ? 1 : 0;
+    s.sigma_cr[p] = prop->bonded ? factor * prop->sigma_cr : 0.0;
+    s.tau_cr[p] = prop->bonded ? factor * prop->tau_cr : 0.0;
+    s.fracture_energy[p] = prop->bonded ? factor * prop->fracture_energy : 0.0;
+  }
+  return s;
+}
+
+// --- state -----------------------------------------------------------------
+
+BondHistory::BondHistory(const BondPoints& points, const PointStrengths& strengths)
+    : gdim(points.gdim) {
+  const std::int32_t np = points.size();
+  if (strengths.size() != np)
+    throw InputError(cat("bond history: ", strengths.size(), " strengths for ", np, " points"));
+  state.resize(np);
+  for (std::int32_t p = 0; p < np; ++p)
+    state[p] = strengths.bonded[p] ? BondState::intact : BondState::broken;
+  f0.assign(static_cast<std::size_t>(np) * gdim, 0.0);
+  force0.assign(np, 0.0);
+  delta_f.assign(np, 0.0);
+  delta_0.assign(np, 0.0);
+  delta_m.assign(np, 0.0);
+  mix.assign(np, 1.0);
+  dissipated.assign(np, 0.0);
+}
+
+double BondHistory::damage(std::int32_t p) const {
+  switch (state[p]) {
+  case BondState::intact:
+    return 0.0;
+  case BondState::softening:
+    return std::clamp((delta_m[p] - delta_0[p]) / (delta_f[p] - delta_0[p]), 0.0, 1.0);
+  case BondState::broken:
+    return 1.0;
+  }
+  return 1.0;
+}
+
+BondCounts count_states(const BondHistory& h) {
+  BondCounts c;
+  for (const BondState s : h.state) {
+    if (s == BondState::intact)
+      ++c.intact;
+    else if (s == BondState::softening)
+      ++c.softening;
+    else
+      ++c.broken;
+  }
+  return c;
+}
+
+double total_dissipated(const BondHistory& h) {
+  return std::accumulate(h.dissipated.begin(), h.dissipated.end(), 0.0);
+}
+
+// --- passes ----------------------------------------------------------------
+
+TieWorkspace::TieWorkspace(const BondPoints& points) {
+  std::size_t g = 0;
+  for (std::int32_t i = 0; i < points.num_groups(); ++i)
+    g = std::max(g, static_cast<std::size_t>(points.group_nodes.num_links(i)));
+  parent.resize(g);
+  slot.resize(g);
+  mass.resize(g);
+  force.resize(3 * g);
+  rhs.resize(3 * g);
+  matrix.resize(g * g);
+}
+
+namespace {
+
+/// A group of more than two nodes or points: components by union-find,
+/// then the least-norm pair forces from the grounded Laplacian of the
+/// intact points (block diagonal over the components; Cholesky keeps the
+/// blocks apart).
+template <int D>
+void tie_group_general(const BondPoints& points, std::span<const BondState> state,
+                       std::span<const double> m, std::span<const double> f, std::span<double> a,
+                       std::span<double> hold, TieWorkspace& ws,
+                       std::span<const std::int32_t> nodes, std::span<const std::int32_t> pts) {
+  const std::int32_t G = static_cast<std::int32_t>(nodes.size());
+  std::int32_t* parent = ws.parent.data();
+  for (std::int32_t i = 0; i < G; ++i) parent[i] = i;
+  for (const std::int32_t p : pts)
+    if (state[p] == BondState::intact) unite(parent, points.local[2 * p], points.local[2 * p + 1]);
+
+  double* mass = ws.mass.data();
+  double* force = ws.force.data();
+  for (std::int32_t i = 0; i < G; ++i) {
+    mass[i] = 0.0;
+    for (int d = 0; d < D; ++d) force[D * i + d] = 0.0;
+  }
+  for (std::int32_t i = 0; i < G; ++i) {
+    const std::int32_t r = find_root(parent, i);
+    mass[r] += m[nodes[i]];
+    for (int d = 0; d < D; ++d) force[D * r + d] += f[D * nodes[i] + d];
+  }
+  // Accelerations; unknowns are the non-root nodes of each component.
+  std::int32_t* slot = ws.slot.data();
+  std::int32_t n = 0;
+  double* rhs = ws.rhs.data();
+  for (std::int32_t i = 0; i < G; ++i) {
+    const std::int32_t r = find_root(parent, i);
+    const std::int32_t node = nodes[i];
+    slot[i] = r == i ? -1 : n++;
+    for (int d = 0; d < D; ++d) {
+      const double ac = force[D * r + d] / mass[r];
+      a[D * node + d] = ac;
+      if (slot[i] >= 0) rhs[D * slot[i] + d] = m[node] * ac - f[D * node + d];
+    }
+  }
+  if (n == 0) {
+    for (const std::int32_t p : pts)
+      for (int d = 0; d < D; ++d) hold[D * p + d] = 0.0;
+    return;
+  }
+  double* L = ws.matrix.data();
+  std::fill(L, L + static_cast<std::size_t>(n) * n, 0.0);
+  for (const std::int32_t p : pts) {
+    if (state[p] != BondState::intact) continue;
+    const std::int32_t sa = slot[points.local[2 * p]], sb = slot[points.local[2 * p + 1]];
+    if (sa >= 0) L[sa * n + sa] += 1.0;
+    if (sb >= 0) L[sb * n + sb] += 1.0;
+    if (sa >= 0 && sb >= 0) {
+      L[sa * n + sb] -= 1.0;
+      L[sb * n + sa] -= 1.0;
+    }
+  }
+  // Cholesky L = C C^T in the lower triangle (SPD: a connected graph with
+  // one node grounded per component).
+  for (std::int32_t j = 0; j < n; ++j) {
+    double djj = L[j * n + j];
+    for (std::int32_t k = 0; k < j; ++k) djj -= L[j * n + k] * L[j * n + k];
+    const double cjj = std::sqrt(djj);
+    L[j * n + j] = cjj;
+    for (std::int32_t i = j + 1; i < n; ++i) {
+      double s = L[i * n + j];
+      for (std::int32_t k = 0; k < j; ++k) s -= L[i * n + k] * L[j * n + k];
+      L[i * n + j] = s / cjj;
+    }
+  }
+  for (int d = 0; d < D; ++d) {
+    for (std::int32_t i = 0; i < n; ++i) {
+      double s = rhs[D * i + d];
+      for (std::int32_t k = 0; k < i; ++k) s -= L[i * n + k] * rhs[D * k + d];
+      rhs[D * i + d] = s / L[i * n + i];
+    }
+    for (std::int32_t i = n - 1; i >= 0; --i) {
+      double s = rhs[D * i + d];
+      for (std::int32_t k = i + 1; k < n; ++k) s -= L[k * n + i] * rhs[D * k + d];
+      rhs[D * i + d] = s / L[i * n + i];
+    }
+  }
+  for (const std::int32_t p : pts) {
+    const std::int32_t sa = slot[points.local[2 * p]], sb = slot[points.local[2 * p + 1]];
+    const bool intact = state[p] == BondState::intact;
+    for (int d = 0; d < D; ++d) {
+      const double pa = sa >= 0 ? rhs[D * sa + d] : 0.0;
+      const double pb = sb >= 0 ? rhs[D * sb + d] : 0.0;
+      hold[D * p + d] = intact ? pb - pa : 0.0;
+    }
+  }
+}
+
+template <int D>
+void tie_pass_impl(const BondPoints& points, std::span<const BondState> state,
+                   std::span<const double> m, std::span<const double> f, std::span<double> a,
+                   std::span<double> hold, TieWorkspace& ws) {
+  const auto& gn = points.group_nodes;
+  const auto& gp = points.group_points;
+  const std::int32_t ng = points.num_groups();
+  for (std::int32_t g = 0; g < ng; ++g) {
+    const auto pts = gp.links(g);
+    if (pts.size() == 1) {
+      // The common case: two nodes, one point.
+      const std::int32_t p = pts[0];
+      const std::int32_t ia = points.node_a[p], ib = points.node_b[p];
+      if (state[p] == BondState::intact) {
+        const double inv_m = 1.0 / (m[ia] + m[ib]);
+        for (int d = 0; d < D; ++d) {
+          const double ac = (f[D * ia + d] + f[D * ib + d]) * inv_m;
+          a[D * ia + d] = ac;
+          a[D * ib + d] = ac;
+          hold[D * p + d] = m[ib] * ac - f[D * ib + d];
+        }
+      } else {
+        for (int d = 0; d < D; ++d) {
+          a[D * ia + d] = f[D * ia + d] / m[ia];
+          a[D * ib + d] = f[D * ib + d] / m[ib];
+          hold[D * p + d] = 0.0;
+        }
+      }
+      continue;
+    }
+    tie_group_general<D>(points, state, m, f, a, hold, ws, gn.links(g), pts);
+  }
+}
+
+template <int D>
+Vec<D> load(std::span<const double> v, std::int32_t i) {
+  Vec<D> r;
+  for (int d = 0; d < D; ++d) r[d] = v[D * i + d];
+  return r;
+}
+
+template <int D>
+std::int32_t release_impl(const BondPoints& points, const PointStrengths& strengths,
+                          const LawParameters& law, std::span<const double> hold,
+                          std::span<const double> m, double dt, BondHistory& h) {
+  std::int32_t released = 0;
+  const std::int32_t np = points.size();
+  for (std::int32_t p = 0; p < np; ++p) {
+    if (h.state[p] != BondState::intact) continue;
+    const Vec<D> g = load<D>(hold, p);
+    const Vec<D> n = load<D>(points.normal, p);
+    const Strength s = strengths[p];
+    const double l = points.length[p];
+    const double te = hold_effective_traction<D>(g, n, l, s.beta(), law.friction);
+    if (!(te >= s.sigma_cr)) continue;
+    const double k_max = dt > 0.0 ? max_stiffness(m[points.node_a[p]], m[points.node_b[p]], dt)
+                                  : std::numeric_limits<double>::infinity();
+    const CohesiveState<D> c = release<D>(g, n, l, te, s, law, k_max);
+    h.state[p] = BondState::softening;
+    for (int d = 0; d < D; ++d) h.f0[D * p + d] = c.f0[d];
+    h.force0[p] = c.force0;
+    h.delta_f[p] = c.delta_f;
+    h.delta_0[p] = c.delta_0;
+    h.delta_m[p] = c.delta_m;
+    h.mix[p] = c.mix;
+    h.dissipated[p] = c.dissipated;
+    ++released;
+  }
+  return released;
+}
+
+template <int D>
+CohesiveState<D> gather_state(const BondHistory& h, std::int32_t p) {
+  CohesiveState<D> c;
+  for (int d = 0; d < D; ++d) c.f0[d] = h.f0[D * p + d];
+  c.force0 = h.force0[p];
+  c.delta_f = h.delta_f[p];
+  c.delta_0 = h.delta_0[p];
+  c.delta_m = h.delta_m[p];
+  c.mix = h.mix[p];
+  c.dissipated = h.dissipated[p];
+  return c;
+}
+
+template <int D>
+std::int32_t cohesive_impl(const BondPoints& points, const PointStrengths& strengths,
+                           const LawParameters& law, std::span<const double> x, BondHistory& h,
+                           std::span<double> f) {
+  std::int32_t broke = 0;
+  const std::int32_t np = points.size();
+  for (std::int32_t p = 0; p < np; ++p) {
+    if (h.state[p] != BondState::softening) continue;
+    const std::int32_t ia = points.node_a[p], ib = points.node_b[p];
+    Vec<D> delta;
+    for (int d = 0; d < D; ++d) delta[d] = x[D * ib + d] - x[D * ia + d];
+    const Vec<D> n = load<D>(points.normal, p);
+    CohesiveState<D> c = gather_state<D>(h, p);
+    Vec<D> g;
+    const bool alive =
+        cohesive_force<D>(delta, n, strengths.tau_cr[p] / strengths.sigma_cr[p], law, c, g);
+    h.delta_m[p] = c.delta_m;
+    h.mix[p] = c.mix;
+    h.dissipated[p] = c.dissipated;
+    if (!alive) {
+      h.state[p] = BondState::broken;
+      ++broke;
+      continue;
+    }
+    for (int d = 0; d < D; ++d) {
+      f[D * ib + d] += g[d];
+      f[D * ia + d] -= g[d];
+    }
+  }
+  return broke;
+}
+
+template <int D>
+double stored_impl(const BondPoints& points, const PointStrengths& strengths,
+                   const LawParameters& law, std::span<const double> x, const BondHistory& h) {
+  double e = 0;
+  for (std::int32_t p = 0; p < points.size(); ++p) {
+    if (h.state[p] != BondState::softening) continue;
+    const std::int32_t ia = points.node_a[p], ib = points.node_b[p];
+    Vec<D> delta;
+    for (int d = 0; d < D; ++d) delta[d] = x[D * ib + d] - x[D * ia + d];
+    e += cohesive_stored_energy<D>(delta, load<D>(points.normal, p),
+                                   strengths.tau_cr[p] / strengths.sigma_cr[p], law.law,
+                                   gather_state<D>(h, p));
+  }
+  return e;
+}
+
+template <int D>
+double release_energy_impl(const BondPoints& points, const PointStrengths& strengths,
+                           const LawParameters& law, const BondHistory& h) {
+  double e = 0;
+  for (std::int32_t p = 0; p < points.size(); ++p) {
+    // Broken points of unbonded interfaces were never released (F0 = 0).
+    if (h.state[p] == BondState::intact || !(h.force0[p] > 0.0)) continue;
+    e += release_energy<D>(load<D>(points.normal, p), strengths.tau_cr[p] / strengths.sigma_cr[p],
+                           law.law, gather_state<D>(h, p));
+  }
+  return e;
+}
+
+void check_sizes(const BondPoints& points, std::size_t nodes_values, std::size_t values_per_node,
+                 const char* what) {
+  if (nodes_values % values_per_node != 0 ||
+      points.node_group.size() > nodes_values / values_per_node)
+    throw std::invalid_argument(cat(what, ": array of ", nodes_values, " values is too short for ",
+                                    points.node_group.size(), " nodes"));
+}
+
+} // namespace
+
+void tie_pass(const BondPoints& points, std::span<const BondState> state, std::span<const double> m,
+              std::span<const double> f, std::span<double> a, std::span<double> hold,
+              TieWorkspace& ws) {
+  const std::size_t D = static_cast<std::size_t>(points.gdim);
+  check_sizes(points, m.size(), 1, "tie_pass (m)");
+  check_sizes(points, f.size(), D, "tie_pass (f)");
+  check_sizes(points, a.size(), D, "tie_pass (a)");
+  if (state.size() != static_cast<std::size_t>(points.size()) ||
+      hold.size() != D * static_cast<std::size_t>(points.size()))
+    throw std::invalid_argument("tie_pass: state or hold does not match the points");
+  if (points.gdim == 2)
+    tie_pass_impl<2>(points, state, m, f, a, hold, ws);
+  else
+    tie_pass_impl<3>(points, state, m, f, a, hold, ws);
+}
+
+std::int32_t release_failed(const BondPoints& points, const PointStrengths& strengths,
+                            const LawParameters& law, std::span<const double> hold,
+                            std::span<const double> m, double dt, BondHistory& h) {
+  check_sizes(points, m.size(), 1, "release_failed (m)");
+  if (hold.size() != static_cast<std::size_t>(points.gdim) * points.size() ||
+      h.size() != points.size())
+    throw std::invalid_argument("release_failed: hold or history does not match the points");
+  if (points.gdim == 2) return release_impl<2>(points, strengths, law, hold, m, dt, h);
+  return release_impl<3>(points, strengths, law, hold, m, dt, h);
+}
+
+std::int32_t cohesive_pass(const BondPoints& points, const PointStrengths& strengths,
+                           const LawParameters& law, std::span<const double> x, BondHistory& h,
+                           std::span<double> f) {
+  const std::size_t D = static_cast<std::size_t>(points.gdim);
+  check_sizes(points, x.size(), D, "cohesive_pass (x)");
+  check_sizes(points, f.size(), D, "cohesive_pass (f)");
+  if (points.gdim == 2) return cohesive_impl<2>(points, strengths, law, x, h, f);
+  return cohesive_impl<3>(points, strengths, law, x, h, f);
+}
+
+double stored_energy(const BondPoints& points, const PointStrengths& strengths,
+                     const LawParameters& law, std::span<const double> x, const BondHistory& h) {
+  check_sizes(points, x.size(), static_cast<std::size_t>(points.gdim), "stored_energy (x)");
+  if (points.gdim == 2) return stored_impl<2>(points, strengths, law, x, h);
+  return stored_impl<3>(points, strengths, law, x, h);
+}
+
+double total_release_energy(const BondPoints& points, const PointStrengths& strengths,
+                            const LawParameters& law, const BondHistory& h) {
+  if (points.gdim == 2) return release_energy_impl<2>(points, strengths, law, h);
+  return release_energy_impl<3>(points, strengths, law, h);
+}
+
+void facet_states(const BondPoints& points, const BondHistory& h, std::span<std::int32_t> state,
+                  std::span<double> damage) {
+  const int n = points.nodes_per_facet;
+  if (n == 0) throw std::invalid_argument("facet_states: points without facets");
+  const std::size_t nf = points.facet_points.size() / static_cast<std::size_t>(n);
+  if (state.size() != nf || damage.size() != nf)
+    throw std::invalid_argument("facet_states: output size does not match the bond facets");
+  for (std::size_t k = 0; k < nf; ++k) {
+    int intact = 0, broken = 0;
+    double sum = 0;
+    for (int i = 0; i < n; ++i) {
+      const std::int32_t p = points.facet_points[k * n + i];
+      intact += h.state[p] == BondState::intact;
+      broken += h.state[p] == BondState::broken;
+      sum += h.damage(p);
+    }
+    state[k] = intact == n ? 0 : (broken == n ? 2 : 1);
+    damage[k] = sum / n;
+  }
+}
+
+} // namespace rubble::bonds

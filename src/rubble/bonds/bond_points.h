@@ -1,0 +1,210 @@
+#pragma once
+// Freeze-bond points, tie groups, bond properties and the bond passes
+// (thesis section 3.3, Eq. 3.6-3.12; DESIGN.md decision 1; docs/bonds.md).
+//
+// A bond point is a pair of coincident nodes (a, b) that shares at least one
+// bond facet of the mesh; it is listed once even where it belongs to two
+// facets. Its tributary length l is half of each bond facet it belongs to
+// (2D; in 3D a third of each triangular face: an area), its unit normal n
+// the tributary-weighted mean of those facets' normals (from side a to side
+// b), normalised.
+//
+// Tie groups: the connected components of the graph whose vertices are
+// nodes and whose edges are bond points. Where three or more blocks meet,
+// one group holds several coincident nodes (a-b, b-c, a-c). At every step
+// the group splits into the components of its intact points; each component
+// moves as one node (masses and forces summed, one acceleration), and the
+// pair forces that hold it together are the least-norm solution of the
+// nodes' equilibrium (reduces to MECHANICS-NOTES' two-node formula; see
+// tie_pass).
+//
+// One step of the stepper with bonds (DESIGN.md "One explicit step"):
+//   forces f (everything but the ties) incl. cohesive_pass;
+//   a = f / m for every node, then tie_pass (overwrites a of bond nodes,
+//   gives the holding force of every intact point);
+//   release_failed (Eq. 3.6-3.8) with those holding forces;
+//   v += dt a, x += dt v.
+// No pass allocates; state lives in flat arrays (BondHistory) indexed by
+// point. Vectors (x, f, a per node; normal, holding force, f_c0 per point)
+// have gdim components.
+
+#include "rubble/bonds/cohesive.h"
+#include "rubble/graph/AdjacencyList.h"
+#include "rubble/mesh/Mesh.h"
+
+#include <cstdint>
+#include <map>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace rubble::bonds {
+
+/// The bond points of a mesh and their tie groups.
+struct BondPoints {
+  int gdim = 2;
+  std::vector<std::int32_t> node_a, node_b; ///< per point
+  std::vector<double> length;               ///< tributary length l [m] (3D: area [m^2])
+  std::vector<double> normal;               ///< gdim per point: unit, from side a to side b
+  std::vector<std::int32_t> interface_id;   ///< per point, into Mesh::interface_names
+  std::vector<std::int32_t> group;          ///< tie group of each point
+  /// 2 per point: positions of node_a and node_b in group_nodes.links(group).
+  std::vector<std::int32_t> local;
+  graph::AdjacencyList<std::int32_t> group_nodes;  ///< group -> its nodes
+  graph::AdjacencyList<std::int32_t> group_points; ///< group -> its points
+  std::vector<std::int32_t> node_group;            ///< per node: its group, or -1
+  /// Per bond facet (Mesh::bonds() order), nodes_per_facet entries: the
+  /// point of the facet's i-th node pair (empty from make_bond_points).
+  std::vector<std::int32_t> facet_points;
+  int nodes_per_facet = 0;
+
+  std::int32_t size() const { return static_cast<std::int32_t>(node_a.size()); }
+  std::int32_t num_groups() const { return group_nodes.num_nodes(); }
+};
+
+/// The bond points of a mesh's bond facets (tri3 in 2D, tet4 in 3D; throws
+/// rubble::InputError for other cell types or a degenerate bond facet).
+BondPoints bond_points(const mesh::Mesh& mesh);
+
+/// Bond points from given pairs (for meshes built otherwise, tests and
+/// benchmarks): groups are derived from the pairs. Throws
+/// rubble::InputError on a node id outside [0, num_nodes), a pair of a node
+/// with itself, a repeated pair, a non-positive length or a normal that is
+/// not a unit vector (within 1e-9).
+BondPoints make_bond_points(int gdim, std::int32_t num_nodes, std::span<const std::int32_t> node_a,
+                            std::span<const std::int32_t> node_b, std::vector<double> length,
+                            std::vector<double> normal, std::vector<std::int32_t> interface_id);
+
+// --- properties ------------------------------------------------------------
+
+/// Random spread of the bond properties of an interface: one factor per
+/// bond point multiplies sigma_cr, tau_cr and G alike (a weaker freeze bond
+/// is one bonded over a smaller part of its area), keeping beta.
+enum class Spread : std::uint8_t {
+  none,
+  lognormal, ///< factor exp(w z - w^2 / 2), z standard normal: mean 1, sd of ln = w
+  uniform    ///< factor uniform in [1 - w, 1 + w], 0 <= w < 1
+};
+
+/// Bond properties of one interface group (Mesh::interface_names).
+struct InterfaceProperties {
+  bool bonded = true;         ///< false: the interface starts broken (contact only)
+  double sigma_cr = 0;        ///< tensile strength [Pa]
+  double tau_cr = 0;          ///< shear strength [Pa]
+  double fracture_energy = 0; ///< G [J/m^2]
+  Spread spread = Spread::none;
+  double spread_width = 0; ///< w of the spread [-]
+};
+
+/// Strength of every bond point (struct of arrays).
+struct PointStrengths {
+  std::vector<double> sigma_cr, tau_cr, fracture_energy;
+  std::vector<std::uint8_t> bonded;
+  Strength operator[](std::int32_t p) const { return {sigma_cr[p], tau_cr[p], fracture_energy[p]}; }
+  std::int32_t size() const { return static_cast<std::int32_t>(sigma_cr.size()); }
+};
+
+/// Strengths of all points from their interfaces' properties, with the
+/// spread factors drawn from rubble::Random(seed), two uniforms per point in
+/// point order whatever the interface's spread (so changing one interface's
+/// spread does not change the draws of the others). Throws
+/// rubble::InputError naming the interface when a property names an
+/// interface the mesh does not have, a used interface has no properties, or
+/// a value is out of range (strengths and G must be positive and finite,
+/// w >= 0, and w < 1 for a uniform spread).
+PointStrengths assign_strengths(const BondPoints& points,
+                                std::span<const std::string> interface_names,
+                                const std::map<std::string, InterfaceProperties>& properties,
+                                std::uint64_t seed);
+
+// --- state -----------------------------------------------------------------
+
+/// History of every bond point (struct of arrays, indexed by point).
+struct BondHistory {
+  BondHistory() = default;
+  /// Bonded points intact, points of unbonded interfaces broken.
+  BondHistory(const BondPoints& points, const PointStrengths& strengths);
+
+  int gdim = 2;
+  std::vector<BondState> state;
+  std::vector<double> f0;         ///< gdim per point: f_c0 (force on node b at release) [N/m]
+  std::vector<double> force0;     ///< F0 of CohesiveState [N/m]
+  std::vector<double> delta_f;    ///< [m]
+  std::vector<double> delta_0;    ///< [m]
+  std::vector<double> delta_m;    ///< [m]
+  std::vector<double> mix;        ///< [-] (-1 after an un-/reloading evaluation)
+  std::vector<double> dissipated; ///< [J/m]
+
+  std::int32_t size() const { return static_cast<std::int32_t>(state.size()); }
+  /// (delta_m - delta_0) / (delta_f - delta_0): 0 intact or just
+  /// released, 1 broken (points of unbonded interfaces too).
+  double damage(std::int32_t p) const;
+};
+
+struct BondCounts {
+  std::int32_t intact = 0, softening = 0, broken = 0;
+};
+BondCounts count_states(const BondHistory& h);
+/// Energy dissipated by all bond points so far [J/m].
+double total_dissipated(const BondHistory& h);
+
+// --- passes ----------------------------------------------------------------
+
+/// Scratch buffers of tie_pass, sized once from the largest group.
+struct TieWorkspace {
+  TieWorkspace() = default;
+  explicit TieWorkspace(const BondPoints& points);
+  std::vector<std::int32_t> parent, slot;
+  std::vector<double> mass, force, rhs, matrix;
+};
+
+/// The tie pass. For every tie group: the components of its intact points
+/// each get one acceleration, a = (sum of f) / (sum of m), written to a for
+/// every node of the group (f / m for a node with no intact point); hold
+/// (gdim per point) gets, for every intact point, the force g of the tie on
+/// node b (-g on node a), and zero for the others. m: mass per node; f, a:
+/// gdim per node (f from everything but the ties). The pair forces solve
+/// node equilibrium, g_b - g_a sums = m_i a - f_i at every node, with the
+/// least Euclidean norm: g_p = phi_b - phi_a with L phi = m a - f, L the
+/// graph Laplacian of the component's intact points (no force circulates
+/// around a closed loop of bonds). For two nodes this is
+/// g = (m_b f_a - m_a f_b) / (m_a + m_b) (MECHANICS-NOTES section 3).
+void tie_pass(const BondPoints& points, std::span<const BondState> state, std::span<const double> m,
+              std::span<const double> f, std::span<double> a, std::span<double> hold,
+              TieWorkspace& ws);
+
+/// The failure check (Eq. 3.6-3.7) of every intact point from its holding
+/// force, and the release (Eq. 3.8, scaled to t_e = sigma_cr) of those that
+/// fail, with the stiffness bound max_stiffness(m_a, m_b, dt) (dt <= 0: no
+/// bound; the release shift is then shift_fraction delta_f). Returns the
+/// number of points released.
+std::int32_t release_failed(const BondPoints& points, const PointStrengths& strengths,
+                            const LawParameters& law, std::span<const double> hold,
+                            std::span<const double> m, double dt, BondHistory& h);
+
+/// Adds the cohesive force of every softening point to f (gdim per node) at
+/// positions x (gdim per node), updating the history; points whose opening
+/// reaches delta_f become broken. Returns the number that broke.
+std::int32_t cohesive_pass(const BondPoints& points, const PointStrengths& strengths,
+                           const LawParameters& law, std::span<const double> x, BondHistory& h,
+                           std::span<double> f);
+
+/// Energy stored in the softening points at positions x [J/m]
+/// (cohesive_stored_energy summed).
+double stored_energy(const BondPoints& points, const PointStrengths& strengths,
+                     const LawParameters& law, std::span<const double> x, const BondHistory& h);
+
+/// Energy the releases so far put into the shifted cohesive law without
+/// work [J/m] (release_energy summed over softening and broken points that
+/// were released). The bonds' part of the energy balance: work done on the
+/// bonds = stored_energy + total_dissipated - total_release_energy.
+double total_release_energy(const BondPoints& points, const PointStrengths& strengths,
+                            const LawParameters& law, const BondHistory& h);
+
+/// Per bond facet, for output (io::write_bond_facets_vtu): state 0 when all
+/// its points are intact, 2 when all are broken, else 1; damage the mean of
+/// its points' damage. Needs points from bond_points(mesh).
+void facet_states(const BondPoints& points, const BondHistory& h, std::span<std::int32_t> state,
+                  std::span<double> damage);
+
+} // namespace rubble::bonds
