@@ -562,8 +562,8 @@ TEST(BondPull, FailsAtSigmaCrAndDissipatesGl) {
   for (const CohesiveLaw form : {CohesiveLaw::as_printed, CohesiveLaw::work_conjugate}) {
     const PullResult r = pull(form, n30, n30, 2e-3);
     ASSERT_TRUE(r.broke);
-    // 2% (the tolerance). The load grows 2.5 N/m per step
-    // (5e-4 sigma_cr l), damping forces are alpha m V ~ 1e-3 of the load.
+    // 2% (the tolerance). The load grows 5 N/m per step (1e-3 of
+    // sigma_cr l), damping forces are alpha m V / 2 ~ 1e-4 of it.
     EXPECT_NEAR(r.t_n, sigma_cr, 0.02 * sigma_cr);
     EXPECT_NEAR(r.t_t, 0.0, 0.02 * sigma_cr);
     // Released at t_e = sigma_cr exactly (Eq. 3.8 at the failure state).
@@ -824,10 +824,12 @@ TEST(BondTies, JunctionBreaksIntoBondedSubgroups) {
   EXPECT_EQ(rig.h.state[2], BondState::broken);
   EXPECT_EQ(rig.x[1], rig.x[3]);
   EXPECT_GT(rig.x[5] - rig.x[1], 10 * std::max(rig.h.delta_f[1], rig.h.delta_f[2]));
-  // a and b never separated, so a-b holds their relative load: the
-  // horizontal forces are zero and a, b carry equal vertical loads, so
-  // their tie force is only the mass-weighted part.
-  EXPECT_NEAR(rig.hold[0], 0.0, 1e-9);
+  // Now a-b is a lone pair: its holding force is the two-node formula,
+  // (m_b f_a - m_a f_b) / m = (0, -P / 10) with f_a = f_b = (0, -P / 2)
+  // (round-off of forces of size P).
+  const double P = rig.fext[5];
+  EXPECT_NEAR(rig.hold[0], 0.0, 1e-12 * P);
+  EXPECT_NEAR(rig.hold[1], -0.1 * P, 1e-12 * P);
 }
 
 } // namespace
@@ -1163,6 +1165,10 @@ TEST(BondProperties, PerInterfaceAndErrors) {
   bad["default"].spread = Spread::uniform;
   bad["default"].spread_width = 1.0;
   EXPECT_THROW(assign_strengths(p, names, bad, 1), rubble::InputError);
+  // Law parameters.
+  EXPECT_NO_THROW(validate(LawParameters{}));
+  EXPECT_THROW(validate(LawParameters{-0.1, CohesiveLaw::as_printed, 1e-3}), rubble::InputError);
+  EXPECT_THROW(validate(LawParameters{0.3, CohesiveLaw::as_printed, 0.0}), rubble::InputError);
 }
 
 TEST(BondOutput, FacetStates) {

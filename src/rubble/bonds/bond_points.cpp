@@ -622,9 +622,17 @@ void tie_pass(const BondPoints& points, std::span<const BondState> state, std::s
     tie_pass_impl<3>(points, state, m, f, a, hold, ws);
 }
 
+void validate(const LawParameters& law) {
+  if (!(law.friction >= 0.0) || !std::isfinite(law.friction))
+    throw InputError(cat("bond law: friction ", law.friction, " must be >= 0"));
+  if (!(law.shift_fraction > 0.0 && law.shift_fraction <= 0.5))
+    throw InputError(cat("bond law: shift_fraction ", law.shift_fraction, " must be in (0, 0.5]"));
+}
+
 std::int32_t release_failed(const BondPoints& points, const PointStrengths& strengths,
                             const LawParameters& law, std::span<const double> hold,
                             std::span<const double> m, double dt, BondHistory& h) {
+  validate(law);
   check_sizes(points, m.size(), 1, "release_failed (m)");
   if (hold.size() != static_cast<std::size_t>(points.gdim) * points.size() ||
       h.size() != points.size())

@@ -173,11 +173,15 @@ void tie_pass(const BondPoints& points, std::span<const BondState> state, std::s
               std::span<const double> f, std::span<double> a, std::span<double> hold,
               TieWorkspace& ws);
 
+/// Throws rubble::InputError when the law's parameters are out of range
+/// (friction >= 0, 0 < shift_fraction <= 0.5).
+void validate(const LawParameters& law);
+
 /// The failure check (Eq. 3.6-3.7) of every intact point from its holding
 /// force, and the release (Eq. 3.8, scaled to t_e = sigma_cr) of those that
 /// fail, with the stiffness bound max_stiffness(m_a, m_b, dt) (dt <= 0: no
 /// bound; the release shift is then shift_fraction delta_f). Returns the
-/// number of points released.
+/// number of points released; validates law first.
 std::int32_t release_failed(const BondPoints& points, const PointStrengths& strengths,
                             const LawParameters& law, std::span<const double> hold,
                             std::span<const double> m, double dt, BondHistory& h);
