@@ -430,7 +430,7 @@ struct Rig {
     tie_pass(points, h.state, m, f, a, hold, ws);
     released += release_failed(points, strengths, law, hold, m, bound_dt < 0 ? dt : bound_dt, h);
     for (std::size_t i = 0; i < 2 * m.size(); ++i) {
-      v[i] += dt * a[i / 2 * 2 + i % 2];
+      v[i] += dt * a[i];
       x[i] += dt * v[i];
     }
     time += dt;
@@ -1020,15 +1020,14 @@ TEST(BondCohesive, WorkEqualsStoredPlusDissipatedOnAMixedPath) {
   // midpoint). The remaining error is the trapezoidal rule's: second order,
   // so doubling the steps divides it by about 4.
   for (const CohesiveLaw form : {CohesiveLaw::as_printed, CohesiveLaw::work_conjugate}) {
-    const auto [e1, u1] = path_energy_error(form, 4000);
-    const auto [e2, u2] = path_energy_error(form, 8000);
-    EXPECT_GT(u1, 400) << "the path unloads";
+    const auto [e1, unloading] = path_energy_error(form, 4000);
+    const double e2 = path_energy_error(form, 8000).first;
+    EXPECT_GT(unloading, 400) << "the path unloads";
     const double Gl = G * l_point;
     EXPECT_LT(e1, 1e-4 * Gl) << "form " << int(form);
     // Order 2 gives a ratio of 4; 3 leaves room for the kinks where
     // loading turns into unloading.
     EXPECT_GT(e1 / e2, 3.0) << "form " << int(form) << ": " << e1 << " " << e2;
-    (void)u2;
   }
 }
 
