@@ -280,10 +280,11 @@ TEST(Mechanics2DScenes, EnergyBalanceOfATiltedBlockDroppedWithFrictionAndViscosi
     fraction.push_back(worst / in_play);
     RecordProperty(cat("residual_fraction_", safety), cat(worst / in_play));
   }
-  // First order at worst (the dissipation is taken at v(n-1/2)): halving
-  // the step at least halves the residual, with a margin (0.6).
-  EXPECT_LT(fraction[1], 0.6 * fraction[0]);
-  // Below 1% of the energy in play at a quarter of the stable limit, as in
-  // the unit test.
+  // Below 1% of the energy in play at the default safety and at a quarter of
+  // the limit (measured 0.12% and 0.15%). The convergence with dt is
+  // asserted in the unit test (Mechanics2DEnergy) below safety 0.25: above
+  // it the friction's step-dependent floor on the regularisation
+  // (ContactParams::dt_over_mass) changes the model with dt too.
+  EXPECT_LT(fraction[0], 0.01);
   EXPECT_LT(fraction[1], 0.01);
 }

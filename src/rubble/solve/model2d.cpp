@@ -193,6 +193,8 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
   }
   _margin = _setup.margin > 0 ? _setup.margin : (edge_n ? 0.25 * edge_sum / edge_n : 0.0);
   _contact_pass = mesh.num_bodies() > 1 && _setup.penalty > 0 && !_surface.empty();
+  _body_points.assign(mesh.num_bodies(), 8.0);
+  _points_next.assign(mesh.num_bodies(), 0.0);
   if (_contact_pass) rebuild_contacts();
   _material_force.assign(nmat, {0.0, 0.0});
 }
@@ -291,9 +293,14 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f) const
     // Eq. 3.3 damping acts where a rigid block takes part; deformable
     // blocks dissipate through their material damping (thesis 3.2).
     p.damping = (_surface_rigid[i] || _surface_rigid[j]) ? _setup.contact_damping : 0.0;
-    p.dt_over_mass = dt / std::min(_surface_mass[i], _surface_mass[j]);
+    // The friction bound divides a body's mass among the contact points
+    // that act on it (counted at the previous step for rigid blocks).
+    p.dt_over_mass = 0.5 * dt / std::min(_surface_mass[i] / _body_points[_surface_body[i]],
+                                   _surface_mass[j] / _body_points[_surface_body[j]]);
     if (!contact::contact_tri_tri(xa, va, xb, vb, p, r)) continue;
     ++sums.pairs;
+    _points_next[_surface_body[i]] += r.npoints;
+    _points_next[_surface_body[j]] += r.npoints;
     for (int k = 0; k < 3; ++k)
       for (int d = 0; d < 2; ++d) {
         f[2 * na[k] + d] += r.f[2 * k + d];
@@ -330,7 +337,13 @@ void Model2D::compute_forces(double dt) {
   _active_pairs = 0;
   if (_contact_pass) {
     if (_broad.needs_rebuild(_x)) rebuild_contacts();
+    std::fill(_points_next.begin(), _points_next.end(), 0.0);
     const ContactSums c = contact_pass(dt, _f);
+    // Rigid blocks: the points on the block share its mass; a deformable
+    // node takes the loads of at most about 8 points (two edges, two Gauss
+    // points, both orderings).
+    for (std::size_t b = 0; b < _body_points.size(); ++b)
+      _body_points[b] = _body_kind[b] == BodyKind::rigid ? std::max(1.0, _points_next[b]) : 8.0;
     _contact_energy = c.energy;
     dissipation += c.dissipation;
     _active_pairs = c.pairs;

@@ -205,6 +205,8 @@ private:
   std::vector<std::uint8_t> _surface_kinematic; // prescribed body
   std::vector<std::uint8_t> _surface_rigid;     // rigid or prescribed body
   std::vector<double> _surface_mass;            // mass a contact moves (friction bound)
+  std::vector<double> _body_points;             // contact points sharing that mass, per body
+  mutable std::vector<double> _points_next;     // counted during a contact pass
   contact::BroadPhase2D _broad;
   double _margin = 0;
   bool _contact_pass = false;
