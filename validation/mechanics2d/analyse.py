@@ -136,12 +136,13 @@ for safety in ("0.5", "0.25"):
     frac = np.max(np.abs(h["E_residual [J/m]"])) / in_play
     fractions.append(frac)
     note(f"energy balance, tilted block dropped (safety {safety})", "max |E_residual| / energy in play",
-         fmt(frac), "0", "< 1 % at safety 0.25" if safety == "0.25" else "", frac < 0.01 or safety == "0.5")
+         fmt(frac), "0", "< 1 %", frac < 0.01)
     note(f"energy balance, tilted block dropped (safety {safety})", "E_diss / energy in play",
          fmt(h["E_diss [J/m]"][-1] / in_play), "friction and damping take part", "> 0.2",
          h["E_diss [J/m]"][-1] > 0.2 * in_play)
-note("energy balance", "residual(0.25) / residual(0.5)", fmt(fractions[1] / fractions[0]),
-     "<= 0.5 (first order)", "< 0.6", fractions[1] < 0.6 * fractions[0])
+# No convergence check between safety 0.5 and 0.25: the friction's
+# step-dependent floor on the regularisation changes the model with dt there
+# (the unit test Mechanics2DEnergy checks the trend below 0.25).
 
 
 # --- the friction regularisation's step bound (known limitation) -------------------
@@ -244,13 +245,16 @@ for case, q, m, r, e, tol, ok in rows:
 failed = sum(1 for row in rows if not row[-1])
 print(f"\n{len(rows) - failed} of {len(rows)} checks within tolerance.")
 print("\nError message of the forced unstable run: `" + summary.get("error", "") + "`")
-print("\n## Known limitation: the friction regularisation needs its own step bound\n")
+print("\n## Known limitation: the friction regularisation and the time step\n")
 print("The regularised friction (contact/potential2d.h) acts at creep as a damper mu f_n / v_reg "
-      "on each contact node, which the leapfrog integrates stably only for dt below about "
-      "2 m v_reg / (mu f_n) (m the node's mass, or the block's for a rigid block; f_n its normal "
-      "load). `Model2D::step_limits()` does not include it, so at the default safety the scenes "
-      "above set v_reg or time.dt to stay inside it. Outside it the tangential velocities "
-      "overshoot every step (a chatter the full-step kinetic energy does not see):\n")
+      "on each contact point, which the leapfrog integrates stably only for dt below about "
+      "2 m v_reg / (mu f_n). The model keeps the regularisation at least mu f_n dt / m per point "
+      "(ContactParams::dt_over_mass; a rigid block's mass shared among its contact points, a "
+      "deformable node's mass among 8), so friction cannot reverse the sliding within a step. "
+      "The price: at large steps the effective v_reg, hence the creep below the friction angle, "
+      "is set by dt rather than by contact.v_reg (the scenes above choose dt so that v_reg "
+      "rules). The floor is not yet enough for a settled deformable stack at v_reg = 1e-4 m/s "
+      "and the default step (below): open work.\n")
 print("| case | quantity | measured | without the chatter |")
 print("|---|---|---|---|")
 for row in limits:
