@@ -172,6 +172,35 @@ Scene parse_scene(const std::string& text, const std::string& source,
     }
   }
   {
+    Reader r = top.table("interfaces");
+    for (const auto& name : r.keys()) {
+      Reader b = r.table(name);
+      InterfaceSpec spec;
+      spec.bonded = b.boolean("bonded", true);
+      spec.sigma_cr = b.number("sigma_cr", spec.bonded ? std::nullopt : std::optional<double>(1.0),
+                               Range::positive(), "Pa");
+      spec.tau_cr = b.number("tau_cr", spec.bonded ? std::nullopt : std::optional<double>(1.0),
+                             Range::positive(), "Pa");
+      spec.fracture_energy = b.number("fracture_energy", spec.bonded ? std::nullopt : std::optional<double>(1.0),
+                                      Range::positive(), "J/m^2");
+      spec.spread = b.string("spread", std::string("none"));
+      if (spec.spread != "none" && spec.spread != "lognormal" && spec.spread != "uniform")
+        throw InputError(cat(b.where("spread"), ": must be \"none\", \"lognormal\" or \"uniform\""));
+      spec.spread_width = b.number("spread_width", 0.0, spec.spread == "uniform" ? Range{0, 1, false, true}
+                                                                                 : Range::non_negative(), "-");
+      b.finish();
+      s.interfaces[name] = spec;
+    }
+  }
+  {
+    Reader r = top.table("bonds");
+    s.bonds.law = r.string("law", std::string("as_printed"));
+    if (s.bonds.law != "as_printed" && s.bonds.law != "work_conjugate")
+      throw InputError(cat(r.where("law"), ": must be \"as_printed\" or \"work_conjugate\""));
+    s.bonds.shift_fraction = r.number("shift_fraction", 1e-3, Range::open_closed(0, 0.5), "-");
+    r.finish();
+  }
+  {
     Reader r = top.table("contact");
     s.contact.penalty = r.number("penalty", 0.0, Range::non_negative(), "Pa");
     s.contact.friction = r.number("friction", 0.3, Range::non_negative(), "-");

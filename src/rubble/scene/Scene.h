@@ -37,6 +37,22 @@ struct BoundarySpec {
   double velocity[2] = {0, 0};  ///< [m/s]
 };
 
+/// Freeze bonds on a bond interface of the mesh (bond:NAME, or "default"
+/// for shared faces in no group).
+struct InterfaceSpec {
+  bool bonded = true;
+  double sigma_cr = 0;        ///< tensile strength [Pa]
+  double tau_cr = 0;          ///< shear strength [Pa]
+  double fracture_energy = 0; ///< G [J/m^2]
+  std::string spread = "none"; ///< "none", "lognormal" or "uniform"
+  double spread_width = 0;    ///< [-]
+};
+
+struct BondSpec {
+  std::string law = "as_printed"; ///< "as_printed" (Eq. 3.11) or "work_conjugate" (Ortiz-Pandolfi)
+  double shift_fraction = 1e-3;   ///< smallest release shift over delta_f [-]
+};
+
 struct ContactSpec {
   double penalty = 0;     ///< s [Pa]; 0 = 10 x the largest Young's modulus
   double friction = 0.3;  ///< Coulomb mu [-]
@@ -86,6 +102,8 @@ struct Scene {
   MeshSpec mesh;
   std::map<std::string, MaterialSpec> materials;
   std::map<std::string, BoundarySpec> boundaries;
+  std::map<std::string, InterfaceSpec> interfaces;
+  BondSpec bonds;
   TimeSpec time;
   ContactSpec contact;
   SettleSpec settle;

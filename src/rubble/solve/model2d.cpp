@@ -194,6 +194,50 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
   _margin = _setup.margin > 0 ? _setup.margin : (edge_n ? 0.25 * edge_sum / edge_n : 0.0);
   _contact_pass = mesh.num_bodies() > 1 && _setup.penalty > 0 && !_surface.empty();
   _body_points.assign(mesh.num_bodies(), 8.0);
+
+  // Freeze bonds: only when an interface with bond facets is bonded.
+  bool any_bonded = false;
+  for (std::size_t f = 0; f < mesh.bonds().size(); ++f) {
+    auto it = _setup.interfaces.find(mesh.interface_names()[mesh.bonds().interface_id[f]]);
+    any_bonded |= it != _setup.interfaces.end() && it->second.bonded;
+  }
+  for (const auto& [name, props] : _setup.interfaces)
+    if (std::find(mesh.interface_names().begin(), mesh.interface_names().end(), name) ==
+        mesh.interface_names().end())
+      throw InputError(cat("[interfaces.", name, "]: the mesh has no bond interface '", name,
+                           "' (physical group 'bond:", name, "')"));
+  _a.assign(_x.size(), 0.0);
+  if (any_bonded) {
+    _points = bonds::bond_points(mesh);
+    auto props = _setup.interfaces;
+    for (const auto& name : mesh.interface_names())
+      if (!props.count(name)) props[name].bonded = false; // contact only
+    _strengths = bonds::assign_strengths(_points, mesh.interface_names(), props, _setup.seed);
+    for (std::int32_t p = 0; p < _points.size(); ++p) {
+      if (!_strengths.bonded[p]) continue;
+      for (std::int32_t n : {_points.node_a[p], _points.node_b[p]})
+        if (_body_kind[_node_body[n]] != BodyKind::deformable || bc_of[n] >= 0)
+          throw InputError(cat("bond interface '", mesh.interface_names()[_points.interface_id[p]],
+                               "': node ", n, " at (", _X[2 * n], ", ", _X[2 * n + 1], ") is on a ",
+                               bc_of[n] >= 0 ? "prescribed boundary" : "rigid or prescribed block",
+                               "; freeze bonds join deformable blocks"));
+    }
+    _setup.bond_law.friction = _setup.friction;
+    bonds::validate(_setup.bond_law);
+    _bond_history = bonds::BondHistory(_points, _strengths);
+    _tie_ws = bonds::TieWorkspace(_points);
+    _hold.assign(2 * static_cast<std::size_t>(_points.size()), 0.0);
+    _bond_pass = true;
+    // Node -> surface triangles, for the contact exclusions across intact bonds.
+    std::vector<std::int32_t> count(static_cast<std::size_t>(nn) + 1, 0);
+    for (auto n : _surface_nodes) ++count[n + 1];
+    for (std::size_t i = 1; i < count.size(); ++i) count[i] += count[i - 1];
+    std::vector<std::int32_t> data(count.back()), pos(count.begin(), count.end() - 1);
+    for (std::size_t t = 0; t < _surface.size(); ++t)
+      for (int i = 0; i < 3; ++i) data[pos[_surface_nodes[3 * t + i]]++] = static_cast<std::int32_t>(t);
+    _node_surface = graph::AdjacencyList<std::int32_t>(std::move(data), std::move(count));
+    if (_contact_pass) update_contact_exclusions();
+  }
   _points_next.assign(mesh.num_bodies(), 0.0);
   if (_contact_pass) rebuild_contacts();
   _material_force.assign(nmat, {0.0, 0.0});
@@ -213,6 +257,23 @@ void Model2D::set_body_velocity(std::int32_t body, double vx, double vy) {
       r.vc[1] = vy;
       r.omega = 0;
     }
+}
+
+void Model2D::update_contact_exclusions() {
+  // Triangles joined across an intact bond do not contact each other.
+  std::vector<contact::IndexPair> ex;
+  for (std::int32_t p = 0; p < _points.size(); ++p) {
+    if (_bond_history.state[p] != bonds::BondState::intact) continue;
+    for (auto i : _node_surface.links(_points.node_a[p]))
+      for (auto j : _node_surface.links(_points.node_b[p])) ex.emplace_back(std::min(i, j), std::max(i, j));
+  }
+  std::sort(ex.begin(), ex.end());
+  ex.erase(std::unique(ex.begin(), ex.end()), ex.end());
+  _broad.set_excluded_pairs(ex);
+}
+
+bonds::BondCounts Model2D::bond_counts() const {
+  return _bond_pass ? bonds::count_states(_bond_history) : bonds::BondCounts{};
 }
 
 void Model2D::rebuild_contacts() { _broad.build(_surface_nodes, _x, _surface_body, _margin); }
@@ -348,6 +409,7 @@ void Model2D::compute_forces(double dt) {
     dissipation += c.dissipation;
     _active_pairs = c.pairs;
   }
+  if (_bond_pass) bonds::cohesive_pass(_points, _strengths, _setup.bond_law, _x, _bond_history, _f);
   // Forces on prescribed bodies: what the others do to them.
   for (auto& mf : _material_force) mf = {0.0, 0.0};
   double power_in = 0;
@@ -392,24 +454,43 @@ void Model2D::step(double dt) {
     _energy.strain = _deformable_cells.empty()
                          ? 0.0
                          : fem::cst_strain_energy(_geometry, _cells, _cell_material, _setup.materials, _x);
+    if (_bond_pass) {
+      _energy.bond = bonds::stored_energy(_points, _strengths, _setup.bond_law, _x, _bond_history) -
+                     bonds::total_release_energy(_points, _strengths, _setup.bond_law, _bond_history);
+      _energy.bond_dissipated = bonds::total_dissipated(_bond_history);
+    }
     double gravity = 0;
     const double g = _setup.gravity * _load_scale;
     for (auto n : _loaded_nodes) gravity += _m[n] * g * _x[2 * n + 1];
     _energy.gravity = gravity;
   }
 
+  // Accelerations of the deformable nodes; tied nodes (intact freeze
+  // bonds) move as one, and the force that holds them decides failure.
+  for (auto n : _free_nodes) {
+    _a[2 * n] = _f[2 * n] * _inv_m[n];
+    _a[2 * n + 1] = _f[2 * n + 1] * _inv_m[n];
+  }
+  if (_bond_pass) {
+    bonds::tie_pass(_points, _bond_history.state, _m, _f, _a, _hold, _tie_ws);
+    if (_bonds_breakable && dt > 0 &&
+        bonds::release_failed(_points, _strengths, _setup.bond_law, _hold, _m, dt, _bond_history) > 0 &&
+        _contact_pass)
+      update_contact_exclusions();
+  }
+
   // Energies at x(n) with v(n) = v(n-1/2) + dt/2 a(n) (state functions).
   double kinetic = 0;
   for (auto n : _free_nodes)
     for (int d = 0; d < 2; ++d) {
-      const double vn = _v[2 * n + d] + 0.5 * dt * _f[2 * n + d] * _inv_m[n];
+      const double vn = _v[2 * n + d] + 0.5 * dt * _a[2 * n + d];
       kinetic += 0.5 * _m[n] * vn * vn;
     }
 
   // Deformable nodes.
   for (auto n : _free_nodes) {
-    _v[2 * n] += dt * _f[2 * n] * _inv_m[n];
-    _v[2 * n + 1] += dt * _f[2 * n + 1] * _inv_m[n];
+    _v[2 * n] += dt * _a[2 * n];
+    _v[2 * n + 1] += dt * _a[2 * n + 1];
     _x[2 * n] += dt * _v[2 * n];
     _x[2 * n + 1] += dt * _v[2 * n + 1];
   }
@@ -482,7 +563,7 @@ void Model2D::step(double dt) {
       _energy0 = e.total();
       _energy0_set = true;
     }
-    e.residual = e.total() - _energy0 - e.work_in + e.dissipated;
+    e.residual = e.total() - _energy0 - e.work_in + e.dissipated + e.bond_dissipated;
     _energy_time = _time;
     _energy_step = _steps;
   }
@@ -546,13 +627,17 @@ std::string Model2D::describe_passes() const {
   if (_contact_pass)
     add(cat("contact (", _surface.size(), " surface triangles, margin ", _margin, " m",
             _setup.friction > 0 ? ", friction" : "", ")"));
+  if (_bond_pass) {
+    const auto c = bonds::count_states(_bond_history);
+    add(cat("freeze bonds (", _points.size(), " bond points, ", c.intact, " intact)"));
+  }
   if (_setup.gravity > 0) add("gravity");
   if (_setup.water && _setup.gravity > 0) add("buoyancy");
   return s.empty() ? "none" : s;
 }
 
 Model2D::Snapshot Model2D::snapshot() const {
-  Snapshot s{_time, _steps, _x, _v, {}, _energy, _energy0, _energy0_set};
+  Snapshot s{_time, _steps, _x, _v, {}, _bond_history, _energy, _energy0, _energy0_set};
   for (const auto& r : _rigid)
     s.rigid.insert(s.rigid.end(), {r.c[0], r.c[1], r.theta, r.vc[0], r.vc[1], r.omega});
   return s;
@@ -573,6 +658,12 @@ void Model2D::restore(const Snapshot& s) {
     _rigid[r].vc[0] = q[3];
     _rigid[r].vc[1] = q[4];
     _rigid[r].omega = q[5];
+  }
+  if (_bond_pass) {
+    if (s.bonds.size() != _bond_history.size())
+      throw InputError("checkpoint does not match the model (different bonds)");
+    _bond_history = s.bonds;
+    if (_contact_pass) update_contact_exclusions();
   }
   _energy = s.energy;
   _energy0 = s.energy0;

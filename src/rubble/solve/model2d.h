@@ -19,6 +19,7 @@
 // Units: SI, per metre of out-of-plane thickness (forces N/m, energies J/m,
 // masses kg/m).
 
+#include "rubble/bonds/bond_points.h"
 #include "rubble/contact/broad_phase.h"
 #include "rubble/contact/potential2d.h"
 #include "rubble/fem/cst.h"
@@ -26,6 +27,7 @@
 #include "rubble/mesh/Mesh.h"
 
 #include <array>
+#include <map>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -59,6 +61,13 @@ struct ModelSetup {
   /// Prescribed boundary nodes of deformable bodies.
   std::vector<BoundaryMotion> boundaries;
 
+  /// Freeze bonds per interface name (Mesh::interface_names); interfaces
+  /// without an entry are unbonded (contact only). No bonded interface: no
+  /// bond pass at all.
+  std::map<std::string, bonds::InterfaceProperties> interfaces;
+  bonds::LawParameters bond_law; ///< friction is set from `friction`
+  std::uint64_t seed = 1;        ///< for the bond-strength spread
+
   double gravity = 0;    ///< [m/s^2] along -y
   bool water = false;
   double water_density = 1010; ///< [kg/m^3]
@@ -74,9 +83,12 @@ struct Energies {
   double buoyancy = 0;   ///< rho_w g integral (y_w - y) over the submerged part
   double work_in = 0;    ///< work done on the model by prescribed bodies
   double dissipated = 0; ///< by material damping, contact damping, friction, mass damping
-  /// E(t) - E(0) - work_in + dissipated: zero for a perfect integration.
+  double bond = 0;       ///< energy held by softening bonds (less their release shift, see bonds/)
+  double bond_dissipated = 0; ///< by the cohesive softening of freeze bonds
+  /// E(t) - E(0) - work_in + dissipated + bond_dissipated: zero for a
+  /// perfect integration.
   double residual = 0;
-  double total() const { return kinetic + strain + contact + gravity + buoyancy; }
+  double total() const { return kinetic + strain + contact + gravity + buoyancy + bond; }
 };
 
 /// Limits on the time step.
@@ -103,6 +115,14 @@ public:
 
   /// Mass-proportional damping rate alpha [1/s]: f -= alpha m v (settling).
   void set_mass_damping(double alpha) { _alpha = alpha; }
+  /// While false, intact bonds do not fail (settling).
+  void set_bonds_breakable(bool b) { _bonds_breakable = b; }
+  /// Bond points: intact, softening, broken.
+  bonds::BondCounts bond_counts() const;
+  bool has_bonds() const { return _bond_pass; }
+  const bonds::BondPoints& bond_points() const { return _points; }
+  const bonds::BondHistory& bond_history() const { return _bond_history; }
+
   /// Scale on gravity and buoyancy in [0, 1] (ramped in while settling).
   void set_load_scale(double s) { _load_scale = s; }
 
@@ -153,6 +173,7 @@ public:
     double time;
     std::int64_t steps;
     std::vector<double> x, v, rigid;
+    bonds::BondHistory bonds;
     Energies energy;
     double energy0;
     bool energy0_set;
@@ -223,6 +244,16 @@ private:
   bool _want_energy = false;
   double _energy_time = 0;
   std::int64_t _energy_step = 0;
+
+  // Freeze bonds (tie groups, bonds/).
+  bool _bond_pass = false, _bonds_breakable = true;
+  bonds::BondPoints _points;
+  bonds::PointStrengths _strengths;
+  bonds::BondHistory _bond_history;
+  bonds::TieWorkspace _tie_ws;
+  std::vector<double> _a, _hold;
+  graph::AdjacencyList<std::int32_t> _node_surface; // node -> surface triangles
+  void update_contact_exclusions();
 
   Energies _energy;
   double _energy0 = 0;

@@ -82,6 +82,22 @@ ModelSetup model_setup(const scene::Scene& s, const mesh::Mesh& mesh) {
     bm.nodes.erase(std::unique(bm.nodes.begin(), bm.nodes.end()), bm.nodes.end());
     m.boundaries.push_back(std::move(bm));
   }
+  for (const auto& [name, spec] : s.interfaces) {
+    bonds::InterfaceProperties p;
+    p.bonded = spec.bonded;
+    p.sigma_cr = spec.sigma_cr;
+    p.tau_cr = spec.tau_cr;
+    p.fracture_energy = spec.fracture_energy;
+    p.spread = spec.spread == "lognormal" ? bonds::Spread::lognormal
+               : spec.spread == "uniform" ? bonds::Spread::uniform
+                                          : bonds::Spread::none;
+    p.spread_width = spec.spread_width;
+    m.interfaces[name] = p;
+  }
+  m.bond_law.law = s.bonds.law == "work_conjugate" ? bonds::CohesiveLaw::work_conjugate
+                                                   : bonds::CohesiveLaw::as_printed;
+  m.bond_law.shift_fraction = s.bonds.shift_fraction;
+  m.seed = s.seed;
   m.gravity = s.environment.gravity;
   m.water = s.environment.water;
   m.water_density = s.environment.water_density;
@@ -97,9 +113,19 @@ io::Checkpoint to_checkpoint(const Model2D::Snapshot& s, const std::string& phas
   c.reals["v"] = s.v;
   c.reals["rigid"] = s.rigid;
   const Energies& e = s.energy;
-  c.reals["scalars"] = {s.time,       e.kinetic,  e.strain,     e.contact, e.gravity, e.buoyancy,
-                        e.work_in,    e.dissipated, e.residual, s.energy0};
+  c.reals["scalars"] = {s.time,     e.kinetic,    e.strain, e.contact,         e.gravity,  e.buoyancy,
+                        e.work_in,  e.dissipated, e.bond,   e.bond_dissipated, e.residual, s.energy0};
   c.integers["counters"] = {s.steps, s.energy0_set ? 1 : 0};
+  const bonds::BondHistory& h = s.bonds;
+  c.integers["bond_state"] = std::vector<std::int64_t>(h.state.size());
+  for (std::size_t i = 0; i < h.state.size(); ++i) c.integers["bond_state"][i] = static_cast<std::int64_t>(h.state[i]);
+  c.reals["bond_f0"] = h.f0;
+  c.reals["bond_force0"] = h.force0;
+  c.reals["bond_delta_f"] = h.delta_f;
+  c.reals["bond_delta_0"] = h.delta_0;
+  c.reals["bond_delta_m"] = h.delta_m;
+  c.reals["bond_mix"] = h.mix;
+  c.reals["bond_dissipated"] = h.dissipated;
   c.strings["phase"] = phase;
   return c;
 }
@@ -112,17 +138,38 @@ Model2D::Snapshot from_checkpoint(const io::Checkpoint& c, const std::filesystem
   };
   const auto& sc = need("scalars");
   auto it = c.integers.find("counters");
-  if (sc.size() != 10 || it == c.integers.end() || it->second.size() != 2)
-    throw InputError(cat(file.string(), ": not a rubble 2D checkpoint"));
+  auto st = c.integers.find("bond_state");
+  if (sc.size() != 12 || it == c.integers.end() || it->second.size() != 2 || st == c.integers.end())
+    throw InputError(cat(file.string(), ": not a rubble 2D checkpoint of this version"));
   Model2D::Snapshot s;
   s.time = sc[0];
-  s.energy = {sc[1], sc[2], sc[3], sc[4], sc[5], sc[6], sc[7], sc[8]};
-  s.energy0 = sc[9];
+  Energies& e = s.energy;
+  e.kinetic = sc[1];
+  e.strain = sc[2];
+  e.contact = sc[3];
+  e.gravity = sc[4];
+  e.buoyancy = sc[5];
+  e.work_in = sc[6];
+  e.dissipated = sc[7];
+  e.bond = sc[8];
+  e.bond_dissipated = sc[9];
+  e.residual = sc[10];
+  s.energy0 = sc[11];
   s.steps = it->second[0];
   s.energy0_set = it->second[1] != 0;
   s.x = need("x");
   s.v = need("v");
   s.rigid = need("rigid");
+  bonds::BondHistory& h = s.bonds;
+  h.state.resize(st->second.size());
+  for (std::size_t i = 0; i < h.state.size(); ++i) h.state[i] = static_cast<bonds::BondState>(st->second[i]);
+  h.f0 = need("bond_f0");
+  h.force0 = need("bond_force0");
+  h.delta_f = need("bond_delta_f");
+  h.delta_0 = need("bond_delta_0");
+  h.delta_m = need("bond_delta_m");
+  h.mix = need("bond_mix");
+  h.dissipated = need("bond_dissipated");
   return s;
 }
 
@@ -185,6 +232,11 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     columns.push_back(cat("F_", name, "_x [N/m]"));
     columns.push_back(cat("F_", name, "_y [N/m]"));
   }
+  const bool bonds_on = model.has_bonds();
+  if (bonds_on)
+    for (const char* c : {"bonds_intact [-]", "bonds_softening [-]", "bonds_broken [-]", "E_bond [J/m]",
+                          "E_bond_diss [J/m]"})
+      columns.push_back(c);
   double phase = s.settle.enabled ? 0.0 : 1.0; // 0 settling, 1 test
   double t_offset = 0;                          // simulated time of the test phase's start
   if (resume) {
@@ -199,6 +251,12 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     io::ensure_directory(result.dir / "vtk");
     pvd = std::make_unique<io::PvdSeries>(resume ? io::PvdSeries::resume(pvd_path, model.time() + 0.5 * dt)
                                                  : io::PvdSeries(pvd_path));
+  }
+  std::unique_ptr<io::PvdSeries> bonds_pvd;
+  if (pvd && bonds_on) {
+    const auto p = result.dir / "bonds.pvd";
+    bonds_pvd = std::make_unique<io::PvdSeries>(resume ? io::PvdSeries::resume(p, model.time() + 0.5 * dt)
+                                                       : io::PvdSeries(p));
   }
   io::HistoryMetadata meta{s.seed, s.name};
   // A resumed run records at the checkpoint's time first: drop the rows from
@@ -236,6 +294,14 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
                                  frame, ".vtu");
     io::write_vtu(result.dir / name, mesh, x3, v3, point_fields, cell_fields);
     pvd->add(t, name);
+    if (bonds_pvd) {
+      std::vector<std::int32_t> state(mesh.bonds().size());
+      std::vector<double> damage(mesh.bonds().size());
+      bonds::facet_states(model.bond_points(), model.bond_history(), state, damage);
+      const std::string bname = cat("vtk/bonds_", name.substr(10));
+      io::write_bond_facets_vtu(result.dir / bname, mesh, x3, state, damage);
+      bonds_pvd->add(t, bname);
+    }
     ++frame;
   };
   auto record = [&]() {
@@ -252,6 +318,11 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       row.push_back(f[0]);
       row.push_back(f[1]);
     }
+    if (bonds_on) {
+      const auto c = model.bond_counts();
+      row.insert(row.end(), {static_cast<double>(c.intact), static_cast<double>(c.softening),
+                             static_cast<double>(c.broken), e.bond, e.bond_dissipated});
+    }
     history.record(row);
     max_overlap = std::max(max_overlap, row[11]);
     // Blow-up: an energy error as large as all the energy in play (the
@@ -261,7 +332,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       have_first = true;
     }
     const double scale = std::abs(e.kinetic) + std::abs(e.strain) + std::abs(e.contact) +
-                         std::abs(e.work_in) + std::abs(e.dissipated) + std::abs(e.gravity - first.gravity) +
+                         std::abs(e.work_in) + std::abs(e.dissipated) + std::abs(e.bond) +
+                         std::abs(e.bond_dissipated) + std::abs(e.gravity - first.gravity) +
                          std::abs(e.buoyancy - first.buoyancy) + 1e-30;
     if (phase > 0 && model.steps() > 10 && e.residual > 0.5 * scale + 1e-12)
       throw RunError(cat("energy grows without cause at t = ", model.energy_time(), " s (step ",
@@ -289,6 +361,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     if (phase == 0.0) {
       const double alpha = s.settle.damping > 0 ? s.settle.damping : 2.0 / s.settle.ramp;
       model.set_mass_damping(alpha);
+      model.set_bonds_breakable(false); // bonds hold while the keel settles
       while (model.time() < s.settle.max_duration) {
         model.set_load_scale(std::min(1.0, model.time() / s.settle.ramp));
         const bool rec = model.time() >= next_hist;
@@ -303,6 +376,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       }
       model.set_mass_damping(0);
       model.set_load_scale(1);
+      model.set_bonds_breakable(true);
       if (!options.quiet)
         log << "settled at t = " << fmt_g(model.time()) << " s, E_kin = " << fmt_g(model.energies().kinetic)
             << " J/m\n";
