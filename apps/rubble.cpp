@@ -3,6 +3,7 @@
 // Exit codes: 0 success, 2 bad input (the message says what and where),
 // 1 internal failure.
 
+#include "meshing/ridge.h"
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
 #include "rubble/common/sanitizer_support.h"
@@ -90,10 +91,12 @@ int main(int argc, char** argv) {
   std::string info_mesh;
   info->add_option("MESH", info_mesh, "a .msh file, a .geo script, or builtin:NAME.geo")->required();
 
-  auto* meshcmd = app.add_subcommand("mesh", "Mesh a gmsh geometry script (.geo) into a .msh file");
+  auto* meshcmd = app.add_subcommand(
+      "mesh", "Mesh a gmsh geometry script (.geo), or generate a ridge (.toml), into a .msh file");
   std::string geo, out_msh;
   mesh::GeoOptions geo_opts;
-  meshcmd->add_option("GEO", geo, "a .geo script, or builtin:NAME.geo")->required();
+  meshcmd->add_option("GEO", geo, "a .geo script, builtin:NAME.geo, or a ridge file (.toml)")
+      ->required();
   meshcmd->add_option("-o,--output", out_msh, "the .msh file to write")->required();
   meshcmd->add_option("--size", geo_opts.element_size, "cap on the element size [m] (default: the script's)")
       ->check(CLI::NonNegativeNumber);
@@ -122,6 +125,17 @@ int main(int argc, char** argv) {
   try {
     if (*info) {
       print_info(info_mesh, load_any(info_mesh, {}));
+    } else if (*meshcmd && std::filesystem::path(geo).extension() == ".toml") {
+      // The ridge generator (docs/meshing.md); --size overrides ridge.element_size.
+      auto spec = meshing::load_ridge(geo);
+      if (meshcmd->count("--order") && geo_opts.order != 1)
+        throw InputError(cat(geo, ": the ridge generator writes linear elements (--order 1)"));
+      if (geo_opts.element_size > 0) spec.element_size = geo_opts.element_size;
+      const auto r = meshing::generate_ridge(spec, out_msh);
+      std::cout << "wrote " << out_msh << ": " << r.report.dimension << "D ridge, "
+                << r.mesh.num_bodies() << " bodies, " << r.mesh.num_cells() << " cells, "
+                << r.mesh.bonds().size() << " bond facets\n"
+                << meshing::describe(r.report);
     } else if (*meshcmd) {
       const auto m = mesh::mesh_geo(resolve_geo(geo), geo_opts, out_msh);
       std::cout << "wrote " << out_msh << ": " << m.num_bodies() << " bodies, " << m.num_cells()

@@ -1,0 +1,187 @@
+#pragma once
+// The ridge generator: keels of ice blocks meshed so that touching blocks
+// share conforming faces where freeze bonds sit (thesis sections 3.3 and
+// 4.3; the 2D domain is that of Fig. 4.9, the 3D one a laboratory basin).
+//
+// 2D: rectangular blocks are placed by sequential deposition under a
+// consolidated layer (each block rises from below until it touches, then
+// pivots until it rests), checked with CGAL against one touching tolerance,
+// and meshed with gmsh after OpenCASCADE boolean fragments, so that every
+// contact longer than the minimum bond length is a shared curve (bond:freeze).
+// 3D: cuboid blocks by random sequential placement in a basin under an ice
+// sheet, tet-meshed per block for the rigid-block DEM.
+//
+// Every key of ridge.toml, its unit, default and range: docs/meshing.md.
+// Same parameters and seed, same .msh file, byte for byte.
+
+#include "rubble/mesh/Mesh.h"
+#include "rubble/mesh/quality.h"
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace rubble::meshing {
+
+enum class Placement {
+  deposition, ///< 2D: each block rises until it rests against what is already placed
+  random,     ///< 3D: random sequential placement without overlap
+  settled,    ///< blocks rise under buoyancy with the DEM (comes with the mechanics)
+};
+
+enum class SizeLaw {
+  uniform, ///< mean +- spread, uniform
+  normal,  ///< mean, standard deviation spread, truncated at 2 standard deviations
+};
+
+/// A block dimension: mean [m] and spread [m] (half-width or standard deviation).
+struct SizeSpec {
+  double mean = 0;
+  double spread = 0;
+  /// Largest value the law can draw [m].
+  double max(SizeLaw law) const { return mean + (law == SizeLaw::normal ? 2 : 1) * spread; }
+  double min(SizeLaw law) const { return mean - (law == SizeLaw::normal ? 2 : 1) * spread; }
+};
+
+struct BlockSpec {
+  SizeSpec length{1.0, 0.0};    ///< along the block's axis [m]
+  SizeSpec thickness{0.3, 0.0}; ///< [m]
+  SizeSpec width{0.6, 0.0};     ///< 3D only: the third side [m]
+  SizeLaw law = SizeLaw::uniform;
+  /// 2D: tilt from horizontal uniform in [-spread, spread]; 3D: pitch and
+  /// roll uniform in [-spread, spread], yaw uniform in [0, 180) [deg].
+  double orientation_spread = 30;
+};
+
+struct RidgeSpec {
+  int dimension = 2;
+  Placement placement = Placement::deposition;
+  std::uint64_t seed = 1;
+  double tolerance = 1e-4;        ///< touching tolerance, also gmsh's Geometry.ToleranceBoolean [m]
+  double min_bond_length = 0.05;  ///< shorter contacts get no freeze bond (bond:short) [m]
+  double element_size = 0.25;     ///< largest element edge [m]
+  std::optional<double> porosity; ///< target porosity [-]; none: report only
+  double porosity_tolerance = 0.02; ///< allowed |achieved - target| [-]
+  std::int32_t max_failures = 200;  ///< consecutive failed placements that end the placement
+  /// 2D: positions tried per block; the one resting highest wins (more: denser keel).
+  std::int32_t candidates = 8;
+  std::int32_t max_blocks = 100000;
+
+  // 2D keel (thesis Fig. 4.9): x in [0, width], the consolidated layer in
+  // 0 <= y <= consolidated_thickness, the keel in -depth <= y <= 0.
+  double width = 10;
+  double depth = 3;
+  double consolidated_thickness = 0.5;
+  double indentor_width = 0; ///< 0: the layer is one body; else cut into three
+
+  // 3D basin: x in [0, basin_length], y in [0, basin_width], the rubble in
+  // -basin_depth <= z <= 0, the ice sheet in 0 <= z <= sheet_thickness.
+  double basin_length = 4;
+  double basin_width = 3;
+  double basin_depth = 1;
+  double sheet_thickness = 0.1; ///< 0: no sheet
+  std::int32_t count = 0;       ///< blocks to place; 0: until the porosity target
+
+  BlockSpec blocks;
+
+  std::string source = "<ridge>"; ///< the file, for messages
+};
+
+/// Reads ridge.toml text (`source` names it in messages). Wrong types,
+/// unknown keys, out-of-range and impossible values are refused with
+/// rubble::InputError "file:line:column: key 'a.b': ...".
+RidgeSpec parse_ridge(const std::string& text, const std::string& source);
+RidgeSpec load_ridge(const std::filesystem::path& file);
+
+/// Refuses impossible parameters (negative sizes, porosity outside (0, 1),
+/// blocks larger than the domain, placement "settled") with rubble::InputError
+/// naming the key; `where(key)` gives the key's location prefix.
+void validate(const RidgeSpec& spec,
+              const std::function<std::string(const std::string&)>& where = {});
+
+/// The 2D geometry after deposition: rectangles, 4 corners each (8 doubles,
+/// counter-clockwise), then the consolidated layer's sections (1 or 3).
+struct Keel2D {
+  std::vector<double> blocks; ///< 8 per block
+  std::vector<double> layer;  ///< 8 per layer section
+  double block_area = 0;      ///< [m^2 per m]
+  double keel_area = 0;       ///< width x depth [m^2 per m]
+  double porosity = 0;        ///< 1 - block_area / keel_area
+  std::int64_t attempts = 0;  ///< blocks drawn
+  std::int64_t pivots = 0;    ///< turns about a contact point
+  std::int64_t snaps = 0;     ///< slides that aligned corners along a contact
+  std::int32_t num_blocks() const { return static_cast<std::int32_t>(blocks.size() / 8); }
+};
+
+/// A contact between two bodies of the 2D keel: body ids are block ids,
+/// then num_blocks + k for layer section k.
+struct Contact2D {
+  std::int32_t a = -1, b = -1;
+  double length = 0; ///< total length of the touching edge segments [m]
+};
+
+/// The checks of the final 2D geometry, by CGAL.
+struct KeelCheck {
+  double max_overlap = 0; ///< largest overlap (smallest width of an intersection) [m]
+  std::int32_t overlap_a = -1, overlap_b = -1;
+  std::vector<Contact2D> contacts;    ///< pairs touching along a segment (length > 0)
+  std::int32_t point_contacts = 0;    ///< pairs touching at points only
+  std::vector<std::int32_t> touching; ///< per body: how many bodies it touches
+};
+
+/// Sequential deposition (no meshing). Throws rubble::InputError when the
+/// porosity target cannot be reached, naming the achieved value.
+Keel2D deposit_keel(const RidgeSpec& spec);
+/// Overlaps and contacts of the final geometry against spec.tolerance (CGAL).
+KeelCheck check_keel(const Keel2D& keel, const RidgeSpec& spec);
+
+/// The 3D basin after random sequential placement.
+struct Basin3D {
+  /// Per block: centre (3), rotation matrix row-major (9), half sides (3).
+  std::vector<double> boxes;
+  double block_volume = 0, rubble_volume = 0, porosity = 0;
+  std::int64_t attempts = 0;
+  std::int32_t num_blocks() const { return static_cast<std::int32_t>(boxes.size() / 15); }
+};
+
+Basin3D place_basin(const RidgeSpec& spec);
+/// Smallest separation [m] (separating axis test; negative: an overlap of
+/// that depth) over every pair of blocks whose bounding boxes come closer
+/// than `near`, by brute force; `near` when there is none (every other pair
+/// is at least `near` apart).
+double basin_min_gap(const Basin3D& basin, double near);
+
+struct RidgeReport {
+  int dimension = 2;
+  std::int32_t blocks = 0;
+  double porosity = 0;
+  std::optional<double> target;
+  std::int32_t bonds = 0;          ///< pairs with a freeze bond (contact >= min_bond_length)
+  double bond_length = 0;          ///< their total length [m] (2D)
+  std::int32_t short_contacts = 0; ///< pairs touching along less than min_bond_length
+  std::int32_t point_contacts = 0;
+  std::size_t bond_facets = 0; ///< facets of interface "freeze" in the mesh
+  double max_overlap = 0;      ///< [m]
+  std::int64_t attempts = 0;
+  mesh::QualityStats quality;
+};
+
+struct RidgeResult {
+  mesh::Mesh mesh;
+  RidgeReport report;
+  /// Body id in `mesh` of every block, then of every layer section (or the sheet).
+  std::vector<std::int32_t> body_of;
+};
+
+/// Generates, checks and meshes the ridge, writes the mesh to `msh_out`
+/// (gmsh 4.1 ASCII) and reads it back. Throws rubble::InputError for bad or
+/// unreachable parameters, rubble::RunError when a check of the result fails.
+RidgeResult generate_ridge(const RidgeSpec& spec, const std::filesystem::path& msh_out);
+
+/// The report as text lines for people.
+std::string describe(const RidgeReport& report);
+
+} // namespace rubble::meshing
