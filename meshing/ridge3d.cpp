@@ -1,6 +1,7 @@
 // The 3D basin: random sequential placement of cuboid blocks under an ice
-// sheet, and one tetrahedral mesh per block (gmsh built-in kernel, corners
-// computed here, so the mesh depends only on our numbers).
+// sheet, and one tetrahedral mesh per block (gmsh meshes each block's box in
+// its own model, rubble turns and moves it into place and assembles the
+// basin as discrete entities, so the mesh depends only on our numbers).
 //
 // Random sequential placement: each new block, of drawn sides, yaw and tilt,
 // goes to a uniformly random position inside the basin (its bounding box at
@@ -21,6 +22,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 #include <numbers>
 
 namespace rubble::meshing {
@@ -273,80 +275,153 @@ double basin_min_gap(const Basin3D& basin, double near) {
 
 namespace detail {
 
+namespace {
+
+// The tet mesh of one axis-aligned box centred at the origin: nodes (3 per
+// node) and tetrahedra and top-face triangles as 0-based node indices.
+struct BoxMesh {
+  std::vector<double> x;
+  std::vector<std::size_t> tets, top;
+};
+
+// Meshes a box of half sides h in a model of its own. gmsh 4.8's 3D Delaunay
+// takes time quadratic in the number of volumes of a model (0.5 s for 125
+// blocks, 8 s for 500), and HXT, which is linear, leaves flat tetrahedra on
+// some boxes; one box at a time is linear and clean.
+BoxMesh mesh_box(const std::array<double, 3>& h, double size) {
+  gmsh::model::add("box");
+  int pt[8];
+  // The size at the corners: without it gmsh takes a fraction of the
+  // model's (here: the box's) extent.
+  for (int k = 0; k < 8; ++k)
+    pt[k] = gmsh::model::geo::addPoint(k & 1 ? h[0] : -h[0], k & 2 ? h[1] : -h[1],
+                                       k & 4 ? h[2] : -h[2], size);
+  // Corner k has local signs (bit 0: x, 1: y, 2: z); faces counter-clockwise
+  // seen from outside, the second one is the top (+z).
+  static constexpr int faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                                      {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  int line[8][8] = {};
+  int surf[6];
+  for (int f = 0; f < 6; ++f) {
+    std::vector<int> loop;
+    for (int e = 0; e < 4; ++e) {
+      const int a = faces[f][e], b = faces[f][(e + 1) % 4];
+      const int lo = std::min(a, b), hi = std::max(a, b);
+      if (!line[lo][hi]) line[lo][hi] = gmsh::model::geo::addLine(pt[lo], pt[hi]);
+      loop.push_back(a < b ? line[lo][hi] : -line[lo][hi]);
+    }
+    surf[f] = gmsh::model::geo::addPlaneSurface({gmsh::model::geo::addCurveLoop(loop)});
+  }
+  gmsh::model::geo::addVolume({gmsh::model::geo::addSurfaceLoop({surf, surf + 6})});
+  gmsh::model::geo::synchronize();
+  gmsh::model::mesh::generate(3);
+  BoxMesh m;
+  std::vector<std::size_t> tags, etags, enodes;
+  std::vector<double> param;
+  gmsh::model::mesh::getNodes(tags, m.x, param, -1, -1, false, false);
+  std::map<std::size_t, std::size_t> index;
+  for (std::size_t i = 0; i < tags.size(); ++i) index[tags[i]] = i;
+  gmsh::model::mesh::getElementsByType(4, etags, enodes);
+  for (auto n : enodes) m.tets.push_back(index.at(n));
+  // Fresh vectors: getElementsByType writes into non-empty ones as if they
+  // were preallocated for it.
+  std::vector<std::size_t> ttags, tnodes;
+  gmsh::model::mesh::getElementsByType(2, ttags, tnodes, surf[1]);
+  for (auto n : tnodes) m.top.push_back(index.at(n));
+  gmsh::model::remove();
+  return m;
+}
+
+} // namespace
+
 MeshedGroups mesh_basin(const Basin3D& basin, const RidgeSpec& s,
                         const std::filesystem::path& out) {
   GmshSession session;
   MeshedGroups groups;
-  gmsh::model::add("basin3d");
-  std::vector<int> top;
-  // One volume from 8 corners: corner k has local signs (bit 0: x, 1: y, 2: z);
-  // faces listed counter-clockwise seen from outside.
-  auto cuboid = [&](const double corners[8][3], int* top_face) {
-    int pt[8];
-    for (int k = 0; k < 8; ++k)
-      pt[k] = gmsh::model::geo::addPoint(corners[k][0], corners[k][1], corners[k][2]);
-    static constexpr int faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
-                                        {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-    int line[8][8];
-    for (auto& row : line)
-      for (auto& v : row) v = 0;
-    int surf[6];
-    for (int f = 0; f < 6; ++f) {
-      std::vector<int> loop;
-      for (int e = 0; e < 4; ++e) {
-        const int a = faces[f][e], b = faces[f][(e + 1) % 4];
-        const int lo = std::min(a, b), hi = std::max(a, b);
-        if (!line[lo][hi]) line[lo][hi] = gmsh::model::geo::addLine(pt[lo], pt[hi]);
-        loop.push_back(a < b ? line[lo][hi] : -line[lo][hi]);
-      }
-      surf[f] = gmsh::model::geo::addPlaneSurface({gmsh::model::geo::addCurveLoop(loop)});
-    }
-    if (top_face) *top_face = surf[1];
-    const int shell = gmsh::model::geo::addSurfaceLoop({surf, surf + 6});
-    return gmsh::model::geo::addVolume({shell});
-  };
-  gmsh_call("build the blocks", [&] {
-    for (std::int32_t i = 0; i < basin.num_blocks(); ++i) {
-      const double* b = basin.boxes.data() + stride * i;
-      double corners[8][3];
-      for (int k = 0; k < 8; ++k) {
-        const double l[3] = {(k & 1 ? 1 : -1) * b[12], (k & 2 ? 1 : -1) * b[13],
-                             (k & 4 ? 1 : -1) * b[14]};
-        for (int m = 0; m < 3; ++m)
-          corners[k][m] = b[m] + b[3 + 3 * m] * l[0] + b[4 + 3 * m] * l[1] + b[5 + 3 * m] * l[2];
-      }
-      groups.body_tags.push_back(cuboid(corners, nullptr));
-    }
-    if (s.sheet_thickness > 0) {
-      double corners[8][3];
-      for (int k = 0; k < 8; ++k) {
-        corners[k][0] = k & 1 ? s.basin_length : 0.0;
-        corners[k][1] = k & 2 ? s.basin_width : 0.0;
-        corners[k][2] = k & 4 ? s.sheet_thickness : 0.0;
-      }
-      int t = 0;
-      groups.body_tags.push_back(cuboid(corners, &t));
-      top.push_back(t);
-    }
-    gmsh::model::geo::synchronize();
-  });
-  gmsh_call("name the groups", [&] {
-    const auto nb = static_cast<std::size_t>(basin.num_blocks());
-    const int ice =
-        gmsh::model::addPhysicalGroup(3, {groups.body_tags.begin(), groups.body_tags.begin() + nb});
-    gmsh::model::setPhysicalName(3, ice, "block:ice");
-    if (s.sheet_thickness > 0) {
-      const int sheet = gmsh::model::addPhysicalGroup(3, {groups.body_tags.back()});
-      gmsh::model::setPhysicalName(3, sheet, "block:sheet");
-      const int t = gmsh::model::addPhysicalGroup(2, top);
-      gmsh::model::setPhysicalName(2, t, "boundary:top");
-    }
-  });
   gmsh::option::setNumber("Mesh.MeshSizeMax", s.element_size);
   gmsh::option::setNumber("Mesh.MeshSizeMin", 0);
   gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
   gmsh::option::setNumber("Mesh.ElementOrder", 1);
-  gmsh_call("mesh the basin", [&] { gmsh::model::mesh::generate(3); });
+  // Blocks of equal sides share one mesh (fixed sizes: one gmsh run).
+  std::map<std::array<double, 3>, BoxMesh> meshes;
+  auto box_mesh = [&](const std::array<double, 3>& h) -> const BoxMesh& {
+    auto it = meshes.find(h);
+    if (it == meshes.end()) {
+      BoxMesh m;
+      gmsh_call("mesh a block", [&] { m = mesh_box(h, s.element_size); });
+      it = meshes.emplace(h, std::move(m)).first;
+    }
+    return it->second;
+  };
+  const std::int32_t nb = basin.num_blocks();
+  std::vector<const BoxMesh*> block_mesh(nb);
+  for (std::int32_t i = 0; i < nb; ++i) {
+    const double* b = basin.boxes.data() + stride * i;
+    block_mesh[i] = &box_mesh({b[12], b[13], b[14]});
+  }
+  const std::array<double, 3> sheet_half = {0.5 * s.basin_length, 0.5 * s.basin_width,
+                                            0.5 * s.sheet_thickness};
+  const BoxMesh* sheet = s.sheet_thickness > 0 ? &box_mesh(sheet_half) : nullptr;
+
+  // The basin: one discrete volume per block, its box mesh turned and moved
+  // into place (corners exactly where the placement put them, up to
+  // round-off), and the sheet with its top face as a discrete surface.
+  gmsh::model::add("basin3d");
+  std::size_t next_node = 1, next_element = 1;
+  std::vector<std::size_t> ntags, etags, enodes;
+  std::vector<double> coords;
+  auto add_body = [&](int tag, const BoxMesh& m, const double* centre, const double* rot,
+                      const std::vector<char>* on_top, int top_tag) {
+    const std::size_t first = next_node, n = m.x.size() / 3;
+    for (int pass = 0; pass < (on_top ? 2 : 1); ++pass) {
+      // Nodes of the top face go to the surface entity, the rest to the volume.
+      ntags.clear();
+      coords.clear();
+      for (std::size_t k = 0; k < n; ++k) {
+        if (on_top && ((*on_top)[k] != 0) != (pass == 1)) continue;
+        ntags.push_back(first + k);
+        for (int r = 0; r < 3; ++r)
+          coords.push_back(centre[r] + rot[3 * r] * m.x[3 * k] + rot[3 * r + 1] * m.x[3 * k + 1] +
+                           rot[3 * r + 2] * m.x[3 * k + 2]);
+      }
+      gmsh::model::mesh::addNodes(pass == 1 ? 2 : 3, pass == 1 ? top_tag : tag, ntags, coords);
+    }
+    next_node += n;
+    auto add = [&](int entity, int type, const std::vector<std::size_t>& nodes, int per) {
+      etags.clear();
+      enodes.clear();
+      for (std::size_t e = 0; e < nodes.size() / per; ++e) etags.push_back(next_element++);
+      for (auto k : nodes) enodes.push_back(first + k);
+      gmsh::model::mesh::addElementsByType(entity, type, etags, enodes);
+    };
+    add(tag, 4, m.tets, 4);
+    if (on_top) add(top_tag, 2, m.top, 3);
+  };
+  gmsh_call("assemble the basin", [&] {
+    for (std::int32_t i = 0; i < nb; ++i) {
+      const double* b = basin.boxes.data() + stride * i;
+      const int tag = gmsh::model::addDiscreteEntity(3, i + 1);
+      add_body(tag, *block_mesh[i], b, b + 3, nullptr, 0);
+      groups.body_tags.push_back(tag);
+    }
+    if (sheet) {
+      const int top = gmsh::model::addDiscreteEntity(2, 1);
+      const int tag = gmsh::model::addDiscreteEntity(3, nb + 1, {top});
+      std::vector<char> on_top(sheet->x.size() / 3, 0);
+      for (auto k : sheet->top) on_top[k] = 1;
+      const double centre[3] = {sheet_half[0], sheet_half[1], sheet_half[2]};
+      const double identity[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+      add_body(tag, *sheet, centre, identity, &on_top, top);
+      groups.body_tags.push_back(tag);
+      const int g = gmsh::model::addPhysicalGroup(2, {top});
+      gmsh::model::setPhysicalName(2, g, "boundary:top");
+      const int v = gmsh::model::addPhysicalGroup(3, {tag});
+      gmsh::model::setPhysicalName(3, v, "block:sheet");
+    }
+    const int ice =
+        gmsh::model::addPhysicalGroup(3, {groups.body_tags.begin(), groups.body_tags.begin() + nb});
+    gmsh::model::setPhysicalName(3, ice, "block:ice");
+  });
   write_msh(out);
   return groups;
 }
