@@ -99,7 +99,7 @@ TEST(Cli, MeshAndInfo) {
   r = run_cli("info builtin:bond_pair.geo");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("bond facets      10 (total length 1 m)"));
-  EXPECT_THAT(run_cli("builtins").out, HasSubstr("bond_pair.geo, stack2d.geo"));
+  EXPECT_THAT(run_cli("builtins").out, HasSubstr("bond_pair.geo, punch2d.geo, stack2d.geo"));
 }
 
 TEST(Cli, ShortRunWritesReadableOutputs) {
