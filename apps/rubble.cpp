@@ -29,8 +29,11 @@ std::filesystem::path resolve_geo(const std::string& arg) {
   if (arg.rfind("builtin:", 0) != 0) return arg;
   const std::string name = arg.substr(8);
   const std::string* text = mesh::builtin_geo(name);
-  if (!text) throw InputError(cat(arg, ": no such builtin geometry (builtin: ", mesh::builtin_geo_names(), ")"));
-  const auto p = std::filesystem::temp_directory_path() / cat("rubble_builtin_", ::getpid(), "_", name);
+  if (!text)
+    throw InputError(
+        cat(arg, ": no such builtin geometry (builtin: ", mesh::builtin_geo_names(), ")"));
+  const auto p =
+      std::filesystem::temp_directory_path() / cat("rubble_builtin_", ::getpid(), "_", name);
   std::ofstream(p) << *text;
   return p;
 }
@@ -51,7 +54,8 @@ void print_info(const std::string& name, const mesh::Mesh& m) {
       bond_len += std::hypot(p[0] - r[0], p[1] - r[1]);
     }
   std::cout << name << "\n"
-            << "  dimension        " << m.gdim() << "D, " << mesh::to_string(m.cell_type()) << " cells\n"
+            << "  dimension        " << m.gdim() << "D, " << mesh::to_string(m.cell_type())
+            << " cells\n"
             << "  nodes            " << m.num_nodes() << " (every body owns its nodes)\n"
             << "  cells            " << m.num_cells() << "\n"
             << "  bodies           " << m.num_bodies() << "\n"
@@ -65,31 +69,35 @@ void print_info(const std::string& name, const mesh::Mesh& m) {
     std::cout << (i ? ", " : "") << m.interface_names()[i];
   std::cout << "\n  boundary groups  ";
   for (std::size_t i = 0; i < m.boundaries().size(); ++i)
-    std::cout << (i ? ", " : "") << m.boundaries()[i].name << " (" << m.boundaries()[i].facets.size()
-              << " facets)";
+    std::cout << (i ? ", " : "") << m.boundaries()[i].name << " ("
+              << m.boundaries()[i].facets.size() << " facets)";
   std::cout << "\n  " << (m.gdim() == 2 ? "area             " : "volume           ")
             << fmt_g(q.total_measure) << (m.gdim() == 2 ? " m^2" : " m^3") << "\n"
             << "  edge length      " << fmt_g(q.min_edge) << " .. " << fmt_g(q.max_edge) << " m\n"
-            << "  min angle        " << fmt_g(q.min_angle_deg, 4) << " deg (cell " << q.min_angle_cell
-            << (m.gdim() == 3 ? ", dihedral" : "") << ")\n"
-            << "  aspect ratio     mean " << fmt_g(q.mean_aspect, 4) << ", max " << fmt_g(q.max_aspect, 4)
-            << " (cell " << q.max_aspect_cell << "; 1 is ideal)\n"
-            << "  bounding box     [" << fmt_g(q.box_min[0]) << ", " << fmt_g(q.box_max[0]) << "] x ["
-            << fmt_g(q.box_min[1]) << ", " << fmt_g(q.box_max[1]) << "]";
-  if (m.gdim() == 3) std::cout << " x [" << fmt_g(q.box_min[2]) << ", " << fmt_g(q.box_max[2]) << "]";
+            << "  min angle        " << fmt_g(q.min_angle_deg, 4) << " deg (cell "
+            << q.min_angle_cell << (m.gdim() == 3 ? ", dihedral" : "") << ")\n"
+            << "  aspect ratio     mean " << fmt_g(q.mean_aspect, 4) << ", max "
+            << fmt_g(q.max_aspect, 4) << " (cell " << q.max_aspect_cell << "; 1 is ideal)\n"
+            << "  bounding box     [" << fmt_g(q.box_min[0]) << ", " << fmt_g(q.box_max[0])
+            << "] x [" << fmt_g(q.box_min[1]) << ", " << fmt_g(q.box_max[1]) << "]";
+  if (m.gdim() == 3)
+    std::cout << " x [" << fmt_g(q.box_min[2]) << ", " << fmt_g(q.box_max[2]) << "]";
   std::cout << " m\n";
 }
 
 } // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"rubble: sea-ice rubble with the discrete and combined finite-discrete element method"};
+  CLI::App app{
+      "rubble: sea-ice rubble with the discrete and combined finite-discrete element method"};
   app.set_version_flag("--version", std::string(RUBBLE_VERSION));
   app.require_subcommand(1);
 
-  auto* info = app.add_subcommand("info", "Print counts and quality statistics of a mesh (.msh or .geo)");
+  auto* info =
+      app.add_subcommand("info", "Print counts and quality statistics of a mesh (.msh or .geo)");
   std::string info_mesh;
-  info->add_option("MESH", info_mesh, "a .msh file, a .geo script, or builtin:NAME.geo")->required();
+  info->add_option("MESH", info_mesh, "a .msh file, a .geo script, or builtin:NAME.geo")
+      ->required();
 
   auto* meshcmd = app.add_subcommand(
       "mesh", "Mesh a gmsh geometry script (.geo), or generate a ridge (.toml), into a .msh file");
@@ -98,7 +106,9 @@ int main(int argc, char** argv) {
   meshcmd->add_option("GEO", geo, "a .geo script, builtin:NAME.geo, or a ridge file (.toml)")
       ->required();
   meshcmd->add_option("-o,--output", out_msh, "the .msh file to write")->required();
-  meshcmd->add_option("--size", geo_opts.element_size, "cap on the element size [m] (default: the script's)")
+  meshcmd
+      ->add_option("--size", geo_opts.element_size,
+                   "cap on the element size [m] (default: the script's)")
       ->check(CLI::NonNegativeNumber);
   meshcmd->add_option("--order", geo_opts.order, "element order: 1 (tri3/tet4) or 2 (tri6)")
       ->check(CLI::Range(1, 2));
@@ -112,7 +122,8 @@ int main(int argc, char** argv) {
   run->add_option("--set", sets, "override a scene key: --set time.dt=1e-5 (repeatable)");
   run->add_flag("-q,--quiet", quiet, "print only errors and where the outputs are");
   std::string resume;
-  run->add_option("--resume", resume, "continue from a checkpoint (RUN_DIR/checkpoint.h5 or settled.h5)");
+  run->add_option("--resume", resume,
+                  "continue from a checkpoint (RUN_DIR/checkpoint.h5 or settled.h5)");
 
   auto* list = app.add_subcommand("builtins", "List the embedded geometry scripts");
 
@@ -145,7 +156,8 @@ int main(int argc, char** argv) {
     } else if (*list) {
       std::cout << mesh::builtin_geo_names() << "\n";
     } else if (*run) {
-      scene::Scene s = scene_file.empty() ? scene::default_scene(sets) : scene::load_scene(scene_file, sets);
+      scene::Scene s =
+          scene_file.empty() ? scene::default_scene(sets) : scene::load_scene(scene_file, sets);
       if (!out_dir.empty()) s.output.dir = out_dir;
       solve::RunOptions opts;
       opts.quiet = quiet;

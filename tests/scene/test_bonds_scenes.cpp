@@ -37,8 +37,10 @@ young = 1.0e8
 poisson = 0.3
 viscosity = 2.0e3
 [interfaces.freeze]
-sigma_cr = )" << sigma_cr << R"(
-tau_cr = )" << sigma_cr << R"(
+sigma_cr = )"
+       << sigma_cr << R"(
+tau_cr = )"
+       << sigma_cr << R"(
 fracture_energy = 1.0
 [boundaries.top]
 motion = "fixed"
@@ -55,7 +57,8 @@ duration = 0.1
 [output]
 vtk = false
 history_interval = 0.005
-dir = ")" << dir.string() << "\"\n";
+dir = ")"
+       << dir.string() << "\"\n";
   const auto s = scene::parse_scene(text.str(), "hang.toml", source_dir);
   solve::RunOptions opts;
   opts.quiet = true;

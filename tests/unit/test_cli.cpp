@@ -30,7 +30,8 @@ Result run_cli(const std::string& args) {
   fs::create_directories(tmp);
   // One log per call and process: ctest runs tests in parallel processes.
   static int calls = 0;
-  const fs::path log = tmp / ("out_" + std::to_string(::getpid()) + "_" + std::to_string(calls++) + ".txt");
+  const fs::path log =
+      tmp / ("out_" + std::to_string(::getpid()) + "_" + std::to_string(calls++) + ".txt");
   const std::string cmd = std::string(RUBBLE_BINARY) + " " + args + " > " + log.string() + " 2>&1";
   const int status = std::system(cmd.c_str());
   std::string out;
@@ -58,9 +59,9 @@ TEST(Cli, HelpAndUsageErrors) {
   auto r = run_cli("run --help");
   EXPECT_EQ(r.code, 0);
   EXPECT_THAT(r.out, HasSubstr("--set"));
-  EXPECT_EQ(run_cli("").code, 2);       // a subcommand is required
+  EXPECT_EQ(run_cli("").code, 2); // a subcommand is required
   EXPECT_EQ(run_cli("frobnicate").code, 2);
-  EXPECT_EQ(run_cli("mesh").code, 2);   // missing arguments
+  EXPECT_EQ(run_cli("mesh").code, 2); // missing arguments
   EXPECT_EQ(run_cli("mesh x.geo -o y.msh --order 3").code, 2);
 }
 
@@ -106,10 +107,11 @@ TEST(Cli, ShortRunWritesReadableOutputs) {
   const auto dir = tmp / "run";
   fs::remove_all(dir);
   auto r = run_cli("run -q --out " + dir.string() +
-                  " --set time.duration=0.002 --set output.interval=0.001 --set output.history_interval=0.0005");
+                   " --set time.duration=0.002 --set output.interval=0.001 --set "
+                   "output.history_interval=0.0005");
   ASSERT_EQ(r.code, 0) << r.out;
-  for (const char* f : {"scene.toml", "mesh.msh", "rubble.pvd", "history.csv", "history.h5", "summary.json",
-                        "checkpoint.h5"})
+  for (const char* f : {"scene.toml", "mesh.msh", "rubble.pvd", "history.csv", "history.h5",
+                        "summary.json", "checkpoint.h5"})
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   // The series: a frame at t = 0, at each interval, and at the end.
   const std::string pvd = read(dir / "rubble.pvd");
@@ -141,7 +143,8 @@ TEST(Cli, ResumeContinuesTheHistory) {
   const std::string common = " -q --out " + dir.string() + " --set output.history_interval=0.0005";
   ASSERT_EQ(run_cli("run" + common + " --set time.duration=0.001").code, 0);
   const auto first = rubble::io::read_history_h5(dir / "history.h5");
-  auto r = run_cli("run" + common + " --set time.duration=0.002 --resume " + (dir / "checkpoint.h5").string());
+  auto r = run_cli("run" + common + " --set time.duration=0.002 --resume " +
+                   (dir / "checkpoint.h5").string());
   ASSERT_EQ(r.code, 0) << r.out;
   const auto second = rubble::io::read_history_h5(dir / "history.h5");
   EXPECT_GT(second.num_rows(), first.num_rows());

@@ -54,7 +54,9 @@ TEST(LoadsBuoyancy, ArchimedesOnAFloatingSquare) {
     EXPECT_NEAR(fy, rho_w * g * depth, 1e-9) << yw;
     EXPECT_EQ(fx, 0.0);
     // Potential: integral of (yw - y) over the submerged part, times rho_w g.
-    const double expected_e = yw <= 0 ? 0 : yw >= 1 ? rho_w * g * (yw - 0.5) : rho_w * g * depth * depth / 2;
+    const double expected_e = yw <= 0   ? 0
+                              : yw >= 1 ? rho_w * g * (yw - 0.5)
+                                        : rho_w * g * depth * depth / 2;
     EXPECT_NEAR(e, expected_e, 1e-9) << yw;
     // The buoyant moment about the square's centre line x = 0.5 vanishes
     // (the submerged part is symmetric).
@@ -78,7 +80,8 @@ TEST(LoadsBuoyancy, RigidMotionsDeriveFromThePotential) {
   const double fy = f[1] + f[3] + f[5];
   const double cx = (x0[0] + x0[2] + x0[4]) / 3, cy = (x0[1] + x0[3] + x0[5]) / 3;
   double moment = 0;
-  for (int n = 0; n < 3; ++n) moment += (x0[2 * n] - cx) * f[2 * n + 1] - (x0[2 * n + 1] - cy) * f[2 * n];
+  for (int n = 0; n < 3; ++n)
+    moment += (x0[2 * n] - cx) * f[2 * n + 1] - (x0[2 * n + 1] - cy) * f[2 * n];
   auto energy_after = [&](double lift, double angle) {
     std::vector<double> x(6), tmp(6, 0.0);
     const double c = std::cos(angle), s = std::sin(angle);

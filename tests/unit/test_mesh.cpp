@@ -101,8 +101,10 @@ TEST(MeshSplit, NamedInterfacesAndBoundaries) {
 TEST(MeshSplit, InterfaceFacetNotSharedIsRefused) {
   auto cm = two_squares();
   cm.interfaces.push_back({"freeze", {0, 1}}); // the bottom edge of body 0 only
-  EXPECT_THAT(error_of([&] { split_by_body(cm); }),
-              HasSubstr("bond interface 'freeze': the facet at (0, 0), (1, 0) is not shared by two blocks"));
+  EXPECT_THAT(
+      error_of([&] { split_by_body(cm); }),
+      HasSubstr(
+          "bond interface 'freeze': the facet at (0, 0), (1, 0) is not shared by two blocks"));
   auto cm2 = two_squares();
   cm2.boundaries.push_back({"diag", {0, 5}});
   EXPECT_THAT(error_of([&] { split_by_body(cm2); }), HasSubstr("is not a facet of any cell"));
@@ -132,7 +134,8 @@ TEST(MeshChecks, InvertedAndDegenerateCellsAreNamed) {
   Mesh inverted(2, CellType::tri3, {0, 0, 0, 1, 0, 0, 0, 1, 0},
                 AdjacencyList<std::int32_t>::uniform({0, 2, 1}, 3), {0}, {0}, {"ice"});
   EXPECT_THAT(error_of([&] { check_cells(inverted, "m.msh"); }),
-              HasSubstr("m.msh: 1 inverted or degenerate cell:\n  cell 0 (body 0, inverted, area -0.5) at (0, 0) (0, 1) (1, 0)"));
+              HasSubstr("m.msh: 1 inverted or degenerate cell:\n  cell 0 (body 0, inverted, area "
+                        "-0.5) at (0, 0) (0, 1) (1, 0)"));
   Mesh flat(2, CellType::tri3, {0, 0, 0, 1, 0, 0, 2, 0, 0},
             AdjacencyList<std::int32_t>::uniform({0, 1, 2}, 3), {0}, {0}, {"ice"});
   EXPECT_THAT(error_of([&] { check_cells(flat, "m.msh"); }), HasSubstr("degenerate"));
@@ -247,7 +250,8 @@ Point(1) = {0, 0, 0, 0.5}; Point(2) = {1, 0, 0, 0.5}; Point(3) = {1, 1, 0, 0.5};
 Line(1) = {1, 2}; Line(2) = {2, 3}; Line(3) = {3, 4}; Line(4) = {4, 1};
 Curve Loop(1) = {1, 2, 3, 4}; Plane Surface(1) = {1};
 )");
-  EXPECT_THAT(error_of([&] { mesh_geo(nogroup, {}); }), HasSubstr("no physical group 'block:<material>'"));
+  EXPECT_THAT(error_of([&] { mesh_geo(nogroup, {}); }),
+              HasSubstr("no physical group 'block:<material>'"));
   const auto quads = temp_file("quads.geo", R"(
 Point(1) = {0, 0, 0, 0.5}; Point(2) = {1, 0, 0, 0.5}; Point(3) = {1, 1, 0, 0.5}; Point(4) = {0, 1, 0, 0.5};
 Line(1) = {1, 2}; Line(2) = {2, 3}; Line(3) = {3, 4}; Line(4) = {4, 1};
@@ -298,7 +302,8 @@ $EndNodes
 $EndElements
 )");
   EXPECT_THAT(error_of([&] { read_gmsh(folded); }),
-              HasSubstr("folded.msh: bad cells:\n  element 3 (inverted, area -0.25) at (0, 0) (1, 0) (0.5, -0.5)"));
+              HasSubstr("folded.msh: bad cells:\n  element 3 (inverted, area -0.25) at (0, 0) (1, "
+                        "0) (0.5, -0.5)"));
   const auto flat = temp_file("flat.msh", head + R"($Elements
 1 3 1 3
 2 1 2 3

@@ -12,7 +12,8 @@ using namespace rubble::solve;
 
 namespace {
 
-ModelSetup setup_for(std::size_t nmat, double E = 1e8, double rho = 900, BodyKind kind = BodyKind::deformable) {
+ModelSetup setup_for(std::size_t nmat, double E = 1e8, double rho = 900,
+                     BodyKind kind = BodyKind::deformable) {
   ModelSetup s;
   for (std::size_t i = 0; i < nmat; ++i) {
     s.materials.push_back(fem::plane_strain(E, 0.3, 0.0, rho));

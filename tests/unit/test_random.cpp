@@ -42,5 +42,6 @@ TEST(Random, SameSeedSameSequenceAndSoundMoments) {
   EXPECT_NEAR(su / n, 0.5, 5 * 6.5e-4);
   EXPECT_NEAR(sn / n, 0.0, 5 * 2.2e-3);
   EXPECT_NEAR(sn2 / n, 1.0, 5 * 3.2e-3); // var of z^2 is 2: se sqrt(2/n)
-  for (auto k : counts) EXPECT_NEAR(static_cast<double>(k) / n, 1.0 / 7, 5 * std::sqrt(1.0 / 7 / n));
+  for (auto k : counts)
+    EXPECT_NEAR(static_cast<double>(k) / n, 1.0 / 7, 5 * std::sqrt(1.0 / 7 / n));
 }

@@ -77,13 +77,16 @@ TEST(Scene, ValuesAndDefaults) {
 
 TEST(Scene, UnknownKeyIsNamedWithLine) {
   EXPECT_THAT(error_of(replace(good, "duration = 0.5", "duration = 0.5\ndurations = 1")),
-              HasSubstr("s.toml:15:1: unknown key 'time.durations' (known keys here: allow_unstable, dt, duration, safety)"));
+              HasSubstr("s.toml:15:1: unknown key 'time.durations' (known keys here: "
+                        "allow_unstable, dt, duration, safety)"));
   EXPECT_THAT(error_of(good + "\n[solver]\nx = 1\n"), HasSubstr("unknown key 'solver'"));
 }
 
 TEST(Scene, WrongTypeIsNamed) {
-  EXPECT_THAT(error_of(replace(good, "density = 920.0", "density = \"heavy\"")),
-              HasSubstr("s.toml:9:11: key 'materials.ice.density': expected a number [kg/m^3], got a string"));
+  EXPECT_THAT(
+      error_of(replace(good, "density = 920.0", "density = \"heavy\"")),
+      HasSubstr(
+          "s.toml:9:11: key 'materials.ice.density': expected a number [kg/m^3], got a string"));
   EXPECT_THAT(error_of(replace(good, "seed = 7", "seed = 7.5")),
               HasSubstr("key 'scene.seed': expected an integer, got a number"));
   EXPECT_THAT(error_of("time = 3\n" + replace(good, "[time]", "[timex]")),
@@ -92,10 +95,12 @@ TEST(Scene, WrongTypeIsNamed) {
 
 TEST(Scene, OutOfRangeIsNamed) {
   EXPECT_THAT(error_of(replace(good, "poisson = 0.3", "poisson = 0.5")),
-              HasSubstr("s.toml:11:11: key 'materials.ice.poisson' = 0.5 [-] is out of range: must be in (-1, 0.5)"));
+              HasSubstr("s.toml:11:11: key 'materials.ice.poisson' = 0.5 [-] is out of range: must "
+                        "be in (-1, 0.5)"));
   EXPECT_THAT(error_of(replace(good, "young = 5000000000", "young = -1")),
               HasSubstr("key 'materials.ice.young' = -1 [Pa] is out of range: must be > 0"));
-  EXPECT_THAT(error_of(replace(good, "duration = 0.5", "duration = nan")), HasSubstr("out of range"));
+  EXPECT_THAT(error_of(replace(good, "duration = 0.5", "duration = nan")),
+              HasSubstr("out of range"));
 }
 
 TEST(Scene, MissingRequiredKeysAndFiles) {
@@ -132,7 +137,8 @@ TEST(Scene, SetOverridesAnyKey) {
   EXPECT_EQ(t.materials.count("steel"), 1u);
   EXPECT_EQ(t.description, "bare words");
   // Errors in overrides name the override.
-  EXPECT_THAT(error_of(good, {"time.dt=-1"}), HasSubstr("--set time.dt: key 'time.dt' = -1 [s] is out of range"));
+  EXPECT_THAT(error_of(good, {"time.dt=-1"}),
+              HasSubstr("--set time.dt: key 'time.dt' = -1 [s] is out of range"));
   EXPECT_THAT(error_of(good, {"time.dtt=1"}), HasSubstr("--set time.dtt: unknown key 'time.dtt'"));
   EXPECT_THAT(error_of(good, {"time"}), HasSubstr("expected key=value"));
   EXPECT_THAT(error_of(good, {"time.duration.x=1"}), HasSubstr("'time.duration' is not a table"));
@@ -175,7 +181,8 @@ TEST(Scene, EveryKeyIsDocumented) {
   while (std::getline(resolved, line)) {
     std::smatch m;
     if (std::regex_match(line, m, std::regex(R"(\[(.+)\])"))) {
-      section = std::regex_replace(m[1].str(), std::regex(R"(^materials\.[^.]+)"), "materials.NAME");
+      section =
+          std::regex_replace(m[1].str(), std::regex(R"(^materials\.[^.]+)"), "materials.NAME");
     } else if (std::regex_match(line, m, std::regex(R"((\w+) = .*)"))) {
       const std::string key = "`" + section + "." + m[1].str() + "`";
       EXPECT_THAT(text.str(), HasSubstr(key)) << key << " is not documented in docs/scenes.md";
@@ -191,14 +198,16 @@ TEST(Scene, SnapshotCadenceByIndentorDisplacement) {
 motion = "velocity"
 velocity = [0.0, -0.02]
 )";
-  const auto s = scene::parse_scene(indentor, "s.toml", source_dir,
-                                    {"output.displacement_interval=0.001", "output.displacement_of=indentor"});
+  const auto s =
+      scene::parse_scene(indentor, "s.toml", source_dir,
+                         {"output.displacement_interval=0.001", "output.displacement_of=indentor"});
   // 1 mm of travel at 20 mm/s: a snapshot every 0.05 s (exact in binary? 0.001/0.02).
   EXPECT_DOUBLE_EQ(s.output.interval, 0.05);
-  EXPECT_THAT(error_of(indentor, {"output.displacement_interval=0.001", "output.displacement_of=ice"}),
-              HasSubstr("key 'output.displacement_of': must name a material with motion = \"velocity\""));
-  EXPECT_THAT(error_of(indentor, {"output.displacement_interval=0.001", "output.displacement_of=indentor",
-                                  "output.interval=0.1"}),
+  EXPECT_THAT(
+      error_of(indentor, {"output.displacement_interval=0.001", "output.displacement_of=ice"}),
+      HasSubstr("key 'output.displacement_of': must name a material with motion = \"velocity\""));
+  EXPECT_THAT(error_of(indentor, {"output.displacement_interval=0.001",
+                                  "output.displacement_of=indentor", "output.interval=0.1"}),
               HasSubstr("set output.interval or output.displacement_interval, not both"));
   EXPECT_THAT(error_of(replace(indentor, "velocity = [0.0, -0.02]", "velocity = [1, 2, 3]")),
               HasSubstr("key 'materials.indentor.velocity': expected an array of 2 numbers [m/s]"));

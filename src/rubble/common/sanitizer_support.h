@@ -7,5 +7,7 @@
 // an executable (its main file). It does nothing without the sanitizer.
 
 #if defined(__SANITIZE_ADDRESS__)
-extern "C" int dlclose(void*) { return 0; }
+extern "C" int dlclose(void*) {
+  return 0;
+}
 #endif

@@ -66,10 +66,10 @@ namespace rubble::contact {
 
 /// Parameters of the contact law. Zero damping or friction disables it.
 struct ContactParams {
-  double penalty = 0;       ///< s [Pa]
-  double damping = 0;       ///< c [N s/m^4] of Eq. 3.3, applied in each ordering
-  double friction = 0;      ///< mu [-] of Eq. 3.5
-  double v_reg = 1e-3;      ///< friction regularisation velocity [m/s], > 0
+  double penalty = 0;  ///< s [Pa]
+  double damping = 0;  ///< c [N s/m^4] of Eq. 3.3, applied in each ordering
+  double friction = 0; ///< mu [-] of Eq. 3.5
+  double v_reg = 1e-3; ///< friction regularisation velocity [m/s], > 0
   /// dt / m of the pair (time step over the smallest mass that the contact
   /// moves) [s m/kg]; 0 disables. At speeds below v_reg the regularised
   /// friction is a viscous damper of rate mu |f_n| / v_reg, which an explicit
@@ -317,8 +317,8 @@ inline double push_out(const double* xc, const double* vc, const AreaCoords& tg,
       double work = (fn + q) * vn; // power of the non-penalty normal part
       if (mu > 0) {
         const double vtx = vrx - vn * nx, vty = vry - vn * ny;
-        const double den = std::max(std::sqrt(vtx * vtx + vty * vty + vreg2),
-                                    mu * (-fn) * prm.dt_over_mass);
+        const double den =
+            std::max(std::sqrt(vtx * vtx + vty * vty + vreg2), mu * (-fn) * prm.dt_over_mass);
         if (den > 0) {
           const double c = -mu * (-fn) / den;
           fx += c * vtx;

@@ -10,13 +10,16 @@ void write_array(hid_t group, const std::string& name, const std::vector<T>& v, 
                  const std::filesystem::path& path) {
   const hsize_t n = v.size();
   auto space = h5_check(H5Screate_simple(1, &n, nullptr), H5Sclose, "write", path);
-  auto set = h5_check(H5Dcreate2(group, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                      H5Dclose, "write", path);
-  if (n > 0) h5_check(H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), "write", path);
+  auto set = h5_check(
+      H5Dcreate2(group, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+      H5Dclose, "write", path);
+  if (n > 0)
+    h5_check(H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), "write", path);
 }
 
 template <typename T>
-std::vector<T> read_array(hid_t group, const char* name, hid_t type, const std::filesystem::path& path) {
+std::vector<T> read_array(hid_t group, const char* name, hid_t type,
+                          const std::filesystem::path& path) {
   auto set = h5_check(H5Dopen2(group, name, H5P_DEFAULT), H5Dclose, "read", path);
   auto space = h5_check(H5Dget_space(set.get()), H5Sclose, "read", path);
   hsize_t n = 0;
@@ -24,7 +27,8 @@ std::vector<T> read_array(hid_t group, const char* name, hid_t type, const std::
     throw file_error("read", path, cat("dataset '", name, "' is not one-dimensional"));
   H5Sget_simple_extent_dims(space.get(), &n, nullptr);
   std::vector<T> v(n);
-  if (n > 0) h5_check(H5Dread(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), "read", path);
+  if (n > 0)
+    h5_check(H5Dread(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), "read", path);
   return v;
 }
 
@@ -43,16 +47,18 @@ void write_checkpoint(const std::filesystem::path& file, const Checkpoint& c) {
   AtomicFile out(file);
   {
     auto fapl = file_access(out.temp());
-    auto f = h5_check(H5Fcreate(out.temp().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose,
-                      "create", file);
-    auto reals = h5_check(H5Gcreate2(f.get(), "reals", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
-                          "write", file);
-    for (const auto& [name, v] : c.reals) write_array(reals.get(), name, v, H5T_NATIVE_DOUBLE, file);
-    auto ints = h5_check(H5Gcreate2(f.get(), "integers", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
-                         "write", file);
-    for (const auto& [name, v] : c.integers) write_array(ints.get(), name, v, H5T_NATIVE_INT64, file);
-    auto strs = h5_check(H5Gcreate2(f.get(), "strings", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
-                         "write", file);
+    auto f = h5_check(H5Fcreate(out.temp().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()),
+                      H5Fclose, "create", file);
+    auto reals = h5_check(H5Gcreate2(f.get(), "reals", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                          H5Gclose, "write", file);
+    for (const auto& [name, v] : c.reals)
+      write_array(reals.get(), name, v, H5T_NATIVE_DOUBLE, file);
+    auto ints = h5_check(H5Gcreate2(f.get(), "integers", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                         H5Gclose, "write", file);
+    for (const auto& [name, v] : c.integers)
+      write_array(ints.get(), name, v, H5T_NATIVE_INT64, file);
+    auto strs = h5_check(H5Gcreate2(f.get(), "strings", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                         H5Gclose, "write", file);
     for (const auto& [name, text] : c.strings) {
       std::vector<std::int64_t> chars(text.begin(), text.end());
       write_array(strs.get(), name, chars, H5T_NATIVE_INT64, file);
@@ -79,7 +85,8 @@ Checkpoint read_checkpoint(const std::filesystem::path& file) {
   };
   {
     auto [g, names] = group_names("reals");
-    for (const auto& n : names) c.reals[n] = read_array<double>(g.get(), n.c_str(), H5T_NATIVE_DOUBLE, file);
+    for (const auto& n : names)
+      c.reals[n] = read_array<double>(g.get(), n.c_str(), H5T_NATIVE_DOUBLE, file);
   }
   {
     auto [g, names] = group_names("integers");

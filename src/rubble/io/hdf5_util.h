@@ -80,7 +80,7 @@ private:
 };
 
 inline H5Id h5_check(hid_t id, herr_t (*close)(hid_t), std::string_view what,
-              const std::filesystem::path& path) {
+                     const std::filesystem::path& path) {
   if (id < 0) throw file_error(what, path, h5_error_text());
   return H5Id(id, close);
 }

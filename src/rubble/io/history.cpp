@@ -22,7 +22,6 @@
 namespace rubble::io {
 namespace {
 
-
 /// UTF-8 variable-length string type (h5py reads it as str).
 H5Id string_type(const std::filesystem::path& path) {
   auto t = h5_check(H5Tcopy(H5T_C_S1), H5Tclose, "write", path);

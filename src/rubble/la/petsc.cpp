@@ -44,7 +44,9 @@ void ensure_petsc() {
   });
 }
 
-bool petsc_active() { return g_active; }
+bool petsc_active() {
+  return g_active;
+}
 
 Vector::Vector(std::int64_t n) {
   ensure_petsc();
@@ -54,7 +56,8 @@ Vector::Vector(std::int64_t n) {
 Vector Vector::wrap(std::span<double> data) {
   ensure_petsc();
   Vector out;
-  check(VecCreateSeqWithArray(PETSC_COMM_SELF, 1, static_cast<PetscInt>(data.size()), data.data(), &out._v),
+  check(VecCreateSeqWithArray(PETSC_COMM_SELF, 1, static_cast<PetscInt>(data.size()), data.data(),
+                              &out._v),
         "VecCreateSeqWithArray");
   return out;
 }
@@ -71,7 +74,9 @@ std::int64_t Vector::size() const {
   return n;
 }
 
-void Vector::set(double value) { check(VecSet(_v, value), "VecSet"); }
+void Vector::set(double value) {
+  check(VecSet(_v, value), "VecSet");
+}
 
 Vector Vector::copy() const {
   Vector out;
@@ -129,6 +134,8 @@ void Matrix::assemble() {
   check(MatAssemblyEnd(_m, MAT_FINAL_ASSEMBLY), "MatAssemblyEnd");
 }
 
-void Matrix::mult(const Vector& x, Vector& y) const { check(MatMult(_m, x.raw(), y.raw()), "MatMult"); }
+void Matrix::mult(const Vector& x, Vector& y) const {
+  check(MatMult(_m, x.raw(), y.raw()), "MatMult");
+}
 
 } // namespace rubble::la

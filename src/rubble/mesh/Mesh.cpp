@@ -22,7 +22,8 @@ Mesh::Mesh(int gdim, CellType type, std::vector<double> x, graph::AdjacencyList<
     if (_cells.num_links(c) != mesh::num_nodes(type))
       throw std::invalid_argument(cat("Mesh: cell ", c, " has ", _cells.num_links(c), " nodes"));
     for (auto n : _cells.links(c))
-      if (n < 0 || n >= nn) throw std::invalid_argument(cat("Mesh: cell ", c, " node out of range"));
+      if (n < 0 || n >= nn)
+        throw std::invalid_argument(cat("Mesh: cell ", c, " node out of range"));
     if (_cell_body[c] < 0 || _cell_body[c] >= num_bodies())
       throw std::invalid_argument(cat("Mesh: cell ", c, " body id out of range"));
   }

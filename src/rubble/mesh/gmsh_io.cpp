@@ -36,8 +36,7 @@ public:
 
 void require_file(const std::filesystem::path& file) {
   std::error_code ec;
-  if (!std::filesystem::exists(file, ec))
-    throw InputError(cat(file.string(), ": no such file"));
+  if (!std::filesystem::exists(file, ec)) throw InputError(cat(file.string(), ": no such file"));
   if (!std::filesystem::is_regular_file(file, ec))
     throw InputError(cat(file.string(), ": not a regular file"));
   std::ifstream probe(file);
@@ -56,10 +55,14 @@ void gmsh_call(const std::filesystem::path& file, const char* what, F&& f) {
 
 CellType cell_type_of(int gmsh_type, int dim, const std::filesystem::path& file) {
   switch (gmsh_type) {
-  case 2: return CellType::tri3;
-  case 9: return CellType::tri6;
-  case 4: return CellType::tet4;
-  default: break;
+  case 2:
+    return CellType::tri3;
+  case 9:
+    return CellType::tri6;
+  case 4:
+    return CellType::tet4;
+  default:
+    break;
   }
   std::string name;
   int d = 0, order = 0, nn = 0, nprim = 0;
@@ -83,7 +86,8 @@ double signed_measure(CellType t, const std::vector<double>& x, const std::int32
             a[2] * (b[0] * d[1] - b[1] * d[0])) /
            6.0;
   }
-  return 0.5 * ((p(1, 0) - p(0, 0)) * (p(2, 1) - p(0, 1)) - (p(2, 0) - p(0, 0)) * (p(1, 1) - p(0, 1)));
+  return 0.5 *
+         ((p(1, 0) - p(0, 0)) * (p(2, 1) - p(0, 1)) - (p(2, 0) - p(0, 0)) * (p(1, 1) - p(0, 1)));
 }
 
 double longest_edge(CellType t, const std::vector<double>& x, const std::int32_t* c) {
@@ -144,16 +148,21 @@ Mesh extract_from_model(const std::filesystem::path& file) {
   for (auto [gd, gt] : groups) {
     std::string name;
     gmsh::model::getPhysicalName(gd, gt, name);
-    auto starts = [&](const char* p) { return name.rfind(p, 0) == 0 && name.size() > std::string_view(p).size(); };
-    const std::string where = cat(file.string(), ": physical group '", name, "' (dimension ", gd, ", tag ", gt, ")");
+    auto starts = [&](const char* p) {
+      return name.rfind(p, 0) == 0 && name.size() > std::string_view(p).size();
+    };
+    const std::string where =
+        cat(file.string(), ": physical group '", name, "' (dimension ", gd, ", tag ", gt, ")");
     if (starts("block:")) {
       if (gd != dim) throw InputError(cat(where, ": block groups must be of dimension ", dim));
       blocks.push_back({gd, gt, name.substr(6)});
     } else if (starts("boundary:")) {
-      if (gd != dim - 1) throw InputError(cat(where, ": boundary groups must be of dimension ", dim - 1));
+      if (gd != dim - 1)
+        throw InputError(cat(where, ": boundary groups must be of dimension ", dim - 1));
       boundaries.push_back({gd, gt, name.substr(9)});
     } else if (starts("bond:")) {
-      if (gd != dim - 1) throw InputError(cat(where, ": bond groups must be of dimension ", dim - 1));
+      if (gd != dim - 1)
+        throw InputError(cat(where, ": bond groups must be of dimension ", dim - 1));
       bonds.push_back({gd, gt, name.substr(5)});
     } else {
       throw InputError(cat(where, " is not a rubble group: names must start with 'block:', "
@@ -161,8 +170,8 @@ Mesh extract_from_model(const std::filesystem::path& file) {
     }
   }
   if (blocks.empty())
-    throw InputError(cat(file.string(), ": no physical group 'block:<material>' of dimension ",
-                         dim, ": rubble needs to know which ", dim == 2 ? "surfaces" : "volumes",
+    throw InputError(cat(file.string(), ": no physical group 'block:<material>' of dimension ", dim,
+                         ": rubble needs to know which ", dim == 2 ? "surfaces" : "volumes",
                          " are blocks"));
 
   // Bodies: one per geometric entity of a block group, in entity-tag order.
@@ -173,8 +182,8 @@ Mesh extract_from_model(const std::filesystem::path& file) {
     for (int t : tags) {
       auto [it, inserted] = entity_material.emplace(t, g.name);
       if (!inserted && it->second != g.name)
-        throw InputError(cat(file.string(), ": entity ", t, " is in block groups 'block:", it->second,
-                             "' and 'block:", g.name, "'"));
+        throw InputError(cat(file.string(), ": entity ", t, " is in block groups 'block:",
+                             it->second, "' and 'block:", g.name, "'"));
     }
   }
   std::map<std::string, std::int32_t> material_id;
@@ -221,9 +230,9 @@ Mesh extract_from_model(const std::filesystem::path& file) {
         const double l = longest_edge(t, cm.x, cell);
         const double tol = 1e-10 * std::pow(l, dim);
         if (m <= tol && problems.size() < 10)
-          problems.push_back(cat("element ", etags[k][c], " (", m < -tol ? "inverted" : "degenerate",
-                                 ", ", dim == 2 ? "area " : "volume ", m, ") at ",
-                                 corner_coordinates(t, cm.x, cell, dim)));
+          problems.push_back(cat(
+              "element ", etags[k][c], " (", m < -tol ? "inverted" : "degenerate", ", ",
+              dim == 2 ? "area " : "volume ", m, ") at ", corner_coordinates(t, cm.x, cell, dim)));
         if (reverse) flip(t, cell);
         cm.cell_body.push_back(body);
       }
@@ -249,9 +258,15 @@ Mesh extract_from_model(const std::filesystem::path& file) {
       for (std::size_t k = 0; k < types.size(); ++k) {
         int nn = 0;
         switch (types[k]) {
-        case 1: nn = 2; break; // line2
-        case 8: nn = 3; break; // line3
-        case 2: nn = 3; break; // tri3 face
+        case 1:
+          nn = 2;
+          break; // line2
+        case 8:
+          nn = 3;
+          break; // line3
+        case 2:
+          nn = 3;
+          break; // tri3 face
         default:
           throw InputError(cat(file.string(), ": ", kind, " group '", g.name,
                                "' has an unsupported element type ", types[k]));
@@ -306,8 +321,7 @@ Mesh mesh_geo(const std::filesystem::path& geo, const GeoOptions& options,
     throw InputError(cat(geo.string(), ": the script defines no surfaces or volumes"));
   if (options.order == 2 && dim == 3)
     throw InputError(cat(geo.string(), ": second-order elements are for 2D meshes only"));
-  if (options.element_size > 0)
-    gmsh::option::setNumber("Mesh.MeshSizeMax", options.element_size);
+  if (options.element_size > 0) gmsh::option::setNumber("Mesh.MeshSizeMax", options.element_size);
   gmsh::option::setNumber("Mesh.RecombineAll", 0);
   gmsh_call(geo, "mesh the geometry", [&] {
     gmsh::model::mesh::generate(dim);

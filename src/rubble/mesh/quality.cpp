@@ -116,8 +116,10 @@ QualityStats quality(const Mesh& mesh) {
         q.max_edge = std::max(q.max_edge, l);
       }
   }
-  if (mesh.num_cells() > 0) q.mean_aspect /= mesh.num_cells();
-  else q.min_angle_deg = q.min_edge = 0;
+  if (mesh.num_cells() > 0)
+    q.mean_aspect /= mesh.num_cells();
+  else
+    q.min_angle_deg = q.min_edge = 0;
   return q;
 }
 

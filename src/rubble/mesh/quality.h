@@ -15,13 +15,13 @@
 namespace rubble::mesh {
 
 struct QualityStats {
-  double min_angle_deg = 0;   ///< smallest angle over all cells [deg]
+  double min_angle_deg = 0; ///< smallest angle over all cells [deg]
   std::int32_t min_angle_cell = -1;
-  double max_aspect = 0;      ///< worst aspect ratio [-]
+  double max_aspect = 0; ///< worst aspect ratio [-]
   std::int32_t max_aspect_cell = -1;
   double mean_aspect = 0;
   double min_edge = 0, max_edge = 0; ///< [m]
-  double total_measure = 0;   ///< area [m^2] in 2D (per metre: m^2/m), volume [m^3] in 3D
+  double total_measure = 0;          ///< area [m^2] in 2D (per metre: m^2/m), volume [m^3] in 3D
   std::array<double, 3> box_min{}, box_max{}; ///< bounding box [m]
 };
 

@@ -57,7 +57,8 @@ Mesh split_by_body(const ConformingMesh& in) {
   for (std::int32_t c = 0; c < ncells; ++c)
     for (int i = 0; i < nper; ++i) {
       const auto old = in.cells[c * nper + i];
-      if (old < 0 || old >= nold) throw InputError(cat("cell ", c, ": node ", old, " does not exist"));
+      if (old < 0 || old >= nold)
+        throw InputError(cat("cell ", c, ": node ", old, " does not exist"));
       cells[c * nper + i] = new_id(old, in.cell_body[c]);
     }
 
@@ -78,14 +79,14 @@ Mesh split_by_body(const ConformingMesh& in) {
            graph::AdjacencyList<std::int32_t>::uniform(std::move(cells), nper), in.cell_body,
            in.body_material, in.material_names);
 
-  auto lookup = [&](const std::string& what, std::span<const std::int32_t> corners)
-      -> const std::vector<CellFacet>& {
+  auto lookup = [&](const std::string& what,
+                    std::span<const std::int32_t> corners) -> const std::vector<CellFacet>& {
     for (auto n : corners)
       if (n < 0 || n >= nold) throw InputError(cat(what, ": node ", n, " does not exist"));
     auto it = facets.find(make_key(corners));
     if (it == facets.end())
-      throw InputError(cat(what, ": the facet at ", describe(in, corners),
-                           " is not a facet of any cell"));
+      throw InputError(
+          cat(what, ": the facet at ", describe(in, corners), " is not a facet of any cell"));
     return it->second;
   };
 

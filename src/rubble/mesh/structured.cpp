@@ -28,7 +28,8 @@ Mesh rectangles(std::span<const RectBlock> blocks, std::vector<std::string> mate
       }
     body_material.push_back(r.material);
   }
-  return Mesh(2, CellType::tri3, std::move(x), graph::AdjacencyList<std::int32_t>::uniform(std::move(cells), 3),
+  return Mesh(2, CellType::tri3, std::move(x),
+              graph::AdjacencyList<std::int32_t>::uniform(std::move(cells), 3),
               std::move(cell_body), std::move(body_material), std::move(material_names));
 }
 

@@ -63,7 +63,8 @@ std::filesystem::path resolve_path(const std::string& p, const std::filesystem::
 } // namespace
 
 Scene parse_scene(const std::string& text, const std::string& source,
-                  const std::filesystem::path& base_dir, const std::vector<std::string>& overrides) {
+                  const std::filesystem::path& base_dir,
+                  const std::vector<std::string>& overrides) {
   toml::table root;
   try {
     root = toml::parse(text, source);
@@ -120,13 +121,15 @@ Scene parse_scene(const std::string& text, const std::string& source,
       MaterialSpec spec;
       spec.motion = m.string("motion", std::string("free"));
       if (spec.motion != "free" && spec.motion != "fixed" && spec.motion != "velocity")
-        throw InputError(cat(m.where("motion"), ": must be \"free\", \"fixed\" or \"velocity\", not \"",
-                             spec.motion, "\""));
+        throw InputError(cat(m.where("motion"),
+                             ": must be \"free\", \"fixed\" or \"velocity\", not \"", spec.motion,
+                             "\""));
       // Prescribed bodies need no material data: their motion is given.
       const bool p = spec.prescribed();
       spec.density = m.number("density", p ? std::optional<double>(1000.0) : std::nullopt,
                               Range::open_closed(0, 1e5), "kg/m^3");
-      spec.young = m.number("young", p ? std::optional<double>(1e9) : std::nullopt, Range::positive(), "Pa");
+      spec.young =
+          m.number("young", p ? std::optional<double>(1e9) : std::nullopt, Range::positive(), "Pa");
       spec.poisson = m.number("poisson", 0.3, {-1, 0.5, true, true}, "-");
       spec.viscosity = m.number("viscosity", 0.0, Range::non_negative(), "Pa s");
       spec.rigid = m.boolean("rigid", false);
@@ -158,7 +161,8 @@ Scene parse_scene(const std::string& text, const std::string& source,
       BoundarySpec spec;
       spec.motion = b.string("motion", std::string("fixed"));
       if (spec.motion != "fixed" && spec.motion != "velocity")
-        throw InputError(cat(b.where("motion"), ": must be \"fixed\" or \"velocity\", not \"", spec.motion, "\""));
+        throw InputError(cat(b.where("motion"), ": must be \"fixed\" or \"velocity\", not \"",
+                             spec.motion, "\""));
       if (spec.motion == "velocity") {
         const auto v = b.vector("velocity", 2, "m/s");
         spec.velocity[0] = v[0];
@@ -166,8 +170,9 @@ Scene parse_scene(const std::string& text, const std::string& source,
       }
       b.finish();
       if (s.materials.count(name))
-        throw InputError(cat(b.where("motion"), ": boundary '", name, "' has the name of a material; "
-                                                "their force columns would clash"));
+        throw InputError(cat(b.where("motion"), ": boundary '", name,
+                             "' has the name of a material; "
+                             "their force columns would clash"));
       s.boundaries[name] = spec;
     }
   }
@@ -181,13 +186,16 @@ Scene parse_scene(const std::string& text, const std::string& source,
                                Range::positive(), "Pa");
       spec.tau_cr = b.number("tau_cr", spec.bonded ? std::nullopt : std::optional<double>(1.0),
                              Range::positive(), "Pa");
-      spec.fracture_energy = b.number("fracture_energy", spec.bonded ? std::nullopt : std::optional<double>(1.0),
-                                      Range::positive(), "J/m^2");
+      spec.fracture_energy =
+          b.number("fracture_energy", spec.bonded ? std::nullopt : std::optional<double>(1.0),
+                   Range::positive(), "J/m^2");
       spec.spread = b.string("spread", std::string("none"));
       if (spec.spread != "none" && spec.spread != "lognormal" && spec.spread != "uniform")
-        throw InputError(cat(b.where("spread"), ": must be \"none\", \"lognormal\" or \"uniform\""));
-      spec.spread_width = b.number("spread_width", 0.0, spec.spread == "uniform" ? Range{0, 1, false, true}
-                                                                                 : Range::non_negative(), "-");
+        throw InputError(
+            cat(b.where("spread"), ": must be \"none\", \"lognormal\" or \"uniform\""));
+      spec.spread_width = b.number(
+          "spread_width", 0.0,
+          spec.spread == "uniform" ? Range{0, 1, false, true} : Range::non_negative(), "-");
       b.finish();
       s.interfaces[name] = spec;
     }
@@ -225,26 +233,31 @@ Scene parse_scene(const std::string& text, const std::string& source,
     Reader r = top.table("environment");
     s.environment.gravity = r.number("gravity", 9.81, Range::non_negative(), "m/s^2");
     s.environment.water = r.boolean("water", false);
-    s.environment.water_density = r.number("water_density", 1010.0, Range::open_closed(0, 1e5), "kg/m^3");
+    s.environment.water_density =
+        r.number("water_density", 1010.0, Range::open_closed(0, 1e5), "kg/m^3");
     s.environment.water_level = r.number("water_level", 0.0, {}, "m");
     r.finish();
   }
   {
     Reader r = top.table("output");
-    s.output.dir = resolve_path(r.string("dir", cat("runs/", s.name)), std::filesystem::current_path());
+    s.output.dir =
+        resolve_path(r.string("dir", cat("runs/", s.name)), std::filesystem::current_path());
     s.output.interval = r.number("interval", 0.0, Range::non_negative(), "s");
     s.output.history_interval = r.number("history_interval", 0.0, Range::non_negative(), "s");
     s.output.checkpoint_interval = r.number("checkpoint_interval", 0.0, Range::non_negative(), "s");
-    s.output.displacement_interval = r.number("displacement_interval", 0.0, Range::non_negative(), "m");
+    s.output.displacement_interval =
+        r.number("displacement_interval", 0.0, Range::non_negative(), "m");
     s.output.displacement_of = r.string("displacement_of", std::string());
     if (s.output.displacement_interval > 0) {
       if (s.output.interval > 0)
-        throw InputError(cat(r.where("displacement_interval"), ": set output.interval or "
-                                                                "output.displacement_interval, not both"));
+        throw InputError(cat(r.where("displacement_interval"),
+                             ": set output.interval or "
+                             "output.displacement_interval, not both"));
       auto it = s.materials.find(s.output.displacement_of);
       if (it == s.materials.end() || it->second.motion != "velocity")
-        throw InputError(cat(r.where("displacement_of"), ": must name a material with motion = "
-                                                          "\"velocity\" (the body whose travel sets the cadence)"));
+        throw InputError(cat(r.where("displacement_of"),
+                             ": must name a material with motion = "
+                             "\"velocity\" (the body whose travel sets the cadence)"));
       const double speed = std::hypot(it->second.velocity[0], it->second.velocity[1]);
       if (speed <= 0)
         throw InputError(cat(r.where("displacement_of"), ": material '", s.output.displacement_of,
@@ -276,7 +289,8 @@ Scene load_scene(const std::filesystem::path& file, const std::vector<std::strin
 }
 
 const std::string& default_scene_text() {
-  static const std::string text = R"toml(# rubble's embedded default scene: a small stack of ice blocks settling on a
+  static const std::string text =
+      R"toml(# rubble's embedded default scene: a small stack of ice blocks settling on a
 # fixed floor under gravity. (The demo punch-through test replaces it when
 # freeze bonds and the ridge scenes land.)
 [scene]

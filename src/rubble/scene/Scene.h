@@ -11,10 +11,10 @@
 namespace rubble::scene {
 
 struct MeshSpec {
-  std::filesystem::path file; ///< a .msh file, or a .geo script meshed at load
-  bool builtin = false;       ///< file names one of rubble's embedded scripts
-  double element_size = 0;    ///< cap on element size for .geo [m]; 0 = the script's
-  int order = 1;              ///< element order for .geo (1 or 2)
+  std::filesystem::path file;   ///< a .msh file, or a .geo script meshed at load
+  bool builtin = false;         ///< file names one of rubble's embedded scripts
+  double element_size = 0;      ///< cap on element size for .geo [m]; 0 = the script's
+  int order = 1;                ///< element order for .geo (1 or 2)
   double bond_tolerance = 1e-6; ///< largest distance of paired bond nodes [m]
 };
 
@@ -41,11 +41,11 @@ struct BoundarySpec {
 /// for shared faces in no group).
 struct InterfaceSpec {
   bool bonded = true;
-  double sigma_cr = 0;        ///< tensile strength [Pa]
-  double tau_cr = 0;          ///< shear strength [Pa]
-  double fracture_energy = 0; ///< G [J/m^2]
+  double sigma_cr = 0;         ///< tensile strength [Pa]
+  double tau_cr = 0;           ///< shear strength [Pa]
+  double fracture_energy = 0;  ///< G [J/m^2]
   std::string spread = "none"; ///< "none", "lognormal" or "uniform"
-  double spread_width = 0;    ///< [-]
+  double spread_width = 0;     ///< [-]
 };
 
 struct BondSpec {
@@ -54,42 +54,42 @@ struct BondSpec {
 };
 
 struct ContactSpec {
-  double penalty = 0;     ///< s [Pa]; 0 = 10 x the largest Young's modulus
-  double friction = 0.3;  ///< Coulomb mu [-]
-  double v_reg = 1e-4;    ///< friction regularisation velocity [m/s]
-  double damping = 0;     ///< Eq. 3.3 c [N s/m^4], for pairs with a rigid block
-  double margin = 0;      ///< broad-phase margin [m]; 0 = a quarter of the mean surface edge
+  double penalty = 0;    ///< s [Pa]; 0 = 10 x the largest Young's modulus
+  double friction = 0.3; ///< Coulomb mu [-]
+  double v_reg = 1e-4;   ///< friction regularisation velocity [m/s]
+  double damping = 0;    ///< Eq. 3.3 c [N s/m^4], for pairs with a rigid block
+  double margin = 0;     ///< broad-phase margin [m]; 0 = a quarter of the mean surface edge
 };
 
 struct SettleSpec {
   bool enabled = false;
-  double ramp = 1.0;          ///< time over which gravity and buoyancy ramp in [s]
-  double max_duration = 10.0; ///< the settling phase ends at the latest here [s]
-  double damping = 0.0;       ///< mass-proportional damping rate [1/s]; 0 = 2 / ramp
+  double ramp = 1.0;               ///< time over which gravity and buoyancy ramp in [s]
+  double max_duration = 10.0;      ///< the settling phase ends at the latest here [s]
+  double damping = 0.0;            ///< mass-proportional damping rate [1/s]; 0 = 2 / ramp
   double kinetic_threshold = 1e-3; ///< ends when E_kin [J/m] falls below this (after the ramp)
 };
 
 struct TimeSpec {
-  double duration = 0;     ///< simulated time [s]
-  double dt = 0;           ///< time step [s]; 0 = safety x the stable limit
-  double safety = 0.5;     ///< fraction of the stable limit [-]
+  double duration = 0; ///< simulated time [s]
+  double dt = 0;       ///< time step [s]; 0 = safety x the stable limit
+  double safety = 0.5; ///< fraction of the stable limit [-]
   bool allow_unstable = false;
 };
 
 struct EnvironmentSpec {
-  double gravity = 9.81;        ///< [m/s^2], acting along -y (2D) or -z (3D)
-  bool water = false;           ///< buoyancy on or off
-  double water_density = 1010;  ///< [kg/m^3]
-  double water_level = 0;       ///< [m]
+  double gravity = 9.81;       ///< [m/s^2], acting along -y (2D) or -z (3D)
+  bool water = false;          ///< buoyancy on or off
+  double water_density = 1010; ///< [kg/m^3]
+  double water_level = 0;      ///< [m]
 };
 
 struct OutputSpec {
-  std::filesystem::path dir; ///< run directory
-  double interval = 0;       ///< snapshot interval in simulated time [s]; 0 = start and end only
+  std::filesystem::path dir;   ///< run directory
+  double interval = 0;         ///< snapshot interval in simulated time [s]; 0 = start and end only
   double history_interval = 0; ///< history record interval [s]; 0 = 1/100 of the duration
   double displacement_interval = 0; ///< snapshot every this much travel of displacement_of [m]
   std::string displacement_of;      ///< a material with motion = "velocity" (the indentor)
-  double checkpoint_interval = 0; ///< [s]; 0 = only at the end and on a stop request
+  double checkpoint_interval = 0;   ///< [s]; 0 = only at the end and on a stop request
   bool vtk = true;
   double progress_interval = 2.0; ///< wall-clock seconds between progress lines
 };

@@ -20,14 +20,15 @@ mesh::Mesh build_mesh(const Scene& s, const std::filesystem::path& run_dir) {
     file = dir / s.mesh.file.filename();
     std::ofstream(file) << *mesh::builtin_geo(s.mesh.file.string());
   }
-  mesh::Mesh m = file.extension() == ".geo"
-                     ? mesh::mesh_geo(file, {s.mesh.element_size, s.mesh.order},
-                                      run_dir.empty() ? std::filesystem::path() : run_dir / "mesh.msh")
-                     : mesh::read_gmsh(file);
+  mesh::Mesh m =
+      file.extension() == ".geo"
+          ? mesh::mesh_geo(file, {s.mesh.element_size, s.mesh.order},
+                           run_dir.empty() ? std::filesystem::path() : run_dir / "mesh.msh")
+          : mesh::read_gmsh(file);
   const std::string where = file.string();
   if (m.gdim() != s.dimension)
-    throw InputError(cat(s.source, ": key 'scene.dimension' = ", s.dimension, " but the mesh ", where,
-                         " is ", m.gdim(), "D"));
+    throw InputError(cat(s.source, ": key 'scene.dimension' = ", s.dimension, " but the mesh ",
+                         where, " is ", m.gdim(), "D"));
   mesh::check_cells(m, where);
   mesh::check_bond_facets(m, s.mesh.bond_tolerance, where);
   for (const auto& name : m.material_names())

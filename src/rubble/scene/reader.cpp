@@ -39,13 +39,20 @@ const toml::node* Reader::get(const std::string& key) {
 namespace {
 const char* type_name(const toml::node& n) {
   switch (n.type()) {
-  case toml::node_type::string: return "a string";
-  case toml::node_type::integer: return "an integer";
-  case toml::node_type::floating_point: return "a number";
-  case toml::node_type::boolean: return "a boolean";
-  case toml::node_type::table: return "a table";
-  case toml::node_type::array: return "an array";
-  default: return "a date or time";
+  case toml::node_type::string:
+    return "a string";
+  case toml::node_type::integer:
+    return "an integer";
+  case toml::node_type::floating_point:
+    return "a number";
+  case toml::node_type::boolean:
+    return "a boolean";
+  case toml::node_type::table:
+    return "a table";
+  case toml::node_type::array:
+    return "an array";
+  default:
+    return "a date or time";
   }
 }
 } // namespace
@@ -65,7 +72,8 @@ double Reader::number(const std::string& key, std::optional<double> fallback, Ra
     throw InputError(cat(where(key), ": expected a number [", unit, "], got ", type_name(*n)));
   }
   if (n && (!std::isfinite(v) || !range.contains(v)))
-    throw InputError(cat(where(key), " = ", v, " [", unit, "] is out of range: ", range.describe()));
+    throw InputError(
+        cat(where(key), " = ", v, " [", unit, "] is out of range: ", range.describe()));
   _resolved.insert_or_assign(key, v);
   return v;
 }
@@ -83,7 +91,8 @@ std::int64_t Reader::integer(const std::string& key, std::optional<std::int64_t>
     throw InputError(cat(where(key), ": expected an integer, got ", type_name(*n)));
   }
   if (n && (v < lo || v > hi))
-    throw InputError(cat(where(key), " = ", v, " is out of range: must be in [", lo, ", ", hi, "]"));
+    throw InputError(
+        cat(where(key), " = ", v, " is out of range: must be in [", lo, ", ", hi, "]"));
   _resolved.insert_or_assign(key, v);
   return v;
 }
@@ -120,7 +129,8 @@ bool Reader::boolean(const std::string& key, std::optional<bool> fallback) {
 
 std::vector<double> Reader::vector(const std::string& key, std::size_t n, const char* unit) {
   const toml::node* node = get(key);
-  if (!node) throw InputError(cat(where(key), " [", unit, "] is required (an array of ", n, " numbers)"));
+  if (!node)
+    throw InputError(cat(where(key), " [", unit, "] is required (an array of ", n, " numbers)"));
   const toml::array* a = node->as_array();
   if (!a || a->size() != n)
     throw InputError(cat(where(key), ": expected an array of ", n, " numbers [", unit, "]"));
@@ -128,9 +138,13 @@ std::vector<double> Reader::vector(const std::string& key, std::size_t n, const 
   toml::array resolved;
   for (const auto& e : *a) {
     double v;
-    if (auto f = e.value_exact<double>()) v = *f;
-    else if (auto i = e.value_exact<std::int64_t>()) v = static_cast<double>(*i);
-    else throw InputError(cat(where(key), ": expected an array of ", n, " numbers [", unit, "], got ", type_name(e)));
+    if (auto f = e.value_exact<double>())
+      v = *f;
+    else if (auto i = e.value_exact<std::int64_t>())
+      v = static_cast<double>(*i);
+    else
+      throw InputError(cat(where(key), ": expected an array of ", n, " numbers [", unit, "], got ",
+                           type_name(e)));
     if (!std::isfinite(v)) throw InputError(cat(where(key), ": values must be finite"));
     out.push_back(v);
     resolved.push_back(v);

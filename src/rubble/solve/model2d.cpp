@@ -17,8 +17,9 @@ constexpr double inf = std::numeric_limits<double>::infinity();
 // Smallest altitude of a triangle: twice its area over its longest edge.
 double min_altitude(const double* a, const double* b, const double* c) {
   const double area2 = std::abs((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]));
-  const double l = std::max({std::hypot(b[0] - a[0], b[1] - a[1]), std::hypot(c[0] - b[0], c[1] - b[1]),
-                             std::hypot(a[0] - c[0], a[1] - c[1])});
+  const double l =
+      std::max({std::hypot(b[0] - a[0], b[1] - a[1]), std::hypot(c[0] - b[0], c[1] - b[1]),
+                std::hypot(a[0] - c[0], a[1] - c[1])});
   return l > 0 ? area2 / l : 0.0;
 }
 
@@ -29,7 +30,8 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
     throw InputError(cat("the 2D FEM-DEM needs a 2D mesh of 3-node triangles, not ",
                          mesh::to_string(mesh.cell_type()), " (use mesh.order = 1)"));
   const std::size_t nmat = mesh.material_names().size();
-  if (_setup.materials.size() != nmat || _setup.kind.size() != nmat || _setup.velocity.size() != nmat)
+  if (_setup.materials.size() != nmat || _setup.kind.size() != nmat ||
+      _setup.velocity.size() != nmat)
     throw std::invalid_argument("Model2D: one material, kind and velocity per mesh material");
 
   const std::int32_t nn = mesh.num_nodes(), nc = mesh.num_cells();
@@ -43,11 +45,13 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
   _f.assign(_X.size(), 0.0);
   _cells = mesh.cells().array();
   _cell_material.resize(nc);
-  for (std::int32_t c = 0; c < nc; ++c) _cell_material[c] = mesh.body_material()[mesh.cell_body()[c]];
+  for (std::int32_t c = 0; c < nc; ++c)
+    _cell_material[c] = mesh.body_material()[mesh.cell_body()[c]];
   _node_body = mesh.node_body();
   _body_material.assign(mesh.body_material().begin(), mesh.body_material().end());
   _body_kind.resize(mesh.num_bodies());
-  for (std::int32_t b = 0; b < mesh.num_bodies(); ++b) _body_kind[b] = _setup.kind[_body_material[b]];
+  for (std::int32_t b = 0; b < mesh.num_bodies(); ++b)
+    _body_kind[b] = _setup.kind[_body_material[b]];
 
   _geometry = fem::precompute_cst(_X, _cells);
   _m = fem::lumped_mass(_geometry, _cells, _cell_material, _setup.materials, nn);
@@ -57,7 +61,8 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
   for (std::int32_t c = 0; c < nc; ++c) {
     const BodyKind k = _body_kind[mesh.cell_body()[c]];
     if (k == BodyKind::deformable) _deformable_cells.push_back(c);
-    if (k != BodyKind::prescribed) _loaded_cells.insert(_loaded_cells.end(), &_cells[3 * c], &_cells[3 * c] + 3);
+    if (k != BodyKind::prescribed)
+      _loaded_cells.insert(_loaded_cells.end(), &_cells[3 * c], &_cells[3 * c] + 3);
     _has_viscosity |= k == BodyKind::deformable && _setup.materials[_cell_material[c]].eta > 0;
   }
   // Prescribed boundary nodes (deformable bodies only): they leave the free
@@ -67,8 +72,9 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
     for (auto n : _setup.boundaries[b].nodes) {
       if (n < 0 || n >= nn) throw std::invalid_argument("Model2D: boundary node out of range");
       if (_body_kind[_node_body[n]] != BodyKind::deformable)
-        throw InputError(cat("boundary '", _setup.boundaries[b].name, "': node ", n, " belongs to body ",
-                             _node_body[n], ", which is not deformable; prescribe the motion of rigid "
+        throw InputError(cat("boundary '", _setup.boundaries[b].name, "': node ", n,
+                             " belongs to body ", _node_body[n],
+                             ", which is not deformable; prescribe the motion of rigid "
                              "blocks through their material (materials.NAME.motion)"));
       if (bc_of[n] >= 0 && bc_of[n] != static_cast<std::int32_t>(b))
         throw InputError(cat("boundaries '", _setup.boundaries[bc_of[n]].name, "' and '",
@@ -82,7 +88,8 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
     }
   _boundary_force.assign(_setup.boundaries.size(), {0.0, 0.0});
   for (std::size_t i = 0; i < _bc_nodes.size(); ++i)
-    for (int d = 0; d < 2; ++d) _v[2 * _bc_nodes[i] + d] = _setup.boundaries[_bc_index[i]].velocity[d];
+    for (int d = 0; d < 2; ++d)
+      _v[2 * _bc_nodes[i] + d] = _setup.boundaries[_bc_index[i]].velocity[d];
   for (std::int32_t n = 0; n < nn; ++n) {
     const BodyKind k = _body_kind[_node_body[n]];
     if (k == BodyKind::deformable && bc_of[n] < 0) _free_nodes.push_back(n);
@@ -137,7 +144,8 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
       const auto nodes = _rigid_nodes.links(r);
       const std::size_t base = static_cast<std::size_t>(_rigid_nodes.offsets()[r]);
       for (std::size_t i = 0; i < nodes.size(); ++i)
-        for (int k = 0; k < 2; ++k) _rigid_offset[2 * (base + i) + k] = _X[2 * nodes[i] + k] - _rigid[r].c[k];
+        for (int k = 0; k < 2; ++k)
+          _rigid_offset[2 * (base + i) + k] = _X[2 * nodes[i] + k] - _rigid[r].c[k];
     }
   }
 
@@ -185,8 +193,9 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
     double rmax2 = 0;
     const std::size_t base = static_cast<std::size_t>(_rigid_nodes.offsets()[r]);
     for (std::size_t i = 0; i < _rigid_nodes.links(static_cast<std::int32_t>(r)).size(); ++i)
-      rmax2 = std::max(rmax2, _rigid_offset[2 * (base + i)] * _rigid_offset[2 * (base + i)] +
-                                  _rigid_offset[2 * (base + i) + 1] * _rigid_offset[2 * (base + i) + 1]);
+      rmax2 = std::max(rmax2,
+                       _rigid_offset[2 * (base + i)] * _rigid_offset[2 * (base + i)] +
+                           _rigid_offset[2 * (base + i) + 1] * _rigid_offset[2 * (base + i) + 1]);
     const double meff = std::min(_rigid[r].mass, _rigid[r].inertia / std::max(rmax2, 1e-300));
     for (std::size_t t = 0; t < _surface.size(); ++t)
       if (_surface_body[t] == _rigid[r].body) _surface_mass[t] = meff;
@@ -234,7 +243,8 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
     for (std::size_t i = 1; i < count.size(); ++i) count[i] += count[i - 1];
     std::vector<std::int32_t> data(count.back()), pos(count.begin(), count.end() - 1);
     for (std::size_t t = 0; t < _surface.size(); ++t)
-      for (int i = 0; i < 3; ++i) data[pos[_surface_nodes[3 * t + i]]++] = static_cast<std::int32_t>(t);
+      for (int i = 0; i < 3; ++i)
+        data[pos[_surface_nodes[3 * t + i]]++] = static_cast<std::int32_t>(t);
     _node_surface = graph::AdjacencyList<std::int32_t>(std::move(data), std::move(count));
     if (_contact_pass) update_contact_exclusions();
   }
@@ -265,7 +275,8 @@ void Model2D::update_contact_exclusions() {
   for (std::int32_t p = 0; p < _points.size(); ++p) {
     if (_bond_history.state[p] != bonds::BondState::intact) continue;
     for (auto i : _node_surface.links(_points.node_a[p]))
-      for (auto j : _node_surface.links(_points.node_b[p])) ex.emplace_back(std::min(i, j), std::max(i, j));
+      for (auto j : _node_surface.links(_points.node_b[p]))
+        ex.emplace_back(std::min(i, j), std::max(i, j));
   }
   std::sort(ex.begin(), ex.end());
   ex.erase(std::unique(ex.begin(), ex.end()), ex.end());
@@ -276,7 +287,9 @@ bonds::BondCounts Model2D::bond_counts() const {
   return _bond_pass ? bonds::count_states(_bond_history) : bonds::BondCounts{};
 }
 
-void Model2D::rebuild_contacts() { _broad.build(_surface_nodes, _x, _surface_body, _margin); }
+void Model2D::rebuild_contacts() {
+  _broad.build(_surface_nodes, _x, _surface_body, _margin);
+}
 
 StepLimits Model2D::step_limits() const {
   StepLimits lim;
@@ -317,15 +330,17 @@ StepLimits Model2D::step_limits() const {
       double rmax2 = 0, hmin = inf, perimeter = 0;
       const std::size_t base = static_cast<std::size_t>(_rigid_nodes.offsets()[r]);
       for (std::size_t i = 0; i < nodes.size(); ++i)
-        rmax2 = std::max(rmax2, _rigid_offset[2 * (base + i)] * _rigid_offset[2 * (base + i)] +
-                                    _rigid_offset[2 * (base + i) + 1] * _rigid_offset[2 * (base + i) + 1]);
+        rmax2 = std::max(rmax2,
+                         _rigid_offset[2 * (base + i)] * _rigid_offset[2 * (base + i)] +
+                             _rigid_offset[2 * (base + i) + 1] * _rigid_offset[2 * (base + i) + 1]);
       for (std::size_t s = 0; s < _surface.size(); ++s)
         if (_surface_body[s] == _rigid[r].body) {
           hmin = std::min(hmin, _cell_h[_surface[s]]);
           const std::int32_t* cn = &_surface_nodes[3 * s];
           for (int e = 0; e < 3; ++e)
             perimeter += std::hypot(_X[2 * cn[e]] - _X[2 * cn[(e + 1) % 3]],
-                                    _X[2 * cn[e] + 1] - _X[2 * cn[(e + 1) % 3] + 1]) / 3;
+                                    _X[2 * cn[e] + 1] - _X[2 * cn[(e + 1) % 3] + 1]) /
+                         3;
         }
       const double kb = k * perimeter / hmin;
       const double meff = std::min(_rigid[r].mass, _rigid[r].inertia / std::max(rmax2, 1e-300));
@@ -356,8 +371,9 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f) const
     p.damping = (_surface_rigid[i] || _surface_rigid[j]) ? _setup.contact_damping : 0.0;
     // The friction bound divides a body's mass among the contact points
     // that act on it (counted at the previous step for rigid blocks).
-    p.dt_over_mass = 0.5 * dt / std::min(_surface_mass[i] / _body_points[_surface_body[i]],
-                                   _surface_mass[j] / _body_points[_surface_body[j]]);
+    p.dt_over_mass = 0.5 * dt /
+                     std::min(_surface_mass[i] / _body_points[_surface_body[i]],
+                              _surface_mass[j] / _body_points[_surface_body[j]]);
     if (!contact::contact_tri_tri(xa, va, xb, vb, p, r)) continue;
     ++sums.pairs;
     _points_next[_surface_body[i]] += r.npoints;
@@ -382,14 +398,15 @@ std::vector<double> Model2D::contact_force_field() const {
 void Model2D::compute_forces(double dt) {
   std::fill(_f.begin(), _f.end(), 0.0);
   if (!_deformable_cells.empty()) {
-    const std::int32_t bad = fem::cst_internal_forces(_geometry, _cells, _cell_material, _setup.materials,
-                                                      _deformable_cells, _x, _v, _f);
+    const std::int32_t bad = fem::cst_internal_forces(
+        _geometry, _cells, _cell_material, _setup.materials, _deformable_cells, _x, _v, _f);
     if (bad >= 0) {
       const std::int32_t* cn = &_cells[3 * bad];
-      throw RunError(cat("cell ", bad, " (body ", _mesh.cell_body()[bad], ") inverted at t = ", _time,
-                         " s (step ", _steps, "), corners (", _x[2 * cn[0]], ", ", _x[2 * cn[0] + 1], ") (",
-                         _x[2 * cn[1]], ", ", _x[2 * cn[1] + 1], ") (", _x[2 * cn[2]], ", ",
-                         _x[2 * cn[2] + 1], "): the time step or the penalty may be too large for "
+      throw RunError(cat("cell ", bad, " (body ", _mesh.cell_body()[bad],
+                         ") inverted at t = ", _time, " s (step ", _steps, "), corners (",
+                         _x[2 * cn[0]], ", ", _x[2 * cn[0] + 1], ") (", _x[2 * cn[1]], ", ",
+                         _x[2 * cn[1] + 1], ") (", _x[2 * cn[2]], ", ", _x[2 * cn[2] + 1],
+                         "): the time step or the penalty may be too large for "
                          "this deformation, or the material too soft"));
     }
   }
@@ -424,7 +441,8 @@ void Model2D::compute_forces(double dt) {
     for (auto n : _loaded_nodes) _f[2 * n + 1] -= _m[n] * g;
   _buoyancy_energy = 0;
   if (_setup.water && g != 0)
-    _buoyancy_energy = loads::add_buoyancy(_loaded_cells, _x, _setup.water_density, g, _setup.water_level, _f);
+    _buoyancy_energy =
+        loads::add_buoyancy(_loaded_cells, _x, _setup.water_density, g, _setup.water_level, _f);
   if (_alpha > 0)
     for (auto n : _free_nodes) {
       _f[2 * n] -= _alpha * _m[n] * _v[2 * n];
@@ -440,7 +458,8 @@ void Model2D::compute_forces(double dt) {
     power_in -= _f[2 * n] * vp[0] + _f[2 * n + 1] * vp[1];
   }
   if (_has_viscosity)
-    dissipation += fem::cst_damping_power(_geometry, _cells, _cell_material, _setup.materials, _x, _v);
+    dissipation +=
+        fem::cst_damping_power(_geometry, _cells, _cell_material, _setup.materials, _x, _v);
   _dissipation_rate = dissipation;
   _power_in = power_in;
 }
@@ -451,12 +470,14 @@ void Model2D::step(double dt) {
   _want_energy = false;
   if (want_energy) {
     // Strain and gravitational energy at x(n), before the update.
-    _energy.strain = _deformable_cells.empty()
-                         ? 0.0
-                         : fem::cst_strain_energy(_geometry, _cells, _cell_material, _setup.materials, _x);
+    _energy.strain =
+        _deformable_cells.empty()
+            ? 0.0
+            : fem::cst_strain_energy(_geometry, _cells, _cell_material, _setup.materials, _x);
     if (_bond_pass) {
-      _energy.bond = bonds::stored_energy(_points, _strengths, _setup.bond_law, _x, _bond_history) -
-                     bonds::total_release_energy(_points, _strengths, _setup.bond_law, _bond_history);
+      _energy.bond =
+          bonds::stored_energy(_points, _strengths, _setup.bond_law, _x, _bond_history) -
+          bonds::total_release_energy(_points, _strengths, _setup.bond_law, _bond_history);
       _energy.bond_dissipated = bonds::total_dissipated(_bond_history);
     }
     double gravity = 0;
@@ -474,7 +495,8 @@ void Model2D::step(double dt) {
   if (_bond_pass) {
     bonds::tie_pass(_points, _bond_history.state, _m, _f, _a, _hold, _tie_ws);
     if (_bonds_breakable && dt > 0 &&
-        bonds::release_failed(_points, _strengths, _setup.bond_law, _hold, _m, dt, _bond_history) > 0 &&
+        bonds::release_failed(_points, _strengths, _setup.bond_law, _hold, _m, dt, _bond_history) >
+            0 &&
         _contact_pass)
       update_contact_exclusions();
   }
@@ -607,7 +629,8 @@ double Model2D::max_overlap_ratio() const {
 }
 
 std::vector<double> Model2D::cell_stress() const {
-  std::vector<double> stress(static_cast<std::size_t>(fem::cst_stress_size) * _mesh.num_cells(), 0.0);
+  std::vector<double> stress(static_cast<std::size_t>(fem::cst_stress_size) * _mesh.num_cells(),
+                             0.0);
   if (_deformable_cells.empty()) return stress;
   fem::cst_cauchy_stress(_geometry, _cells, _cell_material, _setup.materials, _x, _v, stress);
   for (std::int32_t c = 0; c < _mesh.num_cells(); ++c)
@@ -620,7 +643,8 @@ std::string Model2D::describe_passes() const {
   std::string s;
   auto add = [&](const std::string& p) { s += (s.empty() ? "" : ", ") + p; };
   if (!_deformable_cells.empty())
-    add(cat("elements (", _deformable_cells.size(), " CST", _has_viscosity ? ", viscous" : "", ")"));
+    add(cat("elements (", _deformable_cells.size(), " CST", _has_viscosity ? ", viscous" : "",
+            ")"));
   if (!_rigid.empty()) add(cat("rigid blocks (", _rigid.size(), ")"));
   if (!_kinematic_nodes.empty()) add("prescribed bodies");
   if (!_bc_nodes.empty()) add(cat("prescribed boundaries (", _bc_nodes.size(), " nodes)"));

@@ -27,8 +27,8 @@
 #include "rubble/mesh/Mesh.h"
 
 #include <array>
-#include <map>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -52,11 +52,11 @@ struct ModelSetup {
   /// Velocity [m/s] of prescribed bodies, per material.
   std::vector<std::array<double, 2>> velocity;
 
-  double penalty = 0;    ///< contact penalty s [Pa]
-  double friction = 0;   ///< Coulomb friction coefficient mu [-]
-  double v_reg = 1e-3;   ///< friction regularisation velocity [m/s]
+  double penalty = 0;         ///< contact penalty s [Pa]
+  double friction = 0;        ///< Coulomb friction coefficient mu [-]
+  double v_reg = 1e-3;        ///< friction regularisation velocity [m/s]
   double contact_damping = 0; ///< Eq. 3.3 c [N s/m^4], pairs with a rigid block only
-  double margin = 0;     ///< broad-phase search margin [m]; 0 = a quarter of the mean edge
+  double margin = 0;          ///< broad-phase search margin [m]; 0 = a quarter of the mean edge
 
   /// Prescribed boundary nodes of deformable bodies.
   std::vector<BoundaryMotion> boundaries;
@@ -68,7 +68,7 @@ struct ModelSetup {
   bonds::LawParameters bond_law; ///< friction is set from `friction`
   std::uint64_t seed = 1;        ///< for the bond-strength spread
 
-  double gravity = 0;    ///< [m/s^2] along -y
+  double gravity = 0; ///< [m/s^2] along -y
   bool water = false;
   double water_density = 1010; ///< [kg/m^3]
   double water_level = 0;      ///< [m]
@@ -93,9 +93,9 @@ struct Energies {
 
 /// Limits on the time step.
 struct StepLimits {
-  double element = 0;     ///< deformable cells [s] (+inf without them)
+  double element = 0; ///< deformable cells [s] (+inf without them)
   std::int32_t element_cell = -1;
-  double contact = 0;     ///< penalty against nodal / block mass [s]
+  double contact = 0; ///< penalty against nodal / block mass [s]
   double limit() const { return element < contact ? element : contact; }
 };
 
@@ -204,10 +204,10 @@ private:
   // Deformable cells and nodes.
   fem::CstGeometry _geometry;
   std::vector<std::int32_t> _deformable_cells;
-  std::vector<std::int32_t> _free_nodes;       // nodes of deformable bodies
-  std::vector<std::int32_t> _kinematic_nodes;  // nodes of prescribed bodies
-  std::vector<std::int32_t> _loaded_cells;     // cells of non-prescribed bodies (buoyancy)
-  std::vector<std::int32_t> _loaded_nodes;     // nodes of non-prescribed bodies (gravity)
+  std::vector<std::int32_t> _free_nodes;      // nodes of deformable bodies
+  std::vector<std::int32_t> _kinematic_nodes; // nodes of prescribed bodies
+  std::vector<std::int32_t> _loaded_cells;    // cells of non-prescribed bodies (buoyancy)
+  std::vector<std::int32_t> _loaded_nodes;    // nodes of non-prescribed bodies (gravity)
 
   // Rigid blocks: per rigid body, centre, angle, velocities, mass, inertia,
   // and its nodes with their offsets from the centre at angle 0.
@@ -220,7 +220,7 @@ private:
   std::vector<double> _rigid_offset; // 2 per entry of _rigid_nodes
 
   // Contact.
-  std::vector<std::int32_t> _surface;      // surface triangle -> cell
+  std::vector<std::int32_t> _surface;       // surface triangle -> cell
   std::vector<std::int32_t> _surface_nodes; // 3 per surface triangle
   std::vector<std::int32_t> _surface_body;
   std::vector<std::uint8_t> _surface_kinematic; // prescribed body

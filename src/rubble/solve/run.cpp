@@ -22,7 +22,9 @@ namespace rubble::solve {
 namespace {
 
 std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) { g_stop = true; }
+extern "C" void on_signal(int) {
+  g_stop = true;
+}
 
 // Installs SIGINT/SIGTERM handlers for the run's lifetime: a stop request
 // ends the run at the next step with a checkpoint.
@@ -47,14 +49,17 @@ private:
 
 } // namespace
 
-void request_stop() { g_stop = true; }
+void request_stop() {
+  g_stop = true;
+}
 
 ModelSetup model_setup(const scene::Scene& s, const mesh::Mesh& mesh) {
   ModelSetup m;
   double max_young = 0;
   for (const auto& name : mesh.material_names()) {
     const auto& spec = s.materials.at(name);
-    m.materials.push_back(fem::plane_strain(spec.young, spec.poisson, spec.viscosity, spec.density));
+    m.materials.push_back(
+        fem::plane_strain(spec.young, spec.poisson, spec.viscosity, spec.density));
     m.kind.push_back(spec.prescribed() ? BodyKind::prescribed
                      : spec.rigid      ? BodyKind::rigid
                                        : BodyKind::deformable);
@@ -72,8 +77,8 @@ ModelSetup model_setup(const scene::Scene& s, const mesh::Mesh& mesh) {
     if (!g) {
       std::string known;
       for (const auto& b : mesh.boundaries()) known += (known.empty() ? "" : ", ") + b.name;
-      throw InputError(cat(s.source, ": [boundaries.", name, "]: the mesh has no group 'boundary:", name,
-                           "' (it has: ", known.empty() ? "none" : known, ")"));
+      throw InputError(cat(s.source, ": [boundaries.", name, "]: the mesh has no group 'boundary:",
+                           name, "' (it has: ", known.empty() ? "none" : known, ")"));
     }
     BoundaryMotion bm{name, {}, {spec.velocity[0], spec.velocity[1]}};
     for (const auto& f : g->facets)
@@ -113,12 +118,14 @@ io::Checkpoint to_checkpoint(const Model2D::Snapshot& s, const std::string& phas
   c.reals["v"] = s.v;
   c.reals["rigid"] = s.rigid;
   const Energies& e = s.energy;
-  c.reals["scalars"] = {s.time,     e.kinetic,    e.strain, e.contact,         e.gravity,  e.buoyancy,
-                        e.work_in,  e.dissipated, e.bond,   e.bond_dissipated, e.residual, s.energy0};
+  c.reals["scalars"] = {s.time,    e.kinetic,         e.strain,   e.contact,
+                        e.gravity, e.buoyancy,        e.work_in,  e.dissipated,
+                        e.bond,    e.bond_dissipated, e.residual, s.energy0};
   c.integers["counters"] = {s.steps, s.energy0_set ? 1 : 0};
   const bonds::BondHistory& h = s.bonds;
   c.integers["bond_state"] = std::vector<std::int64_t>(h.state.size());
-  for (std::size_t i = 0; i < h.state.size(); ++i) c.integers["bond_state"][i] = static_cast<std::int64_t>(h.state[i]);
+  for (std::size_t i = 0; i < h.state.size(); ++i)
+    c.integers["bond_state"][i] = static_cast<std::int64_t>(h.state[i]);
   c.reals["bond_f0"] = h.f0;
   c.reals["bond_force0"] = h.force0;
   c.reals["bond_delta_f"] = h.delta_f;
@@ -133,7 +140,8 @@ io::Checkpoint to_checkpoint(const Model2D::Snapshot& s, const std::string& phas
 Model2D::Snapshot from_checkpoint(const io::Checkpoint& c, const std::filesystem::path& file) {
   auto need = [&](const char* name) -> const std::vector<double>& {
     auto it = c.reals.find(name);
-    if (it == c.reals.end()) throw InputError(cat(file.string(), ": checkpoint has no '", name, "'"));
+    if (it == c.reals.end())
+      throw InputError(cat(file.string(), ": checkpoint has no '", name, "'"));
     return it->second;
   };
   const auto& sc = need("scalars");
@@ -162,7 +170,8 @@ Model2D::Snapshot from_checkpoint(const io::Checkpoint& c, const std::filesystem
   s.rigid = need("rigid");
   bonds::BondHistory& h = s.bonds;
   h.state.resize(st->second.size());
-  for (std::size_t i = 0; i < h.state.size(); ++i) h.state[i] = static_cast<bonds::BondState>(st->second[i]);
+  for (std::size_t i = 0; i < h.state.size(); ++i)
+    h.state[i] = static_cast<bonds::BondState>(st->second[i]);
   h.f0 = need("bond_f0");
   h.force0 = need("bond_force0");
   h.delta_f = need("bond_delta_f");
@@ -176,7 +185,9 @@ Model2D::Snapshot from_checkpoint(const io::Checkpoint& c, const std::filesystem
 std::string hms(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "?";
   const auto t = static_cast<long>(seconds + 0.5);
-  return t >= 3600 ? cat(t / 3600, "h", (t % 3600) / 60, "m") : t >= 60 ? cat(t / 60, "m", t % 60, "s") : cat(t, "s");
+  return t >= 3600 ? cat(t / 3600, "h", (t % 3600) / 60, "m")
+         : t >= 60 ? cat(t / 60, "m", t % 60, "s")
+                   : cat(t, "s");
 }
 
 } // namespace
@@ -197,29 +208,34 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   const double limit = lim.limit();
   double dt = s.time.dt > 0 ? s.time.dt : s.time.safety * limit;
   if (!std::isfinite(dt) || dt <= 0)
-    throw InputError(cat(s.source, ": no stable time step can be computed (no deformable cells and no "
-                                   "contact): set time.dt"));
+    throw InputError(cat(s.source,
+                         ": no stable time step can be computed (no deformable cells and no "
+                         "contact): set time.dt"));
   if (s.time.dt > limit && !s.time.allow_unstable)
-    throw InputError(cat(s.source, ": key 'time.dt' = ", s.time.dt, " s is above the stable limit ", limit,
-                         " s (element limit ", lim.element, " s",
-                         lim.element_cell >= 0 ? cat(" set by cell ", lim.element_cell) : std::string(),
-                         ", contact limit ", lim.contact, " s); lower it, or set time.allow_unstable = true "
-                         "for a stability study"));
+    throw InputError(
+        cat(s.source, ": key 'time.dt' = ", s.time.dt, " s is above the stable limit ", limit,
+            " s (element limit ", lim.element, " s",
+            lim.element_cell >= 0 ? cat(" set by cell ", lim.element_cell) : std::string(),
+            ", contact limit ", lim.contact,
+            " s); lower it, or set time.allow_unstable = true "
+            "for a stability study"));
   const double settle_time = s.settle.enabled ? s.settle.max_duration : 0.0;
   const double total = s.time.duration;
   const auto estimate = static_cast<std::int64_t>(std::ceil((total + settle_time) / dt));
   if (!options.quiet) {
-    log << "scene " << s.name << ": " << mesh.num_bodies() << " bodies, " << mesh.num_cells() << " cells, "
-        << mesh.bonds().size() << " bond facets\n"
+    log << "scene " << s.name << ": " << mesh.num_bodies() << " bodies, " << mesh.num_cells()
+        << " cells, " << mesh.bonds().size() << " bond facets\n"
         << "passes: " << model.describe_passes() << "\n"
-        << "time step " << fmt_g(dt) << " s (limit " << fmt_g(limit) << " s: element " << fmt_g(lim.element)
-        << ", contact " << fmt_g(lim.contact) << "), about " << estimate << " steps\n";
+        << "time step " << fmt_g(dt) << " s (limit " << fmt_g(limit) << " s: element "
+        << fmt_g(lim.element) << ", contact " << fmt_g(lim.contact) << "), about " << estimate
+        << " steps\n";
   }
 
   // Outputs.
-  std::vector<std::string> columns = {"t [s]",          "step [-]",      "phase [-]",      "E_kin [J/m]",
-                                      "E_strain [J/m]", "E_contact [J/m]", "E_grav [J/m]", "E_buoy [J/m]",
-                                      "W_in [J/m]",     "E_diss [J/m]",  "E_residual [J/m]", "overlap_max [-]",
+  std::vector<std::string> columns = {"t [s]",        "step [-]",         "phase [-]",
+                                      "E_kin [J/m]",  "E_strain [J/m]",   "E_contact [J/m]",
+                                      "E_grav [J/m]", "E_buoy [J/m]",     "W_in [J/m]",
+                                      "E_diss [J/m]", "E_residual [J/m]", "overlap_max [-]",
                                       "contacts [-]"};
   std::vector<std::int32_t> force_materials;
   for (std::size_t m = 0; m < mesh.material_names().size(); ++m)
@@ -234,11 +250,11 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   }
   const bool bonds_on = model.has_bonds();
   if (bonds_on)
-    for (const char* c : {"bonds_intact [-]", "bonds_softening [-]", "bonds_broken [-]", "E_bond [J/m]",
-                          "E_bond_diss [J/m]"})
+    for (const char* c : {"bonds_intact [-]", "bonds_softening [-]", "bonds_broken [-]",
+                          "E_bond [J/m]", "E_bond_diss [J/m]"})
       columns.push_back(c);
   double phase = s.settle.enabled ? 0.0 : 1.0; // 0 settling, 1 test
-  double t_offset = 0;                          // simulated time of the test phase's start
+  double t_offset = 0;                         // simulated time of the test phase's start
   if (resume) {
     const auto cp = io::read_checkpoint(options.resume);
     model.restore(from_checkpoint(cp, options.resume));
@@ -249,22 +265,23 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   std::unique_ptr<io::PvdSeries> pvd;
   if (s.output.vtk) {
     io::ensure_directory(result.dir / "vtk");
-    pvd = std::make_unique<io::PvdSeries>(resume ? io::PvdSeries::resume(pvd_path, model.time() + 0.5 * dt)
-                                                 : io::PvdSeries(pvd_path));
+    pvd = std::make_unique<io::PvdSeries>(
+        resume ? io::PvdSeries::resume(pvd_path, model.time() + 0.5 * dt)
+               : io::PvdSeries(pvd_path));
   }
   std::unique_ptr<io::PvdSeries> bonds_pvd;
   if (pvd && bonds_on) {
     const auto p = result.dir / "bonds.pvd";
-    bonds_pvd = std::make_unique<io::PvdSeries>(resume ? io::PvdSeries::resume(p, model.time() + 0.5 * dt)
-                                                       : io::PvdSeries(p));
+    bonds_pvd = std::make_unique<io::PvdSeries>(
+        resume ? io::PvdSeries::resume(p, model.time() + 0.5 * dt) : io::PvdSeries(p));
   }
   io::HistoryMetadata meta{s.seed, s.name};
   // A resumed run records at the checkpoint's time first: drop the rows from
   // that time on (the end-of-run row of the first part among them), or the
   // history would hold that time twice.
-  io::HistoryWriter history = resume ? io::HistoryWriter::resume(result.dir / "history", columns,
-                                                                 model.time() - 0.5 * dt)
-                                     : io::HistoryWriter(result.dir / "history", columns, meta);
+  io::HistoryWriter history =
+      resume ? io::HistoryWriter::resume(result.dir / "history", columns, model.time() - 0.5 * dt)
+             : io::HistoryWriter(result.dir / "history", columns, meta);
 
   double max_overlap = 0;
   Energies first;
@@ -273,7 +290,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   auto write_frame = [&](double t) {
     if (!pvd) return;
     const auto n = mesh.num_nodes();
-    std::vector<double> x3(3 * static_cast<std::size_t>(n), 0.0), v3(x3.size(), 0.0), fc3(x3.size(), 0.0);
+    std::vector<double> x3(3 * static_cast<std::size_t>(n), 0.0), v3(x3.size(), 0.0),
+        fc3(x3.size(), 0.0);
     const auto fc = model.contact_force_field();
     for (std::int32_t i = 0; i < n; ++i)
       for (int d = 0; d < 2; ++d) {
@@ -287,11 +305,14 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     for (int k = 0; k < 5; ++k) comp[k].resize(mesh.num_cells());
     for (std::int32_t c = 0; c < mesh.num_cells(); ++c)
       for (int k = 0; k < 5; ++k) comp[k][c] = stress[5 * c + k];
-    const io::Field cell_fields[] = {{"sigma_xx [Pa]", 1, comp[0]}, {"sigma_yy [Pa]", 1, comp[1]},
-                                     {"sigma_xy [Pa]", 1, comp[2]}, {"sigma_zz [Pa]", 1, comp[3]},
+    const io::Field cell_fields[] = {{"sigma_xx [Pa]", 1, comp[0]},
+                                     {"sigma_yy [Pa]", 1, comp[1]},
+                                     {"sigma_xy [Pa]", 1, comp[2]},
+                                     {"sigma_zz [Pa]", 1, comp[3]},
                                      {"von_mises [Pa]", 1, comp[4]}};
-    const std::string name = cat("vtk/state_", std::string(6 - std::min<std::size_t>(6, std::to_string(frame).size()), '0'),
-                                 frame, ".vtu");
+    const std::string name = cat(
+        "vtk/state_", std::string(6 - std::min<std::size_t>(6, std::to_string(frame).size()), '0'),
+        frame, ".vtu");
     io::write_vtu(result.dir / name, mesh, x3, v3, point_fields, cell_fields);
     pvd->add(t, name);
     if (bonds_pvd) {
@@ -306,9 +327,18 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   };
   auto record = [&]() {
     const Energies& e = model.energies();
-    std::vector<double> row = {model.energy_time(), static_cast<double>(model.energy_step()), phase,
-                               e.kinetic, e.strain, e.contact, e.gravity, e.buoyancy, e.work_in,
-                               e.dissipated, e.residual, model.max_overlap_ratio(),
+    std::vector<double> row = {model.energy_time(),
+                               static_cast<double>(model.energy_step()),
+                               phase,
+                               e.kinetic,
+                               e.strain,
+                               e.contact,
+                               e.gravity,
+                               e.buoyancy,
+                               e.work_in,
+                               e.dissipated,
+                               e.residual,
+                               model.max_overlap_ratio(),
                                static_cast<double>(model.active_pairs())};
     for (auto m : force_materials) {
       row.push_back(model.material_force()[m][0]);
@@ -341,16 +371,19 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
                          " J/m in play; the time step is probably above the stable limit"));
   };
   auto save_checkpoint = [&](const char* why) {
-    io::write_checkpoint(result.dir / "checkpoint.h5", to_checkpoint(model.snapshot(), phase > 0 ? "test" : "settle"));
-    if (!options.quiet) log << "checkpoint (" << why << ") at t = " << fmt_g(model.time()) << " s\n";
+    io::write_checkpoint(result.dir / "checkpoint.h5",
+                         to_checkpoint(model.snapshot(), phase > 0 ? "test" : "settle"));
+    if (!options.quiet)
+      log << "checkpoint (" << why << ") at t = " << fmt_g(model.time()) << " s\n";
   };
 
   const double hist_dt = s.output.history_interval > 0 ? s.output.history_interval
-                         : total > 0                    ? total / 100
-                                                        : dt;
+                         : total > 0                   ? total / 100
+                                                       : dt;
   StopHandler stop_handler;
-  double next_hist = model.time(), next_frame = model.time(), next_cp =
-      s.output.checkpoint_interval > 0 ? model.time() + s.output.checkpoint_interval : INFINITY;
+  double next_hist = model.time(), next_frame = model.time(),
+         next_cp = s.output.checkpoint_interval > 0 ? model.time() + s.output.checkpoint_interval
+                                                    : INFINITY;
   auto last_progress = clock::now();
   const std::int64_t start_steps = model.steps();
   bool stopped = false;
@@ -370,7 +403,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
         if (rec) {
           record();
           next_hist += hist_dt;
-          if (model.time() > s.settle.ramp && model.energies().kinetic < s.settle.kinetic_threshold) break;
+          if (model.time() > s.settle.ramp && model.energies().kinetic < s.settle.kinetic_threshold)
+            break;
         }
         if (g_stop) break;
       }
@@ -378,8 +412,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       model.set_load_scale(1);
       model.set_bonds_breakable(true);
       if (!options.quiet)
-        log << "settled at t = " << fmt_g(model.time()) << " s, E_kin = " << fmt_g(model.energies().kinetic)
-            << " J/m\n";
+        log << "settled at t = " << fmt_g(model.time())
+            << " s, E_kin = " << fmt_g(model.energies().kinetic) << " J/m\n";
       if (!g_stop) {
         model.reset_energy_balance();
         phase = 1.0;
@@ -409,14 +443,16 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
         next_cp += s.output.checkpoint_interval;
       }
       const auto now = clock::now();
-      if (!options.quiet && std::chrono::duration<double>(now - last_progress).count() > s.output.progress_interval) {
+      if (!options.quiet &&
+          std::chrono::duration<double>(now - last_progress).count() > s.output.progress_interval) {
         last_progress = now;
         const double elapsed = std::chrono::duration<double>(now - wall0).count();
         const double done = (model.time() - t_offset) / std::max(total, 1e-300);
         const double rate = static_cast<double>(model.steps() - start_steps) / elapsed;
-        log << "step " << model.steps() << "  t = " << fmt_g(model.time()) << " s  (" << fmt_g(100 * done, 3)
-            << "%)  " << fmt_g(rate * mesh.num_cells() / 1e6, 3) << " M element-steps/s  left ~"
-            << hms(elapsed * (1 - done) / std::max(done, 1e-9)) << std::endl;
+        log << "step " << model.steps() << "  t = " << fmt_g(model.time()) << " s  ("
+            << fmt_g(100 * done, 3) << "%)  " << fmt_g(rate * mesh.num_cells() / 1e6, 3)
+            << " M element-steps/s  left ~" << hms(elapsed * (1 - done) / std::max(done, 1e-9))
+            << std::endl;
       }
     }
     stopped = g_stop;
@@ -429,11 +465,16 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   } catch (const RunError& e) {
     // Keep what was written readable, and a checkpoint of the last state.
     try {
-      io::write_checkpoint(result.dir / "failed.h5", to_checkpoint(model.snapshot(), phase > 0 ? "test" : "settle"));
+      io::write_checkpoint(result.dir / "failed.h5",
+                           to_checkpoint(model.snapshot(), phase > 0 ? "test" : "settle"));
     } catch (...) {
     }
-    io::Json summary = io::Json::object({{"status", "failed"}, {"error", e.what()}, {"seed", s.seed},
-                                         {"scene", s.name}, {"t [s]", model.time()}, {"steps", model.steps()}});
+    io::Json summary = io::Json::object({{"status", "failed"},
+                                         {"error", e.what()},
+                                         {"seed", s.seed},
+                                         {"scene", s.name},
+                                         {"t [s]", model.time()},
+                                         {"steps", model.steps()}});
     io::write_json(result.dir / "summary.json", summary);
     throw;
   }
@@ -456,7 +497,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       {"t_end [s]", model.time()},
       {"t_test_start [s]", t_offset},
       {"wall_time [s]", wall},
-      {"element_steps_per_second", wall > 0 ? static_cast<double>(steps_done) * mesh.num_cells() / wall : 0.0},
+      {"element_steps_per_second",
+       wall > 0 ? static_cast<double>(steps_done) * mesh.num_cells() / wall : 0.0},
       {"E_residual [J/m]", e.residual},
       {"overlap_max [-]", max_overlap},
       {"passes", model.describe_passes()},

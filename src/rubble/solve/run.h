@@ -21,7 +21,7 @@ struct RunOptions {
 struct RunResult {
   std::filesystem::path dir;
   std::int64_t steps = 0;
-  double time = 0; ///< simulated time reached [s]
+  double time = 0;      ///< simulated time reached [s]
   bool stopped = false; ///< ended early on a stop request (SIGINT/SIGTERM)
 };
 
