@@ -105,3 +105,24 @@ TEST(LoadsGravity, WeightOfLumpedMasses) {
   EXPECT_EQ(f[5], -3 * 9.81);
   EXPECT_EQ(f[0], 0.0);
 }
+
+TEST(LoadsDrag, LinearAndQuadraticDragOnTheSubmergedPart) {
+  // Unit square half submerged (y_w = 0.5), moving at v = (2, -1) m/s: the
+  // total drag is -rho_w (c1 + c2 |v|) v times the submerged area 0.5, and
+  // its power is that force dotted with -v (round-off).
+  std::vector<double> v(8);
+  for (int n = 0; n < 4; ++n) v[2 * n] = 2.0, v[2 * n + 1] = -1.0;
+  std::vector<double> f(8, 0.0);
+  const double rho = 1000, c1 = 0.5, c2 = 0.2, speed = std::sqrt(5.0);
+  const double power = add_drag(square_cells, square_x, v, rho, 0.5, c1, c2, f);
+  double fx = 0, fy = 0;
+  for (int n = 0; n < 4; ++n) fx += f[2 * n], fy += f[2 * n + 1];
+  const double k = rho * (c1 + c2 * speed) * 0.5;
+  EXPECT_NEAR(fx, -k * 2.0, 1e-9);
+  EXPECT_NEAR(fy, k * 1.0, 1e-9);
+  EXPECT_NEAR(power, k * 5.0, 1e-9);
+  // Dry: nothing.
+  std::vector<double> g(8, 0.0);
+  EXPECT_EQ(add_drag(square_cells, square_x, v, rho, -1.0, c1, c2, g), 0.0);
+  EXPECT_EQ(g[0], 0.0);
+}

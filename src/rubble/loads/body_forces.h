@@ -107,4 +107,35 @@ inline double add_buoyancy(std::span<const std::int32_t> cells, std::span<const 
   return energy;
 }
 
+/// Water drag on the submerged part of every cell, a simple surrogate for
+/// pressure drag (thesis 3.5; off unless asked for): on node a,
+///   f_a = -rho_w (c_lin + c_quad |v_a|) v_a integral(N_a) over the submerged part,
+/// with c_lin [1/s] and c_quad [1/m]. Adds to f; returns the dissipation
+/// rate [W/m] (>= 0).
+inline double add_drag(std::span<const std::int32_t> cells, std::span<const double> x,
+                       std::span<const double> v, double rho_w, double yw, double c_lin,
+                       double c_quad, std::span<double> f) {
+  double power = 0;
+  const std::size_t nc = cells.size() / 3;
+  for (std::size_t c = 0; c < nc; ++c) {
+    const std::int32_t* cn = &cells[3 * c];
+    const double ymin = std::fmin(x[2 * cn[0] + 1], std::fmin(x[2 * cn[1] + 1], x[2 * cn[2] + 1]));
+    if (ymin >= yw) continue;
+    double xe[6];
+    for (int i = 0; i < 3; ++i) {
+      xe[2 * i] = x[2 * cn[i]];
+      xe[2 * i + 1] = x[2 * cn[i] + 1];
+    }
+    const Submerged s = submerged_part(xe, yw);
+    for (int i = 0; i < 3; ++i) {
+      const double vx = v[2 * cn[i]], vy = v[2 * cn[i] + 1];
+      const double k = rho_w * (c_lin + c_quad * std::sqrt(vx * vx + vy * vy)) * s.w[i];
+      f[2 * cn[i]] -= k * vx;
+      f[2 * cn[i] + 1] -= k * vy;
+      power += k * (vx * vx + vy * vy);
+    }
+  }
+  return power;
+}
+
 } // namespace rubble::loads

@@ -236,6 +236,8 @@ Scene parse_scene(const std::string& text, const std::string& source,
     s.environment.water_density =
         r.number("water_density", 1010.0, Range::open_closed(0, 1e5), "kg/m^3");
     s.environment.water_level = r.number("water_level", 0.0, {}, "m");
+    s.environment.drag_linear = r.number("drag_linear", 0.0, Range::non_negative(), "1/s");
+    s.environment.drag_quadratic = r.number("drag_quadratic", 0.0, Range::non_negative(), "1/m");
     r.finish();
   }
   {

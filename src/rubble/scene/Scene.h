@@ -81,6 +81,8 @@ struct EnvironmentSpec {
   bool water = false;          ///< buoyancy on or off
   double water_density = 1010; ///< [kg/m^3]
   double water_level = 0;      ///< [m]
+  double drag_linear = 0;      ///< water drag c_lin [1/s]; 0 = off
+  double drag_quadratic = 0;   ///< water drag c_quad [1/m]; 0 = off
 };
 
 struct OutputSpec {

@@ -443,6 +443,9 @@ void Model2D::compute_forces(double dt) {
   if (_setup.water && g != 0)
     _buoyancy_energy =
         loads::add_buoyancy(_loaded_cells, _x, _setup.water_density, g, _setup.water_level, _f);
+  if (_setup.water && (_setup.drag_linear > 0 || _setup.drag_quadratic > 0))
+    dissipation += loads::add_drag(_loaded_cells, _x, _v, _setup.water_density, _setup.water_level,
+                                   _setup.drag_linear, _setup.drag_quadratic, _f);
   if (_alpha > 0)
     for (auto n : _free_nodes) {
       _f[2 * n] -= _alpha * _m[n] * _v[2 * n];
@@ -657,6 +660,7 @@ std::string Model2D::describe_passes() const {
   }
   if (_setup.gravity > 0) add("gravity");
   if (_setup.water && _setup.gravity > 0) add("buoyancy");
+  if (_setup.water && (_setup.drag_linear > 0 || _setup.drag_quadratic > 0)) add("drag");
   return s.empty() ? "none" : s;
 }
 

@@ -72,6 +72,8 @@ struct ModelSetup {
   bool water = false;
   double water_density = 1010; ///< [kg/m^3]
   double water_level = 0;      ///< [m]
+  double drag_linear = 0;      ///< c_lin of loads::add_drag [1/s]; 0 = off
+  double drag_quadratic = 0;   ///< c_quad of loads::add_drag [1/m]; 0 = off
 };
 
 /// Energies [J/m] and accumulated work [J/m] at the current step.

@@ -107,6 +107,8 @@ ModelSetup model_setup(const scene::Scene& s, const mesh::Mesh& mesh) {
   m.water = s.environment.water;
   m.water_density = s.environment.water_density;
   m.water_level = s.environment.water_level;
+  m.drag_linear = s.environment.drag_linear;
+  m.drag_quadratic = s.environment.drag_quadratic;
   return m;
 }
 
