@@ -13,6 +13,7 @@
 #include "rubble/mesh/quality.h"
 #include "rubble/scene/Scene.h"
 #include "rubble/scene/build.h"
+#include "rubble/solve/run.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -454,6 +455,31 @@ TEST(RidgeDeposition, TheKeelImportsIntoTheMechanics) {
       worst = std::max(worst, contact::overlap_area(tri[c], tri[d]));
     }
   EXPECT_LE(worst, spec.tolerance * spec.element_size);
+
+  // ... and runs a few hundred steps stably in the 2D FEM-DEM with freeze
+  // bonds, gravity and water: the state stays finite, overlaps stay small,
+  // and the energy residual stays within 1e-6 of the potential energies.
+  // (Buoyancy is a body force on the current submerged area: exactly
+  // conservative for rigid motions, off by the order of the strain, ~1e-6
+  // here, for deformation; the energy set in motion in 300 steps is far
+  // smaller than the potentials, so it is not the scale.)
+  const auto sb = scene::parse_scene(
+      scene + "[interfaces.freeze]\nsigma_cr = 1.0e5\ntau_cr = 1.0e5\nfracture_energy = 10.0\n"
+              "[environment]\nwater = true\nwater_level = 0.0\n",
+      "keel.toml", dir);
+  const auto mb = scene::build_mesh(sb);
+  solve::Model2D model(mb, solve::model_setup(sb, mb));
+  ASSERT_TRUE(model.has_bonds());
+  const double dt = 0.5 * model.step_limits().limit();
+  for (int i = 0; i <= 300; ++i) {
+    if (i == 300) model.request_energy();
+    model.step(dt);
+  }
+  const auto& e = model.energies();
+  EXPECT_LT(std::abs(e.residual), 1e-6 * (std::abs(e.gravity) + std::abs(e.buoyancy)));
+  EXPECT_GT(e.kinetic, 0.0); // it does move (gravity and buoyancy are not in balance)
+  for (double v : model.x()) ASSERT_TRUE(std::isfinite(v));
+  EXPECT_LT(model.max_overlap_ratio(), 0.1);
 }
 
 // ------------------------------------------------------------- 3D basins

@@ -366,7 +366,10 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     const double scale = std::abs(e.kinetic) + std::abs(e.strain) + std::abs(e.contact) +
                          std::abs(e.work_in) + std::abs(e.dissipated) + std::abs(e.bond) +
                          std::abs(e.bond_dissipated) + std::abs(e.gravity - first.gravity) +
-                         std::abs(e.buoyancy - first.buoyancy) + 1e-30;
+                         std::abs(e.buoyancy - first.buoyancy) +
+                         // Buoyancy on deformable cells is conservative to the order of the
+                         // strain only: a floor of 1e-5 of the potentials.
+                         1e-5 * (std::abs(e.gravity) + std::abs(e.buoyancy)) + 1e-30;
     if (phase > 0 && model.steps() > 10 && e.residual > 0.5 * scale + 1e-12)
       throw RunError(cat("energy grows without cause at t = ", model.energy_time(), " s (step ",
                          model.energy_step(), "): residual ", e.residual, " J/m against ", scale,
