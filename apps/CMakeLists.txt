@@ -5,6 +5,10 @@ if(TARGET rubble_meshing)
   target_link_libraries(rubble_cli PRIVATE rubble_meshing)
 endif()
 
+# The timed 2D reference problems of docs/performance.md (issue 8).
+add_executable(rubble_reference2d reference2d.cpp)
+target_link_libraries(rubble_reference2d PRIVATE rubble CLI11::CLI11)
+
 if(RUBBLE_BUILD_BENCHMARKS)
   file(GLOB RUBBLE_BENCHMARKS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
   if(RUBBLE_BENCHMARKS)

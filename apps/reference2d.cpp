@@ -1,0 +1,182 @@
+// `rubble_reference2d`: the 2D reference problems of issue 8, timed
+// (definitions in apps/reference2d.h, figures in docs/performance.md).
+//
+//   rubble_reference2d a [--cells N]   one free elastic block, ~N triangles
+//                                      (default 20,000), 2,000 steps at the
+//                                      stable step, no output
+//   rubble_reference2d b               400 blocks of 32 triangles above a
+//                                      fixed floor, 2,000 steps at 0.2 of the
+//                                      element limit, contact dominating
+//
+// Each prints the problem, the step and its limits, the wall time of the
+// stepping loop alone (model construction excluded) and element-steps per
+// second (deformable cells x steps / wall time), plus the energy balance as a
+// check that the run was physical. (a) also times the CST pass alone on the
+// final state, which is what its 50 M/s target is about.
+//
+// Exit codes: 0 success, 2 bad input, 1 a failed run or internal error.
+
+#include "reference2d.h"
+
+#include "rubble/common/error.h"
+#include "rubble/common/format.h"
+#include "rubble/common/sanitizer_support.h"
+#include "rubble/fem/cst.h"
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <numeric>
+
+using namespace rubble;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+struct Timing {
+  double wall = 0;
+  std::int64_t steps = 0;
+};
+
+// Steps the model `steps` times; energies are requested only at the first
+// and the last step, as a run with output off would (they cost a cell pass).
+Timing run_steps(solve::Model2D& model, double dt, std::int64_t steps) {
+  model.request_energy();
+  const auto t0 = Clock::now();
+  for (std::int64_t k = 0; k < steps; ++k) {
+    if (k == steps - 1) model.request_energy();
+    model.step(dt);
+  }
+  return {seconds_since(t0), steps};
+}
+
+void print_rate(const char* what, std::int64_t cells, const Timing& t) {
+  const double rate =
+      t.wall > 0 ? static_cast<double>(cells) * static_cast<double>(t.steps) / t.wall : 0;
+  std::printf("%-22s %.3f s for %lld steps (%.3f ms/step), %.2f M element-steps/s\n", what, t.wall,
+              static_cast<long long>(t.steps), 1e3 * t.wall / static_cast<double>(t.steps),
+              rate / 1e6);
+}
+
+void print_energy(const solve::Model2D& m) {
+  const auto& e = m.energies();
+  std::printf("energy at step %lld    kinetic %.6g, strain %.6g, contact %.6g, gravity %.6g J/m; "
+              "work in %.6g, dissipated %.6g J/m; residual %.3g J/m\n",
+              static_cast<long long>(m.energy_step()), e.kinetic, e.strain, e.contact, e.gravity,
+              e.work_in, e.dissipated, e.residual);
+}
+
+int problem_a(std::int64_t cells, std::int64_t steps, double eta) {
+  const auto grid = reference::block_grid(cells);
+  const auto mesh = reference::block_mesh(grid);
+  solve::Model2D model(mesh, reference::block_setup(eta));
+  reference::set_block_velocity(model);
+  const auto lim = model.step_limits();
+  const double dt = lim.limit();
+  std::printf("problem (a)            free elastic block 1 m x 0.25 m, %d x %d squares\n", grid.nx,
+              grid.ny);
+  std::printf("cells                  %d (all deformable), nodes %d\n", mesh.num_cells(),
+              model.num_nodes());
+  std::printf("passes                 %s\n", model.describe_passes().c_str());
+  std::printf("time step              %.6g s (element limit %.6g s)\n", dt, lim.element);
+  const Timing t = run_steps(model, dt, steps);
+  print_rate("whole step", mesh.num_cells(), t);
+  print_energy(model);
+  const auto& e = model.energies();
+  std::printf("energy residual        %.3g of the total energy\n",
+              e.residual / std::max(e.total(), 1e-300));
+
+  // The element pass alone on the final state, the same number of times:
+  // geometry and cell lists rebuilt here from the model's reference state.
+  const std::vector<std::int32_t> cell_nodes(mesh.cells().array().begin(),
+                                             mesh.cells().array().end());
+  const auto geometry = fem::precompute_cst(model.reference(), cell_nodes);
+  const std::vector<std::int32_t> cell_material(static_cast<std::size_t>(mesh.num_cells()), 0);
+  const auto setup = reference::block_setup(eta);
+  std::vector<double> f(model.x().size(), 0.0);
+  std::int32_t bad = -1;
+  const auto t0 = Clock::now();
+  for (std::int64_t k = 0; k < steps; ++k) {
+    std::fill(f.begin(), f.end(), 0.0);
+    bad = std::max(bad, fem::cst_internal_forces(geometry, cell_nodes, cell_material,
+                                                 setup.materials, model.x(), model.v(), f));
+  }
+  const Timing te{seconds_since(t0), steps};
+  if (bad >= 0) throw RunError(cat("cell ", bad, " inverted in the element-pass timing"));
+  print_rate("element pass alone", mesh.num_cells(), te);
+  std::printf(
+      "  (zeroing f included; the checksum %.3g keeps the loop)\n",
+      std::accumulate(f.begin(), f.end(), 0.0, [](double a, double b) { return a + std::abs(b); }));
+  return 0;
+}
+
+int problem_b(std::int64_t steps, double eta) {
+  reference::PileOptions o;
+  o.eta = eta;
+  const auto mesh = reference::pile_mesh(o);
+  solve::Model2D model(mesh, reference::pile_setup(o));
+  reference::set_pile_velocities(model, o);
+  const auto lim = model.step_limits();
+  const double dt = reference::pile_step_fraction * lim.element;
+  std::printf(
+      "problem (b)            %d x %d blocks of %g m (%d x %d squares), %g m apart, above a "
+      "fixed floor\n",
+      o.columns, o.rows, o.block, o.cells_per_side, o.cells_per_side, o.gap);
+  std::printf("cells                  %lld deformable + %lld floor, nodes %d\n",
+              static_cast<long long>(o.num_block_cells()),
+              static_cast<long long>(mesh.num_cells() - o.num_block_cells()), model.num_nodes());
+  std::printf("passes                 %s\n", model.describe_passes().c_str());
+  std::printf("time step              %.6g s = %g x element limit %.6g s (contact limit %.6g s)\n",
+              dt, reference::pile_step_fraction, lim.element, lim.contact);
+  if (dt > lim.contact) std::printf("warning                the step exceeds the contact limit\n");
+  const Timing t = run_steps(model, dt, steps);
+  print_rate("whole step", o.num_block_cells(), t);
+  std::printf("contacts at the end    %lld active pairs, max overlap / element size %.3g\n",
+              static_cast<long long>(model.active_pairs()), model.max_overlap_ratio());
+  print_energy(model);
+  const auto& e = model.energies();
+  std::printf("energy residual        %.3g of the total energy\n",
+              e.residual / std::max(std::abs(e.total()), 1e-300));
+  return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"rubble_reference2d: time the 2D reference problems (docs/performance.md)"};
+  app.require_subcommand(1);
+  std::int64_t cells = 20000, steps = 2000;
+  double eta = 0;
+  auto* a = app.add_subcommand("a", "one free elastic block 1 m x 0.25 m, no contact");
+  a->add_option("--cells", cells, "number of triangles, about (8 ny^2 with nx = 4 ny)")
+      ->check(CLI::Range(std::int64_t{8}, std::int64_t{20'000'000}));
+  auto* b = app.add_subcommand("b", "400 blocks above a fixed floor, contact dominating");
+  for (auto* sub : {a, b}) {
+    sub->add_option("--steps", steps, "steps to time")->check(CLI::PositiveNumber);
+    sub->add_option("--eta", eta, "material damping viscosity of the blocks [Pa s]")
+        ->check(CLI::NonNegativeNumber);
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e); // CLI11 2.1: 100-127 for parse errors
+    return code == 0 ? 0 : 2;
+  }
+  try {
+    return a->parsed() ? problem_a(cells, steps, eta) : problem_b(steps, eta);
+  } catch (const InputError& e) {
+    std::cerr << "rubble_reference2d: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "rubble_reference2d: " << e.what() << "\n";
+    return 1;
+  }
+}

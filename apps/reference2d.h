@@ -1,0 +1,168 @@
+#pragma once
+// The 2D reference problems of docs/performance.md (issue 8), shared by the
+// `rubble_reference2d` command (apps/reference2d.cpp), the whole-step
+// benchmarks (apps/bench/bench_step.cpp) and their tests
+// (tests/unit/test_reference2d.cpp), so that all three time the same scene.
+//
+//  (a) one free elastic block 1 m x 0.25 m of structured CST triangles (thesis
+//      Sec. 3.4), no gravity, no contact, deformed by a small initial velocity
+//      field: the element pass and the leapfrog update alone;
+//  (b) a pile of separate 0.05 m square blocks (4 x 4 squares, 32 triangles
+//      each) 1 mm apart just above a fixed floor slab, random initial
+//      velocities, gravity, potential contact with friction (Eq. 3.1-3.2,
+//      3.5): the whole FEM-DEM step with contact dominating.
+// Material: ice, E = 5 GPa, nu = 0.3, rho = 900 kg/m^3, plane strain; SI units.
+
+#include "rubble/common/random.h"
+#include "rubble/fem/material.h"
+#include "rubble/mesh/Mesh.h"
+#include "rubble/mesh/structured.h"
+#include "rubble/solve/model2d.h"
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <vector>
+
+namespace rubble::reference {
+
+inline constexpr double ice_youngs = 5e9;  // [Pa]
+inline constexpr double ice_poisson = 0.3; // [-]
+inline constexpr double ice_density = 900; // [kg/m^3]
+
+// --- (a) free elastic block -------------------------------------------------
+
+/// Grid of problem (a): nx x ny squares of two triangles, nx = 4 ny so the
+/// squares of the 1 m x 0.25 m block are square.
+struct BlockGrid {
+  int nx, ny;
+  std::int64_t num_cells() const { return 2 * static_cast<std::int64_t>(nx) * ny; }
+};
+
+/// The grid with about `cells` triangles (8 ny^2, ny rounded): 2,000 ->
+/// 16 x 64 (2,048 cells), 20,000 -> 50 x 200, 80,000 -> 100 x 400.
+inline BlockGrid block_grid(std::int64_t cells) {
+  const int ny =
+      std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(cells) / 8.0))));
+  return {4 * ny, ny};
+}
+
+inline mesh::Mesh block_mesh(const BlockGrid& g) {
+  const std::array<mesh::RectBlock, 1> blocks{mesh::RectBlock{0.0, 0.0, 1.0, 0.25, g.nx, g.ny, 0}};
+  return mesh::rectangles(blocks, {"ice"});
+}
+
+/// One deformable ice body, no contact, no gravity. eta: material damping
+/// viscosity [Pa s] (0: undamped, the energy is then conserved).
+inline solve::ModelSetup block_setup(double eta = 0.0) {
+  solve::ModelSetup s;
+  s.materials = {fem::plane_strain(ice_youngs, ice_poisson, eta, ice_density)};
+  s.kind = {solve::BodyKind::deformable};
+  s.velocity = {{0.0, 0.0}};
+  return s;
+}
+
+/// Initial velocity of problem (a) at reference point (x, y) [m/s]: a uniform
+/// stretching v_x = v0 (2x - 1) and a flexural field v_y = v0 cos(2 pi x),
+/// both with zero net momentum over the block, so that the block deforms
+/// (every cell strains from the first step) instead of drifting.
+inline std::array<double, 2> block_velocity(double x, double /*y*/, double v0) {
+  return {v0 * (2.0 * x - 1.0), v0 * std::cos(2.0 * std::numbers::pi * x)};
+}
+
+/// Sets problem (a)'s velocity field on a model of block_mesh(): Model2D sets
+/// velocities only per body, so the field goes in through a snapshot.
+inline void set_block_velocity(solve::Model2D& model, double v0 = 0.1) {
+  auto s = model.snapshot();
+  const auto X = model.reference();
+  for (std::size_t n = 0; 2 * n < X.size(); ++n) {
+    const auto v = block_velocity(X[2 * n], X[2 * n + 1], v0);
+    s.v[2 * n] = v[0];
+    s.v[2 * n + 1] = v[1];
+  }
+  model.restore(s);
+}
+
+// --- (b) rubble pile ----------------------------------------------------------
+
+struct PileOptions {
+  int columns = 20, rows = 20;  ///< blocks across and up
+  double block = 0.05;          ///< block side [m]
+  int cells_per_side = 4;       ///< squares per block side (2 triangles each)
+  double gap = 1e-3;            ///< between blocks, and between the floor and the first row [m]
+  double floor_height = 0.05;   ///< thickness of the floor slab [m]
+  double speed = 5.0;           ///< radius of the disc of initial velocities [m/s]
+  std::uint64_t seed = 1;       ///< of the initial velocities (rubble::Random)
+  double gravity = 9.81;        ///< [m/s^2]
+  double friction = 0.3;        ///< Coulomb mu [-]
+  double penalty_factor = 10.0; ///< s = penalty_factor E [Pa]
+  double eta = 0.0;             ///< material damping viscosity of the blocks [Pa s]
+  bool contact = true;          ///< false: penalty 0, no contact pass at all
+
+  std::int32_t num_blocks() const { return columns * rows; }
+  std::int64_t num_block_cells() const {
+    return 2 * static_cast<std::int64_t>(num_blocks()) * cells_per_side * cells_per_side;
+  }
+};
+
+/// Bodies 0 .. num_blocks()-1 are the blocks (row by row from the floor up,
+/// material 0 "ice"), body num_blocks() the floor slab (material 1 "floor"),
+/// whose top is y = 0. The slab reaches one block width beyond the pile on
+/// each side and is meshed with squares of the blocks' cell size, so its
+/// triangles do not enlarge the broad-phase bins.
+inline mesh::Mesh pile_mesh(const PileOptions& o) {
+  std::vector<mesh::RectBlock> blocks;
+  blocks.reserve(static_cast<std::size_t>(o.num_blocks()) + 1);
+  const double pitch = o.block + o.gap;
+  for (int j = 0; j < o.rows; ++j)
+    for (int i = 0; i < o.columns; ++i)
+      blocks.push_back({o.gap + i * pitch, o.gap + j * pitch, o.block, o.block, o.cells_per_side,
+                        o.cells_per_side, 0});
+  const double h = o.block / o.cells_per_side;
+  const double x0 = -o.block, width = o.columns * pitch + o.gap + 2 * o.block;
+  blocks.push_back({x0, -o.floor_height, width, o.floor_height,
+                    std::max(1, static_cast<int>(std::lround(width / h))),
+                    std::max(1, static_cast<int>(std::lround(o.floor_height / h))), 1});
+  return mesh::rectangles(blocks, {"ice", "floor"});
+}
+
+inline solve::ModelSetup pile_setup(const PileOptions& o) {
+  solve::ModelSetup s;
+  s.materials = {fem::plane_strain(ice_youngs, ice_poisson, o.eta, ice_density),
+                 fem::plane_strain(ice_youngs, ice_poisson, 0.0, ice_density)};
+  s.kind = {solve::BodyKind::deformable, solve::BodyKind::prescribed};
+  s.velocity = {{0.0, 0.0}, {0.0, 0.0}};
+  s.penalty = o.contact ? o.penalty_factor * ice_youngs : 0.0;
+  s.friction = o.friction;
+  s.gravity = o.gravity;
+  return s;
+}
+
+/// n velocities uniform in the disc of radius `radius` [m/s]: r = R sqrt(u1),
+/// angle 2 pi u2 (the square root makes the density uniform in area), u1
+/// and u2 drawn in turn from rubble::Random(seed).
+inline std::vector<std::array<double, 2>> disc_velocities(std::int32_t n, double radius,
+                                                          std::uint64_t seed) {
+  Random rng(seed);
+  std::vector<std::array<double, 2>> v(static_cast<std::size_t>(n));
+  for (auto& vi : v) {
+    const double r = radius * std::sqrt(rng.uniform());
+    const double a = 2.0 * std::numbers::pi * rng.uniform();
+    vi = {r * std::cos(a), r * std::sin(a)};
+  }
+  return v;
+}
+
+/// Gives every block of a model of pile_mesh(o) its random initial velocity.
+inline void set_pile_velocities(solve::Model2D& model, const PileOptions& o) {
+  const auto v = disc_velocities(o.num_blocks(), o.speed, o.seed);
+  for (std::int32_t b = 0; b < o.num_blocks(); ++b) model.set_body_velocity(b, v[b][0], v[b][1]);
+}
+
+/// Problem (b)'s time step: 0.2 of the element limit. With s = 10 E the
+/// contact limit (penalty against the smallest nodal mass) is about a
+/// quarter of the element limit, so the element limit alone would be unstable.
+inline constexpr double pile_step_fraction = 0.2;
+
+} // namespace rubble::reference

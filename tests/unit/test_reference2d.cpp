@@ -1,0 +1,157 @@
+// The 2D reference problems (apps/reference2d.h) are what docs/performance.md
+// times: these tests check that they are the problems issue 8 describes
+// (sizes, gaps, velocity distribution, time step) and that they are
+// physical (problem (a) conserves energy and momentum).
+
+#include "../../apps/reference2d.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+using namespace rubble;
+
+TEST(Reference2D, DiscVelocitiesAreUniformInTheDisc) {
+  const double R = 5.0;
+  const std::int32_t n = 20000;
+  const auto v = reference::disc_velocities(n, R, 1);
+  double sum_r2 = 0, sum_x = 0, sum_y = 0;
+  std::int32_t inner = 0;
+  for (const auto& vi : v) {
+    const double r2 = vi[0] * vi[0] + vi[1] * vi[1];
+    // r = R sqrt(u), u < 1: strictly inside, up to one rounding of the product.
+    EXPECT_LE(r2, R * R * (1 + 1e-15));
+    sum_r2 += r2;
+    sum_x += vi[0];
+    sum_y += vi[1];
+    inner += r2 < 0.25 * R * R;
+  }
+  // Uniform in area: r^2 = R^2 u, mean R^2/2, standard deviation of the mean
+  // R^2 / sqrt(12 n) = 0.051; 4 of them (0.2) still tells it from the
+  // wrong r = R u, whose mean r^2 is R^2/3 = 8.3.
+  EXPECT_NEAR(sum_r2 / n, 0.5 * R * R, 0.2);
+  // Mean of each component 0, standard deviation of the mean R / (2 sqrt n).
+  EXPECT_NEAR(sum_x / n, 0.0, 4 * R / (2 * std::sqrt(n)));
+  EXPECT_NEAR(sum_y / n, 0.0, 4 * R / (2 * std::sqrt(n)));
+  // A quarter of the points within R/2 (binomial sd sqrt(3/16 / n) = 0.003).
+  EXPECT_NEAR(static_cast<double>(inner) / n, 0.25, 4 * std::sqrt(3.0 / 16.0 / n));
+}
+
+TEST(Reference2D, PileGeometry) {
+  const reference::PileOptions o; // problem (b)
+  const auto mesh = reference::pile_mesh(o);
+  ASSERT_EQ(mesh.num_bodies(), 401);
+  EXPECT_EQ(o.num_block_cells(), 400 * 32);
+  const auto body = mesh.cell_body();
+  EXPECT_EQ(std::count_if(body.begin(), body.end(), [](auto b) { return b < 400; }), 400 * 32);
+
+  // Gaps: nodes of different blocks at least 1 mm apart along some axis,
+  // blocks exactly 1 mm above the floor; round-off of the coordinates
+  // (1e-15 m) is the only tolerance.
+  const auto nb = mesh.node_body();
+  const auto x = mesh.x();
+  std::vector<double> lo(4 * 401, std::numeric_limits<double>::infinity());
+  for (std::int32_t n = 0; n < mesh.num_nodes(); ++n)
+    for (int d = 0; d < 2; ++d) {
+      lo[4 * nb[n] + d] = std::min(lo[4 * nb[n] + d], x[3 * n + d]);
+      lo[4 * nb[n] + 2 + d] = std::min(lo[4 * nb[n] + 2 + d], -x[3 * n + d]); // -max
+    }
+  const double tol = 1e-15;
+  double min_block_y = std::numeric_limits<double>::infinity();
+  for (std::int32_t a = 0; a < 400; ++a) {
+    EXPECT_NEAR(-lo[4 * a + 2] - lo[4 * a], o.block, tol);
+    EXPECT_NEAR(-lo[4 * a + 3] - lo[4 * a + 1], o.block, tol);
+    min_block_y = std::min(min_block_y, lo[4 * a + 1]);
+    for (std::int32_t b = a + 1; b < 400; ++b) {
+      const double gx = std::max(lo[4 * b] + lo[4 * a + 2], lo[4 * a] + lo[4 * b + 2]);
+      const double gy = std::max(lo[4 * b + 1] + lo[4 * a + 3], lo[4 * a + 1] + lo[4 * b + 3]);
+      EXPECT_GE(std::max(gx, gy), o.gap - tol) << "blocks " << a << " and " << b;
+    }
+  }
+  EXPECT_NEAR(-lo[4 * 400 + 3], 0.0, tol); // floor top at y = 0
+  EXPECT_NEAR(min_block_y, o.gap, tol);
+
+  // Floor triangles no larger than the blocks' (the broad-phase bins are
+  // sized by the largest triangle): longest edge at most the block cell
+  // diagonal, up to the rounding of the floor's cell count (5 %).
+  const double h = o.block / o.cells_per_side;
+  const auto& cells = mesh.cells().array();
+  for (std::int32_t c = 0; c < mesh.num_cells(); ++c)
+    for (int e = 0; e < 3; ++e) {
+      const auto p = mesh.point(cells[3 * c + e]), q = mesh.point(cells[3 * c + (e + 1) % 3]);
+      EXPECT_LE(std::hypot(p[0] - q[0], p[1] - q[1]), 1.05 * std::sqrt(2.0) * h) << "cell " << c;
+    }
+}
+
+TEST(Reference2D, PileStepIsBelowTheContactLimit) {
+  // apps/reference2d.h: 0.2 of the element limit is stable for contact,
+  // while the element limit alone is not (s = 10 E).
+  const reference::PileOptions o;
+  const auto mesh = reference::pile_mesh(o);
+  solve::Model2D model(mesh, reference::pile_setup(o));
+  const auto lim = model.step_limits();
+  EXPECT_LT(reference::pile_step_fraction * lim.element, lim.contact);
+  EXPECT_LT(lim.contact, lim.element);
+
+  // Initial velocities: each block moves as one body with its disc draw.
+  reference::set_pile_velocities(model, o);
+  const auto v = reference::disc_velocities(o.num_blocks(), o.speed, o.seed);
+  const auto nb = mesh.node_body();
+  for (std::int32_t n = 0; n < model.num_nodes(); ++n) {
+    const auto b = nb[n];
+    const std::array<double, 2> expect = b < o.num_blocks() ? v[b] : std::array<double, 2>{0, 0};
+    ASSERT_EQ(model.v()[2 * n], expect[0]);
+    ASSERT_EQ(model.v()[2 * n + 1], expect[1]);
+  }
+}
+
+TEST(Reference2D, FreeBlockDeformsAndConservesEnergyAndMomentum) {
+  const auto grid = reference::block_grid(2000);
+  EXPECT_EQ(grid.nx, 4 * grid.ny); // square cells in the 1 x 0.25 m block
+  EXPECT_NEAR(static_cast<double>(grid.num_cells()), 2000.0, 0.05 * 2000); // ~2,000 asked
+  const auto mesh = reference::block_mesh(grid);
+  solve::Model2D model(mesh, reference::block_setup());
+  const double v0 = 0.1;
+  reference::set_block_velocity(model, v0);
+  auto momentum = [&] {
+    std::array<double, 2> p{0, 0};
+    for (std::int32_t n = 0; n < model.num_nodes(); ++n)
+      for (int d = 0; d < 2; ++d) p[d] += model.mass()[n] * model.v()[2 * n + d];
+    return p;
+  };
+  const auto p0 = momentum();
+  const double dt = model.step_limits().limit();
+  model.request_energy();
+  model.step(dt);
+  const double e0 = model.energies().total();
+  ASSERT_GT(e0, 0);
+  for (int k = 0; k < 300; ++k) model.step(dt);
+  model.request_energy();
+  model.step(dt);
+  const auto& e = model.energies();
+  // The field strains the block: after 300 steps (about 1 ms, two and a
+  // half P-wave transits along the block) part of the kinetic energy is
+  // strain energy, far above round-off.
+  EXPECT_GT(e.strain, 1e-3 * e0);
+  // Undamped elastic CST with leapfrog: the energy error is bounded and of
+  // order (omega dt)^2 of the energy in the fastest modes the smooth field
+  // hardly excites; measured 1e-4 over 2,000 steps, 1e-3 leaves room while
+  // a wrong force (not the gradient of the strain energy) would show as a
+  // drift of several per cent.
+  EXPECT_NEAR(e.total(), e0, 1e-3 * e0);
+  EXPECT_NEAR(e.residual, 0.0, 1e-3 * e0);
+  // Internal forces are self-equilibrated, so the momentum stays what the
+  // initial field gave (about zero) to round-off of the force sums:
+  // relative to the momentum scale M v0 (M = 225 kg/m).
+  const auto p1 = momentum();
+  const double scale = 225.0 * v0;
+  EXPECT_NEAR(p1[0], p0[0], 1e-12 * scale);
+  EXPECT_NEAR(p1[1], p0[1], 1e-12 * scale);
+  EXPECT_NEAR(p0[0], 0.0, 1e-12 * scale); // stretching field symmetric about x = 0.5
+  // Flexural field: cos(2 pi x) has zero mean, but the lumped masses sample
+  // it at the nodes: the sum is zero to the trapezoidal rule's accuracy on
+  // a periodic function (exact up to round-off).
+  EXPECT_NEAR(p0[1], 0.0, 1e-12 * scale);
+}
