@@ -4,9 +4,10 @@
 //   rubble_reference2d a [--cells N]   one free elastic block, ~N triangles
 //                                      (default 20,000), 2,000 steps at the
 //                                      stable step, no output
-//   rubble_reference2d b               400 blocks of 32 triangles above a
+//   rubble_reference2d b [--side N]    400 blocks of 32 triangles above a
 //                                      fixed floor, 2,000 steps at 0.2 of the
 //                                      element limit, contact dominating
+//                                      (--side 25: the 20k pile of bench_step)
 //
 // Each prints the problem, the step and its limits, the wall time of the
 // stepping loop alone (model construction excluded) and element-steps per
@@ -118,8 +119,10 @@ int problem_a(std::int64_t cells, std::int64_t steps, double eta) {
   return 0;
 }
 
-int problem_b(std::int64_t steps, double eta) {
+int problem_b(int side, std::int64_t steps, double eta, double friction) {
   reference::PileOptions o;
+  o.columns = o.rows = side;
+  o.friction = friction;
   o.eta = eta;
   const auto mesh = reference::pile_mesh(o);
   solve::Model2D model(mesh, reference::pile_setup(o));
@@ -154,11 +157,17 @@ int main(int argc, char** argv) {
   CLI::App app{"rubble_reference2d: time the 2D reference problems (docs/performance.md)"};
   app.require_subcommand(1);
   std::int64_t cells = 20000, steps = 2000;
+  int side = 20;
+  double friction = reference::PileOptions{}.friction;
   double eta = 0;
   auto* a = app.add_subcommand("a", "one free elastic block 1 m x 0.25 m, no contact");
   a->add_option("--cells", cells, "number of triangles, about (8 ny^2 with nx = 4 ny)")
       ->check(CLI::Range(std::int64_t{8}, std::int64_t{20'000'000}));
   auto* b = app.add_subcommand("b", "400 blocks above a fixed floor, contact dominating");
+  b->add_option("--side", side, "blocks per side of the pile (20: problem (b); 25: the 20k pile)")
+      ->check(CLI::Range(1, 1000));
+  b->add_option("--friction", friction, "Coulomb friction coefficient")
+      ->check(CLI::NonNegativeNumber);
   for (auto* sub : {a, b}) {
     sub->add_option("--steps", steps, "steps to time")->check(CLI::PositiveNumber);
     sub->add_option("--eta", eta, "material damping viscosity of the blocks [Pa s]")
@@ -171,7 +180,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   try {
-    return a->parsed() ? problem_a(cells, steps, eta) : problem_b(steps, eta);
+    return a->parsed() ? problem_a(cells, steps, eta) : problem_b(side, steps, eta, friction);
   } catch (const InputError& e) {
     std::cerr << "rubble_reference2d: " << e.what() << "\n";
     return 2;
