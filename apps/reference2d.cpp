@@ -29,6 +29,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <iostream>
 #include <numeric>
 
@@ -38,12 +39,17 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+// The machine is shared: wall time is what the issue asks for, the
+// process's CPU time shows how much of it other processes took.
+struct Stopwatch {
+  Clock::time_point wall0 = Clock::now();
+  std::clock_t cpu0 = std::clock();
+  double wall() const { return std::chrono::duration<double>(Clock::now() - wall0).count(); }
+  double cpu() const { return static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC; }
+};
 
 struct Timing {
-  double wall = 0;
+  double wall = 0, cpu = 0;
   std::int64_t steps = 0;
 };
 
@@ -51,20 +57,21 @@ struct Timing {
 // and the last step, as a run with output off would (they cost a cell pass).
 Timing run_steps(solve::Model2D& model, double dt, std::int64_t steps) {
   model.request_energy();
-  const auto t0 = Clock::now();
+  const Stopwatch sw;
   for (std::int64_t k = 0; k < steps; ++k) {
     if (k == steps - 1) model.request_energy();
     model.step(dt);
   }
-  return {seconds_since(t0), steps};
+  return {sw.wall(), sw.cpu(), steps};
 }
 
 void print_rate(const char* what, std::int64_t cells, const Timing& t) {
-  const double rate =
-      t.wall > 0 ? static_cast<double>(cells) * static_cast<double>(t.steps) / t.wall : 0;
-  std::printf("%-22s %.3f s for %lld steps (%.3f ms/step), %.2f M element-steps/s\n", what, t.wall,
-              static_cast<long long>(t.steps), 1e3 * t.wall / static_cast<double>(t.steps),
-              rate / 1e6);
+  const double work = static_cast<double>(cells) * static_cast<double>(t.steps);
+  std::printf("%-22s %.3f s wall for %lld steps (%.3f ms/step), %.2f M element-steps/s; "
+              "CPU %.3f s (%.2f M/s)\n",
+              what, t.wall, static_cast<long long>(t.steps),
+              1e3 * t.wall / static_cast<double>(t.steps), t.wall > 0 ? work / t.wall / 1e6 : 0.0,
+              t.cpu, t.cpu > 0 ? work / t.cpu / 1e6 : 0.0);
 }
 
 void print_energy(const solve::Model2D& m) {
@@ -104,13 +111,13 @@ int problem_a(std::int64_t cells, std::int64_t steps, double eta) {
   const auto setup = reference::block_setup(eta);
   std::vector<double> f(model.x().size(), 0.0);
   std::int32_t bad = -1;
-  const auto t0 = Clock::now();
+  const Stopwatch sw;
   for (std::int64_t k = 0; k < steps; ++k) {
     std::fill(f.begin(), f.end(), 0.0);
     bad = std::max(bad, fem::cst_internal_forces(geometry, cell_nodes, cell_material,
                                                  setup.materials, model.x(), model.v(), f));
   }
-  const Timing te{seconds_since(t0), steps};
+  const Timing te{sw.wall(), sw.cpu(), steps};
   if (bad >= 0) throw RunError(cat("cell ", bad, " inverted in the element-pass timing"));
   print_rate("element pass alone", mesh.num_cells(), te);
   std::printf(
