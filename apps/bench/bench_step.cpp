@@ -19,18 +19,63 @@
 // Each benchmark first runs warm_steps untimed steps from the initial state
 // (broad phase built, first collisions under way), then a fixed number of
 // timed steps, so a run always times the same stretch of the motion.
+// Counters: active_pairs (overlapping pairs per step, mean over the timed
+// steps), candidates (broad-phase pairs at the end, i.e. narrow-phase calls
+// per step).
 
 #include "../reference2d.h"
 
+#include "rubble/contact/broad_phase.h"
+
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <vector>
 
 namespace {
 
 using namespace rubble;
 
 constexpr int warm_steps = 100;
+
+// Candidate pairs the narrow phase is handed at the state x: Model2D keeps
+// its broad phase private, so this redoes it the way Model2D does (surface
+// triangles = cells with an edge no other cell of their body shares, as
+// every body owns its nodes; margin a quarter of the mean surface edge).
+std::size_t candidate_pairs(const mesh::Mesh& mesh, std::span<const double> x) {
+  const auto& cells = mesh.cells().array();
+  std::vector<std::array<std::int32_t, 2>> edges;
+  for (std::size_t k = 0; k < cells.size(); k += 3)
+    for (int e = 0; e < 3; ++e) {
+      const std::int32_t a = cells[k + e], b = cells[k + (e + 1) % 3];
+      edges.push_back({std::min(a, b), std::max(a, b)});
+    }
+  std::sort(edges.begin(), edges.end());
+  std::vector<std::int32_t> tri, body;
+  double edge_sum = 0;
+  std::int64_t edge_n = 0;
+  for (std::size_t k = 0; k < cells.size(); k += 3) {
+    bool surface = false;
+    for (int e = 0; e < 3; ++e) {
+      const std::int32_t a = cells[k + e], b = cells[k + (e + 1) % 3];
+      const std::array<std::int32_t, 2> key{std::min(a, b), std::max(a, b)};
+      const auto r = std::equal_range(edges.begin(), edges.end(), key);
+      if (r.second - r.first == 1) {
+        surface = true;
+        edge_sum += std::hypot(x[2 * a] - x[2 * b], x[2 * a + 1] - x[2 * b + 1]);
+        ++edge_n;
+      }
+    }
+    if (!surface) continue;
+    tri.insert(tri.end(), &cells[k], &cells[k] + 3);
+    body.push_back(mesh.cell_body()[k / 3]);
+  }
+  contact::BroadPhase2D bp;
+  bp.build(tri, x, body, 0.25 * edge_sum / static_cast<double>(edge_n));
+  return bp.pairs().size();
+}
 
 // Timed steps per size: a few seconds per benchmark on this machine at most.
 std::int64_t timed_steps(int side) {
@@ -58,6 +103,7 @@ void run(benchmark::State& state, double gap, bool contact) {
   state.counters["active_pairs"] =
       static_cast<double>(pairs) /
       static_cast<double>(std::max<std::int64_t>(1, state.iterations()));
+  if (contact) state.counters["candidates"] = static_cast<double>(candidate_pairs(mesh, model.x()));
 }
 
 void BM_StepPile(benchmark::State& state) {
