@@ -17,8 +17,8 @@
 //   ./build/rel/apps/rubble_bench --benchmark_filter=BM_Step
 //
 // Each benchmark first runs warm_steps untimed steps from the initial state
-// (broad phase built, first collisions under way), then a fixed number of
-// timed steps, so a run always times the same stretch of the motion.
+// (broad phase built, collisions under way), then timed_steps timed steps,
+// so every run and every size times the same stretch of the motion.
 // Counters: active_pairs (overlapping pairs per step, mean over the timed
 // steps), candidates (broad-phase pairs at the end, i.e. narrow-phase calls
 // per step).
@@ -38,7 +38,10 @@ namespace {
 
 using namespace rubble;
 
-constexpr int warm_steps = 100;
+// Steps 200-400 of the motion (0.10-0.20 ms): the blocks, 1 mm apart and
+// approaching at up to 10 m/s, are then colliding in every size of pile.
+constexpr int warm_steps = 200;
+constexpr int timed_steps = 200;
 
 // Candidate pairs the narrow phase is handed at the state x: Model2D keeps
 // its broad phase private, so this redoes it the way Model2D does (surface
@@ -77,11 +80,6 @@ std::size_t candidate_pairs(const mesh::Mesh& mesh, std::span<const double> x) {
   return bp.pairs().size();
 }
 
-// Timed steps per size: a few seconds per benchmark on this machine at most.
-std::int64_t timed_steps(int side) {
-  return side <= 8 ? 1000 : side <= 25 ? 200 : 50;
-}
-
 void run(benchmark::State& state, double gap, bool contact) {
   reference::PileOptions o;
   o.columns = o.rows = static_cast<int>(state.range(0));
@@ -118,12 +116,21 @@ void BM_StepNoContact(benchmark::State& state) {
 
 } // namespace
 
-// Google Benchmark fixes iterations per registration, not per argument.
-#define RUBBLE_STEP_SIZES(fn)                                                                      \
-  BENCHMARK(fn)->Arg(8)->Iterations(timed_steps(8))->Unit(benchmark::kMillisecond);                \
-  BENCHMARK(fn)->Arg(25)->Iterations(timed_steps(25))->Unit(benchmark::kMillisecond);              \
-  BENCHMARK(fn)->Arg(50)->Iterations(timed_steps(50))->Unit(benchmark::kMillisecond)
-
-RUBBLE_STEP_SIZES(BM_StepPile);
-RUBBLE_STEP_SIZES(BM_StepSpread);
-RUBBLE_STEP_SIZES(BM_StepNoContact);
+BENCHMARK(BM_StepPile)
+    ->Arg(8)
+    ->Arg(25)
+    ->Arg(50)
+    ->Iterations(timed_steps)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StepSpread)
+    ->Arg(8)
+    ->Arg(25)
+    ->Arg(50)
+    ->Iterations(timed_steps)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StepNoContact)
+    ->Arg(8)
+    ->Arg(25)
+    ->Arg(50)
+    ->Iterations(timed_steps)
+    ->Unit(benchmark::kMillisecond);
