@@ -9,8 +9,9 @@ phases of docs/performance.md:
 
   element pass      fem::cst_internal_forces
   broad phase       contact::BroadPhase2D (build and needs_rebuild)
-  narrow phase      the pair loop of compute_forces: gather, the inlined
-                    contact_tri_tri (and its out-of-line helpers), scatter
+  narrow phase      the pair loop of compute_forces: the inlined
+                    contact_tri_tri and its out-of-line helpers (kernel), and
+                    the loop's own lines (gather, scatter)
   rest of forces    the other lines of compute_forces (zeroing f, forces on
                     prescribed bodies, gravity)
   update            Model2D::step (kinetic energy, leapfrog update)
@@ -88,14 +89,14 @@ def main():
             name = sym.split("(")[0].split("::")[-1]
             phase = "broad phase (needs_rebuild)" if name == "needs_rebuild" else "broad phase (build)"
         elif "rubble::contact::" in sym:
-            phase = "narrow phase"
+            phase = "narrow phase: kernel"
         elif "compute_forces" in sym:
             outer = files[-1] if files else ""
             mline = re.search(r"model2d\.cpp:(\d+)", outer)
             if any("potential2d.h" in f for f in files) or any("rubble::contact::" in f for f in funcs):
-                phase = "narrow phase"
+                phase = "narrow phase: kernel"
             elif mline and lo <= int(mline.group(1)) < hi:
-                phase = "narrow phase"
+                phase = "narrow phase: gather, scatter"
             else:
                 phase = "rest of forces"
         elif "Model2D::step" in sym:
