@@ -12,7 +12,11 @@
 //   BM_StepPile       the pile (contact from the first steps);
 //   BM_StepSpread     the same blocks 0.05 m apart: the contact pass runs
 //                     (rebuild checks, binning) but finds no pairs;
-//   BM_StepNoContact  the same spread blocks with penalty 0: no contact pass.
+//   BM_StepNoContact  the same spread blocks with penalty 0: no contact pass;
+//   BM_StepPacked     the blocks at rest, overlapping their neighbours and
+//                     the floor by 1 um (a penalty pressure of a few MPa):
+//                     every block side in contact, as in a settled pile,
+//                     where the loose pile has only some colliding corners.
 //
 //   ./build/rel/apps/rubble_bench --benchmark_filter=BM_Step
 //
@@ -80,11 +84,12 @@ std::size_t candidate_pairs(const mesh::Mesh& mesh, std::span<const double> x) {
   return bp.pairs().size();
 }
 
-void run(benchmark::State& state, double gap, bool contact) {
+void run(benchmark::State& state, double gap, bool contact, double speed = 5.0) {
   reference::PileOptions o;
   o.columns = o.rows = static_cast<int>(state.range(0));
   o.gap = gap;
   o.contact = contact;
+  o.speed = speed;
   const auto mesh = reference::pile_mesh(o);
   solve::Model2D model(mesh, reference::pile_setup(o));
   reference::set_pile_velocities(model, o);
@@ -113,6 +118,9 @@ void BM_StepSpread(benchmark::State& state) {
 void BM_StepNoContact(benchmark::State& state) {
   run(state, 0.05, false);
 }
+void BM_StepPacked(benchmark::State& state) {
+  run(state, -1e-6, true, 0.0);
+}
 
 } // namespace
 
@@ -129,6 +137,12 @@ BENCHMARK(BM_StepSpread)
     ->Iterations(timed_steps)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StepNoContact)
+    ->Arg(8)
+    ->Arg(25)
+    ->Arg(50)
+    ->Iterations(timed_steps)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StepPacked)
     ->Arg(8)
     ->Arg(25)
     ->Arg(50)
