@@ -8,6 +8,8 @@
 //                                      fixed floor, 2,000 steps at 0.2 of the
 //                                      element limit, contact dominating
 //                                      (--side 25: the 20k pile of bench_step)
+//   common options: --steps N (default 2,000), --eta ETA (material damping
+//   of the blocks [Pa s], default 0); b also --friction MU (default 0.3).
 //
 // Each prints the problem, the step and its limits, the wall time of the
 // stepping loop alone (model construction excluded) and element-steps per
