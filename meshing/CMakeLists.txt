@@ -9,3 +9,11 @@ if(RUBBLE_MESHING_SOURCES)
   target_link_libraries(rubble_meshing PUBLIC rubble
     PRIVATE rubble_gmsh CGAL::CGAL tomlplusplus::tomlplusplus)
 endif()
+if(RUBBLE_SANITIZE AND TARGET rubble_meshing)
+  # CGAL 5.5's arrangement iterators (under Boolean_set_operations_2) downcast
+  # Arr_face* to its derived Face* with static_cast, which UBSan's vptr check
+  # reports although the object is of the derived type (CGAL issues #5241,
+  # #7484, #9140, not fixed in 5.5). Only that check is off, and only in the
+  # one file that includes CGAL; AddressSanitizer and the other checks stay.
+  set_source_files_properties(ridge_check.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
+endif()
