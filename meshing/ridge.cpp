@@ -90,6 +90,21 @@ RidgeResult finish_2d(const RidgeSpec& s, const Keel2D& keel, const KeelCheck& c
                          " m) is not a conforming bond in the mesh (", got,
                          " m of bond facets between bodies ", ba, " and ", bb, ")"));
   }
+  // And the other way: every freeze bond of the mesh is such a contact (the
+  // fuzzy fragments glued nothing that the check does not call touching).
+  std::map<std::pair<std::int32_t, std::int32_t>, double> contact_of;
+  for (const auto& c : check.contacts) {
+    auto ba = r.body_of[c.a], bb = r.body_of[c.b];
+    if (bb < ba) std::swap(ba, bb);
+    contact_of[{ba, bb}] = c.length;
+  }
+  for (const auto& [pair, len] : mesh_bond) {
+    const auto it = contact_of.find(pair);
+    if (it == contact_of.end() || std::abs(it->second - len) > 4 * s.tolerance)
+      throw RunError(cat("ridge generator: bodies ", pair.first, " and ", pair.second, " share ",
+                         len, " m of freeze-bond facets in the mesh, but touch along ",
+                         it == contact_of.end() ? 0.0 : it->second, " m in the geometry"));
+  }
   // The mesh holds the blocks placed: same area, up to the vertices the
   // fuzzy fragments may have moved by up to the tolerance.
   const double area = material_measure(m, "ice");

@@ -234,16 +234,20 @@ private:
     }
   }
 
-  // True when a pose is free: no overlap deeper than the tolerance with a
-  // block, inside the walls, below the ceiling.
+  // True when a pose is free: no overlap with a block beyond round-off,
+  // inside the walls and below the ceiling within the tolerance.
   bool free_pose(const double* a) {
     double box[4];
     geo2d::bbox(a, 4, box);
     if (box[0] < -_tol || box[2] > _s.width + _tol || box[3] > _tol) return false;
     const double q[4] = {box[0] - _tol, box[1] - _tol, box[2] + _tol, box[3] + _tol};
     _grid.query(q, _near);
+    // The moves are exact, so a pose that overlaps by more than round-off
+    // has met a contact the move did not see: refuse it rather than keep an
+    // overlap of up to the tolerance.
+    const double roundoff = 1e-9 * _diag;
     for (auto j : _near)
-      if (geo2d::overlap_depth(a, 4, block(j), 4) > _tol) return false;
+      if (geo2d::overlap_depth(a, 4, block(j), 4) > roundoff) return false;
     return true;
   }
 
@@ -311,12 +315,16 @@ private:
     for (auto j : _near) _faces.push_back(block(j));
     _shifts.clear();
     // Onto the corner, or (when that is blocked) away from it, to
-    // min_bond_length from it.
-    auto candidate = [&](const double* to, const double* from) {
-      const double dx = to[0] - from[0], dy = to[1] - from[1], d = std::hypot(dx, dy);
-      if (d <= _tol || d >= limit) return;
-      _shifts.push_back({d, dx, dy});
-      _shifts.push_back({limit - d, -dx / d * (limit - d), -dy / d * (limit - d)});
+    // min_bond_length from it; along the edge (e0, e1) the contact lies on,
+    // so the block moves neither into nor away from that edge.
+    auto candidate = [&](const double* to, const double* from, const double* e0, const double* e1) {
+      const double l = std::hypot(e1[0] - e0[0], e1[1] - e0[1]);
+      const double tx = (e1[0] - e0[0]) / l, ty = (e1[1] - e0[1]) / l;
+      const double d = (to[0] - from[0]) * tx + (to[1] - from[1]) * ty, ad = std::abs(d);
+      if (ad <= _tol || ad >= limit) return;
+      _shifts.push_back({ad, d * tx, d * ty});
+      const double away = (d > 0 ? -1 : 1) * (limit - ad);
+      _shifts.push_back({limit - ad, away * tx, away * ty});
     };
     for (std::size_t f = 0; f < _faces.size(); ++f) {
       const double* b = _faces[f];
@@ -326,14 +334,14 @@ private:
         const double* q1 = b + 2 * ((j + 1) % nb);
         for (int i = 0; i < 4; ++i)
           if (geo2d::point_segment_distance(a + 2 * i, q0, q1) <= _tol)
-            candidate(q0, a + 2 * i), candidate(q1, a + 2 * i);
+            candidate(q0, a + 2 * i, q0, q1), candidate(q1, a + 2 * i, q0, q1);
       }
       for (int j = 0; j < nb; ++j)
         for (int i = 0; i < 4; ++i) {
           const double* p0 = a + 2 * i;
           const double* p1 = a + 2 * ((i + 1) % 4);
           if (geo2d::point_segment_distance(b + 2 * j, p0, p1) <= _tol)
-            candidate(b + 2 * j, p0), candidate(b + 2 * j, p1);
+            candidate(b + 2 * j, p0, p0, p1), candidate(b + 2 * j, p1, p0, p1);
         }
     }
     std::sort(_shifts.begin(), _shifts.end());

@@ -58,8 +58,9 @@ struct MeshedGroups {
 /// Geometry.ToleranceBoolean = spec.tolerance), names the groups, meshes it
 /// and writes `out`.
 MeshedGroups mesh_keel(const Keel2D& keel, const RidgeSpec& spec, const std::filesystem::path& out);
-/// Builds the 3D basin (built-in kernel, one volume per block), meshes it
-/// with tetrahedra and writes `out`.
+/// Tet-meshes every block's box in a gmsh model of its own, assembles the
+/// basin from discrete entities (blocks turned and moved into place, the
+/// sheet with its top face) and writes `out`.
 MeshedGroups mesh_basin(const Basin3D& basin, const RidgeSpec& spec,
                         const std::filesystem::path& out);
 

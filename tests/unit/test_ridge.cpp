@@ -306,8 +306,12 @@ TEST(RidgeDeposition, KeelsForSeveralSeedsPassTheChecks) {
     const auto& m = r.mesh;
     const double tol = s.tolerance;
 
-    // Blocks do not overlap by more than the tolerance (CGAL over the final geometry).
-    EXPECT_LE(check.max_overlap, tol);
+    // Blocks do not overlap by more than the tolerance (CGAL over the final
+    // geometry). Every move of the deposition is exact and a pose that
+    // overlaps beyond round-off is refused, so the overlap is round-off:
+    // 1e-8 m, far below the 1e-4 m the issue allows.
+    EXPECT_LE(check.max_overlap, 1e-8);
+    EXPECT_LE(r.report.max_overlap, 1e-8);
     // Every block rests against something (deposition makes contacts) and
     // lies in the keel, x in [0, w], y in [-h, 0], within the tolerance.
     for (std::int32_t i = 0; i < keel.num_blocks(); ++i) {
