@@ -1,5 +1,6 @@
 #pragma once
-// gmsh for the ridge generator (internal to rubble::meshing): one session at
+// gmsh for the ridge generator (internal to rubble::meshing; no thesis
+// equation, the meshing behind thesis section 4.3): one session at
 // a time (gmsh is a process-wide singleton), no config files, one thread so
 // that meshes are the same byte for byte, and gmsh's std::string errors as
 // rubble::RunError (the geometry is ours, so a gmsh failure is not the user's

@@ -26,6 +26,7 @@
 #include <numbers>
 #include <sstream>
 #include <sys/wait.h>
+#include <unistd.h>
 
 using namespace rubble;
 using namespace rubble::meshing;
