@@ -1,5 +1,6 @@
 #pragma once
-// gmsh for the ridge generator (internal to rubble::meshing): one session at
+// gmsh for the ridge generator (internal to rubble::meshing; no thesis
+// equation, the meshing behind thesis section 4.3): one session at
 // a time (gmsh is a process-wide singleton), no config files, one thread so
 // that meshes are the same byte for byte, and gmsh's std::string errors as
 // rubble::RunError (the geometry is ours, so a gmsh failure is not the user's
@@ -58,8 +59,9 @@ struct MeshedGroups {
 /// Geometry.ToleranceBoolean = spec.tolerance), names the groups, meshes it
 /// and writes `out`.
 MeshedGroups mesh_keel(const Keel2D& keel, const RidgeSpec& spec, const std::filesystem::path& out);
-/// Builds the 3D basin (built-in kernel, one volume per block), meshes it
-/// with tetrahedra and writes `out`.
+/// Tet-meshes every block's box in a gmsh model of its own, assembles the
+/// basin from discrete entities (blocks turned and moved into place, the
+/// sheet with its top face) and writes `out`.
 MeshedGroups mesh_basin(const Basin3D& basin, const RidgeSpec& spec,
                         const std::filesystem::path& out);
 
