@@ -241,14 +241,7 @@ RidgeSpec parse_ridge(const std::string& text, const std::string& source) {
 }
 
 RidgeSpec load_ridge(const std::filesystem::path& file) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec))
-    throw InputError(cat(file.string(), ": no such ridge file"));
-  std::ifstream in(file);
-  if (!in) throw InputError(cat(file.string(), ": cannot be read"));
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_ridge(text.str(), file.string());
+  return parse_ridge(scene::read_input_file(file, "ridge"), file.string());
 }
 
 } // namespace rubble::meshing

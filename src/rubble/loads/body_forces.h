@@ -75,6 +75,22 @@ inline Submerged submerged_part(const double x[6], double yw) {
   return s;
 }
 
+/// The submerged part of cell c (3 node ids at cells[3c]) at positions x
+/// (2 per node); false, cheaply, when the cell is wholly above y_w.
+inline bool cell_submerged(std::span<const std::int32_t> cells, std::size_t c,
+                           std::span<const double> x, double yw, Submerged& s) {
+  const std::int32_t* cn = &cells[3 * c];
+  const double ymin = std::fmin(x[2 * cn[0] + 1], std::fmin(x[2 * cn[1] + 1], x[2 * cn[2] + 1]));
+  if (ymin >= yw) return false;
+  double xe[6];
+  for (int i = 0; i < 3; ++i) {
+    xe[2 * i] = x[2 * cn[i]];
+    xe[2 * i + 1] = x[2 * cn[i] + 1];
+  }
+  s = submerged_part(xe, yw);
+  return true;
+}
+
 /// Adds gravity, rho g A / 3 downward (-y) at each node, for the listed
 /// cells (3 node ids each) of densities rho [kg/m^3]; returns nothing.
 /// With lumped masses m this equals -m g per node.
@@ -90,17 +106,10 @@ inline double add_buoyancy(std::span<const std::int32_t> cells, std::span<const 
                            double rho_w, double g, double yw, std::span<double> f) {
   double energy = 0;
   const std::size_t nc = cells.size() / 3;
+  Submerged s;
   for (std::size_t c = 0; c < nc; ++c) {
+    if (!cell_submerged(cells, c, x, yw, s)) continue;
     const std::int32_t* cn = &cells[3 * c];
-    // Cells wholly above the water are skipped cheaply.
-    const double ymin = std::fmin(x[2 * cn[0] + 1], std::fmin(x[2 * cn[1] + 1], x[2 * cn[2] + 1]));
-    if (ymin >= yw) continue;
-    double xe[6];
-    for (int i = 0; i < 3; ++i) {
-      xe[2 * i] = x[2 * cn[i]];
-      xe[2 * i + 1] = x[2 * cn[i] + 1];
-    }
-    const Submerged s = submerged_part(xe, yw);
     for (int i = 0; i < 3; ++i) f[2 * cn[i] + 1] += rho_w * g * s.w[i];
     energy += rho_w * g * s.depth_moment;
   }
@@ -117,16 +126,10 @@ inline double add_drag(std::span<const std::int32_t> cells, std::span<const doub
                        double c_quad, std::span<double> f) {
   double power = 0;
   const std::size_t nc = cells.size() / 3;
+  Submerged s;
   for (std::size_t c = 0; c < nc; ++c) {
+    if (!cell_submerged(cells, c, x, yw, s)) continue;
     const std::int32_t* cn = &cells[3 * c];
-    const double ymin = std::fmin(x[2 * cn[0] + 1], std::fmin(x[2 * cn[1] + 1], x[2 * cn[2] + 1]));
-    if (ymin >= yw) continue;
-    double xe[6];
-    for (int i = 0; i < 3; ++i) {
-      xe[2 * i] = x[2 * cn[i]];
-      xe[2 * i + 1] = x[2 * cn[i] + 1];
-    }
-    const Submerged s = submerged_part(xe, yw);
     for (int i = 0; i < 3; ++i) {
       const double vx = v[2 * cn[i]], vy = v[2 * cn[i] + 1];
       const double k = rho_w * (c_lin + c_quad * std::sqrt(vx * vx + vy * vy)) * s.w[i];

@@ -280,14 +280,7 @@ Scene parse_scene(const std::string& text, const std::string& source,
 }
 
 Scene load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec))
-    throw InputError(cat(file.string(), ": no such scene file"));
-  std::ifstream in(file);
-  if (!in) throw InputError(cat(file.string(), ": cannot be read"));
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_scene(text.str(), file.string(), file.parent_path(), overrides);
+  return parse_scene(read_input_file(file, "scene"), file.string(), file.parent_path(), overrides);
 }
 
 const std::string& default_scene_text() {

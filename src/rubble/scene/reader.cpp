@@ -3,6 +3,8 @@
 #include "rubble/common/format.h"
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 
 namespace rubble::scene {
 
@@ -13,6 +15,17 @@ std::string Range::describe() const {
   if (has_lo) return cat("must be ", lo_open ? "> " : ">= ", lo);
   if (has_hi) return cat("must be ", hi_open ? "< " : "<= ", hi);
   return "any value";
+}
+
+std::string read_input_file(const std::filesystem::path& file, const char* kind) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw InputError(cat(file.string(), ": no such ", kind, " file"));
+  std::ifstream in(file);
+  if (!in) throw InputError(cat(file.string(), ": cannot be read"));
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
 }
 
 std::string location(const toml::node& node, const std::string& file) {

@@ -12,6 +12,7 @@
 #include <toml++/toml.h>
 
 #include <cstdint>
+#include <filesystem>
 #include <optional>
 #include <set>
 #include <string>
@@ -71,6 +72,10 @@ private:
   std::string _file;
   std::set<std::string> _read;
 };
+
+/// The text of an input file; rubble::InputError "FILE: no such KIND file"
+/// or "FILE: cannot be read".
+std::string read_input_file(const std::filesystem::path& file, const char* kind);
 
 /// Location "file:line:col" of a node, or the command-line override it came from.
 std::string location(const toml::node& node, const std::string& file);
