@@ -99,6 +99,9 @@ struct PileOptions {
   double penalty_factor = 10.0; ///< s = penalty_factor E [Pa]
   double eta = 0.0;             ///< material damping viscosity of the blocks [Pa s]
   bool contact = true;          ///< false: penalty 0, no contact pass at all
+  /// Also side walls and a lid (prescribed, as thick as the floor) at `gap`
+  /// from the pile, so that a negative gap keeps every block pressed.
+  bool walls = false;
 
   std::int32_t num_blocks() const { return columns * rows; }
   std::int64_t num_block_cells() const {
@@ -108,12 +111,13 @@ struct PileOptions {
 
 /// Bodies 0 .. num_blocks()-1 are the blocks (row by row from the floor up,
 /// material 0 "ice"), body num_blocks() the floor slab (material 1 "floor"),
-/// whose top is y = 0. The slab reaches one block width beyond the pile on
-/// each side and is meshed with squares of the blocks' cell size, so its
-/// triangles do not enlarge the broad-phase bins.
+/// whose top is y = 0, then with o.walls the left wall, the right wall and
+/// the lid (material 1 too). The slab reaches one block width beyond the
+/// pile on each side; every slab is meshed with squares of the blocks' cell
+/// size, so its triangles do not enlarge the broad-phase bins.
 inline mesh::Mesh pile_mesh(const PileOptions& o) {
   std::vector<mesh::RectBlock> blocks;
-  blocks.reserve(static_cast<std::size_t>(o.num_blocks()) + 1);
+  blocks.reserve(static_cast<std::size_t>(o.num_blocks()) + 4);
   const double pitch = o.block + o.gap;
   for (int j = 0; j < o.rows; ++j)
     for (int i = 0; i < o.columns; ++i)
@@ -121,9 +125,19 @@ inline mesh::Mesh pile_mesh(const PileOptions& o) {
                         o.cells_per_side, 0});
   const double h = o.block / o.cells_per_side;
   const double x0 = -o.block, width = o.columns * pitch + o.gap + 2 * o.block;
-  blocks.push_back({x0, -o.floor_height, width, o.floor_height,
-                    std::max(1, static_cast<int>(std::lround(width / h))),
-                    std::max(1, static_cast<int>(std::lround(o.floor_height / h))), 1});
+  auto slab = [&](double x, double y, double w, double t) {
+    blocks.push_back({x, y, w, t, std::max(1, static_cast<int>(std::lround(w / h))),
+                      std::max(1, static_cast<int>(std::lround(t / h))), 1});
+  };
+  slab(x0, -o.floor_height, width, o.floor_height);
+  if (o.walls) {
+    // The pile spans [gap, columns pitch] x [gap, rows pitch].
+    const double t = o.floor_height, right = o.columns * pitch + o.gap,
+                 top = o.rows * pitch + o.gap;
+    slab(-t, 0.0, t, top);
+    slab(right, 0.0, t, top);
+    slab(-t, top, right + 2 * t, t);
+  }
   return mesh::rectangles(blocks, {"ice", "floor"});
 }
 

@@ -13,9 +13,10 @@
 //   BM_StepSpread     the same blocks 0.05 m apart: the contact pass runs
 //                     (rebuild checks, binning) but finds no pairs;
 //   BM_StepNoContact  the same spread blocks with penalty 0: no contact pass;
-//   BM_StepPacked     the blocks at rest, overlapping their neighbours and
-//                     the floor by 1 um (a penalty pressure of a few MPa):
-//                     every block side in contact, as in a settled pile,
+//   BM_StepPacked     the blocks at rest in a box (floor, side walls, lid),
+//                     overlapping their neighbours and the box by 1 um (a
+//                     penalty pressure of a few MPa): every block side in
+//                     contact throughout, as in a settled, confined pile,
 //                     where the loose pile has only some colliding corners.
 //
 //   ./build/rel/apps/rubble_bench --benchmark_filter=BM_Step
@@ -84,12 +85,14 @@ std::size_t candidate_pairs(const mesh::Mesh& mesh, std::span<const double> x) {
   return bp.pairs().size();
 }
 
-void run(benchmark::State& state, double gap, bool contact, double speed = 5.0) {
+void run(benchmark::State& state, double gap, bool contact, double speed = 5.0,
+         bool walls = false) {
   reference::PileOptions o;
   o.columns = o.rows = static_cast<int>(state.range(0));
   o.gap = gap;
   o.contact = contact;
   o.speed = speed;
+  o.walls = walls;
   const auto mesh = reference::pile_mesh(o);
   solve::Model2D model(mesh, reference::pile_setup(o));
   reference::set_pile_velocities(model, o);
@@ -119,7 +122,7 @@ void BM_StepNoContact(benchmark::State& state) {
   run(state, 0.05, false);
 }
 void BM_StepPacked(benchmark::State& state) {
-  run(state, -1e-6, true, 0.0);
+  run(state, -1e-6, true, 0.0, true);
 }
 
 } // namespace

@@ -155,3 +155,38 @@ TEST(Reference2D, FreeBlockDeformsAndConservesEnergyAndMomentum) {
   // a periodic function (exact up to round-off).
   EXPECT_NEAR(p0[1], 0.0, 1e-12 * scale);
 }
+
+TEST(Reference2D, PileWallsAtTheGap) {
+  // The box of bench_step's packed pile: side walls and a lid `gap` from the
+  // pile's outermost nodes, both for a positive gap and for the -1 um
+  // overlap; round-off of the coordinates (1e-15 m) is the tolerance.
+  for (const double gap : {1e-3, -1e-6}) {
+    reference::PileOptions o;
+    o.columns = 3;
+    o.rows = 2;
+    o.gap = gap;
+    o.walls = true;
+    const auto mesh = reference::pile_mesh(o);
+    ASSERT_EQ(mesh.num_bodies(), 6 + 4);
+    const auto nb = mesh.node_body();
+    const double inf = std::numeric_limits<double>::infinity();
+    std::vector<std::array<double, 4>> box(10, {inf, inf, -inf, -inf}); // lo x, lo y, hi x, hi y
+    for (std::int32_t n = 0; n < mesh.num_nodes(); ++n) {
+      auto& b = box[nb[n]];
+      const auto p = mesh.point(n);
+      b = {std::min(b[0], p[0]), std::min(b[1], p[1]), std::max(b[2], p[0]), std::max(b[3], p[1])};
+    }
+    double pile_lo_x = inf, pile_hi_x = -inf, pile_hi_y = -inf;
+    for (int b = 0; b < 6; ++b) {
+      pile_lo_x = std::min(pile_lo_x, box[b][0]);
+      pile_hi_x = std::max(pile_hi_x, box[b][2]);
+      pile_hi_y = std::max(pile_hi_y, box[b][3]);
+    }
+    const double tol = 1e-15;
+    EXPECT_NEAR(pile_lo_x - box[7][2], gap, tol) << "left wall";
+    EXPECT_NEAR(box[8][0] - pile_hi_x, gap, tol) << "right wall";
+    EXPECT_NEAR(box[9][1] - pile_hi_y, gap, tol) << "lid";
+    EXPECT_NEAR(box[7][1], 0.0, tol); // walls stand on the floor's top
+    EXPECT_NEAR(box[8][1], 0.0, tol);
+  }
+}
