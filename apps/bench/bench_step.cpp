@@ -52,6 +52,8 @@ constexpr int timed_steps = 200;
 // its broad phase private, so this redoes it the way Model2D does (surface
 // triangles = cells with an edge no other cell of their body shares, as
 // every body owns its nodes; margin a quarter of the mean surface edge).
+// The count includes the few pairs of two prescribed bodies (floor and
+// walls), which Model2D's loop skips before the kernel.
 std::size_t candidate_pairs(const mesh::Mesh& mesh, std::span<const double> x) {
   const auto& cells = mesh.cells().array();
   std::vector<std::array<std::int32_t, 2>> edges;
@@ -72,7 +74,8 @@ std::size_t candidate_pairs(const mesh::Mesh& mesh, std::span<const double> x) {
       const auto r = std::equal_range(edges.begin(), edges.end(), key);
       if (r.second - r.first == 1) {
         surface = true;
-        edge_sum += std::hypot(x[2 * a] - x[2 * b], x[2 * a + 1] - x[2 * b + 1]);
+        const auto X = mesh.x(); // margin from the reference state, as in Model2D
+        edge_sum += std::hypot(X[3 * a] - X[3 * b], X[3 * a + 1] - X[3 * b + 1]);
         ++edge_n;
       }
     }
