@@ -14,6 +14,7 @@
 // Every key of ridge.toml, its unit, default and range: docs/meshing.md.
 // Same parameters and seed, same .msh file, byte for byte.
 
+#include "rubble/common/random.h"
 #include "rubble/mesh/Mesh.h"
 #include "rubble/mesh/quality.h"
 
@@ -45,6 +46,10 @@ struct SizeSpec {
   double max(SizeLaw law) const { return mean + (law == SizeLaw::normal ? 2 : 1) * spread; }
   double min(SizeLaw law) const { return mean - (law == SizeLaw::normal ? 2 : 1) * spread; }
 };
+
+/// One draw of a dimension from rubble's seeded engine (the normal law is
+/// truncated at 2 standard deviations by rejection).
+double draw(Random& rng, const SizeSpec& z, SizeLaw law);
 
 struct BlockSpec {
   SizeSpec length{1.0, 0.0};    ///< along the block's axis [m]

@@ -90,15 +90,6 @@ private:
   std::int64_t _current = 0;
 };
 
-double draw(Random& rng, const SizeSpec& z, SizeLaw law) {
-  if (z.spread == 0) return z.mean;
-  if (law == SizeLaw::uniform) return rng.uniform(z.mean - z.spread, z.mean + z.spread);
-  double v;
-  do v = rng.normal();
-  while (std::abs(v) > 2.0);
-  return z.mean + z.spread * v;
-}
-
 class Deposition {
 public:
   explicit Deposition(const RidgeSpec& s)

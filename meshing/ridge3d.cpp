@@ -124,15 +124,6 @@ private:
   std::int64_t _current = 0;
 };
 
-double draw(Random& rng, const SizeSpec& z, SizeLaw law) {
-  if (z.spread == 0) return z.mean;
-  if (law == SizeLaw::uniform) return rng.uniform(z.mean - z.spread, z.mean + z.spread);
-  double v;
-  do v = rng.normal();
-  while (std::abs(v) > 2.0);
-  return z.mean + z.spread * v;
-}
-
 // Half extents of the axis-aligned bounding box of a box.
 void box_extent(const double* b, double h[3]) {
   for (int k = 0; k < 3; ++k)

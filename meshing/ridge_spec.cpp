@@ -126,14 +126,17 @@ void validate(const RidgeSpec& s, const std::function<std::string(const std::str
   }
 }
 
+double draw(Random& rng, const SizeSpec& z, SizeLaw law) {
+  if (z.spread == 0) return z.mean;
+  if (law == SizeLaw::uniform) return rng.uniform(z.mean - z.spread, z.mean + z.spread);
+  double v;
+  do v = rng.normal();
+  while (std::abs(v) > 2.0);
+  return z.mean + z.spread * v;
+}
+
 RidgeSpec parse_ridge(const std::string& text, const std::string& source) {
-  toml::table root;
-  try {
-    root = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    throw InputError(cat(source, ":", e.source().begin.line, ":", e.source().begin.column, ": ",
-                         e.description()));
-  }
+  toml::table root = scene::parse_toml(text, source);
   RidgeSpec s;
   s.source = source;
   toml::table resolved;

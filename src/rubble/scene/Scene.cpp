@@ -65,13 +65,7 @@ std::filesystem::path resolve_path(const std::string& p, const std::filesystem::
 Scene parse_scene(const std::string& text, const std::string& source,
                   const std::filesystem::path& base_dir,
                   const std::vector<std::string>& overrides) {
-  toml::table root;
-  try {
-    root = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    throw InputError(cat(source, ":", e.source().begin.line, ":", e.source().begin.column, ": ",
-                         e.description()));
-  }
+  toml::table root = parse_toml(text, source);
   for (const auto& o : overrides) apply_override(root, o);
 
   Scene s;

@@ -17,6 +17,15 @@ std::string Range::describe() const {
   return "any value";
 }
 
+toml::table parse_toml(const std::string& text, const std::string& source) {
+  try {
+    return toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw InputError(cat(source, ":", e.source().begin.line, ":", e.source().begin.column, ": ",
+                         e.description()));
+  }
+}
+
 std::string read_input_file(const std::filesystem::path& file, const char* kind) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec))

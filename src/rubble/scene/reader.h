@@ -73,6 +73,9 @@ private:
   std::set<std::string> _read;
 };
 
+/// Parses TOML text; a syntax error is an InputError "source:line:col: ...".
+toml::table parse_toml(const std::string& text, const std::string& source);
+
 /// The text of an input file; rubble::InputError "FILE: no such KIND file"
 /// or "FILE: cannot be read".
 std::string read_input_file(const std::filesystem::path& file, const char* kind);

@@ -505,19 +505,24 @@ void Model2D::step(double dt) {
   }
 
   // Energies at x(n) with v(n) = v(n-1/2) + dt/2 a(n) (state functions).
+  // Only when a record asks: a pass over the nodes is a few percent of a step.
   double kinetic = 0;
-  for (auto n : _free_nodes)
-    for (int d = 0; d < 2; ++d) {
-      const double vn = _v[2 * n + d] + 0.5 * dt * _a[2 * n + d];
-      kinetic += 0.5 * _m[n] * vn * vn;
-    }
+  if (want_energy)
+    for (auto n : _free_nodes)
+      for (int d = 0; d < 2; ++d) {
+        const double vn = _v[2 * n + d] + 0.5 * dt * _a[2 * n + d];
+        kinetic += 0.5 * _m[n] * vn * vn;
+      }
 
   // Deformable nodes.
+  // vsum: a NaN anywhere in the velocities reaches it (blow-up check below).
+  double vsum = 0;
   for (auto n : _free_nodes) {
     _v[2 * n] += dt * _a[2 * n];
     _v[2 * n + 1] += dt * _a[2 * n + 1];
     _x[2 * n] += dt * _v[2 * n];
     _x[2 * n + 1] += dt * _v[2 * n + 1];
+    vsum += _v[2 * n] + _v[2 * n + 1];
   }
   // Rigid blocks: force and torque about the centre.
   for (std::size_t r = 0; r < _rigid.size(); ++r) {
@@ -536,15 +541,18 @@ void Model2D::step(double dt) {
       _dissipation_rate += _alpha * (rb.mass * (rb.vc[0] * rb.vc[0] + rb.vc[1] * rb.vc[1]) +
                                      rb.inertia * rb.omega * rb.omega);
     }
-    for (int d = 0; d < 2; ++d) {
-      const double vn = rb.vc[d] + 0.5 * dt * F[d] / rb.mass;
-      kinetic += 0.5 * rb.mass * vn * vn;
+    if (want_energy) {
+      for (int d = 0; d < 2; ++d) {
+        const double vn = rb.vc[d] + 0.5 * dt * F[d] / rb.mass;
+        kinetic += 0.5 * rb.mass * vn * vn;
+      }
+      const double wn = rb.omega + 0.5 * dt * T / rb.inertia;
+      kinetic += 0.5 * rb.inertia * wn * wn;
     }
-    const double wn = rb.omega + 0.5 * dt * T / rb.inertia;
-    kinetic += 0.5 * rb.inertia * wn * wn;
     rb.vc[0] += dt * F[0] / rb.mass;
     rb.vc[1] += dt * F[1] / rb.mass;
     rb.omega += dt * T / rb.inertia;
+    vsum += rb.vc[0] + rb.vc[1] + rb.omega;
     rb.c[0] += dt * rb.vc[0];
     rb.c[1] += dt * rb.vc[1];
     rb.theta += dt * rb.omega;
@@ -598,7 +606,7 @@ void Model2D::step(double dt) {
   _time += dt;
   if (dt > 0) ++_steps; // a zero step only evaluates forces and energies
 
-  if (!std::isfinite(kinetic) || !std::isfinite(_contact_energy)) {
+  if (!std::isfinite(vsum) || !std::isfinite(kinetic) || !std::isfinite(_contact_energy)) {
     std::int32_t bad = -1;
     for (std::int32_t n = 0; n < num_nodes() && bad < 0; ++n)
       if (!std::isfinite(_x[2 * n]) || !std::isfinite(_x[2 * n + 1]) || !std::isfinite(_v[2 * n]) ||
