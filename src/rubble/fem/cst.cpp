@@ -35,7 +35,7 @@ std::int32_t internal_forces(const CstGeometry& g, std::span<const std::int32_t>
                              std::span<const std::int32_t> cell_material,
                              std::span<const ElasticMaterial> materials, std::size_t count,
                              CellId cell_id, std::span<const double> x, std::span<const double> v,
-                             std::span<double> f) {
+                             std::span<double> f, double* power) {
   check_sizes(g, cells, cell_material);
   assert(x.size() == v.size() && x.size() == f.size());
   const double* dm_inv = g.dm_inv.data();
@@ -49,7 +49,8 @@ std::int32_t internal_forces(const CstGeometry& g, std::span<const std::int32_t>
     double xe[6], ve[6], fe[6];
     gather(x, n, xe);
     gather(v, n, ve);
-    const bool ok = cst_kernel(xe, ve, dm_inv + 4 * c, area0[c], materials[cell_material[c]], fe);
+    const bool ok =
+        cst_kernel(xe, ve, dm_inv + 4 * c, area0[c], materials[cell_material[c]], fe, power);
     if (!ok && inverted < 0) [[unlikely]]
       inverted = c;
     for (int a = 0; a < 3; ++a) {
@@ -112,7 +113,7 @@ std::int32_t cst_internal_forces(const CstGeometry& geometry, std::span<const st
                                  std::span<double> f) {
   return internal_forces(
       geometry, cells, cell_material, materials, cells.size() / 3,
-      [](std::size_t i) { return static_cast<std::int32_t>(i); }, x, v, f);
+      [](std::size_t i) { return static_cast<std::int32_t>(i); }, x, v, f, nullptr);
 }
 
 std::int32_t cst_internal_forces(const CstGeometry& geometry, std::span<const std::int32_t> cells,
@@ -122,7 +123,48 @@ std::int32_t cst_internal_forces(const CstGeometry& geometry, std::span<const st
                                  std::span<const double> v, std::span<double> f) {
   return internal_forces(
       geometry, cells, cell_material, materials, subset.size(),
-      [subset](std::size_t i) { return subset[i]; }, x, v, f);
+      [subset](std::size_t i) { return subset[i]; }, x, v, f, nullptr);
+}
+
+std::int32_t cst_internal_forces(const CstGeometry& geometry, std::span<const std::int32_t> cells,
+                                 std::span<const std::int32_t> cell_material,
+                                 std::span<const ElasticMaterial> materials,
+                                 std::span<const std::int32_t> subset, std::span<const double> x,
+                                 std::span<const double> v, std::span<double> f,
+                                 double* damping_power) {
+  double p = 0;
+  const std::int32_t bad = internal_forces(
+      geometry, cells, cell_material, materials, subset.size(),
+      [subset](std::size_t i) { return subset[i]; }, x, v, f, damping_power ? &p : nullptr);
+  if (damping_power) *damping_power = p;
+  return bad;
+}
+
+std::int32_t cst_element_forces(const CstGeometry& g, std::span<const std::int32_t> cells,
+                                std::span<const std::int32_t> cell_material,
+                                std::span<const ElasticMaterial> materials,
+                                std::span<const std::int32_t> subset, std::size_t begin,
+                                std::size_t end, std::span<const double> x,
+                                std::span<const double> v, double* fe, double* damping_power) {
+  check_sizes(g, cells, cell_material);
+  const double* dm_inv = g.dm_inv.data();
+  const double* area0 = g.area0.data();
+  const std::int32_t* cn = cells.data();
+  std::int32_t inverted = -1;
+  double p = 0;
+  double* pp = damping_power ? &p : nullptr;
+  for (std::size_t i = begin; i < end; ++i) {
+    const std::int32_t c = subset[i];
+    double xe[6], ve[6];
+    gather(x, cn + 3 * c, xe);
+    gather(v, cn + 3 * c, ve);
+    const bool ok =
+        cst_kernel(xe, ve, dm_inv + 4 * c, area0[c], materials[cell_material[c]], fe + 6 * i, pp);
+    if (!ok && inverted < 0) [[unlikely]]
+      inverted = c;
+  }
+  if (damping_power) *damping_power += p;
+  return inverted;
 }
 
 double cst_strain_energy(const CstGeometry& geometry, std::span<const std::int32_t> cells,

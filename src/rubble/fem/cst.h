@@ -145,9 +145,15 @@ inline void inverted_cell_forces(const Mat2& F, const double* dm_inv, double are
 /// (F11 + F22, F21 - F12) / r, and 1/r and 1/det Ds share one reciprocal.
 /// Forced inline: GCC 12 otherwise keeps it out of line (it is large), and
 /// the call per cell costs about a fifth of the pass.
+///
+/// power != nullptr: also adds the cell's viscous dissipation rate
+/// A sigma_v:D [W/m] to *power (the quantity of cst_cell_damping_power, from
+/// the kernel's own terms: A = det Ds / 2, D = sym(M) / det Ds, so
+/// A sigma_v:D = k |sym M|^2 with k below; nothing for an inverted cell).
 [[gnu::always_inline]] inline bool cst_kernel(const double x[6], const double v[6],
                                               const double dm_inv[4], double area0,
-                                              const ElasticMaterial& m, double f[6]) {
+                                              const ElasticMaterial& m, double f[6],
+                                              double* power = nullptr) {
   using namespace detail;
   const double d1x = x[2] - x[0], d1y = x[3] - x[1];
   const double d2x = x[4] - x[0], d2y = x[5] - x[1];
@@ -180,6 +186,10 @@ inline void inverted_cell_forces(const Mat2& F, const double* dm_inv, double are
     f1y -= sxy * d2y - syy * d2x;
     f2x -= sxy * d1x - sxx * d1y;
     f2y -= syy * d1x - sxy * d1y;
+    if (power) {
+      const double hxy = 0.5 * (mxy + myx);
+      *power += k * (mxx * mxx + myy * myy + 2.0 * hxy * hxy);
+    }
   }
   f[0] = -f1x - f2x;
   f[1] = -f1y - f2y;
@@ -283,6 +293,29 @@ std::int32_t cst_internal_forces(const CstGeometry& geometry, std::span<const st
                                  std::span<const ElasticMaterial> materials,
                                  std::span<const std::int32_t> subset, std::span<const double> x,
                                  std::span<const double> v, std::span<double> f);
+
+/// The subset pass that also returns the viscous dissipation rate of the
+/// cells [W/m] in *damping_power (the sum over the subset of
+/// cst_cell_damping_power, evaluated from the force kernel's terms: equal to
+/// round-off, one pass instead of two).
+std::int32_t cst_internal_forces(const CstGeometry& geometry, std::span<const std::int32_t> cells,
+                                 std::span<const std::int32_t> cell_material,
+                                 std::span<const ElasticMaterial> materials,
+                                 std::span<const std::int32_t> subset, std::span<const double> x,
+                                 std::span<const double> v, std::span<double> f,
+                                 double* damping_power);
+
+/// Element forces without the scatter, for threaded passes: cells subset[i]
+/// for i in [begin, end); writes the 6 nodal forces of subset[i] to
+/// fe[6 i .. 6 i + 5] (fe indexed like subset) and adds the viscous
+/// dissipation rate of the range to *damping_power when not null. Returns
+/// the first inverted cell of the range (subset order), or -1.
+std::int32_t cst_element_forces(const CstGeometry& geometry, std::span<const std::int32_t> cells,
+                                std::span<const std::int32_t> cell_material,
+                                std::span<const ElasticMaterial> materials,
+                                std::span<const std::int32_t> subset, std::size_t begin,
+                                std::size_t end, std::span<const double> x,
+                                std::span<const double> v, double* fe, double* damping_power);
 
 /// Elastic strain energy, sum of A0 W(U) [J/m].
 double cst_strain_energy(const CstGeometry& geometry, std::span<const std::int32_t> cells,

@@ -8,6 +8,7 @@
 // shape functions over it. The water is hydrostatic only: no added mass, no
 // waves. Forces per metre of thickness [N/m], energies [J/m].
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <span>
@@ -28,8 +29,10 @@ namespace detail {
 // corners in the parent, l*) to s. Shape functions are linear, so the
 // integral of N_a over a sub-triangle is its area times the mean of N_a at
 // its corners.
-inline void add_sub(Submerged& s, const double p[2], const double q[2], const double r[2],
-                    const double lp[3], const double lq[3], const double lr[3], double yw) {
+// Forced inline (GCC 12 keeps it out of line otherwise: a call per cell).
+[[gnu::always_inline]] inline void add_sub(Submerged& s, const double p[2], const double q[2],
+                                           const double r[2], const double lp[3],
+                                           const double lq[3], const double lr[3], double yw) {
   const double a = 0.5 * std::abs((q[0] - p[0]) * (r[1] - p[1]) - (r[0] - p[0]) * (q[1] - p[1]));
   s.area += a;
   for (int k = 0; k < 3; ++k) s.w[k] += a * (lp[k] + lq[k] + lr[k]) / 3.0;
@@ -80,7 +83,9 @@ inline Submerged submerged_part(const double x[6], double yw) {
 inline bool cell_submerged(std::span<const std::int32_t> cells, std::size_t c,
                            std::span<const double> x, double yw, Submerged& s) {
   const std::int32_t* cn = &cells[3 * c];
-  const double ymin = std::fmin(x[2 * cn[0] + 1], std::fmin(x[2 * cn[1] + 1], x[2 * cn[2] + 1]));
+  // std::min, not std::fmin (a library call per cell): they differ only for
+  // NaN, which the step's blow-up check stops anyway.
+  const double ymin = std::min(x[2 * cn[0] + 1], std::min(x[2 * cn[1] + 1], x[2 * cn[2] + 1]));
   if (ymin >= yw) return false;
   double xe[6];
   for (int i = 0; i < 3; ++i) {

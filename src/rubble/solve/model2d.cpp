@@ -25,6 +25,17 @@ double min_altitude(const double* a, const double* b, const double* c) {
   return l > 0 ? area2 / l : 0.0;
 }
 
+// The narrow phase's first test (contact::contact_tri_tri): the bounding
+// boxes of two triangles (x0 y0 x1 y1 x2 y2) are apart.
+inline bool boxes_apart(const double* a, const double* b) {
+  const double amin_x = std::min({a[0], a[2], a[4]}), amax_x = std::max({a[0], a[2], a[4]});
+  const double bmin_x = std::min({b[0], b[2], b[4]}), bmax_x = std::max({b[0], b[2], b[4]});
+  if (amax_x < bmin_x || bmax_x < amin_x) return true;
+  const double amin_y = std::min({a[1], a[3], a[5]}), amax_y = std::max({a[1], a[3], a[5]});
+  const double bmin_y = std::min({b[1], b[3], b[5]}), bmax_y = std::max({b[1], b[3], b[5]});
+  return amax_y < bmin_y || bmax_y < amin_y;
+}
+
 } // namespace
 
 Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup(std::move(setup)) {
@@ -429,8 +440,23 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
     for (int c = 0; c < 3; ++c)
       for (int d = 0; d < 2; ++d) {
         xa[2 * c + d] = _x[2 * na[c] + d];
-        va[2 * c + d] = _v[2 * na[c] + d];
         xb[2 * c + d] = _x[2 * nb[c] + d];
+      }
+    // Most candidates of a pile have boxes apart: the kernel's first test,
+    // done here before the velocities are gathered (the same outcome: no
+    // force, the pair's stick-slip history released).
+    if (boxes_apart(xa, xb)) {
+      if (_sticky) {
+        double* hp = hist ? hist + contact::keys_per_pair * k : nullptr;
+        double sw = 0;
+        contact::detail::release_history(hp, p.k_t, sw);
+        sums.slip += sw;
+      }
+      continue;
+    }
+    for (int c = 0; c < 3; ++c)
+      for (int d = 0; d < 2; ++d) {
+        va[2 * c + d] = _v[2 * na[c] + d];
         vb[2 * c + d] = _v[2 * nb[c] + d];
       }
     // Eq. 3.3 damping acts where a rigid block takes part; deformable
@@ -476,9 +502,12 @@ std::vector<double> Model2D::contact_force_field() const {
 
 void Model2D::compute_forces(double dt) {
   std::fill(_f.begin(), _f.end(), 0.0);
+  // Viscous dissipation rate of the cells, from the force pass itself.
+  double element_power = 0;
   if (!_deformable_cells.empty()) {
     const std::int32_t bad = fem::cst_internal_forces(
-        _geometry, _cells, _cell_material, _setup.materials, _deformable_cells, _x, _v, _f);
+        _geometry, _cells, _cell_material, _setup.materials, _deformable_cells, _x, _v, _f,
+        _has_viscosity ? &element_power : nullptr);
     if (bad >= 0) {
       const std::int32_t* cn = &_cells[3 * bad];
       throw RunError(cat("cell ", bad, " (body ", _mesh.cell_body()[bad],
@@ -541,9 +570,7 @@ void Model2D::compute_forces(double dt) {
     _boundary_force[_bc_index[i]][1] += _f[2 * n + 1];
     power_in -= _motion_scale * (_f[2 * n] * vp[0] + _f[2 * n + 1] * vp[1]);
   }
-  if (_has_viscosity)
-    dissipation +=
-        fem::cst_damping_power(_geometry, _cells, _cell_material, _setup.materials, _x, _v);
+  if (_has_viscosity) dissipation += element_power;
   _dissipation_rate = dissipation;
   _power_in = power_in;
 }
