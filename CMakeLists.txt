@@ -25,6 +25,9 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(RubbleDependencies)
+# Threads of the 2D FEM-DEM step (solve/model2d.cpp): GCC's libgomp, part of
+# Debian's gcc; without OpenMP the step runs single-threaded.
+find_package(OpenMP COMPONENTS CXX)
 
 add_subdirectory(src/rubble)
 add_subdirectory(meshing)

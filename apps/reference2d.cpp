@@ -77,6 +77,17 @@ void print_rate(const char* what, std::int64_t cells, const Timing& t) {
               t.cpu, t.cpu > 0 ? work / t.cpu / 1e6 : 0.0);
 }
 
+int g_threads = 1; // --threads
+
+// A checksum of the final state, printed in full: runs with different
+// thread counts must agree to the last digit.
+void print_checksum(const solve::Model2D& m) {
+  double sx = 0, sv = 0;
+  for (double x : m.x()) sx += std::abs(x);
+  for (double v : m.v()) sv += std::abs(v);
+  std::printf("state checksum         sum |x| %.17g m, sum |v| %.17g m/s\n", sx, sv);
+}
+
 void print_energy(const solve::Model2D& m) {
   const auto& e = m.energies();
   std::printf("energy at step %lld    kinetic %.6g, strain %.6g, contact %.6g, gravity %.6g J/m; "
@@ -89,6 +100,7 @@ int problem_a(std::int64_t cells, std::int64_t steps, double eta) {
   const auto grid = reference::block_grid(cells);
   const auto mesh = reference::block_mesh(grid);
   solve::Model2D model(mesh, reference::block_setup(eta));
+  model.set_threads(g_threads);
   reference::set_block_velocity(model);
   const auto lim = model.step_limits();
   const double dt = lim.limit();
@@ -97,10 +109,12 @@ int problem_a(std::int64_t cells, std::int64_t steps, double eta) {
   std::printf("cells                  %d (all deformable), nodes %d\n", mesh.num_cells(),
               model.num_nodes());
   std::printf("passes                 %s\n", model.describe_passes().c_str());
+  std::printf("threads                %d\n", model.threads());
   std::printf("time step              %.6g s (element limit %.6g s)\n", dt, lim.element);
   const Timing t = run_steps(model, dt, steps);
   print_rate("whole step", mesh.num_cells(), t);
   print_energy(model);
+  print_checksum(model);
   const auto& e = model.energies();
   std::printf("energy residual        %.3g of the total energy\n",
               e.residual / std::max(e.total(), 1e-300));
@@ -137,6 +151,7 @@ int problem_b(int side, std::int64_t steps, double eta, double friction, bool re
   o.eta = eta;
   const auto mesh = reference::pile_mesh(o);
   solve::Model2D model(mesh, reference::pile_setup(o));
+  model.set_threads(g_threads);
   reference::set_pile_velocities(model, o);
   const auto lim = model.step_limits();
   const double dt = reference::pile_step_fraction * lim.element;
@@ -148,6 +163,7 @@ int problem_b(int side, std::int64_t steps, double eta, double friction, bool re
               static_cast<long long>(o.num_block_cells()),
               static_cast<long long>(mesh.num_cells() - o.num_block_cells()), model.num_nodes());
   std::printf("passes                 %s\n", model.describe_passes().c_str());
+  std::printf("threads                %d\n", model.threads());
   std::printf("time step              %.6g s = %g x element limit %.6g s (contact limit %.6g s)\n",
               dt, reference::pile_step_fraction, lim.element, lim.contact);
   if (dt > lim.contact) std::printf("warning                the step exceeds the contact limit\n");
@@ -156,6 +172,7 @@ int problem_b(int side, std::int64_t steps, double eta, double friction, bool re
   std::printf("contacts at the end    %lld active pairs, max overlap / element size %.3g\n",
               static_cast<long long>(model.active_pairs()), model.max_overlap_ratio());
   print_energy(model);
+  print_checksum(model);
   const auto& e = model.energies();
   std::printf("energy residual        %.3g of the total energy\n",
               e.residual / std::max(std::abs(e.total()), 1e-300));
@@ -186,6 +203,8 @@ int main(int argc, char** argv) {
     sub->add_option("--steps", steps, "steps to time")->check(CLI::PositiveNumber);
     sub->add_option("--eta", eta, "material damping viscosity of the blocks [Pa s]")
         ->check(CLI::NonNegativeNumber);
+    sub->add_option("--threads", g_threads, "threads of the step (Model2D::set_threads)")
+        ->check(CLI::Range(1, 4096));
   }
   try {
     app.parse(argc, argv);

@@ -20,6 +20,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 
@@ -132,6 +133,13 @@ int main(int argc, char** argv) {
   std::string resume;
   run->add_option("--resume", resume,
                   "continue from a checkpoint (RUN_DIR/checkpoint.h5 or settled.h5)");
+  // Threads: --threads, else OMP_NUM_THREADS, else 1 (results do not
+  // depend on the number).
+  int threads = 0;
+  run->add_option("--threads", threads,
+                  "threads of the step (default: OMP_NUM_THREADS if set, else 1); the results "
+                  "do not depend on it")
+      ->check(CLI::PositiveNumber);
 
   auto* analyze = app.add_subcommand(
       "analyze",
@@ -216,8 +224,20 @@ int main(int argc, char** argv) {
                            ? scene::default_scene(sets)
                            : scene::parse_scene(text, scene_file, file.parent_path(), sets);
       if (!out_dir.empty()) s.output.dir = out_dir;
+      if (threads == 0) {
+        threads = 1;
+        if (const char* env = std::getenv("OMP_NUM_THREADS"); env && *env) {
+          char* end = nullptr;
+          const long n = std::strtol(env, &end, 10);
+          if (*end != '\0' || n < 1 || n > 4096)
+            throw InputError(cat("OMP_NUM_THREADS = \"", env,
+                                 "\" is not a number of threads; set it to a positive integer "
+                                 "or give --threads"));
+          threads = static_cast<int>(n);
+        }
+      }
       if (estimate) {
-        const auto e = solve::estimate_run(s);
+        const auto e = solve::estimate_run(s, threads);
         std::cout << "scene " << s.name << ": " << e.cells << " cells\n"
                   << "time step        " << fmt_g(e.dt) << " s (stable limit " << fmt_g(e.limit)
                   << " s)\n"
@@ -229,13 +249,24 @@ int main(int argc, char** argv) {
                   << " us per step over " << e.sample_steps << " steps ("
                   << fmt_g(static_cast<double>(e.cells) / e.seconds_per_step / 1e6, 3)
                   << " M element-steps/s)\n"
-                  << "estimated time   " << fmt_g(e.wall / 60, 3)
-                  << " min on one core (less if settling ends early)\n";
+                  << "memory           " << fmt_g(e.memory.total() / 1048576.0, 3) << " MiB: "
+                  << fmt_g(static_cast<double>(e.memory.cells + e.memory.nodes) /
+                               std::max<double>(1, e.memory.num_cells),
+                           3)
+                  << " B per cell (nodes included), "
+                  << fmt_g(static_cast<double>(e.memory.pairs) /
+                               std::max<double>(1, e.memory.num_pairs),
+                           3)
+                  << " B per candidate contact pair (" << e.memory.num_pairs << " pairs), mesh "
+                  << fmt_g(e.memory.mesh / 1048576.0, 3) << " MiB\n"
+                  << "estimated time   " << fmt_g(e.wall / 60, 3) << " min on " << threads
+                  << (threads == 1 ? " thread" : " threads") << " (less if settling ends early)\n";
         return exit_success;
       }
       solve::RunOptions opts;
       opts.quiet = quiet;
       opts.resume = resume;
+      opts.threads = threads;
       const auto result = solve::run_scene(s, opts, std::cout);
       std::cout << (result.stopped ? "stopped on request; resume with --resume " +
                                          (result.dir / "checkpoint.h5").string() + "\n"

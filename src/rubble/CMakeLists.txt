@@ -10,6 +10,9 @@ target_link_libraries(rubble
   PUBLIC Eigen3::Eigen PkgConfig::PETSC MPI::MPI_C MPI::MPI_CXX
   PRIVATE rubble_gmsh tomlplusplus::tomlplusplus ${HDF5_C_LIBRARIES} ${VTK_LIBRARIES})
 target_include_directories(rubble SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(rubble PUBLIC OpenMP::OpenMP_CXX)
+endif()
 
 # Embed meshing/*.geo (reconfigured when a script changes).
 file(GLOB RUBBLE_GEO_SCRIPTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/meshing/*.geo)

@@ -446,6 +446,24 @@ void BroadPhase2D::find_segment_pairs() {
   counting_sort(_seg_raw, _seg_pairs, _count, n, [](const IndexPair& p) { return p.first; });
 }
 
+namespace {
+template <typename T>
+std::size_t bytes(const std::vector<T>& v) {
+  return v.capacity() * sizeof(T);
+}
+} // namespace
+
+BroadPhase2D::Memory BroadPhase2D::memory() const {
+  Memory m;
+  m.triangles = bytes(_box) + bytes(_bin_of) + bytes(_body_in) + bytes(_bin_offsets) +
+                bytes(_entry) + bytes(_bin_ix) + bytes(_bin_iy) + bytes(_hash_key) +
+                bytes(_hash_val) + bytes(_seg) + bytes(_ref_nodes) + bytes(_ref_x) +
+                bytes(_node_mark) + bytes(_count);
+  m.pairs = bytes(_raw) + bytes(_scratch) + bytes(_candidates) + bytes(_pairs) + bytes(_excluded) +
+            bytes(_seg_raw) + bytes(_seg_pairs);
+  return m;
+}
+
 bool BroadPhase2D::needs_rebuild(std::span<const double> x) const {
   if (!_built || _segments_changed || x.size() != _x_size) return true;
   const double limit2 = 0.25 * _margin * _margin;

@@ -107,6 +107,12 @@ public:
   void set_excluded_pairs(std::span<const IndexPair> excluded);
 
   const BroadPhaseStats& stats() const { return _stats; }
+  /// Bytes held (vector capacities): arrays per triangle and bin, and
+  /// arrays per candidate pair (raw, scratch, candidates, output).
+  struct Memory {
+    std::size_t triangles = 0, pairs = 0;
+  };
+  Memory memory() const;
   double margin() const { return _margin; }
 
 private:

@@ -11,6 +11,10 @@
 #include <map>
 #include <stdexcept>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace rubble::solve {
 namespace {
 
@@ -34,6 +38,30 @@ inline bool boxes_apart(const double* a, const double* b) {
   const double amin_y = std::min({a[1], a[3], a[5]}), amax_y = std::max({a[1], a[3], a[5]});
   const double bmin_y = std::min({b[1], b[3], b[5]}), bmax_y = std::max({b[1], b[3], b[5]});
   return amax_y < bmin_y || bmax_y < amin_y;
+}
+
+int thread_id() {
+#ifdef _OPENMP
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
+}
+
+// Node -> slots 3 i + a of a list of node triples (tri[3 i + a] the a-th node
+// of entry i), each node's slots in increasing order.
+graph::AdjacencyList<std::int32_t> node_slots(std::span<const std::int32_t> tri, std::int32_t nn) {
+  std::vector<std::int32_t> count(static_cast<std::size_t>(nn) + 1, 0);
+  for (auto n : tri) ++count[n + 1];
+  for (std::size_t i = 1; i < count.size(); ++i) count[i] += count[i - 1];
+  std::vector<std::int32_t> data(count.back()), pos(count.begin(), count.end() - 1);
+  for (std::size_t k = 0; k < tri.size(); ++k) data[pos[tri[k]]++] = static_cast<std::int32_t>(k);
+  return graph::AdjacencyList<std::int32_t>(std::move(data), std::move(count));
+}
+
+// Number of blocks of b entries that hold n entries.
+std::size_t blocks(std::size_t n, std::size_t b) {
+  return (n + b - 1) / b;
 }
 
 } // namespace
@@ -277,6 +305,22 @@ void Model2D::set_motion_scale(double s) {
       _v[2 * n + d] = s * _setup.velocity[_body_material[_node_body[n]]][d];
 }
 
+void Model2D::set_threads(int n) {
+  if (n < 1) throw std::invalid_argument(cat("Model2D::set_threads: ", n, " threads"));
+  _threads = n;
+  _parallel_nodes = n > 1 && _free_nodes.size() >= _min_par_nodes;
+  _pair_out.resize(static_cast<std::size_t>(n));
+  if (n > 1 && _elem_slots.num_nodes() == 0) {
+    std::vector<std::int32_t> tri;
+    tri.reserve(3 * _deformable_cells.size());
+    for (auto c : _deformable_cells) tri.insert(tri.end(), &_cells[3 * c], &_cells[3 * c] + 3);
+    _elem_slots = node_slots(tri, num_nodes());
+    _fe.assign(2 * tri.size(), 0.0);
+    _buoy_slots = node_slots(_loaded_cells, num_nodes());
+    _wb.assign(_loaded_cells.size(), 0.0);
+  }
+}
+
 void Model2D::set_body_velocity(std::int32_t body, double vx, double vy) {
   if (body < 0 || body >= _mesh.num_bodies() || _body_kind[body] == BodyKind::prescribed)
     throw std::invalid_argument(cat("set_body_velocity: body ", body, " is not a free body"));
@@ -420,6 +464,72 @@ StepLimits Model2D::step_limits() const {
   return lim;
 }
 
+bool Model2D::eval_pair(std::size_t k, double dt, contact::ContactParams& p, double* hist,
+                        double* h, contact::PairResult& r) const {
+  const auto [i, j] = _broad.pairs()[k];
+  r.slip_work = 0;
+  if (_surface_kinematic[i] && _surface_kinematic[j]) return false;
+  double xa[6], va[6], xb[6], vb[6];
+  const std::int32_t* na = &_surface_nodes[3 * i];
+  const std::int32_t* nb = &_surface_nodes[3 * j];
+  for (int c = 0; c < 3; ++c)
+    for (int d = 0; d < 2; ++d) {
+      xa[2 * c + d] = _x[2 * na[c] + d];
+      xb[2 * c + d] = _x[2 * nb[c] + d];
+    }
+  // Most candidates of a pile have boxes apart: the kernel's first test,
+  // done here before the velocities are gathered (the same outcome: no
+  // force, the pair's stick-slip history released).
+  if (boxes_apart(xa, xb)) {
+    if (_sticky && hist)
+      contact::detail::release_history(hist + contact::keys_per_pair * k, p.k_t, r.slip_work);
+    return false;
+  }
+  for (int c = 0; c < 3; ++c)
+    for (int d = 0; d < 2; ++d) {
+      va[2 * c + d] = _v[2 * na[c] + d];
+      vb[2 * c + d] = _v[2 * nb[c] + d];
+    }
+  // Eq. 3.3 damping acts where a rigid block takes part; deformable
+  // blocks dissipate through their material damping (thesis 3.2).
+  p.damping = (_surface_rigid[i] || _surface_rigid[j]) ? _setup.contact_damping : 0.0;
+  // Regularized friction: the bound divides a body's mass among the
+  // contact points that act on it (counted at the previous step for rigid
+  // blocks).
+  p.dt_over_mass = 0.5 * dt /
+                   std::min(_surface_mass[i] / _body_points[_surface_body[i]],
+                            _surface_mass[j] / _body_points[_surface_body[j]]);
+  // Stick-slip history of the pair: updated in place when asked, else on
+  // a copy (the forces of the current state without moving it on).
+  double* hp = nullptr;
+  if (_sticky) {
+    const double* old = &_fric_ft[contact::keys_per_pair * k];
+    hp = hist ? hist + contact::keys_per_pair * k : h;
+    if (!hist) std::copy_n(old, contact::keys_per_pair, h);
+  }
+  return contact::contact_tri_tri(xa, va, xb, vb, p, r, hp);
+}
+
+void Model2D::add_pair(std::size_t k, bool touching, const contact::PairResult& r,
+                       std::span<double> f, ContactSums& sums) const {
+  sums.slip += r.slip_work;
+  if (!touching) return;
+  const auto [i, j] = _broad.pairs()[k];
+  ++sums.pairs;
+  _points_next[_surface_body[i]] += r.npoints;
+  _points_next[_surface_body[j]] += r.npoints;
+  const std::int32_t* na = &_surface_nodes[3 * i];
+  const std::int32_t* nb = &_surface_nodes[3 * j];
+  for (int c = 0; c < 3; ++c)
+    for (int d = 0; d < 2; ++d) {
+      f[2 * na[c] + d] += r.f[2 * c + d];
+      f[2 * nb[c] + d] += r.f[6 + 2 * c + d];
+    }
+  sums.energy += r.energy;
+  sums.dissipation += r.dissipation;
+  sums.spring += r.spring_energy;
+}
+
 Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, double* hist) const {
   ContactSums sums;
   contact::ContactParams p{_setup.penalty, 0.0, _setup.friction, _setup.v_reg, 0.0, true};
@@ -427,69 +537,48 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
   p.k_t = friction_stiffness();
   // The increment x(n) - x(n-1) = (last step) v(n-1/2).
   p.du_dt = _last_dt >= 0 ? _last_dt : dt;
-  contact::PairResult r;
-  double xa[6], va[6], xb[6], vb[6], h[contact::keys_per_pair];
   const auto pairs = _broad.pairs();
   if (_sticky && _fric_ft.size() != contact::keys_per_pair * pairs.size())
     throw std::logic_error("Model2D: the friction history does not follow the pair list");
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    const auto [i, j] = pairs[k];
-    if (_surface_kinematic[i] && _surface_kinematic[j]) continue;
-    const std::int32_t* na = &_surface_nodes[3 * i];
-    const std::int32_t* nb = &_surface_nodes[3 * j];
-    for (int c = 0; c < 3; ++c)
-      for (int d = 0; d < 2; ++d) {
-        xa[2 * c + d] = _x[2 * na[c] + d];
-        xb[2 * c + d] = _x[2 * nb[c] + d];
-      }
-    // Most candidates of a pile have boxes apart: the kernel's first test,
-    // done here before the velocities are gathered (the same outcome: no
-    // force, the pair's stick-slip history released).
-    if (boxes_apart(xa, xb)) {
-      if (_sticky) {
-        double* hp = hist ? hist + contact::keys_per_pair * k : nullptr;
-        double sw = 0;
-        contact::detail::release_history(hp, p.k_t, sw);
-        sums.slip += sw;
-      }
-      continue;
+  // Pairs in chunks of this many: the threads take chunks as they come, and
+  // the results are added in pair order, as the serial loop adds them.
+  constexpr std::size_t chunk = 256;
+  const std::size_t nch = blocks(pairs.size(), chunk);
+  if (_threads <= 1 || nch < _min_par_chunks) {
+    contact::PairResult r;
+    double h[contact::keys_per_pair];
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const bool touching = eval_pair(k, dt, p, hist, h, r);
+      add_pair(k, touching, r, f, sums);
     }
-    for (int c = 0; c < 3; ++c)
-      for (int d = 0; d < 2; ++d) {
-        va[2 * c + d] = _v[2 * na[c] + d];
-        vb[2 * c + d] = _v[2 * nb[c] + d];
+    return sums;
+  }
+  _chunk_at.resize(nch);
+#pragma omp parallel num_threads(_threads)
+  {
+    auto& out = _pair_out[static_cast<std::size_t>(thread_id())];
+    out.clear();
+    contact::ContactParams q = p;
+    double h[contact::keys_per_pair];
+#pragma omp for schedule(dynamic, 1)
+    for (std::size_t c = 0; c < nch; ++c) {
+      const auto begin = static_cast<std::int32_t>(out.size());
+      for (std::size_t k = c * chunk; k < std::min(pairs.size(), (c + 1) * chunk); ++k) {
+        PairEntry& e = out.emplace_back();
+        e.touching = eval_pair(k, dt, q, hist, h, e.r);
+        if (!e.touching && e.r.slip_work == 0) {
+          out.pop_back();
+          continue;
+        }
+        e.k = static_cast<std::int32_t>(k);
       }
-    // Eq. 3.3 damping acts where a rigid block takes part; deformable
-    // blocks dissipate through their material damping (thesis 3.2).
-    p.damping = (_surface_rigid[i] || _surface_rigid[j]) ? _setup.contact_damping : 0.0;
-    // Regularized friction: the bound divides a body's mass among the
-    // contact points that act on it (counted at the previous step for rigid
-    // blocks).
-    p.dt_over_mass = 0.5 * dt /
-                     std::min(_surface_mass[i] / _body_points[_surface_body[i]],
-                              _surface_mass[j] / _body_points[_surface_body[j]]);
-    // Stick-slip history of the pair: updated in place when asked, else on
-    // a copy (the forces of the current state without moving it on).
-    double* hp = nullptr;
-    if (_sticky) {
-      const double* old = &_fric_ft[contact::keys_per_pair * k];
-      hp = hist ? hist + contact::keys_per_pair * k : h;
-      if (!hist) std::copy_n(old, contact::keys_per_pair, h);
+      _chunk_at[c] = {thread_id(), begin, static_cast<std::int32_t>(out.size())};
     }
-    const bool touching = contact::contact_tri_tri(xa, va, xb, vb, p, r, hp);
-    sums.slip += r.slip_work;
-    if (!touching) continue;
-    ++sums.pairs;
-    _points_next[_surface_body[i]] += r.npoints;
-    _points_next[_surface_body[j]] += r.npoints;
-    for (int c = 0; c < 3; ++c)
-      for (int d = 0; d < 2; ++d) {
-        f[2 * na[c] + d] += r.f[2 * c + d];
-        f[2 * nb[c] + d] += r.f[6 + 2 * c + d];
-      }
-    sums.energy += r.energy;
-    sums.dissipation += r.dissipation;
-    sums.spring += r.spring_energy;
+  }
+  for (std::size_t c = 0; c < nch; ++c) {
+    const auto& out = _pair_out[static_cast<std::size_t>(_chunk_at[c][0])];
+    for (std::int32_t e = _chunk_at[c][1]; e < _chunk_at[c][2]; ++e)
+      add_pair(static_cast<std::size_t>(out[e].k), out[e].touching, out[e].r, f, sums);
   }
   return sums;
 }
@@ -500,25 +589,112 @@ std::vector<double> Model2D::contact_force_field() const {
   return f;
 }
 
-void Model2D::compute_forces(double dt) {
-  std::fill(_f.begin(), _f.end(), 0.0);
-  // Viscous dissipation rate of the cells, from the force pass itself.
-  double element_power = 0;
-  if (!_deformable_cells.empty()) {
-    const std::int32_t bad = fem::cst_internal_forces(
-        _geometry, _cells, _cell_material, _setup.materials, _deformable_cells, _x, _v, _f,
-        _has_viscosity ? &element_power : nullptr);
-    if (bad >= 0) {
-      const std::int32_t* cn = &_cells[3 * bad];
-      throw RunError(cat("cell ", bad, " (body ", _mesh.cell_body()[bad],
-                         ") inverted at t = ", _time, " s (step ", _steps, "), corners (",
-                         _x[2 * cn[0]], ", ", _x[2 * cn[0] + 1], ") (", _x[2 * cn[1]], ", ",
-                         _x[2 * cn[1] + 1], ") (", _x[2 * cn[2]], ", ", _x[2 * cn[2] + 1],
-                         "): the time step or the penalty may be too large for "
-                         "this deformation, or the material too soft"));
+void Model2D::element_pass(double* power) {
+  const std::span<const std::int32_t> cells(_deformable_cells);
+  const std::size_t nb = blocks(cells.size(), sum_block);
+  _block_sum.assign(nb, 0.0);
+  _block_bad.assign(nb, -1);
+  if (_threads <= 1 || cells.size() < _min_par_cells) {
+    std::fill(_f.begin(), _f.end(), 0.0);
+    for (std::size_t b = 0; b < nb; ++b) {
+      const std::size_t begin = b * sum_block, n = std::min(sum_block, cells.size() - begin);
+      _block_bad[b] = fem::cst_internal_forces(_geometry, _cells, _cell_material, _setup.materials,
+                                               cells.subspan(begin, n), _x, _v, _f,
+                                               power ? &_block_sum[b] : nullptr);
+    }
+  } else {
+    const auto nn = static_cast<std::int64_t>(num_nodes());
+    const std::int32_t* off = _elem_slots.offsets().data();
+    const std::int32_t* slot = _elem_slots.array().data();
+#pragma omp parallel num_threads(_threads)
+    {
+#pragma omp for schedule(static)
+      for (std::size_t b = 0; b < nb; ++b)
+        _block_bad[b] =
+            fem::cst_element_forces(_geometry, _cells, _cell_material, _setup.materials, cells,
+                                    b * sum_block, std::min(cells.size(), (b + 1) * sum_block), _x,
+                                    _v, _fe.data(), power ? &_block_sum[b] : nullptr);
+        // Each node sums its cells' loads in cell order, as the serial scatter.
+#pragma omp for schedule(static)
+      for (std::int64_t n = 0; n < nn; ++n) {
+        double fx = 0, fy = 0;
+        for (std::int32_t q = off[n]; q < off[n + 1]; ++q) {
+          fx += _fe[2 * static_cast<std::size_t>(slot[q])];
+          fy += _fe[2 * static_cast<std::size_t>(slot[q]) + 1];
+        }
+        _f[2 * n] = fx;
+        _f[2 * n + 1] = fy;
+      }
     }
   }
+  if (power) {
+    double sum = 0;
+    for (double p : _block_sum) sum += p;
+    *power = sum;
+  }
+  std::int32_t bad = -1;
+  for (std::size_t b = 0; b < nb && bad < 0; ++b) bad = _block_bad[b];
+  if (bad >= 0) {
+    const std::int32_t* cn = &_cells[3 * bad];
+    throw RunError(cat("cell ", bad, " (body ", _mesh.cell_body()[bad], ") inverted at t = ", _time,
+                       " s (step ", _steps, "), corners (", _x[2 * cn[0]], ", ", _x[2 * cn[0] + 1],
+                       ") (", _x[2 * cn[1]], ", ", _x[2 * cn[1] + 1], ") (", _x[2 * cn[2]], ", ",
+                       _x[2 * cn[2] + 1],
+                       "): the time step or the penalty may be too large for "
+                       "this deformation, or the material too soft"));
+  }
+}
+
+double Model2D::buoyancy_pass(double g) {
+  const double rho_w = _setup.water_density, yw = _setup.water_level;
+  const std::span<const std::int32_t> tri(_loaded_cells);
+  const std::size_t nc = tri.size() / 3, nb = blocks(nc, sum_block);
+  _block_sum.assign(nb, 0.0);
+  if (_threads <= 1 || nc < _min_par_cells) {
+    for (std::size_t b = 0; b < nb; ++b) {
+      const std::size_t begin = b * sum_block, n = std::min(sum_block, nc - begin);
+      _block_sum[b] = loads::add_buoyancy(tri.subspan(3 * begin, 3 * n), _x, rho_w, g, yw, _f);
+    }
+  } else {
+    const auto nn = static_cast<std::int64_t>(num_nodes());
+    const std::int32_t* off = _buoy_slots.offsets().data();
+    const std::int32_t* slot = _buoy_slots.array().data();
+#pragma omp parallel num_threads(_threads)
+    {
+#pragma omp for schedule(static)
+      for (std::size_t b = 0; b < nb; ++b) {
+        double energy = 0;
+        loads::Submerged s;
+        for (std::size_t c = b * sum_block; c < std::min(nc, (b + 1) * sum_block); ++c) {
+          if (!loads::cell_submerged(tri, c, _x, yw, s)) {
+            _wb[3 * c] = _wb[3 * c + 1] = _wb[3 * c + 2] = 0.0;
+            continue;
+          }
+          for (int i = 0; i < 3; ++i) _wb[3 * c + i] = rho_w * g * s.w[i];
+          energy += rho_w * g * s.depth_moment;
+        }
+        _block_sum[b] = energy;
+      }
+      // As loads::add_buoyancy: each node adds its cells' loads in cell order.
+#pragma omp for schedule(static)
+      for (std::int64_t n = 0; n < nn; ++n)
+        for (std::int32_t q = off[n]; q < off[n + 1]; ++q) _f[2 * n + 1] += _wb[slot[q]];
+    }
+  }
+  double energy = 0;
+  for (double e : _block_sum) energy += e;
+  return energy;
+}
+
+void Model2D::compute_forces(double dt) {
+  // Viscous dissipation rate of the cells, from the force pass itself.
+  double element_power = 0;
+  if (_deformable_cells.empty())
+    std::fill(_f.begin(), _f.end(), 0.0);
+  else
+    element_pass(_has_viscosity ? &element_power : nullptr);
   double dissipation = 0;
+
   _contact_energy = 0;
   _slip_work = 0;
   _active_pairs = 0;
@@ -547,21 +723,34 @@ void Model2D::compute_forces(double dt) {
     power_in -= _f[2 * n] * _v[2 * n] + _f[2 * n + 1] * _v[2 * n + 1];
   }
   const double g = _setup.gravity * _load_scale;
-  if (g != 0)
-    for (auto n : _loaded_nodes) _f[2 * n + 1] -= _m[n] * g;
+  if (g != 0) {
+    const std::int32_t* ln = _loaded_nodes.data();
+    const auto nl = static_cast<std::int64_t>(_loaded_nodes.size());
+#pragma omp parallel for schedule(static) num_threads(_threads) if (_parallel_nodes)
+    for (std::int64_t i = 0; i < nl; ++i) _f[2 * ln[i] + 1] -= _m[ln[i]] * g;
+  }
   _buoyancy_energy = 0;
-  if (_setup.water && g != 0)
-    _buoyancy_energy =
-        loads::add_buoyancy(_loaded_cells, _x, _setup.water_density, g, _setup.water_level, _f);
+  if (_setup.water && g != 0) _buoyancy_energy = buoyancy_pass(g);
   if (_setup.water && (_setup.drag_linear > 0 || _setup.drag_quadratic > 0))
     dissipation += loads::add_drag(_loaded_cells, _x, _v, _setup.water_density, _setup.water_level,
                                    _setup.drag_linear, _setup.drag_quadratic, _f);
-  if (_alpha > 0)
-    for (auto n : _free_nodes) {
-      _f[2 * n] -= _alpha * _m[n] * _v[2 * n];
-      _f[2 * n + 1] -= _alpha * _m[n] * _v[2 * n + 1];
-      dissipation += _alpha * _m[n] * (_v[2 * n] * _v[2 * n] + _v[2 * n + 1] * _v[2 * n + 1]);
+  if (_alpha > 0) {
+    // The dissipation summed in blocks, then over the blocks in order.
+    const std::size_t nf = _free_nodes.size(), nb = blocks(nf, sum_block);
+    _block_sum.assign(nb, 0.0);
+#pragma omp parallel for schedule(static) num_threads(_threads) if (_parallel_nodes)
+    for (std::size_t b = 0; b < nb; ++b) {
+      double d = 0;
+      for (std::size_t i = b * sum_block; i < std::min(nf, (b + 1) * sum_block); ++i) {
+        const std::int32_t n = _free_nodes[i];
+        _f[2 * n] -= _alpha * _m[n] * _v[2 * n];
+        _f[2 * n + 1] -= _alpha * _m[n] * _v[2 * n + 1];
+        d += _alpha * _m[n] * (_v[2 * n] * _v[2 * n] + _v[2 * n + 1] * _v[2 * n + 1]);
+      }
+      _block_sum[b] = d;
     }
+    for (double d : _block_sum) dissipation += d;
+  }
   for (auto& bf : _boundary_force) bf = {0.0, 0.0};
   for (std::size_t i = 0; i < _bc_nodes.size(); ++i) {
     const std::int32_t n = _bc_nodes[i];
@@ -599,7 +788,11 @@ void Model2D::step(double dt) {
 
   // Accelerations of the deformable nodes; tied nodes (intact freeze
   // bonds) move as one, and the force that holds them decides failure.
-  for (auto n : _free_nodes) {
+  const std::int32_t* fn = _free_nodes.data();
+  const auto nf = static_cast<std::int64_t>(_free_nodes.size());
+#pragma omp parallel for schedule(static) num_threads(_threads) if (_parallel_nodes)
+  for (std::int64_t i = 0; i < nf; ++i) {
+    const std::int32_t n = fn[i];
     _a[2 * n] = _f[2 * n] * _inv_m[n];
     _a[2 * n + 1] = _f[2 * n + 1] * _inv_m[n];
   }
@@ -627,8 +820,12 @@ void Model2D::step(double dt) {
 
   // Deformable nodes.
   // vsum: a NaN anywhere in the velocities reaches it (blow-up check below).
+  // (Its order across threads does not matter: only whether it is finite
+  // is used.)
   double vsum = 0;
-  for (auto n : _free_nodes) {
+#pragma omp parallel for schedule(static) num_threads(_threads) if (_parallel_nodes) reduction(+ : vsum)
+  for (std::int64_t i = 0; i < nf; ++i) {
+    const std::int32_t n = fn[i];
     _v[2 * n] += dt * _a[2 * n];
     _v[2 * n + 1] += dt * _a[2 * n + 1];
     _x[2 * n] += dt * _v[2 * n];
@@ -856,6 +1053,50 @@ std::vector<double> Model2D::cell_stress() const {
     if (_body_kind[_mesh.cell_body()[c]] != BodyKind::deformable)
       for (int k = 0; k < fem::cst_stress_size; ++k) stress[fem::cst_stress_size * c + k] = 0.0;
   return stress;
+}
+
+namespace {
+template <typename T>
+std::size_t bytes(const std::vector<T>& v) {
+  return v.capacity() * sizeof(T);
+}
+template <typename T>
+std::size_t bytes(const graph::AdjacencyList<T>& a) {
+  return a.array().size() * sizeof(T) + a.offsets().size() * sizeof(std::int32_t);
+}
+} // namespace
+
+Model2D::Memory Model2D::memory() const {
+  Memory m;
+  m.num_nodes = num_nodes();
+  m.num_cells = _mesh.num_cells();
+  m.num_pairs = static_cast<std::int64_t>(_broad.pairs().size());
+  m.nodes = bytes(_X) + bytes(_x) + bytes(_v) + bytes(_f) + bytes(_m) + bytes(_inv_m) + bytes(_a) +
+            bytes(_node_body) + bytes(_free_nodes) + bytes(_kinematic_nodes) +
+            bytes(_loaded_nodes) + bytes(_rigid_nodes) + bytes(_rigid_offset) + bytes(_bc_nodes) +
+            bytes(_bc_index) + bytes(_node_surface);
+  const auto bp = _broad.memory();
+  m.cells = bytes(_cells) + bytes(_cell_material) + bytes(_geometry.dm_inv) +
+            bytes(_geometry.area0) + bytes(_deformable_cells) + bytes(_loaded_cells) +
+            bytes(_cell_h) + bytes(_surface) + bytes(_surface_nodes) + bytes(_surface_body) +
+            bytes(_surface_kinematic) + bytes(_surface_rigid) + bytes(_surface_mass) +
+            bytes(_elem_slots) + bytes(_buoy_slots) + bytes(_fe) + bytes(_wb) + bytes(_block_sum) +
+            bytes(_block_bad) + bytes(_rigid) + bp.triangles;
+  // Bonds: per bond point (counted with the cells they sit on).
+  m.cells += bytes(_points.node_a) + bytes(_points.node_b) + bytes(_points.length) +
+             bytes(_points.normal) + bytes(_points.interface_id) + bytes(_points.group) +
+             bytes(_points.local) + bytes(_points.group_nodes) + bytes(_points.group_points) +
+             bytes(_points.node_group) + bytes(_points.facet_points) + bytes(_hold) +
+             bytes(_bond_history.state) + bytes(_bond_history.f0) + bytes(_bond_history.force0) +
+             bytes(_bond_history.delta_f) + bytes(_bond_history.delta_0) +
+             bytes(_bond_history.delta_m) + bytes(_bond_history.mix) +
+             bytes(_bond_history.dissipated);
+  m.pairs = bp.pairs + bytes(_fric_pairs) + bytes(_fric_pairs_next) + bytes(_fric_ft) +
+            bytes(_fric_ft_next) + bytes(_chunk_at);
+  for (const auto& o : _pair_out) m.pairs += bytes(o);
+  m.mesh = _mesh.x().size() * sizeof(double) + bytes(_mesh.cells()) +
+           _mesh.cell_body().size() * sizeof(std::int32_t);
+  return m;
 }
 
 std::string Model2D::describe_passes() const {

@@ -129,6 +129,23 @@ public:
   const bonds::BondHistory& bond_history() const { return _bond_history; }
   const bonds::PointStrengths& bond_strengths() const { return _strengths; }
 
+  /// Threads (OpenMP) for the element, contact and buoyancy passes and the
+  /// node update; n >= 1 (more than the build's OpenMP allows runs that
+  /// many). Results do not depend on n: the passes write per-cell and
+  /// per-pair results, which are gathered and summed in a fixed order
+  /// (docs/performance.md, "Threads").
+  void set_threads(int n);
+  int threads() const { return _threads; }
+  /// The smallest pass that runs threaded: cells (element and buoyancy
+  /// passes), free nodes (node loops), chunks of 256 candidate pairs
+  /// (contact); smaller passes run on one thread. Defaults in model2d.cpp;
+  /// tests set 0 to thread every pass. Call before set_threads.
+  void set_parallel_thresholds(std::size_t cells, std::size_t nodes, std::size_t chunks) {
+    _min_par_cells = cells;
+    _min_par_nodes = nodes;
+    _min_par_chunks = chunks;
+  }
+
   /// Scale on gravity and buoyancy in [0, 1] (ramped in while settling).
   void set_load_scale(double s) { _load_scale = s; }
   /// Scale on every prescribed velocity (boundaries and prescribed bodies):
@@ -196,6 +213,20 @@ public:
   /// Contact keys with a non-zero stick-slip force (diagnostics, tests).
   std::int64_t stuck_keys() const;
 
+  /// Memory held by the model's arrays (vector capacities) [bytes]: per
+  /// node, per cell (element, surface, buoyancy and threading arrays, the
+  /// bond arrays and the broad phase's per-triangle bins), and per
+  /// candidate contact pair (the broad phase's pair lists, the friction
+  /// history and its merge scratch, the threaded pass's results); the mesh
+  /// the model was built from is counted apart. The pair arrays' size
+  /// follows the current number of candidates (they grow with it).
+  struct Memory {
+    std::size_t nodes = 0, cells = 0, pairs = 0, mesh = 0;
+    std::int64_t num_nodes = 0, num_cells = 0, num_pairs = 0;
+    std::size_t total() const { return nodes + cells + pairs + mesh; }
+  };
+  Memory memory() const;
+
   /// Everything needed to continue bit for bit (checkpoint).
   struct Snapshot {
     double time;
@@ -228,6 +259,16 @@ private:
   /// hist: the stick-slip history to update (nullptr: read it, keep it).
   ContactSums contact_pass(double dt, std::span<double> f, double* hist) const;
   void rebuild_contacts();
+  /// Evaluates candidate pair k of the broad phase's list into r (params:
+  /// this thread's copy; h: scratch keys for hist == nullptr); true when the
+  /// pair touches. r.slip_work is set in every case.
+  bool eval_pair(std::size_t k, double dt, contact::ContactParams& params, double* hist, double* h,
+                 contact::PairResult& r) const;
+  /// Adds a pair's result to f and the sums, in the serial pass's order.
+  void add_pair(std::size_t k, bool touching, const contact::PairResult& r, std::span<double> f,
+                ContactSums& sums) const;
+  void element_pass(double* power);
+  double buoyancy_pass(double g);
   /// Carries the stick-slip history over to the broad phase's new pair list.
   void remap_friction_history();
 
@@ -302,6 +343,32 @@ private:
   std::vector<double> _a, _hold;
   graph::AdjacencyList<std::int32_t> _node_surface; // node -> surface triangles
   void update_contact_exclusions();
+
+  // Threads. Sums over cells and nodes are taken in blocks of sum_block
+  // entries, then over the blocks in order, whatever the thread count.
+  static constexpr std::size_t sum_block = 512;
+  int _threads = 1;
+  bool _parallel_nodes = false; // node loops threaded (enough nodes)
+  // Below these sizes a pass runs on one thread (the same results): the
+  // start of a parallel region costs about as much as a few thousand cells'
+  // element work, or some ten thousand nodes' update.
+  std::size_t _min_par_cells = 4096, _min_par_nodes = 16384, _min_par_chunks = 4;
+  std::vector<double> _block_sum;
+  std::vector<std::int32_t> _block_bad;
+  // Threaded element and buoyancy passes: per-cell nodal loads (fe: 6 per
+  // deformable cell; wb: 3 per loaded cell, y only), gathered per node in
+  // cell order through node -> slot (3 i + corner) lists.
+  graph::AdjacencyList<std::int32_t> _elem_slots, _buoy_slots;
+  std::vector<double> _fe, _wb;
+  // Threaded contact pass: per chunk of pairs the evaluated pairs' results,
+  // merged in pair order.
+  struct PairEntry {
+    std::int32_t k;
+    bool touching;
+    contact::PairResult r;
+  };
+  mutable std::vector<std::vector<PairEntry>> _pair_out;      // per thread
+  mutable std::vector<std::array<std::int32_t, 3>> _chunk_at; // per chunk: thread, begin, end
 
   Energies _energy;
   double _energy0 = 0;

@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <ctime>
 #include <fstream>
 #include <limits>
 #include <ostream>
@@ -300,10 +301,11 @@ void check_initial_overlap(const scene::Scene& s, const mesh::Mesh& mesh, const 
 
 } // namespace
 
-RunEstimate estimate_run(const scene::Scene& s) {
+RunEstimate estimate_run(const scene::Scene& s, int threads) {
   using clock = std::chrono::steady_clock;
   const auto mesh = scene::build_mesh(s);
   Model2D model(mesh, model_setup(s, mesh));
+  model.set_threads(threads);
   check_initial_overlap(s, mesh, model);
   RunEstimate e;
   const StepLimits lim = model.step_limits();
@@ -331,6 +333,7 @@ RunEstimate estimate_run(const scene::Scene& s) {
     wall = std::chrono::duration<double>(clock::now() - t0).count();
   }
   e.seconds_per_step = wall / static_cast<double>(e.sample_steps);
+  e.memory = model.memory();
   e.wall = e.seconds_per_step * static_cast<double>(e.steps);
   return e;
 }
@@ -338,6 +341,7 @@ RunEstimate estimate_run(const scene::Scene& s) {
 RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostream& log) {
   using clock = std::chrono::steady_clock;
   const auto wall0 = clock::now();
+  const std::clock_t cpu0 = std::clock();
   RunResult result;
   result.dir = s.output.dir;
   io::ensure_directory(result.dir);
@@ -348,6 +352,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   if (s.ridge && !options.quiet)
     log << "keel generated (" << s.ridge->source << "):\n" << keel.report;
   Model2D model(mesh, model_setup(s, mesh));
+  model.set_threads(options.threads);
   if (!resume) check_initial_overlap(s, mesh, model);
   const IndentorProbe probe = make_probe(s, mesh, model);
 
@@ -374,6 +379,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     log << "scene " << s.name << ": " << mesh.num_bodies() << " bodies, " << mesh.num_cells()
         << " cells, " << mesh.bonds().size() << " bond facets\n"
         << "passes: " << model.describe_passes() << "\n"
+        << "threads: " << model.threads() << "\n"
         << "time step " << fmt_g(dt) << " s (limit " << fmt_g(limit) << " s: element "
         << fmt_g(lim.element) << ", contact " << fmt_g(lim.contact) << "), about " << estimate
         << " steps\n";
@@ -749,6 +755,10 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       {"t_end [s]", model.time()},
       {"t_test_start [s]", t_offset},
       {"wall_time [s]", wall},
+      // Processor time of all threads: on a shared machine the figure to
+      // compare with one thread's wall time.
+      {"cpu_time [s]", static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC},
+      {"threads", model.threads()},
       {"element_steps_per_second",
        wall > 0 ? static_cast<double>(steps_done) * mesh.num_cells() / wall : 0.0},
       {"E_residual [J/m]", e.residual},

@@ -16,6 +16,8 @@ struct RunOptions {
   /// scene) to continue from; the run directory's histories are kept up to
   /// its time and appended to.
   std::filesystem::path resume;
+  /// Threads of the step (Model2D::set_threads); results do not depend on it.
+  int threads = 1;
 };
 
 struct RunResult {
@@ -42,12 +44,13 @@ struct RunEstimate {
   double seconds_per_step = 0;   ///< measured on a short sample of steps [s]
   std::int64_t sample_steps = 0; ///< the sample's length
   double wall = 0;               ///< estimated run time [s] (settling may end earlier)
+  Model2D::Memory memory;        ///< the model's arrays after the sample
 };
 
 /// Builds the scene's model, computes its step, and times a short sample
 /// of steps from the initial state (nothing is written). Throws like
 /// run_scene for bad input.
-RunEstimate estimate_run(const scene::Scene& scene);
+RunEstimate estimate_run(const scene::Scene& scene, int threads = 1);
 
 /// Runs the scene and writes its outputs into scene.output.dir. Throws
 /// rubble::InputError for bad input, rubble::RunError when the run fails;
