@@ -558,3 +558,60 @@ TEST(Stability, ForcedUnstableRunStopsNamingTimeAndStepAndLeavesReadableFiles) {
   EXPECT_TRUE(std::filesystem::exists(dir / "cli" / "failed.h5"));
   std::filesystem::remove_all(dir);
 }
+
+TEST(Stability, NodeLeavingTheDomainStopsTheRunNamingNodeTimeAndStep) {
+  // scenes/floating.toml without water: the block falls freely from its
+  // bottom at y0 = -900/1010 - 0.05 m. With domain.min y = -1.2 m its bottom
+  // nodes leave after a drop d = 1.2 + y0, at t = sqrt(2 d / (g / f)) for
+  // mass scale f (weight on f times the inertia). The domain is checked
+  // every 16 steps and at each record: the stop comes within 16 steps plus
+  // one record interval (1e-3 s) of that time.
+  for (double f : {1.0, 4.0}) {
+    const auto dir = temp_dir("domain");
+    const auto s = scene::load_scene(
+        scenes_dir / "floating.toml",
+        {cat("output.dir=\"", (dir / "run").string(), "\""), "environment.water=false",
+         "domain.min=[-1.0, -1.2]", "domain.max=[3.0, 1.0]", "time.duration=1.0",
+         "output.vtk=false", "output.history_interval=1e-3", cat("time.mass_scale=", f)});
+    solve::RunOptions options;
+    options.quiet = true;
+    std::ostringstream log;
+    const double y0 = -900.0 / 1010.0 - 0.05;
+    const double t_out = std::sqrt(2 * (1.2 + y0) / (g / f));
+    try {
+      solve::run_scene(s, options, log);
+      ADD_FAILURE() << "the falling block did not stop the run";
+    } catch (const RunError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("left the domain"), std::string::npos) << m;
+      EXPECT_NE(m.find("material ice"), std::string::npos) << m;
+      const auto at = m.find("at t = ");
+      ASSERT_NE(at, std::string::npos) << m;
+      const double t = std::stod(m.substr(at + 7));
+      const auto j = io::read_json(dir / "run" / "summary.json");
+      EXPECT_EQ(*j.find("status")->string(), "failed");
+      EXPECT_GE(t, t_out) << f;
+      EXPECT_LE(t, t_out + 2e-3) << f;
+    }
+    EXPECT_GT(io::read_checkpoint(dir / "run" / "failed.h5").reals.at("x").size(), 0u);
+    EXPECT_GT(io::read_history_h5(dir / "run" / "history.h5").num_rows(), 100u);
+    std::filesystem::remove_all(dir);
+  }
+}
+
+TEST(Stability, MassScalingIsRefusedOutOfRange) {
+  for (const char* bad : {"time.mass_scale=0.5", "time.mass_scale=1e9"}) {
+    try {
+      scene::load_scene(scenes_dir / "floating.toml", {bad});
+      ADD_FAILURE() << bad;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("time.mass_scale"), std::string::npos) << e.what();
+    }
+  }
+  try {
+    scene::load_scene(scenes_dir / "floating.toml", {"domain.min=[0.0, 0.0]"});
+    ADD_FAILURE() << "domain.min without domain.max";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("domain.max"), std::string::npos) << e.what();
+  }
+}

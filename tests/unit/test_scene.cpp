@@ -78,7 +78,7 @@ TEST(Scene, ValuesAndDefaults) {
 TEST(Scene, UnknownKeyIsNamedWithLine) {
   EXPECT_THAT(error_of(replace(good, "duration = 0.5", "duration = 0.5\ndurations = 1")),
               HasSubstr("s.toml:15:1: unknown key 'time.durations' (known keys here: "
-                        "allow_unstable, dt, duration, safety)"));
+                        "allow_unstable, dt, duration, mass_scale, safety)"));
   EXPECT_THAT(error_of(good + "\n[solver]\nx = 1\n"), HasSubstr("unknown key 'solver'"));
 }
 

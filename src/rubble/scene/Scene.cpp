@@ -169,6 +169,26 @@ Scene parse_scene(const std::string& text, const std::string& source,
     s.time.dt = r.number("dt", 0.0, Range::non_negative(), "s");
     s.time.safety = r.number("safety", 0.5, Range::open_closed(0, 1), "-");
     s.time.allow_unstable = r.boolean("allow_unstable", false);
+    s.time.mass_scale = r.number("mass_scale", 1.0, {1.0, 1e8, false, false}, "-");
+    r.finish();
+  }
+  {
+    Reader r = top.table("domain");
+    s.domain.check = r.boolean("check", true);
+    s.domain.growth = r.number("growth", 1.0, Range::non_negative(), "-");
+    if (r.has("min") != r.has("max"))
+      throw InputError(cat(r.where(r.has("min") ? "min" : "max"),
+                           ": give both domain.min and domain.max, or neither"));
+    if (r.has("min")) {
+      if (r.has("growth"))
+        throw InputError(cat(r.where("growth"), ": only for a domain without min and max"));
+      const auto lo = r.vector("min", 2, "m"), hi = r.vector("max", 2, "m");
+      if (!(lo[0] < hi[0] && lo[1] < hi[1]))
+        throw InputError(cat(r.where("max"), ": must exceed domain.min in x and y (min = [", lo[0],
+                             ", ", lo[1], "], max = [", hi[0], ", ", hi[1], "])"));
+      s.domain.min = std::array<double, 2>{lo[0], lo[1]};
+      s.domain.max = std::array<double, 2>{hi[0], hi[1]};
+    }
     r.finish();
   }
   {

@@ -4,6 +4,7 @@
 
 #include "rubble/scene/ridge_spec.h"
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -78,6 +79,19 @@ struct TimeSpec {
   double dt = 0;       ///< time step [s]; 0 = safety x the stable limit
   double safety = 0.5; ///< fraction of the stable limit [-]
   bool allow_unstable = false;
+  /// Mass scaling for quasi-static runs: the inertia (lumped masses, rigid
+  /// mass and moment) is this many times the physical one; weight and
+  /// buoyancy keep the physical mass [-]. 1 = off.
+  double mass_scale = 1;
+};
+
+/// The region the nodes must stay in: a node outside stops the run.
+struct DomainSpec {
+  bool check = true;
+  /// Explicit bounds [m]; unset: the initial bounding box of the nodes grown
+  /// by `growth` times its largest extent on every side.
+  std::optional<std::array<double, 2>> min, max;
+  double growth = 1.0; ///< [-]
 };
 
 struct EnvironmentSpec {
@@ -129,6 +143,7 @@ struct Scene {
   std::map<std::string, InterfaceSpec> interfaces;
   BondSpec bonds;
   TimeSpec time;
+  DomainSpec domain;
   ContactSpec contact;
   SettleSpec settle;
   EnvironmentSpec environment;

@@ -57,6 +57,9 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
 
   _geometry = fem::precompute_cst(_X, _cells);
   _m = fem::lumped_mass(_geometry, _cells, _cell_material, _setup.materials, nn);
+  if (!(_setup.mass_scale >= 1))
+    throw InputError(cat("mass scale ", _setup.mass_scale, " must be at least 1"));
+  for (double& m : _m) m *= _setup.mass_scale;
   _inv_m.resize(_m.size());
   for (std::size_t i = 0; i < _m.size(); ++i) _inv_m[i] = _m[i] > 0 ? 1.0 / _m[i] : 0.0;
 
@@ -110,7 +113,8 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
     for (std::int32_t c = 0; c < nc; ++c) {
       const std::int32_t r = rigid_index[mesh.cell_body()[c]];
       if (r < 0) continue;
-      const double mc = _setup.materials[_cell_material[c]].rho * _geometry.area0[c];
+      const double mc =
+          _setup.mass_scale * _setup.materials[_cell_material[c]].rho * _geometry.area0[c];
       for (int i = 0; i < 3; ++i)
         for (int k = 0; k < 2; ++k) _rigid[r].c[k] += mc / 3 * _X[2 * _cells[3 * c + i] + k];
       _rigid[r].mass += mc;
@@ -120,7 +124,7 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
     for (std::int32_t c = 0; c < nc; ++c) {
       const std::int32_t r = rigid_index[mesh.cell_body()[c]];
       if (r < 0) continue;
-      const double rho = _setup.materials[_cell_material[c]].rho;
+      const double rho = _setup.mass_scale * _setup.materials[_cell_material[c]].rho;
       double p[3][2];
       for (int i = 0; i < 3; ++i)
         for (int k = 0; k < 2; ++k) p[i][k] = _X[2 * _cells[3 * c + i] + k] - _rigid[r].c[k];
@@ -364,7 +368,9 @@ StepLimits Model2D::step_limits() const {
       const auto& m = _setup.materials[_cell_material[c]];
       factor = std::min(factor, 2.0 / 3.0 * std::sqrt((m.lambda + 2 * m.mu) / (m.lambda + m.mu)));
     }
-    lim.element = s.dt * factor;
+    // Mass scaling multiplies every nodal mass (the wave speed's density)
+    // by mass_scale.
+    lim.element = s.dt * factor * std::sqrt(_setup.mass_scale);
     lim.element_cell = s.cell >= 0 ? _deformable_cells[s.cell] : -1;
   }
   lim.contact = inf;
@@ -518,8 +524,11 @@ void Model2D::compute_forces(double dt) {
     power_in -= _f[2 * n] * _v[2 * n] + _f[2 * n + 1] * _v[2 * n + 1];
   }
   const double g = _setup.gravity * _load_scale;
-  if (g != 0)
-    for (auto n : _loaded_nodes) _f[2 * n + 1] -= _m[n] * g;
+  if (g != 0) {
+    // Weight from the physical mass: _m is the (scaled) inertia.
+    const double gm = g / _setup.mass_scale;
+    for (auto n : _loaded_nodes) _f[2 * n + 1] -= _m[n] * gm;
+  }
   _buoyancy_energy = 0;
   if (_setup.water && g != 0)
     _buoyancy_energy =
@@ -565,8 +574,8 @@ void Model2D::step(double dt) {
       _energy.bond_dissipated = bonds::total_dissipated(_bond_history);
     }
     double gravity = 0;
-    const double g = _setup.gravity * _load_scale;
-    for (auto n : _loaded_nodes) gravity += _m[n] * g * _x[2 * n + 1];
+    const double gm = _setup.gravity * _load_scale / _setup.mass_scale;
+    for (auto n : _loaded_nodes) gravity += _m[n] * gm * _x[2 * n + 1];
     _energy.gravity = gravity;
   }
 
@@ -852,6 +861,7 @@ std::string Model2D::describe_passes() const {
   if (_setup.gravity > 0) add("gravity");
   if (_setup.water && _setup.gravity > 0) add("buoyancy");
   if (_setup.water && (_setup.drag_linear > 0 || _setup.drag_quadratic > 0)) add("drag");
+  if (_setup.mass_scale != 1) add(cat("mass scaling x", _setup.mass_scale, " (inertia only)"));
   return s.empty() ? "none" : s;
 }
 

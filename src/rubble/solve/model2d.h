@@ -77,6 +77,11 @@ struct ModelSetup {
   double water_level = 0;      ///< [m]
   double drag_linear = 0;      ///< c_lin of loads::add_drag [1/s]; 0 = off
   double drag_quadratic = 0;   ///< c_quad of loads::add_drag [1/m]; 0 = off
+  /// Mass scaling (quasi-static runs): inertia = mass_scale x the physical
+  /// mass (lumped nodal masses, rigid mass and moment of inertia), so the
+  /// stable step grows by sqrt(mass_scale); gravity keeps the physical
+  /// mass and buoyancy the displaced water. 1 = off.
+  double mass_scale = 1;
 };
 
 /// Energies [J/m] and accumulated work [J/m] at the current step.
@@ -143,7 +148,10 @@ public:
   std::span<const double> x() const { return _x; }
   std::span<const double> v() const { return _v; }
   std::span<const double> reference() const { return _X; }
+  /// Lumped nodal masses [kg/m]: the inertia, i.e. mass_scale x the
+  /// physical masses.
   std::span<const double> mass() const { return _m; }
+  double mass_scale() const { return _setup.mass_scale; }
   const mesh::Mesh& mesh() const { return _mesh; }
 
   /// Ask for the energies at the start of the next step (state functions

@@ -113,6 +113,7 @@ ModelSetup model_setup(const scene::Scene& s, const mesh::Mesh& mesh) {
   m.water_level = s.environment.water_level;
   m.drag_linear = s.environment.drag_linear;
   m.drag_quadratic = s.environment.drag_quadratic;
+  m.mass_scale = s.time.mass_scale;
   return m;
 }
 
@@ -298,6 +299,61 @@ void check_initial_overlap(const scene::Scene& s, const mesh::Mesh& mesh, const 
                        "blocks apart in the mesh"));
 }
 
+/// The box the nodes must stay in (scene [domain]).
+struct DomainBox {
+  bool on = false;
+  double lo[2] = {0, 0}, hi[2] = {0, 0};
+};
+
+DomainBox make_domain(const scene::Scene& s, const Model2D& model) {
+  DomainBox d;
+  if (!s.domain.check || model.num_nodes() == 0) return d;
+  d.on = true;
+  if (s.domain.min) {
+    for (int k = 0; k < 2; ++k) {
+      d.lo[k] = (*s.domain.min)[k];
+      d.hi[k] = (*s.domain.max)[k];
+    }
+  } else {
+    const auto X = model.reference();
+    d.lo[0] = d.hi[0] = X[0];
+    d.lo[1] = d.hi[1] = X[1];
+    for (std::int32_t n = 0; n < model.num_nodes(); ++n)
+      for (int k = 0; k < 2; ++k) {
+        d.lo[k] = std::min(d.lo[k], X[2 * n + k]);
+        d.hi[k] = std::max(d.hi[k], X[2 * n + k]);
+      }
+    const double grow = s.domain.growth * std::max(d.hi[0] - d.lo[0], d.hi[1] - d.lo[1]);
+    for (int k = 0; k < 2; ++k) {
+      d.lo[k] -= grow;
+      d.hi[k] += grow;
+    }
+  }
+  return d;
+}
+
+/// Throws a RunError naming the first node outside the domain.
+void check_domain(const DomainBox& d, const scene::Scene& s, const mesh::Mesh& mesh,
+                  const Model2D& model) {
+  if (!d.on) return;
+  const auto x = model.x();
+  for (std::int32_t n = 0; n < model.num_nodes(); ++n) {
+    const double px = x[2 * n], py = x[2 * n + 1];
+    if (px >= d.lo[0] && px <= d.hi[0] && py >= d.lo[1] && py <= d.hi[1]) continue;
+    const std::int32_t b = mesh.node_body()[n];
+    throw RunError(cat(
+        "node ", n, " of body ", b, " (material ", mesh.material_names()[mesh.body_material()[b]],
+        ") left the domain [", d.lo[0], ", ", d.hi[0], "] x [", d.lo[1], ", ", d.hi[1],
+        "] m at t = ", model.time(), " s (step ", model.steps(), "): it is at (", px, ", ", py,
+        ") m. A blow-up, a body flung out of the scene, or a domain too small (", s.source,
+        ", [domain])"));
+  }
+}
+
+/// The domain is checked every this many steps and at every record: a
+/// pass over the nodes, a few per cent of a step if done every step.
+constexpr std::int64_t domain_check_every = 16;
+
 } // namespace
 
 RunEstimate estimate_run(const scene::Scene& s) {
@@ -350,6 +406,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   Model2D model(mesh, model_setup(s, mesh));
   if (!resume) check_initial_overlap(s, mesh, model);
   const IndentorProbe probe = make_probe(s, mesh, model);
+  const DomainBox domain = make_domain(s, model);
 
   // Time step: the scene's, or the safety factor times the stable limit.
   const StepLimits lim = model.step_limits();
@@ -633,11 +690,15 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
         const bool rec = model.time() >= next_hist;
         if (rec) model.request_energy();
         model.step(dt);
+        if (rec || model.steps() % domain_check_every == 0) check_domain(domain, s, mesh, model);
         accumulate(dt);
         if (rec) {
           record();
           next_hist += hist_dt;
-          if (model.time() > s.settle.ramp && model.energies().kinetic < s.settle.kinetic_threshold)
+          // The threshold is on the physical kinetic energy (mass scaling
+          // multiplies the inertia).
+          if (model.time() > s.settle.ramp &&
+              model.energies().kinetic / s.time.mass_scale < s.settle.kinetic_threshold)
             break;
         }
         if (g_stop) break;
@@ -676,6 +737,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       if (rec) model.request_energy();
       if (ramp > 0) model.set_motion_scale(motion_scale(model.time() + 0.5 * dt));
       model.step(dt);
+      if (rec || model.steps() % domain_check_every == 0) check_domain(domain, s, mesh, model);
       accumulate(dt);
       if (rec) {
         record();
@@ -744,6 +806,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       {"nodes", mesh.num_nodes()},
       {"bond_facets", static_cast<std::int64_t>(mesh.bonds().size())},
       {"dt [s]", dt},
+      {"mass_scale [-]", s.time.mass_scale},
       {"dt_limit [s]", limit},
       {"steps", model.steps()},
       {"t_end [s]", model.time()},
