@@ -111,7 +111,7 @@ def main(sweep_dir, out_dir, wall):
                      % (round(100 * tol), best, ", ".join("%g" % x for x in ok)))
     lines += ["", "![records](records.png)", ""]
     if wall:
-        lines.append("Wall time of the study: %s s (the runs two at a time on 2 cores; "
+        lines.append("Wall time of the study: %s s (RUBBLE_JOBS runs at a time, default 2, on 2 cores; "
                      "`wall` above is each run's own)." % wall)
     with open(os.path.join(out_dir, "summary.md"), "w") as f:
         f.write("\n".join(lines) + "\n")

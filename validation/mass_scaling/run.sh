@@ -11,7 +11,7 @@ rubble=${1:-$root/build/release/apps/rubble}
 out=$root/runs/mass_scaling
 cd "$root"
 start=$(date +%s)
-"$rubble" sweep "$here/sweep.toml" || true   # failed runs are in the table
+"$rubble" sweep "$here/sweep.toml" ${RUBBLE_JOBS:+--jobs $RUBBLE_JOBS} || true   # failed runs are in the table
 end=$(date +%s)
 /usr/bin/python3 "$here/analyse.py" "$out" "$here" "$((end - start))"
 cp "$out/sweep.csv" "$here/sweep.csv"
