@@ -615,3 +615,45 @@ TEST(Stability, MassScalingIsRefusedOutOfRange) {
     EXPECT_NE(std::string(e.what()).find("domain.max"), std::string::npos) << e.what();
   }
 }
+
+TEST(Stability, FastIndentorsRunStablyWithAClosedEnergyBalance) {
+  // The demo punch-through with the indentor at 2 and 10 m/s (20 and 100 x
+  // the demo's speed), accelerated over 10 ms, 50 mm of stroke: a hard
+  // impact on the bonded keel (the stress wave rho c v reaches 30 MPa at
+  // 10 m/s, and most bonds near the indentor fail). Bounds: the run
+  // completes; the energy residual of the test phase stays below 1% of the
+  // work and dissipation (measured 5e-4 and 5e-5: the leapfrog's error, far
+  // below an instability's growth); the deepest contact overlap stays below
+  // 0.1 of the cell altitude, the depth from which the contact could no
+  // longer push bodies apart (run.cpp, check_initial_overlap; measured 0.013
+  // and 0.029).
+  for (double v : {2.0, 10.0}) {
+    const auto dir = temp_dir("fast");
+    auto s = scene::default_scene(
+        {"settle.max_duration=0.5", "indentor.stroke=0.05", "indentor.ramp=0.01",
+         cat("boundaries.indentor.velocity=[0.0, ", -v, "]"), "output.interval=0.0",
+         "output.vtk=false", "output.history_interval=0.0002", "indentor.snapshots=[]"});
+    s.output.dir = dir;
+    solve::RunOptions options;
+    options.quiet = true;
+    std::ostringstream log;
+    solve::run_scene(s, options, log);
+    const auto h = io::read_history_h5(dir / "history.h5");
+    const auto phase = column(h, "phase [-]"), resid = column(h, "E_residual [J/m]");
+    const auto w_in = column(h, "W_in [J/m]"), diss = column(h, "E_diss [J/m]");
+    const auto bdiss = column(h, "E_bond_diss [J/m]"), overlap = column(h, "overlap_max [-]");
+    const auto y = column(h, "y_I [m]");
+    ASSERT_FALSE(y.empty());
+    EXPECT_NEAR(y.back(), 0.05, 1e-3) << v << ": the stroke was completed";
+    const double scale = std::abs(w_in.back()) + diss.back() + bdiss.back();
+    double worst = 0, deepest = 0;
+    for (std::size_t i = 0; i < phase.size(); ++i)
+      if (phase[i] > 0) {
+        worst = std::max(worst, std::abs(resid[i]));
+        deepest = std::max(deepest, overlap[i]);
+      }
+    EXPECT_LT(worst, 0.01 * scale) << v << " m/s: residual " << worst << " J/m of " << scale;
+    EXPECT_LT(deepest, 0.1) << v << " m/s";
+    std::filesystem::remove_all(dir);
+  }
+}
