@@ -88,6 +88,18 @@ void print_checksum(const solve::Model2D& m) {
   std::printf("state checksum         sum |x| %.17g m, sum |v| %.17g m/s\n", sx, sv);
 }
 
+void print_memory(const solve::Model2D& m) {
+  const auto u = m.memory();
+  std::printf(
+      "memory                 %.1f MiB of model arrays: %.0f B per node, %.0f B per cell, "
+      "%.0f B per candidate pair (%lld pairs); mesh %.1f MiB\n",
+      static_cast<double>(u.total()) / 1048576.0,
+      static_cast<double>(u.nodes) / static_cast<double>(std::max<std::int64_t>(1, u.num_nodes)),
+      static_cast<double>(u.cells) / static_cast<double>(std::max<std::int64_t>(1, u.num_cells)),
+      static_cast<double>(u.pairs) / static_cast<double>(std::max<std::int64_t>(1, u.num_pairs)),
+      static_cast<long long>(u.num_pairs), static_cast<double>(u.mesh) / 1048576.0);
+}
+
 void print_energy(const solve::Model2D& m) {
   const auto& e = m.energies();
   std::printf("energy at step %lld    kinetic %.6g, strain %.6g, contact %.6g, gravity %.6g J/m; "
@@ -115,6 +127,7 @@ int problem_a(std::int64_t cells, std::int64_t steps, double eta) {
   print_rate("whole step", mesh.num_cells(), t);
   print_energy(model);
   print_checksum(model);
+  print_memory(model);
   const auto& e = model.energies();
   std::printf("energy residual        %.3g of the total energy\n",
               e.residual / std::max(e.total(), 1e-300));
@@ -173,6 +186,7 @@ int problem_b(int side, std::int64_t steps, double eta, double friction, bool re
               static_cast<long long>(model.active_pairs()), model.max_overlap_ratio());
   print_energy(model);
   print_checksum(model);
+  print_memory(model);
   const auto& e = model.energies();
   std::printf("energy residual        %.3g of the total energy\n",
               e.residual / std::max(std::abs(e.total()), 1e-300));

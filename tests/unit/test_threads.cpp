@@ -97,3 +97,26 @@ TEST(Threads, ZeroThreadsIsRefused) {
   model.set_threads(2);
   EXPECT_EQ(model.threads(), 2);
 }
+
+// Model2D::memory() counts the arrays: every node, cell and candidate pair
+// holds at least its own state (x, v, f, m: 56 B per node; node ids, Dm^-1
+// and area: 52 B per cell; one index pair and 6 friction forces: 56 B per
+// pair), and the counts match the model.
+TEST(Model2DMemory, CountsAtLeastTheStateOfEveryEntity) {
+  reference::PileOptions o;
+  o.columns = o.rows = 4;
+  o.gap = 1e-4;
+  const auto mesh = reference::pile_mesh(o);
+  solve::Model2D model(mesh, reference::pile_setup(o));
+  const auto m = model.memory();
+  EXPECT_EQ(m.num_nodes, model.num_nodes());
+  EXPECT_EQ(m.num_cells, mesh.num_cells());
+  ASSERT_GT(m.num_pairs, 0);
+  EXPECT_GE(m.nodes, 56u * static_cast<std::size_t>(m.num_nodes));
+  EXPECT_GE(m.cells, 52u * static_cast<std::size_t>(m.num_cells));
+  EXPECT_GE(m.pairs, 56u * static_cast<std::size_t>(m.num_pairs));
+  // And not wildly more (a count that double-counts or sums the wrong
+  // sizes): the arrays listed in model2d.h are under 1 kB per cell here.
+  EXPECT_LT(m.total(), 1024u * static_cast<std::size_t>(m.num_cells));
+  EXPECT_EQ(m.total(), m.nodes + m.cells + m.pairs + m.mesh);
+}

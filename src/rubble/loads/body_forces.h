@@ -40,7 +40,8 @@ namespace detail {
 }
 } // namespace detail
 
-inline Submerged submerged_part(const double x[6], double yw) {
+// Forced inline as add_sub: the per-cell call of the buoyancy pass.
+[[gnu::always_inline]] inline Submerged submerged_part(const double x[6], double yw) {
   Submerged s;
   const double* p[3] = {x, x + 2, x + 4};
   int below = 0;

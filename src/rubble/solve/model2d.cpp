@@ -59,6 +59,18 @@ graph::AdjacencyList<std::int32_t> node_slots(std::span<const std::int32_t> tri,
   return graph::AdjacencyList<std::int32_t>(std::move(data), std::move(count));
 }
 
+// f(i) for i in [0, n): threaded when par (no OpenMP call at all otherwise:
+// an `if` clause still starts a team of one, a cost per loop).
+template <typename F>
+void for_each_index(bool par, int threads, std::int64_t n, const F& f) {
+  if (par) {
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::int64_t i = 0; i < n; ++i) f(i);
+  } else {
+    for (std::int64_t i = 0; i < n; ++i) f(i);
+  }
+}
+
 // Number of blocks of b entries that hold n entries.
 std::size_t blocks(std::size_t n, std::size_t b) {
   return (n + b - 1) / b;
@@ -734,8 +746,8 @@ void Model2D::compute_forces(double dt) {
     const double gm = g / _setup.mass_scale;
     const std::int32_t* ln = _loaded_nodes.data();
     const auto nl = static_cast<std::int64_t>(_loaded_nodes.size());
-#pragma omp parallel for schedule(static) num_threads(_threads) if (_parallel_nodes)
-    for (std::int64_t i = 0; i < nl; ++i) _f[2 * ln[i] + 1] -= _m[ln[i]] * gm;
+    for_each_index(_parallel_nodes, _threads, nl,
+                   [&](std::int64_t i) { _f[2 * ln[i] + 1] -= _m[ln[i]] * gm; });
   }
   _buoyancy_energy = 0;
   if (_setup.water && g != 0) _buoyancy_energy = buoyancy_pass(g);
@@ -746,17 +758,17 @@ void Model2D::compute_forces(double dt) {
     // The dissipation summed in blocks, then over the blocks in order.
     const std::size_t nf = _free_nodes.size(), nb = blocks(nf, sum_block);
     _block_sum.assign(nb, 0.0);
-#pragma omp parallel for schedule(static) num_threads(_threads) if (_parallel_nodes)
-    for (std::size_t b = 0; b < nb; ++b) {
+    for_each_index(_parallel_nodes, _threads, static_cast<std::int64_t>(nb), [&](std::int64_t b) {
       double d = 0;
-      for (std::size_t i = b * sum_block; i < std::min(nf, (b + 1) * sum_block); ++i) {
+      const auto ub = static_cast<std::size_t>(b);
+      for (std::size_t i = ub * sum_block; i < std::min(nf, (ub + 1) * sum_block); ++i) {
         const std::int32_t n = _free_nodes[i];
         _f[2 * n] -= _alpha * _m[n] * _v[2 * n];
         _f[2 * n + 1] -= _alpha * _m[n] * _v[2 * n + 1];
         d += _alpha * _m[n] * (_v[2 * n] * _v[2 * n] + _v[2 * n + 1] * _v[2 * n + 1]);
       }
-      _block_sum[b] = d;
-    }
+      _block_sum[ub] = d;
+    });
     for (double d : _block_sum) dissipation += d;
   }
   for (auto& bf : _boundary_force) bf = {0.0, 0.0};
@@ -798,12 +810,11 @@ void Model2D::step(double dt) {
   // bonds) move as one, and the force that holds them decides failure.
   const std::int32_t* fn = _free_nodes.data();
   const auto nf = static_cast<std::int64_t>(_free_nodes.size());
-#pragma omp parallel for schedule(static) num_threads(_threads) if (_parallel_nodes)
-  for (std::int64_t i = 0; i < nf; ++i) {
+  for_each_index(_parallel_nodes, _threads, nf, [&](std::int64_t i) {
     const std::int32_t n = fn[i];
     _a[2 * n] = _f[2 * n] * _inv_m[n];
     _a[2 * n + 1] = _f[2 * n + 1] * _inv_m[n];
-  }
+  });
   if (_bond_pass) {
     bonds::tie_pass(_points, _bond_history.state, _m, _f, _a, _hold, _tie_ws);
     if (_bonds_breakable && dt > 0 &&
@@ -831,14 +842,19 @@ void Model2D::step(double dt) {
   // (Its order across threads does not matter: only whether it is finite
   // is used.)
   double vsum = 0;
-#pragma omp parallel for schedule(static) num_threads(_threads) if (_parallel_nodes) reduction(+ : vsum)
-  for (std::int64_t i = 0; i < nf; ++i) {
+  auto update = [&](std::int64_t i) {
     const std::int32_t n = fn[i];
     _v[2 * n] += dt * _a[2 * n];
     _v[2 * n + 1] += dt * _a[2 * n + 1];
     _x[2 * n] += dt * _v[2 * n];
     _x[2 * n + 1] += dt * _v[2 * n + 1];
-    vsum += _v[2 * n] + _v[2 * n + 1];
+    return _v[2 * n] + _v[2 * n + 1];
+  };
+  if (_parallel_nodes) {
+#pragma omp parallel for schedule(static) num_threads(_threads) reduction(+ : vsum)
+    for (std::int64_t i = 0; i < nf; ++i) vsum += update(i);
+  } else {
+    for (std::int64_t i = 0; i < nf; ++i) vsum += update(i);
   }
   // Rigid blocks: force and torque about the centre.
   for (std::size_t r = 0; r < _rigid.size(); ++r) {
