@@ -21,6 +21,7 @@
 // Exit codes: 0 success, 2 bad input, 1 a failed run or internal error.
 
 #include "reference2d.h"
+#include "threads_env.h"
 
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
@@ -77,7 +78,8 @@ void print_rate(const char* what, std::int64_t cells, const Timing& t) {
               t.cpu, t.cpu > 0 ? work / t.cpu / 1e6 : 0.0);
 }
 
-int g_threads = 1; // --threads
+int g_threads = 1;         // --threads
+bool g_thread_all = false; // --thread-all: every pass threaded, whatever its size
 
 // A checksum of the final state, printed in full: runs with different
 // thread counts must agree to the last digit.
@@ -112,6 +114,7 @@ int problem_a(std::int64_t cells, std::int64_t steps, double eta) {
   const auto grid = reference::block_grid(cells);
   const auto mesh = reference::block_mesh(grid);
   solve::Model2D model(mesh, reference::block_setup(eta));
+  if (g_thread_all) model.set_parallel_thresholds(0, 0, 0);
   model.set_threads(g_threads);
   reference::set_block_velocity(model);
   const auto lim = model.step_limits();
@@ -164,6 +167,7 @@ int problem_b(int side, std::int64_t steps, double eta, double friction, bool re
   o.eta = eta;
   const auto mesh = reference::pile_mesh(o);
   solve::Model2D model(mesh, reference::pile_setup(o));
+  if (g_thread_all) model.set_parallel_thresholds(0, 0, 0);
   model.set_threads(g_threads);
   reference::set_pile_velocities(model, o);
   const auto lim = model.step_limits();
@@ -219,6 +223,9 @@ int main(int argc, char** argv) {
         ->check(CLI::NonNegativeNumber);
     sub->add_option("--threads", g_threads, "threads of the step (Model2D::set_threads)")
         ->check(CLI::Range(1, 4096));
+    sub->add_flag(
+        "--thread-all", g_thread_all,
+        "thread every pass whatever its size (Model2D::set_parallel_thresholds(0, 0, 0))");
   }
   try {
     app.parse(argc, argv);
@@ -226,6 +233,7 @@ int main(int argc, char** argv) {
     const int code = app.exit(e); // CLI11 2.1: 100-127 for parse errors
     return code == 0 ? 0 : 2;
   }
+  apps::prefer_passive_wait(g_threads, argv);
   try {
     return a->parsed() ? problem_a(cells, steps, eta)
                        : problem_b(side, steps, eta, friction, friction_model == "regularized");

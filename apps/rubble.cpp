@@ -16,6 +16,7 @@
 #include "rubble/scene/Scene.h"
 #include "rubble/scene/reader.h"
 #include "rubble/solve/run.h"
+#include "threads_env.h"
 
 #include <CLI/CLI.hpp>
 
@@ -236,6 +237,7 @@ int main(int argc, char** argv) {
           threads = static_cast<int>(n);
         }
       }
+      apps::prefer_passive_wait(threads, argv);
       if (estimate) {
         const auto e = solve::estimate_run(s, threads);
         std::cout << "scene " << s.name << ": " << e.cells << " cells\n"
