@@ -674,7 +674,31 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
          next_cp = s.output.checkpoint_interval > 0 ? model.time() + s.output.checkpoint_interval
                                                     : INFINITY;
   auto last_progress = clock::now();
+  // Progress lines: step, simulated time, the step rate since stepping
+  // began, and the time left from that rate and the steps still to come
+  // (settling: at most until settle.max_duration, then the test).
+  const auto step_wall0 = clock::now();
   const std::int64_t start_steps = model.steps();
+  auto progress = [&](bool settling) {
+    if (options.quiet) return;
+    const auto now = clock::now();
+    if (std::chrono::duration<double>(now - last_progress).count() <= s.output.progress_interval)
+      return;
+    last_progress = now;
+    const double elapsed = std::chrono::duration<double>(now - step_wall0).count();
+    const double rate = static_cast<double>(model.steps() - start_steps) / std::max(elapsed, 1e-9);
+    const double t_left = settling ? std::max(s.settle.max_duration - model.time(), 0.0) + total
+                                   : std::max(t_offset + total - model.time(), 0.0);
+    const double steps_left = t_left / dt;
+    log << "step " << model.steps() << "  t = " << fmt_g(model.time()) << " s  ";
+    if (settling)
+      log << "(settling, at most " << fmt_g(s.settle.max_duration) << " s)  ";
+    else
+      log << "(" << fmt_g(100 * (model.time() - t_offset) / std::max(total, 1e-300), 3)
+          << "% of the test)  ";
+    log << fmt_g(rate * mesh.num_cells() / 1e6, 3) << " M element-steps/s  left "
+        << (settling ? "at most ~" : "~") << hms(steps_left / std::max(rate, 1e-300)) << std::endl;
+  };
   bool stopped = false;
   try {
     if (!resume) write_frame(0.0);
@@ -701,6 +725,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
               model.energies().kinetic / s.time.mass_scale < s.settle.kinetic_threshold)
             break;
         }
+        progress(true);
         if (g_stop) break;
       }
       model.set_mass_damping(0);
@@ -708,8 +733,14 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       model.set_bonds_breakable(true);
       model.set_motion_scale(1);
       if (!options.quiet)
-        log << "settled at t = " << fmt_g(model.time())
-            << " s, E_kin = " << fmt_g(model.energies().kinetic) << " J/m\n";
+        log << (g_stop ? "stopped while settling at t = " : "settled at t = ")
+            << fmt_g(model.time()) << " s, E_kin = " << fmt_g(model.energies().kinetic) << " J/m"
+            << (!g_stop &&
+                        model.energies().kinetic / s.time.mass_scale >= s.settle.kinetic_threshold
+                    ? cat(" (settle.max_duration reached before E_kin fell below ",
+                          fmt_g(s.settle.kinetic_threshold), " J/m)")
+                    : std::string())
+            << "\n";
       if (!g_stop) {
         model.reset_energy_balance();
         // The indentor's force is tared with its mean over the last settling
@@ -755,18 +786,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
         save_checkpoint("interval");
         next_cp += s.output.checkpoint_interval;
       }
-      const auto now = clock::now();
-      if (!options.quiet &&
-          std::chrono::duration<double>(now - last_progress).count() > s.output.progress_interval) {
-        last_progress = now;
-        const double elapsed = std::chrono::duration<double>(now - wall0).count();
-        const double done = (model.time() - t_offset) / std::max(total, 1e-300);
-        const double rate = static_cast<double>(model.steps() - start_steps) / elapsed;
-        log << "step " << model.steps() << "  t = " << fmt_g(model.time()) << " s  ("
-            << fmt_g(100 * done, 3) << "%)  " << fmt_g(rate * mesh.num_cells() / 1e6, 3)
-            << " M element-steps/s  left ~" << hms(elapsed * (1 - done) / std::max(done, 1e-9))
-            << std::endl;
-      }
+      progress(false);
     }
     stopped = g_stop;
     // The final state: one more energy record and frame.
