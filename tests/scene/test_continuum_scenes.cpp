@@ -4,6 +4,7 @@
 // geometry) running with its buoyant load in equilibrium. The three-mesh
 // Prandtl study for phi = 0, 20, 30 deg is validation/continuum.
 
+#include "rubble/analysis/punch.h"
 #include "rubble/continuum/run.h"
 #include "rubble/io/history.h"
 #include "rubble/io/vtk.h"
@@ -32,16 +33,18 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
-// prandtl.geo with every element size scaled by f.
-fs::path prandtl_mesh(const fs::path& dir, const std::string& f) {
-  std::ifstream in(scenes / "prandtl.geo");
+// prandtl.geo (or another script with "f = 1.0;") with every element size
+// scaled by f.
+fs::path prandtl_mesh(const fs::path& dir, const std::string& f,
+                      const std::string& geo = "prandtl.geo") {
+  std::ifstream in(scenes / geo);
   std::stringstream s;
   s << in.rdbuf();
   std::string text = s.str();
   const auto at = text.find("f = 1.0;");
   EXPECT_NE(at, std::string::npos);
   text.replace(at, 8, "f = " + f + ";");
-  const auto p = dir / ("prandtl_f" + f + ".geo");
+  const auto p = dir / (fs::path(geo).stem().string() + "_f" + f + ".geo");
   std::ofstream(p) << text;
   return p;
 }
@@ -158,5 +161,65 @@ TEST(ContinuumScenes, PunchThroughSceneRuns) {
   EXPECT_NE(text.str().find("\"status\": \"complete\""), std::string::npos);
   ASSERT_TRUE(fs::exists(dir / "run/rubble.pvd"));
   ASSERT_TRUE(fs::exists(dir / "run/mesh.msh"));
+  fs::remove_all(dir);
+}
+
+namespace {
+struct PunchDemoRun {
+  continuum::RunResult r;
+  double f_end = 0;
+};
+PunchDemoRun punch_demo(const fs::path& dir, const fs::path& geo, bool extrapolate) {
+  auto s = continuum::load_scene(
+      scenes / "punch_demo.toml",
+      {"mesh.file=" + geo.string(), "boundaries.indentor.displacement=[0.0,-0.01]",
+       "continuum.steps=10", "materials.rubble.tension_cutoff=2.5e3", "output.vtk=false",
+       std::string("continuum.extrapolate=") + (extrapolate ? "true" : "false")});
+  s.output_dir = dir / (extrapolate ? "predicted" : "plain");
+  std::ostringstream log;
+  PunchDemoRun out;
+  out.r = continuum::run(s, true, log);
+  out.f_end = out.r.final_force;
+  return out;
+}
+} // namespace
+
+TEST(ContinuumScenes, PunchDemoPredictorAndAnalysis) {
+  // scenes/continuum/punch_demo.toml on a coarser mesh (sizes x 1.5), 10 mm
+  // of indentor travel in 10 steps, with a 2.5 kPa tension cut-off. The
+  // predictor (continuum.extrapolate) reaches the same load with far fewer
+  // Newton iterations; the run directory goes through `rubble analyze`.
+  const auto dir = fresh_dir("punch_demo");
+  const auto geo = prandtl_mesh(dir, "1.5", "punch_demo.geo");
+  const auto with = punch_demo(dir, geo, true);
+  const auto without = punch_demo(dir, geo, false);
+  // Both solve every step to the Newton tolerance; the step sequences may
+  // differ by cuts, and the perfectly plastic path with them, so the loads
+  // agree to 1% (measured: see the message), not to round-off.
+  EXPECT_NEAR(with.f_end, without.f_end, 0.01 * without.f_end)
+      << with.f_end << " vs " << without.f_end;
+  // On the full meshes the predictor cuts the Newton work by 3-7x
+  // (docs/continuum.md); half is required here.
+  EXPECT_LT(2 * with.r.newton_iterations, without.r.newton_iterations)
+      << with.r.newton_iterations << " vs " << without.r.newton_iterations;
+  EXPECT_LE(with.r.cuts, without.r.cuts);
+
+  std::ostringstream log;
+  const auto a = analysis::analyze_run(dir / "predicted", false, log);
+  // The record rises to a plateau: the peak is the largest load, at the end
+  // of the stroke or close to it.
+  EXPECT_NEAR(a.peak_force, with.r.peak_force, 1e-9 * with.r.peak_force);
+  EXPECT_GT(a.peak_y, 0.003);
+  // Eq. 2.1 three ways: alpha = 0 plug (1 - n) (rho_w - rho_i) g h w_I with
+  // no own buoyancy of the (prescribed) indentor, the displaced plug, and
+  // the body force's potential.
+  ASSERT_EQ(a.estimates.size(), 3u);
+  const double fa = (1 - 0.38) * (1010.0 - 920.0) * 9.81 * 2.5 * 2.0;
+  EXPECT_NEAR(a.estimates[0].buoyant_load, fa, 1e-9 * fa);
+  EXPECT_NEAR(a.shear_area, 5.0, 1e-12);
+  // The plug moving with the indentor is at least the ice under it, and
+  // its buoyant load is positive.
+  EXPECT_GT(a.plug_area, 0.5 * (1 - 0.38) * 2.5 * 2.0);
+  EXPECT_GT(a.estimates[1].buoyant_load, 0.0);
   fs::remove_all(dir);
 }

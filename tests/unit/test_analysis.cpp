@@ -65,6 +65,7 @@ analysis::PunchParameters params() {
   analysis::PunchParameters p;
   p.rubble_thickness = 4.0;
   p.indentor_width = 2.0;
+  p.section_width = 2.0;
   p.porosity = 0.35;
   p.rubble_density = 920;
   p.water_density = 1010;
@@ -141,6 +142,33 @@ TEST(PunchAnalysis, FailurePeakIsNotALaterSpike) {
   EXPECT_NEAR(a.peak_y, 0.005, 1e-12);
   EXPECT_NEAR(a.max_force, 50e3, 1e-6);
   EXPECT_NEAR(a.max_y, 0.15, 1e-9);
+}
+
+TEST(PunchAnalysis, ReadsAContinuumRecord) {
+  // A continuum run's record (docs/continuum.md): "stage [-]" and "u_I [m]"
+  // instead of "phase [-]" and "y_I [m]", no time, the body force's
+  // potential "E_buoy [J/m]" alone, and a prescribed indentor that
+  // displaces no water of its own (section_width 0). The synthetic record's
+  // columns renamed and thinned: the same peak and the same Eq. 2.1 values
+  // without the indentor's own buoyancy.
+  const double b = 1500;
+  const auto full = synthetic(30e3, 0.005, 12e3, -20e3, 0.2, b);
+  analysis::Table t;
+  t.source = "<continuum>";
+  t.columns = {"stage [-]", "u_I [m]", "F_I [N/m]", "E_buoy [J/m]", "A_plug [m^2/m]"};
+  for (const auto& r : full.rows) t.rows.push_back({r[1], r[2], r[3], r[4] + r[5], r[11]});
+  auto p = params();
+  p.section_width = 0;
+  const auto a = analysis::analyze_punch(t, p);
+  EXPECT_NEAR(a.peak_force, 30e3, 1e-6);
+  EXPECT_NEAR(a.peak_y, 0.005, 1e-12);
+  EXPECT_EQ(a.peak_t, 0.0);
+  ASSERT_EQ(a.estimates.size(), 3u);
+  const double g = 9.81, drho = 1010 - 920;
+  const double fa = 0.65 * drho * g * 4.0 * 2.0; // no own buoyancy
+  EXPECT_NEAR(a.estimates[0].buoyant_load, fa, 1e-9 * fa);
+  EXPECT_NEAR(a.estimates[1].buoyant_load, drho * g * 3.0, 1e-9 * drho * g * 3.0);
+  EXPECT_NEAR(a.estimates[2].buoyant_load, b, 1e-6 * b);
 }
 
 TEST(PunchAnalysis, RefusesWhatItCannotAnalyse) {

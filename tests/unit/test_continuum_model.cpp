@@ -146,41 +146,48 @@ TEST(ContinuumModel, BiaxialPlaneStrainYieldsAtMohrCoulombStress) {
   // 1e-12, near the round-off floor of the assembled forces, and at the
   // plateau the tangent of perfect plasticity is singular along the
   // homogeneous flow mode, which amplifies the residual into point-to-point
-  // stress differences of about 2e-9: tolerance 1e-8.
+  // stress differences of about 2e-9: tolerance 1e-8. With the predictor
+  // (NewtonOptions::extrapolate) each step starts on the plateau, displaced
+  // along that singular mode, and the same tolerance leaves point-to-point
+  // differences of about 1.5e-7: tolerance 1e-6 there (both far below any
+  // physical use; the return itself is exact to 1e-10, see above).
   const auto mesh = load("square.geo", 2);
-  for (const double psi_frac : {1.0, 0.0})
-    for (const double s3 : {0.0, 2e4, 1e5}) {
-      MohrCoulomb m;
-      m.young = 2e7;
-      m.poisson = 0.3;
-      m.cohesion = 1e4;
-      m.friction_angle = 30 * std::numbers::pi / 180;
-      m.dilation_angle = psi_frac * m.friction_angle;
-      const double sp = std::sin(m.friction_angle), cp = std::cos(m.friction_angle);
-      const double s1 = s3 * (1 + sp) / (1 - sp) + 2 * m.cohesion * cp / (1 - sp);
-      auto right = bc("right", false, false);
-      right.tx = -s3;
-      const double push = 3 * s1 / m.young; // well past yield (about 2x the yield strain)
-      Model model(mesh, {m}, {{0, 0}},
-                  {bc("left", true, false), bc("bottom", false, true), right,
-                   bc("top", false, true, 0, -push)});
-      const NewtonOptions opt{1e-12, 25};
-      ASSERT_TRUE(model.solve(1, 0, opt).converged);
-      int max_it = 0;
-      for (int k = 1; k <= 10; ++k) {
-        const auto r = model.solve(1, 0.1 * k, opt);
-        ASSERT_TRUE(r.converged) << "step " << k << ": " << r.failure;
-        max_it = std::max(max_it, r.iterations);
+  for (const bool extrapolate : {false, true})
+    for (const double psi_frac : {1.0, 0.0})
+      for (const double s3 : {0.0, 2e4, 1e5}) {
+        MohrCoulomb m;
+        m.young = 2e7;
+        m.poisson = 0.3;
+        m.cohesion = 1e4;
+        m.friction_angle = 30 * std::numbers::pi / 180;
+        m.dilation_angle = psi_frac * m.friction_angle;
+        const double sp = std::sin(m.friction_angle), cp = std::cos(m.friction_angle);
+        const double s1 = s3 * (1 + sp) / (1 - sp) + 2 * m.cohesion * cp / (1 - sp);
+        auto right = bc("right", false, false);
+        right.tx = -s3;
+        const double push = 3 * s1 / m.young; // well past yield (about 2x the yield strain)
+        Model model(mesh, {m}, {{0, 0}},
+                    {bc("left", true, false), bc("bottom", false, true), right,
+                     bc("top", false, true, 0, -push)});
+        const NewtonOptions opt{1e-12, 25, extrapolate};
+        const double tol = extrapolate ? 1e-6 : 1e-8;
+        ASSERT_TRUE(model.solve(1, 0, opt).converged);
+        int max_it = 0;
+        for (int k = 1; k <= 10; ++k) {
+          const auto r = model.solve(1, 0.1 * k, opt);
+          ASSERT_TRUE(r.converged) << "step " << k << ": " << r.failure;
+          max_it = std::max(max_it, r.iterations);
+        }
+        EXPECT_LE(max_it, 6); // quadratic convergence of the consistent tangent
+        const auto& s = model.stress();
+        for (std::size_t g = 0; g < s.size() / 4; ++g) {
+          EXPECT_NEAR(-s[4 * g + 1], s1, tol * s1)
+              << "sigma_3 " << s3 << " predictor " << extrapolate;
+          EXPECT_NEAR(-s[4 * g], s3, tol * s1);
+          EXPECT_EQ(model.yield_state()[g], static_cast<std::int8_t>(YieldState::plane));
+        }
+        EXPECT_NEAR(model.reaction(3)[1], -s1 * 1.0, tol * s1);
       }
-      EXPECT_LE(max_it, 6); // quadratic convergence of the consistent tangent
-      const auto& s = model.stress();
-      for (std::size_t g = 0; g < s.size() / 4; ++g) {
-        EXPECT_NEAR(-s[4 * g + 1], s1, 1e-8 * s1) << "sigma_3 " << s3;
-        EXPECT_NEAR(-s[4 * g], s3, 1e-8 * s1);
-        EXPECT_EQ(model.yield_state()[g], static_cast<std::int8_t>(YieldState::plane));
-      }
-      EXPECT_NEAR(model.reaction(3)[1], -s1 * 1.0, 1e-8 * s1);
-    }
 }
 
 TEST(ContinuumModel, RefusesBadInput) {

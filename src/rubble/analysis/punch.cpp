@@ -108,10 +108,13 @@ Table read_csv(const std::filesystem::path& file) {
 }
 
 PunchAnalysis analyze_punch(const Table& h, const PunchParameters& p) {
-  const auto phase = h.column("phase [-]");
-  const auto y_all = h.column("y_I [m]");
+  // Continuum runs (docs/continuum.md) name the phase "stage [-]" and the
+  // indentor displacement "u_I [m]", and have no time: t is then 0.
+  const auto phase = h.column(h.find("phase [-]") >= 0 ? "phase [-]" : "stage [-]");
+  const auto y_all = h.column(h.find("y_I [m]") >= 0 ? "y_I [m]" : "u_I [m]");
   const auto f_all = h.column("F_I [N/m]");
-  const auto t_all = h.column("t [s]");
+  const auto t_all =
+      h.find("t [s]") >= 0 ? h.column("t [s]") : std::vector<double>(phase.size(), 0.0);
   std::vector<std::size_t> rows;
   for (std::size_t r = 0; r < phase.size(); ++r)
     if (phase[r] > 0.5 && std::isfinite(f_all[r])) rows.push_back(r);
@@ -259,7 +262,7 @@ PunchAnalysis analyze_punch(const Table& h, const PunchParameters& p) {
   if (a.shear_area > 0) {
     // The indentor section's own added buoyancy at the peak displacement is
     // part of the measured force in every estimate.
-    const double own = p.water_density * p.gravity * p.indentor_width * a.peak_y;
+    const double own = p.water_density * p.gravity * p.section_width * a.peak_y;
     auto add = [&](std::string method, double fb) {
       a.estimates.push_back(
           {std::move(method), fb, (a.peak_force - fb - p.hydrodynamic) / a.shear_area});
@@ -270,14 +273,16 @@ PunchAnalysis analyze_punch(const Table& h, const PunchParameters& p) {
     if (iplug >= 0)
       add(cat("displaced rubble (the plug at y_I = ", fmt_g(a.plug_y, 3), " m)"),
           drho_g * a.plug_area + own);
+    // (A continuum run has one of the two: the potential of its body force.)
     const auto ig = h.find("E_grav [J/m]"), ib = h.find("E_buoy [J/m]");
-    if (ig >= 0 && ib >= 0) {
+    if (ig >= 0 || ib >= 0) {
       // The rate at which the indentor's work goes into the rubble's (and
       // its own) potential energy while the plug detaches: the least-squares
       // slope of E_grav + E_buoy over y_I from the peak to the end of the
       // drop (at least 3 records).
       std::vector<double> pot(n);
-      for (std::size_t i = 0; i < n; ++i) pot[i] = h.rows[rows[i]][ig] + h.rows[rows[i]][ib];
+      for (std::size_t i = 0; i < n; ++i)
+        pot[i] = (ig >= 0 ? h.rows[rows[i]][ig] : 0.0) + (ib >= 0 ? h.rows[rows[i]][ib] : 0.0);
       const std::size_t i0 = ip, i1 = std::min(n, std::max(id + 1, ip + 3));
       add("recorded rubble motion (d(E_grav + E_buoy)/dy_I from the peak to the drop's end)",
           slope(y, pot, i0, i1));
@@ -306,6 +311,7 @@ PunchParameters read_punch_parameters(const std::filesystem::path& dir) {
   PunchParameters p;
   p.rubble_thickness = num(ind, "rubble_thickness [m]", 0);
   p.indentor_width = num(ind, "width [m]", 0);
+  p.section_width = num(ind, "section_width [m]", p.indentor_width);
   p.rubble_density = num(ind, "rubble_density [kg/m^3]", 0);
   p.water_density = num(ind, "water_density [kg/m^3]", 0);
   p.gravity = num(ind, "gravity [m/s^2]", 9.81);

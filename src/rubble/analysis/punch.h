@@ -36,11 +36,15 @@ Table read_csv(const std::filesystem::path& file);
 struct PunchParameters {
   double rubble_thickness = 0; ///< h [m]
   double indentor_width = 0;   ///< w_I [m]
-  double porosity = -1;        ///< rubble porosity [-]; < 0: unknown
-  double rubble_density = 0;   ///< rho_i [kg/m^3]
-  double water_density = 0;    ///< rho_w [kg/m^3]; 0: dry
-  double gravity = 9.81;       ///< [m/s^2]
-  double hydrodynamic = 0;     ///< F_H of Eq. 2.1 [N/m] (0: the model has no flow)
+  /// Width of the indentor section whose own displaced water adds
+  /// rho_w g w y_I to the measured force [m]: w_I for the discrete
+  /// indentor section, 0 for a continuum run's prescribed boundary.
+  double section_width = 0;
+  double porosity = -1;      ///< rubble porosity [-]; < 0: unknown
+  double rubble_density = 0; ///< rho_i [kg/m^3]
+  double water_density = 0;  ///< rho_w [kg/m^3]; 0: dry
+  double gravity = 9.81;     ///< [m/s^2]
+  double hydrodynamic = 0;   ///< F_H of Eq. 2.1 [N/m] (0: the model has no flow)
 };
 
 /// The buoyant load and shear strength of one estimate of Eq. 2.1.
@@ -92,6 +96,7 @@ struct PunchAnalysis {
 
 /// Analyses a record with columns t [s], phase [-], y_I [m], F_I [N/m] and,
 /// when present, E_grav/E_buoy [J/m], A(v>X) [m^2/m], bonds_failed_*.
+/// A continuum record (stage [-], u_I [m], no t [s]) is read the same way.
 /// Only test-phase rows (phase = 1) are used. rubble::InputError when a
 /// needed column is missing or the record is too short (< 5 test rows).
 PunchAnalysis analyze_punch(const Table& history, const PunchParameters& p);

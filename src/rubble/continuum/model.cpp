@@ -223,6 +223,7 @@ Model::Model(const mesh::Mesh& mesh, std::vector<MohrCoulomb> materials,
           }
         }
     }
+  _f_gravity = _f_body;
   // Tractions: 2-point (tri3 edges) or 3-point (tri6 edges) Gauss rule on
   // [-1, 1], exact for the edge's shape functions times a constant traction
   // on straight edges.
@@ -314,6 +315,18 @@ std::array<double, 2> Model::total_load() const {
   std::array<double, 2> f{0, 0};
   for (std::size_t i = 0; i < _f_body.size(); ++i) f[i % 2] += _f_body[i];
   return f;
+}
+
+double Model::body_force_potential() const {
+  double e = 0;
+  for (std::size_t i = 0; i < _u.size(); ++i) e -= _f_gravity[i] * _u[i];
+  return _lambda_b * e;
+}
+
+double Model::cell_measure(std::int32_t c) const {
+  double a = 0;
+  for (int g = 0; g < _ngp; ++g) a += _wdet[static_cast<std::size_t>(c) * _ngp + g];
+  return a;
 }
 
 std::array<double, 2> Model::reaction(std::size_t bc) const {
@@ -415,6 +428,22 @@ void Model::evaluate(double lambda_body, bool tangent) {
 NewtonResult Model::solve(double lambda_body, double lambda_disp, const NewtonOptions& opt) {
   NewtonResult res;
   _u_trial = _u;
+  // The predictor: a displacement step at constant loads starts from the
+  // last step's increment, scaled to this step (u + s (u - u_previous),
+  // s = dlambda / dlambda_previous). The prescribed dofs land on their
+  // targets (they are linear in lambda), so the first iteration is an
+  // ordinary Newton iteration with the line search. Without it, the first
+  // iteration lifts the prescribed increment through the last converged
+  // tangent: near the limit load that elastic-plastic tangent sends large
+  // zones far past the surface (in the punch-through scenes a third of the
+  // points into the tension cut-off), and Newton wanders for tens of
+  // iterations or diverges (docs/continuum.md has the figures).
+  const bool predicted = opt.extrapolate && _has_previous && lambda_body == _lambda_b &&
+                         _lambda_d != _lambda_d_previous;
+  if (predicted) {
+    const double s = (lambda_disp - _lambda_d) / (_lambda_d - _lambda_d_previous);
+    for (std::size_t i = 0; i < _u_trial.size(); ++i) _u_trial[i] += s * (_u[i] - _u_previous[i]);
+  }
   auto* p = _petsc.get();
   double diag = 1;
   for (int solves = 0;; ++solves) {
@@ -512,10 +541,11 @@ NewtonResult Model::solve(double lambda_body, double lambda_disp, const NewtonOp
     }
     for (std::size_t i = 0; i < _u_trial.size(); ++i) _u_trial[i] += _du[i];
     // Backtracking line search (after the first iteration, whose step
-    // carries the prescribed increment): while the residual grows, halve
+    // carries the prescribed increment, unless the predictor has put the
+    // prescribed dofs on their targets): while the residual grows, halve
     // the correction, at most 4 times (down to 1/16). Residual-only
     // evaluations; the accepted point is assembled again with its tangent.
-    if (solves > 0) {
+    if (solves > 0 || predicted) {
       const auto t2 = clock_type::now();
       const double r0 = std::sqrt(r_free);
       double alpha = 1;
@@ -539,6 +569,9 @@ NewtonResult Model::solve(double lambda_body, double lambda_disp, const NewtonOp
     }
   }
   // Commit.
+  _u_previous = _u;
+  _lambda_d_previous = _lambda_d;
+  _has_previous = true;
   _u = _u_trial;
   _stress = _stress_trial;
   _hist = _hist_trial;

@@ -59,6 +59,9 @@ struct BoundaryCondition {
 struct NewtonOptions {
   double tolerance = 1e-8; ///< relative residual (see above) [-]
   int max_iterations = 25;
+  /// Start a displacement step from the previous step's increment,
+  /// extrapolated to the new load factor (see solve()).
+  bool extrapolate = true;
 };
 
 struct NewtonResult {
@@ -114,6 +117,13 @@ public:
   /// Total external load (body force and tractions) at lambda_b = 1 (x, y)
   /// [N/m].
   std::array<double, 2> total_load() const;
+  /// Potential energy of the body force at the committed state, relative to
+  /// the undeformed body: -lambda_b f_body . u (tractions not included)
+  /// [J/m] (per radian in axisymmetry).
+  double body_force_potential() const;
+  /// Area of a cell [m^2] (per radian times r in axisymmetry: its volume
+  /// per radian [m^3]).
+  double cell_measure(std::int32_t c) const;
 
 private:
   struct Petsc;
@@ -134,10 +144,11 @@ private:
   std::vector<BoundaryCondition> _bcs;
   // Per Gauss point: dN/dx, dN/dy (2 _nn), and weight x det J.
   std::vector<double> _dn;
-  std::vector<double> _wdet;   // weight x det J (x r in axisymmetry)
-  std::vector<double> _rgp;    // radius of each Gauss point (axisymmetric)
-  std::vector<double> _shape;  // N_i at each Gauss point of the reference cell
-  std::vector<double> _f_body; // body force and tractions at lambda_b = 1, per dof
+  std::vector<double> _wdet;      // weight x det J (x r in axisymmetry)
+  std::vector<double> _rgp;       // radius of each Gauss point (axisymmetric)
+  std::vector<double> _shape;     // N_i at each Gauss point of the reference cell
+  std::vector<double> _f_body;    // body force and tractions at lambda_b = 1, per dof
+  std::vector<double> _f_gravity; // the body force alone at lambda_b = 1, per dof
   // Constraints: dof, owner bc, final value.
   std::vector<std::int32_t> _cdof;
   std::vector<std::int32_t> _cowner;
@@ -151,6 +162,10 @@ private:
   std::vector<std::int8_t> _state;
   std::vector<double> _reaction_force; // f_int - f_ext per dof at the committed state
   double _lambda_b = 0, _lambda_d = 0;
+  // The committed state before the last step, for the predictor.
+  std::vector<double> _u_previous;
+  double _lambda_d_previous = 0;
+  bool _has_previous = false;
   // Trial state.
   std::vector<double> _u_trial, _stress_trial, _resid, _du;
   std::vector<PointHistory> _hist_trial;

@@ -148,6 +148,7 @@ Scene parse_scene(const std::string& text, const std::string& source,
     s.tolerance = r.number("tolerance", 1e-8, {0, 1e-2, true, false}, "-");
     s.max_iterations = static_cast<int>(r.integer("max_iterations", 25, 1, 1000));
     s.max_cuts = static_cast<int>(r.integer("max_cuts", 12, 0, 50));
+    s.extrapolate = r.boolean("extrapolate", true);
     std::vector<std::string> moving;
     for (const auto& b : s.boundaries)
       if (b.type == "displacement") moving.push_back(b.name);
@@ -158,6 +159,8 @@ Scene parse_scene(const std::string& text, const std::string& source,
     if (s.indentor.empty() && moving.size() > 1)
       throw InputError(cat(r.where("indentor"),
                            ": several displacement boundaries: name the one recorded as u_I, F_I"));
+    s.rubble_thickness = r.number("rubble_thickness", 0.0, Range::non_negative(), "m");
+    s.indentor_width = r.number("indentor_width", 0.0, Range::non_negative(), "m");
     if (s.body_force != "none")
       for (const auto& [name, m] : s.materials)
         if (m.density <= 0)
@@ -278,6 +281,25 @@ RunResult run(const Scene& s, bool quiet, std::ostream& log) {
                                       "residual [-]",
                                       "plastic_points [-]",
                                       "eqps_max [-]"};
+  // For `rubble analyze` (the columns of the discrete punch-through runs):
+  // the potential energy of the body force, and A_plug, the ice area
+  // ((1 - porosity) x cell area) of the cells whose mean displacement along
+  // the push exceeds u_I / 2 (plane strain).
+  const bool plug_column = indentor >= 0 && !axi;
+  if (has_body && s.body_force != "none")
+    columns.push_back(
+        cat(s.body_force == "buoyant_rubble" ? "E_buoy [" : "E_grav [", axi ? "J" : "J/m", "]"));
+  if (plug_column) columns.push_back("A_plug [m^2/m]");
+  std::vector<double> cell_solid; // (1 - porosity) x area, per cell
+  if (plug_column) {
+    for (std::int32_t c = 0; c < model.num_cells(); ++c) {
+      const auto& name = mesh.material_names()[mesh.body_material()[mesh.cell_body()[c]]];
+      double n = 0;
+      for (const auto& [mname, m] : s.materials)
+        if (mname == name) n = m.porosity;
+      cell_solid.push_back((1 - n) * model.cell_measure(c));
+    }
+  }
   for (const auto& b : bcs) {
     columns.push_back(cat("F_", b.group, axi ? "_r [" : "_x [", force_unit, "]"));
     columns.push_back(cat("F_", b.group, axi ? "_z [" : "_y [", force_unit, "]"));
@@ -371,6 +393,21 @@ RunResult run(const Scene& s, bool quiet, std::ostream& log) {
                                nr.residual,
                                static_cast<double>(plastic),
                                eqps_max};
+    if (has_body && s.body_force != "none") row.push_back(ring * model.body_force_potential());
+    if (plug_column) {
+      double plug = 0;
+      const auto& u = model.u();
+      const auto& map = model.node_map();
+      for (std::int32_t c = 0; c < model.num_cells(); ++c) {
+        const auto nodes = mesh.cells().links(c);
+        double ud = 0;
+        for (const auto node : nodes)
+          ud += u[2 * map[node]] * push[0] + u[2 * map[node] + 1] * push[1];
+        ud /= static_cast<double>(nodes.size());
+        if (u_i > 0 && ud > 0.5 * u_i) plug += cell_solid[c];
+      }
+      row.push_back(plug);
+    }
     for (std::size_t b = 0; b < bcs.size(); ++b) {
       const auto r = model.reaction(b);
       row.push_back(ring * r[0]);
@@ -388,6 +425,7 @@ RunResult run(const Scene& s, bool quiet, std::ostream& log) {
   };
 
   NewtonOptions nopt{s.tolerance, s.max_iterations};
+  nopt.extrapolate = s.extrapolate;
   std::string failure;
   auto write_summary = [&](const std::string& status) {
     const double wall = std::chrono::duration<double>(clock::now() - wall0).count();
@@ -417,6 +455,25 @@ RunResult run(const Scene& s, bool quiet, std::ostream& log) {
         {"wall_time [s]", wall},
     });
     if (!failure.empty()) summary["error"] = failure;
+    if (indentor >= 0) {
+      // What `rubble analyze` reads for Eq. 2.1 (docs/output.md): the
+      // prescribed boundary displaces no water of its own (section_width 0).
+      double rho = 0, porosity = -1;
+      if (!s.materials.empty()) {
+        rho = s.materials.front().second.density;
+        porosity = s.materials.front().second.porosity;
+      }
+      summary["indentor"] = io::Json::object({
+          {"name", s.indentor},
+          {"width [m]", s.indentor_width},
+          {"section_width [m]", 0.0},
+          {"rubble_thickness [m]", s.rubble_thickness},
+          {"rubble_density [kg/m^3]", rho},
+          {"water_density [kg/m^3]", s.body_force == "buoyant_rubble" ? s.water_density : 0.0},
+          {"gravity [m/s^2]", s.gravity},
+      });
+      summary["keel"] = io::Json::object({{"porosity [-]", porosity}});
+    }
     io::write_json(result.dir / "summary.json", summary);
   };
 

@@ -48,7 +48,12 @@ struct Scene {
   double tolerance = 1e-8;
   int max_iterations = 25;
   int max_cuts = 12;
+  bool extrapolate = true; ///< predictor from the last displacement increment
+
   std::string indentor; ///< the displacement boundary recorded as u_I, F_I
+  /// For `rubble analyze` (Eq. 2.1): the rubble thickness h [m] (0: no
+  /// shear strength is derived) and the indentor width w_I [m].
+  double rubble_thickness = 0, indentor_width = 0;
   std::filesystem::path output_dir;
   bool vtk = true;
   int vtk_every = 1;
