@@ -223,3 +223,45 @@ TEST(ContinuumScenes, PunchDemoPredictorAndAnalysis) {
   EXPECT_GT(a.estimates[1].buoyant_load, 0.0);
   fs::remove_all(dir);
 }
+
+TEST(ContinuumScenes, RoundPunchAxisymmetricBelowThePlugBound) {
+  // scenes/continuum/punch_round.toml (axisymmetric, round rough indentor of
+  // radius r_I = 1 m through a layer h = 2.5 m, R = 5 m, 619 tri6), Tresca (phi = psi = 0, no
+  // cut-off: associated flow), c = 5 kPa, a cut-off (10 MPa) far above any stress here, 20 mm in 10
+  // steps.
+  const auto dir = fresh_dir("punch_round");
+  auto s = continuum::load_scene(
+      scenes / "punch_round.toml",
+      {"materials.rubble.friction_angle=0", "materials.rubble.dilation_angle=0",
+       "materials.rubble.tension_cutoff=1e7", "boundaries.indentor.displacement=[0.0,-0.02]",
+       "continuum.steps=10", "output.vtk=false"});
+  s.output_dir = dir / "run";
+  std::ostringstream log;
+  const auto r = continuum::run(s, true, log);
+  const auto h = io::read_history_h5(dir / "run/history.h5");
+  const auto cover = column(h, "F_cover_z [N]"), ind = column(h, "F_indentor_z [N]"),
+             axis = column(h, "F_axis_z [N]");
+  // End of the load stage (row 1): the constraints hold the buoyant weight
+  // of the whole ring, gamma' pi R^2 h, to the Newton tolerance (1e-8
+  // relative; 1e-7 allowed).
+  const double gamma = (1 - 0.38) * (1010.0 - 920.0) * 9.81;
+  const double buoyant = gamma * std::numbers::pi * 25.0 * 2.5;
+  EXPECT_NEAR(cover[1] + ind[1] + axis[1], -buoyant, 1e-7 * buoyant);
+  // The plug mechanism (the cylinder under the indentor pushed out through
+  // the free bottom, shearing at c on its side) is kinematically
+  // admissible for this associated material: its load 2 pi r_I h c +
+  // gamma' pi r_I^2 h bounds the limit load from above. The tri6 solution
+  // is an upper estimate too, and above the plug bound where the mesh does
+  // not follow the cylindrical shear band (graded only towards the
+  // indentor's edge): F / bound = 1.124, 1.044, 1.036 with sizes x 2, 1,
+  // 0.5 (182, 619, 2180 cells). Required: within -10% / +6% of the bound,
+  // i.e. the continuum finds the plug mechanism and nothing much cheaper.
+  const double bound = 2 * std::numbers::pi * 1.0 * 2.5 * 5e3 + gamma * std::numbers::pi * 2.5;
+  EXPECT_LT(r.final_force, 1.06 * bound) << r.final_force / bound;
+  EXPECT_GT(r.final_force, 0.90 * bound) << r.final_force / bound;
+  // At the plateau: the last 4 mm change the load by less than 2%.
+  const auto f = column(h, "F_I [N]");
+  const std::size_t last = h.num_rows() - 1;
+  EXPECT_LT(std::abs(f[last] - f[last - 2]) / f[last], 0.02);
+  fs::remove_all(dir);
+}
