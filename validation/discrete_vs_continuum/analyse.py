@@ -71,6 +71,8 @@ for i, h in enumerate(THICK):
                 label=f"continuum, fitted (c = {fit['c [Pa]'] / 1e3:.3g} kPa, phi = {fit['phi [deg]']:.3g} deg)")
         ax.axhline(fit["target [N/m]"][str(h)] / 1e3, color="gray", ls=":", label="mean discrete peak (fit target)")
         ax.set_xlim(0, ymax * 1e3)
+        top = 1.5 * max([disc[(h, s)]["a"]["peak_force [N/m]"] for s in SEEDS] + [cont[h]["peak"]]) / 1e3
+        ax.set_ylim(-10, top)  # later wedging spikes (a 2D artefact, punch2d_sweep) clipped
         ax.set_xlabel("y_I [mm]")
         ax.set_ylabel("F_I [kN/m] (tared)")
         ax.set_title(f"h = {h} m, {'first 1 mm' if j == 0 else 'whole stroke'}")
@@ -120,7 +122,8 @@ for phi in (0.0, 40.0):
 ax.set_xlabel("sigma = mean buoyant vertical stress [kPa]")
 ax.set_ylabel("tau by Eq. 2.1 (alpha = 0) [kPa]")
 ax.set_title("shear strength against confinement")
-ax.legend(fontsize=6)
+ax.set_ylim(0, None)
+ax.legend(fontsize=6, loc="lower right")
 ax.grid(alpha=0.3)
 fig.tight_layout()
 fig.savefig(os.path.join(HERE, "fit.png"), dpi=110)
@@ -178,12 +181,12 @@ if have_vtk:
         # Bond facets that failed (state 2), in red.
         tb, fb = frame_at(pvd_frames(d, "bonds.pvd"), lambda tt: tt - t)
         bp, bc, _, bcd = read_vtu(fb)
-        nbroken = 0
         for cidx, c in enumerate(bc):
-            if bcd["bond_state"][cidx] == 2:
-                ax.plot(bp[c, 0], bp[c, 1], "r-", lw=1.5)
-                nbroken += 1
-        ax.set_title(f"discrete, seed {s}, y_I = {y_f * 1e3:.2g} mm: -u_y / y_I; red: failed bonds ({nbroken})", fontsize=8)
+            if bcd["bond_state"][cidx] >= 1:
+                ax.plot(bp[c, 0], bp[c, 1], "r-" if bcd["bond_state"][cidx] == 2 else "m-", lw=1.5)
+        nbroken = int(round(np.interp(y_f, r["y"], r["failed"])))
+        ax.set_title(f"discrete, seed {s}, y_I = {y_f * 1e3:.2g} mm: -u_y / y_I ({nbroken} bond points failed)\n"
+                     "red: broken bond facets (incl. the layer cuts), magenta: softening", fontsize=8)
         ax.set_aspect("equal")
         ax.set_ylim(-h - 0.2, 0.6)
         fig.colorbar(tp, ax=ax, shrink=0.7)
@@ -215,9 +218,9 @@ if have_vtk:
     ax.set_ylim(-h - 0.2, 0.6)
     fig.colorbar(tp, ax=ax, shrink=0.7)
     plug_c = float(np.interp(Y_SHOW, hc["u_I [m]"], hc["A_plug [m^2/m]"]))
-    plastic_area = float(sum(abs(np.cross(pts[cc[1], :2] - pts[cc[0], :2], pts[cc[2], :2] - pts[cc[0], :2])) / 2
-                             for cc, e in zip(tri, eq) if e > 1e-6))
-    patterns.append(("continuum", y_c, plastic_area, plug_c))
+    areas = np.abs(np.cross(pts[tri[:, 1], :2] - pts[tri[:, 0], :2], pts[tri[:, 2], :2] - pts[tri[:, 0], :2])) / 2
+    patterns.append(("continuum", y_c, float(areas[eq > 1e-6].sum()), plug_c, float(areas[eq > 1e-3].sum()),
+                     float(areas[ys == 4].sum()), float(areas.sum())))
     fig.tight_layout()
     fig.savefig(os.path.join(HERE, "failure_patterns.png"), dpi=110)
 
@@ -251,13 +254,14 @@ for h in THICK:
     c = cont[h]
     hc = history(c["dir"])
     ipk = int(np.argmax(c["F"]))
-    L.append(f"| continuum (fitted) | {h} | - | {c['peak'] / 1e3:.1f} | {c['u'][ipk] * 1e3:.2g} | "
+    f1 = float(np.interp(1e-3, c["u"], c["F"]))
+    L.append(f"| continuum (fitted) | {h} | - | {c['peak'] / 1e3:.1f} ({f1 / 1e3:.1f} at 1 mm) | {c['u'][ipk] * 1e3:.2g} | "
              f"{tau_alpha0(c['peak'], h, 0.38) / 1e3:.2f} | {float(hc['A_plug [m^2/m]'][-1]):.2f} (end) | - | "
              f"{c['F'][-1] / 1e3:.1f} (end) |")
 L.append("")
 ca = cont[THICK[0]].get("analysis")
 if ca:
-    est = ca["eq_2_1"].get("estimates", [])
+    est = ca["eq_2_1"] if isinstance(ca["eq_2_1"], list) else ca["eq_2_1"].get("estimates", [])
     L.append("`rubble analyze` on the fitted continuum run (h = %g m; its F_I is not tared, so the peak includes the "
              "%.2f kN/m the indentor holds after the load stage): peak %.1f kN/m; " % (THICK[0], cont[THICK[0]]["tare"] / 1e3,
                                                                                    ca["peak_force [N/m]"] / 1e3)
@@ -274,6 +278,13 @@ L.append(f"Result: **c = {fit['c [Pa]'] / 1e3:.2f} kPa, phi = {fit['phi [deg]']:
          f"({'a root of the two-confinement system' if fit['bracketed'] else 'not a root: no phi in [0, 40] deg matches both thicknesses; the better end is taken'}). "
          f"Mismatch at h = {THICK[1]} m: {fit['mismatch_phi0 [N/m]'] / 1e3:+.2f} kN/m at phi = 0 and "
          f"{fit['mismatch_phi40 [N/m]'] / 1e3:+.2f} kN/m at phi = 40 deg.\n")
+if "no_cutoff" in fit:
+    nc = fit["no_cutoff"]
+    bound = 2 * THICK[0] * fit["c [Pa]"]
+    L.append(f"Sensitivity to the tension cut-off: the fitted c with phi = psi = 0 and no cut-off (Tresca) gives a "
+             f"peak of {nc['peak'] / 1e3:.1f} kN/m at h = {THICK[0]} m (tared; the two-vertical-plane plug of Eq. 2.1 "
+             f"needs 2 h c = {bound / 1e3:.1f} kN/m), Eq. 2.1 tau = {tau_alpha0(nc['peak'], THICK[0], 0.38) / 1e3:.2f} kPa "
+             f"against c = {fit['c [Pa]'] / 1e3:.2f} kPa.\n")
 L.append("| h [m] | c for phi = 0 [kPa] | c for phi = 40 deg [kPa] |")
 L.append("|---|---|---|")
 for h in THICK:
@@ -283,10 +294,11 @@ if patterns:
     L.append("## Failure zones at y_I = 5 mm (h = %g m)\n" % THICK[0])
     for p in patterns:
         if p[0] == "continuum":
-            L.append(f"- continuum: plastic zone (eqps > 1e-6) {p[2]:.2f} m^2/m of rubble at y_I = {p[1] * 1e3:.2g} mm; "
+            L.append(f"- continuum at y_I = {p[1] * 1e3:.2g} mm: plastic zone (eqps > 1e-6) {p[2]:.1f} of {p[6]:.0f} m^2/m, "
+                     f"eqps > 1e-3 {p[4]:.2f} m^2/m, cells at the tension cut-off {p[5]:.1f} m^2/m; "
                      f"plug (ice area moving more than y_I / 2) {p[3]:.2f} m^2/m.")
         else:
-            L.append(f"- discrete seed {p[0]}: {p[2]} failed bond facets at y_I = {p[1] * 1e3:.2g} mm; plug "
+            L.append(f"- discrete seed {p[0]}: {p[2]} failed bond points at y_I = {p[1] * 1e3:.2g} mm; plug "
                      f"(`rubble analyze`, at its plug_y) {p[3]:.2f} m^2/m of ice.")
     L.append("\n![failure patterns](failure_patterns.png)\n")
 L.append("![load curves](load_curves.png)\n")

@@ -98,6 +98,7 @@ def secant(fun, x0, x1, tol, lo, hi, maxit=8):
 
 
 def main():
+    global CUTOFF_RATIO
     rubble, out = sys.argv[1], os.path.abspath(sys.argv[2])
     os.makedirs(os.path.join(out, "continuum"), exist_ok=True)
     disc = discrete_peaks(out)
@@ -172,7 +173,14 @@ def main():
         r = run_continuum(rubble, out, f"fitted_h{h}", h, c, phi, young, 0.05, 50, vtk=True)
         final[str(h)] = {k: r[k] for k in ("dir", "u", "F", "peak", "tare", "steps", "cuts",
                                             "newton", "wall")}
-    json.dump({"target [N/m]": {str(h): target[h] for h in THICKNESSES},
+    # 4. Sensitivity: the fitted c without the tension cut-off (phi = psi =
+    # 0: Tresca, which has no apex) at h1.
+    saved, CUTOFF_RATIO = CUTOFF_RATIO, 1e7 / c
+    nc = run_continuum(rubble, out, "no_cutoff", h1, c, 0.0, young, FIT_STROKE, FIT_STEPS)
+    CUTOFF_RATIO = saved
+    log.append(f"no cut-off (phi = psi = 0, c = {c:.5g} Pa, h = {h1} m): peak {nc['peak']:.6g} N/m")
+    json.dump({"no_cutoff": {"peak": nc["peak"], "dir": nc["dir"]},
+               "target [N/m]": {str(h): target[h] for h in THICKNESSES},
                "discrete_initial_stiffness [N/m^2]": k_disc,
                "young [Pa]": young, "c [Pa]": c, "phi [deg]": phi,
                "psi [deg]": min(PSI_MAX, phi), "tension_cutoff [Pa]": CUTOFF_RATIO * c,
