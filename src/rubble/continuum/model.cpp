@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <stdexcept>
 
@@ -270,6 +271,72 @@ Model::Model(const mesh::Mesh& mesh, std::vector<MohrCoulomb> materials,
       _constrained[dof] = 1;
     }
 
+  // Frictional contact: the nodes of each frictional group, their dofs and
+  // tributary lengths (the integral of the edge shape functions, times r in
+  // axisymmetry: the same 3-point rule as the tractions).
+  double young_max = 0;
+  for (const auto& m : _materials) young_max = std::max(young_max, m.young);
+  for (std::size_t k = 0; k < _bcs.size(); ++k) {
+    const auto& bc = _bcs[k];
+    if (bc.friction < 0) continue;
+    if (bc.fix_x == bc.fix_y)
+      throw InputError(cat("continuum: boundary '", bc.group,
+                           "': friction needs one prescribed (normal) component, not ",
+                           bc.fix_x ? "both" : "none"));
+    const int nd = bc.fix_x ? 0 : 1; // normal component
+    const double push = nd == 0 ? bc.ux : bc.uy;
+    if (push == 0)
+      throw InputError(cat("continuum: boundary '", bc.group,
+                           "': friction needs a displacement along the normal (it tells which "
+                           "side is in compression)"));
+    const auto* group = mesh.find_boundary(bc.group);
+    std::map<std::int32_t, double> weight;
+    double length = 0;
+    const double gx[3] = {-std::sqrt(0.6), 0, std::sqrt(0.6)}, gw[3] = {5.0 / 9, 8.0 / 9, 5.0 / 9};
+    for (const auto& f : group->facets) {
+      const auto nodes = mesh.facet_node_ids(f);
+      const int nf = static_cast<int>(nodes.size());
+      for (int g = 0; g < 3; ++g) {
+        const double xi = gx[g];
+        double nsh[3], dsh[3];
+        if (nf == 2) {
+          nsh[0] = 0.5 * (1 - xi), nsh[1] = 0.5 * (1 + xi);
+          dsh[0] = -0.5, dsh[1] = 0.5;
+        } else {
+          nsh[0] = 0.5 * xi * (xi - 1), nsh[1] = 0.5 * xi * (xi + 1), nsh[2] = 1 - xi * xi;
+          dsh[0] = xi - 0.5, dsh[1] = xi + 0.5, dsh[2] = -2 * xi;
+        }
+        double dx = 0, dy = 0, r = 0;
+        for (int i = 0; i < nf; ++i) {
+          const auto cn = _node_map[nodes[i]];
+          dx += dsh[i] * _xy[2 * cn], dy += dsh[i] * _xy[2 * cn + 1];
+          r += nsh[i] * _xy[2 * cn];
+        }
+        length += std::hypot(dx, dy) * gw[g];
+        const double jac = std::hypot(dx, dy) * gw[g] * (_axisymmetric ? r : 1.0);
+        for (int i = 0; i < nf; ++i) weight[_node_map[nodes[i]]] += nsh[i] * jac;
+      }
+    }
+    const double kt = bc.friction_stiffness > 0 ? bc.friction_stiffness
+                                                : 1000 * young_max / std::max(length, 1e-300);
+    for (const auto& [node, w] : weight) {
+      const std::int32_t t_dof = 2 * node + (1 - nd), n_dof = 2 * node + nd;
+      // A node whose tangential component another boundary holds (a corner
+      // shared with a roller or a fixed boundary) keeps that constraint; a
+      // node whose normal component another boundary owns has no contact
+      // here.
+      if (_constrained[t_dof] || !_constrained[n_dof] || owner[n_dof] != static_cast<int>(k) ||
+          w <= 0)
+        continue;
+      _fric.push_back({static_cast<std::int32_t>(k), node, t_dof, n_dof, push > 0 ? 1.0 : -1.0,
+                       bc.friction, kt * w});
+    }
+  }
+  _fslip.assign(_fric.size(), 0.0);
+  _fslip_trial = _ft = _fn = _ft_trial = _fn_trial = _fslip;
+  _fslipping.assign(_fric.size(), 0);
+  _fslipping_trial = _fslipping;
+
   // State.
   _u.assign(_xy.size(), 0.0);
   _u_trial = _u;
@@ -333,7 +400,46 @@ std::array<double, 2> Model::reaction(std::size_t bc) const {
   std::array<double, 2> f{0, 0};
   for (std::size_t k = 0; k < _cdof.size(); ++k)
     if (static_cast<std::size_t>(_cowner[k]) == bc) f[_cdof[k] % 2] += _reaction_force[_cdof[k]];
+  // Friction: the body feels -T at the tangential dofs.
+  for (std::size_t i = 0; i < _fric.size(); ++i)
+    if (static_cast<std::size_t>(_fric[i].bc) == bc) f[_fric[i].t_dof % 2] -= _ft[i];
   return f;
+}
+
+std::vector<Model::FrictionNode> Model::friction_nodes() const {
+  std::vector<FrictionNode> out;
+  for (std::size_t i = 0; i < _fric.size(); ++i)
+    out.push_back({_fric[i].bc, _fric[i].node, _ft[i], _fn[i], _fslipping[i] != 0});
+  return out;
+}
+
+void Model::friction_pass(bool tangent) {
+  for (std::size_t i = 0; i < _fric.size(); ++i) {
+    const Friction& f = _fric[i];
+    // The compressive normal reaction: f_int - f_ext at the prescribed
+    // normal dof is the force the constraint puts on the body.
+    const double n = std::max(0.0, f.sign * _resid[f.n_dof]);
+    const double trial = f.k * (_u_trial[f.t_dof] - _fslip[i]);
+    const double cap = f.mu * n;
+    double t = trial;
+    bool slipping = false;
+    if (std::abs(trial) > cap) {
+      t = std::copysign(cap, trial);
+      slipping = true;
+    }
+    _ft_trial[i] = t;
+    _fn_trial[i] = n;
+    _fslipping_trial[i] = slipping;
+    _fslip_trial[i] = slipping ? _u_trial[f.t_dof] - t / f.k : _fslip[i];
+    _resid[f.t_dof] += t;
+    // Stuck: the spring's stiffness. Slipping: mu N depends on the normal
+    // reaction, whose derivative is left out (Newton converges linearly
+    // where nodes slip).
+    if (tangent && !slipping) {
+      const PetscInt d = f.t_dof;
+      la::check(MatSetValue(_petsc->k, d, d, f.k, ADD_VALUES), "MatSetValue");
+    }
+  }
 }
 
 void Model::evaluate(double lambda_body, bool tangent) {
@@ -419,6 +525,7 @@ void Model::evaluate(double lambda_body, bool tangent) {
     if (tangent)
       la::check(MatSetValues(_petsc->k, nd, idx, nd, idx, _ke.data(), ADD_VALUES), "MatSetValues");
   }
+  if (!_fric.empty()) friction_pass(tangent);
   if (tangent) {
     la::check(MatAssemblyBegin(_petsc->k, MAT_FINAL_ASSEMBLY), "MatAssemblyBegin");
     la::check(MatAssemblyEnd(_petsc->k, MAT_FINAL_ASSEMBLY), "MatAssemblyEnd");
@@ -576,6 +683,10 @@ NewtonResult Model::solve(double lambda_body, double lambda_disp, const NewtonOp
   _stress = _stress_trial;
   _hist = _hist_trial;
   _state = _state_trial;
+  _fslip = _fslip_trial;
+  _ft = _ft_trial;
+  _fn = _fn_trial;
+  _fslipping = _fslipping_trial;
   for (std::size_t i = 0; i < _resid.size(); ++i)
     _reaction_force[i] = _constrained[i] ? _resid[i] : 0.0;
   _lambda_b = lambda_body;

@@ -51,6 +51,17 @@ struct BoundaryCondition {
   /// factor lambda_b of the body force; for a traction-only group leave
   /// fix_x and fix_y false.
   double tx = 0, ty = 0;
+  /// Coulomb friction on a boundary that prescribes one component (the
+  /// normal: fix_x or fix_y, not both): friction >= 0 is mu [-], and each
+  /// node of the group carries a tangential force T = k_t w (u_t - s),
+  /// limited to mu N (N the node's compressive normal reaction, zero where
+  /// the body pulls away; w the node's tributary length, times r in
+  /// axisymmetry; s its slip). friction < 0: none (smooth, or rough when
+  /// both components are fixed).
+  double friction = -1;
+  /// k_t [Pa/m]: the tangential stiffness of the stuck contact per unit
+  /// length; 0 = 1000 x the largest Young's modulus over the group's length.
+  double friction_stiffness = 0;
   /// True for a moving (displacement) boundary: where it shares nodes with a
   /// fixed or roller boundary, its values win.
   bool moving() const { return ux != 0 || uy != 0; }
@@ -125,6 +136,16 @@ public:
   /// per radian [m^3]).
   double cell_measure(std::int32_t c) const;
 
+  /// The frictional contact nodes at the committed state: boundary
+  /// condition, tangential force T on the boundary's side [N/m] (the body
+  /// feels -T), compressive normal reaction N [N/m], and whether it slips.
+  struct FrictionNode {
+    std::int32_t bc = -1, node = -1;
+    double tangential = 0, normal = 0;
+    bool slipping = false;
+  };
+  std::vector<FrictionNode> friction_nodes() const;
+
 private:
   struct Petsc;
   // Evaluates stresses and (optionally) the tangent at _u_trial; fills
@@ -154,6 +175,20 @@ private:
   std::vector<std::int32_t> _cowner;
   std::vector<double> _cvalue;
   std::vector<std::uint8_t> _constrained; // per dof
+  // Frictional contact (BoundaryCondition::friction): per node, its bc, its
+  // tangential and normal dofs, the sign that makes a compressive normal
+  // reaction positive, mu, k_t w, and the slip s (committed and trial); the
+  // trial tangential force, normal reaction and state.
+  struct Friction {
+    std::int32_t bc, node, t_dof, n_dof;
+    double sign, mu, k;
+  };
+  std::vector<Friction> _fric;
+  std::vector<double> _fslip, _fslip_trial, _ft_trial, _fn_trial, _ft, _fn;
+  std::vector<std::uint8_t> _fslipping_trial, _fslipping;
+  /// Adds the friction forces to _resid (and their stick stiffness to the
+  /// matrix), from the normal reactions in _resid.
+  void friction_pass(bool tangent);
 
   // Committed state.
   std::vector<double> _u;

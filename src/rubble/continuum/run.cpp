@@ -116,6 +116,20 @@ Scene parse_scene(const std::string& text, const std::string& source,
         if (spec.smooth && d[0] != 0 && d[1] != 0)
           throw InputError(cat(b.where("smooth"), ": a smooth boundary prescribes one component: "
                                                   "the displacement must be along x or y"));
+        if (b.has("friction")) {
+          spec.friction = b.number("friction", std::nullopt, Range::non_negative(), "-");
+          if (spec.smooth)
+            throw InputError(cat(b.where("friction"), ": a smooth boundary has no friction; "
+                                                      "remove one of smooth and friction"));
+          if (d[0] != 0 && d[1] != 0)
+            throw InputError(cat(b.where("friction"),
+                                 ": a frictional boundary prescribes the normal component only: "
+                                 "the displacement must be along x or y"));
+          spec.friction_stiffness =
+              b.number("friction_stiffness", 0.0, Range::non_negative(), "Pa/m");
+        } else if (b.has("friction_stiffness")) {
+          throw InputError(cat(b.where("friction_stiffness"), ": only with friction"));
+        }
       } else if (spec.type == "traction") {
         const auto t = b.vector("traction", 2, "Pa");
         spec.traction[0] = t[0], spec.traction[1] = t[1];
@@ -243,8 +257,11 @@ RunResult run(const Scene& s, bool quiet, std::ostream& log) {
     if (b.type == "roller_y") bc.fix_y = true;
     if (b.type == "displacement") {
       bc.ux = b.displacement[0], bc.uy = b.displacement[1];
-      bc.fix_x = !b.smooth || bc.ux != 0;
-      bc.fix_y = !b.smooth || bc.uy != 0;
+      const bool one = b.smooth || b.friction >= 0; // only the normal component
+      bc.fix_x = !one || bc.ux != 0;
+      bc.fix_y = !one || bc.uy != 0;
+      bc.friction = b.friction;
+      bc.friction_stiffness = b.friction_stiffness;
     }
     if (b.type == "traction") bc.tx = b.traction[0], bc.ty = b.traction[1];
     if (b.name == s.indentor) {

@@ -29,7 +29,12 @@ struct BoundarySpec {
   double displacement[2] = {0, 0}; ///< final [ux, uy] [m]
   double traction[2] = {0, 0};     ///< [tx, ty] [Pa], applied with the loads
   bool smooth = false;             ///< displacement: only the component along the push
-  std::string where;               ///< "file:line:col" of the table, for messages
+  /// displacement: Coulomb friction mu between the boundary and the body
+  /// (only the component along the push prescribed, the other held by
+  /// friction); < 0: none.
+  double friction = -1;
+  double friction_stiffness = 0; ///< k_t [Pa/m]; 0 = 1000 E_max / the group's length
+  std::string where;             ///< "file:line:col" of the table, for messages
 };
 
 struct Scene {
