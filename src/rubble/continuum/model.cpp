@@ -11,6 +11,7 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <span>
 #include <stdexcept>
 
 namespace rubble::continuum {
@@ -52,6 +53,40 @@ struct Rule {
 Rule rule(int nn) {
   if (nn == 3) return {1, {1.0 / 3}, {1.0 / 3}, {0.5}};
   return {3, {1.0 / 6, 2.0 / 3, 1.0 / 6}, {1.0 / 6, 1.0 / 6, 2.0 / 3}, {1.0 / 6, 1.0 / 6, 1.0 / 6}};
+}
+
+// Integrals of the shape functions along a boundary facet (2 nodes for tri3
+// edges, 3 for tri6: corners, then the midside node), with the 3-point
+// Gauss rule on [-1, 1], exact for the edge's shape functions times a
+// constant on straight edges: add(i, integral of N_i [m], times r in
+// axisymmetry) for each node, once per Gauss point. cn: the facet's
+// continuum nodes; returns the facet's length [m].
+template <typename Add>
+double integrate_facet(std::span<const std::int32_t> cn, const std::vector<double>& xy, bool axi,
+                       Add add) {
+  const double gx[3] = {-std::sqrt(0.6), 0, std::sqrt(0.6)}, gw[3] = {5.0 / 9, 8.0 / 9, 5.0 / 9};
+  const int nf = static_cast<int>(cn.size());
+  double length = 0;
+  for (int g = 0; g < 3; ++g) {
+    const double xi = gx[g];
+    double nsh[3], dsh[3];
+    if (nf == 2) {
+      nsh[0] = 0.5 * (1 - xi), nsh[1] = 0.5 * (1 + xi);
+      dsh[0] = -0.5, dsh[1] = 0.5;
+    } else {
+      nsh[0] = 0.5 * xi * (xi - 1), nsh[1] = 0.5 * xi * (xi + 1), nsh[2] = 1 - xi * xi;
+      dsh[0] = xi - 0.5, dsh[1] = xi + 0.5, dsh[2] = -2 * xi;
+    }
+    double dx = 0, dy = 0, r = 0;
+    for (int i = 0; i < nf; ++i) {
+      dx += dsh[i] * xy[2 * cn[i]], dy += dsh[i] * xy[2 * cn[i] + 1];
+      r += nsh[i] * xy[2 * cn[i]];
+    }
+    length += std::hypot(dx, dy) * gw[g];
+    const double jac = std::hypot(dx, dy) * gw[g] * (axi ? r : 1.0);
+    for (int i = 0; i < nf; ++i) add(i, nsh[i] * jac);
+  }
+  return length;
 }
 
 std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t i) {
@@ -225,40 +260,23 @@ Model::Model(const mesh::Mesh& mesh, std::vector<MohrCoulomb> materials,
         }
     }
   _f_gravity = _f_body;
-  // Tractions: 2-point (tri3 edges) or 3-point (tri6 edges) Gauss rule on
-  // [-1, 1], exact for the edge's shape functions times a constant traction
-  // on straight edges.
+  // Tractions (constant on each facet).
+  std::vector<std::int32_t> facet_nodes;
+  auto continuum_nodes = [&](const auto& f) -> std::span<const std::int32_t> {
+    facet_nodes.clear();
+    for (const auto node : mesh.facet_node_ids(f)) facet_nodes.push_back(_node_map[node]);
+    return facet_nodes;
+  };
   for (const auto& bc : _bcs) {
     if (bc.tx == 0 && bc.ty == 0) continue;
     const auto* group = mesh.find_boundary(bc.group);
     if (!group) throw InputError(cat("continuum: the mesh has no boundary group '", bc.group, "'"));
-    const double gx[3] = {-std::sqrt(0.6), 0, std::sqrt(0.6)}, gw[3] = {5.0 / 9, 8.0 / 9, 5.0 / 9};
     for (const auto& f : group->facets) {
-      const auto nodes = mesh.facet_node_ids(f);
-      const int nf = static_cast<int>(nodes.size());
-      for (int g = 0; g < 3; ++g) {
-        const double xi = gx[g];
-        double nsh[3], dsh[3];
-        if (nf == 2) {
-          nsh[0] = 0.5 * (1 - xi), nsh[1] = 0.5 * (1 + xi);
-          dsh[0] = -0.5, dsh[1] = 0.5;
-        } else {
-          nsh[0] = 0.5 * xi * (xi - 1), nsh[1] = 0.5 * xi * (xi + 1), nsh[2] = 1 - xi * xi;
-          dsh[0] = xi - 0.5, dsh[1] = xi + 0.5, dsh[2] = -2 * xi;
-        }
-        double dx = 0, dy = 0, r = 0;
-        for (int i = 0; i < nf; ++i) {
-          const auto cn = _node_map[nodes[i]];
-          dx += dsh[i] * _xy[2 * cn], dy += dsh[i] * _xy[2 * cn + 1];
-          r += nsh[i] * _xy[2 * cn];
-        }
-        const double jac = std::hypot(dx, dy) * gw[g] * (_axisymmetric ? r : 1.0);
-        for (int i = 0; i < nf; ++i) {
-          const auto cn = _node_map[nodes[i]];
-          _f_body[2 * cn] += nsh[i] * bc.tx * jac;
-          _f_body[2 * cn + 1] += nsh[i] * bc.ty * jac;
-        }
-      }
+      const auto cn = continuum_nodes(f);
+      integrate_facet(cn, _xy, _axisymmetric, [&](int i, double w) {
+        _f_body[2 * cn[i]] += bc.tx * w;
+        _f_body[2 * cn[i] + 1] += bc.ty * w;
+      });
     }
   }
 
@@ -292,30 +310,10 @@ Model::Model(const mesh::Mesh& mesh, std::vector<MohrCoulomb> materials,
     const auto* group = mesh.find_boundary(bc.group);
     std::map<std::int32_t, double> weight;
     double length = 0;
-    const double gx[3] = {-std::sqrt(0.6), 0, std::sqrt(0.6)}, gw[3] = {5.0 / 9, 8.0 / 9, 5.0 / 9};
     for (const auto& f : group->facets) {
-      const auto nodes = mesh.facet_node_ids(f);
-      const int nf = static_cast<int>(nodes.size());
-      for (int g = 0; g < 3; ++g) {
-        const double xi = gx[g];
-        double nsh[3], dsh[3];
-        if (nf == 2) {
-          nsh[0] = 0.5 * (1 - xi), nsh[1] = 0.5 * (1 + xi);
-          dsh[0] = -0.5, dsh[1] = 0.5;
-        } else {
-          nsh[0] = 0.5 * xi * (xi - 1), nsh[1] = 0.5 * xi * (xi + 1), nsh[2] = 1 - xi * xi;
-          dsh[0] = xi - 0.5, dsh[1] = xi + 0.5, dsh[2] = -2 * xi;
-        }
-        double dx = 0, dy = 0, r = 0;
-        for (int i = 0; i < nf; ++i) {
-          const auto cn = _node_map[nodes[i]];
-          dx += dsh[i] * _xy[2 * cn], dy += dsh[i] * _xy[2 * cn + 1];
-          r += nsh[i] * _xy[2 * cn];
-        }
-        length += std::hypot(dx, dy) * gw[g];
-        const double jac = std::hypot(dx, dy) * gw[g] * (_axisymmetric ? r : 1.0);
-        for (int i = 0; i < nf; ++i) weight[_node_map[nodes[i]]] += nsh[i] * jac;
-      }
+      const auto cn = continuum_nodes(f);
+      length +=
+          integrate_facet(cn, _xy, _axisymmetric, [&](int i, double w) { weight[cn[i]] += w; });
     }
     const double kt = bc.friction_stiffness > 0 ? bc.friction_stiffness
                                                 : 1000 * young_max / std::max(length, 1e-300);
