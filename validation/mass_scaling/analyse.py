@@ -10,7 +10,6 @@ summary.json; writes into OUT_DIR:
                 against f = 1, and the largest f within 2%, 5% and 10%
   records.png   F_I(y_I) for every f
 """
-import csv
 import json
 import math
 import os
@@ -21,29 +20,14 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from sweep_tables import num, read_history, read_sweep  # noqa: E402
+
 F = "time.mass_scale"
 
 
-def num(s):
-    try:
-        return float(s)
-    except (TypeError, ValueError):
-        return float("nan")
-
-
-def read_history(path):
-    with open(path) as f:
-        rows = list(csv.reader(line for line in f if not line.startswith("#")))
-    cols = {h: [] for h in rows[0]}
-    for r in rows[1:]:
-        for h, v in zip(rows[0], r):
-            cols[h].append(num(v))
-    return cols
-
-
 def main(sweep_dir, out_dir, wall):
-    with open(os.path.join(sweep_dir, "sweep.csv")) as f:
-        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    rows = read_sweep(sweep_dir)
     runs = []
     for r in rows:
         d = {"f": num(r[F]), "run": r["run"], "status": r["status"], "error": r.get("error", "")}
@@ -109,7 +93,7 @@ def main(sweep_dir, out_dir, wall):
             best = d["f"]
         lines.append("- F_I^m within %d%% of f = 1 up to f = %g (every f up to it); within it at f = %s."
                      % (round(100 * tol), best, ", ".join("%g" % x for x in ok)))
-    lines += ["", "![records](records.png)", ""]
+    lines += ["", "![records](records.png)", "", "What it shows: discussion.md.", ""]
     if wall:
         lines.append("Wall time of the study: %s s (RUBBLE_JOBS runs at a time, default 2, on 2 cores; "
                      "`wall` above is each run's own)." % wall)

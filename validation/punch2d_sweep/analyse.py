@@ -10,7 +10,6 @@ Reads SWEEP_DIR/sweep.csv and every run's history.csv; writes into OUT_DIR:
 The checks compare trends, not values (the thesis gives no parameter tables);
 a check that fails is reported as such, not hidden.
 """
-import csv
 import math
 import os
 import sys
@@ -21,32 +20,16 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from sweep_tables import num, read_history, read_sweep  # noqa: E402
+
 TAU = "interfaces.freeze.tau_cr"
 MU = "contact.friction"
 SEED = "ridge.seed"
 
 
-def num(s):
-    try:
-        return float(s)
-    except (TypeError, ValueError):
-        return float("nan")
-
-
-def read_history(path):
-    with open(path) as f:
-        rows = list(csv.reader(line for line in f if not line.startswith("#")))
-    head = rows[0]
-    cols = {h: [] for h in head}
-    for r in rows[1:]:
-        for h, v in zip(head, r):
-            cols[h].append(num(v))
-    return cols
-
-
 def main(sweep_dir, out_dir, wall):
-    with open(os.path.join(sweep_dir, "sweep.csv")) as f:
-        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    rows = read_sweep(sweep_dir)
     ok = [r for r in rows if r["status"] == "complete" and not math.isnan(num(r["peak_force [N/m]"]))]
     taus = sorted({num(r[TAU]) for r in rows})
     mus = sorted({num(r[MU]) for r in rows})

@@ -13,7 +13,6 @@ OUT_DIR: summary.md (the table, the cheapest settings for 1%, 5% and 10%
 error in F_I^m), work_precision.png (log-log: cost against error) and
 records.png (F_I(y_I) of every run).
 """
-import csv
 import json
 import math
 import os
@@ -24,29 +23,14 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from sweep_tables import num, read_history, read_sweep  # noqa: E402
+
 H, SF, PEN = "ridge.element_size", "time.safety", "contact.penalty"
 
 
-def num(s):
-    try:
-        return float(s)
-    except (TypeError, ValueError):
-        return float("nan")
-
-
-def read_history(path):
-    with open(path) as f:
-        rows = list(csv.reader(line for line in f if not line.startswith("#")))
-    cols = {h: [] for h in rows[0]}
-    for r in rows[1:]:
-        for h, v in zip(rows[0], r):
-            cols[h].append(num(v))
-    return cols
-
-
 def main(sweep_dir, out_dir, wall):
-    with open(os.path.join(sweep_dir, "sweep.csv")) as f:
-        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    rows = read_sweep(sweep_dir)
     runs = []
     for r in rows:
         d = {"h": num(r[H]), "sf": num(r[SF]), "pen": num(r[PEN]), "run": r["run"],
@@ -146,7 +130,8 @@ def main(sweep_dir, out_dir, wall):
         lines.append("| %d %% | %g | %g | %.3g | %.3g | %.0f | %.1f %% | %.1f %% |"
                      % (round(100 * tol), b["h"], b["sf"], b["pen"], b["work"], b["wall"],
                         100 * b["e_peak"], 100 * b["e_y"]))
-    lines += ["", "![run time against error](work_precision.png)", "", "![records](records.png)", ""]
+    lines += ["", "![run time against error](work_precision.png)", "", "![records](records.png)", "",
+              "What it shows: discussion.md.", ""]
     if wall:
         lines.append("Wall time of the study: %s s." % wall)
     with open(os.path.join(out_dir, "summary.md"), "w") as f:
