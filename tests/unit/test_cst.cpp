@@ -811,4 +811,37 @@ TEST(CstPass, SubsetOfAllCellsEqualsTheWholePass) {
   for (std::size_t i = 0; i < f1.size(); ++i) EXPECT_NEAR(f1[i], f2[i], 1e-13 * fmax);
 }
 
+// The passes that return the viscous dissipation from the force kernel's
+// own terms (the step's one pass over the cells) and the unscattered pass
+// of the threaded step agree with the separate cst_damping_power and with
+// the scattered forces: the same sums in another order (1e-12).
+TEST(CstPass, DissipationFromTheForcePassAndUnscatteredForces) {
+  rubble::Random rng(31);
+  const TestMesh m = irregular_patch(rng);
+  const CstGeometry g = precompute_cst(m.X, m.cells);
+  const std::array<ElasticMaterial, 1> mats{plane_strain(5e9, 0.3, 1e3, 920.0)};
+  const std::vector<double> x = strained_state(m, rng, 1e-3, 1.0 / 3.0, 0.3);
+  std::vector<double> v(x.size());
+  for (double& a : v) a = rng.uniform(-10.0, 10.0);
+  std::vector<std::int32_t> all(m.num_cells());
+  for (std::int32_t c = 0; c < m.num_cells(); ++c) all[c] = c;
+  const double p = cst_damping_power(g, m.cells, m.cell_material, mats, x, v);
+  ASSERT_GT(p, 0.0);
+  std::vector<double> f(x.size(), 0.0);
+  double p1 = 0;
+  EXPECT_EQ(cst_internal_forces(g, m.cells, m.cell_material, mats, all, x, v, f, &p1), -1);
+  EXPECT_NEAR(p1, p, 1e-12 * p);
+  std::vector<double> fe(6 * all.size(), 0.0), fs(x.size(), 0.0);
+  double p2 = 0;
+  EXPECT_EQ(cst_element_forces(g, m.cells, m.cell_material, mats, all, 0, all.size(), x, v,
+                               fe.data(), &p2),
+            -1);
+  EXPECT_NEAR(p2, p, 1e-12 * p);
+  for (std::size_t i = 0; i < all.size(); ++i)
+    for (int a = 0; a < 3; ++a)
+      for (int d = 0; d < 2; ++d) fs[2 * m.cells[3 * all[i] + a] + d] += fe[6 * i + 2 * a + d];
+  const double fmax = max_abs(f);
+  for (std::size_t i = 0; i < f.size(); ++i) EXPECT_NEAR(fs[i], f[i], 1e-12 * fmax) << i;
+}
+
 } // namespace

@@ -711,6 +711,11 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     // Settling phase: gravity and buoyancy ramp in with mass-proportional
     // damping, until the kinetic energy is small.
     if (phase == 0.0) {
+      // Settled: the physical kinetic energy (mass scaling multiplies the
+      // inertia) below the threshold.
+      auto at_rest = [&] {
+        return model.energies().kinetic / s.time.mass_scale < s.settle.kinetic_threshold;
+      };
       const double alpha = s.settle.damping > 0 ? s.settle.damping : 2.0 / s.settle.ramp;
       model.set_mass_damping(alpha);
       model.set_bonds_breakable(false); // bonds hold while the keel settles
@@ -725,11 +730,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
         if (rec) {
           record();
           next_hist += hist_dt;
-          // The threshold is on the physical kinetic energy (mass scaling
-          // multiplies the inertia).
-          if (model.time() > s.settle.ramp &&
-              model.energies().kinetic / s.time.mass_scale < s.settle.kinetic_threshold)
-            break;
+          if (model.time() > s.settle.ramp && at_rest()) break;
         }
         progress(true);
         if (g_stop) break;
@@ -741,8 +742,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       if (!options.quiet)
         log << (g_stop ? "stopped while settling at t = " : "settled at t = ")
             << fmt_g(model.time()) << " s, E_kin = " << fmt_g(model.energies().kinetic) << " J/m"
-            << (!g_stop &&
-                        model.energies().kinetic / s.time.mass_scale >= s.settle.kinetic_threshold
+            << (!g_stop && !at_rest()
                     ? cat(" (settle.max_duration reached before E_kin fell below ",
                           fmt_g(s.settle.kinetic_threshold), " J/m)")
                     : std::string())
