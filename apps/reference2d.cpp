@@ -114,7 +114,7 @@ int problem_a(std::int64_t cells, std::int64_t steps, double eta) {
   const auto grid = reference::block_grid(cells);
   const auto mesh = reference::block_mesh(grid);
   solve::Model2D model(mesh, reference::block_setup(eta));
-  if (g_thread_all) model.set_parallel_thresholds(0, 0, 0);
+  if (g_thread_all) model.set_parallel_thresholds(0, 0, 0, 0);
   model.set_threads(g_threads);
   reference::set_block_velocity(model);
   const auto lim = model.step_limits();
@@ -167,7 +167,7 @@ int problem_b(int side, std::int64_t steps, double eta, double friction, bool re
   o.eta = eta;
   const auto mesh = reference::pile_mesh(o);
   solve::Model2D model(mesh, reference::pile_setup(o));
-  if (g_thread_all) model.set_parallel_thresholds(0, 0, 0);
+  if (g_thread_all) model.set_parallel_thresholds(0, 0, 0, 0);
   model.set_threads(g_threads);
   reference::set_pile_velocities(model, o);
   const auto lim = model.step_limits();
@@ -225,7 +225,7 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(1, 4096));
     sub->add_flag(
         "--thread-all", g_thread_all,
-        "thread every pass whatever its size (Model2D::set_parallel_thresholds(0, 0, 0))");
+        "thread every pass whatever its size (Model2D::set_parallel_thresholds(0, 0, 0, 0))");
   }
   try {
     app.parse(argc, argv);

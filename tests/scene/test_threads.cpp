@@ -29,7 +29,7 @@ Final run_demo(int threads) {
       scene::default_scene({"boundaries.indentor.velocity=[0.0, -2.0]", "indentor.ramp=0.01"});
   const auto mesh = scene::build_mesh(s);
   solve::Model2D model(mesh, solve::model_setup(s, mesh));
-  model.set_parallel_thresholds(0, 0, 0);
+  model.set_parallel_thresholds(0, 0, 0, 0);
   model.set_threads(threads);
   const double dt = s.time.safety * model.step_limits().limit();
   Final out;

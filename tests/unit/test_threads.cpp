@@ -5,10 +5,18 @@
 // and require the states, energies and friction histories to be equal to
 // the last bit (EXPECT_EQ on doubles: no tolerance, none is needed).
 #include "../../apps/reference2d.h"
+#include "rubble/bonds/bond_points.h"
+#include "rubble/common/random.h"
+#include "rubble/mesh/gmsh_io.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
 #include <stdexcept>
+#include <string>
+#include <utility>
 #include <vector>
 
 using namespace rubble;
@@ -34,7 +42,7 @@ Final run_pile(int threads) {
   setup.water = true;
   setup.water_level = 0.1;
   solve::Model2D model(mesh, setup);
-  model.set_parallel_thresholds(0, 0, 0);
+  model.set_parallel_thresholds(0, 0, 0, 0);
   model.set_threads(threads);
   reference::set_pile_velocities(model, o);
   const double dt = reference::pile_step_fraction * model.step_limits().element;
@@ -119,4 +127,227 @@ TEST(Model2DMemory, CountsAtLeastTheStateOfEveryEntity) {
   // sizes): the arrays listed in model2d.h are under 1 kB per cell here.
   EXPECT_LT(m.total(), 1024u * static_cast<std::size_t>(m.num_cells));
   EXPECT_EQ(m.total(), m.nodes + m.cells + m.pairs + m.mesh);
+}
+
+// --- freeze bonds ------------------------------------------------------------
+
+namespace {
+
+// Bond points on a chain of node pairs plus clusters where three and four
+// nodes meet (tie groups of 3 and 4 nodes, some with a closed loop), with
+// random normals, lengths, masses, forces and positions.
+struct BondProblem {
+  bonds::BondPoints points;
+  bonds::PointStrengths strengths;
+  bonds::BondHistory h;
+  bonds::LawParameters law;
+  std::vector<double> m, f, x;
+};
+
+BondProblem bond_problem(std::int32_t pairs, std::int32_t clusters) {
+  Random rng(7);
+  std::vector<std::int32_t> na, nb;
+  std::int32_t node = 0;
+  for (std::int32_t i = 0; i < pairs; ++i, node += 2) {
+    na.push_back(node);
+    nb.push_back(node + 1);
+  }
+  for (std::int32_t c = 0; c < clusters; ++c, node += 4) {
+    // 4 nodes: a triangle 0-1-2 (a loop) and 3 hung on 2.
+    for (auto [a, b] : {std::pair{0, 1}, {1, 2}, {0, 2}, {2, 3}}) {
+      na.push_back(node + a);
+      nb.push_back(node + b);
+    }
+  }
+  const auto np = static_cast<std::int32_t>(na.size());
+  std::vector<double> len(np), nrm(2 * static_cast<std::size_t>(np));
+  for (std::int32_t p = 0; p < np; ++p) {
+    len[p] = rng.uniform(0.05, 0.2);
+    const double th = rng.uniform(0.0, 6.283185307179586);
+    nrm[2 * p] = std::cos(th);
+    nrm[2 * p + 1] = std::sin(th);
+  }
+  BondProblem b;
+  b.points = bonds::make_bond_points(2, node, na, nb, std::move(len), std::move(nrm),
+                                     std::vector<std::int32_t>(np, 0));
+  bonds::InterfaceProperties props;
+  props.sigma_cr = 2e4;
+  props.tau_cr = 1e4;
+  props.fracture_energy = 1.0;
+  props.spread = bonds::Spread::lognormal;
+  props.spread_width = 0.5;
+  const std::vector<std::string> names = {"default"};
+  b.strengths = bonds::assign_strengths(b.points, names, {{"default", props}}, 3);
+  b.h = bonds::BondHistory(b.points, b.strengths);
+  b.m.resize(static_cast<std::size_t>(node));
+  for (double& v : b.m) v = rng.uniform(1.0, 10.0);
+  b.f.resize(2 * static_cast<std::size_t>(node));
+  for (double& v : b.f) v = rng.uniform(-4e3, 4e3);
+  b.x.assign(2 * static_cast<std::size_t>(node), 0.0);
+  return b;
+}
+
+// Steps the bond passes alone (tie pass, failure check, then openings that
+// grow step by step and the cohesive pass) on `threads` threads; returns
+// every output of every step.
+struct BondRun {
+  std::vector<double> a, hold, fc;
+  std::vector<std::int32_t> counts;
+  bonds::BondHistory h;
+};
+
+BondRun run_bond_passes(int threads) {
+  BondProblem b = bond_problem(3000, 300);
+  bonds::TieWorkspace tws(b.points);
+  bonds::CohesiveWorkspace cws(b.points);
+  const std::size_t nv = b.f.size();
+  std::vector<double> a(nv), hold(2 * static_cast<std::size_t>(b.points.size())), fc(nv);
+  Random rng(11);
+  BondRun out;
+  for (int step = 0; step < 12; ++step) {
+    std::fill(fc.begin(), fc.end(), 1.0); // the pass adds into f
+    const std::int32_t broke =
+        bonds::cohesive_pass(b.points, b.strengths, b.law, b.x, b.h, fc, cws, threads);
+    for (std::size_t i = 0; i < nv; ++i) a[i] = b.f[i] / b.m[i / 2];
+    bonds::tie_pass(b.points, b.h.state, b.m, b.f, a, hold, tws, threads);
+    const std::int32_t released =
+        bonds::release_failed(b.points, b.strengths, b.law, hold, b.m, 1e-4, b.h, threads);
+    out.counts.insert(out.counts.end(), {broke, released});
+    out.a.insert(out.a.end(), a.begin(), a.end());
+    out.hold.insert(out.hold.end(), hold.begin(), hold.end());
+    out.fc.insert(out.fc.end(), fc.begin(), fc.end());
+    // Open the bonds: random increments of up to 4e-5 m per step (delta_f
+    // here is 2 G / sigma_cr ~ 1e-4 m: points soften over a few steps and
+    // break).
+    for (double& v : b.x) v += rng.uniform(-4e-5, 4e-5);
+  }
+  out.h = b.h;
+  return out;
+}
+
+void expect_same_history(const bonds::BondHistory& a, const bonds::BondHistory& b) {
+  EXPECT_EQ(a.state, b.state);
+  EXPECT_EQ(a.f0, b.f0);
+  EXPECT_EQ(a.force0, b.force0);
+  EXPECT_EQ(a.delta_f, b.delta_f);
+  EXPECT_EQ(a.delta_0, b.delta_0);
+  EXPECT_EQ(a.delta_m, b.delta_m);
+  EXPECT_EQ(a.mix, b.mix);
+  EXPECT_EQ(a.dissipated, b.dissipated);
+}
+
+} // namespace
+
+// The three bond passes alone, with groups of 2, 3 and 4 nodes: every
+// output (accelerations, holding forces, cohesive nodal forces, counts and
+// the whole history) equal to the last bit on 1, 2 and 3 threads.
+TEST(Threads, BondPassesAreBitIdenticalOnOneTwoAndThreeThreads) {
+  const BondRun r1 = run_bond_passes(1);
+  // The run exercises release, softening and breaking.
+  std::int32_t broke = 0, released = 0;
+  for (std::size_t i = 0; i < r1.counts.size(); i += 2) {
+    broke += r1.counts[i];
+    released += r1.counts[i + 1];
+  }
+  EXPECT_GT(released, 1000);
+  EXPECT_GT(broke, 100);
+  const auto c = bonds::count_states(r1.h);
+  EXPECT_GT(c.softening, 100); // some still softening at the end
+  for (int threads : {2, 3}) {
+    SCOPED_TRACE(threads);
+    const BondRun r = run_bond_passes(threads);
+    EXPECT_EQ(r.counts, r1.counts);
+    EXPECT_EQ(r.a, r1.a);
+    EXPECT_EQ(r.hold, r1.hold);
+    EXPECT_EQ(r.fc, r1.fc);
+    expect_same_history(r.h, r1.h);
+  }
+}
+
+namespace {
+
+// The stack of meshing/stack2d.geo (four ice blocks in running bond on a
+// floor; where three blocks meet a tie group has three nodes), weak bonds
+// with a random spread, the blocks thrown apart and together: bonds
+// release, soften and break, contact starts across the broken ones.
+struct BondedFinal {
+  std::vector<double> x, v, energies, force;
+  solve::Model2D::Snapshot snap;
+  bonds::BondCounts counts;
+  std::int32_t max_softening = 0, largest_group = 0, points = 0;
+};
+
+BondedFinal run_bonded_stack(int threads) {
+  const auto mesh =
+      mesh::mesh_geo(std::filesystem::path(RUBBLE_SOURCE_DIR) / "meshing/stack2d.geo", {0.04, 1});
+  solve::ModelSetup setup;
+  for (const auto& name : mesh.material_names()) {
+    setup.materials.push_back(fem::plane_strain(1e8, 0.3, 1e3, 900));
+    setup.kind.push_back(name == "floor" ? solve::BodyKind::prescribed
+                                         : solve::BodyKind::deformable);
+    setup.velocity.push_back({0, 0});
+  }
+  setup.penalty = 1e9;
+  setup.friction = 0.3;
+  setup.gravity = 9.81;
+  bonds::InterfaceProperties weak;
+  weak.sigma_cr = 2e4;
+  weak.tau_cr = 1e4;
+  weak.fracture_energy = 1.0;
+  weak.spread = bonds::Spread::lognormal;
+  weak.spread_width = 0.5;
+  setup.interfaces["freeze"] = weak; // not "default", the faces on the floor
+  solve::Model2D model(mesh, setup);
+  model.set_parallel_thresholds(0, 0, 0, 0);
+  model.set_threads(threads);
+  Random rng(5);
+  for (std::int32_t b = 0; b < mesh.num_bodies(); ++b)
+    if (mesh.material_names()[mesh.body_material()[b]] != "floor")
+      model.set_body_velocity(b, rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
+  const double dt = 0.3 * model.step_limits().limit();
+  BondedFinal out;
+  out.points = model.bond_points().size();
+  for (std::int32_t g = 0; g < model.bond_points().num_groups(); ++g)
+    out.largest_group = std::max(out.largest_group, model.bond_points().group_nodes.num_links(g));
+  for (int k = 0; k < 600; ++k) {
+    if (k % 50 == 0) model.request_energy();
+    model.step(dt);
+    if (k % 50 == 0) {
+      const auto& e = model.energies();
+      out.energies.insert(out.energies.end(), {e.kinetic, e.strain, e.contact, e.gravity, e.bond,
+                                               e.bond_dissipated, e.residual});
+    }
+    for (const auto& f : model.material_force()) out.force.insert(out.force.end(), {f[0], f[1]});
+    out.max_softening = std::max(out.max_softening, model.bond_counts().softening);
+  }
+  out.x.assign(model.x().begin(), model.x().end());
+  out.v.assign(model.v().begin(), model.v().end());
+  out.snap = model.snapshot();
+  out.counts = model.bond_counts();
+  return out;
+}
+
+} // namespace
+
+// The whole step with bonds threaded (thresholds 0): states, energies, the
+// floor's force at every step, the bond history and the friction history
+// equal to the last bit on 1, 2 and 3 threads.
+TEST(Threads, BondedStackIsBitIdenticalOnOneTwoAndThreeThreads) {
+  const BondedFinal a = run_bonded_stack(1);
+  EXPECT_GE(a.largest_group, 3); // a general tie group (three blocks meet)
+  EXPECT_GT(a.max_softening, 0); // cohesive pass at work
+  EXPECT_GT(a.counts.broken, 0); // and points broke
+  EXPECT_GT(a.counts.intact, 0); // not all at once
+  ASSERT_FALSE(a.energies.empty());
+  for (int threads : {2, 3}) {
+    SCOPED_TRACE(threads);
+    const BondedFinal b = run_bonded_stack(threads);
+    EXPECT_EQ(a.x, b.x);
+    EXPECT_EQ(a.v, b.v);
+    EXPECT_EQ(a.energies, b.energies);
+    EXPECT_EQ(a.force, b.force);
+    expect_same_history(a.snap.bonds, b.snap.bonds);
+    EXPECT_EQ(a.snap.friction_pairs, b.snap.friction_pairs);
+    EXPECT_EQ(a.snap.friction_force, b.snap.friction_force);
+  }
 }

@@ -11,6 +11,10 @@
 #include <numeric>
 #include <unordered_map>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace rubble::bonds {
 namespace {
 
@@ -49,6 +53,14 @@ void unite(std::int32_t* parent, std::int32_t i, std::int32_t j) {
     parent[j] = i;
   else if (j < i)
     parent[i] = j;
+}
+
+int thread_id() {
+#ifdef _OPENMP
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
 }
 
 } // namespace
@@ -356,6 +368,34 @@ TieWorkspace::TieWorkspace(const BondPoints& points) {
   matrix.resize(g * g);
 }
 
+CohesiveWorkspace::CohesiveWorkspace(const BondPoints& points) {
+  const std::int32_t np = points.size();
+  const auto nn = static_cast<std::int32_t>(points.node_group.size());
+  // Compact index of every bond node, in node order.
+  std::vector<std::int32_t> index(static_cast<std::size_t>(nn), -1);
+  for (std::int32_t p = 0; p < np; ++p) index[points.node_a[p]] = index[points.node_b[p]] = 0;
+  for (std::int32_t n = 0; n < nn; ++n)
+    if (index[n] == 0) {
+      index[n] = static_cast<std::int32_t>(nodes.size());
+      nodes.push_back(n);
+    }
+  std::vector<std::int32_t> offsets(nodes.size() + 1, 0);
+  for (std::int32_t p = 0; p < np; ++p) {
+    ++offsets[index[points.node_a[p]] + 1];
+    ++offsets[index[points.node_b[p]] + 1];
+  }
+  for (std::size_t i = 1; i < offsets.size(); ++i) offsets[i] += offsets[i - 1];
+  std::vector<std::int32_t> data(static_cast<std::size_t>(offsets.back()));
+  std::vector<std::int32_t> pos(offsets.begin(), offsets.end() - 1);
+  for (std::int32_t p = 0; p < np; ++p) { // point order within every node's list
+    data[pos[index[points.node_a[p]]]++] = 2 * p;
+    data[pos[index[points.node_b[p]]]++] = 2 * p + 1;
+  }
+  node_points = graph::AdjacencyList<std::int32_t>(std::move(data), std::move(offsets));
+  g.assign(static_cast<std::size_t>(np) * points.gdim, 0.0);
+  push.assign(static_cast<std::size_t>(np), 0);
+}
+
 namespace {
 
 /// A group of more than two nodes or points: components by union-find,
@@ -451,37 +491,55 @@ void tie_group_general(const BondPoints& points, std::span<const BondState> stat
   }
 }
 
+/// Tie group g: writes a of its nodes and hold of its points only.
+template <int D>
+inline void tie_group(const BondPoints& points, std::span<const BondState> state,
+                      std::span<const double> m, std::span<const double> f, std::span<double> a,
+                      std::span<double> hold, TieWorkspace& ws, std::int32_t g) {
+  const auto pts = points.group_points.links(g);
+  if (pts.size() == 1) {
+    // The common case: two nodes, one point.
+    const std::int32_t p = pts[0];
+    const std::int32_t ia = points.node_a[p], ib = points.node_b[p];
+    if (state[p] == BondState::intact) {
+      const double inv_m = 1.0 / (m[ia] + m[ib]);
+      for (int d = 0; d < D; ++d) {
+        const double ac = (f[D * ia + d] + f[D * ib + d]) * inv_m;
+        a[D * ia + d] = ac;
+        a[D * ib + d] = ac;
+        hold[D * p + d] = m[ib] * ac - f[D * ib + d];
+      }
+    } else {
+      for (int d = 0; d < D; ++d) {
+        a[D * ia + d] = f[D * ia + d] / m[ia];
+        a[D * ib + d] = f[D * ib + d] / m[ib];
+        hold[D * p + d] = 0.0;
+      }
+    }
+    return;
+  }
+  tie_group_general<D>(points, state, m, f, a, hold, ws, points.group_nodes.links(g), pts);
+}
+
 template <int D>
 void tie_pass_impl(const BondPoints& points, std::span<const BondState> state,
                    std::span<const double> m, std::span<const double> f, std::span<double> a,
-                   std::span<double> hold, TieWorkspace& ws) {
-  const auto& gn = points.group_nodes;
-  const auto& gp = points.group_points;
+                   std::span<double> hold, TieWorkspace& ws, int threads) {
   const std::int32_t ng = points.num_groups();
-  for (std::int32_t g = 0; g < ng; ++g) {
-    const auto pts = gp.links(g);
-    if (pts.size() == 1) {
-      // The common case: two nodes, one point.
-      const std::int32_t p = pts[0];
-      const std::int32_t ia = points.node_a[p], ib = points.node_b[p];
-      if (state[p] == BondState::intact) {
-        const double inv_m = 1.0 / (m[ia] + m[ib]);
-        for (int d = 0; d < D; ++d) {
-          const double ac = (f[D * ia + d] + f[D * ib + d]) * inv_m;
-          a[D * ia + d] = ac;
-          a[D * ib + d] = ac;
-          hold[D * p + d] = m[ib] * ac - f[D * ib + d];
-        }
-      } else {
-        for (int d = 0; d < D; ++d) {
-          a[D * ia + d] = f[D * ia + d] / m[ia];
-          a[D * ib + d] = f[D * ib + d] / m[ib];
-          hold[D * p + d] = 0.0;
-        }
-      }
-      continue;
-    }
-    tie_group_general<D>(points, state, m, f, a, hold, ws, gn.links(g), pts);
+  if (threads <= 1) {
+    for (std::int32_t g = 0; g < ng; ++g) tie_group<D>(points, state, m, f, a, hold, ws, g);
+    return;
+  }
+  // Groups are independent (disjoint nodes and points); a general group
+  // uses its thread's scratch.
+  if (ws.extra.size() < static_cast<std::size_t>(threads - 1))
+    ws.extra.resize(static_cast<std::size_t>(threads - 1), TieWorkspace(points));
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = thread_id();
+    TieWorkspace& w = t == 0 ? ws : ws.extra[static_cast<std::size_t>(t - 1)];
+#pragma omp for schedule(static)
+    for (std::int32_t g = 0; g < ng; ++g) tie_group<D>(points, state, m, f, a, hold, w, g);
   }
 }
 
@@ -492,33 +550,49 @@ Vec<D> load(std::span<const double> v, std::int32_t i) {
   return r;
 }
 
+/// The failure check of intact point p and its release: reads hold and the
+/// history of p only, writes the history of p only. True when released.
+template <int D>
+inline bool release_point(const BondPoints& points, const PointStrengths& strengths,
+                          const LawParameters& law, std::span<const double> hold,
+                          std::span<const double> m, double dt, BondHistory& h, std::int32_t p) {
+  if (h.state[p] != BondState::intact) return false;
+  const Vec<D> g = load<D>(hold, p);
+  const Vec<D> n = load<D>(points.normal, p);
+  const Strength s = strengths[p];
+  const double l = points.length[p];
+  const double te = hold_effective_traction<D>(g, n, l, s.beta(), law.friction);
+  if (!(te >= s.sigma_cr)) return false;
+  const double k_max = dt > 0.0 ? max_stiffness(m[points.node_a[p]], m[points.node_b[p]], dt)
+                                : std::numeric_limits<double>::infinity();
+  const CohesiveState<D> c = release<D>(g, n, l, te, s, law, k_max);
+  h.state[p] = BondState::softening;
+  for (int d = 0; d < D; ++d) h.f0[D * p + d] = c.f0[d];
+  h.force0[p] = c.force0;
+  h.delta_f[p] = c.delta_f;
+  h.delta_0[p] = c.delta_0;
+  h.delta_m[p] = c.delta_m;
+  h.mix[p] = c.mix;
+  h.dissipated[p] = c.dissipated;
+  return true;
+}
+
 template <int D>
 std::int32_t release_impl(const BondPoints& points, const PointStrengths& strengths,
                           const LawParameters& law, std::span<const double> hold,
-                          std::span<const double> m, double dt, BondHistory& h) {
+                          std::span<const double> m, double dt, BondHistory& h, int threads) {
   std::int32_t released = 0;
   const std::int32_t np = points.size();
-  for (std::int32_t p = 0; p < np; ++p) {
-    if (h.state[p] != BondState::intact) continue;
-    const Vec<D> g = load<D>(hold, p);
-    const Vec<D> n = load<D>(points.normal, p);
-    const Strength s = strengths[p];
-    const double l = points.length[p];
-    const double te = hold_effective_traction<D>(g, n, l, s.beta(), law.friction);
-    if (!(te >= s.sigma_cr)) continue;
-    const double k_max = dt > 0.0 ? max_stiffness(m[points.node_a[p]], m[points.node_b[p]], dt)
-                                  : std::numeric_limits<double>::infinity();
-    const CohesiveState<D> c = release<D>(g, n, l, te, s, law, k_max);
-    h.state[p] = BondState::softening;
-    for (int d = 0; d < D; ++d) h.f0[D * p + d] = c.f0[d];
-    h.force0[p] = c.force0;
-    h.delta_f[p] = c.delta_f;
-    h.delta_0[p] = c.delta_0;
-    h.delta_m[p] = c.delta_m;
-    h.mix[p] = c.mix;
-    h.dissipated[p] = c.dissipated;
-    ++released;
+  if (threads <= 1) {
+    for (std::int32_t p = 0; p < np; ++p)
+      released += release_point<D>(points, strengths, law, hold, m, dt, h, p);
+    return released;
   }
+  // Points are independent (see bond_points.h): the same releases in any
+  // order; an integer count.
+#pragma omp parallel for schedule(static) num_threads(threads) reduction(+ : released)
+  for (std::int32_t p = 0; p < np; ++p)
+    released += release_point<D>(points, strengths, law, hold, m, dt, h, p);
   return released;
 }
 
@@ -535,6 +609,26 @@ CohesiveState<D> gather_state(const BondHistory& h, std::int32_t p) {
   return c;
 }
 
+/// The cohesive force g on node_b of softening point p (updates the
+/// history of p only). False when the point broke (no force).
+template <int D>
+[[gnu::always_inline]] inline bool
+cohesive_point(const BondPoints& points, const PointStrengths& strengths, const LawParameters& law,
+               std::span<const double> x, BondHistory& h, std::int32_t p, Vec<D>& g) {
+  const std::int32_t ia = points.node_a[p], ib = points.node_b[p];
+  Vec<D> delta;
+  for (int d = 0; d < D; ++d) delta[d] = x[D * ib + d] - x[D * ia + d];
+  const Vec<D> n = load<D>(points.normal, p);
+  CohesiveState<D> c = gather_state<D>(h, p);
+  const bool alive =
+      cohesive_force<D>(delta, n, strengths.tau_cr[p] / strengths.sigma_cr[p], law, c, g);
+  h.delta_m[p] = c.delta_m;
+  h.mix[p] = c.mix;
+  h.dissipated[p] = c.dissipated;
+  if (!alive) h.state[p] = BondState::broken;
+  return alive;
+}
+
 template <int D>
 std::int32_t cohesive_impl(const BondPoints& points, const PointStrengths& strengths,
                            const LawParameters& law, std::span<const double> x, BondHistory& h,
@@ -543,25 +637,59 @@ std::int32_t cohesive_impl(const BondPoints& points, const PointStrengths& stren
   const std::int32_t np = points.size();
   for (std::int32_t p = 0; p < np; ++p) {
     if (h.state[p] != BondState::softening) continue;
-    const std::int32_t ia = points.node_a[p], ib = points.node_b[p];
-    Vec<D> delta;
-    for (int d = 0; d < D; ++d) delta[d] = x[D * ib + d] - x[D * ia + d];
-    const Vec<D> n = load<D>(points.normal, p);
-    CohesiveState<D> c = gather_state<D>(h, p);
     Vec<D> g;
-    const bool alive =
-        cohesive_force<D>(delta, n, strengths.tau_cr[p] / strengths.sigma_cr[p], law, c, g);
-    h.delta_m[p] = c.delta_m;
-    h.mix[p] = c.mix;
-    h.dissipated[p] = c.dissipated;
-    if (!alive) {
-      h.state[p] = BondState::broken;
+    if (!cohesive_point<D>(points, strengths, law, x, h, p, g)) {
       ++broke;
       continue;
     }
+    const std::int32_t ia = points.node_a[p], ib = points.node_b[p];
     for (int d = 0; d < D; ++d) {
       f[D * ib + d] += g[d];
       f[D * ia + d] -= g[d];
+    }
+  }
+  return broke;
+}
+
+// Threaded: forces into ws.g, then per bond node in point order (the
+// serial pass's additions to that node, in its order).
+template <int D>
+std::int32_t cohesive_threaded(const BondPoints& points, const PointStrengths& strengths,
+                               const LawParameters& law, std::span<const double> x, BondHistory& h,
+                               std::span<double> f, CohesiveWorkspace& ws, int threads) {
+  std::int32_t broke = 0;
+  const std::int32_t np = points.size();
+  const auto nn = static_cast<std::int32_t>(ws.nodes.size());
+  double* gbuf = ws.g.data();
+  std::uint8_t* push = ws.push.data();
+  const std::int32_t* nodes = ws.nodes.data();
+  const auto& np_list = ws.node_points;
+#pragma omp parallel num_threads(threads) reduction(+ : broke)
+  {
+#pragma omp for schedule(static)
+    for (std::int32_t p = 0; p < np; ++p) {
+      push[p] = 0;
+      if (h.state[p] != BondState::softening) continue;
+      Vec<D> g;
+      if (!cohesive_point<D>(points, strengths, law, x, h, p, g)) {
+        ++broke;
+        continue;
+      }
+      for (int d = 0; d < D; ++d) gbuf[D * p + d] = g[d];
+      push[p] = 1;
+    }
+    // (the loop's barrier: every point's force is in the buffer)
+#pragma omp for schedule(static)
+    for (std::int32_t i = 0; i < nn; ++i) {
+      const std::int32_t node = nodes[i];
+      for (const std::int32_t e : np_list.links(i)) {
+        const std::int32_t p = e >> 1;
+        if (!push[p]) continue;
+        if (e & 1)
+          for (int d = 0; d < D; ++d) f[D * node + d] += gbuf[D * p + d];
+        else
+          for (int d = 0; d < D; ++d) f[D * node + d] -= gbuf[D * p + d];
+      }
     }
   }
   return broke;
@@ -608,7 +736,7 @@ void check_sizes(const BondPoints& points, std::size_t nodes_values, std::size_t
 
 void tie_pass(const BondPoints& points, std::span<const BondState> state, std::span<const double> m,
               std::span<const double> f, std::span<double> a, std::span<double> hold,
-              TieWorkspace& ws) {
+              TieWorkspace& ws, int threads) {
   const std::size_t D = static_cast<std::size_t>(points.gdim);
   check_sizes(points, m.size(), 1, "tie_pass (m)");
   check_sizes(points, f.size(), D, "tie_pass (f)");
@@ -617,9 +745,9 @@ void tie_pass(const BondPoints& points, std::span<const BondState> state, std::s
       hold.size() != D * static_cast<std::size_t>(points.size()))
     throw std::invalid_argument("tie_pass: state or hold does not match the points");
   if (points.gdim == 2)
-    tie_pass_impl<2>(points, state, m, f, a, hold, ws);
+    tie_pass_impl<2>(points, state, m, f, a, hold, ws, threads);
   else
-    tie_pass_impl<3>(points, state, m, f, a, hold, ws);
+    tie_pass_impl<3>(points, state, m, f, a, hold, ws, threads);
 }
 
 void validate(const LawParameters& law) {
@@ -631,14 +759,14 @@ void validate(const LawParameters& law) {
 
 std::int32_t release_failed(const BondPoints& points, const PointStrengths& strengths,
                             const LawParameters& law, std::span<const double> hold,
-                            std::span<const double> m, double dt, BondHistory& h) {
+                            std::span<const double> m, double dt, BondHistory& h, int threads) {
   validate(law);
   check_sizes(points, m.size(), 1, "release_failed (m)");
   if (hold.size() != static_cast<std::size_t>(points.gdim) * points.size() ||
       h.size() != points.size())
     throw std::invalid_argument("release_failed: hold or history does not match the points");
-  if (points.gdim == 2) return release_impl<2>(points, strengths, law, hold, m, dt, h);
-  return release_impl<3>(points, strengths, law, hold, m, dt, h);
+  if (points.gdim == 2) return release_impl<2>(points, strengths, law, hold, m, dt, h, threads);
+  return release_impl<3>(points, strengths, law, hold, m, dt, h, threads);
 }
 
 std::int32_t cohesive_pass(const BondPoints& points, const PointStrengths& strengths,
@@ -649,6 +777,20 @@ std::int32_t cohesive_pass(const BondPoints& points, const PointStrengths& stren
   check_sizes(points, f.size(), D, "cohesive_pass (f)");
   if (points.gdim == 2) return cohesive_impl<2>(points, strengths, law, x, h, f);
   return cohesive_impl<3>(points, strengths, law, x, h, f);
+}
+
+std::int32_t cohesive_pass(const BondPoints& points, const PointStrengths& strengths,
+                           const LawParameters& law, std::span<const double> x, BondHistory& h,
+                           std::span<double> f, CohesiveWorkspace& ws, int threads) {
+  if (threads <= 1) return cohesive_pass(points, strengths, law, x, h, f);
+  const std::size_t D = static_cast<std::size_t>(points.gdim);
+  check_sizes(points, x.size(), D, "cohesive_pass (x)");
+  check_sizes(points, f.size(), D, "cohesive_pass (f)");
+  if (ws.push.size() != static_cast<std::size_t>(points.size()) ||
+      ws.g.size() != D * static_cast<std::size_t>(points.size()))
+    throw std::invalid_argument("cohesive_pass: the workspace does not match the points");
+  if (points.gdim == 2) return cohesive_threaded<2>(points, strengths, law, x, h, f, ws, threads);
+  return cohesive_threaded<3>(points, strengths, law, x, h, f, ws, threads);
 }
 
 double stored_energy(const BondPoints& points, const PointStrengths& strengths,

@@ -150,12 +150,42 @@ double total_dissipated(const BondHistory& h);
 
 // --- passes ----------------------------------------------------------------
 
+// Threads (OpenMP): tie_pass, release_failed and cohesive_pass take a
+// thread count (default 1: serial, no OpenMP call at all). Their results do
+// not depend on it, bit for bit:
+// - tie_pass: a tie group writes only the accelerations of its own nodes
+//   and the holding forces of its own points (each node is in one group),
+//   so groups run on any thread; each thread has its own scratch.
+// - release_failed: the check and the release of a point read only that
+//   point's holding force and history and write only its history, so the
+//   points are independent (the serial order of the releases changes
+//   nothing); the count is an integer sum.
+// - cohesive_pass: each softening point's force goes to a buffer (and its
+//   history is updated in place), then every bond node adds the forces of
+//   its points in point order, the same additions in the same order as the
+//   serial scatter.
+
 /// Scratch buffers of tie_pass, sized once from the largest group.
 struct TieWorkspace {
   TieWorkspace() = default;
   explicit TieWorkspace(const BondPoints& points);
   std::vector<std::int32_t> parent, slot;
   std::vector<double> mass, force, rhs, matrix;
+  /// Threaded tie_pass: the scratch of threads 1, 2, ... (copies of this
+  /// one, made at the first pass with that many threads).
+  std::vector<TieWorkspace> extra;
+};
+
+/// Scratch of the threaded cohesive_pass (built once from the points).
+struct CohesiveWorkspace {
+  CohesiveWorkspace() = default;
+  explicit CohesiveWorkspace(const BondPoints& points);
+  /// Every bond node once, and per bond node its points in point order as
+  /// 2 p + 1 (the node is node_b of p) or 2 p (node_a).
+  std::vector<std::int32_t> nodes;
+  graph::AdjacencyList<std::int32_t> node_points;
+  std::vector<double> g;          ///< gdim per point: the force on node_b this pass [N/m]
+  std::vector<std::uint8_t> push; ///< per point: 1 when g is to be added this pass
 };
 
 /// The tie pass. For every tie group: the components of its intact points
@@ -171,7 +201,7 @@ struct TieWorkspace {
 /// g = (m_b f_a - m_a f_b) / (m_a + m_b) (MECHANICS-NOTES section 3).
 void tie_pass(const BondPoints& points, std::span<const BondState> state, std::span<const double> m,
               std::span<const double> f, std::span<double> a, std::span<double> hold,
-              TieWorkspace& ws);
+              TieWorkspace& ws, int threads = 1);
 
 /// Throws rubble::InputError when the law's parameters are out of range
 /// (friction >= 0, 0 < shift_fraction <= 0.5).
@@ -184,7 +214,7 @@ void validate(const LawParameters& law);
 /// number of points released; validates law first.
 std::int32_t release_failed(const BondPoints& points, const PointStrengths& strengths,
                             const LawParameters& law, std::span<const double> hold,
-                            std::span<const double> m, double dt, BondHistory& h);
+                            std::span<const double> m, double dt, BondHistory& h, int threads = 1);
 
 /// Adds the cohesive force of every softening point to f (gdim per node) at
 /// positions x (gdim per node), updating the history; points whose opening
@@ -192,6 +222,11 @@ std::int32_t release_failed(const BondPoints& points, const PointStrengths& stre
 std::int32_t cohesive_pass(const BondPoints& points, const PointStrengths& strengths,
                            const LawParameters& law, std::span<const double> x, BondHistory& h,
                            std::span<double> f);
+/// The same on `threads` threads (threads <= 1: the serial pass above);
+/// ws from the same points.
+std::int32_t cohesive_pass(const BondPoints& points, const PointStrengths& strengths,
+                           const LawParameters& law, std::span<const double> x, BondHistory& h,
+                           std::span<double> f, CohesiveWorkspace& ws, int threads);
 
 /// Energy stored in the softening points at positions x [J/m]
 /// (cohesive_stored_energy summed).

@@ -325,6 +325,8 @@ void Model2D::set_threads(int n) {
   if (n < 1) throw std::invalid_argument(cat("Model2D::set_threads: ", n, " threads"));
   _threads = n;
   _parallel_nodes = n > 1 && _free_nodes.size() >= _min_par_nodes;
+  _bond_threads = _bond_pass && static_cast<std::size_t>(_points.size()) >= _min_par_points ? n : 1;
+  if (_bond_threads > 1 && _coh_ws.push.empty()) _coh_ws = bonds::CohesiveWorkspace(_points);
   _pair_out.resize(static_cast<std::size_t>(n));
   if (n > 1 && _elem_slots.num_nodes() == 0) {
     std::vector<std::int32_t> tri;
@@ -730,7 +732,9 @@ void Model2D::compute_forces(double dt) {
     dissipation += c.dissipation;
     _active_pairs = c.pairs;
   }
-  if (_bond_pass) bonds::cohesive_pass(_points, _strengths, _setup.bond_law, _x, _bond_history, _f);
+  if (_bond_pass)
+    bonds::cohesive_pass(_points, _strengths, _setup.bond_law, _x, _bond_history, _f, _coh_ws,
+                         _bond_threads);
   // Forces on prescribed bodies: what the others do to them.
   for (auto& mf : _material_force) mf = {0.0, 0.0};
   double power_in = 0;
@@ -816,10 +820,10 @@ void Model2D::step(double dt) {
     _a[2 * n + 1] = _f[2 * n + 1] * _inv_m[n];
   });
   if (_bond_pass) {
-    bonds::tie_pass(_points, _bond_history.state, _m, _f, _a, _hold, _tie_ws);
+    bonds::tie_pass(_points, _bond_history.state, _m, _f, _a, _hold, _tie_ws, _bond_threads);
     if (_bonds_breakable && dt > 0 &&
-        bonds::release_failed(_points, _strengths, _setup.bond_law, _hold, _m, dt, _bond_history) >
-            0 &&
+        bonds::release_failed(_points, _strengths, _setup.bond_law, _hold, _m, dt, _bond_history,
+                              _bond_threads) > 0 &&
         _contact_pass)
       update_contact_exclusions();
   }

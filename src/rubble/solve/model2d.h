@@ -143,12 +143,15 @@ public:
   int threads() const { return _threads; }
   /// The smallest pass that runs threaded: cells (element and buoyancy
   /// passes), free nodes (node loops), chunks of 256 candidate pairs
-  /// (contact); smaller passes run on one thread. Defaults in model2d.cpp;
-  /// tests set 0 to thread every pass. Call before set_threads.
-  void set_parallel_thresholds(std::size_t cells, std::size_t nodes, std::size_t chunks) {
+  /// (contact), bond points (bond passes); smaller passes run on one
+  /// thread. Defaults in model2d.h; tests set 0 to thread every pass. Call
+  /// before set_threads.
+  void set_parallel_thresholds(std::size_t cells, std::size_t nodes, std::size_t chunks,
+                               std::size_t bond_points) {
     _min_par_cells = cells;
     _min_par_nodes = nodes;
     _min_par_chunks = chunks;
+    _min_par_points = bond_points;
   }
 
   /// Scale on gravity and buoyancy in [0, 1] (ramped in while settling).
@@ -361,6 +364,9 @@ private:
   // start of a parallel region costs about as much as a few thousand cells'
   // element work, or some ten thousand nodes' update.
   std::size_t _min_par_cells = 4096, _min_par_nodes = 16384, _min_par_chunks = 4;
+  std::size_t _min_par_points = 4096; // bond passes (bonds/bond_points.h, "Threads")
+  int _bond_threads = 1;              // threads of the bond passes
+  bonds::CohesiveWorkspace _coh_ws;   // threaded cohesive pass
   std::vector<double> _block_sum;
   std::vector<std::int32_t> _block_bad;
   // Threaded element and buoyancy passes: per-cell nodal loads (fe: 6 per
