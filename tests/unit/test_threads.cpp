@@ -351,3 +351,89 @@ TEST(Threads, BondedStackIsBitIdenticalOnOneTwoAndThreeThreads) {
     EXPECT_EQ(a.snap.friction_force, b.snap.friction_force);
   }
 }
+
+// --- broad phase -------------------------------------------------------------
+
+namespace {
+
+// A random pile of n small triangles (one body each, a few sharing a body)
+// in a square of side L: overlapping and near boxes everywhere.
+struct Tris {
+  std::vector<std::int32_t> tri, body;
+  std::vector<double> x;
+};
+
+Tris random_tris(std::int32_t n, double side, std::uint64_t seed) {
+  Random rng(seed);
+  Tris t;
+  for (std::int32_t i = 0; i < n; ++i) {
+    const double cx = rng.uniform(0.0, side), cy = rng.uniform(0.0, side);
+    const auto first = static_cast<std::int32_t>(t.x.size() / 2);
+    for (int k = 0; k < 3; ++k)
+      t.x.insert(t.x.end(), {cx + rng.uniform(-0.02, 0.02), cy + rng.uniform(-0.02, 0.02)});
+    t.tri.insert(t.tri.end(), {first, first + 1, first + 2});
+    t.body.push_back(i / 3);
+  }
+  return t;
+}
+
+struct BroadOut {
+  std::vector<contact::IndexPair> pairs, seg_pairs;
+  std::vector<int> rebuild;
+  bool hashed = false;
+};
+
+BroadOut broad(const Tris& t, int threads) {
+  contact::BroadPhase2D bp;
+  bp.set_threads(threads, 0, 0);
+  const double side = t.x.empty() ? 1.0 : *std::max_element(t.x.begin(), t.x.end());
+  bp.set_segments(std::vector<double>{0.0, 0.0, side, 0.0, 0.0, 0.0, 0.0, side});
+  bp.build(t.tri, t.x, t.body, 0.005);
+  // Exclude every 7th candidate (as intact bonds would).
+  std::vector<contact::IndexPair> ex;
+  for (std::size_t k = 0; k < bp.pairs().size(); k += 7) ex.push_back(bp.pairs()[k]);
+  bp.set_excluded_pairs(ex);
+  bp.build(t.tri, t.x, t.body, 0.005);
+  BroadOut out;
+  out.pairs.assign(bp.pairs().begin(), bp.pairs().end());
+  out.seg_pairs.assign(bp.segment_pairs().begin(), bp.segment_pairs().end());
+  out.hashed = bp.stats().hashed;
+  // The rebuild check: unmoved, one node moved by 0.4 margin, by 0.6 margin, a NaN.
+  std::vector<double> x = t.x;
+  out.rebuild.push_back(bp.needs_rebuild(x));
+  x[x.size() / 2] += 0.4 * 0.005;
+  out.rebuild.push_back(bp.needs_rebuild(x));
+  x[x.size() / 2 + 1] += 0.6 * 0.005 * 1.7;
+  out.rebuild.push_back(bp.needs_rebuild(x));
+  x = t.x;
+  x.back() = std::nan("");
+  out.rebuild.push_back(bp.needs_rebuild(x));
+  return out;
+}
+
+} // namespace
+
+// The candidate pairs (sorted, exclusions applied), the segment pairs and
+// the rebuild check are the same for 1, 2 and 3 threads, on a packed
+// random pile (dense bins) and a sparse one (hashed bins).
+TEST(Threads, BroadPhasePairsAreTheSameOnOneTwoAndThreeThreads) {
+  for (const double side : {3.0, 300.0}) {
+    SCOPED_TRACE(side);
+    const Tris t = random_tris(20000, side, 17);
+    const BroadOut a = broad(t, 1);
+    EXPECT_EQ(a.hashed, side > 100.0);
+    if (side < 100.0) {
+      EXPECT_GT(a.pairs.size(), 20000u); // a dense pile
+    }
+    EXPECT_GT(a.seg_pairs.size(), 0u);
+    EXPECT_TRUE(std::is_sorted(a.pairs.begin(), a.pairs.end()));
+    EXPECT_EQ(a.rebuild, (std::vector<int>{0, 0, 1, 1}));
+    for (int threads : {2, 3}) {
+      SCOPED_TRACE(threads);
+      const BroadOut b = broad(t, threads);
+      EXPECT_EQ(a.pairs, b.pairs);
+      EXPECT_EQ(a.seg_pairs, b.seg_pairs);
+      EXPECT_EQ(a.rebuild, b.rebuild);
+    }
+  }
+}

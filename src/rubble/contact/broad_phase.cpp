@@ -17,6 +17,11 @@
 #include <algorithm>
 #include <cassert>
 #include <limits>
+#include <stdexcept>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace rubble::contact {
 
@@ -44,6 +49,14 @@ inline std::uint64_t mix(std::uint64_t k) {
   k *= 0x94d049bb133111ebULL;
   k ^= k >> 31;
   return k;
+}
+
+int thread_id() {
+#ifdef _OPENMP
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
 }
 
 inline std::uint64_t bin_key(std::int64_t ix, std::int64_t iy) {
@@ -311,31 +324,72 @@ void BroadPhase2D::bin_hashed() {
 }
 
 template <typename Coords, typename BinAt>
-void BroadPhase2D::find_pairs(Coords coords, BinAt bin_at) {
+void BroadPhase2D::find_pairs_in(std::int32_t b, Coords& coords, BinAt& bin_at,
+                                 std::vector<IndexPair>& out) const {
   const double m = _margin;
   const Entry* e = _entry.data();
   const std::int32_t* off = _bin_offsets.data();
-  const auto nb = static_cast<std::int32_t>(_bin_offsets.size() - 1);
   // The half stencil: right, upper-left, up, upper-right.
   constexpr std::int64_t stencil[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
-  for (std::int32_t b = 0; b < nb; ++b) {
-    const std::int32_t b0 = off[b], b1 = off[b + 1];
-    if (b0 == b1) continue;
+  const std::int32_t b0 = off[b], b1 = off[b + 1];
+  if (b0 == b1) return;
+  for (std::int32_t p = b0; p < b1; ++p)
+    for (std::int32_t q = p + 1; q < b1; ++q)
+      if (e[p].body != e[q].body && boxes_within(e[p].box, e[q].box, m))
+        out.push_back(ordered(e[p].id, e[q].id));
+  const auto [ix, iy] = coords(b);
+  for (const auto& d : stencil) {
+    const std::int32_t c = bin_at(ix + d[0], iy + d[1]);
+    if (c < 0) continue;
+    const std::int32_t c0 = off[c], c1 = off[c + 1];
     for (std::int32_t p = b0; p < b1; ++p)
-      for (std::int32_t q = p + 1; q < b1; ++q)
+      for (std::int32_t q = c0; q < c1; ++q)
         if (e[p].body != e[q].body && boxes_within(e[p].box, e[q].box, m))
-          _raw.push_back(ordered(e[p].id, e[q].id));
-    const auto [ix, iy] = coords(b);
-    for (const auto& d : stencil) {
-      const std::int32_t c = bin_at(ix + d[0], iy + d[1]);
-      if (c < 0) continue;
-      const std::int32_t c0 = off[c], c1 = off[c + 1];
-      for (std::int32_t p = b0; p < b1; ++p)
-        for (std::int32_t q = c0; q < c1; ++q)
-          if (e[p].body != e[q].body && boxes_within(e[p].box, e[q].box, m))
-            _raw.push_back(ordered(e[p].id, e[q].id));
-    }
+          out.push_back(ordered(e[p].id, e[q].id));
   }
+}
+
+template <typename Coords, typename BinAt>
+void BroadPhase2D::find_pairs(Coords coords, BinAt bin_at) {
+  const auto nb = static_cast<std::int32_t>(_bin_offsets.size() - 1);
+  if (_threads <= 1 || _box.size() < _min_par_triangles) {
+    for (std::int32_t b = 0; b < nb; ++b) find_pairs_in(b, coords, bin_at, _raw);
+    return;
+  }
+  // Thread t takes the t-th contiguous range of bins (static schedule without a chunk size),
+  // so joining the threads' lists in thread order gives the serial loop's list.
+  if (_raw_thread.size() < static_cast<std::size_t>(_threads))
+    _raw_thread.resize(static_cast<std::size_t>(_threads));
+  int team = 1;
+#pragma omp parallel num_threads(_threads)
+  {
+    const int t = thread_id();
+    std::vector<IndexPair>& out = _raw_thread[static_cast<std::size_t>(t)];
+    out.clear();
+#pragma omp single
+    {
+#ifdef _OPENMP
+      team = omp_get_num_threads();
+#endif
+    }
+#pragma omp for schedule(static)
+    for (std::int32_t b = 0; b < nb; ++b) find_pairs_in(b, coords, bin_at, out);
+  }
+  std::size_t total = 0;
+  for (int t = 0; t < team; ++t) total += _raw_thread[static_cast<std::size_t>(t)].size();
+  _raw.resize(total);
+  auto at = _raw.begin();
+  for (int t = 0; t < team; ++t) {
+    const auto& v = _raw_thread[static_cast<std::size_t>(t)];
+    at = std::copy(v.begin(), v.end(), at);
+  }
+}
+
+void BroadPhase2D::set_threads(int n, std::size_t min_triangles, std::size_t min_nodes) {
+  if (n < 1) throw std::invalid_argument(cat("BroadPhase2D::set_threads: ", n, " threads"));
+  _threads = n;
+  _min_par_triangles = min_triangles;
+  _min_par_nodes = min_nodes;
 }
 
 void BroadPhase2D::sort_pairs() {
@@ -461,12 +515,25 @@ BroadPhase2D::Memory BroadPhase2D::memory() const {
                 bytes(_node_mark) + bytes(_count);
   m.pairs = bytes(_raw) + bytes(_scratch) + bytes(_candidates) + bytes(_pairs) + bytes(_excluded) +
             bytes(_seg_raw) + bytes(_seg_pairs);
+  for (const auto& v : _raw_thread) m.pairs += bytes(v);
   return m;
 }
 
 bool BroadPhase2D::needs_rebuild(std::span<const double> x) const {
   if (!_built || _segments_changed || x.size() != _x_size) return true;
   const double limit2 = 0.25 * _margin * _margin;
+  if (_threads > 1 && _ref_nodes.size() >= _min_par_nodes) {
+    // Every node looked at (no early exit): the answer is an "or", the same in any order.
+    const auto nr = static_cast<std::int64_t>(_ref_nodes.size());
+    int far = 0;
+#pragma omp parallel for schedule(static) num_threads(_threads) reduction(| : far)
+    for (std::int64_t k = 0; k < nr; ++k) {
+      const auto v = static_cast<std::size_t>(_ref_nodes[static_cast<std::size_t>(k)]);
+      const double dx = x[2 * v] - _ref_x[2 * k], dy = x[2 * v + 1] - _ref_x[2 * k + 1];
+      far |= !(dx * dx + dy * dy <= limit2);
+    }
+    return far != 0;
+  }
   for (std::size_t k = 0; k < _ref_nodes.size(); ++k) {
     const auto v = static_cast<std::size_t>(_ref_nodes[k]);
     const double dx = x[2 * v] - _ref_x[2 * k], dy = x[2 * v + 1] - _ref_x[2 * k + 1];

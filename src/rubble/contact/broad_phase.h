@@ -106,6 +106,14 @@ public:
   /// once to the current candidates (no rebinning) and at every later build.
   void set_excluded_pairs(std::span<const IndexPair> excluded);
 
+  /// Threads (OpenMP) for the candidate-pair search of build() (over the bins) and for
+  /// needs_rebuild() (over the nodes): n >= 1; a build of fewer than min_triangles triangles and
+  /// a check of fewer than min_nodes nodes run on one thread. The pairs do not depend on n: each
+  /// thread collects the pairs of a contiguous range of bins, the ranges are joined in bin order
+  /// (the serial loop's order) and then sorted as before.
+  void set_threads(int n, std::size_t min_triangles = 4096, std::size_t min_nodes = 16384);
+  int threads() const { return _threads; }
+
   const BroadPhaseStats& stats() const { return _stats; }
   /// Bytes held (vector capacities): arrays per triangle and bin, and
   /// arrays per candidate pair (raw, scratch, candidates, output).
@@ -127,6 +135,9 @@ private:
   void bin_hashed();
   template <typename Coords, typename BinAt>
   void find_pairs(Coords coords, BinAt bin_at);
+  template <typename Coords, typename BinAt>
+  void find_pairs_in(std::int32_t b, Coords& coords, BinAt& bin_at,
+                     std::vector<IndexPair>& out) const;
   void sort_pairs();
   void apply_exclusions();
   void find_segment_pairs();
@@ -156,6 +167,10 @@ private:
   std::vector<IndexPair> _raw, _scratch, _candidates, _pairs;
   std::vector<std::int64_t> _count;
   std::vector<IndexPair> _excluded;
+  // Threads: per thread, the raw pairs of its bins.
+  int _threads = 1;
+  std::size_t _min_par_triangles = 4096, _min_par_nodes = 16384;
+  std::vector<std::vector<IndexPair>> _raw_thread;
 
   // Segments and their pairs.
   std::vector<double> _seg;

@@ -328,6 +328,7 @@ void Model2D::set_threads(int n) {
   _bond_threads = _bond_pass && static_cast<std::size_t>(_points.size()) >= _min_par_points ? n : 1;
   if (_bond_threads > 1 && _coh_ws.push.empty()) _coh_ws = bonds::CohesiveWorkspace(_points);
   _pair_out.resize(static_cast<std::size_t>(n));
+  _broad.set_threads(n, _min_par_cells, _min_par_nodes);
   if (n > 1 && _elem_slots.num_nodes() == 0) {
     std::vector<std::int32_t> tri;
     tri.reserve(3 * _deformable_cells.size());
