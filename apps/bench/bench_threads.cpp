@@ -10,10 +10,17 @@
 // benchmark run must be given it.) Times are wall times (UseRealTime): CPU
 // time sums the threads.
 #include "../reference2d.h"
+#include "rubble/contact/broad_phase.h"
+#include "rubble/mesh/gmsh_io.h"
 
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <string>
+#include <vector>
 
 using namespace rubble;
 
@@ -65,5 +72,225 @@ BENCHMARK(BM_ThreadsPile)
     ->ArgsProduct({{20, 25}, {1, 2}})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
+
+// A bonded pile: an n x n grid of 0.1 m square blocks sharing their faces,
+// every shared face a freeze bond (meshed by gmsh at 0.025 m: 32-40
+// triangles per block, 5 bond points per face), on a prescribed floor slab,
+// falling under gravity with random block velocities of up to 0.5 m/s. With
+// weak = 0 the bonds are strong enough that none fails (tie pass and
+// failure check every step); with weak = 1 they are weak (sigma_cr 20 kPa,
+// G 1 J/m^2, lognormal spread 0.5) and the timed steps start after 200
+// steps, with points softening and breaking in the timed steps too
+// (cohesive pass). Same work for 1 and 2 threads: the runs are
+// bit-identical (300 timed steps each).
+rubble::mesh::Mesh bonded_pile(int n) {
+  const auto file = std::filesystem::temp_directory_path() /
+                    ("rubble_bench_bonded_pile_" + std::to_string(n) + ".geo");
+  {
+    std::ofstream out(file);
+    out << "n = " << n << "; a = 0.1;\n";
+    const auto pt = [n](int i, int j) { return 1 + j * (n + 1) + i; };
+    const auto hl = [n](int i, int j) { return 1 + j * n + i; };
+    const auto vl = [n](int i, int j) { return 1 + (n + 1) * n + j * (n + 1) + i; };
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i)
+        out << "Point(" << pt(i, j) << ") = {" << i * 0.1 << ", " << 0.01 + j * 0.1 << ", 0};\n";
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i < n; ++i)
+        out << "Line(" << hl(i, j) << ") = {" << pt(i, j) << ", " << pt(i + 1, j) << "};\n";
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i <= n; ++i)
+        out << "Line(" << vl(i, j) << ") = {" << pt(i, j) << ", " << pt(i, j + 1) << "};\n";
+    std::string surfaces, inner;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const int k = 1 + j * n + i;
+        out << "Curve Loop(" << k << ") = {" << hl(i, j) << ", " << vl(i + 1, j) << ", "
+            << -hl(i, j + 1) << ", " << -vl(i, j) << "};\nPlane Surface(" << k << ") = {" << k
+            << "};\n";
+        surfaces += (surfaces.empty() ? "" : ", ") + std::to_string(k);
+      }
+    for (int j = 1; j < n; ++j)
+      for (int i = 0; i < n; ++i) inner += (inner.empty() ? "" : ", ") + std::to_string(hl(i, j));
+    for (int j = 0; j < n; ++j)
+      for (int i = 1; i < n; ++i) inner += ", " + std::to_string(vl(i, j));
+    // The floor slab, 1 cm below the pile.
+    const int f = 1 + (n + 1) * (n + 1);
+    out << "Point(" << f << ") = {-0.1, -0.05, 0};\nPoint(" << f + 1 << ") = {" << n * 0.1 + 0.1
+        << ", -0.05, 0};\nPoint(" << f + 2 << ") = {" << n * 0.1 + 0.1 << ", 0, 0};\nPoint("
+        << f + 3 << ") = {-0.1, 0, 0};\n";
+    const int l = 1 + (n + 1) * n + n * (n + 1);
+    for (int k = 0; k < 4; ++k)
+      out << "Line(" << l + k << ") = {" << f + k << ", " << f + (k + 1) % 4 << "};\n";
+    out << "Curve Loop(" << n * n + 1 << ") = {" << l << ", " << l + 1 << ", " << l + 2 << ", "
+        << l + 3 << "};\nPlane Surface(" << n * n + 1 << ") = {" << n * n + 1 << "};\n";
+    out << "Physical Surface(\"block:ice\") = {" << surfaces << "};\n";
+    out << "Physical Surface(\"block:floor\") = {" << n * n + 1 << "};\n";
+    out << "Physical Curve(\"bond:freeze\") = {" << inner << "};\n";
+  }
+  rubble::mesh::GeoOptions opts;
+  opts.element_size = 0.025;
+  return rubble::mesh::mesh_geo(file, opts);
+}
+
+void BM_ThreadsBondedPile(benchmark::State& state) {
+  const auto n = static_cast<int>(state.range(0));
+  const bool weak = state.range(1) != 0;
+  const auto mesh = bonded_pile(n);
+  solve::ModelSetup setup;
+  for (const auto& name : mesh.material_names()) {
+    setup.materials.push_back(fem::plane_strain(1e9, 0.3, 0.0, 900));
+    setup.kind.push_back(name == "floor" ? solve::BodyKind::prescribed
+                                         : solve::BodyKind::deformable);
+    setup.velocity.push_back({0.0, 0.0});
+  }
+  setup.penalty = 1e10;
+  setup.friction = 0.3;
+  setup.gravity = 9.81;
+  bonds::InterfaceProperties props;
+  props.sigma_cr = weak ? 2e4 : 1e12;
+  props.tau_cr = weak ? 1e4 : 1e12;
+  props.fracture_energy = 1.0;
+  if (weak) {
+    props.spread = bonds::Spread::lognormal;
+    props.spread_width = 0.5;
+  }
+  setup.interfaces["freeze"] = props;
+  solve::Model2D model(mesh, setup);
+  model.set_threads(static_cast<int>(state.range(2)));
+  Random rng(3);
+  for (std::int32_t b = 0; b < mesh.num_bodies(); ++b)
+    if (mesh.material_names()[mesh.body_material()[b]] != "floor")
+      model.set_body_velocity(b, rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5));
+  const double dt = 0.2 * model.step_limits().limit();
+  for (int k = 0; k < (weak ? 200 : 20); ++k) model.step(dt);
+  const auto c0 = model.bond_counts();
+  for (auto _ : state) model.step(dt);
+  const auto c1 = model.bond_counts();
+  std::int64_t cells = 0;
+  for (std::int32_t c = 0; c < mesh.num_cells(); ++c)
+    cells += mesh.material_names()[mesh.body_material()[mesh.cell_body()[c]]] != "floor";
+  state.SetItemsProcessed(state.iterations() * cells);
+  state.counters["cells"] = static_cast<double>(cells);
+  state.counters["bond_points"] = model.bond_points().size();
+  state.counters["softening"] = c1.softening;
+  state.counters["intact_lost"] = c0.intact - c1.intact; // released during the timed steps
+  state.counters["broke"] = c1.broken - c0.broken;
+}
+// A fixed number of timed steps: the weak pile's state (points softening and
+// breaking) then is the same for 1 and 2 threads.
+BENCHMARK(BM_ThreadsBondedPile)
+    ->ArgsProduct({{25, 50}, {0, 1}, {1, 2}})
+    ->Iterations(300)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+// The broad phase alone on a large pile (problem (b)'s blocks, side s: 32 s^2
+// triangles, all of them entered, 1 mm apart): a build, and the rebuild
+// check, on 1 and 2 threads (thresholds 0).
+void BM_ThreadsBroadPhase(benchmark::State& state) {
+  reference::PileOptions o;
+  o.columns = o.rows = static_cast<int>(state.range(0));
+  const auto mesh = reference::pile_mesh(o);
+  std::vector<std::int32_t> tri, body;
+  for (std::int32_t c = 0; c < mesh.num_cells(); ++c) {
+    const auto nodes = mesh.cells().links(c);
+    tri.insert(tri.end(), nodes.begin(), nodes.end());
+    body.push_back(mesh.cell_body()[c]);
+  }
+  std::vector<double> x;
+  for (std::int32_t v = 0; v < mesh.num_nodes(); ++v)
+    x.insert(x.end(), {mesh.x()[3 * v], mesh.x()[3 * v + 1]});
+  contact::BroadPhase2D bp;
+  bp.set_threads(static_cast<int>(state.range(2)), 0, 0);
+  const double margin = 0.25 * o.block / o.cells_per_side;
+  bp.build(tri, x, body, margin);
+  const bool check = state.range(1) != 0;
+  for (auto _ : state) {
+    if (check) {
+      benchmark::DoNotOptimize(bp.needs_rebuild(x));
+    } else {
+      bp.build(tri, x, body, margin);
+      benchmark::DoNotOptimize(bp.pairs().data());
+    }
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(body.size()));
+  state.counters["triangles"] = static_cast<double>(body.size());
+  state.counters["pairs"] = static_cast<double>(bp.pairs().size());
+}
+BENCHMARK(BM_ThreadsBroadPhase)
+    ->ArgsProduct({{60, 177}, {0, 1}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+// The bond passes alone on n two-node points (node a of point i is node i,
+// node b node n + i; random normals, lengths, masses and forces, as
+// bench_bonds.cpp): pass 0 the tie pass and failure check of intact points
+// (strong bonds), pass 1 the cohesive pass with every point softening.
+// Threads 1 and 2, to place the bond-point threshold of Model2D.
+void BM_ThreadsBondPasses(benchmark::State& state) {
+  const auto n = static_cast<std::int32_t>(state.range(0));
+  const bool softening = state.range(1) != 0;
+  const int threads = static_cast<int>(state.range(2));
+  Random rng(99);
+  std::vector<std::int32_t> na(n), nb(n);
+  std::vector<double> len(n), nrm(2 * static_cast<std::size_t>(n));
+  for (std::int32_t i = 0; i < n; ++i) {
+    na[i] = i;
+    nb[i] = n + i;
+    len[i] = rng.uniform(0.05, 0.2);
+    const double th = rng.uniform(0.0, 2.0 * std::numbers::pi);
+    nrm[2 * i] = std::cos(th);
+    nrm[2 * i + 1] = std::sin(th);
+  }
+  const auto points = bonds::make_bond_points(2, 2 * n, na, nb, std::move(len), std::move(nrm),
+                                              std::vector<std::int32_t>(n, 0));
+  bonds::InterfaceProperties props;
+  props.sigma_cr = softening ? 1.0 : 1e12;
+  props.tau_cr = 0.5 * props.sigma_cr;
+  props.fracture_energy = 1.0;
+  const std::vector<std::string> names = {"default"};
+  const auto strengths = bonds::assign_strengths(points, names, {{"default", props}}, 1);
+  bonds::BondHistory h(points, strengths);
+  bonds::TieWorkspace tws(points);
+  bonds::CohesiveWorkspace cws(points);
+  const bonds::LawParameters law;
+  std::vector<double> m(2 * static_cast<std::size_t>(n)), f(4 * static_cast<std::size_t>(n)),
+      x(f.size(), 0.0), a(f.size(), 0.0), hold(2 * static_cast<std::size_t>(n), 0.0);
+  for (double& v : m) v = rng.uniform(1.0, 10.0);
+  for (double& v : f) v = rng.uniform(-1e3, 1e3);
+  constexpr double dt = 1e-5;
+  if (softening) {
+    // Release every point (weak bonds, pulled apart), then small openings.
+    for (std::int32_t i = 0; i < n; ++i)
+      for (int d = 0; d < 2; ++d) {
+        f[2 * nb[i] + d] += 3e3 * points.normal[2 * i + d];
+        f[2 * na[i] + d] -= 3e3 * points.normal[2 * i + d];
+      }
+    bonds::tie_pass(points, h.state, m, f, a, hold, tws);
+    if (bonds::release_failed(points, strengths, law, hold, m, dt, h) != n) {
+      state.SkipWithError("not every point released");
+      return;
+    }
+    for (std::int32_t i = 0; i < n; ++i)
+      for (int d = 0; d < 2; ++d) x[2 * nb[i] + d] = rng.uniform(-0.1, 0.1) * h.delta_f[i];
+  }
+  for (auto _ : state) {
+    if (softening) {
+      benchmark::DoNotOptimize(bonds::cohesive_pass(points, strengths, law, x, h, f, cws, threads));
+    } else {
+      bonds::tie_pass(points, h.state, m, f, a, hold, tws, threads);
+      benchmark::DoNotOptimize(
+          bonds::release_failed(points, strengths, law, hold, m, dt, h, threads));
+    }
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+}
+BENCHMARK(BM_ThreadsBondPasses)
+    ->ArgsProduct({{1000, 4000, 16000, 100000}, {0, 1}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
 
 } // namespace
