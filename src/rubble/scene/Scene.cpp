@@ -192,6 +192,15 @@ Scene parse_scene(const std::string& text, const std::string& source,
     r.finish();
   }
   {
+    Reader r = top.table("sleep");
+    s.sleep.enabled = r.boolean("enabled", false);
+    s.sleep.speed = r.number("speed", 1e-3, Range::positive(), "m/s");
+    s.sleep.time = r.number("time", 0.5, Range::non_negative(), "s");
+    s.sleep.distance = r.number("distance", 0.0, Range::non_negative(), "m");
+    s.sleep.interval = r.integer("interval", 16, 1, 1000000);
+    r.finish();
+  }
+  {
     Reader r = top.table("boundaries");
     for (const auto& name : r.keys()) {
       Reader b = r.table(name);

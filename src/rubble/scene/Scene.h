@@ -94,6 +94,15 @@ struct DomainSpec {
   double growth = 1.0; ///< [-]
 };
 
+/// Sleeping blocks (solve::SleepParameters; docs/performance.md "Sleeping").
+struct SleepSpec {
+  bool enabled = false;
+  double speed = 1e-3;        ///< [m/s] nodes slower than this are at rest
+  double time = 0.5;          ///< [s] at rest this long before sleeping
+  double distance = 0;        ///< [m] from any moving body; 0 = the largest block extent
+  std::int64_t interval = 16; ///< [steps] between checks
+};
+
 struct EnvironmentSpec {
   double gravity = 9.81;       ///< [m/s^2], acting along -y (2D) or -z (3D)
   bool water = false;          ///< buoyancy on or off
@@ -144,6 +153,7 @@ struct Scene {
   BondSpec bonds;
   TimeSpec time;
   DomainSpec domain;
+  SleepSpec sleep;
   ContactSpec contact;
   SettleSpec settle;
   EnvironmentSpec environment;

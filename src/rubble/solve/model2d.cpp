@@ -309,10 +309,51 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
   _points_next.assign(mesh.num_bodies(), 0.0);
   if (_contact_pass) rebuild_contacts();
   _material_force.assign(nmat, {0.0, 0.0});
+
+  // Sleeping: the hot loops run over the awake part of these lists.
+  _act_cells = _deformable_cells;
+  _act_free = _free_nodes;
+  _act_loaded_nodes = _loaded_nodes;
+  _act_loaded_tri = _loaded_cells;
+  _frozen_material_force.assign(nmat, {0.0, 0.0});
+  const auto& sp = _setup.sleep;
+  if (sp.enabled) {
+    if (!(sp.speed > 0) || !(sp.time >= 0) || !(sp.distance >= 0) || sp.interval < 1)
+      throw InputError(cat("sleep: speed ", sp.speed, " m/s must be positive, time ", sp.time,
+                           " s and distance ", sp.distance, " m non-negative, interval ",
+                           sp.interval, " steps at least 1"));
+    _sleep_on = true;
+    const std::int32_t nb = mesh.num_bodies();
+    _asleep.assign(nb, 0);
+    _rest.assign(nb, 0.0);
+    _body_anchored.assign(nb, 0);
+    for (auto n : _bc_nodes) _body_anchored[_node_body[n]] = 1;
+    // Default distance: the largest extent of a free body.
+    std::vector<double> box(4 * static_cast<std::size_t>(nb), 0.0);
+    for (std::int32_t b = 0; b < nb; ++b)
+      box[4 * b] = box[4 * b + 1] = inf, box[4 * b + 2] = box[4 * b + 3] = -inf;
+    for (std::int32_t n = 0; n < nn; ++n) {
+      double* q = &box[4 * _node_body[n]];
+      q[0] = std::min(q[0], _X[2 * n]);
+      q[1] = std::min(q[1], _X[2 * n + 1]);
+      q[2] = std::max(q[2], _X[2 * n]);
+      q[3] = std::max(q[3], _X[2 * n + 1]);
+    }
+    double extent = 0;
+    for (std::int32_t b = 0; b < nb; ++b)
+      if (_body_kind[b] != BodyKind::prescribed)
+        extent = std::max({extent, box[4 * b + 2] - box[4 * b], box[4 * b + 3] - box[4 * b + 1]});
+    _sleep_distance = sp.distance > 0 ? sp.distance : extent;
+    _surface_frozen.assign(_surface.size(), 0);
+    apply_sleep_set();
+  }
 }
 
 void Model2D::set_motion_scale(double s) {
+  // Prescribed bodies are still at a zero scale (while settling).
+  const bool changed = (s == 0) != (_motion_scale == 0);
   _motion_scale = s;
+  if (_sleep_on && changed) apply_sleep_set();
   for (std::size_t i = 0; i < _bc_nodes.size(); ++i)
     for (int d = 0; d < 2; ++d)
       _v[2 * _bc_nodes[i] + d] = s * _setup.boundaries[_bc_index[i]].velocity[d];
@@ -326,20 +367,30 @@ void Model2D::set_threads(int n) {
   _threads = n;
   _parallel_nodes = n > 1 && _free_nodes.size() >= _min_par_nodes;
   _pair_out.resize(static_cast<std::size_t>(n));
-  if (n > 1 && _elem_slots.num_nodes() == 0) {
-    std::vector<std::int32_t> tri;
-    tri.reserve(3 * _deformable_cells.size());
-    for (auto c : _deformable_cells) tri.insert(tri.end(), &_cells[3 * c], &_cells[3 * c] + 3);
-    _elem_slots = node_slots(tri, num_nodes());
-    _fe.assign(2 * tri.size(), 0.0);
-    _buoy_slots = node_slots(_loaded_cells, num_nodes());
-    _wb.assign(_loaded_cells.size(), 0.0);
-  }
+  if (n > 1 && _elem_slots.num_nodes() == 0) build_thread_slots();
+}
+
+void Model2D::build_thread_slots() {
+  std::vector<std::int32_t> tri;
+  tri.reserve(3 * _act_cells.size());
+  for (auto c : _act_cells) tri.insert(tri.end(), &_cells[3 * c], &_cells[3 * c] + 3);
+  _elem_slots = node_slots(tri, num_nodes());
+  _fe.assign(2 * tri.size(), 0.0);
+  _buoy_slots = node_slots(_act_loaded_tri, num_nodes());
+  _wb.assign(_act_loaded_tri.size(), 0.0);
 }
 
 void Model2D::set_body_velocity(std::int32_t body, double vx, double vy) {
   if (body < 0 || body >= _mesh.num_bodies() || _body_kind[body] == BodyKind::prescribed)
     throw std::invalid_argument(cat("set_body_velocity: body ", body, " is not a free body"));
+  if (body_asleep(body)) {
+    // Its cluster wakes with it.
+    for (std::int32_t b = 0; b < _mesh.num_bodies(); ++b)
+      if (_cluster[b] == _cluster[body]) _asleep[b] = 0;
+    _rest[body] = 0;
+    ++_sleep_stats.wakes;
+    apply_sleep_set();
+  }
   for (std::int32_t n = 0; n < num_nodes(); ++n)
     if (_node_body[n] == body) {
       _v[2 * n] = vx;
@@ -483,10 +534,13 @@ StepLimits Model2D::step_limits() const {
 }
 
 bool Model2D::eval_pair(std::size_t k, double dt, contact::ContactParams& p, double* hist,
-                        double* h, contact::PairResult& r) const {
+                        double* h, contact::PairResult& r, bool frozen) const {
   const auto [i, j] = _broad.pairs()[k];
   r.slip_work = 0;
   if (_surface_kinematic[i] && _surface_kinematic[j]) return false;
+  // Two still bodies: the step skips them (their part is held in the
+  // _frozen_ caches), their stick-slip history stays as it is.
+  if (_sleep_on && !frozen && _surface_frozen[i] && _surface_frozen[j]) return false;
   double xa[6], va[6], xb[6], vb[6];
   const std::int32_t* na = &_surface_nodes[3 * i];
   const std::int32_t* nb = &_surface_nodes[3 * j];
@@ -548,13 +602,19 @@ void Model2D::add_pair(std::size_t k, bool touching, const contact::PairResult& 
   sums.spring += r.spring_energy;
 }
 
-Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, double* hist) const {
-  ContactSums sums;
+contact::ContactParams Model2D::contact_params(double dt) const {
   contact::ContactParams p{_setup.penalty, 0.0, _setup.friction, _setup.v_reg, 0.0, true};
   p.model = _setup.friction_model;
   p.k_t = friction_stiffness();
   // The increment x(n) - x(n-1) = (last step) v(n-1/2).
   p.du_dt = _last_dt >= 0 ? _last_dt : dt;
+  return p;
+}
+
+Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, double* hist,
+                                           bool frozen) const {
+  ContactSums sums;
+  const contact::ContactParams p = contact_params(dt);
   const auto pairs = _broad.pairs();
   if (_sticky && _fric_ft.size() != contact::keys_per_pair * pairs.size())
     throw std::logic_error("Model2D: the friction history does not follow the pair list");
@@ -562,11 +622,12 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
   // the results are added in pair order, as the serial loop adds them.
   constexpr std::size_t chunk = 256;
   const std::size_t nch = blocks(pairs.size(), chunk);
-  if (_threads <= 1 || nch < _min_par_chunks) {
+  if (_threads <= 1 || nch < _min_par_chunks || frozen) {
+    contact::ContactParams q = p;
     contact::PairResult r;
     double h[contact::keys_per_pair];
     for (std::size_t k = 0; k < pairs.size(); ++k) {
-      const bool touching = eval_pair(k, dt, p, hist, h, r);
+      const bool touching = eval_pair(k, dt, q, hist, h, r, frozen);
       add_pair(k, touching, r, f, sums);
     }
     return sums;
@@ -603,12 +664,12 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
 
 std::vector<double> Model2D::contact_force_field() const {
   std::vector<double> f(_x.size(), 0.0);
-  if (_contact_pass) contact_pass(0.0, f, nullptr);
+  if (_contact_pass) contact_pass(0.0, f, nullptr, true);
   return f;
 }
 
 void Model2D::element_pass(double* power) {
-  const std::span<const std::int32_t> cells(_deformable_cells);
+  const std::span<const std::int32_t> cells(_act_cells);
   const std::size_t nb = blocks(cells.size(), sum_block);
   _block_sum.assign(nb, 0.0);
   _block_bad.assign(nb, -1);
@@ -665,7 +726,7 @@ void Model2D::element_pass(double* power) {
 
 double Model2D::buoyancy_pass(double g) {
   const double rho_w = _setup.water_density, yw = _setup.water_level;
-  const std::span<const std::int32_t> tri(_loaded_cells);
+  const std::span<const std::int32_t> tri(_act_loaded_tri);
   const std::size_t nc = tri.size() / 3, nb = blocks(nc, sum_block);
   _block_sum.assign(nb, 0.0);
   if (_threads <= 1 || nc < _min_par_cells) {
@@ -744,25 +805,26 @@ void Model2D::compute_forces(double dt) {
   if (g != 0) {
     // Weight from the physical mass: _m is the (scaled) inertia.
     const double gm = g / _setup.mass_scale;
-    const std::int32_t* ln = _loaded_nodes.data();
-    const auto nl = static_cast<std::int64_t>(_loaded_nodes.size());
+    const std::int32_t* ln = _act_loaded_nodes.data();
+    const auto nl = static_cast<std::int64_t>(_act_loaded_nodes.size());
     for_each_index(_parallel_nodes, _threads, nl,
                    [&](std::int64_t i) { _f[2 * ln[i] + 1] -= _m[ln[i]] * gm; });
   }
   _buoyancy_energy = 0;
   if (_setup.water && g != 0) _buoyancy_energy = buoyancy_pass(g);
   if (_setup.water && (_setup.drag_linear > 0 || _setup.drag_quadratic > 0))
-    dissipation += loads::add_drag(_loaded_cells, _x, _v, _setup.water_density, _setup.water_level,
-                                   _setup.drag_linear, _setup.drag_quadratic, _f);
+    dissipation +=
+        loads::add_drag(_act_loaded_tri, _x, _v, _setup.water_density, _setup.water_level,
+                        _setup.drag_linear, _setup.drag_quadratic, _f);
   if (_alpha > 0) {
     // The dissipation summed in blocks, then over the blocks in order.
-    const std::size_t nf = _free_nodes.size(), nb = blocks(nf, sum_block);
+    const std::size_t nf = _act_free.size(), nb = blocks(nf, sum_block);
     _block_sum.assign(nb, 0.0);
     for_each_index(_parallel_nodes, _threads, static_cast<std::int64_t>(nb), [&](std::int64_t b) {
       double d = 0;
       const auto ub = static_cast<std::size_t>(b);
       for (std::size_t i = ub * sum_block; i < std::min(nf, (ub + 1) * sum_block); ++i) {
-        const std::int32_t n = _free_nodes[i];
+        const std::int32_t n = _act_free[i];
         _f[2 * n] -= _alpha * _m[n] * _v[2 * n];
         _f[2 * n + 1] -= _alpha * _m[n] * _v[2 * n + 1];
         d += _alpha * _m[n] * (_v[2 * n] * _v[2 * n] + _v[2 * n + 1] * _v[2 * n + 1]);
@@ -782,6 +844,15 @@ void Model2D::compute_forces(double dt) {
   if (_has_viscosity) dissipation += element_power;
   _dissipation_rate = dissipation;
   _power_in = power_in;
+  if (_sleep_on) {
+    // Still pairs (constant), and no force moves a sleeping node.
+    _contact_energy += _frozen_contact_energy;
+    _active_pairs += _frozen_pairs;
+    _buoyancy_energy += _frozen_buoyancy_per_g * g;
+    for (std::size_t m = 0; m < _material_force.size(); ++m)
+      for (int d = 0; d < 2; ++d) _material_force[m][d] += _frozen_material_force[m][d];
+    for (auto n : _sleep_nodes) _f[2 * n] = _f[2 * n + 1] = 0.0;
+  }
 }
 
 void Model2D::step(double dt) {
@@ -808,8 +879,8 @@ void Model2D::step(double dt) {
 
   // Accelerations of the deformable nodes; tied nodes (intact freeze
   // bonds) move as one, and the force that holds them decides failure.
-  const std::int32_t* fn = _free_nodes.data();
-  const auto nf = static_cast<std::int64_t>(_free_nodes.size());
+  const std::int32_t* fn = _act_free.data();
+  const auto nf = static_cast<std::int64_t>(_act_free.size());
   for_each_index(_parallel_nodes, _threads, nf, [&](std::int64_t i) {
     const std::int32_t n = fn[i];
     _a[2 * n] = _f[2 * n] * _inv_m[n];
@@ -831,7 +902,7 @@ void Model2D::step(double dt) {
   const double kick = 0.5 * (dt > 0 ? dt : std::max(_last_dt, 0.0));
   double kinetic = 0;
   if (want_energy)
-    for (auto n : _free_nodes)
+    for (auto n : _act_free)
       for (int d = 0; d < 2; ++d) {
         const double vn = _v[2 * n + d] + kick * _a[2 * n + d];
         kinetic += 0.5 * _m[n] * vn * vn;
@@ -859,6 +930,7 @@ void Model2D::step(double dt) {
   // Rigid blocks: force and torque about the centre.
   for (std::size_t r = 0; r < _rigid.size(); ++r) {
     Rigid& rb = _rigid[r];
+    if (_sleep_on && _asleep[rb.body]) continue;
     const auto nodes = _rigid_nodes.links(static_cast<std::int32_t>(r));
     double F[2] = {0, 0}, T = 0;
     for (auto n : nodes) {
@@ -953,6 +1025,10 @@ void Model2D::step(double dt) {
                        bad >= 0 ? cat("node ", bad, " (body ", _node_body[bad], ") is not finite")
                                 : std::string("the energy is not finite"),
                        "; is the time step above the stable limit?"));
+  }
+  if (_sleep_on && dt > 0) {
+    _sleep_stats.cell_steps_skipped += _sleep_stats.cells;
+    if (_steps % _setup.sleep.interval == 0) check_sleep();
   }
 }
 
@@ -1098,14 +1174,16 @@ Model2D::Memory Model2D::memory() const {
   m.nodes = bytes(_X) + bytes(_x) + bytes(_v) + bytes(_f) + bytes(_m) + bytes(_inv_m) + bytes(_a) +
             bytes(_node_body) + bytes(_free_nodes) + bytes(_kinematic_nodes) +
             bytes(_loaded_nodes) + bytes(_rigid_nodes) + bytes(_rigid_offset) + bytes(_bc_nodes) +
-            bytes(_bc_index) + bytes(_node_surface);
+            bytes(_bc_index) + bytes(_node_surface) + bytes(_act_free) + bytes(_act_loaded_nodes) +
+            bytes(_sleep_nodes);
   const auto bp = _broad.memory();
   m.cells = bytes(_cells) + bytes(_cell_material) + bytes(_geometry.dm_inv) +
             bytes(_geometry.area0) + bytes(_deformable_cells) + bytes(_loaded_cells) +
             bytes(_cell_h) + bytes(_surface) + bytes(_surface_nodes) + bytes(_surface_body) +
             bytes(_surface_kinematic) + bytes(_surface_rigid) + bytes(_surface_mass) +
             bytes(_elem_slots) + bytes(_buoy_slots) + bytes(_fe) + bytes(_wb) + bytes(_block_sum) +
-            bytes(_block_bad) + bytes(_rigid) + bp.triangles;
+            bytes(_block_bad) + bytes(_rigid) + bp.triangles + bytes(_act_cells) +
+            bytes(_act_loaded_tri) + bytes(_surface_frozen);
   // Bonds: per bond point (counted with the cells they sit on).
   m.cells += bytes(_points.node_a) + bytes(_points.node_b) + bytes(_points.length) +
              bytes(_points.normal) + bytes(_points.interface_id) + bytes(_points.group) +
@@ -1145,12 +1223,15 @@ std::string Model2D::describe_passes() const {
   if (_setup.water && _setup.gravity > 0) add("buoyancy");
   if (_setup.water && (_setup.drag_linear > 0 || _setup.drag_quadratic > 0)) add("drag");
   if (_setup.mass_scale != 1) add(cat("mass scaling x", _setup.mass_scale, " (inertia only)"));
+  if (_sleep_on)
+    add(cat("sleeping (below ", _setup.sleep.speed, " m/s for ", _setup.sleep.time, " s, ",
+            _sleep_distance, " m from moving bodies)"));
   return s.empty() ? "none" : s;
 }
 
 Model2D::Snapshot Model2D::snapshot() const {
-  Snapshot s{_time,        _steps, _x, _v,  {}, _bond_history, _energy, _energy0,
-             _energy0_set, {},     {}, 0.0, {}};
+  Snapshot s{_time, _steps, _x, _v, {}, _bond_history, _energy, _energy0, _energy0_set, {},
+             {},    0.0,    {}, {}, {}, 0.0,           {}};
   for (const auto& r : _rigid)
     s.rigid.insert(s.rigid.end(), {r.c[0], r.c[1], r.theta, r.vc[0], r.vc[1], r.omega});
   constexpr int nk = contact::keys_per_pair;
@@ -1162,6 +1243,12 @@ Model2D::Snapshot Model2D::snapshot() const {
     }
   s.last_dt = _last_dt;
   s.body_points = _body_points;
+  if (_sleep_on) {
+    s.asleep = _asleep;
+    s.rest = _rest;
+    s.sleep_check_time = _sleep_check_time;
+    s.sleep = _sleep_stats;
+  }
   return s;
 }
 
@@ -1223,6 +1310,23 @@ void Model2D::restore(const Snapshot& s) {
     _fric_ft = s.friction_force;
   }
   if (_contact_pass) rebuild_contacts();
+  if (_sleep_on) {
+    // A checkpoint written without sleeping starts with every body awake.
+    const std::size_t nb = _asleep.size();
+    if (!s.asleep.empty() && (s.asleep.size() != nb || s.rest.size() != nb))
+      throw InputError("checkpoint does not match the model (different number of bodies)");
+    if (!s.asleep.empty()) {
+      _asleep = s.asleep;
+      _rest = s.rest;
+      _sleep_check_time = s.sleep_check_time;
+      _sleep_stats = s.sleep;
+    } else {
+      std::fill(_asleep.begin(), _asleep.end(), 0);
+      std::fill(_rest.begin(), _rest.end(), 0.0);
+      _sleep_check_time = _time;
+    }
+    apply_sleep_set();
+  }
 }
 
 } // namespace rubble::solve

@@ -44,6 +44,24 @@ struct BoundaryMotion {
   std::array<double, 2> velocity{0.0, 0.0}; ///< [m/s]
 };
 
+/// Sleeping (off by default): a cluster of free bodies (the blocks joined
+/// by bond points that have not broken) whose nodes have all moved slower
+/// than `speed` for `time`, and none of whose bodies comes within
+/// `distance` of a moving body (an awake body faster than `speed`, or a
+/// prescribed body or boundary in motion), stops: its velocities are set to
+/// zero (their kinetic energy counted as dissipated), and it costs no
+/// element, node, gravity, buoyancy or drag work, and no contact work
+/// against other sleeping or still bodies. It wakes as soon as a moving
+/// body comes within `distance`. Checked every `interval` steps.
+/// docs/performance.md "Sleeping" gives the error this adds.
+struct SleepParameters {
+  bool enabled = false;
+  double speed = 1e-3;        ///< [m/s]
+  double time = 0.5;          ///< [s]
+  double distance = 0;        ///< [m]; 0 = the largest extent of a free body
+  std::int32_t interval = 16; ///< [steps]
+};
+
 /// What the model is built from, besides the mesh.
 struct ModelSetup {
   /// Per mesh material (Mesh::material_names order).
@@ -82,6 +100,7 @@ struct ModelSetup {
   /// stable step grows by sqrt(mass_scale); gravity keeps the physical
   /// mass and buoyancy the displaced water. 1 = off.
   double mass_scale = 1;
+  SleepParameters sleep;
 };
 
 /// Energies [J/m] and accumulated work [J/m] at the current step.
@@ -235,6 +254,20 @@ public:
   };
   Memory memory() const;
 
+  /// Sleeping (SleepParameters): what sleeps now and what it saved.
+  struct SleepStats {
+    std::int32_t bodies = 0;             ///< bodies asleep now
+    std::int64_t cells = 0;              ///< deformable cells asleep now
+    std::int64_t cell_steps_skipped = 0; ///< deformable cells x steps not computed
+    std::int64_t sleeps = 0, wakes = 0;  ///< clusters put to sleep and woken
+    double kinetic_removed = 0;          ///< kinetic energy set to zero [J/m]
+  };
+  const SleepStats& sleep_stats() const { return _sleep_stats; }
+  bool sleeping_enabled() const { return _sleep_on; }
+  bool body_asleep(std::int32_t b) const { return _sleep_on && _asleep[b] != 0; }
+  /// The distance [m] within which a moving body wakes a sleeping one.
+  double sleep_distance() const { return _sleep_distance; }
+
   /// Everything needed to continue bit for bit (checkpoint).
   struct Snapshot {
     double time;
@@ -253,6 +286,12 @@ public:
     double last_dt = 0;
     /// Regularized friction: contact points per body at the last step.
     std::vector<double> body_points;
+    /// Sleeping: per body asleep (0/1) and time at rest [s], the time of
+    /// the last check [s], and the counters of SleepStats.
+    std::vector<std::uint8_t> asleep;
+    std::vector<double> rest;
+    double sleep_check_time = 0;
+    SleepStats sleep;
   };
   Snapshot snapshot() const;
   void restore(const Snapshot& s);
@@ -265,13 +304,16 @@ private:
   };
   /// Adds the contact forces of the current pair list into f.
   /// hist: the stick-slip history to update (nullptr: read it, keep it).
-  ContactSums contact_pass(double dt, std::span<double> f, double* hist) const;
+  /// frozen: also the pairs of two still bodies (sleeping, or prescribed
+  /// and at rest), which the step skips.
+  ContactSums contact_pass(double dt, std::span<double> f, double* hist, bool frozen = false) const;
   void rebuild_contacts();
   /// Evaluates candidate pair k of the broad phase's list into r (params:
   /// this thread's copy; h: scratch keys for hist == nullptr); true when the
   /// pair touches. r.slip_work is set in every case.
   bool eval_pair(std::size_t k, double dt, contact::ContactParams& params, double* hist, double* h,
-                 contact::PairResult& r) const;
+                 contact::PairResult& r, bool frozen = false) const;
+  contact::ContactParams contact_params(double dt) const;
   /// Adds a pair's result to f and the sums, in the serial pass's order.
   void add_pair(std::size_t k, bool touching, const contact::PairResult& r, std::span<double> f,
                 ContactSums& sums) const;
@@ -351,6 +393,32 @@ private:
   std::vector<double> _a, _hold;
   graph::AdjacencyList<std::int32_t> _node_surface; // node -> surface triangles
   void update_contact_exclusions();
+
+  // Sleeping (model2d_sleep.cpp). The hot loops run over the _act_ lists:
+  // the deformable cells, free nodes, loaded nodes and loaded cells (3
+  // nodes each) of awake bodies (copies of the full lists while nothing
+  // sleeps).
+  void check_sleep();        // every interval steps
+  void apply_sleep_set();    // after a change: lists, flags, caches
+  void build_thread_slots(); // node -> slot lists of the threaded passes
+  bool _sleep_on = false;
+  double _sleep_distance = 0;
+  std::vector<std::uint8_t> _asleep, _body_anchored; // per body
+  std::vector<double> _rest;                         // per body [s]
+  double _sleep_check_time = 0;
+  SleepStats _sleep_stats;
+  std::vector<std::int32_t> _act_cells, _act_free, _act_loaded_nodes, _act_loaded_tri;
+  std::vector<std::int32_t> _sleep_nodes;    // free nodes of sleeping bodies
+  std::vector<std::uint8_t> _surface_frozen; // sleeping, or prescribed and still
+  std::vector<std::int32_t> _cluster;        // per body: its cluster's root body
+  std::vector<double> _body_v2, _body_box;   // check scratch: per body
+  std::vector<std::uint8_t> _cluster_flags;  // check scratch: per cluster root
+  std::vector<std::int32_t> _moving;         // check scratch: moving bodies
+  // The still pairs' part of the contact (constant while their bodies
+  // stay still), and the sleeping cells' buoyancy energy per unit g.
+  double _frozen_contact_energy = 0, _frozen_buoyancy_per_g = 0;
+  std::int64_t _frozen_pairs = 0;
+  std::vector<std::array<double, 2>> _frozen_material_force;
 
   // Threads. Sums over cells and nodes are taken in blocks of sum_block
   // entries, then over the blocks in order, whatever the thread count.

@@ -115,6 +115,11 @@ ModelSetup model_setup(const scene::Scene& s, const mesh::Mesh& mesh) {
   m.drag_linear = s.environment.drag_linear;
   m.drag_quadratic = s.environment.drag_quadratic;
   m.mass_scale = s.time.mass_scale;
+  m.sleep.enabled = s.sleep.enabled;
+  m.sleep.speed = s.sleep.speed;
+  m.sleep.time = s.sleep.time;
+  m.sleep.distance = s.sleep.distance;
+  m.sleep.interval = static_cast<std::int32_t>(s.sleep.interval);
   return m;
 }
 
@@ -148,6 +153,12 @@ io::Checkpoint to_checkpoint(const Model2D::Snapshot& s, const std::string& phas
   c.reals["friction_last_dt"] = {s.last_dt};
   c.reals["body_points"] = s.body_points;
   c.reals["test_start"] = {test_start}; // simulated time the test phase began [s]
+  if (!s.asleep.empty()) {
+    c.reals["sleep_asleep"] = std::vector<double>(s.asleep.begin(), s.asleep.end());
+    c.reals["sleep_rest"] = s.rest;
+    c.reals["sleep_scalars"] = {s.sleep_check_time, s.sleep.kinetic_removed};
+    c.integers["sleep_counters"] = {s.sleep.cell_steps_skipped, s.sleep.sleeps, s.sleep.wakes};
+  }
   c.strings["phase"] = phase;
   return c;
 }
@@ -210,6 +221,21 @@ Model2D::Snapshot from_checkpoint(const io::Checkpoint& c, const std::filesystem
       throw InputError(cat(file.string(), ": friction_last_dt must hold one value"));
     s.last_dt = ld[0];
     s.body_points = need("body_points");
+  }
+  // Sleeping (checkpoints without it: every body awake).
+  if (c.reals.count("sleep_asleep")) {
+    for (double a : need("sleep_asleep")) s.asleep.push_back(a != 0 ? 1 : 0);
+    s.rest = need("sleep_rest");
+    const auto& sc2 = need("sleep_scalars");
+    auto sn = c.integers.find("sleep_counters");
+    if (sc2.size() != 2 || sn == c.integers.end() || sn->second.size() != 3 ||
+        s.rest.size() != s.asleep.size())
+      throw InputError(cat(file.string(), ": malformed sleeping state"));
+    s.sleep_check_time = sc2[0];
+    s.sleep.kinetic_removed = sc2[1];
+    s.sleep.cell_steps_skipped = sn->second[0];
+    s.sleep.sleeps = sn->second[1];
+    s.sleep.wakes = sn->second[2];
   }
   return s;
 }
@@ -465,6 +491,10 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
          {"bonds_intact [-]", "bonds_softening [-]", "bonds_broken [-]", "E_bond [J/m]",
           "E_bond_diss [J/m]", "bonds_failed_tensile [-]", "bonds_failed_shear [-]"})
       columns.push_back(c);
+  if (model.sleeping_enabled()) {
+    columns.push_back("bodies_asleep [-]");
+    columns.push_back("cells_asleep [-]");
+  }
   if (probe.on) {
     columns.push_back("y_I [m]");
     columns.push_back("F_I [N/m]");
@@ -561,11 +591,12 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     for (int k = 0; k < 5; ++k) comp[k].resize(mesh.num_cells());
     for (std::int32_t c = 0; c < mesh.num_cells(); ++c)
       for (int k = 0; k < 5; ++k) comp[k][c] = stress[5 * c + k];
-    const io::Field cell_fields[] = {{"sigma_xx [Pa]", 1, comp[0]},
-                                     {"sigma_yy [Pa]", 1, comp[1]},
-                                     {"sigma_xy [Pa]", 1, comp[2]},
-                                     {"sigma_zz [Pa]", 1, comp[3]},
-                                     {"von_mises [Pa]", 1, comp[4]}};
+    std::vector<double> asleep(static_cast<std::size_t>(mesh.num_cells()), 0.0);
+    for (std::int32_t c = 0; c < mesh.num_cells(); ++c)
+      asleep[c] = model.body_asleep(mesh.cell_body()[c]) ? 1.0 : 0.0;
+    const io::Field cell_fields[] = {{"sigma_xx [Pa]", 1, comp[0]},  {"sigma_yy [Pa]", 1, comp[1]},
+                                     {"sigma_xy [Pa]", 1, comp[2]},  {"sigma_zz [Pa]", 1, comp[3]},
+                                     {"von_mises [Pa]", 1, comp[4]}, {"asleep [-]", 1, asleep}};
     const std::string name = cat(
         "vtk/state_", std::string(6 - std::min<std::size_t>(6, std::to_string(frame).size()), '0'),
         frame, ".vtu");
@@ -611,6 +642,10 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       row.insert(row.end(), {static_cast<double>(c.intact), static_cast<double>(c.softening),
                              static_cast<double>(c.broken), e.bond, e.bond_dissipated,
                              static_cast<double>(modes.tensile), static_cast<double>(modes.shear)});
+    }
+    if (model.sleeping_enabled()) {
+      row.push_back(static_cast<double>(model.sleep_stats().bodies));
+      row.push_back(static_cast<double>(model.sleep_stats().cells));
     }
     if (probe.on) {
       // The mean force over the record interval (impulse / time), as a load
@@ -848,6 +883,23 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       {"overlap_max [-]", max_overlap},
       {"passes", model.describe_passes()},
   });
+  if (model.sleeping_enabled()) {
+    const auto& st = model.sleep_stats();
+    const double all = static_cast<double>(model.steps()) * mesh.num_cells();
+    summary["sleep"] = io::Json::object({
+        {"speed [m/s]", s.sleep.speed},
+        {"time [s]", s.sleep.time},
+        {"distance [m]", model.sleep_distance()},
+        {"interval [steps]", s.sleep.interval},
+        {"cell_steps_skipped", st.cell_steps_skipped},
+        {"cell_steps_skipped_fraction [-]",
+         all > 0 ? static_cast<double>(st.cell_steps_skipped) / all : 0.0},
+        {"sleeps", st.sleeps},
+        {"wakes", st.wakes},
+        {"bodies_asleep_at_end", st.bodies},
+        {"kinetic_energy_removed [J/m]", st.kinetic_removed},
+    });
+  }
   if (s.ridge)
     summary["keel"] =
         io::Json::object({{"seed", static_cast<std::int64_t>(s.ridge->seed)},

@@ -1,0 +1,265 @@
+// Sleeping blocks of the 2D FEM-DEM (SleepParameters in model2d.h; the
+// error it adds: docs/performance.md "Sleeping").
+//
+// The unit that sleeps is a cluster: the free bodies joined by bond points
+// that have not broken (intact points tie nodes, softening ones carry a
+// cohesive force: either couples the blocks' motion). A cluster sleeps
+// only as a whole, so no tie group and no softening point ever joins a
+// sleeping node to an awake one, and no bond can fail while its cluster
+// sleeps (its holding forces are not evaluated: the nodes do not move).
+//
+// While asleep, a body's nodes keep their positions and zero velocity, and
+// the step leaves them out of the element, gravity, buoyancy, drag,
+// mass-damping and node passes (the _act_ lists) and out of every contact
+// pair with another still body (sleeping, or prescribed and at rest). A
+// pair of an awake and a sleeping body is evaluated: the awake one feels
+// the sleeping one as a fixed obstacle, and the force on the sleeping side
+// is dropped. What the skipped still pairs contribute to the contact
+// energy, the pair count and the force on prescribed bodies (a floor
+// holding sleeping blocks) is constant while they stay still: it is
+// evaluated once per change (the _frozen_ caches), as is the sleeping
+// cells' buoyancy energy (per unit g: gravity ramps while settling). The
+// strain and gravitational energies are state functions the record
+// evaluates over every cell and node anyway, so the energy balance holds
+// across sleeping, with the kinetic energy removed at sleep counted as
+// dissipated.
+
+#include "rubble/common/error.h"
+#include "rubble/common/format.h"
+#include "rubble/loads/body_forces.h"
+#include "rubble/solve/model2d.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+namespace rubble::solve {
+
+namespace {
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t a) {
+  while (parent[a] != a) {
+    parent[a] = parent[parent[a]];
+    a = parent[a];
+  }
+  return a;
+}
+
+// True when the gap between boxes a and b (lo_x, lo_y, hi_x, hi_y) is at
+// most d along both axes.
+bool boxes_near(const double* a, const double* b, double d) {
+  return a[0] <= b[2] + d && b[0] <= a[2] + d && a[1] <= b[3] + d && b[1] <= a[3] + d;
+}
+
+} // namespace
+
+void Model2D::check_sleep() {
+  const SleepParameters& sp = _setup.sleep;
+  const double elapsed = _time - _sleep_check_time;
+  _sleep_check_time = _time;
+  const std::int32_t nb = _mesh.num_bodies(), nn = num_nodes();
+
+  // Per body: the largest node speed and the bounding box.
+  _body_v2.assign(static_cast<std::size_t>(nb), 0.0);
+  _body_box.resize(4 * static_cast<std::size_t>(nb));
+  for (std::int32_t b = 0; b < nb; ++b) {
+    double* q = &_body_box[4 * b];
+    q[0] = q[1] = inf;
+    q[2] = q[3] = -inf;
+  }
+  for (std::int32_t n = 0; n < nn; ++n) {
+    const std::int32_t b = _node_body[n];
+    double* q = &_body_box[4 * b];
+    const double x = _x[2 * n], y = _x[2 * n + 1];
+    q[0] = std::min(q[0], x);
+    q[1] = std::min(q[1], y);
+    q[2] = std::max(q[2], x);
+    q[3] = std::max(q[3], y);
+    _body_v2[b] = std::max(_body_v2[b], _v[2 * n] * _v[2 * n] + _v[2 * n + 1] * _v[2 * n + 1]);
+  }
+
+  // Rest timers and the moving bodies: awake free bodies faster than the
+  // speed, prescribed bodies in motion (a deformable body with a moving
+  // boundary moves its nodes: its speed tells).
+  const double s2 = sp.speed * sp.speed;
+  double vmax2 = 0;
+  _moving.clear();
+  for (std::int32_t b = 0; b < nb; ++b) {
+    if (_body_kind[b] == BodyKind::prescribed) {
+      const auto& vp = _setup.velocity[_body_material[b]];
+      const double v2 = _motion_scale * _motion_scale * (vp[0] * vp[0] + vp[1] * vp[1]);
+      if (v2 > 0) {
+        _moving.push_back(b);
+        vmax2 = std::max(vmax2, v2);
+      }
+      continue;
+    }
+    if (_asleep[b]) continue;
+    if (_body_v2[b] < s2) {
+      _rest[b] += elapsed;
+    } else {
+      _rest[b] = 0;
+      _moving.push_back(b);
+      vmax2 = std::max(vmax2, _body_v2[b]);
+    }
+  }
+  // A moving body must not reach a sleeping one before the next check.
+  const double reach = _sleep_distance + 2 * std::sqrt(vmax2) * elapsed;
+
+  // Clusters: bodies joined by bond points that have not broken.
+  _cluster.resize(static_cast<std::size_t>(nb));
+  std::iota(_cluster.begin(), _cluster.end(), 0);
+  if (_bond_pass)
+    for (std::int32_t p = 0; p < _points.size(); ++p) {
+      if (_bond_history.state[p] == bonds::BondState::broken) continue;
+      const std::int32_t a = find_root(_cluster, _node_body[_points.node_a[p]]);
+      const std::int32_t c = find_root(_cluster, _node_body[_points.node_b[p]]);
+      if (a != c) _cluster[std::max(a, c)] = std::min(a, c);
+    }
+  for (std::int32_t b = 0; b < nb; ++b) _cluster[b] = find_root(_cluster, b);
+
+  // Per cluster (at its root): 1 some body awake, 2 some asleep, 4 every
+  // awake body long enough at rest and free to sleep, 8 near a moving body.
+  _cluster_flags.assign(static_cast<std::size_t>(nb), 4);
+  for (std::int32_t b = 0; b < nb; ++b) {
+    std::uint8_t& f = _cluster_flags[_cluster[b]];
+    if (_body_kind[b] == BodyKind::prescribed) {
+      f &= static_cast<std::uint8_t>(~4);
+      continue;
+    }
+    if (_asleep[b]) {
+      f |= 2;
+    } else {
+      f |= 1;
+      if (_rest[b] < sp.time || _body_anchored[b]) f &= static_cast<std::uint8_t>(~4);
+    }
+  }
+  for (std::int32_t b = 0; b < nb; ++b) {
+    std::uint8_t& f = _cluster_flags[_cluster[b]];
+    if (!(f & 6) || (f & 8) || _body_kind[b] == BodyKind::prescribed) continue;
+    for (auto m : _moving)
+      if (m != b && boxes_near(&_body_box[4 * b], &_body_box[4 * m], reach)) {
+        f |= 8;
+        break;
+      }
+  }
+
+  // Decide per cluster: a sleeping cluster wakes when a moving body is near
+  // (or part of it is awake); an awake one sleeps when it may.
+  bool changed = false;
+  double removed = 0;
+  for (std::int32_t b = 0; b < nb; ++b) {
+    if (_body_kind[b] == BodyKind::prescribed) continue;
+    const std::uint8_t f = _cluster_flags[_cluster[b]];
+    const bool root = _cluster[b] == b;
+    if (f & 2) {
+      if (f & 9) {
+        _asleep[b] = 0;
+        _rest[b] = 0;
+        changed = true;
+        if (root) ++_sleep_stats.wakes;
+      }
+    } else if ((f & 4) && !(f & 8)) {
+      _asleep[b] = 1;
+      changed = true;
+      if (root) ++_sleep_stats.sleeps;
+    }
+  }
+  if (!changed) return;
+  // Bodies that fell asleep now: velocities (and accelerations) to zero.
+  for (std::int32_t n = 0; n < nn; ++n) {
+    const std::int32_t b = _node_body[n];
+    if (!_asleep[b] || _body_kind[b] != BodyKind::deformable) continue;
+    const double v2 = _v[2 * n] * _v[2 * n] + _v[2 * n + 1] * _v[2 * n + 1];
+    if (v2 == 0) continue;
+    removed += 0.5 * _m[n] * v2;
+    _v[2 * n] = _v[2 * n + 1] = 0.0;
+    _a[2 * n] = _a[2 * n + 1] = 0.0;
+  }
+  for (std::size_t r = 0; r < _rigid.size(); ++r) {
+    Rigid& rb = _rigid[r];
+    if (!_asleep[rb.body]) continue;
+    removed += 0.5 * (rb.mass * (rb.vc[0] * rb.vc[0] + rb.vc[1] * rb.vc[1]) +
+                      rb.inertia * rb.omega * rb.omega);
+    rb.vc[0] = rb.vc[1] = rb.omega = 0.0;
+    for (auto n : _rigid_nodes.links(static_cast<std::int32_t>(r))) _v[2 * n] = _v[2 * n + 1] = 0;
+  }
+  _sleep_stats.kinetic_removed += removed;
+  if (_energy0_set) _energy.dissipated += removed;
+  apply_sleep_set();
+}
+
+void Model2D::apply_sleep_set() {
+  auto awake = [&](std::int32_t n) { return !_asleep[_node_body[n]]; };
+  _act_cells.clear();
+  _sleep_stats.cells = 0;
+  for (auto c : _deformable_cells) {
+    if (awake(_cells[3 * c]))
+      _act_cells.push_back(c);
+    else
+      ++_sleep_stats.cells;
+  }
+  _act_free.clear();
+  _sleep_nodes.clear();
+  for (auto n : _free_nodes) (awake(n) ? _act_free : _sleep_nodes).push_back(n);
+  _act_loaded_nodes.clear();
+  for (auto n : _loaded_nodes)
+    if (awake(n)) _act_loaded_nodes.push_back(n);
+  _act_loaded_tri.clear();
+  std::vector<std::int32_t> still_tri;
+  for (std::size_t i = 0; i < _loaded_cells.size(); i += 3) {
+    auto& to = awake(_loaded_cells[i]) ? _act_loaded_tri : still_tri;
+    to.insert(to.end(), &_loaded_cells[i], &_loaded_cells[i] + 3);
+  }
+  _sleep_stats.bodies = 0;
+  for (auto a : _asleep) _sleep_stats.bodies += a;
+  if (_threads > 1) build_thread_slots();
+
+  // Still surfaces: sleeping bodies, and prescribed bodies at rest.
+  for (std::size_t t = 0; t < _surface.size(); ++t) {
+    const std::int32_t b = _surface_body[t];
+    bool still = _asleep[b] != 0;
+    if (_body_kind[b] == BodyKind::prescribed) {
+      const auto& vp = _setup.velocity[_body_material[b]];
+      still = _motion_scale == 0 || (vp[0] == 0 && vp[1] == 0);
+    }
+    _surface_frozen[t] = still;
+  }
+
+  // The still pairs' part of the contact, and the sleeping cells' buoyancy.
+  _frozen_contact_energy = 0;
+  _frozen_pairs = 0;
+  for (auto& mf : _frozen_material_force) mf = {0.0, 0.0};
+  _frozen_buoyancy_per_g = 0;
+  if (_sleep_stats.bodies == 0) return;
+  if (_contact_pass) {
+    contact::ContactParams p = contact_params(std::max(_last_dt, 0.0));
+    contact::PairResult r;
+    double h[contact::keys_per_pair];
+    const auto pairs = _broad.pairs();
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const auto [i, j] = pairs[k];
+      if (!_surface_frozen[i] || !_surface_frozen[j]) continue;
+      if (!eval_pair(k, std::max(_last_dt, 0.0), p, nullptr, h, r, true)) continue;
+      ++_frozen_pairs;
+      _frozen_contact_energy += r.energy + r.spring_energy;
+      for (int side = 0; side < 2; ++side) {
+        const std::int32_t t = side == 0 ? i : j;
+        if (!_surface_kinematic[t]) continue;
+        auto& mf = _frozen_material_force[_body_material[_surface_body[t]]];
+        for (int c = 0; c < 3; ++c)
+          for (int d = 0; d < 2; ++d) mf[d] += r.f[6 * side + 2 * c + d];
+      }
+    }
+  }
+  if (_setup.water && !still_tri.empty()) {
+    std::vector<double> scratch(_x.size(), 0.0);
+    _frozen_buoyancy_per_g =
+        loads::add_buoyancy(still_tri, _x, _setup.water_density, 1.0, _setup.water_level, scratch);
+  }
+}
+
+} // namespace rubble::solve
