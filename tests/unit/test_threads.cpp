@@ -42,7 +42,7 @@ Final run_pile(int threads) {
   setup.water = true;
   setup.water_level = 0.1;
   solve::Model2D model(mesh, setup);
-  model.set_parallel_thresholds(0, 0, 0, 0);
+  model.set_parallel_thresholds(0, 0, 0);
   model.set_threads(threads);
   reference::set_pile_velocities(model, o);
   const double dt = reference::pile_step_fraction * model.step_limits().element;
@@ -298,7 +298,7 @@ BondedFinal run_bonded_stack(int threads) {
   weak.spread_width = 0.5;
   setup.interfaces["freeze"] = weak; // not "default", the faces on the floor
   solve::Model2D model(mesh, setup);
-  model.set_parallel_thresholds(0, 0, 0, 0);
+  model.set_parallel_thresholds(0, 0, 0);
   model.set_threads(threads);
   Random rng(5);
   for (std::int32_t b = 0; b < mesh.num_bodies(); ++b)
