@@ -6,6 +6,9 @@
 //
 //   OMP_WAIT_POLICY=passive ./build/release/apps/rubble_bench --benchmark_filter=Threads
 //
+// or, for docs/performance.md, apps/bench/threads_figures.sh (repetitions
+// interleaved, fastest and median of each).
+//
 // (passive: see apps/threads_env.h; the programs set it themselves, a
 // benchmark run must be given it.) Times are wall times (UseRealTime): CPU
 // time sums the threads.
@@ -15,6 +18,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -26,6 +30,14 @@ using namespace rubble;
 
 namespace {
 
+// On this shared machine a figure moves with what else runs; with
+// --benchmark_repetitions=N --benchmark_enable_random_interleaving=true the
+// 1- and 2-thread repetitions are spread over the same stretch of time, and
+// the fastest repetition ("_min") is the one least disturbed.
+double minimum(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end());
+}
+
 // The ceiling: 2e7 square roots split among the threads, nothing shared.
 void BM_ThreadsCeiling(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
@@ -36,7 +48,12 @@ void BM_ThreadsCeiling(benchmark::State& state) {
     benchmark::DoNotOptimize(s);
   }
 }
-BENCHMARK(BM_ThreadsCeiling)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ThreadsCeiling)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("min", minimum);
 
 // Problem (a): the free block of ~N cells, threaded element pass and update.
 void BM_ThreadsBlock(benchmark::State& state) {
@@ -53,7 +70,8 @@ void BM_ThreadsBlock(benchmark::State& state) {
 BENCHMARK(BM_ThreadsBlock)
     ->ArgsProduct({{20000, 80000}, {1, 2}})
     ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("min", minimum);
 
 // Problem (b) (side 20) and the 20k pile (side 25): contact-dominated.
 void BM_ThreadsPile(benchmark::State& state) {
@@ -71,7 +89,8 @@ void BM_ThreadsPile(benchmark::State& state) {
 BENCHMARK(BM_ThreadsPile)
     ->ArgsProduct({{20, 25}, {1, 2}})
     ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("min", minimum);
 
 // A bonded pile: an n x n grid of 0.1 m square blocks sharing their faces,
 // every shared face a freeze bond (meshed by gmsh at 0.025 m: 32-40
@@ -183,7 +202,8 @@ BENCHMARK(BM_ThreadsBondedPile)
     ->ArgsProduct({{25, 50}, {0, 1}, {1, 2}})
     ->Iterations(300)
     ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("min", minimum);
 
 // The broad phase alone on a large pile (problem (b)'s blocks, side s: 32 s^2
 // triangles, all of them entered, 1 mm apart): a build, and the rebuild
@@ -222,7 +242,8 @@ void BM_ThreadsBroadPhase(benchmark::State& state) {
 BENCHMARK(BM_ThreadsBroadPhase)
     ->ArgsProduct({{60, 177}, {0, 1}, {1, 2}})
     ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("min", minimum);
 
 // The bond passes alone on n two-node points (node a of point i is node i,
 // node b node n + i; random normals, lengths, masses and forces, as
@@ -291,6 +312,7 @@ void BM_ThreadsBondPasses(benchmark::State& state) {
 BENCHMARK(BM_ThreadsBondPasses)
     ->ArgsProduct({{1000, 4000, 16000, 100000}, {0, 1}, {1, 2}})
     ->UseRealTime()
-    ->Unit(benchmark::kMicrosecond);
+    ->Unit(benchmark::kMicrosecond)
+    ->ComputeStatistics("min", minimum);
 
 } // namespace
