@@ -371,16 +371,28 @@ TieWorkspace::TieWorkspace(const BondPoints& points) {
 CohesiveWorkspace::CohesiveWorkspace(const BondPoints& points) {
   const std::int32_t np = points.size();
   const auto nn = static_cast<std::int32_t>(points.node_group.size());
-  // Compact index of every bond node, in node order.
+  std::vector<std::int32_t> count(static_cast<std::size_t>(nn), 0);
+  for (std::int32_t p = 0; p < np; ++p) {
+    ++count[points.node_a[p]];
+    ++count[points.node_b[p]];
+  }
+  exclusive.resize(static_cast<std::size_t>(np));
+  // Compact index of every node of a point that is not exclusive, in node order.
   std::vector<std::int32_t> index(static_cast<std::size_t>(nn), -1);
-  for (std::int32_t p = 0; p < np; ++p) index[points.node_a[p]] = index[points.node_b[p]] = 0;
+  for (std::int32_t p = 0; p < np; ++p) {
+    exclusive[p] = count[points.node_a[p]] == 1 && count[points.node_b[p]] == 1;
+    if (!exclusive[p]) index[points.node_a[p]] = index[points.node_b[p]] = 0;
+  }
   for (std::int32_t n = 0; n < nn; ++n)
     if (index[n] == 0) {
       index[n] = static_cast<std::int32_t>(nodes.size());
       nodes.push_back(n);
     }
+  // (A node of an exclusive point has no other point, so every point of a
+  // listed node is not exclusive.)
   std::vector<std::int32_t> offsets(nodes.size() + 1, 0);
   for (std::int32_t p = 0; p < np; ++p) {
+    if (exclusive[p]) continue;
     ++offsets[index[points.node_a[p]] + 1];
     ++offsets[index[points.node_b[p]] + 1];
   }
@@ -388,6 +400,7 @@ CohesiveWorkspace::CohesiveWorkspace(const BondPoints& points) {
   std::vector<std::int32_t> data(static_cast<std::size_t>(offsets.back()));
   std::vector<std::int32_t> pos(offsets.begin(), offsets.end() - 1);
   for (std::int32_t p = 0; p < np; ++p) { // point order within every node's list
+    if (exclusive[p]) continue;
     data[pos[index[points.node_a[p]]]++] = 2 * p;
     data[pos[index[points.node_b[p]]]++] = 2 * p + 1;
   }
@@ -651,8 +664,9 @@ std::int32_t cohesive_impl(const BondPoints& points, const PointStrengths& stren
   return broke;
 }
 
-// Threaded: forces into ws.g, then per bond node in point order (the
-// serial pass's additions to that node, in its order).
+// Threaded: exclusive points add their force at once; the others' forces
+// go into ws.g and are gathered per node in point order (the serial pass's
+// additions to that node, in its order).
 template <int D>
 std::int32_t cohesive_threaded(const BondPoints& points, const PointStrengths& strengths,
                                const LawParameters& law, std::span<const double> x, BondHistory& h,
@@ -662,6 +676,7 @@ std::int32_t cohesive_threaded(const BondPoints& points, const PointStrengths& s
   const auto nn = static_cast<std::int32_t>(ws.nodes.size());
   double* gbuf = ws.g.data();
   std::uint8_t* push = ws.push.data();
+  const std::uint8_t* exclusive = ws.exclusive.data();
   const std::int32_t* nodes = ws.nodes.data();
   const auto& np_list = ws.node_points;
 #pragma omp parallel num_threads(threads) reduction(+ : broke)
@@ -673,6 +688,14 @@ std::int32_t cohesive_threaded(const BondPoints& points, const PointStrengths& s
       Vec<D> g;
       if (!cohesive_point<D>(points, strengths, law, x, h, p, g)) {
         ++broke;
+        continue;
+      }
+      if (exclusive[p]) {
+        const std::int32_t ia = points.node_a[p], ib = points.node_b[p];
+        for (int d = 0; d < D; ++d) {
+          f[D * ib + d] += g[d];
+          f[D * ia + d] -= g[d];
+        }
         continue;
       }
       for (int d = 0; d < D; ++d) gbuf[D * p + d] = g[d];
@@ -787,6 +810,7 @@ std::int32_t cohesive_pass(const BondPoints& points, const PointStrengths& stren
   check_sizes(points, x.size(), D, "cohesive_pass (x)");
   check_sizes(points, f.size(), D, "cohesive_pass (f)");
   if (ws.push.size() != static_cast<std::size_t>(points.size()) ||
+      ws.exclusive.size() != static_cast<std::size_t>(points.size()) ||
       ws.g.size() != D * static_cast<std::size_t>(points.size()))
     throw std::invalid_argument("cohesive_pass: the workspace does not match the points");
   if (points.gdim == 2) return cohesive_threaded<2>(points, strengths, law, x, h, f, ws, threads);

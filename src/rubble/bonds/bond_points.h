@@ -160,10 +160,11 @@ double total_dissipated(const BondHistory& h);
 //   point's holding force and history and write only its history, so the
 //   points are independent (the serial order of the releases changes
 //   nothing); the count is an integer sum.
-// - cohesive_pass: each softening point's force goes to a buffer (and its
-//   history is updated in place), then every bond node adds the forces of
-//   its points in point order, the same additions in the same order as the
-//   serial scatter.
+// - cohesive_pass: a point whose two nodes have no other point adds its
+//   force to them at once (each node gets one addition, as in the serial
+//   pass); the others' forces go to a buffer, and then each of their nodes
+//   adds the forces of its points in point order, the same additions in the
+//   same order as the serial scatter. Histories are updated in place.
 
 /// Scratch buffers of tie_pass, sized once from the largest group.
 struct TieWorkspace {
@@ -180,12 +181,17 @@ struct TieWorkspace {
 struct CohesiveWorkspace {
   CohesiveWorkspace() = default;
   explicit CohesiveWorkspace(const BondPoints& points);
-  /// Every bond node once, and per bond node its points in point order as
-  /// 2 p + 1 (the node is node_b of p) or 2 p (node_a).
+  /// Per point: 1 when neither of its nodes belongs to another point (the
+  /// common two-node tie group); its force is added to both nodes at once,
+  /// as no other point adds to them.
+  std::vector<std::uint8_t> exclusive;
+  /// Every node of the other points once, in node order, and per such node
+  /// its points in point order as 2 p + 1 (the node is node_b of p) or 2 p
+  /// (node_a): their forces are gathered per node.
   std::vector<std::int32_t> nodes;
   graph::AdjacencyList<std::int32_t> node_points;
   std::vector<double> g;          ///< gdim per point: the force on node_b this pass [N/m]
-  std::vector<std::uint8_t> push; ///< per point: 1 when g is to be added this pass
+  std::vector<std::uint8_t> push; ///< per point: 1 when g is to be gathered this pass
 };
 
 /// The tie pass. For every tie group: the components of its intact points

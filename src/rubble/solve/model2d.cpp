@@ -1197,8 +1197,8 @@ Model2D::Memory Model2D::memory() const {
              bytes(_bond_history.state) + bytes(_bond_history.f0) + bytes(_bond_history.force0) +
              bytes(_bond_history.delta_f) + bytes(_bond_history.delta_0) +
              bytes(_bond_history.delta_m) + bytes(_bond_history.mix) +
-             bytes(_bond_history.dissipated) + bytes(_coh_ws.nodes) +
-             bytes(_coh_ws.node_points) + bytes(_coh_ws.g) + bytes(_coh_ws.push);
+             bytes(_bond_history.dissipated) + bytes(_coh_ws.nodes) + bytes(_coh_ws.node_points) +
+             bytes(_coh_ws.g) + bytes(_coh_ws.push) + bytes(_coh_ws.exclusive);
   m.pairs = bp.pairs + bytes(_fric_pairs) + bytes(_fric_pairs_next) + bytes(_fric_ft) +
             bytes(_fric_ft_next) + bytes(_chunk_at);
   for (const auto& o : _pair_out) m.pairs += bytes(o);
