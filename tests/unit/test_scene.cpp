@@ -274,3 +274,23 @@ velocity = [0.0, -0.02]
   EXPECT_THAT(error_of(replace(indentor, "motion = \"velocity\"", "motion = \"sideways\"")),
               HasSubstr("must be \"free\", \"fixed\" or \"velocity\", not \"sideways\""));
 }
+
+TEST(Scene, SleepTable) {
+  // Off by default; the keys read with their units, and bad values named.
+  const auto off = scene::parse_scene(good, "s.toml", source_dir);
+  EXPECT_FALSE(off.sleep.enabled);
+  EXPECT_EQ(off.sleep.speed, 1e-3);
+  EXPECT_EQ(off.sleep.interval, 16);
+  const auto on = scene::parse_scene(
+      good + "\n[sleep]\nenabled = true\nspeed = 2e-3\ntime = 0.25\ndistance = 1.5\ninterval = 8\n",
+      "s.toml", source_dir);
+  EXPECT_TRUE(on.sleep.enabled);
+  EXPECT_EQ(on.sleep.speed, 2e-3);
+  EXPECT_EQ(on.sleep.time, 0.25);
+  EXPECT_EQ(on.sleep.distance, 1.5);
+  EXPECT_EQ(on.sleep.interval, 8);
+  EXPECT_THAT(error_of(good + "\n[sleep]\nspeed = 0\n"),
+              HasSubstr("key 'sleep.speed' = 0 [m/s] is out of range: must be > 0"));
+  EXPECT_THAT(error_of(good + "\n[sleep]\ninterval = 0\n"), HasSubstr("key 'sleep.interval'"));
+  EXPECT_THAT(error_of(good + "\n[sleep]\nenable = true\n"), HasSubstr("unknown key 'sleep.enable'"));
+}

@@ -58,7 +58,7 @@ struct SleepParameters {
   bool enabled = false;
   double speed = 1e-3;        ///< [m/s]
   double time = 0.5;          ///< [s]
-  double distance = 0;        ///< [m]; 0 = the largest extent of a free body
+  double distance = 0;        ///< [m]; 0 = the largest extent of a block that may sleep
   std::int32_t interval = 16; ///< [steps]
 };
 
