@@ -1,6 +1,6 @@
 // A field of loose ice blocks on a fixed floor, pushed sideways by a wall
 // (scenes/rubble_push.toml): three rows of 1 m x 0.4 m blocks in running
-// bond, 0.3 m apart within a row, 24 blocks a row (about 32 m). The wall
+// bond, 0.3 m apart within a row, 24, 23 and 22 blocks a row (about 32 m). The wall
 // closes the gaps one after another: a compaction front runs into the
 // field, ahead of which the blocks are at rest (the sleeping study,
 // validation/sleeping). Physical groups: docs/meshing.md. Coincident
@@ -22,10 +22,14 @@ Point(7) = {1.9, 1.5, 0, lc};   Point(8) = {1.6, 1.5, 0, lc};
 Line(5) = {5, 6}; Line(6) = {6, 7}; Line(7) = {7, 8}; Line(8) = {8, 5};
 Curve Loop(2) = {5, 6, 7, 8}; Plane Surface(2) = {2};
 
+// Rows 0 and 2 at x0 = 2.2 + 1.3 i, row 1 offset by half a pitch; each row
+// two blocks shorter at the ends than the one below, so that every block of
+// rows 1 and 2 bridges two blocks below it (an end block resting on one
+// would tip over).
 k = 0;
 For r In {0 : 2}
-  For i In {0 : n - 1}
-    x0 = 2.2 + 1.3 * i + 0.65 * (r % 2);
+  For i In {(r > 0 ? 1 : 0) : n - 1 - (r > 1 ? 1 : 0)}
+    x0 = 2.2 + 1.3 * i - 0.65 * (r % 2);
     y0 = 0.4 * r;
     p = newp;
     Point(p) = {x0, y0, 0, lc};           Point(p + 1) = {x0 + 1, y0, 0, lc};

@@ -118,6 +118,11 @@ TEST(Sleep, RestingBlocksSleepStayPutAndStillLoadTheFloor) {
   m.step(dt);
   EXPECT_NEAR(m.energies().residual, r0, 1e-9);
   EXPECT_GT(m.energies().contact, 0.0);
+  // A change of the loads wakes everything (at rest under one load is not
+  // at rest under another).
+  m.set_load_scale(0.5);
+  EXPECT_EQ(m.sleep_stats().bodies, 0);
+  EXPECT_FALSE(m.body_asleep(1));
 }
 
 TEST(Sleep, AFallingBlockWakesTheBlockItLandsOnAndTheResultMatches) {
@@ -222,17 +227,18 @@ TEST(Sleep, CheckpointResumesBitForBitOnAnyThreadCount) {
   m.set_parallel_thresholds(0, 0, 0);
   const double dt = step_of(m);
   settle(m, dt, 4000);
-  for (int k = 0; k < 2000; ++k) m.step(dt);
+  for (int k = 0; k < 4000; ++k) m.step(dt);
   const auto snap = m.snapshot();
   ASSERT_GT(m.sleep_stats().bodies, 0);
-  for (int k = 0; k < 8000; ++k) m.step(dt);
-  ASSERT_GT(m.sleep_stats().wakes, 0);
+  const auto wakes = m.sleep_stats().wakes;
+  for (int k = 0; k < 3000; ++k) m.step(dt);
+  ASSERT_GT(m.sleep_stats().wakes, wakes); // C woke A after the snapshot
   for (int threads : {2}) {
     Model2D r(mesh, s);
     r.set_parallel_thresholds(0, 0, 0);
     r.set_threads(threads);
     r.restore(snap);
-    for (int k = 0; k < 8000; ++k) r.step(dt);
+    for (int k = 0; k < 3000; ++k) r.step(dt);
     for (std::size_t i = 0; i < m.x().size(); ++i) {
       ASSERT_EQ(m.x()[i], r.x()[i]) << threads << " " << i;
       ASSERT_EQ(m.v()[i], r.v()[i]) << threads << " " << i;

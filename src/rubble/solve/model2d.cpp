@@ -1326,6 +1326,7 @@ void Model2D::restore(const Snapshot& s) {
       std::fill(_rest.begin(), _rest.end(), 0.0);
       _sleep_check_time = _time;
     }
+    compute_clusters();
     apply_sleep_set();
   }
 }

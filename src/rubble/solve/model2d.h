@@ -171,7 +171,9 @@ public:
   }
 
   /// Scale on gravity and buoyancy in [0, 1] (ramped in while settling).
-  void set_load_scale(double s) { _load_scale = s; }
+  /// A change wakes every sleeping body and restarts the rest timers: a
+  /// body at rest under one load is not at rest under another.
+  void set_load_scale(double s);
   /// Scale on every prescribed velocity (boundaries and prescribed bodies):
   /// 0 holds indentors still while the keel settles, 1 runs the test.
   void set_motion_scale(double s);
@@ -401,6 +403,7 @@ private:
   void check_sleep();        // every interval steps
   void apply_sleep_set();    // after a change: lists, flags, caches
   void build_thread_slots(); // node -> slot lists of the threaded passes
+  void compute_clusters();   // _cluster from the bond points not broken
   bool _sleep_on = false;
   double _sleep_distance = 0;
   std::vector<std::uint8_t> _asleep, _body_anchored; // per body

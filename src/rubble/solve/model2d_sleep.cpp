@@ -56,6 +56,33 @@ bool boxes_near(const double* a, const double* b, double d) {
 
 } // namespace
 
+void Model2D::compute_clusters() {
+  // Bodies joined by bond points that have not broken; each body names the
+  // smallest body of its cluster.
+  _cluster.resize(static_cast<std::size_t>(_mesh.num_bodies()));
+  std::iota(_cluster.begin(), _cluster.end(), 0);
+  if (_bond_pass)
+    for (std::int32_t p = 0; p < _points.size(); ++p) {
+      if (_bond_history.state[p] == bonds::BondState::broken) continue;
+      const std::int32_t a = find_root(_cluster, _node_body[_points.node_a[p]]);
+      const std::int32_t c = find_root(_cluster, _node_body[_points.node_b[p]]);
+      if (a != c) _cluster[std::max(a, c)] = std::min(a, c);
+    }
+  for (std::int32_t b = 0; b < _mesh.num_bodies(); ++b) _cluster[b] = find_root(_cluster, b);
+}
+
+void Model2D::set_load_scale(double s) {
+  if (s == _load_scale) return;
+  _load_scale = s;
+  if (!_sleep_on) return;
+  std::fill(_rest.begin(), _rest.end(), 0.0);
+  if (_sleep_stats.bodies == 0) return;
+  for (std::int32_t b = 0; b < _mesh.num_bodies(); ++b)
+    if (_asleep[b] && _cluster[b] == b) ++_sleep_stats.wakes;
+  std::fill(_asleep.begin(), _asleep.end(), 0);
+  apply_sleep_set();
+}
+
 void Model2D::check_sleep() {
   const SleepParameters& sp = _setup.sleep;
   const double elapsed = _time - _sleep_check_time;
@@ -109,17 +136,7 @@ void Model2D::check_sleep() {
   // A moving body must not reach a sleeping one before the next check.
   const double reach = _sleep_distance + 2 * std::sqrt(vmax2) * elapsed;
 
-  // Clusters: bodies joined by bond points that have not broken.
-  _cluster.resize(static_cast<std::size_t>(nb));
-  std::iota(_cluster.begin(), _cluster.end(), 0);
-  if (_bond_pass)
-    for (std::int32_t p = 0; p < _points.size(); ++p) {
-      if (_bond_history.state[p] == bonds::BondState::broken) continue;
-      const std::int32_t a = find_root(_cluster, _node_body[_points.node_a[p]]);
-      const std::int32_t c = find_root(_cluster, _node_body[_points.node_b[p]]);
-      if (a != c) _cluster[std::max(a, c)] = std::min(a, c);
-    }
-  for (std::int32_t b = 0; b < nb; ++b) _cluster[b] = find_root(_cluster, b);
+  compute_clusters();
 
   // Per cluster (at its root): 1 some body awake, 2 some asleep, 4 every
   // awake body long enough at rest and free to sleep, 8 near a moving body.
@@ -193,6 +210,7 @@ void Model2D::check_sleep() {
 }
 
 void Model2D::apply_sleep_set() {
+  if (_cluster.size() != _asleep.size()) compute_clusters();
   auto awake = [&](std::int32_t n) { return !_asleep[_node_body[n]]; };
   _act_cells.clear();
   _sleep_stats.cells = 0;
