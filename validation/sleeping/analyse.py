@@ -7,12 +7,12 @@ Reads SWEEP_DIR/sweep.csv and every run's history.csv and summary.json;
 writes into OUT_DIR:
   summary.md    per run: sleep settings, processor time, the share of
                 cell-steps skipped, sleeps and wakes, and the wall-force
-                record's change against the reference run r000 (no
-                sleeping): mean force over the stroke, work, peak, the RMS
-                difference of the smoothed records, the floor's vertical
-                load; and the same for r001 (no sleeping, a 10% smaller
-                step), which shows how far any perturbation moves this
-                chaotic granular record
+                record's change against the reference run (no sleeping):
+                mean force over the stroke, work, peak, the RMS difference
+                of the smoothed records, the floor's vertical load; and the
+                same for the run without sleeping at a 10% smaller step,
+                which shows how far any perturbation moves this chaotic
+                granular record
   records.png   the smoothed wall force against the wall's travel for every
                 run, and the blocks asleep against time
 """
@@ -65,6 +65,7 @@ def load(sweep_dir, r):
     work = sum(0.5 * (F[i] + F[i - 1]) * (y[i] - y[i - 1]) for i in range(1, len(y)))
     sl = s.get("sleep", {})
     d.update(
+        blocks=s["bodies"] - 2, cells=s["cells"],  # less the floor and the wall
         cpu=s["cpu_time [s]"], wall=s["wall_time [s]"], steps=s["steps"], dt=s["dt [s]"],
         y=y, F=F, Fs=smooth(F), t=t,
         asleep=h.get("bodies_asleep [-]", [0.0] * len(t)),
@@ -85,34 +86,40 @@ def rel(a, b):
 def main(sweep_dir, out_dir, wall):
     runs = [load(sweep_dir, r) for r in read_sweep(sweep_dir)]
     ok = [d for d in runs if d["status"] == "complete"]
-    ref = next((d for d in ok if d["run"] == "r000"), None)
+    # The reference: no sleeping at the scene's step; the perturbation: no
+    # sleeping at another step; the default sleeping run: no sleep keys set.
+    plain = [d for d in ok if d["label"].startswith("no sleeping")]
+    ref = next((d for d in plain if d["label"] == "no sleeping"), None)
     if ref is None:
-        sys.exit("analyse.py: the reference run r000 did not complete")
+        sys.exit("analyse.py: the reference run (no sleeping) did not complete")
+    floor_pert = next((d for d in plain if d is not ref), None)
+    default = next((d for d in ok if d["label"] == "sleeping (defaults)"), None)
     for d in ok:
         n = min(len(d["Fs"]), len(ref["Fs"]))
         rms = math.sqrt(sum((d["Fs"][i] - ref["Fs"][i]) ** 2 for i in range(n)) / n)
         d["rms"] = rms / abs(ref["mean"])
-    floor_pert = next((d for d in ok if d["run"] == "r001"), None)
 
     lines = [
         "# Sleeping blocks: error against a run without sleeping, and cost",
         "",
         "Rerun: `validation/sleeping/run.sh` (6 runs of scenes/rubble_push.toml"
         + (", %.0f s wall on this machine" % wall if wall else "") + ").",
-        "The scene: a wall pushes three rows of loose 1 m x 0.4 m ice blocks (72"
-        " blocks, 2,060 triangles, friction 0.3, dry) 1 m along a fixed floor at"
+        "The scene: a wall pushes three rows of loose 1 m x 0.4 m ice blocks (%d"
+        " blocks, %d triangles, friction 0.3, dry) 1 m along a fixed floor at"
         " 0.5 m/s; ahead of the compaction front the blocks rest. Sleeping"
         " settings not listed are the defaults (speed 1e-3 m/s, time 0.5 s,"
         " distance = the largest block extent, here %.2f m; a check every 16 steps)."
-        % next((d["distance"] for d in ok if not math.isnan(d["distance"])), float("nan")),
+        % (ref["blocks"], ref["cells"],
+           next((d["distance"] for d in ok if not math.isnan(d["distance"])), float("nan"))),
         "",
-        "Errors are against r000 (no sleeping): the wall force F_wall_x over"
+        "Errors are against %s (no sleeping): the wall force F_wall_x over"
         " the stroke (mean, work = integral of F dx, peak), the RMS difference"
         " of the two records smoothed over %d records (5 cm of travel) over the"
-        " reference's mean force, and the floor's mean vertical load. r001 is the"
+        " reference's mean force, and the floor's mean vertical load. %s is the"
         " same scene without sleeping at a 10%% smaller time step: how far a"
         " perturbation of round-off size moves this chaotic record, the floor"
-        " below which no error of sleeping can be told apart." % SMOOTH,
+        " below which no error of sleeping can be told apart."
+        % (ref["run"], SMOOTH, floor_pert["run"] if floor_pert else "(missing)"),
         "",
         "| run | settings | CPU time [s] | cell-steps skipped | sleeps / wakes |"
         " mean F [N/m] | mean | work | peak | RMS (smoothed) | floor load |",
@@ -135,13 +142,13 @@ def main(sweep_dir, out_dir, wall):
     if sleeping and floor_pert:
         worst = max(abs(rel(d["mean"], ref["mean"])) for d in sleeping)
         lines += [
-            "Perturbation floor (r001): mean %+.2f%%, work %+.2f%%, peak %+.2f%%, RMS %.2f%%."
-            % (100 * rel(floor_pert["mean"], ref["mean"]),
+            "Perturbation floor (%s): mean %+.2f%%, work %+.2f%%, peak %+.2f%%, RMS %.2f%%."
+            % (floor_pert["run"], 100 * rel(floor_pert["mean"], ref["mean"]),
                100 * rel(floor_pert["work"], ref["work"]),
                100 * rel(floor_pert["peak"], ref["peak"]), 100 * floor_pert["rms"]),
             "Largest change of the mean force with sleeping: %.2f%%." % (100 * worst),
             "Processor time of the default sleeping run against the reference: x%.2f"
-            % (next(d["cpu"] for d in ok if d["run"] == "r002") / ref["cpu"])
+            % ((default["cpu"] if default else float("nan")) / ref["cpu"])
             + " (processor time, not wall time: the machine is shared; the"
             " skipped share of the cell-steps is the machine-independent figure).",
             "",
@@ -152,7 +159,7 @@ def main(sweep_dir, out_dir, wall):
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 8))
     for d in ok:
         a1.plot(d["y"], [v / 1e3 for v in d["Fs"]], label="%s %s" % (d["run"], d["label"]),
-                lw=1.8 if d["run"] == "r000" else 1.0)
+                lw=1.8 if d is ref else 1.0)
         a2.plot(d["t"], d["asleep"], label=d["run"])
     a1.set_xlabel("wall travel [m]")
     a1.set_ylabel("F_wall_x, smoothed [kN/m]")
