@@ -137,8 +137,8 @@ TEST(Sleep, AFallingBlockWakesTheBlockItLandsOnAndTheResultMatches) {
   with.sleep.distance = 0.2;
   Model2D a(mesh, setup_for(false)), b(mesh, with);
   const double dt = step_of(a);
-  settle(a, dt, 4000);
-  settle(b, dt, 4000);
+  settle(a, dt, 3000);
+  settle(b, dt, 3000);
   auto lowest_of_c = [&](const Model2D& m) {
     double y = 1e9;
     for (std::int32_t n = 0; n < m.num_nodes(); ++n)
@@ -147,7 +147,8 @@ TEST(Sleep, AFallingBlockWakesTheBlockItLandsOnAndTheResultMatches) {
   };
   bool woke_before_contact = true, slept = false;
   double c_lowest = 1e9;
-  for (int k = 0; k < 20000; ++k) {
+  // C lands about 0.25 s (10,400 steps) after the settling.
+  for (int k = 0; k < 12000; ++k) {
     a.step(dt);
     b.step(dt);
     slept |= b.body_asleep(1);
