@@ -643,17 +643,18 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
     out.clear();
     contact::ContactParams q = p;
     double h[contact::keys_per_pair];
+    // Evaluated in place, kept only when it adds something: most candidates
+    // are near misses, and an entry written (and zeroed) for each of them
+    // cost more memory traffic than their box test.
+    PairEntry e;
 #pragma omp for schedule(dynamic, 1)
     for (std::size_t c = 0; c < nch; ++c) {
       const auto begin = static_cast<std::int32_t>(out.size());
       for (std::size_t k = c * chunk; k < std::min(pairs.size(), (c + 1) * chunk); ++k) {
-        PairEntry& e = out.emplace_back();
         e.touching = eval_pair(k, dt, q, hist, h, e.r);
-        if (!e.touching && e.r.slip_work == 0) {
-          out.pop_back();
-          continue;
-        }
+        if (!e.touching && e.r.slip_work == 0) continue;
         e.k = static_cast<std::int32_t>(k);
+        out.push_back(e);
       }
       _chunk_at[c] = {thread_id(), begin, static_cast<std::int32_t>(out.size())};
     }
