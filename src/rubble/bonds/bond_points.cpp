@@ -1,4 +1,5 @@
 #include "rubble/bonds/bond_points.h"
+#include "rubble/common/threads.h"
 
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
@@ -53,14 +54,6 @@ void unite(std::int32_t* parent, std::int32_t i, std::int32_t j) {
     parent[j] = i;
   else if (j < i)
     parent[i] = j;
-}
-
-int thread_id() {
-#ifdef _OPENMP
-  return omp_get_thread_num();
-#else
-  return 0;
-#endif
 }
 
 } // namespace

@@ -10,6 +10,7 @@
 // apart; then the final test is the exact kernel, so the result equals the brute-force test.
 
 #include "rubble/contact/broad_phase.h"
+#include "rubble/common/threads.h"
 
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
@@ -49,14 +50,6 @@ inline std::uint64_t mix(std::uint64_t k) {
   k *= 0x94d049bb133111ebULL;
   k ^= k >> 31;
   return k;
-}
-
-int thread_id() {
-#ifdef _OPENMP
-  return omp_get_thread_num();
-#else
-  return 0;
-#endif
 }
 
 inline std::uint64_t bin_key(std::int64_t ix, std::int64_t iy) {

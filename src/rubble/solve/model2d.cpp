@@ -1,4 +1,5 @@
 #include "rubble/solve/model2d.h"
+#include "rubble/common/threads.h"
 
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
@@ -38,14 +39,6 @@ inline bool boxes_apart(const double* a, const double* b) {
   const double amin_y = std::min({a[1], a[3], a[5]}), amax_y = std::max({a[1], a[3], a[5]});
   const double bmin_y = std::min({b[1], b[3], b[5]}), bmax_y = std::max({b[1], b[3], b[5]});
   return amax_y < bmin_y || bmax_y < amin_y;
-}
-
-int thread_id() {
-#ifdef _OPENMP
-  return omp_get_thread_num();
-#else
-  return 0;
-#endif
 }
 
 // Node -> slots 3 i + a of a list of node triples (tri[3 i + a] the a-th node
