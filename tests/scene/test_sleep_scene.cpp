@@ -32,14 +32,18 @@ const std::vector<std::string> shortened = {"sleep.enabled=true",
                                             "output.vtk=false",
                                             "output.history_interval=0.005"};
 
-io::HistoryTable run(const fs::path& dir, const fs::path& resume = {}) {
-  auto s = scene::load_scene(fs::path(RUBBLE_SOURCE_DIR) / "scenes/rubble_push.toml", shortened);
+io::HistoryTable run(const fs::path& dir, const fs::path& resume = {},
+                     std::string* progress = nullptr) {
+  auto sets = shortened;
+  if (progress) sets.push_back("output.progress_interval=0.5");
+  auto s = scene::load_scene(fs::path(RUBBLE_SOURCE_DIR) / "scenes/rubble_push.toml", sets);
   s.output.dir = dir;
   solve::RunOptions o;
-  o.quiet = true;
+  o.quiet = progress == nullptr;
   o.resume = resume;
   std::ostringstream log;
   solve::run_scene(s, o, log);
+  if (progress) *progress = log.str();
   return io::read_history_h5(dir / "history.h5");
 }
 
@@ -56,7 +60,10 @@ TEST(SleepScene, BlocksAheadOfTheWallSleepAndAResumedRunRepeatsTheTest) {
   const fs::path b = fs::temp_directory_path() / "rubble_sleep_b";
   fs::remove_all(a);
   fs::remove_all(b);
-  const auto h = run(a);
+  std::string log;
+  const auto h = run(a, {}, &log);
+  // The progress lines say how many blocks sleep.
+  EXPECT_NE(log.find(" blocks asleep)"), std::string::npos) << log;
   const std::size_t nc = h.columns.size(), asleep = column(h, "bodies_asleep [-]");
   const std::size_t phase = column(h, "phase [-]");
   double most = 0;

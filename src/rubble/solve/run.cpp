@@ -738,7 +738,9 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       log << "(" << fmt_g(100 * (model.time() - t_offset) / std::max(total, 1e-300), 3)
           << "% of the test)  ";
     log << fmt_g(rate * mesh.num_cells() / 1e6, 3) << " M element-steps/s  left "
-        << (settling ? "at most ~" : "~") << hms(steps_left / std::max(rate, 1e-300)) << std::endl;
+        << (settling ? "at most ~" : "~") << hms(steps_left / std::max(rate, 1e-300));
+    if (model.sleeping_enabled()) log << "  (" << model.sleep_stats().bodies << " blocks asleep)";
+    log << std::endl;
   };
   bool stopped = false;
   try {
