@@ -88,6 +88,9 @@ TEST(Sleep, OffByDefaultAndNothingChangesWhileNothingSleeps) {
 TEST(Sleep, RestingBlocksSleepStayPutAndStillLoadTheFloor) {
   const auto mesh = scene_mesh(false);
   Model2D m(mesh, setup_for(true));
+  // Default distance: the largest extent of a block that may sleep (the
+  // 1 m blocks; the 6 m floor is prescribed and does not count).
+  EXPECT_DOUBLE_EQ(m.sleep_distance(), 1.0);
   const double dt = step_of(m);
   settle(m, dt, 6000);
   for (int k = 0; k < 4000; ++k) m.step(dt);

@@ -1,5 +1,6 @@
 #include "rubble/bonds/bond_points.h"
 #include "rubble/common/threads.h"
+#include "rubble/graph/union_find.h"
 
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
@@ -19,42 +20,8 @@
 namespace rubble::bonds {
 namespace {
 
-std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t i) {
-  while (parent[i] != i) {
-    parent[i] = parent[parent[i]];
-    i = parent[i];
-  }
-  return i;
-}
-
-/// Union keeping the smaller index as the root, so that a component's root
-/// is its first node.
-void unite(std::vector<std::int32_t>& parent, std::int32_t i, std::int32_t j) {
-  i = find_root(parent, i);
-  j = find_root(parent, j);
-  if (i == j) return;
-  if (i < j)
-    parent[j] = i;
-  else
-    parent[i] = j;
-}
-
-// The same on a raw buffer (tie_pass: no allocation).
-std::int32_t find_root(std::int32_t* parent, std::int32_t i) {
-  while (parent[i] != i) {
-    parent[i] = parent[parent[i]];
-    i = parent[i];
-  }
-  return i;
-}
-void unite(std::int32_t* parent, std::int32_t i, std::int32_t j) {
-  i = find_root(parent, i);
-  j = find_root(parent, j);
-  if (i < j)
-    parent[j] = i;
-  else if (j < i)
-    parent[i] = j;
-}
+using graph::find_root;
+using graph::unite;
 
 } // namespace
 

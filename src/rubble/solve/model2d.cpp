@@ -321,23 +321,7 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
     _rest.assign(nb, 0.0);
     _body_anchored.assign(nb, 0);
     for (auto n : _bc_nodes) _body_anchored[_node_body[n]] = 1;
-    // Default distance: the largest extent of a block that may sleep (free,
-    // no prescribed nodes: not a consolidated layer held at its top).
-    std::vector<double> box(4 * static_cast<std::size_t>(nb), 0.0);
-    for (std::int32_t b = 0; b < nb; ++b)
-      box[4 * b] = box[4 * b + 1] = inf, box[4 * b + 2] = box[4 * b + 3] = -inf;
-    for (std::int32_t n = 0; n < nn; ++n) {
-      double* q = &box[4 * _node_body[n]];
-      q[0] = std::min(q[0], _X[2 * n]);
-      q[1] = std::min(q[1], _X[2 * n + 1]);
-      q[2] = std::max(q[2], _X[2 * n]);
-      q[3] = std::max(q[3], _X[2 * n + 1]);
-    }
-    double extent = 0;
-    for (std::int32_t b = 0; b < nb; ++b)
-      if (_body_kind[b] != BodyKind::prescribed && !_body_anchored[b])
-        extent = std::max({extent, box[4 * b + 2] - box[4 * b], box[4 * b + 3] - box[4 * b + 1]});
-    _sleep_distance = sp.distance > 0 ? sp.distance : extent;
+    _sleep_distance = sp.distance > 0 ? sp.distance : default_sleep_distance();
     _surface_frozen.assign(_surface.size(), 0);
     apply_sleep_set();
   }

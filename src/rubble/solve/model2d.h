@@ -406,6 +406,7 @@ private:
   void apply_sleep_set();    // after a change: lists, flags, caches
   void build_thread_slots(); // node -> slot lists of the threaded passes
   void compute_clusters();   // _cluster from the bond points not broken
+  double default_sleep_distance() const;
   bool _sleep_on = false;
   double _sleep_distance = 0;
   std::vector<std::uint8_t> _asleep, _body_anchored; // per body

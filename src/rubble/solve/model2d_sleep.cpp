@@ -26,6 +26,7 @@
 
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
+#include "rubble/graph/union_find.h"
 #include "rubble/loads/body_forces.h"
 #include "rubble/solve/model2d.h"
 
@@ -33,6 +34,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <span>
 
 namespace rubble::solve {
 
@@ -40,12 +42,24 @@ namespace {
 
 constexpr double inf = std::numeric_limits<double>::infinity();
 
-std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t a) {
-  while (parent[a] != a) {
-    parent[a] = parent[parent[a]];
-    a = parent[a];
+using graph::find_root;
+
+// Per body, the bounding box (lo_x, lo_y, hi_x, hi_y) of its nodes at x.
+void body_boxes(std::span<const double> x, std::span<const std::int32_t> node_body,
+                std::int32_t num_bodies, std::vector<double>& box) {
+  box.resize(4 * static_cast<std::size_t>(num_bodies));
+  for (std::int32_t b = 0; b < num_bodies; ++b) {
+    double* q = &box[4 * b];
+    q[0] = q[1] = inf;
+    q[2] = q[3] = -inf;
   }
-  return a;
+  for (std::size_t n = 0; n < node_body.size(); ++n) {
+    double* q = &box[4 * node_body[n]];
+    q[0] = std::min(q[0], x[2 * n]);
+    q[1] = std::min(q[1], x[2 * n + 1]);
+    q[2] = std::max(q[2], x[2 * n]);
+    q[3] = std::max(q[3], x[2 * n + 1]);
+  }
 }
 
 // True when the gap between boxes a and b (lo_x, lo_y, hi_x, hi_y) is at
@@ -56,6 +70,18 @@ bool boxes_near(const double* a, const double* b, double d) {
 
 } // namespace
 
+double Model2D::default_sleep_distance() const {
+  // The largest extent of a block that may sleep (free, no prescribed
+  // nodes: not a consolidated layer held at its top).
+  std::vector<double> box;
+  body_boxes(_X, _node_body, _mesh.num_bodies(), box);
+  double extent = 0;
+  for (std::int32_t b = 0; b < _mesh.num_bodies(); ++b)
+    if (_body_kind[b] != BodyKind::prescribed && !_body_anchored[b])
+      extent = std::max({extent, box[4 * b + 2] - box[4 * b], box[4 * b + 3] - box[4 * b + 1]});
+  return extent;
+}
+
 void Model2D::compute_clusters() {
   // Bodies joined by bond points that have not broken; each body names the
   // smallest body of its cluster.
@@ -64,9 +90,7 @@ void Model2D::compute_clusters() {
   if (_bond_pass)
     for (std::int32_t p = 0; p < _points.size(); ++p) {
       if (_bond_history.state[p] == bonds::BondState::broken) continue;
-      const std::int32_t a = find_root(_cluster, _node_body[_points.node_a[p]]);
-      const std::int32_t c = find_root(_cluster, _node_body[_points.node_b[p]]);
-      if (a != c) _cluster[std::max(a, c)] = std::min(a, c);
+      graph::unite(_cluster, _node_body[_points.node_a[p]], _node_body[_points.node_b[p]]);
     }
   for (std::int32_t b = 0; b < _mesh.num_bodies(); ++b) _cluster[b] = find_root(_cluster, b);
 }
@@ -89,24 +113,12 @@ void Model2D::check_sleep() {
   _sleep_check_time = _time;
   const std::int32_t nb = _mesh.num_bodies(), nn = num_nodes();
 
-  // Per body: the largest node speed and the bounding box.
+  // Per body: the bounding box and the largest node speed.
+  body_boxes(_x, _node_body, nb, _body_box);
   _body_v2.assign(static_cast<std::size_t>(nb), 0.0);
-  _body_box.resize(4 * static_cast<std::size_t>(nb));
-  for (std::int32_t b = 0; b < nb; ++b) {
-    double* q = &_body_box[4 * b];
-    q[0] = q[1] = inf;
-    q[2] = q[3] = -inf;
-  }
-  for (std::int32_t n = 0; n < nn; ++n) {
-    const std::int32_t b = _node_body[n];
-    double* q = &_body_box[4 * b];
-    const double x = _x[2 * n], y = _x[2 * n + 1];
-    q[0] = std::min(q[0], x);
-    q[1] = std::min(q[1], y);
-    q[2] = std::max(q[2], x);
-    q[3] = std::max(q[3], y);
-    _body_v2[b] = std::max(_body_v2[b], _v[2 * n] * _v[2 * n] + _v[2 * n + 1] * _v[2 * n + 1]);
-  }
+  for (std::int32_t n = 0; n < nn; ++n)
+    _body_v2[_node_body[n]] =
+        std::max(_body_v2[_node_body[n]], _v[2 * n] * _v[2 * n] + _v[2 * n + 1] * _v[2 * n + 1]);
 
   // Rest timers and the moving bodies: awake free bodies faster than the
   // speed, prescribed bodies in motion (a deformable body with a moving
