@@ -57,6 +57,15 @@ void apply_override(toml::table& root, const std::string& text) {
 
 namespace {
 
+// mesh.numbering: how nodes and cells are numbered (scene::build_mesh).
+std::string read_numbering(Reader& r) {
+  std::string v = r.string("numbering", std::string("hilbert"));
+  if (v != "hilbert" && v != "input")
+    throw InputError(
+        cat(r.where("numbering"), ": expected \"hilbert\" or \"input\", got \"", v, "\""));
+  return v;
+}
+
 std::filesystem::path resolve_path(const std::string& p, const std::filesystem::path& base) {
   std::filesystem::path path(p);
   return path.is_absolute() ? path : base / path;
@@ -106,6 +115,7 @@ Scene parse_scene(const std::string& text, const std::string& source,
                              ": scenes generate 2D keels only (ridge.dimension = 2); mesh a 3D "
                              "basin with `rubble mesh`"));
       s.mesh.bond_tolerance = r.number("bond_tolerance", 1e-6, Range::non_negative(), "m");
+      s.mesh.numbering = read_numbering(r);
       r.finish();
     } else {
       const std::string file = r.string("file", std::nullopt);
@@ -128,6 +138,7 @@ Scene parse_scene(const std::string& text, const std::string& source,
       s.mesh.element_size = r.number("element_size", 0.0, Range::non_negative(), "m");
       s.mesh.order = static_cast<int>(r.integer("order", 1, 1, 2));
       s.mesh.bond_tolerance = r.number("bond_tolerance", 1e-6, Range::non_negative(), "m");
+      s.mesh.numbering = read_numbering(r);
       r.finish();
     }
   }

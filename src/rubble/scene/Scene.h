@@ -20,6 +20,9 @@ struct MeshSpec {
   double element_size = 0;      ///< cap on element size for .geo [m]; 0 = the script's
   int order = 1;                ///< element order for .geo (1 or 2)
   double bond_tolerance = 1e-6; ///< largest distance of paired bond nodes [m]
+  /// Numbering of nodes and cells: "hilbert" (along a space-filling curve,
+  /// mesh/reorder.h) or "input" (the file's or the generator's order).
+  std::string numbering = "hilbert";
 };
 
 struct MaterialSpec {

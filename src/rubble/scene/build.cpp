@@ -5,6 +5,7 @@
 #include "rubble/mesh/builtin.h"
 #include "rubble/mesh/gmsh_io.h"
 #include "rubble/mesh/quality.h"
+#include "rubble/mesh/reorder.h"
 
 #include <fstream>
 
@@ -54,6 +55,10 @@ mesh::Mesh build_mesh(const Scene& s, const std::filesystem::path& run_dir, Gene
   if (m.gdim() != s.dimension)
     throw InputError(cat(s.source, ": key 'scene.dimension' = ", s.dimension, " but the mesh ",
                          where, " is ", m.gdim(), "D"));
+  // Nodes and cells along a space-filling curve (cache locality, issue 8);
+  // bodies keep their ids. Boundary groups and bond facets are renumbered
+  // with them, so the checks below see the mesh the model will use.
+  if (s.mesh.numbering == "hilbert") mesh::hilbert_reorder(m);
   mesh::check_cells(m, where);
   mesh::check_bond_facets(m, s.mesh.bond_tolerance, where);
   for (const auto& name : m.material_names())
