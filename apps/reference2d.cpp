@@ -10,7 +10,10 @@
 //                                      (--side 25: the 20k pile of bench_step)
 //   common options: --steps N (default 2,000), --eta ETA (material damping
 //   of the blocks [Pa s], default 0); b also --friction MU (default 0.3)
-//   and --friction-model stick_slip|regularized (default stick_slip).
+//   and --friction-model stick_slip|regularized (default stick_slip);
+//   --numbering input|hilbert|shuffled: the mesh as built (row by row, block
+//   by block; default), along the Hilbert curve (mesh/reorder.h), or
+//   randomly shuffled (seed 1), to time the effect of the numbering.
 //
 // Each prints the problem, the step and its limits, the wall time of the
 // stepping loop alone (model construction excluded) and element-steps per
@@ -27,6 +30,7 @@
 #include "rubble/common/format.h"
 #include "rubble/common/sanitizer_support.h"
 #include "rubble/fem/cst.h"
+#include "rubble/mesh/reorder.h"
 
 #include <CLI/CLI.hpp>
 
@@ -78,8 +82,15 @@ void print_rate(const char* what, std::int64_t cells, const Timing& t) {
               t.cpu, t.cpu > 0 ? work / t.cpu / 1e6 : 0.0);
 }
 
-int g_threads = 1;         // --threads
-bool g_thread_all = false; // --thread-all: every pass threaded, whatever its size
+int g_threads = 1;                 // --threads
+bool g_thread_all = false;         // --thread-all: every pass threaded, whatever its size
+std::string g_numbering = "input"; // --numbering
+
+// Renumbers the mesh as --numbering asks (bodies keep their ids).
+void renumber(mesh::Mesh& m) {
+  if (g_numbering == "hilbert") mesh::hilbert_reorder(m);
+  if (g_numbering == "shuffled") m = mesh::permute(m, mesh::random_order(m, 1));
+}
 
 // A checksum of the final state, printed in full: runs with different
 // thread counts must agree to the last digit.
@@ -112,7 +123,8 @@ void print_energy(const solve::Model2D& m) {
 
 int problem_a(std::int64_t cells, std::int64_t steps, double eta) {
   const auto grid = reference::block_grid(cells);
-  const auto mesh = reference::block_mesh(grid);
+  auto mesh = reference::block_mesh(grid);
+  renumber(mesh);
   solve::Model2D model(mesh, reference::block_setup(eta));
   if (g_thread_all) model.set_parallel_thresholds(0, 0, 0);
   model.set_threads(g_threads);
@@ -121,8 +133,8 @@ int problem_a(std::int64_t cells, std::int64_t steps, double eta) {
   const double dt = lim.limit();
   std::printf("problem (a)            free elastic block 1 m x 0.25 m, %d x %d squares\n", grid.nx,
               grid.ny);
-  std::printf("cells                  %d (all deformable), nodes %d\n", mesh.num_cells(),
-              model.num_nodes());
+  std::printf("cells                  %d (all deformable), nodes %d, numbering %s\n",
+              mesh.num_cells(), model.num_nodes(), g_numbering.c_str());
   std::printf("passes                 %s\n", model.describe_passes().c_str());
   std::printf("threads                %d\n", model.threads());
   std::printf("time step              %.6g s (element limit %.6g s)\n", dt, lim.element);
@@ -165,7 +177,8 @@ int problem_b(int side, std::int64_t steps, double eta, double friction, bool re
   o.friction = friction;
   if (regularized) o.friction_model = contact::FrictionModel::regularized;
   o.eta = eta;
-  const auto mesh = reference::pile_mesh(o);
+  auto mesh = reference::pile_mesh(o);
+  renumber(mesh);
   solve::Model2D model(mesh, reference::pile_setup(o));
   if (g_thread_all) model.set_parallel_thresholds(0, 0, 0);
   model.set_threads(g_threads);
@@ -176,9 +189,10 @@ int problem_b(int side, std::int64_t steps, double eta, double friction, bool re
       "problem (b)            %d x %d blocks of %g m (%d x %d squares), %g m apart, above a "
       "fixed floor\n",
       o.columns, o.rows, o.block, o.cells_per_side, o.cells_per_side, o.gap);
-  std::printf("cells                  %lld deformable + %lld floor, nodes %d\n",
+  std::printf("cells                  %lld deformable + %lld floor, nodes %d, numbering %s\n",
               static_cast<long long>(o.num_block_cells()),
-              static_cast<long long>(mesh.num_cells() - o.num_block_cells()), model.num_nodes());
+              static_cast<long long>(mesh.num_cells() - o.num_block_cells()), model.num_nodes(),
+              g_numbering.c_str());
   std::printf("passes                 %s\n", model.describe_passes().c_str());
   std::printf("threads                %d\n", model.threads());
   std::printf("time step              %.6g s = %g x element limit %.6g s (contact limit %.6g s)\n",
@@ -226,6 +240,8 @@ int main(int argc, char** argv) {
     sub->add_flag(
         "--thread-all", g_thread_all,
         "thread every pass whatever its size (Model2D::set_parallel_thresholds(0, 0, 0))");
+    sub->add_option("--numbering", g_numbering, "numbering of nodes and cells")
+        ->check(CLI::IsMember({"input", "hilbert", "shuffled"}));
   }
   try {
     app.parse(argc, argv);

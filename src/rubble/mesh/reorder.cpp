@@ -163,11 +163,17 @@ MeshOrder hilbert_order(const Mesh& m) {
     return gdim == 2 ? hilbert_index(q[0], q[1], bits) : morton_index(q[0], q[1], q[2]);
   };
 
-  // Cell centroids (of the corners) and body centroids (mean of the cell
-  // centroids: where the body's cells are, whatever their sizes).
-  std::vector<std::array<double, 3>> body_sum(static_cast<std::size_t>(m.num_bodies()),
-                                              {0.0, 0.0, 0.0});
-  std::vector<std::int64_t> body_cells(static_cast<std::size_t>(m.num_bodies()), 0);
+  // Cell centroids (of the corners, in the cell's own order) and body
+  // centres (of the box of the body's nodes): both independent of the
+  // numbering, which makes the order a function of the geometry (ties
+  // aside) and reordering idempotent. (A mean over the body's cells would
+  // change in the last bit with the order of the sum, and a centre on a key
+  // cell boundary would then change its key.)
+  const auto nb = static_cast<std::size_t>(m.num_bodies());
+  std::vector<std::array<double, 3>> body_lo(nb), body_hi(nb);
+  for (auto& p : body_lo) p.fill(std::numeric_limits<double>::infinity());
+  for (auto& p : body_hi) p.fill(-std::numeric_limits<double>::infinity());
+  std::vector<char> body_used(nb, 0);
   std::vector<std::uint64_t> cell_key(static_cast<std::size_t>(nc));
   const auto cb = m.cell_body();
   for (std::int32_t c = 0; c < nc; ++c) {
@@ -177,14 +183,20 @@ MeshOrder hilbert_order(const Mesh& m) {
       for (int d = 0; d < 3; ++d) p[d] += X[3 * cn[i] + d];
     for (int d = 0; d < 3; ++d) p[d] /= corners;
     cell_key[c] = key(p);
-    for (int d = 0; d < 3; ++d) body_sum[cb[c]][d] += p[d];
-    ++body_cells[cb[c]];
+    auto& blo = body_lo[cb[c]];
+    auto& bhi = body_hi[cb[c]];
+    body_used[cb[c]] = 1;
+    for (const auto n : cn)
+      for (int d = 0; d < 3; ++d) {
+        blo[d] = std::min(blo[d], X[3 * n + d]);
+        bhi[d] = std::max(bhi[d], X[3 * n + d]);
+      }
   }
-  std::vector<std::uint64_t> body_key(body_sum.size(), 0);
-  for (std::size_t b = 0; b < body_sum.size(); ++b) {
-    if (body_cells[b] == 0) continue;
-    auto p = body_sum[b];
-    for (int d = 0; d < 3; ++d) p[d] /= static_cast<double>(body_cells[b]);
+  std::vector<std::uint64_t> body_key(nb, 0);
+  for (std::size_t b = 0; b < nb; ++b) {
+    if (!body_used[b]) continue;
+    std::array<double, 3> p{};
+    for (int d = 0; d < 3; ++d) p[d] = 0.5 * (body_lo[b][d] + body_hi[b][d]);
     body_key[b] = key(p);
   }
 

@@ -1,17 +1,18 @@
 #pragma once
 // Space-filling-curve ordering of a mesh, for cache locality (issue 8).
 //
-// Cells are sorted by (key of their body's centroid, body id, key of the
+// Cells are sorted by (key of their body's centre, body id, key of the
 // cell's centroid, old cell id): every body's cells stay contiguous, bodies
 // follow the curve, and the cells of a body follow it too. Nodes are then
 // numbered by first appearance in the new cell order (each cell's nodes in
 // their local order), so each body's nodes are contiguous as well; nodes in
 // no cell (if any) go last, in their old order. Bodies are not renumbered:
 // body ids, materials and the bond invariant "side a is the body with the
-// smaller id" are untouched. The key is a 2D Hilbert index (16 bits per
-// axis) for 2D meshes and a 3D Morton (z-order) index (21 bits per axis) for
-// 3D ones, over the bounding box of the nodes scaled by its largest side,
-// so the grid cells are square.
+// smaller id" are untouched. A body's centre is the centre of the box of
+// its nodes, a cell's centroid the mean of its corners. The key is a 2D
+// Hilbert index (16 bits per axis) for 2D meshes and a 3D Morton (z-order)
+// index (21 bits per axis) for 3D ones, over the bounding box of the nodes
+// scaled by its largest side, so the grid cells are square.
 //
 // The ordering depends on the geometry and on the old ids only through the
 // tie-breaks, so it is reproducible, and applying it to its own result gives
