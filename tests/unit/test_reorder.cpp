@@ -5,6 +5,7 @@
 // that must not depend on the numbering beyond round-off.
 #include "rubble/common/error.h"
 #include "rubble/fem/material.h"
+#include "rubble/io/checkpoint.h"
 #include "rubble/mesh/Mesh.h"
 #include "rubble/mesh/reorder.h"
 #include "rubble/mesh/split.h"
@@ -12,6 +13,7 @@
 #include "rubble/scene/Scene.h"
 #include "rubble/scene/build.h"
 #include "rubble/solve/model2d.h"
+#include "rubble/solve/run.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -22,6 +24,7 @@
 #include <memory>
 #include <numeric>
 #include <set>
+#include <sstream>
 
 using namespace rubble;
 using namespace rubble::mesh;
@@ -607,4 +610,49 @@ duration = 0.5
   EXPECT_EQ(mh.cells(), expect.cells());
   EXPECT_TRUE(std::equal(mh.x().begin(), mh.x().end(), expect.x().begin()));
   EXPECT_EQ(mh.bonds().nodes_a, expect.bonds().nodes_a);
+}
+
+TEST(Reorder, ResumeRefusesACheckpointOfAnotherNumbering) {
+  // A checkpoint holds node values in the numbering it was written with; one
+  // from before mesh.numbering existed (no "numbering" entry) is in the input
+  // order. Resuming under another numbering would scramble the state, so it
+  // is refused with the fix in the message.
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "rubble_test_reorder_resume";
+  fs::remove_all(dir);
+  const fs::path scene_file = source_dir / "tests/data/stack_demo.toml";
+  auto load = [&](const std::string& numbering) {
+    return scene::load_scene(scene_file,
+                             {"output.dir=\"" + dir.string() + "\"", "time.duration=0.001",
+                              "output.interval=0.001", "mesh.numbering=\"" + numbering + "\""});
+  };
+  solve::RunOptions quiet;
+  quiet.quiet = true;
+  std::ostringstream log;
+  solve::run_scene(load("input"), quiet, log);
+  const fs::path cp = dir / "checkpoint.h5";
+  ASSERT_TRUE(fs::exists(cp));
+  auto c = io::read_checkpoint(cp);
+  EXPECT_EQ(c.strings.at("numbering"), "input");
+  c.strings.erase("numbering"); // as written before mesh.numbering
+  io::write_checkpoint(dir / "old.h5", c);
+  for (const fs::path& file : {cp, dir / "old.h5"}) {
+    solve::RunOptions resume = quiet;
+    resume.resume = file;
+    try {
+      solve::run_scene(load("hilbert"), resume, log);
+      ADD_FAILURE() << "no error for " << file;
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr(file.string()));
+      EXPECT_THAT(e.what(), HasSubstr("numbers the mesh as \"input\" but the scene has "
+                                      "mesh.numbering = \"hilbert\""));
+      EXPECT_THAT(e.what(), HasSubstr("--set mesh.numbering=\"input\""));
+    }
+  }
+  // The matching numbering resumes.
+  solve::RunOptions resume = quiet;
+  resume.resume = dir / "old.h5";
+  auto s = load("input");
+  EXPECT_NO_THROW(solve::run_scene(s, resume, log));
+  fs::remove_all(dir);
 }

@@ -507,6 +507,14 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   bool tared = false;
   if (resume) {
     const auto cp = io::read_checkpoint(options.resume);
+    // Node and cell ids in the checkpoint follow the numbering it was
+    // written with (checkpoints from before mesh.numbering: the input's).
+    const auto num = cp.strings.find("numbering");
+    const std::string written = num != cp.strings.end() ? num->second : "input";
+    if (written != s.mesh.numbering)
+      throw InputError(cat(options.resume.string(), ": the checkpoint numbers the mesh as \"",
+                           written, "\" but the scene has mesh.numbering = \"", s.mesh.numbering,
+                           "\"; resume with --set mesh.numbering=\"", written, "\""));
     model.restore(from_checkpoint(cp, options.resume));
     auto it = cp.strings.find("phase");
     phase = it != cp.strings.end() && it->second == "settle" ? 0.0 : 1.0;
@@ -702,6 +710,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   auto save_checkpoint = [&](const char* why) {
     io::Checkpoint c = to_checkpoint(model.snapshot(), phase > 0 ? "test" : "settle", t_offset);
     c.reals["indentor"] = {tare, tared ? 1.0 : 0.0};
+    c.strings["numbering"] = s.mesh.numbering;
     io::write_checkpoint(result.dir / "checkpoint.h5", c);
     if (!options.quiet)
       log << "checkpoint (" << why << ") at t = " << fmt_g(model.time()) << " s\n";
