@@ -5,7 +5,8 @@
 // scatters three forces, so the numbering decides how far apart in memory
 // they are. Same small random strain and velocity field as bench_cst.
 //
-// Arguments: n, numbering (0 input, 1 shuffled, 2 hilbert).
+// Arguments: n, numbering (0 input, 1 shuffled, 2 hilbert). BM_HilbertReorder
+// times the ordering itself.
 
 #include "rubble/common/random.h"
 #include "rubble/fem/cst.h"
@@ -64,7 +65,24 @@ void BM_CstNumbering(benchmark::State& state) {
   state.counters["cells"] = m.num_cells();
 }
 
+// The cost of ordering: hilbert_order and permute of an n x n block whose
+// numbering was shuffled (what a scene pays once, at load).
+void BM_HilbertReorder(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const std::array<mesh::RectBlock, 1> blocks{mesh::RectBlock{0, 0, 1, 1, n, n, 0}};
+  auto m = mesh::rectangles(blocks, {"ice"});
+  m = mesh::permute(m, mesh::random_order(m, 1));
+  for (auto _ : state) {
+    const auto order = mesh::hilbert_order(m);
+    auto out = mesh::permute(m, order);
+    benchmark::DoNotOptimize(out.x().data());
+  }
+  state.SetItemsProcessed(state.iterations() * m.num_cells());
+  state.counters["cells"] = m.num_cells();
+}
+
 } // namespace
 
+BENCHMARK(BM_HilbertReorder)->Arg(707)->Unit(benchmark::kMillisecond);
 // n = 100, 316, 707: 20,000, 199,712 and 999,698 cells; each numbering.
 BENCHMARK(BM_CstNumbering)->ArgsProduct({{100, 316, 707}, {0, 1, 2}});

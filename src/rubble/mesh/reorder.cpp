@@ -200,13 +200,21 @@ MeshOrder hilbert_order(const Mesh& m) {
     body_key[b] = key(p);
   }
 
-  std::vector<std::int32_t> cells(static_cast<std::size_t>(nc));
-  std::iota(cells.begin(), cells.end(), 0);
-  std::sort(cells.begin(), cells.end(), [&](std::int32_t a, std::int32_t b) {
-    const auto ka = std::make_tuple(body_key[cb[a]], cb[a], cell_key[a], a);
-    const auto kb = std::make_tuple(body_key[cb[b]], cb[b], cell_key[b], b);
-    return ka < kb;
+  // Sorted as contiguous records (no indirection in the comparisons).
+  struct Entry {
+    std::uint64_t body_key;
+    std::int32_t body;
+    std::int32_t cell;
+    std::uint64_t cell_key;
+  };
+  std::vector<Entry> entries(static_cast<std::size_t>(nc));
+  for (std::int32_t c = 0; c < nc; ++c) entries[c] = {body_key[cb[c]], cb[c], c, cell_key[c]};
+  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+    return std::tie(a.body_key, a.body, a.cell_key, a.cell) <
+           std::tie(b.body_key, b.body, b.cell_key, b.cell);
   });
+  std::vector<std::int32_t> cells(static_cast<std::size_t>(nc));
+  for (std::int32_t i = 0; i < nc; ++i) cells[i] = entries[i].cell;
   MeshOrder o;
   o.nodes = Permutation::from_new_to_old(nodes_by_first_use(m, cells));
   o.cells = Permutation::from_new_to_old(std::move(cells));
