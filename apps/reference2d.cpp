@@ -82,8 +82,9 @@ void print_rate(const char* what, std::int64_t cells, const Timing& t) {
               t.cpu, t.cpu > 0 ? work / t.cpu / 1e6 : 0.0);
 }
 
-int g_threads = 1;                 // --threads
-bool g_thread_all = false;         // --thread-all: every pass threaded, whatever its size
+int g_threads = 1;         // --threads
+bool g_thread_all = false; // --thread-all: every pass threaded, whatever its size
+
 std::string g_numbering = "input"; // --numbering
 
 // Renumbers the mesh as --numbering asks (bodies keep their ids).
