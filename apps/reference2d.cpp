@@ -78,8 +78,9 @@ void print_rate(const char* what, std::int64_t cells, const Timing& t) {
               t.cpu, t.cpu > 0 ? work / t.cpu / 1e6 : 0.0);
 }
 
-int g_threads = 1;         // --threads
-bool g_thread_all = false; // --thread-all: every pass threaded, whatever its size
+int g_threads = 1;           // --threads
+std::string g_wait = "auto"; // --wait
+bool g_thread_all = false;   // --thread-all: every pass threaded, whatever its size
 
 // A checksum of the final state, printed in full: runs with different
 // thread counts must agree to the last digit.
@@ -223,6 +224,9 @@ int main(int argc, char** argv) {
         ->check(CLI::NonNegativeNumber);
     sub->add_option("--threads", g_threads, "threads of the step (Model2D::set_threads)")
         ->check(CLI::Range(1, 4096));
+    sub->add_option("--wait", g_wait,
+                    "how threads wait: auto, spin or passive (apps/threads_env.h)")
+        ->check(CLI::IsMember({"auto", "spin", "passive"}));
     sub->add_flag(
         "--thread-all", g_thread_all,
         "thread every pass whatever its size (Model2D::set_parallel_thresholds(0, 0, 0))");
@@ -233,7 +237,8 @@ int main(int argc, char** argv) {
     const int code = app.exit(e); // CLI11 2.1: 100-127 for parse errors
     return code == 0 ? 0 : 2;
   }
-  apps::prefer_passive_wait(g_threads, argv);
+  apps::choose_wait_policy(g_threads, g_wait, argv);
+  if (g_threads > 1) std::cout << "OpenMP waiting: " << apps::wait_policy_note(g_threads) << "\n";
   try {
     return a->parsed() ? problem_a(cells, steps, eta)
                        : problem_b(side, steps, eta, friction, friction_model == "regularized");

@@ -141,6 +141,13 @@ int main(int argc, char** argv) {
                   "threads of the step (default: OMP_NUM_THREADS if set, else 1); the results "
                   "do not depend on it")
       ->check(CLI::PositiveNumber);
+  std::string wait = "auto";
+  run->add_option("--wait", wait,
+                  "how threads wait at a barrier: spin (fast when every thread has a free "
+                  "core), passive (sleep at once: safe on a busy machine) or auto (spin when "
+                  "the cores were idle at start); OMP_WAIT_POLICY or GOMP_SPINCOUNT, if set, "
+                  "take precedence")
+      ->check(CLI::IsMember({"auto", "spin", "passive"}));
 
   auto* analyze = app.add_subcommand(
       "analyze",
@@ -237,7 +244,7 @@ int main(int argc, char** argv) {
           threads = static_cast<int>(n);
         }
       }
-      apps::prefer_passive_wait(threads, argv);
+      apps::choose_wait_policy(threads, wait, argv);
       if (estimate) {
         const auto e = solve::estimate_run(s, threads);
         std::cout << "scene " << s.name << ": " << e.cells << " cells\n"
@@ -269,6 +276,7 @@ int main(int argc, char** argv) {
       opts.quiet = quiet;
       opts.resume = resume;
       opts.threads = threads;
+      opts.wait_note = apps::wait_policy_note(threads);
       const auto result = solve::run_scene(s, opts, std::cout);
       std::cout << (result.stopped ? "stopped on request; resume with --resume " +
                                          (result.dir / "checkpoint.h5").string() + "\n"

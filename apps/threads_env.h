@@ -1,24 +1,128 @@
 #pragma once
 // OpenMP waiting policy for the programs (rubble, rubble_reference2d).
 //
-// libgomp reads OMP_WAIT_POLICY once, when it is loaded (before main). Its
-// default lets a thread that waits at a barrier spin, which on this project's
-// shared virtual machine made two threads 6-15 times slower than one: the
-// spinning thread takes the processor from the one still working
-// (docs/performance.md, "Threads"). With threads > 1 and no policy set, the
-// program sets OMP_WAIT_POLICY=passive and executes itself again with the
-// same arguments (once: the variable is then set). A user's own setting is
-// kept. If the re-execution fails, the run goes on with the default policy.
+// A step of a few hundred microseconds passes through several parallel
+// regions and barriers. How a thread waits at them decides whether two
+// threads pay (docs/performance.md, "Threads", "The waiting policy"):
+//   - spinning: a waiting thread polls for a while (GOMP_SPINCOUNT
+//     iterations) before it sleeps. When every thread has a free core, a
+//     barrier then costs well under a microsecond; but when another
+//     program shares a core, the spinning thread takes that core's time
+//     from the thread still working, and two threads ran 2-20 times slower
+//     than one on this project's shared virtual machine;
+//   - passive: a waiting thread sleeps at once (a futex). Safe on a busy
+//     machine, but every wake-up costs about 30 us on that machine, which
+//     is most of the gain on problem (b).
+// libgomp reads the policy once, when it is loaded (before main), so the
+// program sets the variables and executes itself again with the same
+// arguments (once: the variables are then set). `--wait auto` (the
+// default) spins when the cores the threads need were idle over a short
+// sample at start (/proc/stat), else waits passively; `--wait spin` and
+// `--wait passive` force one. A user's own OMP_WAIT_POLICY or
+// GOMP_SPINCOUNT is kept as it is. If the re-execution fails, the run goes
+// on with libgomp's default policy.
 
+#include <chrono>
+#include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
 #include <unistd.h>
 
 namespace rubble::apps {
 
-inline void prefer_passive_wait(int threads, char** argv) {
-  if (threads <= 1 || std::getenv("OMP_WAIT_POLICY") != nullptr) return;
-  if (setenv("OMP_WAIT_POLICY", "passive", 1) != 0) return;
+/// Spin iterations before a waiting thread sleeps, when spinning: as fast
+/// as 10^5 with both cores free, and the least harm when a core turns out
+/// busy (docs/performance.md, "The waiting policy").
+inline constexpr const char* spin_count = "10000";
+
+/// Idle processors over `seconds`, from /proc/stat (idle + iowait over all
+/// time, steal counted as busy), and the number of processors; a negative
+/// idle count when /proc/stat cannot be read.
+struct IdleSample {
+  double idle = -1;
+  int cpus = 0;
+};
+inline IdleSample sample_idle(double seconds = 0.2) {
+  auto read = [](double& idle, double& total, int& cpus) {
+    std::ifstream in("/proc/stat");
+    std::string line;
+    if (!std::getline(in, line) || line.rfind("cpu ", 0) != 0) return false;
+    std::istringstream s(line.substr(4));
+    double v[10] = {0};
+    int k = 0;
+    while (k < 10 && s >> v[k]) ++k;
+    if (k < 5) return false;
+    idle = v[3] + v[4];
+    total = 0;
+    for (int i = 0; i < std::min(k, 8); ++i) total += v[i]; // guest time is inside user
+    cpus = 0;
+    while (std::getline(in, line) && line.rfind("cpu", 0) == 0) ++cpus;
+    return true;
+  };
+  IdleSample r;
+  double i0 = 0, t0 = 0, i1 = 0, t1 = 0;
+  int c = 0;
+  if (!read(i0, t0, c)) return r;
+  std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+  if (!read(i1, t1, c) || t1 <= t0 || c < 1) return r;
+  r.cpus = c;
+  r.idle = c * (i1 - i0) / (t1 - t0);
+  return r;
+}
+
+/// How the threads wait, chosen before anything runs (see the top of this
+/// file). `wait` is "auto", "spin" or "passive"; the program re-executes
+/// itself once. The choice and its reason are left in RUBBLE_OMP_WAIT for
+/// wait_policy_note().
+inline void choose_wait_policy(int threads, const std::string& wait, char** argv) {
+  if (threads <= 1 || std::getenv("RUBBLE_OMP_WAIT") != nullptr) return;
+  std::string note;
+  bool spin = false;
+  if (std::getenv("OMP_WAIT_POLICY") != nullptr || std::getenv("GOMP_SPINCOUNT") != nullptr) {
+    const char* p = std::getenv("OMP_WAIT_POLICY");
+    const char* c = std::getenv("GOMP_SPINCOUNT");
+    note = std::string("as set in the environment (OMP_WAIT_POLICY=") + (p ? p : "") +
+           ", GOMP_SPINCOUNT=" + (c ? c : "") + ")";
+    setenv("RUBBLE_OMP_WAIT", note.c_str(), 1);
+    return; // nothing to change: libgomp already read them
+  }
+  if (wait == "spin") {
+    spin = true;
+    note = "spin (--wait spin)";
+  } else if (wait == "passive") {
+    note = "passive (--wait passive)";
+  } else {
+    const IdleSample s = sample_idle();
+    char buf[160];
+    if (s.idle < 0) {
+      note = "passive (--wait auto: /proc/stat unreadable)";
+    } else {
+      // Every thread needs a core of its own (this program is not running yet).
+      spin = s.idle >= threads - 0.25;
+      std::snprintf(buf, sizeof buf, "%s (--wait auto: %.1f of %d processors idle at start)",
+                    spin ? "spin" : "passive", s.idle, s.cpus);
+      note = buf;
+    }
+  }
+  if (spin) {
+    setenv("OMP_WAIT_POLICY", "active", 1);
+    setenv("GOMP_SPINCOUNT", spin_count, 1);
+    note += std::string(", GOMP_SPINCOUNT=") + spin_count;
+  } else {
+    setenv("OMP_WAIT_POLICY", "passive", 1);
+  }
+  setenv("RUBBLE_OMP_WAIT", note.c_str(), 1);
   execv("/proc/self/exe", argv); // returns only on failure
+}
+
+/// How the threads wait and why, for people ("" on one thread).
+inline std::string wait_policy_note(int threads) {
+  if (threads <= 1) return {};
+  const char* n = std::getenv("RUBBLE_OMP_WAIT");
+  return n ? n : "libgomp's default";
 }
 
 } // namespace rubble::apps

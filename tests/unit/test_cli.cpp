@@ -15,6 +15,7 @@
 #include <sstream>
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 namespace fs = std::filesystem;
 
 namespace {
@@ -170,4 +171,51 @@ TEST(Cli, EstimateRunsNothing) {
   r = run_cli("run" + stack + " --estimate --set time.dt=1.0");
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.out, HasSubstr("above the stable limit"));
+}
+
+// --wait: how the OpenMP threads wait (apps/threads_env.h). The program sets
+// the policy and executes itself again; the log and summary.json say what
+// it chose and why. A user's OMP_WAIT_POLICY is kept.
+TEST(Cli, WaitPolicyIsChosenAndReported) {
+  const auto dir = tmp / "wait";
+  const std::string clean = "env -u OMP_WAIT_POLICY -u GOMP_SPINCOUNT -u RUBBLE_OMP_WAIT ";
+  const std::string run =
+      "run" + stack + " --out " + dir.string() + " --set time.duration=0.001 --threads 2 --wait ";
+  // run_cli puts RUBBLE_BINARY first: wrap the environment around it by
+  // calling the binary through env with the variables removed.
+  auto with_env = [&](const std::string& env, const std::string& args) {
+    const fs::path log = tmp / ("wait_" + std::to_string(::getpid()) + ".txt");
+    fs::create_directories(tmp);
+    const std::string cmd =
+        clean + env + " " + RUBBLE_BINARY + " " + args + " > " + log.string() + " 2>&1";
+    const int status = std::system(cmd.c_str());
+    Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, read(log)};
+    fs::remove(log);
+    return r;
+  };
+  fs::remove_all(dir);
+  auto r = with_env("", run + "passive");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("threads: 2 (OpenMP waiting: passive (--wait passive))"));
+  EXPECT_THAT(read(dir / "summary.json"), HasSubstr("\"omp_wait\": \"passive (--wait passive)\""));
+  fs::remove_all(dir);
+  r = with_env("", run + "spin");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("OpenMP waiting: spin (--wait spin), GOMP_SPINCOUNT=10000"));
+  fs::remove_all(dir);
+  r = with_env("", run + "auto");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("(--wait auto: "));
+  EXPECT_THAT(r.out, HasSubstr("processors idle at start)"));
+  fs::remove_all(dir);
+  r = with_env("OMP_WAIT_POLICY=passive", run + "spin");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("as set in the environment (OMP_WAIT_POLICY=passive"));
+  // One thread: nothing to choose, nothing said.
+  fs::remove_all(dir);
+  r = with_env("", "run" + stack + " --out " + dir.string() + " --set time.duration=0.001");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, Not(HasSubstr("OpenMP waiting")));
+  EXPECT_EQ(with_env("", run + "sometimes").code, 2);
+  fs::remove_all(dir);
 }

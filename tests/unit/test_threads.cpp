@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -32,14 +33,15 @@ struct Final {
 // A 4 x 4 pile (512 cells, 3 chunks of candidate pairs) with every load the
 // punch-through has: gravity, buoyancy (water level through the pile),
 // viscous blocks, mass damping for the first 100 steps, stick-slip friction.
-Final run_pile(int threads) {
+// Dry (wet = false), the weight and the damping share one parallel region.
+Final run_pile(int threads, bool wet = true) {
   reference::PileOptions o;
   o.columns = o.rows = 4;
   o.eta = 1e4;
   o.gap = 1e-4; // blocks touch within the first steps
   const auto mesh = reference::pile_mesh(o);
   auto setup = reference::pile_setup(o);
-  setup.water = true;
+  setup.water = wet;
   setup.water_level = 0.1;
   solve::Model2D model(mesh, setup);
   model.set_parallel_thresholds(0, 0, 0);
@@ -86,6 +88,18 @@ TEST(Threads, PileIsBitIdenticalOnOneAndTwoThreads) {
     EXPECT_EQ(a.energies[i], b.energies[i]) << "energy " << i % 8 << " of record " << i / 8;
   EXPECT_EQ(a.pairs, b.pairs);
   EXPECT_EQ(a.snap.friction_pairs, b.snap.friction_pairs);
+  EXPECT_EQ(a.snap.friction_force, b.snap.friction_force);
+}
+
+TEST(Threads, DryPileWithMassDampingIsBitIdenticalOnOneAndTwoThreads) {
+  const Final a = run_pile(1, false), b = run_pile(2, false);
+  EXPECT_GT(a.pairs, 0);
+  ASSERT_FALSE(a.energies.empty());
+  EXPECT_EQ(a.energies[4], 0.0); // no buoyancy: the dry path
+  EXPECT_GT(a.energies[6], 0.0); // dissipated: the mass damping acted
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.v, b.v);
+  EXPECT_EQ(a.energies, b.energies);
   EXPECT_EQ(a.snap.friction_force, b.snap.friction_force);
 }
 
@@ -436,4 +450,30 @@ TEST(Threads, BroadPhasePairsAreTheSameOnOneTwoAndThreeThreads) {
       EXPECT_EQ(a.rebuild, b.rebuild);
     }
   }
+}
+
+// The node loops' threshold follows the waiting policy libgomp reads: cheap
+// regions (spinning) let the node loops of problem (b)'s 10^4 nodes run
+// threaded, sleeping threads (a wake-up per region) keep them on one.
+TEST(Threads, NodeThresholdFollowsTheWaitPolicy) {
+  const char* p0 = std::getenv("OMP_WAIT_POLICY");
+  const char* s0 = std::getenv("GOMP_SPINCOUNT");
+  const std::string p = p0 ? p0 : "", sc = s0 ? s0 : "";
+  unsetenv("OMP_WAIT_POLICY");
+  unsetenv("GOMP_SPINCOUNT");
+  EXPECT_EQ(solve::Model2D::default_node_threshold(), 2048u);
+  setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+  EXPECT_EQ(solve::Model2D::default_node_threshold(), 16384u);
+  setenv("OMP_WAIT_POLICY", "active", 1);
+  EXPECT_EQ(solve::Model2D::default_node_threshold(), 2048u);
+  setenv("GOMP_SPINCOUNT", "0", 1);
+  EXPECT_EQ(solve::Model2D::default_node_threshold(), 16384u);
+  if (p0)
+    setenv("OMP_WAIT_POLICY", p.c_str(), 1);
+  else
+    unsetenv("OMP_WAIT_POLICY");
+  if (s0)
+    setenv("GOMP_SPINCOUNT", sc.c_str(), 1);
+  else
+    unsetenv("GOMP_SPINCOUNT");
 }

@@ -6,7 +6,9 @@
 #include "rubble/loads/body_forces.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <iterator>
 #include <limits>
 #include <map>
@@ -343,12 +345,26 @@ void Model2D::set_motion_scale(double s) {
 void Model2D::set_threads(int n) {
   if (n < 1) throw std::invalid_argument(cat("Model2D::set_threads: ", n, " threads"));
   _threads = n;
+  if (!_thresholds_set) _min_par_nodes = default_node_threshold();
   _parallel_nodes = n > 1 && _free_nodes.size() >= _min_par_nodes;
   _bond_threads = _bond_pass && static_cast<std::size_t>(_points.size()) >= _min_par_cells ? n : 1;
   if (_bond_threads > 1 && _coh_ws.push.empty()) _coh_ws = bonds::CohesiveWorkspace(_points);
   _pair_out.resize(static_cast<std::size_t>(n));
   _broad.set_threads(n, _min_par_cells, _min_par_nodes);
   if (n > 1 && _elem_slots.num_nodes() == 0) build_thread_slots();
+}
+
+std::size_t Model2D::default_node_threshold() {
+  // libgomp reads the same variables: unset means spin for a while.
+  auto lower = [](const char* v) {
+    std::string s(v ? v : "");
+    for (auto& ch : s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    return s;
+  };
+  const std::string policy = lower(std::getenv("OMP_WAIT_POLICY"));
+  const std::string spins = lower(std::getenv("GOMP_SPINCOUNT"));
+  const bool sleeps = policy == "passive" || spins == "0";
+  return sleeps ? 16384 : 2048;
 }
 
 void Model2D::build_thread_slots() {
@@ -786,37 +802,56 @@ void Model2D::compute_forces(double dt) {
     power_in -= _f[2 * n] * _v[2 * n] + _f[2 * n + 1] * _v[2 * n + 1];
   }
   const double g = _setup.gravity * _load_scale;
-  if (g != 0) {
-    // Weight from the physical mass: _m is the (scaled) inertia.
-    const double gm = g / _setup.mass_scale;
-    const std::int32_t* ln = _act_loaded_nodes.data();
-    const auto nl = static_cast<std::int64_t>(_act_loaded_nodes.size());
-    for_each_index(_parallel_nodes, _threads, nl,
-                   [&](std::int64_t i) { _f[2 * ln[i] + 1] -= _m[ln[i]] * gm; });
-  }
+  // Weight from the physical mass: _m is the (scaled) inertia.
+  const double gm = g / _setup.mass_scale;
+  const std::int32_t* ln = _act_loaded_nodes.data();
+  const auto nl = static_cast<std::int64_t>(_act_loaded_nodes.size());
+  auto weigh = [&](std::int64_t i) { _f[2 * ln[i] + 1] -= _m[ln[i]] * gm; };
+  // Mass-proportional damping, its dissipation summed in blocks, then over
+  // the blocks in order.
+  const std::size_t nf = _act_free.size(), nbf = _alpha > 0 ? blocks(nf, sum_block) : 0;
+  _damp_sum.assign(nbf, 0.0);
+  auto damp = [&](std::int64_t b) {
+    double d = 0;
+    const auto ub = static_cast<std::size_t>(b);
+    for (std::size_t i = ub * sum_block; i < std::min(nf, (ub + 1) * sum_block); ++i) {
+      const std::int32_t n = _act_free[i];
+      _f[2 * n] -= _alpha * _m[n] * _v[2 * n];
+      _f[2 * n + 1] -= _alpha * _m[n] * _v[2 * n + 1];
+      d += _alpha * _m[n] * (_v[2 * n] * _v[2 * n] + _v[2 * n + 1] * _v[2 * n + 1]);
+    }
+    _damp_sum[ub] = d;
+  };
+  const auto nbd = static_cast<std::int64_t>(nbf);
+  // Weight, then (in water) buoyancy and drag, then damping, in this order.
+  auto node_loads = [&](bool weight, bool damping) {
+    const std::int64_t nw = weight && g != 0 ? nl : 0, nd = damping ? nbd : 0;
+    if (_parallel_nodes && nw + nd > 0) {
+      // One team for both loops (a parallel region costs a wake-up of the
+      // other threads); the barrier between them keeps a node's weight
+      // before its damping, as in the serial order.
+#pragma omp parallel num_threads(_threads)
+      {
+#pragma omp for schedule(static)
+        for (std::int64_t i = 0; i < nw; ++i) weigh(i);
+#pragma omp for schedule(static)
+        for (std::int64_t b = 0; b < nd; ++b) damp(b);
+      }
+    } else {
+      for (std::int64_t i = 0; i < nw; ++i) weigh(i);
+      for (std::int64_t b = 0; b < nd; ++b) damp(b);
+    }
+  };
+  const bool wet = _setup.water && (g != 0 || _setup.drag_linear > 0 || _setup.drag_quadratic > 0);
+  node_loads(true, !wet);
   _buoyancy_energy = 0;
   if (_setup.water && g != 0) _buoyancy_energy = buoyancy_pass(g);
   if (_setup.water && (_setup.drag_linear > 0 || _setup.drag_quadratic > 0))
     dissipation +=
         loads::add_drag(_act_loaded_tri, _x, _v, _setup.water_density, _setup.water_level,
                         _setup.drag_linear, _setup.drag_quadratic, _f);
-  if (_alpha > 0) {
-    // The dissipation summed in blocks, then over the blocks in order.
-    const std::size_t nf = _act_free.size(), nb = blocks(nf, sum_block);
-    _block_sum.assign(nb, 0.0);
-    for_each_index(_parallel_nodes, _threads, static_cast<std::int64_t>(nb), [&](std::int64_t b) {
-      double d = 0;
-      const auto ub = static_cast<std::size_t>(b);
-      for (std::size_t i = ub * sum_block; i < std::min(nf, (ub + 1) * sum_block); ++i) {
-        const std::int32_t n = _act_free[i];
-        _f[2 * n] -= _alpha * _m[n] * _v[2 * n];
-        _f[2 * n + 1] -= _alpha * _m[n] * _v[2 * n + 1];
-        d += _alpha * _m[n] * (_v[2 * n] * _v[2 * n] + _v[2 * n + 1] * _v[2 * n + 1]);
-      }
-      _block_sum[ub] = d;
-    });
-    for (double d : _block_sum) dissipation += d;
-  }
+  if (wet) node_loads(false, true);
+  for (double d : _damp_sum) dissipation += d;
   for (auto& bf : _boundary_force) bf = {0.0, 0.0};
   for (std::size_t i = 0; i < _bc_nodes.size(); ++i) {
     const std::int32_t n = _bc_nodes[i];
@@ -865,11 +900,15 @@ void Model2D::step(double dt) {
   // bonds) move as one, and the force that holds them decides failure.
   const std::int32_t* fn = _act_free.data();
   const auto nf = static_cast<std::int64_t>(_act_free.size());
-  for_each_index(_parallel_nodes, _threads, nf, [&](std::int64_t i) {
+  auto accelerate = [&](std::int64_t i) {
     const std::int32_t n = fn[i];
     _a[2 * n] = _f[2 * n] * _inv_m[n];
     _a[2 * n + 1] = _f[2 * n + 1] * _inv_m[n];
-  });
+  };
+  // Without ties and energies nothing stands between the accelerations and
+  // the update: one loop (one parallel region) does both, node by node.
+  const bool fused = !_bond_pass && !want_energy;
+  if (!fused) for_each_index(_parallel_nodes, _threads, nf, accelerate);
   if (_bond_pass) {
     bonds::tie_pass(_points, _bond_history.state, _m, _f, _a, _hold, _tie_ws, _bond_threads);
     if (_bonds_breakable && dt > 0 &&
@@ -899,6 +938,7 @@ void Model2D::step(double dt) {
   double vsum = 0;
   auto update = [&](std::int64_t i) {
     const std::int32_t n = fn[i];
+    if (fused) accelerate(i);
     _v[2 * n] += dt * _a[2 * n];
     _v[2 * n + 1] += dt * _a[2 * n + 1];
     _x[2 * n] += dt * _v[2 * n];
@@ -1166,8 +1206,8 @@ Model2D::Memory Model2D::memory() const {
             bytes(_cell_h) + bytes(_surface) + bytes(_surface_nodes) + bytes(_surface_body) +
             bytes(_surface_kinematic) + bytes(_surface_rigid) + bytes(_surface_mass) +
             bytes(_elem_slots) + bytes(_buoy_slots) + bytes(_fe) + bytes(_wb) + bytes(_block_sum) +
-            bytes(_block_bad) + bytes(_rigid) + bp.triangles + bytes(_act_cells) +
-            bytes(_act_loaded_tri) + bytes(_surface_frozen);
+            bytes(_damp_sum) + bytes(_block_bad) + bytes(_rigid) + bp.triangles +
+            bytes(_act_cells) + bytes(_act_loaded_tri) + bytes(_surface_frozen);
   // Bonds: per bond point (counted with the cells they sit on).
   m.cells += bytes(_points.node_a) + bytes(_points.node_b) + bytes(_points.length) +
              bytes(_points.normal) + bytes(_points.interface_id) + bytes(_points.group) +

@@ -164,13 +164,24 @@ public:
   /// passes; bond points for the bond passes, triangles for the broad
   /// phase's pair search), free nodes (node loops, the broad phase's
   /// rebuild check), chunks of 256 candidate pairs (contact); smaller
-  /// passes run on one thread. Defaults in model2d.h; tests set 0 to
-  /// thread every pass. Call before set_threads.
+  /// passes run on one thread. Tests set 0 to thread every pass. Call
+  /// before set_threads. Without this call set_threads takes the
+  /// defaults, whose node threshold depends on how the threads wait
+  /// (default_node_threshold()).
   void set_parallel_thresholds(std::size_t cells, std::size_t nodes, std::size_t chunks) {
     _min_par_cells = cells;
     _min_par_nodes = nodes;
     _min_par_chunks = chunks;
+    _thresholds_set = true;
   }
+  /// Free nodes from which the node loops run threaded: a node loop is a
+  /// few ns per node, so it pays only where a parallel region is cheap.
+  /// 2,048 when the OpenMP threads spin while they wait (libgomp's default
+  /// or OMP_WAIT_POLICY=active: a region costs about 1 us), 16,384 when
+  /// they sleep at once (OMP_WAIT_POLICY=passive or GOMP_SPINCOUNT=0:
+  /// about 30 us per region on the project's machine; docs/performance.md,
+  /// "The waiting policy").
+  static std::size_t default_node_threshold();
 
   /// Scale on gravity and buoyancy in [0, 1] (ramped in while settling).
   /// A change wakes every sleeping body and restarts the rest timers: a
@@ -435,9 +446,11 @@ private:
   // start of a parallel region costs about as much as a few thousand cells'
   // element work, or some ten thousand nodes' update.
   std::size_t _min_par_cells = 4096, _min_par_nodes = 16384, _min_par_chunks = 4;
+  bool _thresholds_set = false;     // set_parallel_thresholds() called
   int _bond_threads = 1;            // threads of the bond passes (bond points >= _min_par_cells)
   bonds::CohesiveWorkspace _coh_ws; // threaded cohesive pass
   std::vector<double> _block_sum;
+  std::vector<double> _damp_sum; // mass-damping dissipation per block of free nodes
   std::vector<std::int32_t> _block_bad;
   // Threaded element and buoyancy passes: per-cell nodal loads (fe: 6 per
   // deformable cell; wb: 3 per loaded cell, y only), gathered per node in

@@ -462,7 +462,10 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     log << "scene " << s.name << ": " << mesh.num_bodies() << " bodies, " << mesh.num_cells()
         << " cells, " << mesh.bonds().size() << " bond facets\n"
         << "passes: " << model.describe_passes() << "\n"
-        << "threads: " << model.threads() << "\n"
+        << "threads: " << model.threads()
+        << (options.wait_note.empty() ? std::string()
+                                      : " (OpenMP waiting: " + options.wait_note + ")")
+        << "\n"
         << "time step " << fmt_g(dt) << " s (limit " << fmt_g(limit) << " s: element "
         << fmt_g(lim.element) << ", contact " << fmt_g(lim.contact) << "), about " << estimate
         << " steps\n";
@@ -879,6 +882,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       // compare with one thread's wall time.
       {"cpu_time [s]", static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC},
       {"threads", model.threads()},
+      {"omp_wait", options.wait_note},
       {"element_steps_per_second",
        wall > 0 ? static_cast<double>(steps_done) * mesh.num_cells() / wall : 0.0},
       {"E_residual [J/m]", e.residual},

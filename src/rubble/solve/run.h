@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <iosfwd>
+#include <string>
 
 namespace rubble::solve {
 
@@ -18,6 +19,8 @@ struct RunOptions {
   std::filesystem::path resume;
   /// Threads of the step (Model2D::set_threads); results do not depend on it.
   int threads = 1;
+  /// How the threads wait (apps/threads_env.h), for the log and summary.json.
+  std::string wait_note;
 };
 
 struct RunResult {
