@@ -615,8 +615,8 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
   const auto pairs = _broad.pairs();
   if (_sticky && _fric_ft.size() != contact::keys_per_pair * pairs.size())
     throw std::logic_error("Model2D: the friction history does not follow the pair list");
-  // Pairs in chunks of this many: the threads take chunks as they come, and
-  // the results are added in pair order, as the serial loop adds them.
+  // Pairs in chunks of this many (the unit of the threads' ranges); the
+  // results are added in pair order, as the serial loop adds them.
   constexpr std::size_t chunk = 256;
   const std::size_t nch = blocks(pairs.size(), chunk);
   if (_threads <= 1 || nch < _min_par_chunks || frozen) {
@@ -629,34 +629,56 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
     }
     return sums;
   }
-  _chunk_at.resize(nch);
+  // Each thread takes a contiguous range of chunks, the ranges balanced by
+  // the cost the chunks had at the last step (a pair that touches costs
+  // about ten near misses): a thread then reads the nodes of its own part
+  // of the pile, mostly the nodes its node loops own, where interleaved
+  // chunks made both processors' caches trade every node position each
+  // step. The ranges' results are joined in range order, i.e. pair order.
+  const auto nt = static_cast<std::size_t>(_threads);
+  if (_chunk_cost.size() != nch) _chunk_cost.assign(nch, 1.0);
+  _chunk_split.assign(nt + 1, nch);
+  {
+    double total = 0;
+    for (double c : _chunk_cost) total += c;
+    double run = 0;
+    std::size_t t = 1;
+    _chunk_split[0] = 0;
+    for (std::size_t c = 0; c < nch && t < nt; ++c) {
+      run += _chunk_cost[c];
+      while (t < nt && run >= total * static_cast<double>(t) / static_cast<double>(nt))
+        _chunk_split[t++] = c + 1;
+    }
+  }
 #pragma omp parallel num_threads(_threads)
   {
-    auto& out = _pair_out[static_cast<std::size_t>(thread_id())];
-    out.clear();
     contact::ContactParams q = p;
     double h[contact::keys_per_pair];
     // Evaluated in place, kept only when it adds something: most candidates
     // are near misses, and an entry written (and zeroed) for each of them
     // cost more memory traffic than their box test.
     PairEntry e;
-#pragma omp for schedule(dynamic, 1)
-    for (std::size_t c = 0; c < nch; ++c) {
-      const auto begin = static_cast<std::int32_t>(out.size());
-      for (std::size_t k = c * chunk; k < std::min(pairs.size(), (c + 1) * chunk); ++k) {
-        e.touching = eval_pair(k, dt, q, hist, h, e.r);
-        if (!e.touching && e.r.slip_work == 0) continue;
-        e.k = static_cast<std::int32_t>(k);
-        out.push_back(e);
+    const auto team = static_cast<std::size_t>(omp_get_num_threads());
+    for (auto r = static_cast<std::size_t>(thread_id()); r < nt; r += team) {
+      auto& out = _pair_out[r];
+      out.clear();
+      for (std::size_t c = _chunk_split[r]; c < _chunk_split[r + 1]; ++c) {
+        const std::size_t begin = out.size(), k0 = c * chunk,
+                          k1 = std::min(pairs.size(), (c + 1) * chunk);
+        for (std::size_t k = k0; k < k1; ++k) {
+          e.touching = eval_pair(k, dt, q, hist, h, e.r);
+          if (!e.touching && e.r.slip_work == 0) continue;
+          e.k = static_cast<std::int32_t>(k);
+          out.push_back(e);
+        }
+        _chunk_cost[c] =
+            static_cast<double>(k1 - k0) + 10.0 * static_cast<double>(out.size() - begin);
       }
-      _chunk_at[c] = {thread_id(), begin, static_cast<std::int32_t>(out.size())};
     }
   }
-  for (std::size_t c = 0; c < nch; ++c) {
-    const auto& out = _pair_out[static_cast<std::size_t>(_chunk_at[c][0])];
-    for (std::int32_t e = _chunk_at[c][1]; e < _chunk_at[c][2]; ++e)
-      add_pair(static_cast<std::size_t>(out[e].k), out[e].touching, out[e].r, f, sums);
-  }
+  for (std::size_t r = 0; r < nt; ++r)
+    for (const auto& o : _pair_out[r])
+      add_pair(static_cast<std::size_t>(o.k), o.touching, o.r, f, sums);
   return sums;
 }
 
@@ -1219,7 +1241,7 @@ Model2D::Memory Model2D::memory() const {
              bytes(_bond_history.dissipated) + bytes(_coh_ws.nodes) + bytes(_coh_ws.node_points) +
              bytes(_coh_ws.g) + bytes(_coh_ws.push) + bytes(_coh_ws.exclusive);
   m.pairs = bp.pairs + bytes(_fric_pairs) + bytes(_fric_pairs_next) + bytes(_fric_ft) +
-            bytes(_fric_ft_next) + bytes(_chunk_at);
+            bytes(_fric_ft_next) + bytes(_chunk_cost) + bytes(_chunk_split);
   for (const auto& o : _pair_out) m.pairs += bytes(o);
   m.mesh = _mesh.x().size() * sizeof(double) + bytes(_mesh.cells()) +
            _mesh.cell_body().size() * sizeof(std::int32_t);

@@ -464,8 +464,9 @@ private:
     bool touching;
     contact::PairResult r;
   };
-  mutable std::vector<std::vector<PairEntry>> _pair_out;      // per thread
-  mutable std::vector<std::array<std::int32_t, 3>> _chunk_at; // per chunk: thread, begin, end
+  mutable std::vector<std::vector<PairEntry>> _pair_out; // per range of chunks (one per thread)
+  mutable std::vector<double> _chunk_cost;               // per chunk, at the last step
+  mutable std::vector<std::size_t> _chunk_split;         // ranges: chunks [split[r], split[r + 1])
 
   Energies _energy;
   double _energy0 = 0;
