@@ -289,6 +289,9 @@ struct BondedFinal {
   solve::Model2D::Snapshot snap;
   bonds::BondCounts counts;
   std::int32_t max_softening = 0, largest_group = 0, points = 0;
+  // Contact exclusions at the start, at the end (kept up step by step as
+  // points fail), and rebuilt from the end state's bond states.
+  std::vector<contact::IndexPair> ex_start, ex_end, ex_rebuilt;
 };
 
 BondedFinal run_bonded_stack(int threads) {
@@ -320,6 +323,7 @@ BondedFinal run_bonded_stack(int threads) {
       model.set_body_velocity(b, rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
   const double dt = 0.3 * model.step_limits().limit();
   BondedFinal out;
+  out.ex_start.assign(model.contact_exclusions().begin(), model.contact_exclusions().end());
   out.points = model.bond_points().size();
   for (std::int32_t g = 0; g < model.bond_points().num_groups(); ++g)
     out.largest_group = std::max(out.largest_group, model.bond_points().group_nodes.num_links(g));
@@ -338,6 +342,10 @@ BondedFinal run_bonded_stack(int threads) {
   out.v.assign(model.v().begin(), model.v().end());
   out.snap = model.snapshot();
   out.counts = model.bond_counts();
+  out.ex_end.assign(model.contact_exclusions().begin(), model.contact_exclusions().end());
+  solve::Model2D fresh(mesh, setup);
+  fresh.restore(out.snap);
+  out.ex_rebuilt.assign(fresh.contact_exclusions().begin(), fresh.contact_exclusions().end());
   return out;
 }
 
@@ -353,6 +361,11 @@ TEST(Threads, BondedStackIsBitIdenticalOnOneTwoAndThreeThreads) {
   EXPECT_GT(a.counts.broken, 0); // and points broke
   EXPECT_GT(a.counts.intact, 0); // not all at once
   ASSERT_FALSE(a.energies.empty());
+  // The exclusions dropped step by step as points failed are those the
+  // bond states give when rebuilt from scratch, and some were dropped.
+  EXPECT_LT(a.ex_end.size(), a.ex_start.size());
+  EXPECT_FALSE(a.ex_end.empty());
+  EXPECT_EQ(a.ex_end, a.ex_rebuilt);
   for (int threads : {2, 3}) {
     SCOPED_TRACE(threads);
     const BondedFinal b = run_bonded_stack(threads);

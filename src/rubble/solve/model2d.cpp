@@ -411,21 +411,51 @@ void Model2D::update_contact_exclusions() {
   // holds the pair excluded, and the contact would then appear at once with
   // all that overlap when the last point failed.
   std::vector<contact::IndexPair> ex, released;
+  _ex_intact.resize(static_cast<std::size_t>(_points.size()));
   for (std::int32_t p = 0; p < _points.size(); ++p) {
-    auto& out = _bond_history.state[p] == bonds::BondState::intact ? ex : released;
-    for (auto i : _node_surface.links(_points.node_a[p]))
-      for (auto j : _node_surface.links(_points.node_b[p]))
-        out.emplace_back(std::min(i, j), std::max(i, j));
+    const bool intact = _bond_history.state[p] == bonds::BondState::intact;
+    _ex_intact[p] = intact;
+    add_point_pairs(p, intact ? ex : released);
   }
   for (auto* v : {&ex, &released}) {
     std::sort(v->begin(), v->end());
     v->erase(std::unique(v->begin(), v->end()), v->end());
   }
-  std::vector<contact::IndexPair> keep;
-  keep.reserve(ex.size());
+  _ex_keep.clear();
   std::set_difference(ex.begin(), ex.end(), released.begin(), released.end(),
-                      std::back_inserter(keep));
-  _broad.set_excluded_pairs(keep);
+                      std::back_inserter(_ex_keep));
+  _broad.set_excluded_pairs(_ex_keep);
+  remap_friction_history();
+}
+
+void Model2D::add_point_pairs(std::int32_t p, std::vector<contact::IndexPair>& out) const {
+  for (auto i : _node_surface.links(_points.node_a[p]))
+    for (auto j : _node_surface.links(_points.node_b[p]))
+      out.emplace_back(std::min(i, j), std::max(i, j));
+}
+
+void Model2D::release_contact_exclusions() {
+  // Points only fail (intact -> softening -> broken), so the excluded pairs
+  // only leave: those of the points that failed since the last call. The
+  // full list is neither rebuilt nor sorted, and nothing is allocated once
+  // the vectors are warm. A point found intact again (not a path the bond
+  // law has) would need the full rebuild, which it then gets.
+  _ex_drop.clear();
+  for (std::int32_t p = 0; p < _points.size(); ++p) {
+    const bool intact = _bond_history.state[p] == bonds::BondState::intact;
+    if (intact == static_cast<bool>(_ex_intact[p])) continue;
+    if (intact) return update_contact_exclusions();
+    _ex_intact[p] = 0;
+    add_point_pairs(p, _ex_drop);
+  }
+  if (_ex_drop.empty()) return;
+  std::sort(_ex_drop.begin(), _ex_drop.end());
+  _ex_scratch.clear();
+  std::set_difference(_ex_keep.begin(), _ex_keep.end(), _ex_drop.begin(), _ex_drop.end(),
+                      std::back_inserter(_ex_scratch));
+  if (_ex_scratch.size() == _ex_keep.size()) return; // the pairs were released already
+  _ex_keep.swap(_ex_scratch);
+  _broad.set_excluded_pairs(_ex_keep);
   remap_friction_history();
 }
 
@@ -937,7 +967,7 @@ void Model2D::step(double dt) {
         bonds::release_failed(_points, _strengths, _setup.bond_law, _hold, _m, dt, _bond_history,
                               _bond_threads) > 0 &&
         _contact_pass)
-      update_contact_exclusions();
+      release_contact_exclusions();
   }
 
   // Energies at x(n) with v(n) = v(n-1/2) + dt/2 a(n) (state functions).
@@ -1220,7 +1250,8 @@ Model2D::Memory Model2D::memory() const {
   m.nodes = bytes(_X) + bytes(_x) + bytes(_v) + bytes(_f) + bytes(_m) + bytes(_inv_m) + bytes(_a) +
             bytes(_node_body) + bytes(_free_nodes) + bytes(_kinematic_nodes) +
             bytes(_loaded_nodes) + bytes(_rigid_nodes) + bytes(_rigid_offset) + bytes(_bc_nodes) +
-            bytes(_bc_index) + bytes(_node_surface) + bytes(_act_free) + bytes(_act_loaded_nodes) +
+            bytes(_bc_index) + bytes(_node_surface) + bytes(_ex_intact) + bytes(_ex_keep) +
+            bytes(_ex_drop) + bytes(_ex_scratch) + bytes(_act_free) + bytes(_act_loaded_nodes) +
             bytes(_sleep_nodes);
   const auto bp = _broad.memory();
   m.cells = bytes(_cells) + bytes(_cell_material) + bytes(_geometry.dm_inv) +
