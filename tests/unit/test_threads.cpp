@@ -465,22 +465,26 @@ TEST(Threads, BroadPhasePairsAreTheSameOnOneTwoAndThreeThreads) {
   }
 }
 
-// The node loops' threshold follows the waiting policy libgomp reads: cheap
-// regions (spinning) let the node loops of problem (b)'s 10^4 nodes run
-// threaded, sleeping threads (a wake-up per region) keep them on one.
-TEST(Threads, NodeThresholdFollowsTheWaitPolicy) {
+// The thresholds follow the waiting policy libgomp reads: cheap regions
+// (spinning) let the node loops of problem (b)'s 10^4 nodes and the element
+// pass of a 3,856-cell punch-through run threaded; sleeping threads (a
+// wake-up per region) keep them on one.
+TEST(Threads, ThresholdsFollowTheWaitPolicy) {
   const char* p0 = std::getenv("OMP_WAIT_POLICY");
   const char* s0 = std::getenv("GOMP_SPINCOUNT");
   const std::string p = p0 ? p0 : "", sc = s0 ? s0 : "";
+  auto nodes = [] { return solve::Model2D::default_thresholds().nodes; };
   unsetenv("OMP_WAIT_POLICY");
   unsetenv("GOMP_SPINCOUNT");
-  EXPECT_EQ(solve::Model2D::default_node_threshold(), 2048u);
+  EXPECT_EQ(nodes(), 2048u);
+  EXPECT_EQ(solve::Model2D::default_thresholds().cells, 1024u);
   setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
-  EXPECT_EQ(solve::Model2D::default_node_threshold(), 16384u);
+  EXPECT_EQ(nodes(), 16384u);
+  EXPECT_EQ(solve::Model2D::default_thresholds().cells, 4096u);
   setenv("OMP_WAIT_POLICY", "active", 1);
-  EXPECT_EQ(solve::Model2D::default_node_threshold(), 2048u);
+  EXPECT_EQ(nodes(), 2048u);
   setenv("GOMP_SPINCOUNT", "0", 1);
-  EXPECT_EQ(solve::Model2D::default_node_threshold(), 16384u);
+  EXPECT_EQ(nodes(), 16384u);
   if (p0)
     setenv("OMP_WAIT_POLICY", p.c_str(), 1);
   else

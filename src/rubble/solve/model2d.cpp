@@ -345,7 +345,12 @@ void Model2D::set_motion_scale(double s) {
 void Model2D::set_threads(int n) {
   if (n < 1) throw std::invalid_argument(cat("Model2D::set_threads: ", n, " threads"));
   _threads = n;
-  if (!_thresholds_set) _min_par_nodes = default_node_threshold();
+  if (!_thresholds_set) {
+    const ParallelThresholds d = default_thresholds();
+    _min_par_cells = d.cells;
+    _min_par_nodes = d.nodes;
+    _min_par_chunks = d.chunks;
+  }
   _parallel_nodes = n > 1 && _free_nodes.size() >= _min_par_nodes;
   _bond_threads = _bond_pass && static_cast<std::size_t>(_points.size()) >= _min_par_cells ? n : 1;
   if (_bond_threads > 1 && _coh_ws.push.empty()) _coh_ws = bonds::CohesiveWorkspace(_points);
@@ -354,7 +359,7 @@ void Model2D::set_threads(int n) {
   if (n > 1 && _elem_slots.num_nodes() == 0) build_thread_slots();
 }
 
-std::size_t Model2D::default_node_threshold() {
+Model2D::ParallelThresholds Model2D::default_thresholds() {
   // libgomp reads the same variables: unset means spin for a while.
   auto lower = [](const char* v) {
     std::string s(v ? v : "");
@@ -364,7 +369,7 @@ std::size_t Model2D::default_node_threshold() {
   const std::string policy = lower(std::getenv("OMP_WAIT_POLICY"));
   const std::string spins = lower(std::getenv("GOMP_SPINCOUNT"));
   const bool sleeps = policy == "passive" || spins == "0";
-  return sleeps ? 16384 : 2048;
+  return sleeps ? ParallelThresholds{4096, 16384, 4} : ParallelThresholds{1024, 2048, 2};
 }
 
 void Model2D::build_thread_slots() {

@@ -169,22 +169,26 @@ public:
   /// rebuild check), chunks of 256 candidate pairs (contact); smaller
   /// passes run on one thread. Tests set 0 to thread every pass. Call
   /// before set_threads. Without this call set_threads takes the
-  /// defaults, whose node threshold depends on how the threads wait
-  /// (default_node_threshold()).
+  /// defaults, which depend on how the threads wait
+  /// (default_thresholds()).
   void set_parallel_thresholds(std::size_t cells, std::size_t nodes, std::size_t chunks) {
     _min_par_cells = cells;
     _min_par_nodes = nodes;
     _min_par_chunks = chunks;
     _thresholds_set = true;
   }
-  /// Free nodes from which the node loops run threaded: a node loop is a
-  /// few ns per node, so it pays only where a parallel region is cheap.
-  /// 2,048 when the OpenMP threads spin while they wait (libgomp's default
-  /// or OMP_WAIT_POLICY=active: a region costs about 1 us), 16,384 when
-  /// they sleep at once (OMP_WAIT_POLICY=passive or GOMP_SPINCOUNT=0:
-  /// about 30 us per region on the project's machine; docs/performance.md,
-  /// "The waiting policy").
-  static std::size_t default_node_threshold();
+  /// The thresholds set_threads takes without set_parallel_thresholds():
+  /// a pass pays threaded only where it outweighs the parallel region that
+  /// runs it, and a region costs about 1 us when the OpenMP threads spin
+  /// while they wait (libgomp's default, OMP_WAIT_POLICY=active) but about
+  /// 30 us when they sleep at once (OMP_WAIT_POLICY=passive or
+  /// GOMP_SPINCOUNT=0) on the project's machine (docs/performance.md, "The
+  /// waiting policy"). Spinning: 1,024 cells, 2,048 free nodes, 2 chunks of
+  /// pairs; sleeping: 4,096 cells, 16,384 free nodes, 4 chunks.
+  struct ParallelThresholds {
+    std::size_t cells, nodes, chunks;
+  };
+  static ParallelThresholds default_thresholds();
 
   /// Scale on gravity and buoyancy in [0, 1] (ramped in while settling).
   /// A change wakes every sleeping body and restarts the rest timers: a
