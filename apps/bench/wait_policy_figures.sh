@@ -51,6 +51,16 @@ part() { # runs every case R times, interleaved, and summarises
         one_case "${s}_2_$w" run $args --threads 2 --wait $w
       done
     done
+    # The bonded pile (20k cells, bonds intact: /0, failing: /1), in one process per policy.
+    for w in passive spin; do
+      if [ $w = spin ]; then env="OMP_WAIT_POLICY=active GOMP_SPINCOUNT=10000"; else env="OMP_WAIT_POLICY=passive"; fi
+      # shellcheck disable=SC2086
+      env $env "$B/apps/rubble_bench" --benchmark_filter='BM_ThreadsBondedPile/25/' \
+        --benchmark_min_time=0.3 2>/dev/null |
+        awk -v w=$w '/^BM_ThreadsBondedPile\/25\// { split($1, a, "/"); t = a[4];
+          if (t == 1 && w == "spin") next;
+          printf "bonded%s_%s%s %s\n", a[3], t, (t == 1 ? "" : "_" w), $2 }'
+    done
   done | /usr/bin/python3 -c '
 import sys, collections, statistics
 d = collections.OrderedDict()
