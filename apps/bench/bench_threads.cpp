@@ -55,6 +55,42 @@ BENCHMARK(BM_ThreadsCeiling)
     ->Unit(benchmark::kMillisecond)
     ->ComputeStatistics("min", minimum);
 
+// The memory ceiling: what two threads can gain on a pass that streams
+// memory rather than computes. A leapfrog-like update v += dt a, x += dt v
+// over n nodes (2 doubles each of a, v, x: 48 B per node), one parallel
+// region per sweep, as the step's node loops; n = 10^4 is problem (b)'s
+// node count (480 kB, beyond a core's L2 with the rest of a step's data),
+// 10^6 goes to main memory.
+void BM_ThreadsStreamCeiling(benchmark::State& state) {
+  const auto n = static_cast<std::int64_t>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  // Larger than the last-level cache's share, so that each sweep reads from
+  // where a step's node arrays sit: three arrays per sweep, the sweep over
+  // a window that moves through 8 such sets (4 MB at n = 10^4).
+  constexpr int sets = 8;
+  std::vector<double> a(2 * n * sets, 1.0), v(2 * n * sets, 0.0), x(2 * n * sets, 0.0);
+  const double dt = 1e-6;
+  int k = 0;
+  for (auto _ : state) {
+    double* pa = a.data() + 2 * n * k;
+    double* pv = v.data() + 2 * n * k;
+    double* px = x.data() + 2 * n * k;
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (std::int64_t i = 0; i < 2 * n; ++i) {
+      pv[i] += dt * pa[i];
+      px[i] += dt * pv[i];
+    }
+    benchmark::ClobberMemory();
+    k = (k + 1) % sets;
+  }
+  state.SetBytesProcessed(state.iterations() * n * 2 * 8 * 5); // 3 reads, 2 writes
+}
+BENCHMARK(BM_ThreadsStreamCeiling)
+    ->ArgsProduct({{10000, 1000000}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond)
+    ->ComputeStatistics("min", minimum);
+
 // Problem (a): the free block of ~N cells, threaded element pass and update.
 void BM_ThreadsBlock(benchmark::State& state) {
   const auto grid = reference::block_grid(state.range(0));
