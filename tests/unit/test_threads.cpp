@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -32,14 +33,15 @@ struct Final {
 // A 4 x 4 pile (512 cells, 3 chunks of candidate pairs) with every load the
 // punch-through has: gravity, buoyancy (water level through the pile),
 // viscous blocks, mass damping for the first 100 steps, stick-slip friction.
-Final run_pile(int threads) {
+// Dry (wet = false), the weight and the damping share one parallel region.
+Final run_pile(int threads, bool wet = true) {
   reference::PileOptions o;
   o.columns = o.rows = 4;
   o.eta = 1e4;
   o.gap = 1e-4; // blocks touch within the first steps
   const auto mesh = reference::pile_mesh(o);
   auto setup = reference::pile_setup(o);
-  setup.water = true;
+  setup.water = wet;
   setup.water_level = 0.1;
   solve::Model2D model(mesh, setup);
   model.set_parallel_thresholds(0, 0, 0);
@@ -86,6 +88,18 @@ TEST(Threads, PileIsBitIdenticalOnOneAndTwoThreads) {
     EXPECT_EQ(a.energies[i], b.energies[i]) << "energy " << i % 8 << " of record " << i / 8;
   EXPECT_EQ(a.pairs, b.pairs);
   EXPECT_EQ(a.snap.friction_pairs, b.snap.friction_pairs);
+  EXPECT_EQ(a.snap.friction_force, b.snap.friction_force);
+}
+
+TEST(Threads, DryPileWithMassDampingIsBitIdenticalOnOneAndTwoThreads) {
+  const Final a = run_pile(1, false), b = run_pile(2, false);
+  EXPECT_GT(a.pairs, 0);
+  ASSERT_FALSE(a.energies.empty());
+  EXPECT_EQ(a.energies[4], 0.0); // no buoyancy: the dry path
+  EXPECT_GT(a.energies[6], 0.0); // dissipated: the mass damping acted
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.v, b.v);
+  EXPECT_EQ(a.energies, b.energies);
   EXPECT_EQ(a.snap.friction_force, b.snap.friction_force);
 }
 
@@ -275,6 +289,9 @@ struct BondedFinal {
   solve::Model2D::Snapshot snap;
   bonds::BondCounts counts;
   std::int32_t max_softening = 0, largest_group = 0, points = 0;
+  // Contact exclusions at the start, at the end (kept up step by step as
+  // points fail), and rebuilt from the end state's bond states.
+  std::vector<contact::IndexPair> ex_start, ex_end, ex_rebuilt;
 };
 
 BondedFinal run_bonded_stack(int threads) {
@@ -306,6 +323,7 @@ BondedFinal run_bonded_stack(int threads) {
       model.set_body_velocity(b, rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
   const double dt = 0.3 * model.step_limits().limit();
   BondedFinal out;
+  out.ex_start.assign(model.contact_exclusions().begin(), model.contact_exclusions().end());
   out.points = model.bond_points().size();
   for (std::int32_t g = 0; g < model.bond_points().num_groups(); ++g)
     out.largest_group = std::max(out.largest_group, model.bond_points().group_nodes.num_links(g));
@@ -324,6 +342,10 @@ BondedFinal run_bonded_stack(int threads) {
   out.v.assign(model.v().begin(), model.v().end());
   out.snap = model.snapshot();
   out.counts = model.bond_counts();
+  out.ex_end.assign(model.contact_exclusions().begin(), model.contact_exclusions().end());
+  solve::Model2D fresh(mesh, setup);
+  fresh.restore(out.snap);
+  out.ex_rebuilt.assign(fresh.contact_exclusions().begin(), fresh.contact_exclusions().end());
   return out;
 }
 
@@ -339,6 +361,11 @@ TEST(Threads, BondedStackIsBitIdenticalOnOneTwoAndThreeThreads) {
   EXPECT_GT(a.counts.broken, 0); // and points broke
   EXPECT_GT(a.counts.intact, 0); // not all at once
   ASSERT_FALSE(a.energies.empty());
+  // The exclusions dropped step by step as points failed are those the
+  // bond states give when rebuilt from scratch, and some were dropped.
+  EXPECT_LT(a.ex_end.size(), a.ex_start.size());
+  EXPECT_FALSE(a.ex_end.empty());
+  EXPECT_EQ(a.ex_end, a.ex_rebuilt);
   for (int threads : {2, 3}) {
     SCOPED_TRACE(threads);
     const BondedFinal b = run_bonded_stack(threads);
@@ -436,4 +463,34 @@ TEST(Threads, BroadPhasePairsAreTheSameOnOneTwoAndThreeThreads) {
       EXPECT_EQ(a.rebuild, b.rebuild);
     }
   }
+}
+
+// The thresholds follow the waiting policy libgomp reads: cheap regions
+// (spinning) let the node loops of problem (b)'s 10^4 nodes and the element
+// pass of a 3,856-cell punch-through run threaded; sleeping threads (a
+// wake-up per region) keep them on one.
+TEST(Threads, ThresholdsFollowTheWaitPolicy) {
+  const char* p0 = std::getenv("OMP_WAIT_POLICY");
+  const char* s0 = std::getenv("GOMP_SPINCOUNT");
+  const std::string p = p0 ? p0 : "", sc = s0 ? s0 : "";
+  auto nodes = [] { return solve::Model2D::default_thresholds().nodes; };
+  unsetenv("OMP_WAIT_POLICY");
+  unsetenv("GOMP_SPINCOUNT");
+  EXPECT_EQ(nodes(), 2048u);
+  EXPECT_EQ(solve::Model2D::default_thresholds().cells, 1024u);
+  setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+  EXPECT_EQ(nodes(), 16384u);
+  EXPECT_EQ(solve::Model2D::default_thresholds().cells, 4096u);
+  setenv("OMP_WAIT_POLICY", "active", 1);
+  EXPECT_EQ(nodes(), 2048u);
+  setenv("GOMP_SPINCOUNT", "0", 1);
+  EXPECT_EQ(nodes(), 16384u);
+  if (p0)
+    setenv("OMP_WAIT_POLICY", p.c_str(), 1);
+  else
+    unsetenv("OMP_WAIT_POLICY");
+  if (s0)
+    setenv("GOMP_SPINCOUNT", sc.c_str(), 1);
+  else
+    unsetenv("GOMP_SPINCOUNT");
 }

@@ -6,7 +6,9 @@
 #include "rubble/loads/body_forces.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <iterator>
 #include <limits>
 #include <map>
@@ -343,12 +345,31 @@ void Model2D::set_motion_scale(double s) {
 void Model2D::set_threads(int n) {
   if (n < 1) throw std::invalid_argument(cat("Model2D::set_threads: ", n, " threads"));
   _threads = n;
+  if (!_thresholds_set) {
+    const ParallelThresholds d = default_thresholds();
+    _min_par_cells = d.cells;
+    _min_par_nodes = d.nodes;
+    _min_par_chunks = d.chunks;
+  }
   _parallel_nodes = n > 1 && _free_nodes.size() >= _min_par_nodes;
   _bond_threads = _bond_pass && static_cast<std::size_t>(_points.size()) >= _min_par_cells ? n : 1;
   if (_bond_threads > 1 && _coh_ws.push.empty()) _coh_ws = bonds::CohesiveWorkspace(_points);
   _pair_out.resize(static_cast<std::size_t>(n));
   _broad.set_threads(n, _min_par_cells, _min_par_nodes);
   if (n > 1 && _elem_slots.num_nodes() == 0) build_thread_slots();
+}
+
+Model2D::ParallelThresholds Model2D::default_thresholds() {
+  // libgomp reads the same variables: unset means spin for a while.
+  auto lower = [](const char* v) {
+    std::string s(v ? v : "");
+    for (auto& ch : s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    return s;
+  };
+  const std::string policy = lower(std::getenv("OMP_WAIT_POLICY"));
+  const std::string spins = lower(std::getenv("GOMP_SPINCOUNT"));
+  const bool sleeps = policy == "passive" || spins == "0";
+  return sleeps ? ParallelThresholds{4096, 16384, 4} : ParallelThresholds{1024, 2048, 2};
 }
 
 void Model2D::build_thread_slots() {
@@ -395,21 +416,51 @@ void Model2D::update_contact_exclusions() {
   // holds the pair excluded, and the contact would then appear at once with
   // all that overlap when the last point failed.
   std::vector<contact::IndexPair> ex, released;
+  _ex_intact.resize(static_cast<std::size_t>(_points.size()));
   for (std::int32_t p = 0; p < _points.size(); ++p) {
-    auto& out = _bond_history.state[p] == bonds::BondState::intact ? ex : released;
-    for (auto i : _node_surface.links(_points.node_a[p]))
-      for (auto j : _node_surface.links(_points.node_b[p]))
-        out.emplace_back(std::min(i, j), std::max(i, j));
+    const bool intact = _bond_history.state[p] == bonds::BondState::intact;
+    _ex_intact[p] = intact;
+    add_point_pairs(p, intact ? ex : released);
   }
   for (auto* v : {&ex, &released}) {
     std::sort(v->begin(), v->end());
     v->erase(std::unique(v->begin(), v->end()), v->end());
   }
-  std::vector<contact::IndexPair> keep;
-  keep.reserve(ex.size());
+  _ex_keep.clear();
   std::set_difference(ex.begin(), ex.end(), released.begin(), released.end(),
-                      std::back_inserter(keep));
-  _broad.set_excluded_pairs(keep);
+                      std::back_inserter(_ex_keep));
+  _broad.set_excluded_pairs(_ex_keep);
+  remap_friction_history();
+}
+
+void Model2D::add_point_pairs(std::int32_t p, std::vector<contact::IndexPair>& out) const {
+  for (auto i : _node_surface.links(_points.node_a[p]))
+    for (auto j : _node_surface.links(_points.node_b[p]))
+      out.emplace_back(std::min(i, j), std::max(i, j));
+}
+
+void Model2D::release_contact_exclusions() {
+  // Points only fail (intact -> softening -> broken), so the excluded pairs
+  // only leave: those of the points that failed since the last call. The
+  // full list is neither rebuilt nor sorted, and nothing is allocated once
+  // the vectors are warm. A point found intact again (not a path the bond
+  // law has) would need the full rebuild, which it then gets.
+  _ex_drop.clear();
+  for (std::int32_t p = 0; p < _points.size(); ++p) {
+    const bool intact = _bond_history.state[p] == bonds::BondState::intact;
+    if (intact == static_cast<bool>(_ex_intact[p])) continue;
+    if (intact) return update_contact_exclusions();
+    _ex_intact[p] = 0;
+    add_point_pairs(p, _ex_drop);
+  }
+  if (_ex_drop.empty()) return;
+  std::sort(_ex_drop.begin(), _ex_drop.end());
+  _ex_scratch.clear();
+  std::set_difference(_ex_keep.begin(), _ex_keep.end(), _ex_drop.begin(), _ex_drop.end(),
+                      std::back_inserter(_ex_scratch));
+  if (_ex_scratch.size() == _ex_keep.size()) return; // the pairs were released already
+  _ex_keep.swap(_ex_scratch);
+  _broad.set_excluded_pairs(_ex_keep);
   remap_friction_history();
 }
 
@@ -599,8 +650,8 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
   const auto pairs = _broad.pairs();
   if (_sticky && _fric_ft.size() != contact::keys_per_pair * pairs.size())
     throw std::logic_error("Model2D: the friction history does not follow the pair list");
-  // Pairs in chunks of this many: the threads take chunks as they come, and
-  // the results are added in pair order, as the serial loop adds them.
+  // Pairs in chunks of this many (the unit of the threads' ranges); the
+  // results are added in pair order, as the serial loop adds them.
   constexpr std::size_t chunk = 256;
   const std::size_t nch = blocks(pairs.size(), chunk);
   if (_threads <= 1 || nch < _min_par_chunks || frozen) {
@@ -613,34 +664,56 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
     }
     return sums;
   }
-  _chunk_at.resize(nch);
+  // Each thread takes a contiguous range of chunks, the ranges balanced by
+  // the cost the chunks had at the last step (a pair that touches costs
+  // about ten near misses): a thread then reads the nodes of its own part
+  // of the pile, mostly the nodes its node loops own, where interleaved
+  // chunks made both processors' caches trade every node position each
+  // step. The ranges' results are joined in range order, i.e. pair order.
+  const auto nt = static_cast<std::size_t>(_threads);
+  if (_chunk_cost.size() != nch) _chunk_cost.assign(nch, 1.0);
+  _chunk_split.assign(nt + 1, nch);
+  {
+    double total = 0;
+    for (double c : _chunk_cost) total += c;
+    double run = 0;
+    std::size_t t = 1;
+    _chunk_split[0] = 0;
+    for (std::size_t c = 0; c < nch && t < nt; ++c) {
+      run += _chunk_cost[c];
+      while (t < nt && run >= total * static_cast<double>(t) / static_cast<double>(nt))
+        _chunk_split[t++] = c + 1;
+    }
+  }
 #pragma omp parallel num_threads(_threads)
   {
-    auto& out = _pair_out[static_cast<std::size_t>(thread_id())];
-    out.clear();
     contact::ContactParams q = p;
     double h[contact::keys_per_pair];
     // Evaluated in place, kept only when it adds something: most candidates
     // are near misses, and an entry written (and zeroed) for each of them
     // cost more memory traffic than their box test.
     PairEntry e;
-#pragma omp for schedule(dynamic, 1)
-    for (std::size_t c = 0; c < nch; ++c) {
-      const auto begin = static_cast<std::int32_t>(out.size());
-      for (std::size_t k = c * chunk; k < std::min(pairs.size(), (c + 1) * chunk); ++k) {
-        e.touching = eval_pair(k, dt, q, hist, h, e.r);
-        if (!e.touching && e.r.slip_work == 0) continue;
-        e.k = static_cast<std::int32_t>(k);
-        out.push_back(e);
+    const auto team = static_cast<std::size_t>(omp_get_num_threads());
+    for (auto r = static_cast<std::size_t>(thread_id()); r < nt; r += team) {
+      auto& out = _pair_out[r];
+      out.clear();
+      for (std::size_t c = _chunk_split[r]; c < _chunk_split[r + 1]; ++c) {
+        const std::size_t begin = out.size(), k0 = c * chunk,
+                          k1 = std::min(pairs.size(), (c + 1) * chunk);
+        for (std::size_t k = k0; k < k1; ++k) {
+          e.touching = eval_pair(k, dt, q, hist, h, e.r);
+          if (!e.touching && e.r.slip_work == 0) continue;
+          e.k = static_cast<std::int32_t>(k);
+          out.push_back(e);
+        }
+        _chunk_cost[c] =
+            static_cast<double>(k1 - k0) + 10.0 * static_cast<double>(out.size() - begin);
       }
-      _chunk_at[c] = {thread_id(), begin, static_cast<std::int32_t>(out.size())};
     }
   }
-  for (std::size_t c = 0; c < nch; ++c) {
-    const auto& out = _pair_out[static_cast<std::size_t>(_chunk_at[c][0])];
-    for (std::int32_t e = _chunk_at[c][1]; e < _chunk_at[c][2]; ++e)
-      add_pair(static_cast<std::size_t>(out[e].k), out[e].touching, out[e].r, f, sums);
-  }
+  for (std::size_t r = 0; r < nt; ++r)
+    for (const auto& o : _pair_out[r])
+      add_pair(static_cast<std::size_t>(o.k), o.touching, o.r, f, sums);
   return sums;
 }
 
@@ -786,37 +859,56 @@ void Model2D::compute_forces(double dt) {
     power_in -= _f[2 * n] * _v[2 * n] + _f[2 * n + 1] * _v[2 * n + 1];
   }
   const double g = _setup.gravity * _load_scale;
-  if (g != 0) {
-    // Weight from the physical mass: _m is the (scaled) inertia.
-    const double gm = g / _setup.mass_scale;
-    const std::int32_t* ln = _act_loaded_nodes.data();
-    const auto nl = static_cast<std::int64_t>(_act_loaded_nodes.size());
-    for_each_index(_parallel_nodes, _threads, nl,
-                   [&](std::int64_t i) { _f[2 * ln[i] + 1] -= _m[ln[i]] * gm; });
-  }
+  // Weight from the physical mass: _m is the (scaled) inertia.
+  const double gm = g / _setup.mass_scale;
+  const std::int32_t* ln = _act_loaded_nodes.data();
+  const auto nl = static_cast<std::int64_t>(_act_loaded_nodes.size());
+  auto weigh = [&](std::int64_t i) { _f[2 * ln[i] + 1] -= _m[ln[i]] * gm; };
+  // Mass-proportional damping, its dissipation summed in blocks, then over
+  // the blocks in order.
+  const std::size_t nf = _act_free.size(), nbf = _alpha > 0 ? blocks(nf, sum_block) : 0;
+  _damp_sum.assign(nbf, 0.0);
+  auto damp = [&](std::int64_t b) {
+    double d = 0;
+    const auto ub = static_cast<std::size_t>(b);
+    for (std::size_t i = ub * sum_block; i < std::min(nf, (ub + 1) * sum_block); ++i) {
+      const std::int32_t n = _act_free[i];
+      _f[2 * n] -= _alpha * _m[n] * _v[2 * n];
+      _f[2 * n + 1] -= _alpha * _m[n] * _v[2 * n + 1];
+      d += _alpha * _m[n] * (_v[2 * n] * _v[2 * n] + _v[2 * n + 1] * _v[2 * n + 1]);
+    }
+    _damp_sum[ub] = d;
+  };
+  const auto nbd = static_cast<std::int64_t>(nbf);
+  // Weight, then (in water) buoyancy and drag, then damping, in this order.
+  auto node_loads = [&](bool weight, bool damping) {
+    const std::int64_t nw = weight && g != 0 ? nl : 0, nd = damping ? nbd : 0;
+    if (_parallel_nodes && nw + nd > 0) {
+      // One team for both loops (a parallel region costs a wake-up of the
+      // other threads); the barrier between them keeps a node's weight
+      // before its damping, as in the serial order.
+#pragma omp parallel num_threads(_threads)
+      {
+#pragma omp for schedule(static)
+        for (std::int64_t i = 0; i < nw; ++i) weigh(i);
+#pragma omp for schedule(static)
+        for (std::int64_t b = 0; b < nd; ++b) damp(b);
+      }
+    } else {
+      for (std::int64_t i = 0; i < nw; ++i) weigh(i);
+      for (std::int64_t b = 0; b < nd; ++b) damp(b);
+    }
+  };
+  const bool wet = _setup.water && (g != 0 || _setup.drag_linear > 0 || _setup.drag_quadratic > 0);
+  node_loads(true, !wet);
   _buoyancy_energy = 0;
   if (_setup.water && g != 0) _buoyancy_energy = buoyancy_pass(g);
   if (_setup.water && (_setup.drag_linear > 0 || _setup.drag_quadratic > 0))
     dissipation +=
         loads::add_drag(_act_loaded_tri, _x, _v, _setup.water_density, _setup.water_level,
                         _setup.drag_linear, _setup.drag_quadratic, _f);
-  if (_alpha > 0) {
-    // The dissipation summed in blocks, then over the blocks in order.
-    const std::size_t nf = _act_free.size(), nb = blocks(nf, sum_block);
-    _block_sum.assign(nb, 0.0);
-    for_each_index(_parallel_nodes, _threads, static_cast<std::int64_t>(nb), [&](std::int64_t b) {
-      double d = 0;
-      const auto ub = static_cast<std::size_t>(b);
-      for (std::size_t i = ub * sum_block; i < std::min(nf, (ub + 1) * sum_block); ++i) {
-        const std::int32_t n = _act_free[i];
-        _f[2 * n] -= _alpha * _m[n] * _v[2 * n];
-        _f[2 * n + 1] -= _alpha * _m[n] * _v[2 * n + 1];
-        d += _alpha * _m[n] * (_v[2 * n] * _v[2 * n] + _v[2 * n + 1] * _v[2 * n + 1]);
-      }
-      _block_sum[ub] = d;
-    });
-    for (double d : _block_sum) dissipation += d;
-  }
+  if (wet) node_loads(false, true);
+  for (double d : _damp_sum) dissipation += d;
   for (auto& bf : _boundary_force) bf = {0.0, 0.0};
   for (std::size_t i = 0; i < _bc_nodes.size(); ++i) {
     const std::int32_t n = _bc_nodes[i];
@@ -865,18 +957,22 @@ void Model2D::step(double dt) {
   // bonds) move as one, and the force that holds them decides failure.
   const std::int32_t* fn = _act_free.data();
   const auto nf = static_cast<std::int64_t>(_act_free.size());
-  for_each_index(_parallel_nodes, _threads, nf, [&](std::int64_t i) {
+  auto accelerate = [&](std::int64_t i) {
     const std::int32_t n = fn[i];
     _a[2 * n] = _f[2 * n] * _inv_m[n];
     _a[2 * n + 1] = _f[2 * n + 1] * _inv_m[n];
-  });
+  };
+  // Without ties and energies nothing stands between the accelerations and
+  // the update: one loop (one parallel region) does both, node by node.
+  const bool fused = !_bond_pass && !want_energy;
+  if (!fused) for_each_index(_parallel_nodes, _threads, nf, accelerate);
   if (_bond_pass) {
     bonds::tie_pass(_points, _bond_history.state, _m, _f, _a, _hold, _tie_ws, _bond_threads);
     if (_bonds_breakable && dt > 0 &&
         bonds::release_failed(_points, _strengths, _setup.bond_law, _hold, _m, dt, _bond_history,
                               _bond_threads) > 0 &&
         _contact_pass)
-      update_contact_exclusions();
+      release_contact_exclusions();
   }
 
   // Energies at x(n) with v(n) = v(n-1/2) + dt/2 a(n) (state functions).
@@ -899,6 +995,7 @@ void Model2D::step(double dt) {
   double vsum = 0;
   auto update = [&](std::int64_t i) {
     const std::int32_t n = fn[i];
+    if (fused) accelerate(i);
     _v[2 * n] += dt * _a[2 * n];
     _v[2 * n + 1] += dt * _a[2 * n + 1];
     _x[2 * n] += dt * _v[2 * n];
@@ -1158,7 +1255,8 @@ Model2D::Memory Model2D::memory() const {
   m.nodes = bytes(_X) + bytes(_x) + bytes(_v) + bytes(_f) + bytes(_m) + bytes(_inv_m) + bytes(_a) +
             bytes(_node_body) + bytes(_free_nodes) + bytes(_kinematic_nodes) +
             bytes(_loaded_nodes) + bytes(_rigid_nodes) + bytes(_rigid_offset) + bytes(_bc_nodes) +
-            bytes(_bc_index) + bytes(_node_surface) + bytes(_act_free) + bytes(_act_loaded_nodes) +
+            bytes(_bc_index) + bytes(_node_surface) + bytes(_ex_intact) + bytes(_ex_keep) +
+            bytes(_ex_drop) + bytes(_ex_scratch) + bytes(_act_free) + bytes(_act_loaded_nodes) +
             bytes(_sleep_nodes);
   const auto bp = _broad.memory();
   m.cells = bytes(_cells) + bytes(_cell_material) + bytes(_geometry.dm_inv) +
@@ -1166,8 +1264,8 @@ Model2D::Memory Model2D::memory() const {
             bytes(_cell_h) + bytes(_surface) + bytes(_surface_nodes) + bytes(_surface_body) +
             bytes(_surface_kinematic) + bytes(_surface_rigid) + bytes(_surface_mass) +
             bytes(_elem_slots) + bytes(_buoy_slots) + bytes(_fe) + bytes(_wb) + bytes(_block_sum) +
-            bytes(_block_bad) + bytes(_rigid) + bp.triangles + bytes(_act_cells) +
-            bytes(_act_loaded_tri) + bytes(_surface_frozen);
+            bytes(_damp_sum) + bytes(_block_bad) + bytes(_rigid) + bp.triangles +
+            bytes(_act_cells) + bytes(_act_loaded_tri) + bytes(_surface_frozen);
   // Bonds: per bond point (counted with the cells they sit on).
   m.cells += bytes(_points.node_a) + bytes(_points.node_b) + bytes(_points.length) +
              bytes(_points.normal) + bytes(_points.interface_id) + bytes(_points.group) +
@@ -1179,7 +1277,7 @@ Model2D::Memory Model2D::memory() const {
              bytes(_bond_history.dissipated) + bytes(_coh_ws.nodes) + bytes(_coh_ws.node_points) +
              bytes(_coh_ws.g) + bytes(_coh_ws.push) + bytes(_coh_ws.exclusive);
   m.pairs = bp.pairs + bytes(_fric_pairs) + bytes(_fric_pairs_next) + bytes(_fric_ft) +
-            bytes(_fric_ft_next) + bytes(_chunk_at);
+            bytes(_fric_ft_next) + bytes(_chunk_cost) + bytes(_chunk_split);
   for (const auto& o : _pair_out) m.pairs += bytes(o);
   m.mesh = _mesh.x().size() * sizeof(double) + bytes(_mesh.cells()) +
            _mesh.cell_body().size() * sizeof(std::int32_t);

@@ -150,6 +150,9 @@ public:
   bonds::BondCounts bond_counts() const;
   bool has_bonds() const { return _bond_pass; }
   const bonds::BondPoints& bond_points() const { return _points; }
+  /// Surface-triangle pairs that do not contact: joined by bond points that
+  /// are all intact (sorted).
+  std::span<const contact::IndexPair> contact_exclusions() const { return _ex_keep; }
   const bonds::BondHistory& bond_history() const { return _bond_history; }
   const bonds::PointStrengths& bond_strengths() const { return _strengths; }
 
@@ -164,13 +167,28 @@ public:
   /// passes; bond points for the bond passes, triangles for the broad
   /// phase's pair search), free nodes (node loops, the broad phase's
   /// rebuild check), chunks of 256 candidate pairs (contact); smaller
-  /// passes run on one thread. Defaults in model2d.h; tests set 0 to
-  /// thread every pass. Call before set_threads.
+  /// passes run on one thread. Tests set 0 to thread every pass. Call
+  /// before set_threads. Without this call set_threads takes the
+  /// defaults, which depend on how the threads wait
+  /// (default_thresholds()).
   void set_parallel_thresholds(std::size_t cells, std::size_t nodes, std::size_t chunks) {
     _min_par_cells = cells;
     _min_par_nodes = nodes;
     _min_par_chunks = chunks;
+    _thresholds_set = true;
   }
+  /// The thresholds set_threads takes without set_parallel_thresholds():
+  /// a pass pays threaded only where it outweighs the parallel region that
+  /// runs it, and a region costs about 1 us when the OpenMP threads spin
+  /// while they wait (libgomp's default, OMP_WAIT_POLICY=active) but about
+  /// 30 us when they sleep at once (OMP_WAIT_POLICY=passive or
+  /// GOMP_SPINCOUNT=0) on the project's machine (docs/performance.md, "The
+  /// waiting policy"). Spinning: 1,024 cells, 2,048 free nodes, 2 chunks of
+  /// pairs; sleeping: 4,096 cells, 16,384 free nodes, 4 chunks.
+  struct ParallelThresholds {
+    std::size_t cells, nodes, chunks;
+  };
+  static ParallelThresholds default_thresholds();
 
   /// Scale on gravity and buoyancy in [0, 1] (ramped in while settling).
   /// A change wakes every sleeping body and restarts the rest timers: a
@@ -396,7 +414,11 @@ private:
   bonds::TieWorkspace _tie_ws;
   std::vector<double> _a, _hold;
   graph::AdjacencyList<std::int32_t> _node_surface; // node -> surface triangles
-  void update_contact_exclusions();
+  void update_contact_exclusions();                 // from all bond states (construction, restore)
+  void release_contact_exclusions(); // after a step: drop the pairs of the points that failed
+  void add_point_pairs(std::int32_t point, std::vector<contact::IndexPair>& out) const;
+  std::vector<std::uint8_t> _ex_intact; // per bond point: intact at the last update
+  std::vector<contact::IndexPair> _ex_keep, _ex_drop, _ex_scratch; // excluded pairs (sorted)
 
   // Sleeping (model2d_sleep.cpp). The hot loops run over the _act_ lists:
   // the deformable cells, free nodes, loaded nodes and loaded cells (3
@@ -435,9 +457,11 @@ private:
   // start of a parallel region costs about as much as a few thousand cells'
   // element work, or some ten thousand nodes' update.
   std::size_t _min_par_cells = 4096, _min_par_nodes = 16384, _min_par_chunks = 4;
+  bool _thresholds_set = false;     // set_parallel_thresholds() called
   int _bond_threads = 1;            // threads of the bond passes (bond points >= _min_par_cells)
   bonds::CohesiveWorkspace _coh_ws; // threaded cohesive pass
   std::vector<double> _block_sum;
+  std::vector<double> _damp_sum; // mass-damping dissipation per block of free nodes
   std::vector<std::int32_t> _block_bad;
   // Threaded element and buoyancy passes: per-cell nodal loads (fe: 6 per
   // deformable cell; wb: 3 per loaded cell, y only), gathered per node in
@@ -451,8 +475,9 @@ private:
     bool touching;
     contact::PairResult r;
   };
-  mutable std::vector<std::vector<PairEntry>> _pair_out;      // per thread
-  mutable std::vector<std::array<std::int32_t, 3>> _chunk_at; // per chunk: thread, begin, end
+  mutable std::vector<std::vector<PairEntry>> _pair_out; // per range of chunks (one per thread)
+  mutable std::vector<double> _chunk_cost;               // per chunk, at the last step
+  mutable std::vector<std::size_t> _chunk_split;         // ranges: chunks [split[r], split[r + 1])
 
   Energies _energy;
   double _energy0 = 0;
