@@ -13,6 +13,7 @@
 #include "rubble/mesh/builtin.h"
 #include "rubble/mesh/gmsh_io.h"
 #include "rubble/mesh/quality.h"
+#include "rubble/mesh/reorder.h"
 #include "rubble/scene/Scene.h"
 #include "rubble/scene/reader.h"
 #include "rubble/solve/run.h"
@@ -65,6 +66,10 @@ void print_info(const std::string& name, const mesh::Mesh& m) {
             << "  nodes            " << m.num_nodes() << " (every body owns its nodes)\n"
             << "  cells            " << m.num_cells() << "\n"
             << "  bodies           " << m.num_bodies() << "\n"
+            << "  numbering        " << fmt_g(100 * mesh::near_edge_fraction(m), 3)
+            << " % of cell edges join nodes at most 32 ids apart"
+            << (mesh::numbering_is_poor(m) ? " (poor: mesh.numbering = \"auto\" renumbers it)" : "")
+            << "\n"
             << "  materials        ";
   for (std::size_t i = 0; i < m.material_names().size(); ++i)
     std::cout << (i ? ", " : "") << m.material_names()[i];

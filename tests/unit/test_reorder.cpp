@@ -251,19 +251,6 @@ double mean_edge_id_gap(const Mesh& m) {
   return sum / static_cast<double>(count);
 }
 
-// Fraction of cell edges whose two node ids are at most `window` apart.
-double near_edges(const Mesh& m, int window) {
-  std::int64_t near = 0, count = 0;
-  for (std::int32_t c = 0; c < m.num_cells(); ++c) {
-    const auto cn = m.cells().links(c);
-    for (std::size_t k = 0; k < cn.size(); ++k) {
-      near += std::abs(cn[k] - cn[(k + 1) % cn.size()]) <= window;
-      ++count;
-    }
-  }
-  return static_cast<double>(near) / static_cast<double>(count);
-}
-
 } // namespace
 
 TEST(Reorder, HilbertOrderOneAndTwoByHand) {
@@ -443,8 +430,8 @@ TEST(Reorder, LocalityOfAShuffledStructuredMesh) {
   const auto ordered = permute(shuffled, hilbert_order(shuffled));
   const double g_in = mean_edge_id_gap(input), g_sh = mean_edge_id_gap(shuffled),
                g_h = mean_edge_id_gap(ordered);
-  const double n_in = near_edges(input, 32), n_sh = near_edges(shuffled, 32),
-               n_h = near_edges(ordered, 32);
+  const double n_in = near_edge_fraction(input, 32), n_sh = near_edge_fraction(shuffled, 32),
+               n_h = near_edge_fraction(ordered, 32);
   std::printf("mean |node id gap| along cell edges: input %.1f, shuffled %.1f, hilbert %.1f\n"
               "edges within 32 ids: input %.3f, shuffled %.3f, hilbert %.3f\n",
               g_in, g_sh, g_h, n_in, n_sh, n_h);
@@ -595,21 +582,47 @@ duration = 0.5
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("s.toml"));
     EXPECT_THAT(e.what(), HasSubstr("mesh.numbering"));
-    EXPECT_THAT(e.what(), HasSubstr("expected \"hilbert\" or \"input\", got \"zorder\""));
+    EXPECT_THAT(e.what(), HasSubstr("expected \"auto\", \"hilbert\" or \"input\", got \"zorder\""));
   }
   const auto def = scene::parse_scene(base + materials, "s.toml", source_dir);
-  EXPECT_EQ(def.mesh.numbering, "hilbert");
+  EXPECT_EQ(def.mesh.numbering, "auto");
   const auto in =
       scene::parse_scene(base + "numbering = \"input\"\n" + materials, "s.toml", source_dir);
   EXPECT_EQ(in.mesh.numbering, "input");
-  // build_mesh applies it: the default is the Hilbert order of the input.
-  const auto mi = scene::build_mesh(in);
-  const auto mh = scene::build_mesh(def);
+  const auto hi =
+      scene::parse_scene(base + "numbering = \"hilbert\"\n" + materials, "s.toml", source_dir);
+  // build_mesh applies it: "hilbert" is the Hilbert order of the input...
+  std::string applied;
+  const auto mi = scene::build_mesh(in, {}, nullptr, &applied);
+  EXPECT_EQ(applied, "input");
+  const auto mh = scene::build_mesh(hi, {}, nullptr, &applied);
+  EXPECT_EQ(applied, "hilbert");
   Mesh expect = mi;
   hilbert_reorder(expect);
   EXPECT_EQ(mh.cells(), expect.cells());
   EXPECT_TRUE(std::equal(mh.x().begin(), mh.x().end(), expect.x().begin()));
   EXPECT_EQ(mh.bonds().nodes_a, expect.bonds().nodes_a);
+  // ... and "auto" keeps gmsh's numbering, which is local (block by block).
+  ASSERT_FALSE(numbering_is_poor(mi));
+  const auto ma = scene::build_mesh(def, {}, nullptr, &applied);
+  EXPECT_EQ(applied, "input");
+  EXPECT_EQ(ma.cells(), mi.cells());
+}
+
+// "auto" renumbers only a mesh numbered in no spatial order: a shuffled
+// block is poor, the same block in row order or along the curve is not.
+// (The threshold 0.2 sits between row order's 0.33 and the 0.004 of a
+// shuffled numbering on this block; see the locality test above.)
+TEST(Reorder, AutoRenumbersOnlyAPoorNumbering) {
+  const std::array<RectBlock, 1> blocks{RectBlock{0, 0, 1, 1, 128, 128, 0}};
+  const Mesh rows = rectangles(blocks, {"ice"});
+  const Mesh shuffled = permute(rows, random_order(rows, 3));
+  Mesh ordered = shuffled;
+  hilbert_reorder(ordered);
+  EXPECT_FALSE(numbering_is_poor(rows));
+  EXPECT_TRUE(numbering_is_poor(shuffled));
+  EXPECT_FALSE(numbering_is_poor(ordered));
+  EXPECT_GT(near_edge_fraction(ordered), near_edge_fraction(rows));
 }
 
 TEST(Reorder, ResumeRefusesACheckpointOfAnotherNumbering) {

@@ -291,4 +291,24 @@ MeshOrder hilbert_reorder(Mesh& m) {
   return o;
 }
 
+double near_edge_fraction(const Mesh& m, std::int32_t window) {
+  std::int64_t near = 0, count = 0;
+  const auto& cells = m.cells();
+  // Corners only: a tri6's mid-side nodes follow its corners in the file.
+  const int corners = m.cell_type() == CellType::tet4 ? 4 : 3;
+  for (std::int32_t c = 0; c < cells.num_nodes(); ++c) {
+    const auto cn = cells.links(c);
+    for (int k = 0; k < corners; ++k) {
+      const std::int64_t d = static_cast<std::int64_t>(cn[k]) - cn[(k + 1) % corners];
+      near += (d < 0 ? -d : d) <= window;
+      ++count;
+    }
+  }
+  return count > 0 ? static_cast<double>(near) / static_cast<double>(count) : 1.0;
+}
+
+bool numbering_is_poor(const Mesh& m) {
+  return near_edge_fraction(m) < poor_numbering_below;
+}
+
 } // namespace rubble::mesh

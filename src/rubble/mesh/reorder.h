@@ -72,4 +72,20 @@ Mesh permute(const Mesh& m, const MeshOrder& order);
 /// m = permute(m, hilbert_order(m)); returns the order applied.
 MeshOrder hilbert_reorder(Mesh& m);
 
+/// Fraction of the cells' edges (consecutive corners of each cell) whose two
+/// node ids differ by at most `window`: how local the numbering is. Measured
+/// on a 128 x 128 structured block: row order 0.33, Hilbert 0.85, shuffled
+/// 0.004; the meshes gmsh and the ridge generator write are numbered block
+/// by block and score 0.7-0.9.
+double near_edge_fraction(const Mesh& m, std::int32_t window = 32);
+
+/// mesh.numbering = "auto" renumbers along the curve only a mesh whose
+/// numbering is poor, near_edge_fraction below this: one whose nodes are
+/// numbered in no spatial order (3-4 times slower at 10^6 cells,
+/// docs/performance.md), and leaves a mesh numbered block by block or row
+/// by row as it is (renumbering it gains nothing measurable, and the runs
+/// stay bit for bit those of the input numbering).
+inline constexpr double poor_numbering_below = 0.2;
+bool numbering_is_poor(const Mesh& m);
+
 } // namespace rubble::mesh

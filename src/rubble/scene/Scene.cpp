@@ -59,10 +59,10 @@ namespace {
 
 // mesh.numbering: how nodes and cells are numbered (scene::build_mesh).
 std::string read_numbering(Reader& r) {
-  std::string v = r.string("numbering", std::string("hilbert"));
-  if (v != "hilbert" && v != "input")
-    throw InputError(
-        cat(r.where("numbering"), ": expected \"hilbert\" or \"input\", got \"", v, "\""));
+  std::string v = r.string("numbering", std::string("auto"));
+  if (v != "auto" && v != "hilbert" && v != "input")
+    throw InputError(cat(r.where("numbering"),
+                         ": expected \"auto\", \"hilbert\" or \"input\", got \"", v, "\""));
   return v;
 }
 

@@ -22,7 +22,7 @@ struct MeshSpec {
   double bond_tolerance = 1e-6; ///< largest distance of paired bond nodes [m]
   /// Numbering of nodes and cells: "hilbert" (along a space-filling curve,
   /// mesh/reorder.h) or "input" (the file's or the generator's order).
-  std::string numbering = "hilbert";
+  std::string numbering = "auto";
 };
 
 struct MaterialSpec {

@@ -22,7 +22,8 @@ void set_ridge_generator(RidgeGenerator g) {
   generator() = std::move(g);
 }
 
-mesh::Mesh build_mesh(const Scene& s, const std::filesystem::path& run_dir, GeneratedKeel* keel) {
+mesh::Mesh build_mesh(const Scene& s, const std::filesystem::path& run_dir, GeneratedKeel* keel,
+                      std::string* numbering) {
   std::filesystem::path file = s.mesh.file;
   mesh::Mesh m;
   if (s.ridge) {
@@ -58,7 +59,11 @@ mesh::Mesh build_mesh(const Scene& s, const std::filesystem::path& run_dir, Gene
   // Nodes and cells along a space-filling curve (cache locality, issue 8);
   // bodies keep their ids. Boundary groups and bond facets are renumbered
   // with them, so the checks below see the mesh the model will use.
-  if (s.mesh.numbering == "hilbert") mesh::hilbert_reorder(m);
+  // "auto" only where the input's numbering is poor (mesh/reorder.h).
+  const bool reorder =
+      s.mesh.numbering == "hilbert" || (s.mesh.numbering == "auto" && mesh::numbering_is_poor(m));
+  if (reorder) mesh::hilbert_reorder(m);
+  if (numbering) *numbering = reorder ? "hilbert" : "input";
   mesh::check_cells(m, where);
   mesh::check_bond_facets(m, s.mesh.bond_tolerance, where);
   for (const auto& name : m.material_names())

@@ -31,7 +31,9 @@ void set_ridge_generator(RidgeGenerator generator);
 /// resulting mesh.msh are kept there. Checks cells and bond facets, and that
 /// every material the mesh names is defined by the scene (and the dimension
 /// agrees). Throws rubble::InputError naming the file and key.
+/// `numbering`, if given, receives the numbering applied ("hilbert" or
+/// "input"; mesh.numbering = "auto" decides by the input's locality).
 mesh::Mesh build_mesh(const Scene& scene, const std::filesystem::path& run_dir = {},
-                      GeneratedKeel* keel = nullptr);
+                      GeneratedKeel* keel = nullptr, std::string* numbering = nullptr);
 
 } // namespace rubble::scene

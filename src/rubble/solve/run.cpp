@@ -430,7 +430,9 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   const bool resume = !options.resume.empty();
   if (!resume) io::write_file_atomic(result.dir / "scene.toml", s.resolved_toml);
   scene::GeneratedKeel keel;
-  const auto mesh = scene::build_mesh(s, resume ? std::filesystem::path() : result.dir, &keel);
+  std::string numbering;
+  const auto mesh =
+      scene::build_mesh(s, resume ? std::filesystem::path() : result.dir, &keel, &numbering);
   if (s.ridge && !options.quiet)
     log << "keel generated (" << s.ridge->source << "):\n" << keel.report;
   Model2D model(mesh, model_setup(s, mesh));
@@ -514,10 +516,12 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     // written with (checkpoints from before mesh.numbering: the input's).
     const auto num = cp.strings.find("numbering");
     const std::string written = num != cp.strings.end() ? num->second : "input";
-    if (written != s.mesh.numbering)
+    if (written != numbering)
       throw InputError(cat(options.resume.string(), ": the checkpoint numbers the mesh as \"",
                            written, "\" but the scene has mesh.numbering = \"", s.mesh.numbering,
-                           "\"; resume with --set mesh.numbering=\"", written, "\""));
+                           "\"",
+                           s.mesh.numbering == "auto" ? cat(" (here \"", numbering, "\")") : "",
+                           "; resume with --set mesh.numbering=\"", written, "\""));
     model.restore(from_checkpoint(cp, options.resume));
     auto it = cp.strings.find("phase");
     phase = it != cp.strings.end() && it->second == "settle" ? 0.0 : 1.0;
@@ -713,7 +717,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   auto save_checkpoint = [&](const char* why) {
     io::Checkpoint c = to_checkpoint(model.snapshot(), phase > 0 ? "test" : "settle", t_offset);
     c.reals["indentor"] = {tare, tared ? 1.0 : 0.0};
-    c.strings["numbering"] = s.mesh.numbering;
+    c.strings["numbering"] = numbering;
     io::write_checkpoint(result.dir / "checkpoint.h5", c);
     if (!options.quiet)
       log << "checkpoint (" << why << ") at t = " << fmt_g(model.time()) << " s\n";
@@ -892,6 +896,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       {"cpu_time [s]", static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC},
       {"threads", model.threads()},
       {"omp_wait", options.wait_note},
+      {"numbering", numbering},
       {"element_steps_per_second",
        wall > 0 ? static_cast<double>(steps_done) * mesh.num_cells() / wall : 0.0},
       {"E_residual [J/m]", e.residual},
