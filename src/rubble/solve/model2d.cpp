@@ -349,7 +349,7 @@ void Model2D::set_threads(int n) {
     const ParallelThresholds d = default_thresholds();
     _min_par_cells = d.cells;
     _min_par_nodes = d.nodes;
-    _min_par_chunks = d.chunks;
+    _min_par_pairs = d.pairs;
   }
   _parallel_nodes = n > 1 && _free_nodes.size() >= _min_par_nodes;
   _bond_threads = _bond_pass && static_cast<std::size_t>(_points.size()) >= _min_par_cells ? n : 1;
@@ -369,7 +369,7 @@ Model2D::ParallelThresholds Model2D::default_thresholds() {
   const std::string policy = lower(std::getenv("OMP_WAIT_POLICY"));
   const std::string spins = lower(std::getenv("GOMP_SPINCOUNT"));
   const bool sleeps = policy == "passive" || spins == "0";
-  return sleeps ? ParallelThresholds{4096, 16384, 4} : ParallelThresholds{1024, 2048, 2};
+  return sleeps ? ParallelThresholds{4096, 16384, 1024} : ParallelThresholds{1024, 2048, 128};
 }
 
 void Model2D::build_thread_slots() {
@@ -650,11 +650,7 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
   const auto pairs = _broad.pairs();
   if (_sticky && _fric_ft.size() != contact::keys_per_pair * pairs.size())
     throw std::logic_error("Model2D: the friction history does not follow the pair list");
-  // Pairs in chunks of this many (the unit of the threads' ranges); the
-  // results are added in pair order, as the serial loop adds them.
-  constexpr std::size_t chunk = 256;
-  const std::size_t nch = blocks(pairs.size(), chunk);
-  if (_threads <= 1 || nch < _min_par_chunks || frozen) {
+  if (_threads <= 1 || pairs.size() < _min_par_pairs || pairs.empty() || frozen) {
     contact::ContactParams q = p;
     contact::PairResult r;
     double h[contact::keys_per_pair];
@@ -671,7 +667,14 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
   // chunks made both processors' caches trade every node position each
   // step. The ranges' results are joined in range order, i.e. pair order.
   const auto nt = static_cast<std::size_t>(_threads);
-  if (_chunk_cost.size() != nch) _chunk_cost.assign(nch, 1.0);
+  // Pairs in chunks (the unit of the threads' ranges): about 8 per thread,
+  // of 32 to 256 pairs, so that a few hundred pairs, a few of them touching,
+  // still divide evenly. The results are added in pair order, as the serial
+  // loop adds them, whatever the chunks.
+  const std::size_t chunk = std::clamp<std::size_t>(pairs.size() / (8 * nt), 32, 256);
+  const std::size_t nch = blocks(pairs.size(), chunk);
+  if (_chunk_cost.size() != nch || _chunk_size != chunk) _chunk_cost.assign(nch, 1.0);
+  _chunk_size = chunk;
   _chunk_split.assign(nt + 1, nch);
   {
     double total = 0;

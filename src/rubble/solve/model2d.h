@@ -166,15 +166,15 @@ public:
   /// The smallest pass that runs threaded: cells (element and buoyancy
   /// passes; bond points for the bond passes, triangles for the broad
   /// phase's pair search), free nodes (node loops, the broad phase's
-  /// rebuild check), chunks of 256 candidate pairs (contact); smaller
+  /// rebuild check), candidate pairs (contact); smaller
   /// passes run on one thread. Tests set 0 to thread every pass. Call
   /// before set_threads. Without this call set_threads takes the
   /// defaults, which depend on how the threads wait
   /// (default_thresholds()).
-  void set_parallel_thresholds(std::size_t cells, std::size_t nodes, std::size_t chunks) {
+  void set_parallel_thresholds(std::size_t cells, std::size_t nodes, std::size_t pairs) {
     _min_par_cells = cells;
     _min_par_nodes = nodes;
-    _min_par_chunks = chunks;
+    _min_par_pairs = pairs;
     _thresholds_set = true;
   }
   /// The thresholds set_threads takes without set_parallel_thresholds():
@@ -183,10 +183,10 @@ public:
   /// while they wait (libgomp's default, OMP_WAIT_POLICY=active) but about
   /// 30 us when they sleep at once (OMP_WAIT_POLICY=passive or
   /// GOMP_SPINCOUNT=0) on the project's machine (docs/performance.md, "The
-  /// waiting policy"). Spinning: 1,024 cells, 2,048 free nodes, 2 chunks of
-  /// pairs; sleeping: 4,096 cells, 16,384 free nodes, 4 chunks.
+  /// waiting policy"). Spinning: 1,024 cells, 2,048 free nodes, 128
+  /// candidate pairs; sleeping: 4,096 cells, 16,384 free nodes, 1,024 pairs.
   struct ParallelThresholds {
-    std::size_t cells, nodes, chunks;
+    std::size_t cells, nodes, pairs;
   };
   static ParallelThresholds default_thresholds();
 
@@ -456,7 +456,7 @@ private:
   // Below these sizes a pass runs on one thread (the same results): the
   // start of a parallel region costs about as much as a few thousand cells'
   // element work, or some ten thousand nodes' update.
-  std::size_t _min_par_cells = 4096, _min_par_nodes = 16384, _min_par_chunks = 4;
+  std::size_t _min_par_cells = 4096, _min_par_nodes = 16384, _min_par_pairs = 1024;
   bool _thresholds_set = false;     // set_parallel_thresholds() called
   int _bond_threads = 1;            // threads of the bond passes (bond points >= _min_par_cells)
   bonds::CohesiveWorkspace _coh_ws; // threaded cohesive pass
@@ -477,6 +477,7 @@ private:
   };
   mutable std::vector<std::vector<PairEntry>> _pair_out; // per range of chunks (one per thread)
   mutable std::vector<double> _chunk_cost;               // per chunk, at the last step
+  mutable std::size_t _chunk_size = 0;                   // pairs per chunk at the last step
   mutable std::vector<std::size_t> _chunk_split;         // ranges: chunks [split[r], split[r + 1])
 
   Energies _energy;
