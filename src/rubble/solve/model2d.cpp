@@ -54,16 +54,15 @@ graph::AdjacencyList<std::int32_t> node_slots(std::span<const std::int32_t> tri,
   return graph::AdjacencyList<std::int32_t>(std::move(data), std::move(count));
 }
 
-// f(i) for i in [0, n): threaded when par (no OpenMP call at all otherwise:
-// an `if` clause still starts a team of one, a cost per loop).
-template <typename F>
-void for_each_index(bool par, int threads, std::int64_t n, const F& f) {
-  if (par) {
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::int64_t i = 0; i < n; ++i) f(i);
-  } else {
-    for (std::int64_t i = 0; i < n; ++i) f(i);
-  }
+// The part of a node list sorted by node id (a list of the node loops)
+// whose nodes thread t owns: [split[t], split[t + 1]) of the node ids, so
+// that every node loop gives a node to the same thread and the node
+// arrays' cache lines stay with one processor from pass to pass.
+std::pair<std::int64_t, std::int64_t> owned_entries(const std::int32_t* list, std::int64_t n,
+                                                    std::span<const std::int32_t> split, int t) {
+  const std::int32_t* lo = std::lower_bound(list, list + n, split[t]);
+  const std::int32_t* hi = std::lower_bound(lo, list + n, split[t + 1]);
+  return {lo - list, hi - list};
 }
 
 // Number of blocks of b entries that hold n entries.
@@ -355,6 +354,16 @@ void Model2D::set_threads(int n) {
   _bond_threads = _bond_pass && static_cast<std::size_t>(_points.size()) >= _min_par_cells ? n : 1;
   if (_bond_threads > 1 && _coh_ws.push.empty()) _coh_ws = bonds::CohesiveWorkspace(_points);
   _pair_out.resize(static_cast<std::size_t>(n));
+  // Node ownership for the node loops: ranges of node ids holding equal
+  // numbers of free nodes (the prescribed ones cost nothing in them).
+  _node_split.assign(static_cast<std::size_t>(n) + 1, num_nodes());
+  _node_split[0] = 0;
+  for (int t = 1; t < n; ++t)
+    _node_split[t] = _free_nodes.empty()
+                         ? static_cast<std::int32_t>(static_cast<std::int64_t>(num_nodes()) * t / n)
+                         : _free_nodes[_free_nodes.size() * static_cast<std::size_t>(t) /
+                                       static_cast<std::size_t>(n)];
+  _thread_sum.assign(static_cast<std::size_t>(n), 0.0);
   _broad.set_threads(n, _min_par_cells, _min_par_nodes);
   if (n > 1 && _elem_slots.num_nodes() == 0) build_thread_slots();
 }
@@ -751,9 +760,13 @@ void Model2D::element_pass(double* power) {
             fem::cst_element_forces(_geometry, _cells, _cell_material, _setup.materials, cells,
                                     b * sum_block, std::min(cells.size(), (b + 1) * sum_block), _x,
                                     _v, _fe.data(), power ? &_block_sum[b] : nullptr);
-        // Each node sums its cells' loads in cell order, as the serial scatter.
-#pragma omp for schedule(static)
-      for (std::int64_t n = 0; n < nn; ++n) {
+      // Each node sums its cells' loads in cell order, as the serial scatter;
+      // each thread its own nodes (the same ones in every node loop).
+      const int t = thread_id();
+      const bool own = omp_get_num_threads() == _threads;
+      const std::int64_t n0 = own ? _node_split[t] : nn * t / omp_get_num_threads(),
+                         n1 = own ? _node_split[t + 1] : nn * (t + 1) / omp_get_num_threads();
+      for (std::int64_t n = n0; n < n1; ++n) {
         double fx = 0, fy = 0;
         for (std::int32_t q = off[n]; q < off[n + 1]; ++q) {
           fx += _fe[2 * static_cast<std::size_t>(slot[q])];
@@ -812,9 +825,13 @@ double Model2D::buoyancy_pass(double g) {
         }
         _block_sum[b] = energy;
       }
-      // As loads::add_buoyancy: each node adds its cells' loads in cell order.
-#pragma omp for schedule(static)
-      for (std::int64_t n = 0; n < nn; ++n)
+      // As loads::add_buoyancy: each node adds its cells' loads in cell order
+      // (each thread its own nodes).
+      const int t = thread_id();
+      const bool own = omp_get_num_threads() == _threads;
+      const std::int64_t n0 = own ? _node_split[t] : nn * t / omp_get_num_threads(),
+                         n1 = own ? _node_split[t + 1] : nn * (t + 1) / omp_get_num_threads();
+      for (std::int64_t n = n0; n < n1; ++n)
         for (std::int32_t q = off[n]; q < off[n + 1]; ++q) _f[2 * n + 1] += _wb[slot[q]];
     }
   }
@@ -892,8 +909,14 @@ void Model2D::compute_forces(double dt) {
       // before its damping, as in the serial order.
 #pragma omp parallel num_threads(_threads)
       {
+        if (omp_get_num_threads() == _threads) {
+          const auto [lo, hi] = owned_entries(ln, nw, _node_split, thread_id());
+          for (std::int64_t i = lo; i < hi; ++i) weigh(i);
+#pragma omp barrier
+        } else {
 #pragma omp for schedule(static)
-        for (std::int64_t i = 0; i < nw; ++i) weigh(i);
+          for (std::int64_t i = 0; i < nw; ++i) weigh(i);
+        }
 #pragma omp for schedule(static)
         for (std::int64_t b = 0; b < nd; ++b) damp(b);
       }
@@ -968,7 +991,26 @@ void Model2D::step(double dt) {
   // Without ties and energies nothing stands between the accelerations and
   // the update: one loop (one parallel region) does both, node by node.
   const bool fused = !_bond_pass && !want_energy;
-  if (!fused) for_each_index(_parallel_nodes, _threads, nf, accelerate);
+  // Each thread its own nodes (owned_entries), as in the other node loops.
+  auto owned_loop = [&](const auto& f) {
+#pragma omp parallel num_threads(_threads)
+    {
+      const int t = thread_id(), team = omp_get_num_threads();
+      const auto [lo, hi] =
+          team == _threads
+              ? owned_entries(fn, nf, _node_split, t)
+              : std::pair<std::int64_t, std::int64_t>{nf * t / team, nf * (t + 1) / team};
+      f(t, lo, hi);
+    }
+  };
+  if (!fused) {
+    if (_parallel_nodes)
+      owned_loop([&](int, std::int64_t lo, std::int64_t hi) {
+        for (std::int64_t i = lo; i < hi; ++i) accelerate(i);
+      });
+    else
+      for (std::int64_t i = 0; i < nf; ++i) accelerate(i);
+  }
   if (_bond_pass) {
     bonds::tie_pass(_points, _bond_history.state, _m, _f, _a, _hold, _tie_ws, _bond_threads);
     if (_bonds_breakable && dt > 0 &&
@@ -1006,8 +1048,13 @@ void Model2D::step(double dt) {
     return _v[2 * n] + _v[2 * n + 1];
   };
   if (_parallel_nodes) {
-#pragma omp parallel for schedule(static) num_threads(_threads) reduction(+ : vsum)
-    for (std::int64_t i = 0; i < nf; ++i) vsum += update(i);
+    std::fill(_thread_sum.begin(), _thread_sum.end(), 0.0);
+    owned_loop([&](int t, std::int64_t lo, std::int64_t hi) {
+      double sum = 0;
+      for (std::int64_t i = lo; i < hi; ++i) sum += update(i);
+      _thread_sum[static_cast<std::size_t>(t)] = sum;
+    });
+    for (double v : _thread_sum) vsum += v;
   } else {
     for (std::int64_t i = 0; i < nf; ++i) vsum += update(i);
   }

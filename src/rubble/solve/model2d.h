@@ -477,8 +477,10 @@ private:
   };
   mutable std::vector<std::vector<PairEntry>> _pair_out; // per range of chunks (one per thread)
   mutable std::vector<double> _chunk_cost;               // per chunk, at the last step
-  mutable std::size_t _chunk_size = 0;                   // pairs per chunk at the last step
-  mutable std::vector<std::size_t> _chunk_split;         // ranges: chunks [split[r], split[r + 1])
+  std::vector<std::int32_t> _node_split;         // thread t owns node ids [split[t], split[t + 1])
+  std::vector<double> _thread_sum;               // per thread: the update's velocity sum
+  mutable std::size_t _chunk_size = 0;           // pairs per chunk at the last step
+  mutable std::vector<std::size_t> _chunk_split; // ranges: chunks [split[r], split[r + 1])
 
   Energies _energy;
   double _energy0 = 0;
