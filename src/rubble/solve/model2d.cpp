@@ -65,6 +65,14 @@ std::pair<std::int64_t, std::int64_t> owned_entries(const std::int32_t* list, st
   return {lo - list, hi - list};
 }
 
+// The node ids [first, last) thread t of a team of `team` owns: the model's
+// split when the team has the threads asked for, else equal ranges of nn.
+std::pair<std::int64_t, std::int64_t> owned_nodes(std::span<const std::int32_t> split, int threads,
+                                                  int t, int team, std::int64_t nn) {
+  if (team == threads) return {split[t], split[t + 1]};
+  return {nn * t / team, nn * (t + 1) / team};
+}
+
 // Number of blocks of b entries that hold n entries.
 std::size_t blocks(std::size_t n, std::size_t b) {
   return (n + b - 1) / b;
@@ -762,10 +770,8 @@ void Model2D::element_pass(double* power) {
                                     _v, _fe.data(), power ? &_block_sum[b] : nullptr);
       // Each node sums its cells' loads in cell order, as the serial scatter;
       // each thread its own nodes (the same ones in every node loop).
-      const int t = thread_id();
-      const bool own = omp_get_num_threads() == _threads;
-      const std::int64_t n0 = own ? _node_split[t] : nn * t / omp_get_num_threads(),
-                         n1 = own ? _node_split[t + 1] : nn * (t + 1) / omp_get_num_threads();
+      const auto [n0, n1] =
+          owned_nodes(_node_split, _threads, thread_id(), omp_get_num_threads(), nn);
       for (std::int64_t n = n0; n < n1; ++n) {
         double fx = 0, fy = 0;
         for (std::int32_t q = off[n]; q < off[n + 1]; ++q) {
@@ -827,10 +833,8 @@ double Model2D::buoyancy_pass(double g) {
       }
       // As loads::add_buoyancy: each node adds its cells' loads in cell order
       // (each thread its own nodes).
-      const int t = thread_id();
-      const bool own = omp_get_num_threads() == _threads;
-      const std::int64_t n0 = own ? _node_split[t] : nn * t / omp_get_num_threads(),
-                         n1 = own ? _node_split[t + 1] : nn * (t + 1) / omp_get_num_threads();
+      const auto [n0, n1] =
+          owned_nodes(_node_split, _threads, thread_id(), omp_get_num_threads(), nn);
       for (std::int64_t n = n0; n < n1; ++n)
         for (std::int32_t q = off[n]; q < off[n + 1]; ++q) _f[2 * n + 1] += _wb[slot[q]];
     }
