@@ -22,6 +22,7 @@
 // GOMP_SPINCOUNT is kept as it is. If the re-execution fails, the run goes
 // on with libgomp's default policy.
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -116,6 +117,8 @@ inline void choose_wait_policy(int threads, const std::string& wait, char** argv
   }
   setenv("RUBBLE_OMP_WAIT", note.c_str(), 1);
   execv("/proc/self/exe", argv); // returns only on failure
+  // libgomp read the variables before they were set: say what it runs with.
+  setenv("RUBBLE_OMP_WAIT", "libgomp's default (re-execution to set the policy failed)", 1);
 }
 
 /// How the threads wait and why, for people ("" on one thread).
