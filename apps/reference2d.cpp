@@ -82,6 +82,16 @@ void print_rate(const char* what, std::int64_t cells, const Timing& t) {
               t.cpu, t.cpu > 0 ? work / t.cpu / 1e6 : 0.0);
 }
 
+// Where a step's time went (Model2D::PassTimes), per step.
+void print_passes(const solve::Model2D& m, std::int64_t steps) {
+  const auto& p = m.pass_times();
+  const double k = 1e3 / static_cast<double>(std::max<std::int64_t>(steps, 1));
+  std::printf("pass times [ms/step]   elements %.4f, broad phase %.4f, contact %.4f, bonds %.4f, "
+              "body loads %.4f, update %.4f, energies %.4f, other %.4f\n",
+              k * p.elements, k * p.broad_phase, k * p.contact, k * p.bonds, k * p.body_loads,
+              k * p.update, k * p.energies, k * p.other);
+}
+
 int g_threads = 1;           // --threads
 std::string g_wait = "auto"; // --wait
 bool g_thread_all = false;   // --thread-all: every pass threaded, whatever its size
@@ -142,6 +152,7 @@ int problem_a(std::int64_t cells, std::int64_t steps, double eta) {
   std::printf("time step              %.6g s (element limit %.6g s)\n", dt, lim.element);
   const Timing t = run_steps(model, dt, steps);
   print_rate("whole step", mesh.num_cells(), t);
+  print_passes(model, t.steps);
   print_energy(model);
   print_checksum(model);
   print_memory(model);
@@ -202,6 +213,7 @@ int problem_b(int side, std::int64_t steps, double eta, double friction, bool re
   if (dt > lim.contact) std::printf("warning                the step exceeds the contact limit\n");
   const Timing t = run_steps(model, dt, steps);
   print_rate("whole step", o.num_block_cells(), t);
+  print_passes(model, t.steps);
   std::printf("contacts at the end    %lld active pairs, max overlap / element size %.3g\n",
               static_cast<long long>(model.active_pairs()), model.max_overlap_ratio());
   print_energy(model);

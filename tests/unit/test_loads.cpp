@@ -14,6 +14,35 @@ const std::vector<double> square_x = {0, 0, 1, 0, 1, 1, 0, 1};
 const std::vector<std::int32_t> square_cells = {0, 1, 2, 0, 2, 3};
 } // namespace
 
+// cell_submerged's shortcut for a wholly submerged cell must give
+// submerged_part's values exactly (bit for bit: the shortcut must not change
+// any run), and both paths the same for cells cut by the water line.
+TEST(LoadsBuoyancy, CellShortcutMatchesTheGeneralCut) {
+  std::uint64_t state = 12345;
+  auto uniform = [&] { // a fixed LCG: the same cells on every machine
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  };
+  const std::vector<std::int32_t> cell = {0, 1, 2};
+  int submerged = 0, cut = 0;
+  for (int k = 0; k < 2000; ++k) {
+    std::vector<double> x(6);
+    for (double& v : x) v = 3 * uniform() - 1.5;
+    const double yw = uniform() - 0.5 + (k % 2 ? 2.0 : 0.0); // every other one wholly below
+    Submerged s;
+    const bool wet = cell_submerged(cell, 0, x, yw, s);
+    const Submerged r = submerged_part(x.data(), yw);
+    ASSERT_EQ(wet, r.area > 0 || (x[1] < yw || x[3] < yw || x[5] < yw)) << k;
+    if (!wet) continue;
+    (x[1] < yw && x[3] < yw && x[5] < yw ? submerged : cut)++;
+    EXPECT_EQ(s.area, r.area) << k;
+    EXPECT_EQ(s.depth_moment, r.depth_moment) << k;
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(s.w[i], r.w[i]) << k;
+  }
+  EXPECT_GT(submerged, 900); // both paths were exercised
+  EXPECT_GT(cut, 100);
+}
+
 TEST(LoadsBuoyancy, SubmergedPartOfATriangle) {
   const double x[6] = {0, 0, 2, 0, 0, 2}; // right triangle, area 2
   // Fully submerged: area 2, each shape-function integral A/3.

@@ -81,13 +81,27 @@ namespace detail {
 
 /// The submerged part of cell c (3 node ids at cells[3c]) at positions x
 /// (2 per node); false, cheaply, when the cell is wholly above y_w.
-inline bool cell_submerged(std::span<const std::int32_t> cells, std::size_t c,
-                           std::span<const double> x, double yw, Submerged& s) {
+[[gnu::always_inline]] inline bool cell_submerged(std::span<const std::int32_t> cells,
+                                                  std::size_t c, std::span<const double> x,
+                                                  double yw, Submerged& s) {
   const std::int32_t* cn = &cells[3 * c];
+  const double y0 = x[2 * cn[0] + 1], y1 = x[2 * cn[1] + 1], y2 = x[2 * cn[2] + 1];
   // std::min, not std::fmin (a library call per cell): they differ only for
   // NaN, which the step's blow-up check stops anyway.
-  const double ymin = std::min(x[2 * cn[0] + 1], std::min(x[2 * cn[1] + 1], x[2 * cn[2] + 1]));
+  const double ymin = std::min(y0, std::min(y1, y2));
   if (ymin >= yw) return false;
+  if (y0 < yw && y1 < yw && y2 < yw) {
+    // Wholly submerged (most cells of a keel): submerged_part's result
+    // without its sub-triangle bookkeeping, the same values bit for bit
+    // (w = a (1 + 0 + 0) / 3 = a / 3), written in place: building the struct
+    // and copying it out cost a stalled store-to-load forward per cell.
+    const double x0 = x[2 * cn[0]], x1 = x[2 * cn[1]], x2 = x[2 * cn[2]];
+    const double a = 0.5 * std::abs((x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0));
+    s.area = a;
+    s.w[0] = s.w[1] = s.w[2] = a / 3.0;
+    s.depth_moment = a * (yw - (y0 + y1 + y2) / 3.0);
+    return true;
+  }
   double xe[6];
   for (int i = 0; i < 3; ++i) {
     xe[2 * i] = x[2 * cn[i]];

@@ -844,13 +844,15 @@ double Model2D::buoyancy_pass(double g) {
   return energy;
 }
 
-void Model2D::compute_forces(double dt) {
+void Model2D::compute_forces(double dt, Lap& lap) {
+  PassTimes& pt = _pass_times;
   // Viscous dissipation rate of the cells, from the force pass itself.
   double element_power = 0;
   if (_deformable_cells.empty())
     std::fill(_f.begin(), _f.end(), 0.0);
   else
     element_pass(_has_viscosity ? &element_power : nullptr);
+  lap.to(pt.elements);
   double dissipation = 0;
 
   _contact_energy = 0;
@@ -858,6 +860,7 @@ void Model2D::compute_forces(double dt) {
   _active_pairs = 0;
   if (_contact_pass) {
     if (_broad.needs_rebuild(_x)) rebuild_contacts();
+    lap.to(pt.broad_phase);
     std::fill(_points_next.begin(), _points_next.end(), 0.0);
     const ContactSums c = contact_pass(dt, _f, _sticky ? _fric_ft.data() : nullptr);
     // Rigid blocks: the points on the block share its mass; a deformable
@@ -869,10 +872,13 @@ void Model2D::compute_forces(double dt) {
     _slip_work = c.slip;
     dissipation += c.dissipation;
     _active_pairs = c.pairs;
+    lap.to(pt.contact);
   }
-  if (_bond_pass)
+  if (_bond_pass) {
     bonds::cohesive_pass(_points, _strengths, _setup.bond_law, _x, _bond_history, _f, _coh_ws,
                          _bond_threads);
+    lap.to(pt.bonds);
+  }
   // Forces on prescribed bodies: what the others do to them.
   for (auto& mf : _material_force) mf = {0.0, 0.0};
   double power_in = 0;
@@ -959,10 +965,13 @@ void Model2D::compute_forces(double dt) {
       for (int d = 0; d < 2; ++d) _material_force[m][d] += _frozen_material_force[m][d];
     for (auto n : _sleep_nodes) _f[2 * n] = _f[2 * n + 1] = 0.0;
   }
+  lap.to(pt.body_loads);
 }
 
 void Model2D::step(double dt) {
-  compute_forces(dt);
+  Lap lap;
+  PassTimes& pt = _pass_times;
+  compute_forces(dt, lap);
   const bool want_energy = _want_energy || !_energy0_set;
   _want_energy = false;
   if (want_energy) {
@@ -981,6 +990,7 @@ void Model2D::step(double dt) {
     const double gm = _setup.gravity * _load_scale / _setup.mass_scale;
     for (auto n : _loaded_nodes) gravity += _m[n] * gm * _x[2 * n + 1];
     _energy.gravity = gravity;
+    lap.to(pt.energies);
   }
 
   // Accelerations of the deformable nodes; tied nodes (intact freeze
@@ -1015,6 +1025,7 @@ void Model2D::step(double dt) {
     else
       for (std::int64_t i = 0; i < nf; ++i) accelerate(i);
   }
+  lap.to(pt.update);
   if (_bond_pass) {
     bonds::tie_pass(_points, _bond_history.state, _m, _f, _a, _hold, _tie_ws, _bond_threads);
     if (_bonds_breakable && dt > 0 &&
@@ -1022,6 +1033,7 @@ void Model2D::step(double dt) {
                               _bond_threads) > 0 &&
         _contact_pass)
       release_contact_exclusions();
+    lap.to(pt.bonds);
   }
 
   // Energies at x(n) with v(n) = v(n-1/2) + dt/2 a(n) (state functions).
@@ -1036,6 +1048,7 @@ void Model2D::step(double dt) {
         const double vn = _v[2 * n + d] + kick * _a[2 * n + d];
         kinetic += 0.5 * _m[n] * vn * vn;
       }
+  lap.to(pt.energies);
 
   // Deformable nodes.
   // vsum: a NaN anywhere in the velocities reaches it (blow-up check below).
@@ -1124,6 +1137,7 @@ void Model2D::step(double dt) {
     _x[2 * n] += dt * ms * vp[0];
     _x[2 * n + 1] += dt * ms * vp[1];
   }
+  lap.to(pt.update);
 
   // Energy balance at time n: the potentials were taken at x(n) in
   // evaluate_potentials(), before the update.
@@ -1165,6 +1179,7 @@ void Model2D::step(double dt) {
     _sleep_stats.cell_steps_skipped += _sleep_stats.cells;
     if (_steps % _setup.sleep.interval == 0) check_sleep();
   }
+  lap.to(pt.other);
 }
 
 Model2D::Penetration Model2D::deepest_penetration() const {

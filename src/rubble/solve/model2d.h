@@ -27,6 +27,7 @@
 #include "rubble/mesh/Mesh.h"
 
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -255,6 +256,24 @@ public:
   std::vector<double> cell_stress() const;
   /// The passes the model runs, for the log.
   std::string describe_passes() const;
+  /// Wall time [s] the steps spent in each pass since the model was built,
+  /// on the calling thread (a threaded pass counts from the start of its
+  /// parallel region to its end, the wait for the slowest thread included).
+  /// Always measured: a clock read costs about 20 ns, a few per step.
+  struct PassTimes {
+    double elements = 0;    ///< internal forces of the deformable cells
+    double broad_phase = 0; ///< rebuild checks and rebuilds of the candidate pairs
+    double contact = 0;     ///< contact forces and friction
+    double bonds = 0;       ///< cohesive forces, ties, failure checks, contact exclusions
+    double body_loads = 0;  ///< gravity, buoyancy, drag, mass damping, forces on prescribed bodies
+    double update = 0;   ///< accelerations, velocities, positions, rigid blocks, prescribed motion
+    double energies = 0; ///< state energies, on the steps that record them
+    double other = 0;    ///< blow-up check, sleeping
+    double total() const {
+      return elements + broad_phase + contact + bonds + body_loads + update + energies + other;
+    }
+  };
+  const PassTimes& pass_times() const { return _pass_times; }
   /// Stick-slip tangential spring stiffness k_t of one contact key [Pa]
   /// (ContactParams::k_t): friction_stiffness_factor x the penalty.
   double friction_stiffness() const { return friction_stiffness_factor * _setup.penalty; }
@@ -319,7 +338,16 @@ public:
   void restore(const Snapshot& s);
 
 private:
-  void compute_forces(double dt);
+  // Lap timer of the passes: adds the time since the last lap to a slot.
+  struct Lap {
+    std::chrono::steady_clock::time_point t = std::chrono::steady_clock::now();
+    void to(double& slot) {
+      const auto now = std::chrono::steady_clock::now();
+      slot += std::chrono::duration<double>(now - t).count();
+      t = now;
+    }
+  };
+  void compute_forces(double dt, Lap& lap);
   struct ContactSums {
     double energy = 0, dissipation = 0, spring = 0, slip = 0;
     std::int64_t pairs = 0;
@@ -457,8 +485,9 @@ private:
   // start of a parallel region costs about as much as a few thousand cells'
   // element work, or some ten thousand nodes' update.
   std::size_t _min_par_cells = 4096, _min_par_nodes = 16384, _min_par_pairs = 1024;
-  bool _thresholds_set = false;     // set_parallel_thresholds() called
-  int _bond_threads = 1;            // threads of the bond passes (bond points >= _min_par_cells)
+  bool _thresholds_set = false; // set_parallel_thresholds() called
+  int _bond_threads = 1;        // threads of the bond passes (bond points >= _min_par_cells)
+  PassTimes _pass_times;
   bonds::CohesiveWorkspace _coh_ws; // threaded cohesive pass
   std::vector<double> _block_sum;
   std::vector<double> _damp_sum; // mass-damping dissipation per block of free nodes

@@ -903,6 +903,29 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       {"overlap_max [-]", max_overlap},
       {"passes", model.describe_passes()},
   });
+  // Where the wall time went (Model2D::PassTimes); "outside the steps":
+  // records, frames, checkpoints, domain checks, setup after the timer.
+  const Model2D::PassTimes& pt = model.pass_times();
+  const std::pair<const char*, double> passes[] = {
+      {"elements", pt.elements},
+      {"broad_phase", pt.broad_phase},
+      {"contact", pt.contact},
+      {"bonds", pt.bonds},
+      {"body_loads", pt.body_loads},
+      {"update", pt.update},
+      {"energies", pt.energies},
+      {"other", pt.other},
+      {"outside_steps", std::max(0.0, wall - pt.total())}};
+  io::Json pass_time = io::Json::object();
+  for (const auto& [name, t] : passes) pass_time[name] = t;
+  summary["pass_time [s]"] = pass_time;
+  if (!options.quiet) {
+    log << "wall time " << fmt_g(wall, 3) << " s:";
+    for (const auto& [name, t] : passes)
+      if (t >= 0.0005 * wall)
+        log << "  " << name << " " << fmt_g(100 * t / std::max(wall, 1e-300), 2) << "%";
+    log << "\n";
+  }
   if (model.sleeping_enabled()) {
     const auto& st = model.sleep_stats();
     const double all = static_cast<double>(model.steps()) * mesh.num_cells();
