@@ -903,9 +903,11 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       {"overlap_max [-]", max_overlap},
       {"passes", model.describe_passes()},
   });
-  // Where the wall time went (Model2D::PassTimes); "outside the steps":
-  // records, frames, checkpoints, domain checks, setup after the timer.
+  // Where the wall time went: setup (mesh, model, initial checks), the
+  // steps' passes (Model2D::PassTimes), and the rest of the run loop
+  // (records, frames, checkpoints, domain checks, progress).
   const Model2D::PassTimes& pt = model.pass_times();
+  const double setup = std::chrono::duration<double>(step_wall0 - wall0).count();
   const std::pair<const char*, double> passes[] = {
       {"elements", pt.elements},
       {"broad_phase", pt.broad_phase},
@@ -915,10 +917,14 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       {"update", pt.update},
       {"energies", pt.energies},
       {"other", pt.other},
-      {"outside_steps", std::max(0.0, wall - pt.total())}};
+      {"setup", setup},
+      {"output", std::max(0.0, wall - setup - pt.total())}};
   io::Json pass_time = io::Json::object();
   for (const auto& [name, t] : passes) pass_time[name] = t;
   summary["pass_time [s]"] = pass_time;
+  // The steps alone (the threaded part of a run): the figure to compare
+  // thread counts on.
+  summary["step_time [s]"] = pt.total();
   if (!options.quiet) {
     log << "wall time " << fmt_g(wall, 3) << " s:";
     for (const auto& [name, t] : passes)
