@@ -733,6 +733,27 @@ void tie_pass(const BondPoints& points, std::span<const BondState> state, std::s
     tie_pass_impl<3>(points, state, m, f, a, hold, ws, threads);
 }
 
+std::int32_t tie_and_release(const BondPoints& points, const PointStrengths& strengths,
+                             const LawParameters& law, std::span<const double> m,
+                             std::span<const double> f, std::span<double> a,
+                             std::span<double> hold, double dt, bool release, BondHistory& h,
+                             TieWorkspace& ws, std::span<const std::int32_t> groups) {
+  std::int32_t released = 0;
+  auto run = [&]<int D>() {
+    for (const std::int32_t g : groups) {
+      tie_group<D>(points, h.state, m, f, a, hold, ws, g);
+      if (release)
+        for (const std::int32_t p : points.group_points.links(g))
+          released += release_point<D>(points, strengths, law, hold, m, dt, h, p);
+    }
+  };
+  if (points.gdim == 2)
+    run.template operator()<2>();
+  else
+    run.template operator()<3>();
+  return released;
+}
+
 void validate(const LawParameters& law) {
   if (!(law.friction >= 0.0) || !std::isfinite(law.friction))
     throw InputError(cat("bond law: friction ", law.friction, " must be >= 0"));

@@ -209,6 +209,20 @@ void tie_pass(const BondPoints& points, std::span<const BondState> state, std::s
               std::span<const double> f, std::span<double> a, std::span<double> hold,
               TieWorkspace& ws, int threads = 1);
 
+/// The tie pass and then the failure check and release (release_failed) of
+/// the listed tie groups only, group by group, on the calling thread (no
+/// OpenMP call): for a caller's own threads, each with its part of the
+/// groups (every group in exactly one part) and its own ws. Over all parts
+/// the same results as tie_pass then release_failed, bit for bit: a group
+/// reads and writes only its own nodes and points. release: false = no
+/// failure check (bonds held). Returns the number of points released. The
+/// sizes are not checked here (tie_pass and release_failed check them).
+std::int32_t tie_and_release(const BondPoints& points, const PointStrengths& strengths,
+                             const LawParameters& law, std::span<const double> m,
+                             std::span<const double> f, std::span<double> a,
+                             std::span<double> hold, double dt, bool release, BondHistory& h,
+                             TieWorkspace& ws, std::span<const std::int32_t> groups);
+
 /// Throws rubble::InputError when the law's parameters are out of range
 /// (friction >= 0, 0 < shift_fraction <= 0.5).
 void validate(const LawParameters& law);

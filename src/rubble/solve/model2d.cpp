@@ -372,6 +372,27 @@ void Model2D::set_threads(int n) {
                          : _free_nodes[_free_nodes.size() * static_cast<std::size_t>(t) /
                                        static_cast<std::size_t>(n)];
   _thread_sum.assign(static_cast<std::size_t>(n), 0.0);
+  _thread_released.assign(static_cast<std::size_t>(n), 0);
+  // The tie groups in parts by the owner of their first node (the threaded
+  // step's ties), each part's groups in group order, and a scratch per part.
+  _thread_groups.clear();
+  _thread_groups_off.assign(static_cast<std::size_t>(n) + 1, 0);
+  if (_bond_pass) {
+    const std::int32_t ng = _points.num_groups();
+    auto owner = [&](std::int32_t g) {
+      const std::int32_t first = _points.group_nodes.links(g)[0];
+      return static_cast<int>(std::upper_bound(_node_split.begin() + 1, _node_split.end() - 1,
+                                               first) -
+                              (_node_split.begin() + 1));
+    };
+    for (int t = 0; t < n; ++t) {
+      for (std::int32_t g = 0; g < ng; ++g)
+        if (owner(g) == t) _thread_groups.push_back(g);
+      _thread_groups_off[t + 1] = static_cast<std::int32_t>(_thread_groups.size());
+    }
+    if (_tie_ws.extra.size() < static_cast<std::size_t>(n - 1))
+      _tie_ws.extra.resize(static_cast<std::size_t>(n - 1), bonds::TieWorkspace(_points));
+  }
   _broad.set_threads(n, _min_par_cells, _min_par_nodes);
   if (n > 1 && _elem_slots.num_nodes() == 0) build_thread_slots();
 }
@@ -631,6 +652,32 @@ bool Model2D::eval_pair(std::size_t k, double dt, contact::ContactParams& p, dou
   return contact::contact_tri_tri(xa, va, xb, vb, p, r, hp);
 }
 
+void Model2D::add_pair_sums(std::size_t k, bool touching, const contact::PairResult& r,
+                            ContactSums& sums) const {
+  sums.slip += r.slip_work;
+  if (!touching) return;
+  const auto [i, j] = _broad.pairs()[k];
+  ++sums.pairs;
+  _points_next[_surface_body[i]] += r.npoints;
+  _points_next[_surface_body[j]] += r.npoints;
+  sums.energy += r.energy;
+  sums.dissipation += r.dissipation;
+  sums.spring += r.spring_energy;
+}
+
+void Model2D::add_pair_forces(std::size_t k, const contact::PairResult& r, std::span<double> f,
+                              std::int32_t lo, std::int32_t hi) const {
+  const auto [i, j] = _broad.pairs()[k];
+  const std::int32_t* na = &_surface_nodes[3 * i];
+  const std::int32_t* nb = &_surface_nodes[3 * j];
+  for (int c = 0; c < 3; ++c) {
+    if (na[c] >= lo && na[c] < hi)
+      for (int d = 0; d < 2; ++d) f[2 * na[c] + d] += r.f[2 * c + d];
+    if (nb[c] >= lo && nb[c] < hi)
+      for (int d = 0; d < 2; ++d) f[2 * nb[c] + d] += r.f[6 + 2 * c + d];
+  }
+}
+
 void Model2D::add_pair(std::size_t k, bool touching, const contact::PairResult& r,
                        std::span<double> f, ContactSums& sums) const {
   sums.slip += r.slip_work;
@@ -705,6 +752,7 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
         _chunk_split[t++] = c + 1;
     }
   }
+  bool joined = false;
 #pragma omp parallel num_threads(_threads)
   {
     contact::ContactParams q = p;
@@ -730,10 +778,25 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
             static_cast<double>(k1 - k0) + 10.0 * static_cast<double>(out.size() - begin);
       }
     }
+    // The results joined in pair order, as the serial loop adds them: each
+    // thread adds the forces on the nodes it owns (the node loops'
+    // ownership, so the force lines stay in its cache), one thread the sums.
+    if (team == nt) {
+#pragma omp barrier
+      const auto t = static_cast<std::size_t>(thread_id());
+      const std::int32_t lo = _node_split[t], hi = _node_split[t + 1];
+      for (std::size_t r = 0; r < nt; ++r)
+        for (const auto& o : _pair_out[r]) {
+          if (t == 0) add_pair_sums(static_cast<std::size_t>(o.k), o.touching, o.r, sums);
+          if (o.touching) add_pair_forces(static_cast<std::size_t>(o.k), o.r, f, lo, hi);
+        }
+      if (t == 0) joined = true;
+    }
   }
-  for (std::size_t r = 0; r < nt; ++r)
-    for (const auto& o : _pair_out[r])
-      add_pair(static_cast<std::size_t>(o.k), o.touching, o.r, f, sums);
+  if (!joined) // a smaller team than asked for
+    for (std::size_t r = 0; r < nt; ++r)
+      for (const auto& o : _pair_out[r])
+        add_pair(static_cast<std::size_t>(o.k), o.touching, o.r, f, sums);
   return sums;
 }
 
@@ -1005,6 +1068,14 @@ void Model2D::step(double dt) {
   // Without ties and energies nothing stands between the accelerations and
   // the update: one loop (one parallel region) does both, node by node.
   const bool fused = !_bond_pass && !want_energy;
+  // With ties (threaded node loops, no energies): one parallel region for
+  // the accelerations, the ties and failure checks and the update. The
+  // tie groups' nodes take their accelerations from the tie pass only
+  // (which writes every node of a group, as it overwrites them in the
+  // serial order), so the threads' accelerations and their parts of the
+  // groups touch different nodes; one barrier before the update.
+  const bool tie_fused = _bond_pass && !want_energy && _parallel_nodes;
+  const bool release_now = _bonds_breakable && dt > 0;
   // Each thread its own nodes (owned_entries), as in the other node loops.
   auto owned_loop = [&](const auto& f) {
 #pragma omp parallel num_threads(_threads)
@@ -1017,7 +1088,7 @@ void Model2D::step(double dt) {
       f(t, lo, hi);
     }
   };
-  if (!fused) {
+  if (!fused && !tie_fused) {
     if (_parallel_nodes)
       owned_loop([&](int, std::int64_t lo, std::int64_t hi) {
         for (std::int64_t i = lo; i < hi; ++i) accelerate(i);
@@ -1026,7 +1097,7 @@ void Model2D::step(double dt) {
       for (std::int64_t i = 0; i < nf; ++i) accelerate(i);
   }
   lap.to(pt.update);
-  if (_bond_pass) {
+  if (_bond_pass && !tie_fused) {
     bonds::tie_pass(_points, _bond_history.state, _m, _f, _a, _hold, _tie_ws, _bond_threads);
     if (_bonds_breakable && dt > 0 &&
         bonds::release_failed(_points, _strengths, _setup.bond_law, _hold, _m, dt, _bond_history,
@@ -1064,7 +1135,34 @@ void Model2D::step(double dt) {
     _x[2 * n + 1] += dt * _v[2 * n + 1];
     return _v[2 * n] + _v[2 * n + 1];
   };
-  if (_parallel_nodes) {
+  if (tie_fused) {
+    std::fill(_thread_sum.begin(), _thread_sum.end(), 0.0);
+    std::fill(_thread_released.begin(), _thread_released.end(), 0);
+    const std::int32_t* group = _points.node_group.data();
+    owned_loop([&](int t, std::int64_t lo, std::int64_t hi) {
+      for (std::int64_t i = lo; i < hi; ++i)
+        if (group[fn[i]] < 0) accelerate(i);
+      // The tie groups in parts, part q for thread q of a full team.
+      const int team = omp_get_num_threads();
+      std::int32_t released = 0;
+      for (int q = t; q < _threads; q += team)
+        released += bonds::tie_and_release(
+            _points, _strengths, _setup.bond_law, _m, _f, _a, _hold, dt, release_now,
+            _bond_history, q == 0 ? _tie_ws : _tie_ws.extra[static_cast<std::size_t>(q - 1)],
+            std::span<const std::int32_t>(_thread_groups).subspan(
+                static_cast<std::size_t>(_thread_groups_off[q]),
+                static_cast<std::size_t>(_thread_groups_off[q + 1] - _thread_groups_off[q])));
+      _thread_released[static_cast<std::size_t>(t)] = released;
+#pragma omp barrier
+      double sum = 0;
+      for (std::int64_t i = lo; i < hi; ++i) sum += update(i);
+      _thread_sum[static_cast<std::size_t>(t)] = sum;
+    });
+    for (double v : _thread_sum) vsum += v;
+    std::int32_t released = 0;
+    for (auto r : _thread_released) released += r;
+    if (released > 0 && _contact_pass) release_contact_exclusions();
+  } else if (_parallel_nodes) {
     std::fill(_thread_sum.begin(), _thread_sum.end(), 0.0);
     owned_loop([&](int t, std::int64_t lo, std::int64_t hi) {
       double sum = 0;

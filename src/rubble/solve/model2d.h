@@ -367,6 +367,12 @@ private:
   /// Adds a pair's result to f and the sums, in the serial pass's order.
   void add_pair(std::size_t k, bool touching, const contact::PairResult& r, std::span<double> f,
                 ContactSums& sums) const;
+  /// add_pair's two halves: the sums (energies, counts), and the forces on
+  /// the nodes with ids in [lo, hi) only.
+  void add_pair_sums(std::size_t k, bool touching, const contact::PairResult& r,
+                     ContactSums& sums) const;
+  void add_pair_forces(std::size_t k, const contact::PairResult& r, std::span<double> f,
+                       std::int32_t lo, std::int32_t hi) const;
   void element_pass(double* power);
   double buoyancy_pass(double g);
   /// Carries the stick-slip history over to the broad phase's new pair list.
@@ -508,6 +514,9 @@ private:
   mutable std::vector<double> _chunk_cost;               // per chunk, at the last step
   std::vector<std::int32_t> _node_split;         // thread t owns node ids [split[t], split[t + 1])
   std::vector<double> _thread_sum;               // per thread: the update's velocity sum
+  std::vector<std::int32_t> _thread_released;    // per thread: bond points it released
+  std::vector<std::int32_t> _thread_groups;      // tie groups, thread 0's part first, ...
+  std::vector<std::int32_t> _thread_groups_off;  // part q: [off[q], off[q + 1]) of them
   mutable std::size_t _chunk_size = 0;           // pairs per chunk at the last step
   mutable std::vector<std::size_t> _chunk_split; // ranges: chunks [split[r], split[r + 1])
 
