@@ -220,8 +220,17 @@ void BM_ThreadsBondedPile(benchmark::State& state) {
   const double dt = 0.2 * model.step_limits().limit();
   for (int k = 0; k < (weak ? 200 : 20); ++k) model.step(dt);
   const auto c0 = model.bond_counts();
+  const solve::Model2D::PassTimes p0 = model.pass_times();
   for (auto _ : state) model.step(dt);
   const auto c1 = model.bond_counts();
+  // Where a step's time went [us per step] (Model2D::PassTimes).
+  const solve::Model2D::PassTimes& p1 = model.pass_times();
+  const double us = 1e6 / static_cast<double>(state.iterations());
+  state.counters["elem_us"] = us * (p1.elements - p0.elements);
+  state.counters["contact_us"] = us * (p1.contact + p1.broad_phase - p0.contact - p0.broad_phase);
+  state.counters["bonds_us"] = us * (p1.bonds - p0.bonds);
+  state.counters["loads_us"] = us * (p1.body_loads - p0.body_loads);
+  state.counters["update_us"] = us * (p1.update - p0.update);
   std::int64_t cells = 0;
   for (std::int32_t c = 0; c < mesh.num_cells(); ++c)
     cells += mesh.material_names()[mesh.body_material()[mesh.cell_body()[c]]] != "floor";
