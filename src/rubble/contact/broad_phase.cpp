@@ -180,12 +180,7 @@ void BroadPhase2D::compute_boxes(std::span<const std::int32_t> tri_nodes,
       b.hi_x = std::max(b.hi_x, px);
       b.lo_y = std::min(b.lo_y, py);
       b.hi_y = std::max(b.hi_y, py);
-      if (!_node_mark[vi]) {
-        _node_mark[vi] = 1;
-        _ref_nodes.push_back(v);
-        _ref_x.push_back(px);
-        _ref_x.push_back(py);
-      }
+      _node_mark[vi] = 1;
     }
     _box[t] = b;
     e_max = std::max({e_max, b.hi_x - b.lo_x, b.hi_y - b.lo_y});
@@ -197,6 +192,14 @@ void BroadPhase2D::compute_boxes(std::span<const std::int32_t> tri_nodes,
     cy_lo = std::min(cy_lo, cy);
     cy_hi = std::max(cy_hi, cy);
   }
+  // The reference positions of the triangles' nodes, in node order (a
+  // thread of the rebuild check takes the nodes of its id range).
+  for (std::int64_t v = 0; v < num_nodes; ++v)
+    if (_node_mark[static_cast<std::size_t>(v)]) {
+      _ref_nodes.push_back(static_cast<std::int32_t>(v));
+      _ref_x.push_back(x[2 * static_cast<std::size_t>(v)]);
+      _ref_x.push_back(x[2 * static_cast<std::size_t>(v) + 1]);
+    }
   if (!finite) { // rare: find the culprit for the message (std::min/max skip NaNs)
     for (std::size_t t = 0; t < n; ++t)
       for (std::size_t k = 0; k < 3; ++k) {
@@ -519,11 +522,23 @@ bool BroadPhase2D::needs_rebuild(std::span<const double> x) const {
     // Every node looked at (no early exit): the answer is an "or", the same in any order.
     const auto nr = static_cast<std::int64_t>(_ref_nodes.size());
     int far = 0;
-#pragma omp parallel for schedule(static) num_threads(_threads) reduction(| : far)
-    for (std::int64_t k = 0; k < nr; ++k) {
-      const auto v = static_cast<std::size_t>(_ref_nodes[static_cast<std::size_t>(k)]);
-      const double dx = x[2 * v] - _ref_x[2 * k], dy = x[2 * v + 1] - _ref_x[2 * k + 1];
-      far |= !(dx * dx + dy * dy <= limit2);
+#pragma omp parallel num_threads(_threads) reduction(| : far)
+    {
+      // Thread t the nodes of its id range when a split is set (the nodes
+      // its step's node loops own: their positions are in its cache), else
+      // equal parts.
+      const int t = omp_get_thread_num(), team = omp_get_num_threads();
+      std::int64_t k0 = nr * t / team, k1 = nr * (t + 1) / team;
+      if (_node_split.size() == static_cast<std::size_t>(team) + 1) {
+        const std::int32_t* r = _ref_nodes.data();
+        k0 = std::lower_bound(r, r + nr, _node_split[static_cast<std::size_t>(t)]) - r;
+        k1 = std::lower_bound(r, r + nr, _node_split[static_cast<std::size_t>(t) + 1]) - r;
+      }
+      for (std::int64_t k = k0; k < k1; ++k) {
+        const auto v = static_cast<std::size_t>(_ref_nodes[static_cast<std::size_t>(k)]);
+        const double dx = x[2 * v] - _ref_x[2 * k], dy = x[2 * v + 1] - _ref_x[2 * k + 1];
+        far |= !(dx * dx + dy * dy <= limit2);
+      }
     }
     return far != 0;
   }

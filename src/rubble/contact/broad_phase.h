@@ -113,6 +113,12 @@ public:
   /// (the serial loop's order) and then sorted as before.
   void set_threads(int n, std::size_t min_triangles = 4096, std::size_t min_nodes = 16384);
   int threads() const { return _threads; }
+  /// Optional: needs_rebuild()'s thread t checks the nodes with ids in
+  /// [split[t], split[t + 1]) (n + 1 entries, from 0 to the number of
+  /// nodes), as the caller's node loops own them; empty: equal parts.
+  void set_node_split(std::span<const std::int32_t> split) {
+    _node_split.assign(split.begin(), split.end());
+  }
 
   const BroadPhaseStats& stats() const { return _stats; }
   /// Bytes held (vector capacities): arrays per triangle and bin, and
@@ -177,7 +183,8 @@ private:
   std::vector<IndexPair> _seg_raw, _seg_pairs;
 
   // Reference positions of the triangles' nodes at the last build (for needs_rebuild).
-  std::vector<std::int32_t> _ref_nodes;
+  std::vector<std::int32_t> _ref_nodes; // in node order
+  std::vector<std::int32_t> _node_split;
   std::vector<double> _ref_x;
   std::vector<std::uint8_t> _node_mark;
   std::size_t _x_size = 0;

@@ -396,6 +396,7 @@ void Model2D::set_threads(int n) {
       _tie_ws.extra.resize(static_cast<std::size_t>(n - 1), bonds::TieWorkspace(_points));
   }
   _broad.set_threads(n, _min_par_cells, _min_par_nodes);
+  _broad.set_node_split(_node_split);
   if (n > 1) build_thread_slots();
 }
 
