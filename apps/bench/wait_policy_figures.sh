@@ -2,7 +2,8 @@
 # Two threads against one under each OpenMP waiting policy (apps/threads_env.h), with the
 # second core free and with it busy (a shell loop on it): docs/performance.md, "The waiting
 # policy". Each case is run ROUNDS times (default 3), all cases interleaved within a round;
-# printed: median and fastest wall time per step (reference problems) or per run (scenes), and
+# printed: median and fastest wall time per step (reference problems) or of the steps of a run
+# (scenes: summary.json step_time, setup and output excluded), and
 # the machine's ceiling (BM_ThreadsCeiling, 1 over 2 threads) before each part.
 #   sh apps/bench/wait_policy_figures.sh [ROUNDS] [build dir] > wait.log   (source directory)
 set -e
@@ -23,7 +24,7 @@ one_case() { # label, then the command; prints "label seconds"
   run)
     d=$(mktemp -d)
     "$B/apps/rubble" "$@" -q --out "$d" >/dev/null
-    /usr/bin/python3 -c "import json,sys; print('$lab', json.load(open('$d/summary.json'))['wall_time [s]'])"
+    /usr/bin/python3 -c "import json,sys; print('$lab', json.load(open('$d/summary.json'))['step_time [s]'])"
     rm -rf "$d"
     ;;
   *)

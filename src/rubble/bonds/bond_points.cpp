@@ -735,9 +735,9 @@ void tie_pass(const BondPoints& points, std::span<const BondState> state, std::s
 
 std::int32_t tie_and_release(const BondPoints& points, const PointStrengths& strengths,
                              const LawParameters& law, std::span<const double> m,
-                             std::span<const double> f, std::span<double> a,
-                             std::span<double> hold, double dt, bool release, BondHistory& h,
-                             TieWorkspace& ws, std::span<const std::int32_t> groups) {
+                             std::span<const double> f, std::span<double> a, std::span<double> hold,
+                             double dt, bool release, BondHistory& h, TieWorkspace& ws,
+                             std::span<const std::int32_t> groups) {
   std::int32_t released = 0;
   auto run = [&]<int D>() {
     for (const std::int32_t g : groups) {

@@ -219,9 +219,9 @@ void tie_pass(const BondPoints& points, std::span<const BondState> state, std::s
 /// sizes are not checked here (tie_pass and release_failed check them).
 std::int32_t tie_and_release(const BondPoints& points, const PointStrengths& strengths,
                              const LawParameters& law, std::span<const double> m,
-                             std::span<const double> f, std::span<double> a,
-                             std::span<double> hold, double dt, bool release, BondHistory& h,
-                             TieWorkspace& ws, std::span<const std::int32_t> groups);
+                             std::span<const double> f, std::span<double> a, std::span<double> hold,
+                             double dt, bool release, BondHistory& h, TieWorkspace& ws,
+                             std::span<const std::int32_t> groups);
 
 /// Throws rubble::InputError when the law's parameters are out of range
 /// (friction >= 0, 0 < shift_fraction <= 0.5).

@@ -383,9 +383,9 @@ void Model2D::set_threads(int n) {
     const std::int32_t ng = _points.num_groups();
     auto owner = [&](std::int32_t g) {
       const std::int32_t first = _points.group_nodes.links(g)[0];
-      return static_cast<int>(std::upper_bound(_node_split.begin() + 1, _node_split.end() - 1,
-                                               first) -
-                              (_node_split.begin() + 1));
+      return static_cast<int>(
+          std::upper_bound(_node_split.begin() + 1, _node_split.end() - 1, first) -
+          (_node_split.begin() + 1));
     };
     for (int t = 0; t < n; ++t) {
       for (std::int32_t g = 0; g < ng; ++g)
@@ -1211,11 +1211,12 @@ void Model2D::step(double dt) {
       std::int32_t released = 0;
       for (int q = t; q < _threads; q += team)
         released += bonds::tie_and_release(
-            _points, _strengths, _setup.bond_law, _m, _f, _a, _hold, dt, release_now,
-            _bond_history, q == 0 ? _tie_ws : _tie_ws.extra[static_cast<std::size_t>(q - 1)],
-            std::span<const std::int32_t>(_thread_groups).subspan(
-                static_cast<std::size_t>(_thread_groups_off[q]),
-                static_cast<std::size_t>(_thread_groups_off[q + 1] - _thread_groups_off[q])));
+            _points, _strengths, _setup.bond_law, _m, _f, _a, _hold, dt, release_now, _bond_history,
+            q == 0 ? _tie_ws : _tie_ws.extra[static_cast<std::size_t>(q - 1)],
+            std::span<const std::int32_t>(_thread_groups)
+                .subspan(
+                    static_cast<std::size_t>(_thread_groups_off[q]),
+                    static_cast<std::size_t>(_thread_groups_off[q + 1] - _thread_groups_off[q])));
       _thread_released[static_cast<std::size_t>(t)] = released;
 #pragma omp barrier
       double sum = 0;

@@ -503,12 +503,12 @@ private:
   // cell order through node -> slot (3 i + corner) lists.
   graph::AdjacencyList<std::int32_t> _elem_slots, _buoy_slots;
   std::vector<double> _fe, _wb;
-  std::vector<std::int32_t> _tcells;     // element pass: the cells, thread 0's part first, ...
-  std::vector<std::int32_t> _tcells_off; // part t: [off[t], off[t + 1]) of them
-  std::vector<std::int32_t> _act_pos;    // per cell: its position in _act_cells (-1: not there)
-  std::vector<std::int32_t> _thread_bad; // per part: its first inverted cell, or -1
-  std::vector<double> _body_power;       // per body: viscous dissipation rate [W/m]
-  std::vector<std::int32_t> _tloaded;    // buoyancy pass: loaded cells, thread 0's part first, ...
+  std::vector<std::int32_t> _tcells;      // element pass: the cells, thread 0's part first, ...
+  std::vector<std::int32_t> _tcells_off;  // part t: [off[t], off[t + 1]) of them
+  std::vector<std::int32_t> _act_pos;     // per cell: its position in _act_cells (-1: not there)
+  std::vector<std::int32_t> _thread_bad;  // per part: its first inverted cell, or -1
+  std::vector<double> _body_power;        // per body: viscous dissipation rate [W/m]
+  std::vector<std::int32_t> _tloaded;     // buoyancy pass: loaded cells, thread 0's part first, ...
   std::vector<std::int32_t> _tloaded_off; // part t: [off[t], off[t + 1]) of them
   std::vector<double> _body_buoy;         // per body: buoyant potential energy [J/m]
   // Threaded contact pass: per chunk of pairs the evaluated pairs' results,
@@ -526,7 +526,7 @@ private:
     std::vector<PairEntry> v;
   };
   mutable std::vector<PairList> _pair_out;
-  mutable std::vector<double> _chunk_cost;               // per chunk, at the last step
+  mutable std::vector<double> _chunk_cost;       // per chunk, at the last step
   std::vector<std::int32_t> _node_split;         // thread t owns node ids [split[t], split[t + 1])
   std::vector<double> _thread_sum;               // per thread: the update's velocity sum
   std::vector<std::int32_t> _thread_released;    // per thread: bond points it released
