@@ -264,8 +264,11 @@ public:
     double elements = 0;    ///< internal forces of the deformable cells
     double broad_phase = 0; ///< rebuild checks and rebuilds of the candidate pairs
     double contact = 0;     ///< contact forces and friction
-    double bonds = 0;       ///< cohesive forces, ties, failure checks, contact exclusions
-    double body_loads = 0;  ///< gravity, buoyancy, drag, mass damping, forces on prescribed bodies
+    /// Cohesive forces, ties, failure checks, contact exclusions (with threaded
+    /// node loops the ties and failure checks run in the update's parallel
+    /// region and count there).
+    double bonds = 0;
+    double body_loads = 0; ///< gravity, buoyancy, drag, mass damping, forces on prescribed bodies
     double update = 0;   ///< accelerations, velocities, positions, rigid blocks, prescribed motion
     double energies = 0; ///< state energies, on the steps that record them
     double other = 0;    ///< blow-up check, sleeping
