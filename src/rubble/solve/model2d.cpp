@@ -1495,8 +1495,8 @@ Model2D::Memory Model2D::memory() const {
             bytes(_geometry.area0) + bytes(_deformable_cells) + bytes(_loaded_cells) +
             bytes(_cell_h) + bytes(_surface) + bytes(_surface_nodes) + bytes(_surface_body) +
             bytes(_surface_kinematic) + bytes(_surface_rigid) + bytes(_surface_mass) +
-            bytes(_elem_slots) + bytes(_buoy_slots) + bytes(_fe) + bytes(_wb) + bytes(_block_sum) +
-            bytes(_damp_sum) + bytes(_block_bad) + bytes(_rigid) + bp.triangles +
+            bytes(_elem_slots) + bytes(_buoy_slots) + bytes(_fe) + bytes(_wb) + bytes(_damp_sum) +
+            bytes(_tcells) + bytes(_act_pos) + bytes(_tloaded) + bytes(_rigid) + bp.triangles +
             bytes(_act_cells) + bytes(_act_loaded_tri) + bytes(_surface_frozen);
   // Bonds: per bond point (counted with the cells they sit on).
   m.cells += bytes(_points.node_a) + bytes(_points.node_b) + bytes(_points.length) +

@@ -485,8 +485,9 @@ private:
   std::int64_t _frozen_pairs = 0;
   std::vector<std::array<double, 2>> _frozen_material_force;
 
-  // Threads. Sums over cells and nodes are taken in blocks of sum_block
-  // entries, then over the blocks in order, whatever the thread count.
+  // Threads. Sums are taken per body (cells) or in blocks of sum_block
+  // entries (nodes), then over the bodies or blocks in order, whatever the
+  // thread count.
   static constexpr std::size_t sum_block = 512;
   int _threads = 1;
   bool _parallel_nodes = false; // node loops threaded (enough nodes)
@@ -498,9 +499,7 @@ private:
   int _bond_threads = 1;        // threads of the bond passes (bond points >= _min_par_cells)
   PassTimes _pass_times;
   bonds::CohesiveWorkspace _coh_ws; // threaded cohesive pass
-  std::vector<double> _block_sum;
-  std::vector<double> _damp_sum; // mass-damping dissipation per block of free nodes
-  std::vector<std::int32_t> _block_bad;
+  std::vector<double> _damp_sum;    // mass-damping dissipation per block of free nodes
   // Threaded element and buoyancy passes: per-cell nodal loads (fe: 6 per
   // deformable cell; wb: 3 per loaded cell, y only), gathered per node in
   // cell order through node -> slot (3 i + corner) lists.
