@@ -19,12 +19,15 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <string>
 #include <vector>
+
+#include <omp.h>
 
 using namespace rubble;
 
@@ -90,6 +93,69 @@ BENCHMARK(BM_ThreadsStreamCeiling)
     ->UseRealTime()
     ->Unit(benchmark::kMicrosecond)
     ->ComputeStatistics("min", minimum);
+
+// What synchronising two threads costs on this machine: an empty parallel
+// region (the fork and join of every threaded pass), a barrier inside one
+// region (the cost of a phase boundary when passes share a region), and
+// one cache line handed to the other core and back (the unit of every
+// value one thread writes and the other reads). Run with the policy in the
+// environment (OMP_WAIT_POLICY=active GOMP_SPINCOUNT=10000: spinning, as
+// `--wait spin`): passive waiting adds a futex wake-up to each region.
+void BM_ThreadsRegionCost(benchmark::State& state) {
+  for (auto _ : state) {
+#pragma omp parallel num_threads(2)
+    { benchmark::ClobberMemory(); }
+  }
+}
+BENCHMARK(BM_ThreadsRegionCost)->UseRealTime()->Unit(benchmark::kMicrosecond);
+
+// Per iteration: one region holding 16 barriers (subtract one region).
+void BM_ThreadsBarrierCost(benchmark::State& state) {
+  for (auto _ : state) {
+#pragma omp parallel num_threads(2)
+    {
+      for (int k = 0; k < 16; ++k) {
+#pragma omp barrier
+      }
+    }
+  }
+  // Seconds per barrier (with the region's share: read it against
+  // BM_ThreadsRegionCost).
+  state.counters["s_per_barrier"] = benchmark::Counter(
+      16, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_ThreadsBarrierCost)->UseRealTime()->Unit(benchmark::kMicrosecond);
+
+// A cache line's round trip: thread 1 waits for a flag, then answers on a
+// second line; per iteration 1,000 round trips (two line transfers each).
+void BM_ThreadsLineRoundTrip(benchmark::State& state) {
+  struct alignas(64) Line {
+    std::atomic<std::int64_t> v{0};
+  };
+  Line go, done;
+  std::int64_t k = 0;
+  for (auto _ : state) {
+#pragma omp parallel num_threads(2)
+    {
+      const bool answer = omp_get_thread_num() == 1;
+      for (int i = 1; i <= 1000; ++i) {
+        const std::int64_t want = k + i;
+        if (answer) {
+          while (go.v.load(std::memory_order_acquire) != want) {
+          }
+          done.v.store(want, std::memory_order_release);
+        } else {
+          go.v.store(want, std::memory_order_release);
+          while (done.v.load(std::memory_order_acquire) != want) {
+          }
+        }
+      }
+    }
+    k += 1000;
+  }
+  state.SetItemsProcessed(state.iterations() * 1000);
+}
+BENCHMARK(BM_ThreadsLineRoundTrip)->UseRealTime()->Unit(benchmark::kMicrosecond);
 
 // Problem (a): the free block of ~N cells, threaded element pass and update.
 void BM_ThreadsBlock(benchmark::State& state) {

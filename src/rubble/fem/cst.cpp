@@ -35,8 +35,7 @@ std::int32_t internal_forces(const CstGeometry& g, std::span<const std::int32_t>
                              std::span<const std::int32_t> cell_material,
                              std::span<const ElasticMaterial> materials, std::size_t count,
                              CellId cell_id, std::span<const double> x, std::span<const double> v,
-                             std::span<double> f, double* power,
-                             const PowerSums* groups = nullptr) {
+                             std::span<double> f, double* power) {
   check_sizes(g, cells, cell_material);
   assert(x.size() == v.size() && x.size() == f.size());
   const double* dm_inv = g.dm_inv.data();
@@ -50,9 +49,8 @@ std::int32_t internal_forces(const CstGeometry& g, std::span<const std::int32_t>
     double xe[6], ve[6], fe[6];
     gather(x, n, xe);
     gather(v, n, ve);
-    double* pw = groups && groups->sums ? groups->sums + groups->group[c] : power;
     const bool ok =
-        cst_kernel(xe, ve, dm_inv + 4 * c, area0[c], materials[cell_material[c]], fe, pw);
+        cst_kernel(xe, ve, dm_inv + 4 * c, area0[c], materials[cell_material[c]], fe, power);
     if (!ok && inverted < 0) [[unlikely]]
       inverted = c;
     for (int a = 0; a < 3; ++a) {
@@ -140,41 +138,6 @@ std::int32_t cst_internal_forces(const CstGeometry& geometry, std::span<const st
       [subset](std::size_t i) { return subset[i]; }, x, v, f, damping_power ? &p : nullptr);
   if (damping_power) *damping_power = p;
   return bad;
-}
-
-std::int32_t cst_internal_forces(const CstGeometry& geometry, std::span<const std::int32_t> cells,
-                                 std::span<const std::int32_t> cell_material,
-                                 std::span<const ElasticMaterial> materials,
-                                 std::span<const std::int32_t> subset, std::span<const double> x,
-                                 std::span<const double> v, std::span<double> f,
-                                 const PowerSums& power) {
-  return internal_forces(
-      geometry, cells, cell_material, materials, subset.size(),
-      [subset](std::size_t i) { return subset[i]; }, x, v, f, nullptr, &power);
-}
-
-std::int32_t cst_element_forces(const CstGeometry& g, std::span<const std::int32_t> cells,
-                                std::span<const std::int32_t> cell_material,
-                                std::span<const ElasticMaterial> materials,
-                                std::span<const std::int32_t> subset, std::size_t begin,
-                                std::size_t end, std::span<const double> x,
-                                std::span<const double> v, double* fe, const PowerSums& power) {
-  check_sizes(g, cells, cell_material);
-  const double* dm_inv = g.dm_inv.data();
-  const double* area0 = g.area0.data();
-  const std::int32_t* cn = cells.data();
-  std::int32_t inverted = -1;
-  for (std::size_t i = begin; i < end; ++i) {
-    const std::int32_t c = subset[i];
-    double xe[6], ve[6];
-    gather(x, cn + 3 * c, xe);
-    gather(v, cn + 3 * c, ve);
-    const bool ok = cst_kernel(xe, ve, dm_inv + 4 * c, area0[c], materials[cell_material[c]],
-                               fe + 6 * i, power.sums ? power.sums + power.group[c] : nullptr);
-    if (!ok && inverted < 0) [[unlikely]]
-      inverted = c;
-  }
-  return inverted;
 }
 
 std::int32_t cst_element_forces(const CstGeometry& g, std::span<const std::int32_t> cells,

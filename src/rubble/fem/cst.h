@@ -305,23 +305,6 @@ std::int32_t cst_internal_forces(const CstGeometry& geometry, std::span<const st
                                  std::span<const double> v, std::span<double> f,
                                  double* damping_power);
 
-/// Where a pass adds the cells' viscous dissipation rates [W/m]: cell c to
-/// sums[group[c]] (so each group's sum runs in the pass's cell order,
-/// whichever thread runs the pass over the group's cells).
-struct PowerSums {
-  double* sums = nullptr;
-  const std::int32_t* group = nullptr;
-};
-
-/// The subset pass adding every cell's viscous dissipation rate to its
-/// group's sum (sums not zeroed here).
-std::int32_t cst_internal_forces(const CstGeometry& geometry, std::span<const std::int32_t> cells,
-                                 std::span<const std::int32_t> cell_material,
-                                 std::span<const ElasticMaterial> materials,
-                                 std::span<const std::int32_t> subset, std::span<const double> x,
-                                 std::span<const double> v, std::span<double> f,
-                                 const PowerSums& power);
-
 /// Element forces without the scatter, for threaded passes: cells subset[i]
 /// for i in [begin, end); writes the 6 nodal forces of subset[i] to
 /// fe[6 i .. 6 i + 5] (fe indexed like subset) and adds the viscous
@@ -333,14 +316,6 @@ std::int32_t cst_element_forces(const CstGeometry& geometry, std::span<const std
                                 std::span<const std::int32_t> subset, std::size_t begin,
                                 std::size_t end, std::span<const double> x,
                                 std::span<const double> v, double* fe, double* damping_power);
-/// The same, adding every cell's viscous dissipation rate to its group's
-/// sum.
-std::int32_t cst_element_forces(const CstGeometry& geometry, std::span<const std::int32_t> cells,
-                                std::span<const std::int32_t> cell_material,
-                                std::span<const ElasticMaterial> materials,
-                                std::span<const std::int32_t> subset, std::size_t begin,
-                                std::size_t end, std::span<const double> x,
-                                std::span<const double> v, double* fe, const PowerSums& power);
 
 /// Elastic strain energy, sum of A0 W(U) [J/m].
 double cst_strain_energy(const CstGeometry& geometry, std::span<const std::int32_t> cells,

@@ -262,8 +262,6 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
   _margin = _setup.margin > 0 ? _setup.margin : (edge_n ? 0.25 * edge_sum / edge_n : 0.0);
   _contact_pass = mesh.num_bodies() > 1 && _setup.penalty > 0 && !_surface.empty();
   _body_points.assign(mesh.num_bodies(), 8.0);
-  _body_power.assign(static_cast<std::size_t>(mesh.num_bodies()), 0.0);
-  _body_buoy.assign(static_cast<std::size_t>(mesh.num_bodies()), 0.0);
   _sticky = _setup.friction > 0 && _setup.friction_model == contact::FrictionModel::stick_slip;
 
   // Freeze bonds: only when an interface with bond facets is bonded.
@@ -397,7 +395,7 @@ void Model2D::set_threads(int n) {
   }
   _broad.set_threads(n, _min_par_cells, _min_par_nodes);
   _broad.set_node_split(_node_split);
-  if (n > 1) build_thread_slots();
+  if (n > 1 && _elem_slots.num_nodes() == 0) build_thread_slots();
 }
 
 Model2D::ParallelThresholds Model2D::default_thresholds() {
@@ -414,51 +412,12 @@ Model2D::ParallelThresholds Model2D::default_thresholds() {
 }
 
 void Model2D::build_thread_slots() {
-  // Bodies to threads: the owner of a body's first node (a cell's nodes are
-  // all of one body, so a node's cells all go to one thread, in the cell
-  // list's order). The element pass's cells in parts per thread.
-  const auto nt = static_cast<std::size_t>(_threads);
-  const std::int32_t nbodies = _mesh.num_bodies();
-  std::vector<std::int32_t> first(static_cast<std::size_t>(nbodies),
-                                  std::numeric_limits<std::int32_t>::max());
-  for (std::int32_t n = num_nodes() - 1; n >= 0; --n) first[_node_body[n]] = n;
-  std::vector<std::int32_t> owner(static_cast<std::size_t>(nbodies), 0);
-  for (std::int32_t b = 0; b < nbodies; ++b)
-    owner[b] = static_cast<std::int32_t>(
-        std::upper_bound(_node_split.begin() + 1, _node_split.end() - 1, first[b]) -
-        (_node_split.begin() + 1));
-  _tcells.clear();
-  _tcells_off.assign(nt + 1, 0);
-  for (std::size_t t = 0; t < nt; ++t) {
-    for (auto c : _act_cells)
-      if (owner[_mesh.cell_body()[c]] == static_cast<std::int32_t>(t)) _tcells.push_back(c);
-    _tcells_off[t + 1] = static_cast<std::int32_t>(_tcells.size());
-  }
-  _act_pos.assign(_cells.size() / 3, -1);
-  for (std::size_t i = 0; i < _act_cells.size(); ++i)
-    _act_pos[_act_cells[i]] = static_cast<std::int32_t>(i);
-  _thread_bad.assign(nt, -1);
   std::vector<std::int32_t> tri;
-  tri.reserve(3 * _tcells.size());
-  for (auto c : _tcells) tri.insert(tri.end(), &_cells[3 * c], &_cells[3 * c] + 3);
+  tri.reserve(3 * _act_cells.size());
+  for (auto c : _act_cells) tri.insert(tri.end(), &_cells[3 * c], &_cells[3 * c] + 3);
   _elem_slots = node_slots(tri, num_nodes());
   _fe.assign(2 * tri.size(), 0.0);
-  // The buoyancy pass's cells in parts per thread, likewise.
-  _tloaded.clear();
-  _tloaded_off.assign(nt + 1, 0);
-  const std::size_t nl = _act_loaded_tri.size() / 3;
-  for (std::size_t t = 0; t < nt; ++t) {
-    for (std::size_t c = 0; c < nl; ++c)
-      if (owner[_node_body[_act_loaded_tri[3 * c]]] == static_cast<std::int32_t>(t))
-        _tloaded.push_back(static_cast<std::int32_t>(c));
-    _tloaded_off[t + 1] = static_cast<std::int32_t>(_tloaded.size());
-  }
-  std::vector<std::int32_t> loaded;
-  loaded.reserve(_act_loaded_tri.size());
-  for (auto c : _tloaded)
-    loaded.insert(loaded.end(), &_act_loaded_tri[3 * static_cast<std::size_t>(c)],
-                  &_act_loaded_tri[3 * static_cast<std::size_t>(c)] + 3);
-  _buoy_slots = node_slots(loaded, num_nodes());
+  _buoy_slots = node_slots(_act_loaded_tri, num_nodes());
   _wb.assign(_act_loaded_tri.size(), 0.0);
 }
 
@@ -694,32 +653,6 @@ bool Model2D::eval_pair(std::size_t k, double dt, contact::ContactParams& p, dou
   return contact::contact_tri_tri(xa, va, xb, vb, p, r, hp);
 }
 
-void Model2D::add_pair_sums(std::size_t k, bool touching, const contact::PairResult& r,
-                            ContactSums& sums) const {
-  sums.slip += r.slip_work;
-  if (!touching) return;
-  const auto [i, j] = _broad.pairs()[k];
-  ++sums.pairs;
-  _points_next[_surface_body[i]] += r.npoints;
-  _points_next[_surface_body[j]] += r.npoints;
-  sums.energy += r.energy;
-  sums.dissipation += r.dissipation;
-  sums.spring += r.spring_energy;
-}
-
-void Model2D::add_pair_forces(std::size_t k, const contact::PairResult& r, std::span<double> f,
-                              std::int32_t lo, std::int32_t hi) const {
-  const auto [i, j] = _broad.pairs()[k];
-  const std::int32_t* na = &_surface_nodes[3 * i];
-  const std::int32_t* nb = &_surface_nodes[3 * j];
-  for (int c = 0; c < 3; ++c) {
-    if (na[c] >= lo && na[c] < hi)
-      for (int d = 0; d < 2; ++d) f[2 * na[c] + d] += r.f[2 * c + d];
-    if (nb[c] >= lo && nb[c] < hi)
-      for (int d = 0; d < 2; ++d) f[2 * nb[c] + d] += r.f[6 + 2 * c + d];
-  }
-}
-
 void Model2D::add_pair(std::size_t k, bool touching, const contact::PairResult& r,
                        std::span<double> f, ContactSums& sums) const {
   sums.slip += r.slip_work;
@@ -794,15 +727,6 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
         _chunk_split[t++] = c + 1;
     }
   }
-  static const bool exp_owner = std::getenv("RUBBLE_EXP_SPLIT") != nullptr;
-  if (exp_owner) {
-    for (std::size_t t = 1; t < nt; ++t) {
-      std::size_t c = 0;
-      while (c < nch && _surface_nodes[3 * pairs[c * chunk].first] < _node_split[t]) ++c;
-      _chunk_split[t] = c;
-    }
-  }
-  bool joined = false;
 #pragma omp parallel num_threads(_threads)
   {
     contact::ContactParams q = p;
@@ -828,25 +752,10 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
             static_cast<double>(k1 - k0) + 10.0 * static_cast<double>(out.size() - begin);
       }
     }
-    // The results joined in pair order, as the serial loop adds them: each
-    // thread adds the forces on the nodes it owns (the node loops'
-    // ownership, so the force lines stay in its cache), one thread the sums.
-    if (team == nt) {
-#pragma omp barrier
-      const auto t = static_cast<std::size_t>(thread_id());
-      const std::int32_t lo = _node_split[t], hi = _node_split[t + 1];
-      for (std::size_t r = 0; r < nt; ++r)
-        for (const auto& o : _pair_out[r].v) {
-          if (t == 0) add_pair_sums(static_cast<std::size_t>(o.k), o.touching, o.r, sums);
-          if (o.touching) add_pair_forces(static_cast<std::size_t>(o.k), o.r, f, lo, hi);
-        }
-      if (t == 0) joined = true;
-    }
   }
-  if (!joined) // a smaller team than asked for
-    for (std::size_t r = 0; r < nt; ++r)
-      for (const auto& o : _pair_out[r].v)
-        add_pair(static_cast<std::size_t>(o.k), o.touching, o.r, f, sums);
+  for (std::size_t r = 0; r < nt; ++r)
+    for (const auto& o : _pair_out[r].v)
+      add_pair(static_cast<std::size_t>(o.k), o.touching, o.r, f, sums);
   return sums;
 }
 
@@ -858,36 +767,33 @@ std::vector<double> Model2D::contact_force_field() const {
 
 void Model2D::element_pass(double* power) {
   const std::span<const std::int32_t> cells(_act_cells);
-  // The viscous dissipation rate summed per body, each in cell order, then
-  // over the bodies in order: the same sums whichever thread has a body.
-  if (power) std::fill(_body_power.begin(), _body_power.end(), 0.0);
-  const fem::PowerSums sums{power ? _body_power.data() : nullptr, _mesh.cell_body().data()};
-  std::int32_t bad = -1;
+  const std::size_t nb = blocks(cells.size(), sum_block);
+  _block_sum.assign(nb, 0.0);
+  _block_bad.assign(nb, -1);
   if (_threads <= 1 || cells.size() < _min_par_cells) {
     std::fill(_f.begin(), _f.end(), 0.0);
-    bad = fem::cst_internal_forces(_geometry, _cells, _cell_material, _setup.materials, cells, _x,
-                                   _v, _f, sums);
+    for (std::size_t b = 0; b < nb; ++b) {
+      const std::size_t begin = b * sum_block, n = std::min(sum_block, cells.size() - begin);
+      _block_bad[b] = fem::cst_internal_forces(_geometry, _cells, _cell_material, _setup.materials,
+                                               cells.subspan(begin, n), _x, _v, _f,
+                                               power ? &_block_sum[b] : nullptr);
+    }
   } else {
     const auto nn = static_cast<std::int64_t>(num_nodes());
     const std::int32_t* off = _elem_slots.offsets().data();
     const std::int32_t* slot = _elem_slots.array().data();
-    const std::span<const std::int32_t> tcells(_tcells);
-    std::fill(_thread_bad.begin(), _thread_bad.end(), -1);
 #pragma omp parallel num_threads(_threads)
     {
-      // Each thread the cells of the bodies it owns (those of the nodes it
-      // owns, build_thread_slots), so that it reads and writes its own
-      // nodes' cache lines; a smaller team than asked for shares them out.
-      const int t = thread_id(), team = omp_get_num_threads();
-      for (int q = t; q < _threads; q += team)
-        _thread_bad[static_cast<std::size_t>(q)] = fem::cst_element_forces(
-            _geometry, _cells, _cell_material, _setup.materials, tcells,
-            static_cast<std::size_t>(_tcells_off[q]), static_cast<std::size_t>(_tcells_off[q + 1]),
-            _x, _v, _fe.data(), sums);
-#pragma omp barrier
+#pragma omp for schedule(static)
+      for (std::size_t b = 0; b < nb; ++b)
+        _block_bad[b] =
+            fem::cst_element_forces(_geometry, _cells, _cell_material, _setup.materials, cells,
+                                    b * sum_block, std::min(cells.size(), (b + 1) * sum_block), _x,
+                                    _v, _fe.data(), power ? &_block_sum[b] : nullptr);
       // Each node sums its cells' loads in cell order, as the serial scatter;
       // each thread its own nodes (the same ones in every node loop).
-      const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
+      const auto [n0, n1] =
+          owned_nodes(_node_split, _threads, thread_id(), omp_get_num_threads(), nn);
       for (std::int64_t n = n0; n < n1; ++n) {
         double fx = 0, fy = 0;
         for (std::int32_t q = off[n]; q < off[n + 1]; ++q) {
@@ -898,19 +804,14 @@ void Model2D::element_pass(double* power) {
         _f[2 * n + 1] = fy;
       }
     }
-    // The first inverted cell in the cell list's order, as the serial pass.
-    std::int32_t first = std::numeric_limits<std::int32_t>::max();
-    for (const std::int32_t c : _thread_bad)
-      if (c >= 0 && _act_pos[c] < first) {
-        first = _act_pos[c];
-        bad = c;
-      }
   }
   if (power) {
     double sum = 0;
-    for (double p : _body_power) sum += p;
+    for (double p : _block_sum) sum += p;
     *power = sum;
   }
+  std::int32_t bad = -1;
+  for (std::size_t b = 0; b < nb && bad < 0; ++b) bad = _block_bad[b];
   if (bad >= 0) {
     const std::int32_t* cn = &_cells[3 * bad];
     throw RunError(cat("cell ", bad, " (body ", _mesh.cell_body()[bad], ") inverted at t = ", _time,
@@ -925,17 +826,12 @@ void Model2D::element_pass(double* power) {
 double Model2D::buoyancy_pass(double g) {
   const double rho_w = _setup.water_density, yw = _setup.water_level;
   const std::span<const std::int32_t> tri(_act_loaded_tri);
-  const std::size_t nc = tri.size() / 3;
-  // The buoyant energy summed per body, each in cell order, then over the
-  // bodies in order: the same sums whichever thread has a body.
-  std::fill(_body_buoy.begin(), _body_buoy.end(), 0.0);
+  const std::size_t nc = tri.size() / 3, nb = blocks(nc, sum_block);
+  _block_sum.assign(nb, 0.0);
   if (_threads <= 1 || nc < _min_par_cells) {
-    loads::Submerged s;
-    for (std::size_t c = 0; c < nc; ++c) {
-      if (!loads::cell_submerged(tri, c, _x, yw, s)) continue;
-      const std::int32_t* cn = &tri[3 * c];
-      for (int i = 0; i < 3; ++i) _f[2 * cn[i] + 1] += rho_w * g * s.w[i];
-      _body_buoy[_node_body[cn[0]]] += rho_w * g * s.depth_moment;
+    for (std::size_t b = 0; b < nb; ++b) {
+      const std::size_t begin = b * sum_block, n = std::min(sum_block, nc - begin);
+      _block_sum[b] = loads::add_buoyancy(tri.subspan(3 * begin, 3 * n), _x, rho_w, g, yw, _f);
     }
   } else {
     const auto nn = static_cast<std::int64_t>(num_nodes());
@@ -943,31 +839,30 @@ double Model2D::buoyancy_pass(double g) {
     const std::int32_t* slot = _buoy_slots.array().data();
 #pragma omp parallel num_threads(_threads)
     {
-      // Each thread the cells of its bodies (build_thread_slots), as in the
-      // element pass.
-      const int t = thread_id(), team = omp_get_num_threads();
-      loads::Submerged s;
-      for (int q = t; q < _threads; q += team)
-        for (auto i = static_cast<std::size_t>(_tloaded_off[q]);
-             i < static_cast<std::size_t>(_tloaded_off[q + 1]); ++i) {
-          const std::size_t c = static_cast<std::size_t>(_tloaded[i]);
+#pragma omp for schedule(static)
+      for (std::size_t b = 0; b < nb; ++b) {
+        double energy = 0;
+        loads::Submerged s;
+        for (std::size_t c = b * sum_block; c < std::min(nc, (b + 1) * sum_block); ++c) {
           if (!loads::cell_submerged(tri, c, _x, yw, s)) {
-            _wb[3 * i] = _wb[3 * i + 1] = _wb[3 * i + 2] = 0.0;
+            _wb[3 * c] = _wb[3 * c + 1] = _wb[3 * c + 2] = 0.0;
             continue;
           }
-          for (int k = 0; k < 3; ++k) _wb[3 * i + k] = rho_w * g * s.w[k];
-          _body_buoy[_node_body[tri[3 * c]]] += rho_w * g * s.depth_moment;
+          for (int i = 0; i < 3; ++i) _wb[3 * c + i] = rho_w * g * s.w[i];
+          energy += rho_w * g * s.depth_moment;
         }
-#pragma omp barrier
-      // Each node adds its cells' loads in cell order, as the serial pass
+        _block_sum[b] = energy;
+      }
+      // As loads::add_buoyancy: each node adds its cells' loads in cell order
       // (each thread its own nodes).
-      const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
+      const auto [n0, n1] =
+          owned_nodes(_node_split, _threads, thread_id(), omp_get_num_threads(), nn);
       for (std::int64_t n = n0; n < n1; ++n)
         for (std::int32_t q = off[n]; q < off[n + 1]; ++q) _f[2 * n + 1] += _wb[slot[q]];
     }
   }
   double energy = 0;
-  for (double e : _body_buoy) energy += e;
+  for (double e : _block_sum) energy += e;
   return energy;
 }
 
@@ -1495,8 +1390,8 @@ Model2D::Memory Model2D::memory() const {
             bytes(_geometry.area0) + bytes(_deformable_cells) + bytes(_loaded_cells) +
             bytes(_cell_h) + bytes(_surface) + bytes(_surface_nodes) + bytes(_surface_body) +
             bytes(_surface_kinematic) + bytes(_surface_rigid) + bytes(_surface_mass) +
-            bytes(_elem_slots) + bytes(_buoy_slots) + bytes(_fe) + bytes(_wb) + bytes(_damp_sum) +
-            bytes(_tcells) + bytes(_act_pos) + bytes(_tloaded) + bytes(_rigid) + bp.triangles +
+            bytes(_elem_slots) + bytes(_buoy_slots) + bytes(_fe) + bytes(_wb) + bytes(_block_sum) +
+            bytes(_damp_sum) + bytes(_block_bad) + bytes(_rigid) + bp.triangles +
             bytes(_act_cells) + bytes(_act_loaded_tri) + bytes(_surface_frozen);
   // Bonds: per bond point (counted with the cells they sit on).
   m.cells += bytes(_points.node_a) + bytes(_points.node_b) + bytes(_points.length) +

@@ -370,12 +370,6 @@ private:
   /// Adds a pair's result to f and the sums, in the serial pass's order.
   void add_pair(std::size_t k, bool touching, const contact::PairResult& r, std::span<double> f,
                 ContactSums& sums) const;
-  /// add_pair's two halves: the sums (energies, counts), and the forces on
-  /// the nodes with ids in [lo, hi) only.
-  void add_pair_sums(std::size_t k, bool touching, const contact::PairResult& r,
-                     ContactSums& sums) const;
-  void add_pair_forces(std::size_t k, const contact::PairResult& r, std::span<double> f,
-                       std::int32_t lo, std::int32_t hi) const;
   void element_pass(double* power);
   double buoyancy_pass(double g);
   /// Carries the stick-slip history over to the broad phase's new pair list.
@@ -485,9 +479,8 @@ private:
   std::int64_t _frozen_pairs = 0;
   std::vector<std::array<double, 2>> _frozen_material_force;
 
-  // Threads. Sums are taken per body (cells) or in blocks of sum_block
-  // entries (nodes), then over the bodies or blocks in order, whatever the
-  // thread count.
+  // Threads. Sums over cells and nodes are taken in blocks of sum_block
+  // entries, then over the blocks in order, whatever the thread count.
   static constexpr std::size_t sum_block = 512;
   int _threads = 1;
   bool _parallel_nodes = false; // node loops threaded (enough nodes)
@@ -499,20 +492,14 @@ private:
   int _bond_threads = 1;        // threads of the bond passes (bond points >= _min_par_cells)
   PassTimes _pass_times;
   bonds::CohesiveWorkspace _coh_ws; // threaded cohesive pass
-  std::vector<double> _damp_sum;    // mass-damping dissipation per block of free nodes
+  std::vector<double> _block_sum;
+  std::vector<double> _damp_sum; // mass-damping dissipation per block of free nodes
+  std::vector<std::int32_t> _block_bad;
   // Threaded element and buoyancy passes: per-cell nodal loads (fe: 6 per
   // deformable cell; wb: 3 per loaded cell, y only), gathered per node in
   // cell order through node -> slot (3 i + corner) lists.
   graph::AdjacencyList<std::int32_t> _elem_slots, _buoy_slots;
   std::vector<double> _fe, _wb;
-  std::vector<std::int32_t> _tcells;      // element pass: the cells, thread 0's part first, ...
-  std::vector<std::int32_t> _tcells_off;  // part t: [off[t], off[t + 1]) of them
-  std::vector<std::int32_t> _act_pos;     // per cell: its position in _act_cells (-1: not there)
-  std::vector<std::int32_t> _thread_bad;  // per part: its first inverted cell, or -1
-  std::vector<double> _body_power;        // per body: viscous dissipation rate [W/m]
-  std::vector<std::int32_t> _tloaded;     // buoyancy pass: loaded cells, thread 0's part first, ...
-  std::vector<std::int32_t> _tloaded_off; // part t: [off[t], off[t + 1]) of them
-  std::vector<double> _body_buoy;         // per body: buoyant potential energy [J/m]
   // Threaded contact pass: per chunk of pairs the evaluated pairs' results,
   // merged in pair order.
   struct PairEntry {
@@ -520,10 +507,9 @@ private:
     bool touching;
     contact::PairResult r;
   };
-  // Per range of chunks (one per thread). Each list on its own cache line:
-  // the threads' vector headers side by side shared one line, which every
-  // push_back wrote, and the pass ran about 2 x slower per pair on two
-  // threads than on one.
+  // Per range of chunks (one per thread), each list on its own cache line
+  // (the threads' vector headers side by side would share the line that
+  // every push_back writes).
   struct alignas(64) PairList {
     std::vector<PairEntry> v;
   };
