@@ -3,8 +3,10 @@
 # for the shortened punch-through (scenes/punch2d.toml) and, with PASS_PROGRAMS, several builds
 # side by side: docs/performance.md, "Two threads on the punch-through".
 #   sh apps/bench/pass_figures.sh [ROUNDS] [program ...] > passes.log   (source directory)
-# Each round runs every program on 1 then 2 threads (spinning waits); printed per program and pass:
-# the median over the rounds of the 1-thread and 2-thread times [s] and of the per-round ratio.
+# Each round runs every program on one thread pinned to CPU 0, on one thread pinned to CPU 1 (the
+# two processors of a virtual machine need not be equally fast: docs/performance.md) and on two
+# threads (spinning waits); printed per program and pass: the median over the rounds of each
+# time [s] and of the per-round ratios of the one-thread times to the two-thread time.
 # EXTRA adds options to every run (e.g. EXTRA="--set mesh.numbering=hilbert").
 set -e
 R=${1:-3}
@@ -16,10 +18,11 @@ git rev-parse --short HEAD 2>/dev/null || true
 echo "$(date -u +%H:%M:%S) $(uptime | sed 's/.*load/load/')"
 for r in $(seq "$R"); do
   for b in "$@"; do
-    for t in 1 2; do
+    for t in 1 2 3; do
       d=$(mktemp -d)
+      case $t in 1) pin="taskset -c 0" n=1 ;; 2) pin="taskset -c 1" n=1 ;; *) pin="" n=2 ;; esac
       # shellcheck disable=SC2086
-      "$b" run $P --threads $t --wait spin -q --out "$d" $EXTRA >/dev/null 2>&1
+      $pin "$b" run $P --threads $n --wait spin -q --out "$d" $EXTRA >/dev/null 2>&1
       /usr/bin/python3 -c "
 import json; s = json.load(open('$d/summary.json')); p = s['pass_time [s]']
 print('$b', $r, $t, 'step=' + str(s['step_time [s]']), ' '.join(f'{k}={v:.4f}' for k, v in p.items()))"
@@ -36,8 +39,9 @@ for line in sys.stdin:
 for b, m in d.items():
     print(b)
     for k, rounds in m.items():
-        one = statistics.median(v[1] for v in rounds.values()); two = statistics.median(v[2] for v in rounds.values())
-        ratio = statistics.median(v[1] / v[2] for v in rounds.values() if v[2] > 0)
-        if one > 0.005 or two > 0.005:
-            print(f"  {k:12s} 1 thread {one:7.3f} s   2 threads {two:7.3f} s   {ratio:5.2f} x")
+        med = [statistics.median(v[t] for v in rounds.values()) for t in (1, 2, 3)]
+        rat = [statistics.median(v[t] / v[3] for v in rounds.values() if v[3] > 0) for t in (1, 2)]
+        if max(med) > 0.005:
+            print(f"  {k:12s} 1 thread CPU 0 {med[0]:7.3f} s, CPU 1 {med[1]:7.3f} s; 2 threads {med[2]:7.3f} s:"
+                  f" {rat[0]:5.2f} x, {rat[1]:5.2f} x")
 '

@@ -395,7 +395,7 @@ void Model2D::set_threads(int n) {
   }
   _broad.set_threads(n, _min_par_cells, _min_par_nodes);
   _broad.set_node_split(_node_split);
-  if (n > 1 && _elem_slots.num_nodes() == 0) build_thread_slots();
+  if (n > 1) build_thread_slots();
 }
 
 Model2D::ParallelThresholds Model2D::default_thresholds() {
@@ -411,6 +411,32 @@ Model2D::ParallelThresholds Model2D::default_thresholds() {
   return sleeps ? ParallelThresholds{4096, 16384, 1024} : ParallelThresholds{1024, 2048, 128};
 }
 
+// Splits `nb` blocks of a list of node triples (block b: entries
+// [b bsize, (b + 1) bsize) of `tri`, 3 node ids each) into one contiguous
+// range per thread whose first nodes fall in the thread's node-id range
+// (split), so that a thread's cells read and write mostly the nodes its
+// node loops own; out[t] = its first block. Where the list's order does
+// not follow the node order (a split off by more than a quarter of the
+// equal share), equal ranges.
+void align_blocks(std::span<const std::int32_t> tri, std::size_t bsize,
+                  std::span<const std::int32_t> split, std::vector<std::size_t>& out) {
+  const std::size_t n = tri.size() / 3, nb = (n + bsize - 1) / bsize, nt = split.size() - 1;
+  out.assign(nt + 1, nb);
+  out[0] = 0;
+  std::size_t b = 0;
+  for (std::size_t t = 1; t < nt; ++t) {
+    while (b < nb && tri[3 * b * bsize] < split[t]) ++b;
+    out[t] = b;
+  }
+  for (std::size_t t = 0; t < nt; ++t) {
+    const double share = static_cast<double>(nb) / static_cast<double>(nt);
+    if (std::abs(static_cast<double>(out[t + 1] - out[t]) - share) > 0.25 * share + 1.0) {
+      for (std::size_t u = 0; u <= nt; ++u) out[u] = nb * u / nt;
+      return;
+    }
+  }
+}
+
 void Model2D::build_thread_slots() {
   std::vector<std::int32_t> tri;
   tri.reserve(3 * _act_cells.size());
@@ -419,6 +445,8 @@ void Model2D::build_thread_slots() {
   _fe.assign(2 * tri.size(), 0.0);
   _buoy_slots = node_slots(_act_loaded_tri, num_nodes());
   _wb.assign(_act_loaded_tri.size(), 0.0);
+  align_blocks(tri, sum_block, _node_split, _elem_split);
+  align_blocks(_act_loaded_tri, sum_block, _node_split, _buoy_split);
 }
 
 void Model2D::set_body_velocity(std::int32_t body, double vx, double vy) {
@@ -784,12 +812,18 @@ void Model2D::element_pass(double* power) {
     const std::int32_t* slot = _elem_slots.array().data();
 #pragma omp parallel num_threads(_threads)
     {
-#pragma omp for schedule(static)
-      for (std::size_t b = 0; b < nb; ++b)
+      // Each thread a contiguous range of the blocks, aligned with the nodes
+      // it owns (build_thread_slots); a smaller team shares them out.
+      auto block = [&](std::size_t b) {
         _block_bad[b] =
             fem::cst_element_forces(_geometry, _cells, _cell_material, _setup.materials, cells,
                                     b * sum_block, std::min(cells.size(), (b + 1) * sum_block), _x,
                                     _v, _fe.data(), power ? &_block_sum[b] : nullptr);
+      };
+      const int t = thread_id(), team = omp_get_num_threads();
+      for (int q = t; q < _threads; q += team)
+        for (std::size_t b = _elem_split[q]; b < _elem_split[q + 1]; ++b) block(b);
+#pragma omp barrier
       // Each node sums its cells' loads in cell order, as the serial scatter;
       // each thread its own nodes (the same ones in every node loop).
       const auto [n0, n1] =
@@ -839,20 +873,22 @@ double Model2D::buoyancy_pass(double g) {
     const std::int32_t* slot = _buoy_slots.array().data();
 #pragma omp parallel num_threads(_threads)
     {
-#pragma omp for schedule(static)
-      for (std::size_t b = 0; b < nb; ++b) {
-        double energy = 0;
-        loads::Submerged s;
-        for (std::size_t c = b * sum_block; c < std::min(nc, (b + 1) * sum_block); ++c) {
-          if (!loads::cell_submerged(tri, c, _x, yw, s)) {
-            _wb[3 * c] = _wb[3 * c + 1] = _wb[3 * c + 2] = 0.0;
-            continue;
+      const int t = thread_id(), team = omp_get_num_threads();
+      for (int q = t; q < _threads; q += team)
+        for (std::size_t b = _buoy_split[q]; b < _buoy_split[q + 1]; ++b) {
+          double energy = 0;
+          loads::Submerged s;
+          for (std::size_t c = b * sum_block; c < std::min(nc, (b + 1) * sum_block); ++c) {
+            if (!loads::cell_submerged(tri, c, _x, yw, s)) {
+              _wb[3 * c] = _wb[3 * c + 1] = _wb[3 * c + 2] = 0.0;
+              continue;
+            }
+            for (int i = 0; i < 3; ++i) _wb[3 * c + i] = rho_w * g * s.w[i];
+            energy += rho_w * g * s.depth_moment;
           }
-          for (int i = 0; i < 3; ++i) _wb[3 * c + i] = rho_w * g * s.w[i];
-          energy += rho_w * g * s.depth_moment;
+          _block_sum[b] = energy;
         }
-        _block_sum[b] = energy;
-      }
+#pragma omp barrier
       // As loads::add_buoyancy: each node adds its cells' loads in cell order
       // (each thread its own nodes).
       const auto [n0, n1] =

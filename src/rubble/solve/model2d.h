@@ -500,6 +500,9 @@ private:
   // cell order through node -> slot (3 i + corner) lists.
   graph::AdjacencyList<std::int32_t> _elem_slots, _buoy_slots;
   std::vector<double> _fe, _wb;
+  // Per thread its first block of the element / buoyancy pass's cells
+  // (threads + 1 entries), aligned with the node split.
+  std::vector<std::size_t> _elem_split, _buoy_split;
   // Threaded contact pass: per chunk of pairs the evaluated pairs' results,
   // merged in pair order.
   struct PairEntry {
