@@ -97,6 +97,35 @@ TEST(Model2D, FreeFallOfDeformableAndRigidBlocks) {
     EXPECT_NEAR(m.x()[2 * k + 1] - m.reference()[2 * k + 1], expected, 1e-9) << k;
 }
 
+// set_body_velocity gives exactly the named body's nodes (deformable) or
+// block (rigid: its centre moves, no spin) the velocity, and no other body
+// any; a prescribed body is refused.
+TEST(Model2D, BodyVelocityReachesThatBodyOnly) {
+  const mesh::RectBlock blocks[] = {
+      {0, 0, 1, 0.5, 4, 2, 0}, {3, 0, 1, 0.5, 4, 2, 1}, {6, 0, 1, 0.5, 4, 2, 0}};
+  const auto mesh = mesh::rectangles(blocks, {"ice", "rigid"});
+  auto s = setup_for(2);
+  s.kind[1] = BodyKind::rigid;
+  Model2D m(mesh, s);
+  m.set_body_velocity(2, 0.5, -0.25);
+  m.set_body_velocity(1, -1.0, 2.0);
+  const auto body = mesh.node_body();
+  auto expected = [&](std::int32_t n, int d) {
+    const double v[3][2] = {{0, 0}, {-1.0, 2.0}, {0.5, -0.25}};
+    return v[body[n]][d];
+  };
+  for (std::int32_t n = 0; n < m.num_nodes(); ++n)
+    if (body[n] != 1) // deformable nodes at once, exactly
+      for (int d = 0; d < 2; ++d) EXPECT_EQ(m.v()[2 * n + d], expected(n, d)) << n;
+  // A rigid block's nodes take its velocity at the step; no forces act (no
+  // gravity, the blocks apart), so every velocity stays: to round-off in
+  // the internal forces of a translated cell (~1e-12 m/s here).
+  m.step(1e-5);
+  for (std::int32_t n = 0; n < m.num_nodes(); ++n)
+    for (int d = 0; d < 2; ++d) EXPECT_NEAR(m.v()[2 * n + d], expected(n, d), 1e-9) << n;
+  EXPECT_THROW(m.set_body_velocity(3, 1, 0), std::invalid_argument);
+}
+
 TEST(Model2D, TimeStepLimits) {
   const mesh::RectBlock blocks[] = {{0, 0, 1, 0.5, 8, 4, 0}, {1.01, 0, 1, 0.5, 8, 4, 0}};
   const auto mesh = mesh::rectangles(blocks, {"ice"});

@@ -460,17 +460,31 @@ void Model2D::set_body_velocity(std::int32_t body, double vx, double vy) {
     ++_sleep_stats.wakes;
     apply_sleep_set();
   }
-  for (std::int32_t n = 0; n < num_nodes(); ++n)
-    if (_node_body[n] == body) {
-      _v[2 * n] = vx;
-      _v[2 * n + 1] = vy;
-    }
-  for (auto& r : _rigid)
-    if (r.body == body) {
-      r.vc[0] = vx;
-      r.vc[1] = vy;
-      r.omega = 0;
-    }
+  // Body -> nodes and body -> rigid block, built at the first call: a scan
+  // of every node per call made giving each block of a large pile its
+  // velocity quadratic in the number of blocks.
+  if (_body_nodes.num_nodes() != _mesh.num_bodies()) {
+    std::vector<std::int32_t> ids(static_cast<std::size_t>(num_nodes()));
+    for (std::int32_t n = 0; n < num_nodes(); ++n) ids[n] = n;
+    std::vector<std::int32_t> count(static_cast<std::size_t>(_mesh.num_bodies()) + 1, 0);
+    for (std::int32_t n = 0; n < num_nodes(); ++n) ++count[_node_body[n] + 1];
+    for (std::size_t b = 1; b < count.size(); ++b) count[b] += count[b - 1];
+    std::vector<std::int32_t> pos(count.begin(), count.end() - 1);
+    for (std::int32_t n = 0; n < num_nodes(); ++n) ids[pos[_node_body[n]]++] = n;
+    _body_nodes = graph::AdjacencyList<std::int32_t>(std::move(ids), std::move(count));
+    _body_rigid.assign(static_cast<std::size_t>(_mesh.num_bodies()), -1);
+    for (std::size_t r = 0; r < _rigid.size(); ++r)
+      _body_rigid[_rigid[r].body] = static_cast<std::int32_t>(r);
+  }
+  for (const std::int32_t n : _body_nodes.links(body)) {
+    _v[2 * n] = vx;
+    _v[2 * n + 1] = vy;
+  }
+  if (const std::int32_t r = _body_rigid[body]; r >= 0) {
+    _rigid[r].vc[0] = vx;
+    _rigid[r].vc[1] = vy;
+    _rigid[r].omega = 0;
+  }
 }
 
 void Model2D::update_contact_exclusions() {

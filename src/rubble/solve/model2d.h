@@ -401,7 +401,9 @@ private:
   };
   std::vector<Rigid> _rigid;
   graph::AdjacencyList<std::int32_t> _rigid_nodes;
-  std::vector<double> _rigid_offset; // 2 per entry of _rigid_nodes
+  graph::AdjacencyList<std::int32_t> _body_nodes; // body -> its nodes (set_body_velocity)
+  std::vector<std::int32_t> _body_rigid;          // body -> its rigid block, or -1
+  std::vector<double> _rigid_offset;              // 2 per entry of _rigid_nodes
 
   // Contact.
   std::vector<std::int32_t> _surface;       // surface triangle -> cell
