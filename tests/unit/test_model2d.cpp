@@ -114,15 +114,21 @@ TEST(Model2D, BodyVelocityReachesThatBodyOnly) {
     const double v[3][2] = {{0, 0}, {-1.0, 2.0}, {0.5, -0.25}};
     return v[body[n]][d];
   };
-  for (std::int32_t n = 0; n < m.num_nodes(); ++n)
-    if (body[n] != 1) // deformable nodes at once, exactly
-      for (int d = 0; d < 2; ++d) EXPECT_EQ(m.v()[2 * n + d], expected(n, d)) << n;
+  for (std::int32_t n = 0; n < m.num_nodes(); ++n) {
+    if (body[n] == 1) continue; // deformable nodes at once, exactly
+    for (int d = 0; d < 2; ++d) {
+      EXPECT_EQ(m.v()[2 * n + d], expected(n, d)) << n;
+    }
+  }
   // A rigid block's nodes take its velocity at the step; no forces act (no
   // gravity, the blocks apart), so every velocity stays: to round-off in
   // the internal forces of a translated cell (~1e-12 m/s here).
   m.step(1e-5);
-  for (std::int32_t n = 0; n < m.num_nodes(); ++n)
-    for (int d = 0; d < 2; ++d) EXPECT_NEAR(m.v()[2 * n + d], expected(n, d), 1e-9) << n;
+  for (std::int32_t n = 0; n < m.num_nodes(); ++n) {
+    for (int d = 0; d < 2; ++d) {
+      EXPECT_NEAR(m.v()[2 * n + d], expected(n, d), 1e-9) << n;
+    }
+  }
   EXPECT_THROW(m.set_body_velocity(3, 1, 0), std::invalid_argument);
 }
 
