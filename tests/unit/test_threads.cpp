@@ -34,7 +34,7 @@ struct Final {
 // punch-through has: gravity, buoyancy (water level through the pile),
 // viscous blocks, mass damping for the first 100 steps, stick-slip friction.
 // Dry (wet = false), the weight and the damping share one parallel region.
-Final run_pile(int threads, bool wet = true) {
+Final run_pile(int threads, bool wet = true, std::vector<double> shares = {}) {
   reference::PileOptions o;
   o.columns = o.rows = 4;
   o.eta = 1e4;
@@ -46,6 +46,7 @@ Final run_pile(int threads, bool wet = true) {
   solve::Model2D model(mesh, setup);
   model.set_parallel_thresholds(0, 0, 0);
   model.set_threads(threads);
+  if (!shares.empty()) model.set_thread_shares(shares, true);
   reference::set_pile_velocities(model, o);
   const double dt = reference::pile_step_fraction * model.step_limits().element;
   Final out;
@@ -101,6 +102,34 @@ TEST(Threads, DryPileWithMassDampingIsBitIdenticalOnOneAndTwoThreads) {
   EXPECT_EQ(a.v, b.v);
   EXPECT_EQ(a.energies, b.energies);
   EXPECT_EQ(a.snap.friction_force, b.snap.friction_force);
+}
+
+// The threads' parts (node ranges, cell blocks, tie groups) follow their
+// shares, which the model moves towards the threads' measured speeds while
+// it runs: lopsided parts, either way, give the same results too.
+TEST(Threads, LopsidedPartsAgreeToo) {
+  const Final a = run_pile(1);
+  for (const auto& shares : {std::vector<double>{0.8, 0.2}, std::vector<double>{0.2, 0.8},
+                             std::vector<double>{1, 3, 1}}) {
+    const Final b = run_pile(static_cast<int>(shares.size()), true, shares);
+    EXPECT_EQ(a.x, b.x);
+    EXPECT_EQ(a.v, b.v);
+    EXPECT_EQ(a.energies, b.energies);
+    EXPECT_EQ(a.snap.friction_force, b.snap.friction_force);
+  }
+}
+
+TEST(Threads, SharesAreCheckedAndNormalised) {
+  reference::PileOptions o;
+  o.columns = o.rows = 2;
+  const auto mesh = reference::pile_mesh(o);
+  solve::Model2D model(mesh, reference::pile_setup(o));
+  model.set_threads(2);
+  EXPECT_EQ(model.thread_shares()[0], 0.5); // equal at first
+  model.set_thread_shares(std::vector<double>{3, 1});
+  EXPECT_DOUBLE_EQ(model.thread_shares()[0], 0.75);
+  EXPECT_THROW(model.set_thread_shares(std::vector<double>{1}), std::invalid_argument);
+  EXPECT_THROW(model.set_thread_shares(std::vector<double>{1, 0}), std::invalid_argument);
 }
 
 TEST(Threads, ThreeThreadsAgreeToo) {

@@ -73,6 +73,38 @@ std::pair<std::int64_t, std::int64_t> owned_nodes(std::span<const std::int32_t> 
   return {nn * t / team, nn * (t + 1) / team};
 }
 
+// Splits the blocks of bsize entries of a list of n cells into one
+// contiguous range per thread whose first nodes (first_node(i): the first
+// node of entry i) fall in the thread's node-id range (split), so that a
+// thread's cells read and write mostly the nodes its node loops own;
+// out[t] = its first block. Where the list's order does not follow the
+// node order (a range off its share by more than a quarter of it and a
+// block), ranges in proportion to the shares.
+template <typename FirstNode>
+void align_blocks(std::size_t n, std::size_t bsize, FirstNode first_node,
+                  std::span<const std::int32_t> split, std::span<const double> share,
+                  std::vector<std::size_t>& out) {
+  const std::size_t nb = (n + bsize - 1) / bsize, nt = split.size() - 1;
+  out.assign(nt + 1, nb);
+  out[0] = 0;
+  std::size_t b = 0;
+  for (std::size_t t = 1; t < nt; ++t) {
+    while (b < nb && first_node(b * bsize) < split[t]) ++b;
+    out[t] = b;
+  }
+  for (std::size_t t = 0; t < nt; ++t) {
+    const double want = static_cast<double>(nb) * share[t];
+    if (std::abs(static_cast<double>(out[t + 1] - out[t]) - want) > 0.25 * want + 1.0) {
+      double cum = 0;
+      for (std::size_t u = 1; u < nt; ++u) {
+        cum += share[u - 1];
+        out[u] = std::min(nb, static_cast<std::size_t>(cum * static_cast<double>(nb) + 0.5));
+      }
+      return;
+    }
+  }
+}
+
 // Number of blocks of b entries that hold n entries.
 std::size_t blocks(std::size_t n, std::size_t b) {
   return (n + b - 1) / b;
@@ -362,17 +394,38 @@ void Model2D::set_threads(int n) {
   _bond_threads = _bond_pass && static_cast<std::size_t>(_points.size()) >= _min_par_cells ? n : 1;
   if (_bond_threads > 1 && _coh_ws.push.empty()) _coh_ws = bonds::CohesiveWorkspace(_points);
   _pair_out.resize(static_cast<std::size_t>(n));
-  // Node ownership for the node loops: ranges of node ids holding equal
-  // numbers of free nodes (the prescribed ones cost nothing in them).
-  _node_split.assign(static_cast<std::size_t>(n) + 1, num_nodes());
-  _node_split[0] = 0;
-  for (int t = 1; t < n; ++t)
-    _node_split[t] = _free_nodes.empty()
-                         ? static_cast<std::int32_t>(static_cast<std::int64_t>(num_nodes()) * t / n)
-                         : _free_nodes[_free_nodes.size() * static_cast<std::size_t>(t) /
-                                       static_cast<std::size_t>(n)];
   _thread_sum.assign(static_cast<std::size_t>(n), 0.0);
   _thread_released.assign(static_cast<std::size_t>(n), 0);
+  _share.assign(static_cast<std::size_t>(n), 1.0 / n);
+  _part_stats.assign(static_cast<std::size_t>(n), PartStats{});
+  if (_tie_ws.extra.size() < static_cast<std::size_t>(n - 1) && _bond_pass)
+    _tie_ws.extra.resize(static_cast<std::size_t>(n - 1), bonds::TieWorkspace(_points));
+  _broad.set_threads(n, _min_par_cells, _min_par_nodes);
+  if (n > 1)
+    build_thread_slots(); // and partition()
+  else
+    partition();
+}
+
+void Model2D::partition() {
+  const int n = _threads;
+  // Node ownership for the node loops: ranges of node ids holding shares
+  // of the free nodes (the prescribed ones cost nothing in them) in
+  // proportion to the threads' measured speeds (rebalance(); equal at
+  // first).
+  _node_split.assign(static_cast<std::size_t>(n) + 1, num_nodes());
+  _node_split[0] = 0;
+  double cum = 0;
+  for (int t = 1; t < n; ++t) {
+    cum += _share[static_cast<std::size_t>(t - 1)];
+    _node_split[t] =
+        _free_nodes.empty()
+            ? static_cast<std::int32_t>(static_cast<double>(num_nodes()) * cum)
+            : _free_nodes[std::min(
+                  _free_nodes.size() - 1,
+                  static_cast<std::size_t>(cum * static_cast<double>(_free_nodes.size())))];
+  }
+  for (int t = 1; t <= n; ++t) _node_split[t] = std::max(_node_split[t], _node_split[t - 1]);
   // The tie groups in parts by the owner of their first node (the threaded
   // step's ties), each part's groups in group order, and a scratch per part.
   _thread_groups.clear();
@@ -390,12 +443,64 @@ void Model2D::set_threads(int n) {
         if (owner(g) == t) _thread_groups.push_back(g);
       _thread_groups_off[t + 1] = static_cast<std::int32_t>(_thread_groups.size());
     }
-    if (_tie_ws.extra.size() < static_cast<std::size_t>(n - 1))
-      _tie_ws.extra.resize(static_cast<std::size_t>(n - 1), bonds::TieWorkspace(_points));
   }
-  _broad.set_threads(n, _min_par_cells, _min_par_nodes);
   _broad.set_node_split(_node_split);
-  if (n > 1) build_thread_slots();
+  if (n > 1) {
+    align_blocks(
+        _act_cells.size(), sum_block, [&](std::size_t i) { return _cells[3 * _act_cells[i]]; },
+        _node_split, _share, _elem_split);
+    align_blocks(
+        _act_loaded_tri.size() / 3, sum_block,
+        [&](std::size_t i) { return _act_loaded_tri[3 * i]; }, _node_split, _share, _buoy_split);
+  }
+}
+
+void Model2D::set_thread_shares(std::span<const double> shares, bool fixed) {
+  if (shares.size() != static_cast<std::size_t>(_threads))
+    throw std::invalid_argument(
+        cat("Model2D::set_thread_shares: ", shares.size(), " shares for ", _threads, " threads"));
+  double sum = 0;
+  for (double w : shares) {
+    if (!(w > 0) || !std::isfinite(w))
+      throw std::invalid_argument(cat("Model2D::set_thread_shares: share ", w, " is not > 0"));
+    sum += w;
+  }
+  for (std::size_t t = 0; t < shares.size(); ++t) _share[t] = shares[t] / sum;
+  _shares_fixed = fixed;
+  std::fill(_part_stats.begin(), _part_stats.end(), PartStats{});
+  partition();
+}
+
+void Model2D::rebalance() {
+  if (_shares_fixed) return;
+  // Each thread's speed in the element pass (cells per second over the
+  // steps since the last look), its share moved halfway towards its part
+  // of the total speed; the parts are redrawn when a share moved by more
+  // than 3 % (only who computes what changes: the results stay the same).
+  const auto n = static_cast<std::size_t>(_threads);
+  double total = 0;
+  std::vector<double> speed(n, 0.0);
+  for (std::size_t t = 0; t < n; ++t) {
+    if (!(_part_stats[t].time > 0) || _part_stats[t].cells <= 0) return;
+    speed[t] = static_cast<double>(_part_stats[t].cells) / _part_stats[t].time;
+    total += speed[t];
+  }
+  std::fill(_part_stats.begin(), _part_stats.end(), PartStats{});
+  bool moved = false;
+  std::vector<double> share(n);
+  double sum = 0;
+  for (std::size_t t = 0; t < n; ++t) {
+    share[t] = std::max(0.5 / static_cast<double>(n), 0.5 * (_share[t] + speed[t] / total));
+    sum += share[t];
+  }
+  for (std::size_t t = 0; t < n; ++t) {
+    share[t] /= sum;
+    moved = moved || std::abs(share[t] - _share[t]) > 0.03;
+  }
+  if (!moved) return;
+  _share = share;
+  ++_repartitions;
+  partition();
 }
 
 Model2D::ParallelThresholds Model2D::default_thresholds() {
@@ -411,32 +516,6 @@ Model2D::ParallelThresholds Model2D::default_thresholds() {
   return sleeps ? ParallelThresholds{4096, 16384, 1024} : ParallelThresholds{1024, 2048, 128};
 }
 
-// Splits `nb` blocks of a list of node triples (block b: entries
-// [b bsize, (b + 1) bsize) of `tri`, 3 node ids each) into one contiguous
-// range per thread whose first nodes fall in the thread's node-id range
-// (split), so that a thread's cells read and write mostly the nodes its
-// node loops own; out[t] = its first block. Where the list's order does
-// not follow the node order (a split off by more than a quarter of the
-// equal share), equal ranges.
-void align_blocks(std::span<const std::int32_t> tri, std::size_t bsize,
-                  std::span<const std::int32_t> split, std::vector<std::size_t>& out) {
-  const std::size_t n = tri.size() / 3, nb = (n + bsize - 1) / bsize, nt = split.size() - 1;
-  out.assign(nt + 1, nb);
-  out[0] = 0;
-  std::size_t b = 0;
-  for (std::size_t t = 1; t < nt; ++t) {
-    while (b < nb && tri[3 * b * bsize] < split[t]) ++b;
-    out[t] = b;
-  }
-  for (std::size_t t = 0; t < nt; ++t) {
-    const double share = static_cast<double>(nb) / static_cast<double>(nt);
-    if (std::abs(static_cast<double>(out[t + 1] - out[t]) - share) > 0.25 * share + 1.0) {
-      for (std::size_t u = 0; u <= nt; ++u) out[u] = nb * u / nt;
-      return;
-    }
-  }
-}
-
 void Model2D::build_thread_slots() {
   std::vector<std::int32_t> tri;
   tri.reserve(3 * _act_cells.size());
@@ -445,8 +524,7 @@ void Model2D::build_thread_slots() {
   _fe.assign(2 * tri.size(), 0.0);
   _buoy_slots = node_slots(_act_loaded_tri, num_nodes());
   _wb.assign(_act_loaded_tri.size(), 0.0);
-  align_blocks(tri, sum_block, _node_split, _elem_split);
-  align_blocks(_act_loaded_tri, sum_block, _node_split, _buoy_split);
+  partition(); // the parts, the blocks' ranges over the (new) cell lists
 }
 
 void Model2D::set_body_velocity(std::int32_t body, double vx, double vy) {
@@ -835,8 +913,16 @@ void Model2D::element_pass(double* power) {
                                     _v, _fe.data(), power ? &_block_sum[b] : nullptr);
       };
       const int t = thread_id(), team = omp_get_num_threads();
+      const auto c0 = std::chrono::steady_clock::now();
       for (int q = t; q < _threads; q += team)
         for (std::size_t b = _elem_split[q]; b < _elem_split[q + 1]; ++b) block(b);
+      if (team == _threads) { // the thread's speed, for rebalance()
+        PartStats& ps = _part_stats[static_cast<std::size_t>(t)];
+        ps.time += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+        ps.cells +=
+            static_cast<std::int64_t>(std::min(cells.size(), _elem_split[t + 1] * sum_block) -
+                                      std::min(cells.size(), _elem_split[t] * sum_block));
+      }
 #pragma omp barrier
       // Each node sums its cells' loads in cell order, as the serial scatter;
       // each thread its own nodes (the same ones in every node loop).
@@ -1287,6 +1373,7 @@ void Model2D::step(double dt) {
     _sleep_stats.cell_steps_skipped += _sleep_stats.cells;
     if (_steps % _setup.sleep.interval == 0) check_sleep();
   }
+  if (_threads > 1 && _steps % rebalance_interval == 0 && dt > 0) rebalance();
   lap.to(pt.other);
 }
 

@@ -164,6 +164,16 @@ public:
   /// (docs/performance.md, "Threads").
   void set_threads(int n);
   int threads() const { return _threads; }
+  /// Each thread's share of the cells and free nodes (sums to 1): equal at
+  /// first, then every 64 steps moved towards the threads' measured speeds
+  /// in the element pass (processors need not be equally fast); results do
+  /// not depend on it. repartitions(): how often the parts were redrawn.
+  std::span<const double> thread_shares() const { return _share; }
+  /// Sets the shares (one per thread, each > 0; normalised to sum 1), e.g.
+  /// for processors of known unequal speed; call after set_threads. The
+  /// rebalancing goes on from them unless `fixed`.
+  void set_thread_shares(std::span<const double> shares, bool fixed = false);
+  std::int64_t repartitions() const { return _repartitions; }
   /// The smallest pass that runs threaded: cells (element and buoyancy
   /// passes; bond points for the bond passes, triangles for the broad
   /// phase's pair search), free nodes (node loops, the broad phase's
@@ -505,6 +515,22 @@ private:
   // Per thread its first block of the element / buoyancy pass's cells
   // (threads + 1 entries), aligned with the node split.
   std::vector<std::size_t> _elem_split, _buoy_split;
+  // Speed-weighted parts: each thread's share of the work (sums to 1; equal
+  // at first), its measured element-pass work and time since the last
+  // rebalance (a cache line per thread), and the parts redrawn from them
+  // every rebalance_interval steps (the processors of a machine need not be
+  // equally fast: docs/performance.md, "Session 6").
+  struct alignas(64) PartStats {
+    double time = 0;
+    std::int64_t cells = 0;
+  };
+  static constexpr std::int64_t rebalance_interval = 64;
+  std::vector<double> _share;
+  std::vector<PartStats> _part_stats;
+  std::int64_t _repartitions = 0;
+  bool _shares_fixed = false;
+  void partition();
+  void rebalance();
   // Threaded contact pass: per chunk of pairs the evaluated pairs' results,
   // merged in pair order.
   struct PairEntry {

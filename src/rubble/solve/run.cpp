@@ -925,6 +925,12 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   // The steps alone (the threaded part of a run): the figure to compare
   // thread counts on.
   summary["step_time [s]"] = pt.total();
+  if (model.threads() > 1) {
+    io::Json shares = io::Json::array();
+    for (double w : model.thread_shares()) shares.push_back(w);
+    summary["thread_shares [-]"] = shares;
+    summary["repartitions"] = model.repartitions();
+  }
   if (!options.quiet) {
     log << "wall time " << fmt_g(wall, 3) << " s:";
     for (const auto& [name, t] : passes)
