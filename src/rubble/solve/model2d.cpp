@@ -397,6 +397,8 @@ void Model2D::set_threads(int n) {
   _thread_sum.assign(static_cast<std::size_t>(n), 0.0);
   _thread_released.assign(static_cast<std::size_t>(n), 0);
   _share.assign(static_cast<std::size_t>(n), 1.0 / n);
+  _share_scratch.assign(static_cast<std::size_t>(n), 0.0);
+  _share_next.assign(static_cast<std::size_t>(n), 0.0);
   _part_stats.assign(static_cast<std::size_t>(n), PartStats{});
   if (_tie_ws.extra.size() < static_cast<std::size_t>(n - 1) && _bond_pass)
     _tie_ws.extra.resize(static_cast<std::size_t>(n - 1), bonds::TieWorkspace(_points));
@@ -479,7 +481,8 @@ void Model2D::rebalance() {
   // than 3 % (only who computes what changes: the results stay the same).
   const auto n = static_cast<std::size_t>(_threads);
   double total = 0;
-  std::vector<double> speed(n, 0.0);
+  std::vector<double>& speed = _share_scratch; // (sized by set_threads: no allocation here)
+  std::vector<double>& share = _share_next;
   for (std::size_t t = 0; t < n; ++t) {
     if (!(_part_stats[t].time > 0) || _part_stats[t].cells <= 0) return;
     speed[t] = static_cast<double>(_part_stats[t].cells) / _part_stats[t].time;
@@ -487,7 +490,6 @@ void Model2D::rebalance() {
   }
   std::fill(_part_stats.begin(), _part_stats.end(), PartStats{});
   bool moved = false;
-  std::vector<double> share(n);
   double sum = 0;
   for (std::size_t t = 0; t < n; ++t) {
     share[t] = std::max(0.5 / static_cast<double>(n), 0.5 * (_share[t] + speed[t] / total));
@@ -498,7 +500,7 @@ void Model2D::rebalance() {
     moved = moved || std::abs(share[t] - _share[t]) > 0.03;
   }
   if (!moved) return;
-  _share = share;
+  std::copy(share.begin(), share.end(), _share.begin());
   ++_repartitions;
   partition();
 }

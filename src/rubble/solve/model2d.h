@@ -525,7 +525,7 @@ private:
     std::int64_t cells = 0;
   };
   static constexpr std::int64_t rebalance_interval = 64;
-  std::vector<double> _share;
+  std::vector<double> _share, _share_scratch, _share_next;
   std::vector<PartStats> _part_stats;
   std::int64_t _repartitions = 0;
   bool _shares_fixed = false;
