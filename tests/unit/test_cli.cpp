@@ -139,28 +139,30 @@ TEST(Cli, ShortRunWritesReadableOutputs) {
   const std::string summary = read(dir / "summary.json");
   EXPECT_THAT(summary, HasSubstr("\"status\": \"complete\""));
   EXPECT_THAT(summary, HasSubstr("\"seed\": 1"));
-  // Where the wall time went: setup, the steps' passes, output; together
-  // the wall time (the clock reads are taken back to back: 1 % covers the
-  // few statements between them and the JSON's rounding), the passes the
-  // step time, and a stack of deformable blocks on a floor spends time in
-  // the element, contact, body-load and update passes but none in bonds.
+  // Where the wall time went: setup, the steps' passes, output (the rest of
+  // the wall time). The setup and the passes must not add up to more than
+  // the wall time (laps counted twice would), the passes are the step
+  // time, and a stack of deformable blocks on a floor spends time in the
+  // element, contact, body-load and update passes but none in bonds.
   const auto js = rubble::io::read_json(dir / "summary.json");
   const auto* pt = js.find("pass_time [s]");
   ASSERT_NE(pt, nullptr);
-  double passes = 0, all = 0;
+  double passes = 0;
   for (const char* k : {"elements", "broad_phase", "contact", "bonds", "body_loads", "update",
                         "energies", "other", "setup", "output"}) {
     ASSERT_NE(pt->find(k), nullptr) << k;
     const double t = pt->find(k)->number().value();
     EXPECT_GE(t, 0.0) << k;
-    all += t;
     if (std::string(k) != "setup" && std::string(k) != "output") passes += t;
   }
   for (const char* k : {"elements", "contact", "body_loads", "update"})
     EXPECT_GT(pt->find(k)->number().value(), 0.0) << k;
   EXPECT_EQ(pt->find("bonds")->number().value(), 0.0);
   const double wall = js.find("wall_time [s]")->number().value();
-  EXPECT_NEAR(all, wall, 0.01 * wall);
+  const double setup = pt->find("setup")->number().value();
+  EXPECT_GT(setup, 0.0);
+  EXPECT_LE(setup + passes, wall * (1 + 1e-9));
+  EXPECT_NEAR(pt->find("output")->number().value(), wall - setup - passes, 1e-6 * wall);
   EXPECT_NEAR(js.find("step_time [s]")->number().value(), passes, 1e-9 * wall);
 }
 

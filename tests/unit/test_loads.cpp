@@ -14,9 +14,10 @@ const std::vector<double> square_x = {0, 0, 1, 0, 1, 1, 0, 1};
 const std::vector<std::int32_t> square_cells = {0, 1, 2, 0, 2, 3};
 } // namespace
 
-// cell_submerged's shortcut for a wholly submerged cell must give
-// submerged_part's values exactly (bit for bit: the shortcut must not change
-// any run), and both paths the same for cells cut by the water line.
+// cell_submerged's in-place path for a wholly submerged cell must give the
+// general cut's values exactly (bit for bit: it must not change any run):
+// against add_sub of the whole triangle, and, for cells cut by the water
+// line, against submerged_part.
 TEST(LoadsBuoyancy, CellShortcutMatchesTheGeneralCut) {
   std::uint64_t state = 12345;
   auto uniform = [&] { // a fixed LCG: the same cells on every machine
@@ -31,7 +32,12 @@ TEST(LoadsBuoyancy, CellShortcutMatchesTheGeneralCut) {
     const double yw = uniform() - 0.5 + (k % 2 ? 2.0 : 0.0); // every other one wholly below
     Submerged s;
     const bool wet = cell_submerged(cell, 0, x, yw, s);
-    const Submerged r = submerged_part(x.data(), yw);
+    Submerged r = submerged_part(x.data(), yw);
+    if (x[1] < yw && x[3] < yw && x[5] < yw) { // the general cut of the whole triangle
+      static constexpr double L[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+      r = Submerged{};
+      detail::add_sub(r, &x[0], &x[2], &x[4], L[0], L[1], L[2], yw);
+    }
     ASSERT_EQ(wet, r.area > 0 || (x[1] < yw || x[3] < yw || x[5] < yw)) << k;
     if (!wet) continue;
     (x[1] < yw && x[3] < yw && x[5] < yw ? submerged : cut)++;

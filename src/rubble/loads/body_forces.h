@@ -38,6 +38,16 @@ namespace detail {
   for (int k = 0; k < 3; ++k) s.w[k] += a * (lp[k] + lq[k] + lr[k]) / 3.0;
   s.depth_moment += a * (yw - (p[1] + q[1] + r[1]) / 3.0);
 }
+// A wholly submerged triangle (x_i, y_i): add_sub of the whole triangle
+// without the area-coordinate bookkeeping, the same values bit for bit
+// (w = a (1 + 0 + 0) / 3 = a / 3), written in place.
+[[gnu::always_inline]] inline void whole(Submerged& s, double x0, double y0, double x1, double y1,
+                                         double x2, double y2, double yw) {
+  const double a = 0.5 * std::abs((x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0));
+  s.area = a;
+  s.w[0] = s.w[1] = s.w[2] = a / 3.0;
+  s.depth_moment = a * (yw - (y0 + y1 + y2) / 3.0);
+}
 } // namespace detail
 
 // Forced inline as add_sub: the per-cell call of the buoyancy pass.
@@ -49,7 +59,7 @@ namespace detail {
   static constexpr double L[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   if (below == 0) return s;
   if (below == 3) {
-    detail::add_sub(s, p[0], p[1], p[2], L[0], L[1], L[2], yw);
+    detail::whole(s, x[0], x[1], x[2], x[3], x[4], x[5], yw);
     return s;
   }
   // Rotate so that corner i0 is the odd one out (alone on its side).
@@ -91,15 +101,10 @@ namespace detail {
   const double ymin = std::min(y0, std::min(y1, y2));
   if (ymin >= yw) return false;
   if (y0 < yw && y1 < yw && y2 < yw) {
-    // Wholly submerged (most cells of a keel): submerged_part's result
-    // without its sub-triangle bookkeeping, the same values bit for bit
-    // (w = a (1 + 0 + 0) / 3 = a / 3), written in place: building the struct
-    // and copying it out cost a stalled store-to-load forward per cell.
-    const double x0 = x[2 * cn[0]], x1 = x[2 * cn[1]], x2 = x[2 * cn[2]];
-    const double a = 0.5 * std::abs((x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0));
-    s.area = a;
-    s.w[0] = s.w[1] = s.w[2] = a / 3.0;
-    s.depth_moment = a * (yw - (y0 + y1 + y2) / 3.0);
+    // Wholly submerged (most cells of a keel): written in place, as
+    // submerged_part's result built and copied out cost a stalled
+    // store-to-load forward per cell.
+    detail::whole(s, x[2 * cn[0]], y0, x[2 * cn[1]], y1, x[2 * cn[2]], y2, yw);
     return true;
   }
   double xe[6];

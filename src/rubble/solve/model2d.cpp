@@ -928,8 +928,7 @@ void Model2D::element_pass(double* power) {
 #pragma omp barrier
       // Each node sums its cells' loads in cell order, as the serial scatter;
       // each thread its own nodes (the same ones in every node loop).
-      const auto [n0, n1] =
-          owned_nodes(_node_split, _threads, thread_id(), omp_get_num_threads(), nn);
+      const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
       for (std::int64_t n = n0; n < n1; ++n) {
         double fx = 0, fy = 0;
         for (std::int32_t q = off[n]; q < off[n + 1]; ++q) {
@@ -993,8 +992,7 @@ double Model2D::buoyancy_pass(double g) {
 #pragma omp barrier
       // As loads::add_buoyancy: each node adds its cells' loads in cell order
       // (each thread its own nodes).
-      const auto [n0, n1] =
-          owned_nodes(_node_split, _threads, thread_id(), omp_get_num_threads(), nn);
+      const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
       for (std::int64_t n = n0; n < n1; ++n)
         for (std::int32_t q = off[n]; q < off[n + 1]; ++q) _f[2 * n + 1] += _wb[slot[q]];
     }
