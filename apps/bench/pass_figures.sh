@@ -7,7 +7,8 @@
 # two processors of a virtual machine need not be equally fast: docs/performance.md) and on two
 # threads (spinning waits); printed per program and pass: the median over the rounds of each
 # time [s] and of the per-round ratios of the one-thread times to the two-thread time.
-# EXTRA adds options to every run (e.g. EXTRA="--set mesh.numbering=hilbert").
+# EXTRA adds options to every run (e.g. EXTRA="--set mesh.numbering=hilbert"); BENCH names the
+# rubble_bench whose BM_ThreadsCeiling is printed per round (default build/release/apps/...).
 set -e
 R=${1:-3}
 [ $# -gt 0 ] && shift
@@ -16,7 +17,15 @@ unset OMP_WAIT_POLICY GOMP_SPINCOUNT RUBBLE_OMP_WAIT
 P="scenes/punch2d.toml --set settle.ramp=0.04 --set settle.max_duration=0.04 --set indentor.ramp=0.01 --set indentor.stroke=0.001"
 git rev-parse --short HEAD 2>/dev/null || true
 echo "$(date -u +%H:%M:%S) $(uptime | sed 's/.*load/load/')"
+B=${BENCH:-build/release/apps/rubble_bench}
 for r in $(seq "$R"); do
+  # The machine's own two-thread ceiling in this round (2e7 square roots on one and on two
+  # threads): a virtual machine's second processor may share the first's core for a while,
+  # and then no program gains from two threads (docs/performance.md, "Session 7").
+  if [ -x "$B" ]; then
+    "$B" --benchmark_filter='BM_ThreadsCeiling/' --benchmark_repetitions=1 2>/dev/null |
+      awk -v r="$r" '/^BM_ThreadsCeiling\/[12]\/real_time /{printf "ceiling %s %s %s\n", r, substr($1, 19, 1), $2}'
+  fi
   for b in "$@"; do
     for t in 1 2 3; do
       d=$(mktemp -d)
@@ -32,10 +41,19 @@ print('$b', $r, $t, 'step=' + str(s['step_time [s]']), ' '.join(f'{k}={v:.4f}' f
 done | /usr/bin/python3 -c '
 import sys, collections, statistics
 d = collections.OrderedDict()
+ceiling = {}
 for line in sys.stdin:
-    f = line.split(); b, r, t = f[0], int(f[1]), int(f[2])
+    f = line.split()
+    if f[0] == "ceiling":
+        ceiling.setdefault(int(f[1]), {})[int(f[2])] = float(f[3])
+        continue
+    b, r, t = f[0], int(f[1]), int(f[2])
     for kv in f[3:]:
         k, v = kv.split("="); d.setdefault(b, collections.OrderedDict()).setdefault(k, {}).setdefault(r, {})[t] = float(v)
+c = [v[1] / v[2] for v in ceiling.values() if 1 in v and 2 in v and v[2] > 0]
+if c:
+    print("two-thread ceiling (BM_ThreadsCeiling, one thread over two) per round:",
+          " ".join(f"{x:.2f} x" for x in c))
 for b, m in d.items():
     print(b)
     for k, rounds in m.items():

@@ -517,32 +517,29 @@ BroadPhase2D::Memory BroadPhase2D::memory() const {
 
 bool BroadPhase2D::needs_rebuild(std::span<const double> x) const {
   if (!_built || _segments_changed || x.size() != _x_size) return true;
-  const double limit2 = 0.25 * _margin * _margin;
   if (_threads > 1 && _ref_nodes.size() >= _min_par_nodes) {
-    // Every node looked at (no early exit): the answer is an "or", the same in any order.
-    const auto nr = static_cast<std::int64_t>(_ref_nodes.size());
     int far = 0;
 #pragma omp parallel num_threads(_threads) reduction(| : far)
-    {
-      // Thread t the nodes of its id range when a split is set (the nodes
-      // its step's node loops own: their positions are in its cache), else
-      // equal parts.
-      const int t = omp_get_thread_num(), team = omp_get_num_threads();
-      std::int64_t k0 = nr * t / team, k1 = nr * (t + 1) / team;
-      if (_node_split.size() == static_cast<std::size_t>(team) + 1) {
-        const std::int32_t* r = _ref_nodes.data();
-        k0 = std::lower_bound(r, r + nr, _node_split[static_cast<std::size_t>(t)]) - r;
-        k1 = std::lower_bound(r, r + nr, _node_split[static_cast<std::size_t>(t) + 1]) - r;
-      }
-      for (std::int64_t k = k0; k < k1; ++k) {
-        const auto v = static_cast<std::size_t>(_ref_nodes[static_cast<std::size_t>(k)]);
-        const double dx = x[2 * v] - _ref_x[2 * k], dy = x[2 * v + 1] - _ref_x[2 * k + 1];
-        far |= !(dx * dx + dy * dy <= limit2);
-      }
-    }
+    far |= needs_rebuild_part(x, omp_get_thread_num(), omp_get_num_threads());
     return far != 0;
   }
-  for (std::size_t k = 0; k < _ref_nodes.size(); ++k) {
+  return needs_rebuild_part(x, 0, 1);
+}
+
+bool BroadPhase2D::needs_rebuild_part(std::span<const double> x, int t, int team) const {
+  if (!_built || _segments_changed || x.size() != _x_size) return true;
+  const double limit2 = 0.25 * _margin * _margin;
+  // Thread t the nodes of its id range when a split is set (the nodes its
+  // caller's node loops own: their positions are in its cache), else equal
+  // parts. The answer is an "or", the same in any order.
+  const auto nr = static_cast<std::int64_t>(_ref_nodes.size());
+  std::int64_t k0 = nr * t / team, k1 = nr * (t + 1) / team;
+  if (team > 1 && _node_split.size() == static_cast<std::size_t>(team) + 1) {
+    const std::int32_t* r = _ref_nodes.data();
+    k0 = std::lower_bound(r, r + nr, _node_split[static_cast<std::size_t>(t)]) - r;
+    k1 = std::lower_bound(r, r + nr, _node_split[static_cast<std::size_t>(t) + 1]) - r;
+  }
+  for (auto k = static_cast<std::size_t>(k0); k < static_cast<std::size_t>(k1); ++k) {
     const auto v = static_cast<std::size_t>(_ref_nodes[k]);
     const double dx = x[2 * v] - _ref_x[2 * k], dy = x[2 * v + 1] - _ref_x[2 * k + 1];
     // Written so that a NaN asks for a rebuild (which then reports it).

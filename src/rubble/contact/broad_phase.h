@@ -89,6 +89,12 @@ public:
   /// True when build() has not run, the segments changed since, x has another size, or some
   /// node of a triangle moved more than margin/2 since the last build.
   bool needs_rebuild(std::span<const double> x) const;
+  /// Part t of a team of `team` of needs_rebuild()'s check, on the calling thread (no OpenMP
+  /// call): for a caller's own parallel region, each thread its part; needs_rebuild() is the "or"
+  /// of the parts. Thread t checks the nodes of its range of set_node_split() when it has team + 1
+  /// entries, else an equal part of the nodes. True in every part when build() has not run, the
+  /// segments changed or x has another size.
+  bool needs_rebuild_part(std::span<const double> x, int t, int team) const;
 
   /// Candidate triangle pairs (i < j), sorted, without the same-body and the excluded pairs.
   std::span<const IndexPair> pairs() const { return _pairs; }

@@ -55,13 +55,13 @@ graph::AdjacencyList<std::int32_t> node_slots(std::span<const std::int32_t> tri,
 }
 
 // The part of a node list sorted by node id (a list of the node loops)
-// whose nodes thread t owns: [split[t], split[t + 1]) of the node ids, so
-// that every node loop gives a node to the same thread and the node
+// whose nodes have ids in [first, last): a thread's own nodes (owned_nodes),
+// so that every node loop gives a node to the same thread and the node
 // arrays' cache lines stay with one processor from pass to pass.
-std::pair<std::int64_t, std::int64_t> owned_entries(const std::int32_t* list, std::int64_t n,
-                                                    std::span<const std::int32_t> split, int t) {
-  const std::int32_t* lo = std::lower_bound(list, list + n, split[t]);
-  const std::int32_t* hi = std::lower_bound(lo, list + n, split[t + 1]);
+std::pair<std::int64_t, std::int64_t> entries_in(const std::int32_t* list, std::int64_t n,
+                                                 std::int64_t first, std::int64_t last) {
+  const std::int32_t* lo = std::lower_bound(list, list + n, first);
+  const std::int32_t* hi = std::lower_bound(lo, list + n, last);
   return {lo - list, hi - list};
 }
 
@@ -396,6 +396,8 @@ void Model2D::set_threads(int n) {
   _pair_out.resize(static_cast<std::size_t>(n));
   _thread_sum.assign(static_cast<std::size_t>(n), 0.0);
   _thread_released.assign(static_cast<std::size_t>(n), 0);
+  _thread_far.assign(static_cast<std::size_t>(n), 0);
+  _thread_lo.assign(static_cast<std::size_t>(n), 0);
   _share.assign(static_cast<std::size_t>(n), 1.0 / n);
   _share_scratch.assign(static_cast<std::size_t>(n), 0.0);
   _share_next.assign(static_cast<std::size_t>(n), 0.0);
@@ -887,12 +889,13 @@ std::vector<double> Model2D::contact_force_field() const {
   return f;
 }
 
-void Model2D::element_pass(double* power) {
+void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buoy_g) {
   const std::span<const std::int32_t> cells(_act_cells);
   const std::size_t nb = blocks(cells.size(), sum_block);
   _block_sum.assign(nb, 0.0);
   _block_bad.assign(nb, -1);
-  if (_threads <= 1 || cells.size() < _min_par_cells) {
+  if (buoy_g != 0) _buoy_sum.assign(blocks(_act_loaded_tri.size() / 3, sum_block), 0.0);
+  if (!elements_threaded()) {
     std::fill(_f.begin(), _f.end(), 0.0);
     for (std::size_t b = 0; b < nb; ++b) {
       const std::size_t begin = b * sum_block, n = std::min(sum_block, cells.size() - begin);
@@ -915,6 +918,12 @@ void Model2D::element_pass(double* power) {
                                     _v, _fe.data(), power ? &_block_sum[b] : nullptr);
       };
       const int t = thread_id(), team = omp_get_num_threads();
+      // The broad phase's check reads the positions only: its part here
+      // saves the check its own region.
+      if (check_broad) {
+        _thread_far[static_cast<std::size_t>(t)] = _broad.needs_rebuild_part(_x, t, team);
+        if (t == 0 && lap) lap->to(_pass_times.broad_phase);
+      }
       const auto c0 = std::chrono::steady_clock::now();
       for (int q = t; q < _threads; q += team)
         for (std::size_t b = _elem_split[q]; b < _elem_split[q + 1]; ++b) block(b);
@@ -924,6 +933,11 @@ void Model2D::element_pass(double* power) {
         ps.cells +=
             static_cast<std::int64_t>(std::min(cells.size(), _elem_split[t + 1] * sum_block) -
                                       std::min(cells.size(), _elem_split[t] * sum_block));
+      }
+      if (buoy_g != 0) {
+        if (t == 0 && lap) lap->to(_pass_times.elements);
+        buoyancy_cells(t, team, buoy_g);
+        if (t == 0 && lap) lap->to(_pass_times.body_loads);
       }
 #pragma omp barrier
       // Each node sums its cells' loads in cell order, as the serial scatter;
@@ -945,6 +959,11 @@ void Model2D::element_pass(double* power) {
     for (double p : _block_sum) sum += p;
     *power = sum;
   }
+  if (check_broad) {
+    _broad_far = false;
+    for (auto f : _thread_far) _broad_far = _broad_far || f != 0;
+  }
+  if (buoy_g != 0) _buoyancy_energy = buoyancy_energy_sum();
   std::int32_t bad = -1;
   for (std::size_t b = 0; b < nb && bad < 0; ++b) bad = _block_bad[b];
   if (bad >= 0) {
@@ -962,54 +981,82 @@ double Model2D::buoyancy_pass(double g) {
   const double rho_w = _setup.water_density, yw = _setup.water_level;
   const std::span<const std::int32_t> tri(_act_loaded_tri);
   const std::size_t nc = tri.size() / 3, nb = blocks(nc, sum_block);
-  _block_sum.assign(nb, 0.0);
+  _buoy_sum.assign(nb, 0.0);
   if (_threads <= 1 || nc < _min_par_cells) {
     for (std::size_t b = 0; b < nb; ++b) {
       const std::size_t begin = b * sum_block, n = std::min(sum_block, nc - begin);
-      _block_sum[b] = loads::add_buoyancy(tri.subspan(3 * begin, 3 * n), _x, rho_w, g, yw, _f);
+      _buoy_sum[b] = loads::add_buoyancy(tri.subspan(3 * begin, 3 * n), _x, rho_w, g, yw, _f);
     }
   } else {
     const auto nn = static_cast<std::int64_t>(num_nodes());
-    const std::int32_t* off = _buoy_slots.offsets().data();
-    const std::int32_t* slot = _buoy_slots.array().data();
 #pragma omp parallel num_threads(_threads)
     {
       const int t = thread_id(), team = omp_get_num_threads();
-      for (int q = t; q < _threads; q += team)
-        for (std::size_t b = _buoy_split[q]; b < _buoy_split[q + 1]; ++b) {
-          double energy = 0;
-          loads::Submerged s;
-          for (std::size_t c = b * sum_block; c < std::min(nc, (b + 1) * sum_block); ++c) {
-            if (!loads::cell_submerged(tri, c, _x, yw, s)) {
-              _wb[3 * c] = _wb[3 * c + 1] = _wb[3 * c + 2] = 0.0;
-              continue;
-            }
-            for (int i = 0; i < 3; ++i) _wb[3 * c + i] = rho_w * g * s.w[i];
-            energy += rho_w * g * s.depth_moment;
-          }
-          _block_sum[b] = energy;
-        }
+      buoyancy_cells(t, team, g);
 #pragma omp barrier
-      // As loads::add_buoyancy: each node adds its cells' loads in cell order
-      // (each thread its own nodes).
       const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
-      for (std::int64_t n = n0; n < n1; ++n)
-        for (std::int32_t q = off[n]; q < off[n + 1]; ++q) _f[2 * n + 1] += _wb[slot[q]];
+      buoyancy_scatter(n0, n1);
     }
   }
+  return buoyancy_energy_sum();
+}
+
+void Model2D::buoyancy_cells(int t, int team, double g) {
+  const double rho_w = _setup.water_density, yw = _setup.water_level;
+  const std::span<const std::int32_t> tri(_act_loaded_tri);
+  const std::size_t nc = tri.size() / 3;
+  for (int q = t; q < _threads; q += team)
+    for (std::size_t b = _buoy_split[q]; b < _buoy_split[q + 1]; ++b) {
+      double energy = 0;
+      loads::Submerged s;
+      for (std::size_t c = b * sum_block; c < std::min(nc, (b + 1) * sum_block); ++c) {
+        if (!loads::cell_submerged(tri, c, _x, yw, s)) {
+          _wb[3 * c] = _wb[3 * c + 1] = _wb[3 * c + 2] = 0.0;
+          continue;
+        }
+        for (int i = 0; i < 3; ++i) _wb[3 * c + i] = rho_w * g * s.w[i];
+        energy += rho_w * g * s.depth_moment;
+      }
+      _buoy_sum[b] = energy;
+    }
+}
+
+void Model2D::buoyancy_scatter(std::int64_t n0, std::int64_t n1) {
+  // As loads::add_buoyancy: each node adds its cells' loads in cell order.
+  const std::int32_t* off = _buoy_slots.offsets().data();
+  const std::int32_t* slot = _buoy_slots.array().data();
+  for (std::int64_t n = n0; n < n1; ++n)
+    for (std::int32_t q = off[n]; q < off[n + 1]; ++q) _f[2 * n + 1] += _wb[slot[q]];
+}
+
+double Model2D::buoyancy_energy_sum() const {
   double energy = 0;
-  for (double e : _block_sum) energy += e;
+  for (double e : _buoy_sum) energy += e;
   return energy;
 }
 
-void Model2D::compute_forces(double dt, Lap& lap) {
+bool Model2D::fused_step(bool want_energy) const {
+  const double g = _setup.gravity * _load_scale;
+  return _parallel_nodes && !want_energy && !_sleep_on && elements_threaded() &&
+         !(_setup.water && (_setup.drag_linear > 0 || _setup.drag_quadratic > 0)) &&
+         !(_setup.water && g != 0 && _act_loaded_tri.empty());
+}
+
+void Model2D::compute_forces(double dt, Lap& lap, bool fused) {
   PassTimes& pt = _pass_times;
+  const double g = _setup.gravity * _load_scale;
+  const bool buoyant = _setup.water && g != 0;
   // Viscous dissipation rate of the cells, from the force pass itself.
+  // Threaded, the element region also takes the broad phase's check and,
+  // in a fused step, the cells' buoyancy loads (a region less each).
   double element_power = 0;
+  const bool check_broad = _contact_pass && elements_threaded();
+  _buoyancy_energy = 0;
   if (_deformable_cells.empty())
     std::fill(_f.begin(), _f.end(), 0.0);
   else
-    element_pass(_has_viscosity ? &element_power : nullptr);
+    element_pass(_has_viscosity ? &element_power : nullptr, &lap, check_broad,
+                 fused && buoyant ? g : 0.0);
   lap.to(pt.elements);
   double dissipation = 0;
 
@@ -1017,7 +1064,7 @@ void Model2D::compute_forces(double dt, Lap& lap) {
   _slip_work = 0;
   _active_pairs = 0;
   if (_contact_pass) {
-    if (_broad.needs_rebuild(_x)) rebuild_contacts();
+    if (check_broad ? _broad_far : _broad.needs_rebuild(_x)) rebuild_contacts();
     lap.to(pt.broad_phase);
     std::fill(_points_next.begin(), _points_next.end(), 0.0);
     const ContactSums c = contact_pass(dt, _f, _sticky ? _fric_ft.data() : nullptr);
@@ -1046,12 +1093,17 @@ void Model2D::compute_forces(double dt, Lap& lap) {
     _material_force[mat][1] += _f[2 * n + 1];
     power_in -= _f[2 * n] * _v[2 * n] + _f[2 * n + 1] * _v[2 * n + 1];
   }
-  const double g = _setup.gravity * _load_scale;
+  if (fused) { // the body loads in step()'s node region
+    _pending_dissipation = dissipation;
+    _pending_power = power_in;
+    _pending_element_power = element_power;
+    return;
+  }
   // Weight from the physical mass: _m is the (scaled) inertia.
   const double gm = g / _setup.mass_scale;
   const std::int32_t* ln = _act_loaded_nodes.data();
   const auto nl = static_cast<std::int64_t>(_act_loaded_nodes.size());
-  auto weigh = [&](std::int64_t i) { _f[2 * ln[i] + 1] -= _m[ln[i]] * gm; };
+  auto weigh = [&](std::int64_t i) { weigh_node(ln[i], gm); };
   // Mass-proportional damping, its dissipation summed in blocks, then over
   // the blocks in order.
   const std::size_t nf = _act_free.size(), nbf = _alpha > 0 ? blocks(nf, sum_block) : 0;
@@ -1059,12 +1111,8 @@ void Model2D::compute_forces(double dt, Lap& lap) {
   auto damp = [&](std::int64_t b) {
     double d = 0;
     const auto ub = static_cast<std::size_t>(b);
-    for (std::size_t i = ub * sum_block; i < std::min(nf, (ub + 1) * sum_block); ++i) {
-      const std::int32_t n = _act_free[i];
-      _f[2 * n] -= _alpha * _m[n] * _v[2 * n];
-      _f[2 * n + 1] -= _alpha * _m[n] * _v[2 * n + 1];
-      d += _alpha * _m[n] * (_v[2 * n] * _v[2 * n] + _v[2 * n + 1] * _v[2 * n + 1]);
-    }
+    for (std::size_t i = ub * sum_block; i < std::min(nf, (ub + 1) * sum_block); ++i)
+      d += damp_node(_act_free[i]);
     _damp_sum[ub] = d;
   };
   const auto nbd = static_cast<std::int64_t>(nbf);
@@ -1078,7 +1126,8 @@ void Model2D::compute_forces(double dt, Lap& lap) {
 #pragma omp parallel num_threads(_threads)
       {
         if (omp_get_num_threads() == _threads) {
-          const auto [lo, hi] = owned_entries(ln, nw, _node_split, thread_id());
+          const int t = thread_id();
+          const auto [lo, hi] = entries_in(ln, nw, _node_split[t], _node_split[t + 1]);
           for (std::int64_t i = lo; i < hi; ++i) weigh(i);
 #pragma omp barrier
         } else {
@@ -1095,13 +1144,17 @@ void Model2D::compute_forces(double dt, Lap& lap) {
   };
   const bool wet = _setup.water && (g != 0 || _setup.drag_linear > 0 || _setup.drag_quadratic > 0);
   node_loads(true, !wet);
-  _buoyancy_energy = 0;
-  if (_setup.water && g != 0) _buoyancy_energy = buoyancy_pass(g);
+  if (buoyant) _buoyancy_energy = buoyancy_pass(g);
   if (_setup.water && (_setup.drag_linear > 0 || _setup.drag_quadratic > 0))
     dissipation +=
         loads::add_drag(_act_loaded_tri, _x, _v, _setup.water_density, _setup.water_level,
                         _setup.drag_linear, _setup.drag_quadratic, _f);
   if (wet) node_loads(false, true);
+  close_loads(dissipation, power_in, element_power);
+  lap.to(pt.body_loads);
+}
+
+void Model2D::close_loads(double dissipation, double power_in, double element_power) {
   for (double d : _damp_sum) dissipation += d;
   for (auto& bf : _boundary_force) bf = {0.0, 0.0};
   for (std::size_t i = 0; i < _bc_nodes.size(); ++i) {
@@ -1118,20 +1171,20 @@ void Model2D::compute_forces(double dt, Lap& lap) {
     // Still pairs (constant), and no force moves a sleeping node.
     _contact_energy += _frozen_contact_energy;
     _active_pairs += _frozen_pairs;
-    _buoyancy_energy += _frozen_buoyancy_per_g * g;
+    _buoyancy_energy += _frozen_buoyancy_per_g * (_setup.gravity * _load_scale);
     for (std::size_t m = 0; m < _material_force.size(); ++m)
       for (int d = 0; d < 2; ++d) _material_force[m][d] += _frozen_material_force[m][d];
     for (auto n : _sleep_nodes) _f[2 * n] = _f[2 * n + 1] = 0.0;
   }
-  lap.to(pt.body_loads);
 }
 
 void Model2D::step(double dt) {
   Lap lap;
   PassTimes& pt = _pass_times;
-  compute_forces(dt, lap);
   const bool want_energy = _want_energy || !_energy0_set;
   _want_energy = false;
+  const bool fused_loads = fused_step(want_energy);
+  compute_forces(dt, lap, fused_loads);
   if (want_energy) {
     // Strain and gravitational energy at x(n), before the update.
     _energy.strain =
@@ -1160,30 +1213,24 @@ void Model2D::step(double dt) {
     _a[2 * n] = _f[2 * n] * _inv_m[n];
     _a[2 * n + 1] = _f[2 * n + 1] * _inv_m[n];
   };
-  // Without ties and energies nothing stands between the accelerations and
-  // the update: one loop (one parallel region) does both, node by node.
+  // Threaded node loops without energies: one parallel region for the
+  // node work of the step (below). Without ties nothing stands between a
+  // node's acceleration and its update: one loop does both.
+  const bool region = _parallel_nodes && !want_energy;
   const bool fused = !_bond_pass && !want_energy;
-  // With ties (threaded node loops, no energies): one parallel region for
-  // the accelerations, the ties and failure checks and the update. The
-  // tie groups' nodes take their accelerations from the tie pass only
-  // (which writes every node of a group, as it overwrites them in the
-  // serial order), so the threads' accelerations and their parts of the
-  // groups touch different nodes; one barrier before the update.
-  const bool tie_fused = _bond_pass && !want_energy && _parallel_nodes;
   const bool release_now = _bonds_breakable && dt > 0;
-  // Each thread its own nodes (owned_entries), as in the other node loops.
+  const auto nn = static_cast<std::int64_t>(num_nodes());
+  // Each thread its own nodes, as in the other node loops.
   auto owned_loop = [&](const auto& f) {
 #pragma omp parallel num_threads(_threads)
     {
       const int t = thread_id(), team = omp_get_num_threads();
-      const auto [lo, hi] =
-          team == _threads
-              ? owned_entries(fn, nf, _node_split, t)
-              : std::pair<std::int64_t, std::int64_t>{nf * t / team, nf * (t + 1) / team};
+      const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
+      const auto [lo, hi] = entries_in(fn, nf, n0, n1);
       f(t, lo, hi);
     }
   };
-  if (!fused && !tie_fused) {
+  if (!fused && !region) {
     if (_parallel_nodes)
       owned_loop([&](int, std::int64_t lo, std::int64_t hi) {
         for (std::int64_t i = lo; i < hi; ++i) accelerate(i);
@@ -1192,7 +1239,7 @@ void Model2D::step(double dt) {
       for (std::int64_t i = 0; i < nf; ++i) accelerate(i);
   }
   lap.to(pt.update);
-  if (_bond_pass && !tie_fused) {
+  if (_bond_pass && !region) {
     bonds::tie_pass(_points, _bond_history.state, _m, _f, _a, _hold, _tie_ws, _bond_threads);
     if (_bonds_breakable && dt > 0 &&
         bonds::release_failed(_points, _strengths, _setup.bond_law, _hold, _m, dt, _bond_history,
@@ -1230,30 +1277,91 @@ void Model2D::step(double dt) {
     _x[2 * n + 1] += dt * _v[2 * n + 1];
     return _v[2 * n] + _v[2 * n + 1];
   };
-  if (tie_fused) {
+  if (region) {
+    // One parallel region, each thread its own nodes: in a fused step
+    // first their body loads (weight, buoyancy, damping, in the serial
+    // order; each node's loads by its owner); with ties, a barrier (a tie
+    // group reads the forces of nodes that other threads own), the
+    // accelerations of the nodes in no group and the thread's part of the
+    // tie groups and failure checks (a group's nodes take their
+    // accelerations from the tie pass only, which writes every node of the
+    // group), a barrier; then the update.
     std::fill(_thread_sum.begin(), _thread_sum.end(), 0.0);
     std::fill(_thread_released.begin(), _thread_released.end(), 0);
-    const std::int32_t* group = _points.node_group.data();
-    owned_loop([&](int t, std::int64_t lo, std::int64_t hi) {
-      for (std::int64_t i = lo; i < hi; ++i)
-        if (group[fn[i]] < 0) accelerate(i);
-      // The tie groups in parts, part q for thread q of a full team.
-      const int team = omp_get_num_threads();
-      std::int32_t released = 0;
-      for (int q = t; q < _threads; q += team)
-        released += bonds::tie_and_release(
-            _points, _strengths, _setup.bond_law, _m, _f, _a, _hold, dt, release_now, _bond_history,
-            q == 0 ? _tie_ws : _tie_ws.extra[static_cast<std::size_t>(q - 1)],
-            std::span<const std::int32_t>(_thread_groups)
-                .subspan(
-                    static_cast<std::size_t>(_thread_groups_off[q]),
-                    static_cast<std::size_t>(_thread_groups_off[q + 1] - _thread_groups_off[q])));
-      _thread_released[static_cast<std::size_t>(t)] = released;
+    const std::int32_t* group = _bond_pass ? _points.node_group.data() : nullptr;
+    const double g = _setup.gravity * _load_scale, gm = g / _setup.mass_scale;
+    const bool buoyant = _setup.water && g != 0, damped = fused_loads && _alpha > 0;
+    const std::int32_t* ln = _act_loaded_nodes.data();
+    const auto nl = static_cast<std::int64_t>(_act_loaded_nodes.size());
+    const std::size_t nbf = damped ? blocks(static_cast<std::size_t>(nf), sum_block) : 0;
+    _damp_sum.assign(nbf, 0.0);
+    if (damped) _dnode.resize(static_cast<std::size_t>(nf));
+    // The damping dissipation of block b of the free nodes (the block's
+    // entries summed in order, whoever computed them).
+    const auto unf = static_cast<std::size_t>(nf);
+    auto damp_block = [&](std::size_t b) {
+      double d = 0;
+      for (std::size_t i = b * sum_block; i < std::min(unf, (b + 1) * sum_block); ++i)
+        d += _dnode[i];
+      _damp_sum[b] = d;
+    };
+    int region_team = 1;
+#pragma omp parallel num_threads(_threads)
+    {
+      const int t = thread_id(), team = omp_get_num_threads();
+      if (t == 0) region_team = team;
+      const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
+      const auto [lo, hi] = entries_in(fn, nf, n0, n1);
+      if (fused_loads) {
+        if (g != 0) {
+          const auto [l0, l1] = entries_in(ln, nl, n0, n1);
+          for (std::int64_t i = l0; i < l1; ++i) weigh_node(ln[i], gm);
+        }
+        if (buoyant) buoyancy_scatter(n0, n1);
+        if (damped) {
+          for (std::int64_t i = lo; i < hi; ++i)
+            _dnode[static_cast<std::size_t>(i)] = damp_node(fn[i]);
+          // The blocks wholly in the thread's entries (the others after the region).
+          const auto ulo = static_cast<std::size_t>(lo), uhi = static_cast<std::size_t>(hi);
+          _thread_lo[static_cast<std::size_t>(t)] = lo;
+          for (std::size_t b = (ulo + sum_block - 1) / sum_block;
+               b * sum_block < uhi && std::min(unf, (b + 1) * sum_block) <= uhi; ++b)
+            damp_block(b);
+        }
+        if (t == 0) lap.to(pt.body_loads);
+      }
+      if (_bond_pass) {
+        if (fused_loads) {
 #pragma omp barrier
+        }
+        for (std::int64_t i = lo; i < hi; ++i)
+          if (group[fn[i]] < 0) accelerate(i);
+        // The tie groups in parts, part q for thread q of a full team.
+        std::int32_t released = 0;
+        for (int q = t; q < _threads; q += team)
+          released += bonds::tie_and_release(
+              _points, _strengths, _setup.bond_law, _m, _f, _a, _hold, dt, release_now,
+              _bond_history, q == 0 ? _tie_ws : _tie_ws.extra[static_cast<std::size_t>(q - 1)],
+              std::span<const std::int32_t>(_thread_groups)
+                  .subspan(
+                      static_cast<std::size_t>(_thread_groups_off[q]),
+                      static_cast<std::size_t>(_thread_groups_off[q + 1] - _thread_groups_off[q])));
+        _thread_released[static_cast<std::size_t>(t)] = released;
+        if (t == 0) lap.to(pt.bonds);
+#pragma omp barrier
+      }
       double sum = 0;
       for (std::int64_t i = lo; i < hi; ++i) sum += update(i);
       _thread_sum[static_cast<std::size_t>(t)] = sum;
-    });
+    }
+    if (fused_loads) {
+      // The damping blocks that straddle two threads' entries.
+      for (int t = 1; damped && t < region_team; ++t) {
+        const auto lo = static_cast<std::size_t>(_thread_lo[static_cast<std::size_t>(t)]);
+        if (lo % sum_block != 0 && lo < unf) damp_block(lo / sum_block);
+      }
+      close_loads(_pending_dissipation, _pending_power, _pending_element_power);
+    }
     for (double v : _thread_sum) vsum += v;
     std::int32_t released = 0;
     for (auto r : _thread_released) released += r;

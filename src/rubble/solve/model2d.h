@@ -360,7 +360,27 @@ private:
       t = now;
     }
   };
-  void compute_forces(double dt, Lap& lap);
+  /// The forces of a step. fused: the body loads are left to step()'s node
+  /// region (fused_step()), which then calls close_loads().
+  void compute_forces(double dt, Lap& lap, bool fused);
+  /// The sums of the loads (damping, boundaries, viscosity, still bodies)
+  /// into _dissipation_rate and _power_in, after the body loads.
+  void close_loads(double dissipation, double power_in, double element_power);
+  /// A step fuses the body loads into node_region() (and the cells'
+  /// buoyancy loads and the broad phase's check into the element region):
+  /// threaded cells and nodes, and nothing between the loads and the update.
+  bool fused_step(bool want_energy) const;
+  /// Weight of node n (gm: g over the mass scale) and its mass-proportional
+  /// damping (returns its dissipation rate [W/m]), as every node loop adds them.
+  void weigh_node(std::int32_t n, double gm) { _f[2 * n + 1] -= _m[n] * gm; }
+  double damp_node(std::int32_t n) {
+    _f[2 * n] -= _alpha * _m[n] * _v[2 * n];
+    _f[2 * n + 1] -= _alpha * _m[n] * _v[2 * n + 1];
+    return _alpha * _m[n] * (_v[2 * n] * _v[2 * n] + _v[2 * n + 1] * _v[2 * n + 1]);
+  }
+  bool elements_threaded() const {
+    return _threads > 1 && !_act_cells.empty() && _act_cells.size() >= _min_par_cells;
+  }
   struct ContactSums {
     double energy = 0, dissipation = 0, spring = 0, slip = 0;
     std::int64_t pairs = 0;
@@ -380,8 +400,17 @@ private:
   /// Adds a pair's result to f and the sums, in the serial pass's order.
   void add_pair(std::size_t k, bool touching, const contact::PairResult& r, std::span<double> f,
                 ContactSums& sums) const;
-  void element_pass(double* power);
+  /// The cells' internal forces into _f. Threaded, the same region also
+  /// checks the broad phase when check_broad (into _broad_far) and computes
+  /// the cells' buoyancy loads when buoy_g != 0 (buoyancy_cells(), the
+  /// buoyancy energy into _buoyancy_energy); lap: thread 0 times its parts.
+  void element_pass(double* power, Lap* lap = nullptr, bool check_broad = false, double buoy_g = 0);
   double buoyancy_pass(double g);
+  /// Threaded buoyancy: thread t of a team its blocks' cell loads (_wb) and
+  /// energies (_buoy_sum); then each node's loads added in cell order.
+  void buoyancy_cells(int t, int team, double g);
+  void buoyancy_scatter(std::int64_t n0, std::int64_t n1);
+  double buoyancy_energy_sum() const;
   /// Carries the stick-slip history over to the broad phase's new pair list.
   void remap_friction_history();
 
@@ -505,7 +534,13 @@ private:
   PassTimes _pass_times;
   bonds::CohesiveWorkspace _coh_ws; // threaded cohesive pass
   std::vector<double> _block_sum;
-  std::vector<double> _damp_sum; // mass-damping dissipation per block of free nodes
+  std::vector<double> _damp_sum;        // mass-damping dissipation per block of free nodes
+  std::vector<double> _buoy_sum;        // buoyancy energy per block of loaded cells
+  std::vector<double> _dnode;           // fused step: damping dissipation per free node
+  std::vector<std::int64_t> _thread_lo; // fused step: per thread its first free-node entry
+  bool _broad_far = false;              // the element region's broad-phase check
+  // Fused step: compute_forces()'s sums for close_loads() after the node region.
+  double _pending_dissipation = 0, _pending_power = 0, _pending_element_power = 0;
   std::vector<std::int32_t> _block_bad;
   // Threaded element and buoyancy passes: per-cell nodal loads (fe: 6 per
   // deformable cell; wb: 3 per loaded cell, y only), gathered per node in
@@ -549,6 +584,7 @@ private:
   std::vector<std::int32_t> _node_split;         // thread t owns node ids [split[t], split[t + 1])
   std::vector<double> _thread_sum;               // per thread: the update's velocity sum
   std::vector<std::int32_t> _thread_released;    // per thread: bond points it released
+  std::vector<std::uint8_t> _thread_far;         // per thread: its broad-phase check
   std::vector<std::int32_t> _thread_groups;      // tie groups, thread 0's part first, ...
   std::vector<std::int32_t> _thread_groups_off;  // part q: [off[q], off[q + 1]) of them
   mutable std::size_t _chunk_size = 0;           // pairs per chunk at the last step
