@@ -12,6 +12,7 @@
 #include <iterator>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <stdexcept>
 
 #ifdef _OPENMP
@@ -430,23 +431,34 @@ void Model2D::partition() {
                   static_cast<std::size_t>(cum * static_cast<double>(_free_nodes.size())))];
   }
   for (int t = 1; t <= n; ++t) _node_split[t] = std::max(_node_split[t], _node_split[t - 1]);
-  // The tie groups in parts by the owner of their first node (the threaded
-  // step's ties), each part's groups in group order, and a scratch per part.
-  _thread_groups.clear();
+  // The tie groups in parts (the threaded step's ties): in the order of
+  // their first nodes (so that a part's groups are mostly the nodes of one
+  // thread), cut where the parts' node counts (a group's cost) follow the
+  // shares; by the owner of the first node they were as uneven as the bonds
+  // are over the node ids (the keel's punch-through: 1.8 to 1).
   _thread_groups_off.assign(static_cast<std::size_t>(n) + 1, 0);
   if (_bond_pass) {
     const std::int32_t ng = _points.num_groups();
-    auto owner = [&](std::int32_t g) {
-      const std::int32_t first = _points.group_nodes.links(g)[0];
-      return static_cast<int>(
-          std::upper_bound(_node_split.begin() + 1, _node_split.end() - 1, first) -
-          (_node_split.begin() + 1));
-    };
-    for (int t = 0; t < n; ++t) {
-      for (std::int32_t g = 0; g < ng; ++g)
-        if (owner(g) == t) _thread_groups.push_back(g);
-      _thread_groups_off[t + 1] = static_cast<std::int32_t>(_thread_groups.size());
+    const auto& gn = _points.group_nodes;
+    if (_thread_groups.size() != static_cast<std::size_t>(ng)) {
+      _thread_groups.resize(static_cast<std::size_t>(ng));
+      std::iota(_thread_groups.begin(), _thread_groups.end(), 0);
+      std::stable_sort(
+          _thread_groups.begin(), _thread_groups.end(),
+          [&](std::int32_t a, std::int32_t b) { return gn.links(a)[0] < gn.links(b)[0]; });
     }
+    const double total = static_cast<double>(gn.array().size());
+    double cum = 0, want = 0;
+    int t = 0;
+    for (std::int32_t i = 0; i < ng && t < n - 1; ++i) {
+      while (t < n - 1 && cum >= (want + _share[static_cast<std::size_t>(t)]) * total) {
+        want += _share[static_cast<std::size_t>(t)];
+        _thread_groups_off[++t] = i;
+      }
+      cum += static_cast<double>(gn.links(_thread_groups[static_cast<std::size_t>(i)]).size());
+    }
+    while (t < n - 1) _thread_groups_off[++t] = ng;
+    _thread_groups_off[static_cast<std::size_t>(n)] = ng;
   }
   _broad.set_node_split(_node_split);
   if (n > 1) {
@@ -779,22 +791,35 @@ bool Model2D::eval_pair(std::size_t k, double dt, contact::ContactParams& p, dou
 
 void Model2D::add_pair(std::size_t k, bool touching, const contact::PairResult& r,
                        std::span<double> f, ContactSums& sums) const {
+  add_pair_sums(k, touching, r, sums);
+  if (touching) add_pair_forces<false>(k, r, f, 0, 0);
+}
+
+void Model2D::add_pair_sums(std::size_t k, bool touching, const contact::PairResult& r,
+                            ContactSums& sums) const {
   sums.slip += r.slip_work;
   if (!touching) return;
   const auto [i, j] = _broad.pairs()[k];
   ++sums.pairs;
   _points_next[_surface_body[i]] += r.npoints;
   _points_next[_surface_body[j]] += r.npoints;
-  const std::int32_t* na = &_surface_nodes[3 * i];
-  const std::int32_t* nb = &_surface_nodes[3 * j];
-  for (int c = 0; c < 3; ++c)
-    for (int d = 0; d < 2; ++d) {
-      f[2 * na[c] + d] += r.f[2 * c + d];
-      f[2 * nb[c] + d] += r.f[6 + 2 * c + d];
-    }
   sums.energy += r.energy;
   sums.dissipation += r.dissipation;
   sums.spring += r.spring_energy;
+}
+
+template <bool owned>
+void Model2D::add_pair_forces(std::size_t k, const contact::PairResult& r, std::span<double> f,
+                              std::int32_t n0, std::int32_t n1) const {
+  const auto [i, j] = _broad.pairs()[k];
+  const std::int32_t* na = &_surface_nodes[3 * i];
+  const std::int32_t* nb = &_surface_nodes[3 * j];
+  for (int c = 0; c < 3; ++c) {
+    if (!owned || (na[c] >= n0 && na[c] < n1))
+      for (int d = 0; d < 2; ++d) f[2 * na[c] + d] += r.f[2 * c + d];
+    if (!owned || (nb[c] >= n0 && nb[c] < n1))
+      for (int d = 0; d < 2; ++d) f[2 * nb[c] + d] += r.f[6 + 2 * c + d];
+  }
 }
 
 contact::ContactParams Model2D::contact_params(double dt) const {
@@ -876,10 +901,20 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
             static_cast<double>(k1 - k0) + 10.0 * static_cast<double>(out.size() - begin);
       }
     }
+#pragma omp barrier
+    // The join: each thread adds the forces on its own nodes, in pair order
+    // (each node the serial join's additions in its order), so that a
+    // node's force stays in its owner's cache for the node loops; thread 0
+    // also takes the sums, in pair order.
+    const int t = thread_id();
+    const auto [n0, n1] =
+        owned_nodes(_node_split, _threads, t, static_cast<int>(team), num_nodes());
+    for (std::size_t r = 0; r < nt; ++r)
+      for (const auto& o : _pair_out[r].v) {
+        if (t == 0) add_pair_sums(static_cast<std::size_t>(o.k), o.touching, o.r, sums);
+        if (o.touching) add_pair_forces<true>(static_cast<std::size_t>(o.k), o.r, f, n0, n1);
+      }
   }
-  for (std::size_t r = 0; r < nt; ++r)
-    for (const auto& o : _pair_out[r].v)
-      add_pair(static_cast<std::size_t>(o.k), o.touching, o.r, f, sums);
   return sums;
 }
 

@@ -397,9 +397,16 @@ private:
   bool eval_pair(std::size_t k, double dt, contact::ContactParams& params, double* hist, double* h,
                  contact::PairResult& r, bool frozen = false) const;
   contact::ContactParams contact_params(double dt) const;
-  /// Adds a pair's result to f and the sums, in the serial pass's order.
+  /// Adds a pair's result to f and the sums, in the serial pass's order:
+  /// its sums, and its forces (owned: only those on the nodes with ids in
+  /// [n0, n1)).
   void add_pair(std::size_t k, bool touching, const contact::PairResult& r, std::span<double> f,
                 ContactSums& sums) const;
+  void add_pair_sums(std::size_t k, bool touching, const contact::PairResult& r,
+                     ContactSums& sums) const;
+  template <bool owned>
+  void add_pair_forces(std::size_t k, const contact::PairResult& r, std::span<double> f,
+                       std::int32_t n0, std::int32_t n1) const;
   /// The cells' internal forces into _f. Threaded, the same region also
   /// checks the broad phase when check_broad (into _broad_far) and computes
   /// the cells' buoyancy loads when buoy_g != 0 (buoyancy_cells(), the
