@@ -398,13 +398,12 @@ private:
                  contact::PairResult& r, bool frozen = false) const;
   contact::ContactParams contact_params(double dt) const;
   /// Adds a pair's result to f and the sums, in the serial pass's order:
-  /// its sums, and its forces (owned: only those on the nodes with ids in
-  /// [n0, n1)).
+  /// its sums (add_pair_sums), and its forces on the nodes with ids in
+  /// [n0, n1) (add_pair_forces: the threaded join's part of a thread).
   void add_pair(std::size_t k, bool touching, const contact::PairResult& r, std::span<double> f,
                 ContactSums& sums) const;
   void add_pair_sums(std::size_t k, bool touching, const contact::PairResult& r,
                      ContactSums& sums) const;
-  template <bool owned>
   void add_pair_forces(std::size_t k, const contact::PairResult& r, std::span<double> f,
                        std::int32_t n0, std::int32_t n1) const;
   /// The cells' internal forces into _f. Threaded, the same region also

@@ -1,0 +1,219 @@
+// Contact pass of the 2D FEM-DEM (Model2D, model2d.h): the candidate pairs'
+// narrow phase (contact/potential2d.h), serial or in threads, and its join
+// into the nodal forces. In a file of its own so that the inlining of the
+// narrow-phase kernels does not change with the rest of the step (in
+// model2d.cpp, its growth cost the punch-through's contact pass 2-4 % on
+// one thread).
+
+#include "rubble/common/threads.h"
+#include "rubble/solve/model2d.h"
+#include "rubble/solve/model2d_parts.h"
+
+#include <algorithm>
+#include <cmath>
+#include <omp.h>
+#include <stdexcept>
+
+namespace rubble::solve {
+namespace {
+
+using detail::blocks;
+using detail::owned_nodes;
+
+// The narrow phase's first test (contact::contact_tri_tri): the bounding
+// boxes of two triangles (x0 y0 x1 y1 x2 y2) are apart.
+inline bool boxes_apart(const double* a, const double* b) {
+  const double amin_x = std::min({a[0], a[2], a[4]}), amax_x = std::max({a[0], a[2], a[4]});
+  const double bmin_x = std::min({b[0], b[2], b[4]}), bmax_x = std::max({b[0], b[2], b[4]});
+  if (amax_x < bmin_x || bmax_x < amin_x) return true;
+  const double amin_y = std::min({a[1], a[3], a[5]}), amax_y = std::max({a[1], a[3], a[5]});
+  const double bmin_y = std::min({b[1], b[3], b[5]}), bmax_y = std::max({b[1], b[3], b[5]});
+  return amax_y < bmin_y || bmax_y < amin_y;
+}
+
+} // namespace
+
+bool Model2D::eval_pair(std::size_t k, double dt, contact::ContactParams& p, double* hist,
+                        double* h, contact::PairResult& r, bool frozen) const {
+  const auto [i, j] = _broad.pairs()[k];
+  r.slip_work = 0;
+  if (_surface_kinematic[i] && _surface_kinematic[j]) return false;
+  // Two still bodies: the step skips them (their part is held in the
+  // _frozen_ caches), their stick-slip history stays as it is.
+  if (_sleep_on && !frozen && _surface_frozen[i] && _surface_frozen[j]) return false;
+  double xa[6], va[6], xb[6], vb[6];
+  const std::int32_t* na = &_surface_nodes[3 * i];
+  const std::int32_t* nb = &_surface_nodes[3 * j];
+  for (int c = 0; c < 3; ++c)
+    for (int d = 0; d < 2; ++d) {
+      xa[2 * c + d] = _x[2 * na[c] + d];
+      xb[2 * c + d] = _x[2 * nb[c] + d];
+    }
+  // Most candidates of a pile have boxes apart: the kernel's first test,
+  // done here before the velocities are gathered (the same outcome: no
+  // force, the pair's stick-slip history released).
+  if (boxes_apart(xa, xb)) {
+    if (_sticky && hist)
+      contact::detail::release_history(hist + contact::keys_per_pair * k, p.k_t, r.slip_work);
+    return false;
+  }
+  for (int c = 0; c < 3; ++c)
+    for (int d = 0; d < 2; ++d) {
+      va[2 * c + d] = _v[2 * na[c] + d];
+      vb[2 * c + d] = _v[2 * nb[c] + d];
+    }
+  // Eq. 3.3 damping acts where a rigid block takes part; deformable
+  // blocks dissipate through their material damping (thesis 3.2).
+  p.damping = (_surface_rigid[i] || _surface_rigid[j]) ? _setup.contact_damping : 0.0;
+  // Regularized friction: the bound divides a body's mass among the
+  // contact points that act on it (counted at the previous step for rigid
+  // blocks).
+  p.dt_over_mass = 0.5 * dt /
+                   std::min(_surface_mass[i] / _body_points[_surface_body[i]],
+                            _surface_mass[j] / _body_points[_surface_body[j]]);
+  // Stick-slip history of the pair: updated in place when asked, else on
+  // a copy (the forces of the current state without moving it on).
+  double* hp = nullptr;
+  if (_sticky) {
+    const double* old = &_fric_ft[contact::keys_per_pair * k];
+    hp = hist ? hist + contact::keys_per_pair * k : h;
+    if (!hist) std::copy_n(old, contact::keys_per_pair, h);
+  }
+  return contact::contact_tri_tri(xa, va, xb, vb, p, r, hp);
+}
+
+void Model2D::add_pair(std::size_t k, bool touching, const contact::PairResult& r,
+                       std::span<double> f, ContactSums& sums) const {
+  add_pair_sums(k, touching, r, sums);
+  if (touching) add_pair_forces(k, r, f, 0, num_nodes());
+}
+
+void Model2D::add_pair_sums(std::size_t k, bool touching, const contact::PairResult& r,
+                            ContactSums& sums) const {
+  sums.slip += r.slip_work;
+  if (!touching) return;
+  const auto [i, j] = _broad.pairs()[k];
+  ++sums.pairs;
+  _points_next[_surface_body[i]] += r.npoints;
+  _points_next[_surface_body[j]] += r.npoints;
+  sums.energy += r.energy;
+  sums.dissipation += r.dissipation;
+  sums.spring += r.spring_energy;
+}
+
+void Model2D::add_pair_forces(std::size_t k, const contact::PairResult& r, std::span<double> f,
+                              std::int32_t n0, std::int32_t n1) const {
+  const auto [i, j] = _broad.pairs()[k];
+  const std::int32_t* na = &_surface_nodes[3 * i];
+  const std::int32_t* nb = &_surface_nodes[3 * j];
+  for (int c = 0; c < 3; ++c) {
+    if (na[c] >= n0 && na[c] < n1)
+      for (int d = 0; d < 2; ++d) f[2 * na[c] + d] += r.f[2 * c + d];
+    if (nb[c] >= n0 && nb[c] < n1)
+      for (int d = 0; d < 2; ++d) f[2 * nb[c] + d] += r.f[6 + 2 * c + d];
+  }
+}
+
+contact::ContactParams Model2D::contact_params(double dt) const {
+  contact::ContactParams p{_setup.penalty, 0.0, _setup.friction, _setup.v_reg, 0.0, true};
+  p.model = _setup.friction_model;
+  p.k_t = friction_stiffness();
+  // The increment x(n) - x(n-1) = (last step) v(n-1/2).
+  p.du_dt = _last_dt >= 0 ? _last_dt : dt;
+  return p;
+}
+
+Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, double* hist,
+                                           bool frozen) const {
+  ContactSums sums;
+  const contact::ContactParams p = contact_params(dt);
+  const auto pairs = _broad.pairs();
+  if (_sticky && _fric_ft.size() != contact::keys_per_pair * pairs.size())
+    throw std::logic_error("Model2D: the friction history does not follow the pair list");
+  if (_threads <= 1 || pairs.size() < _min_par_pairs || pairs.empty() || frozen) {
+    contact::ContactParams q = p;
+    contact::PairResult r;
+    double h[contact::keys_per_pair];
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const bool touching = eval_pair(k, dt, q, hist, h, r, frozen);
+      add_pair(k, touching, r, f, sums);
+    }
+    return sums;
+  }
+  // Each thread takes a contiguous range of chunks, the ranges balanced by
+  // the cost the chunks had at the last step (a pair that touches costs
+  // about ten near misses): a thread then reads the nodes of its own part
+  // of the pile, mostly the nodes its node loops own, where interleaved
+  // chunks made both processors' caches trade every node position each
+  // step. The ranges' results are joined in range order, i.e. pair order.
+  const auto nt = static_cast<std::size_t>(_threads);
+  // Pairs in chunks (the unit of the threads' ranges): about 8 per thread,
+  // of 32 to 256 pairs, so that a few hundred pairs, a few of them touching,
+  // still divide evenly. The results are added in pair order, as the serial
+  // loop adds them, whatever the chunks.
+  const std::size_t chunk = std::clamp<std::size_t>(pairs.size() / (8 * nt), 32, 256);
+  const std::size_t nch = blocks(pairs.size(), chunk);
+  if (_chunk_cost.size() != nch || _chunk_size != chunk) _chunk_cost.assign(nch, 1.0);
+  _chunk_size = chunk;
+  _chunk_split.assign(nt + 1, nch);
+  {
+    double total = 0;
+    for (double c : _chunk_cost) total += c;
+    double run = 0;
+    std::size_t t = 1;
+    _chunk_split[0] = 0;
+    for (std::size_t c = 0; c < nch && t < nt; ++c) {
+      run += _chunk_cost[c];
+      while (t < nt && run >= total * static_cast<double>(t) / static_cast<double>(nt))
+        _chunk_split[t++] = c + 1;
+    }
+  }
+#pragma omp parallel num_threads(_threads)
+  {
+    contact::ContactParams q = p;
+    double h[contact::keys_per_pair];
+    // Evaluated in place, kept only when it adds something: most candidates
+    // are near misses, and an entry written (and zeroed) for each of them
+    // cost more memory traffic than their box test.
+    PairEntry e;
+    const auto team = static_cast<std::size_t>(omp_get_num_threads());
+    for (auto r = static_cast<std::size_t>(thread_id()); r < nt; r += team) {
+      auto& out = _pair_out[r].v;
+      out.clear();
+      for (std::size_t c = _chunk_split[r]; c < _chunk_split[r + 1]; ++c) {
+        const std::size_t begin = out.size(), k0 = c * chunk,
+                          k1 = std::min(pairs.size(), (c + 1) * chunk);
+        for (std::size_t k = k0; k < k1; ++k) {
+          e.touching = eval_pair(k, dt, q, hist, h, e.r);
+          if (!e.touching && e.r.slip_work == 0) continue;
+          e.k = static_cast<std::int32_t>(k);
+          out.push_back(e);
+        }
+        _chunk_cost[c] =
+            static_cast<double>(k1 - k0) + 10.0 * static_cast<double>(out.size() - begin);
+      }
+    }
+#pragma omp barrier
+    // The join: each thread adds the forces on its own nodes, in pair order
+    // (each node the serial join's additions in its order), so that a
+    // node's force stays in its owner's cache for the node loops; thread 0
+    // also takes the sums, in pair order.
+    const int t = thread_id();
+    const auto [n0, n1] =
+        owned_nodes(_node_split, _threads, t, static_cast<int>(team), num_nodes());
+    for (std::size_t r = 0; r < nt; ++r)
+      for (const auto& o : _pair_out[r].v) {
+        if (t == 0) add_pair_sums(static_cast<std::size_t>(o.k), o.touching, o.r, sums);
+        if (o.touching) add_pair_forces(static_cast<std::size_t>(o.k), o.r, f, n0, n1);
+      }
+  }
+  return sums;
+}
+
+std::vector<double> Model2D::contact_force_field() const {
+  std::vector<double> f(_x.size(), 0.0);
+  if (_contact_pass) contact_pass(0.0, f, nullptr, true);
+  return f;
+}
+
+} // namespace rubble::solve

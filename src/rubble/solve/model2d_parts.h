@@ -1,0 +1,37 @@
+#pragma once
+// Thread parts of the 2D FEM-DEM's passes (model2d.cpp, model2d_contact.cpp):
+// which nodes and list entries a thread of a step's parallel regions owns.
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <utility>
+
+namespace rubble::solve::detail {
+
+// The part of a node list sorted by node id (a list of the node loops)
+// whose nodes have ids in [first, last): a thread's own nodes (owned_nodes),
+// so that every node loop gives a node to the same thread and the node
+// arrays' cache lines stay with one processor from pass to pass.
+inline std::pair<std::int64_t, std::int64_t> entries_in(const std::int32_t* list, std::int64_t n,
+                                                        std::int64_t first, std::int64_t last) {
+  const std::int32_t* lo = std::lower_bound(list, list + n, first);
+  const std::int32_t* hi = std::lower_bound(lo, list + n, last);
+  return {lo - list, hi - list};
+}
+
+// The node ids [first, last) thread t of a team of `team` owns: the model's
+// split when the team has the threads asked for, else equal ranges of nn.
+inline std::pair<std::int64_t, std::int64_t>
+owned_nodes(std::span<const std::int32_t> split, int threads, int t, int team, std::int64_t nn) {
+  if (team == threads) return {split[t], split[t + 1]};
+  return {nn * t / team, nn * (t + 1) / team};
+}
+
+// Number of blocks of b entries that hold n entries.
+inline std::size_t blocks(std::size_t n, std::size_t b) {
+  return (n + b - 1) / b;
+}
+
+} // namespace rubble::solve::detail
