@@ -710,11 +710,14 @@ StepLimits Model2D::step_limits() const {
   return lim;
 }
 
-void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buoy_g) {
+void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buoy_g,
+                           const ContactArgs* contact) {
   const std::span<const std::int32_t> cells(_act_cells);
   const std::size_t nb = blocks(cells.size(), sum_block);
   _block_sum.assign(nb, 0.0);
   _block_bad.assign(nb, -1);
+  _contact_done = false;
+  std::fill(_thread_far.begin(), _thread_far.end(), 0);
   if (buoy_g != 0) _buoy_sum.assign(blocks(_act_loaded_tri.size() / 3, sum_block), 0.0);
   if (!elements_threaded()) {
     std::fill(_f.begin(), _f.end(), 0.0);
@@ -761,6 +764,15 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
         if (t == 0 && lap) lap->to(_pass_times.body_loads);
       }
 #pragma omp barrier
+      // The contact pass too, unless the broad phase must be rebuilt first
+      // (every thread reads the same flags).
+      bool eval = contact != nullptr;
+      for (int u = 0; eval && u < team; ++u) eval = _thread_far[static_cast<std::size_t>(u)] == 0;
+      if (eval) {
+        if (t == 0 && lap) lap->to(_pass_times.elements);
+        contact_eval_part(t, team, contact->dt, contact->params, contact->hist);
+        if (t == 0 && lap) lap->to(_pass_times.contact);
+      }
       // Each node sums its cells' loads in cell order, as the serial scatter;
       // each thread its own nodes (the same ones in every node loop).
       const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
@@ -772,6 +784,12 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
         }
         _f[2 * n] = fx;
         _f[2 * n + 1] = fy;
+      }
+      if (eval) {
+        if (t == 0 && lap) lap->to(_pass_times.elements);
+#pragma omp barrier
+        contact_join_part(t, team, _f, _contact_sums);
+        if (t == 0) _contact_done = true;
       }
     }
   }
@@ -872,12 +890,23 @@ void Model2D::compute_forces(double dt, Lap& lap, bool fused) {
   // in a fused step, the cells' buoyancy loads (a region less each).
   double element_power = 0;
   const bool check_broad = _contact_pass && elements_threaded();
+  // And the contact pass (threaded: its parts drawn first), when the check
+  // asks for no rebuild.
+  const bool with_contact = check_broad && contact_threaded(false);
+  ContactArgs args{dt, contact_params(dt), _sticky ? _fric_ft.data() : nullptr};
+  if (with_contact) {
+    if (_sticky && _fric_ft.size() != contact::keys_per_pair * _broad.pairs().size())
+      throw std::logic_error("Model2D: the friction history does not follow the pair list");
+    contact_prepare_parts();
+    std::fill(_points_next.begin(), _points_next.end(), 0.0);
+    _contact_sums = ContactSums{};
+  }
   _buoyancy_energy = 0;
   if (_deformable_cells.empty())
     std::fill(_f.begin(), _f.end(), 0.0);
   else
     element_pass(_has_viscosity ? &element_power : nullptr, &lap, check_broad,
-                 fused && buoyant ? g : 0.0);
+                 fused && buoyant ? g : 0.0, with_contact ? &args : nullptr);
   lap.to(pt.elements);
   double dissipation = 0;
 
@@ -887,8 +916,11 @@ void Model2D::compute_forces(double dt, Lap& lap, bool fused) {
   if (_contact_pass) {
     if (check_broad ? _broad_far : _broad.needs_rebuild(_x)) rebuild_contacts();
     lap.to(pt.broad_phase);
-    std::fill(_points_next.begin(), _points_next.end(), 0.0);
-    const ContactSums c = contact_pass(dt, _f, _sticky ? _fric_ft.data() : nullptr);
+    ContactSums c = _contact_sums;
+    if (!_contact_done) {
+      std::fill(_points_next.begin(), _points_next.end(), 0.0);
+      c = contact_pass(dt, _f, _sticky ? _fric_ft.data() : nullptr);
+    }
     // Rigid blocks: the points on the block share its mass; a deformable
     // node takes the loads of at most about 8 points (two edges, two Gauss
     // points, both orderings).

@@ -390,6 +390,16 @@ private:
   /// frozen: also the pairs of two still bodies (sleeping, or prescribed
   /// and at rest), which the step skips.
   ContactSums contact_pass(double dt, std::span<double> f, double* hist, bool frozen = false) const;
+  /// The threaded contact pass in parts, for contact_pass() and the
+  /// element region (element_pass()): whether it is threaded; the threads'
+  /// ranges of pair chunks (before the region); thread t's evaluation of
+  /// its chunks; after a barrier, thread t's part of the join (its own
+  /// nodes' forces; thread 0 also the sums).
+  bool contact_threaded(bool frozen) const;
+  void contact_prepare_parts() const;
+  void contact_eval_part(int t, int team, double dt, const contact::ContactParams& p,
+                         double* hist) const;
+  void contact_join_part(int t, int team, std::span<double> f, ContactSums& sums) const;
   void rebuild_contacts();
   /// Evaluates candidate pair k of the broad phase's list into r (params:
   /// this thread's copy; h: scratch keys for hist == nullptr); true when the
@@ -409,8 +419,17 @@ private:
   /// The cells' internal forces into _f. Threaded, the same region also
   /// checks the broad phase when check_broad (into _broad_far) and computes
   /// the cells' buoyancy loads when buoy_g != 0 (buoyancy_cells(), the
-  /// buoyancy energy into _buoyancy_energy); lap: thread 0 times its parts.
-  void element_pass(double* power, Lap* lap = nullptr, bool check_broad = false, double buoy_g = 0);
+  /// buoyancy energy into _buoyancy_energy) and, with contact, the threaded
+  /// contact pass into _f after the cells' forces (_contact_sums,
+  /// _contact_done) unless the check asks for a rebuild first; lap: thread 0
+  /// times its parts.
+  struct ContactArgs {
+    double dt;
+    contact::ContactParams params;
+    double* hist;
+  };
+  void element_pass(double* power, Lap* lap = nullptr, bool check_broad = false, double buoy_g = 0,
+                    const ContactArgs* contact = nullptr);
   double buoyancy_pass(double g);
   /// Threaded buoyancy: thread t of a team its blocks' cell loads (_wb) and
   /// energies (_buoy_sum); then each node's loads added in cell order.
@@ -545,6 +564,8 @@ private:
   std::vector<double> _dnode;           // fused step: damping dissipation per free node
   std::vector<std::int64_t> _thread_lo; // fused step: per thread its first free-node entry
   bool _broad_far = false;              // the element region's broad-phase check
+  bool _contact_done = false;           // the element region did the contact pass
+  ContactSums _contact_sums;            // its sums
   // Fused step: compute_forces()'s sums for close_loads() after the node region.
   double _pending_dissipation = 0, _pending_power = 0, _pending_element_power = 0;
   std::vector<std::int32_t> _block_bad;

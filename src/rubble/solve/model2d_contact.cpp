@@ -130,7 +130,7 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
   const auto pairs = _broad.pairs();
   if (_sticky && _fric_ft.size() != contact::keys_per_pair * pairs.size())
     throw std::logic_error("Model2D: the friction history does not follow the pair list");
-  if (_threads <= 1 || pairs.size() < _min_par_pairs || pairs.empty() || frozen) {
+  if (!contact_threaded(frozen)) {
     contact::ContactParams q = p;
     contact::PairResult r;
     double h[contact::keys_per_pair];
@@ -140,6 +140,24 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
     }
     return sums;
   }
+  contact_prepare_parts();
+#pragma omp parallel num_threads(_threads)
+  {
+    const int t = thread_id(), team = omp_get_num_threads();
+    contact_eval_part(t, team, dt, p, hist);
+#pragma omp barrier
+    contact_join_part(t, team, f, sums);
+  }
+  return sums;
+}
+
+bool Model2D::contact_threaded(bool frozen) const {
+  const std::size_t n = _broad.pairs().size();
+  return _threads > 1 && n >= _min_par_pairs && n > 0 && !frozen;
+}
+
+void Model2D::contact_prepare_parts() const {
+  const auto pairs = _broad.pairs();
   // Each thread takes a contiguous range of chunks, the ranges balanced by
   // the cost the chunks had at the last step (a pair that touches costs
   // about ten near misses): a thread then reads the nodes of its own part
@@ -168,46 +186,48 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
         _chunk_split[t++] = c + 1;
     }
   }
-#pragma omp parallel num_threads(_threads)
-  {
-    contact::ContactParams q = p;
-    double h[contact::keys_per_pair];
-    // Evaluated in place, kept only when it adds something: most candidates
-    // are near misses, and an entry written (and zeroed) for each of them
-    // cost more memory traffic than their box test.
-    PairEntry e;
-    const auto team = static_cast<std::size_t>(omp_get_num_threads());
-    for (auto r = static_cast<std::size_t>(thread_id()); r < nt; r += team) {
-      auto& out = _pair_out[r].v;
-      out.clear();
-      for (std::size_t c = _chunk_split[r]; c < _chunk_split[r + 1]; ++c) {
-        const std::size_t begin = out.size(), k0 = c * chunk,
-                          k1 = std::min(pairs.size(), (c + 1) * chunk);
-        for (std::size_t k = k0; k < k1; ++k) {
-          e.touching = eval_pair(k, dt, q, hist, h, e.r);
-          if (!e.touching && e.r.slip_work == 0) continue;
-          e.k = static_cast<std::int32_t>(k);
-          out.push_back(e);
-        }
-        _chunk_cost[c] =
-            static_cast<double>(k1 - k0) + 10.0 * static_cast<double>(out.size() - begin);
+}
+
+void Model2D::contact_eval_part(int t, int team, double dt, const contact::ContactParams& p,
+                                double* hist) const {
+  const auto pairs = _broad.pairs();
+  const auto nt = static_cast<std::size_t>(_threads);
+  const std::size_t chunk = _chunk_size;
+  contact::ContactParams q = p;
+  double h[contact::keys_per_pair];
+  // Evaluated in place, kept only when it adds something: most candidates
+  // are near misses, and an entry written (and zeroed) for each of them
+  // cost more memory traffic than their box test.
+  PairEntry e;
+  for (auto r = static_cast<std::size_t>(t); r < nt; r += static_cast<std::size_t>(team)) {
+    auto& out = _pair_out[r].v;
+    out.clear();
+    for (std::size_t c = _chunk_split[r]; c < _chunk_split[r + 1]; ++c) {
+      const std::size_t begin = out.size(), k0 = c * chunk,
+                        k1 = std::min(pairs.size(), (c + 1) * chunk);
+      for (std::size_t k = k0; k < k1; ++k) {
+        e.touching = eval_pair(k, dt, q, hist, h, e.r);
+        if (!e.touching && e.r.slip_work == 0) continue;
+        e.k = static_cast<std::int32_t>(k);
+        out.push_back(e);
       }
+      _chunk_cost[c] =
+          static_cast<double>(k1 - k0) + 10.0 * static_cast<double>(out.size() - begin);
     }
-#pragma omp barrier
-    // The join: each thread adds the forces on its own nodes, in pair order
-    // (each node the serial join's additions in its order), so that a
-    // node's force stays in its owner's cache for the node loops; thread 0
-    // also takes the sums, in pair order.
-    const int t = thread_id();
-    const auto [n0, n1] =
-        owned_nodes(_node_split, _threads, t, static_cast<int>(team), num_nodes());
-    for (std::size_t r = 0; r < nt; ++r)
-      for (const auto& o : _pair_out[r].v) {
-        if (t == 0) add_pair_sums(static_cast<std::size_t>(o.k), o.touching, o.r, sums);
-        if (o.touching) add_pair_forces(static_cast<std::size_t>(o.k), o.r, f, n0, n1);
-      }
   }
-  return sums;
+}
+
+void Model2D::contact_join_part(int t, int team, std::span<double> f, ContactSums& sums) const {
+  // The join: each thread adds the forces on its own nodes, in pair order
+  // (each node the serial join's additions in its order), so that a
+  // node's force stays in its owner's cache for the node loops; thread 0
+  // also takes the sums, in pair order.
+  const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, num_nodes());
+  for (std::size_t r = 0; r < _pair_out.size(); ++r)
+    for (const auto& o : _pair_out[r].v) {
+      if (t == 0) add_pair_sums(static_cast<std::size_t>(o.k), o.touching, o.r, sums);
+      if (o.touching) add_pair_forces(static_cast<std::size_t>(o.k), o.r, f, n0, n1);
+    }
 }
 
 std::vector<double> Model2D::contact_force_field() const {
