@@ -31,6 +31,18 @@ from sweep_tables import num, read_history, read_sweep  # noqa: E402
 
 SMOOTH = 10  # records (0.1 s, 5 cm of travel) in the moving average
 
+# The study: its folder, its scene, the scene in words (%d: blocks,
+# triangles) and whether the floor carries the blocks (its load compared).
+# validation/sleeping_floating/analyse.py runs this analysis with its own.
+STUDY = {
+    "folder": "sleeping",
+    "scene": "scenes/rubble_push.toml",
+    "what": "a wall pushes three rows of loose 1 m x 0.4 m ice blocks (%d blocks, %d triangles,"
+            " friction 0.3, dry) 1 m along a fixed floor at 0.5 m/s; ahead of the compaction"
+            " front the blocks rest.",
+    "floor": True,
+}
+
 
 def smooth(values, n=SMOOTH):
     out = []
@@ -83,7 +95,7 @@ def rel(a, b):
     return (a - b) / abs(b) if b else float("nan")
 
 
-def main(sweep_dir, out_dir, wall):
+def main(sweep_dir, out_dir, wall, study=STUDY):
     runs = [load(sweep_dir, r) for r in read_sweep(sweep_dir)]
     ok = [d for d in runs if d["status"] == "complete"]
     # The reference: no sleeping at the scene's step; the perturbation: no
@@ -102,28 +114,26 @@ def main(sweep_dir, out_dir, wall):
     lines = [
         "# Sleeping blocks: error against a run without sleeping, and cost",
         "",
-        "Rerun: `validation/sleeping/run.sh` (6 runs of scenes/rubble_push.toml"
+        "Rerun: `validation/%s/run.sh` (%d runs of %s" % (study["folder"], len(runs), study["scene"])
         + (", %.0f s wall on this machine" % wall if wall else "") + ").",
-        "The scene: a wall pushes three rows of loose 1 m x 0.4 m ice blocks (%d"
-        " blocks, %d triangles, friction 0.3, dry) 1 m along a fixed floor at"
-        " 0.5 m/s; ahead of the compaction front the blocks rest. Sleeping"
-        " settings not listed are the defaults (speed 1e-3 m/s, time 0.5 s,"
+        "The scene: " + study["what"] % (ref["blocks"], ref["cells"])
+        + " Sleeping settings not listed are the defaults (speed 1e-3 m/s, time 0.5 s,"
         " distance = the largest block extent, here %.2f m; a check every 16 steps)."
-        % (ref["blocks"], ref["cells"],
-           next((d["distance"] for d in ok if not math.isnan(d["distance"])), float("nan"))),
+        % next((d["distance"] for d in ok if not math.isnan(d["distance"])), float("nan")),
         "",
         "Errors are against %s (no sleeping): the wall force F_wall_x over"
         " the stroke (mean, work = integral of F dx, peak), the RMS difference"
         " of the two records smoothed over %d records (5 cm of travel) over the"
-        " reference's mean force, and the floor's mean vertical load. %s is the"
+        " reference's mean force" + (", and the floor's mean vertical load" if study["floor"] else "")
+        + ". %s is the"
         " same scene without sleeping at a 10%% smaller time step: how far a"
         " perturbation of round-off size moves this chaotic record, the floor"
         " below which no error of sleeping can be told apart."
         % (ref["run"], SMOOTH, floor_pert["run"] if floor_pert else "(missing)"),
         "",
         "| run | settings | CPU time [s] | cell-steps skipped | sleeps / wakes |"
-        " mean F [N/m] | mean | work | peak | RMS (smoothed) | floor load |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        " mean F [N/m] | mean | work | peak | RMS (smoothed) |" + (" floor load |" if study["floor"] else ""),
+        "|---|---|---|---|---|---|---|---|---|---|" + ("---|" if study["floor"] else ""),
     ]
     for d in runs:
         if d["status"] != "complete":
@@ -132,11 +142,10 @@ def main(sweep_dir, out_dir, wall):
             continue
         lines.append(
             "| %s | %s | %.1f | %.1f%% | %d / %d | %.0f | %+.2f%% | %+.2f%% | %+.2f%% | %.2f%% |"
-            " %+.3f%% |"
             % (d["run"], d["label"], d["cpu"], 100 * d["skipped"], d["sleeps"], d["wakes"],
                d["mean"], 100 * rel(d["mean"], ref["mean"]), 100 * rel(d["work"], ref["work"]),
-               100 * rel(d["peak"], ref["peak"]), 100 * d["rms"],
-               100 * rel(d["floor"], ref["floor"])))
+               100 * rel(d["peak"], ref["peak"]), 100 * d["rms"])
+            + (" %+.3f%% |" % (100 * rel(d["floor"], ref["floor"])) if study["floor"] else ""))
     lines.append("")
     sleeping = [d for d in ok if d["skipped"] > 0]
     if sleeping and floor_pert:
