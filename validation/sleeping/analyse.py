@@ -121,15 +121,16 @@ def main(sweep_dir, out_dir, wall, study=STUDY):
         " distance = the largest block extent, here %.2f m; a check every 16 steps)."
         % next((d["distance"] for d in ok if not math.isnan(d["distance"])), float("nan")),
         "",
-        "Errors are against %s (no sleeping): the wall force F_wall_x over"
-        " the stroke (mean, work = integral of F dx, peak), the RMS difference"
-        " of the two records smoothed over %d records (5 cm of travel) over the"
-        " reference's mean force" + (", and the floor's mean vertical load" if study["floor"] else "")
-        + ". %s is the"
-        " same scene without sleeping at a 10%% smaller time step: how far a"
-        " perturbation of round-off size moves this chaotic record, the floor"
-        " below which no error of sleeping can be told apart."
-        % (ref["run"], SMOOTH, floor_pert["run"] if floor_pert else "(missing)"),
+        ("Errors are against %s (no sleeping): the wall force F_wall_x over"
+         " the stroke (mean, work = integral of F dx, peak), the RMS difference"
+         " of the two records smoothed over %d records (5 cm of travel) over the"
+         " reference's mean force%s. %s is the"
+         " same scene without sleeping at a 10%% smaller time step: how far a"
+         " perturbation of round-off size moves this chaotic record, the floor"
+         " below which no error of sleeping can be told apart.")
+        % (ref["run"], SMOOTH,
+           ", and the floor's mean vertical load" if study["floor"] else "",
+           floor_pert["run"] if floor_pert else "(missing)"),
         "",
         "| run | settings | CPU time [s] | cell-steps skipped | sleeps / wakes |"
         " mean F [N/m] | mean | work | peak | RMS (smoothed) |" + (" floor load |" if study["floor"] else ""),
