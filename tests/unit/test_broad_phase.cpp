@@ -463,6 +463,40 @@ TEST(BroadPhaseRebuild, MarginCoversMotionBelowHalfMargin) {
   EXPECT_THROW(bp.build(moved.tri, bad, moved.body, margin), rubble::RunError);
 }
 
+// needs_rebuild_part (the threaded step's check, each thread its part):
+// the parts of a team, with and without a node split, are the whole check.
+// Moved: one node at a time, each in turn (so the one far node falls in
+// every part in turn), beyond margin/2 (a rebuild) or just within (none).
+TEST(BroadPhaseRebuild, PartsOfTheCheckAreTheWholeCheck) {
+  const double margin = 0.04;
+  const Soup s = random_blocks(53, 400, 12.0, false);
+  BroadPhase2D bp;
+  for (int team = 1; team <= 3; ++team)
+    for (int t = 0; t < team; ++t) EXPECT_TRUE(bp.needs_rebuild_part(s.x, t, team)); // not built
+  build(bp, s, margin);
+  const auto nn = static_cast<std::int32_t>(s.x.size() / 2);
+  auto any_part = [&](const std::vector<double>& x, int team) {
+    bool far = false;
+    for (int t = 0; t < team; ++t) far = far || bp.needs_rebuild_part(x, t, team);
+    return far;
+  };
+  for (int split = 0; split < 2; ++split) {
+    // A node split of 3 uneven parts (node ids [0, nn / 5), [nn / 5, nn / 2), [nn / 2, nn)).
+    if (split == 1) bp.set_node_split(std::vector<std::int32_t>{0, nn / 5, nn / 2, nn});
+    for (std::int32_t v = 0; v < nn; v += 37) {
+      for (const double f : {0.499, 0.501}) {
+        std::vector<double> x = s.x;
+        x[2 * static_cast<std::size_t>(v) + 1] += f * margin;
+        const bool whole = bp.needs_rebuild(x);
+        // A node of no triangle never asks (random_blocks: every node is in one).
+        EXPECT_EQ(whole, f > 0.5) << "node " << v;
+        for (int team = 1; team <= 3; ++team)
+          EXPECT_EQ(any_part(x, team), whole) << "node " << v << ", team " << team;
+      }
+    }
+  }
+}
+
 TEST(BroadPhaseRebuild, KeepsCapacityWhenWarm) {
   const Soup s = random_blocks(61, 800, 20.0, false);
   BroadPhase2D bp;
