@@ -465,7 +465,7 @@ TEST(BroadPhaseRebuild, MarginCoversMotionBelowHalfMargin) {
 
 // needs_rebuild_part (the threaded step's check, each thread its part):
 // the parts of a team, with and without a node split, are the whole check.
-// Moved: one node at a time, each in turn (so the one far node falls in
+// Moved: one node at a time, every node in turn (so the one far node falls in
 // every part in turn), beyond margin/2 (a rebuild) or just within (none).
 TEST(BroadPhaseRebuild, PartsOfTheCheckAreTheWholeCheck) {
   const double margin = 0.04;
@@ -483,7 +483,7 @@ TEST(BroadPhaseRebuild, PartsOfTheCheckAreTheWholeCheck) {
   for (int split = 0; split < 2; ++split) {
     // A node split of 3 uneven parts (node ids [0, nn / 5), [nn / 5, nn / 2), [nn / 2, nn)).
     if (split == 1) bp.set_node_split(std::vector<std::int32_t>{0, nn / 5, nn / 2, nn});
-    for (std::int32_t v = 0; v < nn; v += 37) {
+    for (std::int32_t v = 0; v < nn; ++v) {
       for (const double f : {0.499, 0.501}) {
         std::vector<double> x = s.x;
         x[2 * static_cast<std::size_t>(v) + 1] += f * margin;
