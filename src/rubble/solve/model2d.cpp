@@ -716,7 +716,6 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
   const std::size_t nb = blocks(cells.size(), sum_block);
   _block_sum.assign(nb, 0.0);
   _block_bad.assign(nb, -1);
-  _contact_done = false;
   std::fill(_thread_far.begin(), _thread_far.end(), 0);
   if (buoy_g != 0) _buoy_sum.assign(blocks(_act_loaded_tri.size() / 3, sum_block), 0.0);
   if (!elements_threaded()) {
@@ -875,10 +874,8 @@ double Model2D::buoyancy_energy_sum() const {
 }
 
 bool Model2D::fused_step(bool want_energy) const {
-  const double g = _setup.gravity * _load_scale;
   return _parallel_nodes && !want_energy && !_sleep_on && elements_threaded() &&
-         !(_setup.water && (_setup.drag_linear > 0 || _setup.drag_quadratic > 0)) &&
-         !(_setup.water && g != 0 && _act_loaded_tri.empty());
+         !(_setup.water && (_setup.drag_linear > 0 || _setup.drag_quadratic > 0));
 }
 
 void Model2D::compute_forces(double dt, Lap& lap, bool fused) {
@@ -902,6 +899,7 @@ void Model2D::compute_forces(double dt, Lap& lap, bool fused) {
     _contact_sums = ContactSums{};
   }
   _buoyancy_energy = 0;
+  _contact_done = false;
   if (_deformable_cells.empty())
     std::fill(_f.begin(), _f.end(), 0.0);
   else
