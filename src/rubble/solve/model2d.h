@@ -366,9 +366,10 @@ private:
   /// The sums of the loads (damping, boundaries, viscosity, still bodies)
   /// into _dissipation_rate and _power_in, after the body loads.
   void close_loads(double dissipation, double power_in, double element_power);
-  /// A step fuses the body loads into node_region() (and the cells'
-  /// buoyancy loads and the broad phase's check into the element region):
-  /// threaded cells and nodes, and nothing between the loads and the update.
+  /// Whether a step fuses the body loads into step()'s node region (and the
+  /// cells' buoyancy loads into the element region): threaded cells and
+  /// node loops, and nothing between the loads and the update (no energy
+  /// record in the step, no sleeping, no drag).
   bool fused_step(bool want_energy) const;
   /// Weight of node n (gm: g over the mass scale) and its mass-proportional
   /// damping (returns its dissipation rate [W/m]), as every node loop adds them.
