@@ -784,12 +784,7 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
         _f[2 * n] = fx;
         _f[2 * n + 1] = fy;
       }
-      if (eval) {
-        if (t == 0 && lap) lap->to(_pass_times.elements);
-#pragma omp barrier
-        contact_join_part(t, team, _f, _contact_sums);
-        if (t == 0) _contact_done = true;
-      }
+      if (eval && t == 0) _contact_done = true; // joined in the node region
     }
   }
   if (power) {
@@ -887,9 +882,10 @@ void Model2D::compute_forces(double dt, Lap& lap, bool fused) {
   // in a fused step, the cells' buoyancy loads (a region less each).
   double element_power = 0;
   const bool check_broad = _contact_pass && elements_threaded();
-  // And the contact pass (threaded: its parts drawn first), when the check
-  // asks for no rebuild.
-  const bool with_contact = check_broad && contact_threaded(false);
+  // And, in a fused step, the contact pass's pairs (threaded: its parts
+  // drawn first) when the check asks for no rebuild; their forces join the
+  // nodes in the node region (contact_join_part), after the cohesive ones.
+  const bool with_contact = fused && check_broad && contact_threaded(false);
   ContactArgs args{dt, contact_params(dt), _sticky ? _fric_ft.data() : nullptr};
   if (with_contact) {
     if (_sticky && _fric_ft.size() != contact::keys_per_pair * _broad.pairs().size())
@@ -908,48 +904,31 @@ void Model2D::compute_forces(double dt, Lap& lap, bool fused) {
   lap.to(pt.elements);
   double dissipation = 0;
 
+  // The forces: the cells', the cohesive ones, then the contact forces
+  // (the same order on any number of threads).
+  if (_bond_pass) {
+    bonds::cohesive_pass(_points, _strengths, _setup.bond_law, _x, _bond_history, _f, _coh_ws,
+                         _bond_threads);
+    lap.to(pt.bonds);
+  }
   _contact_energy = 0;
   _slip_work = 0;
   _active_pairs = 0;
   if (_contact_pass) {
     if (check_broad ? _broad_far : _broad.needs_rebuild(_x)) rebuild_contacts();
     lap.to(pt.broad_phase);
-    ContactSums c = _contact_sums;
     if (!_contact_done) {
       std::fill(_points_next.begin(), _points_next.end(), 0.0);
-      c = contact_pass(dt, _f, _sticky ? _fric_ft.data() : nullptr);
+      take_contact_sums(contact_pass(dt, _f, _sticky ? _fric_ft.data() : nullptr), dissipation);
     }
-    // Rigid blocks: the points on the block share its mass; a deformable
-    // node takes the loads of at most about 8 points (two edges, two Gauss
-    // points, both orderings).
-    for (std::size_t b = 0; b < _body_points.size(); ++b)
-      _body_points[b] = _body_kind[b] == BodyKind::rigid ? std::max(1.0, _points_next[b]) : 8.0;
-    _contact_energy = c.energy + c.spring;
-    _slip_work = c.slip;
-    dissipation += c.dissipation;
-    _active_pairs = c.pairs;
     lap.to(pt.contact);
   }
-  if (_bond_pass) {
-    bonds::cohesive_pass(_points, _strengths, _setup.bond_law, _x, _bond_history, _f, _coh_ws,
-                         _bond_threads);
-    lap.to(pt.bonds);
-  }
-  // Forces on prescribed bodies: what the others do to them.
-  for (auto& mf : _material_force) mf = {0.0, 0.0};
-  double power_in = 0;
-  for (auto n : _kinematic_nodes) {
-    const std::int32_t mat = _body_material[_node_body[n]];
-    _material_force[mat][0] += _f[2 * n];
-    _material_force[mat][1] += _f[2 * n + 1];
-    power_in -= _f[2 * n] * _v[2 * n] + _f[2 * n + 1] * _v[2 * n + 1];
-  }
-  if (fused) { // the body loads in step()'s node region
+  if (fused) { // the body loads (and the contact forces) in step()'s node region
     _pending_dissipation = dissipation;
-    _pending_power = power_in;
     _pending_element_power = element_power;
     return;
   }
+  const double power_in = kinematic_loads();
   // Weight from the physical mass: _m is the (scaled) inertia.
   const double gm = g / _setup.mass_scale;
   const std::int32_t* ln = _act_loaded_nodes.data();
@@ -1003,6 +982,31 @@ void Model2D::compute_forces(double dt, Lap& lap, bool fused) {
   if (wet) node_loads(false, true);
   close_loads(dissipation, power_in, element_power);
   lap.to(pt.body_loads);
+}
+
+void Model2D::take_contact_sums(const ContactSums& c, double& dissipation) {
+  // Rigid blocks: the points on the block share its mass; a deformable
+  // node takes the loads of at most about 8 points (two edges, two Gauss
+  // points, both orderings).
+  for (std::size_t b = 0; b < _body_points.size(); ++b)
+    _body_points[b] = _body_kind[b] == BodyKind::rigid ? std::max(1.0, _points_next[b]) : 8.0;
+  _contact_energy = c.energy + c.spring;
+  _slip_work = c.slip;
+  dissipation += c.dissipation;
+  _active_pairs = c.pairs;
+}
+
+double Model2D::kinematic_loads() {
+  // Forces on prescribed bodies: what the others do to them.
+  for (auto& mf : _material_force) mf = {0.0, 0.0};
+  double power_in = 0;
+  for (auto n : _kinematic_nodes) {
+    const std::int32_t mat = _body_material[_node_body[n]];
+    _material_force[mat][0] += _f[2 * n];
+    _material_force[mat][1] += _f[2 * n + 1];
+    power_in -= _f[2 * n] * _v[2 * n] + _f[2 * n + 1] * _v[2 * n + 1];
+  }
+  return power_in;
 }
 
 void Model2D::close_loads(double dissipation, double power_in, double element_power) {
@@ -1163,6 +1167,10 @@ void Model2D::step(double dt) {
       if (t == 0) region_team = team;
       const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
       const auto [lo, hi] = entries_in(fn, nf, n0, n1);
+      if (_contact_done) { // the element region's contact pairs, on the thread's own nodes
+        contact_join_part(t, team, _f, _contact_sums);
+        if (t == 0) lap.to(pt.contact);
+      }
       if (fused_loads) {
         if (g != 0) {
           const auto [l0, l1] = entries_in(ln, nl, n0, n1);
@@ -1211,7 +1219,8 @@ void Model2D::step(double dt) {
         const auto lo = static_cast<std::size_t>(_thread_lo[static_cast<std::size_t>(t)]);
         if (lo % sum_block != 0 && lo < unf) damp_block(lo / sum_block);
       }
-      close_loads(_pending_dissipation, _pending_power, _pending_element_power);
+      if (_contact_done) take_contact_sums(_contact_sums, _pending_dissipation);
+      close_loads(_pending_dissipation, kinematic_loads(), _pending_element_power);
     }
     for (double v : _thread_sum) vsum += v;
     std::int32_t released = 0;

@@ -366,6 +366,9 @@ private:
   /// The sums of the loads (damping, boundaries, viscosity, still bodies)
   /// into _dissipation_rate and _power_in, after the body loads.
   void close_loads(double dissipation, double power_in, double element_power);
+  /// The forces on the prescribed bodies' nodes (_material_force) and the
+  /// power they put in [W/m].
+  double kinematic_loads();
   /// Whether a step fuses the body loads into step()'s node region (and the
   /// cells' buoyancy loads into the element region): threaded cells and
   /// node loops, and nothing between the loads and the update (no energy
@@ -391,6 +394,9 @@ private:
   /// frozen: also the pairs of two still bodies (sleeping, or prescribed
   /// and at rest), which the step skips.
   ContactSums contact_pass(double dt, std::span<double> f, double* hist, bool frozen = false) const;
+  /// The contact pass's sums into the model (contact energy, slip work,
+  /// pairs, the points per body) and its dissipation rate into dissipation.
+  void take_contact_sums(const ContactSums& c, double& dissipation);
   /// The threaded contact pass in parts, for contact_pass() and the
   /// element region (element_pass()): whether it is threaded; the threads'
   /// ranges of pair chunks (before the region); thread t's evaluation of
@@ -565,10 +571,10 @@ private:
   std::vector<double> _dnode;           // fused step: damping dissipation per free node
   std::vector<std::int64_t> _thread_lo; // fused step: per thread its first free-node entry
   bool _broad_far = false;              // the element region's broad-phase check
-  bool _contact_done = false;           // the element region did the contact pass
+  bool _contact_done = false;           // the element region evaluated the contact pairs
   ContactSums _contact_sums;            // its sums
   // Fused step: compute_forces()'s sums for close_loads() after the node region.
-  double _pending_dissipation = 0, _pending_power = 0, _pending_element_power = 0;
+  double _pending_dissipation = 0, _pending_element_power = 0;
   std::vector<std::int32_t> _block_bad;
   // Threaded element and buoyancy passes: per-cell nodal loads (fe: 6 per
   // deformable cell; wb: 3 per loaded cell, y only), gathered per node in
