@@ -523,14 +523,7 @@ bool BroadPhase2D::needs_rebuild(std::span<const double> x) const {
     far |= needs_rebuild_part(x, omp_get_thread_num(), omp_get_num_threads());
     return far != 0;
   }
-  const double limit2 = 0.25 * _margin * _margin;
-  for (std::size_t k = 0; k < _ref_nodes.size(); ++k) {
-    const auto v = static_cast<std::size_t>(_ref_nodes[k]);
-    const double dx = x[2 * v] - _ref_x[2 * k], dy = x[2 * v + 1] - _ref_x[2 * k + 1];
-    // Written so that a NaN asks for a rebuild (which then reports it).
-    if (!(dx * dx + dy * dy <= limit2)) return true;
-  }
-  return false;
+  return needs_rebuild_part(x, 0, 1);
 }
 
 bool BroadPhase2D::needs_rebuild_part(std::span<const double> x, int t, int team) const {

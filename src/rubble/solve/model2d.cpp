@@ -1134,8 +1134,9 @@ void Model2D::step(double dt) {
   };
   if (region) {
     // One parallel region, each thread its own nodes: in a fused step
-    // first their body loads (weight, buoyancy, damping, in the serial
-    // order; each node's loads by its owner); with ties, a barrier (a tie
+    // first their contact forces (the element region's pairs, when it
+    // evaluated them) and body loads (weight, buoyancy, damping, in the
+    // serial order; each node's loads by its owner); with ties, a barrier (a tie
     // group reads the forces of nodes that other threads own), the
     // accelerations of the nodes in no group and the thread's part of the
     // tie groups and failure checks (a group's nodes take their
@@ -1149,7 +1150,7 @@ void Model2D::step(double dt) {
     const std::int32_t* ln = _act_loaded_nodes.data();
     const auto nl = static_cast<std::int64_t>(_act_loaded_nodes.size());
     const std::size_t nbf = damped ? blocks(static_cast<std::size_t>(nf), sum_block) : 0;
-    _damp_sum.assign(nbf, 0.0);
+    if (fused_loads) _damp_sum.assign(nbf, 0.0); // else summed in compute_forces
     if (damped) _dnode.resize(static_cast<std::size_t>(nf));
     // The damping dissipation of block b of the free nodes (the block's
     // entries summed in order, whoever computed them).
