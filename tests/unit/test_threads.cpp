@@ -34,7 +34,9 @@ struct Final {
 // punch-through has: gravity, buoyancy (water level through the pile),
 // viscous blocks, mass damping for the first 100 steps, stick-slip friction.
 // Dry (wet = false), the weight and the damping share one parallel region.
-Final run_pile(int threads, bool wet = true, std::vector<double> shares = {}) {
+// rigid: the blocks rigid (no cells to compute; the contact pass threaded
+// on its own, its friction bound from the contact points per block).
+Final run_pile(int threads, bool wet = true, std::vector<double> shares = {}, bool rigid = false) {
   reference::PileOptions o;
   o.columns = o.rows = 4;
   o.eta = 1e4;
@@ -43,12 +45,15 @@ Final run_pile(int threads, bool wet = true, std::vector<double> shares = {}) {
   auto setup = reference::pile_setup(o);
   setup.water = wet;
   setup.water_level = 0.1;
+  if (rigid) setup.kind[0] = solve::BodyKind::rigid;
   solve::Model2D model(mesh, setup);
   model.set_parallel_thresholds(0, 0, 0);
   model.set_threads(threads);
   if (!shares.empty()) model.set_thread_shares(shares, true);
   reference::set_pile_velocities(model, o);
-  const double dt = reference::pile_step_fraction * model.step_limits().element;
+  // (Rigid blocks have no element limit: their contact limit instead.)
+  const auto lim = model.step_limits();
+  const double dt = reference::pile_step_fraction * (rigid ? lim.contact : lim.element);
   Final out;
   model.set_mass_damping(50.0);
   for (int k = 0; k < 400; ++k) {
@@ -102,6 +107,24 @@ TEST(Threads, DryPileWithMassDampingIsBitIdenticalOnOneAndTwoThreads) {
   EXPECT_EQ(a.v, b.v);
   EXPECT_EQ(a.energies, b.energies);
   EXPECT_EQ(a.snap.friction_force, b.snap.friction_force);
+}
+
+TEST(Threads, RigidPileIsBitIdenticalOnOneTwoAndThreeThreads) {
+  const Final a = run_pile(1, true, {}, true);
+  EXPECT_GT(a.pairs, 0);
+  // The points per block (the friction bound's share of a block's mass)
+  // differ from block to block (else a lost count would not show).
+  ASSERT_FALSE(a.snap.body_points.empty());
+  EXPECT_NE(*std::min_element(a.snap.body_points.begin(), a.snap.body_points.end() - 1),
+            *std::max_element(a.snap.body_points.begin(), a.snap.body_points.end() - 1));
+  for (int n : {2, 3}) {
+    const Final b = run_pile(n, true, {}, true);
+    EXPECT_EQ(a.x, b.x) << n << " threads";
+    EXPECT_EQ(a.v, b.v) << n << " threads";
+    EXPECT_EQ(a.energies, b.energies) << n << " threads";
+    EXPECT_EQ(a.snap.body_points, b.snap.body_points) << n << " threads";
+    EXPECT_EQ(a.snap.friction_force, b.snap.friction_force) << n << " threads";
+  }
 }
 
 // The threads' parts (node ranges, cell blocks, tie groups) follow their

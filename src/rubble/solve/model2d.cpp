@@ -365,6 +365,9 @@ void Model2D::set_threads(int n) {
   _bond_threads = _bond_pass && static_cast<std::size_t>(_points.size()) >= _min_par_cells ? n : 1;
   if (_bond_threads > 1 && _coh_ws.push.empty()) _coh_ws = bonds::CohesiveWorkspace(_points);
   _pair_out.resize(static_cast<std::size_t>(n));
+  _pair_export.resize(static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
+  _thread_points.resize(static_cast<std::size_t>(n));
+  for (auto& c : _thread_points) c.v.assign(static_cast<std::size_t>(_mesh.num_bodies()), 0.0);
   _thread_sum.assign(static_cast<std::size_t>(n), 0.0);
   _thread_released.assign(static_cast<std::size_t>(n), 0);
   _thread_far.assign(static_cast<std::size_t>(n), 0);
@@ -1512,6 +1515,10 @@ Model2D::Memory Model2D::memory() const {
   m.pairs = bp.pairs + bytes(_fric_pairs) + bytes(_fric_pairs_next) + bytes(_fric_ft) +
             bytes(_fric_ft_next) + bytes(_chunk_cost) + bytes(_chunk_split);
   for (const auto& o : _pair_out) m.pairs += bytes(o.v);
+  for (const auto& o : _pair_export) m.pairs += bytes(o.v);
+  m.pairs += bytes(_pair_block_sums);
+  for (const auto& c : _thread_points)
+    m.nodes += bytes(c.v); // per body, with the rigid blocks' node lists
   m.mesh = _mesh.x().size() * sizeof(double) + bytes(_mesh.cells()) +
            _mesh.cell_body().size() * sizeof(std::int32_t);
   return m;

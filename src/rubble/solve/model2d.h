@@ -385,10 +385,22 @@ private:
   bool elements_threaded() const {
     return _threads > 1 && !_act_cells.empty() && _act_cells.size() >= _min_par_cells;
   }
+  /// The contact pass's sums. Summed in blocks of pair_sum_block pairs of
+  /// the pair list, the blocks then in order, on any number of threads (a
+  /// thread sums the blocks of its own chunks: the entries it keeps need no
+  /// other processor's reading).
   struct ContactSums {
     double energy = 0, dissipation = 0, spring = 0, slip = 0;
     std::int64_t pairs = 0;
+    void add(const ContactSums& b) {
+      energy += b.energy;
+      dissipation += b.dissipation;
+      spring += b.spring;
+      slip += b.slip;
+      pairs += b.pairs;
+    }
   };
+  static constexpr std::size_t pair_sum_block = 32;
   /// Adds the contact forces of the current pair list into f.
   /// hist: the stick-slip history to update (nullptr: read it, keep it).
   /// frozen: also the pairs of two still bodies (sleeping, or prescribed
@@ -400,8 +412,10 @@ private:
   /// The threaded contact pass in parts, for contact_pass() and the
   /// element region (element_pass()): whether it is threaded; the threads'
   /// ranges of pair chunks (before the region); thread t's evaluation of
-  /// its chunks; after a barrier, thread t's part of the join (its own
-  /// nodes' forces; thread 0 also the sums).
+  /// its chunks (its blocks' sums, its touching pairs' forces: on its own
+  /// nodes kept, on other threads' nodes exported to them); after a barrier,
+  /// thread t's part of the join (its own nodes' forces, in pair order;
+  /// thread 0 also the sums).
   bool contact_threaded(bool frozen) const;
   void contact_prepare_parts() const;
   void contact_eval_part(int t, int team, double dt, const contact::ContactParams& p,
@@ -419,8 +433,10 @@ private:
   /// [n0, n1) (add_pair_forces: the threaded join's part of a thread).
   void add_pair(std::size_t k, bool touching, const contact::PairResult& r, std::span<double> f,
                 ContactSums& sums) const;
-  void add_pair_sums(std::size_t k, bool touching, const contact::PairResult& r,
-                     ContactSums& sums) const;
+  /// points: the contact points per body, counted (_points_next, or a
+  /// thread's own count in the threaded pass).
+  void add_pair_sums(std::size_t k, bool touching, const contact::PairResult& r, ContactSums& sums,
+                     double* points) const;
   void add_pair_forces(std::size_t k, const contact::PairResult& r, std::span<double> f,
                        std::int32_t n0, std::int32_t n1) const;
   /// The cells' internal forces into _f. Threaded, the same region also
@@ -600,11 +616,10 @@ private:
   bool _shares_fixed = false;
   void partition();
   void rebalance();
-  // Threaded contact pass: per chunk of pairs the evaluated pairs' results,
-  // merged in pair order.
-  struct PairEntry {
+  // Threaded contact pass: per range of chunks its touching pairs' results,
+  // for the join of its thread's own nodes.
+  struct PairEntry { // a touching pair
     std::int32_t k;
-    bool touching;
     contact::PairResult r;
   };
   // Per range of chunks (one per thread), each list on its own cache line
@@ -614,15 +629,31 @@ private:
     std::vector<PairEntry> v;
   };
   mutable std::vector<PairList> _pair_out;
-  mutable std::vector<double> _chunk_cost;       // per chunk, at the last step
-  std::vector<std::int32_t> _node_split;         // thread t owns node ids [split[t], split[t + 1])
-  std::vector<double> _thread_sum;               // per thread: the update's velocity sum
-  std::vector<std::int32_t> _thread_released;    // per thread: bond points it released
-  std::vector<std::uint8_t> _thread_far;         // per thread: its broad-phase check
-  std::vector<std::int32_t> _thread_groups;      // tie groups, thread 0's part first, ...
-  std::vector<std::int32_t> _thread_groups_off;  // part q: [off[q], off[q + 1]) of them
-  mutable std::size_t _chunk_size = 0;           // pairs per chunk at the last step
-  mutable std::vector<std::size_t> _chunk_split; // ranges: chunks [split[r], split[r + 1])
+  // The forces of range r's touching pairs on thread u's nodes, in pair
+  // and node order (list r * threads + u; u of the team that evaluated):
+  // the only part of another thread's pairs a thread reads in the join.
+  struct ForceOnNode {
+    std::int32_t node;
+    double f[2];
+  };
+  struct alignas(64) ExportList {
+    std::vector<ForceOnNode> v;
+  };
+  mutable std::vector<ExportList> _pair_export;
+  mutable std::vector<ContactSums> _pair_block_sums; // per block of pair_sum_block pairs
+  struct alignas(64) BodyCounts {
+    std::vector<double> v;
+  };
+  mutable std::vector<BodyCounts> _thread_points; // per thread: contact points per body
+  mutable std::vector<double> _chunk_cost;        // per chunk, at the last step
+  std::vector<std::int32_t> _node_split;          // thread t owns node ids [split[t], split[t + 1])
+  std::vector<double> _thread_sum;                // per thread: the update's velocity sum
+  std::vector<std::int32_t> _thread_released;     // per thread: bond points it released
+  std::vector<std::uint8_t> _thread_far;          // per thread: its broad-phase check
+  std::vector<std::int32_t> _thread_groups;       // tie groups, thread 0's part first, ...
+  std::vector<std::int32_t> _thread_groups_off;   // part q: [off[q], off[q + 1]) of them
+  mutable std::size_t _chunk_size = 0;            // pairs per chunk at the last step
+  mutable std::vector<std::size_t> _chunk_split;  // ranges: chunks [split[r], split[r + 1])
 
   Energies _energy;
   double _energy0 = 0;

@@ -19,6 +19,7 @@ namespace {
 
 using detail::blocks;
 using detail::owned_nodes;
+using detail::owner_of;
 
 // The narrow phase's first test (contact::contact_tri_tri): the bounding
 // boxes of two triangles (x0 y0 x1 y1 x2 y2) are apart.
@@ -84,18 +85,18 @@ bool Model2D::eval_pair(std::size_t k, double dt, contact::ContactParams& p, dou
 
 void Model2D::add_pair(std::size_t k, bool touching, const contact::PairResult& r,
                        std::span<double> f, ContactSums& sums) const {
-  add_pair_sums(k, touching, r, sums);
+  add_pair_sums(k, touching, r, sums, _points_next.data());
   if (touching) add_pair_forces(k, r, f, 0, num_nodes());
 }
 
 void Model2D::add_pair_sums(std::size_t k, bool touching, const contact::PairResult& r,
-                            ContactSums& sums) const {
+                            ContactSums& sums, double* points) const {
   sums.slip += r.slip_work;
   if (!touching) return;
   const auto [i, j] = _broad.pairs()[k];
   ++sums.pairs;
-  _points_next[_surface_body[i]] += r.npoints;
-  _points_next[_surface_body[j]] += r.npoints;
+  points[_surface_body[i]] += r.npoints;
+  points[_surface_body[j]] += r.npoints;
   sums.energy += r.energy;
   sums.dissipation += r.dissipation;
   sums.spring += r.spring_energy;
@@ -134,9 +135,14 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
     contact::ContactParams q = p;
     contact::PairResult r;
     double h[contact::keys_per_pair];
-    for (std::size_t k = 0; k < pairs.size(); ++k) {
-      const bool touching = eval_pair(k, dt, q, hist, h, r, frozen);
-      add_pair(k, touching, r, f, sums);
+    // The sums in blocks of pair_sum_block pairs, as the threads sum them.
+    for (std::size_t kb = 0; kb < pairs.size(); kb += pair_sum_block) {
+      ContactSums block;
+      for (std::size_t k = kb; k < std::min(pairs.size(), kb + pair_sum_block); ++k) {
+        const bool touching = eval_pair(k, dt, q, hist, h, r, frozen);
+        add_pair(k, touching, r, f, block);
+      }
+      sums.add(block);
     }
     return sums;
   }
@@ -166,11 +172,14 @@ void Model2D::contact_prepare_parts() const {
   // step. The ranges' results are joined in range order, i.e. pair order.
   const auto nt = static_cast<std::size_t>(_threads);
   // Pairs in chunks (the unit of the threads' ranges): about 8 per thread,
-  // of 32 to 256 pairs, so that a few hundred pairs, a few of them touching,
-  // still divide evenly. The results are added in pair order, as the serial
-  // loop adds them, whatever the chunks.
-  const std::size_t chunk = std::clamp<std::size_t>(pairs.size() / (8 * nt), 32, 256);
+  // of 32 to 256 pairs (whole blocks of the sums), so that a few hundred
+  // pairs, a few of them touching, still divide evenly. The results are
+  // added in pair order, as the serial loop adds them, whatever the chunks.
+  static_assert(pair_sum_block == 32);
+  const std::size_t chunk =
+      std::clamp<std::size_t>(pairs.size() / (8 * nt), 32, 256) / pair_sum_block * pair_sum_block;
   const std::size_t nch = blocks(pairs.size(), chunk);
+  _pair_block_sums.resize(blocks(pairs.size(), pair_sum_block));
   if (_chunk_cost.size() != nch || _chunk_size != chunk) _chunk_cost.assign(nch, 1.0);
   _chunk_size = chunk;
   _chunk_split.assign(nt + 1, nch);
@@ -193,23 +202,49 @@ void Model2D::contact_eval_part(int t, int team, double dt, const contact::Conta
   const auto pairs = _broad.pairs();
   const auto nt = static_cast<std::size_t>(_threads);
   const std::size_t chunk = _chunk_size;
+  const std::int64_t nn = num_nodes();
+  const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
   contact::ContactParams q = p;
   double h[contact::keys_per_pair];
-  // Evaluated in place, kept only when it adds something: most candidates
-  // are near misses, and an entry written (and zeroed) for each of them
-  // cost more memory traffic than their box test.
+  // The thread's own count of the contact points per body (summed over
+  // the threads in the join: whole numbers, so in any order).
+  std::vector<double>& points = _thread_points[static_cast<std::size_t>(t)].v;
+  std::fill(points.begin(), points.end(), 0.0);
+  // Evaluated in place; the sums taken here, block by block; a touching
+  // pair kept for the join of the thread's own nodes, its forces on other
+  // threads' nodes exported to them: every line of a thread's list would
+  // otherwise be read by the other processor in the join and, at the next
+  // step's writing, taken back from it (the shortened punch-through's
+  // contact pass 20 % slower on two threads for that alone).
   PairEntry e;
   for (auto r = static_cast<std::size_t>(t); r < nt; r += static_cast<std::size_t>(team)) {
     auto& out = _pair_out[r].v;
     out.clear();
+    ExportList* ex = &_pair_export[r * nt];
+    for (int u = 0; u < team; ++u) ex[u].v.clear();
+    auto send = [&](std::int32_t node, const double* fn) {
+      if (node >= n0 && node < n1) return;
+      ex[owner_of(_node_split, _threads, team, nn, node)].v.push_back({node, {fn[0], fn[1]}});
+    };
     for (std::size_t c = _chunk_split[r]; c < _chunk_split[r + 1]; ++c) {
       const std::size_t begin = out.size(), k0 = c * chunk,
                         k1 = std::min(pairs.size(), (c + 1) * chunk);
-      for (std::size_t k = k0; k < k1; ++k) {
-        e.touching = eval_pair(k, dt, q, hist, h, e.r);
-        if (!e.touching && e.r.slip_work == 0) continue;
-        e.k = static_cast<std::int32_t>(k);
-        out.push_back(e);
+      for (std::size_t kb = k0; kb < k1; kb += pair_sum_block) {
+        ContactSums block;
+        for (std::size_t k = kb; k < std::min(k1, kb + pair_sum_block); ++k) {
+          const bool touching = eval_pair(k, dt, q, hist, h, e.r);
+          add_pair_sums(k, touching, e.r, block, points.data());
+          if (!touching) continue;
+          e.k = static_cast<std::int32_t>(k);
+          out.push_back(e);
+          // In add_pair_forces' order.
+          const auto [i, j] = pairs[k];
+          for (int d = 0; d < 3; ++d) {
+            send(_surface_nodes[3 * i + d], &e.r.f[2 * d]);
+            send(_surface_nodes[3 * j + d], &e.r.f[6 + 2 * d]);
+          }
+        }
+        _pair_block_sums[kb / pair_sum_block] = block;
       }
       _chunk_cost[c] =
           static_cast<double>(k1 - k0) + 10.0 * static_cast<double>(out.size() - begin);
@@ -219,15 +254,29 @@ void Model2D::contact_eval_part(int t, int team, double dt, const contact::Conta
 
 void Model2D::contact_join_part(int t, int team, std::span<double> f, ContactSums& sums) const {
   // The join: each thread adds the forces on its own nodes, in pair order
-  // (each node the serial join's additions in its order), so that a
-  // node's force stays in its owner's cache for the node loops; thread 0
-  // also takes the sums, in pair order.
+  // (each node the serial join's additions in its order): from its own
+  // ranges' pairs, and what the other threads' ranges exported to it, range
+  // by range; so a node's force stays in its owner's cache for the node
+  // loops. Thread 0 also takes the sums (the blocks in order).
+  const auto nt = static_cast<std::size_t>(_threads);
   const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, num_nodes());
-  for (std::size_t r = 0; r < _pair_out.size(); ++r)
-    for (const auto& o : _pair_out[r].v) {
-      if (t == 0) add_pair_sums(static_cast<std::size_t>(o.k), o.touching, o.r, sums);
-      if (o.touching) add_pair_forces(static_cast<std::size_t>(o.k), o.r, f, n0, n1);
+  for (std::size_t r = 0; r < nt; ++r)
+    if (r % static_cast<std::size_t>(team) == static_cast<std::size_t>(t)) {
+      for (const auto& o : _pair_out[r].v)
+        add_pair_forces(static_cast<std::size_t>(o.k), o.r, f, n0, n1);
+    } else {
+      for (const auto& o : _pair_export[r * nt + static_cast<std::size_t>(t)].v) {
+        f[2 * static_cast<std::size_t>(o.node)] += o.f[0];
+        f[2 * static_cast<std::size_t>(o.node) + 1] += o.f[1];
+      }
     }
+  if (t != 0) return;
+  for (const auto& b : _pair_block_sums) sums.add(b);
+  for (std::size_t b = 0; b < _points_next.size(); ++b) {
+    double n = 0;
+    for (int u = 0; u < team; ++u) n += _thread_points[static_cast<std::size_t>(u)].v[b];
+    _points_next[b] = n;
+  }
 }
 
 std::vector<double> Model2D::contact_force_field() const {

@@ -29,6 +29,14 @@ owned_nodes(std::span<const std::int32_t> split, int threads, int t, int team, s
   return {nn * t / team, nn * (t + 1) / team};
 }
 
+// The thread of a team of `team` that owns node `node` (owned_nodes).
+inline int owner_of(std::span<const std::int32_t> split, int threads, int team, std::int64_t nn,
+                    std::int64_t node) {
+  for (int u = 0; u + 1 < team; ++u)
+    if (node < owned_nodes(split, threads, u, team, nn).second) return u;
+  return team - 1;
+}
+
 // Number of blocks of b entries that hold n entries.
 inline std::size_t blocks(std::size_t n, std::size_t b) {
   return (n + b - 1) / b;
