@@ -375,11 +375,12 @@ namespace {
 /// then the least-norm pair forces from the grounded Laplacian of the
 /// intact points (block diagonal over the components; Cholesky keeps the
 /// blocks apart).
-template <int D>
+template <int D, bool Ranged>
 void tie_group_general(const BondPoints& points, std::span<const BondState> state,
                        std::span<const double> m, std::span<const double> f, std::span<double> a,
                        std::span<double> hold, TieWorkspace& ws,
-                       std::span<const std::int32_t> nodes, std::span<const std::int32_t> pts) {
+                       std::span<const std::int32_t> nodes, std::span<const std::int32_t> pts,
+                       NodeRange own) {
   const std::int32_t G = static_cast<std::int32_t>(nodes.size());
   std::int32_t* parent = ws.parent.data();
   for (std::int32_t i = 0; i < G; ++i) parent[i] = i;
@@ -407,7 +408,7 @@ void tie_group_general(const BondPoints& points, std::span<const BondState> stat
     slot[i] = r == i ? -1 : n++;
     for (int d = 0; d < D; ++d) {
       const double ac = force[D * r + d] / mass[r];
-      a[D * node + d] = ac;
+      if (!Ranged || own.has(node)) a[D * node + d] = ac;
       if (slot[i] >= 0) rhs[D * slot[i] + d] = m[node] * ac - f[D * node + d];
     }
   }
@@ -464,11 +465,12 @@ void tie_group_general(const BondPoints& points, std::span<const BondState> stat
   }
 }
 
-/// Tie group g: writes a of its nodes and hold of its points only.
-template <int D>
+/// Tie group g: writes a of its nodes in own and hold of its points only.
+template <int D, bool Ranged = false>
 inline void tie_group(const BondPoints& points, std::span<const BondState> state,
                       std::span<const double> m, std::span<const double> f, std::span<double> a,
-                      std::span<double> hold, TieWorkspace& ws, std::int32_t g) {
+                      std::span<double> hold, TieWorkspace& ws, std::int32_t g,
+                      NodeRange own = {}) {
   const auto pts = points.group_points.links(g);
   if (pts.size() == 1) {
     // The common case: two nodes, one point.
@@ -476,22 +478,24 @@ inline void tie_group(const BondPoints& points, std::span<const BondState> state
     const std::int32_t ia = points.node_a[p], ib = points.node_b[p];
     if (state[p] == BondState::intact) {
       const double inv_m = 1.0 / (m[ia] + m[ib]);
+      const bool wa = !Ranged || own.has(ia), wb = !Ranged || own.has(ib);
       for (int d = 0; d < D; ++d) {
         const double ac = (f[D * ia + d] + f[D * ib + d]) * inv_m;
-        a[D * ia + d] = ac;
-        a[D * ib + d] = ac;
+        if (wa) a[D * ia + d] = ac;
+        if (wb) a[D * ib + d] = ac;
         hold[D * p + d] = m[ib] * ac - f[D * ib + d];
       }
     } else {
       for (int d = 0; d < D; ++d) {
-        a[D * ia + d] = f[D * ia + d] / m[ia];
-        a[D * ib + d] = f[D * ib + d] / m[ib];
+        if (!Ranged || own.has(ia)) a[D * ia + d] = f[D * ia + d] / m[ia];
+        if (!Ranged || own.has(ib)) a[D * ib + d] = f[D * ib + d] / m[ib];
         hold[D * p + d] = 0.0;
       }
     }
     return;
   }
-  tie_group_general<D>(points, state, m, f, a, hold, ws, points.group_nodes.links(g), pts);
+  tie_group_general<D, Ranged>(points, state, m, f, a, hold, ws, points.group_nodes.links(g), pts,
+                               own);
 }
 
 template <int D>
@@ -751,6 +755,30 @@ std::int32_t tie_and_release(const BondPoints& points, const PointStrengths& str
     run.template operator()<2>();
   else
     run.template operator()<3>();
+  return released;
+}
+
+void tie_owned(const BondPoints& points, std::span<const BondState> state,
+               std::span<const double> m, std::span<const double> f, std::span<double> a,
+               std::span<double> hold, TieWorkspace& ws, std::span<const std::int32_t> groups,
+               NodeRange own) {
+  if (points.gdim == 2)
+    for (const std::int32_t g : groups)
+      tie_group<2, true>(points, state, m, f, a, hold, ws, g, own);
+  else
+    for (const std::int32_t g : groups)
+      tie_group<3, true>(points, state, m, f, a, hold, ws, g, own);
+}
+
+std::int32_t release_groups(const BondPoints& points, const PointStrengths& strengths,
+                            const LawParameters& law, std::span<const double> hold,
+                            std::span<const double> m, double dt, BondHistory& h,
+                            std::span<const std::int32_t> groups) {
+  std::int32_t released = 0;
+  for (const std::int32_t g : groups)
+    for (const std::int32_t p : points.group_points.links(g))
+      released += points.gdim == 2 ? release_point<2>(points, strengths, law, hold, m, dt, h, p)
+                                   : release_point<3>(points, strengths, law, hold, m, dt, h, p);
   return released;
 }
 

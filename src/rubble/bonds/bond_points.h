@@ -33,6 +33,7 @@
 #include "rubble/mesh/Mesh.h"
 
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <span>
 #include <string>
@@ -222,6 +223,31 @@ std::int32_t tie_and_release(const BondPoints& points, const PointStrengths& str
                              std::span<const double> f, std::span<double> a, std::span<double> hold,
                              double dt, bool release, BondHistory& h, TieWorkspace& ws,
                              std::span<const std::int32_t> groups);
+
+/// Node ids [first, last): the nodes whose accelerations a caller's thread
+/// writes (the default: every node).
+struct NodeRange {
+  std::int32_t first = 0, last = std::numeric_limits<std::int32_t>::max();
+  bool has(std::int32_t n) const { return n >= first && n < last; }
+};
+
+/// The tie pass of the listed groups (no failure check), writing the
+/// accelerations of their nodes in own only (hold of all their points): for
+/// the groups whose nodes two threads own, each thread computes the whole
+/// group (the same results: the same reads) and writes its own nodes, so
+/// that neither waits for the other's accelerations. Nothing may write the
+/// groups' states meanwhile (their failure checks come after: release_groups).
+void tie_owned(const BondPoints& points, std::span<const BondState> state,
+               std::span<const double> m, std::span<const double> f, std::span<double> a,
+               std::span<double> hold, TieWorkspace& ws, std::span<const std::int32_t> groups,
+               NodeRange own);
+
+/// The failure check and release (release_failed) of the points of the
+/// listed groups only, from hold. Returns the number released.
+std::int32_t release_groups(const BondPoints& points, const PointStrengths& strengths,
+                            const LawParameters& law, std::span<const double> hold,
+                            std::span<const double> m, double dt, BondHistory& h,
+                            std::span<const std::int32_t> groups);
 
 /// Throws rubble::InputError when the law's parameters are out of range
 /// (friction >= 0, 0 < shift_fraction <= 0.5).

@@ -378,6 +378,8 @@ void Model2D::set_threads(int n) {
   _part_stats.assign(static_cast<std::size_t>(n), PartStats{});
   if (_tie_ws.extra.size() < static_cast<std::size_t>(n - 1) && _bond_pass)
     _tie_ws.extra.resize(static_cast<std::size_t>(n - 1), bonds::TieWorkspace(_points));
+  if (_part_hold.size() < static_cast<std::size_t>(n - 1) && _bond_pass)
+    _part_hold.resize(static_cast<std::size_t>(n - 1), std::vector<double>(_hold.size(), 0.0));
   _broad.set_threads(n, _min_par_cells, _min_par_nodes);
   if (n > 1)
     build_thread_slots(); // and partition()
@@ -404,12 +406,18 @@ void Model2D::partition() {
                   static_cast<std::size_t>(cum * static_cast<double>(_free_nodes.size())))];
   }
   for (int t = 1; t <= n; ++t) _node_split[t] = std::max(_node_split[t], _node_split[t - 1]);
-  // The tie groups in parts (the threaded step's ties): in the order of
-  // their first nodes (so that a part's groups are mostly the nodes of one
-  // thread), cut where the parts' node counts (a group's cost) follow the
-  // shares; by the owner of the first node they were as uneven as the bonds
-  // are over the node ids (the keel's punch-through: 1.8 to 1).
-  _thread_groups_off.assign(static_cast<std::size_t>(n) + 1, 0);
+  // The tie groups in parts (the threaded step's ties), part q for the
+  // owner of nodes [split[q], split[q + 1]), in the order of their first
+  // nodes: its own groups (every node in its range), then the groups that
+  // join its nodes to another part's. Those each part that owns one of
+  // their nodes computes whole and writes its own nodes' accelerations of
+  // (tie_owned): no thread then waits for another's accelerations, and no
+  // processor writes the other's lines; their failure checks follow the
+  // region, from the hold of the first such part (_tie_cross_off).
+  _tie_part_off.assign(2 * static_cast<std::size_t>(n) + 1, 0);
+  _tie_part.clear();
+  _tie_cross.clear();
+  _tie_cross_off.assign(static_cast<std::size_t>(n) + 1, 0);
   if (_bond_pass) {
     const std::int32_t ng = _points.num_groups();
     const auto& gn = _points.group_nodes;
@@ -420,18 +428,39 @@ void Model2D::partition() {
           _thread_groups.begin(), _thread_groups.end(),
           [&](std::int32_t a, std::int32_t b) { return gn.links(a)[0] < gn.links(b)[0]; });
     }
-    const double total = static_cast<double>(gn.array().size());
-    double cum = 0, want = 0;
-    int t = 0;
-    for (std::int32_t i = 0; i < ng && t < n - 1; ++i) {
-      while (t < n - 1 && cum >= (want + _share[static_cast<std::size_t>(t)]) * total) {
-        want += _share[static_cast<std::size_t>(t)];
-        _thread_groups_off[++t] = i;
+    auto part_of = [&](std::int32_t node) {
+      return static_cast<int>(
+          std::upper_bound(_node_split.begin() + 1, _node_split.end() - 1, node) -
+          (_node_split.begin() + 1));
+    };
+    auto parts = [&](std::int32_t g) { // [lowest, highest] part of the group's nodes
+      int lo = n, hi = -1;
+      for (const std::int32_t v : gn.links(g)) {
+        lo = std::min(lo, part_of(v));
+        hi = std::max(hi, part_of(v));
       }
-      cum += static_cast<double>(gn.links(_thread_groups[static_cast<std::size_t>(i)]).size());
+      return std::pair<int, int>{lo, hi};
+    };
+    auto has_part = [&](std::int32_t g, int q) {
+      for (const std::int32_t v : gn.links(g))
+        if (part_of(v) == q) return true;
+      return false;
+    };
+    for (int q = 0; q < n; ++q) {
+      _tie_part_off[2 * q] = static_cast<std::int32_t>(_tie_part.size());
+      for (const std::int32_t g : _thread_groups) {
+        const auto [lo, hi] = parts(g);
+        if (lo == q && hi == q) _tie_part.push_back(g);
+      }
+      _tie_part_off[2 * q + 1] = static_cast<std::int32_t>(_tie_part.size());
+      for (const std::int32_t g : _thread_groups) {
+        const auto [lo, hi] = parts(g);
+        if (lo != hi && lo <= q && q <= hi && has_part(g, q)) _tie_part.push_back(g);
+        if (lo != hi && lo == q) _tie_cross.push_back(g);
+      }
+      _tie_cross_off[q + 1] = static_cast<std::int32_t>(_tie_cross.size());
     }
-    while (t < n - 1) _thread_groups_off[++t] = ng;
-    _thread_groups_off[static_cast<std::size_t>(n)] = ng;
+    _tie_part_off[2 * static_cast<std::size_t>(n)] = static_cast<std::int32_t>(_tie_part.size());
   }
   _broad.set_node_split(_node_split);
   if (n > 1) {
@@ -1199,19 +1228,30 @@ void Model2D::step(double dt) {
         }
         for (std::int64_t i = lo; i < hi; ++i)
           if (group[fn[i]] < 0) accelerate(i);
-        // The tie groups in parts, part q for thread q of a full team.
+        // The tie groups in parts, part q for thread q of a full team: its
+        // own groups with their failure checks, then the groups it shares
+        // with other parts (their checks after the region).
         std::int32_t released = 0;
-        for (int q = t; q < _threads; q += team)
-          released += bonds::tie_and_release(
-              _points, _strengths, _setup.bond_law, _m, _f, _a, _hold, dt, release_now,
-              _bond_history, q == 0 ? _tie_ws : _tie_ws.extra[static_cast<std::size_t>(q - 1)],
-              std::span<const std::int32_t>(_thread_groups)
-                  .subspan(
-                      static_cast<std::size_t>(_thread_groups_off[q]),
-                      static_cast<std::size_t>(_thread_groups_off[q + 1] - _thread_groups_off[q])));
+        for (int q = t; q < _threads; q += team) {
+          const auto uq = static_cast<std::size_t>(q);
+          std::span<double> hold = q == 0 ? std::span<double>(_hold) : _part_hold[uq - 1];
+          bonds::TieWorkspace& ws = q == 0 ? _tie_ws : _tie_ws.extra[uq - 1];
+          const std::span<const std::int32_t> part(_tie_part);
+          const auto o0 = static_cast<std::size_t>(_tie_part_off[2 * uq]),
+                     o1 = static_cast<std::size_t>(_tie_part_off[2 * uq + 1]),
+                     o2 = static_cast<std::size_t>(_tie_part_off[2 * uq + 2]);
+          released +=
+              bonds::tie_and_release(_points, _strengths, _setup.bond_law, _m, _f, _a, hold, dt,
+                                     release_now, _bond_history, ws, part.subspan(o0, o1 - o0));
+          bonds::tie_owned(_points, _bond_history.state, _m, _f, _a, hold, ws,
+                           part.subspan(o1, o2 - o1), {_node_split[uq], _node_split[uq + 1]});
+        }
         _thread_released[static_cast<std::size_t>(t)] = released;
         if (t == 0) lap.to(pt.bonds);
+        // A smaller team's own nodes are not the parts' nodes.
+        if (team != _threads) {
 #pragma omp barrier
+        }
       }
       double sum = 0;
       for (std::int64_t i = lo; i < hi; ++i) sum += update(i);
@@ -1229,6 +1269,17 @@ void Model2D::step(double dt) {
     for (double v : _thread_sum) vsum += v;
     std::int32_t released = 0;
     for (auto r : _thread_released) released += r;
+    // The shared groups' failure checks, from the hold of their first part.
+    for (int q = 0; _bond_pass && release_now && q < _threads; ++q) {
+      const auto uq = static_cast<std::size_t>(q);
+      released += bonds::release_groups(
+          _points, _strengths, _setup.bond_law,
+          q == 0 ? std::span<const double>(_hold) : std::span<const double>(_part_hold[uq - 1]), _m,
+          dt, _bond_history,
+          std::span<const std::int32_t>(_tie_cross)
+              .subspan(static_cast<std::size_t>(_tie_cross_off[uq]),
+                       static_cast<std::size_t>(_tie_cross_off[uq + 1] - _tie_cross_off[uq])));
+    }
     if (released > 0 && _contact_pass) release_contact_exclusions();
   } else if (_parallel_nodes) {
     std::fill(_thread_sum.begin(), _thread_sum.end(), 0.0);
@@ -1516,6 +1567,7 @@ Model2D::Memory Model2D::memory() const {
             bytes(_fric_ft_next) + bytes(_chunk_cost) + bytes(_chunk_split);
   for (const auto& o : _pair_out) m.pairs += bytes(o.v);
   for (const auto& o : _pair_export) m.pairs += bytes(o.v);
+  for (const auto& h : _part_hold) m.cells += bytes(h);
   m.pairs += bytes(_pair_block_sums);
   for (const auto& c : _thread_points)
     m.nodes += bytes(c.v); // per body, with the rigid blocks' node lists

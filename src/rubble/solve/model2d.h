@@ -533,6 +533,10 @@ private:
   bonds::BondHistory _bond_history;
   bonds::TieWorkspace _tie_ws;
   std::vector<double> _a, _hold;
+  // The holding forces of the threaded step's tie parts 1, 2, ... (part 0:
+  // _hold): each part's own array, read back by its own failure checks at
+  // once, as the points of two parts interleave in _hold's lines.
+  std::vector<std::vector<double>> _part_hold;
   graph::AdjacencyList<std::int32_t> _node_surface; // node -> surface triangles
   void update_contact_exclusions();                 // from all bond states (construction, restore)
   void release_contact_exclusions(); // after a step: drop the pairs of the points that failed
@@ -650,10 +654,15 @@ private:
   std::vector<double> _thread_sum;                // per thread: the update's velocity sum
   std::vector<std::int32_t> _thread_released;     // per thread: bond points it released
   std::vector<std::uint8_t> _thread_far;          // per thread: its broad-phase check
-  std::vector<std::int32_t> _thread_groups;       // tie groups, thread 0's part first, ...
-  std::vector<std::int32_t> _thread_groups_off;   // part q: [off[q], off[q + 1]) of them
-  mutable std::size_t _chunk_size = 0;            // pairs per chunk at the last step
-  mutable std::vector<std::size_t> _chunk_split;  // ranges: chunks [split[r], split[r + 1])
+  std::vector<std::int32_t> _thread_groups;       // tie groups in the order of their first nodes
+  std::vector<std::int32_t>
+      _tie_part; // part q's own groups, then its shared ones; part q + 1's ...
+  std::vector<std::int32_t>
+      _tie_part_off;                    // part q: own [off[2q], off[2q + 1]), shared to off[2q + 2]
+  std::vector<std::int32_t> _tie_cross; // shared groups by their first part, for the checks
+  std::vector<std::int32_t> _tie_cross_off;      // first part q: [off[q], off[q + 1])
+  mutable std::size_t _chunk_size = 0;           // pairs per chunk at the last step
+  mutable std::vector<std::size_t> _chunk_split; // ranges: chunks [split[r], split[r + 1])
 
   Energies _energy;
   double _energy0 = 0;
