@@ -346,7 +346,10 @@ struct BondedFinal {
   std::vector<contact::IndexPair> ex_start, ex_end, ex_rebuilt;
 };
 
-BondedFinal run_bonded_stack(int threads) {
+// serial_bonds: the bond passes on one thread (fewer points than the
+// threshold) while the cells are threaded: the step then runs in one
+// parallel region, the cohesive forces on thread 0 between two barriers.
+BondedFinal run_bonded_stack(int threads, bool serial_bonds = false) {
   const auto mesh =
       mesh::mesh_geo(std::filesystem::path(RUBBLE_SOURCE_DIR) / "meshing/stack2d.geo", {0.04, 1});
   solve::ModelSetup setup;
@@ -367,7 +370,11 @@ BondedFinal run_bonded_stack(int threads) {
   weak.spread_width = 0.5;
   setup.interfaces["freeze"] = weak; // not "default", the faces on the floor
   solve::Model2D model(mesh, setup);
-  model.set_parallel_thresholds(0, 0, 0);
+  const std::int32_t np = model.bond_points().size();
+  if (serial_bonds) {
+    EXPECT_GT(mesh.num_cells(), 2 * np); // the cells stay threaded
+  }
+  model.set_parallel_thresholds(serial_bonds ? static_cast<std::size_t>(np) + 1 : 0, 0, 0);
   model.set_threads(threads);
   Random rng(5);
   for (std::int32_t b = 0; b < mesh.num_bodies(); ++b)
@@ -418,17 +425,18 @@ TEST(Threads, BondedStackIsBitIdenticalOnOneTwoAndThreeThreads) {
   EXPECT_LT(a.ex_end.size(), a.ex_start.size());
   EXPECT_FALSE(a.ex_end.empty());
   EXPECT_EQ(a.ex_end, a.ex_rebuilt);
-  for (int threads : {2, 3}) {
-    SCOPED_TRACE(threads);
-    const BondedFinal b = run_bonded_stack(threads);
-    EXPECT_EQ(a.x, b.x);
-    EXPECT_EQ(a.v, b.v);
-    EXPECT_EQ(a.energies, b.energies);
-    EXPECT_EQ(a.force, b.force);
-    expect_same_history(a.snap.bonds, b.snap.bonds);
-    EXPECT_EQ(a.snap.friction_pairs, b.snap.friction_pairs);
-    EXPECT_EQ(a.snap.friction_force, b.snap.friction_force);
-  }
+  for (int threads : {2, 3})
+    for (bool serial_bonds : {false, true}) {
+      SCOPED_TRACE(testing::Message() << threads << " threads, serial bonds " << serial_bonds);
+      const BondedFinal b = run_bonded_stack(threads, serial_bonds);
+      EXPECT_EQ(a.x, b.x);
+      EXPECT_EQ(a.v, b.v);
+      EXPECT_EQ(a.energies, b.energies);
+      EXPECT_EQ(a.force, b.force);
+      expect_same_history(a.snap.bonds, b.snap.bonds);
+      EXPECT_EQ(a.snap.friction_pairs, b.snap.friction_pairs);
+      EXPECT_EQ(a.snap.friction_force, b.snap.friction_force);
+    }
 }
 
 // --- broad phase -------------------------------------------------------------

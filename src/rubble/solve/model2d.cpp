@@ -297,6 +297,8 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
     _setup.bond_law.friction = _setup.friction;
     bonds::validate(_setup.bond_law);
     _bond_history = bonds::BondHistory(_points, _strengths);
+    _softening = std::count(_bond_history.state.begin(), _bond_history.state.end(),
+                            bonds::BondState::softening);
     _tie_ws = bonds::TieWorkspace(_points);
     _hold.assign(2 * static_cast<std::size_t>(_points.size()), 0.0);
     _bond_pass = true;
@@ -371,6 +373,7 @@ void Model2D::set_threads(int n) {
   _thread_sum.assign(static_cast<std::size_t>(n), 0.0);
   _thread_released.assign(static_cast<std::size_t>(n), 0);
   _thread_far.assign(static_cast<std::size_t>(n), 0);
+  _thread_bad.assign(static_cast<std::size_t>(n), 0);
   _thread_lo.assign(static_cast<std::size_t>(n), 0);
   _share.assign(static_cast<std::size_t>(n), 1.0 / n);
   _share_scratch.assign(static_cast<std::size_t>(n), 0.0);
@@ -743,12 +746,14 @@ StepLimits Model2D::step_limits() const {
 }
 
 void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buoy_g,
-                           const ContactArgs* contact) {
+                           const ContactArgs* contact, NodeStep* ns) {
   const std::span<const std::int32_t> cells(_act_cells);
   const std::size_t nb = blocks(cells.size(), sum_block);
   _block_sum.assign(nb, 0.0);
   _block_bad.assign(nb, -1);
   std::fill(_thread_far.begin(), _thread_far.end(), 0);
+  std::fill(_thread_bad.begin(), _thread_bad.end(), 0);
+  const bool soften = _bond_pass && _softening > 0; // (read before thread 0 changes it)
   if (buoy_g != 0) _buoy_sum.assign(blocks(_act_loaded_tri.size() / 3, sum_block), 0.0);
   if (!elements_threaded()) {
     std::fill(_f.begin(), _f.end(), 0.0);
@@ -766,13 +771,14 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
     {
       // Each thread a contiguous range of the blocks, aligned with the nodes
       // it owns (build_thread_slots); a smaller team shares them out.
+      const int t = thread_id(), team = omp_get_num_threads();
       auto block = [&](std::size_t b) {
         _block_bad[b] =
             fem::cst_element_forces(_geometry, _cells, _cell_material, _setup.materials, cells,
                                     b * sum_block, std::min(cells.size(), (b + 1) * sum_block), _x,
                                     _v, _fe.data(), power ? &_block_sum[b] : nullptr);
+        if (_block_bad[b] >= 0) _thread_bad[static_cast<std::size_t>(t)] = 1;
       };
-      const int t = thread_id(), team = omp_get_num_threads();
       // The broad phase's check reads the positions only: its part here
       // saves the check its own region.
       if (check_broad) {
@@ -817,6 +823,25 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
         _f[2 * n + 1] = fy;
       }
       if (eval && t == 0) _contact_done = true; // joined in the node region
+      // The node work in the same region, unless the cells or the broad
+      // phase stop the step first (the rebuild, the inverted cell's error).
+      bool go = ns != nullptr && eval;
+      for (int u = 0; go && u < team; ++u) go = _thread_bad[static_cast<std::size_t>(u)] == 0;
+      if (go) {
+        // Every thread's pairs evaluated (the join reads their exports), every
+        // node's cell forces in (the cohesive forces add to them).
+#pragma omp barrier
+        if (soften) {
+          if (t == 0) {
+            _softening -= bonds::cohesive_pass(_points, _strengths, _setup.bond_law, _x,
+                                               _bond_history, _f, _coh_ws, 1);
+            if (lap) lap->to(_pass_times.bonds);
+          }
+#pragma omp barrier
+        }
+        if (t == 0) ns->done = true;
+        node_part(*ns, t, team);
+      }
     }
   }
   if (power) {
@@ -905,7 +930,7 @@ bool Model2D::fused_step(bool want_energy) const {
          !(_setup.water && (_setup.drag_linear > 0 || _setup.drag_quadratic > 0));
 }
 
-void Model2D::compute_forces(double dt, Lap& lap, bool fused) {
+void Model2D::compute_forces(double dt, Lap& lap, bool fused, NodeStep* ns) {
   PassTimes& pt = _pass_times;
   const double g = _setup.gravity * _load_scale;
   const bool buoyant = _setup.water && g != 0;
@@ -931,16 +956,20 @@ void Model2D::compute_forces(double dt, Lap& lap, bool fused) {
   if (_deformable_cells.empty())
     std::fill(_f.begin(), _f.end(), 0.0);
   else
+    // The element region also runs the node work (the step in one parallel
+    // region) when only the cohesive forces stand between: on one thread,
+    // after a barrier, if any point is softening.
     element_pass(_has_viscosity ? &element_power : nullptr, &lap, check_broad,
-                 fused && buoyant ? g : 0.0, with_contact ? &args : nullptr);
+                 fused && buoyant ? g : 0.0, with_contact ? &args : nullptr,
+                 with_contact && (_softening == 0 || _bond_threads == 1) ? ns : nullptr);
   lap.to(pt.elements);
   double dissipation = 0;
 
   // The forces: the cells', the cohesive ones, then the contact forces
   // (the same order on any number of threads).
-  if (_bond_pass) {
-    bonds::cohesive_pass(_points, _strengths, _setup.bond_law, _x, _bond_history, _f, _coh_ws,
-                         _bond_threads);
+  if (_bond_pass && !(ns && ns->done)) {
+    _softening -= bonds::cohesive_pass(_points, _strengths, _setup.bond_law, _x, _bond_history, _f,
+                                       _coh_ws, _bond_threads);
     lap.to(pt.bonds);
   }
   _contact_energy = 0;
@@ -1065,13 +1094,140 @@ void Model2D::close_loads(double dissipation, double power_in, double element_po
   }
 }
 
+void Model2D::damp_block(std::size_t b) {
+  // The damping dissipation of block b of the free nodes (the block's
+  // entries summed in order, whoever computed them).
+  const std::size_t nf = _act_free.size();
+  double d = 0;
+  for (std::size_t i = b * sum_block; i < std::min(nf, (b + 1) * sum_block); ++i) d += _dnode[i];
+  _damp_sum[b] = d;
+}
+
+void Model2D::node_part(NodeStep& ns, int t, int team) {
+  // Each thread its own nodes: in a fused step first their contact forces
+  // (the element region's pairs, when it evaluated them) and body loads
+  // (weight, buoyancy, damping, in the serial order; each node's loads by
+  // its owner); with ties, a barrier (a tie group reads the forces of nodes
+  // that other threads own), the accelerations of the nodes in no group
+  // and the thread's part of the tie groups and failure checks (a group's
+  // nodes take their accelerations from the tie pass only); then the update.
+  PassTimes& pt = _pass_times;
+  if (t == 0) ns.team = team;
+  const std::int32_t* fn = _act_free.data();
+  const auto nf = static_cast<std::int64_t>(_act_free.size());
+  const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, num_nodes());
+  const auto [lo, hi] = entries_in(fn, nf, n0, n1);
+  if (_contact_done) { // the element region's contact pairs, on the thread's own nodes
+    contact_join_part(t, team, _f, _contact_sums);
+    if (t == 0) ns.lap->to(pt.contact);
+  }
+  if (ns.loads) {
+    if (ns.weight) {
+      const std::int32_t* ln = _act_loaded_nodes.data();
+      const auto [l0, l1] =
+          entries_in(ln, static_cast<std::int64_t>(_act_loaded_nodes.size()), n0, n1);
+      for (std::int64_t i = l0; i < l1; ++i) weigh_node(ln[i], ns.gm);
+    }
+    if (ns.buoyant) buoyancy_scatter(n0, n1);
+    if (ns.damped) {
+      for (std::int64_t i = lo; i < hi; ++i) _dnode[static_cast<std::size_t>(i)] = damp_node(fn[i]);
+      // The blocks wholly in the thread's entries (the others after the region).
+      const auto ulo = static_cast<std::size_t>(lo), uhi = static_cast<std::size_t>(hi);
+      const auto unf = static_cast<std::size_t>(nf);
+      _thread_lo[static_cast<std::size_t>(t)] = lo;
+      for (std::size_t b = (ulo + sum_block - 1) / sum_block;
+           b * sum_block < uhi && std::min(unf, (b + 1) * sum_block) <= uhi; ++b)
+        damp_block(b);
+    }
+    if (t == 0) ns.lap->to(pt.body_loads);
+  }
+  if (_bond_pass) {
+    if (ns.loads) {
+#pragma omp barrier
+    }
+    const std::int32_t* group = _points.node_group.data();
+    for (std::int64_t i = lo; i < hi; ++i) {
+      const std::int32_t n = fn[i];
+      if (group[n] >= 0) continue;
+      _a[2 * n] = _f[2 * n] * _inv_m[n];
+      _a[2 * n + 1] = _f[2 * n + 1] * _inv_m[n];
+    }
+    // The tie groups in parts, part q for thread q of a full team: its own
+    // groups with their failure checks, then the groups it shares with
+    // other parts (their checks after the region).
+    std::int32_t released = 0;
+    for (int q = t; q < _threads; q += team) {
+      const auto uq = static_cast<std::size_t>(q);
+      std::span<double> hold = q == 0 ? std::span<double>(_hold) : _part_hold[uq - 1];
+      bonds::TieWorkspace& ws = q == 0 ? _tie_ws : _tie_ws.extra[uq - 1];
+      const std::span<const std::int32_t> part(_tie_part);
+      const auto o0 = static_cast<std::size_t>(_tie_part_off[2 * uq]),
+                 o1 = static_cast<std::size_t>(_tie_part_off[2 * uq + 1]),
+                 o2 = static_cast<std::size_t>(_tie_part_off[2 * uq + 2]);
+      released +=
+          bonds::tie_and_release(_points, _strengths, _setup.bond_law, _m, _f, _a, hold, ns.dt,
+                                 ns.release, _bond_history, ws, part.subspan(o0, o1 - o0));
+      bonds::tie_owned(_points, _bond_history.state, _m, _f, _a, hold, ws,
+                       part.subspan(o1, o2 - o1), {_node_split[uq], _node_split[uq + 1]});
+    }
+    _thread_released[static_cast<std::size_t>(t)] = released;
+    if (t == 0) ns.lap->to(pt.bonds);
+    // A smaller team's own nodes are not the parts' nodes.
+    if (team != _threads) {
+#pragma omp barrier
+    }
+  }
+  // vsum: a NaN anywhere in the velocities reaches it (the blow-up check).
+  const double dt = ns.dt;
+  double sum = 0;
+  for (std::int64_t i = lo; i < hi; ++i) {
+    const std::int32_t n = fn[i];
+    if (ns.accelerate) {
+      _a[2 * n] = _f[2 * n] * _inv_m[n];
+      _a[2 * n + 1] = _f[2 * n + 1] * _inv_m[n];
+    }
+    _v[2 * n] += dt * _a[2 * n];
+    _v[2 * n + 1] += dt * _a[2 * n + 1];
+    _x[2 * n] += dt * _v[2 * n];
+    _x[2 * n + 1] += dt * _v[2 * n + 1];
+    sum += _v[2 * n] + _v[2 * n + 1];
+  }
+  _thread_sum[static_cast<std::size_t>(t)] = sum;
+  if (t == 0) ns.lap->to(pt.update);
+}
+
 void Model2D::step(double dt) {
   Lap lap;
   PassTimes& pt = _pass_times;
   const bool want_energy = _want_energy || !_energy0_set;
   _want_energy = false;
   const bool fused_loads = fused_step(want_energy);
-  compute_forces(dt, lap, fused_loads);
+  // Threaded node loops without energies: one parallel region for the
+  // node work of the step (node_part()), or none of its own when the
+  // element region runs it. Without ties nothing stands between a node's
+  // acceleration and its update: one loop does both.
+  const bool region = _parallel_nodes && !want_energy;
+  const bool fused = !_bond_pass && !want_energy;
+  const bool release_now = _bonds_breakable && dt > 0;
+  NodeStep ns;
+  if (region) {
+    const double g = _setup.gravity * _load_scale;
+    ns.dt = dt;
+    ns.gm = g / _setup.mass_scale;
+    ns.loads = fused_loads;
+    ns.weight = fused_loads && g != 0;
+    ns.buoyant = fused_loads && _setup.water && g != 0;
+    ns.damped = fused_loads && _alpha > 0;
+    ns.accelerate = fused;
+    ns.release = release_now;
+    ns.lap = &lap;
+    std::fill(_thread_sum.begin(), _thread_sum.end(), 0.0);
+    std::fill(_thread_released.begin(), _thread_released.end(), 0);
+    if (fused_loads) // (else summed in compute_forces)
+      _damp_sum.assign(ns.damped ? blocks(_act_free.size(), sum_block) : 0, 0.0);
+    if (ns.damped) _dnode.resize(_act_free.size());
+  }
+  compute_forces(dt, lap, fused_loads, region && fused_loads ? &ns : nullptr);
   if (want_energy) {
     // Strain and gravitational energy at x(n), before the update.
     _energy.strain =
@@ -1100,12 +1256,6 @@ void Model2D::step(double dt) {
     _a[2 * n] = _f[2 * n] * _inv_m[n];
     _a[2 * n + 1] = _f[2 * n + 1] * _inv_m[n];
   };
-  // Threaded node loops without energies: one parallel region for the
-  // node work of the step (below). Without ties nothing stands between a
-  // node's acceleration and its update: one loop does both.
-  const bool region = _parallel_nodes && !want_energy;
-  const bool fused = !_bond_pass && !want_energy;
-  const bool release_now = _bonds_breakable && dt > 0;
   const auto nn = static_cast<std::int64_t>(num_nodes());
   // Each thread its own nodes, as in the other node loops.
   auto owned_loop = [&](const auto& f) {
@@ -1128,11 +1278,12 @@ void Model2D::step(double dt) {
   lap.to(pt.update);
   if (_bond_pass && !region) {
     bonds::tie_pass(_points, _bond_history.state, _m, _f, _a, _hold, _tie_ws, _bond_threads);
-    if (_bonds_breakable && dt > 0 &&
-        bonds::release_failed(_points, _strengths, _setup.bond_law, _hold, _m, dt, _bond_history,
-                              _bond_threads) > 0 &&
-        _contact_pass)
-      release_contact_exclusions();
+    const std::int32_t released =
+        release_now ? bonds::release_failed(_points, _strengths, _setup.bond_law, _hold, _m, dt,
+                                            _bond_history, _bond_threads)
+                    : 0;
+    _softening += released;
+    if (released > 0 && _contact_pass) release_contact_exclusions();
     lap.to(pt.bonds);
   }
 
@@ -1165,101 +1316,14 @@ void Model2D::step(double dt) {
     return _v[2 * n] + _v[2 * n + 1];
   };
   if (region) {
-    // One parallel region, each thread its own nodes: in a fused step
-    // first their contact forces (the element region's pairs, when it
-    // evaluated them) and body loads (weight, buoyancy, damping, in the
-    // serial order; each node's loads by its owner); with ties, a barrier (a tie
-    // group reads the forces of nodes that other threads own), the
-    // accelerations of the nodes in no group and the thread's part of the
-    // tie groups and failure checks (a group's nodes take their
-    // accelerations from the tie pass only, which writes every node of the
-    // group), a barrier; then the update.
-    std::fill(_thread_sum.begin(), _thread_sum.end(), 0.0);
-    std::fill(_thread_released.begin(), _thread_released.end(), 0);
-    const std::int32_t* group = _bond_pass ? _points.node_group.data() : nullptr;
-    const double g = _setup.gravity * _load_scale, gm = g / _setup.mass_scale;
-    const bool buoyant = _setup.water && g != 0, damped = fused_loads && _alpha > 0;
-    const std::int32_t* ln = _act_loaded_nodes.data();
-    const auto nl = static_cast<std::int64_t>(_act_loaded_nodes.size());
-    const std::size_t nbf = damped ? blocks(static_cast<std::size_t>(nf), sum_block) : 0;
-    if (fused_loads) _damp_sum.assign(nbf, 0.0); // else summed in compute_forces
-    if (damped) _dnode.resize(static_cast<std::size_t>(nf));
-    // The damping dissipation of block b of the free nodes (the block's
-    // entries summed in order, whoever computed them).
-    const auto unf = static_cast<std::size_t>(nf);
-    auto damp_block = [&](std::size_t b) {
-      double d = 0;
-      for (std::size_t i = b * sum_block; i < std::min(unf, (b + 1) * sum_block); ++i)
-        d += _dnode[i];
-      _damp_sum[b] = d;
-    };
-    int region_team = 1;
+    if (!ns.done) {
 #pragma omp parallel num_threads(_threads)
-    {
-      const int t = thread_id(), team = omp_get_num_threads();
-      if (t == 0) region_team = team;
-      const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
-      const auto [lo, hi] = entries_in(fn, nf, n0, n1);
-      if (_contact_done) { // the element region's contact pairs, on the thread's own nodes
-        contact_join_part(t, team, _f, _contact_sums);
-        if (t == 0) lap.to(pt.contact);
-      }
-      if (fused_loads) {
-        if (g != 0) {
-          const auto [l0, l1] = entries_in(ln, nl, n0, n1);
-          for (std::int64_t i = l0; i < l1; ++i) weigh_node(ln[i], gm);
-        }
-        if (buoyant) buoyancy_scatter(n0, n1);
-        if (damped) {
-          for (std::int64_t i = lo; i < hi; ++i)
-            _dnode[static_cast<std::size_t>(i)] = damp_node(fn[i]);
-          // The blocks wholly in the thread's entries (the others after the region).
-          const auto ulo = static_cast<std::size_t>(lo), uhi = static_cast<std::size_t>(hi);
-          _thread_lo[static_cast<std::size_t>(t)] = lo;
-          for (std::size_t b = (ulo + sum_block - 1) / sum_block;
-               b * sum_block < uhi && std::min(unf, (b + 1) * sum_block) <= uhi; ++b)
-            damp_block(b);
-        }
-        if (t == 0) lap.to(pt.body_loads);
-      }
-      if (_bond_pass) {
-        if (fused_loads) {
-#pragma omp barrier
-        }
-        for (std::int64_t i = lo; i < hi; ++i)
-          if (group[fn[i]] < 0) accelerate(i);
-        // The tie groups in parts, part q for thread q of a full team: its
-        // own groups with their failure checks, then the groups it shares
-        // with other parts (their checks after the region).
-        std::int32_t released = 0;
-        for (int q = t; q < _threads; q += team) {
-          const auto uq = static_cast<std::size_t>(q);
-          std::span<double> hold = q == 0 ? std::span<double>(_hold) : _part_hold[uq - 1];
-          bonds::TieWorkspace& ws = q == 0 ? _tie_ws : _tie_ws.extra[uq - 1];
-          const std::span<const std::int32_t> part(_tie_part);
-          const auto o0 = static_cast<std::size_t>(_tie_part_off[2 * uq]),
-                     o1 = static_cast<std::size_t>(_tie_part_off[2 * uq + 1]),
-                     o2 = static_cast<std::size_t>(_tie_part_off[2 * uq + 2]);
-          released +=
-              bonds::tie_and_release(_points, _strengths, _setup.bond_law, _m, _f, _a, hold, dt,
-                                     release_now, _bond_history, ws, part.subspan(o0, o1 - o0));
-          bonds::tie_owned(_points, _bond_history.state, _m, _f, _a, hold, ws,
-                           part.subspan(o1, o2 - o1), {_node_split[uq], _node_split[uq + 1]});
-        }
-        _thread_released[static_cast<std::size_t>(t)] = released;
-        if (t == 0) lap.to(pt.bonds);
-        // A smaller team's own nodes are not the parts' nodes.
-        if (team != _threads) {
-#pragma omp barrier
-        }
-      }
-      double sum = 0;
-      for (std::int64_t i = lo; i < hi; ++i) sum += update(i);
-      _thread_sum[static_cast<std::size_t>(t)] = sum;
+      node_part(ns, thread_id(), omp_get_num_threads());
     }
+    const auto unf = static_cast<std::size_t>(nf);
     if (fused_loads) {
       // The damping blocks that straddle two threads' entries.
-      for (int t = 1; damped && t < region_team; ++t) {
+      for (int t = 1; ns.damped && t < ns.team; ++t) {
         const auto lo = static_cast<std::size_t>(_thread_lo[static_cast<std::size_t>(t)]);
         if (lo % sum_block != 0 && lo < unf) damp_block(lo / sum_block);
       }
@@ -1280,6 +1344,7 @@ void Model2D::step(double dt) {
               .subspan(static_cast<std::size_t>(_tie_cross_off[uq]),
                        static_cast<std::size_t>(_tie_cross_off[uq + 1] - _tie_cross_off[uq])));
     }
+    _softening += released;
     if (released > 0 && _contact_pass) release_contact_exclusions();
   } else if (_parallel_nodes) {
     std::fill(_thread_sum.begin(), _thread_sum.end(), 0.0);
@@ -1647,6 +1712,8 @@ void Model2D::restore(const Snapshot& s) {
     if (s.bonds.size() != _bond_history.size())
       throw InputError("checkpoint does not match the model (different bonds)");
     _bond_history = s.bonds;
+    _softening = std::count(_bond_history.state.begin(), _bond_history.state.end(),
+                            bonds::BondState::softening);
     if (_contact_pass) update_contact_exclusions();
   }
   _energy = s.energy;

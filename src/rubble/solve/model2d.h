@@ -360,9 +360,28 @@ private:
       t = now;
     }
   };
+  /// The threaded node work of a step (node_part()): what step() sets up
+  /// for it. loads: the body loads too (a fused step).
+  struct NodeStep {
+    double dt = 0, gm = 0;
+    bool loads = false, weight = false, buoyant = false, damped = false;
+    bool accelerate = false; // the accelerations in the update's loop (no ties)
+    bool release = false;    // the tie groups' failure checks
+    Lap* lap = nullptr;
+    int team = 1;      // the team that ran it (thread 0 writes it)
+    bool done = false; // it ran at the end of the element region
+  };
+  /// Thread t's part of the node work: its own nodes' contact forces (when
+  /// the element region evaluated the pairs) and body loads, with ties a
+  /// barrier and its part of the tie groups, then the update of its nodes.
+  void node_part(NodeStep& ns, int t, int team);
+  /// The damping dissipation of block b of sum_block free nodes (_dnode).
+  void damp_block(std::size_t b);
   /// The forces of a step. fused: the body loads are left to step()'s node
-  /// region (fused_step()), which then calls close_loads().
-  void compute_forces(double dt, Lap& lap, bool fused);
+  /// work (fused_step()), which then calls close_loads(); ns: that work,
+  /// which the element region then runs itself when it can (the step in one
+  /// parallel region: ns->done).
+  void compute_forces(double dt, Lap& lap, bool fused, NodeStep* ns = nullptr);
   /// The sums of the loads (damping, boundaries, viscosity, still bodies)
   /// into _dissipation_rate and _power_in, after the body loads.
   void close_loads(double dissipation, double power_in, double element_power);
@@ -452,7 +471,7 @@ private:
     double* hist;
   };
   void element_pass(double* power, Lap* lap = nullptr, bool check_broad = false, double buoy_g = 0,
-                    const ContactArgs* contact = nullptr);
+                    const ContactArgs* contact = nullptr, NodeStep* ns = nullptr);
   double buoyancy_pass(double g);
   /// Threaded buoyancy: thread t of a team its blocks' cell loads (_wb) and
   /// energies (_buoy_sum); then each node's loads added in cell order.
@@ -533,6 +552,7 @@ private:
   bonds::BondHistory _bond_history;
   bonds::TieWorkspace _tie_ws;
   std::vector<double> _a, _hold;
+  std::int64_t _softening = 0; // bond points softening (the cohesive pass has work)
   // The holding forces of the threaded step's tie parts 1, 2, ... (part 0:
   // _hold): each part's own array, read back by its own failure checks at
   // once, as the points of two parts interleave in _hold's lines.
@@ -653,6 +673,7 @@ private:
   std::vector<std::int32_t> _node_split;          // thread t owns node ids [split[t], split[t + 1])
   std::vector<double> _thread_sum;                // per thread: the update's velocity sum
   std::vector<std::int32_t> _thread_released;     // per thread: bond points it released
+  std::vector<std::uint8_t> _thread_bad;          // per thread: an inverted cell in its blocks
   std::vector<std::uint8_t> _thread_far;          // per thread: its broad-phase check
   std::vector<std::int32_t> _thread_groups;       // tie groups in the order of their first nodes
   std::vector<std::int32_t>
