@@ -184,15 +184,19 @@ void Model2D::contact_prepare_parts() const {
   _chunk_size = chunk;
   _chunk_split.assign(nt + 1, nch);
   {
+    // The ranges' costs in proportion to the threads' shares (their
+    // measured speeds: rebalance()), as the cells' and nodes' parts.
     double total = 0;
     for (double c : _chunk_cost) total += c;
-    double run = 0;
+    double run = 0, want = _share[0];
     std::size_t t = 1;
     _chunk_split[0] = 0;
     for (std::size_t c = 0; c < nch && t < nt; ++c) {
       run += _chunk_cost[c];
-      while (t < nt && run >= total * static_cast<double>(t) / static_cast<double>(nt))
-        _chunk_split[t++] = c + 1;
+      while (t < nt && run >= total * want) {
+        _chunk_split[t] = c + 1;
+        want += _share[t++];
+      }
     }
   }
 }
