@@ -586,19 +586,29 @@ CohesiveState<D> gather_state(const BondHistory& h, std::int32_t p) {
   return c;
 }
 
+/// The cohesive force g on node_b of softening point p and the point's
+/// next state c (the history not written). False when the point broke.
+template <int D>
+[[gnu::always_inline]] inline bool
+cohesive_eval(const BondPoints& points, const PointStrengths& strengths, const LawParameters& law,
+              std::span<const double> x, const BondHistory& h, std::int32_t p, Vec<D>& g,
+              CohesiveState<D>& c) {
+  const std::int32_t ia = points.node_a[p], ib = points.node_b[p];
+  Vec<D> delta;
+  for (int d = 0; d < D; ++d) delta[d] = x[D * ib + d] - x[D * ia + d];
+  const Vec<D> n = load<D>(points.normal, p);
+  c = gather_state<D>(h, p);
+  return cohesive_force<D>(delta, n, strengths.tau_cr[p] / strengths.sigma_cr[p], law, c, g);
+}
+
 /// The cohesive force g on node_b of softening point p (updates the
 /// history of p only). False when the point broke (no force).
 template <int D>
 [[gnu::always_inline]] inline bool
 cohesive_point(const BondPoints& points, const PointStrengths& strengths, const LawParameters& law,
                std::span<const double> x, BondHistory& h, std::int32_t p, Vec<D>& g) {
-  const std::int32_t ia = points.node_a[p], ib = points.node_b[p];
-  Vec<D> delta;
-  for (int d = 0; d < D; ++d) delta[d] = x[D * ib + d] - x[D * ia + d];
-  const Vec<D> n = load<D>(points.normal, p);
-  CohesiveState<D> c = gather_state<D>(h, p);
-  const bool alive =
-      cohesive_force<D>(delta, n, strengths.tau_cr[p] / strengths.sigma_cr[p], law, c, g);
+  CohesiveState<D> c;
+  const bool alive = cohesive_eval<D>(points, strengths, law, x, h, p, g, c);
   h.delta_m[p] = c.delta_m;
   h.mix[p] = c.mix;
   h.dissipated[p] = c.dissipated;
@@ -756,6 +766,55 @@ std::int32_t tie_and_release(const BondPoints& points, const PointStrengths& str
   else
     run.template operator()<3>();
   return released;
+}
+
+std::int32_t cohesive_part(const BondPoints& points, const PointStrengths& strengths,
+                           const LawParameters& law, std::span<const double> x, BondHistory& h,
+                           std::span<double> f, std::span<const std::int32_t> pts,
+                           std::span<const std::uint8_t> role, NodeRange own,
+                           std::vector<CohesiveDeferred>& deferred) {
+  std::int32_t broke = 0;
+  auto run = [&]<int D>() {
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const std::int32_t p = pts[i];
+      if (h.state[p] != BondState::softening) continue;
+      Vec<D> g;
+      CohesiveState<D> c;
+      const bool alive = cohesive_eval<D>(points, strengths, law, x, h, p, g, c);
+      if (role[i] == cohesive_own) {
+        h.delta_m[p] = c.delta_m;
+        h.mix[p] = c.mix;
+        h.dissipated[p] = c.dissipated;
+        if (!alive) h.state[p] = BondState::broken;
+      } else if (role[i] == cohesive_first) {
+        deferred.push_back({p, c.delta_m, c.mix, c.dissipated, alive});
+      }
+      if (!alive) {
+        broke += role[i] != cohesive_other;
+        continue;
+      }
+      // In the serial pass's order: node b, then node a.
+      const std::int32_t ia = points.node_a[p], ib = points.node_b[p];
+      if (own.has(ib))
+        for (int d = 0; d < D; ++d) f[D * ib + d] += g[d];
+      if (own.has(ia))
+        for (int d = 0; d < D; ++d) f[D * ia + d] -= g[d];
+    }
+  };
+  if (points.gdim == 2)
+    run.template operator()<2>();
+  else
+    run.template operator()<3>();
+  return broke;
+}
+
+void apply_deferred(BondHistory& h, std::span<const CohesiveDeferred> deferred) {
+  for (const auto& d : deferred) {
+    h.delta_m[d.p] = d.delta_m;
+    h.mix[d.p] = d.mix;
+    h.dissipated[d.p] = d.dissipated;
+    if (!d.alive) h.state[d.p] = BondState::broken;
+  }
 }
 
 void tie_owned(const BondPoints& points, std::span<const BondState> state,

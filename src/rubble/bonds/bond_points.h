@@ -242,6 +242,29 @@ void tie_owned(const BondPoints& points, std::span<const BondState> state,
                std::span<double> hold, TieWorkspace& ws, std::span<const std::int32_t> groups,
                NodeRange own);
 
+/// A thread's part of the cohesive pass, in a caller's parallel region:
+/// the softening points of pts (in point order), each one's force added to
+/// its nodes in own only (node b, then node a, as cohesive_pass). role per
+/// entry: cohesive_own (both nodes in own: the history written at once),
+/// cohesive_first (shared with another thread, this one writes its
+/// history: into deferred, for apply_deferred after the region), or
+/// cohesive_other (shared, the history left to the other thread). No
+/// thread writes the history of a shared point meanwhile, so every thread
+/// reads the same state. Returns the points this part broke (own and
+/// first). The same forces and history as cohesive_pass, bit for bit.
+struct CohesiveDeferred {
+  std::int32_t p;
+  double delta_m, mix, dissipated;
+  bool alive;
+};
+inline constexpr std::uint8_t cohesive_own = 0, cohesive_first = 1, cohesive_other = 2;
+std::int32_t cohesive_part(const BondPoints& points, const PointStrengths& strengths,
+                           const LawParameters& law, std::span<const double> x, BondHistory& h,
+                           std::span<double> f, std::span<const std::int32_t> pts,
+                           std::span<const std::uint8_t> role, NodeRange own,
+                           std::vector<CohesiveDeferred>& deferred);
+void apply_deferred(BondHistory& h, std::span<const CohesiveDeferred> deferred);
+
 /// The failure check and release (release_failed) of the points of the
 /// listed groups only, from hold. Returns the number released.
 std::int32_t release_groups(const BondPoints& points, const PointStrengths& strengths,

@@ -374,6 +374,7 @@ void Model2D::set_threads(int n) {
   _thread_released.assign(static_cast<std::size_t>(n), 0);
   _thread_far.assign(static_cast<std::size_t>(n), 0);
   _thread_bad.assign(static_cast<std::size_t>(n), 0);
+  _thread_broke.assign(static_cast<std::size_t>(n), 0);
   _thread_lo.assign(static_cast<std::size_t>(n), 0);
   _share.assign(static_cast<std::size_t>(n), 1.0 / n);
   _share_scratch.assign(static_cast<std::size_t>(n), 0.0);
@@ -464,6 +465,25 @@ void Model2D::partition() {
       _tie_cross_off[q + 1] = static_cast<std::int32_t>(_tie_cross.size());
     }
     _tie_part_off[2 * static_cast<std::size_t>(n)] = static_cast<std::int32_t>(_tie_part.size());
+    // The bond points by part for the cohesive pass in the step's region
+    // (bonds::cohesive_part): part q's points with a node in its range, in
+    // point order, whether it owns both nodes or shares the point (then the
+    // lower part writes the history).
+    _coh_pts.clear();
+    _coh_role.clear();
+    _coh_off.assign(static_cast<std::size_t>(n) + 1, 0);
+    _coh_deferred.resize(static_cast<std::size_t>(n));
+    for (int q = 0; q < n; ++q) {
+      for (std::int32_t p = 0; p < _points.size(); ++p) {
+        const int pa = part_of(_points.node_a[p]), pb = part_of(_points.node_b[p]);
+        if (pa != q && pb != q) continue;
+        _coh_pts.push_back(p);
+        _coh_role.push_back(pa == pb                ? bonds::cohesive_own
+                            : std::min(pa, pb) == q ? bonds::cohesive_first
+                                                    : bonds::cohesive_other);
+      }
+      _coh_off[static_cast<std::size_t>(q) + 1] = static_cast<std::int32_t>(_coh_pts.size());
+    }
   }
   _broad.set_node_split(_node_split);
   if (n > 1) {
@@ -753,7 +773,8 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
   _block_bad.assign(nb, -1);
   std::fill(_thread_far.begin(), _thread_far.end(), 0);
   std::fill(_thread_bad.begin(), _thread_bad.end(), 0);
-  const bool soften = _bond_pass && _softening > 0; // (read before thread 0 changes it)
+  std::fill(_thread_broke.begin(), _thread_broke.end(), 0);
+  const bool soften = _bond_pass && _softening > 0;
   if (buoy_g != 0) _buoy_sum.assign(blocks(_act_loaded_tri.size() / 3, sum_block), 0.0);
   if (!elements_threaded()) {
     std::fill(_f.begin(), _f.end(), 0.0);
@@ -828,21 +849,37 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
       bool go = ns != nullptr && eval;
       for (int u = 0; go && u < team; ++u) go = _thread_bad[static_cast<std::size_t>(u)] == 0;
       if (go) {
-        // Every thread's pairs evaluated (the join reads their exports), every
-        // node's cell forces in (the cohesive forces add to them).
-#pragma omp barrier
+        // The cohesive forces on the thread's own nodes, after their cells'
+        // (a smaller team's own nodes are not the parts': a barrier first).
         if (soften) {
-          if (t == 0) {
-            _softening -= bonds::cohesive_pass(_points, _strengths, _setup.bond_law, _x,
-                                               _bond_history, _f, _coh_ws, 1);
-            if (lap) lap->to(_pass_times.bonds);
-          }
+          if (team != _threads) {
 #pragma omp barrier
+          }
+          for (int q = t; q < _threads; q += team) {
+            const auto uq = static_cast<std::size_t>(q);
+            const auto c0 = static_cast<std::size_t>(_coh_off[uq]),
+                       c1 = static_cast<std::size_t>(_coh_off[uq + 1]);
+            _coh_deferred[uq].clear();
+            _thread_broke[static_cast<std::size_t>(t)] +=
+                bonds::cohesive_part(_points, _strengths, _setup.bond_law, _x, _bond_history, _f,
+                                     std::span<const std::int32_t>(_coh_pts).subspan(c0, c1 - c0),
+                                     std::span<const std::uint8_t>(_coh_role).subspan(c0, c1 - c0),
+                                     {_node_split[uq], _node_split[uq + 1]}, _coh_deferred[uq]);
+          }
+          if (t == 0 && lap) lap->to(_pass_times.bonds);
         }
+        // Every thread's pairs evaluated (the join reads their exports).
+#pragma omp barrier
         if (t == 0) ns->done = true;
         node_part(*ns, t, team);
       }
     }
+  }
+  if (soften && ns && ns->done) {
+    // The shared points' history, written after the region (every thread
+    // read the same state meanwhile).
+    for (const auto& d : _coh_deferred) bonds::apply_deferred(_bond_history, d);
+    for (const auto b : _thread_broke) _softening -= b;
   }
   if (power) {
     double sum = 0;
@@ -957,11 +994,10 @@ void Model2D::compute_forces(double dt, Lap& lap, bool fused, NodeStep* ns) {
     std::fill(_f.begin(), _f.end(), 0.0);
   else
     // The element region also runs the node work (the step in one parallel
-    // region) when only the cohesive forces stand between: on one thread,
-    // after a barrier, if any point is softening.
+    // region), the cohesive forces by each thread on its own nodes.
     element_pass(_has_viscosity ? &element_power : nullptr, &lap, check_broad,
                  fused && buoyant ? g : 0.0, with_contact ? &args : nullptr,
-                 with_contact && (_softening == 0 || _bond_threads == 1) ? ns : nullptr);
+                 with_contact ? ns : nullptr);
   lap.to(pt.elements);
   double dissipation = 0;
 

@@ -681,7 +681,12 @@ private:
   std::vector<std::int32_t>
       _tie_part_off;                    // part q: own [off[2q], off[2q + 1]), shared to off[2q + 2]
   std::vector<std::int32_t> _tie_cross; // shared groups by their first part, for the checks
-  std::vector<std::int32_t> _tie_cross_off;      // first part q: [off[q], off[q + 1])
+  std::vector<std::int32_t> _tie_cross_off; // first part q: [off[q], off[q + 1])
+  std::vector<std::int32_t> _coh_pts;  // bond points by part (partition()), part q's in point order
+  std::vector<std::uint8_t> _coh_role; // per entry: bonds::cohesive_own, _first or _other
+  std::vector<std::int32_t> _coh_off;  // part q: [off[q], off[q + 1])
+  std::vector<std::vector<bonds::CohesiveDeferred>> _coh_deferred; // per part, this step's
+  std::vector<std::int32_t> _thread_broke;       // per thread: points its cohesive part broke
   mutable std::size_t _chunk_size = 0;           // pairs per chunk at the last step
   mutable std::vector<std::size_t> _chunk_split; // ranges: chunks [split[r], split[r + 1])
 
