@@ -1182,12 +1182,8 @@ void Model2D::node_part(NodeStep& ns, int t, int team) {
 #pragma omp barrier
     }
     const std::int32_t* group = _points.node_group.data();
-    for (std::int64_t i = lo; i < hi; ++i) {
-      const std::int32_t n = fn[i];
-      if (group[n] >= 0) continue;
-      _a[2 * n] = _f[2 * n] * _inv_m[n];
-      _a[2 * n + 1] = _f[2 * n + 1] * _inv_m[n];
-    }
+    for (std::int64_t i = lo; i < hi; ++i)
+      if (group[fn[i]] < 0) accelerate_node(fn[i]);
     // The tie groups in parts, part q for thread q of a full team: its own
     // groups with their failure checks, then the groups it shares with
     // other parts (their checks after the region).
@@ -1214,20 +1210,8 @@ void Model2D::node_part(NodeStep& ns, int t, int team) {
     }
   }
   // vsum: a NaN anywhere in the velocities reaches it (the blow-up check).
-  const double dt = ns.dt;
   double sum = 0;
-  for (std::int64_t i = lo; i < hi; ++i) {
-    const std::int32_t n = fn[i];
-    if (ns.accelerate) {
-      _a[2 * n] = _f[2 * n] * _inv_m[n];
-      _a[2 * n + 1] = _f[2 * n + 1] * _inv_m[n];
-    }
-    _v[2 * n] += dt * _a[2 * n];
-    _v[2 * n + 1] += dt * _a[2 * n + 1];
-    _x[2 * n] += dt * _v[2 * n];
-    _x[2 * n + 1] += dt * _v[2 * n + 1];
-    sum += _v[2 * n] + _v[2 * n + 1];
-  }
+  for (std::int64_t i = lo; i < hi; ++i) sum += update_node(fn[i], ns.dt, ns.accelerate);
   _thread_sum[static_cast<std::size_t>(t)] = sum;
   if (t == 0) ns.lap->to(pt.update);
 }
@@ -1287,11 +1271,7 @@ void Model2D::step(double dt) {
   // bonds) move as one, and the force that holds them decides failure.
   const std::int32_t* fn = _act_free.data();
   const auto nf = static_cast<std::int64_t>(_act_free.size());
-  auto accelerate = [&](std::int64_t i) {
-    const std::int32_t n = fn[i];
-    _a[2 * n] = _f[2 * n] * _inv_m[n];
-    _a[2 * n + 1] = _f[2 * n + 1] * _inv_m[n];
-  };
+  auto accelerate = [&](std::int64_t i) { accelerate_node(fn[i]); };
   const auto nn = static_cast<std::int64_t>(num_nodes());
   // Each thread its own nodes, as in the other node loops.
   auto owned_loop = [&](const auto& f) {
@@ -1342,15 +1322,7 @@ void Model2D::step(double dt) {
   // (Its order across threads does not matter: only whether it is finite
   // is used.)
   double vsum = 0;
-  auto update = [&](std::int64_t i) {
-    const std::int32_t n = fn[i];
-    if (fused) accelerate(i);
-    _v[2 * n] += dt * _a[2 * n];
-    _v[2 * n + 1] += dt * _a[2 * n + 1];
-    _x[2 * n] += dt * _v[2 * n];
-    _x[2 * n + 1] += dt * _v[2 * n + 1];
-    return _v[2 * n] + _v[2 * n + 1];
-  };
+  auto update = [&](std::int64_t i) { return update_node(fn[i], dt, fused); };
   if (region) {
     if (!ns.done) {
 #pragma omp parallel num_threads(_threads)

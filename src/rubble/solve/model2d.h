@@ -396,6 +396,20 @@ private:
   /// Weight of node n (gm: g over the mass scale) and its mass-proportional
   /// damping (returns its dissipation rate [W/m]), as every node loop adds them.
   void weigh_node(std::int32_t n, double gm) { _f[2 * n + 1] -= _m[n] * gm; }
+  /// Node n's acceleration from its force, and its update (with the
+  /// acceleration first when accelerate; returns vx + vy for the blow-up check).
+  void accelerate_node(std::int32_t n) {
+    _a[2 * n] = _f[2 * n] * _inv_m[n];
+    _a[2 * n + 1] = _f[2 * n + 1] * _inv_m[n];
+  }
+  double update_node(std::int32_t n, double dt, bool accelerate) {
+    if (accelerate) accelerate_node(n);
+    _v[2 * n] += dt * _a[2 * n];
+    _v[2 * n + 1] += dt * _a[2 * n + 1];
+    _x[2 * n] += dt * _v[2 * n];
+    _x[2 * n + 1] += dt * _v[2 * n + 1];
+    return _v[2 * n] + _v[2 * n + 1];
+  }
   double damp_node(std::int32_t n) {
     _f[2 * n] -= _alpha * _m[n] * _v[2 * n];
     _f[2 * n + 1] -= _alpha * _m[n] * _v[2 * n + 1];
