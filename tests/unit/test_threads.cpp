@@ -346,9 +346,10 @@ struct BondedFinal {
   std::vector<contact::IndexPair> ex_start, ex_end, ex_rebuilt;
 };
 
-// serial_bonds: the bond passes on one thread (fewer points than the
-// threshold) while the cells are threaded: the step then runs in one
-// parallel region, the cohesive forces on thread 0 between two barriers.
+// serial_bonds: the bond passes of the steps outside the one-region path
+// (energy records, broad-phase rebuilds) on one thread (fewer points than
+// the threshold) while the cells are threaded; in the one-region steps each
+// thread adds its own nodes' cohesive forces either way.
 BondedFinal run_bonded_stack(int threads, bool serial_bonds = false) {
   const auto mesh =
       mesh::mesh_geo(std::filesystem::path(RUBBLE_SOURCE_DIR) / "meshing/stack2d.geo", {0.04, 1});

@@ -213,9 +213,10 @@ void tie_pass(const BondPoints& points, std::span<const BondState> state, std::s
 /// The tie pass and then the failure check and release (release_failed) of
 /// the listed tie groups only, group by group, on the calling thread (no
 /// OpenMP call): for a caller's own threads, each with its part of the
-/// groups (every group in exactly one part) and its own ws. Over all parts
-/// the same results as tie_pass then release_failed, bit for bit: a group
-/// reads and writes only its own nodes and points. release: false = no
+/// groups and its own ws. Over parts that hold every group once the same
+/// results as tie_pass then release_failed, bit for bit: a group reads and
+/// writes only its own nodes and points (groups two threads share can go
+/// to tie_owned and release_groups instead). release: false = no
 /// failure check (bonds held). Returns the number of points released. The
 /// sizes are not checked here (tie_pass and release_failed check them).
 std::int32_t tie_and_release(const BondPoints& points, const PointStrengths& strengths,

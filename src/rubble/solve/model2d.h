@@ -568,8 +568,9 @@ private:
   std::vector<double> _a, _hold;
   std::int64_t _softening = 0; // bond points softening (the cohesive pass has work)
   // The holding forces of the threaded step's tie parts 1, 2, ... (part 0:
-  // _hold): each part's own array, read back by its own failure checks at
-  // once, as the points of two parts interleave in _hold's lines.
+  // _hold): each part's own array (the points of two parts interleave in
+  // _hold's lines), read by its own groups' failure checks at once and by
+  // those of the groups it shares as their first part, after the region.
   std::vector<std::vector<double>> _part_hold;
   graph::AdjacencyList<std::int32_t> _node_surface; // node -> surface triangles
   void update_contact_exclusions();                 // from all bond states (construction, restore)
