@@ -149,8 +149,10 @@ TEST(Threads, SharesAreCheckedAndNormalised) {
   solve::Model2D model(mesh, reference::pile_setup(o));
   model.set_threads(2);
   EXPECT_EQ(model.thread_shares()[0], 0.5); // equal at first
+  EXPECT_EQ(model.contact_shares()[0], 0.5);
   model.set_thread_shares(std::vector<double>{3, 1});
   EXPECT_DOUBLE_EQ(model.thread_shares()[0], 0.75);
+  EXPECT_DOUBLE_EQ(model.contact_shares()[0], 0.75); // the contact pass's follow
   EXPECT_THROW(model.set_thread_shares(std::vector<double>{1}), std::invalid_argument);
   EXPECT_THROW(model.set_thread_shares(std::vector<double>{1, 0}), std::invalid_argument);
 }

@@ -377,9 +377,11 @@ void Model2D::set_threads(int n) {
   _thread_broke.assign(static_cast<std::size_t>(n), 0);
   _thread_lo.assign(static_cast<std::size_t>(n), 0);
   _share.assign(static_cast<std::size_t>(n), 1.0 / n);
+  _contact_share.assign(static_cast<std::size_t>(n), 1.0 / n);
   _share_scratch.assign(static_cast<std::size_t>(n), 0.0);
   _share_next.assign(static_cast<std::size_t>(n), 0.0);
   _part_stats.assign(static_cast<std::size_t>(n), PartStats{});
+  _thread_clock.assign(static_cast<std::size_t>(n), ThreadClock{});
   if (_tie_ws.extra.size() < static_cast<std::size_t>(n - 1) && _bond_pass)
     _tie_ws.extra.resize(static_cast<std::size_t>(n - 1), bonds::TieWorkspace(_points));
   if (_part_hold.size() < static_cast<std::size_t>(n - 1) && _bond_pass)
@@ -506,40 +508,61 @@ void Model2D::set_thread_shares(std::span<const double> shares, bool fixed) {
       throw std::invalid_argument(cat("Model2D::set_thread_shares: share ", w, " is not > 0"));
     sum += w;
   }
-  for (std::size_t t = 0; t < shares.size(); ++t) _share[t] = shares[t] / sum;
+  for (std::size_t t = 0; t < shares.size(); ++t) _contact_share[t] = _share[t] = shares[t] / sum;
   _shares_fixed = fixed;
   std::fill(_part_stats.begin(), _part_stats.end(), PartStats{});
   partition();
 }
 
+namespace {
+
+// Each share moved halfway towards its thread's part of the total speed
+// (at least half an equal share); false when no share moved by more than
+// min_move (or a speed is unknown), and then the shares stay.
+bool move_shares(std::span<double> share, std::span<const double> speed, std::span<double> next,
+                 double min_move) {
+  const std::size_t n = share.size();
+  double total = 0;
+  for (std::size_t t = 0; t < n; ++t) {
+    if (!(speed[t] > 0) || !std::isfinite(speed[t])) return false;
+    total += speed[t];
+  }
+  double sum = 0;
+  for (std::size_t t = 0; t < n; ++t) {
+    next[t] = std::max(0.5 / static_cast<double>(n), 0.5 * (share[t] + speed[t] / total));
+    sum += next[t];
+  }
+  bool moved = false;
+  for (std::size_t t = 0; t < n; ++t) {
+    next[t] /= sum;
+    moved = moved || std::abs(next[t] - share[t]) > min_move;
+  }
+  if (moved) std::copy(next.begin(), next.end(), share.begin());
+  return moved;
+}
+
+} // namespace
+
 void Model2D::rebalance() {
   if (_shares_fixed) return;
   // Each thread's speed in the element pass (cells per second over the
-  // steps since the last look), its share moved halfway towards its part
-  // of the total speed; the parts are redrawn when a share moved by more
-  // than 3 % (only who computes what changes: the results stay the same).
+  // steps since the last look) and in the contact pass (modelled pair cost
+  // per second); the parts are redrawn when a share moved by 3 % (only
+  // who computes what changes: the results stay the same). The contact
+  // ranges are drawn at every step from their shares, which move always.
   const auto n = static_cast<std::size_t>(_threads);
-  double total = 0;
   std::vector<double>& speed = _share_scratch; // (sized by set_threads: no allocation here)
-  std::vector<double>& share = _share_next;
   for (std::size_t t = 0; t < n; ++t) {
-    if (!(_part_stats[t].time > 0) || _part_stats[t].cells <= 0) return;
-    speed[t] = static_cast<double>(_part_stats[t].cells) / _part_stats[t].time;
-    total += speed[t];
+    const PartStats& ps = _part_stats[t];
+    speed[t] = ps.contact_time > 0 ? ps.contact_cost / ps.contact_time : 0.0;
+  }
+  move_shares(_contact_share, speed, _share_next, 0.0); // (nothing to redraw)
+  for (std::size_t t = 0; t < n; ++t) {
+    const PartStats& ps = _part_stats[t];
+    speed[t] = ps.time > 0 ? static_cast<double>(ps.cells) / ps.time : 0.0;
   }
   std::fill(_part_stats.begin(), _part_stats.end(), PartStats{});
-  bool moved = false;
-  double sum = 0;
-  for (std::size_t t = 0; t < n; ++t) {
-    share[t] = std::max(0.5 / static_cast<double>(n), 0.5 * (_share[t] + speed[t] / total));
-    sum += share[t];
-  }
-  for (std::size_t t = 0; t < n; ++t) {
-    share[t] /= sum;
-    moved = moved || std::abs(share[t] - _share[t]) > 0.03;
-  }
-  if (!moved) return;
-  std::copy(share.begin(), share.end(), _share.begin());
+  if (!move_shares(_share, speed, _share_next, 0.03)) return;
   ++_repartitions;
   partition();
 }
@@ -788,11 +811,14 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
     const auto nn = static_cast<std::int64_t>(num_nodes());
     const std::int32_t* off = _elem_slots.offsets().data();
     const std::int32_t* slot = _elem_slots.array().data();
+    int region_team = 1;
 #pragma omp parallel num_threads(_threads)
     {
       // Each thread a contiguous range of the blocks, aligned with the nodes
       // it owns (build_thread_slots); a smaller team shares them out.
       const int t = thread_id(), team = omp_get_num_threads();
+      clock_start(t);
+      if (t == 0) region_team = team;
       auto block = [&](std::size_t b) {
         _block_bad[b] =
             fem::cst_element_forces(_geometry, _cells, _cell_material, _setup.materials, cells,
@@ -816,12 +842,15 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
             static_cast<std::int64_t>(std::min(cells.size(), _elem_split[t + 1] * sum_block) -
                                       std::min(cells.size(), _elem_split[t] * sum_block));
       }
+      tick(t, &ThreadTimes::cells);
       if (buoy_g != 0) {
         if (t == 0 && lap) lap->to(_pass_times.elements);
         buoyancy_cells(t, team, buoy_g);
         if (t == 0 && lap) lap->to(_pass_times.body_loads);
       }
+      tick(t, &ThreadTimes::buoyancy);
 #pragma omp barrier
+      tick(t, &ThreadTimes::wait);
       // The contact pass too, unless the broad phase must be rebuilt first
       // (every thread reads the same flags).
       bool eval = contact != nullptr;
@@ -830,6 +859,7 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
         if (t == 0 && lap) lap->to(_pass_times.elements);
         contact_eval_part(t, team, contact->dt, contact->params, contact->hist);
         if (t == 0 && lap) lap->to(_pass_times.contact);
+        tick(t, &ThreadTimes::contact);
       }
       // Each node sums its cells' loads in cell order, as the serial scatter;
       // each thread its own nodes (the same ones in every node loop).
@@ -869,11 +899,16 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
           if (t == 0 && lap) lap->to(_pass_times.bonds);
         }
         // Every thread's pairs evaluated (the join reads their exports).
+        tick(t, &ThreadTimes::gather);
 #pragma omp barrier
+        tick(t, &ThreadTimes::wait);
         if (t == 0) ns->done = true;
         node_part(*ns, t, team);
+      } else {
+        tick(t, &ThreadTimes::gather);
       }
     }
+    clock_close(region_team);
   }
   if (soften && ns && ns->done) {
     // The shared points' history, written after the region (every thread
@@ -1177,9 +1212,11 @@ void Model2D::node_part(NodeStep& ns, int t, int team) {
     }
     if (t == 0) ns.lap->to(pt.body_loads);
   }
+  tick(t, &ThreadTimes::loads);
   if (_bond_pass) {
     if (ns.loads) {
 #pragma omp barrier
+      tick(t, &ThreadTimes::wait);
     }
     const std::int32_t* group = _points.node_group.data();
     for (std::int64_t i = lo; i < hi; ++i)
@@ -1204,9 +1241,11 @@ void Model2D::node_part(NodeStep& ns, int t, int team) {
     }
     _thread_released[static_cast<std::size_t>(t)] = released;
     if (t == 0) ns.lap->to(pt.bonds);
+    tick(t, &ThreadTimes::ties);
     // A smaller team's own nodes are not the parts' nodes.
     if (team != _threads) {
 #pragma omp barrier
+      tick(t, &ThreadTimes::wait);
     }
   }
   // vsum: a NaN anywhere in the velocities reaches it (the blow-up check).
@@ -1214,6 +1253,7 @@ void Model2D::node_part(NodeStep& ns, int t, int team) {
   for (std::int64_t i = lo; i < hi; ++i) sum += update_node(fn[i], ns.dt, ns.accelerate);
   _thread_sum[static_cast<std::size_t>(t)] = sum;
   if (t == 0) ns.lap->to(pt.update);
+  tick(t, &ThreadTimes::update);
 }
 
 void Model2D::step(double dt) {
@@ -1326,7 +1366,11 @@ void Model2D::step(double dt) {
   if (region) {
     if (!ns.done) {
 #pragma omp parallel num_threads(_threads)
-      node_part(ns, thread_id(), omp_get_num_threads());
+      {
+        clock_start(thread_id());
+        node_part(ns, thread_id(), omp_get_num_threads());
+      }
+      clock_close(ns.team);
     }
     const auto unf = static_cast<std::size_t>(nf);
     if (fused_loads) {
@@ -1650,6 +1694,13 @@ Model2D::Memory Model2D::memory() const {
   m.mesh = _mesh.x().size() * sizeof(double) + bytes(_mesh.cells()) +
            _mesh.cell_body().size() * sizeof(std::int32_t);
   return m;
+}
+
+std::vector<Model2D::ThreadTimes> Model2D::thread_times() const {
+  std::vector<ThreadTimes> out;
+  if (_threads > 1)
+    for (const auto& c : _thread_clock) out.push_back(c.times);
+  return out;
 }
 
 std::string Model2D::describe_passes() const {

@@ -169,9 +169,14 @@ public:
   /// in the element pass (processors need not be equally fast); results do
   /// not depend on it. repartitions(): how often the parts were redrawn.
   std::span<const double> thread_shares() const { return _share; }
-  /// Sets the shares (one per thread, each > 0; normalised to sum 1), e.g.
-  /// for processors of known unequal speed; call after set_threads. The
-  /// rebalancing goes on from them unless `fixed`.
+  /// Each thread's share of the contact pairs' modelled cost: the same at
+  /// first, then moved towards the threads' measured speeds in the contact
+  /// pass (its ranges need not follow the nodes a thread owns).
+  std::span<const double> contact_shares() const { return _contact_share; }
+  /// Sets the shares (one per thread, each > 0; normalised to sum 1), the
+  /// contact shares to the same, e.g. for processors of known unequal
+  /// speed; call after set_threads. The rebalancing goes on from them
+  /// unless `fixed`.
   void set_thread_shares(std::span<const double> shares, bool fixed = false);
   std::int64_t repartitions() const { return _repartitions; }
   /// The smallest pass that runs threaded: cells (element and buoyancy
@@ -287,6 +292,24 @@ public:
     }
   };
   const PassTimes& pass_times() const { return _pass_times; }
+  /// Per thread, where it spent the threaded steps' parallel regions (the
+  /// element region and the node work after it) [s]: its own work by phase
+  /// and its time waiting for the others (at the barriers and the regions'
+  /// ends). What the balance of the threads' parts is judged by; the pass
+  /// times above are thread 0's. Empty on one thread.
+  struct ThreadTimes {
+    double cells = 0;         ///< broad-phase check, cell forces
+    double buoyancy = 0;      ///< buoyancy of the cells
+    double contact = 0;       ///< contact pairs
+    double gather = 0;        ///< the cells' forces on the thread's nodes, cohesive forces
+    double loads = 0;         ///< the contact join and the body loads of the thread's nodes
+    double ties = 0;          ///< accelerations and tie groups (with bonds)
+    double update = 0;        ///< velocities and positions of the thread's nodes
+    double wait = 0;          ///< waiting for the other threads
+    std::int64_t regions = 0; ///< parallel regions timed
+    double busy() const { return cells + buoyancy + contact + gather + loads + ties + update; }
+  };
+  std::vector<ThreadTimes> thread_times() const;
   /// Stick-slip tangential spring stiffness k_t of one contact key [Pa]
   /// (ContactParams::k_t): friction_stiffness_factor x the penalty.
   double friction_stiffness() const { return friction_stiffness_factor * _setup.penalty; }
@@ -609,7 +632,7 @@ private:
 
   // Threads. Sums over cells and nodes are taken in blocks of sum_block
   // entries, then over the blocks in order, whatever the thread count.
-  static constexpr std::size_t sum_block = 512;
+  static constexpr std::size_t sum_block = 128;
   int _threads = 1;
   bool _parallel_nodes = false; // node loops threaded (enough nodes)
   // Below these sizes a pass runs on one thread (the same results): the
@@ -644,13 +667,44 @@ private:
   // rebalance (a cache line per thread), and the parts redrawn from them
   // every rebalance_interval steps (the processors of a machine need not be
   // equally fast: docs/performance.md, "Session 6").
+  // The contact pass has shares of its own (_contact_share), from each
+  // thread's pair evaluation time against its ranges' modelled cost: its
+  // ranges are not tied to the nodes a thread owns, and the cost model
+  // (pairs and touching pairs) is not the time.
   struct alignas(64) PartStats {
     double time = 0;
     std::int64_t cells = 0;
+    double contact_time = 0, contact_cost = 0;
   };
   static constexpr std::int64_t rebalance_interval = 64;
-  std::vector<double> _share, _share_scratch, _share_next;
-  std::vector<PartStats> _part_stats;
+  std::vector<double> _share, _share_scratch, _share_next, _contact_share;
+  mutable std::vector<PartStats> _part_stats; // (the contact pass's are written by a const pass)
+  // ThreadTimes per thread with the clock of its current phase, a cache
+  // line each. tick(t, slot): the time since the last tick goes to slot.
+  struct alignas(64) ThreadClock {
+    ThreadTimes times;
+    std::chrono::steady_clock::time_point t;
+  };
+  mutable std::vector<ThreadClock> _thread_clock;
+  void tick(int t, double ThreadTimes::*slot) {
+    ThreadClock& c = _thread_clock[static_cast<std::size_t>(t)];
+    const auto now = std::chrono::steady_clock::now();
+    c.times.*slot += std::chrono::duration<double>(now - c.t).count();
+    c.t = now;
+  }
+  void clock_start(int t) {
+    ThreadClock& c = _thread_clock[static_cast<std::size_t>(t)];
+    c.t = std::chrono::steady_clock::now();
+    ++c.times.regions;
+  }
+  // After a region: each thread's time from its last tick to the region's end.
+  void clock_close(int team) {
+    const auto now = std::chrono::steady_clock::now();
+    for (int t = 0; t < team; ++t) {
+      ThreadClock& c = _thread_clock[static_cast<std::size_t>(t)];
+      c.times.wait += std::chrono::duration<double>(now - c.t).count();
+    }
+  }
   std::int64_t _repartitions = 0;
   bool _shares_fixed = false;
   void partition();

@@ -7,9 +7,12 @@
 
 #include "rubble/common/threads.h"
 #include "rubble/solve/model2d.h"
+
 #include "rubble/solve/model2d_parts.h"
+#include <chrono>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <omp.h>
 #include <stdexcept>
@@ -184,20 +187,26 @@ void Model2D::contact_prepare_parts() const {
   _chunk_size = chunk;
   _chunk_split.assign(nt + 1, nch);
   {
-    // The ranges' costs in proportion to the threads' shares (their
-    // measured speeds: rebalance()), as the cells' and nodes' parts.
+    // The ranges' costs in proportion to the threads' contact shares (their
+    // measured speeds in this pass: rebalance()).
     double total = 0;
     for (double c : _chunk_cost) total += c;
-    double run = 0, want = _share[0];
+    double run = 0, want = _contact_share[0];
     std::size_t t = 1;
     _chunk_split[0] = 0;
+    // Each cut at the chunk boundary nearest its target (a cut always after
+    // the chunk that crosses it gave thread 0 half a chunk too much).
     for (std::size_t c = 0; c < nch && t < nt; ++c) {
+      const double before = run;
       run += _chunk_cost[c];
       while (t < nt && run >= total * want) {
-        _chunk_split[t] = c + 1;
-        want += _share[t++];
+        const double target = total * want;
+        _chunk_split[t] = run - target <= target - before ? c + 1 : c;
+        want += _contact_share[t++];
       }
     }
+    for (std::size_t u = 1; u <= nt; ++u)
+      _chunk_split[u] = std::max(_chunk_split[u], _chunk_split[u - 1]);
   }
 }
 
@@ -221,6 +230,8 @@ void Model2D::contact_eval_part(int t, int team, double dt, const contact::Conta
   // step's writing, taken back from it (the shortened punch-through's
   // contact pass 20 % slower on two threads for that alone).
   PairEntry e;
+  const auto clock0 = std::chrono::steady_clock::now();
+  double cost = 0;
   for (auto r = static_cast<std::size_t>(t); r < nt; r += static_cast<std::size_t>(team)) {
     auto& out = _pair_out[r].v;
     out.clear();
@@ -252,7 +263,14 @@ void Model2D::contact_eval_part(int t, int team, double dt, const contact::Conta
       }
       _chunk_cost[c] =
           static_cast<double>(k1 - k0) + 10.0 * static_cast<double>(out.size() - begin);
+      cost += _chunk_cost[c];
     }
+  }
+  if (team == _threads) { // the thread's speed, for rebalance()
+    PartStats& ps = _part_stats[static_cast<std::size_t>(t)];
+    ps.contact_time +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
+    ps.contact_cost += cost;
   }
 }
 

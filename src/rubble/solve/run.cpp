@@ -929,7 +929,27 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     io::Json shares = io::Json::array();
     for (double w : model.thread_shares()) shares.push_back(w);
     summary["thread_shares [-]"] = shares;
+    io::Json contact_shares = io::Json::array();
+    for (double w : model.contact_shares()) contact_shares.push_back(w);
+    summary["contact_shares [-]"] = contact_shares;
     summary["repartitions"] = model.repartitions();
+    // Per thread: its work by phase and its waits in the threaded steps'
+    // regions (how well the parts are balanced).
+    io::Json threads = io::Json::array();
+    for (const auto& tt : model.thread_times()) {
+      io::Json o = io::Json::object();
+      o["cells [s]"] = tt.cells;
+      o["buoyancy [s]"] = tt.buoyancy;
+      o["contact [s]"] = tt.contact;
+      o["gather [s]"] = tt.gather;
+      o["loads [s]"] = tt.loads;
+      o["ties [s]"] = tt.ties;
+      o["update [s]"] = tt.update;
+      o["wait [s]"] = tt.wait;
+      o["regions"] = tt.regions;
+      threads.push_back(o);
+    }
+    summary["thread_time"] = threads;
   }
   if (!options.quiet) {
     log << "wall time " << fmt_g(wall, 3) << " s:";
@@ -937,6 +957,14 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       if (t >= 0.0005 * wall)
         log << "  " << name << " " << fmt_g(100 * t / std::max(wall, 1e-300), 2) << "%";
     log << "\n";
+    const auto tts = model.thread_times();
+    if (!tts.empty() && tts[0].regions > 0) {
+      log << "threads' waits in the threaded steps:";
+      for (std::size_t t = 0; t < tts.size(); ++t)
+        log << "  " << t << ": "
+            << fmt_g(100 * tts[t].wait / std::max(tts[t].wait + tts[t].busy(), 1e-300), 2) << "%";
+      log << "\n";
+    }
   }
   if (model.sleeping_enabled()) {
     const auto& st = model.sleep_stats();
