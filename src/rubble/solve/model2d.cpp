@@ -15,6 +15,7 @@
 #include <map>
 #include <numeric>
 #include <stdexcept>
+#include <thread>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -373,6 +374,7 @@ void Model2D::set_threads(int n) {
   _thread_sum.assign(static_cast<std::size_t>(n), 0.0);
   _thread_released.assign(static_cast<std::size_t>(n), 0);
   _thread_far.assign(static_cast<std::size_t>(n), 0);
+  _far_flag = std::make_unique<FarFlag[]>(static_cast<std::size_t>(n));
   _thread_bad.assign(static_cast<std::size_t>(n), 0);
   _thread_broke.assign(static_cast<std::size_t>(n), 0);
   _thread_lo.assign(static_cast<std::size_t>(n), 0);
@@ -812,6 +814,7 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
     const std::int32_t* off = _elem_slots.offsets().data();
     const std::int32_t* slot = _elem_slots.array().data();
     int region_team = 1;
+    const std::int64_t region = ++_far_region;
 #pragma omp parallel num_threads(_threads)
     {
       // Each thread a contiguous range of the blocks, aligned with the nodes
@@ -827,9 +830,14 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
         if (_block_bad[b] >= 0) _thread_bad[static_cast<std::size_t>(t)] = 1;
       };
       // The broad phase's check reads the positions only: its part here
-      // saves the check its own region.
+      // saves the check its own region, and its flag, published at once,
+      // lets the contact pairs follow the cells without a barrier.
       if (check_broad) {
-        _thread_far[static_cast<std::size_t>(t)] = _broad.needs_rebuild_part(_x, t, team);
+        const bool far = _broad.needs_rebuild_part(_x, t, team);
+        _thread_far[static_cast<std::size_t>(t)] = far;
+        FarFlag& flag = _far_flag[static_cast<std::size_t>(t)];
+        flag.far = far;
+        flag.region.store(region, std::memory_order_release);
         if (t == 0 && lap) lap->to(_pass_times.broad_phase);
       }
       const auto c0 = std::chrono::steady_clock::now();
@@ -849,18 +857,26 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
         if (t == 0 && lap) lap->to(_pass_times.body_loads);
       }
       tick(t, &ThreadTimes::buoyancy);
-#pragma omp barrier
-      tick(t, &ThreadTimes::wait);
       // The contact pass too, unless the broad phase must be rebuilt first
-      // (every thread reads the same flags).
+      // (every thread reads the same flags). The pairs read positions and
+      // velocities only: the barrier after them serves the cells' loads
+      // (the gather and the buoyancy scatter read other threads' cells) and
+      // the join (other threads' exports) alike.
       bool eval = contact != nullptr;
-      for (int u = 0; eval && u < team; ++u) eval = _thread_far[static_cast<std::size_t>(u)] == 0;
+      for (int u = 0; eval && u < team; ++u) {
+        FarFlag& flag = _far_flag[static_cast<std::size_t>(u)];
+        for (int spin = 0; flag.region.load(std::memory_order_acquire) != region; ++spin)
+          if (spin > 1000) std::this_thread::yield(); // (its processor taken from it)
+        eval = !flag.far;
+      }
       if (eval) {
         if (t == 0 && lap) lap->to(_pass_times.elements);
         contact_eval_part(t, team, contact->dt, contact->params, contact->hist);
         if (t == 0 && lap) lap->to(_pass_times.contact);
         tick(t, &ThreadTimes::contact);
       }
+#pragma omp barrier
+      tick(t, &ThreadTimes::wait);
       // Each node sums its cells' loads in cell order, as the serial scatter;
       // each thread its own nodes (the same ones in every node loop).
       const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
@@ -896,14 +912,16 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
                                      std::span<const std::uint8_t>(_coh_role).subspan(c0, c1 - c0),
                                      {_node_split[uq], _node_split[uq + 1]}, _coh_deferred[uq]);
           }
+          // (And after them: a smaller team joins the contact forces on
+          // other nodes than the parts'.)
+          if (team != _threads) {
+#pragma omp barrier
+          }
           if (t == 0 && lap) lap->to(_pass_times.bonds);
         }
-        // Every thread's pairs evaluated (the join reads their exports).
         tick(t, &ThreadTimes::gather);
-#pragma omp barrier
-        tick(t, &ThreadTimes::wait);
         if (t == 0) ns->done = true;
-        node_part(*ns, t, team);
+        node_part(*ns, t, team, true);
       } else {
         tick(t, &ThreadTimes::gather);
       }
@@ -1174,7 +1192,7 @@ void Model2D::damp_block(std::size_t b) {
   _damp_sum[b] = d;
 }
 
-void Model2D::node_part(NodeStep& ns, int t, int team) {
+void Model2D::node_part(NodeStep& ns, int t, int team, bool joined) {
   // Each thread its own nodes: in a fused step first their contact forces
   // (the element region's pairs, when it evaluated them) and body loads
   // (weight, buoyancy, damping, in the serial order; each node's loads by
@@ -1188,7 +1206,7 @@ void Model2D::node_part(NodeStep& ns, int t, int team) {
   const auto nf = static_cast<std::int64_t>(_act_free.size());
   const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, num_nodes());
   const auto [lo, hi] = entries_in(fn, nf, n0, n1);
-  if (_contact_done) { // the element region's contact pairs, on the thread's own nodes
+  if (joined) { // the element region's contact pairs, on the thread's own nodes
     contact_join_part(t, team, _f, _contact_sums);
     if (t == 0) ns.lap->to(pt.contact);
   }
@@ -1368,7 +1386,7 @@ void Model2D::step(double dt) {
 #pragma omp parallel num_threads(_threads)
       {
         clock_start(thread_id());
-        node_part(ns, thread_id(), omp_get_num_threads());
+        node_part(ns, thread_id(), omp_get_num_threads(), _contact_done);
       }
       clock_close(ns.team);
     }

@@ -27,9 +27,11 @@
 #include "rubble/mesh/Mesh.h"
 
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -397,7 +399,9 @@ private:
   /// Thread t's part of the node work: its own nodes' contact forces (when
   /// the element region evaluated the pairs) and body loads, with ties a
   /// barrier and its part of the tie groups, then the update of its nodes.
-  void node_part(NodeStep& ns, int t, int team);
+  // joined: the element region's contact pairs to join (_contact_done,
+  // which that region's thread 0 sets for after it).
+  void node_part(NodeStep& ns, int t, int team, bool joined);
   /// The damping dissipation of block b of sum_block free nodes (_dnode).
   void damp_block(std::size_t b);
   /// The forces of a step. fused: the body loads are left to step()'s node
@@ -744,7 +748,17 @@ private:
   std::vector<std::int32_t> _thread_released;     // per thread: bond points it released
   std::vector<std::uint8_t> _thread_bad;          // per thread: an inverted cell in its blocks
   std::vector<std::uint8_t> _thread_far;          // per thread: its broad-phase check
-  std::vector<std::int32_t> _thread_groups;       // tie groups in the order of their first nodes
+  // The broad-phase flags in the element region, published without a
+  // barrier: thread t writes its flag, then its region's number (release);
+  // a reader waits for the number (acquire). The check comes first in the
+  // region and is read after the cells, so the wait is almost never felt.
+  struct alignas(64) FarFlag {
+    std::atomic<std::int64_t> region{-1};
+    bool far = false;
+  };
+  std::unique_ptr<FarFlag[]> _far_flag;
+  std::int64_t _far_region = 0;             // the element regions run
+  std::vector<std::int32_t> _thread_groups; // tie groups in the order of their first nodes
   std::vector<std::int32_t>
       _tie_part; // part q's own groups, then its shared ones; part q + 1's ...
   std::vector<std::int32_t>
