@@ -380,6 +380,10 @@ void Model2D::set_threads(int n) {
   _thread_lo.assign(static_cast<std::size_t>(n), 0);
   _share.assign(static_cast<std::size_t>(n), 1.0 / n);
   _contact_share.assign(static_cast<std::size_t>(n), 1.0 / n);
+  _contact_cut = _contact_share;
+  _contact_speed.assign(static_cast<std::size_t>(n), 0.0);
+  _pre_time.assign(static_cast<std::size_t>(n), 0.0);
+  _node_busy_mark.assign(static_cast<std::size_t>(n), 0.0);
   _share_scratch.assign(static_cast<std::size_t>(n), 0.0);
   _share_next.assign(static_cast<std::size_t>(n), 0.0);
   _part_stats.assign(static_cast<std::size_t>(n), PartStats{});
@@ -510,7 +514,10 @@ void Model2D::set_thread_shares(std::span<const double> shares, bool fixed) {
       throw std::invalid_argument(cat("Model2D::set_thread_shares: share ", w, " is not > 0"));
     sum += w;
   }
-  for (std::size_t t = 0; t < shares.size(); ++t) _contact_share[t] = _share[t] = shares[t] / sum;
+  for (std::size_t t = 0; t < shares.size(); ++t)
+    _contact_cut[t] = _contact_share[t] = _share[t] = shares[t] / sum;
+  std::fill(_contact_speed.begin(), _contact_speed.end(), 0.0);
+  std::fill(_pre_time.begin(), _pre_time.end(), 0.0);
   _shares_fixed = fixed;
   std::fill(_part_stats.begin(), _part_stats.end(), PartStats{});
   partition();
@@ -559,9 +566,41 @@ void Model2D::rebalance() {
     speed[t] = ps.contact_time > 0 ? ps.contact_cost / ps.contact_time : 0.0;
   }
   move_shares(_contact_share, speed, _share_next, 0.0); // (nothing to redraw)
+  // The same speeds and the times before the pairs, for the fused ranges
+  // (each halfway towards its new measurement; all or none measured).
+  bool pre = true;
+  for (std::size_t t = 0; t < n; ++t) pre = pre && speed[t] > 0 && _part_stats[t].pre_steps > 0;
+  for (std::size_t t = 0; t < n && pre; ++t) {
+    const PartStats& ps = _part_stats[t];
+    const double a = ps.pre_time / static_cast<double>(ps.pre_steps);
+    _contact_speed[t] = _contact_speed[t] > 0 ? 0.5 * (_contact_speed[t] + speed[t]) : speed[t];
+    _pre_time[t] = _pre_time[t] > 0 ? 0.5 * (_pre_time[t] + a) : a;
+  }
+  // The parts: by the threads' cell speeds, or, when the pairs followed
+  // the cells (whose ranges then take up the threads' different times
+  // before the barrier after them), by their speeds in the node loops
+  // after it (free nodes per second): those loops are memory-bound, where
+  // the processors of this machine differ most (docs/performance.md,
+  // "Session 9").
   for (std::size_t t = 0; t < n; ++t) {
     const PartStats& ps = _part_stats[t];
     speed[t] = ps.time > 0 ? static_cast<double>(ps.cells) / ps.time : 0.0;
+  }
+  {
+    const std::int32_t* fn = _act_free.data();
+    const auto nf = static_cast<std::int64_t>(_act_free.size());
+    std::vector<double>& node_speed = _share_next; // (scratch until move_shares)
+    bool known = pre;
+    for (std::size_t t = 0; t < n; ++t) {
+      const ThreadTimes& tt = _thread_clock[t].times;
+      const double busy = tt.gather + tt.loads + tt.ties + tt.update;
+      const double dt_busy = busy - _node_busy_mark[t];
+      _node_busy_mark[t] = busy;
+      const auto [lo, hi] = entries_in(fn, nf, _node_split[t], _node_split[t + 1]);
+      node_speed[t] = dt_busy > 0 ? static_cast<double>(hi - lo) / dt_busy : 0.0;
+      known = known && node_speed[t] > 0;
+    }
+    if (known) std::copy_n(node_speed.begin(), n, speed.begin());
   }
   std::fill(_part_stats.begin(), _part_stats.end(), PartStats{});
   if (!move_shares(_share, speed, _share_next, 0.03)) return;
@@ -815,6 +854,7 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
     const std::int32_t* slot = _elem_slots.array().data();
     int region_team = 1;
     const std::int64_t region = ++_far_region;
+    const auto fork = std::chrono::steady_clock::now();
 #pragma omp parallel num_threads(_threads)
     {
       // Each thread a contiguous range of the blocks, aligned with the nodes
@@ -870,6 +910,12 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
         eval = !flag.far;
       }
       if (eval) {
+        if (team == _threads) { // its time to the pairs, for contact_prepare_parts
+          PartStats& ps = _part_stats[static_cast<std::size_t>(t)];
+          ps.pre_time +=
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - fork).count();
+          ++ps.pre_steps;
+        }
         if (t == 0 && lap) lap->to(_pass_times.elements);
         contact_eval_part(t, team, contact->dt, contact->params, contact->hist);
         if (t == 0 && lap) lap->to(_pass_times.contact);
@@ -1037,7 +1083,7 @@ void Model2D::compute_forces(double dt, Lap& lap, bool fused, NodeStep* ns) {
   if (with_contact) {
     if (_sticky && _fric_ft.size() != contact::keys_per_pair * _broad.pairs().size())
       throw std::logic_error("Model2D: the friction history does not follow the pair list");
-    contact_prepare_parts();
+    contact_prepare_parts(true);
     std::fill(_points_next.begin(), _points_next.end(), 0.0);
     _contact_sums = ContactSums{};
   }

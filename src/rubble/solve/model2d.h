@@ -171,10 +171,13 @@ public:
   /// in the element pass (processors need not be equally fast); results do
   /// not depend on it. repartitions(): how often the parts were redrawn.
   std::span<const double> thread_shares() const { return _share; }
-  /// Each thread's share of the contact pairs' modelled cost: the same at
-  /// first, then moved towards the threads' measured speeds in the contact
-  /// pass (its ranges need not follow the nodes a thread owns).
-  std::span<const double> contact_shares() const { return _contact_share; }
+  /// Each thread's share of the contact pairs' modelled cost at the last
+  /// step: the same at first, then moved towards the threads' measured
+  /// speeds in the contact pass (its ranges need not follow the nodes a
+  /// thread owns) and, when the pairs follow the cells in one region, drawn
+  /// so that every thread reaches the barrier after them at once (the
+  /// threads' measured times before the pairs: contact_prepare_parts).
+  std::span<const double> contact_shares() const { return _contact_cut; }
   /// Sets the shares (one per thread, each > 0; normalised to sum 1), the
   /// contact shares to the same, e.g. for processors of known unequal
   /// speed; call after set_threads. The rebalancing goes on from them
@@ -477,7 +480,9 @@ private:
   /// thread t's part of the join (its own nodes' forces, in pair order;
   /// thread 0 also the sums).
   bool contact_threaded(bool frozen) const;
-  void contact_prepare_parts() const;
+  // fused: the pairs follow the cells in the element region, and the
+  // ranges absorb the threads' different times before them.
+  void contact_prepare_parts(bool fused) const;
   void contact_eval_part(int t, int team, double dt, const contact::ContactParams& p,
                          double* hist) const;
   void contact_join_part(int t, int team, std::span<double> f, ContactSums& sums) const;
@@ -675,13 +680,26 @@ private:
   // thread's pair evaluation time against its ranges' modelled cost: its
   // ranges are not tied to the nodes a thread owns, and the cost model
   // (pairs and touching pairs) is not the time.
+  // In a region where the pairs follow the cells, each thread's time from
+  // the fork to its first pair (pre_time, over pre_steps such regions).
   struct alignas(64) PartStats {
     double time = 0;
     std::int64_t cells = 0;
     double contact_time = 0, contact_cost = 0;
+    double pre_time = 0;
+    std::int64_t pre_steps = 0;
   };
   static constexpr std::int64_t rebalance_interval = 64;
   std::vector<double> _share, _share_scratch, _share_next, _contact_share;
+  // Per thread, averaged over the rebalance intervals (0: not measured
+  // yet): its contact speed (modelled cost per second) and its time before
+  // the pairs per fused region [s]; the shares the last step's ranges were
+  // cut by (contact_shares()).
+  std::vector<double> _contact_speed, _pre_time;
+  // Per thread its node loops' busy time (ThreadTimes gather, loads, ties,
+  // update) at the last rebalance.
+  std::vector<double> _node_busy_mark;
+  mutable std::vector<double> _contact_cut;
   mutable std::vector<PartStats> _part_stats; // (the contact pass's are written by a const pass)
   // ThreadTimes per thread with the clock of its current phase, a cache
   // line each. tick(t, slot): the time since the last tick goes to slot.

@@ -149,7 +149,7 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
     }
     return sums;
   }
-  contact_prepare_parts();
+  contact_prepare_parts(false);
 #pragma omp parallel num_threads(_threads)
   {
     const int t = thread_id(), team = omp_get_num_threads();
@@ -165,7 +165,7 @@ bool Model2D::contact_threaded(bool frozen) const {
   return _threads > 1 && n >= _min_par_pairs && n > 0 && !frozen;
 }
 
-void Model2D::contact_prepare_parts() const {
+void Model2D::contact_prepare_parts(bool fused) const {
   const auto pairs = _broad.pairs();
   // Each thread takes a contiguous range of chunks, the ranges balanced by
   // the cost the chunks had at the last step (a pair that touches costs
@@ -188,10 +188,17 @@ void Model2D::contact_prepare_parts() const {
   _chunk_split.assign(nt + 1, nch);
   {
     // The ranges' costs in proportion to the threads' contact shares (their
-    // measured speeds in this pass: rebalance()).
+    // measured speeds in this pass: rebalance()). When the pairs follow the
+    // cells in one region, thread t, at speed s_t, starts its pairs a_t
+    // after the fork, and the barrier after them waits for the last: the
+    // ranges' costs c_t = s_t (T - a_t), with T such that they sum to the
+    // total, end every thread's pairs at T (detail::barrier_shares).
     double total = 0;
     for (double c : _chunk_cost) total += c;
-    double run = 0, want = _contact_share[0];
+    std::copy(_contact_share.begin(), _contact_share.end(), _contact_cut.begin());
+    if (fused && _pre_time[0] > 0 && total > 0)
+      detail::barrier_shares(_contact_speed, _pre_time, total, _contact_cut);
+    double run = 0, want = _contact_cut[0];
     std::size_t t = 1;
     _chunk_split[0] = 0;
     // Each cut at the chunk boundary nearest its target (a cut always after
@@ -202,7 +209,7 @@ void Model2D::contact_prepare_parts() const {
       while (t < nt && run >= total * want) {
         const double target = total * want;
         _chunk_split[t] = run - target <= target - before ? c + 1 : c;
-        want += _contact_share[t++];
+        want += _contact_cut[t++];
       }
     }
     for (std::size_t u = 1; u <= nt; ++u)
