@@ -273,6 +273,8 @@ int main(int argc, char** argv) {
   }
   apps::choose_wait_policy(g_threads, g_wait, argv);
   if (g_threads > 1) std::cout << "OpenMP waiting: " << apps::wait_policy_note(g_threads) << "\n";
+  if (const std::string a = apps::affinity_note(g_threads); !a.empty())
+    std::cerr << "rubble_reference2d: warning: " << a << "\n";
   try {
     return a->parsed() ? problem_a(cells, steps, eta)
                        : problem_b(side, steps, eta, friction, friction_model == "regularized");

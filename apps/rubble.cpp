@@ -282,6 +282,10 @@ int main(int argc, char** argv) {
       opts.resume = resume;
       opts.threads = threads;
       opts.wait_note = apps::wait_policy_note(threads);
+      if (const std::string a = apps::affinity_note(threads); !a.empty()) {
+        std::cerr << "rubble: warning: " << a << "\n";
+        opts.wait_note += "; " + a;
+      }
       const auto result = solve::run_scene(s, opts, std::cout);
       std::cout << (result.stopped ? "stopped on request; resume with --resume " +
                                          (result.dir / "checkpoint.h5").string() + "\n"

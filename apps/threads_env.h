@@ -17,7 +17,8 @@
 // program sets the variables and executes itself again with the same
 // arguments (once: the variables are then set). `--wait auto` (the
 // default) spins when the cores the threads need were idle over a short
-// sample at start (/proc/stat), else waits passively; `--wait spin` and
+// sample at start (/proc/stat) and the process may run on as many
+// processors as threads (its affinity mask), else waits passively; `--wait spin` and
 // `--wait passive` force one. A user's own OMP_WAIT_POLICY or
 // GOMP_SPINCOUNT is kept as it is. If the re-execution fails, the run goes
 // on with libgomp's default policy.
@@ -27,10 +28,15 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <sched.h>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <unistd.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace rubble::apps {
 
@@ -98,7 +104,16 @@ inline void choose_wait_policy(int threads, const std::string& wait, char** argv
   } else {
     const IdleSample s = sample_idle();
     char buf[160];
-    if (s.idle < 0) {
+    cpu_set_t mask;
+    CPU_ZERO(&mask);
+    const int allowed = sched_getaffinity(0, sizeof mask, &mask) == 0 ? CPU_COUNT(&mask) : 0;
+    if (allowed > 0 && allowed < threads) {
+      // (taskset: the threads would share processors, where spinning
+      // takes the time of the thread still working)
+      std::snprintf(buf, sizeof buf, "passive (--wait auto: %d processor%s allowed for %d threads)",
+                    allowed, allowed == 1 ? "" : "s", threads);
+      note = buf;
+    } else if (s.idle < 0) {
       note = "passive (--wait auto: /proc/stat unreadable)";
     } else {
       // Every thread needs a core of its own (this program is not running yet).
@@ -126,6 +141,45 @@ inline std::string wait_policy_note(int threads) {
   if (threads <= 1) return {};
   const char* n = std::getenv("RUBBLE_OMP_WAIT");
   return n ? n : "libgomp's default";
+}
+
+/// The processors a team of `threads` OpenMP threads may run on: the union
+/// of the threads' affinity masks (0 when they cannot be read). Fewer than
+/// `threads` when OMP_PROC_BIND, OMP_PLACES or taskset put two threads on
+/// one processor (on this project's virtual machine OMP_PROC_BIND=true bound
+/// both threads to CPU 0: docs/performance.md, "Session 9").
+inline int team_cpus(int threads) {
+  cpu_set_t all;
+  CPU_ZERO(&all);
+  bool ok = true;
+#ifdef _OPENMP
+#pragma omp parallel num_threads(threads)
+#endif
+  {
+    cpu_set_t mine;
+    CPU_ZERO(&mine);
+    const bool read = sched_getaffinity(0, sizeof mine, &mine) == 0;
+#ifdef _OPENMP
+#pragma omp critical(rubble_team_cpus)
+#endif
+    {
+      ok = ok && read;
+      CPU_OR(&all, &all, &mine);
+    }
+  }
+  return ok ? CPU_COUNT(&all) : 0;
+}
+
+/// A warning when the threads must share processors ("" when each may have
+/// its own, on one thread, or when the masks cannot be read).
+inline std::string affinity_note(int threads) {
+  if (threads <= 1) return {};
+  const int cpus = team_cpus(threads);
+  if (cpus <= 0 || cpus >= threads) return {};
+  return "the " + std::to_string(threads) + " threads may run on " + std::to_string(cpus) +
+         (cpus == 1 ? " processor" : " processors") +
+         " only (OMP_PROC_BIND, OMP_PLACES or taskset): they share them, and the run is slower "
+         "than on fewer threads; unset OMP_PROC_BIND and OMP_PLACES, or allow more processors";
 }
 
 } // namespace rubble::apps

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 using ::testing::HasSubstr;
 using ::testing::Not;
@@ -197,6 +198,49 @@ TEST(Cli, EstimateRunsNothing) {
   r = run_cli("run" + stack + " --estimate --set time.dt=1.0");
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.out, HasSubstr("above the stable limit"));
+}
+
+// Threads that must share a processor (taskset, OMP_PROC_BIND) are
+// warned about, in the log and in summary.json's omp_wait; threads that
+// each may have a processor of their own are not.
+TEST(Cli, ThreadsOnOneProcessorAreWarnedAbout) {
+  if (std::system("taskset -c 0 true > /dev/null 2>&1") != 0) GTEST_SKIP() << "no taskset";
+  const auto dir = tmp / "affinity";
+  fs::remove_all(dir);
+  const std::string args = " run" + stack + " --out " + dir.string() +
+                           " --set time.duration=0.001 --threads 2 --wait passive";
+  const fs::path log = tmp / ("affinity_" + std::to_string(::getpid()) + ".txt");
+  fs::create_directories(tmp);
+  const int status =
+      std::system(("env -u OMP_PROC_BIND -u OMP_PLACES taskset -c 0 " + std::string(RUBBLE_BINARY) +
+                   args + " > " + log.string() + " 2>&1")
+                      .c_str());
+  const std::string out = read(log);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
+  EXPECT_THAT(out, HasSubstr("rubble: warning: the 2 threads may run on 1 processor only"));
+  EXPECT_THAT(read(dir / "summary.json"), HasSubstr("may run on 1 processor only"));
+  // --wait auto does not spin on a shared processor.
+  fs::remove_all(dir);
+  std::string auto_args = args;
+  auto_args.replace(auto_args.find("--wait passive"), 14, "--wait auto");
+  const int one =
+      std::system(("env -u OMP_PROC_BIND -u OMP_PLACES -u OMP_WAIT_POLICY -u GOMP_SPINCOUNT -u "
+                   "RUBBLE_OMP_WAIT taskset -c 0 " +
+                   std::string(RUBBLE_BINARY) + auto_args + " > " + log.string() + " 2>&1")
+                      .c_str());
+  EXPECT_TRUE(WIFEXITED(one) && WEXITSTATUS(one) == 0) << read(log);
+  EXPECT_THAT(read(log), HasSubstr("passive (--wait auto: 1 processor allowed for 2 threads)"));
+  // Two threads on two processors: nothing said.
+  if (std::thread::hardware_concurrency() >= 2 &&
+      std::system("taskset -c 0,1 true > /dev/null 2>&1") == 0) {
+    fs::remove_all(dir);
+    const int two = std::system(("env -u OMP_PROC_BIND -u OMP_PLACES taskset -c 0,1 " +
+                                 std::string(RUBBLE_BINARY) + args + " > " + log.string() + " 2>&1")
+                                    .c_str());
+    EXPECT_TRUE(WIFEXITED(two) && WEXITSTATUS(two) == 0) << read(log);
+    EXPECT_THAT(read(log), Not(HasSubstr("warning: the 2 threads")));
+  }
+  fs::remove(log);
 }
 
 // --wait: how the OpenMP threads wait (apps/threads_env.h). The program sets
