@@ -23,8 +23,10 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <system_error>
 
 using namespace rubble;
 
@@ -45,9 +47,23 @@ std::filesystem::path resolve_geo(const std::string& arg) {
   return p;
 }
 
+// A builtin script's copy in /tmp, removed when it is no longer needed.
+struct GeoFile {
+  std::filesystem::path path;
+  bool own = false;
+  explicit GeoFile(const std::string& arg)
+      : path(resolve_geo(arg)), own(arg.rfind("builtin:", 0) == 0) {}
+  GeoFile(const GeoFile&) = delete;
+  GeoFile& operator=(const GeoFile&) = delete;
+  ~GeoFile() {
+    std::error_code ec;
+    if (own) std::filesystem::remove(path, ec);
+  }
+};
+
 mesh::Mesh load_any(const std::string& arg, const mesh::GeoOptions& opts) {
-  const auto p = resolve_geo(arg);
-  return p.extension() == ".geo" ? mesh::mesh_geo(p, opts) : mesh::read_gmsh(p);
+  const GeoFile g(arg);
+  return g.path.extension() == ".geo" ? mesh::mesh_geo(g.path, opts) : mesh::read_gmsh(g.path);
 }
 
 void print_info(const std::string& name, const mesh::Mesh& m) {
@@ -199,7 +215,7 @@ int main(int argc, char** argv) {
                 << r.mesh.bonds().size() << " bond facets\n"
                 << meshing::describe(r.report);
     } else if (*meshcmd) {
-      const auto m = mesh::mesh_geo(resolve_geo(geo), geo_opts, out_msh);
+      const auto m = mesh::mesh_geo(GeoFile(geo).path, geo_opts, out_msh);
       std::cout << "wrote " << out_msh << ": " << m.num_bodies() << " bodies, " << m.num_cells()
                 << " cells, " << m.bonds().size() << " bond facets\n";
     } else if (*analyze) {

@@ -2,12 +2,16 @@
 
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
+#include "rubble/io/fs.h"
 #include "rubble/mesh/builtin.h"
 #include "rubble/mesh/gmsh_io.h"
 #include "rubble/mesh/quality.h"
 #include "rubble/mesh/reorder.h"
 
 #include <fstream>
+#include <system_error>
+
+#include <unistd.h>
 
 namespace rubble::scene {
 
@@ -42,11 +46,23 @@ mesh::Mesh build_mesh(const Scene& s, const std::filesystem::path& run_dir, Gene
     if (s.mesh.builtin) {
       // Builtin scripts are written out so that gmsh reads a real file and the
       // run directory records the geometry it used.
+      // Without a run directory (--estimate, tests) the file is this
+      // process's own: another one writing the same name in /tmp while
+      // gmsh read it gave gmsh an empty script.
       const auto dir = run_dir.empty() ? std::filesystem::temp_directory_path() : run_dir;
       std::filesystem::create_directories(dir);
-      file = dir / s.mesh.file.filename();
-      std::ofstream(file) << *mesh::builtin_geo(s.mesh.file.string());
+      file = run_dir.empty()
+                 ? dir / cat("rubble_", ::getpid(), "_", s.mesh.file.filename().string())
+                 : dir / s.mesh.file.filename();
+      io::write_file_atomic(file, *mesh::builtin_geo(s.mesh.file.string()));
     }
+    struct Remove { // (the process's own copy of a builtin script)
+      std::filesystem::path p;
+      ~Remove() {
+        std::error_code ec;
+        if (!p.empty()) std::filesystem::remove(p, ec);
+      }
+    } own_copy{s.mesh.builtin && run_dir.empty() ? file : std::filesystem::path()};
     m = file.extension() == ".geo"
             ? mesh::mesh_geo(file, {s.mesh.element_size, s.mesh.order},
                              run_dir.empty() ? std::filesystem::path() : run_dir / "mesh.msh")
