@@ -168,8 +168,9 @@ public:
   int threads() const { return _threads; }
   /// Each thread's share of the cells and free nodes (sums to 1): equal at
   /// first, then every 64 steps moved towards the threads' measured speeds
-  /// in the element pass (processors need not be equally fast); results do
-  /// not depend on it. repartitions(): how often the parts were redrawn.
+  /// in the element pass, or in the node loops when the contact pairs
+  /// followed the cells in one region (processors need not be equally
+  /// fast); results do not depend on it. repartitions(): how often the parts were redrawn.
   std::span<const double> thread_shares() const { return _share; }
   /// Each thread's share of the contact pairs' modelled cost at the last
   /// step: the same at first, then moved towards the threads' measured
@@ -693,13 +694,12 @@ private:
   std::vector<double> _share, _share_scratch, _share_next, _contact_share;
   // Per thread, averaged over the rebalance intervals (0: not measured
   // yet): its contact speed (modelled cost per second) and its time before
-  // the pairs per fused region [s]; the shares the last step's ranges were
-  // cut by (contact_shares()).
+  // the pairs per fused region [s].
   std::vector<double> _contact_speed, _pre_time;
+  mutable std::vector<double> _contact_cut; // the shares the last step's ranges were cut by
   // Per thread its node loops' busy time (ThreadTimes gather, loads, ties,
   // update) at the last rebalance.
   std::vector<double> _node_busy_mark;
-  mutable std::vector<double> _contact_cut;
   mutable std::vector<PartStats> _part_stats; // (the contact pass's are written by a const pass)
   // ThreadTimes per thread with the clock of its current phase, a cache
   // line each. tick(t, slot): the time since the last tick goes to slot.
