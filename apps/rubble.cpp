@@ -10,6 +10,7 @@
 #include "rubble/common/format.h"
 #include "rubble/common/sanitizer_support.h"
 #include "rubble/continuum/run.h"
+#include "rubble/io/fs.h"
 #include "rubble/mesh/builtin.h"
 #include "rubble/mesh/gmsh_io.h"
 #include "rubble/mesh/quality.h"
@@ -26,7 +27,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <system_error>
 
 using namespace rubble;
 
@@ -47,18 +47,14 @@ std::filesystem::path resolve_geo(const std::string& arg) {
   return p;
 }
 
-// A builtin script's copy in /tmp, removed when it is no longer needed.
+// A geometry argument's file; a builtin script's copy in /tmp is removed
+// when it is no longer needed.
 struct GeoFile {
   std::filesystem::path path;
-  bool own = false;
+  io::RemoveOnExit copy;
   explicit GeoFile(const std::string& arg)
-      : path(resolve_geo(arg)), own(arg.rfind("builtin:", 0) == 0) {}
-  GeoFile(const GeoFile&) = delete;
-  GeoFile& operator=(const GeoFile&) = delete;
-  ~GeoFile() {
-    std::error_code ec;
-    if (own) std::filesystem::remove(path, ec);
-  }
+      : path(resolve_geo(arg)),
+        copy(arg.rfind("builtin:", 0) == 0 ? path : std::filesystem::path()) {}
 };
 
 mesh::Mesh load_any(const std::string& arg, const mesh::GeoOptions& opts) {

@@ -25,6 +25,7 @@
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <utility>
 
 namespace rubble::io {
 
@@ -87,6 +88,22 @@ public:
 
 private:
   std::filesystem::path _target, _temp;
+};
+
+/// A file removed (errors ignored) when this goes out of scope: a scratch
+/// copy such as a builtin script written out for gmsh. Empty: nothing.
+class RemoveOnExit {
+public:
+  explicit RemoveOnExit(std::filesystem::path path = {}) : _path(std::move(path)) {}
+  RemoveOnExit(const RemoveOnExit&) = delete;
+  RemoveOnExit& operator=(const RemoveOnExit&) = delete;
+  ~RemoveOnExit() {
+    std::error_code ec;
+    if (!_path.empty()) std::filesystem::remove(_path, ec);
+  }
+
+private:
+  std::filesystem::path _path;
 };
 
 /// Writes `content` to `path` through a temporary file and an atomic rename.

@@ -9,8 +9,6 @@
 #include "rubble/mesh/reorder.h"
 
 #include <fstream>
-#include <system_error>
-
 #include <unistd.h>
 
 namespace rubble::scene {
@@ -56,13 +54,8 @@ mesh::Mesh build_mesh(const Scene& s, const std::filesystem::path& run_dir, Gene
                  : dir / s.mesh.file.filename();
       io::write_file_atomic(file, *mesh::builtin_geo(s.mesh.file.string()));
     }
-    struct Remove { // (the process's own copy of a builtin script)
-      std::filesystem::path p;
-      ~Remove() {
-        std::error_code ec;
-        if (!p.empty()) std::filesystem::remove(p, ec);
-      }
-    } own_copy{s.mesh.builtin && run_dir.empty() ? file : std::filesystem::path()};
+    const io::RemoveOnExit own_copy(s.mesh.builtin && run_dir.empty() ? file
+                                                                      : std::filesystem::path());
     m = file.extension() == ".geo"
             ? mesh::mesh_geo(file, {s.mesh.element_size, s.mesh.order},
                              run_dir.empty() ? std::filesystem::path() : run_dir / "mesh.msh")

@@ -373,7 +373,6 @@ void Model2D::set_threads(int n) {
   for (auto& c : _thread_points) c.v.assign(static_cast<std::size_t>(_mesh.num_bodies()), 0.0);
   _thread_sum.assign(static_cast<std::size_t>(n), 0.0);
   _thread_released.assign(static_cast<std::size_t>(n), 0);
-  _thread_far.assign(static_cast<std::size_t>(n), 0);
   _far_flag = std::make_unique<FarFlag[]>(static_cast<std::size_t>(n));
   _thread_bad.assign(static_cast<std::size_t>(n), 0);
   _thread_broke.assign(static_cast<std::size_t>(n), 0);
@@ -835,7 +834,6 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
   const std::size_t nb = blocks(cells.size(), sum_block);
   _block_sum.assign(nb, 0.0);
   _block_bad.assign(nb, -1);
-  std::fill(_thread_far.begin(), _thread_far.end(), 0);
   std::fill(_thread_bad.begin(), _thread_bad.end(), 0);
   std::fill(_thread_broke.begin(), _thread_broke.end(), 0);
   const bool soften = _bond_pass && _softening > 0;
@@ -873,10 +871,8 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
       // saves the check its own region, and its flag, published at once,
       // lets the contact pairs follow the cells without a barrier.
       if (check_broad) {
-        const bool far = _broad.needs_rebuild_part(_x, t, team);
-        _thread_far[static_cast<std::size_t>(t)] = far;
         FarFlag& flag = _far_flag[static_cast<std::size_t>(t)];
-        flag.far = far;
+        flag.far = _broad.needs_rebuild_part(_x, t, team);
         flag.region.store(region, std::memory_order_release);
         if (t == 0 && lap) lap->to(_pass_times.broad_phase);
       }
@@ -973,6 +969,10 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
       }
     }
     clock_close(region_team);
+    if (check_broad) {
+      _broad_far = false;
+      for (int u = 0; u < region_team; ++u) _broad_far = _broad_far || _far_flag[u].far;
+    }
   }
   if (soften && ns && ns->done) {
     // The shared points' history, written after the region (every thread
@@ -984,10 +984,6 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
     double sum = 0;
     for (double p : _block_sum) sum += p;
     *power = sum;
-  }
-  if (check_broad) {
-    _broad_far = false;
-    for (auto f : _thread_far) _broad_far = _broad_far || f != 0;
   }
   if (buoy_g != 0) _buoyancy_energy = buoyancy_energy_sum();
   std::int32_t bad = -1;

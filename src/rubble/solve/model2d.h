@@ -765,9 +765,8 @@ private:
   std::vector<double> _thread_sum;                // per thread: the update's velocity sum
   std::vector<std::int32_t> _thread_released;     // per thread: bond points it released
   std::vector<std::uint8_t> _thread_bad;          // per thread: an inverted cell in its blocks
-  std::vector<std::uint8_t> _thread_far;          // per thread: its broad-phase check
-  // The broad-phase flags in the element region, published without a
-  // barrier: thread t writes its flag, then its region's number (release);
+  // Per thread its broad-phase check in the element region, published
+  // without a barrier: thread t writes its flag, then its region's number (release);
   // a reader waits for the number (acquire). The check comes first in the
   // region and is read after the cells, so the wait is almost never felt.
   struct alignas(64) FarFlag {
