@@ -302,6 +302,8 @@ void BM_ThreadsBondedPile(benchmark::State& state) {
     cells += mesh.material_names()[mesh.body_material()[mesh.cell_body()[c]]] != "floor";
   state.SetItemsProcessed(state.iterations() * cells);
   state.counters["cells"] = static_cast<double>(cells);
+  state.counters["pairs"] = static_cast<double>(model.memory().num_pairs);
+  state.counters["excluded"] = static_cast<double>(model.contact_exclusions().size());
   state.counters["bond_points"] = model.bond_points().size();
   state.counters["softening"] = c1.softening;
   state.counters["intact_lost"] = c0.intact - c1.intact; // released during the timed steps

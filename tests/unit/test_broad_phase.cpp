@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 #include <limits>
 #include <numbers>
 #include <vector>
@@ -320,7 +321,15 @@ TEST(BroadPhase, SameBodyPairsNeverReported) {
   EXPECT_TRUE(bp.pairs().empty());
 }
 
-TEST(BroadPhase, ExcludedPairsNeverReported) {
+// The pairs of the list not marked excluded.
+std::vector<IndexPair> unexcluded(const BroadPhase2D& bp) {
+  std::vector<IndexPair> out;
+  for (std::size_t k = 0; k < bp.pairs().size(); ++k)
+    if (!bp.excluded()[k]) out.push_back(bp.pairs()[k]);
+  return out;
+}
+
+TEST(BroadPhase, ExcludedPairsAreMarkedAndReleased) {
   const Soup s = random_blocks(31, 1500, 30.0, false);
   const double margin = 0.05;
   const auto all = brute_pairs(s, margin);
@@ -328,31 +337,66 @@ TEST(BroadPhase, ExcludedPairsNeverReported) {
   // Exclude every third candidate, plus pairs that are no candidates at all (harmless).
   std::vector<IndexPair> excluded;
   for (std::size_t k = 0; k < all.size(); k += 3) excluded.push_back(all[k]);
+  const std::size_t marked = excluded.size();
   excluded.push_back({0, s.num_tri() + 5});
   std::sort(excluded.begin(), excluded.end());
 
   BroadPhase2D bp;
   bp.set_excluded_pairs(excluded);
   build(bp, s, margin);
-  EXPECT_EQ(as_vector(bp.pairs()), brute_pairs(s, margin, excluded));
+  // Every candidate stays in the list; the excluded ones are marked.
+  EXPECT_EQ(as_vector(bp.pairs()), all);
+  ASSERT_EQ(bp.excluded().size(), all.size());
+  EXPECT_EQ(bp.num_excluded(), marked);
+  EXPECT_EQ(unexcluded(bp), brute_pairs(s, margin, excluded));
   EXPECT_EQ(bp.stats().num_candidates, all.size());
-  for (const auto& p : bp.pairs())
-    ASSERT_FALSE(std::binary_search(excluded.begin(), excluded.end(), p));
+  for (std::size_t k = 0; k < all.size(); ++k)
+    ASSERT_EQ(bp.excluded()[k] != 0, std::binary_search(excluded.begin(), excluded.end(), all[k]));
+  EXPECT_EQ(bp.excluded_pairs(), excluded);
 
   // A bond breaks: the exclusions change and apply at once, without a rebuild.
   const auto builds = bp.stats().num_builds;
   excluded.erase(excluded.begin());
   bp.set_excluded_pairs(excluded);
   EXPECT_EQ(bp.stats().num_builds, builds);
-  EXPECT_EQ(as_vector(bp.pairs()), brute_pairs(s, margin, excluded));
-  bp.set_excluded_pairs({});
+  EXPECT_EQ(unexcluded(bp), brute_pairs(s, margin, excluded));
+
+  // Released one by one (with a repeat, a pair not excluded and one that is
+  // no candidate): the marks cleared at once, the list of pairs unmoved
+  // (the same storage, the same order), and the release kept by a rebuild.
+  const IndexPair* data = bp.pairs().data();
+  const std::vector<IndexPair> released{
+      excluded[1], excluded[1], excluded[4], all[1], {0, s.num_tri() + 5}};
+  const std::size_t before = bp.num_excluded();
+  std::vector<IndexPair> sorted_released = released;
+  std::sort(sorted_released.begin(), sorted_released.end());
+  const std::size_t cleared = bp.release_excluded_pairs(sorted_released);
+  const bool first_is_candidate = std::binary_search(all.begin(), all.end(), excluded[1]);
+  const bool second_is_candidate = std::binary_search(all.begin(), all.end(), excluded[4]);
+  EXPECT_EQ(cleared, std::size_t{first_is_candidate} + std::size_t{second_is_candidate});
+  EXPECT_EQ(bp.num_excluded(), before - cleared);
+  EXPECT_EQ(bp.pairs().data(), data);
   EXPECT_EQ(as_vector(bp.pairs()), all);
+  std::vector<IndexPair> still;
+  std::set_difference(excluded.begin(), excluded.end(), sorted_released.begin(),
+                      sorted_released.end(), std::back_inserter(still));
+  EXPECT_EQ(bp.excluded_pairs(), still);
+  EXPECT_EQ(unexcluded(bp), brute_pairs(s, margin, still));
+  EXPECT_EQ(bp.release_excluded_pairs(sorted_released), 0u); // released already
+  build(bp, s, margin);
+  EXPECT_EQ(unexcluded(bp), brute_pairs(s, margin, still));
+  EXPECT_EQ(bp.excluded_pairs(), still);
+
+  bp.set_excluded_pairs({});
+  EXPECT_EQ(unexcluded(bp), all);
+  EXPECT_EQ(bp.num_excluded(), 0u);
 
   // Bad lists are refused.
   const std::vector<IndexPair> unsorted{{1, 5}, {0, 3}}, repeated{{0, 3}, {0, 3}}, reversed{{4, 2}};
   EXPECT_THROW(bp.set_excluded_pairs(unsorted), rubble::InputError);
   EXPECT_THROW(bp.set_excluded_pairs(repeated), rubble::InputError);
   EXPECT_THROW(bp.set_excluded_pairs(reversed), rubble::InputError);
+  EXPECT_THROW(bp.release_excluded_pairs(unsorted), rubble::InputError);
 }
 
 TEST(BroadPhaseSegments, RandomMatchesBruteForce) {

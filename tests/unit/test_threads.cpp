@@ -420,7 +420,7 @@ BondedFinal run_bonded_stack(int threads, bool serial_bonds = false) {
       model.set_body_velocity(b, rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
   const double dt = 0.3 * model.step_limits().limit();
   BondedFinal out;
-  out.ex_start.assign(model.contact_exclusions().begin(), model.contact_exclusions().end());
+  out.ex_start = model.contact_exclusions();
   out.points = model.bond_points().size();
   for (std::int32_t g = 0; g < model.bond_points().num_groups(); ++g)
     out.largest_group = std::max(out.largest_group, model.bond_points().group_nodes.num_links(g));
@@ -439,10 +439,10 @@ BondedFinal run_bonded_stack(int threads, bool serial_bonds = false) {
   out.v.assign(model.v().begin(), model.v().end());
   out.snap = model.snapshot();
   out.counts = model.bond_counts();
-  out.ex_end.assign(model.contact_exclusions().begin(), model.contact_exclusions().end());
+  out.ex_end = model.contact_exclusions();
   solve::Model2D fresh(mesh, setup);
   fresh.restore(out.snap);
-  out.ex_rebuilt.assign(fresh.contact_exclusions().begin(), fresh.contact_exclusions().end());
+  out.ex_rebuilt = fresh.contact_exclusions();
   return out;
 }
 

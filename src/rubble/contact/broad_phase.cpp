@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 
@@ -397,13 +398,26 @@ void BroadPhase2D::sort_pairs() {
 }
 
 void BroadPhase2D::apply_exclusions() {
-  // Both lists sorted: one merge removes the excluded pairs.
-  _pairs.clear();
+  // The pairs released since the last build leave the list first (sorted
+  // first: they come in batches, each sorted).
+  if (!_released.empty()) {
+    std::sort(_released.begin(), _released.end());
+    _excluded_next.clear();
+    std::set_difference(_excluded.begin(), _excluded.end(), _released.begin(), _released.end(),
+                        std::back_inserter(_excluded_next));
+    _excluded.swap(_excluded_next);
+    _released.clear();
+  }
+  // Both lists sorted: one merge marks the excluded pairs.
+  _pair_excluded.assign(_candidates.size(), 0);
+  _num_excluded = 0;
   auto ex = _excluded.begin();
-  for (const IndexPair& p : _candidates) {
-    while (ex != _excluded.end() && *ex < p) ++ex;
-    if (ex != _excluded.end() && *ex == p) continue;
-    _pairs.push_back(p);
+  for (std::size_t k = 0; k < _candidates.size() && ex != _excluded.end(); ++k) {
+    while (ex != _excluded.end() && *ex < _candidates[k]) ++ex;
+    if (ex != _excluded.end() && *ex == _candidates[k]) {
+      _pair_excluded[k] = 1;
+      ++_num_excluded;
+    }
   }
 }
 
@@ -509,8 +523,9 @@ BroadPhase2D::Memory BroadPhase2D::memory() const {
                 bytes(_entry) + bytes(_bin_ix) + bytes(_bin_iy) + bytes(_hash_key) +
                 bytes(_hash_val) + bytes(_seg) + bytes(_ref_nodes) + bytes(_ref_x) +
                 bytes(_node_mark) + bytes(_count);
-  m.pairs = bytes(_raw) + bytes(_scratch) + bytes(_candidates) + bytes(_pairs) + bytes(_excluded) +
-            bytes(_seg_raw) + bytes(_seg_pairs);
+  m.pairs = bytes(_raw) + bytes(_scratch) + bytes(_candidates) + bytes(_pair_excluded) +
+            bytes(_excluded) + bytes(_released) + bytes(_excluded_next) + bytes(_seg_raw) +
+            bytes(_seg_pairs);
   for (const auto& v : _raw_thread) m.pairs += bytes(v);
   return m;
 }
@@ -572,7 +587,36 @@ void BroadPhase2D::set_excluded_pairs(std::span<const IndexPair> excluded) {
                            " is not after the one before (the list must be sorted, no repeats)"));
   }
   _excluded.assign(excluded.begin(), excluded.end());
+  _released.clear();
   if (_built) apply_exclusions();
+}
+
+std::vector<IndexPair> BroadPhase2D::excluded_pairs() const {
+  std::vector<IndexPair> released(_released), out;
+  std::sort(released.begin(), released.end());
+  std::set_difference(_excluded.begin(), _excluded.end(), released.begin(), released.end(),
+                      std::back_inserter(out));
+  return out;
+}
+
+std::size_t BroadPhase2D::release_excluded_pairs(std::span<const IndexPair> released) {
+  std::size_t cleared = 0;
+  for (std::size_t i = 0; i < released.size(); ++i) {
+    if (i > 0 && released[i] < released[i - 1])
+      throw InputError(cat("BroadPhase2D::release_excluded_pairs: pair ", i,
+                           " is before the one before (the list must be sorted)"));
+    if (i > 0 && released[i] == released[i - 1]) continue;
+    _released.push_back(released[i]);
+    if (!_built) continue;
+    const auto it = std::lower_bound(_candidates.begin(), _candidates.end(), released[i]);
+    if (it == _candidates.end() || *it != released[i]) continue;
+    std::uint8_t& mark = _pair_excluded[static_cast<std::size_t>(it - _candidates.begin())];
+    if (!mark) continue;
+    mark = 0;
+    --_num_excluded;
+    ++cleared;
+  }
+  return cleared;
 }
 
 } // namespace rubble::contact

@@ -73,7 +73,9 @@ struct BroadPhaseStats {
 ///
 /// Exclusions (triangle pairs joined by an intact bond, which must not contact each other) are a
 /// sorted list applied to the sorted candidates by one linear merge, so the binning loop carries
-/// no test for them, and changing them (a bond breaks) needs no new binning.
+/// no test for them. An excluded pair stays in the list of pairs, marked (excluded()): releasing
+/// it (a bond fails) clears its mark and moves no pair, so the callers' per-pair arrays (the
+/// stick-slip history) stay aligned, at a cost in the released pairs only.
 ///
 /// Every array is a member whose capacity is kept: once warm, build() does not allocate unless
 /// the problem grows.
@@ -96,8 +98,13 @@ public:
   /// segments changed or x has another size.
   bool needs_rebuild_part(std::span<const double> x, int t, int team) const;
 
-  /// Candidate triangle pairs (i < j), sorted, without the same-body and the excluded pairs.
-  std::span<const IndexPair> pairs() const { return _pairs; }
+  /// Candidate triangle pairs (i < j) of different bodies, sorted; the excluded ones among them
+  /// are marked in excluded().
+  std::span<const IndexPair> pairs() const { return _candidates; }
+  /// Per pair of pairs(): 1 where it is excluded (no contact is to be evaluated), else 0.
+  std::span<const std::uint8_t> excluded() const { return _pair_excluded; }
+  /// The pairs of pairs() marked excluded.
+  std::size_t num_excluded() const { return _num_excluded; }
 
   /// Fixed boundaries: 4 numbers per segment (x0, y0, x1, y1) [m]; a segment's id is its index.
   /// Segments do not enter the bin size. They take effect at the next build (needs_rebuild()
@@ -108,9 +115,16 @@ public:
   /// Candidate (triangle, segment) pairs, sorted by triangle, then segment.
   std::span<const IndexPair> segment_pairs() const { return _seg_pairs; }
 
-  /// Triangle pairs never to report, sorted strictly increasing with first < second. Applied at
+  /// Triangle pairs to mark excluded, sorted strictly increasing with first < second. Applied at
   /// once to the current candidates (no rebinning) and at every later build.
   void set_excluded_pairs(std::span<const IndexPair> excluded);
+  /// Excluded pairs released (sorted, repeats allowed; pairs not excluded are ignored): their
+  /// marks cleared at once, and they stay released at later builds. The pairs do not change.
+  /// O(r log n) for r released pairs of n (the stored list is updated at the next build).
+  /// Returns the number of marks cleared.
+  std::size_t release_excluded_pairs(std::span<const IndexPair> released);
+  /// The excluded pairs as set and released so far (sorted), whether candidates or not.
+  std::vector<IndexPair> excluded_pairs() const;
 
   /// Threads (OpenMP) for the candidate-pair search of build() (over the bins) and for
   /// needs_rebuild() (over the nodes): n >= 1; a build of fewer than min_triangles triangles and
@@ -175,10 +189,13 @@ private:
   std::vector<std::int32_t> _hash_val;
   std::uint64_t _hash_mask = 0;
 
-  // Pairs: raw (unsorted) candidates, sort scratch, sorted candidates, filtered output.
-  std::vector<IndexPair> _raw, _scratch, _candidates, _pairs;
+  // Pairs: raw (unsorted) candidates, sort scratch, sorted candidates (the output) and their
+  // exclusion marks; the excluded pairs (sorted) and those released since the last build.
+  std::vector<IndexPair> _raw, _scratch, _candidates;
+  std::vector<std::uint8_t> _pair_excluded;
+  std::size_t _num_excluded = 0;
   std::vector<std::int64_t> _count;
-  std::vector<IndexPair> _excluded;
+  std::vector<IndexPair> _excluded, _released, _excluded_next;
   // Threads: per thread, the raw pairs of its bins.
   int _threads = 1;
   std::size_t _min_par_triangles = 4096, _min_par_nodes = 16384;

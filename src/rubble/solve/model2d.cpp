@@ -678,7 +678,10 @@ void Model2D::update_contact_exclusions() {
   // sink into the other block unresisted while a neighbouring point still
   // holds the pair excluded, and the contact would then appear at once with
   // all that overlap when the last point failed.
-  std::vector<contact::IndexPair> ex, released;
+  // The broad phase keeps the excluded pairs in its list, marked: setting
+  // or releasing them moves no pair, so the stick-slip history stays
+  // aligned with it.
+  std::vector<contact::IndexPair> ex, released, keep;
   _ex_intact.resize(static_cast<std::size_t>(_points.size()));
   for (std::int32_t p = 0; p < _points.size(); ++p) {
     const bool intact = _bond_history.state[p] == bonds::BondState::intact;
@@ -689,11 +692,9 @@ void Model2D::update_contact_exclusions() {
     std::sort(v->begin(), v->end());
     v->erase(std::unique(v->begin(), v->end()), v->end());
   }
-  _ex_keep.clear();
   std::set_difference(ex.begin(), ex.end(), released.begin(), released.end(),
-                      std::back_inserter(_ex_keep));
-  _broad.set_excluded_pairs(_ex_keep);
-  remap_friction_history();
+                      std::back_inserter(keep));
+  _broad.set_excluded_pairs(keep);
 }
 
 void Model2D::add_point_pairs(std::int32_t p, std::vector<contact::IndexPair>& out) const {
@@ -704,10 +705,11 @@ void Model2D::add_point_pairs(std::int32_t p, std::vector<contact::IndexPair>& o
 
 void Model2D::release_contact_exclusions() {
   // Points only fail (intact -> softening -> broken), so the excluded pairs
-  // only leave: those of the points that failed since the last call. The
-  // full list is neither rebuilt nor sorted, and nothing is allocated once
-  // the vectors are warm. A point found intact again (not a path the bond
-  // law has) would need the full rebuild, which it then gets.
+  // only leave: those of the points that failed since the last call, their
+  // marks cleared in the broad phase's list (no pair moves, nothing is
+  // remapped; nothing is allocated once the vectors are warm). A point
+  // found intact again (not a path the bond law has) would need the full
+  // rebuild, which it then gets.
   _ex_drop.clear();
   for (std::int32_t p = 0; p < _points.size(); ++p) {
     const bool intact = _bond_history.state[p] == bonds::BondState::intact;
@@ -718,13 +720,7 @@ void Model2D::release_contact_exclusions() {
   }
   if (_ex_drop.empty()) return;
   std::sort(_ex_drop.begin(), _ex_drop.end());
-  _ex_scratch.clear();
-  std::set_difference(_ex_keep.begin(), _ex_keep.end(), _ex_drop.begin(), _ex_drop.end(),
-                      std::back_inserter(_ex_scratch));
-  if (_ex_scratch.size() == _ex_keep.size()) return; // the pairs were released already
-  _ex_keep.swap(_ex_scratch);
-  _broad.set_excluded_pairs(_ex_keep);
-  remap_friction_history();
+  _broad.release_excluded_pairs(_ex_drop);
 }
 
 bonds::BondCounts Model2D::bond_counts() const {
@@ -1659,7 +1655,10 @@ Model2D::Penetration Model2D::deepest_penetration() const {
       worst.other_cell = into;
     }
   };
-  for (const auto& [i, j] : broad.pairs()) {
+  const auto pairs = broad.pairs();
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const auto [i, j] = pairs[k];
+    if (broad.excluded()[k]) continue; // joined by an intact bond
     if (_body_kind[cell_body[i]] == BodyKind::prescribed &&
         _body_kind[cell_body[j]] == BodyKind::prescribed)
       continue;
@@ -1673,7 +1672,10 @@ double Model2D::max_overlap_ratio() const {
   if (!_contact_pass) return 0;
   double worst = 0;
   double xa[6], xb[6];
-  for (const auto& [i, j] : _broad.pairs()) {
+  const auto pairs = _broad.pairs();
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    if (_broad.excluded()[p]) continue; // joined by an intact bond
+    const auto [i, j] = pairs[p];
     const std::int32_t* na = &_surface_nodes[3 * i];
     const std::int32_t* nb = &_surface_nodes[3 * j];
     for (int k = 0; k < 3; ++k)
@@ -1719,9 +1721,8 @@ Model2D::Memory Model2D::memory() const {
   m.nodes = bytes(_X) + bytes(_x) + bytes(_v) + bytes(_f) + bytes(_m) + bytes(_inv_m) + bytes(_a) +
             bytes(_node_body) + bytes(_free_nodes) + bytes(_kinematic_nodes) +
             bytes(_loaded_nodes) + bytes(_rigid_nodes) + bytes(_rigid_offset) + bytes(_bc_nodes) +
-            bytes(_bc_index) + bytes(_node_surface) + bytes(_ex_intact) + bytes(_ex_keep) +
-            bytes(_ex_drop) + bytes(_ex_scratch) + bytes(_act_free) + bytes(_act_loaded_nodes) +
-            bytes(_sleep_nodes);
+            bytes(_bc_index) + bytes(_node_surface) + bytes(_ex_intact) + bytes(_ex_drop) +
+            bytes(_act_free) + bytes(_act_loaded_nodes) + bytes(_sleep_nodes);
   const auto bp = _broad.memory();
   m.cells = bytes(_cells) + bytes(_cell_material) + bytes(_geometry.dm_inv) +
             bytes(_geometry.area0) + bytes(_deformable_cells) + bytes(_loaded_cells) +

@@ -154,8 +154,8 @@ public:
   bool has_bonds() const { return _bond_pass; }
   const bonds::BondPoints& bond_points() const { return _points; }
   /// Surface-triangle pairs that do not contact: joined by bond points that
-  /// are all intact (sorted).
-  std::span<const contact::IndexPair> contact_exclusions() const { return _ex_keep; }
+  /// are all intact (sorted; a copy, for tests and diagnostics).
+  std::vector<contact::IndexPair> contact_exclusions() const { return _broad.excluded_pairs(); }
   const bonds::BondHistory& bond_history() const { return _bond_history; }
   const bonds::PointStrengths& bond_strengths() const { return _strengths; }
 
@@ -609,8 +609,8 @@ private:
   void update_contact_exclusions();                 // from all bond states (construction, restore)
   void release_contact_exclusions(); // after a step: drop the pairs of the points that failed
   void add_point_pairs(std::int32_t point, std::vector<contact::IndexPair>& out) const;
-  std::vector<std::uint8_t> _ex_intact; // per bond point: intact at the last update
-  std::vector<contact::IndexPair> _ex_keep, _ex_drop, _ex_scratch; // excluded pairs (sorted)
+  std::vector<std::uint8_t> _ex_intact;     // per bond point: intact at the last update
+  std::vector<contact::IndexPair> _ex_drop; // the pairs of the points failed since (sorted)
 
   // Sleeping (model2d_sleep.cpp). The hot loops run over the _act_ lists:
   // the deformable cells, free nodes, loaded nodes and loaded cells (3

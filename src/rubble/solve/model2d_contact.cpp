@@ -9,9 +9,9 @@
 #include "rubble/solve/model2d.h"
 
 #include "rubble/solve/model2d_parts.h"
-#include <chrono>
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <omp.h>
@@ -35,12 +35,24 @@ inline bool boxes_apart(const double* a, const double* b) {
   return amax_y < bmin_y || bmax_y < amin_y;
 }
 
+// The pairs of [k0, k0 + n) (n <= 32) not joined by intact bonds, as bits
+// (bit q: pair k0 + q): built without branches, so that a list mostly of
+// excluded pairs (an intact bonded pile's) costs no mispredicted skips.
+std::uint32_t live_pairs(const std::uint8_t* excluded, std::size_t k0, std::size_t n) {
+  std::uint32_t live = 0;
+  for (std::size_t q = 0; q < n; ++q)
+    live |= static_cast<std::uint32_t>(excluded[k0 + q] == 0) << q;
+  return live;
+}
+
 } // namespace
 
 bool Model2D::eval_pair(std::size_t k, double dt, contact::ContactParams& p, double* hist,
                         double* h, contact::PairResult& r, bool frozen) const {
   const auto [i, j] = _broad.pairs()[k];
   r.slip_work = 0;
+  // Joined by an intact bond: no contact (its stick-slip history stays zero).
+  if (_broad.excluded()[k]) return false;
   if (_surface_kinematic[i] && _surface_kinematic[j]) return false;
   // Two still bodies: the step skips them (their part is held in the
   // _frozen_ caches), their stick-slip history stays as it is.
@@ -139,9 +151,15 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
     contact::PairResult r;
     double h[contact::keys_per_pair];
     // The sums in blocks of pair_sum_block pairs, as the threads sum them.
+    // Pairs joined by intact bonds are skipped (they would add nothing).
+    const std::uint8_t* excluded = _broad.excluded().data();
+    static_assert(pair_sum_block <= 32);
     for (std::size_t kb = 0; kb < pairs.size(); kb += pair_sum_block) {
       ContactSums block;
-      for (std::size_t k = kb; k < std::min(pairs.size(), kb + pair_sum_block); ++k) {
+      for (std::uint32_t live =
+               live_pairs(excluded, kb, std::min(pair_sum_block, pairs.size() - kb));
+           live != 0; live &= live - 1) {
+        const std::size_t k = kb + static_cast<std::size_t>(std::countr_zero(live));
         const bool touching = eval_pair(k, dt, q, hist, h, r, frozen);
         add_pair(k, touching, r, f, block);
       }
@@ -161,7 +179,7 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
 }
 
 bool Model2D::contact_threaded(bool frozen) const {
-  const std::size_t n = _broad.pairs().size();
+  const std::size_t n = _broad.pairs().size() - _broad.num_excluded();
   return _threads > 1 && n >= _min_par_pairs && n > 0 && !frozen;
 }
 
@@ -237,6 +255,7 @@ void Model2D::contact_eval_part(int t, int team, double dt, const contact::Conta
   // step's writing, taken back from it (the shortened punch-through's
   // contact pass 20 % slower on two threads for that alone).
   PairEntry e;
+  const std::uint8_t* excluded = _broad.excluded().data();
   const auto clock0 = std::chrono::steady_clock::now();
   double cost = 0;
   for (auto r = static_cast<std::size_t>(t); r < nt; r += static_cast<std::size_t>(team)) {
@@ -251,9 +270,14 @@ void Model2D::contact_eval_part(int t, int team, double dt, const contact::Conta
     for (std::size_t c = _chunk_split[r]; c < _chunk_split[r + 1]; ++c) {
       const std::size_t begin = out.size(), k0 = c * chunk,
                         k1 = std::min(pairs.size(), (c + 1) * chunk);
+      std::size_t skipped = 0; // joined by intact bonds: they would add nothing
       for (std::size_t kb = k0; kb < k1; kb += pair_sum_block) {
         ContactSums block;
-        for (std::size_t k = kb; k < std::min(k1, kb + pair_sum_block); ++k) {
+        const std::size_t n = std::min(k1, kb + pair_sum_block) - kb;
+        std::uint32_t live = live_pairs(excluded, kb, n);
+        skipped += n - static_cast<std::size_t>(std::popcount(live));
+        for (; live != 0; live &= live - 1) {
+          const std::size_t k = kb + static_cast<std::size_t>(std::countr_zero(live));
           const bool touching = eval_pair(k, dt, q, hist, h, e.r);
           add_pair_sums(k, touching, e.r, block, points.data());
           if (!touching) continue;
@@ -268,8 +292,9 @@ void Model2D::contact_eval_part(int t, int team, double dt, const contact::Conta
         }
         _pair_block_sums[kb / pair_sum_block] = block;
       }
-      _chunk_cost[c] =
-          static_cast<double>(k1 - k0) + 10.0 * static_cast<double>(out.size() - begin);
+      // (A skipped pair costs about a tenth of a near miss.)
+      _chunk_cost[c] = static_cast<double>(k1 - k0 - skipped) + 0.1 * static_cast<double>(skipped) +
+                       10.0 * static_cast<double>(out.size() - begin);
       cost += _chunk_cost[c];
     }
   }
