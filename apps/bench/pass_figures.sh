@@ -22,9 +22,14 @@ for r in $(seq "$R"); do
   # The machine's own two-thread ceiling in this round (2e7 square roots on one and on two
   # threads): a virtual machine's second processor may share the first's core for a while,
   # and then no program gains from two threads (docs/performance.md, "Session 7").
+  # And the time of a cache line's round trip between the two processors
+  # (BM_ThreadsLineRoundTrip, 1,000 per iteration): where the two threads'
+  # figures fall with it (159 ns: 1.8 x; 565-595 ns: 1.5 x; "Session 11").
   if [ -x "$B" ]; then
-    "$B" --benchmark_filter='BM_ThreadsCeiling/' --benchmark_repetitions=1 2>/dev/null |
-      awk -v r="$r" '/^BM_ThreadsCeiling\/[12]\/real_time /{printf "ceiling %s %s %s\n", r, substr($1, 19, 1), $2}'
+    OMP_WAIT_POLICY=active "$B" --benchmark_filter='BM_ThreadsCeiling/|BM_ThreadsLineRoundTrip' \
+      --benchmark_repetitions=1 2>/dev/null |
+      awk -v r="$r" '/^BM_ThreadsCeiling\/[12]\/real_time /{printf "ceiling %s %s %s\n", r, substr($1, 19, 1), $2}
+        /^BM_ThreadsLineRoundTrip/{printf "roundtrip %s %s\n", r, $2}'
   fi
   for b in "$@"; do
     for t in 1 2 3; do
@@ -42,10 +47,14 @@ done | /usr/bin/python3 -c '
 import sys, collections, statistics
 d = collections.OrderedDict()
 ceiling = {}
+roundtrip = []
 for line in sys.stdin:
     f = line.split()
     if f[0] == "ceiling":
         ceiling.setdefault(int(f[1]), {})[int(f[2])] = float(f[3])
+        continue
+    if f[0] == "roundtrip":
+        roundtrip.append(float(f[2]))
         continue
     b, r, t = f[0], int(f[1]), int(f[2])
     for kv in f[3:]:
@@ -54,6 +63,9 @@ c = [v[1] / v[2] for v in ceiling.values() if 1 in v and 2 in v and v[2] > 0]
 if c:
     print("two-thread ceiling (BM_ThreadsCeiling, one thread over two) per round:",
           " ".join(f"{x:.2f} x" for x in c))
+if roundtrip:
+    print("line round trip between the processors (BM_ThreadsLineRoundTrip) per round:",
+          " ".join(f"{x:.0f} ns" for x in roundtrip))
 for b, m in d.items():
     print(b)
     for k, rounds in m.items():
