@@ -142,7 +142,7 @@ public:
 
   const BroadPhaseStats& stats() const { return _stats; }
   /// Bytes held (vector capacities): arrays per triangle and bin, and
-  /// arrays per candidate pair (raw, scratch, candidates, output).
+  /// arrays per candidate pair (raw, scratch, candidates, exclusion marks and lists).
   struct Memory {
     std::size_t triangles = 0, pairs = 0;
   };
