@@ -24,7 +24,7 @@ for r in $(seq "$R"); do
   # and then no program gains from two threads (docs/performance.md, "Session 7").
   # And the time of a cache line's round trip between the two processors
   # (BM_ThreadsLineRoundTrip, 1,000 per iteration): where the two threads'
-  # figures fall with it (159 ns: 1.8 x; 565-595 ns: 1.5 x; "Session 11").
+  # figures fall with it (159 ns: 1.8 x; 565-665 ns: 1.5 x; "Session 11").
   if [ -x "$B" ]; then
     OMP_WAIT_POLICY=active "$B" --benchmark_filter='BM_ThreadsCeiling/|BM_ThreadsLineRoundTrip' \
       --benchmark_repetitions=1 2>/dev/null |

@@ -373,6 +373,7 @@ TEST(BroadPhase, ExcludedPairsAreMarkedAndReleased) {
   const std::size_t cleared = bp.release_excluded_pairs(sorted_released);
   const bool first_is_candidate = std::binary_search(all.begin(), all.end(), excluded[1]);
   const bool second_is_candidate = std::binary_search(all.begin(), all.end(), excluded[4]);
+  ASSERT_TRUE(first_is_candidate || second_is_candidate); // a mark to clear
   EXPECT_EQ(cleared, std::size_t{first_is_candidate} + std::size_t{second_is_candidate});
   EXPECT_EQ(bp.num_excluded(), before - cleared);
   EXPECT_EQ(bp.pairs().data(), data);

@@ -490,7 +490,8 @@ private:
   void rebuild_contacts();
   /// Evaluates candidate pair k of the broad phase's list into r (params:
   /// this thread's copy; h: scratch keys for hist == nullptr); true when the
-  /// pair touches. r.slip_work is set in every case.
+  /// pair touches. r.slip_work is set in every case. Not for a pair the
+  /// broad phase marks excluded (the callers skip those).
   bool eval_pair(std::size_t k, double dt, contact::ContactParams& params, double* hist, double* h,
                  contact::PairResult& r, bool frozen = false) const;
   contact::ContactParams contact_params(double dt) const;

@@ -51,8 +51,6 @@ bool Model2D::eval_pair(std::size_t k, double dt, contact::ContactParams& p, dou
                         double* h, contact::PairResult& r, bool frozen) const {
   const auto [i, j] = _broad.pairs()[k];
   r.slip_work = 0;
-  // Joined by an intact bond: no contact (its stick-slip history stays zero).
-  if (_broad.excluded()[k]) return false;
   if (_surface_kinematic[i] && _surface_kinematic[j]) return false;
   // Two still bodies: the step skips them (their part is held in the
   // _frozen_ caches), their stick-slip history stays as it is.

@@ -272,7 +272,7 @@ void Model2D::apply_sleep_set() {
     const auto pairs = _broad.pairs();
     for (std::size_t k = 0; k < pairs.size(); ++k) {
       const auto [i, j] = pairs[k];
-      if (!_surface_frozen[i] || !_surface_frozen[j]) continue;
+      if (!_surface_frozen[i] || !_surface_frozen[j] || _broad.excluded()[k]) continue;
       if (!eval_pair(k, std::max(_last_dt, 0.0), p, nullptr, h, r, true)) continue;
       ++_frozen_pairs;
       _frozen_contact_energy += r.energy + r.spring_energy;
