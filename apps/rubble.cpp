@@ -22,6 +22,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -150,7 +151,17 @@ int main(int argc, char** argv) {
                 "print the time step, steps, element-steps and an estimated run time; run nothing");
   std::string resume;
   run->add_option("--resume", resume,
-                  "continue from a checkpoint (RUN_DIR/checkpoint.h5 or settled.h5)");
+                  "continue the run in a run directory from its checkpoint (RUN_DIR/checkpoint.h5 "
+                  "or settled.h5); the run directory is the checkpoint's unless --out is given");
+  bool overwrite = false;
+  run->add_flag("--overwrite", overwrite,
+                "run into a directory that holds another run's outputs, removing them (only the "
+                "files its manifest lists)");
+  double max_wall_hours = 0;
+  run->add_option("--max-wall-time", max_wall_hours,
+                  "stop with a checkpoint after this many hours of wall time, exit code 4 "
+                  "(resumable, not complete)")
+      ->check(CLI::Range(0.0, 1e6));
   // Threads: --threads, else OMP_NUM_THREADS, else 1 (results do not
   // depend on the number).
   int threads = 0;
@@ -248,7 +259,12 @@ int main(int argc, char** argv) {
       scene::Scene s = scene_file.empty()
                            ? scene::default_scene(sets)
                            : scene::parse_scene(text, scene_file, file.parent_path(), sets);
-      if (!out_dir.empty()) s.output.dir = out_dir;
+      if (!out_dir.empty())
+        s.output.dir = out_dir;
+      else if (!resume.empty())
+        s.output.dir = std::filesystem::absolute(resume).parent_path();
+      if (!resume.empty() && overwrite)
+        throw InputError("--resume continues a run and --overwrite replaces one: give one of them");
       if (threads == 0) {
         threads = 1;
         if (const char* env = std::getenv("OMP_NUM_THREADS"); env && *env) {
@@ -292,6 +308,8 @@ int main(int argc, char** argv) {
       solve::RunOptions opts;
       opts.quiet = quiet;
       opts.resume = resume;
+      opts.overwrite = overwrite;
+      opts.max_wall_time = 3600 * max_wall_hours;
       opts.threads = threads;
       opts.wait_note = apps::wait_policy_note(threads);
       if (const std::string a = apps::affinity_note(threads); !a.empty()) {
@@ -299,10 +317,20 @@ int main(int argc, char** argv) {
         opts.wait_note += "; " + a;
       }
       const auto result = solve::run_scene(s, opts, std::cout);
-      std::cout << (result.stopped ? "stopped on request; resume with --resume " +
-                                         (result.dir / "checkpoint.h5").string() + "\n"
-                                   : std::string())
-                << "outputs in " << result.dir.string() << " (open rubble.pvd in ParaView)\n";
+      if (result.stopped)
+        std::cout << "stopped (" << result.stop_reason << "), not complete; resume with "
+                  << (scene_file.empty() ? std::string("rubble run") : "rubble run " + scene_file)
+                  << " --resume " << (result.dir / "checkpoint.h5").string() << "\n";
+      std::cout << "outputs in " << result.dir.string() << " (open rubble.pvd in ParaView)"
+                << std::endl;
+      if (result.signal != 0) {
+        // End by the signal itself, so that shells and batch systems see a
+        // run stopped by SIGINT or SIGTERM (130, 143), not a complete one.
+        std::fflush(nullptr);
+        std::signal(result.signal, SIG_DFL);
+        std::raise(result.signal);
+      }
+      if (result.stopped) return exit_resumable;
     }
   } catch (const InputError& e) {
     std::cerr << "rubble: error: " << e.what() << "\n";

@@ -462,8 +462,9 @@ TEST(IoPvd, ResumeKeepsEarlierEntriesAndEscapes) {
     series.add(2.0, "d.vtu");
   }
   EXPECT_THAT(read_text(pvd), HasSubstr("file=\"a&amp;b.vtu\""));
-  auto series = io::PvdSeries::resume(pvd, 1.5);
+  auto series = io::PvdSeries::resume(pvd, 2);
   ASSERT_EQ(series.entries().size(), 2U);
+  EXPECT_EQ(dataset_lines(read_text(pvd)).size(), 2U) << "the index is rewritten at once";
   EXPECT_EQ(series.entries()[0].file, "a&b.vtu");
   EXPECT_EQ(series.entries()[1].time, 1.0);
   series.add(1.5, "e.vtu");
@@ -472,14 +473,16 @@ TEST(IoPvd, ResumeKeepsEarlierEntriesAndEscapes) {
   EXPECT_THAT(lines[2], HasSubstr("file=\"e.vtu\""));
 
   io::write_file_atomic(dir / "bad.pvd", "<VTKFile type=\"Collection\"><Collection>");
-  expect_error_naming([&] { io::PvdSeries::resume(dir / "bad.pvd", 1.0); }, dir / "bad.pvd");
+  expect_error_naming([&] { io::PvdSeries::resume(dir / "bad.pvd", 1); }, dir / "bad.pvd");
+  // A checkpoint written after more frames than the series lists: not its series.
+  expect_error_naming([&] { io::PvdSeries::resume(pvd, 4); }, pvd);
 }
 
 TEST(IoPvd, ErrorsNameThePath) {
   TempDir dir;
   const auto missing = dir / "no-such-dir" / "series.pvd";
   expect_error_naming([&] { io::PvdSeries s(missing); }, missing);
-  expect_error_naming([&] { io::PvdSeries::resume(missing, 0.0); }, missing);
+  expect_error_naming([&] { io::PvdSeries::resume(missing, 0); }, missing);
 }
 
 // ---------------------------------------------------------------------------
@@ -684,7 +687,7 @@ TEST(IoHistoryDeathTest, KilledRunKeepsRows) {
   EXPECT_TRUE(same_values(h5.values, want));
 }
 
-TEST(IoHistory, ResumeTruncatesAtTime) {
+TEST(IoHistory, ResumeKeepsTheCheckpointsRows) {
   TempDir dir;
   const auto base = dir / "history";
   io::HistoryMetadata meta;
@@ -697,7 +700,7 @@ TEST(IoHistory, ResumeTruncatesAtTime) {
     }
   }
   {
-    auto h = io::HistoryWriter::resume(base, columns, 2.5);
+    auto h = io::HistoryWriter::resume(base, columns, 3);
     EXPECT_EQ(h.num_rows(), 3);
     const double a[3] = {2.5, -1.0, -2.0}, b[3] = {3.5, -3.0, -4.0};
     h.record(a);
@@ -714,10 +717,12 @@ TEST(IoHistory, ResumeTruncatesAtTime) {
   // A partial last CSV line (killed mid-write) is dropped.
   {
     std::ofstream(base.string() + ".csv", std::ios::app) << "9,1.2";
-    auto h = io::HistoryWriter::resume(base, columns, 100.0);
+    auto h = io::HistoryWriter::resume(base, columns, 5);
     EXPECT_EQ(h.num_rows(), 5);
   }
   EXPECT_TRUE(same_values(read_csv(base.string() + ".csv").values, want));
+  // More rows than the files hold: the checkpoint is not of this history.
+  expect_error_naming([&] { io::HistoryWriter::resume(base, columns, 6); }, base.string() + ".h5");
 }
 
 TEST(IoHistory, ResumeRefusesOtherColumnsOrMissingFiles) {
@@ -725,9 +730,9 @@ TEST(IoHistory, ResumeRefusesOtherColumnsOrMissingFiles) {
   const auto base = dir / "history";
   { io::HistoryWriter h(base, columns); }
   const std::vector<std::string> other{"t [s]", "F_I [N/m]"};
-  expect_error_naming([&] { io::HistoryWriter::resume(base, other, 0.0); }, base.string() + ".h5");
+  expect_error_naming([&] { io::HistoryWriter::resume(base, other, 0); }, base.string() + ".h5");
   const auto missing = dir / "nothing";
-  expect_error_naming([&] { io::HistoryWriter::resume(missing, columns, 0.0); },
+  expect_error_naming([&] { io::HistoryWriter::resume(missing, columns, 0); },
                       missing.string() + ".h5");
 }
 

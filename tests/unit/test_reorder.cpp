@@ -626,17 +626,17 @@ TEST(Reorder, AutoRenumbersOnlyAPoorNumbering) {
 }
 
 TEST(Reorder, ResumeRefusesACheckpointOfAnotherNumbering) {
-  // A checkpoint holds node values in the numbering it was written with; one
-  // from before mesh.numbering existed (no "numbering" entry) is in the input
-  // order. Resuming under another numbering would scramble the state, so it
-  // is refused with the fix in the message.
+  // A checkpoint holds node values in the numbering it was written with.
+  // Resuming under another numbering would scramble the state, so it is
+  // refused with the fix in the message; a checkpoint that does not say its
+  // numbering (written by an older rubble) is refused too.
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / "rubble_test_reorder_resume";
   fs::remove_all(dir);
   const fs::path scene_file = source_dir / "tests/data/stack_demo.toml";
-  auto load = [&](const std::string& numbering) {
+  auto load = [&](const std::string& numbering, const std::string& duration = "0.001") {
     return scene::load_scene(scene_file,
-                             {"output.dir=\"" + dir.string() + "\"", "time.duration=0.001",
+                             {"output.dir=\"" + dir.string() + "\"", "time.duration=" + duration,
                               "output.interval=0.001", "mesh.numbering=\"" + numbering + "\""});
   };
   solve::RunOptions quiet;
@@ -649,23 +649,25 @@ TEST(Reorder, ResumeRefusesACheckpointOfAnotherNumbering) {
   EXPECT_EQ(c.strings.at("numbering"), "input");
   c.strings.erase("numbering"); // as written before mesh.numbering
   io::write_checkpoint(dir / "old.h5", c);
-  for (const fs::path& file : {cp, dir / "old.h5"}) {
-    solve::RunOptions resume = quiet;
-    resume.resume = file;
-    try {
-      solve::run_scene(load("hilbert"), resume, log);
-      ADD_FAILURE() << "no error for " << file;
-    } catch (const InputError& e) {
-      EXPECT_THAT(e.what(), HasSubstr(file.string()));
-      EXPECT_THAT(e.what(), HasSubstr("numbers the mesh as \"input\" but the scene has "
-                                      "mesh.numbering = \"hilbert\""));
-      EXPECT_THAT(e.what(), HasSubstr("--set mesh.numbering=\"input\""));
-    }
-  }
-  // The matching numbering resumes.
   solve::RunOptions resume = quiet;
+  resume.resume = cp;
+  try {
+    solve::run_scene(load("hilbert", "0.002"), resume, log);
+    ADD_FAILURE() << "no error for another numbering";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(cp.string()));
+    EXPECT_THAT(e.what(), HasSubstr("key 'mesh.numbering' = \"hilbert\""));
+    EXPECT_THAT(e.what(), HasSubstr("--set mesh.numbering=\"input\""));
+  }
   resume.resume = dir / "old.h5";
-  auto s = load("input");
-  EXPECT_NO_THROW(solve::run_scene(s, resume, log));
+  try {
+    solve::run_scene(load("input", "0.002"), resume, log);
+    ADD_FAILURE() << "no error for a checkpoint without its numbering";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("old.h5: the checkpoint has no 'numbering'"));
+  }
+  // The matching numbering resumes (a longer test: the run is complete).
+  resume.resume = cp;
+  EXPECT_NO_THROW(solve::run_scene(load("input", "0.002"), resume, log));
   fs::remove_all(dir);
 }

@@ -24,11 +24,15 @@ public:
 
 /// Process exit codes of the `rubble` command.
 /// exit_runs_failed: a sweep finished, but some of its runs failed (see its table).
+/// exit_resumable: a run stopped by --max-wall-time with a checkpoint: it
+/// is not complete and resumes with --resume. (A run stopped by SIGINT or
+/// SIGTERM ends by that signal, after its checkpoint: 130 or 143 to a shell.)
 enum ExitCode : int {
   exit_success = 0,
   exit_internal = 1,
   exit_bad_input = 2,
-  exit_runs_failed = 3
+  exit_runs_failed = 3,
+  exit_resumable = 4
 };
 
 } // namespace rubble

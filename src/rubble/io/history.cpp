@@ -197,7 +197,7 @@ HistoryWriter::HistoryWriter(const std::filesystem::path& base, std::vector<std:
 }
 
 HistoryWriter HistoryWriter::resume(const std::filesystem::path& base,
-                                    std::vector<std::string> columns, double t_resume) {
+                                    std::vector<std::string> columns, std::int64_t keep_rows) {
   check_columns(columns);
   H5Quiet quiet;
   auto impl = std::make_unique<Impl>();
@@ -206,7 +206,7 @@ HistoryWriter HistoryWriter::resume(const std::filesystem::path& base,
   m.h5_path = with_suffix(base, ".h5");
   m.columns = std::move(columns);
 
-  // HDF5: keep the leading rows with t < t_resume.
+  // HDF5: keep the leading keep_rows rows.
   const auto& path = m.h5_path;
   if (!std::filesystem::exists(path)) throw file_error("resume from", path, "no such file");
   const auto fapl = file_access(path);
@@ -217,7 +217,12 @@ HistoryWriter HistoryWriter::resume(const std::filesystem::path& base,
         "resume from", path,
         cat("it has the columns ", join(table.columns), ", this run writes ", join(m.columns)));
   const std::size_t ncols = m.columns.size();
-  while (m.rows < table.num_rows() && table.values[m.rows * ncols] < t_resume) ++m.rows;
+  const auto keep = static_cast<std::size_t>(std::max<std::int64_t>(keep_rows, 0));
+  if (table.num_rows() < keep)
+    throw file_error("resume from", path,
+                     cat("it holds ", table.num_rows(), " rows, the checkpoint was written after ",
+                         keep, ": it is not the history of this checkpoint's run"));
+  m.rows = keep;
   m.dataset =
       h5_check(H5Dopen2(m.file.get(), "history", H5P_DEFAULT), H5Dclose, "resume from", path);
   const std::array<hsize_t, 2> dims{m.rows, ncols};
@@ -225,8 +230,8 @@ HistoryWriter HistoryWriter::resume(const std::filesystem::path& base,
   h5_check(H5Fflush(m.file.get(), H5F_SCOPE_LOCAL), "truncate", path);
   m.make_memspace();
 
-  // CSV: the same rows, by its own time column; a partial last line (the
-  // run was killed while writing it) is dropped.
+  // CSV: the same number of complete lines (a partial last line, from a run
+  // killed while writing it, is never among them).
   std::ifstream in(m.csv_path, std::ios::binary);
   if (!in) throw file_error("resume from", m.csv_path, std::strerror(errno));
   std::stringstream buffer;
@@ -239,15 +244,13 @@ HistoryWriter HistoryWriter::resume(const std::filesystem::path& base,
                      cat("its header is not the columns ", join(m.columns)));
   std::size_t end = header.size();
   hsize_t kept = 0;
-  for (std::size_t eol; (eol = text.find('\n', end)) != std::string::npos; end = eol + 1) {
-    const double t = std::strtod(text.c_str() + end, nullptr);
-    if (!(t < t_resume)) break;
+  for (std::size_t eol; kept < m.rows && (eol = text.find('\n', end)) != std::string::npos;
+       end = eol + 1)
     ++kept;
-  }
   if (kept != m.rows)
     throw file_error("resume from", m.csv_path,
-                     cat("it keeps ", kept, " rows before t = ", t_resume, ", ", m.h5_path.string(),
-                         " keeps ", m.rows));
+                     cat("it holds ", kept, " complete rows, the checkpoint was written after ",
+                         m.rows, ": it is not the history of this checkpoint's run"));
   write_file_atomic(m.csv_path, std::string_view(text).substr(0, end));
   m.csv = open_csv(m.csv_path, "ab");
   return HistoryWriter(std::move(impl));

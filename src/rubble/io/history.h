@@ -53,15 +53,17 @@ public:
   HistoryWriter(const std::filesystem::path& base, std::vector<std::string> columns,
                 const HistoryMetadata& metadata = {});
 
-  /// Reopens the history of a resumed run: keeps the rows before the first
-  /// one whose time (first column) is >= t_resume, drops the rest, and
-  /// appends after them. The files must have exactly these columns and keep
-  /// the same number of rows (a run killed between its CSV and HDF5 writes
-  /// has one row more in the CSV, which is dropped when t_resume is not
-  /// after it). The metadata of the original run are kept. Throws
-  /// rubble::InputError naming the file that is missing or does not match.
+  /// Reopens the history of a resumed run: keeps its first `keep_rows`
+  /// rows (the rows written before the checkpoint the run resumes from),
+  /// drops the rest, and appends after them, so that the resumed history is
+  /// the one the run would have written had it never stopped. The files must
+  /// have exactly these columns and each hold at least `keep_rows` complete
+  /// rows (a run killed between its CSV and HDF5 writes has one row more in
+  /// the CSV: it is after the checkpoint, and dropped). The metadata of the
+  /// original run are kept. Throws rubble::InputError naming the file that
+  /// is missing or does not match.
   static HistoryWriter resume(const std::filesystem::path& base, std::vector<std::string> columns,
-                              double t_resume);
+                              std::int64_t keep_rows);
 
   HistoryWriter(HistoryWriter&&) noexcept;
   HistoryWriter& operator=(HistoryWriter&&) noexcept;

@@ -403,7 +403,7 @@ PvdSeries::PvdSeries(std::filesystem::path path, std::vector<Entry> entries)
   write();
 }
 
-PvdSeries PvdSeries::resume(std::filesystem::path path, double t_resume) {
+PvdSeries PvdSeries::resume(std::filesystem::path path, std::size_t keep) {
   std::ifstream in(path);
   if (!in) throw file_error("read", path, std::strerror(errno));
   std::stringstream buffer;
@@ -424,8 +424,12 @@ PvdSeries PvdSeries::resume(std::filesystem::path path, double t_resume) {
     const double time = std::strtod(ts.c_str(), &end);
     if (end == ts.c_str() || *end != '\0')
       throw file_error("resume", path, cat("bad timestep '", ts, "'"));
-    if (time < t_resume) entries.push_back({time, xml_unescape(*file)});
+    if (entries.size() < keep) entries.push_back({time, xml_unescape(*file)});
   }
+  if (entries.size() < keep)
+    throw file_error("resume", path,
+                     cat("it lists ", entries.size(), " frames, the checkpoint was written after ",
+                         keep, ": it is not the series of this checkpoint's run"));
   return PvdSeries(std::move(path), std::move(entries));
 }
 

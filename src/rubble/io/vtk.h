@@ -101,11 +101,12 @@ public:
   /// Starts a new, empty series at `path` (replacing any old index).
   explicit PvdSeries(std::filesystem::path path);
 
-  /// Reopens the series of a resumed run: keeps the entries of `path` with
-  /// time < t_resume (the frames the resumed run will not write again) and
-  /// rewrites the index. Throws rubble::InputError when the file cannot be
-  /// read or is not an index this class wrote.
-  static PvdSeries resume(std::filesystem::path path, double t_resume);
+  /// Reopens the series of a resumed run: keeps the first `keep` entries of
+  /// `path` (the frames written before the checkpoint the run resumes from)
+  /// and rewrites the index. Throws rubble::InputError
+  /// when the file cannot be read, is not an index this class wrote, or
+  /// lists fewer entries.
+  static PvdSeries resume(std::filesystem::path path, std::size_t keep);
 
   /// Appends an entry and rewrites the index. A relative `file` is taken
   /// relative to the .pvd's directory; an absolute one is made so.

@@ -130,6 +130,9 @@ Scene parse_scene(const std::string& text, const std::string& source,
         std::error_code ec;
         if (!std::filesystem::is_regular_file(s.mesh.file, ec))
           throw InputError(cat(r.where("file"), ": no such file '", s.mesh.file.string(), "'"));
+        // The effective scene names the file absolutely: the run directory's
+        // scene.toml reruns from anywhere.
+        r.resolve("file", std::filesystem::absolute(s.mesh.file).lexically_normal().string());
       }
       const auto ext = s.mesh.file.extension();
       if (ext != ".msh" && ext != ".geo")

@@ -23,12 +23,15 @@ void flatten(const toml::table& t, const std::string& prefix,
     std::ostringstream s;
     if (const auto* a = v.as_array())
       s << toml::toml_formatter(*a, toml::format_flags::none);
-    else if (auto d = v.value_exact<double>()) {
+    else if (v.is_integer())
+      s << *v.value_exact<std::int64_t>();
+    else if (v.is_floating_point()) {
+      // A float keeps a '.' or an exponent, so it never equals an integer.
       char buf[40];
-      std::snprintf(buf, sizeof buf, "%.17g", *d);
+      std::snprintf(buf, sizeof buf, "%.17g", *v.value_exact<double>());
       s << buf;
-    } else if (auto i = v.value_exact<std::int64_t>())
-      s << *i;
+      if (std::string_view(buf).find_first_of(".eEn") == std::string_view::npos) s << ".0";
+    }
     else if (auto b = v.value_exact<bool>())
       s << (*b ? "true" : "false");
     else if (auto str = v.value_exact<std::string>())

@@ -54,6 +54,11 @@ public:
   /// any type (sweep grids).
   const toml::node* raw(const std::string& key) { return get(key); }
   bool has(const std::string& key) const { return _table.contains(key); }
+  /// Replaces the resolved value of a string key already read (e.g. a path
+  /// made absolute, so the run directory's scene.toml reruns from there).
+  void resolve(const std::string& key, const std::string& value) {
+    _resolved.insert_or_assign(key, value);
+  }
 
   /// A sub-table; an absent one reads as empty (all defaults).
   Reader table(const std::string& key);

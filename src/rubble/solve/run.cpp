@@ -7,7 +7,9 @@
 #include "rubble/io/fs.h"
 #include "rubble/io/history.h"
 #include "rubble/io/json.h"
+#include "rubble/io/run_dir.h"
 #include "rubble/io/vtk.h"
+#include "rubble/scene/compare.h"
 #include "rubble/scene/build.h"
 #include "rubble/solve/model2d.h"
 
@@ -15,7 +17,10 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cerrno>
 #include <csignal>
+#include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <limits>
@@ -25,7 +30,9 @@ namespace rubble::solve {
 namespace {
 
 std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) {
+std::atomic<int> g_signal{0}; // the signal that asked for the stop (0: request_stop)
+extern "C" void on_signal(int sig) {
+  g_signal = sig;
   g_stop = true;
 }
 
@@ -35,6 +42,7 @@ class StopHandler {
 public:
   StopHandler() {
     g_stop = false;
+    g_signal = 0;
     _int = std::signal(SIGINT, on_signal);
     _term = std::signal(SIGTERM, on_signal);
   }
@@ -125,8 +133,7 @@ ModelSetup model_setup(const scene::Scene& s, const mesh::Mesh& mesh) {
 
 namespace {
 
-io::Checkpoint to_checkpoint(const Model2D::Snapshot& s, const std::string& phase,
-                             double test_start) {
+io::Checkpoint to_checkpoint(const Model2D::Snapshot& s, const std::string& phase) {
   io::Checkpoint c;
   c.reals["x"] = s.x;
   c.reals["v"] = s.v;
@@ -152,7 +159,6 @@ io::Checkpoint to_checkpoint(const Model2D::Snapshot& s, const std::string& phas
   c.reals["friction_force"] = s.friction_force;
   c.reals["friction_last_dt"] = {s.last_dt};
   c.reals["body_points"] = s.body_points;
-  c.reals["test_start"] = {test_start}; // simulated time the test phase began [s]
   if (!s.asleep.empty()) {
     c.reals["sleep_asleep"] = std::vector<double>(s.asleep.begin(), s.asleep.end());
     c.reals["sleep_rest"] = s.rest;
@@ -359,15 +365,22 @@ DomainBox make_domain(const scene::Scene& s, const Model2D& model) {
   return d;
 }
 
-/// Throws a RunError naming the first node outside the domain.
+/// Throws a RunError naming the first node outside the domain (an
+/// InputError when `initial`: the mesh starts outside it).
 void check_domain(const DomainBox& d, const scene::Scene& s, const mesh::Mesh& mesh,
-                  const Model2D& model) {
+                  const Model2D& model, bool initial = false) {
   if (!d.on) return;
   const auto x = model.x();
   for (std::int32_t n = 0; n < model.num_nodes(); ++n) {
     const double px = x[2 * n], py = x[2 * n + 1];
     if (px >= d.lo[0] && px <= d.hi[0] && py >= d.lo[1] && py <= d.hi[1]) continue;
     const std::int32_t b = mesh.node_body()[n];
+    if (initial)
+      throw InputError(cat(s.source, ": [domain]: node ", n, " of body ", b, " (material ",
+                           mesh.material_names()[mesh.body_material()[b]], ") at (", px, ", ", py,
+                           ") m lies outside the domain [", d.lo[0], ", ", d.hi[0], "] x [",
+                           d.lo[1], ", ", d.hi[1],
+                           "] m in the initial state (t = 0); enlarge [domain] or move the mesh"));
     throw RunError(cat(
         "node ", n, " of body ", b, " (material ", mesh.material_names()[mesh.body_material()[b]],
         ") left the domain [", d.lo[0], ", ", d.hi[0], "] x [", d.lo[1], ", ", d.hi[1],
@@ -420,26 +433,177 @@ RunEstimate estimate_run(const scene::Scene& s, int threads) {
   return e;
 }
 
+namespace {
+
+/// What the run loop itself carries from step to step, besides the model:
+/// the phase, the record, frame, snapshot and checkpoint schedules, the
+/// running means of the indentor's force, the blow-up reference and the
+/// counts of history rows and VTK frames written. A checkpoint holds all of
+/// it, so a resumed run records the same rows at the same steps as the run
+/// that never stopped.
+struct DriverState {
+  double phase = 1;    ///< 0 settling, 1 test
+  double t_offset = 0; ///< simulated time of the test phase's start [s]
+  double tare = 0;     ///< indentor force at the test's start [N/m]
+  bool tared = false;
+  bool settle_done = false; ///< settling found at rest at a record; the test begins next
+  double next_hist = 0, next_frame = 0, next_cp = INFINITY; ///< [s]
+  std::int64_t next_snap = 0;                               ///< index into the sorted snapshots
+  double impulse = 0, impulse_time = 0, last_raw = 0; ///< indentor force over the record interval
+  double max_overlap = 0;
+  Energies first; ///< at the first test record (the blow-up check's reference)
+  bool have_first = false;
+  std::int64_t rows = 0, frames = 0; ///< history rows and VTK frames written
+};
+
+void put_state(io::Checkpoint& c, const DriverState& d) {
+  const Energies& f = d.first;
+  c.reals["driver"] = {d.phase,     d.t_offset,     d.tare,       d.next_hist, d.next_frame,
+                       d.next_cp,   d.impulse,      d.impulse_time, d.last_raw, d.max_overlap,
+                       f.kinetic,   f.strain,       f.contact,    f.gravity,   f.buoyancy,
+                       f.work_in,   f.dissipated,   f.bond,       f.bond_dissipated, f.residual};
+  c.integers["driver"] = {d.tared ? 1 : 0, d.settle_done ? 1 : 0, d.next_snap,
+                          d.have_first ? 1 : 0, d.rows, d.frames};
+}
+
+DriverState get_state(const io::Checkpoint& c, const std::filesystem::path& file) {
+  auto r = c.reals.find("driver");
+  auto i = c.integers.find("driver");
+  if (r == c.reals.end() || i == c.integers.end() || r->second.size() != 20 ||
+      i->second.size() != 6)
+    throw InputError(cat(file.string(),
+                         ": the checkpoint holds no run-loop state (written by an older rubble): "
+                         "it cannot be resumed bit for bit; rerun the scene"));
+  const auto& v = r->second;
+  const auto& n = i->second;
+  DriverState d;
+  d.phase = v[0];
+  d.t_offset = v[1];
+  d.tare = v[2];
+  d.next_hist = v[3];
+  d.next_frame = v[4];
+  d.next_cp = v[5];
+  d.impulse = v[6];
+  d.impulse_time = v[7];
+  d.last_raw = v[8];
+  d.max_overlap = v[9];
+  Energies& f = d.first;
+  f.kinetic = v[10];
+  f.strain = v[11];
+  f.contact = v[12];
+  f.gravity = v[13];
+  f.buoyancy = v[14];
+  f.work_in = v[15];
+  f.dissipated = v[16];
+  f.bond = v[17];
+  f.bond_dissipated = v[18];
+  f.residual = v[19];
+  d.tared = n[0] != 0;
+  d.settle_done = n[1] != 0;
+  d.next_snap = n[2];
+  d.have_first = n[3] != 0;
+  d.rows = n[4];
+  d.frames = n[5];
+  if ((d.phase != 0 && d.phase != 1) || d.next_snap < 0 || d.rows < 0 || d.frames < 0)
+    throw InputError(cat(file.string(), ": the checkpoint's run-loop state is malformed"));
+  return d;
+}
+
+std::string checkpoint_string(const io::Checkpoint& c, const char* key,
+                              const std::filesystem::path& file) {
+  auto it = c.strings.find(key);
+  if (it == c.strings.end())
+    throw InputError(cat(file.string(), ": the checkpoint has no '", key,
+                         "' (written by an older rubble): it cannot be resumed bit for bit; rerun "
+                         "the scene"));
+  return it->second;
+}
+
+// A private scratch directory for what the mesh build writes (a generated
+// keel, a builtin script, the meshed .msh) before the run directory may be
+// written; removed with this object.
+class Staging {
+public:
+  Staging() {
+    std::string templ = (std::filesystem::temp_directory_path() / "rubble_stage_XXXXXX").string();
+    if (::mkdtemp(templ.data()) == nullptr)
+      throw io::file_error("create a scratch directory in",
+                           std::filesystem::temp_directory_path(), std::strerror(errno));
+    _dir = templ;
+  }
+  Staging(const Staging&) = delete;
+  Staging& operator=(const Staging&) = delete;
+  ~Staging() {
+    std::error_code ec;
+    std::filesystem::remove_all(_dir, ec);
+  }
+  const std::filesystem::path& dir() const { return _dir; }
+
+private:
+  std::filesystem::path _dir;
+};
+
+// A value of the flattened scene for a message.
+std::string scene_value(const std::vector<std::pair<std::string, std::string>>& flat,
+                        const std::string& key) {
+  for (const auto& [k, v] : flat)
+    if (k == key) return v;
+  return "(absent)";
+}
+
+} // namespace
+
 RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostream& log) {
   using clock = std::chrono::steady_clock;
   const auto wall0 = clock::now();
   const std::clock_t cpu0 = std::clock();
   RunResult result;
   result.dir = s.output.dir;
-  io::ensure_directory(result.dir);
   const bool resume = !options.resume.empty();
-  if (!resume) io::write_file_atomic(result.dir / "scene.toml", s.resolved_toml);
+  // The checkpoint to resume from, read (and checked against the scene)
+  // before anything is built or written.
+  io::Checkpoint cp;
+  std::string run_id;
+  io::Json resume_event;
+  if (resume) {
+    cp = io::read_checkpoint(options.resume);
+    run_id = checkpoint_string(cp, "run_id", options.resume);
+    const std::string status = checkpoint_string(cp, "status", options.resume);
+    if (status == "failed")
+      throw InputError(cat(options.resume.string(),
+                           ": this is the state at which the run failed, kept for inspection; it "
+                           "cannot be resumed (resume from checkpoint.h5 or settled.h5)"));
+    const std::string old_scene = checkpoint_string(cp, "scene", options.resume);
+    const auto before = scene::flatten_toml(old_scene, options.resume.string());
+    const auto now = scene::flatten_toml(s.resolved_toml, s.source);
+    io::Json changed = io::Json::object();
+    for (const auto& key : scene::differing_keys(old_scene, options.resume.string(),
+                                                 s.resolved_toml, s.source)) {
+      if (!scene::may_change_on_resume(key))
+        throw InputError(cat(
+            s.source, ": key '", key, "' = ", scene_value(now, key), " differs from the run ",
+            options.resume.string(), " was written by (", scene_value(before, key),
+            "); a resumed run may change only time.duration, indentor.stroke and output.*: "
+            "resume with --set ", key, "=", scene_value(before, key)));
+      if (key != "output.dir")
+        changed[key] = io::Json::array({scene_value(before, key), scene_value(now, key)});
+    }
+    resume_event = io::Json::object({{"from", options.resume.string()}, {"changed", changed}});
+  }
+
+  // Everything is built and checked before the run directory is touched.
+  const Staging stage;
   scene::GeneratedKeel keel;
   std::string numbering;
-  const auto mesh =
-      scene::build_mesh(s, resume ? std::filesystem::path() : result.dir, &keel, &numbering);
+  const auto mesh = scene::build_mesh(s, stage.dir(), &keel, &numbering);
   if (s.ridge && !options.quiet)
-    log << "keel generated (" << s.ridge->source << "):\n" << keel.report;
+    log << "keel generated (" << s.ridge->source << "):\n" << keel.report << std::flush;
   Model2D model(mesh, model_setup(s, mesh));
   model.set_threads(options.threads);
   if (!resume) check_initial_overlap(s, mesh, model);
   const IndentorProbe probe = make_probe(s, mesh, model);
   const DomainBox domain = make_domain(s, model);
+  if (!resume) check_domain(domain, s, mesh, model, true);
 
   // Time step: the scene's, or the safety factor times the stable limit.
   const StepLimits lim = model.step_limits();
@@ -459,7 +623,114 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
             "for a stability study"));
   const double settle_time = s.settle.enabled ? s.settle.max_duration : 0.0;
   const double total = s.time.duration;
+  // A test shorter than half a step would run no step and say "complete".
+  if (total > 0 && total < 0.5 * dt)
+    throw InputError(cat(s.source, ": key 'time.duration' = ", total,
+                         " s is shorter than half the time step ", dt,
+                         " s: the test would run no step; lengthen it or lower time.dt"));
+  if (s.settle.enabled && s.settle.max_duration < dt)
+    throw InputError(cat(s.source, ": key 'settle.max_duration' = ", s.settle.max_duration,
+                         " s is shorter than the time step ", dt, " s"));
   const auto estimate = static_cast<std::int64_t>(std::ceil((total + settle_time) / dt));
+
+  DriverState st;
+  st.phase = s.settle.enabled ? 0.0 : 1.0;
+  if (resume) {
+    // Node and cell ids in the checkpoint follow the numbering it was
+    // written with.
+    const std::string written = checkpoint_string(cp, "numbering", options.resume);
+    if (written != numbering)
+      throw InputError(cat(options.resume.string(), ": the checkpoint numbers the mesh as \"",
+                           written, "\" but the scene has mesh.numbering = \"", s.mesh.numbering,
+                           "\"",
+                           s.mesh.numbering == "auto" ? cat(" (here \"", numbering, "\")") : "",
+                           "; resume with --set mesh.numbering=\"", written, "\""));
+    model.restore(from_checkpoint(cp, options.resume));
+    st = get_state(cp, options.resume);
+    const bool settling = st.phase == 0;
+    const double t_end = st.t_offset + total;
+    if (checkpoint_string(cp, "status", options.resume) == "end" && !settling &&
+        model.time() >= t_end - 0.5 * dt)
+      throw InputError(cat(
+          options.resume.string(), ": the run is complete (it ended at t = ", model.time(),
+          " s); to extend it, resume with a longer test: --set time.duration=",
+          fmt_g(model.time() - st.t_offset + total, 6), " (now ", total, " s)",
+          probe.on ? " or a longer indentor.stroke" : ""));
+    // A changed checkpoint interval starts its schedule afresh.
+    const auto old_cp = scene::flatten_toml(checkpoint_string(cp, "scene", options.resume),
+                                            options.resume.string());
+    if (scene_value(old_cp, "output.checkpoint_interval") !=
+        scene_value(scene::flatten_toml(s.resolved_toml, s.source), "output.checkpoint_interval"))
+      st.next_cp = s.output.checkpoint_interval > 0
+                       ? model.time() + s.output.checkpoint_interval
+                       : INFINITY;
+    resume_event["t [s]"] = model.time();
+    resume_event["step"] = model.steps();
+  } else {
+    st.next_cp = s.output.checkpoint_interval > 0 ? s.output.checkpoint_interval : INFINITY;
+  }
+
+  // The run directory: locked for the run's life; a new run refuses one
+  // holding another run's outputs (unless --overwrite); a resumed run must
+  // continue the run the directory holds.
+  io::RunDirectory rundir(result.dir,
+                          resume              ? io::RunDirMode::resume
+                          : options.overwrite ? io::RunDirMode::overwrite
+                                              : io::RunDirMode::fresh,
+                          log);
+  std::vector<std::string> outputs = io::run_outputs();
+  io::Json resumes = io::Json::array();
+  if (resume) {
+    if (rundir.run_id() != run_id)
+      throw InputError(cat(options.resume.string(), ": the checkpoint is of run ", run_id, ", but ",
+                           result.dir.string(), " holds run ",
+                           rundir.run_id().empty() ? std::string("(none)") : rundir.run_id(),
+                           "; resume into the checkpoint's own run directory (--out)"));
+    // Earlier resumes of this run, from its last summary.
+    std::error_code ec;
+    if (std::filesystem::exists(result.dir / "summary.json", ec)) try {
+        const io::Json old = io::read_json(result.dir / "summary.json");
+        if (const auto* r = old.find("resumes"); r && r->array_items())
+          for (const auto& e : *r->array_items()) resumes.push_back(e);
+      } catch (const InputError&) {
+      }
+    resumes.push_back(resume_event);
+    // The effective scene now (only durations and outputs may differ).
+    io::write_file_atomic(result.dir / "scene.toml", s.resolved_toml);
+  } else {
+    run_id = io::new_run_id();
+    // What the build wrote (the generated keel, the builtin script, the
+    // meshed .msh), and a user's .geo script, so the run directory records
+    // the geometry it ran.
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(stage.dir())) {
+      const auto name = e.path().filename().string();
+      std::filesystem::copy_file(e.path(), result.dir / name,
+                                 std::filesystem::copy_options::overwrite_existing, ec);
+      if (ec) throw io::file_error("write", result.dir / name, ec.message());
+      if (std::find(outputs.begin(), outputs.end(), name) == outputs.end()) outputs.push_back(name);
+    }
+    if (!s.ridge && !s.mesh.builtin && s.mesh.file.extension() == ".geo") {
+      const auto name = s.mesh.file.filename().string();
+      std::filesystem::copy_file(s.mesh.file, result.dir / name,
+                                 std::filesystem::copy_options::overwrite_existing, ec);
+      if (ec) throw io::file_error("write", result.dir / name, ec.message());
+      if (std::find(outputs.begin(), outputs.end(), name) == outputs.end()) outputs.push_back(name);
+    }
+    rundir.write_manifest(run_id, outputs);
+    io::write_file_atomic(result.dir / "scene.toml", s.resolved_toml);
+  }
+  const std::string scene_hash = scene::scene_hash(s.resolved_toml, s.source);
+  // Until the run ends, summary.json says it is running (a run killed
+  // with kill -9 leaves this).
+  io::write_json(result.dir / "summary.json",
+                 io::Json::object({{"status", "running"},
+                                   {"run_id", run_id},
+                                   {"scene", s.name},
+                                   {"scene_hash", scene_hash},
+                                   {"seed", s.seed},
+                                   {"rubble_version", RUBBLE_VERSION}}));
+
   if (!options.quiet) {
     log << "scene " << s.name << ": " << mesh.num_bodies() << " bodies, " << mesh.num_cells()
         << " cells, " << mesh.bonds().size() << " bond facets\n"
@@ -471,6 +742,11 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
         << "time step " << fmt_g(dt) << " s (limit " << fmt_g(limit) << " s: element "
         << fmt_g(lim.element) << ", contact " << fmt_g(lim.contact) << "), about " << estimate
         << " steps\n";
+    if (resume)
+      log << "resuming run " << run_id << " at t = " << fmt_g(model.time()) << " s (step "
+          << model.steps() << ", " << (st.phase == 0 ? "settling" : "test") << "), "
+          << st.rows << " history rows and " << st.frames << " frames kept\n";
+    log << std::flush;
   }
 
   // Outputs.
@@ -506,35 +782,10 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     for (double thr : s.indentor.thresholds) columns.push_back(cat("A_down_", thr, " [m^2/m]"));
     columns.push_back("A_plug [m^2/m]");
   }
-  double phase = s.settle.enabled ? 0.0 : 1.0; // 0 settling, 1 test
-  double t_offset = 0;                         // simulated time of the test phase's start
-  double tare = 0;                             // indentor force at the test's start [N/m]
-  bool tared = false;
-  if (resume) {
-    const auto cp = io::read_checkpoint(options.resume);
-    // Node and cell ids in the checkpoint follow the numbering it was
-    // written with (checkpoints from before mesh.numbering: the input's).
-    const auto num = cp.strings.find("numbering");
-    const std::string written = num != cp.strings.end() ? num->second : "input";
-    if (written != numbering)
-      throw InputError(cat(options.resume.string(), ": the checkpoint numbers the mesh as \"",
-                           written, "\" but the scene has mesh.numbering = \"", s.mesh.numbering,
-                           "\"",
-                           s.mesh.numbering == "auto" ? cat(" (here \"", numbering, "\")") : "",
-                           "; resume with --set mesh.numbering=\"", written, "\""));
-    model.restore(from_checkpoint(cp, options.resume));
-    auto it = cp.strings.find("phase");
-    phase = it != cp.strings.end() && it->second == "settle" ? 0.0 : 1.0;
-    // The test phase runs for time.duration from its start, which a settled
-    // run's checkpoint records (older checkpoints: from t = 0).
-    if (auto ts = cp.reals.find("test_start"); ts != cp.reals.end() && ts->second.size() == 1)
-      t_offset = ts->second[0];
-    // The indentor's tare.
-    if (auto t = cp.reals.find("indentor"); t != cp.reals.end() && t->second.size() == 2) {
-      tare = t->second[0];
-      tared = t->second[1] != 0;
-    }
-  }
+  double& phase = st.phase;
+  double& t_offset = st.t_offset;
+  double& tare = st.tare;
+  bool& tared = st.tared;
   // The indentor's force along its travel, resisting it (positive into the
   // rubble's resistance), and its displacement.
   auto indentor_force = [&]() {
@@ -556,38 +807,48 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     const double u = std::max(0.0, t - t_offset);
     return probe.speed * (u < ramp ? 0.5 * u * u / ramp : u - 0.5 * ramp);
   };
-  double impulse = 0, impulse_time = 0, last_raw = 0;
+  double& impulse = st.impulse;
+  double& impulse_time = st.impulse_time;
+  double& last_raw = st.last_raw;
   auto accumulate = [&](double h) {
     if (!probe.on) return;
     impulse += indentor_force() * h;
     impulse_time += h;
   };
+  // Outputs. A resumed run keeps the rows and frames written before its
+  // checkpoint and drops the rest (a stopped run's final row and frame
+  // among them), so its history is the uninterrupted run's.
   const std::filesystem::path pvd_path = result.dir / "rubble.pvd";
+  std::error_code exists_ec;
+  const bool continue_series = resume && std::filesystem::exists(pvd_path, exists_ec);
+  if (s.output.vtk && resume && !continue_series && st.frames > 0)
+    throw InputError(cat(pvd_path.string(), ": missing, but the checkpoint was written after ",
+                         st.frames, " frames"));
+  if (!s.output.vtk && !continue_series) st.frames = 0;
   std::unique_ptr<io::PvdSeries> pvd;
   if (s.output.vtk) {
     io::ensure_directory(result.dir / "vtk");
     pvd = std::make_unique<io::PvdSeries>(
-        resume ? io::PvdSeries::resume(pvd_path, model.time() + 0.5 * dt)
-               : io::PvdSeries(pvd_path));
+        continue_series ? io::PvdSeries::resume(pvd_path, static_cast<std::size_t>(st.frames))
+                        : io::PvdSeries(pvd_path));
   }
   std::unique_ptr<io::PvdSeries> bonds_pvd;
   if (pvd && bonds_on) {
     const auto p = result.dir / "bonds.pvd";
     bonds_pvd = std::make_unique<io::PvdSeries>(
-        resume ? io::PvdSeries::resume(p, model.time() + 0.5 * dt) : io::PvdSeries(p));
+        continue_series && std::filesystem::exists(p, exists_ec)
+            ? io::PvdSeries::resume(p, static_cast<std::size_t>(st.frames))
+            : io::PvdSeries(p));
   }
   io::HistoryMetadata meta{s.seed, s.name};
-  // A resumed run records at the checkpoint's time first: drop the rows from
-  // that time on (the end-of-run row of the first part among them), or the
-  // history would hold that time twice.
-  io::HistoryWriter history =
-      resume ? io::HistoryWriter::resume(result.dir / "history", columns, model.time() - 0.5 * dt)
-             : io::HistoryWriter(result.dir / "history", columns, meta);
+  io::HistoryWriter history = resume
+                                  ? io::HistoryWriter::resume(result.dir / "history", columns, st.rows)
+                                  : io::HistoryWriter(result.dir / "history", columns, meta);
 
-  double max_overlap = 0;
-  Energies first;
-  bool have_first = false;
-  std::int64_t frame = pvd ? static_cast<std::int64_t>(pvd->entries().size()) : 0;
+  double& max_overlap = st.max_overlap;
+  Energies& first = st.first;
+  bool& have_first = st.have_first;
+  std::int64_t& frame = st.frames;
   auto write_frame = [&](double t) {
     if (!pvd) return;
     const auto n = mesh.num_nodes();
@@ -714,22 +975,31 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
                          model.energy_step(), "): residual ", e.residual, " J/m against ", scale,
                          " J/m in play; the time step is probably above the stable limit"));
   };
-  auto save_checkpoint = [&](const char* why) {
-    io::Checkpoint c = to_checkpoint(model.snapshot(), phase > 0 ? "test" : "settle", t_offset);
-    c.reals["indentor"] = {tare, tared ? 1.0 : 0.0};
+  auto save_checkpoint = [&](const char* why, const char* status, const std::filesystem::path& file) {
+    const auto t0 = clock::now();
+    io::Checkpoint c = to_checkpoint(model.snapshot(), phase > 0 ? "test" : "settle");
+    st.rows = history.num_rows();
+    put_state(c, st);
     c.strings["numbering"] = numbering;
-    io::write_checkpoint(result.dir / "checkpoint.h5", c);
+    c.strings["run_id"] = run_id;
+    c.strings["scene"] = s.resolved_toml;
+    c.strings["scene_hash"] = scene_hash;
+    c.strings["status"] = status;
+    io::write_checkpoint(file, c);
     if (!options.quiet)
-      log << "checkpoint (" << why << ") at t = " << fmt_g(model.time()) << " s\n";
+      log << "checkpoint (" << why << ") at t = " << fmt_g(model.time()) << " s, step "
+          << model.steps() << " (written in "
+          << fmt_g(std::chrono::duration<double>(clock::now() - t0).count(), 3) << " s)"
+          << std::endl;
   };
 
   const double hist_dt = s.output.history_interval > 0 ? s.output.history_interval
                          : total > 0                   ? total / 100
                                                        : dt;
   StopHandler stop_handler;
-  double next_hist = model.time(), next_frame = model.time(),
-         next_cp = s.output.checkpoint_interval > 0 ? model.time() + s.output.checkpoint_interval
-                                                    : INFINITY;
+  if (!resume) {
+    st.next_hist = st.next_frame = model.time();
+  }
   auto last_progress = clock::now();
   // Progress lines: step, simulated time, the step rate since stepping
   // began, and the time left from that rate and the steps still to come
@@ -758,49 +1028,77 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     if (model.sleeping_enabled()) log << "  (" << model.sleep_stats().bodies << " blocks asleep)";
     log << std::endl;
   };
+  // Settled: the physical kinetic energy (mass scaling multiplies the
+  // inertia) below the threshold.
+  auto at_rest = [&] {
+    return model.energies().kinetic / s.time.mass_scale < s.settle.kinetic_threshold;
+  };
+  // Settling: gravity and buoyancy ramp in with mass-proportional damping;
+  // bonds hold, indentors and moving boundaries wait.
+  auto enter_settling = [&] {
+    model.set_mass_damping(s.settle.damping > 0 ? s.settle.damping : 2.0 / s.settle.ramp);
+    model.set_bonds_breakable(false);
+    model.set_motion_scale(0);
+  };
+  auto leave_settling = [&] {
+    model.set_mass_damping(0);
+    model.set_load_scale(1);
+    model.set_bonds_breakable(true);
+    model.set_motion_scale(1);
+  };
+  std::vector<double> snaps = s.indentor.snapshots;
+  std::sort(snaps.begin(), snaps.end());
+  std::string stop_reason;
+  // A stop is taken only at a step boundary where no phase change is
+  // pending, so the checkpoint is a state the uninterrupted run also passes.
+  auto stop_requested = [&] {
+    if (g_stop) {
+      stop_reason = g_signal == SIGTERM ? "SIGTERM" : g_signal == SIGINT ? "SIGINT" : "request";
+      return true;
+    }
+    if (options.stop_at_step >= 0 && model.steps() >= options.stop_at_step) {
+      stop_reason = "request";
+      return true;
+    }
+    if (options.max_wall_time > 0 &&
+        std::chrono::duration<double>(clock::now() - wall0).count() >= options.max_wall_time) {
+      stop_reason = "max_wall_time";
+      return true;
+    }
+    return false;
+  };
+  auto failure_summary = [&](const std::string& what) {
+    io::Json summary = io::Json::object({{"status", "failed"},
+                                         {"error", what},
+                                         {"run_id", run_id},
+                                         {"scene_hash", scene_hash},
+                                         {"seed", s.seed},
+                                         {"scene", s.name},
+                                         {"t [s]", model.time()},
+                                         {"steps", model.steps()},
+                                         {"history_rows", history.num_rows()}});
+    if (resumes.array_items() && !resumes.array_items()->empty()) summary["resumes"] = resumes;
+    try {
+      io::write_json(result.dir / "summary.json", summary);
+    } catch (const std::exception& e) {
+      log << "rubble: could not write summary.json either: " << e.what() << "\n";
+    }
+  };
   bool stopped = false;
+  std::int64_t test_steps = 0;
   try {
     if (!resume) write_frame(0.0);
-    // Settling phase: gravity and buoyancy ramp in with mass-proportional
-    // damping, until the kinetic energy is small.
-    if (phase == 0.0) {
-      // Settled: the physical kinetic energy (mass scaling multiplies the
-      // inertia) below the threshold.
-      auto at_rest = [&] {
-        return model.energies().kinetic / s.time.mass_scale < s.settle.kinetic_threshold;
-      };
-      const double alpha = s.settle.damping > 0 ? s.settle.damping : 2.0 / s.settle.ramp;
-      model.set_mass_damping(alpha);
-      model.set_bonds_breakable(false); // bonds hold while the keel settles
-      model.set_motion_scale(0);        // indentors and moving boundaries wait
-      while (model.time() < s.settle.max_duration) {
-        model.set_load_scale(std::min(1.0, model.time() / s.settle.ramp));
-        const bool rec = model.time() >= next_hist;
-        if (rec) model.request_energy();
-        model.step(dt);
-        if (rec || model.steps() % domain_check_every == 0) check_domain(domain, s, mesh, model);
-        accumulate(dt);
-        if (rec) {
-          record();
-          next_hist += hist_dt;
-          if (model.time() > s.settle.ramp && at_rest()) break;
-        }
-        progress(true);
-        if (g_stop) break;
-      }
-      model.set_mass_damping(0);
-      model.set_load_scale(1);
-      model.set_bonds_breakable(true);
-      model.set_motion_scale(1);
-      if (!options.quiet)
-        log << (g_stop ? "stopped while settling at t = " : "settled at t = ")
-            << fmt_g(model.time()) << " s, E_kin = " << fmt_g(model.energies().kinetic) << " J/m"
-            << (!g_stop && !at_rest()
-                    ? cat(" (settle.max_duration reached before E_kin fell below ",
-                          fmt_g(s.settle.kinetic_threshold), " J/m)")
-                    : std::string())
-            << "\n";
-      if (!g_stop) {
+    if (phase == 0) enter_settling();
+    for (;;) {
+      if (phase == 0 && (st.settle_done || model.time() >= s.settle.max_duration)) {
+        leave_settling();
+        if (!options.quiet)
+          log << "settled at t = " << fmt_g(model.time())
+              << " s, E_kin = " << fmt_g(model.energies().kinetic) << " J/m"
+              << (!st.settle_done ? cat(" (settle.max_duration reached before E_kin fell below ",
+                                        fmt_g(s.settle.kinetic_threshold), " J/m)")
+                                  : std::string())
+              << "\n";
         model.reset_energy_balance();
         // The indentor's force is tared with its mean over the last settling
         // record interval (the keel's preload on it).
@@ -808,76 +1106,95 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
         tared = true;
         phase = 1.0;
         t_offset = model.time();
-        save_checkpoint("settled");
+        st.next_hist = st.next_frame = model.time();
+        save_checkpoint("settled", "running", result.dir / "checkpoint.h5");
         std::filesystem::copy_file(result.dir / "checkpoint.h5", result.dir / "settled.h5",
                                    std::filesystem::copy_options::overwrite_existing);
-        next_hist = next_frame = model.time();
+        continue;
       }
-    }
-    const double t_end = t_offset + total;
-    std::vector<double> snaps = s.indentor.snapshots;
-    std::sort(snaps.begin(), snaps.end());
-    std::size_t next_snap = 0;
-    while (next_snap < snaps.size() &&
-           snaps[next_snap] < indentor_y(model.time()) - 0.5 * probe.speed * dt)
-      ++next_snap;
-    while (!g_stop && model.time() < t_end - 0.5 * dt) {
-      const bool rec = model.time() >= next_hist - 0.5 * dt;
-      const bool frame_due = s.output.interval > 0 && model.time() >= next_frame - 0.5 * dt;
+      if (phase > 0 && model.time() >= t_offset + total - 0.5 * dt) break;
+      if (stop_requested()) {
+        stopped = true;
+        break;
+      }
+      if (phase == 0) {
+        model.set_load_scale(std::min(1.0, model.time() / s.settle.ramp));
+        const bool rec = model.time() >= st.next_hist;
+        if (rec) model.request_energy();
+        model.step(dt);
+        if (rec || model.steps() % domain_check_every == 0) check_domain(domain, s, mesh, model);
+        accumulate(dt);
+        if (rec) {
+          record();
+          st.next_hist += hist_dt;
+          if (model.time() > s.settle.ramp && at_rest()) st.settle_done = true;
+        }
+        progress(true);
+        continue;
+      }
+      const bool rec = model.time() >= st.next_hist - 0.5 * dt;
+      const bool frame_due = s.output.interval > 0 && model.time() >= st.next_frame - 0.5 * dt;
       if (rec) model.request_energy();
       if (ramp > 0) model.set_motion_scale(motion_scale(model.time() + 0.5 * dt));
       model.step(dt);
+      ++test_steps;
       if (rec || model.steps() % domain_check_every == 0) check_domain(domain, s, mesh, model);
       accumulate(dt);
       if (rec) {
         record();
-        next_hist += hist_dt;
+        st.next_hist += hist_dt;
       }
       bool snap_due = false;
-      while (next_snap < snaps.size() &&
-             indentor_y(model.time()) >= snaps[next_snap] - 0.5 * probe.speed * dt) {
+      while (static_cast<std::size_t>(st.next_snap) < snaps.size() &&
+             indentor_y(model.time()) >= snaps[st.next_snap] - 0.5 * probe.speed * dt) {
         snap_due = true;
-        ++next_snap;
+        ++st.next_snap;
       }
       if (frame_due || snap_due) write_frame(model.time());
-      if (frame_due) next_frame += s.output.interval;
-      if (model.time() >= next_cp) {
-        save_checkpoint("interval");
-        next_cp += s.output.checkpoint_interval;
+      if (frame_due) st.next_frame += s.output.interval;
+      if (model.time() >= st.next_cp) {
+        st.next_cp += s.output.checkpoint_interval;
+        save_checkpoint("interval", "running", result.dir / "checkpoint.h5");
       }
       progress(false);
     }
-    stopped = g_stop;
+    if (!stopped && total > 0 && test_steps == 0 && !resume)
+      throw RunError(cat("the test ran no step (time.duration ", total, " s, time step ", dt,
+                         " s)"));
+    // The checkpoint is the state after the last step; the final record and
+    // frame below are past it (a resumed run drops them).
+    if (stopped && phase == 0 && !options.quiet)
+      log << "stopped while settling at t = " << fmt_g(model.time())
+          << " s, E_kin = " << fmt_g(model.energies().kinetic) << " J/m\n";
+    save_checkpoint(stopped ? cat("stopped: ", stop_reason).c_str() : "end",
+                    stopped ? "running" : "end", result.dir / "checkpoint.h5");
     // The final state: one more energy record and frame.
     model.request_energy();
     model.step(0.0);
     record();
     write_frame(model.time());
-    save_checkpoint(stopped ? "stop request" : "end");
   } catch (const RunError& e) {
     // Keep what was written readable, and a checkpoint of the last state.
     try {
-      io::write_checkpoint(
-          result.dir / "failed.h5",
-          to_checkpoint(model.snapshot(), phase > 0 ? "test" : "settle", t_offset));
+      save_checkpoint("failed", "failed", result.dir / "failed.h5");
     } catch (...) {
     }
-    io::Json summary = io::Json::object({{"status", "failed"},
-                                         {"error", e.what()},
-                                         {"seed", s.seed},
-                                         {"scene", s.name},
-                                         {"t [s]", model.time()},
-                                         {"steps", model.steps()}});
-    io::write_json(result.dir / "summary.json", summary);
+    failure_summary(e.what());
+    throw;
+  } catch (const InputError& e) {
+    // A write that failed (a full disk, a removed directory): the outputs
+    // written before it stay readable.
+    failure_summary(e.what());
     throw;
   }
-
   const double wall = std::chrono::duration<double>(clock::now() - wall0).count();
   const std::int64_t steps_done = model.steps() - start_steps;
   const Energies& e = model.energies();
   io::Json summary = io::Json::object({
       {"status", stopped ? "stopped" : "complete"},
+      {"run_id", run_id},
       {"scene", s.name},
+      {"scene_hash", scene_hash},
       {"seed", s.seed},
       {"rubble_version", RUBBLE_VERSION},
       {"bodies", mesh.num_bodies()},
@@ -1009,10 +1326,18 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
            return a;
          }()},
     });
+  summary["history_rows"] = history.num_rows();
+  summary["frames"] = frame;
+  if (stopped) summary["stop_reason"] = stop_reason;
+  if (resumes.array_items() && !resumes.array_items()->empty()) summary["resumes"] = resumes;
   io::write_json(result.dir / "summary.json", summary);
   result.steps = model.steps();
   result.time = model.time();
   result.stopped = stopped;
+  result.stop_reason = stop_reason;
+  result.signal = stopped && stop_reason == "SIGINT"    ? SIGINT
+                  : stopped && stop_reason == "SIGTERM" ? SIGTERM
+                                                        : 0;
   return result;
 }
 

@@ -13,10 +13,21 @@ namespace rubble::solve {
 
 struct RunOptions {
   bool quiet = false;
-  /// A checkpoint (checkpoint.h5 or settled.h5 of an earlier run of the same
-  /// scene) to continue from; the run directory's histories are kept up to
-  /// its time and appended to.
+  /// A checkpoint (checkpoint.h5 or settled.h5 of the run in the scene's
+  /// output directory) to continue from. The checkpoint must be of that
+  /// run (its run id) and scene (only time.duration, indentor.stroke and
+  /// output.* may differ); the histories and VTK series are cut to what was
+  /// written before it, and continue as if the run had never stopped.
   std::filesystem::path resume;
+  /// A new run into a directory holding another run's outputs removes them
+  /// (the files its manifest lists) instead of refusing.
+  bool overwrite = false;
+  /// Stop (with a checkpoint, as SIGINT does) once this many steps are done;
+  /// negative: never. For tests of stops at chosen steps.
+  std::int64_t stop_at_step = -1;
+  /// Stop with a checkpoint once the run has taken this much wall time [s]
+  /// (`--max-wall-time`); 0: no limit.
+  double max_wall_time = 0;
   /// Threads of the step (Model2D::set_threads); results do not depend on it.
   int threads = 1;
   /// How the threads wait (apps/threads_env.h), for the log and summary.json.
@@ -27,11 +38,14 @@ struct RunResult {
   std::filesystem::path dir;
   std::int64_t steps = 0;
   double time = 0;      ///< simulated time reached [s]
-  bool stopped = false; ///< ended early on a stop request (SIGINT/SIGTERM)
+  bool stopped = false; ///< ended early, with a checkpoint, and resumable
+  /// Why it stopped: "SIGINT", "SIGTERM", "max_wall_time" or "request".
+  std::string stop_reason;
+  int signal = 0; ///< the signal that stopped it (SIGINT, SIGTERM), else 0
 };
 
 /// Asks a running run_scene to stop at the next step, with a checkpoint (as
-/// SIGINT does).
+/// SIGINT does; the result's stop_reason is then "request").
 void request_stop();
 
 /// The model's setup from a validated scene (penalty default: 10 x the
