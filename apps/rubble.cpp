@@ -185,6 +185,10 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   sweep->add_option("--set", sweep_sets, "override a scene key in every run (repeatable)");
   sweep->add_flag("--table-only", table_only, "only gather the table from the runs done so far");
+  bool sweep_overwrite = false;
+  sweep->add_flag("--overwrite", sweep_overwrite,
+                  "rerun runs whose directory holds a run of another scene, replacing it "
+                  "(instead of refusing the sweep)");
 
   auto* list = app.add_subcommand("builtins", "List the embedded geometry scripts");
 
@@ -219,14 +223,15 @@ int main(int argc, char** argv) {
     } else if (*sweep) {
       auto spec = analysis::load_sweep(sweep_file, sweep_sets);
       if (sweep_jobs > 0) spec.jobs = sweep_jobs;
+      spec.overwrite = sweep_overwrite;
       if (table_only) {
         analysis::write_sweep_table(spec, std::cout);
       } else {
         const auto r =
             analysis::run_sweep(spec, std::filesystem::read_symlink("/proc/self/exe"), std::cout);
         std::cout << r.complete << " complete, " << r.skipped << " skipped (finished before), "
-                  << r.failed << " failed\n";
-        if (r.failed > 0) return exit_runs_failed;
+                  << r.stopped << " stopped, " << r.failed << " failed\n";
+        return analysis::sweep_exit_code(r);
       }
     } else if (*list) {
       std::cout << mesh::builtin_geo_names() << "\n";

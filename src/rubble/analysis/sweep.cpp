@@ -4,18 +4,25 @@
 #include "rubble/analysis/punch.h"
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
+#include "rubble/continuum/run.h"
 #include "rubble/io/fs.h"
 #include "rubble/io/json.h"
+#include "rubble/scene/Scene.h"
+#include "rubble/scene/compare.h"
 #include "rubble/scene/reader.h"
 
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <fcntl.h>
+#include <fstream>
 #include <map>
 #include <ostream>
 #include <sstream>
@@ -84,10 +91,119 @@ RunState read_state(const std::filesystem::path& dir) {
   return st;
 }
 
-bool finished(const SweepSpec& spec, const std::filesystem::path& dir) {
+// In a run directory: the message of the sweep's last failed analysis of
+// the run (removed when an analysis succeeds or the run runs again).
+constexpr const char* analysis_error_file = "analysis_error.txt";
+
+std::string read_text(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A value of scene::flatten_toml for people: floats in their shortest form.
+std::string short_value(const std::string& v) {
+  if (v.find_first_of(".eE") == std::string::npos || v.front() == '"' || v.front() == '[') return v;
+  double d = 0;
+  const auto r = std::from_chars(v.data(), v.data() + v.size(), d);
+  if (r.ec != std::errc() || r.ptr != v.data() + v.size()) return v;
+  char buf[64];
+  const auto w = std::to_chars(buf, buf + sizeof buf, d);
+  std::string s(buf, w.ptr);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+// Why the run directory does not hold a run of the effective scene
+// `expected` (its scene.toml differs in a key other than output.dir, which
+// the sweep sets, or a finished run has no scene.toml); empty when it holds
+// a run of that scene or no run.
+std::string other_scene(const std::filesystem::path& dir, const std::string& expected,
+                        const std::string& status) {
+  const auto file = dir / "scene.toml";
   std::error_code ec;
-  return read_state(dir).status == "complete" &&
-         (!spec.analyze || std::filesystem::exists(dir / "analysis.json", ec));
+  if (!std::filesystem::exists(file, ec))
+    return status == "complete" || status == "stopped"
+               ? cat("it holds a ", status, " run without a scene.toml to compare")
+               : std::string();
+  try {
+    const std::string text = scene::read_input_file(file, "scene");
+    const std::string sweep_source = "the sweep's scene";
+    std::vector<std::string> keys =
+        scene::differing_keys(text, file.string(), expected, sweep_source);
+    std::erase(keys, std::string("output.dir"));
+    if (keys.empty()) return {};
+    const auto there = scene::flatten_toml(text, file.string());
+    const auto here = scene::flatten_toml(expected, sweep_source);
+    auto value = [](const std::vector<std::pair<std::string, std::string>>& flat,
+                    const std::string& key) {
+      const auto it = std::lower_bound(flat.begin(), flat.end(), key,
+                                       [](const std::pair<std::string, std::string>& kv,
+                                          const std::string& k) { return kv.first < k; });
+      return it != flat.end() && it->first == key ? short_value(it->second)
+                                                  : std::string("(absent)");
+    };
+    std::string out =
+        cat(file.string(), " differs in ", keys.size(), keys.size() == 1 ? " key: " : " keys: ");
+    const std::size_t shown = std::min<std::size_t>(3, keys.size());
+    for (std::size_t k = 0; k < shown; ++k)
+      out += cat(k ? "; " : "", keys[k], " = ", value(there, keys[k]), " there, ",
+                 value(here, keys[k]), " in the sweep");
+    if (keys.size() > shown) out += "; ...";
+    return out;
+  } catch (const InputError& e) {
+    return cat(file.string(), " cannot be compared: ", e.what());
+  }
+}
+
+// A run directory as the table reports it. status: a summary's ("complete",
+// "failed", "stopped"), "missing", "other_scene", "unanalysed" or
+// "analysis_failed".
+struct Row {
+  std::string status;
+  std::string error;
+  double wall = NAN;
+  bool numbers = false; // the analysis belongs to this run
+};
+
+Row row_state(const SweepSpec& spec, const std::filesystem::path& dir,
+              const std::string& expected) {
+  const RunState st = read_state(dir);
+  if (std::string why = other_scene(dir, expected, st.status); !why.empty())
+    return {"other_scene", std::move(why), NAN, false};
+  std::error_code ec;
+  const bool analysed = std::filesystem::exists(dir / "analysis.json", ec);
+  if (st.status == "complete" && spec.analyze && !analysed) {
+    std::string err = read_text(dir / analysis_error_file);
+    while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
+    if (err.empty())
+      return {"unanalysed", "not analysed yet: the next sweep analyses the run", st.wall, false};
+    return {"analysis_failed", cat("analysis: ", err), st.wall, false};
+  }
+  return {st.status, st.error, st.wall, st.status == "complete" && analysed};
+}
+
+// The swept values of a run for messages: " (key = value, ...)".
+std::string describe_values(const SweepRun& run) {
+  std::string out;
+  for (std::size_t k = 0; k < run.keys.size(); ++k)
+    if (!run.values[k].empty())
+      out += cat(out.empty() ? " (" : ", ", run.keys[k], " = ", run.values[k]);
+  return out.empty() ? out : out + ")";
+}
+
+// The last non-empty line of a file.
+std::string last_line(const std::filesystem::path& file) {
+  std::string last;
+  if (std::FILE* f = std::fopen(file.c_str(), "r")) {
+    char buf[1024];
+    while (std::fgets(buf, sizeof buf, f))
+      if (buf[0] != '\n') last = buf;
+    std::fclose(f);
+  }
+  while (!last.empty() && (last.back() == '\n' || last.back() == '\r')) last.pop_back();
+  return last;
 }
 
 } // namespace
@@ -193,7 +309,45 @@ SweepSpec load_sweep(const std::filesystem::path& file, const std::vector<std::s
   return s;
 }
 
-std::filesystem::path write_sweep_table(const SweepSpec& spec, std::ostream& log) {
+std::vector<std::string> sweep_scenes(const SweepSpec& spec) {
+  std::string text;
+  bool is_continuum = false;
+  const std::string source = spec.scene.string();
+  if (!spec.scene.empty()) {
+    text = scene::read_input_file(spec.scene, "scene");
+    is_continuum = continuum::is_continuum_scene(text, source);
+  }
+  std::vector<std::string> out;
+  out.reserve(spec.runs.size());
+  std::string first;
+  std::size_t bad = 0;
+  for (const auto& run : spec.runs) {
+    try {
+      if (spec.scene.empty())
+        out.push_back(scene::default_scene(run.overrides).resolved_toml);
+      else if (is_continuum)
+        out.push_back(continuum::parse_scene(text, source, spec.scene.parent_path(), run.overrides)
+                          .resolved_toml);
+      else
+        out.push_back(scene::parse_scene(text, source, spec.scene.parent_path(), run.overrides)
+                          .resolved_toml);
+    } catch (const InputError& e) {
+      if (bad++ == 0) first = cat(run.name, describe_values(run), ": ", e.what());
+      out.emplace_back();
+    }
+  }
+  if (bad > 0)
+    throw InputError(
+        cat(spec.source, ": run ", first,
+            bad > 1 ? cat(" (", bad, " of the ", spec.runs.size(), " runs are not valid scenes)")
+                    : std::string()));
+  return out;
+}
+
+namespace {
+
+std::filesystem::path write_table(const SweepSpec& spec, const std::vector<std::string>& scenes,
+                                  std::ostream& log) {
   io::ensure_directory(spec.dir);
   std::ostringstream out;
   out << "# rubble sweep '" << spec.name << "' from " << spec.source << "; scene "
@@ -203,16 +357,16 @@ std::filesystem::path write_sweep_table(const SweepSpec& spec, std::ostream& log
   out << ",status,peak_force [N/m],peak_y [m],max_force [N/m],residual_force [N/m],drop [-],"
          "tau_alpha0 [Pa],tau_displaced [Pa],tau_motion [Pa],failed_tensile [-],"
          "failed_shear [-],wall_time [s],error\n";
-  for (const auto& run : spec.runs) {
+  for (std::size_t i = 0; i < spec.runs.size(); ++i) {
+    const SweepRun& run = spec.runs[i];
     const auto dir = spec.dir / run.name;
-    const RunState st = read_state(dir);
+    const Row st = row_state(spec, dir, scenes[i]);
     out << run.name;
     for (const auto& v : run.values) out << "," << plain(v);
     out << "," << st.status;
     double pf = NAN, py = NAN, mf = NAN, res = NAN, drop = NAN, ta = NAN, td = NAN, tm = NAN,
            ft = NAN, fsh = NAN;
-    std::error_code ec;
-    if (std::filesystem::exists(dir / "analysis.json", ec)) {
+    if (st.numbers) {
       try {
         const io::Json a = io::read_json(dir / "analysis.json");
         auto num = [&](const char* k) {
@@ -252,27 +406,207 @@ std::filesystem::path write_sweep_table(const SweepSpec& spec, std::ostream& log
   return table;
 }
 
+} // namespace
+
+std::filesystem::path write_sweep_table(const SweepSpec& spec, std::ostream& log) {
+  return write_table(spec, sweep_scenes(spec), log);
+}
+
+int sweep_exit_code(const SweepResult& r) {
+  if (r.signal > 0) return 128 + r.signal;
+  if (r.failed > 0) return exit_runs_failed;
+  return r.stopped > 0 ? 4 : exit_success;
+}
+
+namespace {
+
+extern "C" void on_child_signal(int) {}
+
+// While a sweep runs: SIGCHLD, and SIGINT and SIGTERM unless ignored, are
+// blocked and taken with take(), so that neither a child's end nor a stop
+// request is missed between two checks. The destructor takes what is still
+// pending and restores the mask and SIGCHLD's handler.
+class SweepSignals {
+public:
+  SweepSignals() {
+    sigemptyset(&_set);
+    sigaddset(&_set, SIGCHLD);
+    for (int s : {SIGINT, SIGTERM}) {
+      struct sigaction now {};
+      if (::sigaction(s, nullptr, &now) == 0 && now.sa_handler != SIG_IGN) sigaddset(&_set, s);
+    }
+    // A handler, not SIG_DFL: a signal whose default is to be discarded
+    // need not stay pending while blocked.
+    struct sigaction chld {};
+    chld.sa_handler = on_child_signal;
+    sigemptyset(&chld.sa_mask);
+    ::sigaction(SIGCHLD, &chld, &_old_chld);
+    ::sigprocmask(SIG_BLOCK, &_set, &_old_mask);
+  }
+  SweepSignals(const SweepSignals&) = delete;
+  SweepSignals& operator=(const SweepSignals&) = delete;
+  ~SweepSignals() {
+    while (take(0) > 0) {
+    }
+    ::sigprocmask(SIG_SETMASK, &_old_mask, nullptr);
+    ::sigaction(SIGCHLD, &_old_chld, nullptr);
+  }
+
+  /// The next pending signal of the set, waiting at most `seconds`; 0: none.
+  int take(int seconds) {
+    const timespec timeout{seconds, 0};
+    siginfo_t info;
+    const int sig = ::sigtimedwait(&_set, &info, &timeout);
+    return sig > 0 ? sig : 0;
+  }
+
+  /// The mask to restore in a child before it executes the run.
+  const sigset_t& old_mask() const { return _old_mask; }
+
+private:
+  sigset_t _set, _old_mask;
+  struct sigaction _old_chld {};
+};
+
+// The modification time of a run's summary.json (the minimum when there is
+// none): a run wrote a summary when it changed.
+std::filesystem::file_time_type summary_stamp(const std::filesystem::path& dir) {
+  std::error_code ec;
+  const auto t = std::filesystem::last_write_time(dir / "summary.json", ec);
+  return ec ? std::filesystem::file_time_type::min() : t;
+}
+
+// Analyses a complete run (analysis.json); a failure's message goes to
+// analysis_error.txt and is returned (empty: analysed).
+std::string analyse(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::remove(dir / analysis_error_file, ec);
+  std::filesystem::remove(dir / "analysis.json", ec);
+  try {
+    std::ostringstream discard;
+    analyze_run(dir, false, discard);
+    return {};
+  } catch (const std::exception& e) {
+    const std::string message = e.what();
+    io::write_file_atomic(dir / analysis_error_file, message + "\n");
+    return message;
+  }
+}
+
+// The exit codes of `rubble run` stopped before its end, resumable: 130
+// after SIGINT, 143 after SIGTERM, 4 at its wall-time limit.
+bool stopped_code(int code) {
+  return code == 128 + SIGINT || code == 128 + SIGTERM || code == 4;
+}
+
+const char* signal_name(int sig) {
+  return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal";
+}
+
+} // namespace
+
 SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& exe, std::ostream& log) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
+  // Every run's scene is checked before anything runs.
+  std::vector<std::string> scenes;
+  try {
+    scenes = sweep_scenes(spec);
+  } catch (const InputError& e) {
+    throw InputError(cat(e.what(), "; no run was started"));
+  }
   io::ensure_directory(spec.dir);
   const std::int32_t jobs =
       spec.jobs > 0 ? spec.jobs
                     : std::max<std::int32_t>(
                           1, static_cast<std::int32_t>(std::thread::hardware_concurrency()));
+
+  // What each run directory needs.
+  enum class Action { skip, analyse, run, resume, overwrite };
+  std::vector<Action> action(spec.runs.size(), Action::run);
+  std::vector<std::size_t> conflicts, todo, to_analyse;
+  std::string first_conflict;
+  std::int32_t resumed = 0, overwritten = 0;
   SweepResult result;
-  std::vector<std::size_t> todo;
   for (std::size_t i = 0; i < spec.runs.size(); ++i) {
-    if (finished(spec, spec.dir / spec.runs[i].name))
+    const auto dir = spec.dir / spec.runs[i].name;
+    const Row row = row_state(spec, dir, scenes[i]);
+    std::error_code ec;
+    if (row.status == "other_scene") {
+      action[i] = Action::overwrite;
+      if (!spec.overwrite && conflicts.empty()) first_conflict = row.error;
+      if (!spec.overwrite) conflicts.push_back(i);
+      ++overwritten;
+    } else if (row.status == "complete") {
+      action[i] = Action::skip;
+    } else if (row.status == "unanalysed" || row.status == "analysis_failed") {
+      action[i] = Action::analyse;
+    } else if (row.status == "stopped" && std::filesystem::exists(dir / "checkpoint.h5", ec)) {
+      action[i] = Action::resume;
+      ++resumed;
+    }
+    if (action[i] == Action::skip)
       ++result.skipped;
+    else if (action[i] == Action::analyse)
+      to_analyse.push_back(i);
     else
       todo.push_back(i);
   }
+  if (!conflicts.empty()) {
+    const SweepRun& run = spec.runs[conflicts[0]];
+    std::string more;
+    if (conflicts.size() > 1) {
+      more = cat("; so do ", conflicts.size() - 1, " more run directories (");
+      for (std::size_t k = 1; k < std::min<std::size_t>(conflicts.size(), 6); ++k)
+        more += cat(k > 1 ? ", " : "", spec.runs[conflicts[k]].name);
+      more += conflicts.size() > 6 ? ", ...)" : ")";
+    }
+    throw InputError(cat(spec.source, ": run ", run.name, describe_values(run), ": ",
+                         (spec.dir / run.name).string(), " holds a run of another scene (",
+                         first_conflict, ")", more,
+                         ". No run was started: give the sweep another sweep.name or sweep.dir, "
+                         "or run it again with `rubble sweep --overwrite` to replace such runs"));
+  }
   log << "sweep " << spec.name << ": " << spec.runs.size() << " runs, " << result.skipped
-      << " already finished, " << todo.size() << " to run, " << jobs << " at a time\n"
-      << std::flush;
+      << " already finished, ";
+  if (!to_analyse.empty()) log << to_analyse.size() << " to analyse again, ";
+  log << todo.size() << " to run";
+  if (resumed > 0 || overwritten > 0) {
+    log << " (";
+    if (resumed > 0) log << resumed << " resumed from a checkpoint";
+    if (resumed > 0 && overwritten > 0) log << ", ";
+    if (overwritten > 0) log << overwritten << " over a run of another scene";
+    log << ")";
+  }
+  log << ", " << jobs << " at a time\n" << std::flush;
+
+  SweepSignals signals;
+  auto stop = [&](int sig, const std::map<pid_t, std::size_t>& running) {
+    if (sig != SIGINT && sig != SIGTERM) return;
+    if (result.signal == 0) result.signal = sig;
+    // A run treats a repeated stop request as one: on a terminal the runs
+    // have the signal already, under a batch system only the sweep has it.
+    for (const auto& [pid, i] : running) ::kill(pid, sig);
+    log << "sweep: " << signal_name(sig) << ": stopping " << running.size()
+        << " running runs, starting no more\n"
+        << std::flush;
+  };
+
+  // Complete runs whose analysis failed or never ran are only analysed.
+  for (const std::size_t i : to_analyse) {
+    const SweepRun& run = spec.runs[i];
+    const std::string err = analyse(spec.dir / run.name);
+    if (err.empty()) {
+      ++result.complete;
+      log << run.name << ": analysed (the run finished before)\n";
+    } else {
+      ++result.failed;
+      log << run.name << ": analysis failed: " << err << "\n";
+    }
+  }
 
   std::map<pid_t, std::size_t> running;
+  std::vector<std::filesystem::file_time_type> stamp(spec.runs.size());
   std::size_t next = 0, done = 0;
   auto start = [&](std::size_t i) {
     const SweepRun& run = spec.runs[i];
@@ -287,77 +621,87 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& exe, s
     args.push_back("--out");
     args.push_back(dir.string());
     args.push_back("-q");
-    // A run stopped on request continues from its checkpoint.
     std::error_code ec;
-    if (read_state(dir).status == "stopped" && std::filesystem::exists(dir / "checkpoint.h5", ec)) {
+    if (action[i] == Action::resume) {
+      // A stopped run continues from its checkpoint.
       args.push_back("--resume");
       args.push_back((dir / "checkpoint.h5").string());
+    } else {
+      // The analysis of an earlier run is not this run's.
+      std::filesystem::remove(dir / "analysis.json", ec);
+      std::filesystem::remove(dir / analysis_error_file, ec);
     }
-    const std::string logfile = (dir / "log.txt").string();
+    if (action[i] == Action::overwrite) {
+      args.push_back("--overwrite");
+      log << run.name << ": runs over the run of another scene in " << dir.string() << "\n";
+    }
+    stamp[i] = summary_stamp(dir);
+    // The log continues over a resumption and a rerun of a failed run, and
+    // starts afresh over a run of another scene.
+    const auto logfile = dir / "log.txt";
+    const int mode = action[i] == Action::overwrite ? O_TRUNC : O_APPEND;
+    const int fd = ::open(logfile.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | mode, 0644);
+    if (fd < 0) throw io::file_error("write", logfile, std::strerror(errno));
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
     const pid_t pid = ::fork();
-    if (pid < 0) throw RunError(cat("sweep: cannot start a process for ", run.name));
+    if (pid < 0) {
+      ::close(fd);
+      throw RunError(cat("sweep: cannot start a process for ", run.name));
+    }
     if (pid == 0) {
-      const int fd = ::open(logfile.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-      if (fd >= 0) {
-        ::dup2(fd, 1);
-        ::dup2(fd, 2);
-        ::close(fd);
-      }
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+      ::sigprocmask(SIG_SETMASK, &signals.old_mask(), nullptr);
       ::execv(argv[0], argv.data());
-      std::fprintf(stderr, "cannot run %s\n", argv[0]);
+      const char msg[] = "rubble sweep: cannot execute the rubble binary\n";
+      [[maybe_unused]] const auto n = ::write(2, msg, sizeof msg - 1);
       ::_exit(127);
     }
+    ::close(fd);
     running[pid] = i;
   };
-  while (next < todo.size() || !running.empty()) {
-    while (next < todo.size() && static_cast<std::int32_t>(running.size()) < jobs)
-      start(todo[next++]);
-    int status = 0;
-    const pid_t pid = ::waitpid(-1, &status, 0);
-    if (pid < 0) break;
-    auto it = running.find(pid);
-    if (it == running.end()) continue;
-    const std::size_t i = it->second;
-    running.erase(it);
+  auto finish = [&](std::size_t i, int status) {
     const SweepRun& run = spec.runs[i];
     const auto dir = spec.dir / run.name;
     const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    RunState st = read_state(dir);
+    // Only a summary the run wrote now tells how it ended.
+    const bool wrote = summary_stamp(dir) != stamp[i];
+    const RunState st = wrote ? read_state(dir) : RunState{"missing", "", NAN};
+    const char* outcome = "done";
+    auto record = [&](const char* status_text) {
+      // The run left no summary (bad input refused before the run, killed):
+      // one with the exit code and the log's last line. A summary the run
+      // wrote is kept.
+      if (wrote) return;
+      io::write_json(
+          dir / "summary.json",
+          io::Json::object({{"status", status_text},
+                            {"exit_code", code},
+                            {"error", cat("exit code ", code, ": ", last_line(dir / "log.txt"))}}));
+    };
     if (code == 0 && st.status == "complete") {
-      if (spec.analyze) {
-        try {
-          std::ostringstream discard;
-          analyze_run(dir, false, discard);
-        } catch (const InputError& e) {
-          st.status = "failed";
-          log << run.name << ": analysis failed: " << e.what() << "\n";
-        }
-      }
-      if (st.status == "complete")
+      const std::string err = spec.analyze ? analyse(dir) : std::string();
+      if (err.empty()) {
         ++result.complete;
-      else
+      } else {
         ++result.failed;
+        outcome = "ANALYSIS FAILED";
+        log << run.name << ": analysis failed: " << err << "\n";
+      }
+    } else if (st.status == "stopped" || (stopped_code(code) && st.status != "failed")) {
+      ++result.stopped;
+      outcome = "stopped";
+      record("stopped");
+      log << run.name << ": stopped (exit code " << code << "); the next sweep "
+          << (std::filesystem::exists(dir / "checkpoint.h5") ? "resumes it from its checkpoint"
+                                                             : "runs it again")
+          << "\n";
     } else {
       ++result.failed;
-      if (st.status == "missing" || st.status == "complete") {
-        // No summary of the failure (e.g. bad input refused before the run):
-        // record the exit code and the log's last line.
-        std::string last;
-        if (std::FILE* f = std::fopen((dir / "log.txt").c_str(), "r")) {
-          char buf[1024];
-          while (std::fgets(buf, sizeof buf, f))
-            if (buf[0] != '\n') last = buf;
-          std::fclose(f);
-        }
-        while (!last.empty() && (last.back() == '\n' || last.back() == '\r')) last.pop_back();
-        io::write_json(dir / "summary.json",
-                       io::Json::object({{"status", "failed"},
-                                         {"exit_code", code},
-                                         {"error", cat("exit code ", code, ": ", last)}}));
-      }
+      outcome = "FAILED";
+      record("failed");
       log << run.name << ": failed (exit code " << code << "), see " << (dir / "log.txt").string()
           << "\n";
     }
@@ -365,13 +709,45 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& exe, s
     const double elapsed = std::chrono::duration<double>(clock::now() - t0).count();
     const double left =
         static_cast<double>(todo.size() - done) * elapsed / static_cast<double>(done);
-    log << "[" << done << "/" << todo.size() << "] " << run.name << " "
-        << (code == 0 ? "done" : "FAILED") << "  (" << result.complete << " complete, "
-        << result.failed << " failed, " << running.size() << " running)  elapsed " << hms(elapsed)
-        << ", left ~" << hms(left) << "\n"
+    log << "[" << done << "/" << todo.size() << "] " << run.name << " " << outcome << "  ("
+        << result.complete << " complete, " << result.stopped << " stopped, " << result.failed
+        << " failed, " << running.size() << " running)  elapsed " << hms(elapsed) << ", left ~"
+        << (result.signal ? std::string("?") : hms(left)) << "\n"
         << std::flush;
+  };
+  auto reap = [&] {
+    int status = 0;
+    pid_t pid;
+    while ((pid = ::waitpid(-1, &status, WNOHANG)) > 0) {
+      const auto it = running.find(pid);
+      if (it == running.end()) continue;
+      const std::size_t i = it->second;
+      running.erase(it);
+      finish(i, status);
+    }
+  };
+  try {
+    while (true) {
+      for (int sig = signals.take(0); sig > 0; sig = signals.take(0)) stop(sig, running);
+      while (result.signal == 0 && next < todo.size() &&
+             static_cast<std::int32_t>(running.size()) < jobs)
+        start(todo[next++]);
+      if (running.empty()) break;
+      stop(signals.take(1), running);
+      reap();
+    }
+  } catch (...) {
+    // Leave no run behind: stop the running ones and wait for them.
+    for (const auto& [pid, i] : running) ::kill(pid, SIGTERM);
+    for (const auto& [pid, i] : running) {
+      int status = 0;
+      ::waitpid(pid, &status, 0);
+    }
+    throw;
   }
-  result.table = write_sweep_table(spec, log);
+  if (result.signal != 0 && next < todo.size())
+    log << "sweep: " << todo.size() - next << " runs not started; the next sweep runs them\n";
+  result.table = write_table(spec, scenes, log);
   return result;
 }
 
