@@ -541,7 +541,10 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& exe, s
       action[i] = Action::skip;
     } else if (row.status == "unanalysed" || row.status == "analysis_failed") {
       action[i] = Action::analyse;
-    } else if (row.status == "stopped" && std::filesystem::exists(dir / "checkpoint.h5", ec)) {
+    } else if ((row.status == "stopped" || row.status == "running") &&
+               std::filesystem::exists(dir / "checkpoint.h5", ec)) {
+      // Stopped, or killed (its summary still says running): it continues
+      // from its last checkpoint.
       action[i] = Action::resume;
       ++resumed;
     }
@@ -634,6 +637,11 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& exe, s
     if (action[i] == Action::overwrite) {
       args.push_back("--overwrite");
       log << run.name << ": runs over the run of another scene in " << dir.string() << "\n";
+    } else if (action[i] == Action::run) {
+      // A failed or unfinished run of this scene is run again from the
+      // start: its outputs are replaced (the run refuses a directory that
+      // holds a run otherwise).
+      args.push_back("--overwrite");
     }
     stamp[i] = summary_stamp(dir);
     // The log continues over a resumption and a rerun of a failed run, and
