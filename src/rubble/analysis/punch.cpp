@@ -5,6 +5,7 @@
 #include "rubble/common/format.h"
 #include "rubble/io/fs.h"
 #include "rubble/io/json.h"
+#include "rubble/io/run_dir.h"
 
 #include <algorithm>
 #include <cmath>
@@ -325,6 +326,7 @@ std::string to_json(const PunchAnalysis& a) {
     est.push_back(io::Json::object(
         {{"method", e.method}, {"buoyant_load [N/m]", e.buoyant_load}, {"tau [Pa]", e.tau}}));
   io::Json j = io::Json::object({
+      {"run_status", a.run_status},
       {"records", a.records},
       {"stroke [m]", a.stroke},
       {"peak_force [N/m]", a.peak_force},
@@ -391,8 +393,27 @@ std::string describe(const PunchAnalysis& a) {
 
 PunchAnalysis analyze_run(const std::filesystem::path& dir, bool plots, std::ostream& log) {
   const Table h = read_csv(dir / "history.csv");
+  // Rows out of time order are the sign of two runs written into one
+  // history: nothing in it can be trusted.
+  if (const auto ti = h.find("t [s]"); ti >= 0)
+    for (std::size_t r = 1; r < h.rows.size(); ++r)
+      if (h.rows[r][ti] < h.rows[r - 1][ti])
+        throw InputError(cat(h.source, ": the time goes backwards at record ", r + 1, " (t = ",
+                             h.rows[r][ti], " s after ", h.rows[r - 1][ti],
+                             " s): the history mixes two runs; rerun the scene"));
   const PunchParameters p = read_punch_parameters(dir);
-  const PunchAnalysis a = analyze_punch(h, p);
+  // An incomplete run is analysed as far as it was recorded, and says so.
+  std::string status = "complete";
+  if (const io::Json s = io::read_json(dir / "summary.json"); const auto* st = s.find("status"))
+    if (st->string()) status = *st->string();
+  PunchAnalysis a = analyze_punch(h, p);
+  a.run_status = status;
+  if (status != "complete")
+    log << "warning: the run is not complete (summary.json: status \"" << status << "\""
+        << (status != "running"                ? ""
+            : io::run_directory_in_use(dir) ? ": it is running now"
+                                            : ", but no run holds its directory: it was killed")
+        << "): this analyses the " << h.rows.size() << " records written before it ended\n";
   io::write_file_atomic(dir / "analysis.json", to_json(a));
   log << describe(a) << "wrote " << (dir / "analysis.json").string() << "\n";
   if (plots) log << run_plot_script("plot_punch.py", {dir.string()});

@@ -55,6 +55,9 @@ struct ShearEstimate {
 };
 
 struct PunchAnalysis {
+  /// The run's status when analysed (summary.json): "complete", or
+  /// "stopped", "running" (killed), "failed": the record is then partial.
+  std::string run_status = "complete";
   // The record.
   std::int32_t records = 0;
   double stroke = 0; ///< largest y_I [m]

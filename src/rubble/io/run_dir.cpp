@@ -124,6 +124,14 @@ std::vector<std::filesystem::path> matching_outputs(const std::filesystem::path&
   return out;
 }
 
+bool run_directory_in_use(const std::filesystem::path& dir) {
+  const int fd = ::open((dir / ".lock").c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool busy = ::flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+  ::close(fd);
+  return busy;
+}
+
 RunDirectory::RunDirectory(std::filesystem::path dir, RunDirMode mode, std::ostream& log)
     : _dir(std::move(dir)) {
   ensure_directory(_dir);
@@ -141,6 +149,20 @@ RunDirectory::RunDirectory(std::filesystem::path dir, RunDirMode mode, std::ostr
                            "); wait for it to end, or choose another directory with --out"));
     throw file_error("lock", lock, std::strerror(err));
   }
+  // From here on the lock is held: a refusal below must release it.
+  try {
+    setup(mode, log);
+  } catch (...) {
+    if (::ftruncate(_fd, 0) != 0) {
+    }
+    ::close(_fd);
+    _fd = -1;
+    throw;
+  }
+}
+
+void RunDirectory::setup(RunDirMode mode, std::ostream& log) {
+  const auto lock = _dir / ".lock";
   if (const std::string previous = read_all(_fd); !previous.empty())
     log << "taking over " << lock.string() << " from a run that ended without releasing it ("
         << previous << ")\n";

@@ -59,10 +59,15 @@ public:
   void write_manifest(const std::string& run_id, const std::vector<std::string>& outputs);
 
 private:
+  void setup(RunDirMode mode, std::ostream& log);
+
   std::filesystem::path _dir;
   std::string _run_id;
   int _fd = -1;
 };
+
+/// Whether a live run holds `dir`'s lock now.
+bool run_directory_in_use(const std::filesystem::path& dir);
 
 /// The files of `dir` that an entry of run_outputs() or a manifest names.
 std::vector<std::filesystem::path> matching_outputs(const std::filesystem::path& dir,

@@ -721,15 +721,48 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     io::write_file_atomic(result.dir / "scene.toml", s.resolved_toml);
   }
   const std::string scene_hash = scene::scene_hash(s.resolved_toml, s.source);
+  // What analyses read from summary.json (the keel, the indentor), in the
+  // summary of a running run too, so a killed run can be analysed.
+  auto describe_scene = [&](io::Json& summary) {
+    if (s.ridge)
+      summary["keel"] =
+        io::Json::object({{"seed", static_cast<std::int64_t>(s.ridge->seed)},
+                          {"blocks", keel.blocks},
+                          {"porosity [-]", keel.porosity},
+                          {"width [m]", s.ridge->width},
+                          {"depth [m]", s.ridge->depth},
+                          {"consolidated_thickness [m]", s.ridge->consolidated_thickness}});
+    if (probe.on)
+      summary["indentor"] = io::Json::object({
+        {"name", s.indentor.name},
+        {"speed [m/s]", probe.speed},
+        {"width [m]", s.indentor.width},
+        {"rubble_thickness [m]", s.indentor.rubble_thickness},
+        {"force_tare [N/m]", st.tare},
+        {"rubble_area [m^2/m]", probe.rubble_area},
+        {"rubble_density [kg/m^3]", probe.rubble_density},
+        {"water_density [kg/m^3]", s.environment.water ? s.environment.water_density : 0.0},
+        {"gravity [m/s^2]", s.environment.gravity},
+        {"velocity_thresholds [m/s]",
+         [&] {
+           io::Json a = io::Json::array();
+           for (double t : s.indentor.thresholds) a.push_back(t);
+           return a;
+         }()},
+    });
+  };
   // Until the run ends, summary.json says it is running (a run killed
   // with kill -9 leaves this).
-  io::write_json(result.dir / "summary.json",
-                 io::Json::object({{"status", "running"},
-                                   {"run_id", run_id},
-                                   {"scene", s.name},
-                                   {"scene_hash", scene_hash},
-                                   {"seed", s.seed},
-                                   {"rubble_version", RUBBLE_VERSION}}));
+  {
+    io::Json running = io::Json::object({{"status", "running"},
+                                         {"run_id", run_id},
+                                         {"scene", s.name},
+                                         {"scene_hash", scene_hash},
+                                         {"seed", s.seed},
+                                         {"rubble_version", RUBBLE_VERSION}});
+    describe_scene(running);
+    io::write_json(result.dir / "summary.json", running);
+  }
 
   if (!options.quiet) {
     log << "scene " << s.name << ": " << mesh.num_bodies() << " bodies, " << mesh.num_cells()
@@ -1300,32 +1333,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
         {"kinetic_energy_removed [J/m]", st.kinetic_removed},
     });
   }
-  if (s.ridge)
-    summary["keel"] =
-        io::Json::object({{"seed", static_cast<std::int64_t>(s.ridge->seed)},
-                          {"blocks", keel.blocks},
-                          {"porosity [-]", keel.porosity},
-                          {"width [m]", s.ridge->width},
-                          {"depth [m]", s.ridge->depth},
-                          {"consolidated_thickness [m]", s.ridge->consolidated_thickness}});
-  if (probe.on)
-    summary["indentor"] = io::Json::object({
-        {"name", s.indentor.name},
-        {"speed [m/s]", probe.speed},
-        {"width [m]", s.indentor.width},
-        {"rubble_thickness [m]", s.indentor.rubble_thickness},
-        {"force_tare [N/m]", tare},
-        {"rubble_area [m^2/m]", probe.rubble_area},
-        {"rubble_density [kg/m^3]", probe.rubble_density},
-        {"water_density [kg/m^3]", s.environment.water ? s.environment.water_density : 0.0},
-        {"gravity [m/s^2]", s.environment.gravity},
-        {"velocity_thresholds [m/s]",
-         [&] {
-           io::Json a = io::Json::array();
-           for (double t : s.indentor.thresholds) a.push_back(t);
-           return a;
-         }()},
-    });
+  describe_scene(summary);
   summary["history_rows"] = history.num_rows();
   summary["frames"] = frame;
   if (stopped) summary["stop_reason"] = stop_reason;

@@ -1,0 +1,335 @@
+// Runs a user can trust: run directories held by one run at a time, a new
+// run that refuses another run's outputs (or replaces exactly them with
+// --overwrite), resumes that check the checkpoint's run and scene, a
+// complete run that is extended rather than rewritten, stops that end
+// with the stopping signal or exit code 4, and analyses that refuse mixed
+// histories and say when a run is incomplete. On the four-block stack
+// (tests/data/stack_demo.toml), a few hundred steps a run.
+#include "rubble/analysis/punch.h"
+#include "rubble/common/error.h"
+#include "rubble/io/checkpoint.h"
+#include "rubble/io/history.h"
+#include "rubble/io/json.h"
+#include "rubble/io/run_dir.h"
+#include "rubble/scene/Scene.h"
+#include "rubble/solve/run.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <functional>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+using namespace rubble;
+using ::testing::HasSubstr;
+using ::testing::Not;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path tmp = fs::temp_directory_path() / "rubble_test_run_trust";
+const fs::path stack = fs::path(RUBBLE_SOURCE_DIR) / "tests/data/stack_demo.toml";
+
+// The stack for 0.004 s; `sets` come after, and win.
+scene::Scene stack_scene(const fs::path& dir, const std::vector<std::string>& sets = {}) {
+  std::vector<std::string> all = {"output.dir=\"" + dir.string() + "\"",
+                                  "output.history_interval=0.0005", "output.interval=0.001",
+                                  "time.duration=0.004"};
+  all.insert(all.end(), sets.begin(), sets.end());
+  return scene::load_scene(stack, all);
+}
+
+solve::RunResult run(const scene::Scene& s, const fs::path& resume = {}, bool overwrite = false,
+                     std::int64_t stop_at = -1) {
+  solve::RunOptions o;
+  o.quiet = true;
+  o.resume = resume;
+  o.overwrite = overwrite;
+  o.stop_at_step = stop_at;
+  std::ostringstream log;
+  return solve::run_scene(s, o, log);
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string status_of(const fs::path& dir) {
+  const auto j = io::read_json(dir / "summary.json");
+  return *j.find("status")->string();
+}
+
+} // namespace
+
+TEST(RunTrust, ASecondRunIntoALockedDirectoryIsRefused) {
+  const auto dir = tmp / "locked";
+  fs::remove_all(dir);
+  std::ostringstream log;
+  {
+    const io::RunDirectory held(dir, io::RunDirMode::fresh, log);
+    const auto e = error_of([&] { run(stack_scene(dir)); });
+    EXPECT_THAT(e, HasSubstr("in use by another run"));
+    EXPECT_THAT(e, HasSubstr("pid " + std::to_string(::getpid())));
+    EXPECT_TRUE(io::run_directory_in_use(dir));
+    EXPECT_FALSE(fs::exists(dir / "history.csv")) << "the refused run wrote into the directory";
+  }
+  EXPECT_FALSE(io::run_directory_in_use(dir));
+  // A lock left by a killed run (its note still there, nobody holding it)
+  // is taken over.
+  std::ofstream(dir / ".lock") << "pid 999999 on host elsewhere, started then";
+  {
+    std::ostringstream takeover;
+    const io::RunDirectory taken(dir, io::RunDirMode::fresh, takeover);
+    EXPECT_THAT(takeover.str(), HasSubstr("taking over"));
+    EXPECT_THAT(takeover.str(), HasSubstr("pid 999999"));
+  }
+  EXPECT_NO_THROW(run(stack_scene(dir)));
+  EXPECT_EQ(status_of(dir), "complete");
+}
+
+TEST(RunTrust, TwoProcessesIntoOneDirectoryOneIsRefused) {
+  const auto dir = tmp / "two_processes";
+  fs::remove_all(dir);
+  const std::string cmd = std::string(RUBBLE_BINARY) + " run " + stack.string() + " -q --out " +
+                          dir.string() + " --set time.duration=0.05";
+  // Both at once: one runs, the other is refused with exit code 2 and
+  // writes nothing into the first's history.
+  const pid_t a = ::fork();
+  if (a == 0) {
+    ::execl("/bin/sh", "sh", "-c", (cmd + " > " + (tmp / "a.txt").string() + " 2>&1").c_str(),
+            nullptr);
+    ::_exit(127);
+  }
+  for (int i = 0; i < 200 && !io::run_directory_in_use(dir); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_TRUE(io::run_directory_in_use(dir));
+  const int b = std::system((cmd + " > " + (tmp / "b.txt").string() + " 2>&1").c_str());
+  int sa = 0;
+  ::waitpid(a, &sa, 0);
+  EXPECT_EQ(WEXITSTATUS(sa), 0) << read(tmp / "a.txt");
+  EXPECT_EQ(WEXITSTATUS(b), 2) << read(tmp / "b.txt");
+  EXPECT_THAT(read(tmp / "b.txt"), HasSubstr("in use by another run"));
+  const auto h = io::read_history_h5(dir / "history.h5");
+  for (std::size_t r = 1; r < h.num_rows(); ++r)
+    ASSERT_GT(h.values[r * h.columns.size()], h.values[(r - 1) * h.columns.size()]) << r;
+}
+
+TEST(RunTrust, ANewRunRefusesADirectoryHoldingARunAndOverwriteRemovesOnlyItsOutputs) {
+  const auto dir = tmp / "overwrite";
+  fs::remove_all(dir);
+  run(stack_scene(dir));
+  const std::string old_summary = read(dir / "summary.json");
+  // Refused before anything is written: summary and scene stay the old run's.
+  const auto e = error_of([&] { run(stack_scene(dir, {"contact.friction=0.5"})); });
+  EXPECT_THAT(e, HasSubstr("holds the outputs of an earlier run"));
+  EXPECT_THAT(e, HasSubstr("--overwrite"));
+  EXPECT_EQ(read(dir / "summary.json"), old_summary);
+  EXPECT_THAT(read(dir / "scene.toml"), Not(HasSubstr("friction = 0.5")));
+  // --overwrite removes the files the manifest lists, and nothing else.
+  std::ofstream(dir / "notes.txt") << "mine";
+  std::ofstream(dir / "vtk" / "mine.vtu") << "mine";
+  std::ofstream(dir / "vtk" / "state_999999.vtu") << "a frame of the old run";
+  const auto old_id = *io::read_json(dir / "manifest.json").find("run_id")->string();
+  run(stack_scene(dir, {"contact.friction=0.5", "output.interval=0.002"}), {}, true);
+  EXPECT_EQ(read(dir / "notes.txt"), "mine");
+  EXPECT_EQ(read(dir / "vtk" / "mine.vtu"), "mine");
+  EXPECT_FALSE(fs::exists(dir / "vtk" / "state_999999.vtu"));
+  EXPECT_THAT(read(dir / "scene.toml"), HasSubstr("friction = 0.5"));
+  EXPECT_NE(*io::read_json(dir / "manifest.json").find("run_id")->string(), old_id);
+  EXPECT_EQ(status_of(dir), "complete");
+}
+
+TEST(RunTrust, ResumeChecksTheRunAndTheScene) {
+  const auto a = tmp / "resume_a", b = tmp / "resume_b";
+  fs::remove_all(a);
+  fs::remove_all(b);
+  ASSERT_TRUE(run(stack_scene(a), {}, false, 100).stopped);
+  EXPECT_EQ(status_of(a), "stopped");
+  run(stack_scene(b));
+  const std::string b_history = read(b / "history.csv");
+  // Into another run's directory: refused, nothing spliced.
+  auto e = error_of([&] { run(stack_scene(b), a / "checkpoint.h5"); });
+  EXPECT_THAT(e, HasSubstr("the checkpoint is of run"));
+  EXPECT_EQ(read(b / "history.csv"), b_history);
+  // Into a directory holding no run.
+  e = error_of([&] { run(stack_scene(tmp / "resume_empty"), a / "checkpoint.h5"); });
+  EXPECT_THAT(e, HasSubstr("holds no run to resume"));
+  // Another scene: refused naming the key and both values.
+  e = error_of([&] { run(stack_scene(a, {"contact.friction=0.5"}), a / "checkpoint.h5"); });
+  EXPECT_THAT(e, HasSubstr("key 'contact.friction' = 0.5"));
+  EXPECT_THAT(e, HasSubstr("(0.29999999999999999)"));
+  // The durations and outputs may change; the change is logged.
+  const auto r = run(stack_scene(a, {"output.interval=0.002"}), a / "checkpoint.h5");
+  EXPECT_FALSE(r.stopped);
+  const auto summary = io::read_json(a / "summary.json");
+  ASSERT_NE(summary.find("resumes"), nullptr);
+  const auto& ev = summary.find("resumes")->array_items()->at(0);
+  EXPECT_EQ(*ev.find("step")->number(), 100);
+  EXPECT_NE(ev.find("changed")->find("output.interval"), nullptr);
+}
+
+TEST(RunTrust, ACompleteRunIsExtendedNotRewritten) {
+  const auto dir = tmp / "extend", whole = tmp / "extend_whole";
+  fs::remove_all(dir);
+  fs::remove_all(whole);
+  run(stack_scene(dir));
+  const std::string csv = read(dir / "history.csv"), pvd = read(dir / "rubble.pvd");
+  const auto e = error_of([&] { run(stack_scene(dir), dir / "checkpoint.h5"); });
+  EXPECT_THAT(e, HasSubstr("the run is complete"));
+  EXPECT_THAT(e, HasSubstr("--set time.duration="));
+  EXPECT_EQ(read(dir / "history.csv"), csv) << "a refused resume rewrote the history";
+  EXPECT_EQ(read(dir / "rubble.pvd"), pvd);
+  // Extended, it is the longer run: its end-of-run row and frame are
+  // dropped, the rest continues bit for bit.
+  run(stack_scene(dir, {"time.duration=0.006"}), dir / "checkpoint.h5");
+  run(stack_scene(whole, {"time.duration=0.006"}));
+  EXPECT_EQ(read(dir / "history.csv"), read(whole / "history.csv"));
+  EXPECT_EQ(read(dir / "rubble.pvd"), read(whole / "rubble.pvd"));
+}
+
+TEST(RunTrust, TheFailedStateIsNotResumedAndOldCheckpointsAreRefused) {
+  const auto dir = tmp / "old_checkpoint";
+  fs::remove_all(dir);
+  ASSERT_TRUE(run(stack_scene(dir), {}, false, 50).stopped);
+  auto c = io::read_checkpoint(dir / "checkpoint.h5");
+  c.strings["status"] = "failed";
+  io::write_checkpoint(dir / "failed.h5", c);
+  EXPECT_THAT(error_of([&] { run(stack_scene(dir), dir / "failed.h5"); }),
+              HasSubstr("cannot be resumed"));
+  c.strings.erase("run_id");
+  io::write_checkpoint(dir / "old.h5", c);
+  EXPECT_THAT(error_of([&] { run(stack_scene(dir), dir / "old.h5"); }),
+              HasSubstr("no 'run_id'"));
+}
+
+TEST(RunTrust, ATestShorterThanHalfAStepIsRefused) {
+  const auto dir = tmp / "no_step";
+  fs::remove_all(dir);
+  const auto e = error_of([&] {
+    run(stack_scene(dir, {"time.dt=1e-5", "time.duration=4e-6", "time.allow_unstable=true"}));
+  });
+  EXPECT_THAT(e, HasSubstr("time.duration"));
+  EXPECT_THAT(e, HasSubstr("no step"));
+  EXPECT_FALSE(fs::exists(dir / "summary.json")) << "a refused run wrote a summary";
+}
+
+TEST(RunTrust, StaleTemporariesOfAKilledRunAreRemoved) {
+  const auto dir = tmp / "stale";
+  fs::remove_all(dir);
+  ASSERT_TRUE(run(stack_scene(dir), {}, false, 50).stopped);
+  std::ofstream(dir / "vtk" / ".state_000003.vtu.7-123456.tmp") << "half a frame";
+  std::ofstream(dir / ".checkpoint.h5.2-99.tmp") << "half a checkpoint";
+  run(stack_scene(dir), dir / "checkpoint.h5");
+  EXPECT_FALSE(fs::exists(dir / "vtk" / ".state_000003.vtu.7-123456.tmp"));
+  EXPECT_FALSE(fs::exists(dir / ".checkpoint.h5.2-99.tmp"));
+}
+
+namespace {
+
+// Starts the binary on a long run, waits until it has recorded, and sends
+// `sig`; returns the wait status.
+int stop_cli(const fs::path& dir, int sig, const std::string& extra = "") {
+  fs::remove_all(dir);
+  fs::create_directories(dir.parent_path());
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const std::string cmd = std::string(RUBBLE_BINARY) + " run " + stack.string() + " --out " +
+                            dir.string() + " --set time.duration=10 " + extra + " > " +
+                            (dir.string() + ".log") + " 2>&1";
+    ::execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), nullptr);
+    ::_exit(127);
+  }
+  for (int i = 0; i < 500; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::ifstream in(dir / "history.csv");
+    std::string line;
+    int lines = 0;
+    while (std::getline(in, line)) ++lines;
+    if (lines > 3) break;
+  }
+  if (sig != 0) ::kill(pid, sig);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return status;
+}
+
+} // namespace
+
+TEST(RunTrust, StopsEndWithTheirSignalAndResume) {
+  for (const int sig : {SIGINT, SIGTERM}) {
+    const auto dir = tmp / (sig == SIGINT ? "sigint" : "sigterm");
+    const int status = stop_cli(dir, sig);
+    ASSERT_TRUE(WIFSIGNALED(status)) << read(dir.string() + ".log");
+    EXPECT_EQ(WTERMSIG(status), sig);
+    EXPECT_EQ(status_of(dir), "stopped");
+    EXPECT_EQ(*io::read_json(dir / "summary.json").find("stop_reason")->string(),
+              sig == SIGINT ? "SIGINT" : "SIGTERM");
+    EXPECT_THAT(read(dir.string() + ".log"), HasSubstr("--resume"));
+    EXPECT_TRUE(fs::exists(dir / "checkpoint.h5"));
+    // Resumed (a test shortened to end soon after the stop), it completes
+    // with exit code 0.
+    const double t = *io::read_json(dir / "summary.json").find("t_end [s]")->number();
+    const std::string cmd = std::string(RUBBLE_BINARY) + " run " + stack.string() +
+                            " -q --resume " + (dir / "checkpoint.h5").string() +
+                            " --set time.duration=" + std::to_string(t + 0.002) + " > " +
+                            dir.string() + ".log 2>&1";
+    const int code = std::system(cmd.c_str());
+    EXPECT_TRUE(WIFEXITED(code) && WEXITSTATUS(code) == 0) << read(dir.string() + ".log");
+    EXPECT_EQ(status_of(dir), "complete");
+  }
+}
+
+TEST(RunTrust, MaxWallTimeStopsWithExitCodeFour) {
+  const auto dir = tmp / "wall";
+  const int status = stop_cli(dir, 0, "--max-wall-time 0.0002"); // 0.72 s
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 4) << read(dir.string() + ".log");
+  EXPECT_EQ(status_of(dir), "stopped");
+  EXPECT_EQ(*io::read_json(dir / "summary.json").find("stop_reason")->string(), "max_wall_time");
+}
+
+TEST(RunTrust, AnalyzeRefusesAHistoryWhoseTimeGoesBackAndWarnsOfAnIncompleteRun) {
+  const auto dir = tmp / "analyze";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // A punch-through record as a killed run leaves it: summary "running".
+  std::ofstream(dir / "summary.json")
+      << R"({"status": "running", "indentor": {"rubble_thickness [m]": 1, "width [m]": 1,
+      "rubble_density [kg/m^3]": 920, "water_density [kg/m^3]": 1010, "gravity [m/s^2]": 9.81}})";
+  std::ostringstream csv;
+  csv << "t [s],phase [-],y_I [m],F_I [N/m]\n";
+  for (int k = 0; k <= 40; ++k)
+    csv << 0.01 * k << ",1," << 0.001 * k << "," << 1000.0 * (k < 20 ? k : 40 - k) << "\n";
+  std::ofstream(dir / "history.csv") << csv.str();
+  std::ostringstream log;
+  const auto a = analysis::analyze_run(dir, false, log);
+  EXPECT_EQ(a.run_status, "running");
+  EXPECT_THAT(log.str(), HasSubstr("not complete"));
+  EXPECT_THAT(log.str(), HasSubstr("killed"));
+  EXPECT_THAT(read(dir / "analysis.json"), HasSubstr("\"run_status\": \"running\""));
+  // Two runs' rows interleaved: the time goes back.
+  std::ofstream(dir / "history.csv", std::ios::app) << "0.2,1,0.02,500\n";
+  EXPECT_THAT(error_of([&] { analysis::analyze_run(dir, false, log); }),
+              HasSubstr("the time goes backwards at record 42"));
+}
