@@ -43,6 +43,7 @@ herr_t collect_name(hid_t, const char* name, const H5L_info_t*, void* data) {
 } // namespace
 
 void write_checkpoint(const std::filesystem::path& file, const Checkpoint& c) {
+  injected_write_fault("checkpoint", file);
   H5Quiet quiet;
   AtomicFile out(file);
   {

@@ -19,7 +19,9 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <unistd.h>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -119,6 +121,38 @@ inline void write_file_atomic(const std::filesystem::path& path, std::string_vie
   if (std::fclose(f) != 0 || !wrote)
     throw file_error("write", path, std::strerror(wrote ? errno : write_errno));
   out.commit();
+}
+
+/// Fault injection for tests of what a run leaves after a failed write:
+/// with RUBBLE_FAIL_WRITE="KIND:N" in the environment (KIND history,
+/// frame or checkpoint), the Nth write of that kind in the process (from 1)
+/// and every later one fails as a full disk makes it fail. Without the
+/// variable this is a getenv per write.
+inline void injected_write_fault(std::string_view kind, const std::filesystem::path& path) {
+  const char* spec = std::getenv("RUBBLE_FAIL_WRITE");
+  if (spec == nullptr) return;
+  const std::string_view v(spec);
+  const auto colon = v.find(':');
+  if (colon == std::string_view::npos || v.substr(0, colon) != kind) return;
+  static std::atomic<long> history{0}, frame{0}, checkpoint{0};
+  std::atomic<long>& count = kind == "history" ? history : kind == "frame" ? frame : checkpoint;
+  if (++count >= std::atol(spec + colon + 1))
+    throw file_error("write", path, cat(std::strerror(ENOSPC), " (injected: RUBBLE_FAIL_WRITE)"));
+}
+
+/// Writes `content` over `path` in place (no temporary): the fallback when
+/// write_file_atomic fails for want of space, since a small file's blocks
+/// are already allocated. A run killed during it can leave a torn file.
+inline void write_file_in_place(const std::filesystem::path& path, std::string_view content) {
+  std::FILE* f = std::fopen(path.c_str(), "r+b");
+  if (f == nullptr) f = std::fopen(path.c_str(), "wb");
+  if (f == nullptr) throw file_error("write", path, std::strerror(errno));
+  const bool wrote = std::fwrite(content.data(), 1, content.size(), f) == content.size() &&
+                     std::fflush(f) == 0;
+  const int err = errno;
+  const bool cut = wrote && ::ftruncate(::fileno(f), static_cast<off_t>(content.size())) == 0;
+  if (std::fclose(f) != 0 || !wrote || !cut)
+    throw file_error("write", path, std::strerror(wrote ? errno : err));
 }
 
 /// Creates `dir` and its parents if needed and checks that files can be

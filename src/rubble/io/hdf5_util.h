@@ -9,6 +9,8 @@
 
 #include <hdf5.h>
 
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -16,6 +18,14 @@
 #include <vector>
 
 namespace rubble::io {
+
+/// HDF5 closes every open file at process exit (atexit). A file whose
+/// write failed (a full disk) cannot be closed: HDF5 then loops ("infinite
+/// loop closing library") or crashes in that handler after rubble has
+/// reported the error. rubble closes its files itself (histories are
+/// flushed at every record, checkpoints closed before their rename), so the
+/// handler is switched off before the library starts.
+inline const herr_t hdf5_no_atexit = H5dont_atexit();
 
 /// Switches HDF5's automatic error printing off for its lifetime and then
 /// restores whatever handler was installed (PETSc or a user may have one).
@@ -47,6 +57,12 @@ inline std::string h5_error_text() {
   H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, collect_error, &d);
   H5Eclear2(H5E_DEFAULT);
   if (d.empty()) return "HDF5 error";
+  // A system error (a full disk) by its name rather than HDF5's dump of
+  // the failed write call.
+  if (const auto at = d.back().find("errno = "); at != std::string::npos) {
+    const int err = std::atoi(d.back().c_str() + at + 8);
+    if (err > 0) return cat(std::strerror(err), " (", d.front(), ")");
+  }
   return d.size() == 1 ? d.front() : cat(d.front(), " (", d.back(), ")");
 }
 

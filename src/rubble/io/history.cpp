@@ -262,6 +262,7 @@ HistoryWriter::~HistoryWriter() = default;
 
 void HistoryWriter::record(std::span<const double> row) {
   auto& m = *_impl;
+  injected_write_fault("history", m.h5_path);
   const std::size_t ncols = m.columns.size();
   if (row.size() != ncols)
     throw std::invalid_argument(

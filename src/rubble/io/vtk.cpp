@@ -159,10 +159,14 @@ vtkSmartPointer<vtkCellArray> cell_array(std::vector<vtkIdType> offsets,
 /// (Not through an in-memory string: VTK grows and copies that string,
 /// which cost half the time of a frame.)
 void write_grid(const std::filesystem::path& path, vtkUnstructuredGrid* grid) {
+  injected_write_fault("frame", path);
   AtomicFile out(path);
   vtkNew<vtkXMLUnstructuredGridWriter> writer;
   VtkMessages messages;
   messages.observe(writer);
+  // The pipeline's own report of a failed write (a full disk) too: it is
+  // the exception's text, not a line on the terminal.
+  messages.observe(writer->GetExecutive());
   writer->SetInputData(grid);
   writer->SetDataModeToAppended();
   writer->EncodeAppendedDataOff(); // raw binary, not base64
@@ -174,9 +178,15 @@ void write_grid(const std::filesystem::path& path, vtkUnstructuredGrid* grid) {
   writer->SetCompressionLevel(1);
   writer->SetHeaderTypeToUInt64(); // arrays over 4 GiB
   writer->SetFileName(out.temp().c_str());
-  if (writer->Write() == 0 || !messages.empty())
-    throw file_error("write", path,
-                     messages.empty() ? "VTK could not write the grid" : messages.text());
+  errno = 0;
+  if (writer->Write() == 0 || !messages.empty()) {
+    // VTK's first line, and the system's reason (a full disk) when it left one.
+    const int err = errno;
+    std::string why = messages.empty() ? std::string("VTK could not write the grid")
+                                       : messages.text().substr(0, messages.text().find('\n'));
+    if (err != 0) why = cat(std::strerror(err), " (", why, ")");
+    throw file_error("write", path, why);
+  }
   out.commit();
 }
 

@@ -1113,8 +1113,13 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     if (resumes.array_items() && !resumes.array_items()->empty()) summary["resumes"] = resumes;
     try {
       io::write_json(result.dir / "summary.json", summary);
-    } catch (const std::exception& e) {
-      log << "rubble: could not write summary.json either: " << e.what() << "\n";
+    } catch (const std::exception&) {
+      // No room for a temporary: over the old summary's blocks.
+      try {
+        io::write_file_in_place(result.dir / "summary.json", summary.dump(2) + "\n");
+      } catch (const std::exception& e) {
+        log << "rubble: could not write summary.json either: " << e.what() << std::endl;
+      }
     }
   };
   bool stopped = false;
