@@ -13,6 +13,8 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
@@ -24,7 +26,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path root = fs::temp_directory_path() / "rubble_test_resume";
+// One root per process: ctest runs every test of the suite in a process of
+// its own, each with the uninterrupted run of SetUpTestSuite.
+const fs::path root =
+    fs::temp_directory_path() / ("rubble_test_resume_" + std::to_string(::getpid()));
 
 std::vector<std::string> demo_keys(const fs::path& dir) {
   return {"output.dir=\"" + dir.string() + "\"",

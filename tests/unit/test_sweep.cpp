@@ -58,13 +58,18 @@ std::string read(const fs::path& file) {
 }
 
 int run(const std::string& args, std::string& out) {
-  const auto log = tmp / "log.txt";
+  // One log per process and call: ctest runs the tests in parallel processes.
+  static int calls = 0;
+  fs::create_directories(tmp);
+  const auto log =
+      tmp / ("cli_" + std::to_string(::getpid()) + "_" + std::to_string(calls++) + ".txt");
   const int status = std::system(
       (std::string(RUBBLE_BINARY) + " " + args + " > " + log.string() + " 2>&1").c_str());
   std::ifstream in(log);
   std::stringstream s;
   s << in.rdbuf();
   out = s.str();
+  fs::remove(log);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
