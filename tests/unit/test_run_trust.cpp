@@ -333,3 +333,50 @@ TEST(RunTrust, AnalyzeRefusesAHistoryWhoseTimeGoesBackAndWarnsOfAnIncompleteRun)
   EXPECT_THAT(error_of([&] { analysis::analyze_run(dir, false, log); }),
               HasSubstr("the time goes backwards at record 42"));
 }
+
+TEST(RunTrust, ARefusedRerunWithOverwriteLeavesTheOldRunAsItWas) {
+  // Overwrite or not, a scene that fails its checks (here a time step above
+  // the stable limit) touches nothing in the run directory.
+  const auto dir = tmp / "refused_overwrite";
+  fs::remove_all(dir);
+  run(stack_scene(dir));
+  const std::string summary = read(dir / "summary.json"), scene = read(dir / "scene.toml"),
+                    history = read(dir / "history.csv");
+  EXPECT_THAT(error_of([&] { run(stack_scene(dir, {"time.dt=0.01"}), {}, true); }),
+              HasSubstr("above the stable limit"));
+  EXPECT_EQ(read(dir / "summary.json"), summary);
+  EXPECT_EQ(read(dir / "scene.toml"), scene);
+  EXPECT_EQ(read(dir / "history.csv"), history);
+}
+
+TEST(RunTrust, ANodeOutsideTheDomainAtTheStartIsBadInput) {
+  const auto dir = tmp / "domain";
+  fs::remove_all(dir);
+  const auto e = error_of(
+      [&] { run(stack_scene(dir, {"domain.min=[10.0, 10.0]", "domain.max=[20.0, 20.0]"})); });
+  EXPECT_THAT(e, HasSubstr("in the initial state (t = 0)"));
+  EXPECT_THAT(e, HasSubstr("[domain]"));
+  EXPECT_THAT(e, Not(HasSubstr("step 1")));
+  EXPECT_FALSE(fs::exists(dir / "summary.json"));
+}
+
+TEST(RunTrust, TheRunDirectorysSceneRerunsWithItsGeometry) {
+  // A scene whose mesh is a .geo script beside it: the run directory holds
+  // a copy of the script, and its scene.toml names the mesh absolutely, so
+  // it reruns from anywhere.
+  const auto dir = tmp / "rerun_a", again = tmp / "rerun_b";
+  fs::remove_all(dir);
+  fs::remove_all(again);
+  const auto s = scene::load_scene(fs::path(RUBBLE_SOURCE_DIR) / "scenes/floating.toml",
+                                   {"output.dir=\"" + dir.string() + "\"", "time.duration=0.001",
+                                    "output.vtk=false"});
+  run(s);
+  EXPECT_TRUE(fs::exists(dir / "floating.geo"));
+  const auto cwd = fs::current_path();
+  fs::current_path(fs::temp_directory_path());
+  const auto s2 =
+      scene::load_scene(dir / "scene.toml", {"output.dir=\"" + again.string() + "\""});
+  fs::current_path(cwd);
+  run(s2);
+  EXPECT_EQ(read(dir / "history.csv"), read(again / "history.csv"));
+}
