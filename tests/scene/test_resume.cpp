@@ -32,17 +32,11 @@ const fs::path root =
     fs::temp_directory_path() / ("rubble_test_resume_" + std::to_string(::getpid()));
 
 std::vector<std::string> demo_keys(const fs::path& dir) {
-  return {"output.dir=\"" + dir.string() + "\"",
-          "settle.max_duration=0.3",
-          "settle.ramp=0.1",
+  return {"output.dir=\"" + dir.string() + "\"", "settle.max_duration=0.3", "settle.ramp=0.1",
           // A fast indentor: bonds soften and fail within the short test.
-          "boundaries.indentor.velocity=[0.0, -2.0]",
-          "indentor.ramp=0.01",
-          "indentor.stroke=0.06",
-          "indentor.snapshots=[0.01, 0.03]",
-          "output.interval=0.005",
-          "output.history_interval=0.001",
-          "output.checkpoint_interval=0.01"};
+          "boundaries.indentor.velocity=[0.0, -2.0]", "indentor.ramp=0.01", "indentor.stroke=0.06",
+          "indentor.snapshots=[0.01, 0.03]", "output.interval=0.005",
+          "output.history_interval=0.001", "output.checkpoint_interval=0.01"};
 }
 
 std::string text_of(const fs::path& p) {

@@ -22,10 +22,10 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <functional>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <thread>
 
@@ -219,8 +219,7 @@ TEST(RunTrust, TheFailedStateIsNotResumedAndOldCheckpointsAreRefused) {
               HasSubstr("cannot be resumed"));
   c.strings.erase("run_id");
   io::write_checkpoint(dir / "old.h5", c);
-  EXPECT_THAT(error_of([&] { run(stack_scene(dir), dir / "old.h5"); }),
-              HasSubstr("no 'run_id'"));
+  EXPECT_THAT(error_of([&] { run(stack_scene(dir), dir / "old.h5"); }), HasSubstr("no 'run_id'"));
 }
 
 TEST(RunTrust, ATestShorterThanHalfAStepIsRefused) {
@@ -352,8 +351,9 @@ TEST(RunTrust, ARefusedRerunWithOverwriteLeavesTheOldRunAsItWas) {
 TEST(RunTrust, ANodeOutsideTheDomainAtTheStartIsBadInput) {
   const auto dir = tmp / "domain";
   fs::remove_all(dir);
-  const auto e = error_of(
-      [&] { run(stack_scene(dir, {"domain.min=[10.0, 10.0]", "domain.max=[20.0, 20.0]"})); });
+  const auto e = error_of([&] {
+    run(stack_scene(dir, {"domain.min=[10.0, 10.0]", "domain.max=[20.0, 20.0]"}));
+  });
   EXPECT_THAT(e, HasSubstr("in the initial state (t = 0)"));
   EXPECT_THAT(e, HasSubstr("[domain]"));
   EXPECT_THAT(e, Not(HasSubstr("step 1")));
@@ -367,15 +367,14 @@ TEST(RunTrust, TheRunDirectorysSceneRerunsWithItsGeometry) {
   const auto dir = tmp / "rerun_a", again = tmp / "rerun_b";
   fs::remove_all(dir);
   fs::remove_all(again);
-  const auto s = scene::load_scene(fs::path(RUBBLE_SOURCE_DIR) / "scenes/floating.toml",
-                                   {"output.dir=\"" + dir.string() + "\"", "time.duration=0.001",
-                                    "output.vtk=false"});
+  const auto s = scene::load_scene(
+      fs::path(RUBBLE_SOURCE_DIR) / "scenes/floating.toml",
+      {"output.dir=\"" + dir.string() + "\"", "time.duration=0.001", "output.vtk=false"});
   run(s);
   EXPECT_TRUE(fs::exists(dir / "floating.geo"));
   const auto cwd = fs::current_path();
   fs::current_path(fs::temp_directory_path());
-  const auto s2 =
-      scene::load_scene(dir / "scene.toml", {"output.dir=\"" + again.string() + "\""});
+  const auto s2 = scene::load_scene(dir / "scene.toml", {"output.dir=\"" + again.string() + "\""});
   fs::current_path(cwd);
   run(s2);
   EXPECT_EQ(read(dir / "history.csv"), read(again / "history.csv"));

@@ -398,8 +398,8 @@ PunchAnalysis analyze_run(const std::filesystem::path& dir, bool plots, std::ost
   if (const auto ti = h.find("t [s]"); ti >= 0)
     for (std::size_t r = 1; r < h.rows.size(); ++r)
       if (h.rows[r][ti] < h.rows[r - 1][ti])
-        throw InputError(cat(h.source, ": the time goes backwards at record ", r + 1, " (t = ",
-                             h.rows[r][ti], " s after ", h.rows[r - 1][ti],
+        throw InputError(cat(h.source, ": the time goes backwards at record ", r + 1,
+                             " (t = ", h.rows[r][ti], " s after ", h.rows[r - 1][ti],
                              " s): the history mixes two runs; rerun the scene"));
   const PunchParameters p = read_punch_parameters(dir);
   // An incomplete run is analysed as far as it was recorded, and says so.
@@ -410,7 +410,7 @@ PunchAnalysis analyze_run(const std::filesystem::path& dir, bool plots, std::ost
   a.run_status = status;
   if (status != "complete")
     log << "warning: the run is not complete (summary.json: status \"" << status << "\""
-        << (status != "running"                ? ""
+        << (status != "running"             ? ""
             : io::run_directory_in_use(dir) ? ": it is running now"
                                             : ", but no run holds its directory: it was killed")
         << "): this analyses the " << h.rows.size() << " records written before it ended\n";

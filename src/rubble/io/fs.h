@@ -21,12 +21,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <unistd.h>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <unistd.h>
 #include <utility>
 
 namespace rubble::io {
@@ -147,8 +147,8 @@ inline void write_file_in_place(const std::filesystem::path& path, std::string_v
   std::FILE* f = std::fopen(path.c_str(), "r+b");
   if (f == nullptr) f = std::fopen(path.c_str(), "wb");
   if (f == nullptr) throw file_error("write", path, std::strerror(errno));
-  const bool wrote = std::fwrite(content.data(), 1, content.size(), f) == content.size() &&
-                     std::fflush(f) == 0;
+  const bool wrote =
+      std::fwrite(content.data(), 1, content.size(), f) == content.size() && std::fflush(f) == 0;
   const int err = errno;
   const bool cut = wrote && ::ftruncate(::fileno(f), static_cast<off_t>(content.size())) == 0;
   if (std::fclose(f) != 0 || !wrote || !cut)

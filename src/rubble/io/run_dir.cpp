@@ -46,8 +46,8 @@ void remove_stale_temporaries(const std::filesystem::path& dir, std::ostream& lo
           std::filesystem::remove(e.path(), ec))
         ++removed;
     if (removed > 0)
-      log << "removed " << removed << " temporary file" << (removed > 1 ? "s" : "")
-          << " left in " << sub.string() << " by a run that was killed while writing\n";
+      log << "removed " << removed << " temporary file" << (removed > 1 ? "s" : "") << " left in "
+          << sub.string() << " by a run that was killed while writing\n";
   }
 }
 
@@ -61,7 +61,8 @@ std::string read_all(int fd) {
   std::string text;
   char buf[512];
   ::lseek(fd, 0, SEEK_SET);
-  for (ssize_t n; (n = ::read(fd, buf, sizeof buf)) > 0;) text.append(buf, static_cast<std::size_t>(n));
+  for (ssize_t n; (n = ::read(fd, buf, sizeof buf)) > 0;)
+    text.append(buf, static_cast<std::size_t>(n));
   while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
   return text;
 }
@@ -96,10 +97,11 @@ std::string new_run_id() {
 
 const std::vector<std::string>& run_outputs() {
   static const std::vector<std::string> outputs = {
-      "scene.toml",       "summary.json",     "history.csv",   "history.h5",
-      "checkpoint.h5",    "settled.h5",       "failed.h5",     "rubble.pvd",
-      "bonds.pvd",        "vtk/state_*.vtu",  "vtk/bonds_*.vtu", "keel.msh",
-      "mesh.msh",         "analysis.json",    "force_displacement.png",
+      "scene.toml",       "summary.json",      "history.csv",
+      "history.h5",       "checkpoint.h5",     "settled.h5",
+      "failed.h5",        "rubble.pvd",        "bonds.pvd",
+      "vtk/state_*.vtu",  "vtk/bonds_*.vtu",   "keel.msh",
+      "mesh.msh",         "analysis.json",     "force_displacement.png",
       "bonds_failed.png", "displaced_area.png"};
   return outputs;
 }
@@ -192,11 +194,11 @@ void RunDirectory::setup(RunDirMode mode, std::ostream& log) {
   switch (mode) {
   case RunDirMode::fresh:
     if (has_run)
-      throw InputError(cat(
-          _dir.string(),
-          ": the directory holds the outputs of an earlier run; choose another directory with "
-          "--out, continue that run with --resume ",
-          (_dir / "checkpoint.h5").string(), ", or replace its outputs with --overwrite"));
+      throw InputError(
+          cat(_dir.string(),
+              ": the directory holds the outputs of an earlier run; choose another directory with "
+              "--out, continue that run with --resume ",
+              (_dir / "checkpoint.h5").string(), ", or replace its outputs with --overwrite"));
     break;
   case RunDirMode::overwrite: {
     std::int64_t removed = 0;
@@ -215,8 +217,7 @@ void RunDirectory::setup(RunDirMode mode, std::ostream& log) {
     break;
   }
   case RunDirMode::resume:
-    if (!has_run)
-      throw InputError(cat(_dir.string(), ": the directory holds no run to resume"));
+    if (!has_run) throw InputError(cat(_dir.string(), ": the directory holds no run to resume"));
     break;
   }
 }
@@ -233,8 +234,9 @@ void RunDirectory::write_manifest(const std::string& run_id,
                                   const std::vector<std::string>& outputs) {
   Json list = Json::array();
   for (const auto& o : outputs) list.push_back(o);
-  write_json(_dir / "manifest.json",
-             Json::object({{"run_id", run_id}, {"rubble_version", RUBBLE_VERSION}, {"outputs", list}}));
+  write_json(
+      _dir / "manifest.json",
+      Json::object({{"run_id", run_id}, {"rubble_version", RUBBLE_VERSION}, {"outputs", list}}));
   _run_id = run_id;
 }
 

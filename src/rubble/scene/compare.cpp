@@ -15,7 +15,8 @@ namespace {
 void flatten(const toml::table& t, const std::string& prefix,
              std::map<std::string, std::string>& out) {
   for (const auto& [k, v] : t) {
-    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    const std::string key =
+        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
     if (const auto* sub = v.as_table()) {
       flatten(*sub, key, out);
       continue;
@@ -31,8 +32,7 @@ void flatten(const toml::table& t, const std::string& prefix,
       std::snprintf(buf, sizeof buf, "%.17g", *v.value_exact<double>());
       s << buf;
       if (std::string_view(buf).find_first_of(".eEn") == std::string_view::npos) s << ".0";
-    }
-    else if (auto b = v.value_exact<bool>())
+    } else if (auto b = v.value_exact<bool>())
       s << (*b ? "true" : "false");
     else if (auto str = v.value_exact<std::string>())
       s << '"' << *str << '"';

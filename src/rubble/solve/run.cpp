@@ -9,15 +9,15 @@
 #include "rubble/io/json.h"
 #include "rubble/io/run_dir.h"
 #include "rubble/io/vtk.h"
-#include "rubble/scene/compare.h"
 #include "rubble/scene/build.h"
+#include "rubble/scene/compare.h"
 #include "rubble/solve/model2d.h"
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
-#include <cerrno>
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
@@ -458,12 +458,12 @@ struct DriverState {
 
 void put_state(io::Checkpoint& c, const DriverState& d) {
   const Energies& f = d.first;
-  c.reals["driver"] = {d.phase,     d.t_offset,     d.tare,       d.next_hist, d.next_frame,
-                       d.next_cp,   d.impulse,      d.impulse_time, d.last_raw, d.max_overlap,
-                       f.kinetic,   f.strain,       f.contact,    f.gravity,   f.buoyancy,
-                       f.work_in,   f.dissipated,   f.bond,       f.bond_dissipated, f.residual};
-  c.integers["driver"] = {d.tared ? 1 : 0, d.settle_done ? 1 : 0, d.next_snap,
-                          d.have_first ? 1 : 0, d.rows, d.frames};
+  c.reals["driver"] = {d.phase,   d.t_offset,   d.tare,         d.next_hist,       d.next_frame,
+                       d.next_cp, d.impulse,    d.impulse_time, d.last_raw,        d.max_overlap,
+                       f.kinetic, f.strain,     f.contact,      f.gravity,         f.buoyancy,
+                       f.work_in, f.dissipated, f.bond,         f.bond_dissipated, f.residual};
+  c.integers["driver"] = {
+      d.tared ? 1 : 0, d.settle_done ? 1 : 0, d.next_snap, d.have_first ? 1 : 0, d.rows, d.frames};
 }
 
 DriverState get_state(const io::Checkpoint& c, const std::filesystem::path& file) {
@@ -527,8 +527,8 @@ public:
   Staging() {
     std::string templ = (std::filesystem::temp_directory_path() / "rubble_stage_XXXXXX").string();
     if (::mkdtemp(templ.data()) == nullptr)
-      throw io::file_error("create a scratch directory in",
-                           std::filesystem::temp_directory_path(), std::strerror(errno));
+      throw io::file_error("create a scratch directory in", std::filesystem::temp_directory_path(),
+                           std::strerror(errno));
     _dir = templ;
   }
   Staging(const Staging&) = delete;
@@ -577,14 +577,15 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     const auto before = scene::flatten_toml(old_scene, options.resume.string());
     const auto now = scene::flatten_toml(s.resolved_toml, s.source);
     io::Json changed = io::Json::object();
-    for (const auto& key : scene::differing_keys(old_scene, options.resume.string(),
-                                                 s.resolved_toml, s.source)) {
+    for (const auto& key :
+         scene::differing_keys(old_scene, options.resume.string(), s.resolved_toml, s.source)) {
       if (!scene::may_change_on_resume(key))
-        throw InputError(cat(
-            s.source, ": key '", key, "' = ", scene_value(now, key), " differs from the run ",
-            options.resume.string(), " was written by (", scene_value(before, key),
-            "); a resumed run may change only time.duration, indentor.stroke and output.*: "
-            "resume with --set ", key, "=", scene_value(before, key)));
+        throw InputError(
+            cat(s.source, ": key '", key, "' = ", scene_value(now, key), " differs from the run ",
+                options.resume.string(), " was written by (", scene_value(before, key),
+                "); a resumed run may change only time.duration, indentor.stroke and output.*: "
+                "resume with --set ",
+                key, "=", scene_value(before, key)));
       if (key != "output.dir")
         changed[key] = io::Json::array({scene_value(before, key), scene_value(now, key)});
     }
@@ -651,19 +652,18 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     const double t_end = st.t_offset + total;
     if (checkpoint_string(cp, "status", options.resume) == "end" && !settling &&
         model.time() >= t_end - 0.5 * dt)
-      throw InputError(cat(
-          options.resume.string(), ": the run is complete (it ended at t = ", model.time(),
-          " s); to extend it, resume with a longer test: --set time.duration=",
-          fmt_g(model.time() - st.t_offset + total, 6), " (now ", total, " s)",
-          probe.on ? " or a longer indentor.stroke" : ""));
+      throw InputError(cat(options.resume.string(),
+                           ": the run is complete (it ended at t = ", model.time(),
+                           " s); to extend it, resume with a longer test: --set time.duration=",
+                           fmt_g(model.time() - st.t_offset + total, 6), " (now ", total, " s)",
+                           probe.on ? " or a longer indentor.stroke" : ""));
     // A changed checkpoint interval starts its schedule afresh.
     const auto old_cp = scene::flatten_toml(checkpoint_string(cp, "scene", options.resume),
                                             options.resume.string());
     if (scene_value(old_cp, "output.checkpoint_interval") !=
         scene_value(scene::flatten_toml(s.resolved_toml, s.source), "output.checkpoint_interval"))
-      st.next_cp = s.output.checkpoint_interval > 0
-                       ? model.time() + s.output.checkpoint_interval
-                       : INFINITY;
+      st.next_cp =
+          s.output.checkpoint_interval > 0 ? model.time() + s.output.checkpoint_interval : INFINITY;
     resume_event["t [s]"] = model.time();
     resume_event["step"] = model.steps();
   } else {
@@ -726,30 +726,30 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   auto describe_scene = [&](io::Json& summary) {
     if (s.ridge)
       summary["keel"] =
-        io::Json::object({{"seed", static_cast<std::int64_t>(s.ridge->seed)},
-                          {"blocks", keel.blocks},
-                          {"porosity [-]", keel.porosity},
-                          {"width [m]", s.ridge->width},
-                          {"depth [m]", s.ridge->depth},
-                          {"consolidated_thickness [m]", s.ridge->consolidated_thickness}});
+          io::Json::object({{"seed", static_cast<std::int64_t>(s.ridge->seed)},
+                            {"blocks", keel.blocks},
+                            {"porosity [-]", keel.porosity},
+                            {"width [m]", s.ridge->width},
+                            {"depth [m]", s.ridge->depth},
+                            {"consolidated_thickness [m]", s.ridge->consolidated_thickness}});
     if (probe.on)
       summary["indentor"] = io::Json::object({
-        {"name", s.indentor.name},
-        {"speed [m/s]", probe.speed},
-        {"width [m]", s.indentor.width},
-        {"rubble_thickness [m]", s.indentor.rubble_thickness},
-        {"force_tare [N/m]", st.tare},
-        {"rubble_area [m^2/m]", probe.rubble_area},
-        {"rubble_density [kg/m^3]", probe.rubble_density},
-        {"water_density [kg/m^3]", s.environment.water ? s.environment.water_density : 0.0},
-        {"gravity [m/s^2]", s.environment.gravity},
-        {"velocity_thresholds [m/s]",
-         [&] {
-           io::Json a = io::Json::array();
-           for (double t : s.indentor.thresholds) a.push_back(t);
-           return a;
-         }()},
-    });
+          {"name", s.indentor.name},
+          {"speed [m/s]", probe.speed},
+          {"width [m]", s.indentor.width},
+          {"rubble_thickness [m]", s.indentor.rubble_thickness},
+          {"force_tare [N/m]", st.tare},
+          {"rubble_area [m^2/m]", probe.rubble_area},
+          {"rubble_density [kg/m^3]", probe.rubble_density},
+          {"water_density [kg/m^3]", s.environment.water ? s.environment.water_density : 0.0},
+          {"gravity [m/s^2]", s.environment.gravity},
+          {"velocity_thresholds [m/s]",
+           [&] {
+             io::Json a = io::Json::array();
+             for (double t : s.indentor.thresholds) a.push_back(t);
+             return a;
+           }()},
+      });
   };
   // Until the run ends, summary.json says it is running (a run killed
   // with kill -9 leaves this).
@@ -777,8 +777,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
         << " steps\n";
     if (resume)
       log << "resuming run " << run_id << " at t = " << fmt_g(model.time()) << " s (step "
-          << model.steps() << ", " << (st.phase == 0 ? "settling" : "test") << "), "
-          << st.rows << " history rows and " << st.frames << " frames kept\n";
+          << model.steps() << ", " << (st.phase == 0 ? "settling" : "test") << "), " << st.rows
+          << " history rows and " << st.frames << " frames kept\n";
     log << std::flush;
   }
 
@@ -874,9 +874,9 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
             : io::PvdSeries(p));
   }
   io::HistoryMetadata meta{s.seed, s.name};
-  io::HistoryWriter history = resume
-                                  ? io::HistoryWriter::resume(result.dir / "history", columns, st.rows)
-                                  : io::HistoryWriter(result.dir / "history", columns, meta);
+  io::HistoryWriter history =
+      resume ? io::HistoryWriter::resume(result.dir / "history", columns, st.rows)
+             : io::HistoryWriter(result.dir / "history", columns, meta);
 
   double& max_overlap = st.max_overlap;
   Energies& first = st.first;
@@ -1008,7 +1008,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
                          model.energy_step(), "): residual ", e.residual, " J/m against ", scale,
                          " J/m in play; the time step is probably above the stable limit"));
   };
-  auto save_checkpoint = [&](const char* why, const char* status, const std::filesystem::path& file) {
+  auto save_checkpoint = [&](const char* why, const char* status,
+                             const std::filesystem::path& file) {
     const auto t0 = clock::now();
     io::Checkpoint c = to_checkpoint(model.snapshot(), phase > 0 ? "test" : "settle");
     st.rows = history.num_rows();
@@ -1197,8 +1198,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       progress(false);
     }
     if (!stopped && total > 0 && test_steps == 0 && !resume)
-      throw RunError(cat("the test ran no step (time.duration ", total, " s, time step ", dt,
-                         " s)"));
+      throw RunError(
+          cat("the test ran no step (time.duration ", total, " s, time step ", dt, " s)"));
     // The checkpoint is the state after the last step; the final record and
     // frame below are past it (a resumed run drops them).
     if (stopped && phase == 0 && !options.quiet)
