@@ -257,7 +257,7 @@ int main(int argc, char** argv) {
           throw InputError(cat(scene_file, ": --resume is not available for continuum scenes"));
         auto cs = continuum::parse_scene(text, scene_file, file.parent_path(), sets);
         if (!out_dir.empty()) cs.output_dir = out_dir;
-        const auto result = continuum::run(cs, quiet, std::cout);
+        const auto result = continuum::run(cs, quiet, std::cout, overwrite);
         std::cout << "outputs in " << result.dir.string() << " (open rubble.pvd in ParaView)\n";
         return exit_success;
       }

@@ -5,6 +5,7 @@
 #include "rubble/continuum/model.h"
 #include "rubble/io/fs.h"
 #include "rubble/io/history.h"
+#include "rubble/io/run_dir.h"
 #include "rubble/io/json.h"
 #include "rubble/io/vtk.h"
 #include "rubble/mesh/gmsh_io.h"
@@ -203,23 +204,32 @@ Scene load_scene(const std::filesystem::path& file, const std::vector<std::strin
                      overrides);
 }
 
-RunResult run(const Scene& s, bool quiet, std::ostream& log) {
+RunResult run(const Scene& s, bool quiet, std::ostream& log, bool overwrite) {
   using clock = std::chrono::steady_clock;
   const auto wall0 = clock::now();
   RunResult result;
   result.dir = s.output_dir;
-  io::ensure_directory(result.dir);
-  io::write_file_atomic(result.dir / "scene.toml", s.resolved_toml);
 
+  // The mesh is read (or meshed into a scratch directory) before the run
+  // directory is touched; the directory is then locked, and one holding
+  // another run's outputs is refused unless `overwrite` (docs/runs.md).
+  const io::ScratchDirectory stage;
   mesh::Mesh mesh;
   if (s.mesh_file.extension() == ".geo") {
     mesh::GeoOptions opts;
     opts.element_size = s.element_size;
     opts.order = s.order;
-    mesh = mesh::mesh_geo(s.mesh_file, opts, result.dir / "mesh.msh");
+    mesh = mesh::mesh_geo(s.mesh_file, opts, stage.dir() / "mesh.msh");
   } else {
     mesh = mesh::read_gmsh(s.mesh_file);
   }
+  io::RunDirectory rundir(result.dir,
+                          overwrite ? io::RunDirMode::overwrite : io::RunDirMode::fresh, log);
+  std::vector<std::string> outputs = io::run_outputs();
+  for (const auto& name : stage.copy_into(result.dir))
+    if (std::find(outputs.begin(), outputs.end(), name) == outputs.end()) outputs.push_back(name);
+  rundir.write_manifest(io::new_run_id(), outputs);
+  io::write_file_atomic(result.dir / "scene.toml", s.resolved_toml);
 
   // Materials by mesh material id, and their body forces.
   std::vector<MohrCoulomb> mats;

@@ -90,6 +90,6 @@ struct RunResult {
 /// bad input, rubble::RunError when a step does not converge after
 /// max_cuts halvings (the outputs up to the last converged step stay, with
 /// summary.json status "failed").
-RunResult run(const Scene& scene, bool quiet, std::ostream& log);
+RunResult run(const Scene& scene, bool quiet, std::ostream& log, bool overwrite = false);
 
 } // namespace rubble::continuum

@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <fcntl.h>
@@ -124,6 +125,32 @@ std::vector<std::filesystem::path> matching_outputs(const std::filesystem::path&
     if (e.is_regular_file(ec) && matches(e.path().filename().string(), pattern))
       out.push_back(e.path());
   return out;
+}
+
+ScratchDirectory::ScratchDirectory() {
+  std::string templ = (std::filesystem::temp_directory_path() / "rubble_stage_XXXXXX").string();
+  if (::mkdtemp(templ.data()) == nullptr)
+    throw file_error("create a scratch directory in", std::filesystem::temp_directory_path(),
+                     std::strerror(errno));
+  _dir = templ;
+}
+
+ScratchDirectory::~ScratchDirectory() {
+  std::error_code ec;
+  std::filesystem::remove_all(_dir, ec);
+}
+
+std::vector<std::string> ScratchDirectory::copy_into(const std::filesystem::path& dir) const {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(_dir)) {
+    const auto name = e.path().filename().string();
+    std::filesystem::copy_file(e.path(), dir / name,
+                               std::filesystem::copy_options::overwrite_existing, ec);
+    if (ec) throw file_error("write", dir / name, ec.message());
+    names.push_back(name);
+  }
+  return names;
 }
 
 bool run_directory_in_use(const std::filesystem::path& dir) {

@@ -66,6 +66,23 @@ private:
   int _fd = -1;
 };
 
+/// A private scratch directory (under the system's temporary directory)
+/// for what a run builds before it may write into its run directory (a
+/// generated keel, a meshed .geo); removed with this object.
+class ScratchDirectory {
+public:
+  ScratchDirectory();
+  ScratchDirectory(const ScratchDirectory&) = delete;
+  ScratchDirectory& operator=(const ScratchDirectory&) = delete;
+  ~ScratchDirectory();
+  const std::filesystem::path& dir() const { return _dir; }
+  /// Copies every file into `dir` and returns their names.
+  std::vector<std::string> copy_into(const std::filesystem::path& dir) const;
+
+private:
+  std::filesystem::path _dir;
+};
+
 /// Whether a live run holds `dir`'s lock now.
 bool run_directory_in_use(const std::filesystem::path& dir);
 

@@ -519,30 +519,6 @@ std::string checkpoint_string(const io::Checkpoint& c, const char* key,
   return it->second;
 }
 
-// A private scratch directory for what the mesh build writes (a generated
-// keel, a builtin script, the meshed .msh) before the run directory may be
-// written; removed with this object.
-class Staging {
-public:
-  Staging() {
-    std::string templ = (std::filesystem::temp_directory_path() / "rubble_stage_XXXXXX").string();
-    if (::mkdtemp(templ.data()) == nullptr)
-      throw io::file_error("create a scratch directory in", std::filesystem::temp_directory_path(),
-                           std::strerror(errno));
-    _dir = templ;
-  }
-  Staging(const Staging&) = delete;
-  Staging& operator=(const Staging&) = delete;
-  ~Staging() {
-    std::error_code ec;
-    std::filesystem::remove_all(_dir, ec);
-  }
-  const std::filesystem::path& dir() const { return _dir; }
-
-private:
-  std::filesystem::path _dir;
-};
-
 // A value of the flattened scene for a message.
 std::string scene_value(const std::vector<std::pair<std::string, std::string>>& flat,
                         const std::string& key) {
@@ -593,7 +569,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   }
 
   // Everything is built and checked before the run directory is touched.
-  const Staging stage;
+  const io::ScratchDirectory stage;
   scene::GeneratedKeel keel;
   std::string numbering;
   const auto mesh = scene::build_mesh(s, stage.dir(), &keel, &numbering);
@@ -703,13 +679,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     // meshed .msh), and a user's .geo script, so the run directory records
     // the geometry it ran.
     std::error_code ec;
-    for (const auto& e : std::filesystem::directory_iterator(stage.dir())) {
-      const auto name = e.path().filename().string();
-      std::filesystem::copy_file(e.path(), result.dir / name,
-                                 std::filesystem::copy_options::overwrite_existing, ec);
-      if (ec) throw io::file_error("write", result.dir / name, ec.message());
+    for (const auto& name : stage.copy_into(result.dir))
       if (std::find(outputs.begin(), outputs.end(), name) == outputs.end()) outputs.push_back(name);
-    }
     if (!s.ridge && !s.mesh.builtin && s.mesh.file.extension() == ".geo") {
       const auto name = s.mesh.file.filename().string();
       std::filesystem::copy_file(s.mesh.file, result.dir / name,
