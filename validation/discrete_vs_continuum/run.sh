@@ -20,6 +20,7 @@ for h in 2.5 3.5; do
   for seed in 1 2; do
     d="$out/discrete/h${h}_s${seed}"
     if [ -f "$d/analysis.json" ] && grep -q '"complete"' "$d/summary.json"; then continue; fi
+    rm -rf "$d" # an unfinished run of an earlier invocation starts afresh
     "$rubble" run --out "$d" -q --set indentor.stroke=0.05 --set keel.depth=$h \
       --set ridge.seed=$seed --set 'indentor.snapshots=[0.002,0.005,0.02,0.05]'
     "$rubble" analyze "$d" --no-plots > "$d/analyze.txt"
