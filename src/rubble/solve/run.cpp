@@ -828,7 +828,17 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   if (s.output.vtk && resume && !continue_series && st.frames > 0)
     throw InputError(cat(pvd_path.string(), ": missing, but the checkpoint was written after ",
                          st.frames, " frames"));
-  if (!s.output.vtk && !continue_series) st.frames = 0;
+  if (!s.output.vtk) {
+    // Frames off in this part: the earlier part's series still ends at the
+    // checkpoint.
+    if (continue_series) {
+      io::PvdSeries::resume(pvd_path, static_cast<std::size_t>(st.frames));
+      if (std::filesystem::exists(result.dir / "bonds.pvd", exists_ec))
+        io::PvdSeries::resume(result.dir / "bonds.pvd", static_cast<std::size_t>(st.frames));
+    } else {
+      st.frames = 0;
+    }
+  }
   std::unique_ptr<io::PvdSeries> pvd;
   if (s.output.vtk) {
     io::ensure_directory(result.dir / "vtk");
