@@ -2,6 +2,7 @@
 
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
+#include "rubble/mesh/msh_check.h"
 #include "rubble/mesh/split.h"
 
 #include <gmsh.h>
@@ -291,17 +292,11 @@ Mesh extract_from_model(const std::filesystem::path& file) {
 
 Mesh read_gmsh(const std::filesystem::path& file) {
   require_file(file);
-  // gmsh parses a file without a mesh header as a geometry script, and a
-  // syntax error there leaves its parser broken for the rest of the process:
-  // check the header first.
-  {
-    std::ifstream in(file);
-    std::string first;
-    while (first.empty() && std::getline(in, first))
-      first.erase(0, first.find_first_not_of(" \t\r"));
-    if (first.rfind("$MeshFormat", 0) != 0)
-      throw InputError(cat(file.string(), ": not a gmsh mesh file (no $MeshFormat header)"));
-  }
+  // gmsh parses a file without a mesh header as a geometry script (a syntax
+  // error there leaves its parser broken for the rest of the process), and
+  // trusts the numbers of a mesh file (a bad node tag can crash it): the
+  // file is checked first (msh_check.h).
+  check_msh_file(file);
   GmshSession session;
   gmsh_call(file, "read the file", [&] { gmsh::open(file.string()); });
   return extract_from_model(file);
