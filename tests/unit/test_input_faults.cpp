@@ -244,3 +244,133 @@ TEST(MshCheck, MutatedFilesNeverReachGmsh) {
   }
   EXPECT_GT(refused, 100);
 }
+
+// ---------------------------------------------------------------------------
+// Second-order bond interfaces
+
+namespace {
+
+// Two tri6 triangles, (0,0) (1,0) (0,1) on surface 1 and (1,0) (1,1) (0,1)
+// on surface 2, each a block of ice, their shared edge a bond:freeze line3.
+// `mid` is the line of the second triangle, whose third mid-side node is on
+// the shared edge: node 6 shares it, node 10 is a copy of it at `copy`.
+std::string tri6_pair(const std::string& mid, const std::string& copy) {
+  return R"($MeshFormat
+4.1 0 8
+$EndMeshFormat
+$PhysicalNames
+2
+1 3 "bond:freeze"
+2 1 "block:ice"
+$EndPhysicalNames
+$Entities
+0 1 2 0
+1 0 0 0 1 1 0 1 3 0
+1 0 0 0 1 1 0 1 1 0
+2 0 0 0 1 1 0 1 1 0
+$EndEntities
+$Nodes
+1 10 1 10
+2 1 0 10
+1
+2
+3
+4
+5
+6
+7
+8
+9
+10
+0 0 0
+1 0 0
+0 1 0
+1 1 0
+0.5 0 0
+0.5 0.5 0
+0 0.5 0
+1 0.5 0
+0.5 1 0
+)" + copy +
+         R"(
+$EndNodes
+$Elements
+3 3 1 3
+1 1 8 1
+1 2 3 6
+2 1 9 1
+2 1 2 3 5 6 7
+2 2 9 1
+)" + mid +
+         R"(
+$EndElements
+)";
+}
+
+} // namespace
+
+TEST(BondTri6, SharedMidSideNodesMakeThreeNodePairs) {
+  const auto file = temp_file("tri6_ok.msh", tri6_pair("3 2 4 3 8 9 6", "0.5 0.5 0"));
+  const mesh::Mesh m = mesh::read_gmsh(file);
+  ASSERT_EQ(m.bonds().size(), 1u);
+  ASSERT_EQ(m.bonds().nodes_b.size(), 3u);
+  for (auto n : m.bonds().nodes_b) EXPECT_GE(n, 0);
+  EXPECT_NO_THROW(mesh::check_bond_facets(m, 0.0, "tri6_ok.msh"));
+}
+
+TEST(BondTri6, MidSideNodesNotSharedAreRefusedWithTheirPlace) {
+  // A copy of the mid-side node at the same place, and one off the edge:
+  // the facet matched by its corners left the mid-side node without a
+  // partner (node -1, read out of bounds by check_bond_facets).
+  for (const char* copy : {"0.5 0.5 0", "0.55 0.5 0"}) {
+    SCOPED_TRACE(copy);
+    const auto file = temp_file("tri6_copy.msh", tri6_pair("3 2 4 3 8 9 10", copy));
+    const std::string msg = error_of([&] { mesh::read_gmsh(file); });
+    EXPECT_THAT(msg, HasSubstr("tri6_copy.msh: bond facet 0 (interface 'freeze', corners (1, 0), "
+                               "(0, 1)) between bodies 0 and 1: the mid-side node at (0.5, 0.5) "
+                               "of body 0 is not a node of body 1's cell (its mid-side node there "
+                               "is at ("));
+    EXPECT_THAT(msg, HasSubstr(copy[3] == '5' ? "at (0.55, 0.5))" : "at (0.5, 0.5))"));
+  }
+}
+
+TEST(BondTri6, SplitRefusesUnsharedMidSideNodesInsideABodyToo) {
+  // The same two cells in one body: not joined along the edge.
+  mesh::ConformingMesh c;
+  c.gdim = 2;
+  c.type = mesh::CellType::tri6;
+  c.x = {0,   0,   0, 1, 0,   0, 0, 1,   0, 1,   1, 0, 0.5, 0,   0,
+         0.5, 0.5, 0, 0, 0.5, 0, 1, 0.5, 0, 0.5, 1, 0, 0.5, 0.5, 0};
+  c.cells = {0, 1, 2, 4, 5, 6, 1, 3, 2, 7, 8, 9};
+  c.cell_body = {0, 0};
+  c.body_material = {0};
+  c.material_names = {"ice"};
+  EXPECT_THAT(error_of([&] { mesh::split_by_body(c); }),
+              HasSubstr("body 0: cells 0 and 1 share the corners (1, 0), (0, 1) but not the "
+                        "mid-side node at (0.5, 0.5)"));
+  c.cell_body = {0, 1};
+  c.body_material = {0, 0};
+  EXPECT_THAT(error_of([&] { mesh::split_by_body(c); }),
+              HasSubstr("bond facet 0 (interface 'default', corners (1, 0), (0, 1)) between "
+                        "bodies 0 and 1: the mid-side node at (0.5, 0.5) of body 0"));
+  c.cells[11] = 5; // shared: a bond facet of three pairs
+  const mesh::Mesh m = mesh::split_by_body(c);
+  ASSERT_EQ(m.bonds().size(), 1u);
+  EXPECT_NO_THROW(mesh::check_bond_facets(m, 0.0, "split"));
+}
+
+TEST(BondTri6, CheckBondFacetsRefusesNodesOutsideTheMesh) {
+  mesh::ConformingMesh c;
+  c.gdim = 2;
+  c.type = mesh::CellType::tri3;
+  c.x = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0};
+  c.cells = {0, 1, 2, 1, 3, 2};
+  c.cell_body = {0, 1};
+  c.body_material = {0, 0};
+  c.material_names = {"ice"};
+  mesh::Mesh m = mesh::split_by_body(c);
+  ASSERT_EQ(m.bonds().size(), 1u);
+  m.bonds().nodes_b[1] = -1;
+  EXPECT_THAT(error_of([&] { mesh::check_bond_facets(m, 1e-6, "m.msh"); }),
+              HasSubstr("m.msh: bond facet 0 between bodies 0 and 1: its node pair 1 is"));
+}

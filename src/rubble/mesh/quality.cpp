@@ -148,9 +148,18 @@ void check_cells(const Mesh& mesh, const std::string& where) {
 void check_bond_facets(const Mesh& mesh, double tolerance, const std::string& where) {
   const auto& b = mesh.bonds();
   const auto n = static_cast<std::size_t>(num_facet_nodes(mesh.cell_type()));
+  const auto nn = mesh.num_nodes();
+  if (b.nodes_a.size() != n * b.size() || b.nodes_b.size() != n * b.size())
+    throw InputError(cat(where, ": the bond facets list ", b.nodes_a.size(), " and ",
+                         b.nodes_b.size(), " nodes for ", b.size(), " facets of ", n, " nodes"));
   for (std::size_t f = 0; f < b.size(); ++f)
     for (std::size_t i = 0; i < n; ++i) {
       const auto a = b.nodes_a[f * n + i], c = b.nodes_b[f * n + i];
+      if (a < 0 || a >= nn || c < 0 || c >= nn)
+        throw InputError(cat(where, ": bond facet ", f, " between bodies ",
+                             mesh.cell_body()[b.side_a[f].cell], " and ",
+                             mesh.cell_body()[b.side_b[f].cell], ": its node pair ", i, " is (", a,
+                             ", ", c, "), not two nodes of the mesh (", nn, " nodes)"));
       const double d = (pt(mesh, a) - pt(mesh, c)).norm();
       if (d > tolerance) {
         const auto pa = pt(mesh, a), pc = pt(mesh, c);

@@ -124,10 +124,43 @@ Mesh split_by_body(const ConformingMesh& in) {
     if (occ.size() != 2) continue;
     CellFacet a = occ[0], b = occ[1];
     const auto body_a = in.cell_body[a.cell], body_b = in.cell_body[b.cell];
-    if (body_a == body_b) continue;
     if (body_b < body_a) std::swap(a, b);
+    // The facets are keyed by their corners: a second-order facet's
+    // mid-side node must be a node of both cells too, or the two cells are
+    // not joined along it (and a bond facet would have no partner for it).
+    const auto facet_a = facet_nodes(in.type, a.local), facet_b = facet_nodes(in.type, b.local);
+    for (int i : facet_a) {
+      const auto old = in.cells[a.cell * nper + i];
+      if (std::any_of(facet_b.begin(), facet_b.end(),
+                      [&](int j) { return in.cells[b.cell * nper + j] == old; }))
+        continue;
+      std::vector<std::int32_t> others; // b's facet nodes that are not a's
+      for (int j : facet_b) {
+        const auto o = in.cells[b.cell * nper + j];
+        if (std::none_of(facet_a.begin(), facet_a.end(),
+                         [&](int k) { return in.cells[a.cell * nper + k] == o; }))
+          others.push_back(o);
+      }
+      const std::string corners = describe(in, {key.data(), std::size_t(nfc)});
+      if (body_a == body_b)
+        throw InputError(cat("body ", body_a, ": cells ", a.cell, " and ", b.cell,
+                             " share the corners ", corners, " but not the mid-side node at ",
+                             describe(in, {&old, 1}), " (the other cell's is at ",
+                             describe(in, others), "): the cells are not joined there"));
+      auto it = facet_interface.find(key);
+      throw InputError(cat("bond facet ", bonds.size(), " (interface '",
+                           names[it == facet_interface.end() ? 0 : it->second], "', corners ",
+                           corners, ") between bodies ", in.cell_body[a.cell], " and ",
+                           in.cell_body[b.cell], ": the mid-side node at ", describe(in, {&old, 1}),
+                           " of body ", in.cell_body[a.cell], " is not a node of body ",
+                           in.cell_body[b.cell], "'s cell (its mid-side node there is at ",
+                           describe(in, others),
+                           "); the blocks must share the nodes of a bonded edge (mesh them as one "
+                           "conforming mesh)"));
+    }
+    if (body_a == body_b) continue;
     const auto bb = in.cell_body[b.cell];
-    for (int i : facet_nodes(in.type, a.local)) {
+    for (int i : facet_a) {
       const auto old = in.cells[a.cell * nper + i];
       bonds.nodes_a.push_back(out.cells().links(a.cell)[i]);
       bonds.nodes_b.push_back(find_id(old, bb));
