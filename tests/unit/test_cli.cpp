@@ -77,7 +77,8 @@ TEST(Cli, BadInputExitsWithTwoAndSaysWhere) {
   r = run_cli("run" + stack + " --set time.dtt=1 --out " + (tmp / "bad").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.out, HasSubstr("--set time.dtt: unknown key 'time.dtt'"));
-  r = run_cli("run" + stack + " --set time.dt=1.0 --out " + (tmp / "bad").string());
+  r = run_cli("run" + stack + " --set time.dt=1.0 --set time.duration=2 --out " +
+              (tmp / "bad").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.out, HasSubstr("key 'time.dt' = 1 s is above the stable limit"));
   r = run_cli("info /nonexistent/keel.msh");
@@ -195,7 +196,7 @@ TEST(Cli, EstimateRunsNothing) {
   EXPECT_THAT(r.out, HasSubstr("element-steps"));
   EXPECT_THAT(r.out, HasSubstr("estimated time"));
   EXPECT_FALSE(fs::exists(dir)) << "--estimate wrote a run directory";
-  r = run_cli("run" + stack + " --estimate --set time.dt=1.0");
+  r = run_cli("run" + stack + " --estimate --set time.dt=1.0 --set time.duration=2");
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.out, HasSubstr("above the stable limit"));
 }

@@ -4,13 +4,16 @@
 // tags, truncated sections, counts that do not match), second-order bond
 // interfaces whose mid-side nodes are not shared, and scene values that the
 // reader refused with a wrong reason or accepted.
+#include "rubble/analysis/sweep.h"
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
+#include "rubble/io/checkpoint.h"
 #include "rubble/mesh/Mesh.h"
 #include "rubble/mesh/gmsh_io.h"
 #include "rubble/mesh/msh_check.h"
 #include "rubble/mesh/quality.h"
 #include "rubble/mesh/split.h"
+#include "rubble/scene/Scene.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -373,4 +376,130 @@ TEST(BondTri6, CheckBondFacetsRefusesNodesOutsideTheMesh) {
   m.bonds().nodes_b[1] = -1;
   EXPECT_THAT(error_of([&] { mesh::check_bond_facets(m, 1e-6, "m.msh"); }),
               HasSubstr("m.msh: bond facet 0 between bodies 0 and 1: its node pair 1 is"));
+}
+
+// ---------------------------------------------------------------------------
+// Scene values
+
+namespace {
+
+const std::string scene_text = R"([scene]
+name = "t"
+
+[mesh]
+file = "builtin:bond_pair.geo"
+
+[materials.ice]
+density = 920.0
+young = 5e9
+poisson = 0.3
+
+[materials.wall]
+motion = "velocity"
+velocity = [0.0, -0.1]
+
+[time]
+duration = 0.5
+)";
+
+std::string scene_error(const std::vector<std::string>& sets, const std::string& extra = "") {
+  return error_of(
+      [&] { scene::parse_scene(scene_text + extra, "s.toml", RUBBLE_SOURCE_DIR, sets); });
+}
+
+} // namespace
+
+TEST(SceneValues, RangeMessagesNameTheUpperBound) {
+  // 1e308 was refused as "must be > 0".
+  EXPECT_THAT(scene_error({"materials.ice.young=1e308"}),
+              HasSubstr("--set materials.ice.young: key 'materials.ice.young' = 1e+308 [Pa] is out "
+                        "of range: must be in (0, 1e+300]"));
+  EXPECT_THAT(scene_error({"materials.ice.viscosity=-1"}),
+              HasSubstr("key 'materials.ice.viscosity' = -1 [Pa s] is out of range: must be in "
+                        "[0, 1e+300]"));
+  EXPECT_THAT(scene_error({"materials.ice.poisson=0.5"}),
+              HasSubstr("= 0.5 [-] is out of range: must be in (-1, 0.5)"));
+  // An unbounded key takes any finite value.
+  EXPECT_EQ(scene_error({"environment.water_level=-1e305"}), "(no error)");
+}
+
+TEST(SceneValues, NonFiniteAndSubnormalNumbersAreRefusedByKey) {
+  EXPECT_THAT(scene_error({"materials.ice.young=1e-320"}),
+              HasSubstr("key 'materials.ice.young' = 1e-320 is not a normal floating-point "
+                        "number"));
+  // Below the lower end of a range, or inside it: a subnormal is refused
+  // for what it is.
+  EXPECT_THAT(scene_error({"materials.ice.poisson=-1e-320"}),
+              HasSubstr("key 'materials.ice.poisson' = -1e-320 is not a normal floating-point "
+                        "number"));
+  EXPECT_THAT(scene_error({"time.duration=inf"}),
+              HasSubstr("key 'time.duration' = inf is not a finite number"));
+  EXPECT_THAT(scene_error({"environment.water_level=nan"}),
+              HasSubstr("key 'environment.water_level' = nan is not a finite number"));
+  EXPECT_THAT(scene_error({"materials.wall.velocity=[1e-320, 0.0]"}),
+              HasSubstr("key 'materials.wall.velocity': value 1e-320 is not a normal "
+                        "floating-point number"));
+  EXPECT_THAT(scene_error({"materials.wall.velocity=[0.0, -inf]"}),
+              HasSubstr("key 'materials.wall.velocity': value -inf is not a finite number"));
+  const std::string indentor = "\n[indentor]\nname = \"wall\"\n";
+  EXPECT_THAT(scene_error({"indentor.snapshots=[0.01, 1e-310]"}, indentor),
+              HasSubstr("key 'indentor.snapshots': value 1e-310 is not a normal floating-point "
+                        "number"));
+  // In the file: the place of the value.
+  EXPECT_THAT(error_of([] {
+                scene::parse_scene(scene_text + "\n[contact]\nmargin = 4e-315\n", "s.toml",
+                                   RUBBLE_SOURCE_DIR);
+              }),
+              HasSubstr("s.toml:20:10: key 'contact.margin' = 4e-315 is not a normal"));
+  // Zero stays allowed where the range allows it.
+  EXPECT_EQ(scene_error({"materials.ice.viscosity=0", "contact.margin=0.0",
+                         "materials.wall.velocity=[0.0, -0.0]"}),
+            "(no error)");
+}
+
+TEST(SceneValues, DurationShorterThanTheStepIsRefused) {
+  EXPECT_THAT(scene_error({"time.dt=1.0"}),
+              HasSubstr("s.toml:17:12: key 'time.duration' = 0.5 s is shorter than one step "
+                        "(time.dt = 1 s)"));
+  EXPECT_EQ(scene_error({"time.dt=0.5"}), "(no error)");
+  EXPECT_EQ(scene_error({"time.dt=1.0", "time.duration=0"}), "(no error)"); // settling only
+  EXPECT_EQ(scene_error({"time.duration=1e-9"}), "(no error)"); // dt from the stable limit
+  // A test whose length the indentor's stroke sets.
+  const std::string indentor = "\n[indentor]\nname = \"wall\"\nramp = 0\n";
+  EXPECT_THAT(scene_error({"time.duration=0", "time.dt=1.0", "indentor.stroke=0.01"}, indentor),
+              HasSubstr("key 'indentor.stroke' = 0.01 m gives a test of 0.1 s, shorter than one "
+                        "step (time.dt = 1 s)"));
+}
+
+TEST(SceneValues, DirectoriesAreNotInputFiles) {
+  const auto dir = std::filesystem::temp_directory_path() / "rubble_test_input_faults" / "a_dir";
+  std::filesystem::create_directories(dir);
+  EXPECT_THAT(error_of([&] { scene::load_scene(dir); }),
+              HasSubstr(dir.string() + ": is a directory, not a scene file"));
+  EXPECT_THAT(error_of([&] { analysis::load_sweep(dir); }),
+              HasSubstr(dir.string() + ": is a directory, not a sweep file"));
+  EXPECT_THAT(
+      error_of([&] { io::read_checkpoint(dir); }),
+      HasSubstr("cannot read '" + dir.string() + "': is a directory, not a checkpoint file"));
+  EXPECT_THAT(scene_error({"mesh.file=\"" + dir.string() + "\""}),
+              HasSubstr("--set mesh.file: key 'mesh.file' = '" + dir.string() +
+                        "': is a directory, not a file"));
+  EXPECT_THAT(error_of([] { scene::load_scene("/nonexistent/scene.toml"); }),
+              HasSubstr("/nonexistent/scene.toml: no such scene file"));
+}
+
+TEST(SceneValues, NamesMustBePlainFileNames) {
+  // ".." wrote the run into the working directory (runs/..).
+  for (const char* name : {"..", ".", "", "a/b", "../x", "a\\\\b", "a\\nb"}) {
+    SCOPED_TRACE(name);
+    EXPECT_THAT(scene_error({cat("scene.name=\"", name, "\"")}),
+                HasSubstr("--set scene.name: key 'scene.name' = \""));
+    EXPECT_THAT(scene_error({cat("scene.name=\"", name, "\"")}),
+                HasSubstr("is not a plain file name"));
+  }
+  EXPECT_EQ(scene_error({"scene.name=\"run 1.b\""}), "(no error)");
+  const auto sweep =
+      temp_file("sweep_dots.toml", "[sweep]\nname = \"..\"\n[sweep.grid]\n\"a\" = [1]\n");
+  EXPECT_THAT(error_of([&] { analysis::load_sweep(sweep); }),
+              HasSubstr("sweep_dots.toml:2:8: key 'sweep.name' = \"..\" is not a plain file name"));
 }

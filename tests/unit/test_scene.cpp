@@ -98,16 +98,19 @@ TEST(Scene, OutOfRangeIsNamed) {
               HasSubstr("s.toml:11:11: key 'materials.ice.poisson' = 0.5 [-] is out of range: must "
                         "be in (-1, 0.5)"));
   EXPECT_THAT(error_of(replace(good, "young = 5000000000", "young = -1")),
-              HasSubstr("key 'materials.ice.young' = -1 [Pa] is out of range: must be > 0"));
+              HasSubstr("key 'materials.ice.young' = -1 [Pa] is out of range: must be in (0, "
+                        "1e+300]"));
   EXPECT_THAT(error_of(replace(good, "duration = 0.5", "duration = nan")),
-              HasSubstr("out of range"));
+              HasSubstr("key 'time.duration' = nan is not a finite number"));
 }
 
 TEST(Scene, MissingRequiredKeysAndFiles) {
   EXPECT_THAT(error_of(replace(good, "young = 5000000000", "")),
               HasSubstr("key 'materials.ice.young' [Pa] is required"));
   EXPECT_THAT(error_of(replace(good, "builtin:bond_pair.geo", "meshes/none.msh")),
-              HasSubstr("s.toml:6:8: key 'mesh.file': no such file"));
+              HasSubstr("s.toml:6:8: key 'mesh.file' = '"));
+  EXPECT_THAT(error_of(replace(good, "builtin:bond_pair.geo", "meshes/none.msh")),
+              HasSubstr("meshes/none.msh': no such file"));
   EXPECT_THAT(error_of(replace(good, "builtin:bond_pair.geo", "builtin:nothing.geo")),
               HasSubstr("no builtin geometry 'nothing.geo'"));
   EXPECT_THAT(error_of(replace(good, "builtin:bond_pair.geo", "CMakeLists.txt")),
@@ -290,7 +293,8 @@ TEST(Scene, SleepTable) {
   EXPECT_EQ(on.sleep.distance, 1.5);
   EXPECT_EQ(on.sleep.interval, 8);
   EXPECT_THAT(error_of(good + "\n[sleep]\nspeed = 0\n"),
-              HasSubstr("key 'sleep.speed' = 0 [m/s] is out of range: must be > 0"));
+              HasSubstr("key 'sleep.speed' = 0 [m/s] is out of range: must be in (0, 1e+300]"));
   EXPECT_THAT(error_of(good + "\n[sleep]\ninterval = 0\n"), HasSubstr("key 'sleep.interval'"));
-  EXPECT_THAT(error_of(good + "\n[sleep]\nenable = true\n"), HasSubstr("unknown key 'sleep.enable'"));
+  EXPECT_THAT(error_of(good + "\n[sleep]\nenable = true\n"),
+              HasSubstr("unknown key 'sleep.enable'"));
 }

@@ -100,16 +100,13 @@ SweepSpec load_sweep(const std::filesystem::path& file, const std::vector<std::s
   scene::Reader r = top.table("sweep");
   SweepSpec s;
   s.source = source;
-  s.name = r.string("name", file.stem().string());
-  if (s.name.empty() || s.name.find('/') != std::string::npos)
-    throw InputError(cat(r.where("name"), ": a sweep name must be non-empty and without '/'"));
+  s.name = r.file_name("name", file.stem().string());
   const std::string scene = r.string("scene", std::string());
   if (!scene.empty()) {
     std::filesystem::path p(scene);
     s.scene = p.is_absolute() ? p : file.parent_path() / p;
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(s.scene, ec))
-      throw InputError(cat(r.where("scene"), ": no such scene file '", s.scene.string(), "'"));
+    if (const auto problem = io::input_file_problem(s.scene, "scene"); !problem.empty())
+      throw InputError(cat(r.where("scene"), " = '", s.scene.string(), "': ", problem));
   }
   s.dir = r.string("dir", cat("runs/", s.name));
   s.jobs = static_cast<std::int32_t>(r.integer("jobs", 0, 0, 1024));

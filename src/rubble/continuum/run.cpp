@@ -48,9 +48,7 @@ Scene parse_scene(const std::string& text, const std::string& source,
   {
     auto r = top.table("scene");
     const std::string stem = std::filesystem::path(source).stem().string();
-    s.name = r.string("name", stem.empty() ? std::string("continuum") : stem);
-    if (s.name.empty() || s.name.find('/') != std::string::npos)
-      throw InputError(cat(r.where("name"), ": must be a non-empty name without '/'"));
+    s.name = r.file_name("name", stem.empty() ? std::string("continuum") : stem);
     s.description = r.string("description", std::string());
     r.finish();
   }
@@ -58,9 +56,8 @@ Scene parse_scene(const std::string& text, const std::string& source,
     auto r = top.table("mesh");
     const std::string file = r.string("file", std::nullopt);
     s.mesh_file = resolve_path(file, base_dir);
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(s.mesh_file, ec))
-      throw InputError(cat(r.where("file"), ": no such file '", s.mesh_file.string(), "'"));
+    if (const auto problem = io::input_file_problem(s.mesh_file, ""); !problem.empty())
+      throw InputError(cat(r.where("file"), " = '", s.mesh_file.string(), "': ", problem));
     const auto ext = s.mesh_file.extension();
     if (ext != ".msh" && ext != ".geo")
       throw InputError(cat(r.where("file"), ": expected a .msh mesh or a .geo script, got '",

@@ -69,8 +69,8 @@ void write_checkpoint(const std::filesystem::path& file, const Checkpoint& c) {
 }
 
 Checkpoint read_checkpoint(const std::filesystem::path& file) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec)) throw file_error("read", file, "no such file");
+  if (const auto problem = input_file_problem(file, "checkpoint"); !problem.empty())
+    throw file_error("read", file, problem);
   H5Quiet quiet;
   auto fapl = file_access(file);
   auto f = h5_check(H5Fopen(file.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose, "read", file);

@@ -137,6 +137,21 @@ inline void ensure_directory(const std::filesystem::path& dir) {
   std::remove(probe.c_str());
 }
 
+/// Why `path` cannot be read as an input file: empty for a regular file
+/// (or a link to one), else "no such KIND file", "is a directory, not a
+/// KIND file", "is not a regular file" or "cannot be read (REASON)". `kind`
+/// is "scene", "sweep", ... or empty.
+inline std::string input_file_problem(const std::filesystem::path& path, std::string_view kind) {
+  const std::string k = kind.empty() ? std::string() : cat(kind, " ");
+  std::error_code ec;
+  const auto st = std::filesystem::status(path, ec);
+  if (std::filesystem::is_regular_file(st)) return {};
+  if (st.type() == std::filesystem::file_type::not_found) return cat("no such ", k, "file");
+  if (ec) return cat("cannot be read (", ec.message(), ")");
+  if (std::filesystem::is_directory(st)) return cat("is a directory, not a ", k, "file");
+  return "is not a regular file";
+}
+
 /// Names of output quantities carry their unit in brackets at the end
 /// ("F_I [N/m]", "damage [-]"), and avoid the characters that would need
 /// quoting in CSV headers or XML attributes. Throws std::invalid_argument:

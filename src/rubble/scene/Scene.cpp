@@ -1,6 +1,7 @@
 #include "rubble/scene/Scene.h"
 
 #include "rubble/common/format.h"
+#include "rubble/io/fs.h"
 #include "rubble/mesh/builtin.h"
 #include "rubble/scene/reader.h"
 
@@ -91,9 +92,7 @@ Scene parse_scene(const std::string& text, const std::string& source,
   {
     Reader r = top.table("scene");
     const std::string stem = std::filesystem::path(source).stem().string();
-    s.name = r.string("name", stem.empty() || stem[0] == '<' ? std::string("default") : stem);
-    if (s.name.empty() || s.name.find('/') != std::string::npos)
-      throw InputError(cat(r.where("name"), ": must be a non-empty name without '/'"));
+    s.name = r.file_name("name", stem.empty() || stem[0] == '<' ? std::string("default") : stem);
     s.description = r.string("description", std::string());
     s.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, INT64_MAX));
     s.dimension = static_cast<int>(r.integer("dimension", 2, 2, 3));
@@ -127,9 +126,8 @@ Scene parse_scene(const std::string& text, const std::string& source,
                                "' (builtin: ", mesh::builtin_geo_names(), ")"));
       } else {
         s.mesh.file = resolve_path(file, base_dir);
-        std::error_code ec;
-        if (!std::filesystem::is_regular_file(s.mesh.file, ec))
-          throw InputError(cat(r.where("file"), ": no such file '", s.mesh.file.string(), "'"));
+        if (const auto problem = io::input_file_problem(s.mesh.file, ""); !problem.empty())
+          throw InputError(cat(r.where("file"), " = '", s.mesh.file.string(), "': ", problem));
       }
       const auto ext = s.mesh.file.extension();
       if (ext != ".msh" && ext != ".geo")
@@ -174,9 +172,11 @@ Scene parse_scene(const std::string& text, const std::string& source,
     if (s.materials.empty())
       throw InputError(cat(source, ": the scene defines no [materials.NAME] table"));
   }
+  std::string too_short; // "KEY = VALUE ... shorter": the key that sets the test's length
   {
     Reader r = top.table("time");
     s.time.duration = r.number("duration", 0.0, Range::non_negative(), "s");
+    too_short = cat(r.where("duration"), " = ", s.time.duration, " s is shorter");
     s.time.dt = r.number("dt", 0.0, Range::non_negative(), "s");
     s.time.safety = r.number("safety", 0.5, Range::open_closed(0, 1), "-");
     s.time.allow_unstable = r.boolean("allow_unstable", false);
@@ -344,6 +344,8 @@ Scene parse_scene(const std::string& text, const std::string& source,
                                " m is shorter than the acceleration ramp's travel (",
                                0.5 * speed * ind.ramp, " m); lower indentor.ramp"));
         s.time.duration = ind.stroke / speed + 0.5 * ind.ramp;
+        too_short = cat(r.where("stroke"), " = ", ind.stroke, " m gives a test of ",
+                        s.time.duration, " s, shorter");
       }
       ind.snapshots = r.numbers("snapshots", {}, Range::non_negative(), "m");
       ind.thresholds = r.numbers("velocity_thresholds", {0.2 * speed, 0.5 * speed, 0.9 * speed},
@@ -355,6 +357,11 @@ Scene parse_scene(const std::string& text, const std::string& source,
     }
     r.finish();
   }
+  // A test shorter than one step would take no step. A duration of 0 is a
+  // scene that only settles (or only writes its initial state).
+  if (s.time.dt > 0 && s.time.duration > 0 && s.time.duration < s.time.dt)
+    throw InputError(cat(too_short, " than one step (time.dt = ", s.time.dt,
+                         " s): lengthen the test or shorten time.dt"));
   {
     Reader r = top.table("output");
     s.output.dir =

@@ -1,7 +1,10 @@
 #include "rubble/scene/reader.h"
 
 #include "rubble/common/format.h"
+#include "rubble/io/fs.h"
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <optional>
@@ -9,13 +12,25 @@
 
 namespace rubble::scene {
 
+namespace {
+
+// The shortest text that reads back as v ("1e-320", "0.1", "1e+308").
+std::string text_of(double v) {
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  return ec == std::errc() ? std::string(buf, end) : cat(v);
+}
+
+} // namespace
+
 std::string Range::describe() const {
-  const bool has_lo = lo > -1e299, has_hi = hi < 1e299;
+  const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
   if (has_lo && has_hi)
-    return cat("must be in ", lo_open ? "(" : "[", lo, ", ", hi, hi_open ? ")" : "]");
-  if (has_lo) return cat("must be ", lo_open ? "> " : ">= ", lo);
-  if (has_hi) return cat("must be ", hi_open ? "< " : "<= ", hi);
-  return "any value";
+    return cat("must be in ", lo_open ? "(" : "[", text_of(lo), ", ", text_of(hi),
+               hi_open ? ")" : "]");
+  if (has_lo) return cat("must be ", lo_open ? "> " : ">= ", text_of(lo));
+  if (has_hi) return cat("must be ", hi_open ? "< " : "<= ", text_of(hi));
+  return "any finite value";
 }
 
 toml::table parse_toml(const std::string& text, const std::string& source) {
@@ -28,9 +43,8 @@ toml::table parse_toml(const std::string& text, const std::string& source) {
 }
 
 std::string read_input_file(const std::filesystem::path& file, const char* kind) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec))
-    throw InputError(cat(file.string(), ": no such ", kind, " file"));
+  if (const std::string problem = io::input_file_problem(file, kind); !problem.empty())
+    throw InputError(cat(file.string(), ": ", problem));
   std::ifstream in(file);
   if (!in) throw InputError(cat(file.string(), ": cannot be read"));
   std::stringstream text;
@@ -79,6 +93,17 @@ const char* type_name(const toml::node& n) {
   }
 }
 
+// Why v cannot be a physical value, or nothing: NaN and infinities, and
+// subnormal numbers (they lose precision, and a step computed from one
+// overflows or divides by zero).
+std::optional<std::string> not_physical(double v) {
+  if (!std::isfinite(v)) return std::string("is not a finite number");
+  if (v != 0 && !std::isnormal(v))
+    return cat("is not a normal floating-point number (magnitude below ",
+               text_of(std::numeric_limits<double>::min()), ")");
+  return std::nullopt;
+}
+
 // A TOML integer or float as a double; nothing for any other type.
 std::optional<double> number_of(const toml::node& e) {
   if (auto f = e.value_exact<double>()) return *f;
@@ -101,9 +126,13 @@ double Reader::number(const std::string& key, std::optional<double> fallback, Ra
   } else {
     throw InputError(cat(where(key), ": expected a number [", unit, "], got ", type_name(*n)));
   }
-  if (n && (!std::isfinite(v) || !range.contains(v)))
-    throw InputError(
-        cat(where(key), " = ", v, " [", unit, "] is out of range: ", range.describe()));
+  if (n) {
+    if (const auto why = not_physical(v))
+      throw InputError(cat(where(key), " = ", text_of(v), " ", *why));
+    if (!range.contains(v))
+      throw InputError(
+          cat(where(key), " = ", text_of(v), " [", unit, "] is out of range: ", range.describe()));
+  }
   _resolved.insert_or_assign(key, v);
   return v;
 }
@@ -142,6 +171,18 @@ std::string Reader::string(const std::string& key, std::optional<std::string> fa
   return v;
 }
 
+std::string Reader::file_name(const std::string& key, std::optional<std::string> fallback) {
+  const std::string v = string(key, std::move(fallback));
+  const bool control = std::any_of(
+      v.begin(), v.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; });
+  if (v.empty() || v == "." || v == ".." || v.find_first_of("/\\") != std::string::npos || control)
+    throw InputError(cat(where(key), " = \"", v,
+                         "\" is not a plain file name: it must not be empty, \".\" or \"..\", "
+                         "nor hold '/', '\\' or control characters (it names a directory or file "
+                         "of the outputs)"));
+  return v;
+}
+
 bool Reader::boolean(const std::string& key, std::optional<bool> fallback) {
   const toml::node* n = get(key);
   bool v = false;
@@ -172,7 +213,8 @@ std::vector<double> Reader::vector(const std::string& key, std::size_t n, const 
       throw InputError(cat(where(key), ": expected an array of ", n, " numbers [", unit, "], got ",
                            type_name(e)));
     const double v = *num;
-    if (!std::isfinite(v)) throw InputError(cat(where(key), ": values must be finite"));
+    if (const auto why = not_physical(v))
+      throw InputError(cat(where(key), ": value ", text_of(v), " ", *why));
     out.push_back(v);
     resolved.push_back(v);
   }
@@ -196,9 +238,11 @@ std::vector<double> Reader::numbers(const std::string& key, const std::vector<do
         throw InputError(
             cat(where(key), ": expected an array of numbers [", unit, "], got ", type_name(e)));
       const double v = *num;
-      if (!std::isfinite(v) || !range.contains(v))
-        throw InputError(
-            cat(where(key), ": value ", v, " [", unit, "] is out of range: ", range.describe()));
+      if (const auto why = not_physical(v))
+        throw InputError(cat(where(key), ": value ", text_of(v), " ", *why));
+      if (!range.contains(v))
+        throw InputError(cat(where(key), ": value ", text_of(v), " [", unit,
+                             "] is out of range: ", range.describe()));
       out.push_back(v);
     }
   }

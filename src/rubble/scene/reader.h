@@ -13,15 +13,20 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <set>
 #include <string>
 
 namespace rubble::scene {
 
-/// A numeric range; open or closed at each end.
+/// A numeric range; open or closed at each end, an infinite end for none.
+/// Every value read must also be finite and, unless zero, a normal double
+/// (not subnormal). positive() and non_negative() end at 1e300, so that
+/// products of a few values stay finite.
 struct Range {
-  double lo = -1e300, hi = 1e300;
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
   bool lo_open = false, hi_open = false;
   static Range positive() { return {0, 1e300, true, false}; }
   static Range non_negative() { return {0, 1e300, false, false}; }
@@ -44,6 +49,10 @@ public:
   std::int64_t integer(const std::string& key, std::optional<std::int64_t> fallback,
                        std::int64_t lo, std::int64_t hi);
   std::string string(const std::string& key, std::optional<std::string> fallback);
+  /// A string that names a file or directory (scene.name names the run
+  /// directory runs/NAME): refused unless it is one plain path component,
+  /// not empty, "." or "..", without '/', '\\' or control characters.
+  std::string file_name(const std::string& key, std::optional<std::string> fallback);
   bool boolean(const std::string& key, std::optional<bool> fallback);
   /// A required array of exactly n numbers (e.g. a velocity [vx, vy]).
   std::vector<double> vector(const std::string& key, std::size_t n, const char* unit);
@@ -82,8 +91,8 @@ private:
 /// Parses TOML text; a syntax error is an InputError "source:line:col: ...".
 toml::table parse_toml(const std::string& text, const std::string& source);
 
-/// The text of an input file; rubble::InputError "FILE: no such KIND file"
-/// or "FILE: cannot be read".
+/// The text of an input file; rubble::InputError "FILE: no such KIND file",
+/// "FILE: is a directory, not a KIND file", ... or "FILE: cannot be read".
 std::string read_input_file(const std::filesystem::path& file, const char* kind);
 
 /// Applies a command-line override "a.b.c=value" (the value in TOML; a bare
