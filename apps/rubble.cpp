@@ -3,6 +3,7 @@
 // Exit codes: 0 success, 2 bad input (the message says what and where),
 // 1 internal failure.
 
+#include "cli_checks.h"
 #include "meshing/ridge.h"
 #include "rubble/analysis/punch.h"
 #include "rubble/analysis/sweep.h"
@@ -133,7 +134,7 @@ int main(int argc, char** argv) {
   meshcmd
       ->add_option("--size", geo_opts.element_size,
                    "cap on the element size [m] (default: the script's)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(apps::non_negative_number("0 keeps the script's sizes"));
   meshcmd->add_option("--order", geo_opts.order, "element order: 1 (tri3/tet4) or 2 (tri6)")
       ->check(CLI::Range(1, 2));
 
@@ -157,7 +158,7 @@ int main(int argc, char** argv) {
   run->add_option("--threads", threads,
                   "threads of the step (default: OMP_NUM_THREADS if set, else 1); the results "
                   "do not depend on it")
-      ->check(CLI::PositiveNumber);
+      ->check(apps::integer_from(1, 4096));
   std::string wait = "auto";
   run->add_option("--wait", wait,
                   "how threads wait at a barrier: spin (fast when every thread has a free "
@@ -182,7 +183,7 @@ int main(int argc, char** argv) {
   bool table_only = false;
   sweep->add_option("SWEEP", sweep_file, "the sweep file (.toml; docs/sweeps.md)")->required();
   sweep->add_option("-j,--jobs", sweep_jobs, "parallel runs (default: sweep.jobs, else the cores)")
-      ->check(CLI::PositiveNumber);
+      ->check(apps::integer_from(1, 1024));
   sweep->add_option("--set", sweep_sets, "override a scene key in every run (repeatable)");
   sweep->add_flag("--table-only", table_only, "only gather the table from the runs done so far");
 

@@ -70,6 +70,31 @@ TEST(Cli, HelpAndUsageErrors) {
   EXPECT_EQ(run_cli("mesh x.geo -o y.msh --order 3").code, 2);
 }
 
+TEST(Cli, NumericOptionsSayTheirRange) {
+  // CLI11's PositiveNumber printed its bound, a 309-digit number.
+  for (const char* t : {"0", "-2", "5000", "1.5", "x", "99999999999999999999"}) {
+    const auto r = run_cli(std::string("run --threads ") + t);
+    EXPECT_EQ(r.code, 2) << t;
+    EXPECT_THAT(
+        r.out,
+        HasSubstr(std::string("--threads: must be an integer from 1 to 4096, not '") + t + "'"));
+    EXPECT_THAT(r.out, Not(HasSubstr("00000000000000000000000")));
+  }
+  auto r = run_cli("sweep x.toml --jobs 0");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.out, HasSubstr("--jobs: must be an integer from 1 to 1024, not '0'"));
+  r = run_cli("sweep x.toml -j 2000");
+  EXPECT_THAT(r.out, HasSubstr("--jobs: must be an integer from 1 to 1024, not '2000'"));
+  r = run_cli("mesh x.geo -o y.msh --size -1");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.out,
+              HasSubstr("--size: must be a number >= 0 (0 keeps the script's sizes), not '-1'"));
+  r = run_cli("mesh x.geo -o y.msh --size 1e-320");
+  EXPECT_THAT(r.out, HasSubstr("not '1e-320' (not a normal floating-point number)"));
+  r = run_cli("mesh x.geo -o y.msh --size inf");
+  EXPECT_THAT(r.out, HasSubstr("not 'inf' (not a finite number)"));
+}
+
 TEST(Cli, BadInputExitsWithTwoAndSaysWhere) {
   auto r = run_cli("run /nonexistent/scene.toml");
   EXPECT_EQ(r.code, 2);
