@@ -1,5 +1,5 @@
 #pragma once
-// Import of gmsh meshes (.msh format 4) and meshing of gmsh geometry scripts
+// Import of gmsh meshes (.msh, ASCII format 4.1 or 2.x) and meshing of gmsh geometry scripts
 // (.geo) through the gmsh C++ API.
 //
 // Physical groups name what rubble needs (docs/meshing.md):
@@ -22,9 +22,12 @@ struct GeoOptions {
   int order = 1;           ///< 1: tri3/tet4, 2: tri6 (2D only)
 };
 
-/// Reads a .msh file. Throws rubble::InputError naming the file on a missing
-/// file, a file gmsh cannot read, unknown physical groups, unsupported
-/// element types, inverted or degenerate cells (with ids and coordinates).
+/// Reads a .msh file (ASCII MSH 4.1 or 2.x), checked by check_msh_file
+/// (msh_check.h) before gmsh reads it. Throws rubble::InputError naming the
+/// file on a missing file, a file that fails the check ("FILE:LINE: ..."),
+/// unknown physical groups, unsupported element types, facets of 6-node
+/// triangles that share their corners but not their mid-side node, inverted
+/// or degenerate cells (with ids and coordinates).
 Mesh read_gmsh(const std::filesystem::path& file);
 
 /// Meshes a .geo script; if `msh_out` is not empty the mesh is also written
