@@ -112,7 +112,7 @@ TEST(RunTrust, TwoProcessesIntoOneDirectoryOneIsRefused) {
   const auto dir = tmp / "two_processes";
   fs::remove_all(dir);
   const std::string cmd = std::string(RUBBLE_BINARY) + " run " + stack.string() + " -q --out " +
-                          dir.string() + " --set time.duration=0.05";
+                          dir.string() + " --set time.duration=0.02 --set output.vtk=false";
   // Both at once: one runs, the other is refused with exit code 2 and
   // writes nothing into the first's history.
   const pid_t a = ::fork();
@@ -223,12 +223,17 @@ TEST(RunTrust, TheFailedStateIsNotResumedAndOldCheckpointsAreRefused) {
 }
 
 TEST(RunTrust, ATestShorterThanHalfAStepIsRefused) {
+  // A run that would do no step of its test must not say "complete": with
+  // time.dt given, the scene refuses it; with the step from the stable
+  // limit, the run does, before anything is written.
   const auto dir = tmp / "no_step";
   fs::remove_all(dir);
-  const auto e = error_of([&] {
+  auto e = error_of([&] {
     run(stack_scene(dir, {"time.dt=1e-5", "time.duration=4e-6", "time.allow_unstable=true"}));
   });
-  EXPECT_THAT(e, HasSubstr("time.duration"));
+  EXPECT_THAT(e, HasSubstr("key 'time.duration' = 4e-06 s is shorter than one step"));
+  e = error_of([&] { run(stack_scene(dir, {"time.duration=1e-9"})); });
+  EXPECT_THAT(e, HasSubstr("key 'time.duration' = 1e-09 s is shorter than half the time step"));
   EXPECT_THAT(e, HasSubstr("no step"));
   EXPECT_FALSE(fs::exists(dir / "summary.json")) << "a refused run wrote a summary";
 }
@@ -341,7 +346,7 @@ TEST(RunTrust, ARefusedRerunWithOverwriteLeavesTheOldRunAsItWas) {
   run(stack_scene(dir));
   const std::string summary = read(dir / "summary.json"), scene = read(dir / "scene.toml"),
                     history = read(dir / "history.csv");
-  EXPECT_THAT(error_of([&] { run(stack_scene(dir, {"time.dt=0.01"}), {}, true); }),
+  EXPECT_THAT(error_of([&] { run(stack_scene(dir, {"time.dt=0.001"}), {}, true); }),
               HasSubstr("above the stable limit"));
   EXPECT_EQ(read(dir / "summary.json"), summary);
   EXPECT_EQ(read(dir / "scene.toml"), scene);

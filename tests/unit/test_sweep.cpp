@@ -140,7 +140,7 @@ analyze = false
 "time.duration" = 0.002
 "output.vtk" = false
 [sweep.grid]
-"time.dt" = [0.0, 1.0, 1.0e-6]
+"time.dt" = [0.0, 0.001, 1.0e-6]
 )");
   std::string out;
   // One run fails (its time step is above the stable limit, which only the
@@ -153,7 +153,7 @@ analyze = false
   // A comment line, the header and one row per run.
   EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 5);
   EXPECT_THAT(table, HasSubstr("r001,0.0,complete"));
-  EXPECT_THAT(table, HasSubstr("r002,1.0,failed"));
+  EXPECT_THAT(table, HasSubstr("r002,0.001,failed"));
   EXPECT_THAT(table, HasSubstr("above the stable limit"));
   EXPECT_THAT(table, HasSubstr("time.dt"));
   EXPECT_THAT(table, HasSubstr("r003,1e-06,complete"));
@@ -353,8 +353,9 @@ std::size_t history_rows(const fs::path& dir) {
 
 TEST(Sweep, StoppedSweepStopsItsRunsAndResumesThem) {
   fs::remove_all(tmp / "stop");
-  // Two runs of about ten seconds each, both running at once.
-  const auto file = friction_sweep("stop", "0.1, 0.2", "\"time.duration\" = 0.2\n");
+  // Two runs of about three seconds each (release build), both running at
+  // once; they are stopped after their third record (t = 0.004 s).
+  const auto file = friction_sweep("stop", "0.1, 0.2", "\"time.duration\" = 0.06\n");
   const auto log = tmp / "stop_log.txt";
   const pid_t sweep = spawn({"sweep", file.string()}, log);
   ASSERT_GT(sweep, 0);

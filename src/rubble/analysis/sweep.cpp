@@ -7,6 +7,7 @@
 #include "rubble/continuum/run.h"
 #include "rubble/io/fs.h"
 #include "rubble/io/json.h"
+#include "rubble/io/run_dir.h"
 #include "rubble/scene/Scene.h"
 #include "rubble/scene/compare.h"
 #include "rubble/scene/reader.h"
@@ -529,7 +530,12 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& exe, s
     const auto dir = spec.dir / spec.runs[i].name;
     const Row row = row_state(spec, dir, scenes[i]);
     std::error_code ec;
-    if (row.status == "other_scene") {
+    if (io::run_directory_in_use(dir)) {
+      // A run in it now (another sweep, or a run by hand): left alone.
+      action[i] = Action::skip;
+      log << spec.runs[i].name << ": " << dir.string()
+          << " is in use by a running run; left alone (the table shows it as it is)\n";
+    } else if (row.status == "other_scene") {
       action[i] = Action::overwrite;
       if (!spec.overwrite && conflicts.empty()) first_conflict = row.error;
       if (!spec.overwrite) conflicts.push_back(i);
