@@ -13,9 +13,10 @@ configure:
 build: configure
 	cmake --build --preset release -j $(JOBS)
 
-# Install what is missing, build, and run the embedded default scene.
+# Install what is missing, build, and run the embedded default scene (into
+# runs/default, replacing the outputs of an earlier demo run there).
 demo: deps build
-	./build/release/apps/rubble run
+	./build/release/apps/rubble run --overwrite
 
 # The whole test suite: every test on the release build, then the unit
 # tests again on the debug build under AddressSanitizer and UBSan.
