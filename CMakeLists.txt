@@ -28,6 +28,10 @@ include(RubbleDependencies)
 # Threads of the 2D FEM-DEM step (solve/model2d.cpp): GCC's libgomp, part of
 # Debian's gcc; without OpenMP the step runs single-threaded.
 find_package(OpenMP COMPONENTS CXX)
+if(NOT OpenMP_CXX_FOUND)
+  # The `#pragma omp` lines are then plain loops (-Wall would warn of each).
+  add_compile_options(-Wno-unknown-pragmas)
+endif()
 
 add_subdirectory(src/rubble)
 add_subdirectory(meshing)

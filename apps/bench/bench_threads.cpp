@@ -12,6 +12,7 @@
 // (passive: see apps/threads_env.h; the programs set it themselves, a
 // benchmark run must be given it.) Times are wall times (UseRealTime): CPU
 // time sums the threads.
+#include "rubble/common/threads.h"
 #include "../reference2d.h"
 #include "rubble/contact/broad_phase.h"
 #include "rubble/mesh/gmsh_io.h"
@@ -27,7 +28,9 @@
 #include <string>
 #include <vector>
 
+#ifdef _OPENMP
 #include <omp.h>
+#endif
 
 using namespace rubble;
 
@@ -134,10 +137,14 @@ void BM_ThreadsLineRoundTrip(benchmark::State& state) {
   };
   Line go, done;
   std::int64_t k = 0;
+#ifndef _OPENMP
+  state.SkipWithError("needs two OpenMP threads");
+  return;
+#endif
   for (auto _ : state) {
 #pragma omp parallel num_threads(2)
     {
-      const bool answer = omp_get_thread_num() == 1;
+      const bool answer = rubble::thread_id() == 1;
       for (int i = 1; i <= 1000; ++i) {
         const std::int64_t want = k + i;
         if (answer) {

@@ -1,7 +1,7 @@
 #pragma once
-// The calling thread's number in its OpenMP team: 0 outside a parallel
-// region and in a build without OpenMP. The threaded passes index their
-// per-thread buffers with it.
+// The calling thread's number and team size in OpenMP: 0 and 1 outside a
+// parallel region and in a build without OpenMP. The threaded passes index
+// their per-thread buffers with them.
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -13,6 +13,16 @@ inline int thread_id() {
   return omp_get_thread_num();
 #else
   return 0;
+#endif
+}
+
+/// The size of the calling thread's OpenMP team: 1 outside a parallel
+/// region and in a build without OpenMP.
+inline int team_size() {
+#ifdef _OPENMP
+  return omp_get_num_threads();
+#else
+  return 1;
 #endif
 }
 

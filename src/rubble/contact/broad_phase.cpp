@@ -366,7 +366,7 @@ void BroadPhase2D::find_pairs(Coords coords, BinAt bin_at) {
 #pragma omp single
     {
 #ifdef _OPENMP
-      team = omp_get_num_threads();
+      team = team_size();
 #endif
     }
 #pragma omp for schedule(static)
@@ -535,7 +535,7 @@ bool BroadPhase2D::needs_rebuild(std::span<const double> x) const {
   if (_threads > 1 && _ref_nodes.size() >= _min_par_nodes) {
     int far = 0;
 #pragma omp parallel num_threads(_threads) reduction(| : far)
-    far |= needs_rebuild_part(x, omp_get_thread_num(), omp_get_num_threads());
+    far |= needs_rebuild_part(x, thread_id(), team_size());
     return far != 0;
   }
   return needs_rebuild_part(x, 0, 1);

@@ -853,7 +853,7 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
     {
       // Each thread a contiguous range of the blocks, aligned with the nodes
       // it owns (build_thread_slots); a smaller team shares them out.
-      const int t = thread_id(), team = omp_get_num_threads();
+      const int t = thread_id(), team = team_size();
       clock_start(t);
       if (t == 0) region_team = team;
       auto block = [&](std::size_t b) {
@@ -1009,7 +1009,7 @@ double Model2D::buoyancy_pass(double g) {
     const auto nn = static_cast<std::int64_t>(num_nodes());
 #pragma omp parallel num_threads(_threads)
     {
-      const int t = thread_id(), team = omp_get_num_threads();
+      const int t = thread_id(), team = team_size();
       buoyancy_cells(t, team, g);
 #pragma omp barrier
       const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
@@ -1143,7 +1143,7 @@ void Model2D::compute_forces(double dt, Lap& lap, bool fused, NodeStep* ns) {
       // before its damping, as in the serial order.
 #pragma omp parallel num_threads(_threads)
       {
-        if (omp_get_num_threads() == _threads) {
+        if (team_size() == _threads) {
           const int t = thread_id();
           const auto [lo, hi] = entries_in(ln, nw, _node_split[t], _node_split[t + 1]);
           for (std::int64_t i = lo; i < hi; ++i) weigh(i);
@@ -1373,7 +1373,7 @@ void Model2D::step(double dt) {
   auto owned_loop = [&](const auto& f) {
 #pragma omp parallel num_threads(_threads)
     {
-      const int t = thread_id(), team = omp_get_num_threads();
+      const int t = thread_id(), team = team_size();
       const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
       const auto [lo, hi] = entries_in(fn, nf, n0, n1);
       f(t, lo, hi);
@@ -1424,7 +1424,7 @@ void Model2D::step(double dt) {
 #pragma omp parallel num_threads(_threads)
       {
         clock_start(thread_id());
-        node_part(ns, thread_id(), omp_get_num_threads(), _contact_done);
+        node_part(ns, thread_id(), team_size(), _contact_done);
       }
       clock_close(ns.team);
     }

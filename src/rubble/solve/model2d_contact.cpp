@@ -168,7 +168,7 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
   contact_prepare_parts(false);
 #pragma omp parallel num_threads(_threads)
   {
-    const int t = thread_id(), team = omp_get_num_threads();
+    const int t = thread_id(), team = team_size();
     contact_eval_part(t, team, dt, p, hist);
 #pragma omp barrier
     contact_join_part(t, team, f, sums);

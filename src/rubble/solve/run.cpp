@@ -4,6 +4,7 @@
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
 #include "rubble/io/checkpoint.h"
+#include "rubble/io/columns.h"
 #include "rubble/io/fs.h"
 #include "rubble/io/history.h"
 #include "rubble/io/json.h"
@@ -753,39 +754,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     log << std::flush;
   }
 
-  // Outputs.
-  std::vector<std::string> columns = {"t [s]",        "step [-]",         "phase [-]",
-                                      "E_kin [J/m]",  "E_strain [J/m]",   "E_contact [J/m]",
-                                      "E_grav [J/m]", "E_buoy [J/m]",     "W_in [J/m]",
-                                      "E_diss [J/m]", "E_residual [J/m]", "overlap_max [-]",
-                                      "contacts [-]"};
-  std::vector<std::int32_t> force_materials;
-  for (std::size_t m = 0; m < mesh.material_names().size(); ++m)
-    if (s.materials.at(mesh.material_names()[m]).prescribed()) {
-      force_materials.push_back(static_cast<std::int32_t>(m));
-      columns.push_back(cat("F_", mesh.material_names()[m], "_x [N/m]"));
-      columns.push_back(cat("F_", mesh.material_names()[m], "_y [N/m]"));
-    }
-  for (const auto& [name, spec] : s.boundaries) {
-    columns.push_back(cat("F_", name, "_x [N/m]"));
-    columns.push_back(cat("F_", name, "_y [N/m]"));
-  }
   const bool bonds_on = model.has_bonds();
-  if (bonds_on)
-    for (const char* c :
-         {"bonds_intact [-]", "bonds_softening [-]", "bonds_broken [-]", "E_bond [J/m]",
-          "E_bond_diss [J/m]", "bonds_failed_tensile [-]", "bonds_failed_shear [-]"})
-      columns.push_back(c);
-  if (model.sleeping_enabled()) {
-    columns.push_back("bodies_asleep [-]");
-    columns.push_back("cells_asleep [-]");
-  }
-  if (probe.on) {
-    columns.push_back("y_I [m]");
-    columns.push_back("F_I [N/m]");
-    for (double thr : s.indentor.thresholds) columns.push_back(cat("A_down_", thr, " [m^2/m]"));
-    columns.push_back("A_plug [m^2/m]");
-  }
   double& phase = st.phase;
   double& t_offset = st.t_offset;
   double& tare = st.tare;
@@ -819,6 +788,102 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     impulse += indentor_force() * h;
     impulse_time += h;
   };
+  // The history's columns, each defined once with its value
+  // (docs/output.md lists them).
+  io::ColumnRegistry columns;
+  {
+    const Energies& e = model.energies(); // a reference: read at each record
+    columns.add("t [s]", [&] { return model.energy_time(); });
+    columns.add("step [-]", [&] { return static_cast<double>(model.energy_step()); });
+    columns.add("phase [-]", [&] { return st.phase; });
+    columns.add("E_kin [J/m]", [&e] { return e.kinetic; });
+    columns.add("E_strain [J/m]", [&e] { return e.strain; });
+    columns.add("E_contact [J/m]", [&e] { return e.contact; });
+    columns.add("E_grav [J/m]", [&e] { return e.gravity; });
+    columns.add("E_buoy [J/m]", [&e] { return e.buoyancy; });
+    columns.add("W_in [J/m]", [&e] { return e.work_in; });
+    columns.add("E_diss [J/m]", [&e] { return e.dissipated; });
+    columns.add("E_residual [J/m]", [&e] { return e.residual; });
+    columns.add("overlap_max [-]", [&] { return model.max_overlap_ratio(); });
+    columns.add("contacts [-]", [&] { return static_cast<double>(model.active_pairs()); });
+    // Forces on prescribed blocks, by material, and on moving boundaries.
+    for (std::size_t m = 0; m < mesh.material_names().size(); ++m)
+      if (s.materials.at(mesh.material_names()[m]).prescribed())
+        columns.add({cat("F_", mesh.material_names()[m], "_x [N/m]"),
+                     cat("F_", mesh.material_names()[m], "_y [N/m]")},
+                    [&, m](std::vector<double>& row) {
+                      row.push_back(model.material_force()[m][0]);
+                      row.push_back(model.material_force()[m][1]);
+                    });
+    std::size_t b = 0;
+    for (const auto& [name, spec] : s.boundaries) {
+      columns.add({cat("F_", name, "_x [N/m]"), cat("F_", name, "_y [N/m]")},
+                  [&, b](std::vector<double>& row) {
+                    row.push_back(model.boundary_force()[b][0]);
+                    row.push_back(model.boundary_force()[b][1]);
+                  });
+      ++b;
+    }
+    if (bonds_on)
+      columns.add({"bonds_intact [-]", "bonds_softening [-]", "bonds_broken [-]", "E_bond [J/m]",
+                   "E_bond_diss [J/m]", "bonds_failed_tensile [-]", "bonds_failed_shear [-]"},
+                  [&](std::vector<double>& row) {
+                    const Energies& en = model.energies();
+                    const auto c = model.bond_counts();
+                    const auto modes = bonds::failure_modes(
+                        model.bond_points(), model.bond_strengths(), model.bond_history());
+                    row.insert(row.end(),
+                               {static_cast<double>(c.intact), static_cast<double>(c.softening),
+                                static_cast<double>(c.broken), en.bond, en.bond_dissipated,
+                                static_cast<double>(modes.tensile),
+                                static_cast<double>(modes.shear)});
+                  });
+    if (model.sleeping_enabled())
+      columns.add({"bodies_asleep [-]", "cells_asleep [-]"}, [&](std::vector<double>& row) {
+        row.push_back(static_cast<double>(model.sleep_stats().bodies));
+        row.push_back(static_cast<double>(model.sleep_stats().cells));
+      });
+    if (probe.on) {
+      std::vector<std::string> names = {"y_I [m]", "F_I [N/m]"};
+      for (double thr : s.indentor.thresholds) names.push_back(cat("A_down_", thr, " [m^2/m]"));
+      names.push_back("A_plug [m^2/m]");
+      columns.add(std::move(names), [&](std::vector<double>& row) {
+        // The mean force over the record interval (impulse / time), as a
+        // load cell with an averaging filter would read it: the explicit
+        // dynamics make the instantaneous force noisy.
+        last_raw = impulse_time > 0 ? impulse / impulse_time : indentor_force();
+        impulse = impulse_time = 0;
+        row.push_back(indentor_y(model.energy_time()));
+        row.push_back(last_raw - (phase > 0 ? tare : 0.0));
+        // Displaced area: rubble cells whose centroid moves along the
+        // indentor's travel faster than each threshold. The plug: rubble
+        // displaced along the travel by more than half the indentor's
+        // displacement (it moves with the indentor).
+        const auto v = model.v();
+        const auto x = model.x();
+        const auto X = model.reference();
+        const double yi = indentor_y(model.energy_time());
+        std::vector<double> area(s.indentor.thresholds.size() + 1, 0.0);
+        for (std::size_t k = 0; k < probe.rubble_cells.size(); ++k) {
+          const auto nodes = mesh.cells().links(probe.rubble_cells[k]);
+          double vd = 0, ud = 0;
+          for (auto n : nodes) {
+            vd += v[2 * n] * probe.dir[0] + v[2 * n + 1] * probe.dir[1];
+            ud += (x[2 * n] - X[2 * n]) * probe.dir[0] +
+                  (x[2 * n + 1] - X[2 * n + 1]) * probe.dir[1];
+          }
+          vd /= static_cast<double>(nodes.size());
+          ud /= static_cast<double>(nodes.size());
+          for (std::size_t j = 0; j + 1 < area.size(); ++j)
+            if (vd > s.indentor.thresholds[j]) area[j] += probe.cell_area[k];
+          if (yi > 0 && ud > 0.5 * yi) area.back() += probe.cell_area[k];
+        }
+        row.insert(row.end(), area.begin(), area.end());
+      });
+    }
+  }
+  const std::size_t overlap_column = columns.index("overlap_max [-]");
+
   // Outputs. A resumed run keeps the rows and frames written before its
   // checkpoint and drops the rest (a stopped run's final row and frame
   // among them), so its history is the uninterrupted run's.
@@ -856,8 +921,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   }
   io::HistoryMetadata meta{s.seed, s.name};
   io::HistoryWriter history =
-      resume ? io::HistoryWriter::resume(result.dir / "history", columns, st.rows)
-             : io::HistoryWriter(result.dir / "history", columns, meta);
+      resume ? io::HistoryWriter::resume(result.dir / "history", columns.names(), st.rows)
+             : io::HistoryWriter(result.dir / "history", columns.names(), meta);
 
   double& max_overlap = st.max_overlap;
   Energies& first = st.first;
@@ -902,75 +967,12 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     }
     ++frame;
   };
+  std::vector<double> row;
   auto record = [&]() {
     const Energies& e = model.energies();
-    std::vector<double> row = {model.energy_time(),
-                               static_cast<double>(model.energy_step()),
-                               phase,
-                               e.kinetic,
-                               e.strain,
-                               e.contact,
-                               e.gravity,
-                               e.buoyancy,
-                               e.work_in,
-                               e.dissipated,
-                               e.residual,
-                               model.max_overlap_ratio(),
-                               static_cast<double>(model.active_pairs())};
-    for (auto m : force_materials) {
-      row.push_back(model.material_force()[m][0]);
-      row.push_back(model.material_force()[m][1]);
-    }
-    for (const auto& f : model.boundary_force()) {
-      row.push_back(f[0]);
-      row.push_back(f[1]);
-    }
-    if (bonds_on) {
-      const auto c = model.bond_counts();
-      const auto modes =
-          bonds::failure_modes(model.bond_points(), model.bond_strengths(), model.bond_history());
-      row.insert(row.end(), {static_cast<double>(c.intact), static_cast<double>(c.softening),
-                             static_cast<double>(c.broken), e.bond, e.bond_dissipated,
-                             static_cast<double>(modes.tensile), static_cast<double>(modes.shear)});
-    }
-    if (model.sleeping_enabled()) {
-      row.push_back(static_cast<double>(model.sleep_stats().bodies));
-      row.push_back(static_cast<double>(model.sleep_stats().cells));
-    }
-    if (probe.on) {
-      // The mean force over the record interval (impulse / time), as a load
-      // cell with an averaging filter would read it: the explicit dynamics
-      // make the instantaneous force noisy.
-      last_raw = impulse_time > 0 ? impulse / impulse_time : indentor_force();
-      impulse = impulse_time = 0;
-      row.push_back(indentor_y(model.energy_time()));
-      row.push_back(last_raw - (phase > 0 ? tare : 0.0));
-      // Displaced area: rubble cells whose centroid moves along the
-      // indentor's travel faster than each threshold.
-      // The plug: rubble displaced along the travel by more than half the
-      // indentor's displacement (it moves with the indentor).
-      const auto v = model.v();
-      const auto x = model.x();
-      const auto X = model.reference();
-      const double yi = indentor_y(model.energy_time());
-      std::vector<double> area(s.indentor.thresholds.size() + 1, 0.0);
-      for (std::size_t k = 0; k < probe.rubble_cells.size(); ++k) {
-        const auto nodes = mesh.cells().links(probe.rubble_cells[k]);
-        double vd = 0, ud = 0;
-        for (auto n : nodes) {
-          vd += v[2 * n] * probe.dir[0] + v[2 * n + 1] * probe.dir[1];
-          ud += (x[2 * n] - X[2 * n]) * probe.dir[0] + (x[2 * n + 1] - X[2 * n + 1]) * probe.dir[1];
-        }
-        vd /= static_cast<double>(nodes.size());
-        ud /= static_cast<double>(nodes.size());
-        for (std::size_t j = 0; j + 1 < area.size(); ++j)
-          if (vd > s.indentor.thresholds[j]) area[j] += probe.cell_area[k];
-        if (yi > 0 && ud > 0.5 * yi) area.back() += probe.cell_area[k];
-      }
-      row.insert(row.end(), area.begin(), area.end());
-    }
+    columns.fill(row);
     history.record(row);
-    max_overlap = std::max(max_overlap, row[11]);
+    max_overlap = std::max(max_overlap, row[overlap_column]);
     // Blow-up: an energy error as large as all the energy in play (the
     // potentials count by how much they changed since the test began).
     if (phase > 0 && !have_first) {
