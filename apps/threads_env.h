@@ -147,7 +147,8 @@ inline std::string wait_policy_note(int threads) {
 /// of the threads' affinity masks (0 when they cannot be read). Fewer than
 /// `threads` when OMP_PROC_BIND, OMP_PLACES or taskset put two threads on
 /// one processor (on this project's virtual machine OMP_PROC_BIND=true bound
-/// both threads to CPU 0: docs/performance.md, "Session 9").
+/// both threads to CPU 0: docs/performance.md, "Per-thread clocks; contact
+/// ranges drawn to the barrier").
 inline int team_cpus(int threads) {
   cpu_set_t all;
   CPU_ZERO(&all);

@@ -21,10 +21,11 @@ B=${BENCH:-build/release/apps/rubble_bench}
 for r in $(seq "$R"); do
   # The machine's own two-thread ceiling in this round (2e7 square roots on one and on two
   # threads): a virtual machine's second processor may share the first's core for a while,
-  # and then no program gains from two threads (docs/performance.md, "Session 7").
+  # and then no program gains from two threads (docs/performance.md, "Two parallel regions per step").
   # And the time of a cache line's round trip between the two processors
   # (BM_ThreadsLineRoundTrip, 1,000 per iteration): where the two threads'
-  # figures fall with it (159 ns: 1.8 x; 565-665 ns: 1.5 x; "Session 11").
+  # figures fall with it (159 ns: 1.8 x; 565-665 ns: 1.5 x;
+  # "The two processors' distance; contact exclusions as marks").
   if [ -x "$B" ]; then
     OMP_WAIT_POLICY=active "$B" --benchmark_filter='BM_ThreadsCeiling/|BM_ThreadsLineRoundTrip' \
       --benchmark_repetitions=1 2>/dev/null |
