@@ -1,7 +1,7 @@
 #!/bin/sh
 # Where one and two threads spend a step, pass by pass (summary.json pass_time, Model2D::PassTimes),
 # for the shortened punch-through (scenes/punch2d.toml) and, with PASS_PROGRAMS, several builds
-# side by side: docs/performance.md, "Two threads on the punch-through".
+# side by side: docs/performance.md, "Where a step's time goes; unequal processors".
 #   sh apps/bench/pass_figures.sh [ROUNDS] [program ...] > passes.log   (source directory)
 # Each round runs every program on one thread pinned to CPU 0, on one thread pinned to CPU 1 (the
 # two processors of a virtual machine need not be equally fast: docs/performance.md) and on two
