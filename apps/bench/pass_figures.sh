@@ -1,7 +1,7 @@
 #!/bin/sh
 # Where one and two threads spend a step, pass by pass (summary.json pass_time, Model2D::PassTimes),
 # for the shortened punch-through (scenes/punch2d.toml) and, with PASS_PROGRAMS, several builds
-# side by side: docs/performance.md, "Two threads on the punch-through".
+# side by side: docs/performance.md, "Where a step's time goes; unequal processors".
 #   sh apps/bench/pass_figures.sh [ROUNDS] [program ...] > passes.log   (source directory)
 # Each round runs every program on one thread pinned to CPU 0, on one thread pinned to CPU 1 (the
 # two processors of a virtual machine need not be equally fast: docs/performance.md) and on two
@@ -21,10 +21,11 @@ B=${BENCH:-build/release/apps/rubble_bench}
 for r in $(seq "$R"); do
   # The machine's own two-thread ceiling in this round (2e7 square roots on one and on two
   # threads): a virtual machine's second processor may share the first's core for a while,
-  # and then no program gains from two threads (docs/performance.md, "Session 7").
+  # and then no program gains from two threads (docs/performance.md, "Two parallel regions per step").
   # And the time of a cache line's round trip between the two processors
   # (BM_ThreadsLineRoundTrip, 1,000 per iteration): where the two threads'
-  # figures fall with it (159 ns: 1.8 x; 565-665 ns: 1.5 x; "Session 11").
+  # figures fall with it (159 ns: 1.8 x; 565-665 ns: 1.5 x;
+  # "The two processors' distance; contact exclusions as marks").
   if [ -x "$B" ]; then
     OMP_WAIT_POLICY=active "$B" --benchmark_filter='BM_ThreadsCeiling/|BM_ThreadsLineRoundTrip' \
       --benchmark_repetitions=1 2>/dev/null |
