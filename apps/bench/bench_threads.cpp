@@ -12,8 +12,8 @@
 // (passive: see apps/threads_env.h; the programs set it themselves, a
 // benchmark run must be given it.) Times are wall times (UseRealTime): CPU
 // time sums the threads.
-#include "rubble/common/threads.h"
 #include "../reference2d.h"
+#include "rubble/common/threads.h"
 #include "rubble/contact/broad_phase.h"
 #include "rubble/mesh/gmsh_io.h"
 

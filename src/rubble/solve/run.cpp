@@ -825,19 +825,19 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       ++b;
     }
     if (bonds_on)
-      columns.add({"bonds_intact [-]", "bonds_softening [-]", "bonds_broken [-]", "E_bond [J/m]",
-                   "E_bond_diss [J/m]", "bonds_failed_tensile [-]", "bonds_failed_shear [-]"},
-                  [&](std::vector<double>& row) {
-                    const Energies& en = model.energies();
-                    const auto c = model.bond_counts();
-                    const auto modes = bonds::failure_modes(
-                        model.bond_points(), model.bond_strengths(), model.bond_history());
-                    row.insert(row.end(),
-                               {static_cast<double>(c.intact), static_cast<double>(c.softening),
-                                static_cast<double>(c.broken), en.bond, en.bond_dissipated,
-                                static_cast<double>(modes.tensile),
-                                static_cast<double>(modes.shear)});
-                  });
+      columns.add(
+          {"bonds_intact [-]", "bonds_softening [-]", "bonds_broken [-]", "E_bond [J/m]",
+           "E_bond_diss [J/m]", "bonds_failed_tensile [-]", "bonds_failed_shear [-]"},
+          [&](std::vector<double>& row) {
+            const Energies& en = model.energies();
+            const auto c = model.bond_counts();
+            const auto modes = bonds::failure_modes(model.bond_points(), model.bond_strengths(),
+                                                    model.bond_history());
+            row.insert(row.end(),
+                       {static_cast<double>(c.intact), static_cast<double>(c.softening),
+                        static_cast<double>(c.broken), en.bond, en.bond_dissipated,
+                        static_cast<double>(modes.tensile), static_cast<double>(modes.shear)});
+          });
     if (model.sleeping_enabled())
       columns.add({"bodies_asleep [-]", "cells_asleep [-]"}, [&](std::vector<double>& row) {
         row.push_back(static_cast<double>(model.sleep_stats().bodies));
@@ -869,8 +869,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
           double vd = 0, ud = 0;
           for (auto n : nodes) {
             vd += v[2 * n] * probe.dir[0] + v[2 * n + 1] * probe.dir[1];
-            ud += (x[2 * n] - X[2 * n]) * probe.dir[0] +
-                  (x[2 * n + 1] - X[2 * n + 1]) * probe.dir[1];
+            ud +=
+                (x[2 * n] - X[2 * n]) * probe.dir[0] + (x[2 * n + 1] - X[2 * n + 1]) * probe.dir[1];
           }
           vd /= static_cast<double>(nodes.size());
           ud /= static_cast<double>(nodes.size());

@@ -1,0 +1,180 @@
+// Golden results: the histories, VTK frames and checkpoint datasets of a
+// set of small runs, hashed, against tests/data/golden.json. A restructure
+// of the core must change no result: every part must match to the last bit
+// (FNV-1a hashes of the exact bytes and doubles), on one and two threads.
+// A deliberate change of results regenerates the file:
+//   RUBBLE_UPDATE_GOLDEN=1 build/release/tests/rubble_scene_tests --gtest_filter='Golden*'
+// and its commit says what changed and why.
+#include "rubble/continuum/run.h"
+#include "rubble/io/checkpoint.h"
+#include "rubble/io/history.h"
+#include "rubble/io/json.h"
+#include "rubble/scene/Scene.h"
+#include "rubble/solve/run.h"
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+using namespace rubble;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path source(RUBBLE_SOURCE_DIR);
+const fs::path golden_file = source / "tests/data/golden.json";
+const fs::path root =
+    fs::temp_directory_path() / ("rubble_test_golden_" + std::to_string(::getpid()));
+
+struct Hash {
+  std::uint64_t h = 14695981039346656037ull;
+  void add(const void* data, std::size_t n) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < n; ++i) {
+      h ^= p[i];
+      h *= 1099511628211ull;
+    }
+  }
+  void add(const std::string& s) { add(s.data(), s.size() + 1); }
+  std::string hex() const {
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+    return buf;
+  }
+};
+
+std::string bytes_of(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The parts of a run directory's results, hashed.
+std::map<std::string, std::string> fingerprint(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  const auto h = io::read_history_h5(dir / "history.h5");
+  Hash hist;
+  for (const auto& c : h.columns) hist.add(c);
+  hist.add(h.values.data(), h.values.size() * sizeof(double));
+  out["history"] = hist.hex();
+  out["rows"] = std::to_string(h.num_rows());
+  // The frames in the index's order (the .vtu bytes are deterministic:
+  // raw appended data, zlib level 1).
+  for (const char* series : {"rubble.pvd", "bonds.pvd"}) {
+    if (!fs::exists(dir / series)) continue;
+    const std::string text = bytes_of(dir / series);
+    Hash frames;
+    int n = 0;
+    for (auto at = text.find("file=\""); at != std::string::npos;
+         at = text.find("file=\"", at + 1)) {
+      const auto name = text.substr(at + 6, text.find('"', at + 6) - at - 6);
+      frames.add(bytes_of(dir / name));
+      ++n;
+    }
+    out[std::string(series) + " frames"] = frames.hex();
+    out[std::string(series) + " count"] = std::to_string(n);
+  }
+  // The checkpoint's datasets, but for what names the run (its id, its
+  // scene with the run's own output directory).
+  if (fs::exists(dir / "checkpoint.h5")) {
+    const auto c = io::read_checkpoint(dir / "checkpoint.h5");
+    Hash cp;
+    for (const auto& [name, v] : c.reals) {
+      cp.add(name);
+      cp.add(v.data(), v.size() * sizeof(double));
+    }
+    for (const auto& [name, v] : c.integers) {
+      cp.add(name);
+      cp.add(v.data(), v.size() * sizeof(std::int64_t));
+    }
+    for (const auto& [name, v] : c.strings)
+      if (name != "run_id" && name != "scene" && name != "scene_hash") {
+        cp.add(name);
+        cp.add(v);
+      }
+    out["checkpoint"] = cp.hex();
+  }
+  return out;
+}
+
+fs::path discrete(const std::string& name, scene::Scene s, int threads) {
+  const auto dir = root / name;
+  s.output.dir = dir;
+  solve::RunOptions o;
+  o.quiet = true;
+  o.threads = threads;
+  std::ostringstream log;
+  solve::run_scene(s, o, log);
+  return dir;
+}
+
+// The cases: the punch-through demo (bonds, buoyancy, friction, settling,
+// the indentor), the dropping stack, the floating block, the rubble push
+// with sleeping blocks, and the continuum Prandtl footing.
+std::map<std::string, fs::path> run_cases() {
+  std::map<std::string, fs::path> dirs;
+  const std::vector<std::string> demo = {
+      "settle.max_duration=0.2", "boundaries.indentor.velocity=[0.0, -2.0]",
+      "indentor.ramp=0.01",      "indentor.stroke=0.04",
+      "output.interval=0.005",   "output.checkpoint_interval=0.01"};
+  dirs["demo, 1 thread"] = discrete("demo1", scene::default_scene(demo), 1);
+  dirs["demo, 2 threads"] = discrete("demo2", scene::default_scene(demo), 2);
+  dirs["stack"] = discrete("stack", scene::load_scene(source / "tests/data/stack_demo.toml"), 1);
+  dirs["floating, 2 threads"] = discrete(
+      "floating", scene::load_scene(source / "scenes/floating.toml", {"time.duration=0.2"}), 2);
+  dirs["rubble push, sleeping"] = discrete(
+      "push",
+      scene::load_scene(source / "scenes/rubble_push.toml",
+                        {"indentor.stroke=0.03", "settle.max_duration=0.25", "sleep.enabled=true"}),
+      1);
+  auto c =
+      continuum::load_scene(source / "scenes/continuum/prandtl_phi0.toml",
+                            {"continuum.steps=10", "boundaries.footing.displacement=[0.0,-0.05]"});
+  c.output_dir = root / "prandtl";
+  std::ostringstream log;
+  continuum::run(c, true, log);
+  dirs["continuum prandtl"] = c.output_dir;
+  return dirs;
+}
+
+} // namespace
+
+TEST(Golden, ResultsAreBitIdenticalToTheGoldenFile) {
+  fs::remove_all(root);
+  std::map<std::string, std::map<std::string, std::string>> now;
+  for (const auto& [name, dir] : run_cases()) now[name] = fingerprint(dir);
+  fs::remove_all(root);
+
+  if (const char* u = std::getenv("RUBBLE_UPDATE_GOLDEN"); u && std::string(u) == "1") {
+    io::Json j = io::Json::object();
+    for (const auto& [name, parts] : now) {
+      io::Json p = io::Json::object();
+      for (const auto& [k, v] : parts) p[k] = v;
+      j[name] = p;
+    }
+    io::write_json(golden_file, j);
+    GTEST_SKIP() << "wrote " << golden_file;
+  }
+  ASSERT_TRUE(fs::exists(golden_file)) << golden_file << " is missing";
+  const io::Json golden = io::read_json(golden_file);
+  for (const auto& [name, parts] : now) {
+    const io::Json* g = golden.find(name);
+    ASSERT_NE(g, nullptr) << "no golden entry for '" << name << "'";
+    for (const auto& [k, v] : parts) {
+      const io::Json* gv = g->find(k);
+      ASSERT_NE(gv, nullptr) << name << ": no golden '" << k << "'";
+      EXPECT_EQ(*gv->string(), v) << name << ": " << k << " differs from " << golden_file;
+    }
+  }
+  // The demo is the same on one and two threads.
+  EXPECT_EQ(now["demo, 1 thread"], now["demo, 2 threads"]);
+}
