@@ -1,10 +1,12 @@
 // Golden results: the histories, VTK frames and checkpoint datasets of a
-// set of small runs, hashed, against tests/data/golden.json. A restructure
+// set of small runs, and the states of reference problems (a) and (b),
+// hashed, against tests/data/golden.json. A restructure
 // of the core must change no result: every part must match to the last bit
 // (FNV-1a hashes of the exact bytes and doubles), on one and two threads.
 // A deliberate change of results regenerates the file:
 //   RUBBLE_UPDATE_GOLDEN=1 build/release/tests/rubble_scene_tests --gtest_filter='Golden*'
 // and its commit says what changed and why.
+#include "../../apps/reference2d.h"
 #include "rubble/continuum/run.h"
 #include "rubble/io/checkpoint.h"
 #include "rubble/io/history.h"
@@ -146,6 +148,35 @@ std::map<std::string, fs::path> run_cases() {
   return dirs;
 }
 
+// The reference problems of docs/performance.md stepped as the benchmarks
+// step them: (a) the free deforming block, (b) the pile of rigid-contact
+// blocks; the state and energies after the steps, hashed.
+std::map<std::string, std::string> reference_case(bool pile, int threads) {
+  const reference::PileOptions o;
+  const auto mesh =
+      pile ? reference::pile_mesh(o) : reference::block_mesh(reference::block_grid(2000));
+  solve::Model2D model(mesh, pile ? reference::pile_setup(o) : reference::block_setup());
+  model.set_parallel_thresholds(0, 0, 0); // every pass threaded, however small
+  model.set_threads(threads);
+  if (pile)
+    reference::set_pile_velocities(model, o);
+  else
+    reference::set_block_velocity(model);
+  const auto lim = model.step_limits();
+  const double dt = pile ? reference::pile_step_fraction * lim.element : 0.9 * lim.limit();
+  for (int k = 0; k < 600; ++k) {
+    if (k == 599) model.request_energy();
+    model.step(dt);
+  }
+  Hash state, energy;
+  state.add(model.x().data(), model.x().size() * sizeof(double));
+  state.add(model.v().data(), model.v().size() * sizeof(double));
+  const auto& e = model.energies();
+  for (double v : {e.kinetic, e.strain, e.contact, e.work_in, e.dissipated, e.residual})
+    energy.add(&v, sizeof v);
+  return {{"state", state.hex()}, {"energies", energy.hex()}};
+}
+
 } // namespace
 
 TEST(Golden, ResultsAreBitIdenticalToTheGoldenFile) {
@@ -153,6 +184,10 @@ TEST(Golden, ResultsAreBitIdenticalToTheGoldenFile) {
   std::map<std::string, std::map<std::string, std::string>> now;
   for (const auto& [name, dir] : run_cases()) now[name] = fingerprint(dir);
   fs::remove_all(root);
+  now["reference (a), 1 thread"] = reference_case(false, 1);
+  now["reference (a), 2 threads"] = reference_case(false, 2);
+  now["reference (b), 1 thread"] = reference_case(true, 1);
+  now["reference (b), 2 threads"] = reference_case(true, 2);
 
   if (const char* u = std::getenv("RUBBLE_UPDATE_GOLDEN"); u && std::string(u) == "1") {
     io::Json j = io::Json::object();
@@ -175,6 +210,8 @@ TEST(Golden, ResultsAreBitIdenticalToTheGoldenFile) {
       EXPECT_EQ(*gv->string(), v) << name << ": " << k << " differs from " << golden_file;
     }
   }
-  // The demo is the same on one and two threads.
+  // The same on one and two threads.
   EXPECT_EQ(now["demo, 1 thread"], now["demo, 2 threads"]);
+  EXPECT_EQ(now["reference (a), 1 thread"], now["reference (a), 2 threads"]);
+  EXPECT_EQ(now["reference (b), 1 thread"], now["reference (b), 2 threads"]);
 }
