@@ -149,7 +149,7 @@ inline std::string wait_policy_note(int threads) {
 /// one processor (on this project's virtual machine OMP_PROC_BIND=true bound
 /// both threads to CPU 0: docs/performance.md, "Per-thread clocks; contact
 /// ranges drawn to the barrier").
-inline int team_cpus(int threads) {
+inline int team_cpus([[maybe_unused]] int threads) {
   cpu_set_t all;
   CPU_ZERO(&all);
   bool ok = true;

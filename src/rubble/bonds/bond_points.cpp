@@ -644,7 +644,8 @@ std::int32_t cohesive_impl(const BondPoints& points, const PointStrengths& stren
 template <int D>
 std::int32_t cohesive_threaded(const BondPoints& points, const PointStrengths& strengths,
                                const LawParameters& law, std::span<const double> x, BondHistory& h,
-                               std::span<double> f, CohesiveWorkspace& ws, int threads) {
+                               std::span<double> f, CohesiveWorkspace& ws,
+                               [[maybe_unused]] int threads) {
   std::int32_t broke = 0;
   const std::int32_t np = points.size();
   const auto nn = static_cast<std::int32_t>(ws.nodes.size());
