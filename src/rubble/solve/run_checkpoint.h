@@ -1,0 +1,50 @@
+#pragma once
+// What a run's checkpoint holds (internal to rubble::solve): the model's
+// snapshot and the run loop's own state, as named datasets of an
+// io::Checkpoint, and back. docs/runs.md says what a resume restores.
+
+#include "rubble/io/checkpoint.h"
+#include "rubble/solve/model2d.h"
+
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <string>
+
+namespace rubble::solve::detail {
+
+/// What the run loop itself carries from step to step, besides the model:
+/// the phase, the record, frame, snapshot and checkpoint schedules, the
+/// running means of the indentor's force, the blow-up reference and the
+/// counts of history rows and VTK frames written. A checkpoint holds all of
+/// it, so a resumed run records the same rows at the same steps as the run
+/// that never stopped.
+struct DriverState {
+  double phase = 1;    ///< 0 settling, 1 test
+  double t_offset = 0; ///< simulated time of the test phase's start [s]
+  double tare = 0;     ///< indentor force at the test's start [N/m]
+  bool tared = false;
+  bool settle_done = false; ///< settling found at rest at a record; the test begins next
+  double next_hist = 0, next_frame = 0, next_cp = std::numeric_limits<double>::infinity(); ///< [s]
+  std::int64_t next_snap = 0;                         ///< index into the sorted snapshots
+  double impulse = 0, impulse_time = 0, last_raw = 0; ///< indentor force over the record interval
+  double max_overlap = 0;
+  Energies first; ///< at the first test record (the blow-up check's reference)
+  bool have_first = false;
+  std::int64_t rows = 0, frames = 0; ///< history rows and VTK frames written
+};
+
+/// The model's snapshot as datasets; `phase` is "settle" or "test".
+io::Checkpoint to_checkpoint(const Model2D::Snapshot& s, const std::string& phase);
+/// The model's snapshot from a checkpoint; rubble::InputError naming `file`
+/// for a missing or malformed dataset.
+Model2D::Snapshot from_checkpoint(const io::Checkpoint& c, const std::filesystem::path& file);
+/// The run loop's state into and out of a checkpoint (the latter refuses
+/// checkpoints without it, naming `file`).
+void put_state(io::Checkpoint& c, const DriverState& d);
+DriverState get_state(const io::Checkpoint& c, const std::filesystem::path& file);
+/// A string dataset the resume needs; refuses a checkpoint without it.
+std::string checkpoint_string(const io::Checkpoint& c, const char* key,
+                              const std::filesystem::path& file);
+
+} // namespace rubble::solve::detail
