@@ -16,14 +16,20 @@
 #include "rubble/common/random.h"
 #include "rubble/fem/material.h"
 #include "rubble/mesh/Mesh.h"
+#include "rubble/mesh/gmsh_io.h"
 #include "rubble/mesh/structured.h"
 #include "rubble/solve/model2d.h"
 
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
+#include <fstream>
 #include <numbers>
+#include <string>
 #include <vector>
+
+#include <unistd.h>
 
 namespace rubble::reference {
 
@@ -181,5 +187,104 @@ inline void set_pile_velocities(solve::Model2D& model, const PileOptions& o) {
 /// contact limit (penalty against the smallest nodal mass) is about a
 /// quarter of the element limit, so the element limit alone would be unstable.
 inline constexpr double pile_step_fraction = 0.2;
+
+// --- bonded pile -------------------------------------------------------------
+
+// A bonded pile: an n x n grid of 0.1 m square blocks sharing their faces,
+// every shared face a freeze bond (meshed by gmsh at 0.025 m: 32-40
+// triangles per block, 5 bond points per face), on a prescribed floor slab,
+// falling under gravity with random block velocities of up to 0.5 m/s. With
+// weak = 0 the bonds are strong enough that none fails (tie pass and
+// failure check every step); with weak = 1 they are weak (sigma_cr 20 kPa,
+// G 1 J/m^2, lognormal spread 0.5) and the timed steps start after 200
+// steps, with points softening and breaking in the timed steps too
+// (cohesive pass).
+inline mesh::Mesh bonded_pile_mesh(int n) {
+  const auto file =
+      std::filesystem::temp_directory_path() /
+      ("rubble_bonded_pile_" + std::to_string(n) + "_" + std::to_string(::getpid()) + ".geo");
+  {
+    std::ofstream out(file);
+    out << "n = " << n << "; a = 0.1;\n";
+    const auto pt = [n](int i, int j) { return 1 + j * (n + 1) + i; };
+    const auto hl = [n](int i, int j) { return 1 + j * n + i; };
+    const auto vl = [n](int i, int j) { return 1 + (n + 1) * n + j * (n + 1) + i; };
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i)
+        out << "Point(" << pt(i, j) << ") = {" << i * 0.1 << ", " << 0.01 + j * 0.1 << ", 0};\n";
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i < n; ++i)
+        out << "Line(" << hl(i, j) << ") = {" << pt(i, j) << ", " << pt(i + 1, j) << "};\n";
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i <= n; ++i)
+        out << "Line(" << vl(i, j) << ") = {" << pt(i, j) << ", " << pt(i, j + 1) << "};\n";
+    std::string surfaces, inner;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const int k = 1 + j * n + i;
+        out << "Curve Loop(" << k << ") = {" << hl(i, j) << ", " << vl(i + 1, j) << ", "
+            << -hl(i, j + 1) << ", " << -vl(i, j) << "};\nPlane Surface(" << k << ") = {" << k
+            << "};\n";
+        surfaces += (surfaces.empty() ? "" : ", ") + std::to_string(k);
+      }
+    for (int j = 1; j < n; ++j)
+      for (int i = 0; i < n; ++i) inner += (inner.empty() ? "" : ", ") + std::to_string(hl(i, j));
+    for (int j = 0; j < n; ++j)
+      for (int i = 1; i < n; ++i) inner += ", " + std::to_string(vl(i, j));
+    // The floor slab, 1 cm below the pile.
+    const int f = 1 + (n + 1) * (n + 1);
+    out << "Point(" << f << ") = {-0.1, -0.05, 0};\nPoint(" << f + 1 << ") = {" << n * 0.1 + 0.1
+        << ", -0.05, 0};\nPoint(" << f + 2 << ") = {" << n * 0.1 + 0.1 << ", 0, 0};\nPoint("
+        << f + 3 << ") = {-0.1, 0, 0};\n";
+    const int l = 1 + (n + 1) * n + n * (n + 1);
+    for (int k = 0; k < 4; ++k)
+      out << "Line(" << l + k << ") = {" << f + k << ", " << f + (k + 1) % 4 << "};\n";
+    out << "Curve Loop(" << n * n + 1 << ") = {" << l << ", " << l + 1 << ", " << l + 2 << ", "
+        << l + 3 << "};\nPlane Surface(" << n * n + 1 << ") = {" << n * n + 1 << "};\n";
+    out << "Physical Surface(\"block:ice\") = {" << surfaces << "};\n";
+    out << "Physical Surface(\"block:floor\") = {" << n * n + 1 << "};\n";
+    out << "Physical Curve(\"bond:freeze\") = {" << inner << "};\n";
+  }
+  mesh::GeoOptions opts;
+  opts.element_size = 0.025;
+  auto m = mesh::mesh_geo(file, opts);
+  std::filesystem::remove(file);
+  return m;
+}
+
+/// The bonded pile's model: ice (E = 1 GPa, nu = 0.3, rho = 900 kg/m^3,
+/// deformable), the floor prescribed and still, s = 10 GPa, mu = 0.3,
+/// gravity; bonds strong (none fails) or weak (sigma_cr 20 kPa, tau_cr
+/// 10 kPa, G 1 J/m^2, lognormal spread 0.5).
+inline solve::ModelSetup bonded_pile_setup(const mesh::Mesh& mesh, bool weak) {
+  solve::ModelSetup setup;
+  for (const auto& name : mesh.material_names()) {
+    setup.materials.push_back(fem::plane_strain(1e9, 0.3, 0.0, 900));
+    setup.kind.push_back(name == "floor" ? solve::BodyKind::prescribed
+                                         : solve::BodyKind::deformable);
+    setup.velocity.push_back({0.0, 0.0});
+  }
+  setup.penalty = 1e10;
+  setup.friction = 0.3;
+  setup.gravity = 9.81;
+  bonds::InterfaceProperties props;
+  props.sigma_cr = weak ? 2e4 : 1e12;
+  props.tau_cr = weak ? 1e4 : 1e12;
+  props.fracture_energy = 1.0;
+  if (weak) {
+    props.spread = bonds::Spread::lognormal;
+    props.spread_width = 0.5;
+  }
+  setup.interfaces["freeze"] = props;
+  return setup;
+}
+
+/// Random block velocities of up to 0.5 m/s per component (Random(3)).
+inline void set_bonded_pile_velocities(solve::Model2D& model, const mesh::Mesh& mesh) {
+  Random rng(3);
+  for (std::int32_t b = 0; b < mesh.num_bodies(); ++b)
+    if (mesh.material_names()[mesh.body_material()[b]] != "floor")
+      model.set_body_velocity(b, rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5));
+}
 
 } // namespace rubble::reference

@@ -121,7 +121,8 @@ fs::path discrete(const std::string& name, scene::Scene s, int threads) {
 
 // The cases: the punch-through demo (bonds, buoyancy, friction, settling,
 // the indentor), the dropping stack, the floating block, the rubble push
-// with sleeping blocks, and the continuum Prandtl footing.
+// with sleeping blocks, the continuum Prandtl footing and the sliding block
+// on the incline.
 std::map<std::string, fs::path> run_cases() {
   std::map<std::string, fs::path> dirs;
   const std::vector<std::string> demo = {
@@ -145,6 +146,8 @@ std::map<std::string, fs::path> run_cases() {
   std::ostringstream log;
   continuum::run(c, true, log);
   dirs["continuum prandtl"] = c.output_dir;
+  dirs["incline slide"] = discrete(
+      "incline", scene::load_scene(source / "scenes/incline_slide.toml", {"time.duration=0.1"}), 1);
   return dirs;
 }
 
@@ -177,6 +180,84 @@ std::map<std::string, std::string> reference_case(bool pile, int threads) {
   return {{"state", state.hex()}, {"energies", energy.hex()}};
 }
 
+// The bonded pile of apps/reference2d.h (6 x 6 blocks, weak bonds: points
+// soften and break), stepped as its benchmark steps it; the state, the
+// energies and the bond counts after 400 steps, hashed.
+std::map<std::string, std::string> bonded_pile_case(int threads) {
+  const auto mesh = reference::bonded_pile_mesh(6);
+  solve::Model2D model(mesh, reference::bonded_pile_setup(mesh, true));
+  model.set_parallel_thresholds(0, 0, 0);
+  model.set_threads(threads);
+  reference::set_bonded_pile_velocities(model, mesh);
+  const double dt = 0.2 * model.step_limits().limit();
+  for (int k = 0; k < 400; ++k) {
+    if (k == 399) model.request_energy();
+    model.step(dt);
+  }
+  Hash state, energy;
+  state.add(model.x().data(), model.x().size() * sizeof(double));
+  state.add(model.v().data(), model.v().size() * sizeof(double));
+  const auto& e = model.energies();
+  for (double v :
+       {e.kinetic, e.strain, e.contact, e.bond, e.bond_dissipated, e.dissipated, e.residual})
+    energy.add(&v, sizeof v);
+  const auto c = model.bond_counts();
+  return {{"state", state.hex()},
+          {"energies", energy.hex()},
+          {"bonds", std::to_string(c.intact) + " intact, " + std::to_string(c.softening) +
+                        " softening, " + std::to_string(c.broken) + " broken"}};
+}
+
+// A sweep through the `rubble` binary: the shortened demo at two friction
+// values, analysed; each run's history and the table's result columns.
+std::map<std::string, std::string> sweep_case() {
+  const auto dir = root / "sweep";
+  fs::create_directories(dir);
+  std::ofstream(dir / "demo.toml") << scene::default_scene_text();
+  std::ofstream(dir / "sweep.toml") << R"([sweep]
+name = "golden"
+scene = "demo.toml"
+dir = ")" + (dir / "runs").string() + R"("
+jobs = 2
+[sweep.set]
+"settle.max_duration" = 0.2
+"boundaries.indentor.velocity" = [0.0, -2.0]
+"indentor.ramp" = 0.01
+"indentor.stroke" = 0.02
+"output.vtk" = false
+[sweep.grid]
+"contact.friction" = [0.1, 0.3]
+)";
+  const std::string cmd = std::string(RUBBLE_BINARY) + " sweep " + (dir / "sweep.toml").string() +
+                          " > " + (dir / "log.txt").string() + " 2>&1";
+  std::map<std::string, std::string> out;
+  out["exit"] = std::to_string(std::system(cmd.c_str()));
+  for (const char* run : {"r001", "r002"}) {
+    const auto f = fingerprint(dir / "runs" / run);
+    out[std::string(run) + " history"] = f.at("history");
+  }
+  // The table without its wall-time and path columns.
+  std::ifstream in(dir / "runs/sweep.csv");
+  std::string line, header;
+  Hash table;
+  std::vector<bool> keep;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
+    if (keep.empty()) {
+      for (const auto& c : cells)
+        keep.push_back(c.find("wall") == std::string::npos && c.find("dir") == std::string::npos &&
+                       c.find("run_id") == std::string::npos);
+    }
+    for (std::size_t i = 0; i < cells.size() && i < keep.size(); ++i)
+      if (keep[i]) table.add(cells[i]);
+  }
+  out["table"] = table.hex();
+  return out;
+}
+
 } // namespace
 
 TEST(Golden, ResultsAreBitIdenticalToTheGoldenFile) {
@@ -188,6 +269,10 @@ TEST(Golden, ResultsAreBitIdenticalToTheGoldenFile) {
   now["reference (a), 2 threads"] = reference_case(false, 2);
   now["reference (b), 1 thread"] = reference_case(true, 1);
   now["reference (b), 2 threads"] = reference_case(true, 2);
+  now["bonded pile, 1 thread"] = bonded_pile_case(1);
+  now["bonded pile, 2 threads"] = bonded_pile_case(2);
+  now["sweep"] = sweep_case();
+  fs::remove_all(root);
 
   if (const char* u = std::getenv("RUBBLE_UPDATE_GOLDEN"); u && std::string(u) == "1") {
     io::Json j = io::Json::object();
@@ -214,4 +299,6 @@ TEST(Golden, ResultsAreBitIdenticalToTheGoldenFile) {
   EXPECT_EQ(now["demo, 1 thread"], now["demo, 2 threads"]);
   EXPECT_EQ(now["reference (a), 1 thread"], now["reference (a), 2 threads"]);
   EXPECT_EQ(now["reference (b), 1 thread"], now["reference (b), 2 threads"]);
+  EXPECT_EQ(now["bonded pile, 1 thread"], now["bonded pile, 2 threads"]);
+  EXPECT_EQ(now["sweep"]["exit"], "0");
 }
