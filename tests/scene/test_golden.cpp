@@ -146,6 +146,20 @@ std::map<std::string, fs::path> run_cases() {
   std::ostringstream log;
   continuum::run(c, true, log);
   dirs["continuum prandtl"] = c.output_dir;
+  dirs["stack, rigid blocks"] = discrete(
+      "stack_rigid",
+      scene::load_scene(source / "tests/data/stack_demo.toml", {"materials.ice.rigid=true"}), 1);
+  dirs["rubble push, rigid blocks, sleeping"] =
+      discrete("push_rigid",
+               scene::load_scene(source / "scenes/rubble_push.toml",
+                                 {"indentor.stroke=0.03", "settle.max_duration=0.25",
+                                  "sleep.enabled=true", "materials.ice.rigid=true"}),
+               1);
+  dirs["floating, rigid, 1 thread"] =
+      discrete("floating_rigid",
+               scene::load_scene(source / "scenes/floating.toml",
+                                 {"time.duration=0.2", "time.dt=5e-4", "materials.ice.rigid=true"}),
+               1);
   dirs["incline slide"] = discrete(
       "incline", scene::load_scene(source / "scenes/incline_slide.toml", {"time.duration=0.1"}), 1);
   return dirs;
