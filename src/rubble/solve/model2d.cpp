@@ -160,56 +160,15 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
   }
 
   // Rigid blocks: mass, centre and exact polar moment of their triangles.
-  std::vector<std::int32_t> rigid_index(mesh.num_bodies(), -1);
-  for (std::int32_t b = 0; b < mesh.num_bodies(); ++b)
-    if (_body_kind[b] == BodyKind::rigid) {
-      rigid_index[b] = static_cast<std::int32_t>(_rigid.size());
-      _rigid.push_back({b, {0, 0}, 0, {0, 0}, 0, 0, 0});
-    }
-  if (!_rigid.empty()) {
-    for (std::int32_t c = 0; c < nc; ++c) {
-      const std::int32_t r = rigid_index[mesh.cell_body()[c]];
-      if (r < 0) continue;
-      const double mc =
-          _setup.mass_scale * _setup.materials[_cell_material[c]].rho * _geometry.area0[c];
-      for (int i = 0; i < 3; ++i)
-        for (int k = 0; k < 2; ++k) _rigid[r].c[k] += mc / 3 * _X[2 * _cells[3 * c + i] + k];
-      _rigid[r].mass += mc;
-    }
-    for (auto& rb : _rigid)
-      for (double& ck : rb.c) ck /= rb.mass;
-    for (std::int32_t c = 0; c < nc; ++c) {
-      const std::int32_t r = rigid_index[mesh.cell_body()[c]];
-      if (r < 0) continue;
-      const double rho = _setup.mass_scale * _setup.materials[_cell_material[c]].rho;
-      double p[3][2];
-      for (int i = 0; i < 3; ++i)
-        for (int k = 0; k < 2; ++k) p[i][k] = _X[2 * _cells[3 * c + i] + k] - _rigid[r].c[k];
-      auto dot = [](const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1]; };
-      // Integral of |r|^2 over a triangle with corners p_i (relative to the centre).
-      const double s = dot(p[0], p[0]) + dot(p[1], p[1]) + dot(p[2], p[2]) + dot(p[0], p[1]) +
-                       dot(p[1], p[2]) + dot(p[2], p[0]);
-      _rigid[r].inertia += rho * _geometry.area0[c] / 6.0 * s;
-    }
-    std::vector<std::int32_t> count(_rigid.size() + 1, 0);
-    for (std::int32_t n = 0; n < nn; ++n)
-      if (rigid_index[_node_body[n]] >= 0) ++count[rigid_index[_node_body[n]] + 1];
-    for (std::size_t i = 1; i < count.size(); ++i) count[i] += count[i - 1];
-    std::vector<std::int32_t> data(count.back());
-    std::vector<std::int32_t> pos(count.begin(), count.end() - 1);
-    for (std::int32_t n = 0; n < nn; ++n) {
-      const std::int32_t r = rigid_index[_node_body[n]];
-      if (r >= 0) data[pos[r]++] = n;
-    }
-    _rigid_nodes = graph::AdjacencyList<std::int32_t>(std::move(data), std::move(count));
-    _rigid_offset.resize(2 * _rigid_nodes.array().size());
-    for (std::int32_t r = 0; r < static_cast<std::int32_t>(_rigid.size()); ++r) {
-      const auto nodes = _rigid_nodes.links(r);
-      const std::size_t base = static_cast<std::size_t>(_rigid_nodes.offsets()[r]);
-      for (std::size_t i = 0; i < nodes.size(); ++i)
-        for (int k = 0; k < 2; ++k)
-          _rigid_offset[2 * (base + i) + k] = _X[2 * nodes[i] + k] - _rigid[r].c[k];
-    }
+  {
+    std::vector<std::uint8_t> is_rigid(static_cast<std::size_t>(mesh.num_bodies()));
+    for (std::int32_t b = 0; b < mesh.num_bodies(); ++b)
+      is_rigid[b] = _body_kind[b] == BodyKind::rigid;
+    std::vector<double> density(static_cast<std::size_t>(nc));
+    for (std::int32_t c = 0; c < nc; ++c)
+      density[c] = _setup.mass_scale * _setup.materials[_cell_material[c]].rho;
+    _rigid = rigid::RigidBodies2D(is_rigid, _cells, mesh.cell_body(), density, _geometry.area0,
+                                  _node_body, _X);
   }
 
   // Surface triangles: cells with an edge that no other cell of their body shares.
@@ -253,13 +212,7 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
     _surface_mass.push_back(m);
   }
   for (std::size_t r = 0; r < _rigid.size(); ++r) {
-    double rmax2 = 0;
-    const std::size_t base = static_cast<std::size_t>(_rigid_nodes.offsets()[r]);
-    for (std::size_t i = 0; i < _rigid_nodes.links(static_cast<std::int32_t>(r)).size(); ++i)
-      rmax2 = std::max(rmax2,
-                       _rigid_offset[2 * (base + i)] * _rigid_offset[2 * (base + i)] +
-                           _rigid_offset[2 * (base + i) + 1] * _rigid_offset[2 * (base + i) + 1]);
-    const double meff = std::min(_rigid[r].mass, _rigid[r].inertia / std::max(rmax2, 1e-300));
+    const double meff = _rigid.effective_mass(r);
     for (std::size_t t = 0; t < _surface.size(); ++t)
       if (_surface_body[t] == _rigid[r].body) _surface_mass[t] = meff;
   }
@@ -654,15 +607,12 @@ void Model2D::set_body_velocity(std::int32_t body, double vx, double vy) {
     std::vector<std::int32_t> pos(count.begin(), count.end() - 1);
     for (std::int32_t n = 0; n < num_nodes(); ++n) ids[pos[_node_body[n]]++] = n;
     _body_nodes = graph::AdjacencyList<std::int32_t>(std::move(ids), std::move(count));
-    _body_rigid.assign(static_cast<std::size_t>(_mesh.num_bodies()), -1);
-    for (std::size_t r = 0; r < _rigid.size(); ++r)
-      _body_rigid[_rigid[r].body] = static_cast<std::int32_t>(r);
   }
   for (const std::int32_t n : _body_nodes.links(body)) {
     _v[2 * n] = vx;
     _v[2 * n + 1] = vy;
   }
-  if (const std::int32_t r = _body_rigid[body]; r >= 0) {
+  if (const std::int32_t r = _rigid.index_of(body); r >= 0) {
     _rigid[r].vc[0] = vx;
     _rigid[r].vc[1] = vy;
     _rigid[r].omega = 0;
@@ -800,13 +750,7 @@ StepLimits Model2D::step_limits() const {
     const double k = 16 * _setup.penalty;
     for (auto n : _free_nodes) lim.contact = std::min(lim.contact, 2 * std::sqrt(_m[n] / k));
     for (std::size_t r = 0; r < _rigid.size(); ++r) {
-      const auto nodes = _rigid_nodes.links(static_cast<std::int32_t>(r));
-      double rmax2 = 0, hmin = inf, perimeter = 0;
-      const std::size_t base = static_cast<std::size_t>(_rigid_nodes.offsets()[r]);
-      for (std::size_t i = 0; i < nodes.size(); ++i)
-        rmax2 = std::max(rmax2,
-                         _rigid_offset[2 * (base + i)] * _rigid_offset[2 * (base + i)] +
-                             _rigid_offset[2 * (base + i) + 1] * _rigid_offset[2 * (base + i) + 1]);
+      double hmin = inf, perimeter = 0;
       for (std::size_t s = 0; s < _surface.size(); ++s)
         if (_surface_body[s] == _rigid[r].body) {
           hmin = std::min(hmin, _cell_h[_surface[s]]);
@@ -817,7 +761,7 @@ StepLimits Model2D::step_limits() const {
                          3;
         }
       const double kb = k * perimeter / hmin;
-      const double meff = std::min(_rigid[r].mass, _rigid[r].inertia / std::max(rmax2, 1e-300));
+      const double meff = _rigid.effective_mass(r);
       lim.contact = std::min(lim.contact, 2 * std::sqrt(meff / kb));
     }
   }
@@ -1467,48 +1411,14 @@ void Model2D::step(double dt) {
   }
   // Rigid blocks: force and torque about the centre.
   for (std::size_t r = 0; r < _rigid.size(); ++r) {
-    Rigid& rb = _rigid[r];
+    rigid::Body2D& rb = _rigid[r];
     if (_sleep_on && _asleep[rb.body]) continue;
-    const auto nodes = _rigid_nodes.links(static_cast<std::int32_t>(r));
-    double F[2] = {0, 0}, T = 0;
-    for (auto n : nodes) {
-      F[0] += _f[2 * n];
-      F[1] += _f[2 * n + 1];
-      T += (_x[2 * n] - rb.c[0]) * _f[2 * n + 1] - (_x[2 * n + 1] - rb.c[1]) * _f[2 * n];
-    }
-    if (_alpha > 0) {
-      F[0] -= _alpha * rb.mass * rb.vc[0];
-      F[1] -= _alpha * rb.mass * rb.vc[1];
-      T -= _alpha * rb.inertia * rb.omega;
-      _dissipation_rate += _alpha * (rb.mass * (rb.vc[0] * rb.vc[0] + rb.vc[1] * rb.vc[1]) +
-                                     rb.inertia * rb.omega * rb.omega);
-    }
-    if (want_energy) {
-      for (int d = 0; d < 2; ++d) {
-        const double vn = rb.vc[d] + kick * F[d] / rb.mass;
-        kinetic += 0.5 * rb.mass * vn * vn;
-      }
-      const double wn = rb.omega + kick * T / rb.inertia;
-      kinetic += 0.5 * rb.inertia * wn * wn;
-    }
-    rb.vc[0] += dt * F[0] / rb.mass;
-    rb.vc[1] += dt * F[1] / rb.mass;
-    rb.omega += dt * T / rb.inertia;
-    vsum += rb.vc[0] + rb.vc[1] + rb.omega;
-    rb.c[0] += dt * rb.vc[0];
-    rb.c[1] += dt * rb.vc[1];
-    rb.theta += dt * rb.omega;
-    const double co = std::cos(rb.theta), si = std::sin(rb.theta);
-    const std::size_t base = static_cast<std::size_t>(_rigid_nodes.offsets()[r]);
-    for (std::size_t i = 0; i < nodes.size(); ++i) {
-      const double ox = _rigid_offset[2 * (base + i)], oy = _rigid_offset[2 * (base + i) + 1];
-      const double rx = co * ox - si * oy, ry = si * ox + co * oy;
-      const std::int32_t n = nodes[i];
-      _x[2 * n] = rb.c[0] + rx;
-      _x[2 * n + 1] = rb.c[1] + ry;
-      _v[2 * n] = rb.vc[0] - rb.omega * ry;
-      _v[2 * n + 1] = rb.vc[1] + rb.omega * rx;
-    }
+    const auto nodes = _rigid.nodes(r);
+    rigid::Wrench2D w = rigid::reduce(rb, nodes, _x.data(), _f.data());
+    if (_alpha > 0) _dissipation_rate += rigid::damp(rb, _alpha, w);
+    if (want_energy) rigid::add_kinetic(rb, w, kick, kinetic);
+    vsum += rigid::advance(rb, w, dt);
+    rigid::place_nodes(rb, nodes, _rigid.offsets(r), _x.data(), _v.data());
   }
   // Prescribed boundary nodes and bodies.
   const double ms = _motion_scale;
@@ -1720,17 +1630,17 @@ Model2D::Memory Model2D::memory() const {
   m.num_pairs = static_cast<std::int64_t>(_broad.pairs().size());
   m.nodes = bytes(_X) + bytes(_x) + bytes(_v) + bytes(_f) + bytes(_m) + bytes(_inv_m) + bytes(_a) +
             bytes(_node_body) + bytes(_free_nodes) + bytes(_kinematic_nodes) +
-            bytes(_loaded_nodes) + bytes(_rigid_nodes) + bytes(_rigid_offset) + bytes(_bc_nodes) +
-            bytes(_bc_index) + bytes(_node_surface) + bytes(_ex_intact) + bytes(_ex_drop) +
-            bytes(_act_free) + bytes(_act_loaded_nodes) + bytes(_sleep_nodes);
+            bytes(_loaded_nodes) + _rigid.memory() + bytes(_bc_nodes) + bytes(_bc_index) +
+            bytes(_node_surface) + bytes(_ex_intact) + bytes(_ex_drop) + bytes(_act_free) +
+            bytes(_act_loaded_nodes) + bytes(_sleep_nodes);
   const auto bp = _broad.memory();
   m.cells = bytes(_cells) + bytes(_cell_material) + bytes(_geometry.dm_inv) +
             bytes(_geometry.area0) + bytes(_deformable_cells) + bytes(_loaded_cells) +
             bytes(_cell_h) + bytes(_surface) + bytes(_surface_nodes) + bytes(_surface_body) +
             bytes(_surface_kinematic) + bytes(_surface_rigid) + bytes(_surface_mass) +
             bytes(_elem_slots) + bytes(_buoy_slots) + bytes(_fe) + bytes(_wb) + bytes(_block_sum) +
-            bytes(_damp_sum) + bytes(_block_bad) + bytes(_rigid) + bp.triangles +
-            bytes(_act_cells) + bytes(_act_loaded_tri) + bytes(_surface_frozen);
+            bytes(_damp_sum) + bytes(_block_bad) + bp.triangles + bytes(_act_cells) +
+            bytes(_act_loaded_tri) + bytes(_surface_frozen);
   // Bonds: per bond point (counted with the cells they sit on).
   m.cells += bytes(_points.node_a) + bytes(_points.node_b) + bytes(_points.length) +
              bytes(_points.normal) + bytes(_points.interface_id) + bytes(_points.group) +
@@ -1795,7 +1705,7 @@ std::string Model2D::describe_passes() const {
 Model2D::Snapshot Model2D::snapshot() const {
   Snapshot s{_time, _steps, _x, _v, {}, _bond_history, _energy, _energy0, _energy0_set, {},
              {},    0.0,    {}, {}, {}, 0.0,           {}};
-  for (const auto& r : _rigid)
+  for (const auto& r : _rigid.bodies())
     s.rigid.insert(s.rigid.end(), {r.c[0], r.c[1], r.theta, r.vc[0], r.vc[1], r.omega});
   constexpr int nk = contact::keys_per_pair;
   for (std::size_t k = 0; k < _fric_pairs.size(); ++k)

@@ -25,6 +25,7 @@
 #include "rubble/fem/cst.h"
 #include "rubble/fem/material.h"
 #include "rubble/mesh/Mesh.h"
+#include "rubble/rigid/rigid2d.h"
 
 #include <array>
 #include <atomic>
@@ -547,17 +548,9 @@ private:
   std::vector<std::int32_t> _loaded_cells;    // cells of non-prescribed bodies (buoyancy)
   std::vector<std::int32_t> _loaded_nodes;    // nodes of non-prescribed bodies (gravity)
 
-  // Rigid blocks: per rigid body, centre, angle, velocities, mass, inertia,
-  // and its nodes with their offsets from the centre at angle 0.
-  struct Rigid {
-    std::int32_t body;
-    double c[2], theta, vc[2], omega, mass, inertia;
-  };
-  std::vector<Rigid> _rigid;
-  graph::AdjacencyList<std::int32_t> _rigid_nodes;
+  // Rigid blocks.
+  rigid::RigidBodies2D _rigid;
   graph::AdjacencyList<std::int32_t> _body_nodes; // body -> its nodes (set_body_velocity)
-  std::vector<std::int32_t> _body_rigid;          // body -> its rigid block, or -1
-  std::vector<double> _rigid_offset;              // 2 per entry of _rigid_nodes
 
   // Contact.
   std::vector<std::int32_t> _surface;       // surface triangle -> cell

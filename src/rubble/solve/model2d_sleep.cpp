@@ -209,12 +209,12 @@ void Model2D::check_sleep() {
     _a[2 * n] = _a[2 * n + 1] = 0.0;
   }
   for (std::size_t r = 0; r < _rigid.size(); ++r) {
-    Rigid& rb = _rigid[r];
+    rigid::Body2D& rb = _rigid[r];
     if (!_asleep[rb.body]) continue;
     removed += 0.5 * (rb.mass * (rb.vc[0] * rb.vc[0] + rb.vc[1] * rb.vc[1]) +
                       rb.inertia * rb.omega * rb.omega);
     rb.vc[0] = rb.vc[1] = rb.omega = 0.0;
-    for (auto n : _rigid_nodes.links(static_cast<std::int32_t>(r))) _v[2 * n] = _v[2 * n + 1] = 0;
+    for (auto n : _rigid.nodes(r)) _v[2 * n] = _v[2 * n + 1] = 0;
   }
   _sleep_stats.kinetic_removed += removed;
   if (_energy0_set) _energy.dissipated += removed;
