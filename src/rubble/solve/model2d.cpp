@@ -683,29 +683,11 @@ void Model2D::rebuild_contacts() {
 }
 
 void Model2D::remap_friction_history() {
-  if (!_sticky) return;
-  // Both lists are sorted: one merge carries the forces of the pairs that
-  // stay. A pair that leaves the list is beyond the margin and has not
-  // overlapped since its history was dropped, so nothing is lost. The
-  // vectors keep their capacity: no allocation once warm.
-  constexpr int nk = contact::keys_per_pair;
-  const auto pairs = _broad.pairs();
-  _fric_pairs_next.assign(pairs.begin(), pairs.end());
-  _fric_ft_next.assign(nk * pairs.size(), 0.0);
-  std::size_t o = 0;
-  for (std::size_t k = 0; k < pairs.size() && o < _fric_pairs.size(); ++k) {
-    while (o < _fric_pairs.size() && _fric_pairs[o] < pairs[k]) ++o;
-    if (o < _fric_pairs.size() && _fric_pairs[o] == pairs[k])
-      std::copy_n(&_fric_ft[nk * o], nk, &_fric_ft_next[nk * k]);
-  }
-  _fric_pairs.swap(_fric_pairs_next);
-  _fric_ft.swap(_fric_ft_next);
+  if (_sticky) _friction.remap(_broad.pairs());
 }
 
 std::int64_t Model2D::stuck_keys() const {
-  std::int64_t n = 0;
-  for (double f : _fric_ft) n += f != 0;
-  return n;
+  return _friction.nonzero();
 }
 
 StepLimits Model2D::step_limits() const {
@@ -1015,9 +997,9 @@ void Model2D::compute_forces(double dt, Lap& lap, bool fused, NodeStep* ns) {
   // drawn first) when the check asks for no rebuild; their forces join the
   // nodes in the node region (contact_join_part), after the cohesive ones.
   const bool with_contact = fused && check_broad && contact_threaded(false);
-  ContactArgs args{dt, contact_params(dt), _sticky ? _fric_ft.data() : nullptr};
+  ContactArgs args{dt, contact_params(dt), _sticky ? _friction.values() : nullptr};
   if (with_contact) {
-    if (_sticky && _fric_ft.size() != contact::keys_per_pair * _broad.pairs().size())
+    if (_sticky && !_friction.matches(_broad.pairs().size()))
       throw std::logic_error("Model2D: the friction history does not follow the pair list");
     contact_prepare_parts(true);
     std::fill(_points_next.begin(), _points_next.end(), 0.0);
@@ -1051,7 +1033,7 @@ void Model2D::compute_forces(double dt, Lap& lap, bool fused, NodeStep* ns) {
     lap.to(pt.broad_phase);
     if (!_contact_done) {
       std::fill(_points_next.begin(), _points_next.end(), 0.0);
-      take_contact_sums(contact_pass(dt, _f, _sticky ? _fric_ft.data() : nullptr), dissipation);
+      take_contact_sums(contact_pass(dt, _f, _sticky ? _friction.values() : nullptr), dissipation);
     }
     lap.to(pt.contact);
   }
@@ -1654,8 +1636,7 @@ Model2D::Memory Model2D::memory() const {
              bytes(_thread_groups) + bytes(_tie_part) + bytes(_tie_cross) + bytes(_coh_pts) +
              bytes(_coh_role);
   for (const auto& d : _coh_deferred) m.cells += bytes(d);
-  m.pairs = bp.pairs + bytes(_fric_pairs) + bytes(_fric_pairs_next) + bytes(_fric_ft) +
-            bytes(_fric_ft_next) + bytes(_chunk_cost) + bytes(_chunk_split);
+  m.pairs = bp.pairs + _friction.memory() + bytes(_chunk_cost) + bytes(_chunk_split);
   for (const auto& o : _pair_out) m.pairs += bytes(o.v);
   for (const auto& o : _pair_export) m.pairs += bytes(o.v);
   for (const auto& h : _part_hold) m.cells += bytes(h);
@@ -1707,13 +1688,7 @@ Model2D::Snapshot Model2D::snapshot() const {
              {},    0.0,    {}, {}, {}, 0.0,           {}};
   for (const auto& r : _rigid.bodies())
     s.rigid.insert(s.rigid.end(), {r.c[0], r.c[1], r.theta, r.vc[0], r.vc[1], r.omega});
-  constexpr int nk = contact::keys_per_pair;
-  for (std::size_t k = 0; k < _fric_pairs.size(); ++k)
-    if (std::any_of(&_fric_ft[nk * k], &_fric_ft[nk * k] + nk, [](double f) { return f != 0; })) {
-      s.friction_pairs.insert(s.friction_pairs.end(),
-                              {_fric_pairs[k].first, _fric_pairs[k].second});
-      s.friction_force.insert(s.friction_force.end(), &_fric_ft[nk * k], &_fric_ft[nk * k] + nk);
-    }
+  _friction.save(s.friction_pairs, s.friction_force);
   s.last_dt = _last_dt;
   s.body_points = _body_points;
   if (_sleep_on) {
@@ -1777,13 +1752,8 @@ void Model2D::restore(const Snapshot& s) {
   // the run bit for bit. The friction history goes in as the list it was
   // saved from (only pairs with a force, which all overlap), then merges
   // onto the rebuilt list.
-  _fric_pairs.clear();
-  _fric_ft.clear();
-  if (_sticky) {
-    for (std::size_t k = 0; k < npairs; ++k)
-      _fric_pairs.emplace_back(s.friction_pairs[2 * k], s.friction_pairs[2 * k + 1]);
-    _fric_ft = s.friction_force;
-  }
+  _friction.clear();
+  if (_sticky) _friction.load(s.friction_pairs, s.friction_force);
   if (_contact_pass) rebuild_contacts();
   if (_sleep_on) {
     // A checkpoint written without sleeping starts with every body awake.

@@ -21,6 +21,7 @@
 
 #include "rubble/bonds/bond_points.h"
 #include "rubble/contact/broad_phase.h"
+#include "rubble/contact/friction_history.h"
 #include "rubble/contact/potential2d.h"
 #include "rubble/fem/cst.h"
 #include "rubble/fem/material.h"
@@ -566,12 +567,10 @@ private:
   bool _contact_pass = false;
   std::int64_t _active_pairs = 0;
   std::vector<double> _cell_h; // smallest altitude per cell, for overlap ratios
-  // Stick-slip friction history: per pair of _fric_pairs (a copy of the
-  // broad phase's pair list, same order) contact::keys_per_pair forces;
-  // scratch arrays for the merge at a new pair list.
+  // Stick-slip friction history: contact::keys_per_pair key forces per
+  // pair of the broad phase's list.
   bool _sticky = false;
-  std::vector<contact::IndexPair> _fric_pairs, _fric_pairs_next;
-  std::vector<double> _fric_ft, _fric_ft_next;
+  contact::FrictionHistory _friction{contact::keys_per_pair};
   double _last_dt = 0;   // dt of the last step [s]; < 0: take the next one's
   double _slip_work = 0; // slip dissipation of the last contact pass [J/m]
 

@@ -89,7 +89,7 @@ bool Model2D::eval_pair(std::size_t k, double dt, contact::ContactParams& p, dou
   // a copy (the forces of the current state without moving it on).
   double* hp = nullptr;
   if (_sticky) {
-    const double* old = &_fric_ft[contact::keys_per_pair * k];
+    const double* old = &_friction.values()[contact::keys_per_pair * k];
     hp = hist ? hist + contact::keys_per_pair * k : h;
     if (!hist) std::copy_n(old, contact::keys_per_pair, h);
   }
@@ -142,7 +142,7 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
   ContactSums sums;
   const contact::ContactParams p = contact_params(dt);
   const auto pairs = _broad.pairs();
-  if (_sticky && _fric_ft.size() != contact::keys_per_pair * pairs.size())
+  if (_sticky && !_friction.matches(pairs.size()))
     throw std::logic_error("Model2D: the friction history does not follow the pair list");
   if (!contact_threaded(frozen)) {
     contact::ContactParams q = p;
