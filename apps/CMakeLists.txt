@@ -5,7 +5,7 @@ if(TARGET rubble_meshing)
   target_link_libraries(rubble_cli PRIVATE rubble_meshing)
 endif()
 
-# The timed 2D reference problems of docs/performance.md (issue 8).
+# The timed 2D reference problems of docs/developer/benchmarks.md (issue 8).
 add_executable(rubble_reference2d reference2d.cpp)
 target_link_libraries(rubble_reference2d PRIVATE rubble CLI11::CLI11)
 

@@ -1,5 +1,5 @@
 // `rubble_reference2d`: the 2D reference problems of issue 8, timed
-// (definitions in apps/reference2d.h, figures in docs/performance.md).
+// (definitions in apps/reference2d.h, figures in docs/developer/benchmarks.md).
 //
 //   rubble_reference2d a [--cells N]   one free elastic block, ~N triangles
 //                                      (default 20,000), 2,000 steps at the

@@ -1,5 +1,5 @@
 #pragma once
-// The 2D reference problems of docs/performance.md (issue 8), shared by the
+// The 2D reference problems of docs/developer/benchmarks.md (issue 8), shared by the
 // `rubble_reference2d` command (apps/reference2d.cpp), the whole-step
 // benchmarks (apps/bench/bench_step.cpp) and their tests
 // (tests/unit/test_reference2d.cpp), so that all three time the same scene.

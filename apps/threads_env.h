@@ -147,8 +147,7 @@ inline std::string wait_policy_note(int threads) {
 /// of the threads' affinity masks (0 when they cannot be read). Fewer than
 /// `threads` when OMP_PROC_BIND, OMP_PLACES or taskset put two threads on
 /// one processor (on this project's virtual machine OMP_PROC_BIND=true bound
-/// both threads to CPU 0: docs/performance.md, "Per-thread clocks; contact
-/// ranges drawn to the barrier").
+/// both threads to CPU 0: docs/performance.md, "Thread binding").
 inline int team_cpus([[maybe_unused]] int threads) {
   cpu_set_t all;
   CPU_ZERO(&all);

@@ -5,7 +5,7 @@ The narrow-phase kernel (contact::contact_tri_tri) is inlined into
 Model2D::compute_forces, so a per-symbol report cannot separate it from the
 rest of the force pass. This script resolves every sample's address with
 `addr2line -i` (inline chain, needs a build with -g) and sorts it into the
-phases of docs/performance.md:
+phases of docs/developer/benchmarks.md ("Where a step's time goes"):
 
   element pass      fem::cst_internal_forces
   broad phase       contact::BroadPhase2D (build and needs_rebuild)
@@ -17,7 +17,7 @@ phases of docs/performance.md:
   update            Model2D::step (kinetic energy, leapfrog update)
   outside the step  set-up (mesh, model construction), loader, kernel
 
-Usage (docs/performance.md):
+Usage (docs/developer/benchmarks.md):
   perf record -e cpu-clock -F 999 -o perf.data \
       ./build/prof/apps/rubble_reference2d b --side 25
   python3 scripts/perf_breakdown.py perf.data build/prof/apps/rubble_reference2d \

@@ -3,8 +3,8 @@
 // range (the plastic zone spreading under the footing), on uniform tri6
 // meshes of about 1e3, 1e4 and 1e5 cells. Reported per step: Newton
 // iterations, and per Newton iteration the time in the element loop and
-// matrix assembly and in the direct (MUMPS LU) solve. docs/performance.md
-// has the figures.
+// matrix assembly and in the direct (MUMPS LU) solve.
+// docs/developer/benchmarks.md has the figures.
 
 #include "rubble/continuum/model.h"
 #include "rubble/mesh/gmsh_io.h"

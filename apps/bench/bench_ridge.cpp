@@ -4,7 +4,7 @@
 // sequential placement, one tet mesh per block). Targets of the issue: the 2D
 // keel under 10 s, the 3D basin under 60 s, on one core. The placement alone
 // is timed separately to show where the time goes. Results:
-// docs/performance.md.
+// docs/developer/benchmarks.md, "Ridge generation".
 
 #include "meshing/ridge.h"
 

@@ -1,12 +1,12 @@
 // Threads (OpenMP) in the 2D step: wall time per step on 1 and 2 threads
 // (Model2D::set_threads), and the machine's own ceiling, an embarrassingly
 // parallel loop, so that a speed-up can be read against what the machine
-// gives at that moment (a shared virtual machine: docs/performance.md,
-// "Threads").
+// gives at that moment (a shared virtual machine:
+// docs/developer/benchmarks.md, "Two threads").
 //
 //   OMP_WAIT_POLICY=passive ./build/release/apps/rubble_bench --benchmark_filter=Threads
 //
-// or, for docs/performance.md, apps/bench/threads_figures.sh (repetitions
+// or, for docs/developer/benchmarks.md, apps/bench/threads_figures.sh (repetitions
 // interleaved, fastest and median of each).
 //
 // (passive: see apps/threads_env.h; the programs set it themselves, a

@@ -1,10 +1,11 @@
 #!/bin/sh
 # Where one and two threads spend a step, pass by pass (summary.json pass_time, Model2D::PassTimes),
 # for the shortened punch-through (scenes/punch2d.toml) and, with PASS_PROGRAMS, several builds
-# side by side: docs/performance.md, "Where a step's time goes; unequal processors".
+# side by side: docs/developer/benchmarks.md, "Two threads".
 #   sh apps/bench/pass_figures.sh [ROUNDS] [program ...] > passes.log   (source directory)
 # Each round runs every program on one thread pinned to CPU 0, on one thread pinned to CPU 1 (the
-# two processors of a virtual machine need not be equally fast: docs/performance.md) and on two
+# two processors of a virtual machine need not be equally fast: docs/developer/benchmarks.md,
+# "Unequal processors") and on two
 # threads (spinning waits); printed per program and pass: the median over the rounds of each
 # time [s] and of the per-round ratios of the one-thread times to the two-thread time.
 # EXTRA adds options to every run (e.g. EXTRA="--set mesh.numbering=hilbert"); BENCH names the
@@ -21,11 +22,11 @@ B=${BENCH:-build/release/apps/rubble_bench}
 for r in $(seq "$R"); do
   # The machine's own two-thread ceiling in this round (2e7 square roots on one and on two
   # threads): a virtual machine's second processor may share the first's core for a while,
-  # and then no program gains from two threads (docs/performance.md, "Two parallel regions per step").
+  # and then no program gains from two threads (docs/developer/benchmarks.md, "The machine").
   # And the time of a cache line's round trip between the two processors
   # (BM_ThreadsLineRoundTrip, 1,000 per iteration): where the two threads'
   # figures fall with it (159 ns: 1.8 x; 565-665 ns: 1.5 x;
-  # "The two processors' distance; contact exclusions as marks").
+  # docs/developer/benchmarks.md, "Two threads against one").
   if [ -x "$B" ]; then
     OMP_WAIT_POLICY=active "$B" --benchmark_filter='BM_ThreadsCeiling/|BM_ThreadsLineRoundTrip' \
       --benchmark_repetitions=1 2>/dev/null |

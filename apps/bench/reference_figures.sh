@@ -1,7 +1,7 @@
 #!/bin/sh
 # Reference problems (a) 20k, (a) 80k and (b) on one thread (pinned to CPU 0) and two threads
-# (spinning waits), for one or more builds side by side in the same rounds: docs/performance.md,
-# "Two parallel regions per step".
+# (spinning waits), for one or more builds side by side in the same rounds:
+# docs/developer/benchmarks.md, "Two threads".
 #   sh apps/bench/reference_figures.sh [ROUNDS] [rubble_reference2d ...]   (source directory)
 # Prints per case and program the medians over the rounds of the ms/step of each and of the
 # per-round ratio one thread / two threads.

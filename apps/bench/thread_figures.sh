@@ -1,7 +1,7 @@
 #!/bin/sh
 # Where each of two threads spends the shortened punch-through's steps (summary.json thread_time,
-# Model2D::ThreadTimes), for one or more builds in alternating rounds: docs/performance.md,
-# "Per-thread clocks; contact ranges drawn to the barrier".
+# Model2D::ThreadTimes), for one or more builds in alternating rounds:
+# docs/developer/benchmarks.md, "Each thread's time".
 #   sh apps/bench/thread_figures.sh [ROUNDS] [program ...]   (source directory)
 # Prints per round and program the steps' wall time [s], each thread's waits and busy time [s]
 # (its phases' sum), the thread shares and the contact shares at the end. EXTRA adds options.

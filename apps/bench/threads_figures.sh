@@ -1,5 +1,5 @@
 #!/bin/sh
-# The two-thread figures of docs/performance.md ("Threads"), in one batch.
+# Two-thread figures (docs/developer/benchmarks.md, "Two threads"), in one batch.
 # The machine is shared: every figure is repeated, 1 and 2 threads in turn,
 # and reported as the fastest and the median repetition, next to the
 # machine's own ceiling (BM_ThreadsCeiling, interleaved with the others) and

@@ -1,7 +1,8 @@
 #!/bin/sh
 # Waits (up to 18 min) for a free second core, i.e. BM_ThreadsCeiling at more than 1.8 x, and
 # then times the bonded pile, the bond passes and the broad phase on 1 and 2 threads (3
-# repetitions interleaved, fastest and median), up to 3 times. docs/performance.md ("Threads").
+# repetitions interleaved, fastest and median), up to 3 times. docs/developer/benchmarks.md
+# ("Two threads").
 #   sh apps/bench/threads_when_free.sh > threads_free.log   (from the source directory)
 export OMP_WAIT_POLICY=passive
 B=build/release

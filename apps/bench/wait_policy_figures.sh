@@ -1,7 +1,7 @@
 #!/bin/sh
 # Two threads against one under each OpenMP waiting policy (apps/threads_env.h), with the
-# second core free and with it busy (a shell loop on it): docs/performance.md, "The waiting
-# policy". Each case is run ROUNDS times (default 3), all cases interleaved within a round;
+# second core free and with it busy (a shell loop on it): docs/developer/benchmarks.md, "The
+# waiting policy". Each case is run ROUNDS times (default 3), all cases interleaved within a round;
 # printed: median and fastest wall time per step (reference problems) or of the steps of a run
 # (scenes: summary.json step_time, setup and output excluded), and
 # the machine's ceiling (BM_ThreadsCeiling, 1 over 2 threads) before each part.

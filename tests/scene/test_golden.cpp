@@ -151,7 +151,7 @@ std::map<std::string, fs::path> run_cases() {
   return dirs;
 }
 
-// The reference problems of docs/performance.md stepped as the benchmarks
+// The reference problems of docs/developer/benchmarks.md stepped as the benchmarks
 // step them: (a) the free deforming block, (b) the pile of rigid-contact
 // blocks; the state and energies after the steps, hashed.
 std::map<std::string, std::string> reference_case(bool pile, int threads) {

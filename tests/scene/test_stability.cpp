@@ -245,7 +245,7 @@ allow_unstable = true
   // every side; resting on one face it is 2.5 x conservative. Bound 3:
   // what the estimate's construction gives for one face in contact, so a
   // change that makes it more conservative still fails here (open work:
-  // see docs/performance.md, "Stability").
+  // see docs/theory/step_limits.md, "Measured limits").
   EXPECT_LE(r.empirical, 3 * r.limit);
   RecordProperty("contact_limit", cat(r.contact));
   RecordProperty("empirical_over_limit", cat(r.empirical / r.limit));

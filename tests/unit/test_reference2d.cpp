@@ -1,7 +1,8 @@
-// The 2D reference problems (apps/reference2d.h) are what docs/performance.md
-// times: these tests check that they are the problems issue 8 describes
-// (sizes, gaps, velocity distribution, time step) and that they are
-// physical (problem (a) conserves energy and momentum).
+// The 2D reference problems (apps/reference2d.h) are what
+// docs/developer/benchmarks.md times: these tests check that they are the
+// problems issue 8 describes (sizes, gaps, velocity distribution, time
+// step) and that they are physical (problem (a) conserves energy and
+// momentum).
 
 #include "../../apps/reference2d.h"
 

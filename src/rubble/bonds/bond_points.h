@@ -1,6 +1,6 @@
 #pragma once
 // Freeze-bond points, tie groups, bond properties and the bond passes
-// (thesis section 3.3, Eq. 3.6-3.12; DESIGN.md decision 1; docs/bonds.md).
+// (thesis section 3.3, Eq. 3.6-3.12; DESIGN.md decision 1; docs/theory/bonds.md).
 //
 // A bond point is a pair of coincident nodes (a, b) that shares at least one
 // bond facet of the mesh; it is listed once even where it belongs to two

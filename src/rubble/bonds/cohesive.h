@@ -1,7 +1,7 @@
 #pragma once
 // Freeze-bond kernels: the failure criterion of an intact (tied) bond point,
 // its release into a cohesive pair, and the cohesive softening law (thesis
-// section 3.3, Eq. 3.6-3.12; MECHANICS-NOTES section 3; docs/bonds.md).
+// section 3.3, Eq. 3.6-3.12; MECHANICS-NOTES section 3; docs/theory/bonds.md).
 //
 // Conventions. A bond point pairs node a (side a, the body with the smaller
 // id) with the coincident node b; the unit normal n points from side a to
@@ -29,7 +29,7 @@
 //                          when released in tension)
 //   Eq. 3.12 delta_f = 2 G l / F0
 //
-// Regularisation at release (docs/bonds.md has the reasons and the tests).
+// Regularisation at release (docs/theory/bonds.md has the reasons and the tests).
 // The opening is zero at release, so Eq. 3.11 gives no direction, and the
 // un-/reloading stiffness F(delta_m) / delta_m is unbounded as delta_m -> 0.
 // Both are resolved by one shift: the law acts on the shifted opening

@@ -579,8 +579,8 @@ void Model2D::rebalance() {
   // the cells (whose ranges then take up the threads' different times
   // before the barrier after them), by their speeds in the node loops
   // after it (free nodes per second): those loops are memory-bound, where
-  // two processors of a virtual machine differ most (docs/performance.md,
-  // "Per-thread clocks; contact ranges drawn to the barrier").
+  // two processors of a virtual machine differ most
+  // (docs/developer/benchmarks.md, "Unequal processors").
   for (std::size_t t = 0; t < n; ++t) {
     const PartStats& ps = _part_stats[t];
     speed[t] = ps.time > 0 ? static_cast<double>(ps.cells) / ps.time : 0.0;

@@ -677,8 +677,7 @@ private:
   // at first), its measured element-pass work and time since the last
   // rebalance (a cache line per thread), and the parts redrawn from them
   // every rebalance_interval steps (the processors of a machine need not be
-  // equally fast: docs/performance.md, "Where a step's time goes; unequal
-  // processors").
+  // equally fast: docs/developer/benchmarks.md, "Unequal processors").
   // The contact pass has shares of its own (_contact_share), from each
   // thread's pair evaluation time against its ranges' modelled cost: its
   // ranges are not tied to the nodes a thread owns, and the cost model
