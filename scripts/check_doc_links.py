@@ -99,6 +99,8 @@ POINTER = re.compile(r'(?<![\w/.])docs/([\w/.-]+?\.md)'
 
 def check_pointers(errors):
     for rel in tracked_files():
+        if rel == "scripts/check_doc_links.py":
+            continue  # its own examples
         try:
             with open(os.path.join(ROOT, rel), encoding="utf-8") as f:
                 lines = f.readlines()
