@@ -11,6 +11,13 @@ endif()
 target_compile_definitions(rubble_unit_tests PRIVATE
   RUBBLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" RUBBLE_BINARY="$<TARGET_FILE:rubble_cli>")
 add_dependencies(rubble_unit_tests rubble_cli)
+# The exact-geometry oracle of the 3D contact tests (tests/support3d): CGAL
+# in an object library of its own, so that CGAL's compile options
+# (-frounding-math) stay out of the other tests.
+add_library(rubble_test_oracle3d OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/support3d/cgal_oracle3d.cpp)
+target_include_directories(rubble_test_oracle3d PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(rubble_test_oracle3d PRIVATE CGAL::CGAL)
+target_link_libraries(rubble_unit_tests PRIVATE rubble_test_oracle3d)
 # test_io.cpp reads history files back with the HDF5 C API itself rather
 # than through rubble's reader (rubble links HDF5 privately).
 target_include_directories(rubble_unit_tests SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
