@@ -1,0 +1,267 @@
+#include "rubble/common/threads.h"
+#include "rubble/solve/model2d.h"
+#include "rubble/solve/model2d_parts.h"
+
+#include "rubble/common/error.h"
+#include "rubble/common/format.h"
+#include "rubble/loads/body_forces.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <iterator>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <stdexcept>
+#include <thread>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace rubble::solve {
+namespace {
+
+using detail::align_blocks;
+using detail::blocks;
+using detail::entries_in;
+using detail::min_altitude;
+using detail::node_slots;
+using detail::owned_nodes;
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+} // namespace
+
+void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buoy_g,
+                           const ContactArgs* contact, NodeStep* ns) {
+  const std::span<const std::int32_t> cells(_act_cells);
+  const std::size_t nb = blocks(cells.size(), sum_block);
+  _block_sum.assign(nb, 0.0);
+  _block_bad.assign(nb, -1);
+  std::fill(_thread_bad.begin(), _thread_bad.end(), 0);
+  std::fill(_thread_broke.begin(), _thread_broke.end(), 0);
+  const bool soften = _bond_pass && _softening > 0;
+  if (buoy_g != 0) _buoy_sum.assign(blocks(_act_loaded_tri.size() / 3, sum_block), 0.0);
+  if (!elements_threaded()) {
+    std::fill(_f.begin(), _f.end(), 0.0);
+    for (std::size_t b = 0; b < nb; ++b) {
+      const std::size_t begin = b * sum_block, n = std::min(sum_block, cells.size() - begin);
+      _block_bad[b] = fem::cst_internal_forces(_geometry, _cells, _cell_material, _setup.materials,
+                                               cells.subspan(begin, n), _x, _v, _f,
+                                               power ? &_block_sum[b] : nullptr);
+    }
+  } else {
+    const auto nn = static_cast<std::int64_t>(num_nodes());
+    const std::int32_t* off = _elem_slots.offsets().data();
+    const std::int32_t* slot = _elem_slots.array().data();
+    int region_team = 1;
+    const std::int64_t region = ++_far_region;
+    const auto fork = std::chrono::steady_clock::now();
+#pragma omp parallel num_threads(_threads)
+    {
+      // Each thread a contiguous range of the blocks, aligned with the nodes
+      // it owns (build_thread_slots); a smaller team shares them out.
+      const int t = thread_id(), team = team_size();
+      clock_start(t);
+      if (t == 0) region_team = team;
+      auto block = [&](std::size_t b) {
+        _block_bad[b] =
+            fem::cst_element_forces(_geometry, _cells, _cell_material, _setup.materials, cells,
+                                    b * sum_block, std::min(cells.size(), (b + 1) * sum_block), _x,
+                                    _v, _fe.data(), power ? &_block_sum[b] : nullptr);
+        if (_block_bad[b] >= 0) _thread_bad[static_cast<std::size_t>(t)] = 1;
+      };
+      // The broad phase's check reads the positions only: its part here
+      // saves the check its own region, and its flag, published at once,
+      // lets the contact pairs follow the cells without a barrier.
+      if (check_broad) {
+        FarFlag& flag = _far_flag[static_cast<std::size_t>(t)];
+        flag.far = _broad.needs_rebuild_part(_x, t, team);
+        flag.region.store(region, std::memory_order_release);
+        if (t == 0 && lap) lap->to(_pass_times.broad_phase);
+      }
+      const auto c0 = std::chrono::steady_clock::now();
+      for (int q = t; q < _threads; q += team)
+        for (std::size_t b = _elem_split[q]; b < _elem_split[q + 1]; ++b) block(b);
+      if (team == _threads) { // the thread's speed, for rebalance()
+        PartStats& ps = _part_stats[static_cast<std::size_t>(t)];
+        ps.time += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+        ps.cells +=
+            static_cast<std::int64_t>(std::min(cells.size(), _elem_split[t + 1] * sum_block) -
+                                      std::min(cells.size(), _elem_split[t] * sum_block));
+      }
+      tick(t, &ThreadTimes::cells);
+      if (buoy_g != 0) {
+        if (t == 0 && lap) lap->to(_pass_times.elements);
+        buoyancy_cells(t, team, buoy_g);
+        if (t == 0 && lap) lap->to(_pass_times.body_loads);
+      }
+      tick(t, &ThreadTimes::buoyancy);
+      // The contact pass too, unless the broad phase must be rebuilt first
+      // (every thread reads the same flags). The pairs read positions and
+      // velocities only: the barrier after them serves the cells' loads
+      // (the gather and the buoyancy scatter read other threads' cells) and
+      // the join (other threads' exports) alike.
+      bool eval = contact != nullptr;
+      for (int u = 0; eval && u < team; ++u) {
+        FarFlag& flag = _far_flag[static_cast<std::size_t>(u)];
+        for (int spin = 0; flag.region.load(std::memory_order_acquire) != region; ++spin)
+          if (spin > 1000) std::this_thread::yield(); // (its processor taken from it)
+        eval = !flag.far;
+      }
+      if (eval) {
+        if (team == _threads) { // its time to the pairs, for contact_prepare_parts
+          PartStats& ps = _part_stats[static_cast<std::size_t>(t)];
+          ps.pre_time +=
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - fork).count();
+          ++ps.pre_steps;
+        }
+        if (t == 0 && lap) lap->to(_pass_times.elements);
+        contact_eval_part(t, team, contact->dt, contact->params, contact->hist);
+        if (t == 0 && lap) lap->to(_pass_times.contact);
+        tick(t, &ThreadTimes::contact);
+      }
+#pragma omp barrier
+      tick(t, &ThreadTimes::wait);
+      // Each node sums its cells' loads in cell order, as the serial scatter;
+      // each thread its own nodes (the same ones in every node loop).
+      const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
+      for (std::int64_t n = n0; n < n1; ++n) {
+        double fx = 0, fy = 0;
+        for (std::int32_t q = off[n]; q < off[n + 1]; ++q) {
+          fx += _fe[2 * static_cast<std::size_t>(slot[q])];
+          fy += _fe[2 * static_cast<std::size_t>(slot[q]) + 1];
+        }
+        _f[2 * n] = fx;
+        _f[2 * n + 1] = fy;
+      }
+      if (eval && t == 0) _contact_done = true; // joined in the node region
+      // The node work in the same region, unless the cells or the broad
+      // phase stop the step first (the rebuild, the inverted cell's error).
+      bool go = ns != nullptr && eval;
+      for (int u = 0; go && u < team; ++u) go = _thread_bad[static_cast<std::size_t>(u)] == 0;
+      if (go) {
+        // The cohesive forces on the thread's own nodes, after their cells'
+        // (a smaller team's own nodes are not the parts': a barrier first).
+        if (soften) {
+          if (team != _threads) {
+#pragma omp barrier
+          }
+          for (int q = t; q < _threads; q += team) {
+            const auto uq = static_cast<std::size_t>(q);
+            const auto c0 = static_cast<std::size_t>(_coh_off[uq]),
+                       c1 = static_cast<std::size_t>(_coh_off[uq + 1]);
+            _coh_deferred[uq].clear();
+            _thread_broke[static_cast<std::size_t>(t)] +=
+                bonds::cohesive_part(_points, _strengths, _setup.bond_law, _x, _bond_history, _f,
+                                     std::span<const std::int32_t>(_coh_pts).subspan(c0, c1 - c0),
+                                     std::span<const std::uint8_t>(_coh_role).subspan(c0, c1 - c0),
+                                     {_node_split[uq], _node_split[uq + 1]}, _coh_deferred[uq]);
+          }
+          // (And after them: a smaller team joins the contact forces on
+          // other nodes than the parts'.)
+          if (team != _threads) {
+#pragma omp barrier
+          }
+          if (t == 0 && lap) lap->to(_pass_times.bonds);
+        }
+        tick(t, &ThreadTimes::gather);
+        if (t == 0) ns->done = true;
+        node_part(*ns, t, team, true);
+      } else {
+        tick(t, &ThreadTimes::gather);
+      }
+    }
+    clock_close(region_team);
+    if (check_broad) {
+      _broad_far = false;
+      for (int u = 0; u < region_team; ++u) _broad_far = _broad_far || _far_flag[u].far;
+    }
+  }
+  if (soften && ns && ns->done) {
+    // The shared points' history, written after the region (every thread
+    // read the same state meanwhile).
+    for (const auto& d : _coh_deferred) bonds::apply_deferred(_bond_history, d);
+    for (const auto b : _thread_broke) _softening -= b;
+  }
+  if (power) {
+    double sum = 0;
+    for (double p : _block_sum) sum += p;
+    *power = sum;
+  }
+  if (buoy_g != 0) _buoyancy_energy = buoyancy_energy_sum();
+  std::int32_t bad = -1;
+  for (std::size_t b = 0; b < nb && bad < 0; ++b) bad = _block_bad[b];
+  if (bad >= 0) {
+    const std::int32_t* cn = &_cells[3 * bad];
+    throw RunError(cat("cell ", bad, " (body ", _mesh.cell_body()[bad], ") inverted at t = ", _time,
+                       " s (step ", _steps, "), corners (", _x[2 * cn[0]], ", ", _x[2 * cn[0] + 1],
+                       ") (", _x[2 * cn[1]], ", ", _x[2 * cn[1] + 1], ") (", _x[2 * cn[2]], ", ",
+                       _x[2 * cn[2] + 1],
+                       "): the time step or the penalty may be too large for "
+                       "this deformation, or the material too soft"));
+  }
+}
+
+double Model2D::buoyancy_pass(double g) {
+  const double rho_w = _setup.water_density, yw = _setup.water_level;
+  const std::span<const std::int32_t> tri(_act_loaded_tri);
+  const std::size_t nc = tri.size() / 3, nb = blocks(nc, sum_block);
+  _buoy_sum.assign(nb, 0.0);
+  if (_threads <= 1 || nc < _min_par_cells) {
+    for (std::size_t b = 0; b < nb; ++b) {
+      const std::size_t begin = b * sum_block, n = std::min(sum_block, nc - begin);
+      _buoy_sum[b] = loads::add_buoyancy(tri.subspan(3 * begin, 3 * n), _x, rho_w, g, yw, _f);
+    }
+  } else {
+    const auto nn = static_cast<std::int64_t>(num_nodes());
+#pragma omp parallel num_threads(_threads)
+    {
+      const int t = thread_id(), team = team_size();
+      buoyancy_cells(t, team, g);
+#pragma omp barrier
+      const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
+      buoyancy_scatter(n0, n1);
+    }
+  }
+  return buoyancy_energy_sum();
+}
+
+void Model2D::buoyancy_cells(int t, int team, double g) {
+  const double rho_w = _setup.water_density, yw = _setup.water_level;
+  const std::span<const std::int32_t> tri(_act_loaded_tri);
+  const std::size_t nc = tri.size() / 3;
+  for (int q = t; q < _threads; q += team)
+    for (std::size_t b = _buoy_split[q]; b < _buoy_split[q + 1]; ++b) {
+      double energy = 0;
+      loads::Submerged s;
+      for (std::size_t c = b * sum_block; c < std::min(nc, (b + 1) * sum_block); ++c) {
+        if (!loads::cell_submerged(tri, c, _x, yw, s)) {
+          _wb[3 * c] = _wb[3 * c + 1] = _wb[3 * c + 2] = 0.0;
+          continue;
+        }
+        for (int i = 0; i < 3; ++i) _wb[3 * c + i] = rho_w * g * s.w[i];
+        energy += rho_w * g * s.depth_moment;
+      }
+      _buoy_sum[b] = energy;
+    }
+}
+
+void Model2D::buoyancy_scatter(std::int64_t n0, std::int64_t n1) {
+  // As loads::add_buoyancy: each node adds its cells' loads in cell order.
+  const std::int32_t* off = _buoy_slots.offsets().data();
+  const std::int32_t* slot = _buoy_slots.array().data();
+  for (std::int64_t n = n0; n < n1; ++n)
+    for (std::int32_t q = off[n]; q < off[n + 1]; ++q) _f[2 * n + 1] += _wb[slot[q]];
+}
+
+double Model2D::buoyancy_energy_sum() const {
+  double energy = 0;
+  for (double e : _buoy_sum) energy += e;
+  return energy;
+}
+
+} // namespace rubble::solve

@@ -1,0 +1,524 @@
+#include "rubble/common/threads.h"
+#include "rubble/solve/model2d.h"
+#include "rubble/solve/model2d_parts.h"
+
+#include "rubble/common/error.h"
+#include "rubble/common/format.h"
+#include "rubble/loads/body_forces.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <iterator>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <stdexcept>
+#include <thread>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace rubble::solve {
+namespace {
+
+using detail::align_blocks;
+using detail::blocks;
+using detail::entries_in;
+using detail::min_altitude;
+using detail::node_slots;
+using detail::owned_nodes;
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+} // namespace
+
+bool Model2D::fused_step(bool want_energy) const {
+  return _parallel_nodes && !want_energy && !_sleep_on && elements_threaded() &&
+         !(_setup.water && (_setup.drag_linear > 0 || _setup.drag_quadratic > 0));
+}
+
+void Model2D::compute_forces(double dt, Lap& lap, bool fused, NodeStep* ns) {
+  PassTimes& pt = _pass_times;
+  const double g = _setup.gravity * _load_scale;
+  const bool buoyant = _setup.water && g != 0;
+  // Viscous dissipation rate of the cells, from the force pass itself.
+  // Threaded, the element region also takes the broad phase's check and,
+  // in a fused step, the cells' buoyancy loads (a region less each).
+  double element_power = 0;
+  const bool check_broad = _contact_pass && elements_threaded();
+  // And, in a fused step, the contact pass's pairs (threaded: its parts
+  // drawn first) when the check asks for no rebuild; their forces join the
+  // nodes in the node region (contact_join_part), after the cohesive ones.
+  const bool with_contact = fused && check_broad && contact_threaded(false);
+  ContactArgs args{dt, contact_params(dt), _sticky ? _friction.values() : nullptr};
+  if (with_contact) {
+    if (_sticky && !_friction.matches(_broad.pairs().size()))
+      throw std::logic_error("Model2D: the friction history does not follow the pair list");
+    contact_prepare_parts(true);
+    std::fill(_points_next.begin(), _points_next.end(), 0.0);
+    _contact_sums = ContactSums{};
+  }
+  _buoyancy_energy = 0;
+  _contact_done = false;
+  if (_deformable_cells.empty())
+    std::fill(_f.begin(), _f.end(), 0.0);
+  else
+    // The element region also runs the node work (the step in one parallel
+    // region), the cohesive forces by each thread on its own nodes.
+    element_pass(_has_viscosity ? &element_power : nullptr, &lap, check_broad,
+                 fused && buoyant ? g : 0.0, with_contact ? &args : nullptr,
+                 with_contact ? ns : nullptr);
+  lap.to(pt.elements);
+  double dissipation = 0;
+
+  // The forces: the cells', the cohesive ones, then the contact forces
+  // (the same order on any number of threads).
+  if (_bond_pass && !(ns && ns->done)) {
+    _softening -= bonds::cohesive_pass(_points, _strengths, _setup.bond_law, _x, _bond_history, _f,
+                                       _coh_ws, _bond_threads);
+    lap.to(pt.bonds);
+  }
+  _contact_energy = 0;
+  _slip_work = 0;
+  _active_pairs = 0;
+  if (_contact_pass) {
+    if (check_broad ? _broad_far : _broad.needs_rebuild(_x)) rebuild_contacts();
+    lap.to(pt.broad_phase);
+    if (!_contact_done) {
+      std::fill(_points_next.begin(), _points_next.end(), 0.0);
+      take_contact_sums(contact_pass(dt, _f, _sticky ? _friction.values() : nullptr), dissipation);
+    }
+    lap.to(pt.contact);
+  }
+  if (fused) { // the body loads (and the contact forces) in step()'s node region
+    _pending_dissipation = dissipation;
+    _pending_element_power = element_power;
+    return;
+  }
+  const double power_in = kinematic_loads();
+  // Weight from the physical mass: _m is the (scaled) inertia.
+  const double gm = g / _setup.mass_scale;
+  const std::int32_t* ln = _act_loaded_nodes.data();
+  const auto nl = static_cast<std::int64_t>(_act_loaded_nodes.size());
+  auto weigh = [&](std::int64_t i) { weigh_node(ln[i], gm); };
+  // Mass-proportional damping, its dissipation summed in blocks, then over
+  // the blocks in order.
+  const std::size_t nf = _act_free.size(), nbf = _alpha > 0 ? blocks(nf, sum_block) : 0;
+  _damp_sum.assign(nbf, 0.0);
+  auto damp = [&](std::int64_t b) {
+    double d = 0;
+    const auto ub = static_cast<std::size_t>(b);
+    for (std::size_t i = ub * sum_block; i < std::min(nf, (ub + 1) * sum_block); ++i)
+      d += damp_node(_act_free[i]);
+    _damp_sum[ub] = d;
+  };
+  const auto nbd = static_cast<std::int64_t>(nbf);
+  // Weight, then (in water) buoyancy and drag, then damping, in this order.
+  auto node_loads = [&](bool weight, bool damping) {
+    const std::int64_t nw = weight && g != 0 ? nl : 0, nd = damping ? nbd : 0;
+    if (_parallel_nodes && nw + nd > 0) {
+      // One team for both loops (a parallel region costs a wake-up of the
+      // other threads); the barrier between them keeps a node's weight
+      // before its damping, as in the serial order.
+#pragma omp parallel num_threads(_threads)
+      {
+        if (team_size() == _threads) {
+          const int t = thread_id();
+          const auto [lo, hi] = entries_in(ln, nw, _node_split[t], _node_split[t + 1]);
+          for (std::int64_t i = lo; i < hi; ++i) weigh(i);
+#pragma omp barrier
+        } else {
+#pragma omp for schedule(static)
+          for (std::int64_t i = 0; i < nw; ++i) weigh(i);
+        }
+#pragma omp for schedule(static)
+        for (std::int64_t b = 0; b < nd; ++b) damp(b);
+      }
+    } else {
+      for (std::int64_t i = 0; i < nw; ++i) weigh(i);
+      for (std::int64_t b = 0; b < nd; ++b) damp(b);
+    }
+  };
+  const bool wet = _setup.water && (g != 0 || _setup.drag_linear > 0 || _setup.drag_quadratic > 0);
+  node_loads(true, !wet);
+  if (buoyant) _buoyancy_energy = buoyancy_pass(g);
+  if (_setup.water && (_setup.drag_linear > 0 || _setup.drag_quadratic > 0))
+    dissipation +=
+        loads::add_drag(_act_loaded_tri, _x, _v, _setup.water_density, _setup.water_level,
+                        _setup.drag_linear, _setup.drag_quadratic, _f);
+  if (wet) node_loads(false, true);
+  close_loads(dissipation, power_in, element_power);
+  lap.to(pt.body_loads);
+}
+
+void Model2D::take_contact_sums(const ContactSums& c, double& dissipation) {
+  // Rigid blocks: the points on the block share its mass; a deformable
+  // node takes the loads of at most about 8 points (two edges, two Gauss
+  // points, both orderings).
+  for (std::size_t b = 0; b < _body_points.size(); ++b)
+    _body_points[b] = _body_kind[b] == BodyKind::rigid ? std::max(1.0, _points_next[b]) : 8.0;
+  _contact_energy = c.energy + c.spring;
+  _slip_work = c.slip;
+  dissipation += c.dissipation;
+  _active_pairs = c.pairs;
+}
+
+double Model2D::kinematic_loads() {
+  // Forces on prescribed bodies: what the others do to them.
+  for (auto& mf : _material_force) mf = {0.0, 0.0};
+  double power_in = 0;
+  for (auto n : _kinematic_nodes) {
+    const std::int32_t mat = _body_material[_node_body[n]];
+    _material_force[mat][0] += _f[2 * n];
+    _material_force[mat][1] += _f[2 * n + 1];
+    power_in -= _f[2 * n] * _v[2 * n] + _f[2 * n + 1] * _v[2 * n + 1];
+  }
+  return power_in;
+}
+
+void Model2D::close_loads(double dissipation, double power_in, double element_power) {
+  for (double d : _damp_sum) dissipation += d;
+  for (auto& bf : _boundary_force) bf = {0.0, 0.0};
+  for (std::size_t i = 0; i < _bc_nodes.size(); ++i) {
+    const std::int32_t n = _bc_nodes[i];
+    const auto& vp = _setup.boundaries[_bc_index[i]].velocity;
+    _boundary_force[_bc_index[i]][0] += _f[2 * n];
+    _boundary_force[_bc_index[i]][1] += _f[2 * n + 1];
+    power_in -= _motion_scale * (_f[2 * n] * vp[0] + _f[2 * n + 1] * vp[1]);
+  }
+  if (_has_viscosity) dissipation += element_power;
+  _dissipation_rate = dissipation;
+  _power_in = power_in;
+  if (_sleep_on) {
+    // Still pairs (constant), and no force moves a sleeping node.
+    _contact_energy += _frozen_contact_energy;
+    _active_pairs += _frozen_pairs;
+    _buoyancy_energy += _frozen_buoyancy_per_g * (_setup.gravity * _load_scale);
+    for (std::size_t m = 0; m < _material_force.size(); ++m)
+      for (int d = 0; d < 2; ++d) _material_force[m][d] += _frozen_material_force[m][d];
+    for (auto n : _sleep_nodes) _f[2 * n] = _f[2 * n + 1] = 0.0;
+  }
+}
+
+void Model2D::damp_block(std::size_t b) {
+  // The damping dissipation of block b of the free nodes (the block's
+  // entries summed in order, whoever computed them).
+  const std::size_t nf = _act_free.size();
+  double d = 0;
+  for (std::size_t i = b * sum_block; i < std::min(nf, (b + 1) * sum_block); ++i) d += _dnode[i];
+  _damp_sum[b] = d;
+}
+
+void Model2D::node_part(NodeStep& ns, int t, int team, bool joined) {
+  // Each thread its own nodes: in a fused step first their contact forces
+  // (the element region's pairs, when it evaluated them) and body loads
+  // (weight, buoyancy, damping, in the serial order; each node's loads by
+  // its owner); with ties, a barrier (a tie group reads the forces of nodes
+  // that other threads own), the accelerations of the nodes in no group
+  // and the thread's part of the tie groups and failure checks (a group's
+  // nodes take their accelerations from the tie pass only); then the update.
+  PassTimes& pt = _pass_times;
+  if (t == 0) ns.team = team;
+  const std::int32_t* fn = _act_free.data();
+  const auto nf = static_cast<std::int64_t>(_act_free.size());
+  const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, num_nodes());
+  const auto [lo, hi] = entries_in(fn, nf, n0, n1);
+  if (joined) { // the element region's contact pairs, on the thread's own nodes
+    contact_join_part(t, team, _f, _contact_sums);
+    if (t == 0) ns.lap->to(pt.contact);
+  }
+  if (ns.loads) {
+    if (ns.weight) {
+      const std::int32_t* ln = _act_loaded_nodes.data();
+      const auto [l0, l1] =
+          entries_in(ln, static_cast<std::int64_t>(_act_loaded_nodes.size()), n0, n1);
+      for (std::int64_t i = l0; i < l1; ++i) weigh_node(ln[i], ns.gm);
+    }
+    if (ns.buoyant) buoyancy_scatter(n0, n1);
+    if (ns.damped) {
+      for (std::int64_t i = lo; i < hi; ++i) _dnode[static_cast<std::size_t>(i)] = damp_node(fn[i]);
+      // The blocks wholly in the thread's entries (the others after the region).
+      const auto ulo = static_cast<std::size_t>(lo), uhi = static_cast<std::size_t>(hi);
+      const auto unf = static_cast<std::size_t>(nf);
+      _thread_lo[static_cast<std::size_t>(t)] = lo;
+      for (std::size_t b = (ulo + sum_block - 1) / sum_block;
+           b * sum_block < uhi && std::min(unf, (b + 1) * sum_block) <= uhi; ++b)
+        damp_block(b);
+    }
+    if (t == 0) ns.lap->to(pt.body_loads);
+  }
+  tick(t, &ThreadTimes::loads);
+  if (_bond_pass) {
+    if (ns.loads) {
+#pragma omp barrier
+      tick(t, &ThreadTimes::wait);
+    }
+    const std::int32_t* group = _points.node_group.data();
+    for (std::int64_t i = lo; i < hi; ++i)
+      if (group[fn[i]] < 0) accelerate_node(fn[i]);
+    // The tie groups in parts, part q for thread q of a full team: its own
+    // groups with their failure checks, then the groups it shares with
+    // other parts (their checks after the region).
+    std::int32_t released = 0;
+    for (int q = t; q < _threads; q += team) {
+      const auto uq = static_cast<std::size_t>(q);
+      std::span<double> hold = q == 0 ? std::span<double>(_hold) : _part_hold[uq - 1];
+      bonds::TieWorkspace& ws = q == 0 ? _tie_ws : _tie_ws.extra[uq - 1];
+      const std::span<const std::int32_t> part(_tie_part);
+      const auto o0 = static_cast<std::size_t>(_tie_part_off[2 * uq]),
+                 o1 = static_cast<std::size_t>(_tie_part_off[2 * uq + 1]),
+                 o2 = static_cast<std::size_t>(_tie_part_off[2 * uq + 2]);
+      released +=
+          bonds::tie_and_release(_points, _strengths, _setup.bond_law, _m, _f, _a, hold, ns.dt,
+                                 ns.release, _bond_history, ws, part.subspan(o0, o1 - o0));
+      bonds::tie_owned(_points, _bond_history.state, _m, _f, _a, hold, ws,
+                       part.subspan(o1, o2 - o1), {_node_split[uq], _node_split[uq + 1]});
+    }
+    _thread_released[static_cast<std::size_t>(t)] = released;
+    if (t == 0) ns.lap->to(pt.bonds);
+    tick(t, &ThreadTimes::ties);
+    // A smaller team's own nodes are not the parts' nodes.
+    if (team != _threads) {
+#pragma omp barrier
+      tick(t, &ThreadTimes::wait);
+    }
+  }
+  // vsum: a NaN anywhere in the velocities reaches it (the blow-up check).
+  double sum = 0;
+  for (std::int64_t i = lo; i < hi; ++i) sum += update_node(fn[i], ns.dt, ns.accelerate);
+  _thread_sum[static_cast<std::size_t>(t)] = sum;
+  if (t == 0) ns.lap->to(pt.update);
+  tick(t, &ThreadTimes::update);
+}
+
+void Model2D::step(double dt) {
+  Lap lap;
+  PassTimes& pt = _pass_times;
+  const bool want_energy = _want_energy || !_energy0_set;
+  _want_energy = false;
+  const bool fused_loads = fused_step(want_energy);
+  // Threaded node loops without energies: one parallel region for the
+  // node work of the step (node_part()), or none of its own when the
+  // element region runs it. Without ties nothing stands between a node's
+  // acceleration and its update: one loop does both.
+  const bool region = _parallel_nodes && !want_energy;
+  const bool fused = !_bond_pass && !want_energy;
+  const bool release_now = _bonds_breakable && dt > 0;
+  NodeStep ns;
+  if (region) {
+    const double g = _setup.gravity * _load_scale;
+    ns.dt = dt;
+    ns.gm = g / _setup.mass_scale;
+    ns.loads = fused_loads;
+    ns.weight = fused_loads && g != 0;
+    ns.buoyant = fused_loads && _setup.water && g != 0;
+    ns.damped = fused_loads && _alpha > 0;
+    ns.accelerate = fused;
+    ns.release = release_now;
+    ns.lap = &lap;
+    std::fill(_thread_sum.begin(), _thread_sum.end(), 0.0);
+    std::fill(_thread_released.begin(), _thread_released.end(), 0);
+    if (fused_loads) // (else summed in compute_forces)
+      _damp_sum.assign(ns.damped ? blocks(_act_free.size(), sum_block) : 0, 0.0);
+    if (ns.damped) _dnode.resize(_act_free.size());
+  }
+  compute_forces(dt, lap, fused_loads, region && fused_loads ? &ns : nullptr);
+  if (want_energy) {
+    // Strain and gravitational energy at x(n), before the update.
+    _energy.strain =
+        _deformable_cells.empty()
+            ? 0.0
+            : fem::cst_strain_energy(_geometry, _cells, _cell_material, _setup.materials, _x);
+    if (_bond_pass) {
+      _energy.bond =
+          bonds::stored_energy(_points, _strengths, _setup.bond_law, _x, _bond_history) -
+          bonds::total_release_energy(_points, _strengths, _setup.bond_law, _bond_history);
+      _energy.bond_dissipated = bonds::total_dissipated(_bond_history);
+    }
+    double gravity = 0;
+    const double gm = _setup.gravity * _load_scale / _setup.mass_scale;
+    for (auto n : _loaded_nodes) gravity += _m[n] * gm * _x[2 * n + 1];
+    _energy.gravity = gravity;
+    lap.to(pt.energies);
+  }
+
+  // Accelerations of the deformable nodes; tied nodes (intact freeze
+  // bonds) move as one, and the force that holds them decides failure.
+  const std::int32_t* fn = _act_free.data();
+  const auto nf = static_cast<std::int64_t>(_act_free.size());
+  auto accelerate = [&](std::int64_t i) { accelerate_node(fn[i]); };
+  const auto nn = static_cast<std::int64_t>(num_nodes());
+  // Each thread its own nodes, as in the other node loops.
+  auto owned_loop = [&](const auto& f) {
+#pragma omp parallel num_threads(_threads)
+    {
+      const int t = thread_id(), team = team_size();
+      const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
+      const auto [lo, hi] = entries_in(fn, nf, n0, n1);
+      f(t, lo, hi);
+    }
+  };
+  if (!fused && !region) {
+    if (_parallel_nodes)
+      owned_loop([&](int, std::int64_t lo, std::int64_t hi) {
+        for (std::int64_t i = lo; i < hi; ++i) accelerate(i);
+      });
+    else
+      for (std::int64_t i = 0; i < nf; ++i) accelerate(i);
+  }
+  lap.to(pt.update);
+  if (_bond_pass && !region) {
+    bonds::tie_pass(_points, _bond_history.state, _m, _f, _a, _hold, _tie_ws, _bond_threads);
+    const std::int32_t released =
+        release_now ? bonds::release_failed(_points, _strengths, _setup.bond_law, _hold, _m, dt,
+                                            _bond_history, _bond_threads)
+                    : 0;
+    _softening += released;
+    if (released > 0 && _contact_pass) release_contact_exclusions();
+    lap.to(pt.bonds);
+  }
+
+  // Energies at x(n) with v(n) = v(n-1/2) + dt/2 a(n) (state functions).
+  // Only when a record asks: a pass over the nodes is a few percent of a step.
+  // A zero step (the end-of-run record) moves nothing, but v(n) still is
+  // half a step of the last dt on from v(n-1/2).
+  const double kick = 0.5 * (dt > 0 ? dt : std::max(_last_dt, 0.0));
+  double kinetic = 0;
+  if (want_energy)
+    for (auto n : _act_free)
+      for (int d = 0; d < 2; ++d) {
+        const double vn = _v[2 * n + d] + kick * _a[2 * n + d];
+        kinetic += 0.5 * _m[n] * vn * vn;
+      }
+  lap.to(pt.energies);
+
+  // Deformable nodes.
+  // vsum: a NaN anywhere in the velocities reaches it (blow-up check below).
+  // (Its order across threads does not matter: only whether it is finite
+  // is used.)
+  double vsum = 0;
+  auto update = [&](std::int64_t i) { return update_node(fn[i], dt, fused); };
+  if (region) {
+    if (!ns.done) {
+#pragma omp parallel num_threads(_threads)
+      {
+        clock_start(thread_id());
+        node_part(ns, thread_id(), team_size(), _contact_done);
+      }
+      clock_close(ns.team);
+    }
+    const auto unf = static_cast<std::size_t>(nf);
+    if (fused_loads) {
+      // The damping blocks that straddle two threads' entries.
+      for (int t = 1; ns.damped && t < ns.team; ++t) {
+        const auto lo = static_cast<std::size_t>(_thread_lo[static_cast<std::size_t>(t)]);
+        if (lo % sum_block != 0 && lo < unf) damp_block(lo / sum_block);
+      }
+      if (_contact_done) take_contact_sums(_contact_sums, _pending_dissipation);
+      close_loads(_pending_dissipation, kinematic_loads(), _pending_element_power);
+    }
+    for (double v : _thread_sum) vsum += v;
+    std::int32_t released = 0;
+    for (auto r : _thread_released) released += r;
+    // The shared groups' failure checks, from the hold of their first part.
+    for (int q = 0; _bond_pass && release_now && q < _threads; ++q) {
+      const auto uq = static_cast<std::size_t>(q);
+      released += bonds::release_groups(
+          _points, _strengths, _setup.bond_law,
+          q == 0 ? std::span<const double>(_hold) : std::span<const double>(_part_hold[uq - 1]), _m,
+          dt, _bond_history,
+          std::span<const std::int32_t>(_tie_cross)
+              .subspan(static_cast<std::size_t>(_tie_cross_off[uq]),
+                       static_cast<std::size_t>(_tie_cross_off[uq + 1] - _tie_cross_off[uq])));
+    }
+    _softening += released;
+    if (released > 0 && _contact_pass) release_contact_exclusions();
+  } else if (_parallel_nodes) {
+    std::fill(_thread_sum.begin(), _thread_sum.end(), 0.0);
+    owned_loop([&](int t, std::int64_t lo, std::int64_t hi) {
+      double sum = 0;
+      for (std::int64_t i = lo; i < hi; ++i) sum += update(i);
+      _thread_sum[static_cast<std::size_t>(t)] = sum;
+    });
+    for (double v : _thread_sum) vsum += v;
+  } else {
+    for (std::int64_t i = 0; i < nf; ++i) vsum += update(i);
+  }
+  // Rigid blocks: force and torque about the centre.
+  for (std::size_t r = 0; r < _rigid.size(); ++r) {
+    rigid::Body2D& rb = _rigid[r];
+    if (_sleep_on && _asleep[rb.body]) continue;
+    const auto nodes = _rigid.nodes(r);
+    rigid::Wrench2D w = rigid::reduce(rb, nodes, _x.data(), _f.data());
+    if (_alpha > 0) _dissipation_rate += rigid::damp(rb, _alpha, w);
+    if (want_energy) rigid::add_kinetic(rb, w, kick, kinetic);
+    vsum += rigid::advance(rb, w, dt);
+    rigid::place_nodes(rb, nodes, _rigid.offsets(r), _x.data(), _v.data());
+  }
+  // Prescribed boundary nodes and bodies.
+  const double ms = _motion_scale;
+  for (std::size_t i = 0; i < _bc_nodes.size(); ++i) {
+    const std::int32_t n = _bc_nodes[i];
+    const auto& vp = _setup.boundaries[_bc_index[i]].velocity;
+    _v[2 * n] = ms * vp[0];
+    _v[2 * n + 1] = ms * vp[1];
+    _x[2 * n] += dt * ms * vp[0];
+    _x[2 * n + 1] += dt * ms * vp[1];
+  }
+  for (auto n : _kinematic_nodes) {
+    const auto& vp = _setup.velocity[_body_material[_node_body[n]]];
+    _v[2 * n] = ms * vp[0];
+    _v[2 * n + 1] = ms * vp[1];
+    _x[2 * n] += dt * ms * vp[0];
+    _x[2 * n + 1] += dt * ms * vp[1];
+  }
+  lap.to(pt.update);
+
+  // Energy balance at time n: the potentials were taken at x(n) in
+  // evaluate_potentials(), before the update.
+  Energies& e = _energy;
+  // Slip over x(n-1) -> x(n), the increment the record at n closes; an
+  // increment before the balance's reference state is not counted.
+  if (_energy0_set) e.dissipated += _slip_work;
+  if (want_energy) {
+    e.kinetic = kinetic;
+    e.contact = _contact_energy;
+    e.buoyancy = _buoyancy_energy;
+    if (!_energy0_set) {
+      _energy0 = e.total();
+      _energy0_set = true;
+    }
+    e.residual = e.total() - _energy0 - e.work_in + e.dissipated + e.bond_dissipated;
+    _energy_time = _time;
+    _energy_step = _steps;
+  }
+  // Work and dissipation over [t(n), t(n+1)].
+  e.dissipated += _dissipation_rate * dt;
+  e.work_in += _power_in * dt;
+  _time += dt;
+  _last_dt = dt;
+  if (dt > 0) ++_steps; // a zero step only evaluates forces and energies
+
+  if (!std::isfinite(vsum) || !std::isfinite(kinetic) || !std::isfinite(_contact_energy)) {
+    std::int32_t bad = -1;
+    for (std::int32_t n = 0; n < num_nodes() && bad < 0; ++n)
+      if (!std::isfinite(_x[2 * n]) || !std::isfinite(_x[2 * n + 1]) || !std::isfinite(_v[2 * n]) ||
+          !std::isfinite(_v[2 * n + 1]))
+        bad = n;
+    throw RunError(cat("the solution blew up at t = ", _time, " s (step ", _steps, "): ",
+                       bad >= 0 ? cat("node ", bad, " (body ", _node_body[bad], ") is not finite")
+                                : std::string("the energy is not finite"),
+                       "; is the time step above the stable limit?"));
+  }
+  if (_sleep_on && dt > 0) {
+    _sleep_stats.cell_steps_skipped += _sleep_stats.cells;
+    if (_steps % _setup.sleep.interval == 0) check_sleep();
+  }
+  if (_threads > 1 && _steps % rebalance_interval == 0 && dt > 0) rebalance();
+  lap.to(pt.other);
+}
+
+} // namespace rubble::solve

@@ -1,0 +1,321 @@
+#include "rubble/common/threads.h"
+#include "rubble/solve/model2d.h"
+#include "rubble/solve/model2d_parts.h"
+
+#include "rubble/common/error.h"
+#include "rubble/common/format.h"
+#include "rubble/loads/body_forces.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <iterator>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <stdexcept>
+#include <thread>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace rubble::solve {
+namespace {
+
+using detail::align_blocks;
+using detail::blocks;
+using detail::entries_in;
+using detail::min_altitude;
+using detail::node_slots;
+using detail::owned_nodes;
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+} // namespace
+
+void Model2D::set_threads(int n) {
+  if (n < 1) throw std::invalid_argument(cat("Model2D::set_threads: ", n, " threads"));
+  _threads = n;
+  if (!_thresholds_set) {
+    const ParallelThresholds d = default_thresholds();
+    _min_par_cells = d.cells;
+    _min_par_nodes = d.nodes;
+    _min_par_pairs = d.pairs;
+  }
+  _parallel_nodes = n > 1 && _free_nodes.size() >= _min_par_nodes;
+  _bond_threads = _bond_pass && static_cast<std::size_t>(_points.size()) >= _min_par_cells ? n : 1;
+  if (_bond_threads > 1 && _coh_ws.push.empty()) _coh_ws = bonds::CohesiveWorkspace(_points);
+  _pair_out.resize(static_cast<std::size_t>(n));
+  _pair_export.resize(static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
+  _thread_points.resize(static_cast<std::size_t>(n));
+  for (auto& c : _thread_points) c.v.assign(static_cast<std::size_t>(_mesh.num_bodies()), 0.0);
+  _thread_sum.assign(static_cast<std::size_t>(n), 0.0);
+  _thread_released.assign(static_cast<std::size_t>(n), 0);
+  _far_flag = std::make_unique<FarFlag[]>(static_cast<std::size_t>(n));
+  _thread_bad.assign(static_cast<std::size_t>(n), 0);
+  _thread_broke.assign(static_cast<std::size_t>(n), 0);
+  _thread_lo.assign(static_cast<std::size_t>(n), 0);
+  _share.assign(static_cast<std::size_t>(n), 1.0 / n);
+  _contact_share.assign(static_cast<std::size_t>(n), 1.0 / n);
+  _contact_cut = _contact_share;
+  _contact_speed.assign(static_cast<std::size_t>(n), 0.0);
+  _pre_time.assign(static_cast<std::size_t>(n), 0.0);
+  _node_busy_mark.assign(static_cast<std::size_t>(n), 0.0);
+  _share_scratch.assign(static_cast<std::size_t>(n), 0.0);
+  _share_next.assign(static_cast<std::size_t>(n), 0.0);
+  _part_stats.assign(static_cast<std::size_t>(n), PartStats{});
+  _thread_clock.assign(static_cast<std::size_t>(n), ThreadClock{});
+  if (_tie_ws.extra.size() < static_cast<std::size_t>(n - 1) && _bond_pass)
+    _tie_ws.extra.resize(static_cast<std::size_t>(n - 1), bonds::TieWorkspace(_points));
+  if (_part_hold.size() < static_cast<std::size_t>(n - 1) && _bond_pass)
+    _part_hold.resize(static_cast<std::size_t>(n - 1), std::vector<double>(_hold.size(), 0.0));
+  _broad.set_threads(n, _min_par_cells, _min_par_nodes);
+  if (n > 1)
+    build_thread_slots(); // and partition()
+  else
+    partition();
+}
+
+void Model2D::partition() {
+  const int n = _threads;
+  // Node ownership for the node loops: ranges of node ids holding shares
+  // of the free nodes (the prescribed ones cost nothing in them) in
+  // proportion to the threads' measured speeds (rebalance(); equal at
+  // first).
+  _node_split.assign(static_cast<std::size_t>(n) + 1, num_nodes());
+  _node_split[0] = 0;
+  double cum = 0;
+  for (int t = 1; t < n; ++t) {
+    cum += _share[static_cast<std::size_t>(t - 1)];
+    _node_split[t] =
+        _free_nodes.empty()
+            ? static_cast<std::int32_t>(static_cast<double>(num_nodes()) * cum)
+            : _free_nodes[std::min(
+                  _free_nodes.size() - 1,
+                  static_cast<std::size_t>(cum * static_cast<double>(_free_nodes.size())))];
+  }
+  for (int t = 1; t <= n; ++t) _node_split[t] = std::max(_node_split[t], _node_split[t - 1]);
+  // The tie groups in parts (the threaded step's ties), part q for the
+  // owner of nodes [split[q], split[q + 1]), in the order of their first
+  // nodes: its own groups (every node in its range), then the groups that
+  // join its nodes to another part's. Those each part that owns one of
+  // their nodes computes whole and writes its own nodes' accelerations of
+  // (tie_owned): no thread then waits for another's accelerations, and no
+  // processor writes the other's lines; their failure checks follow the
+  // region, from the hold of the first such part (_tie_cross_off).
+  _tie_part_off.assign(2 * static_cast<std::size_t>(n) + 1, 0);
+  _tie_part.clear();
+  _tie_cross.clear();
+  _tie_cross_off.assign(static_cast<std::size_t>(n) + 1, 0);
+  if (_bond_pass) {
+    const std::int32_t ng = _points.num_groups();
+    const auto& gn = _points.group_nodes;
+    if (_thread_groups.size() != static_cast<std::size_t>(ng)) {
+      _thread_groups.resize(static_cast<std::size_t>(ng));
+      std::iota(_thread_groups.begin(), _thread_groups.end(), 0);
+      std::stable_sort(
+          _thread_groups.begin(), _thread_groups.end(),
+          [&](std::int32_t a, std::int32_t b) { return gn.links(a)[0] < gn.links(b)[0]; });
+    }
+    auto part_of = [&](std::int32_t node) {
+      return static_cast<int>(
+          std::upper_bound(_node_split.begin() + 1, _node_split.end() - 1, node) -
+          (_node_split.begin() + 1));
+    };
+    auto parts = [&](std::int32_t g) { // [lowest, highest] part of the group's nodes
+      int lo = n, hi = -1;
+      for (const std::int32_t v : gn.links(g)) {
+        lo = std::min(lo, part_of(v));
+        hi = std::max(hi, part_of(v));
+      }
+      return std::pair<int, int>{lo, hi};
+    };
+    auto has_part = [&](std::int32_t g, int q) {
+      for (const std::int32_t v : gn.links(g))
+        if (part_of(v) == q) return true;
+      return false;
+    };
+    for (int q = 0; q < n; ++q) {
+      _tie_part_off[2 * q] = static_cast<std::int32_t>(_tie_part.size());
+      for (const std::int32_t g : _thread_groups) {
+        const auto [lo, hi] = parts(g);
+        if (lo == q && hi == q) _tie_part.push_back(g);
+      }
+      _tie_part_off[2 * q + 1] = static_cast<std::int32_t>(_tie_part.size());
+      for (const std::int32_t g : _thread_groups) {
+        const auto [lo, hi] = parts(g);
+        if (lo != hi && lo <= q && q <= hi && has_part(g, q)) _tie_part.push_back(g);
+        if (lo != hi && lo == q) _tie_cross.push_back(g);
+      }
+      _tie_cross_off[q + 1] = static_cast<std::int32_t>(_tie_cross.size());
+    }
+    _tie_part_off[2 * static_cast<std::size_t>(n)] = static_cast<std::int32_t>(_tie_part.size());
+    // The bond points by part for the cohesive pass in the step's region
+    // (bonds::cohesive_part): part q's points with a node in its range, in
+    // point order, whether it owns both nodes or shares the point (then the
+    // lower part writes the history).
+    _coh_pts.clear();
+    _coh_role.clear();
+    _coh_off.assign(static_cast<std::size_t>(n) + 1, 0);
+    _coh_deferred.resize(static_cast<std::size_t>(n));
+    for (int q = 0; q < n; ++q) {
+      for (std::int32_t p = 0; p < _points.size(); ++p) {
+        const int pa = part_of(_points.node_a[p]), pb = part_of(_points.node_b[p]);
+        if (pa != q && pb != q) continue;
+        _coh_pts.push_back(p);
+        _coh_role.push_back(pa == pb                ? bonds::cohesive_own
+                            : std::min(pa, pb) == q ? bonds::cohesive_first
+                                                    : bonds::cohesive_other);
+      }
+      _coh_off[static_cast<std::size_t>(q) + 1] = static_cast<std::int32_t>(_coh_pts.size());
+    }
+  }
+  _broad.set_node_split(_node_split);
+  if (n > 1) {
+    align_blocks(
+        _act_cells.size(), sum_block, [&](std::size_t i) { return _cells[3 * _act_cells[i]]; },
+        _node_split, _share, _elem_split);
+    align_blocks(
+        _act_loaded_tri.size() / 3, sum_block,
+        [&](std::size_t i) { return _act_loaded_tri[3 * i]; }, _node_split, _share, _buoy_split);
+  }
+}
+
+void Model2D::set_thread_shares(std::span<const double> shares, bool fixed) {
+  if (shares.size() != static_cast<std::size_t>(_threads))
+    throw std::invalid_argument(
+        cat("Model2D::set_thread_shares: ", shares.size(), " shares for ", _threads, " threads"));
+  double sum = 0;
+  for (double w : shares) {
+    if (!(w > 0) || !std::isfinite(w))
+      throw std::invalid_argument(cat("Model2D::set_thread_shares: share ", w, " is not > 0"));
+    sum += w;
+  }
+  for (std::size_t t = 0; t < shares.size(); ++t)
+    _contact_cut[t] = _contact_share[t] = _share[t] = shares[t] / sum;
+  std::fill(_contact_speed.begin(), _contact_speed.end(), 0.0);
+  std::fill(_pre_time.begin(), _pre_time.end(), 0.0);
+  _shares_fixed = fixed;
+  std::fill(_part_stats.begin(), _part_stats.end(), PartStats{});
+  partition();
+}
+
+namespace {
+
+// Each share moved halfway towards its thread's part of the total speed
+// (at least half an equal share); false when no share moved by more than
+// min_move (or a speed is unknown), and then the shares stay.
+bool move_shares(std::span<double> share, std::span<const double> speed, std::span<double> next,
+                 double min_move) {
+  const std::size_t n = share.size();
+  double total = 0;
+  for (std::size_t t = 0; t < n; ++t) {
+    if (!(speed[t] > 0) || !std::isfinite(speed[t])) return false;
+    total += speed[t];
+  }
+  double sum = 0;
+  for (std::size_t t = 0; t < n; ++t) {
+    next[t] = std::max(0.5 / static_cast<double>(n), 0.5 * (share[t] + speed[t] / total));
+    sum += next[t];
+  }
+  bool moved = false;
+  for (std::size_t t = 0; t < n; ++t) {
+    next[t] /= sum;
+    moved = moved || std::abs(next[t] - share[t]) > min_move;
+  }
+  if (moved) std::copy(next.begin(), next.end(), share.begin());
+  return moved;
+}
+
+} // namespace
+
+void Model2D::rebalance() {
+  if (_shares_fixed) return;
+  // Each thread's speed in the element pass (cells per second over the
+  // steps since the last look) and in the contact pass (modelled pair cost
+  // per second); the parts are redrawn when a share moved by 3 % (only
+  // who computes what changes: the results stay the same). The contact
+  // ranges are drawn at every step from their shares, which move always.
+  const auto n = static_cast<std::size_t>(_threads);
+  std::vector<double>& speed = _share_scratch; // (sized by set_threads: no allocation here)
+  for (std::size_t t = 0; t < n; ++t) {
+    const PartStats& ps = _part_stats[t];
+    speed[t] = ps.contact_time > 0 ? ps.contact_cost / ps.contact_time : 0.0;
+  }
+  move_shares(_contact_share, speed, _share_next, 0.0); // (nothing to redraw)
+  // The same speeds and the times before the pairs, for the fused ranges
+  // (each halfway towards its new measurement; all or none measured).
+  bool pre = true;
+  for (std::size_t t = 0; t < n; ++t) pre = pre && speed[t] > 0 && _part_stats[t].pre_steps > 0;
+  for (std::size_t t = 0; t < n && pre; ++t) {
+    const PartStats& ps = _part_stats[t];
+    const double a = ps.pre_time / static_cast<double>(ps.pre_steps);
+    _contact_speed[t] = _contact_speed[t] > 0 ? 0.5 * (_contact_speed[t] + speed[t]) : speed[t];
+    _pre_time[t] = _pre_time[t] > 0 ? 0.5 * (_pre_time[t] + a) : a;
+  }
+  // The parts: by the threads' cell speeds, or, when the pairs followed
+  // the cells (whose ranges then take up the threads' different times
+  // before the barrier after them), by their speeds in the node loops
+  // after it (free nodes per second): those loops are memory-bound, where
+  // two processors of a virtual machine differ most
+  // (docs/developer/benchmarks.md, "Unequal processors").
+  for (std::size_t t = 0; t < n; ++t) {
+    const PartStats& ps = _part_stats[t];
+    speed[t] = ps.time > 0 ? static_cast<double>(ps.cells) / ps.time : 0.0;
+  }
+  {
+    const std::int32_t* fn = _act_free.data();
+    const auto nf = static_cast<std::int64_t>(_act_free.size());
+    std::vector<double>& node_speed = _share_next; // (scratch until move_shares)
+    bool known = pre;
+    for (std::size_t t = 0; t < n; ++t) {
+      const ThreadTimes& tt = _thread_clock[t].times;
+      const double busy = tt.gather + tt.loads + tt.ties + tt.update;
+      const double dt_busy = busy - _node_busy_mark[t];
+      _node_busy_mark[t] = busy;
+      const auto [lo, hi] = entries_in(fn, nf, _node_split[t], _node_split[t + 1]);
+      node_speed[t] = dt_busy > 0 ? static_cast<double>(hi - lo) / dt_busy : 0.0;
+      known = known && node_speed[t] > 0;
+    }
+    if (known) std::copy_n(node_speed.begin(), n, speed.begin());
+  }
+  std::fill(_part_stats.begin(), _part_stats.end(), PartStats{});
+  if (!move_shares(_share, speed, _share_next, 0.03)) return;
+  ++_repartitions;
+  partition();
+}
+
+Model2D::ParallelThresholds Model2D::default_thresholds() {
+  // libgomp reads the same variables: unset means spin for a while.
+  auto lower = [](const char* v) {
+    std::string s(v ? v : "");
+    for (auto& ch : s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    return s;
+  };
+  const std::string policy = lower(std::getenv("OMP_WAIT_POLICY"));
+  const std::string spins = lower(std::getenv("GOMP_SPINCOUNT"));
+  const bool sleeps = policy == "passive" || spins == "0";
+  return sleeps ? ParallelThresholds{4096, 16384, 1024} : ParallelThresholds{1024, 2048, 128};
+}
+
+void Model2D::build_thread_slots() {
+  std::vector<std::int32_t> tri;
+  tri.reserve(3 * _act_cells.size());
+  for (auto c : _act_cells) tri.insert(tri.end(), &_cells[3 * c], &_cells[3 * c] + 3);
+  _elem_slots = node_slots(tri, num_nodes());
+  _fe.assign(2 * tri.size(), 0.0);
+  _buoy_slots = node_slots(_act_loaded_tri, num_nodes());
+  _wb.assign(_act_loaded_tri.size(), 0.0);
+  partition(); // the parts, the blocks' ranges over the (new) cell lists
+}
+
+std::vector<Model2D::ThreadTimes> Model2D::thread_times() const {
+  std::vector<ThreadTimes> out;
+  if (_threads > 1)
+    for (const auto& c : _thread_clock) out.push_back(c.times);
+  return out;
+}
+
+} // namespace rubble::solve
