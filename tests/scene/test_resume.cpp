@@ -86,7 +86,7 @@ void expect_same(const Outputs& a, const Outputs& b, const std::string& what) {
 }
 
 std::int64_t checkpoint_steps(const fs::path& file) {
-  return io::read_checkpoint(file).integers.at("counters").at(0);
+  return io::read_checkpoint(file).integers.at("steps").at(0);
 }
 
 // The uninterrupted run, once for every test below.

@@ -929,7 +929,7 @@ TEST(Mechanics2DRestart, ResumedSceneEndsBitForBitWithTheUninterruptedRun) {
   const auto b = io::read_checkpoint(tmp.path / "parts" / "checkpoint.h5");
   EXPECT_TRUE(same_bits(b.reals.at("x"), a.reals.at("x"), "x"));
   EXPECT_TRUE(same_bits(b.reals.at("v"), a.reals.at("v"), "v"));
-  EXPECT_EQ(b.integers.at("counters"), a.integers.at("counters"));
+  EXPECT_EQ(b.integers.at("steps"), a.integers.at("steps"));
   // The stop really was mid-run: the state moved on after it.
   EXPECT_NE(std::memcmp(cp1.reals.at("x").data(), a.reals.at("x").data(),
                         a.reals.at("x").size() * sizeof(double)),
@@ -976,7 +976,7 @@ TEST(Mechanics2DRestart, ResumedRestingSceneWithFrictionEndsBitForBit) {
   EXPECT_TRUE(same_bits(b.reals.at("v"), a.reals.at("v"), "v"));
   EXPECT_TRUE(
       same_bits(b.reals.at("friction_force"), a.reals.at("friction_force"), "friction history"));
-  EXPECT_EQ(b.integers.at("counters"), a.integers.at("counters"));
+  EXPECT_EQ(b.integers.at("steps"), a.integers.at("steps"));
 }
 
 // --- energy balance -----------------------------------------------------------

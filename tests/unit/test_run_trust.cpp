@@ -30,6 +30,7 @@
 #include <thread>
 
 using namespace rubble;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::Not;
 namespace fs = std::filesystem;
@@ -220,6 +221,27 @@ TEST(RunTrust, TheFailedStateIsNotResumedAndOldCheckpointsAreRefused) {
   c.strings.erase("run_id");
   io::write_checkpoint(dir / "old.h5", c);
   EXPECT_THAT(error_of([&] { run(stack_scene(dir), dir / "old.h5"); }), HasSubstr("no 'run_id'"));
+  // A checkpoint of another layout (no format attribute: older rubble;
+  // another version number) is refused naming both formats, and one that
+  // lacks a dataset names it.
+  auto current = io::read_checkpoint(dir / "checkpoint.h5");
+  EXPECT_EQ(current.format, 2);
+  auto unversioned = current;
+  unversioned.format = 0;
+  io::write_checkpoint(dir / "unversioned.h5", unversioned);
+  EXPECT_THAT(error_of([&] { run(stack_scene(dir), dir / "unversioned.h5"); }),
+              AllOf(HasSubstr("unversioned.h5: checkpoint format without a version"),
+                    HasSubstr("reads format 2")));
+  auto future = current;
+  future.format = 3;
+  io::write_checkpoint(dir / "future.h5", future);
+  EXPECT_THAT(error_of([&] { run(stack_scene(dir), dir / "future.h5"); }),
+              HasSubstr("checkpoint format 3; this rubble reads format 2"));
+  auto partial = current;
+  partial.reals.erase("energy_kinetic");
+  io::write_checkpoint(dir / "partial.h5", partial);
+  EXPECT_THAT(error_of([&] { run(stack_scene(dir), dir / "partial.h5"); }),
+              HasSubstr("partial.h5: the checkpoint has no dataset 'reals/energy_kinetic'"));
 }
 
 TEST(RunTrust, ATestShorterThanHalfAStepIsRefused) {

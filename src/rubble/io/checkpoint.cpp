@@ -5,6 +5,8 @@
 namespace rubble::io {
 namespace {
 
+constexpr const char* format_attribute = "rubble_checkpoint_format";
+
 template <typename T>
 void write_array(hid_t group, const std::string& name, const std::vector<T>& v, hid_t type,
                  const std::filesystem::path& path) {
@@ -64,6 +66,13 @@ void write_checkpoint(const std::filesystem::path& file, const Checkpoint& c) {
       std::vector<std::int64_t> chars(text.begin(), text.end());
       write_array(strs.get(), name, chars, H5T_NATIVE_INT64, file);
     }
+    if (c.format > 0) {
+      auto space = h5_check(H5Screate(H5S_SCALAR), H5Sclose, "write", file);
+      auto attr = h5_check(H5Acreate2(f.get(), format_attribute, H5T_NATIVE_INT64, space.get(),
+                                      H5P_DEFAULT, H5P_DEFAULT),
+                           H5Aclose, "write", file);
+      h5_check(H5Awrite(attr.get(), H5T_NATIVE_INT64, &c.format), "write", file);
+    }
     h5_check(H5Fflush(f.get(), H5F_SCOPE_GLOBAL), "write", file);
   }
   out.commit();
@@ -76,6 +85,10 @@ Checkpoint read_checkpoint(const std::filesystem::path& file) {
   auto fapl = file_access(file);
   auto f = h5_check(H5Fopen(file.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose, "read", file);
   Checkpoint c;
+  if (H5Aexists(f.get(), format_attribute) > 0) {
+    auto attr = h5_check(H5Aopen(f.get(), format_attribute, H5P_DEFAULT), H5Aclose, "read", file);
+    h5_check(H5Aread(attr.get(), H5T_NATIVE_INT64, &c.format), "read", file);
+  }
   auto group_names = [&](const char* g) {
     if (H5Lexists(f.get(), g, H5P_DEFAULT) <= 0)
       throw file_error("read", file, cat("not a rubble checkpoint (no group '", g, "')"));

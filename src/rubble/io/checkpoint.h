@@ -12,6 +12,10 @@
 namespace rubble::io {
 
 struct Checkpoint {
+  /// The writer's format version, the file's root attribute
+  /// "rubble_checkpoint_format" (0: a file without it, written before the
+  /// checkpoints had one). Readers refuse formats they do not read.
+  std::int64_t format = 0;
   std::map<std::string, std::vector<double>> reals;
   std::map<std::string, std::vector<std::int64_t>> integers;
   std::map<std::string, std::string> strings;

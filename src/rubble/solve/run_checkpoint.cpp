@@ -8,38 +8,95 @@
 namespace rubble::solve::detail {
 namespace {
 
-// The ten energies of the ledger, in one order for every dataset.
-void append_energies(std::vector<double>& v, const Energies& e) {
-  v.insert(v.end(), {e.kinetic, e.strain, e.contact, e.gravity, e.buoyancy, e.work_in, e.dissipated,
-                     e.bond, e.bond_dissipated, e.residual});
+// The energy ledger's members by dataset name.
+constexpr std::pair<const char*, double Energies::*> energy_fields[] = {
+    {"kinetic", &Energies::kinetic},
+    {"strain", &Energies::strain},
+    {"contact", &Energies::contact},
+    {"gravity", &Energies::gravity},
+    {"buoyancy", &Energies::buoyancy},
+    {"work_in", &Energies::work_in},
+    {"dissipated", &Energies::dissipated},
+    {"bond", &Energies::bond},
+    {"bond_dissipated", &Energies::bond_dissipated},
+    {"residual", &Energies::residual}};
+
+void put_energies(io::Checkpoint& c, const std::string& prefix, const Energies& e) {
+  for (const auto& [name, m] : energy_fields) c.reals[prefix + name] = {e.*m};
 }
-Energies energies_at(const double* v) {
-  Energies e;
-  e.kinetic = v[0];
-  e.strain = v[1];
-  e.contact = v[2];
-  e.gravity = v[3];
-  e.buoyancy = v[4];
-  e.work_in = v[5];
-  e.dissipated = v[6];
-  e.bond = v[7];
-  e.bond_dissipated = v[8];
-  e.residual = v[9];
-  return e;
+
+// Reads the datasets of a checkpoint, naming the file and the dataset in
+// every refusal.
+struct Reader {
+  const io::Checkpoint& c;
+  const std::filesystem::path& file;
+
+  const std::vector<double>& reals(const std::string& name) const {
+    auto it = c.reals.find(name);
+    if (it == c.reals.end())
+      throw InputError(cat(file.string(), ": the checkpoint has no dataset 'reals/", name, "'"));
+    return it->second;
+  }
+  const std::vector<std::int64_t>& integers(const std::string& name) const {
+    auto it = c.integers.find(name);
+    if (it == c.integers.end())
+      throw InputError(cat(file.string(), ": the checkpoint has no dataset 'integers/", name, "'"));
+    return it->second;
+  }
+  double real(const std::string& name) const {
+    const auto& v = reals(name);
+    if (v.size() != 1)
+      throw InputError(cat(file.string(), ": the checkpoint's 'reals/", name, "' holds ", v.size(),
+                           " values, not one"));
+    return v[0];
+  }
+  std::int64_t integer(const std::string& name) const {
+    const auto& v = integers(name);
+    if (v.size() != 1)
+      throw InputError(cat(file.string(), ": the checkpoint's 'integers/", name, "' holds ",
+                           v.size(), " values, not one"));
+    return v[0];
+  }
+  Energies energies(const std::string& prefix) const {
+    Energies e;
+    for (const auto& [name, m] : energy_fields) e.*m = real(prefix + name);
+    return e;
+  }
+};
+
+void check_format(const io::Checkpoint& c, const std::filesystem::path& file) {
+  if (c.format == checkpoint_format) return;
+  throw InputError(cat(file.string(), ": checkpoint format ",
+                       c.format == 0 ? std::string("without a version (older rubble)")
+                                     : std::to_string(c.format),
+                       "; this rubble reads format ", checkpoint_format,
+                       ": rerun the scene, or resume it with the rubble that wrote it"));
 }
 
 } // namespace
 
 io::Checkpoint to_checkpoint(const Model2D::Snapshot& s, const std::string& phase) {
   io::Checkpoint c;
+  c.format = checkpoint_format;
   c.reals["x"] = s.x;
   c.reals["v"] = s.v;
-  c.reals["rigid"] = s.rigid;
-  auto& scalars = c.reals["scalars"];
-  scalars.push_back(s.time);
-  append_energies(scalars, s.energy);
-  scalars.push_back(s.energy0);
-  c.integers["counters"] = {s.steps, s.energy0_set ? 1 : 0};
+  // Rigid blocks: 6 values per block in the snapshot.
+  auto& centre = c.reals["rigid_centre"];
+  auto& angle = c.reals["rigid_angle"];
+  auto& velocity = c.reals["rigid_velocity"];
+  auto& spin = c.reals["rigid_spin"];
+  for (std::size_t r = 0; 6 * r < s.rigid.size(); ++r) {
+    const double* q = &s.rigid[6 * r];
+    centre.insert(centre.end(), {q[0], q[1]});
+    angle.push_back(q[2]);
+    velocity.insert(velocity.end(), {q[3], q[4]});
+    spin.push_back(q[5]);
+  }
+  c.reals["time"] = {s.time};
+  put_energies(c, "energy_", s.energy);
+  c.reals["energy0"] = {s.energy0};
+  c.integers["steps"] = {s.steps};
+  c.integers["energy0_set"] = {s.energy0_set ? 1 : 0};
   const bonds::BondHistory& h = s.bonds;
   c.integers["bond_state"] = std::vector<std::int64_t>(h.state.size());
   for (std::size_t i = 0; i < h.state.size(); ++i)
@@ -57,119 +114,128 @@ io::Checkpoint to_checkpoint(const Model2D::Snapshot& s, const std::string& phas
   c.reals["friction_last_dt"] = {s.last_dt};
   c.reals["body_points"] = s.body_points;
   if (!s.asleep.empty()) {
-    c.reals["sleep_asleep"] = std::vector<double>(s.asleep.begin(), s.asleep.end());
+    c.integers["sleep_asleep"] = std::vector<std::int64_t>(s.asleep.begin(), s.asleep.end());
     c.reals["sleep_rest"] = s.rest;
-    c.reals["sleep_scalars"] = {s.sleep_check_time, s.sleep.kinetic_removed};
-    c.integers["sleep_counters"] = {s.sleep.cell_steps_skipped, s.sleep.sleeps, s.sleep.wakes};
+    c.reals["sleep_check_time"] = {s.sleep_check_time};
+    c.reals["sleep_kinetic_removed"] = {s.sleep.kinetic_removed};
+    c.integers["sleep_cell_steps_skipped"] = {s.sleep.cell_steps_skipped};
+    c.integers["sleep_sleeps"] = {s.sleep.sleeps};
+    c.integers["sleep_wakes"] = {s.sleep.wakes};
   }
   c.strings["phase"] = phase;
   return c;
 }
 
 Model2D::Snapshot from_checkpoint(const io::Checkpoint& c, const std::filesystem::path& file) {
-  auto need = [&](const char* name) -> const std::vector<double>& {
-    auto it = c.reals.find(name);
-    if (it == c.reals.end())
-      throw InputError(cat(file.string(), ": checkpoint has no '", name, "'"));
-    return it->second;
-  };
-  const auto& sc = need("scalars");
-  auto it = c.integers.find("counters");
-  auto st = c.integers.find("bond_state");
-  if (sc.size() != 12 || it == c.integers.end() || it->second.size() != 2 || st == c.integers.end())
-    throw InputError(cat(file.string(), ": not a rubble 2D checkpoint of this version"));
+  check_format(c, file);
+  const Reader in{c, file};
   Model2D::Snapshot s;
-  s.time = sc[0];
-  s.energy = energies_at(&sc[1]);
-  s.energy0 = sc[11];
-  s.steps = it->second[0];
-  s.energy0_set = it->second[1] != 0;
-  s.x = need("x");
-  s.v = need("v");
-  s.rigid = need("rigid");
-  bonds::BondHistory& h = s.bonds;
-  h.state.resize(st->second.size());
-  for (std::size_t i = 0; i < h.state.size(); ++i)
-    h.state[i] = static_cast<bonds::BondState>(st->second[i]);
-  h.f0 = need("bond_f0");
-  h.force0 = need("bond_force0");
-  h.delta_f = need("bond_delta_f");
-  h.delta_0 = need("bond_delta_0");
-  h.delta_m = need("bond_delta_m");
-  h.mix = need("bond_mix");
-  h.dissipated = need("bond_dissipated");
-  // Friction history (checkpoints from before it: none, and the next
-  // step's dt for the first increment).
-  s.last_dt = -1;
-  if (auto fp = c.integers.find("friction_pairs"); fp != c.integers.end()) {
-    for (std::int64_t v : fp->second) {
-      if (v < 0 || v > std::numeric_limits<std::int32_t>::max())
-        throw InputError(
-            cat(file.string(), ": friction_pairs holds ", v, ", not a surface triangle index"));
-      s.friction_pairs.push_back(static_cast<std::int32_t>(v));
-    }
-    s.friction_force = need("friction_force");
-    const auto& ld = need("friction_last_dt");
-    if (ld.size() != 1)
-      throw InputError(cat(file.string(), ": friction_last_dt must hold one value"));
-    s.last_dt = ld[0];
-    s.body_points = need("body_points");
+  s.time = in.real("time");
+  s.energy = in.energies("energy_");
+  s.energy0 = in.real("energy0");
+  s.steps = in.integer("steps");
+  s.energy0_set = in.integer("energy0_set") != 0;
+  s.x = in.reals("x");
+  s.v = in.reals("v");
+  {
+    const auto& centre = in.reals("rigid_centre");
+    const auto& angle = in.reals("rigid_angle");
+    const auto& velocity = in.reals("rigid_velocity");
+    const auto& spin = in.reals("rigid_spin");
+    const std::size_t n = angle.size();
+    if (centre.size() != 2 * n || velocity.size() != 2 * n || spin.size() != n)
+      throw InputError(cat(file.string(), ": the checkpoint's rigid-block datasets disagree on "
+                                          "the number of blocks"));
+    for (std::size_t r = 0; r < n; ++r)
+      s.rigid.insert(s.rigid.end(), {centre[2 * r], centre[2 * r + 1], angle[r], velocity[2 * r],
+                                     velocity[2 * r + 1], spin[r]});
   }
-  // Sleeping (checkpoints without it: every body awake).
-  if (c.reals.count("sleep_asleep")) {
-    for (double a : need("sleep_asleep")) s.asleep.push_back(a != 0 ? 1 : 0);
-    s.rest = need("sleep_rest");
-    const auto& sc2 = need("sleep_scalars");
-    auto sn = c.integers.find("sleep_counters");
-    if (sc2.size() != 2 || sn == c.integers.end() || sn->second.size() != 3 ||
-        s.rest.size() != s.asleep.size())
-      throw InputError(cat(file.string(), ": malformed sleeping state"));
-    s.sleep_check_time = sc2[0];
-    s.sleep.kinetic_removed = sc2[1];
-    s.sleep.cell_steps_skipped = sn->second[0];
-    s.sleep.sleeps = sn->second[1];
-    s.sleep.wakes = sn->second[2];
+  bonds::BondHistory& h = s.bonds;
+  const auto& st = in.integers("bond_state");
+  h.state.resize(st.size());
+  for (std::size_t i = 0; i < h.state.size(); ++i) {
+    if (st[i] < 0 || st[i] > static_cast<std::int64_t>(bonds::BondState::broken))
+      throw InputError(
+          cat(file.string(), ": bond_state[", i, "] = ", st[i], " is not a bond state"));
+    h.state[i] = static_cast<bonds::BondState>(st[i]);
+  }
+  h.f0 = in.reals("bond_f0");
+  h.force0 = in.reals("bond_force0");
+  h.delta_f = in.reals("bond_delta_f");
+  h.delta_0 = in.reals("bond_delta_0");
+  h.delta_m = in.reals("bond_delta_m");
+  h.mix = in.reals("bond_mix");
+  h.dissipated = in.reals("bond_dissipated");
+  for (std::int64_t v : in.integers("friction_pairs")) {
+    if (v < 0 || v > std::numeric_limits<std::int32_t>::max())
+      throw InputError(
+          cat(file.string(), ": friction_pairs holds ", v, ", not a surface triangle index"));
+    s.friction_pairs.push_back(static_cast<std::int32_t>(v));
+  }
+  s.friction_force = in.reals("friction_force");
+  s.last_dt = in.real("friction_last_dt");
+  s.body_points = in.reals("body_points");
+  // Sleeping (a run without it: every body awake).
+  if (c.integers.count("sleep_asleep")) {
+    for (std::int64_t a : in.integers("sleep_asleep")) s.asleep.push_back(a != 0 ? 1 : 0);
+    s.rest = in.reals("sleep_rest");
+    if (s.rest.size() != s.asleep.size())
+      throw InputError(cat(file.string(), ": malformed sleeping state (", s.asleep.size(),
+                           " bodies asleep or awake, ", s.rest.size(), " rest times)"));
+    s.sleep_check_time = in.real("sleep_check_time");
+    s.sleep.kinetic_removed = in.real("sleep_kinetic_removed");
+    s.sleep.cell_steps_skipped = in.integer("sleep_cell_steps_skipped");
+    s.sleep.sleeps = in.integer("sleep_sleeps");
+    s.sleep.wakes = in.integer("sleep_wakes");
   }
   return s;
 }
 
 void put_state(io::Checkpoint& c, const DriverState& d) {
-  auto& v = c.reals["driver"];
-  v = {d.phase,   d.t_offset, d.tare,         d.next_hist, d.next_frame,
-       d.next_cp, d.impulse,  d.impulse_time, d.last_raw,  d.max_overlap};
-  append_energies(v, d.first);
-  c.integers["driver"] = {
-      d.tared ? 1 : 0, d.settle_done ? 1 : 0, d.next_snap, d.have_first ? 1 : 0, d.rows, d.frames};
+  auto put = [&](const char* name, double v) { c.reals[std::string("driver_") + name] = {v}; };
+  auto put_int = [&](const char* name, std::int64_t v) {
+    c.integers[std::string("driver_") + name] = {v};
+  };
+  put("phase", d.phase);
+  put("t_offset", d.t_offset);
+  put("tare", d.tare);
+  put("next_history", d.next_hist);
+  put("next_frame", d.next_frame);
+  put("next_checkpoint", d.next_cp);
+  put("impulse", d.impulse);
+  put("impulse_time", d.impulse_time);
+  put("last_raw_force", d.last_raw);
+  put("max_overlap", d.max_overlap);
+  put_energies(c, "driver_first_energy_", d.first);
+  put_int("tared", d.tared ? 1 : 0);
+  put_int("settle_done", d.settle_done ? 1 : 0);
+  put_int("next_snapshot", d.next_snap);
+  put_int("have_first", d.have_first ? 1 : 0);
+  put_int("rows", d.rows);
+  put_int("frames", d.frames);
 }
 
 DriverState get_state(const io::Checkpoint& c, const std::filesystem::path& file) {
-  auto r = c.reals.find("driver");
-  auto i = c.integers.find("driver");
-  if (r == c.reals.end() || i == c.integers.end() || r->second.size() != 20 ||
-      i->second.size() != 6)
-    throw InputError(cat(file.string(),
-                         ": the checkpoint holds no run-loop state (written by an older rubble): "
-                         "it cannot be resumed bit for bit; rerun the scene"));
-  const auto& v = r->second;
-  const auto& n = i->second;
+  check_format(c, file);
+  const Reader in{c, file};
   DriverState d;
-  d.phase = v[0];
-  d.t_offset = v[1];
-  d.tare = v[2];
-  d.next_hist = v[3];
-  d.next_frame = v[4];
-  d.next_cp = v[5];
-  d.impulse = v[6];
-  d.impulse_time = v[7];
-  d.last_raw = v[8];
-  d.max_overlap = v[9];
-  d.first = energies_at(&v[10]);
-  d.tared = n[0] != 0;
-  d.settle_done = n[1] != 0;
-  d.next_snap = n[2];
-  d.have_first = n[3] != 0;
-  d.rows = n[4];
-  d.frames = n[5];
+  d.phase = in.real("driver_phase");
+  d.t_offset = in.real("driver_t_offset");
+  d.tare = in.real("driver_tare");
+  d.next_hist = in.real("driver_next_history");
+  d.next_frame = in.real("driver_next_frame");
+  d.next_cp = in.real("driver_next_checkpoint");
+  d.impulse = in.real("driver_impulse");
+  d.impulse_time = in.real("driver_impulse_time");
+  d.last_raw = in.real("driver_last_raw_force");
+  d.max_overlap = in.real("driver_max_overlap");
+  d.first = in.energies("driver_first_energy_");
+  d.tared = in.integer("driver_tared") != 0;
+  d.settle_done = in.integer("driver_settle_done") != 0;
+  d.next_snap = in.integer("driver_next_snapshot");
+  d.have_first = in.integer("driver_have_first") != 0;
+  d.rows = in.integer("driver_rows");
+  d.frames = in.integer("driver_frames");
   if ((d.phase != 0 && d.phase != 1) || d.next_snap < 0 || d.rows < 0 || d.frames < 0)
     throw InputError(cat(file.string(), ": the checkpoint's run-loop state is malformed"));
   return d;

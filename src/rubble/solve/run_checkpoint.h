@@ -13,6 +13,11 @@
 
 namespace rubble::solve::detail {
 
+/// The version of the checkpoint's layout (io::Checkpoint::format): one
+/// dataset per quantity, named by it (docs/output.md lists them). A
+/// checkpoint of another version is refused, naming both.
+inline constexpr std::int64_t checkpoint_format = 2;
+
 /// What the run loop itself carries from step to step, besides the model:
 /// the phase, the record, frame, snapshot and checkpoint schedules, the
 /// running means of the indentor's force, the blow-up reference and the
