@@ -33,6 +33,9 @@ target_link_libraries(rubble_gmsh INTERFACE ${GMSH_LIBRARY})
 find_package(CGAL REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
+# nlohmann-json 3.11 (nlohmann-json3-dev), header-only: summary.json and the
+# other JSON files (io/json.h).
+find_package(nlohmann_json 3 REQUIRED)
 
 if(RUBBLE_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -15,6 +15,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libtomlplusplus-dev
   libcli11-dev
+  nlohmann-json3-dev
   python3 python3-matplotlib python3-numpy python3-vtk9 xvfb xauth
 )
 

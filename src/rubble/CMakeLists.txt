@@ -7,7 +7,7 @@ add_library(rubble STATIC ${RUBBLE_SOURCES})
 target_include_directories(rubble PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(rubble PUBLIC RUBBLE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rubble
-  PUBLIC Eigen3::Eigen PkgConfig::PETSC MPI::MPI_C MPI::MPI_CXX
+  PUBLIC Eigen3::Eigen PkgConfig::PETSC MPI::MPI_C MPI::MPI_CXX nlohmann_json::nlohmann_json
   PRIVATE rubble_gmsh tomlplusplus::tomlplusplus ${HDF5_C_LIBRARIES} ${VTK_LIBRARIES})
 target_include_directories(rubble SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 if(OpenMP_CXX_FOUND)

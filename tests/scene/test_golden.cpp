@@ -287,12 +287,12 @@ TEST(Golden, ResultsAreBitIdenticalToTheGoldenFile) {
   ASSERT_TRUE(fs::exists(golden_file)) << golden_file << " is missing";
   const io::Json golden = io::read_json(golden_file);
   for (const auto& [name, parts] : now) {
-    const io::Json* g = golden.find(name);
+    const io::Json* g = io::member(golden, name);
     ASSERT_NE(g, nullptr) << "no golden entry for '" << name << "'";
     for (const auto& [k, v] : parts) {
-      const io::Json* gv = g->find(k);
+      const std::string* gv = io::string_member(*g, k);
       ASSERT_NE(gv, nullptr) << name << ": no golden '" << k << "'";
-      EXPECT_EQ(*gv->string(), v) << name << ": " << k << " differs from " << golden_file;
+      EXPECT_EQ(*gv, v) << name << ": " << k << " differs from " << golden_file;
     }
   }
   // The same on one and two threads.

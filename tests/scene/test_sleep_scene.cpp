@@ -23,14 +23,11 @@ namespace {
 // Settling ends once the blocks are still; the wall (at 2 m/s here) then
 // travels 0.5 m: it closes its 0.3 m gap and pushes the first block into
 // the next, which has slept since settling and must wake.
-const std::vector<std::string> shortened = {"sleep.enabled=true",
-                                            "sleep.time=0.1",
-                                            "settle.max_duration=0.5",
-                                            "materials.wall.velocity=[2.0, 0.0]",
-                                            "indentor.stroke=0.5",
-                                            "indentor.ramp=0.02",
-                                            "output.vtk=false",
-                                            "output.history_interval=0.005"};
+const std::vector<std::string> shortened = {
+    "sleep.enabled=true",      "sleep.time=0.1",
+    "settle.max_duration=0.5", "materials.wall.velocity=[2.0, 0.0]",
+    "indentor.stroke=0.5",     "indentor.ramp=0.02",
+    "output.vtk=false",        "output.history_interval=0.005"};
 
 io::HistoryTable run(const fs::path& dir, const fs::path& resume = {},
                      std::string* progress = nullptr) {
@@ -71,10 +68,10 @@ TEST(SleepScene, BlocksAheadOfTheWallSleepAndAResumedRunRepeatsTheTest) {
   // 72 blocks rest on the floor before the wall moves: most fall asleep.
   EXPECT_GT(most, 36.0);
   const auto summary = io::read_json(a / "summary.json");
-  const io::Json* sleep = summary.find("sleep");
-  ASSERT_NE(sleep, nullptr);
-  EXPECT_GT(sleep->find("cell_steps_skipped")->number().value_or(0), 0.0);
-  EXPECT_GT(sleep->find("wakes")->number().value_or(0), 0.0); // the wall wakes its neighbours
+  ASSERT_TRUE(summary.contains("sleep"));
+  const io::Json& sleep = summary.at("sleep");
+  EXPECT_GT(sleep.value("cell_steps_skipped", 0.0), 0.0);
+  EXPECT_GT(sleep.value("wakes", 0.0), 0.0); // the wall wakes its neighbours
 
   // Resume a copy of the run from the end of settling: the test phase
   // again, bit for bit.

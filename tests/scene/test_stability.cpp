@@ -64,9 +64,9 @@ std::vector<double> column(const io::HistoryTable& h, const std::string& name) {
 
 double summary_number(const std::filesystem::path& dir, const std::string& key) {
   const io::Json j = io::read_json(dir / "summary.json");
-  const io::Json* v = j.find(key);
-  EXPECT_TRUE(v && v->number()) << key;
-  return v && v->number() ? *v->number() : NAN;
+  const auto v = io::number_member(j, key, (dir / "summary.json").string());
+  EXPECT_TRUE(v && std::isfinite(*v)) << key;
+  return v.value_or(NAN);
 }
 
 // A 1 m x 0.25 m bar of 0.125 m squares (two triangles each), its left end
@@ -541,8 +541,8 @@ TEST(Stability, ForcedUnstableRunStopsNamingTimeAndStepAndLeavesReadableFiles) {
   const auto h = io::read_history_h5(run / "history.h5");
   EXPECT_GT(h.num_rows(), 100u) << "one row per 1e-4 s up to the landing at ~0.1 s";
   const io::Json j = io::read_json(run / "summary.json");
-  ASSERT_TRUE(j.find("status") && j.find("status")->string());
-  EXPECT_EQ(*j.find("status")->string(), "failed");
+  ASSERT_NE(io::string_member(j, "status"), nullptr);
+  EXPECT_EQ(*io::string_member(j, "status"), "failed");
   // The command line: exit code 2 for a failed run, the message on stderr.
   const auto err = dir / "stderr.txt";
   const std::string cmd =
@@ -589,7 +589,7 @@ TEST(Stability, NodeLeavingTheDomainStopsTheRunNamingNodeTimeAndStep) {
       ASSERT_NE(at, std::string::npos) << m;
       const double t = std::stod(m.substr(at + 7));
       const auto j = io::read_json(dir / "run" / "summary.json");
-      EXPECT_EQ(*j.find("status")->string(), "failed");
+      EXPECT_EQ(j.value("status", ""), "failed");
       EXPECT_GE(t, t_out) << f;
       EXPECT_LE(t, t_out + 2e-3) << f;
     }

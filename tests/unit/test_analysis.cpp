@@ -12,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 using namespace rubble;
 using ::testing::HasSubstr;
@@ -204,30 +205,44 @@ TEST(PunchAnalysis, CsvReader) {
   EXPECT_THROW(analysis::read_csv(dir / "missing.csv"), InputError);
 }
 
-TEST(Json, ParsesWhatItWrites) {
-  const io::Json j = io::Json::object({{"a [m]", 1.25},
-                                       {"n", 3},
-                                       {"s", "x\"y\\n"},
-                                       {"l", io::Json::array({1, 2.5, true, nullptr})},
-                                       {"o", io::Json::object({{"k", -2e-300}})}});
-  const io::Json r = io::parse_json(j.dump(2), "<test>");
-  EXPECT_EQ(r.dump(2), j.dump(2));
-  EXPECT_DOUBLE_EQ(*r.find("a [m]")->number(), 1.25);
-  EXPECT_EQ(*r.find("s")->string(), "x\"y\\n");
-  EXPECT_EQ(r.find("l")->array_items()->size(), 4u);
-  EXPECT_EQ(r.find("missing"), nullptr);
-  EXPECT_THAT(
-      [] {
-        try {
-          io::parse_json("{\n\"a\": [1, 2,\n}", "f.json");
-        } catch (const InputError& e) {
-          return std::string(e.what());
-        }
-        return std::string();
-      }(),
-      HasSubstr("f.json: line 3"));
-  EXPECT_THROW(io::parse_json("{} x", "f"), InputError);
-  EXPECT_THROW(io::parse_json("\"open", "f"), InputError);
+// The run's parameters from summary.json: absent keys take their defaults;
+// a null (a non-finite number when the run wrote it) or a string where a
+// number belongs is refused, naming the file and the key.
+TEST(PunchAnalysis, ReadsTheRunsParametersFromItsSummary) {
+  const auto dir = std::filesystem::temp_directory_path() / "rubble_test_punch_parameters";
+  std::filesystem::create_directories(dir);
+  const auto file = dir / "summary.json";
+  io::write_json(file, io::Json::object({{"status", "complete"},
+                                         {"indentor", io::Json::object({{"width [m]", 2.0},
+                                                                        {"rubble_thickness [m]", 3},
+                                                                        {"gravity [m/s^2]", 9.8}})},
+                                         {"keel", io::Json::object({{"porosity [-]", 0.35}})}}));
+  auto p = analysis::read_punch_parameters(dir);
+  EXPECT_EQ(p.indentor_width, 2.0);
+  EXPECT_EQ(p.section_width, 2.0); // the indentor's width when not given
+  EXPECT_EQ(p.rubble_thickness, 3.0);
+  EXPECT_EQ(p.gravity, 9.8);
+  EXPECT_EQ(p.water_density, 0.0);
+  EXPECT_EQ(p.porosity, 0.35);
+  auto refused = [&](const io::Json& summary) {
+    io::write_json(file, summary);
+    try {
+      analysis::read_punch_parameters(dir);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(refused(io::Json::object({{"indentor", io::Json::object({{"width [m]", nan}})}})),
+            file.string() + ": key 'indentor.width [m]' is null (not a finite number): the "
+                            "run's parameters are needed to analyse it");
+  EXPECT_EQ(refused(io::Json::object({{"indentor", io::Json::object()},
+                                      {"keel", io::Json::object({{"porosity [-]", "high"}})}})),
+            file.string() + ": key 'keel.porosity [-]' is a string, not a number");
+  EXPECT_THAT(refused(io::Json::object({{"status", "complete"}})),
+              HasSubstr(file.string() + ": this run has no indentor"));
+  std::filesystem::remove_all(dir);
 }
 
 TEST(BondFailureModes, TensileWhenTheNormalTermDominates) {

@@ -172,25 +172,25 @@ TEST(Cli, ShortRunWritesReadableOutputs) {
   // time, and a stack of deformable blocks on a floor spends time in the
   // element, contact, body-load and update passes but none in bonds.
   const auto js = rubble::io::read_json(dir / "summary.json");
-  const auto* pt = js.find("pass_time [s]");
-  ASSERT_NE(pt, nullptr);
+  ASSERT_TRUE(js.contains("pass_time [s]"));
+  const auto& pt = js.at("pass_time [s]");
   double passes = 0;
   for (const char* k : {"elements", "broad_phase", "contact", "bonds", "body_loads", "update",
                         "energies", "other", "setup", "output"}) {
-    ASSERT_NE(pt->find(k), nullptr) << k;
-    const double t = pt->find(k)->number().value();
+    ASSERT_TRUE(pt.contains(k)) << k;
+    const double t = pt.at(k).get<double>();
     EXPECT_GE(t, 0.0) << k;
     if (std::string(k) != "setup" && std::string(k) != "output") passes += t;
   }
   for (const char* k : {"elements", "contact", "body_loads", "update"})
-    EXPECT_GT(pt->find(k)->number().value(), 0.0) << k;
-  EXPECT_EQ(pt->find("bonds")->number().value(), 0.0);
-  const double wall = js.find("wall_time [s]")->number().value();
-  const double setup = pt->find("setup")->number().value();
+    EXPECT_GT(pt.at(k).get<double>(), 0.0) << k;
+  EXPECT_EQ(pt.at("bonds").get<double>(), 0.0);
+  const double wall = js.at("wall_time [s]").get<double>();
+  const double setup = pt.at("setup").get<double>();
   EXPECT_GT(setup, 0.0);
   EXPECT_LE(setup + passes, wall * (1 + 1e-9));
-  EXPECT_NEAR(pt->find("output")->number().value(), wall - setup - passes, 1e-6 * wall);
-  EXPECT_NEAR(js.find("step_time [s]")->number().value(), passes, 1e-9 * wall);
+  EXPECT_NEAR(pt.at("output").get<double>(), wall - setup - passes, 1e-6 * wall);
+  EXPECT_NEAR(js.at("step_time [s]").get<double>(), passes, 1e-9 * wall);
 }
 
 TEST(Cli, ResumeContinuesTheHistory) {

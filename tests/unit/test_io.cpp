@@ -18,10 +18,12 @@
 #include <unistd.h>
 
 #include <bit>
+#include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 namespace {
@@ -753,6 +755,10 @@ TEST(IoHistory, ErrorsNameThePathAndHdf5PrintsNothing) {
 // ---------------------------------------------------------------------------
 // JSON
 
+// The text of a document: members in insertion order, two spaces of indent,
+// the escapes JSON requires, doubles in their shortest round-trip form (a
+// whole double with ".0"), integers exact to 64 bits, non-finite numbers as
+// null.
 TEST(IoJson, ExactText) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
@@ -761,22 +767,27 @@ TEST(IoJson, ExactText) {
       {"name", "ridge \"A\"\\1\n\t\x01/\u00fc"},
       {"n", 42},
       {"dt", 0.1},
+      {"whole", 1.0},
       {"big", -1e300},
       {"nan", nan},
       {"inf", inf},
+      {"-inf", -inf},
       {"ok", true},
       {"none", nullptr},
       {"list", Json::array({1, -2.5, Json::array(), Json::object()})},
       {"nested", Json::object({{"seed", std::numeric_limits<std::uint64_t>::max()},
                                {"min", std::numeric_limits<std::int64_t>::min()}})},
+      {"after", "last"},
   });
-  EXPECT_EQ(j.dump(2), R"({
+  EXPECT_EQ(io::dump_json(j), R"({
   "name": "ridge \"A\"\\1\n\t\u0001/ü",
   "n": 42,
   "dt": 0.1,
+  "whole": 1.0,
   "big": -1e+300,
   "nan": null,
   "inf": null,
+  "-inf": null,
   "ok": true,
   "none": null,
   "list": [
@@ -788,35 +799,144 @@ TEST(IoJson, ExactText) {
   "nested": {
     "seed": 18446744073709551615,
     "min": -9223372036854775808
-  }
+  },
+  "after": "last"
 })");
-  EXPECT_EQ(Json::object({{"a", Json::array({1, false})}, {"b", "x"}}).dump(0),
+  EXPECT_EQ(io::dump_json(Json::object({{"a", Json::array({1, false})}, {"b", "x"}}), 0),
             R"({"a":[1,false],"b":"x"})");
+  // Bytes that are not UTF-8 (a log line quoted in an error) do not make the
+  // write fail: they become U+FFFD.
+  EXPECT_EQ(io::dump_json(Json("a\xff"
+                               "b")),
+            "\"a\xef\xbf\xbd"
+            "b\"");
 }
 
 TEST(IoJson, BuildByKey) {
   io::Json j;
-  j["a"]["b"] = 1;
-  j["a"]["c"].push_back(2);
-  j["a"]["b"] = "replaced"; // the same member, not a second one
-  EXPECT_EQ(j.dump(0), R"({"a":{"b":"replaced","c":[2]}})");
-  EXPECT_THROW(j["a"]["c"]["x"], std::logic_error);
-  EXPECT_THROW(j["a"]["b"].push_back(1), std::logic_error);
+  j["b"]["x"] = 1;
+  j["a"] = 2;
+  j["b"]["c"].push_back(2);
+  j["b"]["x"] = "replaced"; // the same member, not a second one
+  EXPECT_EQ(io::dump_json(j, 0), R"({"b":{"x":"replaced","c":[2]},"a":2})");
+  EXPECT_THROW(j["b"]["c"]["x"], io::Json::type_error);
+  EXPECT_THROW(j["b"]["x"].push_back(1), io::Json::type_error);
 }
 
-// Numbers use the shortest text that reads back to the same double: check
-// the round trip on random bit patterns (every exponent range).
+// Numbers read back from their text bit for bit: random bit patterns (every
+// exponent range), the awkward cases by name, 64-bit integers at their ends.
 TEST(IoJson, NumbersRoundTrip) {
+  auto reread = [](const io::Json& v) { return io::parse_json(io::dump_json(v), "<test>"); };
   Random rng(3);
   for (int k = 0; k < 2000; ++k) {
     const double d = std::bit_cast<double>(rng.engine()());
-    const auto text = io::Json(d).dump();
+    const auto text = io::dump_json(io::Json(d));
     if (!std::isfinite(d)) {
       EXPECT_EQ(text, "null");
       continue;
     }
     EXPECT_TRUE(same(std::strtod(text.c_str(), nullptr), d)) << text;
+    EXPECT_TRUE(same(reread(io::Json(d)).get<double>(), d)) << text;
   }
+  for (const double d : {0.1, 1.0 / 3, 1e-320 /* subnormal */, 5e-324, -0.0, 1e23,
+                         std::numeric_limits<double>::max(), -std::numeric_limits<double>::min(),
+                         9007199254740993.0, 1e-5, 123456789.0}) {
+    const io::Json r = reread(io::Json(d));
+    ASSERT_TRUE(r.is_number_float()) << io::dump_json(io::Json(d));
+    EXPECT_TRUE(same(r.get<double>(), d)) << io::dump_json(io::Json(d));
+  }
+  EXPECT_EQ(io::dump_json(io::Json(0.1)), "0.1");
+  EXPECT_EQ(io::dump_json(io::Json(1e-320)), "1e-320");
+  const auto u = std::numeric_limits<std::uint64_t>::max();
+  EXPECT_EQ(reread(io::Json(u)).get<std::uint64_t>(), u);
+  EXPECT_EQ(reread(io::Json(u - 1)).get<std::uint64_t>(), u - 1);
+  const auto i = std::numeric_limits<std::int64_t>::min();
+  EXPECT_EQ(reread(io::Json(i)).get<std::int64_t>(), i);
+}
+
+// Non-finite numbers: written as null, read back as NaN where a number is
+// expected; an absent key is nothing, a key of another type an error naming
+// the file and the key.
+TEST(IoJson, NonFiniteNumbersAndNumberMembers) {
+  TempDir dir;
+  const auto file = dir / "analysis.json";
+  const double inf = std::numeric_limits<double>::infinity();
+  io::write_json(file, io::Json::object({{"nan", std::numeric_limits<double>::quiet_NaN()},
+                                         {"inf", inf},
+                                         {"-inf", -inf},
+                                         {"x", 2.5},
+                                         {"n", 3},
+                                         {"s", "text"},
+                                         {"o", io::Json::object({{"t", true}})}}));
+  EXPECT_EQ(read_text(file), R"({
+  "nan": null,
+  "inf": null,
+  "-inf": null,
+  "x": 2.5,
+  "n": 3,
+  "s": "text",
+  "o": {
+    "t": true
+  }
+}
+)");
+  const io::Json j = io::read_json(file);
+  const auto source = file.string();
+  for (const char* k : {"nan", "inf", "-inf"}) {
+    const auto v = io::number_member(j, k, source);
+    ASSERT_TRUE(v.has_value()) << k;
+    EXPECT_TRUE(std::isnan(*v)) << k;
+  }
+  EXPECT_EQ(io::number_member(j, "x", source), 2.5);
+  EXPECT_EQ(io::number_member(j, "n", source), 3.0);
+  EXPECT_EQ(io::number_member(j, "absent", source), std::nullopt);
+  EXPECT_EQ(io::number_member(io::Json::array({1}), "x", source), std::nullopt);
+  auto error = [&](const io::Json& o, const char* key, std::string_view parent = {}) {
+    try {
+      io::number_member(o, key, source, parent);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_EQ(error(j, "s"), source + ": key 's' is a string, not a number");
+  EXPECT_EQ(error(j, "o"), source + ": key 'o' is an object, not a number");
+  EXPECT_EQ(error(j.at("o"), "t", "o"), source + ": key 'o.t' is a boolean, not a number");
+  // Strings and members.
+  ASSERT_NE(io::string_member(j, "s"), nullptr);
+  EXPECT_EQ(*io::string_member(j, "s"), "text");
+  EXPECT_EQ(io::string_member(j, "x"), nullptr);
+  EXPECT_EQ(io::string_member(j, "absent"), nullptr);
+  EXPECT_NE(io::member(j, "o"), nullptr);
+  EXPECT_EQ(io::member(j, "absent"), nullptr);
+  EXPECT_EQ(io::member(io::Json(1), "o"), nullptr);
+}
+
+// A file that is missing, a directory or not JSON: an InputError naming it
+// (and the line of a syntax error).
+TEST(IoJson, ReadErrorsNameTheFile) {
+  TempDir dir;
+  auto message = [](const fs::path& p) {
+    try {
+      io::read_json(p);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  const auto bad = dir / "summary.json";
+  std::ofstream(bad) << "{\n  \"a\": [1, 2,\n}\n";
+  EXPECT_THAT(message(bad), HasSubstr(bad.string() + ": line 3, column 1: syntax error"));
+  for (const char* text : {"", "{} x", "\"open", "{\"a\" 1}", "[1,]", "nan", "{'a': 1}"}) {
+    std::ofstream(bad, std::ios::trunc) << text;
+    EXPECT_THAT(message(bad), HasSubstr(bad.string() + ": line ")) << text;
+  }
+  EXPECT_EQ(message(dir / "missing.json"), (dir / "missing.json").string() + ": no such JSON file");
+  fs::create_directories(dir / "sub.json");
+  EXPECT_THAT(message(dir / "sub.json"),
+              HasSubstr((dir / "sub.json").string() + ": is a directory"));
+  EXPECT_THROW(io::parse_json("{\"a\": tru}", "f"), InputError);
+  EXPECT_EQ(io::parse_json(" {\"a\": [1, {\"b\": null}]} \n", "f").at("a").at(1).at("b"), nullptr);
 }
 
 TEST(IoJson, WriteAtomically) {
@@ -825,7 +945,8 @@ TEST(IoJson, WriteAtomically) {
   io::write_json(file, io::Json::object({{"old", 1}}));
   const auto j = io::Json::object({{"peak [N/m]", 1234.5}, {"steps", 100}});
   io::write_json(file, j);
-  EXPECT_EQ(read_text(file), j.dump(2) + "\n");
+  EXPECT_EQ(read_text(file), "{\n  \"peak [N/m]\": 1234.5,\n  \"steps\": 100\n}\n");
+  EXPECT_EQ(io::read_json(file), j);
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"summary.json"});
   const auto missing = dir / "no-such-dir" / "summary.json";
   expect_error_naming([&] { io::write_json(missing, j); }, missing);

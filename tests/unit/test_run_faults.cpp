@@ -79,8 +79,8 @@ void expect_readable_failure(const fs::path& dir, const Outcome& o, const std::s
   EXPECT_EQ(o.code, 2) << what << "\n" << o.out;
   EXPECT_THAT(o.out, HasSubstr("No space left on device")) << what;
   const auto summary = io::read_json(dir / "summary.json");
-  EXPECT_EQ(*summary.find("status")->string(), "failed") << what;
-  EXPECT_THAT(*summary.find("error")->string(), HasSubstr("No space left on device")) << what;
+  EXPECT_EQ(summary.value("status", ""), "failed") << what;
+  EXPECT_THAT(summary.value("error", ""), HasSubstr("No space left on device")) << what;
   if (fs::exists(dir / "history.h5")) {
     const auto h = io::read_history_h5(dir / "history.h5");
     std::ifstream csv(dir / "history.csv");
@@ -129,7 +129,7 @@ TEST(RunFaults, AFailedCheckpointWriteEndsWithAFailedSummaryAndKeepsTheLastCheck
                              " --set time.duration=0.004 --set output.interval=0.001"
                              " --set output.checkpoint_interval=0.001 > /dev/null 2>&1";
   EXPECT_EQ(WEXITSTATUS(std::system(resume.c_str())), 0);
-  EXPECT_EQ(*io::read_json(dir / "summary.json").find("status")->string(), "complete");
+  EXPECT_EQ(io::read_json(dir / "summary.json").value("status", ""), "complete");
 }
 
 TEST(RunFaults, AFullFileSystemNeverCrashesTheRun) {
@@ -146,7 +146,7 @@ TEST(RunFaults, AFullFileSystemNeverCrashesTheRun) {
     const auto dir = mnt / "run";
     const auto o = run_cli("", dir);
     if (o.code == 0) {
-      EXPECT_EQ(*io::read_json(dir / "summary.json").find("status")->string(), "complete");
+      EXPECT_EQ(io::read_json(dir / "summary.json").value("status", ""), "complete");
     } else {
       expect_readable_failure(dir, o, size);
     }

@@ -77,7 +77,7 @@ std::string read(const fs::path& p) {
 
 std::string status_of(const fs::path& dir) {
   const auto j = io::read_json(dir / "summary.json");
-  return *j.find("status")->string();
+  return j.value("status", "(no status)");
 }
 
 } // namespace
@@ -150,13 +150,13 @@ TEST(RunTrust, ANewRunRefusesADirectoryHoldingARunAndOverwriteRemovesOnlyItsOutp
   std::ofstream(dir / "notes.txt") << "mine";
   std::ofstream(dir / "vtk" / "mine.vtu") << "mine";
   std::ofstream(dir / "vtk" / "state_999999.vtu") << "a frame of the old run";
-  const auto old_id = *io::read_json(dir / "manifest.json").find("run_id")->string();
+  const auto old_id = io::read_json(dir / "manifest.json").at("run_id").get<std::string>();
   run(stack_scene(dir, {"contact.friction=0.5", "output.interval=0.002"}), {}, true);
   EXPECT_EQ(read(dir / "notes.txt"), "mine");
   EXPECT_EQ(read(dir / "vtk" / "mine.vtu"), "mine");
   EXPECT_FALSE(fs::exists(dir / "vtk" / "state_999999.vtu"));
   EXPECT_THAT(read(dir / "scene.toml"), HasSubstr("friction = 0.5"));
-  EXPECT_NE(*io::read_json(dir / "manifest.json").find("run_id")->string(), old_id);
+  EXPECT_NE(io::read_json(dir / "manifest.json").at("run_id").get<std::string>(), old_id);
   EXPECT_EQ(status_of(dir), "complete");
 }
 
@@ -183,10 +183,10 @@ TEST(RunTrust, ResumeChecksTheRunAndTheScene) {
   const auto r = run(stack_scene(a, {"output.interval=0.002"}), a / "checkpoint.h5");
   EXPECT_FALSE(r.stopped);
   const auto summary = io::read_json(a / "summary.json");
-  ASSERT_NE(summary.find("resumes"), nullptr);
-  const auto& ev = summary.find("resumes")->array_items()->at(0);
-  EXPECT_EQ(*ev.find("step")->number(), 100);
-  EXPECT_NE(ev.find("changed")->find("output.interval"), nullptr);
+  ASSERT_TRUE(summary.contains("resumes"));
+  const auto& ev = summary.at("resumes").at(0);
+  EXPECT_EQ(ev.at("step").get<std::int64_t>(), 100);
+  EXPECT_TRUE(ev.at("changed").contains("output.interval"));
 }
 
 TEST(RunTrust, ACompleteRunIsExtendedNotRewritten) {
@@ -287,13 +287,13 @@ TEST(RunTrust, StopsEndWithTheirSignalAndResume) {
     ASSERT_TRUE(WIFSIGNALED(status)) << read(dir.string() + ".log");
     EXPECT_EQ(WTERMSIG(status), sig);
     EXPECT_EQ(status_of(dir), "stopped");
-    EXPECT_EQ(*io::read_json(dir / "summary.json").find("stop_reason")->string(),
+    EXPECT_EQ(io::read_json(dir / "summary.json").value("stop_reason", ""),
               sig == SIGINT ? "SIGINT" : "SIGTERM");
     EXPECT_THAT(read(dir.string() + ".log"), HasSubstr("--resume"));
     EXPECT_TRUE(fs::exists(dir / "checkpoint.h5"));
     // Resumed (a test shortened to end soon after the stop), it completes
     // with exit code 0.
-    const double t = *io::read_json(dir / "summary.json").find("t_end [s]")->number();
+    const double t = io::read_json(dir / "summary.json").at("t_end [s]").get<double>();
     const std::string cmd = std::string(RUBBLE_BINARY) + " run " + stack.string() +
                             " -q --resume " + (dir / "checkpoint.h5").string() +
                             " --set time.duration=" + std::to_string(t + 0.002) + " > " +
@@ -310,7 +310,7 @@ TEST(RunTrust, MaxWallTimeStopsWithExitCodeFour) {
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 4) << read(dir.string() + ".log");
   EXPECT_EQ(status_of(dir), "stopped");
-  EXPECT_EQ(*io::read_json(dir / "summary.json").find("stop_reason")->string(), "max_wall_time");
+  EXPECT_EQ(io::read_json(dir / "summary.json").value("stop_reason", ""), "max_wall_time");
 }
 
 TEST(RunTrust, AnalyzeRefusesAHistoryWhoseTimeGoesBackAndWarnsOfAnIncompleteRun) {

@@ -301,22 +301,29 @@ PunchAnalysis analyze_punch(const Table& h, const PunchParameters& p) {
 PunchParameters read_punch_parameters(const std::filesystem::path& dir) {
   const auto file = dir / "summary.json";
   const io::Json s = io::read_json(file);
-  const io::Json* ind = s.find("indentor");
+  const io::Json* ind = io::member(s, "indentor");
   if (!ind)
     throw InputError(cat(file.string(), ": this run has no indentor (a punch-through scene "
                                         "names it in [indentor]); nothing to analyse"));
-  auto num = [&](const io::Json* o, const char* key, double fallback) {
-    const io::Json* v = o ? o->find(key) : nullptr;
-    return v && v->number() ? *v->number() : fallback;
+  // An absent key takes its default; a null one (a non-finite number when
+  // the run wrote it) cannot be analysed with.
+  auto num = [&](const io::Json* o, const char* parent, const char* key, double fallback) {
+    if (!o) return fallback;
+    const auto v = io::number_member(*o, key, file.string(), parent);
+    if (v && !std::isfinite(*v))
+      throw InputError(cat(file.string(), ": key '", parent, ".", key,
+                           "' is null (not a finite number): the run's parameters are needed to "
+                           "analyse it"));
+    return v.value_or(fallback);
   };
   PunchParameters p;
-  p.rubble_thickness = num(ind, "rubble_thickness [m]", 0);
-  p.indentor_width = num(ind, "width [m]", 0);
-  p.section_width = num(ind, "section_width [m]", p.indentor_width);
-  p.rubble_density = num(ind, "rubble_density [kg/m^3]", 0);
-  p.water_density = num(ind, "water_density [kg/m^3]", 0);
-  p.gravity = num(ind, "gravity [m/s^2]", 9.81);
-  p.porosity = num(s.find("keel"), "porosity [-]", -1);
+  p.rubble_thickness = num(ind, "indentor", "rubble_thickness [m]", 0);
+  p.indentor_width = num(ind, "indentor", "width [m]", 0);
+  p.section_width = num(ind, "indentor", "section_width [m]", p.indentor_width);
+  p.rubble_density = num(ind, "indentor", "rubble_density [kg/m^3]", 0);
+  p.water_density = num(ind, "indentor", "water_density [kg/m^3]", 0);
+  p.gravity = num(ind, "indentor", "gravity [m/s^2]", 9.81);
+  p.porosity = num(io::member(s, "keel"), "keel", "porosity [-]", -1);
   return p;
 }
 
@@ -352,7 +359,7 @@ std::string to_json(const PunchAnalysis& a) {
       {"tau_spread [-]", a.tau_spread},
       {"eq_2_1", est},
   });
-  return j.dump(2) + "\n";
+  return io::dump_json(j) + "\n";
 }
 
 std::string describe(const PunchAnalysis& a) {
@@ -404,8 +411,9 @@ PunchAnalysis analyze_run(const std::filesystem::path& dir, bool plots, std::ost
   const PunchParameters p = read_punch_parameters(dir);
   // An incomplete run is analysed as far as it was recorded, and says so.
   std::string status = "complete";
-  if (const io::Json s = io::read_json(dir / "summary.json"); const auto* st = s.find("status"))
-    if (st->string()) status = *st->string();
+  if (const io::Json s = io::read_json(dir / "summary.json");
+      const auto* st = io::string_member(s, "status"))
+    status = *st;
   PunchAnalysis a = analyze_punch(h, p);
   a.run_status = status;
   if (status != "complete")

@@ -82,9 +82,10 @@ RunState read_state(const std::filesystem::path& dir) {
   if (!std::filesystem::exists(dir / "summary.json", ec)) return st;
   try {
     const io::Json j = io::read_json(dir / "summary.json");
-    if (const auto* s = j.find("status"); s && s->string()) st.status = *s->string();
-    if (const auto* e = j.find("error"); e && e->string()) st.error = *e->string();
-    if (const auto* w = j.find("wall_time [s]"); w && w->number()) st.wall = *w->number();
+    const auto file = (dir / "summary.json").string();
+    if (const auto* s = io::string_member(j, "status")) st.status = *s;
+    if (const auto* e = io::string_member(j, "error")) st.error = *e;
+    st.wall = io::number_member(j, "wall_time [s]", file).value_or(NAN);
   } catch (const InputError& e) {
     st.status = "failed";
     st.error = e.what();
@@ -367,10 +368,9 @@ std::filesystem::path write_table(const SweepSpec& spec, const std::vector<std::
     if (st.numbers) {
       try {
         const io::Json a = io::read_json(dir / "analysis.json");
-        auto num = [&](const char* k) {
-          const auto* v = a.find(k);
-          return v && v->number() ? *v->number() : NAN;
-        };
+        // Absent or null (not finite when written): NaN, an empty cell.
+        const auto file = (dir / "analysis.json").string();
+        auto num = [&](const char* k) { return io::number_member(a, k, file).value_or(NAN); };
         pf = num("peak_force [N/m]");
         py = num("peak_y [m]");
         mf = num("max_force [N/m]");
@@ -378,14 +378,14 @@ std::filesystem::path write_table(const SweepSpec& spec, const std::vector<std::
         drop = num("drop [-]");
         ft = num("failed_tensile [-]");
         fsh = num("failed_shear [-]");
-        if (const auto* e = a.find("eq_2_1"); e && e->array_items())
-          for (const auto& est : *e->array_items()) {
-            const auto* m = est.find("method");
-            const auto* tau = est.find("tau [Pa]");
-            if (!m || !m->string() || !tau || !tau->number()) continue;
-            if (m->string()->rfind("plug", 0) == 0) ta = *tau->number();
-            if (m->string()->rfind("displaced", 0) == 0) td = *tau->number();
-            if (m->string()->rfind("recorded", 0) == 0) tm = *tau->number();
+        if (const auto* e = io::member(a, "eq_2_1"); e && e->is_array())
+          for (const auto& est : *e) {
+            const auto* m = io::string_member(est, "method");
+            const auto tau = io::number_member(est, "tau [Pa]", file, "eq_2_1");
+            if (!m || !tau) continue;
+            if (m->starts_with("plug")) ta = *tau;
+            if (m->starts_with("displaced")) td = *tau;
+            if (m->starts_with("recorded")) tm = *tau;
           }
       } catch (const InputError&) {
       }

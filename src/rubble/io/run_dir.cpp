@@ -210,11 +210,11 @@ void RunDirectory::setup(RunDirMode mode, std::ostream& log) {
   std::vector<std::string> listed = run_outputs();
   if (std::filesystem::exists(_dir / "manifest.json", ec)) {
     const Json m = read_json(_dir / "manifest.json");
-    if (const auto* id = m.find("run_id"); id && id->string()) _run_id = *id->string();
-    if (const auto* o = m.find("outputs"); o && o->array_items()) {
+    if (const auto* id = string_member(m, "run_id")) _run_id = *id;
+    if (const auto* o = member(m, "outputs"); o && o->is_array()) {
       listed.clear();
-      for (const auto& e : *o->array_items())
-        if (e.string()) listed.push_back(*e.string());
+      for (const auto& e : *o)
+        if (e.is_string()) listed.push_back(e.get<std::string>());
     }
   }
   const bool has_run = holds_run(_dir);

@@ -322,8 +322,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     std::error_code ec;
     if (std::filesystem::exists(result.dir / "summary.json", ec)) try {
         const io::Json old = io::read_json(result.dir / "summary.json");
-        if (const auto* r = old.find("resumes"); r && r->array_items())
-          for (const auto& e : *r->array_items()) resumes.push_back(e);
+        if (const auto* r = io::member(old, "resumes"); r && r->is_array())
+          for (const auto& e : *r) resumes.push_back(e);
       } catch (const InputError&) {
       }
     resumes.push_back(resume_event);
@@ -353,7 +353,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   auto describe_scene = [&](io::Json& summary) {
     if (s.ridge)
       summary["keel"] =
-          io::Json::object({{"seed", static_cast<std::int64_t>(s.ridge->seed)},
+          io::Json::object({{"seed", s.ridge->seed},
                             {"blocks", keel.blocks},
                             {"porosity [-]", keel.porosity},
                             {"width [m]", s.ridge->width},
@@ -749,13 +749,13 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
                                          {"t [s]", model.time()},
                                          {"steps", model.steps()},
                                          {"history_rows", history.num_rows()}});
-    if (resumes.array_items() && !resumes.array_items()->empty()) summary["resumes"] = resumes;
+    if (!resumes.empty()) summary["resumes"] = resumes;
     try {
       io::write_json(result.dir / "summary.json", summary);
     } catch (const std::exception&) {
       // No room for a temporary: over the old summary's blocks.
       try {
-        io::write_file_in_place(result.dir / "summary.json", summary.dump(2) + "\n");
+        io::write_file_in_place(result.dir / "summary.json", io::dump_json(summary) + "\n");
       } catch (const std::exception& e) {
         log << "rubble: could not write summary.json either: " << e.what() << std::endl;
       }
@@ -981,7 +981,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   summary["history_rows"] = history.num_rows();
   summary["frames"] = frame;
   if (stopped) summary["stop_reason"] = stop_reason;
-  if (resumes.array_items() && !resumes.array_items()->empty()) summary["resumes"] = resumes;
+  if (!resumes.empty()) summary["resumes"] = resumes;
   io::write_json(result.dir / "summary.json", summary);
   result.steps = model.steps();
   result.time = model.time();
