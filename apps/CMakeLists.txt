@@ -1,9 +1,7 @@
 add_executable(rubble_cli rubble.cpp)
 set_target_properties(rubble_cli PROPERTIES OUTPUT_NAME rubble)
-target_link_libraries(rubble_cli PRIVATE rubble CLI11::CLI11)
-if(TARGET rubble_meshing)
-  target_link_libraries(rubble_cli PRIVATE rubble_meshing)
-endif()
+# rubble_meshing for `rubble mesh` on a ridge.toml.
+target_link_libraries(rubble_cli PRIVATE rubble rubble_meshing CLI11::CLI11)
 
 # The timed 2D reference problems of docs/performance.md (issue 8).
 add_executable(rubble_reference2d reference2d.cpp)
@@ -13,9 +11,7 @@ if(RUBBLE_BUILD_BENCHMARKS)
   file(GLOB RUBBLE_BENCHMARKS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
   if(RUBBLE_BENCHMARKS)
     add_executable(rubble_bench ${RUBBLE_BENCHMARKS})
-    target_link_libraries(rubble_bench PRIVATE rubble benchmark::benchmark benchmark::benchmark_main)
-    if(TARGET rubble_meshing)
-      target_link_libraries(rubble_bench PRIVATE rubble_meshing)
-    endif()
+    target_link_libraries(rubble_bench PRIVATE rubble rubble_meshing benchmark::benchmark
+      benchmark::benchmark_main)
   endif()
 endif()

@@ -113,7 +113,6 @@ void print_info(const std::string& name, const mesh::Mesh& m) {
 } // namespace
 
 int main(int argc, char** argv) {
-  meshing::install_ridge_generator(); // scenes with [ridge] tables generate their keel
   CLI::App app{
       "rubble: sea-ice rubble with the discrete and combined finite-discrete element method"};
   app.set_version_flag("--version", std::string(RUBBLE_VERSION));

@@ -4,7 +4,6 @@
 // those placed, no shared facet is left without a named interface).
 #include "meshing/ridge.h"
 
-#include "rubble/scene/build.h"
 #include "meshing/ridge_gmsh.h"
 
 #include "rubble/common/error.h"
@@ -196,17 +195,6 @@ std::string describe(const RidgeReport& r) {
     << fmt_g(q.mean_aspect, 4) << ", max " << fmt_g(q.max_aspect, 4) << " (1 is ideal)\n"
     << "  edge length      " << fmt_g(q.min_edge, 4) << " .. " << fmt_g(q.max_edge, 4) << " m\n";
   return o.str();
-}
-
-void install_ridge_generator() {
-  scene::set_ridge_generator(
-      [](const RidgeSpec& spec, const std::filesystem::path& msh, scene::GeneratedKeel& keel) {
-        RidgeResult r = generate_ridge(spec, msh);
-        keel.porosity = r.report.porosity;
-        keel.blocks = r.report.blocks;
-        keel.report = describe(r.report);
-        return std::move(r.mesh);
-      });
 }
 
 } // namespace rubble::meshing

@@ -127,8 +127,4 @@ RidgeResult generate_ridge(const RidgeSpec& spec, const std::filesystem::path& m
 /// The report as text lines for people.
 std::string describe(const RidgeReport& report);
 
-/// Lets scenes with [ridge] tables generate their keel (scene::build_mesh):
-/// programs that link rubble_meshing call this once at start.
-void install_ridge_generator();
-
 } // namespace rubble::meshing

@@ -4,10 +4,7 @@ include(GoogleTest)
 
 file(GLOB RUBBLE_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(rubble_unit_tests ${RUBBLE_UNIT_TESTS})
-target_link_libraries(rubble_unit_tests PRIVATE rubble GTest::gtest GTest::gmock)
-if(TARGET rubble_meshing)
-  target_link_libraries(rubble_unit_tests PRIVATE rubble_meshing)
-endif()
+target_link_libraries(rubble_unit_tests PRIVATE rubble rubble_meshing GTest::gtest GTest::gmock)
 target_compile_definitions(rubble_unit_tests PRIVATE
   RUBBLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" RUBBLE_BINARY="$<TARGET_FILE:rubble_cli>")
 add_dependencies(rubble_unit_tests rubble_cli)

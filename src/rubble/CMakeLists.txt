@@ -1,18 +1,32 @@
 # The rubble library. One namespace per folder (common, graph, mesh, la,
-# scene, io, fem, contact, loads, bonds, rigid, solve, analysis); the sources
-# of every folder are compiled into one library.
+# scene, io, fem, contact, loads, bonds, rigid, solve, analysis), in two
+# layers around the ridge generator (meshing/, rubble_meshing), which uses
+# the meshes, scene readers and helpers of the first and is used by the
+# second:
+#   rubble_core      every source but the two below;
+#   rubble_meshing   the ridge generator (meshing/CMakeLists.txt), on rubble_core;
+#   rubble           the scene builder (scene/build.cpp: a scene with [ridge]
+#                    tables generates its keel with rubble_meshing) and the
+#                    run driver that calls it (solve/run.cpp), on both.
+# Programs and tests link rubble.
 file(GLOB_RECURSE RUBBLE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+set(RUBBLE_TOP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/scene/build.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/solve/run.cpp)
+list(REMOVE_ITEM RUBBLE_SOURCES ${RUBBLE_TOP_SOURCES})
 
-add_library(rubble STATIC ${RUBBLE_SOURCES})
-target_include_directories(rubble PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_compile_definitions(rubble PUBLIC RUBBLE_VERSION="${PROJECT_VERSION}")
-target_link_libraries(rubble
+add_library(rubble_core STATIC ${RUBBLE_SOURCES})
+target_include_directories(rubble_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_compile_definitions(rubble_core PUBLIC RUBBLE_VERSION="${PROJECT_VERSION}")
+target_link_libraries(rubble_core
   PUBLIC Eigen3::Eigen PkgConfig::PETSC MPI::MPI_C MPI::MPI_CXX nlohmann_json::nlohmann_json
   PRIVATE rubble_gmsh tomlplusplus::tomlplusplus ${HDF5_C_LIBRARIES} ${VTK_LIBRARIES})
-target_include_directories(rubble SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_include_directories(rubble_core SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 if(OpenMP_CXX_FOUND)
-  target_link_libraries(rubble PUBLIC OpenMP::OpenMP_CXX)
+  target_link_libraries(rubble_core PUBLIC OpenMP::OpenMP_CXX)
 endif()
+
+add_library(rubble STATIC ${RUBBLE_TOP_SOURCES})
+target_link_libraries(rubble PUBLIC rubble_core PRIVATE rubble_meshing)
 
 # Embed meshing/*.geo (reconfigured when a script changes).
 file(GLOB RUBBLE_GEO_SCRIPTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/meshing/*.geo)
@@ -24,7 +38,7 @@ foreach(_geo IN LISTS RUBBLE_GEO_SCRIPTS)
   string(APPEND _geo_entries "    {\"${_name}\", R\"rubble_geo(${_text})rubble_geo\"},\n")
 endforeach()
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/mesh/builtin.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/builtin_geo.cpp @ONLY)
-target_sources(rubble PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/builtin_geo.cpp)
+target_sources(rubble_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/builtin_geo.cpp)
 
 # Embed scripts/plot_*.py, run by `rubble analyze` and `rubble sweep`.
 file(GLOB RUBBLE_PLOT_SCRIPTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scripts/plot_*.py)
@@ -37,4 +51,4 @@ foreach(_script IN LISTS RUBBLE_PLOT_SCRIPTS)
 endforeach()
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/analysis/builtin_scripts.cpp.in
   ${CMAKE_CURRENT_BINARY_DIR}/builtin_scripts.cpp @ONLY)
-target_sources(rubble PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/builtin_scripts.cpp)
+target_sources(rubble_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/builtin_scripts.cpp)

@@ -1,5 +1,7 @@
 #include "rubble/scene/build.h"
 
+#include "meshing/ridge.h"
+
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
 #include "rubble/io/fs.h"
@@ -13,33 +15,18 @@
 
 namespace rubble::scene {
 
-namespace {
-RidgeGenerator& generator() {
-  static RidgeGenerator g;
-  return g;
-}
-} // namespace
-
-void set_ridge_generator(RidgeGenerator g) {
-  generator() = std::move(g);
-}
-
 mesh::Mesh build_mesh(const Scene& s, const std::filesystem::path& run_dir, GeneratedKeel* keel,
                       std::string* numbering) {
   std::filesystem::path file = s.mesh.file;
   mesh::Mesh m;
   if (s.ridge) {
-    if (!generator())
-      throw InputError(cat(s.source,
-                           ": this scene generates its keel from [ridge] tables, but this program "
-                           "has no ridge generator (use the `rubble` command)"));
     const auto dir = run_dir.empty() ? std::filesystem::temp_directory_path() : run_dir;
     std::filesystem::create_directories(dir);
     file = run_dir.empty() ? dir / cat("rubble_keel_", s.name, "_", s.ridge->seed, ".msh")
                            : dir / "keel.msh";
-    GeneratedKeel k;
-    m = generator()(*s.ridge, file, k);
-    if (keel) *keel = k;
+    meshing::RidgeResult r = meshing::generate_ridge(*s.ridge, file);
+    if (keel) *keel = {r.report.porosity, r.report.blocks, meshing::describe(r.report)};
+    m = std::move(r.mesh);
   } else {
     if (s.mesh.builtin) {
       // Builtin scripts are written out so that gmsh reads a real file and the

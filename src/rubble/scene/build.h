@@ -6,7 +6,6 @@
 
 #include <cstdint>
 #include <filesystem>
-#include <functional>
 #include <string>
 
 namespace rubble::scene {
@@ -18,15 +17,9 @@ struct GeneratedKeel {
   std::string report;      ///< for people (meshing::describe)
 };
 
-/// Generates a keel mesh from ridge parameters and writes it to `msh`. The
-/// generator (CGAL, gmsh) lives in rubble_meshing; programs that link it
-/// install it with meshing::install_ridge_generator().
-using RidgeGenerator =
-    std::function<mesh::Mesh(const RidgeSpec&, const std::filesystem::path& msh, GeneratedKeel&)>;
-void set_ridge_generator(RidgeGenerator generator);
-
 /// Reads, meshes or generates the scene's mesh (a scene with [ridge] tables
-/// generates its keel into `run_dir`/keel.msh, and fills `keel`). A .geo script (builtin or not) is
+/// generates its keel with the ridge generator, meshing::generate_ridge, into
+/// `run_dir`/keel.msh, and fills `keel`). A .geo script (builtin or not) is
 /// meshed with gmsh and, when `run_dir` is not empty, the script and the
 /// resulting mesh.msh are kept there. Checks cells and bond facets, and that
 /// every material the mesh names is defined by the scene (and the dimension
