@@ -16,8 +16,19 @@ endif()
 option(RUBBLE_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 option(RUBBLE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(RUBBLE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# The host's vector instructions (-march=native: AVX2, FMA, ... where the
+# processor has them), as GROMACS and LAMMPS select their SIMD level. Off by
+# default: a binary built with it runs only on processors like the build
+# host. With it, -ffp-contract=off keeps the compiler from fusing a multiply
+# and an add into one FMA (which rounds once, not twice), so the native
+# build gives the default build's results bit for bit, on any thread count.
+# (The default x86-64 target has no FMA instructions to fuse into.)
+option(RUBBLE_NATIVE "Build for the host's vector instructions (-march=native)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(RUBBLE_NATIVE)
+  add_compile_options(-march=native -ffp-contract=off)
+endif()
 if(RUBBLE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -155,6 +155,24 @@ TEST(Mechanics2DScenes, DeformableBlockSlidesDownTheInclineWithCoulombAccelerati
   RecordProperty("acceleration_ratio", cat(a / a_expected));
 }
 
+TEST(Mechanics2DScenes, APairLawSetsTheFrictionOfItsTwoMaterials) {
+  // The incline of the test above with the default friction at 0.55 and a
+  // law for the pair (ice, slab) at mu = 0.3: the block slides with the
+  // pair's Coulomb acceleration (0.3), not the default's (0.55 would give
+  // an acceleration 7 times smaller). Same 2% as above.
+  const double theta = 30 * pi / 180, mu = 0.3;
+  const double a_expected = g * (std::sin(theta) - mu * std::cos(theta));
+  const History h = phase(run("incline_slide", {"contact.friction=0.55",
+                                                "contact.pairs.base.materials=[\"slab\", \"ice\"]",
+                                                "contact.pairs.base.friction=0.3"}),
+                          1);
+  std::vector<double> t, u;
+  down_slope(h, 450, theta, t, u);
+  ASSERT_GT(t.size(), 50u);
+  const double a = 2 * leading_coefficient(t, u, 2);
+  EXPECT_NEAR(a, a_expected, 0.02 * a_expected);
+}
+
 TEST(Mechanics2DScenes, DeformableBlockBelowTheFrictionAngleCreepsAtTheRegularisedSpeed) {
   // scenes/incline_creep.toml: 15 degrees, mu = 0.5, a deformable block,
   // with the regularised friction law (the default, stick-slip, holds it:

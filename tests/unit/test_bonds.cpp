@@ -640,6 +640,33 @@ TEST(BondShear, FailureUnderCompression) {
   }
 }
 
+TEST(BondShear, APointsOwnFrictionOverridesTheLaws) {
+  // PointStrengths::friction (a contact law of the point's two materials)
+  // replaces LawParameters::friction in Eq. 3.7: the point releases at
+  // T = tau_cr l + mu_point N with mu_point = 0.1, not the law's 0.3.
+  LawParameters law;
+  law.friction = 0.3;
+  const double mu_point = 0.1;
+  const V2 n = n30, t = tangent(n30);
+  const double N = sigma_cr * l_point;
+  Rig rig(single_point(n, l_point), properties(), law, {mass_a, mass_b}, 1e-5);
+  rig.strengths.friction = {mu_point};
+  double T_release = -1;
+  for (int it = 0; it < 1000000 && T_release < 0; ++it) {
+    const double T = 1.0 * it;
+    for (int d = 0; d < 2; ++d) {
+      rig.fext[2 + d] = -N * n[d] + T * t[d];
+      rig.fext[d] = N * n[d] - T * t[d];
+    }
+    rig.step();
+    if (rig.h.state[0] == BondState::softening) T_release = T;
+  }
+  const double expected = tau_cr * l_point + mu_point * N;
+  // Within one ramp step (1 N/m) above the failure load, as above.
+  EXPECT_GE(T_release - expected, 0.0);
+  EXPECT_LE(T_release - expected, 1.0);
+}
+
 TEST(BondUnloadReload, FollowsEq310AndCreatesNoEnergy) {
   // Pure opening to 0.4 delta_f, closing to 0.02 delta_f, reopening until
   // broken, through stiff springs to a grip moved at +-V. At every step the

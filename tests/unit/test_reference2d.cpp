@@ -8,8 +8,11 @@
 
 #include <gtest/gtest.h>
 
+#include "rubble/common/error.h"
+
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 using namespace rubble;
@@ -194,4 +197,47 @@ TEST(Reference2D, PileWallsAtTheGap) {
     EXPECT_NEAR(box[7][1], 0.0, tol); // walls stand on the floor's top
     EXPECT_NEAR(box[8][1], 0.0, tol);
   }
+}
+
+TEST(ReferencePile, PairLawsApplyToTheirPairsAndTheStiffestSetsTheStepLimit) {
+  // Problem (b)'s pile, small, its blocks pressed into each other and the
+  // floor (a negative gap). The contact step limit goes as 1 / sqrt(s) of
+  // the stiffest pair, so a law for (ice, floor) at 4 s halves it; a softer
+  // law leaves it.
+  reference::PileOptions o;
+  o.columns = o.rows = 3;
+  o.gap = -1e-5;
+  const auto mesh = reference::pile_mesh(o);
+  const auto setup = reference::pile_setup(o);
+  solve::Model2D a(mesh, setup);
+  auto stiff = setup;
+  stiff.pair_laws.push_back({{0, 1}, 4 * setup.penalty, 0.3, 0.0});
+  EXPECT_NEAR(solve::Model2D(mesh, stiff).step_limits().contact, 0.5 * a.step_limits().contact,
+              1e-12 * a.step_limits().contact);
+  auto soft = setup;
+  soft.pair_laws.push_back({{1, 0}, 0.25 * setup.penalty, 0.0, 0.0});
+  EXPECT_EQ(solve::Model2D(mesh, soft).step_limits().contact, a.step_limits().contact);
+  // A law for (ice, ice) with the default values gives the same forces bit
+  // for bit; with friction 0 the pile moves otherwise.
+  auto same = setup;
+  same.pair_laws.push_back({{0, 0}, setup.penalty, setup.friction, setup.contact_damping});
+  auto frictionless = setup;
+  frictionless.pair_laws.push_back({{0, 0}, setup.penalty, 0.0, 0.0});
+  solve::Model2D b(mesh, same), c(mesh, frictionless);
+  const double dt = reference::pile_step_fraction * a.step_limits().element;
+  for (auto* m : {&a, &b, &c}) {
+    reference::set_pile_velocities(*m, o);
+    m->step(dt);
+    ASSERT_GT(m->active_pairs(), 20) << "blocks pressed together";
+    for (int k = 0; k < 20; ++k) m->step(dt);
+  }
+  EXPECT_EQ(std::memcmp(a.x().data(), b.x().data(), a.x().size() * sizeof(double)), 0);
+  EXPECT_NE(std::memcmp(a.x().data(), c.x().data(), a.x().size() * sizeof(double)), 0);
+  EXPECT_GT(a.stuck_keys(), 0);
+  // A law naming a material out of range, or a non-positive penalty, is refused.
+  auto bad = setup;
+  bad.pair_laws.push_back({{0, 2}, setup.penalty, 0.3, 0.0});
+  EXPECT_THROW(solve::Model2D(mesh, bad), std::invalid_argument);
+  bad.pair_laws.back() = {{0, 1}, 0.0, 0.3, 0.0};
+  EXPECT_THROW(solve::Model2D(mesh, bad), InputError);
 }

@@ -298,3 +298,45 @@ TEST(Scene, SleepTable) {
   EXPECT_THAT(error_of(good + "\n[sleep]\nenable = true\n"),
               HasSubstr("unknown key 'sleep.enable'"));
 }
+
+TEST(Scene, ContactPairLawsTakeTheirDefaultsFromContactAndAreChecked) {
+  const std::string two = good + R"(
+[materials.floor]
+motion = "fixed"
+
+[contact]
+friction = 0.4
+damping = 10.0
+
+[contact.pairs.ice_floor]
+materials = ["ice", "floor"]
+friction = 0.1
+)";
+  const auto s = scene::parse_scene(two, "s.toml", source_dir);
+  ASSERT_EQ(s.contact.pairs.size(), 1u);
+  const auto& p = s.contact.pairs[0];
+  EXPECT_EQ(p.name, "ice_floor");
+  EXPECT_EQ(p.materials[0], "ice");
+  EXPECT_EQ(p.materials[1], "floor");
+  EXPECT_EQ(p.friction, 0.1);
+  EXPECT_EQ(p.damping, 10.0); // contact.damping
+  EXPECT_EQ(p.penalty, 0.0);  // contact.penalty: the default penalty
+  // The effective scene records all three values of the pair.
+  const auto again = scene::parse_scene(s.resolved_toml, "resolved.toml", source_dir);
+  ASSERT_EQ(again.contact.pairs.size(), 1u);
+  EXPECT_EQ(again.contact.pairs[0].damping, 10.0);
+  EXPECT_THAT(s.resolved_toml, HasSubstr("[contact.pairs.ice_floor]"));
+  // A material the scene does not have, the same pair twice (in either
+  // order), a misspelt key and a wrong type are refused, naming the key.
+  EXPECT_THAT(error_of(replace(two, "[\"ice\", \"floor\"]", "[\"ice\", \"flor\"]")),
+              HasSubstr("key 'contact.pairs.ice_floor.materials': the scene has no material "
+                        "'flor'"));
+  EXPECT_THAT(error_of(two + "[contact.pairs.again]\nmaterials = [\"floor\", \"ice\"]\n"),
+              HasSubstr("already sets the law of"));
+  EXPECT_THAT(error_of(two + "fricton = 0.2\n"),
+              HasSubstr("unknown key 'contact.pairs.ice_floor.fricton'"));
+  EXPECT_THAT(error_of(replace(two, "[\"ice\", \"floor\"]", "[\"ice\", 3]")),
+              HasSubstr("expected an array of 2 strings"));
+  EXPECT_THAT(error_of(replace(two, "friction = 0.1", "friction = -0.1")),
+              HasSubstr("contact.pairs.ice_floor.friction"));
+}

@@ -538,7 +538,8 @@ inline bool release_point(const BondPoints& points, const PointStrengths& streng
   const Vec<D> n = load<D>(points.normal, p);
   const Strength s = strengths[p];
   const double l = points.length[p];
-  const double te = hold_effective_traction<D>(g, n, l, s.beta(), law.friction);
+  const double mu = strengths.friction.empty() ? law.friction : strengths.friction[p];
+  const double te = hold_effective_traction<D>(g, n, l, s.beta(), mu);
   if (!(te >= s.sigma_cr)) return false;
   const double k_max = dt > 0.0 ? max_stiffness(m[points.node_a[p]], m[points.node_b[p]], dt)
                                 : std::numeric_limits<double>::infinity();

@@ -101,6 +101,9 @@ struct InterfaceProperties {
 struct PointStrengths {
   std::vector<double> sigma_cr, tau_cr, fracture_energy;
   std::vector<std::uint8_t> bonded;
+  /// Per point the friction mu of Eq. 3.7, where its materials' contact
+  /// law sets one; empty: LawParameters::friction for every point.
+  std::vector<double> friction;
   Strength operator[](std::int32_t p) const { return {sigma_cr[p], tau_cr[p], fracture_energy[p]}; }
   std::int32_t size() const { return static_cast<std::int32_t>(sigma_cr.size()); }
 };

@@ -279,6 +279,32 @@ Scene parse_scene(const std::string& text, const std::string& source,
     s.contact.v_reg = r.number("v_reg", 1e-4, Range::positive(), "m/s");
     s.contact.damping = r.number("damping", 0.0, Range::non_negative(), "N s/m^4");
     s.contact.margin = r.number("margin", 0.0, Range::non_negative(), "m");
+    // contact.pairs.NAME: the law of one pair of materials; the [contact]
+    // values are its defaults, and the effective scene records all three.
+    Reader pairs = r.table("pairs");
+    for (const auto& name : pairs.keys()) {
+      Reader p = pairs.table(name);
+      ContactPairSpec pair;
+      pair.name = name;
+      const auto mats = p.strings("materials", 2);
+      for (int k = 0; k < 2; ++k) {
+        if (!s.materials.count(mats[k]))
+          throw InputError(cat(p.where("materials"), ": the scene has no material '", mats[k],
+                               "' ([materials.", mats[k], "])"));
+        pair.materials[k] = mats[k];
+      }
+      for (const auto& other : s.contact.pairs)
+        if ((other.materials[0] == mats[0] && other.materials[1] == mats[1]) ||
+            (other.materials[0] == mats[1] && other.materials[1] == mats[0]))
+          throw InputError(cat(p.where("materials"), ": contact.pairs.", other.name,
+                               " already sets the law of '", mats[0], "' and '", mats[1], "'"));
+      pair.penalty = p.number("penalty", s.contact.penalty, Range::non_negative(), "Pa");
+      pair.friction = p.number("friction", s.contact.friction, Range::non_negative(), "-");
+      pair.damping = p.number("damping", s.contact.damping, Range::non_negative(), "N s/m^4");
+      p.finish();
+      s.contact.pairs.push_back(pair);
+    }
+    pairs.finish();
     r.finish();
   }
   {

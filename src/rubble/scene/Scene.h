@@ -60,6 +60,16 @@ struct BondSpec {
   double shift_fraction = 1e-3;   ///< smallest release shift over delta_f [-]
 };
 
+/// The contact law of one pair of materials (contact.pairs.NAME): what is
+/// not given is the [contact] table's.
+struct ContactPairSpec {
+  std::string name;
+  std::string materials[2]; ///< the same twice for contact within one material
+  double penalty = 0;       ///< s [Pa]; 0 = the scene's default penalty
+  double friction = 0.3;    ///< Coulomb mu [-], Eq. 3.5 and 3.7
+  double damping = 0;       ///< Eq. 3.3 c [N s/m^4], for pairs with a rigid block
+};
+
 struct ContactSpec {
   double penalty = 0;                        ///< s [Pa]; 0 = 10 x the largest Young's modulus
   double friction = 0.3;                     ///< Coulomb mu [-]
@@ -67,6 +77,8 @@ struct ContactSpec {
   double v_reg = 1e-4; ///< regularized: friction regularisation velocity [m/s]
   double damping = 0;  ///< Eq. 3.3 c [N s/m^4], for pairs with a rigid block
   double margin = 0;   ///< broad-phase margin [m]; 0 = a quarter of the mean surface edge
+  /// Laws of material pairs that differ from the above (at most one per pair).
+  std::vector<ContactPairSpec> pairs;
 };
 
 struct SettleSpec {

@@ -222,6 +222,26 @@ std::vector<double> Reader::vector(const std::string& key, std::size_t n, const 
   return out;
 }
 
+std::vector<std::string> Reader::strings(const std::string& key, std::size_t n) {
+  const toml::node* node = get(key);
+  if (!node) throw InputError(cat(where(key), " is required (an array of ", n, " strings)"));
+  const toml::array* a = node->as_array();
+  if (!a || a->size() != n)
+    throw InputError(cat(where(key), ": expected an array of ", n, " strings"));
+  std::vector<std::string> out;
+  toml::array resolved;
+  for (const auto& e : *a) {
+    const auto* str = e.as_string();
+    if (!str)
+      throw InputError(
+          cat(where(key), ": expected an array of ", n, " strings, got ", type_name(e)));
+    out.push_back(str->get());
+    resolved.push_back(str->get());
+  }
+  _resolved.insert_or_assign(key, std::move(resolved));
+  return out;
+}
+
 std::vector<double> Reader::numbers(const std::string& key, const std::vector<double>& fallback,
                                     Range range, const char* unit) {
   const toml::node* node = get(key);

@@ -56,6 +56,8 @@ public:
   bool boolean(const std::string& key, std::optional<bool> fallback);
   /// A required array of exactly n numbers (e.g. a velocity [vx, vy]).
   std::vector<double> vector(const std::string& key, std::size_t n, const char* unit);
+  /// A required array of exactly n strings (e.g. two material names).
+  std::vector<std::string> strings(const std::string& key, std::size_t n);
   /// An array of numbers of any length (absent: `fallback`), each in range.
   std::vector<double> numbers(const std::string& key, const std::vector<double>& fallback,
                               Range range, const char* unit);

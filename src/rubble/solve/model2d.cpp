@@ -170,7 +170,30 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
   _margin = _setup.margin > 0 ? _setup.margin : (edge_n ? 0.25 * edge_sum / edge_n : 0.0);
   _contact_pass = mesh.num_bodies() > 1 && _setup.penalty > 0 && !_surface.empty();
   _body_points.assign(mesh.num_bodies(), 8.0);
-  _sticky = _setup.friction > 0 && _setup.friction_model == contact::FrictionModel::stick_slip;
+  // Contact laws: law 0 for every pair of materials, then one per pair law.
+  _laws.push_back({_setup.penalty, _setup.friction, _setup.contact_damping,
+                   friction_stiffness_factor * _setup.penalty});
+  _law_of.assign(nmat * nmat, 0);
+  for (const auto& pl : _setup.pair_laws) {
+    const auto a = pl.materials[0], b = pl.materials[1];
+    if (a < 0 || b < 0 || static_cast<std::size_t>(a) >= nmat ||
+        static_cast<std::size_t>(b) >= nmat)
+      throw std::invalid_argument("Model2D: a pair law names a material out of range");
+    if (!(pl.penalty > 0) || !std::isfinite(pl.penalty) || !(pl.friction >= 0) ||
+        !std::isfinite(pl.friction) || !(pl.damping >= 0) || !std::isfinite(pl.damping))
+      throw InputError(cat("contact law of materials '", mesh.material_names()[a], "' and '",
+                           mesh.material_names()[b], "': penalty ", pl.penalty,
+                           " Pa must be positive, friction ", pl.friction, " and damping ",
+                           pl.damping, " N s/m^4 non-negative"));
+    _law_of[a * nmat + b] = _law_of[b * nmat + a] = static_cast<std::uint8_t>(_laws.size());
+    _laws.push_back({pl.penalty, pl.friction, pl.damping, friction_stiffness_factor * pl.penalty});
+    if (_laws.size() > 255) throw InputError("more than 254 contact laws of material pairs");
+  }
+  _pair_laws = _laws.size() > 1;
+  for (std::size_t t = 0; t < _surface.size(); ++t)
+    _surface_material.push_back(_body_material[_surface_body[t]]);
+  _sticky = _setup.friction_model == contact::FrictionModel::stick_slip &&
+            std::any_of(_laws.begin(), _laws.end(), [](const Law& l) { return l.friction > 0; });
 
   // Freeze bonds: only when an interface with bond facets is bonded.
   bool any_bonded = false;
@@ -201,6 +224,15 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
     }
     _setup.bond_law.friction = _setup.friction;
     bonds::validate(_setup.bond_law);
+    // Eq. 3.7 takes the friction of the pair of the point's two materials.
+    if (_pair_laws) {
+      _strengths.friction.resize(static_cast<std::size_t>(_points.size()));
+      for (std::int32_t p = 0; p < _points.size(); ++p)
+        _strengths.friction[p] =
+            _laws[_law_of[_body_material[_node_body[_points.node_a[p]]] * nmat +
+                          _body_material[_node_body[_points.node_b[p]]]]]
+                .friction;
+    }
     _bond_history = bonds::BondHistory(_points, _strengths);
     _softening = std::count(_bond_history.state.begin(), _bond_history.state.end(),
                             bonds::BondState::softening);

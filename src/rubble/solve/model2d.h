@@ -83,6 +83,17 @@ struct ModelSetup {
   double v_reg = 1e-3;        ///< regularized: friction regularisation velocity [m/s]
   double contact_damping = 0; ///< Eq. 3.3 c [N s/m^4], pairs with a rigid block only
   double margin = 0;          ///< broad-phase search margin [m]; 0 = a quarter of the mean edge
+  /// The contact law of a pair of materials (indices into materials, in
+  /// either order) where it differs from penalty, friction and
+  /// contact_damping above, which hold for every other pair. A freeze bond
+  /// between two materials takes its pair's friction in Eq. 3.7.
+  struct PairLaw {
+    std::int32_t materials[2];
+    double penalty;  ///< s [Pa], > 0
+    double friction; ///< mu [-]
+    double damping;  ///< Eq. 3.3 c [N s/m^4]
+  };
+  std::vector<PairLaw> pair_laws;
 
   /// Prescribed boundary nodes of deformable bodies.
   std::vector<BoundaryMotion> boundaries;
@@ -567,6 +578,16 @@ private:
   bool _contact_pass = false;
   std::int64_t _active_pairs = 0;
   std::vector<double> _cell_h; // smallest altitude per cell, for overlap ratios
+  // Contact laws: _laws[_law_of[ma * materials + mb]] for surface
+  // triangles of materials ma and mb (law 0: the setup's penalty, friction
+  // and damping); _pair_laws: more than law 0.
+  struct Law {
+    double penalty, friction, damping, k_t;
+  };
+  std::vector<Law> _laws;
+  std::vector<std::uint8_t> _law_of;
+  std::vector<std::int32_t> _surface_material;
+  bool _pair_laws = false;
   // Stick-slip friction history: contact::keys_per_pair key forces per
   // pair of the broad phase's list.
   bool _sticky = false;

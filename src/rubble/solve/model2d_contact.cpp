@@ -55,6 +55,16 @@ bool Model2D::eval_pair(std::size_t k, double dt, contact::ContactParams& p, dou
   // Two still bodies: the step skips them (their part is held in the
   // _frozen_ caches), their stick-slip history stays as it is.
   if (_sleep_on && !frozen && _surface_frozen[i] && _surface_frozen[j]) return false;
+  double damping = _setup.contact_damping;
+  if (_pair_laws) {
+    const Law& law =
+        _laws[_law_of[static_cast<std::size_t>(_surface_material[i]) * _setup.materials.size() +
+                      static_cast<std::size_t>(_surface_material[j])]];
+    p.penalty = law.penalty;
+    p.friction = law.friction;
+    p.k_t = law.k_t;
+    damping = law.damping;
+  }
   double xa[6], va[6], xb[6], vb[6];
   const std::int32_t* na = &_surface_nodes[3 * i];
   const std::int32_t* nb = &_surface_nodes[3 * j];
@@ -78,7 +88,7 @@ bool Model2D::eval_pair(std::size_t k, double dt, contact::ContactParams& p, dou
     }
   // Eq. 3.3 damping acts where a rigid block takes part; deformable
   // blocks dissipate through their material damping (thesis 3.2).
-  p.damping = (_surface_rigid[i] || _surface_rigid[j]) ? _setup.contact_damping : 0.0;
+  p.damping = (_surface_rigid[i] || _surface_rigid[j]) ? damping : 0.0;
   // Regularized friction: the bound divides a body's mass among the
   // contact points that act on it (counted at the previous step for rigid
   // blocks).

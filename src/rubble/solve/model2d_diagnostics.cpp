@@ -74,7 +74,10 @@ StepLimits Model2D::step_limits() const {
     // mean tangential displacement of its edge, so a node moved alone feels
     // about k_t / 4 of each key, and the ~8 keys at a node (two edges, two
     // targets each, both orderings) add about 2 s, inside the 16 s budget.
-    const double k = 16 * _setup.penalty;
+    // The stiffest pair law holds for all.
+    double penalty = 0;
+    for (const auto& law : _laws) penalty = std::max(penalty, law.penalty);
+    const double k = 16 * penalty;
     for (auto n : _free_nodes) lim.contact = std::min(lim.contact, 2 * std::sqrt(_m[n] / k));
     for (std::size_t r = 0; r < _rigid.size(); ++r) {
       double hmin = inf, perimeter = 0;
@@ -289,9 +292,10 @@ std::string Model2D::describe_passes() const {
   if (!_bc_nodes.empty()) add(cat("prescribed boundaries (", _bc_nodes.size(), " nodes)"));
   if (_contact_pass)
     add(cat("contact (", _surface.size(), " surface triangles, margin ", _margin, " m",
-            _setup.friction > 0 ? (_sticky ? ", stick-slip friction" : ", regularised friction")
-                                : "",
-            ")"));
+            std::any_of(_laws.begin(), _laws.end(), [](const Law& l) { return l.friction > 0; })
+                ? (_sticky ? ", stick-slip friction" : ", regularised friction")
+                : "",
+            _pair_laws ? cat(", ", _laws.size() - 1, " material-pair laws") : std::string(), ")"));
   if (_bond_pass) {
     const auto c = bonds::count_states(_bond_history);
     add(cat("freeze bonds (", _points.size(), " bond points, ", c.intact, " intact)"));

@@ -90,6 +90,19 @@ ModelSetup model_setup(const scene::Scene& s, const mesh::Mesh& mesh) {
                                                                : contact::FrictionModel::stick_slip;
   m.contact_damping = s.contact.damping;
   m.margin = s.contact.margin;
+  // Pair laws of materials the mesh has (a scene may name a material its
+  // mesh does not use).
+  for (const auto& pair : s.contact.pairs) {
+    const auto& names = mesh.material_names();
+    const auto a = std::find(names.begin(), names.end(), pair.materials[0]);
+    const auto b = std::find(names.begin(), names.end(), pair.materials[1]);
+    if (a == names.end() || b == names.end()) continue;
+    m.pair_laws.push_back({{static_cast<std::int32_t>(a - names.begin()),
+                            static_cast<std::int32_t>(b - names.begin())},
+                           pair.penalty > 0 ? pair.penalty : m.penalty,
+                           pair.friction,
+                           pair.damping});
+  }
   for (const auto& [name, spec] : s.boundaries) {
     const mesh::BoundaryGroup* g = mesh.find_boundary(name);
     if (!g) {
