@@ -2,7 +2,11 @@
 
 #include "rubble/contact/potential3d.h"
 
+#include "rubble/common/error.h"
+#include "rubble/common/format.h"
+
 #include <cstddef>
+#include <map>
 
 namespace rubble::contact {
 
@@ -61,6 +65,144 @@ BodyPairResult body_pair_contact(const RigidMeshView& a, const RigidMeshView& b,
   one_ordering(b, a, false, origin, penalty, a.centre.data(), b.centre.data(), r);
   finish(r, a.centre.data(), b.centre.data());
   return r;
+}
+
+namespace {
+
+void gather_tri(const RigidMeshView& v, std::size_t i, double* tri) {
+  for (int k = 0; k < 3; ++k)
+    for (int d = 0; d < 3; ++d)
+      tri[3 * k + d] = v.nodes[3 * static_cast<std::size_t>(v.surface[3 * i + k]) + d];
+}
+
+void gather_tet(const RigidMeshView& v, std::size_t j, double* tet) {
+  for (int k = 0; k < 4; ++k)
+    for (int d = 0; d < 3; ++d)
+      tet[3 * k + d] = v.nodes[3 * static_cast<std::size_t>(v.tets[4 * j + k]) + d];
+}
+
+/// Adds the listed units of contactor c's surface in target t's tetrahedra.
+void listed_units(const RigidMeshView& c, const RigidMeshView& t, std::span<const IndexPair> units,
+                  std::span<const TetFrame> frames, bool c_is_a, std::span<const double, 3> origin,
+                  double penalty, const double* ca, const double* cb, BodyPairResult& r) {
+  double tri[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  std::int32_t last = -1;
+  for (const IndexPair& u : units) {
+    if (u.first != last) {
+      gather_tri(c, static_cast<std::size_t>(u.first), tri);
+      last = u.first;
+    }
+    const auto j = static_cast<std::size_t>(u.second);
+    TriTetResult res;
+    bool hit;
+    if (frames.empty()) {
+      double tet[12];
+      gather_tet(t, j, tet);
+      hit = tri_tet(tri, tet, origin, penalty, res);
+    } else {
+      hit = tri_tet(tri, frames[j], origin, penalty, res);
+    }
+    if (hit) add_unit(r, res, c_is_a, ca, cb);
+  }
+}
+
+} // namespace
+
+BodyPairResult body_pair_contact(const RigidMeshView& a, const RigidMeshView& b,
+                                 std::span<const IndexPair> a_in_b,
+                                 std::span<const IndexPair> b_in_a,
+                                 std::span<const double, 3> origin, double penalty,
+                                 std::span<const TetFrame> frames_a,
+                                 std::span<const TetFrame> frames_b) {
+  BodyPairResult r;
+  const double *ca = a.centre.data(), *cb = b.centre.data();
+  listed_units(a, b, a_in_b, frames_b, true, origin, penalty, ca, cb, r);
+  listed_units(b, a, b_in_a, frames_a, false, origin, penalty, ca, cb, r);
+  finish(r, ca, cb);
+  return r;
+}
+
+void tet_frames(const RigidMeshView& v, std::vector<TetFrame>& frames) {
+  const std::size_t nt = v.tets.size() / 4;
+  frames.resize(nt);
+  for (std::size_t j = 0; j < nt; ++j) {
+    double tet[12];
+    gather_tet(v, j, tet);
+    tet_frame(tet, frames[j]);
+  }
+}
+
+BlockFaceScale block_face_scale(const RigidMeshView& v) {
+  using detail3d::cross;
+  using detail3d::dot;
+  // Each surface triangle's tetrahedron: the one with its three nodes.
+  std::map<std::array<int, 3>, std::size_t> tet_of_face;
+  const std::size_t nt = v.tets.size() / 4, ns = v.surface.size() / 3;
+  for (std::size_t j = 0; j < nt; ++j)
+    for (int skip = 0; skip < 4; ++skip) {
+      std::array<int, 3> key{};
+      int m = 0;
+      for (int k = 0; k < 4; ++k)
+        if (k != skip) key[static_cast<std::size_t>(m++)] = v.tets[4 * j + k];
+      std::sort(key.begin(), key.end());
+      tet_of_face.emplace(key, j);
+    }
+  struct Face {
+    double n[3];
+    double area = 0, inv_h_area = 0;
+  };
+  std::vector<Face> faces;
+  BlockFaceScale out;
+  double area_sum = 0, h_area = 0;
+  for (std::size_t i = 0; i < ns; ++i) {
+    std::array<int, 3> key = {v.surface[3 * i], v.surface[3 * i + 1], v.surface[3 * i + 2]};
+    std::sort(key.begin(), key.end());
+    const auto it = tet_of_face.find(key);
+    if (it == tet_of_face.end())
+      throw InputError(cat("rigid body: surface triangle ", i, " (nodes ", key[0], ", ", key[1],
+                           ", ", key[2], ") is no face of its tetrahedra"));
+    double tri[9], tet[12];
+    gather_tri(v, i, tri);
+    gather_tet(v, it->second, tet);
+    const double e1[3] = {tri[3] - tri[0], tri[4] - tri[1], tri[5] - tri[2]};
+    const double e2[3] = {tri[6] - tri[0], tri[7] - tri[1], tri[8] - tri[2]};
+    double nv[3];
+    cross(e1, e2, nv);
+    const double jac = std::sqrt(dot(nv, nv));
+    if (!(jac > 0)) continue;
+    const double area = 0.5 * jac;
+    // The height of the tetrahedron over this triangle: its fourth vertex's
+    // distance from the triangle's plane.
+    double hmax = 0;
+    for (int k = 0; k < 4; ++k) {
+      const double r[3] = {tet[3 * k] - tri[0], tet[3 * k + 1] - tri[1], tet[3 * k + 2] - tri[2]};
+      hmax = std::max(hmax, std::abs(dot(r, nv)) / jac);
+    }
+    if (!(hmax > 0)) continue;
+    area_sum += area;
+    h_area += hmax * area;
+    const double n[3] = {nv[0] / jac, nv[1] / jac, nv[2] / jac};
+    Face* f = nullptr;
+    for (Face& g : faces)
+      if (std::abs(g.n[0] - n[0]) <= 1e-9 && std::abs(g.n[1] - n[1]) <= 1e-9 &&
+          std::abs(g.n[2] - n[2]) <= 1e-9)
+        f = &g;
+    if (f == nullptr) {
+      faces.push_back(Face{{n[0], n[1], n[2]}});
+      f = &faces.back();
+    }
+    f->area += area;
+    f->inv_h_area += area / hmax;
+  }
+  out.faces = static_cast<int>(faces.size());
+  // The largest face; ties to the first in surface order (deterministic).
+  for (const Face& f : faces)
+    if (f.area > out.largest_face_area * (1 + 1e-12)) {
+      out.largest_face_area = f.area;
+      out.face_inverse_height = f.inv_h_area / f.area;
+    }
+  out.mean_height = area_sum > 0 ? h_area / area_sum : 0.0;
+  return out;
 }
 
 } // namespace rubble::contact

@@ -75,11 +75,24 @@
 // positively oriented ((x1 - x0).((x2 - x0) x (x3 - x0)) > 0). The kernel
 // works relative to t's centroid (no digits lost far from the origin), is
 // pure, inline and allocation-free.
+//
+// A pass evaluates each tetrahedron against several triangles: tet_frame
+// computes what the kernel needs of t alone (TetFrame: centroid, vertices
+// relative to it, face normals, heights) once per tetrahedron and step, and
+// tri_tet on a frame gives the same bits as on the coordinates. The
+// rejection by T's plane is inlined into the caller; the clipping and
+// integration (detail3d::tri_tet_clipped) run only past it. The pair
+// reduction takes the units a broad phase listed (broad_phase3d.h) and the
+// frames; block_face_scale gives the face scales of the contact stiffness
+// (laws3d.h).
+
+#include "rubble/contact/broad_phase.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <span>
+#include <vector>
 
 namespace rubble::contact {
 
@@ -199,75 +212,114 @@ inline void integrate_piece(const Vertex* p, int n, int k, double h, Moments& m)
 
 } // namespace detail3d
 
-/// Contact of the contactor's surface triangle tri (9 coordinates,
-/// counter-clockwise seen from outside) with the target's tetrahedron tet
-/// (12 coordinates, positively oriented) under penalty s [Pa], with the
-/// pair's volume reference point origin (see the header comment). Fills out
-/// and returns true when T cap t has positive area; otherwise out is all
-/// zero and the result false (apart, touching, or a degenerate triangle or
-/// tetrahedron).
-inline bool tri_tet(std::span<const double, 9> tri, std::span<const double, 12> tet,
-                    std::span<const double, 3> origin, double penalty, TriTetResult& out) {
-  using detail3d::cross;
-  using detail3d::dot;
-  out = TriTetResult{};
-  // Work relative to t's centroid g.
-  double g[3];
-  for (int d = 0; d < 3; ++d) g[d] = 0.25 * (tet[d] + tet[3 + d] + tet[6 + d] + tet[9 + d]);
-  double t[4][3], p[3][3];
+/// What tri_tet needs of a tetrahedron t, independent of the triangle: its
+/// centroid, vertices relative to it, inward face normals and heights.
+/// Computed once per tetrahedron and step (tet_frame) and shared by all the
+/// triangles that meet t, it saves their repeating it; tri_tet on a frame
+/// gives the same bits as tri_tet on the coordinates.
+struct TetFrame {
+  double g[3];     ///< centroid [m]
+  double t[4][3];  ///< vertices relative to g [m]
+  double nf[4][3]; ///< inward normal of face i (opposite vertex i), |nf_i| = 2 |face i| [m^2]
+  double v6;       ///< 6 V [m^3] (> 0 for a usable frame)
+  double inv6v;    ///< 1 / (6 V)
+  double h[4];     ///< heights over the faces [m]
+};
+
+namespace detail3d {
+
+/// The centroid and the vertices relative to it (the part of a frame the
+/// rejection by T's plane needs).
+inline void tet_frame_vertices(std::span<const double, 12> tet, TetFrame& f) {
+  for (int d = 0; d < 3; ++d) f.g[d] = 0.25 * (tet[d] + tet[3 + d] + tet[6 + d] + tet[9 + d]);
   for (int i = 0; i < 4; ++i)
-    for (int d = 0; d < 3; ++d) t[i][d] = tet[3 * i + d] - g[d];
-  for (int i = 0; i < 3; ++i)
-    for (int d = 0; d < 3; ++d) p[i][d] = tri[3 * i + d] - g[d];
+    for (int d = 0; d < 3; ++d) f.t[i][d] = tet[3 * i + d] - f.g[d];
+}
 
-  // T's plane: reject when t lies on one side of it (beyond round-off: a
-  // face of t in T's plane is the coplanar case below).
-  double e1[3], e2[3], nv[3];
-  for (int d = 0; d < 3; ++d) {
-    e1[d] = p[1][d] - p[0][d];
-    e2[d] = p[2][d] - p[0][d];
-  }
-  cross(e1, e2, nv);
-  const double jac = std::sqrt(dot(nv, nv)); // 2 |T|
-  if (!(jac > 0)) return false;
-  {
-    double lo = 0, hi = 0;
-    for (int i = 0; i < 4; ++i) {
-      const double r[3] = {t[i][0] - p[0][0], t[i][1] - p[0][1], t[i][2] - p[0][2]};
-      const double s = dot(r, nv);
-      lo = i == 0 ? s : std::min(lo, s);
-      hi = i == 0 ? s : std::max(hi, s);
-    }
-    const double tol = coplanar_tolerance * (hi - lo);
-    if (lo > tol || hi < -tol) return false;
-  }
-
+/// The rest of the frame from its vertices; false for a non-positive volume.
+inline bool tet_frame_faces(TetFrame& f) {
   // Volume coordinates: lambda_i(x) = (x - x_f(i)) . N_i / (6 V), N_i the
   // inward normal of face i scaled by twice its area, x_f(i) a vertex of that
   // face (a point on the face gives 0 up to its own round-off).
   double a1[3], a2[3], a3[3];
   for (int d = 0; d < 3; ++d) {
-    a1[d] = t[1][d] - t[0][d];
-    a2[d] = t[2][d] - t[0][d];
-    a3[d] = t[3][d] - t[0][d];
+    a1[d] = f.t[1][d] - f.t[0][d];
+    a2[d] = f.t[2][d] - f.t[0][d];
+    a3[d] = f.t[3][d] - f.t[0][d];
   }
-  double nf[4][3];
-  cross(a2, a3, nf[1]);
-  cross(a3, a1, nf[2]);
-  cross(a1, a2, nf[3]);
-  const double v6 = dot(a1, nf[1]);
-  if (!(v6 > 0)) return false;
+  cross(a2, a3, f.nf[1]);
+  cross(a3, a1, f.nf[2]);
+  cross(a1, a2, f.nf[3]);
+  f.v6 = dot(a1, f.nf[1]);
   {
     double b1[3], b2[3];
     for (int d = 0; d < 3; ++d) {
-      b1[d] = t[3][d] - t[1][d];
-      b2[d] = t[2][d] - t[1][d];
+      b1[d] = f.t[3][d] - f.t[1][d];
+      b2[d] = f.t[2][d] - f.t[1][d];
     }
-    cross(b1, b2, nf[0]);
+    cross(b1, b2, f.nf[0]);
   }
-  const double inv6v = 1.0 / v6;
-  double h[4];
-  for (int i = 0; i < 4; ++i) h[i] = v6 / std::sqrt(dot(nf[i], nf[i]));
+  if (!(f.v6 > 0)) {
+    f.inv6v = 0;
+    for (double& h : f.h) h = 0;
+    return false;
+  }
+  f.inv6v = 1.0 / f.v6;
+  for (int i = 0; i < 4; ++i) f.h[i] = f.v6 / std::sqrt(dot(f.nf[i], f.nf[i]));
+  return true;
+}
+
+/// T relative to t's centroid g, its edges and its (unnormalised) normal.
+struct TriPlane {
+  double p[3][3], e1[3], e2[3], nv[3];
+};
+
+/// Fills tp from T and the frame's g and vertices; false when T is
+/// degenerate or t lies on one side of T's plane (beyond round-off: a face
+/// of t in T's plane is the coplanar case of the kernel).
+inline bool triangle_plane_meets(std::span<const double, 9> tri, const TetFrame& tf, TriPlane& tp) {
+  for (int i = 0; i < 3; ++i)
+    for (int d = 0; d < 3; ++d) tp.p[i][d] = tri[3 * i + d] - tf.g[d];
+  for (int d = 0; d < 3; ++d) {
+    tp.e1[d] = tp.p[1][d] - tp.p[0][d];
+    tp.e2[d] = tp.p[2][d] - tp.p[0][d];
+  }
+  cross(tp.e1, tp.e2, tp.nv);
+  if (!(dot(tp.nv, tp.nv) > 0)) return false; // 2 |T| = 0
+  double lo = 0, hi = 0;
+  for (int i = 0; i < 4; ++i) {
+    const double r[3] = {tf.t[i][0] - tp.p[0][0], tf.t[i][1] - tp.p[0][1], tf.t[i][2] - tp.p[0][2]};
+    const double s = dot(r, tp.nv);
+    lo = i == 0 ? s : std::min(lo, s);
+    hi = i == 0 ? s : std::max(hi, s);
+  }
+  const double tol = coplanar_tolerance * (hi - lo);
+  return !(lo > tol || hi < -tol);
+}
+
+} // namespace detail3d
+
+/// The frame of a tetrahedron (12 coordinates). False (frame not usable,
+/// tri_tet on it returns false) for a non-positive volume.
+inline bool tet_frame(std::span<const double, 12> tet, TetFrame& f) {
+  detail3d::tet_frame_vertices(tet, f);
+  return detail3d::tet_frame_faces(f);
+}
+
+namespace detail3d {
+
+/// The kernel past the rejection by T's plane (tri_tet's body): T clipped
+/// by t and cut among the sub-tetrahedra, integrated into out.
+inline bool tri_tet_clipped(const TriPlane& tp, const TetFrame& tf,
+                            std::span<const double, 3> origin, double penalty, TriTetResult& out) {
+  const double* g = tf.g;
+  const double(*t)[3] = tf.t;
+  const double(*p)[3] = tp.p;
+  const double *e1 = tp.e1, *e2 = tp.e2, *nv = tp.nv;
+  const double jac = std::sqrt(dot(nv, nv)); // 2 |T|
+  const double(*nf)[3] = tf.nf;
+  const double inv6v = tf.inv6v;
+  const double* h = tf.h;
 
   detail3d::Vertex poly[2][detail3d::max_vertices];
   static constexpr double uv[3][2] = {{0, 0}, {1, 0}, {0, 1}};
@@ -373,6 +425,42 @@ inline bool tri_tet(std::span<const double, 9> tri, std::span<const double, 12> 
   return true;
 }
 
+} // namespace detail3d
+
+/// Contact of the contactor's surface triangle tri (9 coordinates,
+/// counter-clockwise seen from outside) with the target's tetrahedron of
+/// frame tf (tet_frame) under penalty s [Pa], with the pair's volume
+/// reference point origin (see the header comment). Fills out and returns
+/// true when T cap t has positive area; otherwise out is all zero and the
+/// result false (apart, touching, or a degenerate triangle or tetrahedron).
+inline bool tri_tet(std::span<const double, 9> tri, const TetFrame& tf,
+                    std::span<const double, 3> origin, double penalty, TriTetResult& out) {
+  out = TriTetResult{};
+  detail3d::TriPlane tp;
+  if (!detail3d::triangle_plane_meets(tri, tf, tp)) return false;
+  if (!(tf.v6 > 0)) return false;
+  return detail3d::tri_tet_clipped(tp, tf, origin, penalty, out);
+}
+
+/// Contact of the contactor's surface triangle tri (9 coordinates,
+/// counter-clockwise seen from outside) with the target's tetrahedron tet
+/// (12 coordinates, positively oriented) under penalty s [Pa], with the
+/// pair's volume reference point origin (see the header comment). Fills out
+/// and returns true when T cap t has positive area; otherwise out is all
+/// zero and the result false (apart, touching, or a degenerate triangle or
+/// tetrahedron). The same bits as tri_tet on tet_frame(tet); the face
+/// normals are computed only past the rejection by T's plane.
+inline bool tri_tet(std::span<const double, 9> tri, std::span<const double, 12> tet,
+                    std::span<const double, 3> origin, double penalty, TriTetResult& out) {
+  out = TriTetResult{};
+  TetFrame f;
+  detail3d::tet_frame_vertices(tet, f);
+  detail3d::TriPlane tp;
+  if (!detail3d::triangle_plane_meets(tri, f, tp)) return false;
+  if (!detail3d::tet_frame_faces(f)) return false;
+  return detail3d::tri_tet_clipped(tp, f, origin, penalty, out);
+}
+
 /// One rigid block's mesh in world coordinates, for the pair reduction.
 struct RigidMeshView {
   std::span<const double> nodes; ///< x y z per node [m]
@@ -441,5 +529,41 @@ inline void finish(BodyPairResult& r, const double* ca, const double* cb) {
 /// indices are trusted (checked when the meshes were read).
 BodyPairResult body_pair_contact(const RigidMeshView& a, const RigidMeshView& b,
                                  std::span<const double, 3> origin, double penalty);
+
+/// The same sums over the given units only: a_in_b holds (surface
+/// triangle of A, tetrahedron of B) and b_in_a (surface triangle of B,
+/// tetrahedron of A), each sorted (broad_phase3d's candidate_units). Every
+/// unit that overlaps must be listed; units listed that do not overlap add
+/// nothing. In the order of body_pair_contact's loops the sums are the same
+/// bits. frames_a and frames_b: the tetrahedra's frames (tet_frame) in
+/// A's and B's tetrahedron order, or empty to compute each unit's.
+BodyPairResult body_pair_contact(const RigidMeshView& a, const RigidMeshView& b,
+                                 std::span<const IndexPair> a_in_b,
+                                 std::span<const IndexPair> b_in_a,
+                                 std::span<const double, 3> origin, double penalty,
+                                 std::span<const TetFrame> frames_a = {},
+                                 std::span<const TetFrame> frames_b = {});
+
+/// The frames of all tetrahedra of a block (tet_frame), in its order: once
+/// per block and step, for body_pair_contact's units.
+void tet_frames(const RigidMeshView& v, std::vector<TetFrame>& frames);
+
+/// Scales of a block's surface for its contact stiffness (laws3d.h's
+/// face_contact_stiffness) and for the boundaries' potential length.
+struct BlockFaceScale {
+  int faces = 0;                ///< planar faces (surface triangles grouped by their normal)
+  double largest_face_area = 0; ///< area of the largest planar face [m^2]
+  /// Area-weighted mean of 1/h over the largest face, h the height of each
+  /// of its triangles' tetrahedron over it [1/m]: a face pressed by d into
+  /// a rigid flat feels 4 s d times it per area (potential3d's face_stiffness).
+  double face_inverse_height = 0;
+  double mean_height = 0; ///< area-weighted mean of h over the whole surface [m]
+};
+
+/// The block's face scales. Its surface triangles are grouped into planar
+/// faces by their unit normals (equal to 1e-9: a convex block has one face
+/// per normal). Each surface triangle must be a face of one of its
+/// tetrahedra (checked: InputError otherwise).
+BlockFaceScale block_face_scale(const RigidMeshView& v);
 
 } // namespace rubble::contact
