@@ -189,6 +189,44 @@ int problem_a(std::int64_t cells, std::int64_t steps, double eta) {
   return 0;
 }
 
+int problem_c(std::int64_t cells, std::int64_t steps) {
+  const auto grid = reference::block_grid(cells);
+  auto mesh = reference::jointed_block_mesh(grid);
+  renumber(mesh);
+  solve::Model2D model(mesh, reference::jointed_block_setup());
+  if (g_thread_all) model.set_parallel_thresholds(0, 0, 0);
+  model.set_threads(g_threads);
+  reference::set_block_velocity(model);
+  const auto lim = model.step_limits();
+  const double dt = lim.limit();
+  std::printf("problem (c)            jointed block 1 m x 0.25 m, %d x %d squares, one body per "
+              "triangle, every shared edge an intact freeze bond\n",
+              grid.nx, grid.ny);
+  std::printf(
+      "cells                  %d (all deformable), nodes %d, bond points %d, numbering %s\n",
+      mesh.num_cells(), model.num_nodes(), model.bond_points().size(), g_numbering.c_str());
+  std::printf("passes                 %s\n", model.describe_passes().c_str());
+  std::printf("threads                %d\n", model.threads());
+  std::printf("time step              %.6g s (element limit %.6g s, contact limit %.6g s)\n", dt,
+              lim.element, lim.contact);
+  const Timing t = run_steps(model, dt, steps);
+  print_rate("whole step", mesh.num_cells(), t);
+  print_passes(model, t.steps);
+  const auto c = model.bond_counts();
+  const auto& pt = model.pass_times();
+  std::printf("bond pass              %.3g ns per bond point and step (%d points, %lld intact at "
+              "the end)\n",
+              1e9 * pt.bonds / static_cast<double>(t.steps) /
+                  std::max(1, model.bond_points().size()),
+              model.bond_points().size(), static_cast<long long>(c.intact));
+  std::printf("contacts at the end    %lld active pairs\n",
+              static_cast<long long>(model.active_pairs()));
+  print_energy(model);
+  print_checksum(model);
+  print_memory(model);
+  return 0;
+}
+
 int problem_b(int side, std::int64_t steps, double eta, double friction, bool regularized) {
   reference::PileOptions o;
   o.columns = o.rows = side;
@@ -244,6 +282,10 @@ int main(int argc, char** argv) {
   a->add_option("--cells", cells, "number of triangles, about (8 ny^2 with nx = 4 ny)")
       ->check(CLI::Range(std::int64_t{8}, std::int64_t{20'000'000}));
   auto* b = app.add_subcommand("b", "400 blocks above a fixed floor, contact dominating");
+  auto* c = app.add_subcommand(
+      "c", "(a)'s block, one body per triangle, every shared edge an intact freeze bond");
+  c->add_option("--cells", cells, "number of triangles, about (8 ny^2 with nx = 4 ny)")
+      ->check(CLI::Range(std::int64_t{8}, std::int64_t{20'000'000}));
   b->add_option("--side", side, "blocks per side of the pile (20: problem (b); 25: the 20k pile)")
       ->check(CLI::Range(1, 1000));
   b->add_option("--friction", friction, "Coulomb friction coefficient")
@@ -251,9 +293,11 @@ int main(int argc, char** argv) {
   b->add_option("--friction-model", friction_model, "friction law")
       ->check(CLI::IsMember({"stick_slip", "regularized"}));
   for (auto* sub : {a, b}) {
-    sub->add_option("--steps", steps, "steps to time")->check(CLI::PositiveNumber);
     sub->add_option("--eta", eta, "material damping viscosity of the blocks [Pa s]")
         ->check(CLI::NonNegativeNumber);
+  }
+  for (auto* sub : {a, b, c}) {
+    sub->add_option("--steps", steps, "steps to time")->check(CLI::PositiveNumber);
     sub->add_option("--threads", g_threads, "threads of the step (Model2D::set_threads)")
         ->check(CLI::Range(1, 4096));
     sub->add_option("--wait", g_wait,
@@ -276,8 +320,9 @@ int main(int argc, char** argv) {
   if (const std::string a = apps::affinity_note(g_threads); !a.empty())
     std::cerr << "rubble_reference2d: warning: " << a << "\n";
   try {
-    return a->parsed() ? problem_a(cells, steps, eta)
-                       : problem_b(side, steps, eta, friction, friction_model == "regularized");
+    if (a->parsed()) return problem_a(cells, steps, eta);
+    if (c->parsed()) return problem_c(cells, steps);
+    return problem_b(side, steps, eta, friction, friction_model == "regularized");
   } catch (const InputError& e) {
     std::cerr << "rubble_reference2d: " << e.what() << "\n";
     return 2;

@@ -7,6 +7,8 @@
 //  (a) one free elastic block 1 m x 0.25 m of structured CST triangles (thesis
 //      Sec. 3.4), no gravity, no contact, deformed by a small initial velocity
 //      field: the element pass and the leapfrog update alone;
+//  (c) (a)'s block with every triangle its own body and every shared edge
+//      an intact freeze bond: contact across intact bonds, the tie pass;
 //  (b) a pile of separate 0.05 m square blocks (4 x 4 squares, 32 triangles
 //      each) 1 mm apart just above a fixed floor slab, random initial
 //      velocities, gravity, potential contact with friction (Eq. 3.1-3.2,
@@ -17,6 +19,7 @@
 #include "rubble/fem/material.h"
 #include "rubble/mesh/Mesh.h"
 #include "rubble/mesh/gmsh_io.h"
+#include "rubble/mesh/split.h"
 #include "rubble/mesh/structured.h"
 #include "rubble/solve/model2d.h"
 
@@ -88,6 +91,41 @@ inline void set_block_velocity(solve::Model2D& model, double v0 = 0.1) {
     s.v[2 * n + 1] = v[1];
   }
   model.restore(s);
+}
+
+// --- (c) jointed block -------------------------------------------------------
+// Problem (a)'s block with every triangle its own body and every shared edge
+// a freeze bond (sigma_cr = tau_cr = 1 MPa, G = 10 J/m^2: none fails under
+// (a)'s velocity field), contact on (s = 10 E): the cost of contact across
+// intact bonds, against which a jointed block of Y2D is measured. Same
+// velocity field and step as (a).
+
+/// One body per triangle of block_mesh(g)'s triangulation, every edge two
+/// triangles share a bond facet of the interface "default".
+inline mesh::Mesh jointed_block_mesh(const BlockGrid& g) {
+  const mesh::Mesh one = block_mesh(g);
+  mesh::ConformingMesh c;
+  c.gdim = 2;
+  c.type = mesh::CellType::tri3;
+  c.x.assign(one.x().begin(), one.x().end());
+  c.cells.assign(one.cells().array().begin(), one.cells().array().end());
+  const std::int32_t nc = one.num_cells();
+  for (std::int32_t k = 0; k < nc; ++k) c.cell_body.push_back(k);
+  c.body_material.assign(static_cast<std::size_t>(nc), 0);
+  c.material_names = {"ice"};
+  return mesh::split_by_body(c);
+}
+
+inline solve::ModelSetup jointed_block_setup() {
+  solve::ModelSetup s = block_setup();
+  s.penalty = 10 * ice_youngs;
+  s.friction = 0.3;
+  bonds::InterfaceProperties props;
+  props.sigma_cr = 1e6;
+  props.tau_cr = 1e6;
+  props.fracture_energy = 10.0;
+  s.interfaces["default"] = props;
+  return s;
 }
 
 // --- (b) rubble pile ----------------------------------------------------------

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <map>
 
 using namespace rubble;
 
@@ -240,4 +241,45 @@ TEST(ReferencePile, PairLawsApplyToTheirPairsAndTheStiffestSetsTheStepLimit) {
   EXPECT_THROW(solve::Model2D(mesh, bad), std::invalid_argument);
   bad.pair_laws.back() = {{0, 1}, 0.0, 0.3, 0.0};
   EXPECT_THROW(solve::Model2D(mesh, bad), InputError);
+}
+
+TEST(ReferenceJointed, TheJointedBlockWithIntactBondsMovesAsTheMonolithicBlock) {
+  // Problem (c): (a)'s block cut into one body per triangle, every shared
+  // edge an intact freeze bond. Tied nodes accelerate as one, so the
+  // jointed block follows (a)'s monolithic block node for node; the sums
+  // over a tie group come in another order than the cell loop's, so they
+  // agree to round-off (1e-12 m over 200 steps, against displacements of
+  // 1e-5 m). No bond fails, and no pair across an intact bond contacts.
+  const auto grid = reference::block_grid(200);
+  const auto mono_mesh = reference::block_mesh(grid);
+  const auto jointed_mesh = reference::jointed_block_mesh(grid);
+  ASSERT_EQ(jointed_mesh.num_bodies(), jointed_mesh.num_cells());
+  solve::Model2D mono(mono_mesh, reference::block_setup());
+  solve::Model2D jointed(jointed_mesh, reference::jointed_block_setup());
+  ASSERT_TRUE(jointed.has_bonds());
+  reference::set_block_velocity(mono);
+  reference::set_block_velocity(jointed);
+  const double dt = std::min(mono.step_limits().limit(), jointed.step_limits().limit());
+  for (int k = 0; k < 200; ++k) {
+    mono.step(dt);
+    jointed.step(dt);
+  }
+  EXPECT_EQ(jointed.bond_counts().intact, jointed.bond_points().size());
+  EXPECT_EQ(jointed.active_pairs(), 0);
+  // Node of the monolithic mesh at each reference position.
+  std::map<std::pair<double, double>, std::int32_t> at;
+  const auto X = mono.reference();
+  for (std::int32_t n = 0; n < mono.num_nodes(); ++n) at[{X[2 * n], X[2 * n + 1]}] = n;
+  const auto Xj = jointed.reference();
+  double worst = 0, moved = 0;
+  for (std::int32_t n = 0; n < jointed.num_nodes(); ++n) {
+    const auto it = at.find({Xj[2 * n], Xj[2 * n + 1]});
+    ASSERT_NE(it, at.end());
+    for (int d = 0; d < 2; ++d) {
+      worst = std::max(worst, std::abs(jointed.x()[2 * n + d] - mono.x()[2 * it->second + d]));
+      moved = std::max(moved, std::abs(mono.x()[2 * it->second + d] - X[2 * it->second + d]));
+    }
+  }
+  EXPECT_GT(moved, 1e-6) << "the block deformed";
+  EXPECT_LT(worst, 1e-12);
 }
