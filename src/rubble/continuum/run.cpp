@@ -5,8 +5,8 @@
 #include "rubble/continuum/model.h"
 #include "rubble/io/fs.h"
 #include "rubble/io/history.h"
-#include "rubble/io/run_dir.h"
 #include "rubble/io/json.h"
+#include "rubble/io/run_dir.h"
 #include "rubble/io/vtk.h"
 #include "rubble/mesh/gmsh_io.h"
 #include "rubble/scene/reader.h"
@@ -220,8 +220,8 @@ RunResult run(const Scene& s, bool quiet, std::ostream& log, bool overwrite) {
   } else {
     mesh = mesh::read_gmsh(s.mesh_file);
   }
-  io::RunDirectory rundir(result.dir,
-                          overwrite ? io::RunDirMode::overwrite : io::RunDirMode::fresh, log);
+  io::RunDirectory rundir(result.dir, overwrite ? io::RunDirMode::overwrite : io::RunDirMode::fresh,
+                          log);
   std::vector<std::string> outputs = io::run_outputs();
   for (const auto& name : stage.copy_into(result.dir))
     if (std::find(outputs.begin(), outputs.end(), name) == outputs.end()) outputs.push_back(name);
