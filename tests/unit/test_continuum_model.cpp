@@ -190,6 +190,51 @@ TEST(ContinuumModel, BiaxialPlaneStrainYieldsAtMohrCoulombStress) {
       }
 }
 
+TEST(ContinuumModel, FailedSolveKeepsTheStateAndNamesTheSnesReason) {
+  // The biaxial patch of the test above (phi = 30 deg, psi = 10 deg), solved
+  // by SNES: a plastic step allowed one Newton iteration stops with
+  // SNES_DIVERGED_MAX_IT and keeps the committed state; the same step with
+  // enough iterations converges. A displacement step so large that the
+  // predicted stresses overflow has no admissible state: the function's
+  // domain error (SNESSetFunctionDomainError) ends the solve with
+  // SNES_DIVERGED_FUNCTION_DOMAIN, and the solver remains usable.
+  const auto mesh = load("square.geo", 2);
+  MohrCoulomb m;
+  m.young = 2e7;
+  m.poisson = 0.3;
+  m.cohesion = 1e4;
+  m.friction_angle = 30 * std::numbers::pi / 180;
+  m.dilation_angle = 10 * std::numbers::pi / 180;
+  Model model(
+      mesh, {m}, {{0, 0}},
+      {bc("left", true, false), bc("bottom", false, true), bc("top", true, true, 0, -3e-3)});
+  const auto linear = model.solve(0, 0.1, {1e-10, 5});
+  ASSERT_TRUE(linear.converged) << linear.failure;
+  EXPECT_EQ(linear.reason, "CONVERGED_FNORM_RELATIVE");
+  const auto u = model.u();
+  const auto short_of = model.solve(0, 1, {1e-10, 1});
+  EXPECT_FALSE(short_of.converged);
+  EXPECT_EQ(short_of.iterations, 1);
+  EXPECT_EQ(short_of.reason, "DIVERGED_MAX_IT");
+  EXPECT_NE(short_of.failure.find("no convergence in 1 iterations"), std::string::npos)
+      << short_of.failure;
+  EXPECT_NE(short_of.failure.find("SNES DIVERGED_MAX_IT"), std::string::npos) << short_of.failure;
+  EXPECT_EQ(model.u(), u);
+  EXPECT_EQ(model.lambda_disp(), 0.1);
+  const auto plastic = model.solve(0, 1, {1e-10, 25});
+  ASSERT_TRUE(plastic.converged) << plastic.failure;
+  EXPECT_GT(plastic.iterations, 1);
+  EXPECT_EQ(model.lambda_disp(), 1.0);
+  const auto after = model.u();
+  const auto overflow = model.solve(0, 1e305, {1e-10, 25});
+  EXPECT_FALSE(overflow.converged);
+  EXPECT_EQ(overflow.reason, "DIVERGED_FUNCTION_DOMAIN") << overflow.failure;
+  EXPECT_NE(overflow.failure.find("no admissible state"), std::string::npos) << overflow.failure;
+  EXPECT_EQ(model.u(), after);
+  const auto next = model.solve(0, 1.1, {1e-10, 25});
+  EXPECT_TRUE(next.converged) << next.failure;
+}
+
 TEST(ContinuumModel, RefusesBadInput) {
   const auto mesh = load("square.geo", 2);
   const auto m = elastic_material();

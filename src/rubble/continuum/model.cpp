@@ -4,15 +4,17 @@
 #include "rubble/common/format.h"
 #include "rubble/la/petsc.h"
 
-#include <petscksp.h>
+#include <petscsnes.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <map>
 #include <numeric>
 #include <span>
 #include <stdexcept>
+#include <utility>
 
 namespace rubble::continuum {
 namespace {
@@ -98,14 +100,64 @@ std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t i) {
 
 struct Model::Petsc {
   Mat k = nullptr;
-  Vec b = nullptr, x = nullptr;
-  KSP ksp = nullptr;
+  Vec x = nullptr, f = nullptr; // SNES's solution and function vectors
+  SNES snes = nullptr;
   std::vector<PetscInt> rows; // constrained dofs
-  // A direct solver: LU, with MUMPS when PETSc has it. Made anew after a
-  // failed solve (a failed factorisation leaves MUMPS unusable).
-  void make_ksp() {
-    if (ksp) KSPDestroy(&ksp);
-    la::check(KSPCreate(PETSC_COMM_SELF, &ksp), "KSPCreate");
+  // The scale of the constrained rows of F and of the Jacobian: the mean
+  // diagonal of the elastic stiffness [N/m].
+  double diag = 1;
+
+  // The solve in progress (set by solve(), read by the callbacks).
+  Model* model = nullptr;
+  double lambda_b = 0, lambda_d = 0;
+  const NewtonOptions* opt = nullptr;
+  NewtonResult* res = nullptr;
+  double ref = 0;           // the load scale of the last evaluation [N/m]
+  bool evaluated = false;   // the trial state is the last evaluation's, without error
+  std::string domain;       // the last domain error
+  std::string failure;      // why the convergence test stopped the solve
+  bool met = false;         // the convergence test was met
+  std::exception_ptr error; // thrown inside a callback: rethrown after SNESSolve
+
+  explicit Petsc(Model* m) : model(m) {}
+  Petsc(const Petsc&) = delete;
+  Petsc& operator=(const Petsc&) = delete;
+  ~Petsc() {
+    if (!la::petsc_active()) return;
+    if (snes) SNESDestroy(&snes);
+    if (k) MatDestroy(&k);
+    if (f) VecDestroy(&f);
+    if (x) VecDestroy(&x);
+  }
+
+  // SNES newtonls with the halving line search and a direct solver
+  // (LU, with MUMPS when PETSc has it). Made anew after a failed linear
+  // solve (a failed factorisation leaves MUMPS unusable) or a PETSc error.
+  void make_snes() {
+    if (snes) SNESDestroy(&snes);
+    la::check(SNESCreate(PETSC_COMM_SELF, &snes), "SNESCreate");
+    la::check(SNESSetOptionsPrefix(snes, "continuum_"), "SNESSetOptionsPrefix");
+    la::check(SNESSetType(snes, SNESNEWTONLS), "SNESSetType");
+    la::check(SNESSetFunction(snes, f, &Petsc::function, this), "SNESSetFunction");
+    la::check(SNESSetJacobian(snes, k, k, &Petsc::jacobian, this), "SNESSetJacobian");
+    la::check(SNESSetConvergenceTest(snes, &Petsc::converged, this, nullptr),
+              "SNESSetConvergenceTest");
+    la::check(SNESSetCheckJacobianDomainError(snes, PETSC_TRUE), "SNESSetCheckJacobianDomainError");
+    // The line search: backtracking by halving (SNESLINESEARCHSHELL, below),
+    // at most 4 halvings. PETSc's backtracking line search (bt: quadratic
+    // and cubic models of ||F||^2) was measured against it on the
+    // punch-through scene and took more iterations (docs/continuum.md);
+    // -continuum_snes_linesearch_type bt selects it.
+    SNESLineSearch ls;
+    la::check(SNESGetLineSearch(snes, &ls), "SNESGetLineSearch");
+    la::check(SNESLineSearchSetType(ls, SNESLINESEARCHSHELL), "SNESLineSearchSetType");
+    la::check(SNESLineSearchShellSetUserFunc(ls, &Petsc::halving, this),
+              "SNESLineSearchShellSetUserFunc");
+    la::check(SNESLineSearchSetTolerances(ls, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT,
+                                          PETSC_DEFAULT, PETSC_DEFAULT, 4),
+              "SNESLineSearchSetTolerances");
+    KSP ksp;
+    la::check(SNESGetKSP(snes, &ksp), "SNESGetKSP");
     la::check(KSPSetType(ksp, KSPPREONLY), "KSPSetType");
     PC pc;
     la::check(KSPGetPC(ksp, &pc), "KSPGetPC");
@@ -114,13 +166,228 @@ struct Model::Petsc {
     la::check(MatGetFactorAvailable(k, MATSOLVERMUMPS, MAT_FACTOR_LU, &mumps),
               "MatGetFactorAvailable");
     if (mumps) la::check(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS), "PCFactorSetMatSolverType");
+    // PETSC_OPTIONS="-continuum_snes_monitor -continuum_snes_linesearch_monitor"
+    // and the like reach the solver (diagnostics).
+    la::check(SNESSetFromOptions(snes), "SNESSetFromOptions");
   }
-  ~Petsc() {
-    if (!la::petsc_active()) return;
-    if (ksp) KSPDestroy(&ksp);
-    if (k) MatDestroy(&k);
-    if (b) VecDestroy(&b);
-    if (x) VecDestroy(&x);
+
+  // The line search: the full Newton step x - y, halved while ||F|| grows
+  // (a non-finite F, a domain error, counts as growth) at most max_it times;
+  // the last halving is taken as it is if F is finite there. No admissible
+  // state down to that point ends the solve: SNES_DIVERGED_FUNCTION_DOMAIN
+  // (or SNES_DIVERGED_FNORM_NAN), and the caller cuts the load step.
+  static PetscErrorCode halving(SNESLineSearch ls, void*) {
+    SNES s;
+    Vec x, f, y, w, g;
+    PetscReal xnorm, fnorm, ynorm, gnorm = 0, unused;
+    PetscInt max_halvings = 0;
+    PetscCall(SNESLineSearchGetSNES(ls, &s));
+    PetscCall(SNESLineSearchGetVecs(ls, &x, &f, &y, &w, &g));
+    PetscCall(SNESLineSearchGetNorms(ls, &xnorm, &fnorm, &ynorm));
+    PetscCall(VecNorm(y, NORM_2, &ynorm));
+    PetscCall(SNESLineSearchGetTolerances(ls, &unused, &unused, &unused, &unused, &unused,
+                                          &max_halvings));
+    PetscCall(SNESLineSearchSetReason(ls, SNES_LINESEARCH_SUCCEEDED));
+    PetscReal lambda = 1;
+    for (PetscInt halvings = 0;; ++halvings) {
+      PetscCall(VecWAXPY(w, -lambda, y, x));
+      PetscCall(SNESComputeFunction(s, w, g));
+      PetscCall(VecNorm(g, NORM_2, &gnorm));
+      if ((std::isfinite(gnorm) && gnorm <= fnorm) || halvings >= max_halvings) break;
+      lambda *= 0.5;
+    }
+    if (!std::isfinite(gnorm)) {
+      PetscBool domain = PETSC_FALSE;
+      PetscCall(SNESGetFunctionDomainError(s, &domain));
+      PetscCall(SNESLineSearchSetReason(ls, domain ? SNES_LINESEARCH_FAILED_DOMAIN
+                                                   : SNES_LINESEARCH_FAILED_NANORINF));
+      PetscCall(SNESSetConvergedReason(s, domain ? SNES_DIVERGED_FUNCTION_DOMAIN
+                                                 : SNES_DIVERGED_FNORM_NAN));
+      return 0;
+    }
+    PetscCall(VecCopy(w, x));
+    PetscCall(VecCopy(g, f));
+    PetscCall(VecNorm(x, NORM_2, &xnorm));
+    PetscCall(SNESLineSearchSetLambda(ls, lambda));
+    PetscCall(SNESLineSearchSetNorms(ls, xnorm, gnorm, lambda * ynorm));
+    return 0;
+  }
+
+  // The trial state from a SNES vector.
+  void take(Vec v) {
+    const PetscScalar* a = nullptr;
+    la::check(VecGetArrayRead(v, &a), "VecGetArrayRead");
+    std::copy(a, a + model->_u_trial.size(), model->_u_trial.begin());
+    la::check(VecRestoreArrayRead(v, &a), "VecRestoreArrayRead");
+  }
+  // True when the trial state is the last evaluation's at v.
+  bool holds(Vec v) const {
+    if (!evaluated) return false;
+    const PetscScalar* a = nullptr;
+    la::check(VecGetArrayRead(v, &a), "VecGetArrayRead");
+    const bool same = std::equal(a, a + model->_u_trial.size(), model->_u_trial.begin());
+    la::check(VecRestoreArrayRead(v, &a), "VecRestoreArrayRead");
+    return same;
+  }
+  // Evaluates the residual at v into the trial state and the load scale;
+  // false on a domain error (its message in `domain`).
+  bool residual_at(Vec v) {
+    const auto t0 = clock_type::now();
+    take(v);
+    evaluated = false;
+    try {
+      model->evaluate(lambda_b, false);
+    } catch (const std::runtime_error& e) {
+      domain = e.what();
+      res->assembly_s += seconds_since(t0);
+      return false;
+    }
+    const Model& m = *model;
+    double f_ext = 0, r_c = 0;
+    for (std::size_t i = 0; i < m._resid.size(); ++i) {
+      const double fb = lambda_b * m._f_body[i];
+      f_ext += fb * fb;
+      if (m._constrained[i]) r_c += m._resid[i] * m._resid[i];
+    }
+    ref = std::sqrt(std::max(f_ext, r_c));
+    evaluated = true;
+    res->assembly_s += seconds_since(t0);
+    return true;
+  }
+
+  // F = R on the free dofs, diag (u - u_prescribed) on the constrained ones.
+  static PetscErrorCode function(SNES s, Vec xv, Vec fv, void* ctx) {
+    auto& p = *static_cast<Petsc*>(ctx);
+    try {
+      if (!p.residual_at(xv)) {
+        la::check(SNESSetFunctionDomainError(s), "SNESSetFunctionDomainError");
+        la::check(VecSetInf(fv), "VecSetInf");
+        return 0;
+      }
+      const Model& m = *p.model;
+      PetscScalar* a = nullptr;
+      la::check(VecGetArray(fv, &a), "VecGetArray");
+      std::copy(m._resid.begin(), m._resid.end(), a);
+      for (std::size_t c = 0; c < m._cdof.size(); ++c) {
+        const auto d = m._cdof[c];
+        a[d] = p.diag * (m._u_trial[d] - p.lambda_d * m._cvalue[c]);
+      }
+      la::check(VecRestoreArray(fv, &a), "VecRestoreArray");
+    } catch (...) {
+      p.error = std::current_exception();
+      return PETSC_ERR_USER;
+    }
+    return 0;
+  }
+
+  // The consistent tangent at x, its constrained rows diag times the
+  // identity.
+  static PetscErrorCode jacobian(SNES s, Vec xv, Mat, Mat pm, void* ctx) {
+    auto& p = *static_cast<Petsc*>(ctx);
+    try {
+      const auto t0 = clock_type::now();
+      p.take(xv);
+      p.evaluated = false;
+      try {
+        p.model->evaluate(p.lambda_b, true);
+      } catch (const std::runtime_error& e) {
+        p.domain = e.what();
+        p.res->assembly_s += seconds_since(t0);
+        // Leave the matrix assembled (the next assembly zeroes it).
+        la::check(MatAssemblyBegin(pm, MAT_FINAL_ASSEMBLY), "MatAssemblyBegin");
+        la::check(MatAssemblyEnd(pm, MAT_FINAL_ASSEMBLY), "MatAssemblyEnd");
+        la::check(SNESSetJacobianDomainError(s), "SNESSetJacobianDomainError");
+        return 0;
+      }
+      // The trial state is the function's at x (the same evaluation), so
+      // the load scale stands.
+      p.evaluated = true;
+      la::check(MatZeroRows(pm, static_cast<PetscInt>(p.rows.size()), p.rows.data(), p.diag,
+                            nullptr, nullptr),
+                "MatZeroRows");
+      p.res->assembly_s += seconds_since(t0);
+    } catch (...) {
+      p.error = std::current_exception();
+      return PETSC_ERR_USER;
+    }
+    return 0;
+  }
+
+  // The convergence test of the model (see model.h), in place of SNES's.
+  static PetscErrorCode converged(SNES s, PetscInt it, PetscReal, PetscReal, PetscReal fnorm,
+                                  SNESConvergedReason* reason, void* ctx) {
+    auto& p = *static_cast<Petsc*>(ctx);
+    *reason = SNES_CONVERGED_ITERATING;
+    try {
+      // The load scale of the current iterate: the line search ends on its
+      // accepted point, whose evaluation is the last one; evaluated again
+      // if not.
+      Vec xv;
+      la::check(SNESGetSolution(s, &xv), "SNESGetSolution");
+      if (!p.holds(xv) && !p.residual_at(xv)) {
+        *reason = SNES_DIVERGED_FUNCTION_DOMAIN;
+        return 0;
+      }
+      const NewtonOptions& opt = *p.opt;
+      const double r = p.ref > 0 ? fnorm / p.ref : fnorm;
+      p.res->residual = r;
+      if (!std::isfinite(r)) {
+        *reason = SNES_DIVERGED_FNORM_NAN;
+        p.failure = "the residual is not finite";
+      } else if (fnorm == 0) {
+        *reason = SNES_CONVERGED_FNORM_ABS;
+        p.met = true;
+      } else if (it > 0 && r <= opt.tolerance) {
+        *reason = SNES_CONVERGED_FNORM_RELATIVE;
+        p.met = true;
+      } else if (it > 0 && r > 1e8) {
+        *reason = SNES_DIVERGED_DTOL;
+        p.failure = cat("diverged: relative residual ", fmt_g(r));
+      } else if (it >= opt.max_iterations) {
+        *reason = SNES_DIVERGED_MAX_IT;
+        p.failure = cat("no convergence in ", opt.max_iterations, " iterations (relative residual ",
+                        fmt_g(r), ")");
+      }
+    } catch (...) {
+      p.error = std::current_exception();
+      return PETSC_ERR_USER;
+    }
+    return 0;
+  }
+
+  // Why the solve stopped, for a reason < 0.
+  std::string describe(SNESConvergedReason reason) {
+    if (!failure.empty()) return failure;
+    switch (reason) {
+    case SNES_DIVERGED_FUNCTION_DOMAIN:
+      return cat("no admissible state: ", domain);
+    case SNES_DIVERGED_JACOBIAN_DOMAIN:
+      return cat("the tangent could not be assembled: ", domain);
+    case SNES_DIVERGED_LINEAR_SOLVE: {
+      KSP ksp;
+      KSPConvergedReason kr = KSP_CONVERGED_ITERATING;
+      if (SNESGetKSP(snes, &ksp) == 0) KSPGetConvergedReason(ksp, &kr);
+      return cat("the linear solve failed (KSP ", KSPConvergedReasons[kr], ")");
+    }
+    case SNES_DIVERGED_FNORM_NAN:
+      return "the residual is not finite";
+    case SNES_DIVERGED_LINE_SEARCH:
+    case SNES_DIVERGED_LOCAL_MIN: {
+      SNESLineSearch ls;
+      SNESLineSearchReason lr = SNES_LINESEARCH_SUCCEEDED;
+      if (SNESGetLineSearch(snes, &ls) == 0) SNESLineSearchGetReason(ls, &lr);
+      const char* why = lr == SNES_LINESEARCH_FAILED_NANORINF ? "a non-finite residual"
+                        : lr == SNES_LINESEARCH_FAILED_DOMAIN ? "a domain error"
+                        : lr == SNES_LINESEARCH_FAILED_REDUCT ? "no sufficient decrease"
+                                                              : "a failure";
+      const bool inadmissible =
+          lr == SNES_LINESEARCH_FAILED_NANORINF || lr == SNES_LINESEARCH_FAILED_DOMAIN;
+      return cat("the line search failed (", why, ")",
+                 inadmissible && !domain.empty() ? cat(": ", domain) : std::string());
+    }
+    default:
+      return "SNES did not converge";
+    }
   }
 };
 
@@ -351,7 +618,7 @@ Model::Model(const mesh::Mesh& mesh, std::vector<MohrCoulomb> materials,
   // PETSc: the matrix with its exact nonzero pattern (node adjacency), the
   // vectors and a direct solver.
   la::ensure_petsc();
-  _petsc = std::make_unique<Petsc>();
+  _petsc = std::make_unique<Petsc>(this);
   std::vector<std::vector<std::int32_t>> adj(static_cast<std::size_t>(nc));
   for (std::int32_t c = 0; c < _ncells; ++c)
     for (int i = 0; i < _nn; ++i)
@@ -370,10 +637,19 @@ Model::Model(const mesh::Mesh& mesh, std::vector<MohrCoulomb> materials,
             "MatCreateSeqAIJ");
   la::check(MatSetOption(_petsc->k, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE), "MatSetOption");
   la::check(MatSetOption(_petsc->k, MAT_KEEP_NONZERO_PATTERN, PETSC_TRUE), "MatSetOption");
-  la::check(VecCreateSeq(PETSC_COMM_SELF, ndof, &_petsc->b), "VecCreateSeq");
-  la::check(VecDuplicate(_petsc->b, &_petsc->x), "VecDuplicate");
-  _petsc->make_ksp();
+  la::check(VecCreateSeq(PETSC_COMM_SELF, ndof, &_petsc->x), "VecCreateSeq");
+  la::check(VecDuplicate(_petsc->x, &_petsc->f), "VecDuplicate");
   _petsc->rows.assign(_cdof.begin(), _cdof.end());
+  // The scale of the constrained rows: the mean diagonal of the stiffness
+  // at the undeformed state (elastic).
+  evaluate(0, true);
+  {
+    PetscReal sum = 0;
+    la::check(MatGetDiagonal(_petsc->k, _petsc->f), "MatGetDiagonal");
+    la::check(VecNorm(_petsc->f, NORM_1, &sum), "VecNorm");
+    _petsc->diag = ndof > 0 && sum > 0 ? sum / static_cast<double>(ndof) : 1.0;
+  }
+  _petsc->make_snes();
 }
 
 std::array<double, 2> Model::total_load() const {
@@ -536,143 +812,83 @@ NewtonResult Model::solve(double lambda_body, double lambda_disp, const NewtonOp
   // The predictor: a displacement step at constant loads starts from the
   // last step's increment, scaled to this step (u + s (u - u_previous),
   // s = dlambda / dlambda_previous). The prescribed dofs land on their
-  // targets (they are linear in lambda), so the first iteration is an
-  // ordinary Newton iteration with the line search. Without it, the first
-  // iteration lifts the prescribed increment through the last converged
-  // tangent: near the limit load that elastic-plastic tangent sends large
-  // zones far past the surface (in the punch-through scenes a third of the
-  // points into the tension cut-off), and Newton wanders for tens of
-  // iterations or diverges (docs/continuum.md has the figures).
+  // targets (they are linear in lambda). Without it, the first Newton step
+  // lifts the prescribed increment through the last converged tangent:
+  // near the limit load that elastic-plastic tangent sends large zones far
+  // past the surface (in the punch-through scenes a third of the points
+  // into the tension cut-off), and Newton wanders for tens of iterations or
+  // diverges (docs/continuum.md has the figures).
   const bool predicted = opt.extrapolate && _has_previous && lambda_body == _lambda_b &&
                          _lambda_d != _lambda_d_previous;
   if (predicted) {
     const double s = (lambda_disp - _lambda_d) / (_lambda_d - _lambda_d_previous);
     for (std::size_t i = 0; i < _u_trial.size(); ++i) _u_trial[i] += s * (_u[i] - _u_previous[i]);
   }
-  auto* p = _petsc.get();
-  double diag = 1;
-  for (int solves = 0;; ++solves) {
-    const auto t0 = clock_type::now();
-    try {
-      evaluate(lambda_body, true);
-    } catch (const std::runtime_error& e) {
-      // A return mapping that fails or a non-finite stress: the step is
-      // too large (the caller cuts it).
-      res.failure = e.what();
-      res.iterations = solves;
-      return res;
-    }
-    res.assembly_s += seconds_since(t0);
-    // Residual on the free dofs against the load scale.
-    double r_free = 0, f_ext = 0, r_c = 0;
-    for (std::size_t i = 0; i < _resid.size(); ++i) {
-      const double fb = lambda_body * _f_body[i];
-      f_ext += fb * fb;
-      if (_constrained[i])
-        r_c += _resid[i] * _resid[i];
-      else
-        r_free += _resid[i] * _resid[i];
-    }
-    const double ref = std::sqrt(std::max(f_ext, r_c));
-    res.residual = ref > 0 ? std::sqrt(r_free) / ref : std::sqrt(r_free);
-    if (!std::isfinite(res.residual)) {
-      res.failure = "the residual is not finite";
-      return res;
-    }
-    if (solves > 0 && (res.residual <= opt.tolerance || r_free == 0)) {
-      res.converged = true;
-      res.iterations = solves;
-      break;
-    }
-    if (solves > 0 && res.residual > 1e8) {
-      res.failure = cat("diverged: relative residual ", fmt_g(res.residual));
-      res.iterations = solves;
-      return res;
-    }
-    if (solves == opt.max_iterations) {
-      res.failure = cat("no convergence in ", opt.max_iterations, " iterations (relative residual ",
-                        fmt_g(res.residual), ")");
-      res.iterations = solves;
-      return res;
-    }
-    // K du = -R with du = (target - u) on the constrained dofs.
-    const auto t1 = clock_type::now();
-    if (solves == 0) {
-      double s = 0;
-      PetscInt n = 0;
-      Vec d;
-      la::check(VecDuplicate(p->b, &d), "VecDuplicate");
-      la::check(MatGetDiagonal(p->k, d), "MatGetDiagonal");
-      la::check(VecNorm(d, NORM_1, &s), "VecNorm");
-      la::check(VecGetSize(d, &n), "VecGetSize");
-      VecDestroy(&d);
-      diag = n > 0 && s > 0 ? s / n : 1.0;
-    }
-    {
-      PetscScalar *b, *x;
-      la::check(VecGetArray(p->b, &b), "VecGetArray");
-      la::check(VecGetArray(p->x, &x), "VecGetArray");
-      for (std::size_t i = 0; i < _resid.size(); ++i) b[i] = -_resid[i], x[i] = 0;
-      for (std::size_t k = 0; k < _cdof.size(); ++k)
-        x[_cdof[k]] = lambda_disp * _cvalue[k] - _u_trial[_cdof[k]];
-      la::check(VecRestoreArray(p->x, &x), "VecRestoreArray");
-      la::check(VecRestoreArray(p->b, &b), "VecRestoreArray");
-    }
-    la::check(MatZeroRowsColumns(p->k, static_cast<PetscInt>(p->rows.size()), p->rows.data(), diag,
-                                 p->x, p->b),
-              "MatZeroRowsColumns");
-    la::check(KSPSetOperators(p->ksp, p->k, p->k), "KSPSetOperators");
-    // A singular tangent (a mechanism the constraints do not stop) fails
-    // the factorisation: reported as a failed step, without PETSc's
-    // message on stderr, and the solver is made anew.
-    la::check(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr), "PetscPushErrorHandler");
-    PetscErrorCode ierr = KSPSolve(p->ksp, p->b, p->x);
-    KSPConvergedReason reason = KSP_CONVERGED_ITERATING;
-    if (ierr == 0) ierr = KSPGetConvergedReason(p->ksp, &reason);
-    PetscPopErrorHandler();
-    res.solve_s += seconds_since(t1);
-    if (ierr != 0 || reason < 0) {
-      p->make_ksp();
-      res.failure = ierr != 0 ? cat("the linear solve failed (PETSc error ", ierr, ")")
-                              : cat("the linear solve failed (KSP reason ", reason, ")");
-      res.iterations = solves + 1;
-      return res;
-    }
-    {
-      const PetscScalar* x;
-      la::check(VecGetArrayRead(p->x, &x), "VecGetArrayRead");
-      _du.assign(x, x + _u_trial.size());
-      la::check(VecRestoreArrayRead(p->x, &x), "VecRestoreArrayRead");
-    }
-    for (std::size_t i = 0; i < _u_trial.size(); ++i) _u_trial[i] += _du[i];
-    // Backtracking line search (after the first iteration, whose step
-    // carries the prescribed increment, unless the predictor has put the
-    // prescribed dofs on their targets): while the residual grows, halve
-    // the correction, at most 4 times (down to 1/16). Residual-only
-    // evaluations; the accepted point is assembled again with its tangent.
-    if (solves > 0 || predicted) {
-      const auto t2 = clock_type::now();
-      const double r0 = std::sqrt(r_free);
-      double alpha = 1;
-      for (int ls = 0; ls < 4; ++ls) {
-        try {
-          evaluate(lambda_body, false);
-        } catch (const std::runtime_error&) {
-          // Treated as a growing residual.
-          for (std::size_t i = 0; i < _u_trial.size(); ++i) _u_trial[i] -= 0.5 * alpha * _du[i];
-          alpha *= 0.5;
-          continue;
-        }
-        double r = 0;
-        for (std::size_t i = 0; i < _resid.size(); ++i)
-          if (!_constrained[i]) r += _resid[i] * _resid[i];
-        if (std::sqrt(r) <= r0 || !std::isfinite(r0)) break;
-        for (std::size_t i = 0; i < _u_trial.size(); ++i) _u_trial[i] -= 0.5 * alpha * _du[i];
-        alpha *= 0.5;
-      }
-      res.assembly_s += seconds_since(t2);
-    }
+  auto& p = *_petsc;
+  struct Detach { // the callbacks' view of this solve ends with it
+    Petsc& p;
+    ~Detach() { p.opt = nullptr, p.res = nullptr; }
+  } detach{p};
+  p.lambda_b = lambda_body;
+  p.lambda_d = lambda_disp;
+  p.opt = &opt;
+  p.res = &res;
+  p.met = false;
+  p.ref = 0;
+  p.evaluated = false;
+  p.domain.clear();
+  p.failure.clear();
+  p.error = nullptr;
+  {
+    PetscScalar* x = nullptr;
+    la::check(VecGetArray(p.x, &x), "VecGetArray");
+    std::copy(_u_trial.begin(), _u_trial.end(), x);
+    la::check(VecRestoreArray(p.x, &x), "VecRestoreArray");
   }
+  la::check(SNESSetTolerances(p.snes, 0, 0, 0, opt.max_iterations, PETSC_DEFAULT),
+            "SNESSetTolerances");
+  // PETSc errors inside the solve (a singular tangent that the factorisation
+  // reports as an error, say) come back as codes, without PETSc's message on
+  // stderr: reported as a failed step, and the solver is made anew.
+  const auto t0 = clock_type::now();
+  la::check(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr), "PetscPushErrorHandler");
+  PetscErrorCode ierr = SNESSolve(p.snes, nullptr, p.x);
+  SNESConvergedReason reason = SNES_CONVERGED_ITERATING;
+  PetscInt its = 0;
+  if (ierr == 0) ierr = SNESGetConvergedReason(p.snes, &reason);
+  if (ierr == 0) ierr = SNESGetIterationNumber(p.snes, &its);
+  PetscPopErrorHandler();
+  res.solve_s = std::max(0.0, seconds_since(t0) - res.assembly_s);
+  res.iterations = static_cast<int>(its);
+  if (p.error) {
+    p.make_snes();
+    std::rethrow_exception(std::exchange(p.error, nullptr));
+  }
+  if (ierr != 0) {
+    const char* text = nullptr;
+    PetscErrorMessage(ierr, &text, nullptr);
+    p.make_snes();
+    res.reason = "PETSC_ERROR";
+    res.failure = cat("PETSc error ", ierr, " in SNESSolve (", text ? text : "?", ")");
+    return res;
+  }
+  res.reason = SNESConvergedReasons[reason];
+  if (reason > 0 && !p.met) {
+    // A stop of SNES's own (a step below its step tolerance, say) is not
+    // the model's convergence.
+    res.failure = cat("SNES stopped short of the convergence test; SNES ", res.reason);
+    return res;
+  }
+  if (reason <= 0) {
+    res.failure = cat(p.describe(reason), "; SNES ", res.reason);
+    if (reason == SNES_DIVERGED_LINEAR_SOLVE) p.make_snes();
+    return res;
+  }
+  res.converged = true;
+  // The trial state at the solution: the last evaluation's (the line search
+  // ends on its accepted point), evaluated again if not.
+  if (!p.holds(p.x) && !p.residual_at(p.x))
+    throw RunError(cat("continuum: the converged state has no admissible stress: ", p.domain));
   // Commit.
   _u_previous = _u;
   _lambda_d_previous = _lambda_d;

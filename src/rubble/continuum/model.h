@@ -1,8 +1,9 @@
 #pragma once
 // Quasi-static plane-strain (or axisymmetric) finite elements with
 // Mohr-Coulomb plasticity
-// (continuum/mohr_coulomb.h), solved with Newton's method on an assembled
-// PETSc matrix (consistent tangent, direct LU: MUMPS when PETSc has it).
+// (continuum/mohr_coulomb.h), solved with PETSc's SNES (Newton with a line
+// search, SNESNEWTONLS) on an assembled PETSc matrix (consistent tangent,
+// direct LU: MUMPS when PETSc has it).
 //
 // Elements: tri6 (quadratic, isoparametric) with the 3-point Gauss rule
 // (exact for the quadratic integrands of straight-sided elements), which
@@ -15,18 +16,24 @@
 //
 // Equilibrium: R(u) = f_int(u) - lambda_b f_load = 0 on the free dofs
 // (f_load: body force and boundary tractions), with
-// the prescribed dofs at lambda_d times their final values. Newton: each
-// iteration solves K du = -R with the tangent K = sum B^T C_ep B (the
-// constraint increments enter through the first iteration's lifting,
-// PETSc MatZeroRowsColumns), with a backtracking line search on the
-// residual norm from the second iteration on, and the step has converged
-// when
+// the prescribed dofs at lambda_d times their final values. The SNES
+// function is F = R on the free dofs and F = d (u - u_prescribed) on the
+// constrained ones (d: the mean diagonal of the elastic stiffness), its
+// Jacobian the consistent tangent K = sum B^T C_ep B with the constrained
+// rows replaced by d times the identity (PETSc MatZeroRows): the Newton
+// step then carries the prescribed increment (the lifting) wherever the
+// constrained dofs are off their targets. The line search (a SNES shell
+// line search) halves the Newton step while ||F|| grows, at most 4 times;
+// a stress update with no admissible state (a failed return mapping, a
+// non-finite stress) is a domain error (SNESSetFunctionDomainError): the
+// line search backs off from it, or the solve fails and the caller cuts
+// the load step. The convergence test (SNES's is replaced) is
 //
-//   ||R_free||_2 <= tolerance * max(||lambda_b f_load||_2, ||r||_2)
+//   ||F||_2 <= tolerance * max(||lambda_b f_load||_2, ||r||_2)
 //
 // with r the reactions (f_int - f_ext on the constrained dofs): the residual
 // relative to the external load, body force or support reactions, whichever
-// is larger. At least one iteration is always made.
+// is larger. At least one iteration is always made (unless F = 0 exactly).
 
 #include "rubble/continuum/mohr_coulomb.h"
 #include "rubble/mesh/Mesh.h"
@@ -69,7 +76,7 @@ struct BoundaryCondition {
 
 struct NewtonOptions {
   double tolerance = 1e-8; ///< relative residual (see above) [-]
-  int max_iterations = 25;
+  int max_iterations = 25; ///< Newton iterations (linear solves) before the step fails
   /// Start a displacement step from the previous step's increment,
   /// extrapolated to the new load factor (see solve()).
   bool extrapolate = true;
@@ -77,11 +84,14 @@ struct NewtonOptions {
 
 struct NewtonResult {
   bool converged = false;
-  int iterations = 0;    ///< linear solves made
+  int iterations = 0;    ///< Newton iterations (linear solves) made
   double residual = 0;   ///< final relative residual [-]
   double assembly_s = 0; ///< wall time in element loops and matrix assembly [s]
-  double solve_s = 0;    ///< wall time in the linear solver [s]
-  std::string failure;   ///< why it did not converge
+  double solve_s = 0;    ///< wall time in the linear solver and line search [s]
+  std::string failure;   ///< why it did not converge (naming the SNES reason)
+  /// SNES's converged reason without its prefix ("CONVERGED_FNORM_RELATIVE",
+  /// "DIVERGED_MAX_IT", ...); empty before a solve.
+  std::string reason;
 };
 
 class Model {
@@ -101,8 +111,9 @@ public:
   Model& operator=(const Model&) = delete;
 
   /// Solves for equilibrium at load factors (lambda_b, lambda_d) from the
-  /// last committed state. On convergence the state is committed; otherwise
-  /// the committed state is kept (the caller may retry with a smaller step).
+  /// last committed state (SNES, see above). On convergence the state is
+  /// committed; otherwise the committed state is kept (the caller may retry
+  /// with a smaller step).
   NewtonResult solve(double lambda_body, double lambda_disp, const NewtonOptions& options);
 
   std::int32_t num_nodes() const { return static_cast<std::int32_t>(_xy.size() / 2); }
@@ -147,6 +158,8 @@ public:
   std::vector<FrictionNode> friction_nodes() const;
 
 private:
+  // The PETSc objects (matrix, vectors, SNES) and the SNES callbacks, which
+  // reach the model's state as members of a nested class.
   struct Petsc;
   // Evaluates stresses and (optionally) the tangent at _u_trial; fills
   // _resid (f_int - lambda_b f_body on every dof).
@@ -202,7 +215,7 @@ private:
   double _lambda_d_previous = 0;
   bool _has_previous = false;
   // Trial state.
-  std::vector<double> _u_trial, _stress_trial, _resid, _du;
+  std::vector<double> _u_trial, _stress_trial, _resid;
   std::vector<PointHistory> _hist_trial;
   std::vector<std::int8_t> _state_trial;
   std::vector<double> _ke; // per-cell scratch

@@ -5,8 +5,8 @@
 #include "rubble/continuum/model.h"
 #include "rubble/io/fs.h"
 #include "rubble/io/history.h"
-#include "rubble/io/run_dir.h"
 #include "rubble/io/json.h"
+#include "rubble/io/run_dir.h"
 #include "rubble/io/vtk.h"
 #include "rubble/mesh/gmsh_io.h"
 #include "rubble/scene/reader.h"
@@ -220,8 +220,8 @@ RunResult run(const Scene& s, bool quiet, std::ostream& log, bool overwrite) {
   } else {
     mesh = mesh::read_gmsh(s.mesh_file);
   }
-  io::RunDirectory rundir(result.dir,
-                          overwrite ? io::RunDirMode::overwrite : io::RunDirMode::fresh, log);
+  io::RunDirectory rundir(result.dir, overwrite ? io::RunDirMode::overwrite : io::RunDirMode::fresh,
+                          log);
   std::vector<std::string> outputs = io::run_outputs();
   for (const auto& name : stage.copy_into(result.dir))
     if (std::find(outputs.begin(), outputs.end(), name) == outputs.end()) outputs.push_back(name);
@@ -444,8 +444,9 @@ RunResult run(const Scene& s, bool quiet, std::ostream& log, bool overwrite) {
           << (indentor >= 0
                   ? cat("  u_I ", fmt_g(u_i, 4), " m  F_I ", fmt_g(f_i, 6), " ", force_unit)
                   : std::string())
-          << "  Newton " << nr.iterations << " (residual " << fmt_g(nr.residual, 2) << ")  "
-          << plastic << " plastic points" << std::endl;
+          << "  Newton " << nr.iterations << " (residual " << fmt_g(nr.residual, 2)
+          << (nr.reason.empty() ? std::string() : cat(", ", nr.reason)) << ")  " << plastic
+          << " plastic points" << std::endl;
   };
 
   NewtonOptions nopt{s.tolerance, s.max_iterations};
@@ -458,7 +459,8 @@ RunResult run(const Scene& s, bool quiet, std::ostream& log, bool overwrite) {
         {"scene", s.name},
         {"rubble_version", RUBBLE_VERSION},
         {"model", cat("continuum: ", axi ? "axisymmetric" : "plane strain",
-                      ", Mohr-Coulomb (perfect plasticity), Newton")},
+                      ", Mohr-Coulomb (perfect plasticity), Newton (PETSc SNES newtonls, halving "
+                      "line search)")},
         {"element", std::string(mesh::to_string(mesh.cell_type()))},
         {"gauss_points", ngp},
         {"cells", model.num_cells()},
@@ -501,7 +503,9 @@ RunResult run(const Scene& s, bool quiet, std::ostream& log, bool overwrite) {
     io::write_json(result.dir / "summary.json", summary);
   };
 
-  record(0, NewtonResult{true, 0, 0, 0, 0, {}});
+  NewtonResult initial;
+  initial.converged = true;
+  record(0, initial);
   write_frame(0);
   // Stage 0: the loads (body force, tractions) in load_steps; stage 1: the prescribed
   // displacements in `steps`. A step that does not converge is halved, up to
