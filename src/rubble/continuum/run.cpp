@@ -444,8 +444,9 @@ RunResult run(const Scene& s, bool quiet, std::ostream& log, bool overwrite) {
           << (indentor >= 0
                   ? cat("  u_I ", fmt_g(u_i, 4), " m  F_I ", fmt_g(f_i, 6), " ", force_unit)
                   : std::string())
-          << "  Newton " << nr.iterations << " (residual " << fmt_g(nr.residual, 2) << ")  "
-          << plastic << " plastic points" << std::endl;
+          << "  Newton " << nr.iterations << " (residual " << fmt_g(nr.residual, 2)
+          << (nr.reason.empty() ? std::string() : cat(", ", nr.reason)) << ")  " << plastic
+          << " plastic points" << std::endl;
   };
 
   NewtonOptions nopt{s.tolerance, s.max_iterations};
@@ -458,7 +459,8 @@ RunResult run(const Scene& s, bool quiet, std::ostream& log, bool overwrite) {
         {"scene", s.name},
         {"rubble_version", RUBBLE_VERSION},
         {"model", cat("continuum: ", axi ? "axisymmetric" : "plane strain",
-                      ", Mohr-Coulomb (perfect plasticity), Newton")},
+                      ", Mohr-Coulomb (perfect plasticity), Newton (PETSc SNES newtonls, halving "
+                      "line search)")},
         {"element", std::string(mesh::to_string(mesh.cell_type()))},
         {"gauss_points", ngp},
         {"cells", model.num_cells()},
@@ -501,7 +503,9 @@ RunResult run(const Scene& s, bool quiet, std::ostream& log, bool overwrite) {
     io::write_json(result.dir / "summary.json", summary);
   };
 
-  record(0, NewtonResult{true, 0, 0, 0, 0, {}});
+  NewtonResult initial;
+  initial.converged = true;
+  record(0, initial);
   write_frame(0);
   // Stage 0: the loads (body force, tractions) in load_steps; stage 1: the prescribed
   // displacements in `steps`. A step that does not converge is halved, up to
