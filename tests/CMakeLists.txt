@@ -2,11 +2,19 @@
 # sanitizers too) and one for the small-scene tests (label "scene").
 include(GoogleTest)
 
+# What the test files share (tests/support): temporary directories, the CLI
+# runner, history columns by name, the reference problems of apps/. The
+# paths of the sources and of the `rubble` binary come with it.
+add_library(rubble_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/support.cpp)
+target_include_directories(rubble_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rubble_test_support PUBLIC rubble GTest::gtest)
+target_compile_definitions(rubble_test_support PUBLIC
+  RUBBLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" RUBBLE_BINARY="$<TARGET_FILE:rubble_cli>")
+
 file(GLOB RUBBLE_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(rubble_unit_tests ${RUBBLE_UNIT_TESTS})
-target_link_libraries(rubble_unit_tests PRIVATE rubble rubble_meshing GTest::gtest GTest::gmock)
-target_compile_definitions(rubble_unit_tests PRIVATE
-  RUBBLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" RUBBLE_BINARY="$<TARGET_FILE:rubble_cli>")
+target_link_libraries(rubble_unit_tests PRIVATE rubble_test_support rubble rubble_meshing
+  GTest::gtest GTest::gmock)
 add_dependencies(rubble_unit_tests rubble_cli)
 # The exact-geometry oracle of the 3D contact tests (tests/support3d): CGAL
 # in an object library of its own, so that CGAL's compile options
@@ -27,10 +35,8 @@ gtest_discover_tests(rubble_unit_tests
 file(GLOB RUBBLE_SCENE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scene/*.cpp)
 if(RUBBLE_SCENE_TESTS)
   add_executable(rubble_scene_tests ${RUBBLE_SCENE_TESTS})
-  target_link_libraries(rubble_scene_tests PRIVATE rubble rubble_meshing GTest::gtest
-    GTest::gtest_main)
-  target_compile_definitions(rubble_scene_tests PRIVATE RUBBLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    RUBBLE_BINARY="$<TARGET_FILE:rubble_cli>")
+  target_link_libraries(rubble_scene_tests PRIVATE rubble_test_support rubble rubble_meshing
+    GTest::gtest GTest::gtest_main)
   add_dependencies(rubble_scene_tests rubble_cli)
   gtest_discover_tests(rubble_scene_tests
     PROPERTIES LABELS scene

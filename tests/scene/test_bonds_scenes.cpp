@@ -5,6 +5,7 @@
 #include "rubble/io/history.h"
 #include "rubble/scene/Scene.h"
 #include "rubble/solve/run.h"
+#include "tests/support/support.h"
 
 #include <gtest/gtest.h>
 
@@ -22,9 +23,8 @@ const std::filesystem::path source_dir = RUBBLE_SOURCE_DIR;
 // bond carries its weight rho g h = 900 x 9.81 x 0.5 = 4414.5 Pa in tension
 // once gravity has been ramped in (settling: bonds unbreakable, mass
 // damping), after which the bonds may fail.
-rubble::io::HistoryTable hang(double sigma_cr, const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "rubble_test_bonds" / name;
-  std::filesystem::remove_all(dir);
+test::History hang(double sigma_cr, const std::string& name) {
+  const test::TempDir dir(name);
   std::ostringstream text;
   text << R"([scene]
 name = "hang"
@@ -64,14 +64,12 @@ dir = ")"
   opts.quiet = true;
   std::ostringstream log;
   solve::run_scene(s, opts, log);
-  return rubble::io::read_history_h5(dir / "history.h5");
+  return test::read_history(dir / "history.h5");
 }
 
-double last(const rubble::io::HistoryTable& h, const std::string& column) {
-  for (std::size_t c = 0; c < h.columns.size(); ++c)
-    if (h.columns[c] == column) return h.values[(h.num_rows() - 1) * h.columns.size() + c];
-  ADD_FAILURE() << "no column " << column;
-  return 0;
+double last(const test::History& h, const std::string& column,
+            std::source_location where = std::source_location::current()) {
+  return h.at(h.num_rows() - 1, column, where);
 }
 
 } // namespace

@@ -12,6 +12,7 @@
 #include "rubble/scene/build.h"
 #include "rubble/solve/model2d.h"
 #include "rubble/solve/run.h"
+#include "tests/support/support.h"
 
 #include <gtest/gtest.h>
 
@@ -34,9 +35,8 @@ const std::filesystem::path source_dir = RUBBLE_SOURCE_DIR;
 // at x and at w - x on the bond is the same. With nx = 1 the bond has two
 // points of equal traction, each carrying half the reaction: the reaction
 // over the bond length is the traction at both points.
-std::filesystem::path write_shear_geo(int nx, int ny, double w, double h) {
-  const auto dir = std::filesystem::temp_directory_path() / "rubble_test_bonds_shear";
-  std::filesystem::create_directories(dir);
+std::filesystem::path write_shear_geo(const std::filesystem::path& dir, int nx, int ny, double w,
+                                      double h) {
   const auto file = dir / ("shear_" + std::to_string(nx) + "x" + std::to_string(ny) + ".geo");
   std::ofstream out(file);
   out << "w = " << w << "; h = " << h << ";\n"
@@ -69,10 +69,11 @@ struct Case {
   std::string law = "as_printed";
 };
 
-scene::Scene shear_scene(const Case& c) {
+// The scene of case c, its mesh script written into `dir`.
+scene::Scene shear_scene(const Case& c, const std::filesystem::path& dir) {
   std::ostringstream text;
   text << "[scene]\nname = \"shear\"\n[mesh]\nfile = \""
-       << write_shear_geo(c.nx, c.ny, c.w, c.h).string() << R"("
+       << write_shear_geo(dir, c.nx, c.ny, c.w, c.h).string() << R"("
 [materials.ice]
 density = 900.0
 young = 1.0e8
@@ -131,7 +132,8 @@ struct ShearResult {
 // phase 1, the velocity ramped in smoothly; runs until every bond point has
 // broken (or t_max).
 ShearResult shear(const Case& c, double compress) {
-  const auto s = shear_scene(c);
+  const test::TempDir tmp;
+  const auto s = shear_scene(c, tmp);
   const auto mesh = scene::build_mesh(s);
   solve::ModelSetup setup = solve::model_setup(s, mesh);
   const std::size_t top = top_index(setup);
@@ -287,7 +289,8 @@ TEST(BondShearModel, SlidingDissipatesGlOverBetaAsPrintedAndGlWorkConjugate) {
 // no bond pass (no tie pass, no cohesive pass, no bond history).
 TEST(BondShearModel, SceneWithoutBondsRunsNoBondPass) {
   Case c;
-  auto s = shear_scene(c);
+  const test::TempDir tmp;
+  auto s = shear_scene(c, tmp);
   const auto mesh = scene::build_mesh(s);
   auto setup = solve::model_setup(s, mesh);
   {

@@ -8,10 +8,9 @@
 #include "rubble/continuum/run.h"
 #include "rubble/io/history.h"
 #include "rubble/io/vtk.h"
+#include "tests/support/support.h"
 
 #include <gtest/gtest.h>
-
-#include <unistd.h>
 
 #include <cmath>
 #include <fstream>
@@ -25,22 +24,11 @@ namespace {
 
 const fs::path scenes = fs::path(RUBBLE_SOURCE_DIR) / "scenes/continuum";
 
-fs::path fresh_dir(const std::string& name) {
-  const auto d =
-      fs::temp_directory_path() / ("rubble_continuum_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
 // prandtl.geo (or another script with "f = 1.0;") with every element size
 // scaled by f.
 fs::path prandtl_mesh(const fs::path& dir, const std::string& f,
                       const std::string& geo = "prandtl.geo") {
-  std::ifstream in(scenes / geo);
-  std::stringstream s;
-  s << in.rdbuf();
-  std::string text = s.str();
+  std::string text = test::read_text(scenes / geo);
   const auto at = text.find("f = 1.0;");
   EXPECT_NE(at, std::string::npos);
   text.replace(at, 8, "f = " + f + ";");
@@ -49,20 +37,9 @@ fs::path prandtl_mesh(const fs::path& dir, const std::string& f,
   return p;
 }
 
-struct Column {
-  const io::HistoryTable& h;
-  std::size_t c;
-  double operator[](std::size_t row) const { return h.values[row * h.columns.size() + c]; }
-};
-Column column(const io::HistoryTable& h, const std::string& name) {
-  const auto it = std::find(h.columns.begin(), h.columns.end(), name);
-  EXPECT_NE(it, h.columns.end()) << name;
-  return {h, static_cast<std::size_t>(it - h.columns.begin())};
-}
-
 // N_c of the coarse footing (f = 2) with elements of the given order.
-double coarse_prandtl_nc(int order, const std::string& tag) {
-  const auto dir = fresh_dir("prandtl_" + tag);
+double coarse_prandtl_nc(int order) {
+  const test::TempDir dir;
   const auto geo = prandtl_mesh(dir, "2");
   auto s = continuum::load_scene(
       scenes / "prandtl_phi0.toml",
@@ -72,15 +49,14 @@ double coarse_prandtl_nc(int order, const std::string& tag) {
   std::ostringstream log;
   const auto r = continuum::run(s, true, log);
   EXPECT_EQ(r.steps, 20);
-  const auto h = io::read_history_h5(dir / "run/history.h5");
-  const auto f = column(h, "F_I [N/m]");
+  const auto h = test::read_history(dir / "run/history.h5");
+  const auto f = h.column("F_I [N/m]");
   const std::size_t last = h.num_rows() - 1;
   // tri6: at the plateau, the last quarter of the settlement changes the
   // load by less than 0.5 %; locking tri3 keep rising.
   if (order == 2) {
     EXPECT_LT(std::abs(f[last] - f[last - 5]) / f[last], 5e-3);
   }
-  fs::remove_all(dir);
   // Half model: q = F_I / (B / 2), B = 1 m, c = 10 kPa.
   return f[last] / (0.5 * 1e4);
 }
@@ -91,7 +67,7 @@ TEST(ContinuumScenes, PrandtlCoarseTri6) {
   // The coarse mesh (f = 2: 195 tri6 cells, elements of 0.08 m at the
   // footing edge): N_c = 5.37, +4.5 % above 2 + pi (the finer meshes of
   // validation/continuum converge towards it). Bound: within 6 %, from above.
-  const double nc = coarse_prandtl_nc(2, "tri6");
+  const double nc = coarse_prandtl_nc(2);
   const double exact = 2 + std::numbers::pi;
   EXPECT_GT(nc, exact);
   EXPECT_LT(nc, 1.06 * exact);
@@ -101,7 +77,7 @@ TEST(ContinuumScenes, PrandtlCoarseTri3Locks) {
   // The same mesh with linear triangles (1 Gauss point): isochoric plastic
   // flow locks them, N_c = 7.6 (+48 %). Bound: more than 25 % above 2 + pi,
   // which tri6 on the same mesh is well inside.
-  const double nc = coarse_prandtl_nc(1, "tri3");
+  const double nc = coarse_prandtl_nc(1);
   EXPECT_GT(nc, 1.25 * (2 + std::numbers::pi));
 }
 
@@ -111,7 +87,7 @@ TEST(ContinuumScenes, RoundFootingCoarseAxisymmetric) {
   // pressure 5.69 c (Shield 1955). Measured 6.25 c (+9.9 %) on this mesh,
   // 5.95 (+4.5 %) and 5.82 (+2.4 %) on the finer ones (validation/continuum).
   // Bound: from above, within 12 %.
-  const auto dir = fresh_dir("round");
+  const test::TempDir dir;
   const auto geo = prandtl_mesh(dir, "2");
   auto s = continuum::load_scene(
       scenes / "round_footing.toml",
@@ -119,20 +95,19 @@ TEST(ContinuumScenes, RoundFootingCoarseAxisymmetric) {
   s.output_dir = dir / "run";
   std::ostringstream log;
   continuum::run(s, true, log);
-  const auto h = io::read_history_h5(dir / "run/history.h5");
-  const auto f = column(h, "F_I [N]"); // the whole ring
+  const auto h = test::read_history(dir / "run/history.h5");
+  const auto f = h.column("F_I [N]"); // the whole ring
   const double q = f[h.num_rows() - 1] / (std::numbers::pi * 0.25);
   const double exact = 5.69;
   EXPECT_GT(q / 1e4, exact);
   EXPECT_LT(q / 1e4, 1.12 * exact);
-  fs::remove_all(dir);
 }
 
 TEST(ContinuumScenes, PunchThroughSceneRuns) {
   // scenes/continuum/punch2d.toml, the first 3 mm of indentor travel: the
   // run directory is complete, the buoyant load of the rubble is carried by
   // the cover and the indentor, and the indentor force grows.
-  const auto dir = fresh_dir("punch");
+  const test::TempDir dir;
   auto s = continuum::load_scene(
       scenes / "punch2d.toml",
       {"boundaries.indentor.displacement=[0.0,-0.003]", "continuum.steps=3", "output.vtk_every=5"});
@@ -140,11 +115,11 @@ TEST(ContinuumScenes, PunchThroughSceneRuns) {
   std::ostringstream log;
   const auto r = continuum::run(s, true, log);
   EXPECT_GE(r.steps, 2 + 3);
-  const auto h = io::read_history_h5(dir / "run/history.h5");
-  const auto stage = column(h, "stage [-]");
-  const auto fi = column(h, "F_I [N/m]");
-  const auto cover = column(h, "F_cover_y [N/m]"), ind = column(h, "F_indentor_y [N/m]"),
-             sides = column(h, "F_sides_y [N/m]");
+  const auto h = test::read_history(dir / "run/history.h5");
+  const auto stage = h.column("stage [-]");
+  const auto fi = h.column("F_I [N/m]");
+  const auto cover = h.column("F_cover_y [N/m]"), ind = h.column("F_indentor_y [N/m]"),
+             sides = h.column("F_sides_y [N/m]");
   // End of the load stage (row 2): the constraints hold the buoyant weight
   // (1 - n)(rho_w - rho_ice) g x area, area = 20 m x 4 m, to the Newton
   // tolerance (1e-8 relative; 1e-7 allowed).
@@ -153,15 +128,12 @@ TEST(ContinuumScenes, PunchThroughSceneRuns) {
   EXPECT_NEAR(cover[2] + ind[2] + sides[2], -buoyant, 1e-7 * buoyant);
   EXPECT_GT(fi[2], 0); // the indentor already holds part of it down
   for (std::size_t row = 3; row < h.num_rows(); ++row) EXPECT_GT(fi[row], fi[row - 1]);
-  EXPECT_NEAR(column(h, "u_I [m]")[h.num_rows() - 1], 0.003, 1e-12);
-  EXPECT_GT(column(h, "plastic_points [-]")[h.num_rows() - 1], 0);
-  std::ifstream sum(dir / "run/summary.json");
-  std::stringstream text;
-  text << sum.rdbuf();
-  EXPECT_NE(text.str().find("\"status\": \"complete\""), std::string::npos);
+  EXPECT_NEAR(h.column("u_I [m]")[h.num_rows() - 1], 0.003, 1e-12);
+  EXPECT_GT(h.column("plastic_points [-]")[h.num_rows() - 1], 0);
+  EXPECT_NE(test::read_text(dir / "run/summary.json").find("\"status\": \"complete\""),
+            std::string::npos);
   ASSERT_TRUE(fs::exists(dir / "run/rubble.pvd"));
   ASSERT_TRUE(fs::exists(dir / "run/mesh.msh"));
-  fs::remove_all(dir);
 }
 
 namespace {
@@ -189,7 +161,7 @@ TEST(ContinuumScenes, PunchDemoPredictorAndAnalysis) {
   // of indentor travel in 10 steps, with a 2.5 kPa tension cut-off. The
   // predictor (continuum.extrapolate) reaches the same load with far fewer
   // Newton iterations; the run directory goes through `rubble analyze`.
-  const auto dir = fresh_dir("punch_demo");
+  const test::TempDir dir;
   const auto geo = prandtl_mesh(dir, "1.5", "punch_demo.geo");
   const auto with = punch_demo(dir, geo, true);
   const auto without = punch_demo(dir, geo, false);
@@ -221,7 +193,6 @@ TEST(ContinuumScenes, PunchDemoPredictorAndAnalysis) {
   // its buoyant load is positive.
   EXPECT_GT(a.plug_area, 0.5 * (1 - 0.38) * 2.5 * 2.0);
   EXPECT_GT(a.estimates[1].buoyant_load, 0.0);
-  fs::remove_all(dir);
 }
 
 TEST(ContinuumScenes, RoundPunchAxisymmetricBelowThePlugBound) {
@@ -229,7 +200,7 @@ TEST(ContinuumScenes, RoundPunchAxisymmetricBelowThePlugBound) {
   // radius r_I = 1 m through a layer h = 2.5 m, R = 5 m, 619 tri6), Tresca (phi = psi = 0, no
   // cut-off: associated flow), c = 5 kPa, a cut-off (10 MPa) far above any stress here, 20 mm in 10
   // steps.
-  const auto dir = fresh_dir("punch_round");
+  const test::TempDir dir;
   auto s = continuum::load_scene(
       scenes / "punch_round.toml",
       {"materials.rubble.friction_angle=0", "materials.rubble.dilation_angle=0",
@@ -238,9 +209,9 @@ TEST(ContinuumScenes, RoundPunchAxisymmetricBelowThePlugBound) {
   s.output_dir = dir / "run";
   std::ostringstream log;
   const auto r = continuum::run(s, true, log);
-  const auto h = io::read_history_h5(dir / "run/history.h5");
-  const auto cover = column(h, "F_cover_z [N]"), ind = column(h, "F_indentor_z [N]"),
-             axis = column(h, "F_axis_z [N]");
+  const auto h = test::read_history(dir / "run/history.h5");
+  const auto cover = h.column("F_cover_z [N]"), ind = h.column("F_indentor_z [N]"),
+             axis = h.column("F_axis_z [N]");
   // End of the load stage (row 1): the constraints hold the buoyant weight
   // of the whole ring, gamma' pi R^2 h, to the Newton tolerance (1e-8
   // relative; 1e-7 allowed).
@@ -260,8 +231,7 @@ TEST(ContinuumScenes, RoundPunchAxisymmetricBelowThePlugBound) {
   EXPECT_LT(r.final_force, 1.06 * bound) << r.final_force / bound;
   EXPECT_GT(r.final_force, 0.90 * bound) << r.final_force / bound;
   // At the plateau: the last 4 mm change the load by less than 2%.
-  const auto f = column(h, "F_I [N]");
+  const auto f = h.column("F_I [N]");
   const std::size_t last = h.num_rows() - 1;
   EXPECT_LT(std::abs(f[last] - f[last - 2]) / f[last], 0.02);
-  fs::remove_all(dir);
 }

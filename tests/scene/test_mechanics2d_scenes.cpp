@@ -13,17 +13,14 @@
 #include "rubble/io/checkpoint.h"
 #include "rubble/scene/Scene.h"
 #include "rubble/solve/run.h"
+#include "tests/support/support.h"
 
 #include <gtest/gtest.h>
-
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <map>
 #include <numbers>
 #include <sstream>
 
@@ -35,49 +32,24 @@ constexpr double g = 9.81;
 constexpr double pi = std::numbers::pi;
 const std::filesystem::path scenes = std::filesystem::path(RUBBLE_SOURCE_DIR) / "scenes";
 
-/// A history.csv as columns by name.
-using History = std::map<std::string, std::vector<double>>;
-
-History read_history(const std::filesystem::path& file) {
-  History h;
-  std::ifstream in(file);
-  EXPECT_TRUE(in.good()) << file;
-  std::string line;
-  std::vector<std::string> names;
-  if (!std::getline(in, line)) return h;
-  std::stringstream hs(line);
-  for (std::string f; std::getline(hs, f, ',');) names.push_back(f);
-  while (std::getline(in, line)) {
-    std::stringstream ls(line);
-    std::size_t k = 0;
-    for (std::string f; std::getline(ls, f, ','); ++k) {
-      char* end = nullptr;
-      const double v = std::strtod(f.c_str(), &end);
-      EXPECT_TRUE(end != f.c_str() && *end == '\0') << "not a number: '" << f << "'";
-      if (k < names.size()) h[names[k]].push_back(v);
-    }
-    EXPECT_EQ(k, names.size()) << line;
-  }
-  return h;
-}
+using test::History;
 
 /// The rows of one phase (0 settling, 1 test).
 History phase(const History& h, double p) {
   History out;
-  const auto& ph = h.at("phase [-]");
-  for (const auto& [name, col] : h)
-    for (std::size_t i = 0; i < col.size(); ++i)
-      if (ph[i] == p) out[name].push_back(col[i]);
+  out.columns = h.columns;
+  const std::size_t ph = h.index("phase [-]"), nc = h.columns.size();
+  for (std::size_t r = 0; r < h.num_rows(); ++r)
+    if (h.at(r, ph) == p)
+      out.values.insert(out.values.end(), h.values.begin() + r * nc,
+                        h.values.begin() + (r + 1) * nc);
   return out;
 }
 
 /// Runs scenes/NAME.toml (with overrides) in a fresh temporary directory,
 /// without VTK output; returns its history. The directory is removed.
 History run(const std::string& name, std::vector<std::string> sets = {}) {
-  static int count = 0;
-  const auto dir = std::filesystem::temp_directory_path() /
-                   cat("rubble_scene_", name, "_", ::getpid(), "_", count++);
-  std::filesystem::remove_all(dir);
+  const test::TempDir dir(name);
   sets.push_back(cat("output.dir=\"", dir.string(), "\""));
   sets.push_back("output.vtk=false");
   const auto s = scene::load_scene(scenes / (name + ".toml"), sets);
@@ -85,9 +57,7 @@ History run(const std::string& name, std::vector<std::string> sets = {}) {
   solve::RunOptions options;
   options.quiet = true;
   solve::run_scene(s, options, log);
-  History h = read_history(dir / "history.csv");
-  std::filesystem::remove_all(dir);
-  return h;
+  return test::read_history(dir / "history.csv");
 }
 
 /// Least-squares polynomial coefficient fit (degree 1 or 2) of u(t), by the
@@ -125,8 +95,8 @@ double leading_coefficient(const std::vector<double>& t, const std::vector<doubl
 /// rising at theta (the slope's direction is (cos, sin)): u = -dy / sin.
 void down_slope(const History& h, double mass, double theta, std::vector<double>& t,
                 std::vector<double>& u) {
-  const auto& tt = h.at("t [s]");
-  const auto& eg = h.at("E_grav [J/m]");
+  const auto& tt = h.column("t [s]");
+  const auto& eg = h.column("E_grav [J/m]");
   t.clear();
   u.clear();
   for (std::size_t i = 0; i < tt.size(); ++i) {
@@ -220,9 +190,9 @@ TEST(Mechanics2DScenes, DeformableBlockFloatsAtItsDraftWithTheHydrostaticPeriod)
   const double H = 1, rho_i = 900, rho_w = 1010, M = rho_i * 2 * H;
   const double draft = rho_i / rho_w * H, period = 2 * pi * std::sqrt(rho_i * H / (rho_w * g));
   const History h = run("floating");
-  const auto& t = h.at("t [s]");
+  const auto& t = h.column("t [s]");
   std::vector<double> d; // bottom depth below the water line
-  for (double e : h.at("E_grav [J/m]")) d.push_back(H / 2 - e / (M * g));
+  for (double e : h.column("E_grav [J/m]")) d.push_back(H / 2 - e / (M * g));
   const double mid =
       0.5 * (*std::max_element(d.begin(), d.end()) + *std::min_element(d.begin(), d.end()));
   std::vector<double> cross;
@@ -257,7 +227,7 @@ TEST(Mechanics2DScenes, PenetrationOfASettledBlockIsInverselyProportionalToThePe
   std::vector<double> sd;
   for (double s : {1e7, 1e8, 1e9}) {
     const History h = phase(run("penetration", {cat("contact.penalty=", s)}), 1);
-    const auto& eg = h.at("E_grav [J/m]");
+    const auto& eg = h.column("E_grav [J/m]");
     ASSERT_FALSE(eg.empty());
     double y = 0;
     for (double e : eg) y += e / (450 * g);
@@ -277,16 +247,16 @@ TEST(Mechanics2DScenes, StackOfDeformableBlocksSettlesWithTheFloorCarryingItsWei
   const double weight = 3 * 450 * g;
   const History h = run("stack");
   const History settle = phase(h, 0), test = phase(h, 1);
-  ASSERT_FALSE(settle.at("E_kin [J/m]").empty());
-  ASSERT_FALSE(test.at("F_floor_y [N/m]").empty());
+  ASSERT_FALSE(settle.column("E_kin [J/m]").empty());
+  ASSERT_FALSE(test.column("F_floor_y [N/m]").empty());
   // The settling phase ended at rest: below its threshold (1e-6 J/m, a
   // speed of 4e-5 m/s for 1350 kg/m) before its maximum duration.
-  EXPECT_LT(settle.at("E_kin [J/m]").back(), 1e-6);
-  EXPECT_LT(settle.at("t [s]").back(), 1.0);
+  EXPECT_LT(settle.column("E_kin [J/m]").back(), 1e-6);
+  EXPECT_LT(settle.column("t [s]").back(), 1.0);
   // 0.5%, the target, for every record of the undamped test phase:
   // what is left of the settling oscillates about the weight (measured at
   // most 0.33% off, 0.004% off on average).
-  for (double f : test.at("F_floor_y [N/m]")) EXPECT_NEAR(-f, weight, 0.005 * weight);
+  for (double f : test.column("F_floor_y [N/m]")) EXPECT_NEAR(-f, weight, 0.005 * weight);
 }
 
 TEST(Mechanics2DScenes, SettledStackStaysAtRestForALongTestPhaseAtTheDefaultKeys) {
@@ -300,9 +270,7 @@ TEST(Mechanics2DScenes, SettledStackStaysAtRestForALongTestPhaseAtTheDefaultKeys
   // its settled position by more than 1e-6 m (a key's spring deflects
   // mu N / k_t ~ 3e-7 m at most under this stack; measured 9e-8 m; a creep
   // of 1e-4 m/s, the regularised law's scale, would move 2e-4 m).
-  const auto dir =
-      std::filesystem::temp_directory_path() / cat("rubble_scene_longstack_", ::getpid());
-  std::filesystem::remove_all(dir);
+  const test::TempDir dir;
   const auto s = scene::load_scene(scenes / "stack.toml",
                                    {"contact.v_reg=1e-4", "contact.friction_model=\"stick_slip\"",
                                     "time.duration=2", "output.history_interval=0.01",
@@ -311,11 +279,11 @@ TEST(Mechanics2DScenes, SettledStackStaysAtRestForALongTestPhaseAtTheDefaultKeys
   solve::RunOptions options;
   options.quiet = true;
   ASSERT_NO_THROW(solve::run_scene(s, options, log)) << log.str();
-  const History test = phase(read_history(dir / "history.csv"), 1);
-  ASSERT_FALSE(test.at("t [s]").empty());
-  EXPECT_GT(test.at("t [s]").back() - test.at("t [s]").front(), 1.99);
+  const History test = phase(test::read_history(dir / "history.csv"), 1);
+  ASSERT_FALSE(test.column("t [s]").empty());
+  EXPECT_GT(test.column("t [s]").back() - test.column("t [s]").front(), 1.99);
   double ek = 0;
-  for (double e : test.at("E_kin [J/m]")) ek = std::max(ek, e);
+  for (double e : test.column("E_kin [J/m]")) ek = std::max(ek, e);
   EXPECT_LT(ek, 1e-6);
   const auto x0 = io::read_checkpoint(dir / "settled.h5").reals.at("x");
   const auto x1 = io::read_checkpoint(dir / "checkpoint.h5").reals.at("x");
@@ -324,10 +292,9 @@ TEST(Mechanics2DScenes, SettledStackStaysAtRestForALongTestPhaseAtTheDefaultKeys
   for (std::size_t i = 0; i < x0.size(); ++i) drift = std::max(drift, std::abs(x1[i] - x0[i]));
   EXPECT_LT(drift, 1e-6);
   const double weight = 3 * 450 * g;
-  for (double f : test.at("F_floor_y [N/m]")) EXPECT_NEAR(-f, weight, 0.005 * weight);
+  for (double f : test.column("F_floor_y [N/m]")) EXPECT_NEAR(-f, weight, 0.005 * weight);
   RecordProperty("max_E_kin", cat(ek));
   RecordProperty("max_drift", cat(drift));
-  std::filesystem::remove_all(dir);
 }
 
 TEST(Mechanics2DScenes, EnergyBalanceOfATiltedBlockDroppedWithFrictionAndViscosity) {
@@ -336,13 +303,13 @@ TEST(Mechanics2DScenes, EnergyBalanceOfATiltedBlockDroppedWithFrictionAndViscosi
   std::vector<double> fraction;
   for (double safety : {0.5, 0.25}) {
     const History h = run("energy_drop", {cat("time.safety=", safety)});
-    const auto& eg = h.at("E_grav [J/m]");
+    const auto& eg = h.column("E_grav [J/m]");
     const double drop =
         (*std::max_element(eg.begin(), eg.end()) - *std::min_element(eg.begin(), eg.end()));
-    const double in_play = h.at("E_kin [J/m]").front() + drop;
+    const double in_play = h.column("E_kin [J/m]").front() + drop;
     double worst = 0;
-    for (double r : h.at("E_residual [J/m]")) worst = std::max(worst, std::abs(r));
-    EXPECT_GT(h.at("E_diss [J/m]").back(), 0.2 * in_play)
+    for (double r : h.column("E_residual [J/m]")) worst = std::max(worst, std::abs(r));
+    EXPECT_GT(h.column("E_diss [J/m]").back(), 0.2 * in_play)
         << "friction and damping must take a real part";
     fraction.push_back(worst / in_play);
     RecordProperty(cat("residual_fraction_", safety), cat(worst / in_play));

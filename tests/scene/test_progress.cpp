@@ -3,6 +3,7 @@
 // the element-step rate and the time left.
 #include "rubble/scene/Scene.h"
 #include "rubble/solve/run.h"
+#include "tests/support/support.h"
 
 #include <gtest/gtest.h>
 
@@ -14,8 +15,8 @@
 using namespace rubble;
 
 TEST(Progress, LinesDuringSettlingAndTestWithTimeLeft) {
-  const auto dir = std::filesystem::temp_directory_path() / "rubble_test_progress";
-  std::filesystem::remove_all(dir);
+  const test::TempDir tmp;
+  const auto dir = tmp / "run";
   auto s = scene::default_scene({"settle.max_duration=0.05", "settle.ramp=0.05",
                                  "indentor.stroke=0.002", "indentor.ramp=0.01", "output.vtk=false",
                                  "output.progress_interval=0.02", "indentor.snapshots=[]"});
@@ -47,5 +48,4 @@ TEST(Progress, LinesDuringSettlingAndTestWithTimeLeft) {
   // 0.02 s intervals.
   EXPECT_GE(settling, 2) << log.str();
   EXPECT_GE(test, 1) << log.str();
-  std::filesystem::remove_all(dir);
 }

@@ -6,6 +6,7 @@
 #include "rubble/analysis/punch.h"
 #include "rubble/scene/Scene.h"
 #include "rubble/solve/run.h"
+#include "tests/support/support.h"
 
 #include <gtest/gtest.h>
 
@@ -17,8 +18,8 @@
 using namespace rubble;
 
 TEST(Punch2D, DemoRisesPeaksAndDrops) {
-  const auto dir = std::filesystem::temp_directory_path() / "rubble_test_punch2d";
-  std::filesystem::remove_all(dir);
+  const test::TempDir tmp;
+  const auto dir = tmp / "run";
   auto s = scene::default_scene({"settle.max_duration=0.5", "indentor.stroke=0.03",
                                  "output.interval=0.0", "output.history_interval=0.0005"});
   s.output.dir = dir;
@@ -27,7 +28,7 @@ TEST(Punch2D, DemoRisesPeaksAndDrops) {
   std::ostringstream log;
   solve::run_scene(s, opts, log);
 
-  const auto h = analysis::read_csv(dir / "history.csv");
+  const auto h = test::read_history(dir / "history.csv");
   const auto phase = h.column("phase [-]"), y = h.column("y_I [m]"), f = h.column("F_I [N/m]");
   const auto broken = h.column("bonds_broken [-]"), soft = h.column("bonds_softening [-]");
   const auto resid = h.column("E_residual [J/m]"), w_in = h.column("W_in [J/m]");

@@ -10,26 +10,19 @@
 #include "rubble/io/history.h"
 #include "rubble/scene/Scene.h"
 #include "rubble/solve/run.h"
+#include "tests/support/support.h"
 
 #include <gtest/gtest.h>
-
-#include <unistd.h>
 
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 using namespace rubble;
 namespace fs = std::filesystem;
 
 namespace {
-
-// One root per process: ctest runs every test of the suite in a process of
-// its own, each with the uninterrupted run of SetUpTestSuite.
-const fs::path root =
-    fs::temp_directory_path() / ("rubble_test_resume_" + std::to_string(::getpid()));
 
 std::vector<std::string> demo_keys(const fs::path& dir) {
   return {"output.dir=\"" + dir.string() + "\"", "settle.max_duration=0.3", "settle.ramp=0.1",
@@ -39,13 +32,6 @@ std::vector<std::string> demo_keys(const fs::path& dir) {
           "output.history_interval=0.001", "output.checkpoint_interval=0.01"};
 }
 
-std::string text_of(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 struct Outputs {
   std::string csv, pvd, bonds_pvd;
   io::HistoryTable h5;
@@ -53,8 +39,8 @@ struct Outputs {
 };
 
 Outputs outputs_of(const fs::path& dir, const solve::RunResult& r) {
-  return {text_of(dir / "history.csv"), text_of(dir / "rubble.pvd"), text_of(dir / "bonds.pvd"),
-          io::read_history_h5(dir / "history.h5"), r};
+  return {test::read_text(dir / "history.csv"), test::read_text(dir / "rubble.pvd"),
+          test::read_text(dir / "bonds.pvd"), io::read_history_h5(dir / "history.h5"), r};
 }
 
 solve::RunResult run(const fs::path& dir, int threads, std::int64_t stop_at = -1,
@@ -93,20 +79,20 @@ std::int64_t checkpoint_steps(const fs::path& file) {
 class DemoResume : public ::testing::Test {
 protected:
   static void SetUpTestSuite() {
-    fs::remove_all(root);
-    const auto dir = root / "whole";
+    root = new test::TempDir("DemoResume");
+    const auto dir = *root / "whole";
     whole = new Outputs(outputs_of(dir, run(dir, 1)));
     settle_steps = checkpoint_steps(dir / "settled.h5");
   }
   static void TearDownTestSuite() {
     delete whole;
-    fs::remove_all(root);
+    delete root;
   }
   // Stops at `stops` steps in turn (each part on its own thread count),
   // then runs to the end, and compares with the uninterrupted run.
   static void stop_and_resume(const std::string& name, const std::vector<std::int64_t>& stops,
                               const std::vector<int>& threads) {
-    const auto dir = root / name;
+    const auto dir = *root / name;
     solve::RunResult r = run(dir, threads[0], stops[0]);
     ASSERT_TRUE(r.stopped) << name;
     ASSERT_EQ(r.steps, stops[0]) << name;
@@ -117,9 +103,13 @@ protected:
     }
     expect_same(*whole, outputs_of(dir, r), name);
   }
+  // The suite's runs (each test of it runs in a process of its own under
+  // ctest, with the uninterrupted run of SetUpTestSuite).
+  static test::TempDir* root;
   static Outputs* whole;
   static std::int64_t settle_steps;
 };
+test::TempDir* DemoResume::root = nullptr;
 Outputs* DemoResume::whole = nullptr;
 std::int64_t DemoResume::settle_steps = 0;
 
@@ -153,7 +143,7 @@ TEST_F(DemoResume, StopsAtTheSettledStateAndInTheRampResumeBitForBit) {
 
 TEST_F(DemoResume, StopsInTheTestWithBondsSofteningResumeBitForBit) {
   const std::int64_t stop = settle_steps + 3000;
-  const auto dir = root / "test_phase";
+  const auto dir = *root / "test_phase";
   ASSERT_TRUE(run(dir, 2, stop).stopped);
   // Bonds are softening at the stop (the cohesive history must carry over).
   const auto c = io::read_checkpoint(dir / "checkpoint.h5");
@@ -169,7 +159,7 @@ TEST_F(DemoResume, StopsInEveryPhaseOfOneRunResumeBitForBit) {
 }
 
 TEST_F(DemoResume, ACheckpointRestoredAndWrittenAgainIsTheSame) {
-  const auto dir = root / "again";
+  const auto dir = *root / "again";
   const std::int64_t stop = settle_steps + 1200;
   ASSERT_TRUE(run(dir, 1, stop).stopped);
   const auto before = io::read_checkpoint(dir / "checkpoint.h5");
@@ -189,7 +179,7 @@ TEST_F(DemoResume, ACheckpointRestoredAndWrittenAgainIsTheSame) {
 TEST_F(DemoResume, ResumingFromTheSettledCheckpointRepeatsTheTest) {
   // settled.h5 of a complete run: the test phase again, into the same
   // directory (its rows and frames cut to those written while settling).
-  const auto dir = root / "from_settled";
+  const auto dir = *root / "from_settled";
   run(dir, 1);
   const auto r = run(dir, 2, -1, dir / "settled.h5");
   expect_same(*whole, outputs_of(dir, r), "from settled.h5");

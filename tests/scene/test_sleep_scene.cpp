@@ -6,6 +6,7 @@
 #include "rubble/io/json.h"
 #include "rubble/scene/Scene.h"
 #include "rubble/solve/run.h"
+#include "tests/support/support.h"
 
 #include <gtest/gtest.h>
 
@@ -29,8 +30,8 @@ const std::vector<std::string> shortened = {
     "indentor.stroke=0.5",     "indentor.ramp=0.02",
     "output.vtk=false",        "output.history_interval=0.005"};
 
-io::HistoryTable run(const fs::path& dir, const fs::path& resume = {},
-                     std::string* progress = nullptr) {
+test::History run(const fs::path& dir, const fs::path& resume = {},
+                  std::string* progress = nullptr) {
   auto sets = shortened;
   if (progress) sets.push_back("output.progress_interval=0.5");
   auto s = scene::load_scene(fs::path(RUBBLE_SOURCE_DIR) / "scenes/rubble_push.toml", sets);
@@ -44,25 +45,17 @@ io::HistoryTable run(const fs::path& dir, const fs::path& resume = {},
   return io::read_history_h5(dir / "history.h5");
 }
 
-std::size_t column(const io::HistoryTable& h, const std::string& name) {
-  const auto it = std::find(h.columns.begin(), h.columns.end(), name);
-  EXPECT_NE(it, h.columns.end()) << name;
-  return static_cast<std::size_t>(it - h.columns.begin());
-}
-
 } // namespace
 
 TEST(SleepScene, BlocksAheadOfTheWallSleepAndAResumedRunRepeatsTheTest) {
-  const fs::path a = fs::temp_directory_path() / "rubble_sleep_a";
-  const fs::path b = fs::temp_directory_path() / "rubble_sleep_b";
-  fs::remove_all(a);
-  fs::remove_all(b);
+  const test::TempDir tmp;
+  const fs::path a = tmp / "a", b = tmp / "b";
   std::string log;
   const auto h = run(a, {}, &log);
   // The progress lines say how many blocks sleep.
   EXPECT_NE(log.find(" blocks asleep)"), std::string::npos) << log;
-  const std::size_t nc = h.columns.size(), asleep = column(h, "bodies_asleep [-]");
-  const std::size_t phase = column(h, "phase [-]");
+  const std::size_t nc = h.columns.size(), asleep = h.index("bodies_asleep [-]");
+  const std::size_t phase = h.index("phase [-]");
   double most = 0;
   for (std::size_t i = 0; i < h.num_rows(); ++i) most = std::max(most, h.values[i * nc + asleep]);
   // 72 blocks rest on the floor before the wall moves: most fall asleep.
@@ -93,6 +86,4 @@ TEST(SleepScene, BlocksAheadOfTheWallSleepAndAResumedRunRepeatsTheTest) {
     ++compared;
   }
   EXPECT_GT(compared, 5);
-  fs::remove_all(a);
-  fs::remove_all(b);
 }

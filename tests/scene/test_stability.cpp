@@ -15,17 +15,16 @@
 #include "rubble/scene/Scene.h"
 #include "rubble/scene/build.h"
 #include "rubble/solve/run.h"
+#include "tests/support/support.h"
 
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 using namespace rubble;
@@ -35,32 +34,6 @@ namespace {
 constexpr double g = 9.81;
 const std::filesystem::path source_dir = RUBBLE_SOURCE_DIR;
 const std::filesystem::path scenes_dir = source_dir / "scenes";
-
-std::filesystem::path temp_dir(const std::string& name) {
-  static int count = 0;
-  const auto dir = std::filesystem::temp_directory_path() /
-                   cat("rubble_stability_", name, "_", ::getpid(), "_", count++);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
-void write_file(const std::filesystem::path& file, const std::string& text) {
-  std::ofstream out(file);
-  out << text;
-  ASSERT_TRUE(out.good()) << file;
-}
-
-/// A column of a history table.
-std::vector<double> column(const io::HistoryTable& h, const std::string& name) {
-  const auto it = std::find(h.columns.begin(), h.columns.end(), name);
-  EXPECT_NE(it, h.columns.end()) << name;
-  std::vector<double> c;
-  if (it == h.columns.end()) return c;
-  const std::size_t k = static_cast<std::size_t>(it - h.columns.begin());
-  for (std::size_t r = 0; r < h.num_rows(); ++r) c.push_back(h.values[r * h.columns.size() + k]);
-  return c;
-}
 
 double summary_number(const std::filesystem::path& dir, const std::string& key) {
   const io::Json j = io::read_json(dir / "summary.json");
@@ -157,11 +130,9 @@ scene::Scene scene_text(const std::string& text, const std::vector<std::string>&
   return scene::parse_scene(text, "stability.toml", source_dir, sets);
 }
 
-/// Runs a scene file of scenes/ with overrides into a fresh directory; the
-/// directory is returned (the caller removes it).
-std::filesystem::path run_file(const std::string& name, std::vector<std::string> sets,
-                               const std::string& tag) {
-  const auto dir = temp_dir(tag);
+/// Runs a scene file of scenes/ with overrides into the directory `dir`.
+void run_file(const std::filesystem::path& dir, const std::string& name,
+              std::vector<std::string> sets) {
   sets.push_back(cat("output.dir=\"", dir.string(), "\""));
   sets.push_back("output.vtk=false");
   const auto s = scene::load_scene(scenes_dir / (name + ".toml"), sets);
@@ -169,14 +140,13 @@ std::filesystem::path run_file(const std::string& name, std::vector<std::string>
   solve::RunOptions options;
   options.quiet = true;
   solve::run_scene(s, options, log);
-  return dir;
 }
 
 } // namespace
 
 TEST(Stability, ElementLimitHoldsAndIsNotOverConservative) {
-  const auto dir = temp_dir("bar");
-  write_file(dir / "bar.geo", bar_geo);
+  const test::TempDir dir;
+  test::write_text(dir / "bar.geo", bar_geo);
   const auto s = scene_text(cat(R"([scene]
 name = "bar"
 [mesh]
@@ -205,7 +175,6 @@ allow_unstable = true
   EXPECT_LE(r.empirical, 2 * r.limit);
   RecordProperty("element_limit", cat(r.element));
   RecordProperty("empirical_over_limit", cat(r.empirical / r.limit));
-  std::filesystem::remove_all(dir);
 }
 
 TEST(Stability, ContactLimitOfARigidBlockHoldsAndIsNotOverConservative) {
@@ -296,10 +265,11 @@ TEST(Stability, PenaltiesOverFourOrdersOfMagnitudeAtTheDefaultStep) {
   const double M = 450, sd_expected = 91.97;
   std::vector<double> overlap;
   for (double s : {1e8, 1e9, 1e10, 1e11, 1e12}) {
-    const auto dir = run_file("penetration", {cat("contact.penalty=", s)}, "penalty");
-    const auto h = io::read_history_h5(dir / "history.h5");
-    const auto ph = column(h, "phase [-]");
-    const auto eg = column(h, "E_grav [J/m]");
+    const test::TempDir dir;
+    run_file(dir, "penetration", {cat("contact.penalty=", s)});
+    const auto h = test::read_history(dir / "history.h5");
+    const auto ph = h.column("phase [-]");
+    const auto eg = h.column("E_grav [J/m]");
     double depth = 0;
     int n = 0;
     for (std::size_t i = 0; i < ph.size(); ++i)
@@ -313,7 +283,6 @@ TEST(Stability, PenaltiesOverFourOrdersOfMagnitudeAtTheDefaultStep) {
     overlap.push_back(summary_number(dir, "overlap_max [-]"));
     RecordProperty(cat("s_depth_", s), cat(s * depth));
     RecordProperty(cat("overlap_max_", s), cat(overlap.back()));
-    std::filesystem::remove_all(dir);
   }
   // overlap_max is sqrt(overlap area) / h, and along a flat contact the
   // overlap area of two triangles is the depth times the edge: it falls
@@ -340,18 +309,17 @@ TEST(Stability, VeryStiffAndVerySoftBlocksAtTheDefaultStep) {
   // J/m; at E <= 1e9 the residual is below 1e-5 of the sag energy.
   const double M = 450, weight = M * g;
   for (double E : {1e6, 1e8, 1e9, 1e11}) {
-    const auto dir =
-        run_file("penetration",
-                 {"materials.ice.rigid=false", cat("materials.ice.young=", E),
-                  cat("contact.penalty=", 10 * E), "settle.damping=200.0", "settle.ramp=0.05",
-                  "settle.max_duration=1.0", "settle.kinetic_threshold=1e-9", "time.duration=0.05"},
-                 "stiff_soft");
-    const auto h = io::read_history_h5(dir / "history.h5");
-    const auto ph = column(h, "phase [-]");
-    const auto fy = column(h, "F_floor_y [N/m]");
-    const auto res = column(h, "E_residual [J/m]");
-    const auto eg = column(h, "E_grav [J/m]");
-    const auto ec = column(h, "E_contact [J/m]");
+    const test::TempDir dir;
+    run_file(dir, "penetration",
+             {"materials.ice.rigid=false", cat("materials.ice.young=", E),
+              cat("contact.penalty=", 10 * E), "settle.damping=200.0", "settle.ramp=0.05",
+              "settle.max_duration=1.0", "settle.kinetic_threshold=1e-9", "time.duration=0.05"});
+    const auto h = test::read_history(dir / "history.h5");
+    const auto ph = h.column("phase [-]");
+    const auto fy = h.column("F_floor_y [N/m]");
+    const auto res = h.column("E_residual [J/m]");
+    const auto eg = h.column("E_grav [J/m]");
+    const auto ec = h.column("E_contact [J/m]");
     double mean = 0, worst_res = 0, contact = 0;
     int n = 0;
     for (std::size_t i = 0; i < ph.size(); ++i)
@@ -371,7 +339,6 @@ TEST(Stability, VeryStiffAndVerySoftBlocksAtTheDefaultStep) {
     RecordProperty(cat("reaction_over_weight_", E), cat(-mean / weight));
     RecordProperty(cat("residual_over_sag_energy_", E), cat(worst_res / sag));
     RecordProperty(cat("dt_", E), cat(summary_number(dir, "dt [s]")));
-    std::filesystem::remove_all(dir);
   }
 }
 
@@ -393,7 +360,8 @@ TEST(Stability, SettledBlockAtRestDoesNotCreepOrDrift) {
   const double dt = solve::estimate_run(probe).dt;
   sets.push_back(cat("time.duration=", steps * dt));
   sets.push_back(cat("output.history_interval=", steps * dt / 50));
-  const auto dir = run_file("penetration", sets, "rest");
+  const test::TempDir dir;
+  run_file(dir, "penetration", sets);
   const auto a = io::read_checkpoint(dir / "settled.h5").reals.at("x");
   const auto b = io::read_checkpoint(dir / "checkpoint.h5").reals.at("x");
   ASSERT_EQ(a.size(), b.size());
@@ -402,11 +370,11 @@ TEST(Stability, SettledBlockAtRestDoesNotCreepOrDrift) {
     moved = std::max(moved, std::hypot(b[i] - a[i], b[i + 1] - a[i + 1]));
   const double sag = 900 * g * 0.5 * 0.5 / (2 * 1e9);
   EXPECT_LT(moved, 0.01 * sag);
-  const auto h = io::read_history_h5(dir / "history.h5");
-  const auto ph = column(h, "phase [-]");
-  const auto res = column(h, "E_residual [J/m]");
-  const auto es = column(h, "E_strain [J/m]");
-  const auto ec = column(h, "E_contact [J/m]");
+  const auto h = test::read_history(dir / "history.h5");
+  const auto ph = h.column("phase [-]");
+  const auto res = h.column("E_residual [J/m]");
+  const auto es = h.column("E_strain [J/m]");
+  const auto ec = h.column("E_contact [J/m]");
   double worst = 0, held = 0;
   for (std::size_t i = 0; i < ph.size(); ++i)
     if (ph[i] == 1) {
@@ -424,7 +392,6 @@ TEST(Stability, SettledBlockAtRestDoesNotCreepOrDrift) {
   RecordProperty("residual [J/m]", cat(worst));
   RecordProperty("held [J/m]", cat(held));
   RecordProperty("residual_over_held", cat(worst / held));
-  std::filesystem::remove_all(dir);
 }
 
 namespace {
@@ -458,8 +425,8 @@ TEST(Stability, HeavilyOverlappingStartsAreRefusedNamingTheBodiesAndTheDepth) {
   // push them apart. Refused before anything runs (run.cpp,
   // check_initial_overlap), naming both bodies, the node and the depth.
   for (double frac : {0.2, 0.6}) {
-    const auto dir = temp_dir("overlap");
-    write_file(dir / "pair.geo", pair_geo(frac * 0.5));
+    const test::TempDir dir;
+    test::write_text(dir / "pair.geo", pair_geo(frac * 0.5));
     const auto s = scene_text(pair_scene(dir / "pair.geo", dir / "run"));
     std::ostringstream log;
     solve::RunOptions options;
@@ -476,7 +443,6 @@ TEST(Stability, HeavilyOverlappingStartsAreRefusedNamingTheBodiesAndTheDepth) {
     }
     EXPECT_FALSE(std::filesystem::exists(dir / "run" / "history.csv")) << "nothing runs";
     EXPECT_THROW(solve::estimate_run(s), InputError);
-    std::filesystem::remove_all(dir);
   }
 }
 
@@ -494,18 +460,18 @@ TEST(Stability, SlightlyOverlappingStartIsPushedApartGently) {
   // vibration), each 450 kg/m block leaving at 3.7 m/s here, 0.37 m/s at
   // 0.02 mm: an overlap d releases about d omega_c, omega_c the contact
   // frequency.
-  const auto dir = temp_dir("slight");
-  write_file(dir / "pair.geo", pair_geo(0.0002));
+  const test::TempDir dir;
+  test::write_text(dir / "pair.geo", pair_geo(0.0002));
   const auto s = scene_text(pair_scene(dir / "pair.geo", dir / "run"));
   std::ostringstream log;
   solve::RunOptions options;
   options.quiet = true;
   ASSERT_NO_THROW(solve::run_scene(s, options, log));
-  const auto h = io::read_history_h5(dir / "run" / "history.h5");
-  const auto ec = column(h, "E_contact [J/m]");
-  const auto ek = column(h, "E_kin [J/m]");
-  const auto es = column(h, "E_strain [J/m]");
-  const auto pairs = column(h, "contacts [-]");
+  const auto h = test::read_history(dir / "run" / "history.h5");
+  const auto ec = h.column("E_contact [J/m]");
+  const auto ek = h.column("E_kin [J/m]");
+  const auto es = h.column("E_strain [J/m]");
+  const auto pairs = h.column("contacts [-]");
   ASSERT_GT(ec.size(), 10u);
   const double e0 = ec.front();
   EXPECT_GT(e0, 0);
@@ -516,12 +482,11 @@ TEST(Stability, SlightlyOverlappingStartIsPushedApartGently) {
   RecordProperty("energy_after_over_start", cat((ek.back() + es.back()) / e0));
   RecordProperty("contact_energy_at_start", cat(e0));
   RecordProperty("kinetic_over_start", cat(ek.back() / e0));
-  std::filesystem::remove_all(dir);
 }
 
 TEST(Stability, ForcedUnstableRunStopsNamingTimeAndStepAndLeavesReadableFiles) {
   // scenes/unstable.toml: dt = 3 x the stable limit with allow_unstable.
-  const auto dir = temp_dir("unstable");
+  const test::TempDir dir;
   const auto s = scene::load_scene(scenes_dir / "unstable.toml",
                                    {cat("output.dir=\"", (dir / "run").string(), "\"")});
   std::ostringstream log;
@@ -538,7 +503,7 @@ TEST(Stability, ForcedUnstableRunStopsNamingTimeAndStepAndLeavesReadableFiles) {
   const auto run = dir / "run";
   const auto c = io::read_checkpoint(run / "failed.h5");
   EXPECT_GT(c.reals.at("x").size(), 0u);
-  const auto h = io::read_history_h5(run / "history.h5");
+  const auto h = test::read_history(run / "history.h5");
   EXPECT_GT(h.num_rows(), 100u) << "one row per 1e-4 s up to the landing at ~0.1 s";
   const io::Json j = io::read_json(run / "summary.json");
   ASSERT_NE(io::string_member(j, "status"), nullptr);
@@ -551,12 +516,9 @@ TEST(Stability, ForcedUnstableRunStopsNamingTimeAndStepAndLeavesReadableFiles) {
   const int status = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 2);
-  std::ifstream in(err);
-  std::stringstream text;
-  text << in.rdbuf();
-  EXPECT_NE(text.str().find("energy grows without cause at t = "), std::string::npos) << text.str();
+  const std::string text = test::read_text(err);
+  EXPECT_NE(text.find("energy grows without cause at t = "), std::string::npos) << text;
   EXPECT_TRUE(std::filesystem::exists(dir / "cli" / "failed.h5"));
-  std::filesystem::remove_all(dir);
 }
 
 TEST(Stability, NodeLeavingTheDomainStopsTheRunNamingNodeTimeAndStep) {
@@ -567,7 +529,7 @@ TEST(Stability, NodeLeavingTheDomainStopsTheRunNamingNodeTimeAndStep) {
   // every 16 steps and at each record: the stop comes within 16 steps plus
   // one record interval (1e-3 s) of that time.
   for (double f : {1.0, 4.0}) {
-    const auto dir = temp_dir("domain");
+    const test::TempDir dir;
     const auto s = scene::load_scene(
         scenes_dir / "floating.toml",
         {cat("output.dir=\"", (dir / "run").string(), "\""), "environment.water=false",
@@ -595,7 +557,6 @@ TEST(Stability, NodeLeavingTheDomainStopsTheRunNamingNodeTimeAndStep) {
     }
     EXPECT_GT(io::read_checkpoint(dir / "run" / "failed.h5").reals.at("x").size(), 0u);
     EXPECT_GT(io::read_history_h5(dir / "run" / "history.h5").num_rows(), 100u);
-    std::filesystem::remove_all(dir);
   }
 }
 
@@ -628,21 +589,21 @@ TEST(Stability, FastIndentorsRunStablyWithAClosedEnergyBalance) {
   // longer push bodies apart (run.cpp, check_initial_overlap; measured 0.013
   // and 0.029).
   for (double v : {2.0, 10.0}) {
-    const auto dir = temp_dir("fast");
+    const test::TempDir dir;
     auto s = scene::default_scene(
         {"settle.max_duration=0.5", "indentor.stroke=0.05", "indentor.ramp=0.01",
          cat("boundaries.indentor.velocity=[0.0, ", -v, "]"), "output.interval=0.0",
          "output.vtk=false", "output.history_interval=0.0002", "indentor.snapshots=[]"});
-    s.output.dir = dir;
+    s.output.dir = dir.path();
     solve::RunOptions options;
     options.quiet = true;
     std::ostringstream log;
     solve::run_scene(s, options, log);
-    const auto h = io::read_history_h5(dir / "history.h5");
-    const auto phase = column(h, "phase [-]"), resid = column(h, "E_residual [J/m]");
-    const auto w_in = column(h, "W_in [J/m]"), diss = column(h, "E_diss [J/m]");
-    const auto bdiss = column(h, "E_bond_diss [J/m]"), overlap = column(h, "overlap_max [-]");
-    const auto y = column(h, "y_I [m]");
+    const auto h = test::read_history(dir / "history.h5");
+    const auto phase = h.column("phase [-]"), resid = h.column("E_residual [J/m]");
+    const auto w_in = h.column("W_in [J/m]"), diss = h.column("E_diss [J/m]");
+    const auto bdiss = h.column("E_bond_diss [J/m]"), overlap = h.column("overlap_max [-]");
+    const auto y = h.column("y_I [m]");
     ASSERT_FALSE(y.empty());
     EXPECT_NEAR(y.back(), 0.05, 1e-3) << v << ": the stroke was completed";
     const double scale = std::abs(w_in.back()) + diss.back() + bdiss.back();
@@ -654,6 +615,5 @@ TEST(Stability, FastIndentorsRunStablyWithAClosedEnergyBalance) {
       }
     EXPECT_LT(worst, 0.01 * scale) << v << " m/s: residual " << worst << " J/m of " << scale;
     EXPECT_LT(deepest, 0.1) << v << " m/s";
-    std::filesystem::remove_all(dir);
   }
 }

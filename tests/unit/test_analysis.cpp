@@ -5,6 +5,7 @@
 #include "rubble/bonds/failure_mode.h"
 #include "rubble/common/error.h"
 #include "rubble/io/json.h"
+#include "tests/support/support.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -185,8 +186,7 @@ TEST(PunchAnalysis, RefusesWhatItCannotAnalyse) {
 }
 
 TEST(PunchAnalysis, CsvReader) {
-  const auto dir = std::filesystem::temp_directory_path() / "rubble_test_analysis";
-  std::filesystem::create_directories(dir);
+  const test::TempDir dir;
   std::ofstream(dir / "h.csv") << "# comment\nt [s],F_I [N/m]\n0,1.5\n1,nan\n";
   const auto t = analysis::read_csv(dir / "h.csv");
   ASSERT_EQ(t.rows.size(), 2u);
@@ -209,8 +209,7 @@ TEST(PunchAnalysis, CsvReader) {
 // a null (a non-finite number when the run wrote it) or a string where a
 // number belongs is refused, naming the file and the key.
 TEST(PunchAnalysis, ReadsTheRunsParametersFromItsSummary) {
-  const auto dir = std::filesystem::temp_directory_path() / "rubble_test_punch_parameters";
-  std::filesystem::create_directories(dir);
+  const test::TempDir dir;
   const auto file = dir / "summary.json";
   io::write_json(file, io::Json::object({{"status", "complete"},
                                          {"indentor", io::Json::object({{"width [m]", 2.0},
@@ -242,7 +241,6 @@ TEST(PunchAnalysis, ReadsTheRunsParametersFromItsSummary) {
             file.string() + ": key 'keel.porosity [-]' is a string, not a number");
   EXPECT_THAT(refused(io::Json::object({{"status", "complete"}})),
               HasSubstr(file.string() + ": this run has no indentor"));
-  std::filesystem::remove_all(dir);
 }
 
 TEST(BondFailureModes, TensileWhenTheNormalTermDominates) {

@@ -3,59 +3,26 @@
 #include "rubble/io/history.h"
 #include "rubble/io/json.h"
 #include "rubble/io/vtk.h"
+#include "tests/support/support.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <thread>
 
+using rubble::test::read_text;
+using rubble::test::run_cli;
 using ::testing::HasSubstr;
 using ::testing::Not;
 namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path tmp = fs::temp_directory_path() / "rubble_test_cli";
 // A small, fast scene (four blocks on a floor) for the run tests.
 const std::string stack = std::string(" ") + RUBBLE_SOURCE_DIR + "/tests/data/stack_demo.toml";
-
-struct Result {
-  int code;
-  std::string out;
-};
-
-Result run_cli(const std::string& args) {
-  fs::create_directories(tmp);
-  // One log per call and process: ctest runs tests in parallel processes.
-  static int calls = 0;
-  const fs::path log =
-      tmp / ("out_" + std::to_string(::getpid()) + "_" + std::to_string(calls++) + ".txt");
-  const std::string cmd = std::string(RUBBLE_BINARY) + " " + args + " > " + log.string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::string out;
-  {
-    std::ifstream in(log);
-    std::stringstream s;
-    s << in.rdbuf();
-    out = s.str();
-  }
-  fs::remove(log);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 } // namespace
 
@@ -96,6 +63,7 @@ TEST(Cli, NumericOptionsSayTheirRange) {
 }
 
 TEST(Cli, BadInputExitsWithTwoAndSaysWhere) {
+  const rubble::test::TempDir tmp;
   auto r = run_cli("run /nonexistent/scene.toml");
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.out, HasSubstr("/nonexistent/scene.toml: no such scene file"));
@@ -118,8 +86,8 @@ TEST(Cli, BadInputExitsWithTwoAndSaysWhere) {
 }
 
 TEST(Cli, MeshAndInfo) {
+  const rubble::test::TempDir tmp;
   const auto msh = tmp / "stack.msh";
-  fs::remove(msh);
   auto r = run_cli("mesh builtin:stack2d.geo -o " + msh.string() + " --size 0.05");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_TRUE(fs::exists(msh));
@@ -135,8 +103,8 @@ TEST(Cli, MeshAndInfo) {
 }
 
 TEST(Cli, ShortRunWritesReadableOutputs) {
+  const rubble::test::TempDir tmp;
   const auto dir = tmp / "run";
-  fs::remove_all(dir);
   auto r = run_cli("run" + stack + " -q --out " + dir.string() +
                    " --set time.duration=0.002 --set output.interval=0.001 --set "
                    "output.history_interval=0.0005");
@@ -145,7 +113,7 @@ TEST(Cli, ShortRunWritesReadableOutputs) {
                         "summary.json", "checkpoint.h5"})
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   // The series: a frame at t = 0, at each interval, and at the end.
-  const std::string pvd = read(dir / "rubble.pvd");
+  const std::string pvd = read_text(dir / "rubble.pvd");
   EXPECT_THAT(pvd, HasSubstr("vtk/state_000000.vtu"));
   EXPECT_THAT(pvd, HasSubstr("vtk/state_000003.vtu"));
   const auto grid = rubble::io::read_vtu(dir / "vtk/state_000003.vtu");
@@ -163,7 +131,7 @@ TEST(Cli, ShortRunWritesReadableOutputs) {
   EXPECT_EQ(h.columns[0], "t [s]");
   EXPECT_EQ(h.columns.back(), "F_floor_y [N/m]");
   EXPECT_GE(h.num_rows(), 4);
-  const std::string summary = read(dir / "summary.json");
+  const std::string summary = read_text(dir / "summary.json");
   EXPECT_THAT(summary, HasSubstr("\"status\": \"complete\""));
   EXPECT_THAT(summary, HasSubstr("\"seed\": 1"));
   // Where the wall time went: setup, the steps' passes, output (the rest of
@@ -194,8 +162,8 @@ TEST(Cli, ShortRunWritesReadableOutputs) {
 }
 
 TEST(Cli, ResumeContinuesTheHistory) {
+  const rubble::test::TempDir tmp;
   const auto dir = tmp / "resume";
-  fs::remove_all(dir);
   const std::string common =
       stack + " -q --out " + dir.string() + " --set output.history_interval=0.0005";
   ASSERT_EQ(run_cli("run" + common + " --set time.duration=0.001").code, 0);
@@ -213,8 +181,8 @@ TEST(Cli, ResumeContinuesTheHistory) {
 }
 
 TEST(Cli, EstimateRunsNothing) {
+  const rubble::test::TempDir tmp;
   const auto dir = tmp / "estimate";
-  fs::remove_all(dir);
   auto r = run_cli("run" + stack + " --estimate --out " + dir.string());
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("time step"));
@@ -231,69 +199,50 @@ TEST(Cli, EstimateRunsNothing) {
 // each may have a processor of their own are not.
 TEST(Cli, ThreadsOnOneProcessorAreWarnedAbout) {
   if (std::system("taskset -c 0 true > /dev/null 2>&1") != 0) GTEST_SKIP() << "no taskset";
+  const rubble::test::TempDir tmp;
   const auto dir = tmp / "affinity";
-  fs::remove_all(dir);
-  const std::string args = " run" + stack + " --out " + dir.string() +
+  const std::string args = "run" + stack + " --out " + dir.string() +
                            " --set time.duration=0.001 --threads 2 --wait passive";
-  const fs::path log = tmp / ("affinity_" + std::to_string(::getpid()) + ".txt");
-  fs::create_directories(tmp);
-  const int status =
-      std::system(("env -u OMP_PROC_BIND -u OMP_PLACES taskset -c 0 " + std::string(RUBBLE_BINARY) +
-                   args + " > " + log.string() + " 2>&1")
-                      .c_str());
-  const std::string out = read(log);
-  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
-  EXPECT_THAT(out, HasSubstr("rubble: warning: the 2 threads may run on 1 processor only"));
-  EXPECT_THAT(read(dir / "summary.json"), HasSubstr("may run on 1 processor only"));
+  auto r = run_cli(args, "env -u OMP_PROC_BIND -u OMP_PLACES taskset -c 0");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("rubble: warning: the 2 threads may run on 1 processor only"));
+  EXPECT_THAT(read_text(dir / "summary.json"), HasSubstr("may run on 1 processor only"));
   // --wait auto does not spin on a shared processor.
   fs::remove_all(dir);
   std::string auto_args = args;
   auto_args.replace(auto_args.find("--wait passive"), 14, "--wait auto");
-  const int one =
-      std::system(("env -u OMP_PROC_BIND -u OMP_PLACES -u OMP_WAIT_POLICY -u GOMP_SPINCOUNT -u "
-                   "RUBBLE_OMP_WAIT taskset -c 0 " +
-                   std::string(RUBBLE_BINARY) + auto_args + " > " + log.string() + " 2>&1")
-                      .c_str());
-  EXPECT_TRUE(WIFEXITED(one) && WEXITSTATUS(one) == 0) << read(log);
-  EXPECT_THAT(read(log), HasSubstr("passive (--wait auto: 1 processor allowed for 2 threads)"));
+  r = run_cli(auto_args, "env -u OMP_PROC_BIND -u OMP_PLACES -u OMP_WAIT_POLICY -u GOMP_SPINCOUNT "
+                         "-u RUBBLE_OMP_WAIT taskset -c 0");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("passive (--wait auto: 1 processor allowed for 2 threads)"));
   // Two threads on two processors: nothing said.
   if (std::thread::hardware_concurrency() >= 2 &&
       std::system("taskset -c 0,1 true > /dev/null 2>&1") == 0) {
     fs::remove_all(dir);
-    const int two = std::system(("env -u OMP_PROC_BIND -u OMP_PLACES taskset -c 0,1 " +
-                                 std::string(RUBBLE_BINARY) + args + " > " + log.string() + " 2>&1")
-                                    .c_str());
-    EXPECT_TRUE(WIFEXITED(two) && WEXITSTATUS(two) == 0) << read(log);
-    EXPECT_THAT(read(log), Not(HasSubstr("warning: the 2 threads")));
+    r = run_cli(args, "env -u OMP_PROC_BIND -u OMP_PLACES taskset -c 0,1");
+    EXPECT_EQ(r.code, 0) << r.out;
+    EXPECT_THAT(r.out, Not(HasSubstr("warning: the 2 threads")));
   }
-  fs::remove(log);
 }
 
 // --wait: how the OpenMP threads wait (apps/threads_env.h). The program sets
 // the policy and executes itself again; the log and summary.json say what
 // it chose and why. A user's OMP_WAIT_POLICY is kept.
 TEST(Cli, WaitPolicyIsChosenAndReported) {
+  const rubble::test::TempDir tmp;
   const auto dir = tmp / "wait";
-  const std::string clean = "env -u OMP_WAIT_POLICY -u GOMP_SPINCOUNT -u RUBBLE_OMP_WAIT ";
+  const std::string clean = "env -u OMP_WAIT_POLICY -u GOMP_SPINCOUNT -u RUBBLE_OMP_WAIT";
   const std::string run =
       "run" + stack + " --out " + dir.string() + " --set time.duration=0.001 --threads 2 --wait ";
-  // run_cli puts RUBBLE_BINARY first: wrap the environment around it by
-  // calling the binary through env with the variables removed.
+  // The binary called through env, with the variables removed and `env` set.
   auto with_env = [&](const std::string& env, const std::string& args) {
-    const fs::path log = tmp / ("wait_" + std::to_string(::getpid()) + ".txt");
-    fs::create_directories(tmp);
-    const std::string cmd =
-        clean + env + " " + RUBBLE_BINARY + " " + args + " > " + log.string() + " 2>&1";
-    const int status = std::system(cmd.c_str());
-    Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, read(log)};
-    fs::remove(log);
-    return r;
+    return run_cli(args, clean + (env.empty() ? "" : " " + env));
   };
-  fs::remove_all(dir);
   auto r = with_env("", run + "passive");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("threads: 2 (OpenMP waiting: passive (--wait passive))"));
-  EXPECT_THAT(read(dir / "summary.json"), HasSubstr("\"omp_wait\": \"passive (--wait passive)\""));
+  EXPECT_THAT(read_text(dir / "summary.json"),
+              HasSubstr("\"omp_wait\": \"passive (--wait passive)\""));
   fs::remove_all(dir);
   r = with_env("", run + "spin");
   ASSERT_EQ(r.code, 0) << r.out;
@@ -313,5 +262,4 @@ TEST(Cli, WaitPolicyIsChosenAndReported) {
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_THAT(r.out, Not(HasSubstr("OpenMP waiting")));
   EXPECT_EQ(with_env("", run + "sometimes").code, 2);
-  fs::remove_all(dir);
 }

@@ -7,16 +7,13 @@
 #include "rubble/io/history.h"
 #include "rubble/io/vtk.h"
 #include "rubble/scene/reader.h"
+#include "tests/support/support.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <fstream>
 #include <regex>
-#include <sstream>
 
 using namespace rubble;
 using ::testing::HasSubstr;
@@ -64,13 +61,6 @@ std::string error_of(const std::string& text) {
   return "no error";
 }
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 } // namespace
 
 TEST(ContinuumScene, ParsesAndFillsDefaults) {
@@ -111,7 +101,7 @@ TEST(ContinuumScene, EveryKeyIsDocumented) {
             "dilation_angle = 30.0\ntension_cutoff = 1e3\ndensity = 900.0\nporosity = 0.3");
   t += "body_force = \"buoyant_rubble\"\n[output]\nvtk = false\n";
   const auto s = continuum::parse_scene(t, "test.toml", scenes);
-  const std::string doc = read(source_dir / "docs/continuum.md");
+  const std::string doc = test::read_text(source_dir / "docs/continuum.md");
   ASSERT_FALSE(doc.empty());
   const toml::table resolved = scene::parse_toml(s.resolved_toml, "resolved");
   int checked = 0;
@@ -141,42 +131,28 @@ TEST(ContinuumScene, EveryKeyIsDocumented) {
 }
 
 TEST(ContinuumScene, RunDispatchesAndWritesTheRunDirectory) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("rubble_continuum_cli_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const test::TempDir dir;
   fs::copy_file(scenes / "square.geo", dir / "square.geo");
   std::ofstream(dir / "biaxial.toml") << biaxial();
-  const fs::path log = dir / "log.txt";
-  const std::string cmd = std::string(RUBBLE_BINARY) + " run " + (dir / "biaxial.toml").string() +
-                          " --out " + (dir / "run").string() + " --set continuum.steps=6 > " +
-                          log.string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  ASSERT_TRUE(WIFEXITED(status));
-  ASSERT_EQ(WEXITSTATUS(status), 0) << read(log);
-  EXPECT_THAT(read(log), HasSubstr("continuum scene biaxial"));
-  const auto h = io::read_history_h5(dir / "run/history.h5");
+  const auto r = test::run_cli("run " + (dir / "biaxial.toml").string() + " --out " +
+                               (dir / "run").string() + " --set continuum.steps=6");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("continuum scene biaxial"));
+  const test::History h = test::read_history(dir / "run/history.h5");
   ASSERT_EQ(h.num_rows(), 1u + 1u + 6u); // initial, 1 load step, 6 displacement steps
-  const auto col = [&](const std::string& name) {
-    const auto it = std::find(h.columns.begin(), h.columns.end(), name);
-    EXPECT_NE(it, h.columns.end()) << name;
-    return static_cast<std::size_t>(it - h.columns.begin());
-  };
-  const std::size_t cu = col("u_I [m]"), cf = col("F_I [N/m]"), cn = col("newton_iterations [-]");
-  col("F_right_x [N/m]");
+  const std::size_t cu = h.index("u_I [m]"), cf = h.index("F_I [N/m]"),
+                    cn = h.index("newton_iterations [-]");
+  h.index("F_right_x [N/m]");
   const std::size_t last = h.num_rows() - 1;
-  const auto at = [&](std::size_t row, std::size_t c) {
-    return h.values[row * h.columns.size() + c];
-  };
-  EXPECT_NEAR(at(last, cu), 0.02, 1e-15);
+  EXPECT_NEAR(h.at(last, cu), 0.02, 1e-15);
   // The top pushes the yielded square: F_I = sigma_1 x width (1 m) with
   // sigma_1 = 2e4 * 3 + 2 * 1e4 * sqrt(3) (phi = 30 deg) at the end.
   const double s1 = 2e4 * 3 + 2e4 * std::sqrt(3.0);
-  EXPECT_NEAR(at(last, cf), s1, 1e-6 * s1);
-  EXPECT_GE(at(last, cn), 1);
-  const std::string summary = read(dir / "run/summary.json");
+  EXPECT_NEAR(h.at(last, cf), s1, 1e-6 * s1);
+  EXPECT_GE(h.at(last, cn), 1);
+  const std::string summary = test::read_text(dir / "run/summary.json");
   EXPECT_THAT(summary, HasSubstr("\"status\": \"complete\""));
-  EXPECT_THAT(read(dir / "run/scene.toml"), HasSubstr("steps = 6"));
+  EXPECT_THAT(test::read_text(dir / "run/scene.toml"), HasSubstr("steps = 6"));
   // The last VTK frame has the fields, the yield state "plane" (1) everywhere.
   const auto grid = io::read_vtu(dir / "run/vtk/state_000007.vtu");
   for (const char* f : {"sigma_xx [Pa]", "sigma_yy [Pa]", "sigma_xy [Pa]", "sigma_zz [Pa]",
@@ -185,10 +161,8 @@ TEST(ContinuumScene, RunDispatchesAndWritesTheRunDirectory) {
   ASSERT_NE(grid.point_array("displacement [m]"), nullptr);
   for (double v : grid.cell_array("yield_state [-]")->values) EXPECT_EQ(v, 1.0);
   // Bad input: exit code 2 with the key named.
-  const std::string bad = std::string(RUBBLE_BINARY) + " run " + (dir / "biaxial.toml").string() +
-                          " --set continuum.steps=0 > " + log.string() + " 2>&1";
-  const int st2 = std::system(bad.c_str());
-  EXPECT_EQ(WEXITSTATUS(st2), 2);
-  EXPECT_THAT(read(log), HasSubstr("continuum.steps"));
-  fs::remove_all(dir);
+  const auto bad =
+      test::run_cli("run " + (dir / "biaxial.toml").string() + " --set continuum.steps=0");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_THAT(bad.out, HasSubstr("continuum.steps"));
 }

@@ -14,12 +14,12 @@
 #include "rubble/mesh/quality.h"
 #include "rubble/mesh/split.h"
 #include "rubble/scene/Scene.h"
+#include "tests/support/support.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <sstream>
 #include <string>
@@ -31,14 +31,6 @@ using ::testing::Not;
 
 namespace {
 
-std::filesystem::path temp_file(const std::string& name, const std::string& text) {
-  auto dir = std::filesystem::temp_directory_path() / "rubble_test_input_faults";
-  std::filesystem::create_directories(dir);
-  auto p = dir / name;
-  std::ofstream(p, std::ios::binary) << text;
-  return p;
-}
-
 std::string error_of(const std::function<void()>& f) {
   try {
     f();
@@ -48,11 +40,27 @@ std::string error_of(const std::function<void()>& f) {
   return "(no error)";
 }
 
-// The message of reading `text` as the file `name` (a .msh file).
-std::string msh_error(const std::string& name, const std::string& text) {
-  const auto file = temp_file(name, text);
-  return error_of([&] { mesh::read_gmsh(file); });
-}
+} // namespace
+
+// The tests' input files, in a directory of each test's own.
+class InputFiles : public ::testing::Test {
+protected:
+  std::filesystem::path temp_file(const std::string& name, const std::string& text) const {
+    return test::write_text(tmp / name, text);
+  }
+  // The message of reading `text` as the file `name` (a .msh file).
+  std::string msh_error(const std::string& name, const std::string& text) const {
+    const auto file = temp_file(name, text);
+    return error_of([&] { mesh::read_gmsh(file); });
+  }
+
+  const test::TempDir tmp;
+};
+using MshCheck = InputFiles;
+using BondTri6 = InputFiles;
+using SceneValues = InputFiles;
+
+namespace {
 
 // MSH 4.1: two triangles on one surface (block:ice), nodes 1-4 on lines
 // 15-22; the $Elements section is appended.
@@ -96,7 +104,7 @@ std::string msh22(const std::string& second, const std::string& count = "2") {
 
 } // namespace
 
-TEST(MshCheck, WellFormedFilesPass) {
+TEST_F(MshCheck, WellFormedFilesPass) {
   const auto a = temp_file("ok41.msh", head41 + elements41("2 1 3 4"));
   EXPECT_EQ(mesh::read_gmsh(a).num_cells(), 2);
   const auto b = temp_file("ok22.msh", msh22("2 2 2 1 1 1 3 4"));
@@ -110,7 +118,7 @@ TEST(MshCheck, WellFormedFilesPass) {
   EXPECT_EQ(mesh::read_gmsh(temp_file("crlf.msh", crlf)).num_cells(), 2);
 }
 
-TEST(MshCheck, BadNodeTagsInAnElementAreNamed) {
+TEST_F(MshCheck, BadNodeTagsInAnElementAreNamed) {
   // A negative node tag crashed gmsh's reader (tags -1, -4) or was read as
   // another node (-3, -5); 2^32 + 1 was read as node 1.
   for (const char* t : {"-1", "-3", "-4", "-5", "0", "2147483648", "4294967297"}) {
@@ -140,7 +148,7 @@ TEST(MshCheck, BadNodeTagsInAnElementAreNamed) {
               HasSubstr("tags22.msh:18: element 2: elementary tag -1 is out of range"));
 }
 
-TEST(MshCheck, TruncatedSectionsAndWrongCounts) {
+TEST_F(MshCheck, TruncatedSectionsAndWrongCounts) {
   EXPECT_THAT(msh_error("truncated.msh", head41 + "$Elements\n1 2 1 2\n2 1 2 2\n1 1 2 3\n"),
               HasSubstr("truncated.msh: the file ends inside $Elements after 1 of its 2 elements "
                         "(truncated?)"));
@@ -180,7 +188,7 @@ TEST(MshCheck, TruncatedSectionsAndWrongCounts) {
   EXPECT_THAT(msh_error("no_elements.msh", head41), HasSubstr("no_elements.msh: no $Elements"));
 }
 
-TEST(MshCheck, BlocksTypesAndSections) {
+TEST_F(MshCheck, BlocksTypesAndSections) {
   EXPECT_THAT(msh_error("entity.msh", head41 + "$Elements\n1 2 1 2\n2 7 2 2\n1 1 2 3\n2 1 3 "
                                                "4\n$EndElements\n"),
               HasSubstr("entity.msh:26: element block on entity (dimension 2, tag 7), which "
@@ -208,7 +216,7 @@ TEST(MshCheck, BlocksTypesAndSections) {
                         "double quotes"));
 }
 
-TEST(MshCheck, MutatedFilesNeverReachGmsh) {
+TEST_F(MshCheck, MutatedFilesNeverReachGmsh) {
   // Every number of the small file replaced by each of a few bad values:
   // either the checker refuses the file or the file is still well formed
   // (gmsh then reads it without an error of its own).
@@ -312,7 +320,7 @@ $EndElements
 
 } // namespace
 
-TEST(BondTri6, SharedMidSideNodesMakeThreeNodePairs) {
+TEST_F(BondTri6, SharedMidSideNodesMakeThreeNodePairs) {
   const auto file = temp_file("tri6_ok.msh", tri6_pair("3 2 4 3 8 9 6", "0.5 0.5 0"));
   const mesh::Mesh m = mesh::read_gmsh(file);
   ASSERT_EQ(m.bonds().size(), 1u);
@@ -321,7 +329,7 @@ TEST(BondTri6, SharedMidSideNodesMakeThreeNodePairs) {
   EXPECT_NO_THROW(mesh::check_bond_facets(m, 0.0, "tri6_ok.msh"));
 }
 
-TEST(BondTri6, MidSideNodesNotSharedAreRefusedWithTheirPlace) {
+TEST_F(BondTri6, MidSideNodesNotSharedAreRefusedWithTheirPlace) {
   // A copy of the mid-side node at the same place, and one off the edge:
   // the facet matched by its corners left the mid-side node without a
   // partner (node -1, read out of bounds by check_bond_facets).
@@ -337,7 +345,7 @@ TEST(BondTri6, MidSideNodesNotSharedAreRefusedWithTheirPlace) {
   }
 }
 
-TEST(BondTri6, SplitRefusesUnsharedMidSideNodesInsideABodyToo) {
+TEST_F(BondTri6, SplitRefusesUnsharedMidSideNodesInsideABodyToo) {
   // The same two cells in one body: not joined along the edge.
   mesh::ConformingMesh c;
   c.gdim = 2;
@@ -362,7 +370,7 @@ TEST(BondTri6, SplitRefusesUnsharedMidSideNodesInsideABodyToo) {
   EXPECT_NO_THROW(mesh::check_bond_facets(m, 0.0, "split"));
 }
 
-TEST(BondTri6, CheckBondFacetsRefusesNodesOutsideTheMesh) {
+TEST_F(BondTri6, CheckBondFacetsRefusesNodesOutsideTheMesh) {
   mesh::ConformingMesh c;
   c.gdim = 2;
   c.type = mesh::CellType::tri3;
@@ -409,7 +417,7 @@ std::string scene_error(const std::vector<std::string>& sets, const std::string&
 
 } // namespace
 
-TEST(SceneValues, RangeMessagesNameTheUpperBound) {
+TEST_F(SceneValues, RangeMessagesNameTheUpperBound) {
   // 1e308 was refused as "must be > 0".
   EXPECT_THAT(scene_error({"materials.ice.young=1e308"}),
               HasSubstr("--set materials.ice.young: key 'materials.ice.young' = 1e+308 [Pa] is out "
@@ -423,7 +431,7 @@ TEST(SceneValues, RangeMessagesNameTheUpperBound) {
   EXPECT_EQ(scene_error({"environment.water_level=-1e305"}), "(no error)");
 }
 
-TEST(SceneValues, NonFiniteAndSubnormalNumbersAreRefusedByKey) {
+TEST_F(SceneValues, NonFiniteAndSubnormalNumbersAreRefusedByKey) {
   EXPECT_THAT(scene_error({"materials.ice.young=1e-320"}),
               HasSubstr("key 'materials.ice.young' = 1e-320 is not a normal floating-point "
                         "number"));
@@ -457,7 +465,7 @@ TEST(SceneValues, NonFiniteAndSubnormalNumbersAreRefusedByKey) {
             "(no error)");
 }
 
-TEST(SceneValues, DurationShorterThanTheStepIsRefused) {
+TEST_F(SceneValues, DurationShorterThanTheStepIsRefused) {
   EXPECT_THAT(scene_error({"time.dt=1.0"}),
               HasSubstr("s.toml:17:12: key 'time.duration' = 0.5 s is shorter than one step "
                         "(time.dt = 1 s)"));
@@ -471,8 +479,8 @@ TEST(SceneValues, DurationShorterThanTheStepIsRefused) {
                         "step (time.dt = 1 s)"));
 }
 
-TEST(SceneValues, DirectoriesAreNotInputFiles) {
-  const auto dir = std::filesystem::temp_directory_path() / "rubble_test_input_faults" / "a_dir";
+TEST_F(SceneValues, DirectoriesAreNotInputFiles) {
+  const auto dir = tmp / "a_dir";
   std::filesystem::create_directories(dir);
   EXPECT_THAT(error_of([&] { scene::load_scene(dir); }),
               HasSubstr(dir.string() + ": is a directory, not a scene file"));
@@ -488,7 +496,7 @@ TEST(SceneValues, DirectoriesAreNotInputFiles) {
               HasSubstr("/nonexistent/scene.toml: no such scene file"));
 }
 
-TEST(SceneValues, NamesMustBePlainFileNames) {
+TEST_F(SceneValues, NamesMustBePlainFileNames) {
   // ".." wrote the run into the working directory (runs/..).
   for (const char* name : {"..", ".", "", "a/b", "../x", "a\\\\b", "a\\nb"}) {
     SCOPED_TRACE(name);

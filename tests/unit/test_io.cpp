@@ -11,6 +11,7 @@
 #include "rubble/io/json.h"
 #include "rubble/io/vtk.h"
 #include "rubble/mesh/split.h"
+#include "tests/support/support.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -30,6 +31,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace rubble;
+using test::read_text;
+using test::TempDir;
 using ::testing::HasSubstr;
 
 // VTK cell type codes (vtkCellType.h; fixed by the VTK file format). The
@@ -39,44 +42,6 @@ constexpr int VTK_TRIANGLE = 5;
 constexpr int VTK_TETRA = 10;
 constexpr int VTK_QUADRATIC_EDGE = 21;
 constexpr int VTK_QUADRATIC_TRIANGLE = 22;
-
-/// A fresh directory per test, removed afterwards.
-class TempDir {
-public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    _path = fs::temp_directory_path() /
-            cat("rubble-io-", info->test_suite_name(), "-", info->name(), "-", getpid());
-    fs::remove_all(_path);
-    fs::create_directories(_path);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  ~TempDir() {
-    std::error_code ec;
-    fs::permissions(_path, fs::perms::owner_all, fs::perm_options::add, ec);
-    fs::remove_all(_path, ec);
-  }
-  const fs::path& path() const { return _path; }
-  fs::path operator/(const fs::path& p) const { return _path / p; }
-  /// Names of the entries in the directory (to see that no temporary stays).
-  std::vector<std::string> entries() const {
-    std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(_path)) names.push_back(e.path().filename());
-    std::sort(names.begin(), names.end());
-    return names;
-  }
-
-private:
-  fs::path _path;
-};
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 /// Exact equality, NaN equal to NaN, -0 unequal to +0.
 bool same(double a, double b) {
@@ -558,27 +523,6 @@ H5Contents read_h5(const fs::path& path) {
   return c;
 }
 
-struct Csv {
-  std::string header;
-  std::vector<double> values;
-  std::size_t rows = 0;
-};
-
-Csv read_csv(const fs::path& path) {
-  Csv c;
-  std::istringstream s(read_text(path));
-  std::getline(s, c.header);
-  for (std::string line; std::getline(s, line); ++c.rows) {
-    std::istringstream fields(line);
-    for (std::string f; std::getline(fields, f, ',');) {
-      char* end = nullptr;
-      c.values.push_back(std::strtod(f.c_str(), &end));
-      EXPECT_EQ(*end, '\0') << "unparsed text in '" << f << "'";
-    }
-  }
-  return c;
-}
-
 const std::vector<std::string> columns{"t [s]", "F_I [N/m]", "E_kin [J/m]"};
 
 /// Rows that need all 17 digits or are special: thirds, the smallest
@@ -617,9 +561,9 @@ TEST(IoHistory, CsvAndHdf5RoundTrip) {
     for (std::size_t r = 0; r < rows.size() / 3; ++r) h.record(std::span(rows).subspan(3 * r, 3));
     EXPECT_EQ(h.num_rows(), static_cast<std::int64_t>(rows.size() / 3));
   }
-  const auto csv = read_csv(dir / "history.csv");
-  EXPECT_EQ(csv.header, "t [s],F_I [N/m],E_kin [J/m]");
-  EXPECT_EQ(csv.rows, rows.size() / 3);
+  const auto csv = test::read_history(dir / "history.csv");
+  EXPECT_EQ(csv.columns, columns); // the header line, split at its commas
+  EXPECT_EQ(csv.num_rows(), rows.size() / 3);
   EXPECT_TRUE(same_values(csv.values, rows));
 
   const auto h5 = read_h5(dir / "history.h5");
@@ -655,7 +599,7 @@ TEST(IoHistory, WrongLengthThrowsAndWritesNothing) {
     // in a process with different file-locking settings).
     EXPECT_EQ(io::read_history_h5(dir / "history.h5").num_rows(), 1U);
   }
-  EXPECT_EQ(read_csv(dir / "history.csv").rows, 1U);
+  EXPECT_EQ(test::read_history(dir / "history.csv").num_rows(), 1U);
   EXPECT_EQ(read_h5(dir / "history.h5").rows, 1U);
 }
 
@@ -681,8 +625,8 @@ TEST(IoHistoryDeathTest, KilledRunKeepsRows) {
       },
       ::testing::KilledBySignal(SIGKILL), "");
   const std::vector<double> want(rows.begin(), rows.begin() + 9);
-  const auto csv = read_csv(dir / "history.csv");
-  EXPECT_EQ(csv.rows, 3U);
+  const auto csv = test::read_history(dir / "history.csv");
+  EXPECT_EQ(csv.num_rows(), 3U);
   EXPECT_TRUE(same_values(csv.values, want));
   const auto h5 = read_h5(dir / "history.h5");
   EXPECT_EQ(h5.rows, 3U);
@@ -709,8 +653,8 @@ TEST(IoHistory, ResumeKeepsTheCheckpointsRows) {
     h.record(b);
   }
   const std::vector<double> want{0, 0, 0, 1, 10, 100, 2, 20, 200, 2.5, -1, -2, 3.5, -3, -4};
-  const auto csv = read_csv(base.string() + ".csv");
-  EXPECT_EQ(csv.header, "t [s],F_I [N/m],E_kin [J/m]");
+  const auto csv = test::read_history(base.string() + ".csv");
+  EXPECT_EQ(csv.columns, columns);
   EXPECT_TRUE(same_values(csv.values, want));
   const auto h5 = read_h5(base.string() + ".h5");
   EXPECT_TRUE(same_values(h5.values, want));
@@ -722,7 +666,7 @@ TEST(IoHistory, ResumeKeepsTheCheckpointsRows) {
     auto h = io::HistoryWriter::resume(base, columns, 5);
     EXPECT_EQ(h.num_rows(), 5);
   }
-  EXPECT_TRUE(same_values(read_csv(base.string() + ".csv").values, want));
+  EXPECT_TRUE(same_values(test::read_history(base.string() + ".csv").values, want));
   // More rows than the files hold: the checkpoint is not of this history.
   expect_error_naming([&] { io::HistoryWriter::resume(base, columns, 6); }, base.string() + ".h5");
 }

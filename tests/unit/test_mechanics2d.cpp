@@ -16,18 +16,16 @@
 #include "rubble/scene/build.h"
 #include "rubble/solve/model2d.h"
 #include "rubble/solve/run.h"
+#include "tests/support/support.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <numbers>
 #include <regex>
 #include <sstream>
@@ -690,65 +688,15 @@ scene::Scene parse_drop(const std::filesystem::path& dir, const std::vector<std:
   return scene::parse_scene(drop_scene(dir), "drop.toml", source_dir / "scenes", sets);
 }
 
-/// A fresh directory for a test's runs, removed at the end.
-struct TempDir {
-  std::filesystem::path path;
-  explicit TempDir(const std::string& name)
-      : path(std::filesystem::temp_directory_path() /
-             ("rubble_" + name + "_" + std::to_string(::getpid()))) {
-    std::filesystem::remove_all(path);
-    std::filesystem::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path, ec);
-  }
-};
-
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<double>> rows;
-};
-/// Reads a history.csv: one header line, then numbers (nan and inf are
-/// numbers too); fails the test on a malformed line.
-Csv read_csv(const std::filesystem::path& file) {
-  Csv c;
-  std::ifstream in(file);
-  EXPECT_TRUE(in.good()) << file;
-  std::string line;
-  if (!std::getline(in, line)) return c;
-  std::stringstream hs(line);
-  for (std::string f; std::getline(hs, f, ',');) c.header.push_back(f);
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::stringstream ls(line);
-    for (std::string f; std::getline(ls, f, ',');) {
-      char* end = nullptr;
-      row.push_back(std::strtod(f.c_str(), &end));
-      EXPECT_TRUE(end != f.c_str() && *end == '\0') << "not a number: '" << f << "' in " << file;
-    }
-    EXPECT_EQ(row.size(), c.header.size()) << line;
-    c.rows.push_back(std::move(row));
-  }
-  return c;
-}
-
-std::string read_text(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 } // namespace
 
 TEST(Mechanics2DStepLimit, StepAboveTheLimitIsRefusedNamingIt) {
-  TempDir tmp("mech2d_limit");
-  const auto probe = parse_drop(tmp.path / "probe", {});
+  const test::TempDir tmp;
+  const auto probe = parse_drop(tmp / "probe", {});
   const auto mesh = scene::build_mesh(probe);
   const double limit = Model2D(mesh, model_setup(probe, mesh)).step_limits().limit();
   ASSERT_GT(limit, 0);
-  const auto s = parse_drop(tmp.path / "run", {"time.duration=0.01", cat("time.dt=", 1.5 * limit)});
+  const auto s = parse_drop(tmp / "run", {"time.duration=0.01", cat("time.dt=", 1.5 * limit)});
   std::ostringstream log;
   try {
     run_scene(s, quiet(), log);
@@ -758,17 +706,16 @@ TEST(Mechanics2DStepLimit, StepAboveTheLimitIsRefusedNamingIt) {
     EXPECT_THAT(e.what(), HasSubstr("time.allow_unstable"));
   }
   // Just below the limit is accepted (and stable over a short run).
-  const auto ok =
-      parse_drop(tmp.path / "ok", {"time.duration=0.002", cat("time.dt=", 0.99 * limit)});
+  const auto ok = parse_drop(tmp / "ok", {"time.duration=0.002", cat("time.dt=", 0.99 * limit)});
   EXPECT_NO_THROW(run_scene(ok, quiet(), log));
 }
 
 TEST(Mechanics2DStepLimit, ForcedUnstableRunIsDetectedAndKeepsItsHistory) {
-  TempDir tmp("mech2d_unstable");
-  const auto probe = parse_drop(tmp.path / "probe", {});
+  const test::TempDir tmp;
+  const auto probe = parse_drop(tmp / "probe", {});
   const auto mesh = scene::build_mesh(probe);
   const double limit = Model2D(mesh, model_setup(probe, mesh)).step_limits().limit();
-  const auto dir = tmp.path / "run";
+  const auto dir = tmp / "run";
   // 3 x the limit. The free fall is uniform (no strain to amplify); at the
   // landing (about 0.1 s) the modes of the contact and of the cells near it
   // grow by a factor of order (3 * 2)^2 = 36 a step, and the run must stop
@@ -789,16 +736,16 @@ TEST(Mechanics2DStepLimit, ForcedUnstableRunIsDetectedAndKeepsItsHistory) {
   EXPECT_THAT(message, HasSubstr("time step"));
   EXPECT_THAT(message, ::testing::ContainsRegex("blew up|energy grows|inverted"));
   // What was written before the failure is readable.
-  const Csv h = read_csv(dir / "history.csv");
-  ASSERT_FALSE(h.header.empty());
-  EXPECT_EQ(h.header[0], "t [s]");
-  ASSERT_GE(h.rows.size(), 2u);
-  for (std::size_t i = 1; i < h.rows.size(); ++i)
-    EXPECT_GT(h.rows[i][1], h.rows[i - 1][1]) << "step column";
+  const auto h = test::read_history(dir / "history.csv");
+  ASSERT_FALSE(h.columns.empty());
+  EXPECT_EQ(h.columns[0], "t [s]");
+  ASSERT_GE(h.num_rows(), 2u);
+  for (std::size_t i = 1; i < h.num_rows(); ++i)
+    EXPECT_GT(h.at(i, 1), h.at(i - 1, 1)) << "step column";
   // It stopped well before the end, within 100 steps of the landing.
-  EXPECT_LT(h.rows.back()[0], 0.1 + 100 * 3 * limit);
-  EXPECT_LT(h.rows.back()[0], duration);
-  const std::string summary = read_text(dir / "summary.json");
+  EXPECT_LT(h.at(h.num_rows() - 1, 0), 0.1 + 100 * 3 * limit);
+  EXPECT_LT(h.at(h.num_rows() - 1, 0), duration);
+  const std::string summary = test::read_text(dir / "summary.json");
   EXPECT_TRUE(std::regex_search(summary, std::regex(R"("status"\s*:\s*"failed")"))) << summary;
   EXPECT_TRUE(std::filesystem::exists(dir / "failed.h5"));
 }
@@ -908,7 +855,7 @@ TEST(Mechanics2DRestart, RestingBlockWithStickSlipFrictionContinuesBitForBit) {
 }
 
 TEST(Mechanics2DRestart, ResumedSceneEndsBitForBitWithTheUninterruptedRun) {
-  TempDir tmp("mech2d_restart");
+  const test::TempDir tmp;
   std::ostringstream log;
   // Block A lands at about 0.1 s: stop at 0.12 s, in contact, and continue
   // to 0.16 s.
@@ -917,16 +864,16 @@ TEST(Mechanics2DRestart, ResumedSceneEndsBitForBitWithTheUninterruptedRun) {
     v.insert(v.end(), common.begin(), common.end());
     return v;
   };
-  const auto whole = parse_drop(tmp.path / "whole", with({"time.duration=0.16"}));
+  const auto whole = parse_drop(tmp / "whole", with({"time.duration=0.16"}));
   run_scene(whole, quiet(), log);
-  const auto first = parse_drop(tmp.path / "parts", with({"time.duration=0.12"}));
+  const auto first = parse_drop(tmp / "parts", with({"time.duration=0.12"}));
   run_scene(first, quiet(), log);
-  const auto cp1 = io::read_checkpoint(tmp.path / "parts" / "checkpoint.h5");
-  const auto second = parse_drop(tmp.path / "parts", with({"time.duration=0.16"}));
-  run_scene(second, resume_from(tmp.path / "parts" / "checkpoint.h5"), log);
+  const auto cp1 = io::read_checkpoint(tmp / "parts" / "checkpoint.h5");
+  const auto second = parse_drop(tmp / "parts", with({"time.duration=0.16"}));
+  run_scene(second, resume_from(tmp / "parts" / "checkpoint.h5"), log);
 
-  const auto a = io::read_checkpoint(tmp.path / "whole" / "checkpoint.h5");
-  const auto b = io::read_checkpoint(tmp.path / "parts" / "checkpoint.h5");
+  const auto a = io::read_checkpoint(tmp / "whole" / "checkpoint.h5");
+  const auto b = io::read_checkpoint(tmp / "parts" / "checkpoint.h5");
   EXPECT_TRUE(same_bits(b.reals.at("x"), a.reals.at("x"), "x"));
   EXPECT_TRUE(same_bits(b.reals.at("v"), a.reals.at("v"), "v"));
   EXPECT_EQ(b.integers.at("steps"), a.integers.at("steps"));
@@ -936,16 +883,15 @@ TEST(Mechanics2DRestart, ResumedSceneEndsBitForBitWithTheUninterruptedRun) {
             0);
   // The resumed part ran through contacts (block A hops on the floor after
   // landing at 0.1 s: contacts come and go; measured at 0.158 s).
-  const Csv h = read_csv(tmp.path / "parts" / "history.csv");
-  ASSERT_FALSE(h.rows.empty());
-  const auto contacts =
-      std::find(h.header.begin(), h.header.end(), "contacts [-]") - h.header.begin();
+  const auto h = test::read_history(tmp / "parts" / "history.csv");
+  ASSERT_GT(h.num_rows(), 0u);
+  const std::size_t contacts = h.index("contacts [-]");
   double most = 0;
-  for (const auto& row : h.rows)
-    if (row[0] > 0.12) most = std::max(most, row[contacts]);
+  for (std::size_t i = 0; i < h.num_rows(); ++i)
+    if (h.at(i, 0) > 0.12) most = std::max(most, h.at(i, contacts));
   EXPECT_GT(most, 0);
   // The resumed history continues the first part's: times increase.
-  for (std::size_t i = 1; i < h.rows.size(); ++i) EXPECT_GT(h.rows[i][0], h.rows[i - 1][0]);
+  for (std::size_t i = 1; i < h.num_rows(); ++i) EXPECT_GT(h.at(i, 0), h.at(i - 1, 0));
 }
 
 TEST(Mechanics2DRestart, ResumedRestingSceneWithFrictionEndsBitForBit) {
@@ -955,23 +901,23 @@ TEST(Mechanics2DRestart, ResumedRestingSceneWithFrictionEndsBitForBit) {
   // springs (mu 0.5). Stopped mid-rest and resumed from checkpoint.h5, it
   // must end bit for bit with the uninterrupted run: the friction history
   // goes through the checkpoint file.
-  TempDir tmp("mech2d_restart_rest");
+  const test::TempDir tmp;
   std::ostringstream log;
   auto parse = [&](const std::string& dir, const std::string& duration) {
     return scene::load_scene(source_dir / "scenes" / "incline_creep.toml",
-                             {cat("output.dir=\"", (tmp.path / dir).string(), "\""),
-                              "output.vtk=false", "contact.friction_model=\"stick_slip\"",
-                              "time.dt=0", "settle.max_duration=0.03",
-                              "output.history_interval=0.005", "time.duration=" + duration});
+                             {cat("output.dir=\"", (tmp / dir).string(), "\""), "output.vtk=false",
+                              "contact.friction_model=\"stick_slip\"", "time.dt=0",
+                              "settle.max_duration=0.03", "output.history_interval=0.005",
+                              "time.duration=" + duration});
   };
   run_scene(parse("whole", "0.04"), quiet(), log);
   run_scene(parse("parts", "0.02"), quiet(), log);
-  const auto cp1 = io::read_checkpoint(tmp.path / "parts" / "checkpoint.h5");
+  const auto cp1 = io::read_checkpoint(tmp / "parts" / "checkpoint.h5");
   ASSERT_TRUE(cp1.integers.count("friction_pairs"));
   EXPECT_GT(cp1.integers.at("friction_pairs").size(), 10u) << "resting on loaded springs";
-  run_scene(parse("parts", "0.04"), resume_from(tmp.path / "parts" / "checkpoint.h5"), log);
-  const auto a = io::read_checkpoint(tmp.path / "whole" / "checkpoint.h5");
-  const auto b = io::read_checkpoint(tmp.path / "parts" / "checkpoint.h5");
+  run_scene(parse("parts", "0.04"), resume_from(tmp / "parts" / "checkpoint.h5"), log);
+  const auto a = io::read_checkpoint(tmp / "whole" / "checkpoint.h5");
+  const auto b = io::read_checkpoint(tmp / "parts" / "checkpoint.h5");
   EXPECT_TRUE(same_bits(b.reals.at("x"), a.reals.at("x"), "x"));
   EXPECT_TRUE(same_bits(b.reals.at("v"), a.reals.at("v"), "v"));
   EXPECT_TRUE(

@@ -6,13 +6,13 @@
 #include "rubble/mesh/gmsh_io.h"
 #include "rubble/mesh/quality.h"
 #include "rubble/mesh/split.h"
+#include "tests/support/support.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <set>
 
 using namespace rubble;
@@ -22,14 +22,6 @@ using ::testing::HasSubstr;
 namespace {
 
 const std::filesystem::path source_dir = RUBBLE_SOURCE_DIR;
-
-std::filesystem::path temp_file(const std::string& name, const std::string& text) {
-  auto dir = std::filesystem::temp_directory_path() / "rubble_test_mesh";
-  std::filesystem::create_directories(dir);
-  auto p = dir / name;
-  std::ofstream(p) << text;
-  return p;
-}
 
 // Two unit squares side by side, [0,1]x[0,1] (body 0) and [1,2]x[0,1]
 // (body 1), two triangles each, sharing the edge x = 1 (nodes 1 and 4).
@@ -205,8 +197,8 @@ TEST(MeshGmsh, BondPairScript) {
 }
 
 TEST(MeshGmsh, StackScriptWritesAndReadsBack) {
-  const auto out = std::filesystem::temp_directory_path() / "rubble_test_mesh" / "stack2d.msh";
-  std::filesystem::create_directories(out.parent_path());
+  const test::TempDir tmp;
+  const auto out = tmp / "stack2d.msh";
   const Mesh a = mesh_geo(source_dir / "meshing/stack2d.geo", {0.05, 1}, out);
   const Mesh b = read_gmsh(out);
   EXPECT_EQ(a.num_bodies(), 5); // four ice blocks and the floor slab
@@ -227,16 +219,18 @@ TEST(MeshGmsh, StackScriptWritesAndReadsBack) {
 }
 
 TEST(MeshGmsh, MissingAndUnreadableFiles) {
+  const test::TempDir tmp;
   EXPECT_THAT(error_of([] { read_gmsh("/nonexistent/keel.msh"); }),
               HasSubstr("/nonexistent/keel.msh: no such file"));
-  const auto bad = temp_file("garbage.msh", "this is { not a mesh\n");
+  const auto bad = test::write_text(tmp / "garbage.msh", "this is { not a mesh\n");
   EXPECT_THAT(error_of([&] { read_gmsh(bad); }), HasSubstr("garbage.msh: not a gmsh mesh file"));
-  const auto empty = temp_file("empty.msh", "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n");
+  const auto empty = test::write_text(tmp / "empty.msh", "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n");
   EXPECT_THAT(error_of([&] { read_gmsh(empty); }), HasSubstr("empty.msh"));
 }
 
 TEST(MeshGmsh, UnknownPhysicalGroupIsRefused) {
-  const auto geo = temp_file("unknown_group.geo", R"(
+  const test::TempDir tmp;
+  const auto geo = test::write_text(tmp / "unknown_group.geo", R"(
 Point(1) = {0, 0, 0, 0.5}; Point(2) = {1, 0, 0, 0.5}; Point(3) = {1, 1, 0, 0.5}; Point(4) = {0, 1, 0, 0.5};
 Line(1) = {1, 2}; Line(2) = {2, 3}; Line(3) = {3, 4}; Line(4) = {4, 1};
 Curve Loop(1) = {1, 2, 3, 4}; Plane Surface(1) = {1};
@@ -245,14 +239,14 @@ Physical Curve("floor") = {1};
 )");
   EXPECT_THAT(error_of([&] { mesh_geo(geo, {}); }),
               HasSubstr("physical group 'floor' (dimension 1, tag 2) is not a rubble group"));
-  const auto nogroup = temp_file("no_group.geo", R"(
+  const auto nogroup = test::write_text(tmp / "no_group.geo", R"(
 Point(1) = {0, 0, 0, 0.5}; Point(2) = {1, 0, 0, 0.5}; Point(3) = {1, 1, 0, 0.5}; Point(4) = {0, 1, 0, 0.5};
 Line(1) = {1, 2}; Line(2) = {2, 3}; Line(3) = {3, 4}; Line(4) = {4, 1};
 Curve Loop(1) = {1, 2, 3, 4}; Plane Surface(1) = {1};
 )");
   EXPECT_THAT(error_of([&] { mesh_geo(nogroup, {}); }),
               HasSubstr("no physical group 'block:<material>'"));
-  const auto quads = temp_file("quads.geo", R"(
+  const auto quads = test::write_text(tmp / "quads.geo", R"(
 Point(1) = {0, 0, 0, 0.5}; Point(2) = {1, 0, 0, 0.5}; Point(3) = {1, 1, 0, 0.5}; Point(4) = {0, 1, 0, 0.5};
 Line(1) = {1, 2}; Line(2) = {2, 3}; Line(3) = {3, 4}; Line(4) = {4, 1};
 Curve Loop(1) = {1, 2, 3, 4}; Plane Surface(1) = {1};
@@ -263,6 +257,7 @@ Physical Surface("block:ice") = {1};
 }
 
 TEST(MeshGmsh, InvertedAndDegenerateElementsInAFile) {
+  const test::TempDir tmp;
   // Hand-written msh 4.1: two counter-clockwise triangles and one folded over
   // (clockwise) triangle on the same surface.
   const std::string head = R"($MeshFormat
@@ -293,7 +288,7 @@ $Nodes
 2 0 0
 $EndNodes
 )";
-  const auto folded = temp_file("folded.msh", head + R"($Elements
+  const auto folded = test::write_text(tmp / "folded.msh", head + R"($Elements
 1 3 1 3
 2 1 2 3
 1 1 2 3
@@ -304,7 +299,7 @@ $EndElements
   EXPECT_THAT(error_of([&] { read_gmsh(folded); }),
               HasSubstr("folded.msh: bad cells:\n  element 3 (inverted, area -0.25) at (0, 0) (1, "
                         "0) (0.5, -0.5)"));
-  const auto flat = temp_file("flat.msh", head + R"($Elements
+  const auto flat = test::write_text(tmp / "flat.msh", head + R"($Elements
 1 3 1 3
 2 1 2 3
 1 1 2 3

@@ -4,7 +4,7 @@
 // step) and that they are physical (problem (a) conserves energy and
 // momentum).
 
-#include "../../apps/reference2d.h"
+#include "tests/support/reference.h"
 
 #include <gtest/gtest.h>
 

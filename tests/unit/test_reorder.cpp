@@ -14,6 +14,7 @@
 #include "rubble/scene/build.h"
 #include "rubble/solve/model2d.h"
 #include "rubble/solve/run.h"
+#include "tests/support/support.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -631,8 +632,8 @@ TEST(Reorder, ResumeRefusesACheckpointOfAnotherNumbering) {
   // refused with the fix in the message; a checkpoint that does not say its
   // numbering (written by an older rubble) is refused too.
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / "rubble_test_reorder_resume";
-  fs::remove_all(dir);
+  const test::TempDir tmp;
+  const fs::path dir = tmp / "run";
   const fs::path scene_file = source_dir / "tests/data/stack_demo.toml";
   auto load = [&](const std::string& numbering, const std::string& duration = "0.001") {
     return scene::load_scene(scene_file,
@@ -669,5 +670,4 @@ TEST(Reorder, ResumeRefusesACheckpointOfAnotherNumbering) {
   // The matching numbering resumes (a longer test: the run is complete).
   resume.resume = cp;
   EXPECT_NO_THROW(solve::run_scene(load("input", "0.002"), resume, log));
-  fs::remove_all(dir);
 }

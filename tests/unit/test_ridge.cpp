@@ -14,20 +14,18 @@
 #include "rubble/scene/Scene.h"
 #include "rubble/scene/build.h"
 #include "rubble/solve/run.h"
+#include "tests/support/support.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <numbers>
 #include <sstream>
-#include <sys/wait.h>
-#include <unistd.h>
 
 using namespace rubble;
 using namespace rubble::meshing;
@@ -36,19 +34,6 @@ using ::testing::HasSubstr;
 namespace {
 
 const std::filesystem::path source_dir = RUBBLE_SOURCE_DIR;
-
-std::filesystem::path temp_dir() {
-  auto d = std::filesystem::temp_directory_path() / cat("rubble_test_ridge_", ::getpid());
-  std::filesystem::create_directories(d);
-  return d;
-}
-
-std::string read_all(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // A small keel that generates in well under a second (Release): about 40
 // blocks of 1.2 m x 0.4 m under a 12 m wide layer.
@@ -91,19 +76,6 @@ std::string input_error(const std::function<void()>& f) {
     return e.what();
   }
   return "(no error)";
-}
-
-// Runs the rubble CLI; returns its exit code and puts stdout+stderr in out.
-int run_cli(const std::string& args, std::string& out) {
-  const std::string cmd = cat(RUBBLE_BINARY, " ", args, " 2>&1");
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return -1;
-  std::array<char, 4096> buf{};
-  out.clear();
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-  const int status = ::pclose(p);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 const std::string ridge_toml = R"([ridge]
@@ -278,7 +250,7 @@ TEST(RidgeSpec, EveryKeyIsDocumented) {
       "[ridge]\ndimension = 3\n[basin]\nlength = 4.0\nwidth = 3.0\ndepth = 1.0\n"
       "sheet_thickness = 0.1\ncount = 3\n[blocks]\nwidth = 0.6\nwidth_spread = 0.1\n";
   EXPECT_NO_THROW(parse_ridge(all3, "all3.toml"));
-  const std::string doc = read_all(source_dir / "docs/meshing.md");
+  const std::string doc = test::read_text(source_dir / "docs/meshing.md");
   for (const std::string* text : {&all2, &all3}) {
     std::istringstream in(*text);
     std::string line, table;
@@ -297,7 +269,7 @@ TEST(RidgeSpec, EveryKeyIsDocumented) {
 // -------------------------------------------------------------- 2D keels
 
 TEST(RidgeDeposition, KeelsForSeveralSeedsPassTheChecks) {
-  const auto dir = temp_dir();
+  const test::TempDir dir;
   for (std::uint64_t seed : {1, 2, 3}) {
     SCOPED_TRACE(cat("seed ", seed));
     const RidgeSpec s = small_keel(seed);
@@ -363,15 +335,15 @@ TEST(RidgeDeposition, KeelsForSeveralSeedsPassTheChecks) {
 }
 
 TEST(RidgeDeposition, SameSeedSameFileByteForByte) {
-  const auto dir = temp_dir();
+  const test::TempDir dir;
   const RidgeSpec s = small_keel(7);
   generate_ridge(s, dir / "a.msh");
   generate_ridge(s, dir / "b.msh");
-  const auto a = read_all(dir / "a.msh"), b = read_all(dir / "b.msh");
+  const auto a = test::read_text(dir / "a.msh"), b = test::read_text(dir / "b.msh");
   ASSERT_GT(a.size(), 1000u);
   EXPECT_TRUE(a == b) << "the same seed gave different files";
   generate_ridge(small_keel(8), dir / "c.msh");
-  EXPECT_FALSE(a == read_all(dir / "c.msh")) << "another seed gave the same file";
+  EXPECT_FALSE(a == test::read_text(dir / "c.msh")) << "another seed gave the same file";
 }
 
 TEST(RidgeDeposition, UnreachablePorosityIsAClearError) {
@@ -398,7 +370,8 @@ TEST(RidgeDeposition, TheIndentorSectionIsCutFromTheLayer) {
   // middle section is 'indentor', the rest 'top'.
   RidgeSpec s = small_keel(2);
   s.indentor_width = 2;
-  const auto r = generate_ridge(s, temp_dir() / "indentor.msh");
+  const test::TempDir dir;
+  const auto r = generate_ridge(s, dir / "indentor.msh");
   const auto& m = r.mesh;
   std::map<std::string, double> length;
   const auto& b = m.bonds();
@@ -430,7 +403,7 @@ TEST(RidgeDeposition, TheKeelImportsIntoTheMechanics) {
   // material checks), and no two triangles of different bodies overlap, so
   // the first contact evaluation sees no spurious penetration. The
   // tolerance: an overlap of ridge.tolerance along a whole element edge.
-  const auto dir = temp_dir();
+  const test::TempDir dir;
   const RidgeSpec spec = small_keel(3);
   generate_ridge(spec, dir / "keel.msh");
   const std::string scene =
@@ -513,7 +486,8 @@ TEST(RidgeBasin, RandomPlacementKeepsBlocksApartInTheBasin) {
   EXPECT_NEAR(basin.porosity, 1 - volume / (s.basin_length * s.basin_width * s.basin_depth), 1e-12);
   // Meshed: one tet-meshed body per block and the sheet, no bonds, the
   // volumes placed (round-off: 1e-9 relative).
-  const auto r = generate_ridge(s, temp_dir() / "basin.msh");
+  const test::TempDir dir;
+  const auto r = generate_ridge(s, dir / "basin.msh");
   EXPECT_EQ(r.mesh.gdim(), 3);
   EXPECT_EQ(r.mesh.cell_type(), mesh::CellType::tet4);
   EXPECT_EQ(r.mesh.num_bodies(), s.count + 1);
@@ -529,13 +503,13 @@ TEST(RidgeBasin, PorosityTargetAndReproducibility) {
   // Random sequential placement of randomly turned slabs jams early (their
   // excluded volume is many times their own): 0.9 is reachable here.
   s.porosity = 0.9;
-  const auto dir = temp_dir();
+  const test::TempDir dir;
   const auto a = generate_ridge(s, dir / "a.msh");
   // Placement stops at the target, within one block's share of the volume.
   EXPECT_NEAR(a.report.porosity, 0.9, s.porosity_tolerance);
   EXPECT_LE(a.report.porosity, 0.9);
   generate_ridge(s, dir / "b.msh");
-  EXPECT_TRUE(read_all(dir / "a.msh") == read_all(dir / "b.msh"));
+  EXPECT_TRUE(test::read_text(dir / "a.msh") == test::read_text(dir / "b.msh"));
   // Random placement jams far above real rubble porosities: a clear error.
   s.porosity = 0.3;
   s.max_failures = 100;
@@ -579,27 +553,24 @@ TEST(RidgeScripts, Basin3dHasBlocksUnderTheSheet) {
 // ------------------------------------------------------------------- CLI
 
 TEST(RidgeCli, MeshesARidgeFileAndStillMeshesGeoScripts) {
-  const auto dir = temp_dir();
+  const test::TempDir dir;
   std::ofstream(dir / "ridge.toml") << ridge_toml;
-  std::string out;
-  EXPECT_EQ(
-      run_cli(cat("mesh ", (dir / "ridge.toml").string(), " -o ", (dir / "keel.msh").string()),
-              out),
-      0)
-      << out;
-  EXPECT_THAT(out, HasSubstr("2D ridge"));
-  EXPECT_THAT(out, HasSubstr("porosity"));
-  EXPECT_THAT(out, HasSubstr("freeze bonds"));
+  auto r = test::run_cli(
+      cat("mesh ", (dir / "ridge.toml").string(), " -o ", (dir / "keel.msh").string()));
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("2D ridge"));
+  EXPECT_THAT(r.out, HasSubstr("porosity"));
+  EXPECT_THAT(r.out, HasSubstr("freeze bonds"));
   EXPECT_TRUE(std::filesystem::exists(dir / "keel.msh"));
   // Bad input: exit code 2, the key named.
   std::ofstream(dir / "settled.toml")
       << replace(ridge_toml, "dimension = 2", "dimension = 2\nplacement = \"settled\"");
-  EXPECT_EQ(
-      run_cli(cat("mesh ", (dir / "settled.toml").string(), " -o ", (dir / "x.msh").string()), out),
-      2);
-  EXPECT_THAT(out, HasSubstr("key 'ridge.placement'"));
+  r = test::run_cli(
+      cat("mesh ", (dir / "settled.toml").string(), " -o ", (dir / "x.msh").string()));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.out, HasSubstr("key 'ridge.placement'"));
   // The .geo path still works.
-  EXPECT_EQ(run_cli(cat("mesh builtin:punch2d.geo -o ", (dir / "punch.msh").string()), out), 0)
-      << out;
-  EXPECT_THAT(out, HasSubstr("66 bodies"));
+  r = test::run_cli(cat("mesh builtin:punch2d.geo -o ", (dir / "punch.msh").string()));
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("66 bodies"));
 }

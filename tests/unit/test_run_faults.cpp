@@ -8,18 +8,16 @@
 #include "rubble/io/history.h"
 #include "rubble/io/json.h"
 #include "rubble/io/vtk.h"
+#include "tests/support/support.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <sys/mount.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -29,42 +27,18 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path tmp = fs::temp_directory_path() / "rubble_test_run_faults";
 const std::string stack = std::string(RUBBLE_SOURCE_DIR) + "/tests/data/stack_demo.toml";
 
-struct Outcome {
-  bool exited = false;
-  int code = -1, signal = 0;
-  std::string out;
-};
-
-Outcome run_cli(const std::string& env, const fs::path& dir) {
-  fs::create_directories(tmp);
-  const auto log = tmp / (dir.filename().string() + ".log");
-  const std::string cmd = env + " " + RUBBLE_BINARY + " run " + stack + " -q --out " +
-                          dir.string() +
-                          " --set time.duration=0.004 --set output.interval=0.001"
-                          " --set output.checkpoint_interval=0.001 > " +
-                          log.string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::stringstream s;
-  s << in.rdbuf();
-  Outcome o;
-  o.exited = WIFEXITED(status);
-  o.code = o.exited ? WEXITSTATUS(status) : -1;
-  // std::system runs sh: a child killed by a signal shows as 128 + signal.
-  if (o.exited && o.code > 128) o.signal = o.code - 128;
-  o.out = s.str();
-  return o;
+test::CliResult run_cli(const std::string& env, const fs::path& dir) {
+  return test::run_cli("run " + stack + " -q --out " + dir.string() +
+                           " --set time.duration=0.004 --set output.interval=0.001"
+                           " --set output.checkpoint_interval=0.001",
+                       env);
 }
 
 // The frames a .pvd index lists (read only: PvdSeries::resume rewrites it).
 std::vector<std::string> frames_of(const fs::path& dir) {
-  std::ifstream in(dir / "rubble.pvd");
-  std::stringstream s;
-  s << in.rdbuf();
-  const std::string text = s.str();
+  const std::string text = test::read_text(dir / "rubble.pvd");
   EXPECT_THAT(text, HasSubstr("</VTKFile>")) << "a torn index";
   std::vector<std::string> files;
   for (auto at = text.find("file=\""); at != std::string::npos; at = text.find("file=\"", at + 1))
@@ -74,8 +48,11 @@ std::vector<std::string> frames_of(const fs::path& dir) {
 
 // What a failed run must leave: a failed summary naming the error, and
 // every output it wrote readable.
-void expect_readable_failure(const fs::path& dir, const Outcome& o, const std::string& what) {
-  EXPECT_EQ(o.signal, 0) << what << ": killed by signal " << o.signal << "\n" << o.out;
+void expect_readable_failure(const fs::path& dir, const test::CliResult& o,
+                             const std::string& what) {
+  // sh reports a command a signal killed as 128 + signal.
+  const int signal = o.code > 128 ? o.code - 128 : 0;
+  EXPECT_EQ(signal, 0) << what << ": killed by signal " << signal << "\n" << o.out;
   EXPECT_EQ(o.code, 2) << what << "\n" << o.out;
   EXPECT_THAT(o.out, HasSubstr("No space left on device")) << what;
   const auto summary = io::read_json(dir / "summary.json");
@@ -101,16 +78,16 @@ void expect_readable_failure(const fs::path& dir, const Outcome& o, const std::s
 } // namespace
 
 TEST(RunFaults, AFailedHistoryWriteEndsWithAFailedSummaryAndReadableOutputs) {
+  const test::TempDir tmp;
   const auto dir = tmp / "history";
-  fs::remove_all(dir);
   const auto o = run_cli("RUBBLE_FAIL_WRITE=history:3", dir);
   expect_readable_failure(dir, o, "history");
   EXPECT_EQ(io::read_history_h5(dir / "history.h5").num_rows(), 2u);
 }
 
 TEST(RunFaults, AFailedFrameWriteEndsWithAFailedSummaryAndReadableOutputs) {
+  const test::TempDir tmp;
   const auto dir = tmp / "frame";
-  fs::remove_all(dir);
   const auto o = run_cli("RUBBLE_FAIL_WRITE=frame:3", dir);
   expect_readable_failure(dir, o, "frame");
   // The index lists the two frames written (they exist, checked above).
@@ -118,17 +95,17 @@ TEST(RunFaults, AFailedFrameWriteEndsWithAFailedSummaryAndReadableOutputs) {
 }
 
 TEST(RunFaults, AFailedCheckpointWriteEndsWithAFailedSummaryAndKeepsTheLastCheckpoint) {
+  const test::TempDir tmp;
   const auto dir = tmp / "checkpoint";
-  fs::remove_all(dir);
   const auto o = run_cli("RUBBLE_FAIL_WRITE=checkpoint:2", dir);
   expect_readable_failure(dir, o, "checkpoint");
   // The first checkpoint stays whole, and the run resumes from it.
   ASSERT_TRUE(fs::exists(dir / "checkpoint.h5"));
-  const std::string resume = std::string(RUBBLE_BINARY) + " run " + stack + " -q --resume " +
-                             (dir / "checkpoint.h5").string() +
-                             " --set time.duration=0.004 --set output.interval=0.001"
-                             " --set output.checkpoint_interval=0.001 > /dev/null 2>&1";
-  EXPECT_EQ(WEXITSTATUS(std::system(resume.c_str())), 0);
+  const auto resumed =
+      test::run_cli("run " + stack + " -q --resume " + (dir / "checkpoint.h5").string() +
+                    " --set time.duration=0.004 --set output.interval=0.001"
+                    " --set output.checkpoint_interval=0.001");
+  EXPECT_EQ(resumed.code, 0) << resumed.out;
   EXPECT_EQ(io::read_json(dir / "summary.json").value("status", ""), "complete");
 }
 
@@ -138,6 +115,7 @@ TEST(RunFaults, AFullFileSystemNeverCrashesTheRun) {
   // (HDF5's exit handler crashed after a failed checkpoint write). Needs
   // root (mount); skipped otherwise.
   if (::geteuid() != 0) GTEST_SKIP() << "mounting a tmpfs needs root";
+  const test::TempDir tmp;
   for (const char* size : {"56k", "160k", "200k", "240k"}) {
     const auto mnt = tmp / (std::string("tmpfs_") + size);
     fs::create_directories(mnt);

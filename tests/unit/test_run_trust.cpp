@@ -13,6 +13,7 @@
 #include "rubble/io/run_dir.h"
 #include "rubble/scene/Scene.h"
 #include "rubble/solve/run.h"
+#include "tests/support/support.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -30,6 +31,7 @@
 #include <thread>
 
 using namespace rubble;
+using test::read_text;
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::Not;
@@ -37,7 +39,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path tmp = fs::temp_directory_path() / "rubble_test_run_trust";
 const fs::path stack = fs::path(RUBBLE_SOURCE_DIR) / "tests/data/stack_demo.toml";
 
 // The stack for 0.004 s; `sets` come after, and win.
@@ -69,13 +70,6 @@ std::string error_of(const std::function<void()>& f) {
   return "(no error)";
 }
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::string status_of(const fs::path& dir) {
   const auto j = io::read_json(dir / "summary.json");
   return j.value("status", "(no status)");
@@ -84,8 +78,8 @@ std::string status_of(const fs::path& dir) {
 } // namespace
 
 TEST(RunTrust, ASecondRunIntoALockedDirectoryIsRefused) {
+  const test::TempDir tmp;
   const auto dir = tmp / "locked";
-  fs::remove_all(dir);
   std::ostringstream log;
   {
     const io::RunDirectory held(dir, io::RunDirMode::fresh, log);
@@ -110,8 +104,8 @@ TEST(RunTrust, ASecondRunIntoALockedDirectoryIsRefused) {
 }
 
 TEST(RunTrust, TwoProcessesIntoOneDirectoryOneIsRefused) {
+  const test::TempDir tmp;
   const auto dir = tmp / "two_processes";
-  fs::remove_all(dir);
   const std::string cmd = std::string(RUBBLE_BINARY) + " run " + stack.string() + " -q --out " +
                           dir.string() + " --set time.duration=0.02 --set output.vtk=false";
   // Both at once: one runs, the other is refused with exit code 2 and
@@ -125,54 +119,53 @@ TEST(RunTrust, TwoProcessesIntoOneDirectoryOneIsRefused) {
   for (int i = 0; i < 200 && !io::run_directory_in_use(dir); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   ASSERT_TRUE(io::run_directory_in_use(dir));
-  const int b = std::system((cmd + " > " + (tmp / "b.txt").string() + " 2>&1").c_str());
+  const auto b = test::run_shell(cmd);
   int sa = 0;
   ::waitpid(a, &sa, 0);
-  EXPECT_EQ(WEXITSTATUS(sa), 0) << read(tmp / "a.txt");
-  EXPECT_EQ(WEXITSTATUS(b), 2) << read(tmp / "b.txt");
-  EXPECT_THAT(read(tmp / "b.txt"), HasSubstr("in use by another run"));
+  EXPECT_EQ(WEXITSTATUS(sa), 0) << read_text(tmp / "a.txt");
+  EXPECT_EQ(b.code, 2) << b.out;
+  EXPECT_THAT(b.out, HasSubstr("in use by another run"));
   const auto h = io::read_history_h5(dir / "history.h5");
   for (std::size_t r = 1; r < h.num_rows(); ++r)
     ASSERT_GT(h.values[r * h.columns.size()], h.values[(r - 1) * h.columns.size()]) << r;
 }
 
 TEST(RunTrust, ANewRunRefusesADirectoryHoldingARunAndOverwriteRemovesOnlyItsOutputs) {
+  const test::TempDir tmp;
   const auto dir = tmp / "overwrite";
-  fs::remove_all(dir);
   run(stack_scene(dir));
-  const std::string old_summary = read(dir / "summary.json");
+  const std::string old_summary = read_text(dir / "summary.json");
   // Refused before anything is written: summary and scene stay the old run's.
   const auto e = error_of([&] { run(stack_scene(dir, {"contact.friction=0.5"})); });
   EXPECT_THAT(e, HasSubstr("holds the outputs of an earlier run"));
   EXPECT_THAT(e, HasSubstr("--overwrite"));
-  EXPECT_EQ(read(dir / "summary.json"), old_summary);
-  EXPECT_THAT(read(dir / "scene.toml"), Not(HasSubstr("friction = 0.5")));
+  EXPECT_EQ(read_text(dir / "summary.json"), old_summary);
+  EXPECT_THAT(read_text(dir / "scene.toml"), Not(HasSubstr("friction = 0.5")));
   // --overwrite removes the files the manifest lists, and nothing else.
   std::ofstream(dir / "notes.txt") << "mine";
   std::ofstream(dir / "vtk" / "mine.vtu") << "mine";
   std::ofstream(dir / "vtk" / "state_999999.vtu") << "a frame of the old run";
   const auto old_id = io::read_json(dir / "manifest.json").at("run_id").get<std::string>();
   run(stack_scene(dir, {"contact.friction=0.5", "output.interval=0.002"}), {}, true);
-  EXPECT_EQ(read(dir / "notes.txt"), "mine");
-  EXPECT_EQ(read(dir / "vtk" / "mine.vtu"), "mine");
+  EXPECT_EQ(read_text(dir / "notes.txt"), "mine");
+  EXPECT_EQ(read_text(dir / "vtk" / "mine.vtu"), "mine");
   EXPECT_FALSE(fs::exists(dir / "vtk" / "state_999999.vtu"));
-  EXPECT_THAT(read(dir / "scene.toml"), HasSubstr("friction = 0.5"));
+  EXPECT_THAT(read_text(dir / "scene.toml"), HasSubstr("friction = 0.5"));
   EXPECT_NE(io::read_json(dir / "manifest.json").at("run_id").get<std::string>(), old_id);
   EXPECT_EQ(status_of(dir), "complete");
 }
 
 TEST(RunTrust, ResumeChecksTheRunAndTheScene) {
+  const test::TempDir tmp;
   const auto a = tmp / "resume_a", b = tmp / "resume_b";
-  fs::remove_all(a);
-  fs::remove_all(b);
   ASSERT_TRUE(run(stack_scene(a), {}, false, 100).stopped);
   EXPECT_EQ(status_of(a), "stopped");
   run(stack_scene(b));
-  const std::string b_history = read(b / "history.csv");
+  const std::string b_history = read_text(b / "history.csv");
   // Into another run's directory: refused, nothing spliced.
   auto e = error_of([&] { run(stack_scene(b), a / "checkpoint.h5"); });
   EXPECT_THAT(e, HasSubstr("the checkpoint is of run"));
-  EXPECT_EQ(read(b / "history.csv"), b_history);
+  EXPECT_EQ(read_text(b / "history.csv"), b_history);
   // Into a directory holding no run.
   e = error_of([&] { run(stack_scene(tmp / "resume_empty"), a / "checkpoint.h5"); });
   EXPECT_THAT(e, HasSubstr("holds no run to resume"));
@@ -191,27 +184,26 @@ TEST(RunTrust, ResumeChecksTheRunAndTheScene) {
 }
 
 TEST(RunTrust, ACompleteRunIsExtendedNotRewritten) {
+  const test::TempDir tmp;
   const auto dir = tmp / "extend", whole = tmp / "extend_whole";
-  fs::remove_all(dir);
-  fs::remove_all(whole);
   run(stack_scene(dir));
-  const std::string csv = read(dir / "history.csv"), pvd = read(dir / "rubble.pvd");
+  const std::string csv = read_text(dir / "history.csv"), pvd = read_text(dir / "rubble.pvd");
   const auto e = error_of([&] { run(stack_scene(dir), dir / "checkpoint.h5"); });
   EXPECT_THAT(e, HasSubstr("the run is complete"));
   EXPECT_THAT(e, HasSubstr("--set time.duration="));
-  EXPECT_EQ(read(dir / "history.csv"), csv) << "a refused resume rewrote the history";
-  EXPECT_EQ(read(dir / "rubble.pvd"), pvd);
+  EXPECT_EQ(read_text(dir / "history.csv"), csv) << "a refused resume rewrote the history";
+  EXPECT_EQ(read_text(dir / "rubble.pvd"), pvd);
   // Extended, it is the longer run: its end-of-run row and frame are
   // dropped, the rest continues bit for bit.
   run(stack_scene(dir, {"time.duration=0.006"}), dir / "checkpoint.h5");
   run(stack_scene(whole, {"time.duration=0.006"}));
-  EXPECT_EQ(read(dir / "history.csv"), read(whole / "history.csv"));
-  EXPECT_EQ(read(dir / "rubble.pvd"), read(whole / "rubble.pvd"));
+  EXPECT_EQ(read_text(dir / "history.csv"), read_text(whole / "history.csv"));
+  EXPECT_EQ(read_text(dir / "rubble.pvd"), read_text(whole / "rubble.pvd"));
 }
 
 TEST(RunTrust, TheFailedStateIsNotResumedAndOldCheckpointsAreRefused) {
+  const test::TempDir tmp;
   const auto dir = tmp / "old_checkpoint";
-  fs::remove_all(dir);
   ASSERT_TRUE(run(stack_scene(dir), {}, false, 50).stopped);
   auto c = io::read_checkpoint(dir / "checkpoint.h5");
   c.strings["status"] = "failed";
@@ -248,8 +240,8 @@ TEST(RunTrust, ATestShorterThanHalfAStepIsRefused) {
   // A run that would do no step of its test must not say "complete": with
   // time.dt given, the scene refuses it; with the step from the stable
   // limit, the run does, before anything is written.
+  const test::TempDir tmp;
   const auto dir = tmp / "no_step";
-  fs::remove_all(dir);
   auto e = error_of([&] {
     run(stack_scene(dir, {"time.dt=1e-5", "time.duration=4e-6", "time.allow_unstable=true"}));
   });
@@ -261,8 +253,8 @@ TEST(RunTrust, ATestShorterThanHalfAStepIsRefused) {
 }
 
 TEST(RunTrust, StaleTemporariesOfAKilledRunAreRemoved) {
+  const test::TempDir tmp;
   const auto dir = tmp / "stale";
-  fs::remove_all(dir);
   ASSERT_TRUE(run(stack_scene(dir), {}, false, 50).stopped);
   std::ofstream(dir / "vtk" / ".state_000003.vtu.7-123456.tmp") << "half a frame";
   std::ofstream(dir / ".checkpoint.h5.2-99.tmp") << "half a checkpoint";
@@ -276,8 +268,6 @@ namespace {
 // Starts the binary on a long run, waits until it has recorded, and sends
 // `sig`; returns the wait status.
 int stop_cli(const fs::path& dir, int sig, const std::string& extra = "") {
-  fs::remove_all(dir);
-  fs::create_directories(dir.parent_path());
   const pid_t pid = ::fork();
   if (pid == 0) {
     const std::string cmd = std::string(RUBBLE_BINARY) + " run " + stack.string() + " --out " +
@@ -303,41 +293,41 @@ int stop_cli(const fs::path& dir, int sig, const std::string& extra = "") {
 } // namespace
 
 TEST(RunTrust, StopsEndWithTheirSignalAndResume) {
+  const test::TempDir tmp;
   for (const int sig : {SIGINT, SIGTERM}) {
     const auto dir = tmp / (sig == SIGINT ? "sigint" : "sigterm");
     const int status = stop_cli(dir, sig);
-    ASSERT_TRUE(WIFSIGNALED(status)) << read(dir.string() + ".log");
+    ASSERT_TRUE(WIFSIGNALED(status)) << read_text(dir.string() + ".log");
     EXPECT_EQ(WTERMSIG(status), sig);
     EXPECT_EQ(status_of(dir), "stopped");
     EXPECT_EQ(io::read_json(dir / "summary.json").value("stop_reason", ""),
               sig == SIGINT ? "SIGINT" : "SIGTERM");
-    EXPECT_THAT(read(dir.string() + ".log"), HasSubstr("--resume"));
+    EXPECT_THAT(read_text(dir.string() + ".log"), HasSubstr("--resume"));
     EXPECT_TRUE(fs::exists(dir / "checkpoint.h5"));
     // Resumed (a test shortened to end soon after the stop), it completes
     // with exit code 0.
     const double t = io::read_json(dir / "summary.json").at("t_end [s]").get<double>();
-    const std::string cmd = std::string(RUBBLE_BINARY) + " run " + stack.string() +
-                            " -q --resume " + (dir / "checkpoint.h5").string() +
-                            " --set time.duration=" + std::to_string(t + 0.002) + " > " +
-                            dir.string() + ".log 2>&1";
-    const int code = std::system(cmd.c_str());
-    EXPECT_TRUE(WIFEXITED(code) && WEXITSTATUS(code) == 0) << read(dir.string() + ".log");
+    const auto resumed =
+        test::run_cli("run " + stack.string() + " -q --resume " + (dir / "checkpoint.h5").string() +
+                      " --set time.duration=" + std::to_string(t + 0.002));
+    EXPECT_EQ(resumed.code, 0) << resumed.out;
     EXPECT_EQ(status_of(dir), "complete");
   }
 }
 
 TEST(RunTrust, MaxWallTimeStopsWithExitCodeFour) {
+  const test::TempDir tmp;
   const auto dir = tmp / "wall";
   const int status = stop_cli(dir, 0, "--max-wall-time 0.0002"); // 0.72 s
   ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 4) << read(dir.string() + ".log");
+  EXPECT_EQ(WEXITSTATUS(status), 4) << read_text(dir.string() + ".log");
   EXPECT_EQ(status_of(dir), "stopped");
   EXPECT_EQ(io::read_json(dir / "summary.json").value("stop_reason", ""), "max_wall_time");
 }
 
 TEST(RunTrust, AnalyzeRefusesAHistoryWhoseTimeGoesBackAndWarnsOfAnIncompleteRun) {
+  const test::TempDir tmp;
   const auto dir = tmp / "analyze";
-  fs::remove_all(dir);
   fs::create_directories(dir);
   // A punch-through record as a killed run leaves it: summary "running".
   std::ofstream(dir / "summary.json")
@@ -353,7 +343,7 @@ TEST(RunTrust, AnalyzeRefusesAHistoryWhoseTimeGoesBackAndWarnsOfAnIncompleteRun)
   EXPECT_EQ(a.run_status, "running");
   EXPECT_THAT(log.str(), HasSubstr("not complete"));
   EXPECT_THAT(log.str(), HasSubstr("killed"));
-  EXPECT_THAT(read(dir / "analysis.json"), HasSubstr("\"run_status\": \"running\""));
+  EXPECT_THAT(read_text(dir / "analysis.json"), HasSubstr("\"run_status\": \"running\""));
   // Two runs' rows interleaved: the time goes back.
   std::ofstream(dir / "history.csv", std::ios::app) << "0.2,1,0.02,500\n";
   EXPECT_THAT(error_of([&] { analysis::analyze_run(dir, false, log); }),
@@ -363,21 +353,21 @@ TEST(RunTrust, AnalyzeRefusesAHistoryWhoseTimeGoesBackAndWarnsOfAnIncompleteRun)
 TEST(RunTrust, ARefusedRerunWithOverwriteLeavesTheOldRunAsItWas) {
   // Overwrite or not, a scene that fails its checks (here a time step above
   // the stable limit) touches nothing in the run directory.
+  const test::TempDir tmp;
   const auto dir = tmp / "refused_overwrite";
-  fs::remove_all(dir);
   run(stack_scene(dir));
-  const std::string summary = read(dir / "summary.json"), scene = read(dir / "scene.toml"),
-                    history = read(dir / "history.csv");
+  const std::string summary = read_text(dir / "summary.json"),
+                    scene = read_text(dir / "scene.toml"), history = read_text(dir / "history.csv");
   EXPECT_THAT(error_of([&] { run(stack_scene(dir, {"time.dt=0.001"}), {}, true); }),
               HasSubstr("above the stable limit"));
-  EXPECT_EQ(read(dir / "summary.json"), summary);
-  EXPECT_EQ(read(dir / "scene.toml"), scene);
-  EXPECT_EQ(read(dir / "history.csv"), history);
+  EXPECT_EQ(read_text(dir / "summary.json"), summary);
+  EXPECT_EQ(read_text(dir / "scene.toml"), scene);
+  EXPECT_EQ(read_text(dir / "history.csv"), history);
 }
 
 TEST(RunTrust, ANodeOutsideTheDomainAtTheStartIsBadInput) {
+  const test::TempDir tmp;
   const auto dir = tmp / "domain";
-  fs::remove_all(dir);
   const auto e = error_of([&] {
     run(stack_scene(dir, {"domain.min=[10.0, 10.0]", "domain.max=[20.0, 20.0]"}));
   });
@@ -391,9 +381,8 @@ TEST(RunTrust, TheRunDirectorysSceneRerunsWithItsGeometry) {
   // A scene whose mesh is a .geo script beside it: the run directory holds
   // a copy of the script, and its scene.toml names the mesh absolutely, so
   // it reruns from anywhere.
+  const test::TempDir tmp;
   const auto dir = tmp / "rerun_a", again = tmp / "rerun_b";
-  fs::remove_all(dir);
-  fs::remove_all(again);
   const auto s = scene::load_scene(
       fs::path(RUBBLE_SOURCE_DIR) / "scenes/floating.toml",
       {"output.dir=\"" + dir.string() + "\"", "time.duration=0.001", "output.vtk=false"});
@@ -404,5 +393,5 @@ TEST(RunTrust, TheRunDirectorysSceneRerunsWithItsGeometry) {
   const auto s2 = scene::load_scene(dir / "scene.toml", {"output.dir=\"" + again.string() + "\""});
   fs::current_path(cwd);
   run(s2);
-  EXPECT_EQ(read(dir / "history.csv"), read(again / "history.csv"));
+  EXPECT_EQ(read_text(dir / "history.csv"), read_text(again / "history.csv"));
 }

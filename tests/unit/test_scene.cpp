@@ -3,12 +3,12 @@
 #include "rubble/common/error.h"
 #include "rubble/scene/Scene.h"
 #include "rubble/scene/build.h"
+#include "tests/support/support.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
 #include <regex>
 #include <sstream>
 
@@ -159,8 +159,8 @@ TEST(Scene, DefaultSceneBuildsItsMesh) {
   // stroke 0.1 m at 0.1 m/s after a 0.3 s ramp (half of it lost to the ramp)
   EXPECT_DOUBLE_EQ(s.time.duration, 0.1 / 0.1 + 0.15);
   EXPECT_THAT(s.resolved_toml, HasSubstr("[keel]"));
-  const auto dir = std::filesystem::temp_directory_path() / "rubble_test_scene_default";
-  std::filesystem::remove_all(dir);
+  const test::TempDir tmp;
+  const auto dir = tmp / "keel";
   scene::GeneratedKeel keel;
   const auto m = scene::build_mesh(s, dir, &keel);
   EXPECT_GT(m.num_bodies(), 20); // blocks + three layer sections
@@ -185,10 +185,8 @@ TEST(Scene, DefaultSceneBuildsItsMesh) {
 TEST(Scene, EveryKeyIsDocumented) {
   // Every key of the resolved default scene (all keys with defaults) must be
   // described in docs/scenes.md as `section.key`.
-  std::ifstream doc(source_dir / "docs/scenes.md");
-  ASSERT_TRUE(doc) << "docs/scenes.md is missing";
-  std::stringstream text;
-  text << doc.rdbuf();
+  const std::string text = test::read_text(source_dir / "docs/scenes.md");
+  ASSERT_FALSE(text.empty()) << "docs/scenes.md is missing";
   const auto s = scene::parse_scene(good, "s.toml", source_dir);
   std::istringstream resolved(s.resolved_toml);
   std::string line, section;
@@ -200,17 +198,14 @@ TEST(Scene, EveryKeyIsDocumented) {
           std::regex_replace(m[1].str(), std::regex(R"(^materials\.[^.]+)"), "materials.NAME");
     } else if (std::regex_match(line, m, std::regex(R"((\w+) = .*)"))) {
       const std::string key = "`" + section + "." + m[1].str() + "`";
-      EXPECT_NE(text.str().find(key), std::string::npos)
-          << key << " is not documented in docs/scenes.md";
+      EXPECT_NE(text.find(key), std::string::npos) << key << " is not documented in docs/scenes.md";
       ++checked;
     }
   }
   EXPECT_GT(checked, 20);
   // The punch-through keys of the default scene; its ridge tables are
   // documented with the ridge generator (docs/meshing.md).
-  std::ifstream mdoc(source_dir / "docs/meshing.md");
-  std::stringstream mtext;
-  mtext << mdoc.rdbuf();
+  const std::string mtext = test::read_text(source_dir / "docs/meshing.md");
   const auto d = scene::default_scene();
   std::istringstream dres(d.resolved_toml);
   while (std::getline(dres, line)) {
@@ -221,7 +216,7 @@ TEST(Scene, EveryKeyIsDocumented) {
     } else if (std::regex_match(line, m, std::regex(R"((\w+) = .*)"))) {
       const std::string key = "`" + section + "." + m[1].str() + "`";
       const bool ridge = section == "ridge" || section == "keel" || section == "blocks";
-      EXPECT_NE((ridge ? mtext.str() : text.str()).find(key), std::string::npos)
+      EXPECT_NE((ridge ? mtext : text).find(key), std::string::npos)
           << key << " is not documented in docs/" << (ridge ? "meshing.md" : "scenes.md");
     }
   }

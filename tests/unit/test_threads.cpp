@@ -4,11 +4,11 @@
 // the same model on 1 and 2 threads with every pass threaded (thresholds 0)
 // and require the states, energies and friction histories to be equal to
 // the last bit (EXPECT_EQ on doubles: no tolerance, none is needed).
-#include "../../apps/reference2d.h"
 #include "rubble/bonds/bond_points.h"
 #include "rubble/common/random.h"
 #include "rubble/mesh/gmsh_io.h"
 #include "rubble/solve/model2d_parts.h"
+#include "tests/support/reference.h"
 
 #include <gtest/gtest.h>
 
