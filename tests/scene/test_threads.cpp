@@ -110,8 +110,12 @@ TEST_F(PunchDemoThreads, PunchDemoIsBitIdenticalOnOneAndTwoThreads) {
 // every phase of this scene has work on each thread; and each thread's
 // work and waits lie within the steps' time as thread 0 measured it (a
 // phase counted twice, or a clock not restarted at a region's start,
-// would exceed it).
+// would exceed it). That each thread has work shows that more than one
+// thread ran.
 TEST_F(PunchDemoThreads, ThreadClocksAccountForTheThreadedSteps) {
+#ifndef _OPENMP
+  GTEST_SKIP() << "built without OpenMP: the model steps on one thread";
+#endif
   const Final& a = *PunchDemoThreads::a;
   const Final& b = *PunchDemoThreads::b;
   EXPECT_TRUE(a.thread_times.empty()) << "one thread has no per-thread clocks";

@@ -29,6 +29,7 @@ struct Final {
   std::vector<double> x, v, energies;
   std::int64_t pairs = 0, stuck = 0;
   solve::Model2D::Snapshot snap;
+  std::vector<solve::Model2D::ThreadTimes> thread_times;
 };
 
 // A 4 x 4 pile (512 cells, 3 chunks of candidate pairs) with every load the
@@ -37,7 +38,9 @@ struct Final {
 // Dry (wet = false), the weight and the damping share one parallel region.
 // rigid: the blocks rigid (no cells to compute; the contact pass threaded
 // on its own, its friction bound from the contact points per block).
-Final run_pile(int threads, bool wet = true, std::vector<double> shares = {}, bool rigid = false) {
+// steps: 400 (fewer: the damping's end and some records are not reached).
+Final run_pile(int threads, bool wet = true, std::vector<double> shares = {}, bool rigid = false,
+               int steps = 400) {
   reference::PileOptions o;
   o.columns = o.rows = 4;
   o.eta = 1e4;
@@ -57,7 +60,7 @@ Final run_pile(int threads, bool wet = true, std::vector<double> shares = {}, bo
   const double dt = reference::pile_step_fraction * (rigid ? lim.contact : lim.element);
   Final out;
   model.set_mass_damping(50.0);
-  for (int k = 0; k < 400; ++k) {
+  for (int k = 0; k < steps; ++k) {
     if (k == 100) model.set_mass_damping(0.0);
     if (k % 50 == 0) model.request_energy();
     model.step(dt);
@@ -72,6 +75,7 @@ Final run_pile(int threads, bool wet = true, std::vector<double> shares = {}, bo
   out.pairs = model.active_pairs();
   out.stuck = model.stuck_keys();
   out.snap = model.snapshot();
+  out.thread_times = model.thread_times();
   return out;
 }
 
@@ -96,6 +100,27 @@ TEST(Threads, PileIsBitIdenticalOnOneAndTwoThreads) {
   EXPECT_EQ(a.pairs, b.pairs);
   EXPECT_EQ(a.snap.friction_pairs, b.snap.friction_pairs);
   EXPECT_EQ(a.snap.friction_force, b.snap.friction_force);
+}
+
+// The comparisons here are of runs on more than one thread only if the
+// threads did run: a model asking for 2 threads that OpenMP gave one
+// (OMP_THREAD_LIMIT=1, a nested region) takes the serial path and would
+// compare a serial run with itself. Each thread's own clocks, read inside
+// the model's parallel regions, must show work of its own.
+TEST(Threads, TwoThreadsBothWorkInTheThreadedPasses) {
+#ifndef _OPENMP
+  GTEST_SKIP() << "built without OpenMP: the model steps on one thread";
+#else
+  const Final two = run_pile(2, true, {}, false, 40);
+  ASSERT_EQ(two.thread_times.size(), 2u);
+  for (std::size_t t = 0; t < two.thread_times.size(); ++t) {
+    const auto& tt = two.thread_times[t];
+    EXPECT_GT(tt.regions, 0) << "thread " << t;
+    EXPECT_GT(tt.cells, 0.0) << "thread " << t << ": no cell forces of its own";
+    EXPECT_GT(tt.contact, 0.0) << "thread " << t << ": no contact pairs of its own";
+    EXPECT_GT(tt.update, 0.0) << "thread " << t << ": no nodes of its own";
+  }
+#endif
 }
 
 TEST(Threads, DryPileWithMassDampingIsBitIdenticalOnOneAndTwoThreads) {
