@@ -36,7 +36,7 @@ file(GLOB RUBBLE_SCENE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scene
 if(RUBBLE_SCENE_TESTS)
   add_executable(rubble_scene_tests ${RUBBLE_SCENE_TESTS})
   target_link_libraries(rubble_scene_tests PRIVATE rubble_test_support rubble rubble_meshing
-    GTest::gtest GTest::gtest_main)
+    GTest::gtest GTest::gmock GTest::gtest_main)
   add_dependencies(rubble_scene_tests rubble_cli)
   gtest_discover_tests(rubble_scene_tests
     PROPERTIES LABELS scene
