@@ -27,6 +27,7 @@
 #include "rubble/fem/material.h"
 #include "rubble/mesh/Mesh.h"
 #include "rubble/rigid/rigid2d.h"
+#include "rubble/solve/energies.h"
 
 #include <array>
 #include <atomic>
@@ -117,23 +118,6 @@ struct ModelSetup {
   /// mass and buoyancy the displaced water. 1 = off.
   double mass_scale = 1;
   SleepParameters sleep;
-};
-
-/// Energies [J/m] and accumulated work [J/m] at the current step.
-struct Energies {
-  double kinetic = 0;
-  double strain = 0;     ///< elastic strain energy of deformable blocks
-  double contact = 0;    ///< penalty energy of the contacts and energy of the stick springs
-  double gravity = 0;    ///< m g y of free bodies (relative to y = 0)
-  double buoyancy = 0;   ///< rho_w g integral (y_w - y) over the submerged part
-  double work_in = 0;    ///< work done on the model by prescribed bodies
-  double dissipated = 0; ///< by material damping, contact damping, friction (slip), mass damping
-  double bond = 0;       ///< energy held by softening bonds (less their release shift, see bonds/)
-  double bond_dissipated = 0; ///< by the cohesive softening of freeze bonds
-  /// E(t) - E(0) - work_in + dissipated + bond_dissipated: zero for a
-  /// perfect integration.
-  double residual = 0;
-  double total() const { return kinetic + strain + contact + gravity + buoyancy + bond; }
 };
 
 /// Limits on the time step.

@@ -1,0 +1,419 @@
+#include "rubble/dem3d/model3d.h"
+
+#include "rubble/common/error.h"
+#include "rubble/common/format.h"
+#include "rubble/rigid/mass3d.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace rubble::dem3d {
+
+namespace {
+
+double norm3(const Vec3& a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
+
+bool finite3(const Vec3& a) {
+  return std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]);
+}
+
+} // namespace
+
+Model3D::Model3D(std::vector<BodySpec> bodies, std::vector<PlaneSpec> planes, Setup3D setup)
+    : _setup(std::move(setup)) {
+  using contact::law3d::FrictionModel;
+  _num_materials = static_cast<std::int32_t>(_setup.material_names.size());
+  if (_num_materials == 0) throw InputError("3D DEM: no materials");
+  if (_setup.density.size() != _setup.material_names.size())
+    throw InputError("3D DEM: one density per material is needed");
+  auto check_law = [](const Law3D& l, const std::string& what) {
+    if (!(l.penalty > 0) || !std::isfinite(l.penalty))
+      throw InputError(cat("3D DEM: ", what, " penalty must be > 0 and finite (got ", l.penalty,
+                           " Pa)"));
+    if (!(l.damping >= 0) || !std::isfinite(l.damping))
+      throw InputError(cat("3D DEM: ", what, " damping must be >= 0 (got ", l.damping, ")"));
+    if (!(l.friction >= 0) || !std::isfinite(l.friction))
+      throw InputError(cat("3D DEM: ", what, " friction must be >= 0 (got ", l.friction, ")"));
+  };
+  check_law(_setup.contact, "contact");
+  _laws.assign(static_cast<std::size_t>(_num_materials * _num_materials), _setup.contact);
+  for (const PairLaw3D& pl : _setup.pair_laws) {
+    for (const std::int32_t m : pl.materials)
+      if (m < 0 || m >= _num_materials)
+        throw InputError(cat("3D DEM: pair law names material ", m, " of ", _num_materials));
+    check_law(pl.law, "pair law");
+    _laws[static_cast<std::size_t>(pl.materials[0] * _num_materials + pl.materials[1])] = pl.law;
+    _laws[static_cast<std::size_t>(pl.materials[1] * _num_materials + pl.materials[0])] = pl.law;
+  }
+  if (!(_setup.kt_ratio >= 0) || !std::isfinite(_setup.kt_ratio))
+    throw InputError(cat("3D DEM: kt_ratio must be >= 0 (got ", _setup.kt_ratio, ")"));
+  if (!(_setup.boundary_length >= 0) || !(_setup.margin >= 0))
+    throw InputError("3D DEM: boundary_length and margin must be >= 0");
+  if (!finite3(_setup.gravity)) throw InputError("3D DEM: gravity must be finite");
+  if (_setup.water && (!(_setup.water_density > 0) || !std::isfinite(_setup.water_level) ||
+                       !(_setup.drag_coefficient >= 0)))
+    throw InputError("3D DEM: water density must be > 0, its level finite and C_d >= 0");
+  if (bodies.empty()) throw InputError("3D DEM: no blocks");
+
+  const auto nb = static_cast<std::int32_t>(bodies.size());
+  _kind.resize(nb);
+  _material.resize(nb);
+  _mass.assign(nb, 0);
+  _volume.assign(nb, 0);
+  _inertia.assign(3 * nb, 0);
+  _radius.assign(nb, 0);
+  _x.assign(3 * nb, 0);
+  _v.assign(3 * nb, 0);
+  _q.assign(4 * nb, 0);
+  _p.assign(4 * nb, 0);
+  _f.assign(3 * nb, 0);
+  _tau.assign(3 * nb, 0);
+  _omega_pres.assign(3 * nb, 0);
+  _face.resize(nb);
+  _extent_min.assign(nb, 0);
+  _frames.resize(nb);
+  _frame_step.assign(nb, -1);
+  _box.resize(nb);
+  _node_begin.assign(nb + 1, 0);
+  _tet_begin.assign(nb + 1, 0);
+  _tri_begin.assign(nb + 1, 0);
+  double height_sum = 0, radius_min = std::numeric_limits<double>::infinity();
+  for (std::int32_t b = 0; b < nb; ++b) {
+    BodySpec& s = bodies[b];
+    const std::string who = cat("3D DEM: block ", b);
+    if (s.material < 0 || s.material >= _num_materials)
+      throw InputError(cat(who, ": material ", s.material, " is not one of the ", _num_materials));
+    _kind[b] = s.kind;
+    _material[b] = s.material;
+    mesh::Block& blk = s.block;
+    if (blk.tets.empty() || blk.nodes.size() % 3 != 0 || blk.tets.size() % 4 != 0)
+      throw InputError(cat(who, ": no tetrahedra"));
+    if (blk.surface.empty()) mesh::finish_block(blk);
+    for (const double c : blk.nodes)
+      if (!std::isfinite(c)) throw InputError(cat(who, ": a node coordinate is not finite"));
+    const double density = _setup.density[static_cast<std::size_t>(s.material)];
+    if (s.kind == BodyKind::free && !(density > 0 && std::isfinite(density)))
+      throw InputError(cat(who, ": material '", _setup.material_names[s.material],
+                           "' of a free block needs a density > 0 (got ", density, " kg/m^3)"));
+    rigid::MassProperties mp;
+    try {
+      mp = rigid::mass_properties(blk.nodes, blk.tets, density > 0 ? density : 1.0);
+    } catch (const InputError& e) {
+      throw InputError(cat(who, ": ", e.what()));
+    }
+    const rigid::PrincipalAxes ax = rigid::principal_axes(mp.inertia);
+    _volume[b] = mp.volume;
+    _mass[b] = density > 0 ? mp.mass : 0.0;
+    for (int d = 0; d < 3; ++d) {
+      _x[3 * b + d] = mp.centre[d];
+      _inertia[3 * b + d] = density > 0 ? ax.moments[d] : 0.0;
+    }
+    const Quat q = rigid::quat_normalized(rigid::quat_from_matrix(ax.axes));
+    std::copy(q.begin(), q.end(), &_q[4 * b]);
+    // Body-frame coordinates r = R^T (x - c).
+    const std::array<double, 9> r = rigid::rotation_matrix(q);
+    double lo[3] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+                    std::numeric_limits<double>::infinity()};
+    double hi[3] = {-lo[0], -lo[1], -lo[2]};
+    _node_begin[b + 1] = _node_begin[b] + blk.num_nodes();
+    for (std::size_t n = 0; n < blk.nodes.size(); n += 3) {
+      const double y[3] = {blk.nodes[n] - mp.centre[0], blk.nodes[n + 1] - mp.centre[1],
+                           blk.nodes[n + 2] - mp.centre[2]};
+      double rr = 0;
+      for (int d = 0; d < 3; ++d) {
+        const double c = r[d] * y[0] + r[3 + d] * y[1] + r[6 + d] * y[2];
+        _ref.push_back(c);
+        lo[d] = std::min(lo[d], c);
+        hi[d] = std::max(hi[d], c);
+        rr += c * c;
+      }
+      _radius[b] = std::max(_radius[b], std::sqrt(rr));
+    }
+    _extent_min[b] = std::min({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+    radius_min = std::min(radius_min, _radius[b]);
+    _tet_begin[b + 1] = _tet_begin[b] + blk.num_tets();
+    _tri_begin[b + 1] = _tri_begin[b] + blk.num_triangles();
+    for (const int t : blk.tets) {
+      _tets.push_back(t);
+      _tet_global.push_back(_node_begin[b] + t);
+    }
+    for (int t = 0; t < blk.num_tets(); ++t) _tet_body.push_back(b);
+    _tris.insert(_tris.end(), blk.surface.begin(), blk.surface.end());
+    // Convexity: every node on the inner side of every surface triangle's plane.
+    const double tol = 1e-9 * (_radius[b] > 0 ? _radius[b] : 1.0);
+    for (int t = 0; t < blk.num_triangles(); ++t) {
+      const double* x0 = &blk.nodes[3 * blk.surface[3 * t]];
+      const double* x1 = &blk.nodes[3 * blk.surface[3 * t + 1]];
+      const double* x2 = &blk.nodes[3 * blk.surface[3 * t + 2]];
+      const Vec3 e1 = {x1[0] - x0[0], x1[1] - x0[1], x1[2] - x0[2]};
+      const Vec3 e2 = {x2[0] - x0[0], x2[1] - x0[1], x2[2] - x0[2]};
+      Vec3 nt = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                 e1[0] * e2[1] - e1[1] * e2[0]};
+      const double len = norm3(nt);
+      if (!(len > 0)) throw InputError(cat(who, ": surface triangle ", t, " is degenerate"));
+      for (double& c : nt) c /= len;
+      for (std::size_t n = 0; n < blk.nodes.size(); n += 3) {
+        const double h = (blk.nodes[n] - x0[0]) * nt[0] + (blk.nodes[n + 1] - x0[1]) * nt[1] +
+                         (blk.nodes[n + 2] - x0[2]) * nt[2];
+        if (h > tol)
+          throw InputError(cat(who, " is not convex: node ", n / 3, " lies ", h,
+                               " m outside the plane of its surface triangle ", t,
+                               " (the 3D DEM takes convex blocks)"));
+      }
+    }
+    // Thin tetrahedra: the contact stiffness 4 s / h of a thin one is huge.
+    for (int t = 0; t < blk.num_tets(); ++t) {
+      std::array<double, 12> tx;
+      for (int k = 0; k < 4; ++k)
+        for (int d = 0; d < 3; ++d) tx[3 * k + d] = blk.nodes[3 * blk.tets[4 * t + k] + d];
+      const std::array<double, 4> h = contact::tet_heights(tx);
+      const double hmin = std::min({h[0], h[1], h[2], h[3]});
+      if (hmin < 0.1 * _extent_min[b])
+        throw InputError(cat(who, ": tetrahedron ", t, " is ", hmin,
+                             " m high over a face, below 0.1 of the block's smallest extent ",
+                             _extent_min[b], " m (remesh the block)"));
+    }
+    if (s.kind == BodyKind::free) ++_num_free;
+    if (s.kind == BodyKind::prescribed)
+      for (int d = 0; d < 3; ++d) _omega_pres[3 * b + d] = s.omega[d];
+    if (s.kind != BodyKind::fixed)
+      for (int d = 0; d < 3; ++d) _v[3 * b + d] = s.velocity[d];
+  }
+  _nodes.assign(_ref.size(), 0);
+  place_nodes();
+  for (std::int32_t b = 0; b < nb; ++b) {
+    _face[b] = contact::block_face_scale(view(b));
+    height_sum += _face[b].mean_height;
+  }
+  for (std::int32_t b = 0; b < nb; ++b)
+    if (bodies[b].kind == BodyKind::free) {
+      const Vec3 in = principal_inertia(b);
+      const Quat q = orientation(b);
+      const Quat p = rigid::conjugate_momentum_from_velocity(q, in, bodies[b].omega);
+      std::copy(p.begin(), p.end(), &_p[4 * b]);
+    }
+  _boundary_length = _setup.boundary_length > 0 ? _setup.boundary_length : height_sum / nb;
+  _margin = _setup.margin > 0 ? _setup.margin : 0.2 * radius_min;
+
+  for (const PlaneSpec& pl : planes) {
+    const double len = norm3(pl.normal);
+    if (!(len > 0) || !finite3(pl.normal) || !finite3(pl.point) || !finite3(pl.velocity))
+      throw InputError(cat("3D DEM: plane '", pl.name, "' needs a finite point, velocity and a "
+                                                       "non-zero normal"));
+    if (pl.material < 0 || pl.material >= _num_materials)
+      throw InputError(cat("3D DEM: plane '", pl.name, "': material ", pl.material,
+                           " is not one of the ", _num_materials));
+    _plane_name.push_back(pl.name);
+    for (int d = 0; d < 3; ++d) {
+      _plane_point.push_back(pl.point[d]);
+      _plane_normal.push_back(pl.normal[d] / len);
+      _plane_velocity.push_back(pl.velocity[d]);
+    }
+    _plane_material.push_back(pl.material);
+  }
+  _plane_force.assign(_plane_point.size(), 0);
+  _plane_moment.assign(_plane_point.size(), 0);
+  _plane_rows.assign(_plane_material.size() * static_cast<std::size_t>(nb) *
+                         contact::law3d::history_width,
+                     0.0);
+
+  update_broad_phase();
+  _check_overlap = true;
+  compute_loads(0);
+  _check_overlap = false;
+  reset_energy_balance();
+}
+
+contact::RigidMeshView Model3D::view(std::int32_t b) const {
+  contact::RigidMeshView v;
+  const auto n0 = static_cast<std::size_t>(_node_begin[b]), n1 = static_cast<std::size_t>(_node_begin[b + 1]);
+  v.nodes = std::span<const double>(_nodes).subspan(3 * n0, 3 * (n1 - n0));
+  const auto t0 = static_cast<std::size_t>(_tet_begin[b]), t1 = static_cast<std::size_t>(_tet_begin[b + 1]);
+  v.tets = std::span<const int>(_tets).subspan(4 * t0, 4 * (t1 - t0));
+  const auto s0 = static_cast<std::size_t>(_tri_begin[b]), s1 = static_cast<std::size_t>(_tri_begin[b + 1]);
+  v.surface = std::span<const int>(_tris).subspan(3 * s0, 3 * (s1 - s0));
+  v.centre = {_x[3 * b], _x[3 * b + 1], _x[3 * b + 2]};
+  return v;
+}
+
+Vec3 Model3D::omega(std::int32_t b) const {
+  if (_kind[b] != BodyKind::free) return get3(_omega_pres, b);
+  return rigid::angular_velocity(orientation(b), {_p[4 * b], _p[4 * b + 1], _p[4 * b + 2], _p[4 * b + 3]},
+                                 principal_inertia(b));
+}
+
+Vec3 Model3D::angular_momentum(std::int32_t b) const {
+  if (_kind[b] != BodyKind::free) return {0, 0, 0};
+  return rigid::angular_momentum(orientation(b), {_p[4 * b], _p[4 * b + 1], _p[4 * b + 2], _p[4 * b + 3]});
+}
+
+void Model3D::set_velocity(std::int32_t b, const Vec3& v, const Vec3& w) {
+  if (b < 0 || b >= num_bodies() || _kind[b] != BodyKind::free)
+    throw InputError(cat("3D DEM: set_velocity: block ", b, " is not a free block"));
+  for (int d = 0; d < 3; ++d) _v[3 * b + d] = v[d];
+  const Quat p = rigid::conjugate_momentum_from_velocity(orientation(b), principal_inertia(b), w);
+  std::copy(p.begin(), p.end(), &_p[4 * b]);
+  if (_steps == 0) { // the loads at t = 0 see the new velocities
+    compute_loads(0);
+    reset_energy_balance();
+  }
+}
+
+double Model3D::face_stiffness(std::int32_t a, std::int32_t b) const {
+  return contact::law3d::face_contact_stiffness(law(_material[a], _material[b]).penalty, _face[a],
+                                                _face[b]);
+}
+
+solve::Energies Model3D::energies() const {
+  solve::Energies e;
+  for (std::int32_t b = 0; b < num_bodies(); ++b) {
+    if (_kind[b] != BodyKind::free) continue;
+    const double* v = &_v[3 * b];
+    e.kinetic += 0.5 * _mass[b] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    e.kinetic += rigid::rotational_energy(orientation(b),
+                                          {_p[4 * b], _p[4 * b + 1], _p[4 * b + 2], _p[4 * b + 3]},
+                                          principal_inertia(b));
+    const double* x = &_x[3 * b];
+    e.gravity -= _mass[b] * (_setup.gravity[0] * x[0] + _setup.gravity[1] * x[1] +
+                             _setup.gravity[2] * x[2]);
+  }
+  e.contact = _contact_energy;
+  e.buoyancy = _buoyancy_energy;
+  e.work_in = _work_in;
+  e.dissipated = _dissipated;
+  e.residual = e.total() - _energy0 - _work_in + _dissipated;
+  return e;
+}
+
+void Model3D::reset_energy_balance() {
+  _work_in = 0;
+  _dissipated = 0;
+  _energy0_set = false;
+  _energy0 = energies().total();
+  _energy0_set = true;
+}
+
+namespace {
+
+// omega^2 contribution of one contact of stiffness k_n on block i.
+double omega2(double k_n, double kt_ratio, double mass, double rho, double i_min) {
+  return 2 * (k_n + kt_ratio * k_n) * (1 / mass + rho * rho / i_min);
+}
+
+} // namespace
+
+StepBound3D Model3D::initial_step_bound() const {
+  using contact::law3d::FrictionModel;
+  const double kt = _setup.friction_model == FrictionModel::stick_slip ? _setup.kt_ratio : 0.0;
+  double c_max = _setup.contact.damping;
+  for (const PairLaw3D& pl : _setup.pair_laws) c_max = std::max(c_max, pl.law.damping);
+  StepBound3D r;
+  r.dt = std::numeric_limits<double>::infinity();
+  for (std::int32_t b = 0; b < num_bodies(); ++b) {
+    if (_kind[b] != BodyKind::free) continue;
+    const double i_min = std::min({_inertia[3 * b], _inertia[3 * b + 1], _inertia[3 * b + 2]});
+    const double k = face_stiffness(b, b);
+    const double w2 = 2 * omega2(k, kt, _mass[b], _radius[b], i_min);
+    const double m_eff = 1 / (1 / _mass[b] + _radius[b] * _radius[b] / i_min);
+    const double h = _face[b].face_inverse_height > 0 ? 1 / _face[b].face_inverse_height : 0.0;
+    const double xi = c_max * _face[b].largest_face_area * h / 8 / (2 * std::sqrt(k * m_eff));
+    const double w = std::sqrt(w2);
+    const double dt = 2 / w * (std::sqrt(1 + xi * xi) - xi);
+    if (dt < r.dt) r = StepBound3D{dt, w, xi, b, 2};
+  }
+  return r;
+}
+
+StepBound3D Model3D::step_bound() const {
+  using contact::law3d::FrictionModel;
+  const double kt = _setup.friction_model == FrictionModel::stick_slip ? _setup.kt_ratio : 0.0;
+  StepBound3D r = initial_step_bound();
+  std::vector<double> w2(static_cast<std::size_t>(num_bodies()), 0.0);
+  std::vector<std::int32_t> count(static_cast<std::size_t>(num_bodies()), 0);
+  auto add = [&](std::int32_t b, double k) {
+    if (b < 0 || _kind[b] != BodyKind::free) return;
+    const double i_min = std::min({_inertia[3 * b], _inertia[3 * b + 1], _inertia[3 * b + 2]});
+    w2[b] += omega2(k, kt, _mass[b], _radius[b], i_min);
+    ++count[b];
+  };
+  for (const LiveContact& c : _live) {
+    add(c.a, c.k_face);
+    add(c.b, c.k_face);
+  }
+  for (std::int32_t b = 0; b < num_bodies(); ++b) {
+    if (count[b] <= 2) continue; // the initial bound covers two face contacts
+    const double w = std::sqrt(w2[b]);
+    // The damping ratio of the initial bound, scaled to the stiffer sum.
+    const StepBound3D& r0 = r;
+    const double xi = r0.xi * r0.omega / w;
+    const double dt = 2 / w * (std::sqrt(1 + xi * xi) - xi);
+    if (dt < r.dt) r = StepBound3D{dt, w, xi, b, count[b]};
+  }
+  return r;
+}
+
+Model3D::Snapshot Model3D::snapshot() const {
+  Snapshot s;
+  s.time = _time;
+  s.steps = _steps;
+  s.x = _x;
+  s.v = _v;
+  s.q = _q;
+  s.p = _p;
+  s.f = _f;
+  s.tau = _tau;
+  s.plane_point = _plane_point;
+  s.plane_force = _plane_force;
+  s.plane_moment = _plane_moment;
+  s.plane_rows = _plane_rows;
+  _history.save(s.history_pairs, s.history_values);
+  s.work_in = _work_in;
+  s.dissipated = _dissipated;
+  s.energy0 = _energy0;
+  s.energy0_set = _energy0_set;
+  s.power = _power;
+  s.power_in = _power_in;
+  s.contact_energy = _contact_energy;
+  s.buoyancy_energy = _buoyancy_energy;
+  return s;
+}
+
+void Model3D::restore(const Snapshot& s) {
+  if (s.x.size() != _x.size() || s.v.size() != _v.size() || s.q.size() != _q.size() ||
+      s.p.size() != _p.size() || s.f.size() != _f.size() || s.tau.size() != _tau.size() ||
+      s.plane_point.size() != _plane_point.size() || s.plane_rows.size() != _plane_rows.size() ||
+      s.history_pairs.size() % 2 != 0 ||
+      s.history_values.size() !=
+          s.history_pairs.size() / 2 * static_cast<std::size_t>(contact::law3d::history_width))
+    throw InputError("3D DEM: the snapshot does not belong to this model (sizes differ)");
+  for (std::size_t k = 0; k < s.history_pairs.size(); ++k)
+    if (s.history_pairs[k] < 0 || s.history_pairs[k] >= num_bodies())
+      throw InputError("3D DEM: the snapshot's friction history names a block out of range");
+  _time = s.time;
+  _steps = s.steps;
+  _x = s.x;
+  _v = s.v;
+  _q = s.q;
+  _p = s.p;
+  _f = s.f;
+  _tau = s.tau;
+  _plane_point = s.plane_point;
+  _plane_force = s.plane_force;
+  _plane_moment = s.plane_moment;
+  _plane_rows = s.plane_rows;
+  _work_in = s.work_in;
+  _dissipated = s.dissipated;
+  _energy0 = s.energy0;
+  _energy0_set = s.energy0_set;
+  _power = s.power;
+  _power_in = s.power_in;
+  _contact_energy = s.contact_energy;
+  _buoyancy_energy = s.buoyancy_energy;
+  place_nodes();
+  _history.load(s.history_pairs, s.history_values);
+  _broad = contact::BroadPhase3D{};
+  update_broad_phase();
+}
+
+} // namespace rubble::dem3d

@@ -1,0 +1,303 @@
+#pragma once
+// The 3D DEM (issue 22; thesis sections 3.1-3.2 and 3.5): rigid polyhedral
+// blocks meshed into linear tetrahedra, tetrahedral potential contact with
+// Eq. 3.3 damping, the no-tension rule and friction, analytic plane
+// boundaries, gravity, buoyancy of the exact submerged part and pressure
+// drag, integrated by velocity Verlet with the NO_SQUISH rotation.
+//
+// It is composed of the core's parts, not a copy of the 2D model:
+//   rigid/mass3d.h       mass, centre and principal axes of each block;
+//   rigid/rotation3d.h   quaternion and conjugate momentum, the free
+//                        rotation and the torque kick;
+//   contact/broad_phase3d.h  candidate body pairs and their units;
+//   contact/potential3d.h    the (surface triangle, tetrahedron) kernel and
+//                        its reduction to a body pair;
+//   contact/laws3d.h     the body-pair law (normal, damping, no tension,
+//                        friction), also for a block against a plane;
+//   contact/halfspace3d.h    a block's surface against a half-space: the
+//                        planes' potential phi = d / L_b and the buoyancy;
+//   loads/drag3d.h       pressure drag;
+//   contact/friction_history.h  the stick-slip springs of the body pairs;
+//   solve/energies.h     the energy ledger.
+//
+// State (flat arrays, stride 3 or 4 per body): centre x, velocity v,
+// orientation q and conjugate momentum p (rotation3d.h), and the force and
+// torque of the current positions. Both velocities live at the integer
+// steps: a step is
+//   1. half kick: v += dt/2 F/m, p += torque kick (tau, dt/2);
+//   2. drift: x += dt v, free rotation (q, p) over dt; prescribed bodies and
+//      planes move at their velocity;
+//   3. nodes placed from (x, q) and the body-frame coordinates;
+//   4. loads at the new positions (velocities of the half step for damping,
+//      friction and drag): gravity, buoyancy, drag, body contact, planes;
+//   5. half kick with the new loads.
+// Passes run only when the scene has what they act on (no contact pass for
+// a single body and no planes, no water pass without water).
+//
+// Prescribed bodies and planes move at constant velocity (bodies also at a
+// constant angular velocity); the force the free blocks put on each is
+// recorded, and its work on the blocks booked as work_in.
+//
+// Units: SI (m, s, kg, N, N m, J, Pa).
+
+#include "rubble/contact/broad_phase3d.h"
+#include "rubble/contact/friction_history.h"
+#include "rubble/contact/laws3d.h"
+#include "rubble/contact/potential3d.h"
+#include "rubble/mesh/blocks3d.h"
+#include "rubble/rigid/rotation3d.h"
+#include "rubble/solve/energies.h"
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace rubble::dem3d {
+
+using Vec3 = std::array<double, 3>;
+using Quat = std::array<double, 4>;
+
+enum class BodyKind : std::uint8_t {
+  free,       ///< moves under its loads
+  fixed,      ///< never moves
+  prescribed, ///< moves at its given velocity and angular velocity
+};
+
+/// One block as given: its mesh in world coordinates at t = 0.
+struct BodySpec {
+  mesh::Block block;
+  std::int32_t material = 0;
+  BodyKind kind = BodyKind::free;
+  Vec3 velocity{}; ///< initial (free) or prescribed velocity of the centre [m/s]
+  Vec3 omega{};    ///< initial (free) or prescribed angular velocity [rad/s]
+};
+
+/// An analytic plane boundary: the half-space behind the plane through
+/// point with unit normal (pointing into the domain) is solid.
+struct PlaneSpec {
+  std::string name;
+  Vec3 point{};
+  Vec3 normal{0, 0, 1};
+  std::int32_t material = 0;
+  Vec3 velocity{}; ///< prescribed translation [m/s]
+};
+
+/// A contact law: penalty s [Pa], Eq. 3.3 damping c [N s/m^4], friction mu [-].
+struct Law3D {
+  double penalty = 1e8;
+  double damping = 0;
+  double friction = 0;
+};
+
+/// The law of one pair of materials (either order).
+struct PairLaw3D {
+  std::int32_t materials[2] = {0, 0};
+  Law3D law;
+};
+
+struct Setup3D {
+  std::vector<std::string> material_names; ///< at least one
+  std::vector<double> density;             ///< per material [kg/m^3], > 0 for free blocks
+  Law3D contact;                           ///< the default law
+  std::vector<PairLaw3D> pair_laws;        ///< laws of particular material pairs
+  contact::law3d::FrictionModel friction_model = contact::law3d::FrictionModel::stick_slip;
+  double kt_ratio = 1; ///< k_t / k_face at first touch [-]
+  /// L_b of the planes' potential phi = d / L_b [m]; 0: the blocks' mean
+  /// surface-tetrahedron height.
+  double boundary_length = 0;
+  /// Broad-phase margin [m]; 0: 0.2 of the smallest block radius.
+  double margin = 0;
+  Vec3 gravity{0, 0, -9.81}; ///< [m/s^2]
+  bool water = false;
+  double water_density = 1025; ///< [kg/m^3]
+  double water_level = 0;      ///< z of the still water surface [m]
+  double drag_coefficient = 0; ///< C_d of the pressure drag (loads/drag3d.h); 0 = off
+};
+
+/// The stable-step bound (issue 22): dt <= (2 / omega)(sqrt(1 + xi^2) - xi).
+struct StepBound3D {
+  double dt = 0;          ///< the bound [s] (no safety factor)
+  double omega = 0;       ///< omega_max [rad/s]
+  double xi = 0;          ///< the damping ratio used [-]
+  std::int32_t body = -1; ///< the block that sets omega_max
+  std::int32_t contacts = 0; ///< its contacts counted (2 before any contact: both faces)
+};
+
+/// Diagnostics of the last load evaluation.
+struct ContactStats3D {
+  std::int32_t body_pairs = 0;     ///< candidate body pairs
+  std::int32_t active_pairs = 0;   ///< body pairs in contact
+  std::int32_t plane_contacts = 0; ///< (block, plane) contacts
+  std::int64_t units = 0;          ///< (triangle, tetrahedron) units evaluated
+  double phi_max = 0;              ///< largest phi over every contact [-]
+  double submerged_volume = 0;     ///< of all free blocks [m^3]
+};
+
+class Model3D {
+public:
+  /// Builds the model: mass properties, principal frames, surfaces, the
+  /// loads at t = 0. Throws InputError for an unknown material, a free
+  /// block of non-positive density, an inverted or degenerate tetrahedron,
+  /// a non-convex block, a zero plane normal, bad setup values, or blocks
+  /// that overlap each other or a plane at the start (naming them).
+  Model3D(std::vector<BodySpec> bodies, std::vector<PlaneSpec> planes, Setup3D setup);
+
+  /// One step of size dt [s] (> 0). Throws RunError (naming the time and the
+  /// bodies) when a contact's penetration passes h/8 (phi > 1/2), or on a
+  /// non-finite state.
+  void step(double dt);
+
+  /// The stable-step bound of the live contacts (each block without
+  /// contact counted as pressed on its largest face from both sides).
+  StepBound3D step_bound() const;
+  /// The bound before any contact.
+  StepBound3D initial_step_bound() const;
+
+  double time() const { return _time; }
+  std::int64_t steps() const { return _steps; }
+  std::int32_t num_bodies() const { return static_cast<std::int32_t>(_kind.size()); }
+  std::int32_t num_planes() const { return static_cast<std::int32_t>(_plane_point.size() / 3); }
+
+  BodyKind kind(std::int32_t b) const { return _kind[b]; }
+  std::int32_t material(std::int32_t b) const { return _material[b]; }
+  double mass(std::int32_t b) const { return _mass[b]; }
+  double volume(std::int32_t b) const { return _volume[b]; }
+  Vec3 principal_inertia(std::int32_t b) const { return get3(_inertia, b); }
+  Vec3 centre(std::int32_t b) const { return get3(_x, b); }
+  Vec3 velocity(std::int32_t b) const { return get3(_v, b); }
+  Quat orientation(std::int32_t b) const {
+    return {_q[4 * b], _q[4 * b + 1], _q[4 * b + 2], _q[4 * b + 3]};
+  }
+  /// World angular velocity [rad/s].
+  Vec3 omega(std::int32_t b) const;
+  /// World angular momentum about the centre [kg m^2/s].
+  Vec3 angular_momentum(std::int32_t b) const;
+  /// Force and torque (about the centre) of the current positions [N, N m]:
+  /// on a prescribed or fixed body, what the free blocks put on it.
+  Vec3 force(std::int32_t b) const { return get3(_f, b); }
+  Vec3 torque(std::int32_t b) const { return get3(_tau, b); }
+  /// Largest centre-to-vertex distance [m].
+  double radius(std::int32_t b) const { return _radius[b]; }
+
+  /// Sets a free block's velocity and angular velocity (initial conditions).
+  void set_velocity(std::int32_t b, const Vec3& v, const Vec3& omega);
+
+  const std::string& plane_name(std::int32_t p) const { return _plane_name[p]; }
+  Vec3 plane_point(std::int32_t p) const { return get3(_plane_point, p); }
+  Vec3 plane_normal(std::int32_t p) const { return get3(_plane_normal, p); }
+  /// Force of the blocks on plane p [N] and its moment about the plane's
+  /// point [N m], current positions.
+  Vec3 plane_force(std::int32_t p) const { return get3(_plane_force, p); }
+  Vec3 plane_moment(std::int32_t p) const { return get3(_plane_moment, p); }
+  double boundary_length() const { return _boundary_length; }
+  double margin() const { return _margin; }
+
+  /// World node positions (3 per node), block after block, and the node
+  /// range of each block; tetrahedra and surface triangles by global node.
+  std::span<const double> nodes() const { return _nodes; }
+  std::int32_t node_begin(std::int32_t b) const { return _node_begin[b]; }
+  std::int32_t node_end(std::int32_t b) const { return _node_begin[b + 1]; }
+  std::span<const std::int32_t> tets() const { return _tet_global; }
+  std::span<const std::int32_t> tet_body() const { return _tet_body; }
+
+  /// The energy ledger at the current step.
+  solve::Energies energies() const;
+  /// Restart the balance from the current state.
+  void reset_energy_balance();
+  const ContactStats3D& contact_stats() const { return _stats; }
+  /// The face-contact stiffness k_face of blocks a and b [N/m] (laws3d.h).
+  double face_stiffness(std::int32_t a, std::int32_t b) const;
+
+  /// Everything a run needs to continue bit for bit.
+  struct Snapshot {
+    double time = 0;
+    std::int64_t steps = 0;
+    std::vector<double> x, v, q, p, f, tau, plane_point, plane_force, plane_moment, plane_rows;
+    std::vector<std::int32_t> history_pairs;
+    std::vector<double> history_values;
+    double work_in = 0, dissipated = 0, energy0 = 0, power = 0, power_in = 0, contact_energy = 0,
+           buoyancy_energy = 0;
+    bool energy0_set = false;
+  };
+  Snapshot snapshot() const;
+  /// Restores a snapshot of this model (sizes checked: InputError otherwise).
+  void restore(const Snapshot& s);
+
+private:
+  static Vec3 get3(const std::vector<double>& a, std::int32_t i) {
+    return {a[3 * i], a[3 * i + 1], a[3 * i + 2]};
+  }
+  contact::RigidMeshView view(std::int32_t b) const;
+  const Law3D& law(std::int32_t ma, std::int32_t mb) const {
+    return _laws[static_cast<std::size_t>(ma * _num_materials + mb)];
+  }
+  void place_nodes();
+  void update_broad_phase();
+  /// Loads at the current positions; dt_law is the step the friction
+  /// springs advance over (0 at t = 0).
+  void compute_loads(double dt_law);
+  void body_contacts(double dt_law);
+  void plane_contacts(double dt_law);
+  void water_loads();
+  void check_state() const;
+  void kick(double h);
+
+  Setup3D _setup;
+  std::int32_t _num_materials = 0;
+  std::vector<Law3D> _laws; // material x material
+
+  // Bodies.
+  std::vector<BodyKind> _kind;
+  std::vector<std::int32_t> _material;
+  std::vector<double> _mass, _volume, _inertia, _radius; // inertia: principal, 3 per body
+  std::vector<double> _x, _v, _q, _p, _f, _tau;          // 3 or 4 per body
+  std::vector<double> _omega_pres;                       // prescribed angular velocity, 3 per body
+  std::vector<contact::BlockFaceScale> _face;
+  std::vector<double> _extent_min; // smallest extent of each block [m]
+  std::int32_t _num_free = 0;
+
+  // Meshes: body-frame coordinates and world positions, 3 per node; local
+  // node indices per block (views), and global ones for output.
+  std::vector<std::int32_t> _node_begin, _tet_begin, _tri_begin;
+  std::vector<double> _ref, _nodes;
+  std::vector<int> _tets, _tris;
+  std::vector<std::int32_t> _tet_global, _tet_body;
+  std::vector<std::vector<contact::TetFrame>> _frames; // per block, when in contact
+  std::vector<std::int64_t> _frame_step;                // evaluation of each block's frames
+  std::vector<contact::Box3> _box;                      // of each block now
+
+  // Planes.
+  std::vector<std::string> _plane_name;
+  std::vector<double> _plane_point, _plane_normal, _plane_velocity, _plane_force, _plane_moment;
+  std::vector<std::int32_t> _plane_material;
+  std::vector<double> _plane_rows; // history rows per (plane, block), law3d::history_width each
+  double _boundary_length = 0;
+
+  // Contact.
+  double _margin = 0;
+  contact::BroadPhase3D _broad;
+  contact::UnitCandidates _units;
+  contact::FrictionHistory _history{contact::law3d::history_width};
+  struct LiveContact {
+    std::int32_t a, b; // b < 0: plane -1 - b
+    double k_face;
+  };
+  std::vector<LiveContact> _live;
+  ContactStats3D _stats;
+
+  // Time and the ledger.
+  double _time = 0;
+  std::int64_t _steps = 0;
+  double _work_in = 0, _dissipated = 0, _energy0 = 0;
+  bool _energy0_set = false;
+  double _power = 0, _power_prev = 0; // dissipative power of the last two load evaluations [W]
+  double _slip = 0;                   // friction slip of the last load evaluation [J]
+  double _contact_energy = 0, _buoyancy_energy = 0;
+  double _power_in = 0, _power_in_prev = 0; // power of the prescribed motion on the blocks [W]
+  std::int64_t _evaluations = 0;             // load evaluations (frame stamps)
+  bool _check_overlap = false;               // refuse overlaps (the loads at t = 0)
+};
+
+} // namespace rubble::dem3d

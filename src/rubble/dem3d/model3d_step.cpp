@@ -1,0 +1,398 @@
+// The 3D DEM's step and its passes (model3d.h lists them).
+#include "rubble/dem3d/model3d.h"
+
+#include "rubble/common/error.h"
+#include "rubble/common/format.h"
+#include "rubble/contact/halfspace3d.h"
+#include "rubble/loads/drag3d.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace rubble::dem3d {
+
+namespace {
+
+using contact::law3d::history_width;
+
+inline void cross(const double* a, const double* b, double* c) {
+  c[0] = a[1] * b[2] - a[2] * b[1];
+  c[1] = a[2] * b[0] - a[0] * b[2];
+  c[2] = a[0] * b[1] - a[1] * b[0];
+}
+inline double dot(const double* a, const double* b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+} // namespace
+
+void Model3D::place_nodes() {
+  for (std::int32_t b = 0; b < num_bodies(); ++b) {
+    const std::array<double, 9> r = rigid::rotation_matrix(orientation(b));
+    const double* c = &_x[3 * b];
+    contact::Box3& box = _box[b];
+    for (int d = 0; d < 3; ++d) {
+      box.lo[d] = c[d];
+      box.hi[d] = c[d];
+    }
+    for (std::int32_t n = _node_begin[b]; n < _node_begin[b + 1]; ++n) {
+      const double* y = &_ref[3 * static_cast<std::size_t>(n)];
+      double* x = &_nodes[3 * static_cast<std::size_t>(n)];
+      for (int d = 0; d < 3; ++d) {
+        x[d] = c[d] + r[3 * d] * y[0] + r[3 * d + 1] * y[1] + r[3 * d + 2] * y[2];
+        box.lo[d] = std::min(box.lo[d], x[d]);
+        box.hi[d] = std::max(box.hi[d], x[d]);
+      }
+    }
+  }
+}
+
+void Model3D::update_broad_phase() {
+  if (num_bodies() < 2) return;
+  if (!_broad.needs_rebuild(_x, _q)) return;
+  _broad.build(_box, _x, _q, _radius, _margin);
+  _history.remap(_broad.pairs());
+}
+
+void Model3D::kick(double h) {
+  for (std::int32_t b = 0; b < num_bodies(); ++b) {
+    if (_kind[b] != BodyKind::free) continue;
+    const double s = h / _mass[b];
+    for (int d = 0; d < 3; ++d) _v[3 * b + d] += s * _f[3 * b + d];
+    Quat p = {_p[4 * b], _p[4 * b + 1], _p[4 * b + 2], _p[4 * b + 3]};
+    rigid::torque_kick(orientation(b), p, torque(b), h);
+    std::copy(p.begin(), p.end(), &_p[4 * b]);
+  }
+}
+
+void Model3D::step(double dt) {
+  if (!(dt > 0) || !std::isfinite(dt))
+    throw InputError(cat("3D DEM: the time step must be > 0 and finite (got ", dt, " s)"));
+  kick(0.5 * dt);
+  for (std::int32_t b = 0; b < num_bodies(); ++b) {
+    if (_kind[b] == BodyKind::fixed) continue;
+    for (int d = 0; d < 3; ++d) _x[3 * b + d] += dt * _v[3 * b + d];
+    Quat q = orientation(b);
+    if (_kind[b] == BodyKind::free) {
+      Quat p = {_p[4 * b], _p[4 * b + 1], _p[4 * b + 2], _p[4 * b + 3]};
+      rigid::free_rotation(q, p, principal_inertia(b), dt);
+      std::copy(p.begin(), p.end(), &_p[4 * b]);
+    } else {
+      const Vec3 w = get3(_omega_pres, b);
+      const double wn = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+      if (wn > 0) q = rigid::quat_normalized(rigid::quat_mul(
+                      rigid::quat_from_axis_angle({w[0] / wn, w[1] / wn, w[2] / wn}, wn * dt), q));
+    }
+    std::copy(q.begin(), q.end(), &_q[4 * b]);
+  }
+  for (std::size_t k = 0; k < _plane_point.size(); ++k) _plane_point[k] += dt * _plane_velocity[k];
+  place_nodes();
+  update_broad_phase();
+  _power_prev = _power;
+  _power_in_prev = _power_in;
+  compute_loads(dt);
+  kick(0.5 * dt);
+  _time += dt;
+  ++_steps;
+  _work_in += 0.5 * (_power_in_prev + _power_in) * dt;
+  _dissipated += 0.5 * (_power_prev + _power) * dt + _slip;
+  check_state();
+}
+
+void Model3D::check_state() const {
+  for (std::int32_t b = 0; b < num_bodies(); ++b) {
+    if (_kind[b] != BodyKind::free) continue;
+    bool ok = true;
+    for (int d = 0; d < 3; ++d) ok &= std::isfinite(_x[3 * b + d]) && std::isfinite(_v[3 * b + d]);
+    for (int d = 0; d < 4; ++d) ok &= std::isfinite(_q[4 * b + d]) && std::isfinite(_p[4 * b + d]);
+    if (!ok)
+      throw RunError(cat("3D DEM: block ", b, " has a non-finite state at t = ", _time, " s (step ",
+                         _steps, "): the run blew up; reduce the time step"));
+  }
+}
+
+void Model3D::compute_loads(double dt_law) {
+  ++_evaluations;
+  std::fill(_f.begin(), _f.end(), 0.0);
+  std::fill(_tau.begin(), _tau.end(), 0.0);
+  std::fill(_plane_force.begin(), _plane_force.end(), 0.0);
+  std::fill(_plane_moment.begin(), _plane_moment.end(), 0.0);
+  _stats = ContactStats3D{};
+  _live.clear();
+  _power = 0;
+  _slip = 0;
+  _contact_energy = 0;
+  _buoyancy_energy = 0;
+  const Vec3& g = _setup.gravity;
+  if (g[0] != 0 || g[1] != 0 || g[2] != 0)
+    for (std::int32_t b = 0; b < num_bodies(); ++b)
+      if (_kind[b] == BodyKind::free)
+        for (int d = 0; d < 3; ++d) _f[3 * b + d] += _mass[b] * g[d];
+  if (_setup.water) water_loads();
+  if (num_bodies() > 1) body_contacts(dt_law);
+  if (!_plane_name.empty()) plane_contacts(dt_law);
+  // Power of the prescribed motion on the blocks: minus the blocks' loads on
+  // the moving bodies and planes times their velocities.
+  _power_in = 0;
+  for (std::int32_t b = 0; b < num_bodies(); ++b)
+    if (_kind[b] == BodyKind::prescribed)
+      _power_in -= dot(&_f[3 * b], &_v[3 * b]) + dot(&_tau[3 * b], &_omega_pres[3 * b]);
+  for (std::int32_t p = 0; p < num_planes(); ++p)
+    _power_in -= dot(&_plane_force[3 * p], &_plane_velocity[3 * p]);
+}
+
+void Model3D::water_loads() {
+  const double gn = std::sqrt(dot(_setup.gravity.data(), _setup.gravity.data()));
+  const double n[3] = {gn > 0 ? -_setup.gravity[0] / gn : 0.0,
+                       gn > 0 ? -_setup.gravity[1] / gn : 0.0, gn > 0 ? -_setup.gravity[2] / gn : 1.0};
+  const double o[3] = {n[0] * _setup.water_level, n[1] * _setup.water_level,
+                       n[2] * _setup.water_level};
+  const double k = _setup.water_density * gn;
+  const double drag = 0.5 * _setup.water_density * _setup.drag_coefficient;
+  for (std::int32_t b = 0; b < num_bodies(); ++b) {
+    if (_kind[b] != BodyKind::free) continue;
+    const double* c = &_x[3 * b];
+    const double depth_c = dot(o, n) - dot(c, n); // depth of the centre
+    if (depth_c < -_radius[b]) continue;           // above the water
+    double* f = &_f[3 * b];
+    double* tau = &_tau[3 * b];
+    const bool whole = depth_c > _radius[b];
+    if (whole) { // wholly submerged: rho_w g V at the centroid (= the centre of mass)
+      for (int d = 0; d < 3; ++d) f[d] += k * _volume[b] * n[d];
+      _buoyancy_energy += k * _volume[b] * depth_c;
+      _stats.submerged_volume += _volume[b];
+      if (!(drag > 0)) continue;
+    }
+    const Vec3 w = omega(b);
+    const double* v = &_v[3 * b];
+    for (std::int32_t t = _tri_begin[b]; t < _tri_begin[b + 1]; ++t) {
+      const int* tri = &_tris[3 * static_cast<std::size_t>(t)];
+      const double* x0 = &_nodes[3 * static_cast<std::size_t>(_node_begin[b] + tri[0])];
+      const double* x1 = &_nodes[3 * static_cast<std::size_t>(_node_begin[b] + tri[1])];
+      const double* x2 = &_nodes[3 * static_cast<std::size_t>(_node_begin[b] + tri[2])];
+      contact::HalfspaceMoments m;
+      const bool in = contact::halfspace_moments(x0, x1, x2, o, n, m);
+      if (!in) continue;
+      if (!whole) {
+        // -k int d n_T dA at the pressure's points: force and moment about c.
+        double ft[3], arm[3], tq[3];
+        for (int d = 0; d < 3; ++d) {
+          ft[d] = -k * m.normal[d];
+          arm[d] = m.dy[d] + (o[d] - c[d]) * m.d;
+        }
+        cross(arm, ft, tq);
+        for (int d = 0; d < 3; ++d) {
+          f[d] += ft[d] * m.d;
+          tau[d] += tq[d];
+        }
+        const double nn = dot(n, m.normal);
+        _buoyancy_energy -= k * nn * m.d2 / 2;
+        _stats.submerged_volume -= nn * m.d;
+      }
+      if (drag > 0) {
+        loads::DragMoments dm;
+        if (loads::drag_moments(x0, x1, x2, m.normal, c, v, w.data(), o, n, dm)) {
+          double tq[3];
+          cross(dm.v2r, m.normal, tq);
+          for (int d = 0; d < 3; ++d) {
+            f[d] -= drag * dm.v2 * m.normal[d];
+            tau[d] -= drag * tq[d];
+          }
+          _power += drag * dm.v3;
+        }
+      }
+    }
+  }
+}
+
+void Model3D::body_contacts(double dt_law) {
+  using contact::law3d::BodyMotion;
+  using contact::law3d::FrictionModel;
+  const auto pairs = _broad.pairs();
+  _stats.body_pairs = static_cast<std::int32_t>(pairs.size());
+  double* rows = _history.values();
+  const bool sticky = _setup.friction_model == FrictionModel::stick_slip;
+  auto release = [&](std::size_t k) {
+    if (!sticky) return;
+    double* row = rows + history_width * k;
+    if (row[3] > 0) _slip += (row[0] * row[0] + row[1] * row[1] + row[2] * row[2]) / (2 * row[3]);
+    std::fill_n(row, history_width, 0.0);
+  };
+  auto frames = [&](std::int32_t b) -> std::span<const contact::TetFrame> {
+    if (_frame_step[b] != _evaluations) {
+      contact::tet_frames(view(b), _frames[b]);
+      _frame_step[b] = _evaluations;
+    }
+    return _frames[b];
+  };
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const std::int32_t a = pairs[k].first, b = pairs[k].second;
+    if (_kind[a] != BodyKind::free && _kind[b] != BodyKind::free) continue;
+    if (!contact::boxes_within(_box[a], _box[b], 0)) {
+      release(k);
+      continue;
+    }
+    const contact::RigidMeshView va = view(a), vb = view(b);
+    contact::candidate_units(va, vb, 0, _units);
+    if (_units.a_in_b.empty() && _units.b_in_a.empty()) {
+      release(k);
+      continue;
+    }
+    // The pair's volume reference: the centre of the boxes' overlap.
+    std::array<double, 3> origin;
+    for (int d = 0; d < 3; ++d)
+      origin[d] = 0.5 * (std::max(_box[a].lo[d], _box[b].lo[d]) + std::min(_box[a].hi[d], _box[b].hi[d]));
+    const Law3D& lw = law(_material[a], _material[b]);
+    const contact::BodyPairResult pen = contact::body_pair_contact(
+        va, vb, _units.a_in_b, _units.b_in_a, origin, lw.penalty, frames(a), frames(b));
+    _stats.units += static_cast<std::int64_t>(_units.a_in_b.size() + _units.b_in_a.size());
+    if (pen.phi_max > 0.5)
+      throw RunError(cat("3D DEM: blocks ", a, " and ", b, " at t = ", _time + dt_law,
+                         " s: a penetration passed h/8 of a tetrahedron (phi = ", pen.phi_max,
+                         " > 1/2, depth ", pen.depth,
+                         " m), beyond which the potential's force falls; reduce the time step or "
+                         "the loads, or raise the penalty"));
+    if (_check_overlap && pen.volume > 1e-6 * std::min(_volume[a], _volume[b]))
+      throw InputError(cat("3D DEM: blocks ", a, " and ", b, " overlap at the start by ",
+                           pen.volume, " m^3 (centres at ", _x[3 * a], ", ", _x[3 * a + 1], ", ",
+                           _x[3 * a + 2], " and ", _x[3 * b], ", ", _x[3 * b + 1], ", ",
+                           _x[3 * b + 2], " m)"));
+    _stats.phi_max = std::max(_stats.phi_max, pen.phi_max);
+    BodyMotion ma{{_x[3 * a], _x[3 * a + 1], _x[3 * a + 2]}, velocity(a), omega(a)};
+    BodyMotion mb{{_x[3 * b], _x[3 * b + 1], _x[3 * b + 2]}, velocity(b), omega(b)};
+    contact::law3d::PairLawParams pp;
+    pp.damping = lw.damping;
+    pp.friction = lw.friction;
+    pp.model = _setup.friction_model;
+    pp.kt_ratio = _setup.kt_ratio;
+    pp.face_stiffness = contact::law3d::face_contact_stiffness(lw.penalty, _face[a], _face[b]);
+    pp.dt = dt_law;
+    std::span<double> row;
+    if (sticky) row = std::span<double>(rows + history_width * k, history_width);
+    const contact::law3d::PairLawResult r = contact::law3d::body_pair_law(pen, ma, mb, pp, row);
+    for (int d = 0; d < 3; ++d) {
+      _f[3 * a + d] += r.force_a[d];
+      _tau[3 * a + d] += r.torque_a[d];
+      _f[3 * b + d] -= r.force_a[d];
+      _tau[3 * b + d] += r.torque_b[d];
+    }
+    _contact_energy += r.penalty_energy + r.spring_energy;
+    _power += r.damping_power + (sticky ? 0.0 : r.friction_power);
+    _slip += r.slip;
+    if (r.active) {
+      ++_stats.active_pairs;
+      _live.push_back({a, b, pp.face_stiffness});
+    }
+  }
+}
+
+void Model3D::plane_contacts(double dt_law) {
+  using contact::law3d::BodyMotion;
+  using contact::law3d::FrictionModel;
+  const bool sticky = _setup.friction_model == FrictionModel::stick_slip;
+  const std::int32_t nb = num_bodies();
+  for (std::int32_t p = 0; p < num_planes(); ++p) {
+    const double* o = &_plane_point[3 * p];
+    const double* n = &_plane_normal[3 * p];
+    for (std::int32_t b = 0; b < nb; ++b) {
+      if (_kind[b] != BodyKind::free) continue;
+      double* row = &_plane_rows[(static_cast<std::size_t>(p) * nb + b) * history_width];
+      const double* c = &_x[3 * b];
+      const double lift = dot(c, n) - dot(o, n); // height of the centre over the plane
+      if (lift > _radius[b]) {
+        if (sticky && row[3] > 0) {
+          _slip += (row[0] * row[0] + row[1] * row[1] + row[2] * row[2]) / (2 * row[3]);
+          std::fill_n(row, history_width, 0.0);
+        }
+        continue;
+      }
+      const Law3D& lw = law(_material[b], _plane_material[p]);
+      const double k = lw.penalty / _boundary_length;
+      contact::BodyPairResult pen;
+      double i1 = 0, iy[3] = {0, 0, 0}, i2 = 0, vol = 0, dmax = 0;
+      for (std::int32_t t = _tri_begin[b]; t < _tri_begin[b + 1]; ++t) {
+        const int* tri = &_tris[3 * static_cast<std::size_t>(t)];
+        const double* x0 = &_nodes[3 * static_cast<std::size_t>(_node_begin[b] + tri[0])];
+        const double* x1 = &_nodes[3 * static_cast<std::size_t>(_node_begin[b] + tri[1])];
+        const double* x2 = &_nodes[3 * static_cast<std::size_t>(_node_begin[b] + tri[2])];
+        contact::HalfspaceMoments m;
+        if (!contact::halfspace_moments(x0, x1, x2, o, n, m)) continue;
+        double arm_a[3], arm_o[3], ft[3], ta[3], to[3];
+        for (int d = 0; d < 3; ++d) {
+          ft[d] = -k * m.d * m.normal[d];
+          arm_a[d] = m.dy[d] + (o[d] - c[d]) * m.d;
+          arm_o[d] = m.dy[d];
+        }
+        // Moments: -k (int d (x - c) dA) x n_T on the block, its reaction's
+        // about the plane's point.
+        double un[3] = {-k * m.normal[0], -k * m.normal[1], -k * m.normal[2]};
+        cross(arm_a, un, ta);
+        cross(arm_o, un, to);
+        for (int d = 0; d < 3; ++d) {
+          pen.force[d] += ft[d];
+          pen.torque_a[d] += ta[d];
+          pen.torque_b[d] -= to[d];
+          iy[d] += m.dy[d];
+        }
+        const double nn = dot(n, m.normal);
+        i1 += m.d;
+        i2 += m.d2;
+        vol -= nn * m.d;
+        pen.energy -= k * nn * m.d2 / 2;
+        dmax = std::max(dmax, m.d_max);
+        ++pen.units;
+      }
+      (void)i2;
+      if (!(i1 > 0)) {
+        if (sticky && row[3] > 0) {
+          _slip += (row[0] * row[0] + row[1] * row[1] + row[2] * row[2]) / (2 * row[3]);
+          std::fill_n(row, history_width, 0.0);
+        }
+        continue;
+      }
+      pen.phi_area = i1 / _boundary_length;
+      pen.volume = vol;
+      pen.phi_max = dmax / _boundary_length;
+      pen.depth = dmax;
+      for (int d = 0; d < 3; ++d) pen.point[d] = o[d] + iy[d] / i1;
+      if (pen.phi_max > 0.5)
+        throw RunError(cat("3D DEM: block ", b, " and plane '", _plane_name[p], "' at t = ",
+                           _time + dt_law, " s: the penetration ", dmax,
+                           " m passed L_b / 2 = ", 0.5 * _boundary_length,
+                           " m; reduce the time step or the loads, or raise the penalty"));
+      if (_check_overlap && vol > 1e-6 * _volume[b])
+        throw InputError(cat("3D DEM: block ", b, " starts ", dmax, " m deep in plane '",
+                             _plane_name[p], "' (", vol, " m^3 inside)"));
+      _stats.phi_max = std::max(_stats.phi_max, pen.phi_max);
+      BodyMotion ma{{c[0], c[1], c[2]}, velocity(b), omega(b)};
+      BodyMotion mp{{o[0], o[1], o[2]},
+                    {_plane_velocity[3 * p], _plane_velocity[3 * p + 1], _plane_velocity[3 * p + 2]},
+                    {0, 0, 0}};
+      contact::law3d::PairLawParams pp;
+      pp.damping = lw.damping;
+      pp.friction = lw.friction;
+      pp.model = _setup.friction_model;
+      pp.kt_ratio = _setup.kt_ratio;
+      pp.face_stiffness = k * _face[b].largest_face_area;
+      pp.dt = dt_law;
+      std::span<double> rspan;
+      if (sticky) rspan = std::span<double>(row, history_width);
+      const contact::law3d::PairLawResult r = contact::law3d::body_pair_law(pen, ma, mp, pp, rspan);
+      for (int d = 0; d < 3; ++d) {
+        _f[3 * b + d] += r.force_a[d];
+        _tau[3 * b + d] += r.torque_a[d];
+        _plane_force[3 * p + d] -= r.force_a[d];
+        _plane_moment[3 * p + d] += r.torque_b[d];
+      }
+      _contact_energy += r.penalty_energy + r.spring_energy;
+      _power += r.damping_power + (sticky ? 0.0 : r.friction_power);
+      _slip += r.slip;
+      if (r.active) {
+        ++_stats.plane_contacts;
+        _live.push_back({b, -1 - p, pp.face_stiffness});
+      }
+    }
+  }
+}
+
+} // namespace rubble::dem3d
