@@ -141,7 +141,8 @@ public:
   /// loads at t = 0. Throws InputError for an unknown material, a free
   /// block of non-positive density, an inverted or degenerate tetrahedron,
   /// a non-convex block, a zero plane normal, bad setup values, or blocks
-  /// that overlap each other or a plane at the start (naming them).
+  /// that overlap each other or a plane at the start by more than phi =
+  /// 0.05 (a tenth of the h/8 stop; naming them).
   Model3D(std::vector<BodySpec> bodies, std::vector<PlaneSpec> planes, Setup3D setup);
 
   /// One step of size dt [s] (> 0). Throws RunError (naming the time and the

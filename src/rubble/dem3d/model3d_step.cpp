@@ -15,6 +15,12 @@ namespace {
 
 using contact::law3d::history_width;
 
+// The largest phi a contact may have at the start: a tenth of the h/8
+// stop (a penetration of h/80 between blocks, L_b/20 in a plane), far
+// above the penetration of a block resting under its weight (about 5e-4
+// for the shipped penalties), far below an overlap placed by mistake.
+constexpr double overlap_phi = 0.05;
+
 inline void cross(const double* a, const double* b, double* c) {
   c[0] = a[1] * b[2] - a[2] * b[1];
   c[1] = a[2] * b[0] - a[0] * b[2];
@@ -246,17 +252,17 @@ void Model3D::body_contacts(double dt_law) {
     const contact::BodyPairResult pen = contact::body_pair_contact(
         va, vb, _units.a_in_b, _units.b_in_a, origin, lw.penalty, frames(a), frames(b));
     _stats.units += static_cast<std::int64_t>(_units.a_in_b.size() + _units.b_in_a.size());
+    if (_check_overlap && pen.phi_max > overlap_phi)
+      throw InputError(cat("3D DEM: blocks ", a, " and ", b, " overlap at the start by ",
+                           pen.volume, " m^3, ", pen.depth, " m deep (centres at ", _x[3 * a], ", ",
+                           _x[3 * a + 1], ", ", _x[3 * a + 2], " and ", _x[3 * b], ", ",
+                           _x[3 * b + 1], ", ", _x[3 * b + 2], " m)"));
     if (pen.phi_max > 0.5)
       throw RunError(cat("3D DEM: blocks ", a, " and ", b, " at t = ", _time + dt_law,
                          " s: a penetration passed h/8 of a tetrahedron (phi = ", pen.phi_max,
                          " > 1/2, depth ", pen.depth,
                          " m), beyond which the potential's force falls; reduce the time step or "
                          "the loads, or raise the penalty"));
-    if (_check_overlap && pen.volume > 1e-6 * std::min(_volume[a], _volume[b]))
-      throw InputError(cat("3D DEM: blocks ", a, " and ", b, " overlap at the start by ",
-                           pen.volume, " m^3 (centres at ", _x[3 * a], ", ", _x[3 * a + 1], ", ",
-                           _x[3 * a + 2], " and ", _x[3 * b], ", ", _x[3 * b + 1], ", ",
-                           _x[3 * b + 2], " m)"));
     _stats.phi_max = std::max(_stats.phi_max, pen.phi_max);
     BodyMotion ma{{_x[3 * a], _x[3 * a + 1], _x[3 * a + 2]}, velocity(a), omega(a)};
     BodyMotion mb{{_x[3 * b], _x[3 * b + 1], _x[3 * b + 2]}, velocity(b), omega(b)};
@@ -309,7 +315,7 @@ void Model3D::plane_contacts(double dt_law) {
       const Law3D& lw = law(_material[b], _plane_material[p]);
       const double k = lw.penalty / _boundary_length;
       contact::BodyPairResult pen;
-      double i1 = 0, iy[3] = {0, 0, 0}, i2 = 0, vol = 0, dmax = 0;
+      double i1 = 0, iy[3] = {0, 0, 0}, vol = 0, dmax = 0;
       for (std::int32_t t = _tri_begin[b]; t < _tri_begin[b + 1]; ++t) {
         const int* tri = &_tris[3 * static_cast<std::size_t>(t)];
         const double* x0 = &_nodes[3 * static_cast<std::size_t>(_node_begin[b] + tri[0])];
@@ -336,13 +342,11 @@ void Model3D::plane_contacts(double dt_law) {
         }
         const double nn = dot(n, m.normal);
         i1 += m.d;
-        i2 += m.d2;
         vol -= nn * m.d;
         pen.energy -= k * nn * m.d2 / 2;
         dmax = std::max(dmax, m.d_max);
         ++pen.units;
       }
-      (void)i2;
       if (!(i1 > 0)) {
         if (sticky && row[3] > 0) {
           _slip += (row[0] * row[0] + row[1] * row[1] + row[2] * row[2]) / (2 * row[3]);
@@ -355,14 +359,15 @@ void Model3D::plane_contacts(double dt_law) {
       pen.phi_max = dmax / _boundary_length;
       pen.depth = dmax;
       for (int d = 0; d < 3; ++d) pen.point[d] = o[d] + iy[d] / i1;
+      if (_check_overlap && pen.phi_max > overlap_phi)
+        throw InputError(cat("3D DEM: block ", b, " starts ", dmax, " m deep in plane '",
+                             _plane_name[p], "' (", vol, " m^3 inside; more than ", overlap_phi,
+                             " L_b)"));
       if (pen.phi_max > 0.5)
         throw RunError(cat("3D DEM: block ", b, " and plane '", _plane_name[p], "' at t = ",
                            _time + dt_law, " s: the penetration ", dmax,
                            " m passed L_b / 2 = ", 0.5 * _boundary_length,
                            " m; reduce the time step or the loads, or raise the penalty"));
-      if (_check_overlap && vol > 1e-6 * _volume[b])
-        throw InputError(cat("3D DEM: block ", b, " starts ", dmax, " m deep in plane '",
-                             _plane_name[p], "' (", vol, " m^3 inside)"));
       _stats.phi_max = std::max(_stats.phi_max, pen.phi_max);
       BodyMotion ma{{c[0], c[1], c[2]}, velocity(b), omega(b)};
       BodyMotion mp{{o[0], o[1], o[2]},

@@ -1,0 +1,519 @@
+// Tests of the 3D DEM model (rubble/dem3d/model3d.h) against analytical
+// solutions and conservation laws: free fall, torque-free tumbling, a
+// floating cuboid (equilibrium draft, heave period, righting arm), the
+// terminal velocity under pressure drag, a block on an incline (stick and
+// slide, both friction models), the restitution of a face-on drop against
+// the Hunt-Crossley relation of Eq. 3.3, momentum and energy in a
+// collision, restart bit for bit, the step bound, and bad input.
+
+#include "rubble/common/error.h"
+#include "rubble/dem3d/model3d.h"
+#include "rubble/mesh/blocks3d.h"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <functional>
+
+namespace {
+
+using rubble::dem3d::BodyKind;
+using rubble::dem3d::BodySpec;
+using rubble::dem3d::Model3D;
+using rubble::dem3d::PlaneSpec;
+using rubble::dem3d::Setup3D;
+using rubble::dem3d::Vec3;
+using FM = rubble::contact::law3d::FrictionModel;
+
+constexpr double g0 = 9.81;
+
+// A cuboid a x b x c centred at p (world axes).
+BodySpec cuboid(double a, double b, double c, const Vec3& p, int n = 1) {
+  BodySpec s;
+  s.block = rubble::mesh::cuboid_block(a, b, c, 6, n, n, n);
+  rubble::mesh::move_block(s.block, {1, 0, 0, 0, 1, 0, 0, 0, 1},
+                           {p[0] - a / 2, p[1] - b / 2, p[2] - c / 2});
+  return s;
+}
+
+Setup3D ice(double density = 917) {
+  Setup3D s;
+  s.material_names = {"ice"};
+  s.density = {density};
+  s.contact.penalty = 1e7;
+  return s;
+}
+
+PlaneSpec floor_plane() {
+  PlaneSpec p;
+  p.name = "floor";
+  p.normal = {0, 0, 1};
+  return p;
+}
+
+double norm(const Vec3& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
+// Free fall under gravity from rest with a sideways velocity: velocity
+// Verlet is exact for a constant force (to round-off: 1e-12 m over 1 s);
+// the energy balance closes to round-off of the energies (1e-9 J).
+TEST(Model3D, FreeFallIsExact) {
+  Setup3D s = ice();
+  BodySpec b = cuboid(0.4, 0.3, 0.2, {1, 2, 3});
+  b.velocity = {0.5, 0, 0};
+  Model3D m({b}, {}, s);
+  const double dt = 1e-3;
+  for (int i = 0; i < 1000; ++i) m.step(dt);
+  const double t = m.time();
+  EXPECT_NEAR(t, 1.0, 1e-12);
+  const Vec3 x = m.centre(0);
+  EXPECT_NEAR(x[0], 1 + 0.5 * t, 1e-12);
+  EXPECT_NEAR(x[1], 2, 1e-12);
+  EXPECT_NEAR(x[2], 3 - 0.5 * g0 * t * t, 1e-12);
+  EXPECT_NEAR(m.velocity(0)[2], -g0 * t, 1e-12);
+  EXPECT_NEAR(m.energies().residual, 0, 1e-9);
+}
+
+// Torque-free tumbling of a 1.0 x 0.6 x 0.2 m cuboid, 10^4 steps at
+// |omega| dt = 0.01: the world angular momentum is kept to 1e-11
+// (NO_SQUISH keeps it per sub-rotation; round-off over 10^4 steps), the
+// kinetic energy to 1e-4 (the scheme's O(dt^2) oscillation), and the
+// centre moves uniformly.
+TEST(Model3D, TorqueFreeTumblingKeepsAngularMomentum) {
+  Setup3D s = ice();
+  s.gravity = {0, 0, 0};
+  BodySpec b = cuboid(1.0, 0.6, 0.2, {0, 0, 0});
+  b.velocity = {0.1, -0.2, 0.3};
+  b.omega = {0.3, 1.0, 0.2};
+  Model3D m({b}, {}, s);
+  const Vec3 l0 = m.angular_momentum(0);
+  const double e0 = m.energies().kinetic;
+  const double dt = 0.01 / norm(b.omega);
+  for (int i = 0; i < 10000; ++i) m.step(dt);
+  const Vec3 l1 = m.angular_momentum(0);
+  EXPECT_LT(norm({l1[0] - l0[0], l1[1] - l0[1], l1[2] - l0[2]}) / norm(l0), 1e-11);
+  EXPECT_LT(std::abs(m.energies().kinetic - e0) / e0, 1e-4);
+  EXPECT_NEAR(m.centre(0)[2], 0.3 * m.time(), 1e-10);
+}
+
+// A floating 1.0 x 0.6 x 0.2 m cuboid of ice (917) in sea water (1025) at
+// its draft T = r a, r = 917 / 1025: buoyancy equals weight to round-off
+// (1e-12 of the weight) and has no moment; released 2 mm low without
+// damping it heaves with the period 2 pi sqrt(T / g) (no added mass; the
+// sides are vertical, so the restoring force is linear): within 0.5 %
+// (the step's O((omega dt)^2) period error is 1e-5 here, the period is
+// measured between zero crossings interpolated linearly).
+TEST(Model3D, FloatingCuboidDraftAndHeavePeriod) {
+  Setup3D s = ice();
+  s.water = true;
+  s.water_density = 1025;
+  const double a = 0.2, r = 917.0 / 1025.0, draft = r * a;
+  {
+    Model3D m({cuboid(1.0, 0.6, a, {0, 0, a / 2 - draft})}, {}, s);
+    const double w = m.mass(0) * g0;
+    EXPECT_LT(std::abs(m.force(0)[2]) / w, 1e-12);
+    EXPECT_LT(norm(m.torque(0)) / (w * a), 1e-12);
+    EXPECT_NEAR(m.contact_stats().submerged_volume, 0.6 * draft, 1e-14);
+  }
+  Model3D m({cuboid(1.0, 0.6, a, {0, 0, a / 2 - draft - 0.002})}, {}, s);
+  const double dt = 1e-3, z_eq = a / 2 - draft;
+  std::vector<double> crossings;
+  double prev = m.centre(0)[2] - z_eq;
+  while (m.time() < 5.0) {
+    m.step(dt);
+    const double z = m.centre(0)[2] - z_eq;
+    if (prev < 0 && z >= 0) crossings.push_back(m.time() - dt * z / (z - prev));
+    prev = z;
+  }
+  ASSERT_GE(crossings.size(), 4u);
+  const double period = (crossings.back() - crossings.front()) / (crossings.size() - 1);
+  const double expected = 2 * M_PI * std::sqrt(draft / g0);
+  EXPECT_NEAR(period / expected, 1.0, 0.005) << period << " s against " << expected << " s";
+  // No dissipation: the balance holds to the step's O(dt^2) energy error.
+  EXPECT_LT(std::abs(m.energies().residual), 1e-6 * m.mass(0) * g0 * 0.002);
+}
+
+// The righting arm of a 1.0 x 0.5 x 0.5 m cuboid heeled by 5 and 10
+// degrees about its long axis, the waterline through the same centreline
+// point: displacement unchanged (wall-sided; the deck edge and the bilge
+// stay out of and in the water), and GZ = sin(theta) (GM + BM tan^2(theta)
+// / 2), the wall-sided formula, exact for a box: within 1e-3 (relative;
+// the integration is exact, so round-off only).
+TEST(Model3D, FloatingCuboidRightingArmIsTheWallSidedFormula) {
+  Setup3D s = ice();
+  s.water = true;
+  s.water_density = 1025;
+  const double a = 0.5, beam = 0.5, r = 917.0 / 1025.0, draft = r * a;
+  const double kb = draft / 2, bm = beam * beam / (12 * draft), kg = a / 2, gm = kb + bm - kg;
+  for (const double deg : {5.0, 10.0}) {
+    const double th = deg * M_PI / 180;
+    ASSERT_LT(beam / 2 * std::tan(th), std::min(draft, a - draft)); // wall-sided
+    BodySpec b;
+    b.block = rubble::mesh::cuboid_block(1.0, beam, a, 6, 1, 2, 2);
+    rubble::mesh::move_block(b.block, {1, 0, 0, 0, 1, 0, 0, 0, 1}, {-0.5, -beam / 2, -draft});
+    rubble::mesh::move_block(b.block,
+                             {1, 0, 0, 0, std::cos(th), -std::sin(th), 0, std::sin(th), std::cos(th)},
+                             {0, 0, 0});
+    Model3D m({b}, {}, s);
+    const double w = m.mass(0) * g0;
+    EXPECT_LT(std::abs(m.force(0)[2]) / w, 1e-12) << deg;
+    const double gz = std::sin(th) * (gm + bm * std::tan(th) * std::tan(th) / 2);
+    // Heeled by +theta about x the righting moment is about -x.
+    EXPECT_NEAR(-m.torque(0)[0] / w / gz, 1.0, 1e-3) << deg << " degrees";
+  }
+}
+
+// A wholly submerged block denser than water sinking face-down reaches the
+// terminal velocity of the pressure drag on its bottom face,
+// v_t = sqrt(2 (m - rho_w V) g / (rho_w C_d A)) (the side faces move along
+// themselves: v_n = 0): within 0.5 % after 20 relaxation times. The drag's
+// dissipation closes the energy balance (1e-4 of the work of gravity:
+// the trapezoid booking of the power is second order).
+TEST(Model3D, TerminalVelocityUnderPressureDrag) {
+  Setup3D s = ice(2000);
+  s.water = true;
+  s.water_level = 100;
+  s.drag_coefficient = 1.0;
+  Model3D m({cuboid(0.4, 0.4, 0.1, {0, 0, 0})}, {}, s);
+  const double vol = 0.4 * 0.4 * 0.1, area = 0.16;
+  const double vt = std::sqrt(2 * (2000 - 1025) * vol * g0 / (1025 * area));
+  const double dt = 1e-3;
+  while (m.time() < 3.0) m.step(dt);
+  EXPECT_NEAR(-m.velocity(0)[2] / vt, 1.0, 0.005);
+  const auto e = m.energies();
+  const double fall = m.mass(0) * g0 * (-m.centre(0)[2]);
+  const double net = (1 - 1025.0 / 2000.0) * fall - e.kinetic; // work of weight less buoyancy
+  EXPECT_NEAR(e.dissipated / net, 1.0, 1e-3);
+  EXPECT_LT(std::abs(e.residual), 1e-4 * fall) << e.residual << " J of " << fall << " J";
+}
+
+// A 0.4 x 0.4 x 0.1 m block on the floor under gravity tilted by beta
+// (the same as an incline), placed at its equilibrium penetration
+// m g cos(beta) / (k A), k = s / L_b. Friction mu = 0.5 (26.6 degrees).
+struct Incline {
+  double x_end = 0, v_end = 0, accel = 0;
+  double creep = 0; ///< drift of the mean position from [0.2, 0.3] s to [0.4, 0.5] s [m/s]
+};
+
+Incline incline(double beta_deg, FM model, double dt = 1e-4) {
+  Setup3D s = ice();
+  const double beta = beta_deg * M_PI / 180;
+  s.gravity = {g0 * std::sin(beta), 0, -g0 * std::cos(beta)};
+  s.contact.friction = 0.5;
+  s.contact.damping = 2e8;
+  s.friction_model = model;
+  // Probe for L_b, then place the block at the equilibrium depth.
+  const double a = 0.4, c = 0.1;
+  Model3D probe({cuboid(a, a, c, {0, 0, c / 2 + 0.01})}, {floor_plane()}, s);
+  const double k = s.contact.penalty / probe.boundary_length();
+  const double depth = probe.mass(0) * g0 * std::cos(beta) / (k * a * a);
+  Model3D m({cuboid(a, a, c, {0, 0, c / 2 - depth})}, {floor_plane()}, s);
+  Incline r;
+  double v1 = 0, t1 = 0, early = 0, late = 0;
+  int n_early = 0, n_late = 0;
+  while (m.time() < 0.5 - 0.5 * dt) {
+    m.step(dt);
+    if (t1 == 0 && m.time() >= 0.2 - 0.5 * dt) {
+      t1 = m.time();
+      v1 = m.velocity(0)[0];
+    }
+    if (m.time() >= 0.2 && m.time() < 0.3) {
+      early += m.centre(0)[0];
+      ++n_early;
+    } else if (m.time() >= 0.4) {
+      late += m.centre(0)[0];
+      ++n_late;
+    }
+  }
+  r.creep = (late / n_late - early / n_early) / 0.2;
+  r.x_end = m.centre(0)[0];
+  r.v_end = m.velocity(0)[0];
+  r.accel = (r.v_end - v1) / (m.time() - t1);
+  return r;
+}
+
+// Below the friction angle (20 degrees) the stick-slip spring holds the
+// block. Loaded from zero, the undamped tangential spring overshoots to
+// twice the static force, above mu N, so the block slips a little in its
+// first cycles (1e-5 m, ten elastic shifts m g sin(beta) / k_t) and then
+// oscillates about a fixed point: its mean position does not creep
+// (1e-6 m/s between the windows, against 1.7 m/s of sliding at 35
+// degrees). The dynamic model (Eq. 3.5 without history) chatters about
+// v_t = 0 in an explicit step, its friction reversing each step: it is
+// bounded (1e-3 m over the run) but creeps; measured and reported.
+TEST(Model3D, InclineBelowTheFrictionAngleSticks) {
+  const Incline ss = incline(20, FM::stick_slip);
+  EXPECT_LT(std::abs(ss.creep), 1e-6);
+  EXPECT_LT(std::abs(ss.x_end), 1e-4);
+  const Incline dy = incline(20, FM::dynamic); // measured: 4e-4 m/s, 2e-4 m
+  EXPECT_LT(std::abs(dy.creep), 1e-3);
+  EXPECT_LT(std::abs(dy.x_end), 1e-3);
+}
+
+// Above it (35 degrees) the block slides with g (sin(beta) - mu cos(beta))
+// within 0.5 %, with both friction models (the acceleration from the
+// velocity change between 0.2 and 0.5 s, after the spring has loaded).
+TEST(Model3D, InclineAboveTheFrictionAngleSlidesAtTheCoulombRate) {
+  const double beta = 35 * M_PI / 180;
+  const double expected = g0 * (std::sin(beta) - 0.5 * std::cos(beta));
+  for (const FM model : {FM::stick_slip, FM::dynamic}) {
+    const Incline r = incline(35, model);
+    EXPECT_NEAR(r.accel / expected, 1.0, 0.005) << (model == FM::dynamic ? "dynamic" : "stick-slip");
+  }
+}
+
+// The coefficient of restitution e of a face-on drop on the floor (no
+// gravity, velocity v0 towards it). Eq. 3.3 damping on the overlap volume
+// A d makes the normal force k d (1 + alpha v), alpha = c A / k: the
+// Hunt-Crossley model, whose e solves
+//   alpha v0 (1 + e) = ln((1 + alpha v0) / (1 - alpha v0 e)).
+double drop_restitution(double v0, double alpha, double* alpha_used = nullptr) {
+  Setup3D s = ice();
+  s.gravity = {0, 0, 0};
+  const double a = 0.4, c = 0.1;
+  Model3D probe({cuboid(a, a, c, {0, 0, 0.5})}, {floor_plane()}, s);
+  const double k = s.contact.penalty / probe.boundary_length() * a * a;
+  s.contact.damping = alpha * k / (a * a);
+  if (alpha_used) *alpha_used = alpha;
+  BodySpec b = cuboid(a, a, c, {0, 0, c / 2 + 1e-4});
+  b.velocity = {0, 0, -v0};
+  Model3D m({b}, {floor_plane()}, s);
+  const double period = M_PI * std::sqrt(m.mass(0) / k);
+  const double dt = period / 400;
+  bool touched = false;
+  for (int i = 0; i < 1000000; ++i) {
+    m.step(dt);
+    const bool in = m.contact_stats().plane_contacts > 0;
+    touched |= in;
+    if (touched && !in) break;
+  }
+  return m.velocity(0)[2] / v0;
+}
+
+double hunt_crossley(double v0, double alpha) {
+  const double av = alpha * v0;
+  double lo = 0, hi = 1;
+  for (int i = 0; i < 200; ++i) {
+    const double e = 0.5 * (lo + hi);
+    const double f = av * (1 + e) - std::log((1 + av) / (1 - av * e));
+    (f > 0 ? lo : hi) = e; // f decreases in e
+  }
+  return 0.5 * (lo + hi);
+}
+
+// e within 1e-3 of Hunt-Crossley at three speeds (issue 22 asks 2 %;
+// measured 5e-6: the discrete contact of 400 steps per contact period);
+// without damping e = 1 within 1e-3.
+TEST(Model3D, DropRestitutionFollowsHuntCrossley) {
+  EXPECT_NEAR(drop_restitution(1.0, 0.0), 1.0, 1e-3);
+  for (const double v0 : {0.5, 1.0, 2.0}) {
+    const double alpha = 0.2;
+    const double e = drop_restitution(v0, alpha), expected = hunt_crossley(v0, alpha);
+    EXPECT_NEAR(e / expected, 1.0, 1e-3) << "v0 = " << v0 << ": e = " << e << ", Hunt-Crossley "
+                                         << expected;
+  }
+}
+
+// Two blocks collide obliquely, one spinning, with friction and damping,
+// no gravity: the total linear momentum is kept to 1e-12 and the angular
+// momentum about the origin to 1e-10 (each contact load acts on both
+// blocks at the same points: exact balance, round-off only).
+TEST(Model3D, ACollisionKeepsLinearAndAngularMomentum) {
+  Setup3D s = ice();
+  s.gravity = {0, 0, 0};
+  s.contact.friction = 0.4;
+  s.contact.damping = 1e8;
+  BodySpec a = cuboid(0.4, 0.3, 0.2, {0, 0, 0});
+  BodySpec b = cuboid(0.5, 0.3, 0.25, {0.46, 0.1, 0.05});
+  a.velocity = {1.0, 0.1, 0};
+  a.omega = {0, 0, 2.0};
+  b.velocity = {-0.5, 0, 0.05};
+  Model3D m({a, b}, {}, s);
+  auto momenta = [&](Vec3& p, Vec3& l) {
+    p = {0, 0, 0};
+    l = {0, 0, 0};
+    for (int i = 0; i < 2; ++i) {
+      const Vec3 v = m.velocity(i), x = m.centre(i), li = m.angular_momentum(i);
+      const double mi = m.mass(i);
+      p[0] += mi * v[0];
+      p[1] += mi * v[1];
+      p[2] += mi * v[2];
+      l[0] += mi * (x[1] * v[2] - x[2] * v[1]) + li[0];
+      l[1] += mi * (x[2] * v[0] - x[0] * v[2]) + li[1];
+      l[2] += mi * (x[0] * v[1] - x[1] * v[0]) + li[2];
+    }
+  };
+  Vec3 p0, l0;
+  momenta(p0, l0);
+  int touching = 0;
+  for (int i = 0; i < 4000; ++i) {
+    m.step(2e-5);
+    touching += m.contact_stats().active_pairs;
+  }
+  EXPECT_GT(touching, 100); // the blocks did collide
+  Vec3 p1, l1;
+  momenta(p1, l1);
+  EXPECT_LT(norm({p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]}) / norm(p0), 1e-12);
+  EXPECT_LT(norm({l1[0] - l0[0], l1[1] - l0[1], l1[2] - l0[2]}) / norm(l0), 1e-10);
+}
+
+// A frictionless undamped collision: the energy residual stays within
+// 1e-4 of the kinetic energy throughout (measured 4e-6: bounded, the
+// kernel's energy is the potential of its force) and the blocks part.
+TEST(Model3D, AnElasticCollisionKeepsEnergyBounded) {
+  Setup3D s = ice();
+  s.gravity = {0, 0, 0};
+  BodySpec a = cuboid(0.4, 0.3, 0.2, {0, 0, 0});
+  BodySpec b = cuboid(0.4, 0.3, 0.2, {0.45, 0.05, 0.03});
+  a.velocity = {1.0, 0, 0};
+  a.omega = {0.5, 0, 1.0};
+  Model3D m({a, b}, {}, s);
+  const double k0 = m.energies().kinetic;
+  double worst = 0;
+  int touching = 0;
+  for (int i = 0; i < 5000; ++i) {
+    m.step(2e-5);
+    worst = std::max(worst, std::abs(m.energies().residual));
+    touching += m.contact_stats().active_pairs;
+  }
+  EXPECT_GT(touching, 100);
+  EXPECT_EQ(m.contact_stats().active_pairs, 0); // parted
+  EXPECT_LT(worst / k0, 1e-4);
+}
+
+// A run restored from a snapshot continues bit for bit: two blocks sliding
+// on the floor against each other with stick-slip friction.
+TEST(Model3D, RestoreContinuesBitForBit) {
+  Setup3D s = ice();
+  s.contact.friction = 0.3;
+  s.contact.damping = 1e8;
+  auto build = [&] {
+    BodySpec a = cuboid(0.4, 0.3, 0.2, {0, 0, 0.1});
+    BodySpec b = cuboid(0.4, 0.3, 0.2, {0.41, 0.05, 0.1});
+    a.velocity = {0.5, 0, 0};
+    return Model3D({a, b}, {floor_plane()}, s);
+  };
+  Model3D m = build();
+  for (int i = 0; i < 1500; ++i) m.step(5e-5);
+  const Model3D::Snapshot snap = m.snapshot();
+  for (int i = 0; i < 1500; ++i) m.step(5e-5);
+  Model3D r = build();
+  r.restore(snap);
+  for (int i = 0; i < 1500; ++i) r.step(5e-5);
+  const Model3D::Snapshot x = m.snapshot(), y = r.snapshot();
+  EXPECT_GT(x.history_values.size() + x.plane_rows.size(), 0u);
+  auto same = [](const std::vector<double>& u, const std::vector<double>& v) {
+    return u.size() == v.size() && std::memcmp(u.data(), v.data(), u.size() * sizeof(double)) == 0;
+  };
+  EXPECT_TRUE(same(x.x, y.x));
+  EXPECT_TRUE(same(x.v, y.v));
+  EXPECT_TRUE(same(x.q, y.q));
+  EXPECT_TRUE(same(x.p, y.p));
+  EXPECT_TRUE(same(x.plane_rows, y.plane_rows));
+  EXPECT_TRUE(same(x.history_values, y.history_values));
+  EXPECT_EQ(x.dissipated, y.dissipated);
+}
+
+// The step bound: a 0.4 x 0.4 x 0.1 m slab resting on a fixed one (the
+// face contact the bound is written for), rocking a little, runs stably at
+// 0.9 of the bound (its energy residual below 1e-3 of m g times its
+// thickness over 2 x 10^4 steps) and fails (a blow-up or an energy error
+// above 1e-2 of it) at 8 times it: the bound is safe, with a margin of 4
+// to 6 (it counts two face contacts with k_n + k_t added, and the largest
+// radius for the rocking; docs/theory/rigid3d.md).
+TEST(Model3D, TheStepBoundSeparatesStableFromUnstable) {
+  Setup3D s = ice();
+  s.contact.friction = 0.5;
+  const double a = 0.4, c = 0.1;
+  BodySpec base = cuboid(a, a, c, {0, 0, -c / 2});
+  base.kind = BodyKind::fixed;
+  Model3D probe({cuboid(a, a, c, {0, 0, c / 2 + 0.01}), base}, {}, s);
+  const double depth = probe.mass(0) * g0 / probe.face_stiffness(0, 1);
+  auto run = [&](double factor) {
+    BodySpec b = cuboid(a, a, c, {0, 0, c / 2 - depth});
+    b.omega = {0.01, 0.02, 0};
+    Model3D m({b, base}, {}, s);
+    const double dt = factor * m.step_bound().dt;
+    double worst = 0;
+    try {
+      for (int i = 0; i < 20000; ++i) {
+        m.step(dt);
+        worst = std::max(worst, std::abs(m.energies().residual));
+      }
+    } catch (const rubble::RunError&) {
+      return std::numeric_limits<double>::infinity();
+    }
+    return worst / (m.mass(0) * g0 * c);
+  };
+  // Measured: 6e-7 at 0.9, 1e-3 at 4, 0.1 at 6, 1.2 at 8.
+  EXPECT_LT(run(0.9), 1e-3);
+  EXPECT_GT(run(8.0), 1e-2);
+}
+
+// Bad input is refused with a message naming what is wrong.
+TEST(Model3D, BadInputIsRefusedByName) {
+  Setup3D s = ice();
+  auto message = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const rubble::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  // Overlapping blocks at the start.
+  EXPECT_NE(message([&] {
+              Model3D({cuboid(0.4, 0.4, 0.4, {0, 0, 0}), cuboid(0.4, 0.4, 0.4, {0.3, 0, 0})}, {},
+                      s);
+            }).find("blocks 0 and 1 overlap"),
+            std::string::npos);
+  // A block deep in a plane.
+  EXPECT_NE(message([&] { Model3D({cuboid(0.4, 0.4, 0.4, {0, 0, 0})}, {floor_plane()}, s); })
+                .find("deep in plane 'floor'"),
+            std::string::npos);
+  // A non-convex block: the middle top nodes of a 2 x 1 x 1 grid lowered.
+  BodySpec nc;
+  nc.block = rubble::mesh::cuboid_block(2, 1, 1, 6, 2, 1, 1);
+  for (std::size_t n = 0; n < nc.block.nodes.size(); n += 3)
+    if (nc.block.nodes[n] == 1 && nc.block.nodes[n + 2] == 1) nc.block.nodes[n + 2] = 0.8;
+  EXPECT_NE(message([&] { Model3D({nc}, {}, s); }).find("is not convex"), std::string::npos);
+  // An inverted tetrahedron.
+  BodySpec inv = cuboid(0.4, 0.4, 0.4, {0, 0, 0});
+  std::swap(inv.block.tets[0], inv.block.tets[1]);
+  EXPECT_NE(message([&] { Model3D({inv}, {}, s); }).find("block 0"), std::string::npos);
+  // A free block without density, a bad penalty, an unknown material.
+  EXPECT_NE(message([&] { Model3D({cuboid(0.4, 0.4, 0.4, {0, 0, 0})}, {}, ice(0)); })
+                .find("needs a density > 0"),
+            std::string::npos);
+  Setup3D bad = ice();
+  bad.contact.penalty = -1;
+  EXPECT_NE(message([&] { Model3D({cuboid(0.4, 0.4, 0.4, {0, 0, 0})}, {}, bad); }).find("penalty"),
+            std::string::npos);
+  BodySpec other = cuboid(0.4, 0.4, 0.4, {0, 0, 0});
+  other.material = 3;
+  EXPECT_NE(message([&] { Model3D({other}, {}, s); }).find("material 3"), std::string::npos);
+}
+
+// A penetration past h/8 (phi > 1/2) stops the run naming the two blocks
+// and the time: a fast block into another with a soft penalty.
+TEST(Model3D, APenetrationPastAnEighthOfTheHeightStopsTheRun) {
+  Setup3D s = ice();
+  s.gravity = {0, 0, 0};
+  s.contact.penalty = 1e3;
+  BodySpec a = cuboid(0.4, 0.4, 0.4, {0, 0, 0});
+  BodySpec b = cuboid(0.4, 0.4, 0.4, {0.41, 0, 0});
+  a.velocity = {5, 0, 0};
+  Model3D m({a, b}, {}, s);
+  try {
+    for (int i = 0; i < 10000; ++i) m.step(1e-4);
+    FAIL() << "no error";
+  } catch (const rubble::RunError& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("blocks 0 and 1"), std::string::npos) << w;
+    EXPECT_NE(w.find("h/8"), std::string::npos) << w;
+  }
+}
+
+} // namespace
