@@ -310,6 +310,7 @@ StepBound3D Model3D::initial_step_bound() const {
   for (const PairLaw3D& pl : _setup.pair_laws) c_max = std::max(c_max, pl.law.damping);
   StepBound3D r;
   r.dt = std::numeric_limits<double>::infinity();
+  if (num_bodies() < 2 && num_planes() == 0) return r; // nothing to touch
   for (std::int32_t b = 0; b < num_bodies(); ++b) {
     if (_kind[b] != BodyKind::free) continue;
     const double i_min = std::min({_inertia[3 * b], _inertia[3 * b + 1], _inertia[3 * b + 2]});

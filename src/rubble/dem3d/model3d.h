@@ -153,7 +153,8 @@ public:
   /// The stable-step bound of the live contacts (each block without
   /// contact counted as pressed on its largest face from both sides).
   StepBound3D step_bound() const;
-  /// The bound before any contact.
+  /// The bound before any contact (infinite for a single block without
+  /// planes: nothing to touch).
   StepBound3D initial_step_bound() const;
 
   double time() const { return _time; }

@@ -4,6 +4,7 @@
 #include "rubble/io/fs.h"
 #include "rubble/mesh/builtin.h"
 #include "rubble/scene/reader.h"
+#include "rubble/scene/scene3d_read.h"
 
 #include <cmath>
 #include <fstream>
@@ -98,82 +99,88 @@ Scene parse_scene(const std::string& text, const std::string& source,
     s.dimension = static_cast<int>(r.integer("dimension", 2, 2, 3));
     r.finish();
   }
-  {
-    if (top.has("ridge")) s.ridge = read_ridge(top, source);
-    Reader r = top.table("mesh");
-    if (s.ridge) {
-      // The keel is generated from the scene's [ridge] tables at load.
-      for (const char* key : {"file", "element_size", "order"})
-        if (r.has(key))
-          throw InputError(cat(r.where(key),
-                               ": this scene generates its mesh from its [ridge] tables; remove "
-                               "mesh.",
-                               key, " (the element size is ridge.element_size)"));
-      if (s.ridge->dimension != 2)
-        throw InputError(cat(top.where("ridge"),
-                             ": scenes generate 2D keels only (ridge.dimension = 2); mesh a 3D "
-                             "basin with `rubble mesh`"));
-      s.mesh.bond_tolerance = r.number("bond_tolerance", 1e-6, Range::non_negative(), "m");
-      s.mesh.numbering = read_numbering(r);
-      r.finish();
-    } else {
-      const std::string file = r.string("file", std::nullopt);
-      if (file.rfind("builtin:", 0) == 0) {
-        s.mesh.builtin = true;
-        s.mesh.file = file.substr(8);
-        if (!mesh::builtin_geo(s.mesh.file.string()))
-          throw InputError(cat(r.where("file"), ": no builtin geometry '", s.mesh.file.string(),
-                               "' (builtin: ", mesh::builtin_geo_names(), ")"));
-      } else {
-        s.mesh.file = resolve_path(file, base_dir);
-        if (const auto problem = io::input_file_problem(s.mesh.file, ""); !problem.empty())
-          throw InputError(cat(r.where("file"), " = '", s.mesh.file.string(), "': ", problem));
-        // The effective scene names the file absolutely: the run directory's
-        // scene.toml reruns from anywhere.
-        r.resolve("file", std::filesystem::absolute(s.mesh.file).lexically_normal().string());
-      }
-      const auto ext = s.mesh.file.extension();
-      if (ext != ".msh" && ext != ".geo")
-        throw InputError(cat(r.where("file"), ": expected a .msh mesh or a .geo script, got '",
-                             s.mesh.file.filename().string(), "'"));
-      s.mesh.element_size = r.number("element_size", 0.0, Range::non_negative(), "m");
-      s.mesh.order = static_cast<int>(r.integer("order", 1, 1, 2));
-      s.mesh.bond_tolerance = r.number("bond_tolerance", 1e-6, Range::non_negative(), "m");
-      s.mesh.numbering = read_numbering(r);
-      r.finish();
-    }
+  if (s.dimension == 3) {
+    s.dem3d.emplace();
+    read_dem3d(top, *s.dem3d);
   }
-  {
-    Reader r = top.table("materials");
-    for (const auto& name : r.keys()) {
-      Reader m = r.table(name);
-      MaterialSpec spec;
-      spec.motion = m.string("motion", std::string("free"));
-      if (spec.motion != "free" && spec.motion != "fixed" && spec.motion != "velocity")
-        throw InputError(cat(m.where("motion"),
-                             ": must be \"free\", \"fixed\" or \"velocity\", not \"", spec.motion,
-                             "\""));
-      // Prescribed bodies need no material data: their motion is given.
-      const bool p = spec.prescribed();
-      spec.density = m.number("density", p ? std::optional<double>(1000.0) : std::nullopt,
-                              Range::open_closed(0, 1e5), "kg/m^3");
-      spec.young =
-          m.number("young", p ? std::optional<double>(1e9) : std::nullopt, Range::positive(), "Pa");
-      spec.poisson = m.number("poisson", 0.3, {-1, 0.5, true, true}, "-");
-      spec.viscosity = m.number("viscosity", 0.0, Range::non_negative(), "Pa s");
-      spec.rigid = m.boolean("rigid", false);
-      if (spec.motion == "velocity") {
-        const auto v = m.vector("velocity", 2, "m/s");
-        spec.velocity[0] = v[0];
-        spec.velocity[1] = v[1];
-      } else if (m.has("velocity")) {
-        throw InputError(cat(m.where("velocity"), ": only for motion = \"velocity\""));
+  if (s.dimension == 2) {
+    {
+      if (top.has("ridge")) s.ridge = read_ridge(top, source);
+      Reader r = top.table("mesh");
+      if (s.ridge) {
+        // The keel is generated from the scene's [ridge] tables at load.
+        for (const char* key : {"file", "element_size", "order"})
+          if (r.has(key))
+            throw InputError(cat(r.where(key),
+                                 ": this scene generates its mesh from its [ridge] tables; remove "
+                                 "mesh.",
+                                 key, " (the element size is ridge.element_size)"));
+        if (s.ridge->dimension != 2)
+          throw InputError(cat(top.where("ridge"),
+                               ": scenes generate 2D keels only (ridge.dimension = 2); mesh a 3D "
+                               "basin with `rubble mesh`"));
+        s.mesh.bond_tolerance = r.number("bond_tolerance", 1e-6, Range::non_negative(), "m");
+        s.mesh.numbering = read_numbering(r);
+        r.finish();
+      } else {
+        const std::string file = r.string("file", std::nullopt);
+        if (file.rfind("builtin:", 0) == 0) {
+          s.mesh.builtin = true;
+          s.mesh.file = file.substr(8);
+          if (!mesh::builtin_geo(s.mesh.file.string()))
+            throw InputError(cat(r.where("file"), ": no builtin geometry '", s.mesh.file.string(),
+                                 "' (builtin: ", mesh::builtin_geo_names(), ")"));
+        } else {
+          s.mesh.file = resolve_path(file, base_dir);
+          if (const auto problem = io::input_file_problem(s.mesh.file, ""); !problem.empty())
+            throw InputError(cat(r.where("file"), " = '", s.mesh.file.string(), "': ", problem));
+          // The effective scene names the file absolutely: the run directory's
+          // scene.toml reruns from anywhere.
+          r.resolve("file", std::filesystem::absolute(s.mesh.file).lexically_normal().string());
+        }
+        const auto ext = s.mesh.file.extension();
+        if (ext != ".msh" && ext != ".geo")
+          throw InputError(cat(r.where("file"), ": expected a .msh mesh or a .geo script, got '",
+                               s.mesh.file.filename().string(), "'"));
+        s.mesh.element_size = r.number("element_size", 0.0, Range::non_negative(), "m");
+        s.mesh.order = static_cast<int>(r.integer("order", 1, 1, 2));
+        s.mesh.bond_tolerance = r.number("bond_tolerance", 1e-6, Range::non_negative(), "m");
+        s.mesh.numbering = read_numbering(r);
+        r.finish();
       }
-      m.finish();
-      s.materials[name] = spec;
     }
-    if (s.materials.empty())
-      throw InputError(cat(source, ": the scene defines no [materials.NAME] table"));
+    {
+      Reader r = top.table("materials");
+      for (const auto& name : r.keys()) {
+        Reader m = r.table(name);
+        MaterialSpec spec;
+        spec.motion = m.string("motion", std::string("free"));
+        if (spec.motion != "free" && spec.motion != "fixed" && spec.motion != "velocity")
+          throw InputError(cat(m.where("motion"),
+                               ": must be \"free\", \"fixed\" or \"velocity\", not \"", spec.motion,
+                               "\""));
+        // Prescribed bodies need no material data: their motion is given.
+        const bool p = spec.prescribed();
+        spec.density = m.number("density", p ? std::optional<double>(1000.0) : std::nullopt,
+                                Range::open_closed(0, 1e5), "kg/m^3");
+        spec.young = m.number("young", p ? std::optional<double>(1e9) : std::nullopt,
+                              Range::positive(), "Pa");
+        spec.poisson = m.number("poisson", 0.3, {-1, 0.5, true, true}, "-");
+        spec.viscosity = m.number("viscosity", 0.0, Range::non_negative(), "Pa s");
+        spec.rigid = m.boolean("rigid", false);
+        if (spec.motion == "velocity") {
+          const auto v = m.vector("velocity", 2, "m/s");
+          spec.velocity[0] = v[0];
+          spec.velocity[1] = v[1];
+        } else if (m.has("velocity")) {
+          throw InputError(cat(m.where("velocity"), ": only for motion = \"velocity\""));
+        }
+        m.finish();
+        s.materials[name] = spec;
+      }
+      if (s.materials.empty())
+        throw InputError(cat(source, ": the scene defines no [materials.NAME] table"));
+    }
   }
   std::string too_short; // "KEY = VALUE ... shorter": the key that sets the test's length
   {
@@ -186,205 +193,209 @@ Scene parse_scene(const std::string& text, const std::string& source,
     s.time.mass_scale = r.number("mass_scale", 1.0, {1.0, 1e8, false, false}, "-");
     r.finish();
   }
-  {
-    Reader r = top.table("domain");
-    s.domain.check = r.boolean("check", true);
-    s.domain.growth = r.number("growth", 1.0, Range::non_negative(), "-");
-    if (r.has("min") != r.has("max"))
-      throw InputError(cat(r.where(r.has("min") ? "min" : "max"),
-                           ": give both domain.min and domain.max, or neither"));
-    if (r.has("min")) {
-      if (r.has("growth"))
-        throw InputError(cat(r.where("growth"), ": only for a domain without min and max"));
-      const auto lo = r.vector("min", 2, "m"), hi = r.vector("max", 2, "m");
-      if (!(lo[0] < hi[0] && lo[1] < hi[1]))
-        throw InputError(cat(r.where("max"), ": must exceed domain.min in x and y (min = [", lo[0],
-                             ", ", lo[1], "], max = [", hi[0], ", ", hi[1], "])"));
-      s.domain.min = std::array<double, 2>{lo[0], lo[1]};
-      s.domain.max = std::array<double, 2>{hi[0], hi[1]};
-    }
-    r.finish();
-  }
-  {
-    Reader r = top.table("sleep");
-    s.sleep.enabled = r.boolean("enabled", false);
-    s.sleep.speed = r.number("speed", 1e-3, Range::positive(), "m/s");
-    s.sleep.time = r.number("time", 0.5, Range::non_negative(), "s");
-    s.sleep.distance = r.number("distance", 0.0, Range::non_negative(), "m");
-    s.sleep.interval = r.integer("interval", 16, 1, 1000000);
-    r.finish();
-  }
-  {
-    Reader r = top.table("boundaries");
-    for (const auto& name : r.keys()) {
-      Reader b = r.table(name);
-      BoundarySpec spec;
-      spec.motion = b.string("motion", std::string("fixed"));
-      if (spec.motion != "fixed" && spec.motion != "velocity")
-        throw InputError(cat(b.where("motion"), ": must be \"fixed\" or \"velocity\", not \"",
-                             spec.motion, "\""));
-      if (spec.motion == "velocity") {
-        const auto v = b.vector("velocity", 2, "m/s");
-        spec.velocity[0] = v[0];
-        spec.velocity[1] = v[1];
+  if (s.dimension == 2) {
+    {
+      Reader r = top.table("domain");
+      s.domain.check = r.boolean("check", true);
+      s.domain.growth = r.number("growth", 1.0, Range::non_negative(), "-");
+      if (r.has("min") != r.has("max"))
+        throw InputError(cat(r.where(r.has("min") ? "min" : "max"),
+                             ": give both domain.min and domain.max, or neither"));
+      if (r.has("min")) {
+        if (r.has("growth"))
+          throw InputError(cat(r.where("growth"), ": only for a domain without min and max"));
+        const auto lo = r.vector("min", 2, "m"), hi = r.vector("max", 2, "m");
+        if (!(lo[0] < hi[0] && lo[1] < hi[1]))
+          throw InputError(cat(r.where("max"), ": must exceed domain.min in x and y (min = [",
+                               lo[0], ", ", lo[1], "], max = [", hi[0], ", ", hi[1], "])"));
+        s.domain.min = std::array<double, 2>{lo[0], lo[1]};
+        s.domain.max = std::array<double, 2>{hi[0], hi[1]};
       }
-      b.finish();
-      if (s.materials.count(name))
-        throw InputError(cat(b.where("motion"), ": boundary '", name,
-                             "' has the name of a material; "
-                             "their force columns would clash"));
-      s.boundaries[name] = spec;
+      r.finish();
     }
-  }
-  {
-    Reader r = top.table("interfaces");
-    for (const auto& name : r.keys()) {
-      Reader b = r.table(name);
-      InterfaceSpec spec;
-      spec.bonded = b.boolean("bonded", true);
-      spec.sigma_cr = b.number("sigma_cr", spec.bonded ? std::nullopt : std::optional<double>(1.0),
+    {
+      Reader r = top.table("sleep");
+      s.sleep.enabled = r.boolean("enabled", false);
+      s.sleep.speed = r.number("speed", 1e-3, Range::positive(), "m/s");
+      s.sleep.time = r.number("time", 0.5, Range::non_negative(), "s");
+      s.sleep.distance = r.number("distance", 0.0, Range::non_negative(), "m");
+      s.sleep.interval = r.integer("interval", 16, 1, 1000000);
+      r.finish();
+    }
+    {
+      Reader r = top.table("boundaries");
+      for (const auto& name : r.keys()) {
+        Reader b = r.table(name);
+        BoundarySpec spec;
+        spec.motion = b.string("motion", std::string("fixed"));
+        if (spec.motion != "fixed" && spec.motion != "velocity")
+          throw InputError(cat(b.where("motion"), ": must be \"fixed\" or \"velocity\", not \"",
+                               spec.motion, "\""));
+        if (spec.motion == "velocity") {
+          const auto v = b.vector("velocity", 2, "m/s");
+          spec.velocity[0] = v[0];
+          spec.velocity[1] = v[1];
+        }
+        b.finish();
+        if (s.materials.count(name))
+          throw InputError(cat(b.where("motion"), ": boundary '", name,
+                               "' has the name of a material; "
+                               "their force columns would clash"));
+        s.boundaries[name] = spec;
+      }
+    }
+    {
+      Reader r = top.table("interfaces");
+      for (const auto& name : r.keys()) {
+        Reader b = r.table(name);
+        InterfaceSpec spec;
+        spec.bonded = b.boolean("bonded", true);
+        spec.sigma_cr =
+            b.number("sigma_cr", spec.bonded ? std::nullopt : std::optional<double>(1.0),
+                     Range::positive(), "Pa");
+        spec.tau_cr = b.number("tau_cr", spec.bonded ? std::nullopt : std::optional<double>(1.0),
                                Range::positive(), "Pa");
-      spec.tau_cr = b.number("tau_cr", spec.bonded ? std::nullopt : std::optional<double>(1.0),
-                             Range::positive(), "Pa");
-      spec.fracture_energy =
-          b.number("fracture_energy", spec.bonded ? std::nullopt : std::optional<double>(1.0),
-                   Range::positive(), "J/m^2");
-      spec.spread = b.string("spread", std::string("none"));
-      if (spec.spread != "none" && spec.spread != "lognormal" && spec.spread != "uniform")
+        spec.fracture_energy =
+            b.number("fracture_energy", spec.bonded ? std::nullopt : std::optional<double>(1.0),
+                     Range::positive(), "J/m^2");
+        spec.spread = b.string("spread", std::string("none"));
+        if (spec.spread != "none" && spec.spread != "lognormal" && spec.spread != "uniform")
+          throw InputError(
+              cat(b.where("spread"), ": must be \"none\", \"lognormal\" or \"uniform\""));
+        spec.spread_width = b.number(
+            "spread_width", 0.0,
+            spec.spread == "uniform" ? Range{0, 1, false, true} : Range::non_negative(), "-");
+        b.finish();
+        s.interfaces[name] = spec;
+      }
+    }
+    {
+      Reader r = top.table("bonds");
+      s.bonds.law = r.string("law", std::string("as_printed"));
+      if (s.bonds.law != "as_printed" && s.bonds.law != "work_conjugate")
+        throw InputError(cat(r.where("law"), ": must be \"as_printed\" or \"work_conjugate\""));
+      s.bonds.shift_fraction = r.number("shift_fraction", 1e-3, Range::open_closed(0, 0.5), "-");
+      r.finish();
+    }
+    {
+      Reader r = top.table("contact");
+      s.contact.penalty = r.number("penalty", 0.0, Range::non_negative(), "Pa");
+      s.contact.friction = r.number("friction", 0.3, Range::non_negative(), "-");
+      s.contact.friction_model = r.string("friction_model", std::string("stick_slip"));
+      if (s.contact.friction_model != "stick_slip" && s.contact.friction_model != "regularized")
         throw InputError(
-            cat(b.where("spread"), ": must be \"none\", \"lognormal\" or \"uniform\""));
-      spec.spread_width = b.number(
-          "spread_width", 0.0,
-          spec.spread == "uniform" ? Range{0, 1, false, true} : Range::non_negative(), "-");
-      b.finish();
-      s.interfaces[name] = spec;
-    }
-  }
-  {
-    Reader r = top.table("bonds");
-    s.bonds.law = r.string("law", std::string("as_printed"));
-    if (s.bonds.law != "as_printed" && s.bonds.law != "work_conjugate")
-      throw InputError(cat(r.where("law"), ": must be \"as_printed\" or \"work_conjugate\""));
-    s.bonds.shift_fraction = r.number("shift_fraction", 1e-3, Range::open_closed(0, 0.5), "-");
-    r.finish();
-  }
-  {
-    Reader r = top.table("contact");
-    s.contact.penalty = r.number("penalty", 0.0, Range::non_negative(), "Pa");
-    s.contact.friction = r.number("friction", 0.3, Range::non_negative(), "-");
-    s.contact.friction_model = r.string("friction_model", std::string("stick_slip"));
-    if (s.contact.friction_model != "stick_slip" && s.contact.friction_model != "regularized")
-      throw InputError(
-          cat(r.where("friction_model"), ": must be \"stick_slip\" or \"regularized\""));
-    s.contact.v_reg = r.number("v_reg", 1e-4, Range::positive(), "m/s");
-    s.contact.damping = r.number("damping", 0.0, Range::non_negative(), "N s/m^4");
-    s.contact.margin = r.number("margin", 0.0, Range::non_negative(), "m");
-    // contact.pairs.NAME: the law of one pair of materials; the [contact]
-    // values are its defaults, and the effective scene records all three.
-    Reader pairs = r.table("pairs");
-    for (const auto& name : pairs.keys()) {
-      Reader p = pairs.table(name);
-      ContactPairSpec pair;
-      pair.name = name;
-      const auto mats = p.strings("materials", 2);
-      for (int k = 0; k < 2; ++k) {
-        if (!s.materials.count(mats[k]))
-          throw InputError(cat(p.where("materials"), ": the scene has no material '", mats[k],
-                               "' ([materials.", mats[k], "])"));
-        pair.materials[k] = mats[k];
+            cat(r.where("friction_model"), ": must be \"stick_slip\" or \"regularized\""));
+      s.contact.v_reg = r.number("v_reg", 1e-4, Range::positive(), "m/s");
+      s.contact.damping = r.number("damping", 0.0, Range::non_negative(), "N s/m^4");
+      s.contact.margin = r.number("margin", 0.0, Range::non_negative(), "m");
+      // contact.pairs.NAME: the law of one pair of materials; the [contact]
+      // values are its defaults, and the effective scene records all three.
+      Reader pairs = r.table("pairs");
+      for (const auto& name : pairs.keys()) {
+        Reader p = pairs.table(name);
+        ContactPairSpec pair;
+        pair.name = name;
+        const auto mats = p.strings("materials", 2);
+        for (int k = 0; k < 2; ++k) {
+          if (!s.materials.count(mats[k]))
+            throw InputError(cat(p.where("materials"), ": the scene has no material '", mats[k],
+                                 "' ([materials.", mats[k], "])"));
+          pair.materials[k] = mats[k];
+        }
+        for (const auto& other : s.contact.pairs)
+          if ((other.materials[0] == mats[0] && other.materials[1] == mats[1]) ||
+              (other.materials[0] == mats[1] && other.materials[1] == mats[0]))
+            throw InputError(cat(p.where("materials"), ": contact.pairs.", other.name,
+                                 " already sets the law of '", mats[0], "' and '", mats[1], "'"));
+        pair.penalty = p.number("penalty", s.contact.penalty, Range::non_negative(), "Pa");
+        pair.friction = p.number("friction", s.contact.friction, Range::non_negative(), "-");
+        pair.damping = p.number("damping", s.contact.damping, Range::non_negative(), "N s/m^4");
+        p.finish();
+        s.contact.pairs.push_back(pair);
       }
-      for (const auto& other : s.contact.pairs)
-        if ((other.materials[0] == mats[0] && other.materials[1] == mats[1]) ||
-            (other.materials[0] == mats[1] && other.materials[1] == mats[0]))
-          throw InputError(cat(p.where("materials"), ": contact.pairs.", other.name,
-                               " already sets the law of '", mats[0], "' and '", mats[1], "'"));
-      pair.penalty = p.number("penalty", s.contact.penalty, Range::non_negative(), "Pa");
-      pair.friction = p.number("friction", s.contact.friction, Range::non_negative(), "-");
-      pair.damping = p.number("damping", s.contact.damping, Range::non_negative(), "N s/m^4");
-      p.finish();
-      s.contact.pairs.push_back(pair);
+      pairs.finish();
+      r.finish();
     }
-    pairs.finish();
-    r.finish();
-  }
-  {
-    Reader r = top.table("settle");
-    s.settle.enabled = r.boolean("enabled", false);
-    s.settle.ramp = r.number("ramp", 1.0, Range::positive(), "s");
-    s.settle.max_duration = r.number("max_duration", 10.0, Range::positive(), "s");
-    s.settle.damping = r.number("damping", 0.0, Range::non_negative(), "1/s");
-    s.settle.kinetic_threshold = r.number("kinetic_threshold", 1e-3, Range::positive(), "J/m");
-    if (s.settle.max_duration < s.settle.ramp)
-      throw InputError(cat(r.where("max_duration"), " = ", s.settle.max_duration,
-                           " s is shorter than settle.ramp = ", s.settle.ramp, " s"));
-    r.finish();
-  }
-  {
-    Reader r = top.table("environment");
-    s.environment.gravity = r.number("gravity", 9.81, Range::non_negative(), "m/s^2");
-    s.environment.water = r.boolean("water", false);
-    s.environment.water_density =
-        r.number("water_density", 1010.0, Range::open_closed(0, 1e5), "kg/m^3");
-    s.environment.water_level = r.number("water_level", 0.0, {}, "m");
-    s.environment.drag_linear = r.number("drag_linear", 0.0, Range::non_negative(), "1/s");
-    s.environment.drag_quadratic = r.number("drag_quadratic", 0.0, Range::non_negative(), "1/m");
-    r.finish();
-  }
-  {
-    Reader r = top.table("indentor");
-    IndentorSpec& ind = s.indentor;
-    ind.name = r.string("name", std::string());
-    if (!ind.name.empty()) {
-      const double* v = nullptr;
-      if (auto b = s.boundaries.find(ind.name); b != s.boundaries.end()) {
-        if (b->second.motion == "velocity") v = b->second.velocity;
-      } else if (auto m = s.materials.find(ind.name); m != s.materials.end()) {
-        if (m->second.motion == "velocity") v = m->second.velocity;
-      } else {
-        throw InputError(cat(r.where("name"), " = \"", ind.name,
-                             "\": no [boundaries.NAME] or [materials.NAME] of that name"));
+    {
+      Reader r = top.table("settle");
+      s.settle.enabled = r.boolean("enabled", false);
+      s.settle.ramp = r.number("ramp", 1.0, Range::positive(), "s");
+      s.settle.max_duration = r.number("max_duration", 10.0, Range::positive(), "s");
+      s.settle.damping = r.number("damping", 0.0, Range::non_negative(), "1/s");
+      s.settle.kinetic_threshold = r.number("kinetic_threshold", 1e-3, Range::positive(), "J/m");
+      if (s.settle.max_duration < s.settle.ramp)
+        throw InputError(cat(r.where("max_duration"), " = ", s.settle.max_duration,
+                             " s is shorter than settle.ramp = ", s.settle.ramp, " s"));
+      r.finish();
+    }
+    {
+      Reader r = top.table("environment");
+      s.environment.gravity = r.number("gravity", 9.81, Range::non_negative(), "m/s^2");
+      s.environment.water = r.boolean("water", false);
+      s.environment.water_density =
+          r.number("water_density", 1010.0, Range::open_closed(0, 1e5), "kg/m^3");
+      s.environment.water_level = r.number("water_level", 0.0, {}, "m");
+      s.environment.drag_linear = r.number("drag_linear", 0.0, Range::non_negative(), "1/s");
+      s.environment.drag_quadratic = r.number("drag_quadratic", 0.0, Range::non_negative(), "1/m");
+      r.finish();
+    }
+    {
+      Reader r = top.table("indentor");
+      IndentorSpec& ind = s.indentor;
+      ind.name = r.string("name", std::string());
+      if (!ind.name.empty()) {
+        const double* v = nullptr;
+        if (auto b = s.boundaries.find(ind.name); b != s.boundaries.end()) {
+          if (b->second.motion == "velocity") v = b->second.velocity;
+        } else if (auto m = s.materials.find(ind.name); m != s.materials.end()) {
+          if (m->second.motion == "velocity") v = m->second.velocity;
+        } else {
+          throw InputError(cat(r.where("name"), " = \"", ind.name,
+                               "\": no [boundaries.NAME] or [materials.NAME] of that name"));
+        }
+        if (!v || std::hypot(v[0], v[1]) == 0)
+          throw InputError(cat(r.where("name"), " = \"", ind.name,
+                               "\": the indentor must move: give it motion = \"velocity\" and a "
+                               "non-zero velocity"));
+        ind.velocity[0] = v[0];
+        ind.velocity[1] = v[1];
       }
-      if (!v || std::hypot(v[0], v[1]) == 0)
-        throw InputError(cat(r.where("name"), " = \"", ind.name,
-                             "\": the indentor must move: give it motion = \"velocity\" and a "
-                             "non-zero velocity"));
-      ind.velocity[0] = v[0];
-      ind.velocity[1] = v[1];
-    }
-    const bool has = !ind.name.empty();
-    auto need_name = [&](const char* key) {
-      if (!has && r.has(key))
-        throw InputError(cat(r.where(key), ": set indentor.name first (the indentor it is about)"));
-    };
-    for (const char* key :
-         {"stroke", "ramp", "snapshots", "velocity_thresholds", "rubble_thickness", "width"})
-      need_name(key);
-    if (has) {
-      const double speed = ind.speed();
-      ind.ramp = r.number("ramp", 0.3, Range::non_negative(), "s");
-      ind.stroke = r.number("stroke", 0.0, Range::non_negative(), "m");
-      if (ind.stroke > 0) {
-        if (s.time.duration > 0)
-          throw InputError(cat(r.where("stroke"),
-                               ": give the test's length as indentor.stroke or time.duration, "
-                               "not both"));
-        if (ind.stroke < 0.5 * speed * ind.ramp)
-          throw InputError(cat(r.where("stroke"), " = ", ind.stroke,
-                               " m is shorter than the acceleration ramp's travel (",
-                               0.5 * speed * ind.ramp, " m); lower indentor.ramp"));
-        s.time.duration = ind.stroke / speed + 0.5 * ind.ramp;
-        too_short = cat(r.where("stroke"), " = ", ind.stroke, " m gives a test of ",
-                        s.time.duration, " s, shorter");
+      const bool has = !ind.name.empty();
+      auto need_name = [&](const char* key) {
+        if (!has && r.has(key))
+          throw InputError(
+              cat(r.where(key), ": set indentor.name first (the indentor it is about)"));
+      };
+      for (const char* key :
+           {"stroke", "ramp", "snapshots", "velocity_thresholds", "rubble_thickness", "width"})
+        need_name(key);
+      if (has) {
+        const double speed = ind.speed();
+        ind.ramp = r.number("ramp", 0.3, Range::non_negative(), "s");
+        ind.stroke = r.number("stroke", 0.0, Range::non_negative(), "m");
+        if (ind.stroke > 0) {
+          if (s.time.duration > 0)
+            throw InputError(cat(r.where("stroke"),
+                                 ": give the test's length as indentor.stroke or time.duration, "
+                                 "not both"));
+          if (ind.stroke < 0.5 * speed * ind.ramp)
+            throw InputError(cat(r.where("stroke"), " = ", ind.stroke,
+                                 " m is shorter than the acceleration ramp's travel (",
+                                 0.5 * speed * ind.ramp, " m); lower indentor.ramp"));
+          s.time.duration = ind.stroke / speed + 0.5 * ind.ramp;
+          too_short = cat(r.where("stroke"), " = ", ind.stroke, " m gives a test of ",
+                          s.time.duration, " s, shorter");
+        }
+        ind.snapshots = r.numbers("snapshots", {}, Range::non_negative(), "m");
+        ind.thresholds = r.numbers("velocity_thresholds", {0.2 * speed, 0.5 * speed, 0.9 * speed},
+                                   Range::positive(), "m/s");
+        const double h0 = s.ridge ? s.ridge->depth : 0.0,
+                     w0 = s.ridge ? s.ridge->indentor_width : 0.0;
+        ind.rubble_thickness = r.number("rubble_thickness", h0, Range::non_negative(), "m");
+        ind.width = r.number("width", w0, Range::non_negative(), "m");
       }
-      ind.snapshots = r.numbers("snapshots", {}, Range::non_negative(), "m");
-      ind.thresholds = r.numbers("velocity_thresholds", {0.2 * speed, 0.5 * speed, 0.9 * speed},
-                                 Range::positive(), "m/s");
-      const double h0 = s.ridge ? s.ridge->depth : 0.0,
-                   w0 = s.ridge ? s.ridge->indentor_width : 0.0;
-      ind.rubble_thickness = r.number("rubble_thickness", h0, Range::non_negative(), "m");
-      ind.width = r.number("width", w0, Range::non_negative(), "m");
+      r.finish();
     }
-    r.finish();
   }
   // A test shorter than one step would take no step. A duration of 0 is a
   // scene that only settles (or only writes its initial state).
@@ -401,6 +412,9 @@ Scene parse_scene(const std::string& text, const std::string& source,
     s.output.displacement_interval =
         r.number("displacement_interval", 0.0, Range::non_negative(), "m");
     s.output.displacement_of = r.string("displacement_of", std::string());
+    if (s.output.displacement_interval > 0 && s.dimension == 3)
+      throw InputError(cat(r.where("displacement_interval"),
+                           ": not available in 3D scenes yet; use output.interval"));
     if (s.output.displacement_interval > 0) {
       if (s.output.interval > 0)
         throw InputError(cat(r.where("displacement_interval"),

@@ -3,6 +3,7 @@
 // Every key, its unit and default are documented in docs/scenes.md.
 
 #include "rubble/scene/ridge_spec.h"
+#include "rubble/scene/scene3d.h"
 
 #include <array>
 #include <cstdint>
@@ -173,6 +174,9 @@ struct Scene {
   SettleSpec settle;
   EnvironmentSpec environment;
   OutputSpec output;
+  /// The 3D DEM's tables (scene.dimension = 3); then the 2D tables above
+  /// keep their defaults and only time and output apply.
+  std::optional<Dem3DSpec> dem3d;
 
   std::string source;        ///< the scene file, or "<default scene>"
   std::string resolved_toml; ///< the effective scene (defaults filled in) as TOML

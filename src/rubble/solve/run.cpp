@@ -1,4 +1,6 @@
 #include "rubble/solve/run.h"
+#include "rubble/solve/run3d.h"
+#include "rubble/solve/run_stop.h"
 
 #include "rubble/bonds/failure_mode.h"
 #include "rubble/common/error.h"
@@ -32,42 +34,6 @@
 namespace rubble::solve {
 
 using namespace detail;
-namespace {
-
-std::atomic<bool> g_stop{false};
-std::atomic<int> g_signal{0}; // the signal that asked for the stop (0: request_stop)
-extern "C" void on_signal(int sig) {
-  g_signal = sig;
-  g_stop = true;
-}
-
-// Installs SIGINT/SIGTERM handlers for the run's lifetime: a stop request
-// ends the run at the next step with a checkpoint.
-class StopHandler {
-public:
-  StopHandler() {
-    g_stop = false;
-    g_signal = 0;
-    _int = std::signal(SIGINT, on_signal);
-    _term = std::signal(SIGTERM, on_signal);
-  }
-  StopHandler(const StopHandler&) = delete;
-  StopHandler& operator=(const StopHandler&) = delete;
-  ~StopHandler() {
-    std::signal(SIGINT, _int);
-    std::signal(SIGTERM, _term);
-  }
-
-private:
-  void (*_int)(int);
-  void (*_term)(int);
-};
-
-} // namespace
-
-void request_stop() {
-  g_stop = true;
-}
 
 ModelSetup model_setup(const scene::Scene& s, const mesh::Mesh& mesh) {
   ModelSetup m;
@@ -150,6 +116,9 @@ ModelSetup model_setup(const scene::Scene& s, const mesh::Mesh& mesh) {
 }
 
 RunEstimate estimate_run(const scene::Scene& s, int threads) {
+  if (s.dimension == 3)
+    throw InputError(cat(s.source, ": --estimate is for 2D scenes; a 3D run prints its step and "
+                                   "rate as it starts"));
   using clock = std::chrono::steady_clock;
   const auto mesh = scene::build_mesh(s);
   Model2D model(mesh, model_setup(s, mesh));
@@ -199,6 +168,7 @@ std::string scene_value(const std::vector<std::pair<std::string, std::string>>& 
 } // namespace
 
 RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostream& log) {
+  if (s.dimension == 3) return run_scene3d(s, options, log);
   using clock = std::chrono::steady_clock;
   const auto wall0 = clock::now();
   const std::clock_t cpu0 = std::clock();
@@ -737,8 +707,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   // A stop is taken only at a step boundary where no phase change is
   // pending, so the checkpoint is a state the uninterrupted run also passes.
   auto stop_requested = [&] {
-    if (g_stop) {
-      stop_reason = g_signal == SIGTERM ? "SIGTERM" : g_signal == SIGINT ? "SIGINT" : "request";
+    if (stop_asked()) {
+      stop_reason = stop_cause();
       return true;
     }
     if (options.stop_at_step >= 0 && model.steps() >= options.stop_at_step) {

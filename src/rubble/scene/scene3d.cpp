@@ -1,0 +1,191 @@
+#include "rubble/scene/scene3d_read.h"
+
+#include "rubble/common/format.h"
+
+#include <cmath>
+
+namespace rubble::scene {
+
+namespace {
+
+void copy3(const std::vector<double>& v, double* out) {
+  for (int d = 0; d < 3; ++d) out[d] = v[d];
+}
+
+std::vector<double> vector_or(Reader& r, const std::string& key, const double* fallback,
+                              const char* unit) {
+  if (!r.has(key)) // the default, recorded in the effective scene
+    return r.numbers(key, {fallback[0], fallback[1], fallback[2]}, Range{}, unit);
+  return r.vector(key, 3, unit);
+}
+
+} // namespace
+
+void read_dem3d(Reader& top, Dem3DSpec& s) {
+  for (const char* t : {"ridge", "mesh", "domain", "sleep", "boundaries", "interfaces", "bonds",
+                        "settle", "indentor"})
+    if (top.has(t))
+      throw InputError(cat(top.where(t), ": the [", t,
+                           "] table is for 2D scenes; a 3D DEM scene (scene.dimension = 3) has "
+                           "[materials], [blocks], [planes], [contact], [environment], [time] "
+                           "and [output] (docs/scenes.md)"));
+  {
+    Reader r = top.table("materials");
+    for (const auto& name : r.keys()) {
+      Reader m = r.table(name);
+      Material3DSpec spec;
+      spec.motion = m.string("motion", std::string("free"));
+      if (spec.motion != "free" && spec.motion != "fixed" && spec.motion != "velocity")
+        throw InputError(cat(m.where("motion"),
+                             ": must be \"free\", \"fixed\" or \"velocity\", not \"", spec.motion,
+                             "\""));
+      const bool p = spec.motion != "free";
+      spec.density = m.number("density", p ? std::optional<double>(1000.0) : std::nullopt,
+                              Range::open_closed(0, 1e5), "kg/m^3");
+      if (spec.motion == "velocity") {
+        copy3(m.vector("velocity", 3, "m/s"), spec.velocity);
+        const double zero[3] = {0, 0, 0};
+        copy3(vector_or(m, "omega", zero, "rad/s"), spec.omega);
+      } else {
+        for (const char* k : {"velocity", "omega"})
+          if (m.has(k)) throw InputError(cat(m.where(k), ": only for motion = \"velocity\""));
+      }
+      m.finish();
+      s.materials[name] = spec;
+    }
+    if (s.materials.empty())
+      throw InputError(cat(top.file(), ": the scene defines no [materials.NAME] table"));
+    r.finish();
+  }
+  auto material = [&](Reader& r) {
+    const std::string m = r.string("material", std::nullopt);
+    if (!s.materials.count(m))
+      throw InputError(
+          cat(r.where("material"), ": the scene has no material '", m, "' ([materials.", m, "])"));
+    return m;
+  };
+  {
+    Reader r = top.table("blocks");
+    for (const auto& name : r.keys()) {
+      Reader b = r.table(name);
+      Block3DSpec spec;
+      spec.name = name;
+      spec.material = material(b);
+      const auto size = b.vector("size", 3, "m");
+      for (int d = 0; d < 3; ++d) {
+        if (!(size[d] > 0))
+          throw InputError(cat(b.where("size"), ": every edge must be > 0 m (got ", size[d], ")"));
+        spec.size[d] = size[d];
+      }
+      copy3(b.vector("centre", 3, "m"), spec.centre);
+      const double ones[3] = {1, 1, 1};
+      const auto count = vector_or(b, "count", ones, "-");
+      for (int d = 0; d < 3; ++d) {
+        if (!(count[d] >= 1 && count[d] <= 1000 && count[d] == std::floor(count[d])))
+          throw InputError(cat(b.where("count"),
+                               ": each count must be a whole number in [1, "
+                               "1000] (got ",
+                               count[d], ")"));
+        spec.count[d] = static_cast<int>(count[d]);
+      }
+      const auto spacing = vector_or(b, "spacing", spec.size, "m");
+      for (int d = 0; d < 3; ++d) {
+        if (spec.count[d] > 1 && !(spacing[d] >= spec.size[d]))
+          throw InputError(cat(b.where("spacing"), ": the spacing along axis ", d, " (", spacing[d],
+                               " m) must be at least the block's size ", spec.size[d],
+                               " m, or the blocks overlap"));
+        spec.spacing[d] = spacing[d];
+      }
+      const double zero[3] = {0, 0, 0};
+      copy3(vector_or(b, "rotation", zero, "degrees"), spec.rotation);
+      spec.jitter = b.number("jitter", 0.0, Range::closed(0, 180), "degrees");
+      const auto div = vector_or(b, "divisions", ones, "-");
+      for (int d = 0; d < 3; ++d) {
+        if (!(div[d] >= 1 && div[d] <= 20 && div[d] == std::floor(div[d])))
+          throw InputError(cat(b.where("divisions"),
+                               ": each division must be a whole number in [1, 20] (got ", div[d],
+                               ")"));
+        spec.divisions[d] = static_cast<int>(div[d]);
+      }
+      copy3(vector_or(b, "velocity", zero, "m/s"), spec.velocity);
+      copy3(vector_or(b, "omega", zero, "rad/s"), spec.omega);
+      b.finish();
+      s.blocks.push_back(spec);
+    }
+    if (s.blocks.empty())
+      throw InputError(cat(top.file(), ": a 3D scene needs at least one [blocks.NAME] table"));
+    r.finish();
+  }
+  {
+    Reader r = top.table("planes");
+    for (const auto& name : r.keys()) {
+      Reader p = r.table(name);
+      Plane3DSpec spec;
+      spec.name = name;
+      spec.material = material(p);
+      copy3(p.vector("point", 3, "m"), spec.point);
+      copy3(p.vector("normal", 3, "-"), spec.normal);
+      if (std::hypot(spec.normal[0], spec.normal[1], spec.normal[2]) == 0)
+        throw InputError(cat(p.where("normal"), ": must not be zero"));
+      const double zero[3] = {0, 0, 0};
+      copy3(vector_or(p, "velocity", zero, "m/s"), spec.velocity);
+      p.finish();
+      s.planes.push_back(spec);
+    }
+    r.finish();
+  }
+  {
+    Reader r = top.table("contact");
+    s.penalty = r.number("penalty", 1e8, Range::positive(), "Pa");
+    s.damping = r.number("damping", 0.0, Range::non_negative(), "N s/m^4");
+    s.friction = r.number("friction", 0.3, Range::non_negative(), "-");
+    s.friction_model = r.string("friction_model", std::string("stick_slip"));
+    if (s.friction_model != "stick_slip" && s.friction_model != "dynamic")
+      throw InputError(cat(r.where("friction_model"),
+                           ": must be \"stick_slip\" or \"dynamic\" in 3D, not \"",
+                           s.friction_model, "\""));
+    s.kt_ratio = r.number("kt_ratio", 1.0, Range::non_negative(), "-");
+    s.margin = r.number("margin", 0.0, Range::non_negative(), "m");
+    s.boundary_length = r.number("boundary_length", 0.0, Range::non_negative(), "m");
+    Reader pairs = r.table("pairs");
+    for (const auto& name : pairs.keys()) {
+      Reader p = pairs.table(name);
+      ContactPair3DSpec pair;
+      pair.name = name;
+      const auto mats = p.strings("materials", 2);
+      for (int k = 0; k < 2; ++k) {
+        if (!s.materials.count(mats[k]))
+          throw InputError(cat(p.where("materials"), ": the scene has no material '", mats[k],
+                               "' ([materials.", mats[k], "])"));
+        pair.materials[k] = mats[k];
+      }
+      for (const auto& other : s.pairs)
+        if ((other.materials[0] == mats[0] && other.materials[1] == mats[1]) ||
+            (other.materials[0] == mats[1] && other.materials[1] == mats[0]))
+          throw InputError(cat(p.where("materials"), ": contact.pairs.", other.name,
+                               " already sets the law of '", mats[0], "' and '", mats[1], "'"));
+      pair.penalty = p.number("penalty", s.penalty, Range::positive(), "Pa");
+      pair.friction = p.number("friction", s.friction, Range::non_negative(), "-");
+      pair.damping = p.number("damping", s.damping, Range::non_negative(), "N s/m^4");
+      p.finish();
+      s.pairs.push_back(pair);
+    }
+    pairs.finish();
+    r.finish();
+  }
+  {
+    Reader r = top.table("environment");
+    s.gravity = r.number("gravity", 9.81, Range::non_negative(), "m/s^2");
+    s.water = r.boolean("water", false);
+    s.water_density = r.number("water_density", 1025.0, Range::open_closed(0, 1e5), "kg/m^3");
+    s.water_level = r.number("water_level", 0.0, {}, "m");
+    s.drag_coefficient = r.number("drag_coefficient", 0.0, Range::closed(0, 100), "-");
+    for (const char* k : {"drag_linear", "drag_quadratic"})
+      if (r.has(k))
+        throw InputError(cat(r.where(k), ": the 3D DEM's water drag is the pressure drag "
+                                         "environment.drag_coefficient"));
+    r.finish();
+  }
+}
+
+} // namespace rubble::scene

@@ -1,0 +1,70 @@
+#pragma once
+// The tables of a 3D DEM scene (scene.dimension = 3; docs/scenes.md, "3D
+// DEM scenes"): materials with their motion, blocks (cuboids, singly or in
+// arrays), plane boundaries, the contact laws and the water. The [scene],
+// [time] and [output] tables are the 2D scenes'.
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace rubble::scene {
+
+struct Material3DSpec {
+  double density = 0;             ///< [kg/m^3]
+  std::string motion = "free";    ///< "free", "fixed" or "velocity"
+  double velocity[3] = {0, 0, 0}; ///< prescribed [m/s] (motion = "velocity")
+  double omega[3] = {0, 0, 0};    ///< prescribed angular velocity [rad/s]
+};
+
+/// A cuboid block, or an array of them (count > 1 along an axis).
+struct Block3DSpec {
+  std::string name;
+  std::string material;
+  double size[3] = {0, 0, 0};     ///< edge lengths along the block's axes [m]
+  double centre[3] = {0, 0, 0};   ///< of the (first) block [m]
+  int count[3] = {1, 1, 1};       ///< blocks along x, y, z
+  double spacing[3] = {0, 0, 0};  ///< centre to centre [m]; default: size
+  double rotation[3] = {0, 0, 0}; ///< about x, then y, then z [degrees]
+  double jitter = 0;              ///< random extra rotation of each block, up to [degrees]
+  int divisions[3] = {1, 1, 1};   ///< grid cells per edge, 6 tetrahedra each
+  double velocity[3] = {0, 0, 0}; ///< initial [m/s]
+  double omega[3] = {0, 0, 0};    ///< initial angular velocity [rad/s]
+};
+
+struct Plane3DSpec {
+  std::string name;
+  std::string material;
+  double point[3] = {0, 0, 0};
+  double normal[3] = {0, 0, 1};   ///< into the domain
+  double velocity[3] = {0, 0, 0}; ///< prescribed [m/s]
+};
+
+struct ContactPair3DSpec {
+  std::string name;
+  std::string materials[2];
+  double penalty = 0, damping = 0, friction = 0;
+};
+
+struct Dem3DSpec {
+  std::map<std::string, Material3DSpec> materials;
+  std::vector<Block3DSpec> blocks;
+  std::vector<Plane3DSpec> planes;
+  // [contact]
+  double penalty = 1e8;                      ///< s [Pa]
+  double damping = 0;                        ///< Eq. 3.3 c [N s/m^4]
+  double friction = 0.3;                     ///< mu [-]
+  std::string friction_model = "stick_slip"; ///< or "dynamic" (Eq. 3.5)
+  double kt_ratio = 1;                       ///< [-]
+  double margin = 0;                         ///< [m]; 0 = 0.2 of the smallest block radius
+  double boundary_length = 0;                ///< L_b [m]; 0 = the mean surface height
+  std::vector<ContactPair3DSpec> pairs;
+  // [environment]
+  double gravity = 9.81; ///< along -z [m/s^2]
+  bool water = false;
+  double water_density = 1025; ///< [kg/m^3]
+  double water_level = 0;      ///< [m]
+  double drag_coefficient = 0; ///< C_d [-]
+};
+
+} // namespace rubble::scene

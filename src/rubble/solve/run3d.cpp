@@ -1,0 +1,517 @@
+// The run driver of 3D DEM scenes (scene.dimension = 3; run3d.h). It uses
+// the drivers' shared parts: the run directory, the history columns and
+// writer, the VTK series, the checkpoint file, the stop requests.
+#include "rubble/solve/run3d.h"
+
+#include "rubble/common/error.h"
+#include "rubble/common/format.h"
+#include "rubble/common/random.h"
+#include "rubble/io/checkpoint.h"
+#include "rubble/io/columns.h"
+#include "rubble/io/fs.h"
+#include "rubble/io/history.h"
+#include "rubble/io/json.h"
+#include "rubble/io/run_dir.h"
+#include "rubble/io/vtk.h"
+#include "rubble/rigid/rotation3d.h"
+#include "rubble/scene/compare.h"
+#include "rubble/solve/run_stop.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <ostream>
+
+namespace rubble::solve {
+
+namespace {
+
+using Mat3 = std::array<double, 9>;
+
+Mat3 mul(const Mat3& a, const Mat3& b) {
+  Mat3 c{};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) c[3 * i + j] += a[3 * i + k] * b[3 * k + j];
+  return c;
+}
+
+// R = Rz Ry Rx for rotations [degrees] about x, then y, then z.
+Mat3 rotation_xyz(const double* deg) {
+  const double ax = deg[0] * M_PI / 180, ay = deg[1] * M_PI / 180, az = deg[2] * M_PI / 180;
+  const Mat3 rx = {1, 0, 0, 0, std::cos(ax), -std::sin(ax), 0, std::sin(ax), std::cos(ax)};
+  const Mat3 ry = {std::cos(ay), 0, std::sin(ay), 0, 1, 0, -std::sin(ay), 0, std::cos(ay)};
+  const Mat3 rz = {std::cos(az), -std::sin(az), 0, std::sin(az), std::cos(az), 0, 0, 0, 1};
+  return mul(rz, mul(ry, rx));
+}
+
+// The checkpoint layout of a 3D run (its own datasets beside the 2D ones'
+// names; docs/output.md).
+constexpr std::int64_t checkpoint_format3d = 2;
+
+io::Checkpoint to_checkpoint(const dem3d::Model3D::Snapshot& s) {
+  io::Checkpoint c;
+  c.format = checkpoint_format3d;
+  c.strings["model"] = "dem3d";
+  c.reals["time"] = {s.time};
+  c.integers["steps"] = {s.steps};
+  c.reals["body_centre"] = s.x;
+  c.reals["body_velocity"] = s.v;
+  c.reals["body_quaternion"] = s.q;
+  c.reals["body_momentum"] = s.p;
+  c.reals["body_force"] = s.f;
+  c.reals["body_torque"] = s.tau;
+  c.reals["plane_point"] = s.plane_point;
+  c.reals["plane_force"] = s.plane_force;
+  c.reals["plane_moment"] = s.plane_moment;
+  c.reals["plane_history"] = s.plane_rows;
+  c.integers["friction_pairs"] = std::vector<std::int64_t>(s.history_pairs.begin(),
+                                                           s.history_pairs.end());
+  c.reals["friction_history"] = s.history_values;
+  c.reals["ledger"] = {s.work_in,    s.dissipated,     s.energy0,        s.power,
+                       s.power_in,   s.contact_energy, s.buoyancy_energy};
+  c.integers["energy0_set"] = {s.energy0_set ? 1 : 0};
+  return c;
+}
+
+dem3d::Model3D::Snapshot from_checkpoint(const io::Checkpoint& c, const std::string& file) {
+  auto reals = [&](const char* name) -> const std::vector<double>& {
+    auto it = c.reals.find(name);
+    if (it == c.reals.end())
+      throw InputError(cat(file, ": the checkpoint has no dataset '", name, "'"));
+    return it->second;
+  };
+  auto ints = [&](const char* name) -> const std::vector<std::int64_t>& {
+    auto it = c.integers.find(name);
+    if (it == c.integers.end())
+      throw InputError(cat(file, ": the checkpoint has no dataset '", name, "'"));
+    return it->second;
+  };
+  dem3d::Model3D::Snapshot s;
+  const auto& t = reals("time");
+  const auto& n = ints("steps");
+  const auto& ledger = reals("ledger");
+  const auto& e0 = ints("energy0_set");
+  if (t.size() != 1 || n.size() != 1 || ledger.size() != 7 || e0.size() != 1)
+    throw InputError(cat(file, ": the checkpoint's time, steps or ledger has the wrong size"));
+  s.time = t[0];
+  s.steps = n[0];
+  s.x = reals("body_centre");
+  s.v = reals("body_velocity");
+  s.q = reals("body_quaternion");
+  s.p = reals("body_momentum");
+  s.f = reals("body_force");
+  s.tau = reals("body_torque");
+  s.plane_point = reals("plane_point");
+  s.plane_force = reals("plane_force");
+  s.plane_moment = reals("plane_moment");
+  s.plane_rows = reals("plane_history");
+  for (const std::int64_t v : ints("friction_pairs")) s.history_pairs.push_back(static_cast<std::int32_t>(v));
+  s.history_values = reals("friction_history");
+  s.work_in = ledger[0];
+  s.dissipated = ledger[1];
+  s.energy0 = ledger[2];
+  s.power = ledger[3];
+  s.power_in = ledger[4];
+  s.contact_energy = ledger[5];
+  s.buoyancy_energy = ledger[6];
+  s.energy0_set = e0[0] != 0;
+  return s;
+}
+
+std::string checkpoint_text(const io::Checkpoint& c, const char* key, const std::string& file) {
+  auto it = c.strings.find(key);
+  if (it == c.strings.end())
+    throw InputError(cat(file, ": the checkpoint has no '", key, "' (not a rubble 3D checkpoint)"));
+  return it->second;
+}
+
+} // namespace
+
+Model3DInput model3d_input(const scene::Scene& s) {
+  if (!s.dem3d) throw InputError(cat(s.source, ": not a 3D DEM scene (scene.dimension = 3)"));
+  const scene::Dem3DSpec& d = *s.dem3d;
+  Model3DInput in;
+  std::map<std::string, std::int32_t> index;
+  for (const auto& [name, m] : d.materials) {
+    index[name] = static_cast<std::int32_t>(in.setup.material_names.size());
+    in.setup.material_names.push_back(name);
+    in.setup.density.push_back(m.density);
+  }
+  in.setup.contact = {d.penalty, d.damping, d.friction};
+  for (const auto& p : d.pairs)
+    in.setup.pair_laws.push_back(
+        {{index.at(p.materials[0]), index.at(p.materials[1])}, {p.penalty, p.damping, p.friction}});
+  in.setup.friction_model = d.friction_model == "dynamic"
+                                ? contact::law3d::FrictionModel::dynamic
+                                : contact::law3d::FrictionModel::stick_slip;
+  in.setup.kt_ratio = d.kt_ratio;
+  in.setup.margin = d.margin;
+  in.setup.boundary_length = d.boundary_length;
+  in.setup.gravity = {0, 0, -d.gravity};
+  in.setup.water = d.water;
+  in.setup.water_density = d.water_density;
+  in.setup.water_level = d.water_level;
+  in.setup.drag_coefficient = d.drag_coefficient;
+  Random rng(s.seed);
+  for (const scene::Block3DSpec& b : d.blocks) {
+    const scene::Material3DSpec& mat = d.materials.at(b.material);
+    const Mat3 r0 = rotation_xyz(b.rotation);
+    for (int k = 0; k < b.count[2]; ++k)
+      for (int j = 0; j < b.count[1]; ++j)
+        for (int i = 0; i < b.count[0]; ++i) {
+          dem3d::BodySpec body;
+          body.material = index.at(b.material);
+          body.kind = mat.motion == "free"    ? dem3d::BodyKind::free
+                      : mat.motion == "fixed" ? dem3d::BodyKind::fixed
+                                              : dem3d::BodyKind::prescribed;
+          body.block = mesh::cuboid_block(b.size[0], b.size[1], b.size[2], 6, b.divisions[0],
+                                          b.divisions[1], b.divisions[2]);
+          Mat3 r = r0;
+          if (b.jitter > 0) { // a random axis, an angle up to the jitter (seeded)
+            const double z = rng.uniform(-1, 1), phi = rng.uniform(0, 2 * M_PI);
+            const double rho = std::sqrt(std::max(0.0, 1 - z * z));
+            const double angle = rng.uniform(0, b.jitter) * M_PI / 180;
+            const rigid::Quat q =
+                rigid::quat_from_axis_angle({rho * std::cos(phi), rho * std::sin(phi), z}, angle);
+            r = mul(rigid::rotation_matrix(q), r0);
+          }
+          mesh::move_block(body.block, {1, 0, 0, 0, 1, 0, 0, 0, 1},
+                           {-b.size[0] / 2, -b.size[1] / 2, -b.size[2] / 2});
+          const std::array<double, 3> c = {b.centre[0] + i * b.spacing[0],
+                                           b.centre[1] + j * b.spacing[1],
+                                           b.centre[2] + k * b.spacing[2]};
+          mesh::move_block(body.block, r, c);
+          if (body.kind == dem3d::BodyKind::prescribed) {
+            body.velocity = {mat.velocity[0], mat.velocity[1], mat.velocity[2]};
+            body.omega = {mat.omega[0], mat.omega[1], mat.omega[2]};
+          } else if (body.kind == dem3d::BodyKind::free) {
+            body.velocity = {b.velocity[0], b.velocity[1], b.velocity[2]};
+            body.omega = {b.omega[0], b.omega[1], b.omega[2]};
+          }
+          in.bodies.push_back(std::move(body));
+          in.block_table.push_back(b.name);
+        }
+  }
+  for (const scene::Plane3DSpec& p : d.planes) {
+    dem3d::PlaneSpec plane;
+    plane.name = p.name;
+    plane.material = index.at(p.material);
+    plane.point = {p.point[0], p.point[1], p.point[2]};
+    plane.normal = {p.normal[0], p.normal[1], p.normal[2]};
+    plane.velocity = {p.velocity[0], p.velocity[1], p.velocity[2]};
+    in.planes.push_back(plane);
+  }
+  return in;
+}
+
+RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ostream& log) {
+  using clock = std::chrono::steady_clock;
+  const auto wall0 = clock::now();
+  const std::clock_t cpu0 = std::clock();
+  RunResult result;
+  result.dir = s.output.dir;
+  const bool resume = !options.resume.empty();
+  io::Checkpoint cp;
+  std::string run_id;
+  if (resume) {
+    const std::string file = options.resume.string();
+    cp = io::read_checkpoint(options.resume);
+    if (cp.format != checkpoint_format3d || checkpoint_text(cp, "model", file) != "dem3d")
+      throw InputError(cat(file, ": not a checkpoint of a 3D run of this format (format ",
+                           cp.format, ", this build reads ", checkpoint_format3d, ")"));
+    run_id = checkpoint_text(cp, "run_id", file);
+    if (checkpoint_text(cp, "status", file) == "failed")
+      throw InputError(cat(file, ": this is the state at which the run failed, kept for "
+                                 "inspection; it cannot be resumed"));
+    const std::string old_scene = checkpoint_text(cp, "scene", file);
+    for (const auto& key : scene::differing_keys(old_scene, file, s.resolved_toml, s.source))
+      if (!scene::may_change_on_resume(key))
+        throw InputError(cat(s.source, ": key '", key, "' differs from the run ", file,
+                             " was written by; a resumed run may change only time.duration and "
+                             "output.*"));
+  }
+
+  // Everything is built and checked before the run directory is touched.
+  Model3DInput in = model3d_input(s);
+  const std::vector<std::string> block_table = in.block_table;
+  dem3d::Model3D model(std::move(in.bodies), std::move(in.planes), std::move(in.setup));
+  const dem3d::StepBound3D bound = model.initial_step_bound();
+  double dt = s.time.dt > 0 ? s.time.dt : s.time.safety * bound.dt;
+  if (!std::isfinite(dt) || !(dt > 0))
+    throw InputError(cat(s.source, ": no contact can limit the time step (a single block "
+                                   "without planes, or no free block); set time.dt"));
+  if (s.time.dt > bound.dt && !s.time.allow_unstable)
+    throw InputError(cat(s.source, ": key 'time.dt' = ", s.time.dt,
+                         " s is above the stable bound ", bound.dt, " s (set by block ",
+                         bound.body, " pressed on its largest face from both sides); lower it "
+                         "or set time.allow_unstable = true"));
+  const double total = s.time.duration;
+
+  io::RunDirectory rundir(result.dir,
+                          resume              ? io::RunDirMode::resume
+                          : options.overwrite ? io::RunDirMode::overwrite
+                                              : io::RunDirMode::fresh,
+                          log);
+  if (resume) {
+    if (rundir.run_id() != run_id)
+      throw InputError(cat(options.resume.string(), ": the checkpoint is of run ", run_id, ", but ",
+                           result.dir.string(), " holds run ",
+                           rundir.run_id().empty() ? std::string("(none)") : rundir.run_id()));
+  } else {
+    run_id = io::new_run_id();
+    rundir.write_manifest(run_id, io::run_outputs());
+  }
+  io::write_file_atomic(result.dir / "scene.toml", s.resolved_toml);
+  const std::string scene_hash = scene::scene_hash(s.resolved_toml, s.source);
+
+  // The history's columns, each defined once with its value.
+  io::ColumnRegistry cols;
+  solve::Energies e = model.energies();
+  cols.add("time [s]", [&] { return model.time(); });
+  cols.add("kinetic [J]", [&] { return e.kinetic; });
+  cols.add("gravity_energy [J]", [&] { return e.gravity; });
+  cols.add("buoyancy_energy [J]", [&] { return e.buoyancy; });
+  cols.add("contact_energy [J]", [&] { return e.contact; });
+  cols.add("work_in [J]", [&] { return e.work_in; });
+  cols.add("dissipated [J]", [&] { return e.dissipated; });
+  cols.add("energy_residual [J]", [&] { return e.residual; });
+  cols.add("contacts [-]", [&] { return double(model.contact_stats().active_pairs); });
+  cols.add("plane_contacts [-]", [&] { return double(model.contact_stats().plane_contacts); });
+  cols.add("phi_max [-]", [&] { return model.contact_stats().phi_max; });
+  cols.add("submerged_volume [m^3]", [&] { return model.contact_stats().submerged_volume; });
+  for (std::int32_t p = 0; p < model.num_planes(); ++p) {
+    const std::string n = model.plane_name(p);
+    cols.add({n + "_fx [N]", n + "_fy [N]", n + "_fz [N]"}, [&model, p](std::vector<double>& row) {
+      const auto f = model.plane_force(p);
+      row.insert(row.end(), f.begin(), f.end());
+    });
+  }
+  for (std::int32_t b = 0; b < model.num_bodies(); ++b)
+    if (model.kind(b) != dem3d::BodyKind::free) {
+      const std::string n = cat(block_table[b], "_", b);
+      cols.add({n + "_fx [N]", n + "_fy [N]", n + "_fz [N]"}, [&model, b](std::vector<double>& row) {
+        const auto f = model.force(b);
+        row.insert(row.end(), f.begin(), f.end());
+      });
+    }
+  std::vector<double> row;
+
+  // The state a resumed run continues from.
+  std::int64_t rows_written = 0, frames_written = 0;
+  double next_hist = 0, next_frame = 0, next_checkpoint = 0;
+  if (resume) {
+    model.restore(from_checkpoint(cp, options.resume.string()));
+    const auto& d = cp.integers.at("driver_counts");
+    const auto& r = cp.reals.at("driver_times");
+    rows_written = d.at(0);
+    frames_written = d.at(1);
+    next_hist = r.at(0);
+    next_frame = r.at(1);
+    next_checkpoint = r.at(2);
+  }
+  const double hist_dt = s.output.history_interval > 0 ? s.output.history_interval
+                         : total > 0                   ? total / 100
+                                                       : dt;
+  io::HistoryWriter history =
+      resume ? io::HistoryWriter::resume(result.dir / "history", cols.names(), rows_written)
+             : io::HistoryWriter(result.dir / "history", cols.names(),
+                                 io::HistoryMetadata{s.seed, s.name, RUBBLE_VERSION});
+
+  // VTK: the tetrahedra at their current positions, with body and material
+  // ids, displacement and velocity (mesh::Mesh of the initial positions).
+  std::vector<std::int32_t> offsets = {0}, cells, cell_body(model.tet_body().begin(),
+                                                            model.tet_body().end());
+  for (std::size_t t = 0; t < model.tets().size() / 4; ++t) {
+    for (int k = 0; k < 4; ++k) cells.push_back(model.tets()[4 * t + k]);
+    offsets.push_back(static_cast<std::int32_t>(cells.size()));
+  }
+  std::vector<std::int32_t> body_material;
+  for (std::int32_t b = 0; b < model.num_bodies(); ++b) body_material.push_back(model.material(b));
+  std::vector<std::string> names;
+  for (const auto& [n, m] : s.dem3d->materials) names.push_back(n);
+  const mesh::Mesh vtk_mesh(3, mesh::CellType::tet4,
+                            std::vector<double>(model.nodes().begin(), model.nodes().end()),
+                            graph::AdjacencyList<std::int32_t>(cells, offsets), cell_body,
+                            body_material, names);
+  std::filesystem::create_directories(result.dir / "vtk");
+  io::PvdSeries series = resume ? io::PvdSeries::resume(result.dir / "rubble.pvd", frames_written)
+                                : io::PvdSeries(result.dir / "rubble.pvd");
+  std::vector<double> node_velocity(model.nodes().size());
+  auto frame = [&] {
+    for (std::int32_t b = 0; b < model.num_bodies(); ++b) {
+      const auto c = model.centre(b), v = model.velocity(b), w = model.omega(b);
+      for (std::int32_t n = model.node_begin(b); n < model.node_end(b); ++n) {
+        const double* x = &model.nodes()[3 * static_cast<std::size_t>(n)];
+        const double r[3] = {x[0] - c[0], x[1] - c[1], x[2] - c[2]};
+        double* u = &node_velocity[3 * static_cast<std::size_t>(n)];
+        u[0] = v[0] + w[1] * r[2] - w[2] * r[1];
+        u[1] = v[1] + w[2] * r[0] - w[0] * r[2];
+        u[2] = v[2] + w[0] * r[1] - w[1] * r[0];
+      }
+    }
+    const std::string name = cat("vtk/state_", frames_written, ".vtu");
+    io::write_vtu(result.dir / name, vtk_mesh, model.nodes(), node_velocity);
+    series.add(model.time(), name);
+    ++frames_written;
+  };
+  auto record = [&] {
+    e = model.energies();
+    cols.fill(row);
+    history.record(row);
+    ++rows_written;
+  };
+  auto checkpoint = [&](const std::string& file, const std::string& status) {
+    io::Checkpoint c = to_checkpoint(model.snapshot());
+    c.strings["run_id"] = run_id;
+    c.strings["scene"] = s.resolved_toml;
+    c.strings["status"] = status;
+    c.integers["driver_counts"] = {rows_written, frames_written};
+    c.reals["driver_times"] = {next_hist, next_frame, next_checkpoint};
+    io::write_checkpoint(result.dir / file, c);
+  };
+  auto summary = [&](const std::string& status, const std::string& error) {
+    e = model.energies();
+    const double wall = std::chrono::duration<double>(clock::now() - wall0).count();
+    io::Json j = io::Json::object({
+        {"status", status},
+        {"run_id", run_id},
+        {"scene", s.name},
+        {"scene_hash", scene_hash},
+        {"seed", s.seed},
+        {"rubble_version", RUBBLE_VERSION},
+        {"dimension", 3},
+        {"model", "3D DEM"},
+        {"blocks", model.num_bodies()},
+        {"planes", model.num_planes()},
+        {"tetrahedra", static_cast<std::int64_t>(model.tets().size() / 4)},
+        {"dt [s]", dt},
+        {"dt_bound [s]", bound.dt},
+        {"steps", model.steps()},
+        {"t_end [s]", model.time()},
+        {"wall_time [s]", wall},
+        {"cpu_time [s]", static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC},
+        {"block_steps_per_second",
+         wall > 0 ? static_cast<double>(model.steps()) * model.num_bodies() / wall : 0.0},
+        {"E_kinetic [J]", e.kinetic},
+        {"E_residual [J]", e.residual},
+        {"work_in [J]", e.work_in},
+        {"dissipated [J]", e.dissipated},
+        {"contacts", model.contact_stats().active_pairs},
+        {"plane_contacts", model.contact_stats().plane_contacts},
+        {"boundary_length [m]", model.boundary_length()},
+        {"margin [m]", model.margin()},
+    });
+    if (!error.empty()) j["error"] = error;
+    io::write_json(result.dir / "summary.json", j);
+  };
+
+  if (!options.quiet)
+    log << "3D DEM: " << model.num_bodies() << " blocks, " << model.tets().size() / 4
+        << " tetrahedra, " << model.num_planes() << " planes; dt = " << fmt_g(dt)
+        << " s (bound " << fmt_g(bound.dt) << " s), " << fmt_g(total) << " s to run" << std::endl;
+  summary("running", "");
+  detail::StopHandler stop_handler;
+  std::string stop_reason;
+  auto stop_requested = [&] {
+    if (detail::stop_asked()) {
+      stop_reason = detail::stop_cause();
+      return true;
+    }
+    if (options.stop_at_step >= 0 && model.steps() >= options.stop_at_step) {
+      stop_reason = "request";
+      return true;
+    }
+    if (options.max_wall_time > 0 &&
+        std::chrono::duration<double>(clock::now() - wall0).count() >= options.max_wall_time) {
+      stop_reason = "max_wall_time";
+      return true;
+    }
+    return false;
+  };
+  const double frame_dt = s.output.interval > 0 ? s.output.interval : total > 0 ? total : 1.0;
+  const double checkpoint_dt = s.output.checkpoint_interval;
+  const auto steps_wall0 = clock::now();
+  const std::int64_t start_steps = model.steps();
+  auto last_progress = clock::now();
+  const std::int64_t steps_total = static_cast<std::int64_t>(std::llround(total / dt));
+  try {
+    if (!resume) {
+      record();
+      next_hist = hist_dt;
+      if (s.output.vtk) frame();
+      next_frame = frame_dt;
+      next_checkpoint = checkpoint_dt;
+    }
+    while (model.steps() < steps_total) {
+      if (stop_requested()) {
+        result.stopped = true;
+        break;
+      }
+      model.step(dt);
+      if (model.steps() % 16 == 0 && !s.time.allow_unstable) {
+        const dem3d::StepBound3D live = model.step_bound();
+        if (live.dt < dt)
+          throw RunError(cat("3D DEM: at t = ", model.time(), " s the stable bound of the live "
+                                                              "contacts fell to ",
+                             live.dt, " s, below dt = ", dt, " s (block ", live.body, ", ",
+                             live.contacts, " contacts); lower time.dt or time.safety"));
+      }
+      const double t = model.time();
+      const bool last = model.steps() == steps_total;
+      if (t >= next_hist - 0.5 * dt || last) {
+        record();
+        next_hist += hist_dt;
+      }
+      if (s.output.vtk && (t >= next_frame - 0.5 * dt || last)) {
+        frame();
+        next_frame += frame_dt;
+      }
+      if (checkpoint_dt > 0 && t >= next_checkpoint - 0.5 * dt) {
+        next_checkpoint += checkpoint_dt;
+        checkpoint("checkpoint.h5", "running");
+      }
+      if (!options.quiet) {
+        const auto now = clock::now();
+        if (std::chrono::duration<double>(now - last_progress).count() > s.output.progress_interval) {
+          last_progress = now;
+          const double el = std::chrono::duration<double>(now - steps_wall0).count();
+          const double rate = static_cast<double>(model.steps() - start_steps) / std::max(el, 1e-9);
+          log << "step " << model.steps() << "  t = " << fmt_g(t) << " s  ("
+              << fmt_g(100 * t / std::max(total, 1e-300), 3) << "%)  "
+              << fmt_g(rate * model.num_bodies(), 3) << " block-steps/s  left ~"
+              << hms(static_cast<double>(steps_total - model.steps()) / std::max(rate, 1e-300))
+              << std::endl;
+        }
+      }
+    }
+  } catch (const RunError& err) {
+    try {
+      checkpoint("failed.h5", "failed");
+    } catch (const InputError&) {
+    }
+    summary("failed", err.what());
+    throw;
+  }
+  checkpoint("checkpoint.h5", result.stopped ? "stopped" : "complete");
+  result.steps = model.steps();
+  result.time = model.time();
+  if (result.stopped) {
+    result.stop_reason = stop_reason;
+    if (!options.quiet)
+      log << "stopped (" << stop_reason << ") at step " << model.steps() << ", t = "
+          << fmt_g(model.time()) << " s; resume with --resume " << (result.dir / "checkpoint.h5").string()
+          << std::endl;
+  }
+  summary(result.stopped ? "stopped" : "complete", "");
+  if (!options.quiet && !result.stopped) {
+    e = model.energies();
+    log << "done: " << model.steps() << " steps, t = " << fmt_g(model.time())
+        << " s; energy residual " << fmt_g(e.residual, 3) << " J of " << fmt_g(e.work_in, 3)
+        << " J work in and " << fmt_g(e.dissipated, 3) << " J dissipated" << std::endl;
+  }
+  return result;
+}
+
+} // namespace rubble::solve
