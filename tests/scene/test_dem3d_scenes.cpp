@@ -1,0 +1,208 @@
+// 3D DEM scenes end to end: the shipped scenes/ files read and built into
+// the model (the incline against the Coulomb rate, the floating block's
+// load balance), a run through run_scene with its outputs, a stopped and
+// resumed run against the uninterrupted one, and bad 3D input refused by
+// key.
+
+#include "rubble/common/error.h"
+#include "rubble/io/json.h"
+#include "rubble/scene/Scene.h"
+#include "rubble/solve/run.h"
+#include "rubble/solve/run3d.h"
+#include "tests/support/support.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <sstream>
+
+namespace {
+
+using namespace rubble;
+
+std::filesystem::path scenes_dir() { return std::filesystem::path(RUBBLE_SOURCE_DIR) / "scenes"; }
+
+scene::Scene scene_file(const std::string& name, const std::vector<std::string>& sets = {}) {
+  return scene::load_scene(scenes_dir() / name, sets);
+}
+
+dem3d::Model3D model_of(const scene::Scene& s) {
+  solve::Model3DInput in = solve::model3d_input(s);
+  return dem3d::Model3D(std::move(in.bodies), std::move(in.planes), std::move(in.setup));
+}
+
+// scenes/incline3d.toml: on the 35 degree plane the mu = 0.5 block slides
+// with g (sin 35 - 0.5 cos 35) within 0.5 % (along the slope, from the
+// velocity between 0.3 and 0.6 s), the mu = 0.8 block (its pair law) does
+// not creep (1e-6 m/s).
+TEST(Dem3DScenes, TheInclineSceneSlidesAndSticksByItsPairLaws) {
+  const scene::Scene s = scene_file("incline3d.toml");
+  dem3d::Model3D m = model_of(s);
+  ASSERT_EQ(m.num_bodies(), 2);
+  const double dt = s.time.safety * m.initial_step_bound().dt;
+  const double th = 35 * M_PI / 180;
+  const double down[3] = {std::cos(th), 0, -std::sin(th)}; // down the slope
+  auto along = [&](const dem3d::Vec3& v) { return v[0] * down[0] + v[1] * down[1] + v[2] * down[2]; };
+  double v1 = 0, t1 = 0, s1 = 0;
+  while (m.time() < 0.6) {
+    m.step(dt);
+    if (t1 == 0 && m.time() >= 0.3) {
+      t1 = m.time();
+      v1 = along(m.velocity(0));
+      s1 = along(m.centre(1));
+    }
+  }
+  const double a = (along(m.velocity(0)) - v1) / (m.time() - t1);
+  EXPECT_NEAR(a / (9.81 * (std::sin(th) - 0.5 * std::cos(th))), 1.0, 0.005);
+  EXPECT_LT(std::abs(along(m.centre(1)) - s1) / (m.time() - t1), 1e-6);
+}
+
+// scenes/float3d.toml run through run_scene (4 s): the outputs a run
+// promises (history with every column, a VTK frame per 0.5 s, summary,
+// checkpoint), and the block floats: its submerged volume, averaged over
+// the last 2 s of heave (the quadratic drag damps small motion slowly),
+// times rho_w within 1 % of its mass; the energy residual below 1e-3 of
+// what drag dissipated.
+TEST(Dem3DScenes, TheFloatingBlockSceneRunsAndFloats) {
+  test::TempDir dir("float3d");
+  const scene::Scene s =
+      scene_file("float3d.toml", {"time.duration=4.0", "output.dir=\"" + dir.string() + "/run\""});
+  std::ostringstream log;
+  solve::RunOptions o;
+  o.quiet = true;
+  const solve::RunResult r = solve::run_scene(s, o, log);
+  EXPECT_FALSE(r.stopped);
+  for (const char* f : {"history.csv", "history.h5", "summary.json", "checkpoint.h5", "rubble.pvd",
+                        "scene.toml", "manifest.json", "vtk/state_8.vtu"})
+    EXPECT_TRUE(std::filesystem::exists(dir / "run" / f)) << f;
+  const test::History h = test::read_history(dir / "run" / "history.h5");
+  EXPECT_EQ(h.num_rows(), 101u);
+  const double mass = 917.0 * 0.12;
+  const auto t = h.column("time [s]"), v = h.column("submerged_volume [m^3]");
+  double mean = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (t[i] >= 2.0) {
+      mean += v[i];
+      ++n;
+    }
+  EXPECT_NEAR(mean / n * 1025 / mass, 1.0, 0.01);
+  const double dissipated = h.column("dissipated [J]").back();
+  EXPECT_GT(dissipated, 1.0);
+  EXPECT_LT(std::abs(h.column("energy_residual [J]").back()), 1e-3 * dissipated);
+  const io::Json sum = io::read_json(dir / "run" / "summary.json");
+  EXPECT_EQ(sum["status"], "complete");
+  EXPECT_EQ(sum["dimension"], 3);
+}
+
+// A run of scenes/settle3d.toml stopped at step 20,000 (t = 0.19 s, the
+// first layer on the floor) and resumed writes the history of the run that
+// never stopped, bit for bit.
+TEST(Dem3DScenes, AStoppedAndResumedRunIsTheUninterruptedRun) {
+  test::TempDir dir("settle3d");
+  auto scene_in = [&](const std::string& sub) {
+    return scene_file("settle3d.toml", {"time.duration=0.25", "output.history_interval=0.005",
+                                        "output.vtk=false",
+                                        "output.dir=\"" + dir.string() + "/" + sub + "\""});
+  };
+  std::ostringstream log;
+  solve::RunOptions o;
+  o.quiet = true;
+  solve::run_scene(scene_in("whole"), o, log);
+  solve::RunOptions stop = o;
+  stop.stop_at_step = 20000;
+  const solve::RunResult r1 = solve::run_scene(scene_in("split"), stop, log);
+  ASSERT_TRUE(r1.stopped);
+  solve::RunOptions again = o;
+  again.resume = dir / "split" / "checkpoint.h5";
+  const solve::RunResult r2 = solve::run_scene(scene_in("split"), again, log);
+  EXPECT_FALSE(r2.stopped);
+  const test::History a = test::read_history(dir / "whole" / "history.h5");
+  const test::History b = test::read_history(dir / "split" / "history.h5");
+  ASSERT_EQ(a.columns, b.columns);
+  ASSERT_EQ(a.values.size(), b.values.size());
+  EXPECT_EQ(std::memcmp(a.values.data(), b.values.data(), a.values.size() * sizeof(double)), 0);
+  EXPECT_GT(a.column("contacts [-]").back() + a.column("plane_contacts [-]").back(), 0);
+}
+
+std::string refusal(const std::string& text) {
+  try {
+    const scene::Scene s = scene::parse_scene(text, "bad3d.toml", ".");
+    solve::Model3DInput in = solve::model3d_input(s);
+    dem3d::Model3D m(std::move(in.bodies), std::move(in.planes), std::move(in.setup));
+    return "accepted";
+  } catch (const InputError& e) {
+    return e.what();
+  }
+}
+
+const char* base3d = R"(
+[scene]
+dimension = 3
+[materials.ice]
+density = 917.0
+[blocks.a]
+material = "ice"
+size = [0.4, 0.4, 0.1]
+centre = [0.0, 0.0, 0.5]
+[time]
+duration = 0.1
+dt = 1e-4
+)";
+
+// Bad 3D input ends with a message naming the key.
+TEST(Dem3DScenes, BadInputIsRefusedNamingTheKey) {
+  EXPECT_EQ(refusal(base3d), "accepted");
+  const std::string b = base3d;
+  auto has = [](const std::string& msg, const std::string& part) {
+    return msg.find(part) != std::string::npos;
+  };
+  std::string m = refusal(b + "[domain]\ncheck = false\n");
+  EXPECT_TRUE(has(m, "[domain] table is for 2D scenes")) << m;
+  m = refusal(b + "[blocks.b]\nmaterial = \"ice\"\nsize = [0.4, 0.4, 0.1]\ncentre = [0.0, 0.0, 0.0]\n"
+                  "colour = 3\n");
+  EXPECT_TRUE(has(m, "blocks.b.colour")) << m;
+  m = refusal(b + "[blocks.b]\nmaterial = \"steel\"\nsize = [0.4, 0.4, 0.1]\ncentre = [0.0, 0.0, "
+                  "0.0]\n");
+  EXPECT_TRUE(has(m, "no material 'steel'")) << m;
+  m = refusal(b + "[blocks.b]\nmaterial = \"ice\"\nsize = [0.4, -0.4, 0.1]\ncentre = [0.0, 0.0, "
+                  "0.0]\n");
+  EXPECT_TRUE(has(m, "blocks.b.size")) << m;
+  m = refusal(b + "[blocks.b]\nmaterial = \"ice\"\nsize = [0.4, 0.4, 0.1]\ncentre = [0.0, 0.0, "
+                  "0.0]\ncount = [2, 1, 1]\nspacing = [0.3, 0.4, 0.1]\n");
+  EXPECT_TRUE(has(m, "blocks.b.spacing")) << m;
+  m = refusal(b + "[planes.floor]\nmaterial = \"ice\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, "
+                  "0.0, 0.0]\n");
+  EXPECT_TRUE(has(m, "planes.floor.normal")) << m;
+  m = refusal(b + "[contact]\nfriction_model = \"regularized\"\n");
+  EXPECT_TRUE(has(m, "contact.friction_model")) << m;
+  m = refusal(b + "[environment]\ndrag_quadratic = 1.0\n");
+  EXPECT_TRUE(has(m, "environment.drag_quadratic")) << m;
+  // Overlapping blocks at the start, named.
+  m = refusal(b + "[blocks.b]\nmaterial = \"ice\"\nsize = [0.4, 0.4, 0.1]\ncentre = [0.1, 0.0, "
+                  "0.5]\n");
+  EXPECT_TRUE(has(m, "blocks 0 and 1 overlap")) << m;
+}
+
+// A time step above the stable bound is refused by run_scene, naming
+// time.dt and the bound.
+TEST(Dem3DScenes, AStepAboveTheBoundIsRefused) {
+  test::TempDir dir("dt3d");
+  const scene::Scene s = scene_file(
+      "settle3d.toml", {"time.dt=1e-3", "output.dir=\"" + dir.string() + "/run\""});
+  std::ostringstream log;
+  solve::RunOptions o;
+  o.quiet = true;
+  try {
+    solve::run_scene(s, o, log);
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'time.dt' = 0.001 s is above the stable bound"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "run" / "history.csv"));
+}
+
+} // namespace
