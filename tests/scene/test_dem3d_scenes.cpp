@@ -79,7 +79,7 @@ TEST(Dem3DScenes, TheFloatingBlockSceneRunsAndFloats) {
   const test::History h = test::read_history(dir / "run" / "history.h5");
   EXPECT_EQ(h.num_rows(), 101u);
   const double mass = 917.0 * 0.12;
-  const auto t = h.column("time [s]"), v = h.column("submerged_volume [m^3]");
+  const auto t = h.column("t [s]"), v = h.column("V_submerged [m^3]");
   double mean = 0;
   int n = 0;
   for (std::size_t i = 0; i < t.size(); ++i)
@@ -88,9 +88,9 @@ TEST(Dem3DScenes, TheFloatingBlockSceneRunsAndFloats) {
       ++n;
     }
   EXPECT_NEAR(mean / n * 1025 / mass, 1.0, 0.01);
-  const double dissipated = h.column("dissipated [J]").back();
+  const double dissipated = h.column("E_diss [J]").back();
   EXPECT_GT(dissipated, 1.0);
-  EXPECT_LT(std::abs(h.column("energy_residual [J]").back()), 1e-3 * dissipated);
+  EXPECT_LT(std::abs(h.column("E_residual [J]").back()), 1e-3 * dissipated);
   const io::Json sum = io::read_json(dir / "run" / "summary.json");
   EXPECT_EQ(sum["status"], "complete");
   EXPECT_EQ(sum["dimension"], 3);

@@ -130,6 +130,10 @@ void read_dem3d(Reader& top, Dem3DSpec& s) {
       const double zero[3] = {0, 0, 0};
       copy3(vector_or(p, "velocity", zero, "m/s"), spec.velocity);
       p.finish();
+      if (auto it = s.materials.find(name); it != s.materials.end() && it->second.motion != "free")
+        throw InputError(cat(top.where("planes"), ": plane '", name,
+                             "' has the name of a fixed or moving material; their force columns "
+                             "(F_", name, "_x [N], ...) would clash"));
       s.planes.push_back(spec);
     }
     r.finish();

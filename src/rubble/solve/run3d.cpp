@@ -235,7 +235,6 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
 
   // Everything is built and checked before the run directory is touched.
   Model3DInput in = model3d_input(s);
-  const std::vector<std::string> block_table = in.block_table;
   dem3d::Model3D model(std::move(in.bodies), std::move(in.planes), std::move(in.setup));
   const dem3d::StepBound3D bound = model.initial_step_bound();
   double dt = s.time.dt > 0 ? s.time.dt : s.time.safety * bound.dt;
@@ -269,33 +268,48 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   // The history's columns, each defined once with its value.
   io::ColumnRegistry cols;
   solve::Energies e = model.energies();
-  cols.add("time [s]", [&] { return model.time(); });
-  cols.add("kinetic [J]", [&] { return e.kinetic; });
-  cols.add("gravity_energy [J]", [&] { return e.gravity; });
-  cols.add("buoyancy_energy [J]", [&] { return e.buoyancy; });
-  cols.add("contact_energy [J]", [&] { return e.contact; });
-  cols.add("work_in [J]", [&] { return e.work_in; });
-  cols.add("dissipated [J]", [&] { return e.dissipated; });
-  cols.add("energy_residual [J]", [&] { return e.residual; });
+  cols.add("t [s]", [&] { return model.time(); });
+  cols.add("step [-]", [&] { return static_cast<double>(model.steps()); });
+  cols.add("E_kin [J]", [&] { return e.kinetic; });
+  cols.add("E_contact [J]", [&] { return e.contact; });
+  cols.add("E_grav [J]", [&] { return e.gravity; });
+  cols.add("E_buoy [J]", [&] { return e.buoyancy; });
+  cols.add("W_in [J]", [&] { return e.work_in; });
+  cols.add("E_diss [J]", [&] { return e.dissipated; });
+  cols.add("E_residual [J]", [&] { return e.residual; });
   cols.add("contacts [-]", [&] { return double(model.contact_stats().active_pairs); });
   cols.add("plane_contacts [-]", [&] { return double(model.contact_stats().plane_contacts); });
   cols.add("phi_max [-]", [&] { return model.contact_stats().phi_max; });
-  cols.add("submerged_volume [m^3]", [&] { return model.contact_stats().submerged_volume; });
+  cols.add("V_submerged [m^3]", [&] { return model.contact_stats().submerged_volume; });
+  // Each plane's force and moment (about its point), then each prescribed
+  // or fixed material's force on its blocks (the blocks' loads on them).
   for (std::int32_t p = 0; p < model.num_planes(); ++p) {
     const std::string n = model.plane_name(p);
-    cols.add({n + "_fx [N]", n + "_fy [N]", n + "_fz [N]"}, [&model, p](std::vector<double>& row) {
-      const auto f = model.plane_force(p);
-      row.insert(row.end(), f.begin(), f.end());
-    });
+    cols.add({"F_" + n + "_x [N]", "F_" + n + "_y [N]", "F_" + n + "_z [N]", "M_" + n + "_x [N m]",
+              "M_" + n + "_y [N m]", "M_" + n + "_z [N m]"},
+             [&model, p](std::vector<double>& row) {
+               const auto f = model.plane_force(p), m = model.plane_moment(p);
+               row.insert(row.end(), f.begin(), f.end());
+               row.insert(row.end(), m.begin(), m.end());
+             });
   }
-  for (std::int32_t b = 0; b < model.num_bodies(); ++b)
-    if (model.kind(b) != dem3d::BodyKind::free) {
-      const std::string n = cat(block_table[b], "_", b);
-      cols.add({n + "_fx [N]", n + "_fy [N]", n + "_fz [N]"}, [&model, b](std::vector<double>& row) {
-        const auto f = model.force(b);
-        row.insert(row.end(), f.begin(), f.end());
-      });
+  {
+    std::int32_t mi = 0;
+    for (const auto& [name, mat] : s.dem3d->materials) {
+      const std::int32_t id = mi++;
+      if (mat.motion == "free") continue;
+      cols.add({"F_" + name + "_x [N]", "F_" + name + "_y [N]", "F_" + name + "_z [N]"},
+               [&model, id](std::vector<double>& row) {
+                 double f[3] = {0, 0, 0};
+                 for (std::int32_t b = 0; b < model.num_bodies(); ++b)
+                   if (model.material(b) == id) {
+                     const auto fb = model.force(b);
+                     for (int d = 0; d < 3; ++d) f[d] += fb[d];
+                   }
+                 row.insert(row.end(), f, f + 3);
+               });
     }
+  }
   std::vector<double> row;
 
   // The state a resumed run continues from.
