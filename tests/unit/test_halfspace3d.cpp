@@ -147,3 +147,58 @@ TEST(Drag3D, ASpinningPlateClippedAtZeroNormalVelocityAndAtTheWater) {
 }
 
 } // namespace
+
+namespace {
+
+using rubble::contact::LateralCut;
+using rubble::contact::region_moments;
+
+// The volume of a block inside a plate region (the half-space z < 0
+// bounded laterally by cuts), from the block's surface by the flux of
+// -d n: V = -sum (n . n_T) int d dA; and its first moment's x component.
+struct RegionSums {
+  double volume = 0, xmoment = 0;
+};
+RegionSums region_sums(const rubble::mesh::Block& b, const std::vector<LateralCut>& cuts) {
+  const double o[3] = {0, 0, 0}, n[3] = {0, 0, 1};
+  RegionSums s;
+  for (int t = 0; t < b.num_triangles(); ++t) {
+    HalfspaceMoments m;
+    const double* x0 = &b.nodes[3 * b.surface[3 * t]];
+    const double* x1 = &b.nodes[3 * b.surface[3 * t + 1]];
+    const double* x2 = &b.nodes[3 * b.surface[3 * t + 2]];
+    if (!region_moments(x0, x1, x2, o, n, cuts.data(), static_cast<int>(cuts.size()), m)) continue;
+    const double nn = m.normal[2];
+    s.volume -= nn * m.d;
+    s.xmoment -= nn * m.dy[0];
+  }
+  return s;
+}
+
+LateralCut cut(double qx, double qy, double wx, double wy) {
+  LateralCut c;
+  c.q[0] = qx;
+  c.q[1] = qy;
+  c.w[0] = wx;
+  c.w[1] = wy;
+  return c;
+}
+
+// A 1 x 1 x 1 block 0.2 deep in the half-space, over the edge x = 0.5 of a
+// plate x <= 0.5: the part inside is 0.5 x 1 x 0.2 (volume 0.1, its
+// centroid at x = 0.25), whichever way the block is split into
+// tetrahedra; wholly inside, the plate gives the half-space's moments.
+// Exact integrals: round-off (1e-14).
+TEST(Halfspace3D, APlateEdgeCutsTheVolumeExactly) {
+  for (int split : {5, 6}) {
+    rubble::mesh::Block b = rubble::mesh::cuboid_block(1, 1, 1, split, 3, 2, 1);
+    rubble::mesh::move_block(b, {1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, -0.5, -0.2});
+    const RegionSums half = region_sums(b, {cut(0.5, 0, -1, 0)});
+    EXPECT_NEAR(half.volume, 0.1, 1e-14);
+    EXPECT_NEAR(half.xmoment / half.volume, 0.25, 1e-13);
+    const RegionSums whole = region_sums(b, {cut(2, 0, -1, 0)});
+    EXPECT_NEAR(whole.volume, 0.2, 1e-14);
+  }
+}
+
+} // namespace

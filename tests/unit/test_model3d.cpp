@@ -452,6 +452,75 @@ TEST(Model3D, TheStepBoundSeparatesStableFromUnstable) {
   EXPECT_GT(run(8.0), 1e-2);
 }
 
+// Plates carry a block over their area only: a 2 x 2 x 0.2 m block at the
+// depth where a support of area A carries its weight, m g / ((s / L_b) A),
+// on a disc plate of diameter 1 m (A = pi / 4: the disc's 64-gon has its
+// area) and on a 4 x 4 m plate with a disc hole of diameter 1 m under the
+// block's centre (A = 4 - pi / 4): the plate's force equals the weight to
+// 1e-12 (exact integrals; round-off).
+TEST(Model3D, PlatesCarryABlockOverTheirArea) {
+  Setup3D s = ice();
+  s.boundary_length = 0.05;
+  const double k = s.contact.penalty / 0.05, mass = 917 * 0.8;
+  PlaneSpec disc = floor_plane();
+  disc.shape = rubble::dem3d::PlateShape::disc;
+  disc.size[0] = 1.0;
+  PlaneSpec holed = floor_plane();
+  holed.shape = rubble::dem3d::PlateShape::rectangle;
+  holed.size[0] = holed.size[1] = 4.0;
+  holed.hole = rubble::dem3d::PlateShape::disc;
+  holed.hole_size[0] = 1.0;
+  const std::pair<PlaneSpec, double> cases[] = {{disc, M_PI / 4}, {holed, 4 - M_PI / 4}};
+  for (const auto& [plate, area] : cases) {
+    const double depth = mass * g0 / (k * area);
+    BodySpec b = cuboid(2, 2, 0.2, {0, 0, 0.1 - depth});
+    b.block = rubble::mesh::cuboid_block(2, 2, 0.2, 6, 4, 4, 1);
+    rubble::mesh::move_block(b.block, {1, 0, 0, 0, 1, 0, 0, 0, 1}, {-1, -1, -depth});
+    Model3D m({b}, {plate}, s);
+    EXPECT_NEAR(m.mass(0), mass, 1e-9);
+    EXPECT_NEAR(-m.plane_force(0)[2] / (mass * g0), 1.0, 1e-12) << area;
+    EXPECT_LT(norm(m.torque(0)), 1e-9 * mass * g0);
+  }
+}
+
+// A block whose centre of mass lies 0.1 m inside the edge of a plate stays
+// on it; 0.1 m beyond the edge it tips over the edge (turns by more than 10
+// degrees in 0.12 s), while on an infinite plane it would not move. (Later
+// it falls past the edge; a part of it that reaches under the plate's face
+// within its outline is pushed along the normal only and stops the run at
+// the depth L_b / 2: docs/theory/boundaries3d.md, "Plates".)
+TEST(Model3D, ABlockTipsOverAPlateEdgeOnlyWhenItsCentreIsBeyondIt) {
+  Setup3D s = ice();
+  s.contact.friction = 0.5;
+  s.contact.damping = 1e7;
+  s.boundary_length = 0.05;
+  PlaneSpec plate = floor_plane();
+  plate.shape = rubble::dem3d::PlateShape::rectangle;
+  plate.size[0] = 2.0;
+  plate.size[1] = 2.0; // the edge at x = 1
+  const double a = 0.4, c = 0.1;
+  const double depth = 917 * a * a * c * g0 / (s.contact.penalty / 0.05 * a * a / 2);
+  // The block's vertical extent: c upright, a sin(t) + c cos(t) tilted by t
+  // (0.168 m at 10 degrees).
+  auto extent_after = [&](double x) {
+    Model3D m({cuboid(a, a, c, {x, 0, c / 2 - 0.5 * depth})}, {plate}, s);
+    const double dt = 0.5 * m.step_bound().dt;
+    try {
+      while (m.time() < 0.12) m.step(dt);
+    } catch (const rubble::RunError& e) {
+      ADD_FAILURE() << "x = " << x << ": " << e.what();
+    }
+    double lo = 1e300, hi = -1e300;
+    for (std::size_t n = 2; n < m.nodes().size(); n += 3) {
+      lo = std::min(lo, m.nodes()[n]);
+      hi = std::max(hi, m.nodes()[n]);
+    }
+    return hi - lo;
+  };
+  EXPECT_LT(extent_after(0.9), 0.102);
+  EXPECT_GT(extent_after(1.1), 0.168);
+}
+
 // Bad input is refused with a message naming what is wrong.
 TEST(Model3D, BadInputIsRefusedByName) {
   Setup3D s = ice();

@@ -109,4 +109,89 @@ inline bool halfspace_moments(const double* x0, const double* x1, const double* 
   return m.area > 0;
 }
 
+/// A lateral cut of a plate: the half-space (x - q) . w >= 0, w a unit
+/// vector in the plate's plane (perpendicular to its normal).
+struct LateralCut {
+  double q[3] = {0, 0, 0};
+  double w[3] = {1, 0, 0};
+};
+
+/// Corners a triangle clipped by H and by lateral cuts may have: 3 + one per
+/// cut that crosses it, of at most max_lateral_cuts cuts.
+inline constexpr int max_lateral_cuts = 64;
+
+/// The moments of the triangle (x0, x1, x2) inside the plate region R = H
+/// cap {every cut}: the half-space of the plane (o, n) bounded laterally by
+/// the cuts (a convex prism along n: a rectangle's four sides, a disc's
+/// polygon). The cuts' planes contain n, so the fluxes of the fields
+/// -d n and -(d^2 / 2) n through them vanish and the volume, the depth
+/// integral and the first moment of a closed body inside R still follow
+/// from its surface triangles (docs/theory/boundaries3d.md, "Plates").
+/// At most max_lateral_cuts cuts. Returns false (m zero but for the
+/// normal) when no part of T lies in R with positive depth.
+inline bool region_moments(const double* x0, const double* x1, const double* x2, const double* o,
+                           const double* n, const LateralCut* cuts, int ncuts,
+                           HalfspaceMoments& m) {
+  if (ncuts == 0) return halfspace_moments(x0, x1, x2, o, n, m);
+  if (!halfspace_moments(x0, x1, x2, o, n, m)) return false;
+  // The triangle wholly inside every cut: its half-space moments stand.
+  const double* x[3] = {x0, x1, x2};
+  bool inside = true;
+  for (int c = 0; c < ncuts && inside; ++c)
+    for (int i = 0; i < 3; ++i) {
+      const double f = (x[i][0] - cuts[c].q[0]) * cuts[c].w[0] +
+                       (x[i][1] - cuts[c].q[1]) * cuts[c].w[1] +
+                       (x[i][2] - cuts[c].q[2]) * cuts[c].w[2];
+      if (f < 0) {
+        inside = false;
+        break;
+      }
+    }
+  if (inside) return true;
+  const double normal[3] = {m.normal[0], m.normal[1], m.normal[2]};
+  m = HalfspaceMoments{};
+  std::copy_n(normal, 3, m.normal);
+  // Polygon corners relative to o with their depths; clipped by d >= 0,
+  // then by each cut.
+  constexpr int cap = 3 + max_lateral_cuts + 4;
+  double p[2][cap][4];
+  int np = 0, cur = 0;
+  for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k < 3; ++k) p[0][np][k] = x[i][k] - o[k];
+    p[0][np][3] = -(p[0][np][0] * n[0] + p[0][np][1] * n[1] + p[0][np][2] * n[2]);
+    ++np;
+  }
+  auto clip = [&](auto value) {
+    double f[cap];
+    for (int i = 0; i < np; ++i) f[i] = value(p[cur][i]);
+    int out = 0;
+    const int nx = 1 - cur;
+    for (int i = 0; i < np && out < cap - 1; ++i) {
+      const int j = i + 1 == np ? 0 : i + 1;
+      if (f[i] >= 0) std::copy_n(p[cur][i], 4, p[nx][out++]);
+      if ((f[i] > 0 && f[j] < 0) || (f[i] < 0 && f[j] > 0)) {
+        const double w = f[i] / (f[i] - f[j]);
+        for (int k = 0; k < 4; ++k) p[nx][out][k] = p[cur][i][k] + w * (p[cur][j][k] - p[cur][i][k]);
+        ++out;
+      }
+    }
+    np = out;
+    cur = nx;
+  };
+  clip([](const double* v) { return v[3]; });
+  for (int c = 0; c < ncuts && np >= 3; ++c) {
+    const LateralCut& lc = cuts[c];
+    const double off[3] = {o[0] - lc.q[0], o[1] - lc.q[1], o[2] - lc.q[2]};
+    clip([&](const double* v) {
+      return (v[0] + off[0]) * lc.w[0] + (v[1] + off[1]) * lc.w[1] + (v[2] + off[2]) * lc.w[2];
+    });
+  }
+  if (np < 3) return false;
+  for (int i = 0; i < np; ++i) m.d_max = std::max(m.d_max, p[cur][i][3]);
+  for (int i = 1; i + 1 < np; ++i)
+    detail_hs::add_piece(p[cur][0], p[cur][i], p[cur][i + 1], std::max(0.0, p[cur][0][3]),
+                         std::max(0.0, p[cur][i][3]), std::max(0.0, p[cur][i + 1][3]), m);
+  return m.area > 0;
+}
+
 } // namespace rubble::contact

@@ -18,7 +18,90 @@ bool finite3(const Vec3& a) {
   return std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]);
 }
 
+// A rectangle's four sides or a disc's 64-gon of equal area, as lateral
+// cuts keeping the inside, relative to the plate's point.
+void outline_cuts(PlateShape shape, const double* size, const double* centre, const double* u,
+                  const double* v, std::vector<contact::LateralCut>& cuts) {
+  auto add = [&](double cu, double cv, double wu, double wv) {
+    contact::LateralCut c;
+    for (int d = 0; d < 3; ++d) {
+      c.q[d] = cu * u[d] + cv * v[d];
+      c.w[d] = wu * u[d] + wv * v[d];
+    }
+    cuts.push_back(c);
+  };
+  if (shape == PlateShape::rectangle) {
+    const double a = 0.5 * size[0], b = 0.5 * size[1];
+    add(centre[0] - a, centre[1], 1, 0);
+    add(centre[0] + a, centre[1], -1, 0);
+    add(centre[0], centre[1] - b, 0, 1);
+    add(centre[0], centre[1] + b, 0, -1);
+  } else if (shape == PlateShape::disc) {
+    const int n = contact::max_lateral_cuts;
+    const double r = 0.5 * size[0];
+    // Circumradius of the n-gon with the disc's area, and its apothem.
+    const double rho = r * std::sqrt(2 * M_PI / (n * std::sin(2 * M_PI / n)));
+    const double apothem = rho * std::cos(M_PI / n);
+    for (int k = 0; k < n; ++k) {
+      const double th = 2 * M_PI * (k + 0.5) / n;
+      add(centre[0] + apothem * std::cos(th), centre[1] + apothem * std::sin(th), -std::cos(th),
+          -std::sin(th));
+    }
+  }
+}
+
 } // namespace
+
+Model3D::PlateCuts Model3D::plate_cuts(const PlaneSpec& pl, double normal_length) {
+  PlateCuts c;
+  const double n[3] = {pl.normal[0] / normal_length, pl.normal[1] / normal_length,
+                       pl.normal[2] / normal_length};
+  c.shape = pl.shape;
+  c.hole_shape = pl.hole;
+  if (pl.shape == PlateShape::none) {
+    if (pl.hole != PlateShape::none)
+      throw InputError(cat("3D DEM: plane '", pl.name, "': an infinite plane has no hole"));
+    return c;
+  }
+  // u: the axis projected into the plane; v = n x u.
+  const double an = pl.axis[0] * n[0] + pl.axis[1] * n[1] + pl.axis[2] * n[2];
+  double u[3] = {pl.axis[0] - an * n[0], pl.axis[1] - an * n[1], pl.axis[2] - an * n[2]};
+  const double ul = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+  if (!(ul > 1e-9 * (1 + std::abs(an))))
+    throw InputError(cat("3D DEM: plane '", pl.name, "': its axis lies along its normal"));
+  for (double& x : u) x /= ul;
+  const double v[3] = {n[1] * u[2] - n[2] * u[1], n[2] * u[0] - n[0] * u[2],
+                       n[0] * u[1] - n[1] * u[0]};
+  std::copy_n(u, 3, c.u);
+  std::copy_n(v, 3, c.v);
+  const bool disc = pl.shape == PlateShape::disc;
+  if (!(pl.size[0] > 0) || (!disc && !(pl.size[1] > 0)))
+    throw InputError(cat("3D DEM: plate '", pl.name, "' needs a size > 0"));
+  c.half[0] = 0.5 * pl.size[0];
+  c.half[1] = disc ? c.half[0] : 0.5 * pl.size[1];
+  const double zero[2] = {0, 0};
+  outline_cuts(pl.shape, pl.size, zero, u, v, c.outer);
+  if (pl.hole != PlateShape::none) {
+    const bool hdisc = pl.hole == PlateShape::disc;
+    if (!(pl.hole_size[0] > 0) || (!hdisc && !(pl.hole_size[1] > 0)))
+      throw InputError(cat("3D DEM: plate '", pl.name, "': its hole needs a size > 0"));
+    c.hole_half[0] = 0.5 * pl.hole_size[0];
+    c.hole_half[1] = hdisc ? c.hole_half[0] : 0.5 * pl.hole_size[1];
+    c.hole_centre[0] = pl.hole_centre[0];
+    c.hole_centre[1] = pl.hole_centre[1];
+    // The hole within the outline (its integrals are subtracted).
+    const double hu = std::abs(c.hole_centre[0]) + c.hole_half[0],
+                 hv = std::abs(c.hole_centre[1]) + c.hole_half[1];
+    const bool within = disc ? std::hypot(std::abs(c.hole_centre[0]) + c.hole_half[0],
+                                          std::abs(c.hole_centre[1]) + c.hole_half[1]) <=
+                                   c.half[0] * std::cos(M_PI / contact::max_lateral_cuts)
+                             : hu <= c.half[0] && hv <= c.half[1];
+    if (!within)
+      throw InputError(cat("3D DEM: plate '", pl.name, "': its hole must lie within its outline"));
+    outline_cuts(pl.hole, pl.hole_size, pl.hole_centre, u, v, c.hole);
+  }
+  return c;
+}
 
 Model3D::Model3D(std::vector<BodySpec> bodies, std::vector<PlaneSpec> planes, Setup3D setup)
     : _setup(std::move(setup)) {
@@ -211,6 +294,7 @@ Model3D::Model3D(std::vector<BodySpec> bodies, std::vector<PlaneSpec> planes, Se
       _plane_velocity.push_back(pl.velocity[d]);
     }
     _plane_material.push_back(pl.material);
+    _plates.push_back(plate_cuts(pl, len));
   }
   _plane_force.assign(_plane_point.size(), 0);
   _plane_moment.assign(_plane_point.size(), 0);

@@ -42,6 +42,7 @@
 
 #include "rubble/contact/broad_phase3d.h"
 #include "rubble/contact/friction_history.h"
+#include "rubble/contact/halfspace3d.h"
 #include "rubble/contact/laws3d.h"
 #include "rubble/contact/potential3d.h"
 #include "rubble/mesh/blocks3d.h"
@@ -74,14 +75,30 @@ struct BodySpec {
   Vec3 omega{};    ///< initial (free) or prescribed angular velocity [rad/s]
 };
 
-/// An analytic plane boundary: the half-space behind the plane through
-/// point with unit normal (pointing into the domain) is solid.
+/// The outline of a plate, or of its hole.
+enum class PlateShape : std::uint8_t {
+  none,      ///< an infinite plane (outline), no hole (hole)
+  rectangle, ///< size[0] x size[1] along axis and normal x axis
+  disc,      ///< diameter size[0] (a 64-gon of the disc's area)
+};
+
+/// An analytic boundary: the half-space behind the plane through point with
+/// unit normal (pointing into the domain) is solid, either everywhere (a
+/// plane: basin floors and walls) or within an outline less a hole (a
+/// plate: basin covers, an ice sheet cut around an indentor, an indentor
+/// platen), bounded laterally by the outline's prism along the normal.
 struct PlaneSpec {
   std::string name;
   Vec3 point{};
   Vec3 normal{0, 0, 1};
   std::int32_t material = 0;
   Vec3 velocity{}; ///< prescribed translation [m/s]
+  PlateShape shape = PlateShape::none;
+  Vec3 axis{1, 0, 0};          ///< the outline's first axis (projected into the plane)
+  double size[2] = {0, 0};     ///< outline extents [m] (disc: diameter in size[0])
+  PlateShape hole = PlateShape::none;
+  double hole_size[2] = {0, 0};   ///< [m] (disc: diameter in hole_size[0])
+  double hole_centre[2] = {0, 0}; ///< along axis and normal x axis from point [m]
 };
 
 /// A contact law: penalty s [Pa], Eq. 3.3 damping c [N s/m^4], friction mu [-].
@@ -274,6 +291,18 @@ private:
   std::vector<std::string> _plane_name;
   std::vector<double> _plane_point, _plane_normal, _plane_velocity, _plane_force, _plane_moment;
   std::vector<std::int32_t> _plane_material;
+  // Plates: lateral cuts of each plane's outline and hole, relative to its
+  // point (contact::LateralCut; q moves with the plane), and the in-plane
+  // extents for the quick rejection.
+  struct PlateCuts {
+    std::vector<contact::LateralCut> outer, hole;
+    double u[3] = {1, 0, 0}, v[3] = {0, 1, 0};
+    PlateShape shape = PlateShape::none, hole_shape = PlateShape::none;
+    double half[2] = {0, 0}, hole_half[2] = {0, 0}, hole_centre[2] = {0, 0};
+  };
+  std::vector<PlateCuts> _plates;
+  static PlateCuts plate_cuts(const PlaneSpec& pl, double normal_length);
+  std::vector<contact::LateralCut> _cut_scratch;
   std::vector<double> _plane_rows; // history rows per (plane, block), law3d::history_width each
   double _boundary_length = 0;
 

@@ -297,76 +297,117 @@ void Model3D::plane_contacts(double dt_law) {
   using contact::law3d::FrictionModel;
   const bool sticky = _setup.friction_model == FrictionModel::stick_slip;
   const std::int32_t nb = num_bodies();
+  auto release = [&](double* row) {
+    if (sticky && row[3] > 0) {
+      _slip += (row[0] * row[0] + row[1] * row[1] + row[2] * row[2]) / (2 * row[3]);
+      std::fill_n(row, history_width, 0.0);
+    }
+  };
   for (std::int32_t p = 0; p < num_planes(); ++p) {
     const double* o = &_plane_point[3 * p];
     const double* n = &_plane_normal[3 * p];
+    const PlateCuts& pc = _plates[p];
+    // The cuts at the plate's current place: outline first, then the hole.
+    _cut_scratch.clear();
+    for (const auto* list : {&pc.outer, &pc.hole})
+      for (contact::LateralCut c : *list) {
+        for (int d = 0; d < 3; ++d) c.q[d] += o[d];
+        _cut_scratch.push_back(c);
+      }
+    const contact::LateralCut* outer = _cut_scratch.data();
+    const contact::LateralCut* hole = outer + pc.outer.size();
+    const int n_outer = static_cast<int>(pc.outer.size()), n_hole = static_cast<int>(pc.hole.size());
     for (std::int32_t b = 0; b < nb; ++b) {
       if (_kind[b] != BodyKind::free) continue;
       double* row = &_plane_rows[(static_cast<std::size_t>(p) * nb + b) * history_width];
       const double* c = &_x[3 * b];
+      const double r = _radius[b];
       const double lift = dot(c, n) - dot(o, n); // height of the centre over the plane
-      if (lift > _radius[b]) {
-        if (sticky && row[3] > 0) {
-          _slip += (row[0] * row[0] + row[1] * row[1] + row[2] * row[2]) / (2 * row[3]);
-          std::fill_n(row, history_width, 0.0);
+      bool apart = lift > r;
+      if (!apart && pc.shape != PlateShape::none) { // beside the outline, or within the hole
+        const double rel[3] = {c[0] - o[0], c[1] - o[1], c[2] - o[2]};
+        const double cu = dot(rel, pc.u), cv = dot(rel, pc.v);
+        apart = pc.shape == PlateShape::disc ? std::hypot(cu, cv) > pc.half[0] + r
+                                             : std::abs(cu) > pc.half[0] + r ||
+                                                   std::abs(cv) > pc.half[1] + r;
+        if (!apart && pc.hole_shape != PlateShape::none) {
+          const double hu = cu - pc.hole_centre[0], hv = cv - pc.hole_centre[1];
+          apart = pc.hole_shape == PlateShape::disc
+                      ? std::hypot(hu, hv) < pc.hole_half[0] * std::cos(M_PI / contact::max_lateral_cuts) - r
+                      : std::abs(hu) < pc.hole_half[0] - r && std::abs(hv) < pc.hole_half[1] - r;
         }
+      }
+      if (apart) {
+        release(row);
         continue;
       }
-      const Law3D& lw = law(_material[b], _plane_material[p]);
-      const double k = lw.penalty / _boundary_length;
-      contact::BodyPairResult pen;
-      double i1 = 0, iy[3] = {0, 0, 0}, vol = 0, dmax = 0;
+      // Flux sums over the surface inside the region (outline less hole):
+      // I1 = sum (n . n_T) int d dA, Ix = sum (n . n_T) int d (x - o) dA,
+      // I2 = sum (n . n_T) int d^2 dA.
+      double i1 = 0, ix[3] = {0, 0, 0}, i2 = 0, dmax = 0;
+      int units = 0;
       for (std::int32_t t = _tri_begin[b]; t < _tri_begin[b + 1]; ++t) {
         const int* tri = &_tris[3 * static_cast<std::size_t>(t)];
         const double* x0 = &_nodes[3 * static_cast<std::size_t>(_node_begin[b] + tri[0])];
         const double* x1 = &_nodes[3 * static_cast<std::size_t>(_node_begin[b] + tri[1])];
         const double* x2 = &_nodes[3 * static_cast<std::size_t>(_node_begin[b] + tri[2])];
         contact::HalfspaceMoments m;
-        if (!contact::halfspace_moments(x0, x1, x2, o, n, m)) continue;
-        double arm_a[3], arm_o[3], ft[3], ta[3], to[3];
-        for (int d = 0; d < 3; ++d) {
-          ft[d] = -k * m.d * m.normal[d];
-          arm_a[d] = m.dy[d] + (o[d] - c[d]) * m.d;
-          arm_o[d] = m.dy[d];
-        }
-        // Moments: -k (int d (x - c) dA) x n_T on the block, its reaction's
-        // about the plane's point.
-        double un[3] = {-k * m.normal[0], -k * m.normal[1], -k * m.normal[2]};
-        cross(arm_a, un, ta);
-        cross(arm_o, un, to);
-        for (int d = 0; d < 3; ++d) {
-          pen.force[d] += ft[d];
-          pen.torque_a[d] += ta[d];
-          pen.torque_b[d] -= to[d];
-          iy[d] += m.dy[d];
-        }
-        const double nn = dot(n, m.normal);
-        i1 += m.d;
-        vol -= nn * m.d;
-        pen.energy -= k * nn * m.d2 / 2;
+        if (!contact::region_moments(x0, x1, x2, o, n, outer, n_outer, m)) continue;
+        double sg = dot(n, m.normal);
+        i1 += sg * m.d;
+        i2 += sg * m.d2;
+        for (int d = 0; d < 3; ++d) ix[d] += sg * m.dy[d];
         dmax = std::max(dmax, m.d_max);
-        ++pen.units;
-      }
-      if (!(i1 > 0)) {
-        if (sticky && row[3] > 0) {
-          _slip += (row[0] * row[0] + row[1] * row[1] + row[2] * row[2]) / (2 * row[3]);
-          std::fill_n(row, history_width, 0.0);
+        ++units;
+        if (n_hole > 0) {
+          contact::HalfspaceMoments h;
+          if (contact::region_moments(x0, x1, x2, o, n, hole, n_hole, h)) {
+            i1 -= sg * h.d;
+            i2 -= sg * h.d2;
+            for (int d = 0; d < 3; ++d) ix[d] -= sg * h.dy[d];
+          }
         }
+      }
+      const double vol = -i1;
+      if (!(vol > 0) || units == 0) {
+        release(row);
         continue;
       }
-      pen.phi_area = i1 / _boundary_length;
+      const Law3D& lw = law(_material[b], _plane_material[p]);
+      const double k = lw.penalty / _boundary_length;
+      const double dvol = -i2 / 2; // int d dV
+      // The centroid of the part inside: int (x - o) dV = -Ix + n int d dV.
+      double xc[3], force[3];
+      for (int d = 0; d < 3; ++d) {
+        xc[d] = o[d] + (-ix[d] + n[d] * dvol) / vol;
+        force[d] = k * vol * n[d];
+      }
+      contact::BodyPairResult pen;
+      const double arm_a[3] = {xc[0] - c[0], xc[1] - c[1], xc[2] - c[2]};
+      const double arm_o[3] = {xc[0] - o[0], xc[1] - o[1], xc[2] - o[2]};
+      double ta[3], to[3];
+      cross(arm_a, force, ta);
+      cross(arm_o, force, to);
+      for (int d = 0; d < 3; ++d) {
+        pen.force[d] = force[d];
+        pen.torque_a[d] = ta[d];
+        pen.torque_b[d] = -to[d];
+        pen.point[d] = xc[d];
+      }
       pen.volume = vol;
+      pen.energy = k * dvol;
+      pen.phi_area = vol / _boundary_length;
       pen.phi_max = dmax / _boundary_length;
       pen.depth = dmax;
-      for (int d = 0; d < 3; ++d) pen.point[d] = o[d] + iy[d] / i1;
+      pen.units = units;
       if (_check_overlap && pen.phi_max > overlap_phi)
         throw InputError(cat("3D DEM: block ", b, " starts ", dmax, " m deep in plane '",
                              _plane_name[p], "' (", vol, " m^3 inside; more than ", overlap_phi,
                              " L_b)"));
       if (pen.phi_max > 0.5)
         throw RunError(cat("3D DEM: block ", b, " and plane '", _plane_name[p], "' at t = ",
-                           _time + dt_law, " s: the penetration ", dmax,
-                           " m passed L_b / 2 = ", 0.5 * _boundary_length,
+                           _time + dt_law, " s: the penetration ", dmax, " m passed L_b / 2 = ",
+                           0.5 * _boundary_length,
                            " m; reduce the time step or the loads, or raise the penalty"));
       _stats.phi_max = std::max(_stats.phi_max, pen.phi_max);
       BodyMotion ma{{c[0], c[1], c[2]}, velocity(b), omega(b)};
@@ -382,17 +423,17 @@ void Model3D::plane_contacts(double dt_law) {
       pp.dt = dt_law;
       std::span<double> rspan;
       if (sticky) rspan = std::span<double>(row, history_width);
-      const contact::law3d::PairLawResult r = contact::law3d::body_pair_law(pen, ma, mp, pp, rspan);
+      const contact::law3d::PairLawResult res = contact::law3d::body_pair_law(pen, ma, mp, pp, rspan);
       for (int d = 0; d < 3; ++d) {
-        _f[3 * b + d] += r.force_a[d];
-        _tau[3 * b + d] += r.torque_a[d];
-        _plane_force[3 * p + d] -= r.force_a[d];
-        _plane_moment[3 * p + d] += r.torque_b[d];
+        _f[3 * b + d] += res.force_a[d];
+        _tau[3 * b + d] += res.torque_a[d];
+        _plane_force[3 * p + d] -= res.force_a[d];
+        _plane_moment[3 * p + d] += res.torque_b[d];
       }
-      _contact_energy += r.penalty_energy + r.spring_energy;
-      _power += r.damping_power + (sticky ? 0.0 : r.friction_power);
-      _slip += r.slip;
-      if (r.active) {
+      _contact_energy += res.penalty_energy + res.spring_energy;
+      _power += res.damping_power + (sticky ? 0.0 : res.friction_power);
+      _slip += res.slip;
+      if (res.active) {
         ++_stats.plane_contacts;
         _live.push_back({b, -1 - p, pp.face_stiffness});
       }

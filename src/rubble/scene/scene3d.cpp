@@ -129,6 +129,58 @@ void read_dem3d(Reader& top, Dem3DSpec& s) {
         throw InputError(cat(p.where("normal"), ": must not be zero"));
       const double zero[3] = {0, 0, 0};
       copy3(vector_or(p, "velocity", zero, "m/s"), spec.velocity);
+      // Plates: an outline and a hole (docs/theory/boundaries3d.md, "Plates").
+      spec.shape = p.string("shape", std::string("infinite"));
+      if (spec.shape != "infinite" && spec.shape != "rectangle" && spec.shape != "disc")
+        throw InputError(cat(p.where("shape"), ": must be \"infinite\", \"rectangle\" or "
+                                               "\"disc\", not \"",
+                             spec.shape, "\""));
+      const bool plate = spec.shape != "infinite";
+      auto only_plate = [&](const char* key) {
+        if (!plate && p.has(key))
+          throw InputError(cat(p.where(key), ": only for a plate (shape = \"rectangle\" or "
+                                             "\"disc\")"));
+      };
+      for (const char* k : {"axis", "size", "diameter", "hole", "hole_size", "hole_diameter",
+                            "hole_centre"})
+        only_plate(k);
+      if (plate) {
+        const double x_axis[3] = {1, 0, 0};
+        copy3(vector_or(p, "axis", x_axis, "-"), spec.axis);
+        auto positive = [&](const char* key, double v) {
+          if (!(v > 0)) throw InputError(cat(p.where(key), ": must be > 0 m (got ", v, ")"));
+          return v;
+        };
+        if (spec.shape == "rectangle") {
+          const auto sz = p.vector("size", 2, "m");
+          spec.size[0] = positive("size", sz[0]);
+          spec.size[1] = positive("size", sz[1]);
+          if (p.has("diameter")) throw InputError(cat(p.where("diameter"), ": only for a disc"));
+        } else {
+          spec.diameter = p.number("diameter", std::nullopt, Range::positive(), "m");
+          if (p.has("size")) throw InputError(cat(p.where("size"), ": only for a rectangle"));
+        }
+        spec.hole = p.string("hole", std::string("none"));
+        if (spec.hole != "none" && spec.hole != "rectangle" && spec.hole != "disc")
+          throw InputError(cat(p.where("hole"), ": must be \"none\", \"rectangle\" or \"disc\""));
+        if (spec.hole == "rectangle") {
+          const auto hs = p.vector("hole_size", 2, "m");
+          spec.hole_size[0] = positive("hole_size", hs[0]);
+          spec.hole_size[1] = positive("hole_size", hs[1]);
+        } else if (spec.hole == "disc") {
+          spec.hole_diameter = p.number("hole_diameter", std::nullopt, Range::positive(), "m");
+        }
+        if (spec.hole != "none") {
+          const auto hc = p.numbers("hole_centre", {0.0, 0.0}, Range{}, "m");
+          if (hc.size() != 2)
+            throw InputError(cat(p.where("hole_centre"), ": expected 2 numbers, got ", hc.size()));
+          spec.hole_centre[0] = hc[0];
+          spec.hole_centre[1] = hc[1];
+        } else {
+          for (const char* k : {"hole_size", "hole_diameter", "hole_centre"})
+            if (p.has(k)) throw InputError(cat(p.where(k), ": set hole first"));
+        }
+      }
       p.finish();
       if (auto it = s.materials.find(name); it != s.materials.end() && it->second.motion != "free")
         throw InputError(cat(top.where("planes"), ": plane '", name,

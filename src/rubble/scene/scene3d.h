@@ -38,6 +38,14 @@ struct Plane3DSpec {
   double point[3] = {0, 0, 0};
   double normal[3] = {0, 0, 1};   ///< into the domain
   double velocity[3] = {0, 0, 0}; ///< prescribed [m/s]
+  std::string shape = "infinite"; ///< "infinite", "rectangle" or "disc" (a plate)
+  double axis[3] = {1, 0, 0};     ///< the outline's first axis
+  double size[2] = {0, 0};        ///< rectangle: extents along axis and normal x axis [m]
+  double diameter = 0;            ///< disc [m]
+  std::string hole = "none";      ///< "none", "rectangle" or "disc"
+  double hole_size[2] = {0, 0};   ///< [m]
+  double hole_diameter = 0;       ///< [m]
+  double hole_centre[2] = {0, 0}; ///< from point along axis and normal x axis [m]
 };
 
 struct ContactPair3DSpec {

@@ -201,6 +201,20 @@ Model3DInput model3d_input(const scene::Scene& s) {
     plane.point = {p.point[0], p.point[1], p.point[2]};
     plane.normal = {p.normal[0], p.normal[1], p.normal[2]};
     plane.velocity = {p.velocity[0], p.velocity[1], p.velocity[2]};
+    auto shape = [](const std::string& v) {
+      return v == "rectangle" ? dem3d::PlateShape::rectangle
+             : v == "disc"    ? dem3d::PlateShape::disc
+                              : dem3d::PlateShape::none;
+    };
+    plane.shape = shape(p.shape);
+    plane.axis = {p.axis[0], p.axis[1], p.axis[2]};
+    plane.size[0] = p.shape == "disc" ? p.diameter : p.size[0];
+    plane.size[1] = p.size[1];
+    plane.hole = shape(p.hole);
+    plane.hole_size[0] = p.hole == "disc" ? p.hole_diameter : p.hole_size[0];
+    plane.hole_size[1] = p.hole_size[1];
+    plane.hole_centre[0] = p.hole_centre[0];
+    plane.hole_centre[1] = p.hole_centre[1];
     in.planes.push_back(plane);
   }
   return in;
