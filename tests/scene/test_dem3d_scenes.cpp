@@ -21,7 +21,9 @@ namespace {
 
 using namespace rubble;
 
-std::filesystem::path scenes_dir() { return std::filesystem::path(RUBBLE_SOURCE_DIR) / "scenes"; }
+std::filesystem::path scenes_dir() {
+  return std::filesystem::path(RUBBLE_SOURCE_DIR) / "scenes";
+}
 
 scene::Scene scene_file(const std::string& name, const std::vector<std::string>& sets = {}) {
   return scene::load_scene(scenes_dir() / name, sets);
@@ -43,7 +45,9 @@ TEST(Dem3DScenes, TheInclineSceneSlidesAndSticksByItsPairLaws) {
   const double dt = s.time.safety * m.initial_step_bound().dt;
   const double th = 35 * M_PI / 180;
   const double down[3] = {std::cos(th), 0, -std::sin(th)}; // down the slope
-  auto along = [&](const dem3d::Vec3& v) { return v[0] * down[0] + v[1] * down[1] + v[2] * down[2]; };
+  auto along = [&](const dem3d::Vec3& v) {
+    return v[0] * down[0] + v[1] * down[1] + v[2] * down[2];
+  };
   double v1 = 0, t1 = 0, s1 = 0;
   while (m.time() < 0.6) {
     m.step(dt);
@@ -102,9 +106,9 @@ TEST(Dem3DScenes, TheFloatingBlockSceneRunsAndFloats) {
 TEST(Dem3DScenes, AStoppedAndResumedRunIsTheUninterruptedRun) {
   test::TempDir dir("settle3d");
   auto scene_in = [&](const std::string& sub) {
-    return scene_file("settle3d.toml", {"time.duration=0.25", "output.history_interval=0.005",
-                                        "output.vtk=false",
-                                        "output.dir=\"" + dir.string() + "/" + sub + "\""});
+    return scene_file("settle3d.toml",
+                      {"time.duration=0.25", "output.history_interval=0.005", "output.vtk=false",
+                       "output.dir=\"" + dir.string() + "/" + sub + "\""});
   };
   std::ostringstream log;
   solve::RunOptions o;
@@ -160,8 +164,9 @@ TEST(Dem3DScenes, BadInputIsRefusedNamingTheKey) {
   };
   std::string m = refusal(b + "[domain]\ncheck = false\n");
   EXPECT_TRUE(has(m, "[domain] table is for 2D scenes")) << m;
-  m = refusal(b + "[blocks.b]\nmaterial = \"ice\"\nsize = [0.4, 0.4, 0.1]\ncentre = [0.0, 0.0, 0.0]\n"
-                  "colour = 3\n");
+  m = refusal(b +
+              "[blocks.b]\nmaterial = \"ice\"\nsize = [0.4, 0.4, 0.1]\ncentre = [0.0, 0.0, 0.0]\n"
+              "colour = 3\n");
   EXPECT_TRUE(has(m, "blocks.b.colour")) << m;
   m = refusal(b + "[blocks.b]\nmaterial = \"steel\"\nsize = [0.4, 0.4, 0.1]\ncentre = [0.0, 0.0, "
                   "0.0]\n");
@@ -189,8 +194,8 @@ TEST(Dem3DScenes, BadInputIsRefusedNamingTheKey) {
 // time.dt and the bound.
 TEST(Dem3DScenes, AStepAboveTheBoundIsRefused) {
   test::TempDir dir("dt3d");
-  const scene::Scene s = scene_file(
-      "settle3d.toml", {"time.dt=1e-3", "output.dir=\"" + dir.string() + "/run\""});
+  const scene::Scene s =
+      scene_file("settle3d.toml", {"time.dt=1e-3", "output.dir=\"" + dir.string() + "/run\""});
   std::ostringstream log;
   solve::RunOptions o;
   o.quiet = true;

@@ -78,8 +78,8 @@ TEST(Halfspace3D, CuboidSubmergedVolumeDepthAndForce) {
 TEST(Halfspace3D, TiltedCubeVolumeByTheWallSidedSection) {
   rubble::mesh::Block b = rubble::mesh::cuboid_block(1, 1, 1, 6, 2, 2, 2);
   const double th = M_PI / 6;
-  const std::array<double, 9> r = {1, 0, 0, 0, std::cos(th), -std::sin(th), 0, std::sin(th),
-                                   std::cos(th)};
+  const std::array<double, 9> r = {
+      1, 0, 0, 0, std::cos(th), -std::sin(th), 0, std::sin(th), std::cos(th)};
   rubble::mesh::move_block(b, {1, 0, 0, 0, 1, 0, 0, 0, 1}, {-0.5, -0.5, -0.5});
   const double h = 0.1;
   ASSERT_LT(h, (std::cos(th) - std::sin(th)) / 2); // the line meets the tilted faces

@@ -54,7 +54,9 @@ PlaneSpec floor_plane() {
   return p;
 }
 
-double norm(const Vec3& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+double norm(const Vec3& v) {
+  return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
 
 // Free fall under gravity from rest with a sideways velocity: velocity
 // Verlet is exact for a constant force (to round-off: 1e-12 m over 1 s);
@@ -153,9 +155,9 @@ TEST(Model3D, FloatingCuboidRightingArmIsTheWallSidedFormula) {
     BodySpec b;
     b.block = rubble::mesh::cuboid_block(1.0, beam, a, 6, 1, 2, 2);
     rubble::mesh::move_block(b.block, {1, 0, 0, 0, 1, 0, 0, 0, 1}, {-0.5, -beam / 2, -draft});
-    rubble::mesh::move_block(b.block,
-                             {1, 0, 0, 0, std::cos(th), -std::sin(th), 0, std::sin(th), std::cos(th)},
-                             {0, 0, 0});
+    rubble::mesh::move_block(
+        b.block, {1, 0, 0, 0, std::cos(th), -std::sin(th), 0, std::sin(th), std::cos(th)},
+        {0, 0, 0});
     Model3D m({b}, {}, s);
     const double w = m.mass(0) * g0;
     EXPECT_LT(std::abs(m.force(0)[2]) / w, 1e-12) << deg;
@@ -260,7 +262,8 @@ TEST(Model3D, InclineAboveTheFrictionAngleSlidesAtTheCoulombRate) {
   const double expected = g0 * (std::sin(beta) - 0.5 * std::cos(beta));
   for (const FM model : {FM::stick_slip, FM::dynamic}) {
     const Incline r = incline(35, model);
-    EXPECT_NEAR(r.accel / expected, 1.0, 0.005) << (model == FM::dynamic ? "dynamic" : "stick-slip");
+    EXPECT_NEAR(r.accel / expected, 1.0, 0.005)
+        << (model == FM::dynamic ? "dynamic" : "stick-slip");
   }
 }
 
@@ -311,8 +314,8 @@ TEST(Model3D, DropRestitutionFollowsHuntCrossley) {
   for (const double v0 : {0.5, 1.0, 2.0}) {
     const double alpha = 0.2;
     const double e = drop_restitution(v0, alpha), expected = hunt_crossley(v0, alpha);
-    EXPECT_NEAR(e / expected, 1.0, 1e-3) << "v0 = " << v0 << ": e = " << e << ", Hunt-Crossley "
-                                         << expected;
+    EXPECT_NEAR(e / expected, 1.0, 1e-3)
+        << "v0 = " << v0 << ": e = " << e << ", Hunt-Crossley " << expected;
   }
 }
 
@@ -533,14 +536,15 @@ TEST(Model3D, BadInputIsRefusedByName) {
     return std::string("no error");
   };
   // Overlapping blocks at the start.
-  EXPECT_NE(message([&] {
-              Model3D({cuboid(0.4, 0.4, 0.4, {0, 0, 0}), cuboid(0.4, 0.4, 0.4, {0.3, 0, 0})}, {},
-                      s);
-            }).find("blocks 0 and 1 overlap"),
-            std::string::npos);
+  EXPECT_NE(
+      message([&] {
+        Model3D({cuboid(0.4, 0.4, 0.4, {0, 0, 0}), cuboid(0.4, 0.4, 0.4, {0.3, 0, 0})}, {}, s);
+      }).find("blocks 0 and 1 overlap"),
+      std::string::npos);
   // A block deep in a plane.
-  EXPECT_NE(message([&] { Model3D({cuboid(0.4, 0.4, 0.4, {0, 0, 0})}, {floor_plane()}, s); })
-                .find("deep in plane 'floor'"),
+  EXPECT_NE(message([&] {
+              Model3D({cuboid(0.4, 0.4, 0.4, {0, 0, 0})}, {floor_plane()}, s);
+            }).find("deep in plane 'floor'"),
             std::string::npos);
   // A non-convex block: the middle top nodes of a 2 x 1 x 1 grid lowered.
   BodySpec nc;
@@ -553,12 +557,15 @@ TEST(Model3D, BadInputIsRefusedByName) {
   std::swap(inv.block.tets[0], inv.block.tets[1]);
   EXPECT_NE(message([&] { Model3D({inv}, {}, s); }).find("block 0"), std::string::npos);
   // A free block without density, a bad penalty, an unknown material.
-  EXPECT_NE(message([&] { Model3D({cuboid(0.4, 0.4, 0.4, {0, 0, 0})}, {}, ice(0)); })
-                .find("needs a density > 0"),
+  EXPECT_NE(message([&] {
+              Model3D({cuboid(0.4, 0.4, 0.4, {0, 0, 0})}, {}, ice(0));
+            }).find("needs a density > 0"),
             std::string::npos);
   Setup3D bad = ice();
   bad.contact.penalty = -1;
-  EXPECT_NE(message([&] { Model3D({cuboid(0.4, 0.4, 0.4, {0, 0, 0})}, {}, bad); }).find("penalty"),
+  EXPECT_NE(message([&] {
+              Model3D({cuboid(0.4, 0.4, 0.4, {0, 0, 0})}, {}, bad);
+            }).find("penalty"),
             std::string::npos);
   BodySpec other = cuboid(0.4, 0.4, 0.4, {0, 0, 0});
   other.material = 3;

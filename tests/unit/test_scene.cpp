@@ -178,8 +178,13 @@ TEST(Scene, DefaultSceneBuildsItsMesh) {
     EXPECT_THAT(e.what(), HasSubstr("has blocks of material 'ice' (physical group 'block:ice') but "
                                     "the scene has no [materials.ice]"));
   }
-  const auto d3 = scene::parse_scene(good, "s.toml", source_dir, {"scene.dimension=3"});
-  EXPECT_THROW(scene::build_mesh(d3), InputError);
+  // A 3D scene has no [mesh] table (its blocks are [blocks.NAME] tables).
+  try {
+    scene::parse_scene(good, "s.toml", source_dir, {"scene.dimension=3"});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("the [mesh] table is for 2D scenes"));
+  }
 }
 
 TEST(Scene, EveryKeyIsDocumented) {

@@ -33,12 +33,12 @@ namespace rubble::contact {
 
 /// Integrals over T cap H of one triangle T (relative to the plane's point o).
 struct HalfspaceMoments {
-  double area = 0;               ///< |T cap H| [m^2]
-  double d = 0;                  ///< int d dA [m^3]
-  double dy[3] = {0, 0, 0};      ///< int d (x - o) dA [m^4]
-  double d2 = 0;                 ///< int d^2 dA [m^4]
-  double d_max = 0;              ///< largest depth on T [m]
-  double normal[3] = {0, 0, 0};  ///< n_T, T's unit normal (right-hand rule) [-]
+  double area = 0;              ///< |T cap H| [m^2]
+  double d = 0;                 ///< int d dA [m^3]
+  double dy[3] = {0, 0, 0};     ///< int d (x - o) dA [m^4]
+  double d2 = 0;                ///< int d^2 dA [m^4]
+  double d_max = 0;             ///< largest depth on T [m]
+  double normal[3] = {0, 0, 0}; ///< n_T, T's unit normal (right-hand rule) [-]
 };
 
 namespace detail_hs {
@@ -64,8 +64,8 @@ inline void add_piece(const double* a, const double* b, const double* c, double 
 /// the half-space of the plane (o, n) (n unit, pointing out of H). Returns
 /// false, with m all zero but for the normal, when no part has positive
 /// depth.
-inline bool halfspace_moments(const double* x0, const double* x1, const double* x2,
-                              const double* o, const double* n, HalfspaceMoments& m) {
+inline bool halfspace_moments(const double* x0, const double* x1, const double* x2, const double* o,
+                              const double* n, HalfspaceMoments& m) {
   m = HalfspaceMoments{};
   const double* x[3] = {x0, x1, x2};
   double y[3][3], d[3];
@@ -171,7 +171,8 @@ inline bool region_moments(const double* x0, const double* x1, const double* x2,
       if (f[i] >= 0) std::copy_n(p[cur][i], 4, p[nx][out++]);
       if ((f[i] > 0 && f[j] < 0) || (f[i] < 0 && f[j] > 0)) {
         const double w = f[i] / (f[i] - f[j]);
-        for (int k = 0; k < 4; ++k) p[nx][out][k] = p[cur][i][k] + w * (p[cur][j][k] - p[cur][i][k]);
+        for (int k = 0; k < 4; ++k)
+          p[nx][out][k] = p[cur][i][k] + w * (p[cur][j][k] - p[cur][i][k]);
         ++out;
       }
     }

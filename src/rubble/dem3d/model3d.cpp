@@ -12,7 +12,9 @@ namespace rubble::dem3d {
 
 namespace {
 
-double norm3(const Vec3& a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
+double norm3(const Vec3& a) {
+  return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+}
 
 bool finite3(const Vec3& a) {
   return std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]);
@@ -112,8 +114,8 @@ Model3D::Model3D(std::vector<BodySpec> bodies, std::vector<PlaneSpec> planes, Se
     throw InputError("3D DEM: one density per material is needed");
   auto check_law = [](const Law3D& l, const std::string& what) {
     if (!(l.penalty > 0) || !std::isfinite(l.penalty))
-      throw InputError(cat("3D DEM: ", what, " penalty must be > 0 and finite (got ", l.penalty,
-                           " Pa)"));
+      throw InputError(
+          cat("3D DEM: ", what, " penalty must be > 0 and finite (got ", l.penalty, " Pa)"));
     if (!(l.damping >= 0) || !std::isfinite(l.damping))
       throw InputError(cat("3D DEM: ", what, " damping must be >= 0 (got ", l.damping, ")"));
     if (!(l.friction >= 0) || !std::isfinite(l.friction))
@@ -196,7 +198,8 @@ Model3D::Model3D(std::vector<BodySpec> bodies, std::vector<PlaneSpec> planes, Se
     std::copy(q.begin(), q.end(), &_q[4 * b]);
     // Body-frame coordinates r = R^T (x - c).
     const std::array<double, 9> r = rigid::rotation_matrix(q);
-    double lo[3] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+    double lo[3] = {std::numeric_limits<double>::infinity(),
+                    std::numeric_limits<double>::infinity(),
                     std::numeric_limits<double>::infinity()};
     double hi[3] = {-lo[0], -lo[1], -lo[2]};
     _node_begin[b + 1] = _node_begin[b] + blk.num_nodes();
@@ -282,8 +285,9 @@ Model3D::Model3D(std::vector<BodySpec> bodies, std::vector<PlaneSpec> planes, Se
   for (const PlaneSpec& pl : planes) {
     const double len = norm3(pl.normal);
     if (!(len > 0) || !finite3(pl.normal) || !finite3(pl.point) || !finite3(pl.velocity))
-      throw InputError(cat("3D DEM: plane '", pl.name, "' needs a finite point, velocity and a "
-                                                       "non-zero normal"));
+      throw InputError(cat("3D DEM: plane '", pl.name,
+                           "' needs a finite point, velocity and a "
+                           "non-zero normal"));
     if (pl.material < 0 || pl.material >= _num_materials)
       throw InputError(cat("3D DEM: plane '", pl.name, "': material ", pl.material,
                            " is not one of the ", _num_materials));
@@ -298,9 +302,8 @@ Model3D::Model3D(std::vector<BodySpec> bodies, std::vector<PlaneSpec> planes, Se
   }
   _plane_force.assign(_plane_point.size(), 0);
   _plane_moment.assign(_plane_point.size(), 0);
-  _plane_rows.assign(_plane_material.size() * static_cast<std::size_t>(nb) *
-                         contact::law3d::history_width,
-                     0.0);
+  _plane_rows.assign(
+      _plane_material.size() * static_cast<std::size_t>(nb) * contact::law3d::history_width, 0.0);
 
   update_broad_phase();
   _check_overlap = true;
@@ -311,11 +314,14 @@ Model3D::Model3D(std::vector<BodySpec> bodies, std::vector<PlaneSpec> planes, Se
 
 contact::RigidMeshView Model3D::view(std::int32_t b) const {
   contact::RigidMeshView v;
-  const auto n0 = static_cast<std::size_t>(_node_begin[b]), n1 = static_cast<std::size_t>(_node_begin[b + 1]);
+  const auto n0 = static_cast<std::size_t>(_node_begin[b]),
+             n1 = static_cast<std::size_t>(_node_begin[b + 1]);
   v.nodes = std::span<const double>(_nodes).subspan(3 * n0, 3 * (n1 - n0));
-  const auto t0 = static_cast<std::size_t>(_tet_begin[b]), t1 = static_cast<std::size_t>(_tet_begin[b + 1]);
+  const auto t0 = static_cast<std::size_t>(_tet_begin[b]),
+             t1 = static_cast<std::size_t>(_tet_begin[b + 1]);
   v.tets = std::span<const int>(_tets).subspan(4 * t0, 4 * (t1 - t0));
-  const auto s0 = static_cast<std::size_t>(_tri_begin[b]), s1 = static_cast<std::size_t>(_tri_begin[b + 1]);
+  const auto s0 = static_cast<std::size_t>(_tri_begin[b]),
+             s1 = static_cast<std::size_t>(_tri_begin[b + 1]);
   v.surface = std::span<const int>(_tris).subspan(3 * s0, 3 * (s1 - s0));
   v.centre = {_x[3 * b], _x[3 * b + 1], _x[3 * b + 2]};
   return v;
@@ -323,13 +329,15 @@ contact::RigidMeshView Model3D::view(std::int32_t b) const {
 
 Vec3 Model3D::omega(std::int32_t b) const {
   if (_kind[b] != BodyKind::free) return get3(_omega_pres, b);
-  return rigid::angular_velocity(orientation(b), {_p[4 * b], _p[4 * b + 1], _p[4 * b + 2], _p[4 * b + 3]},
+  return rigid::angular_velocity(orientation(b),
+                                 {_p[4 * b], _p[4 * b + 1], _p[4 * b + 2], _p[4 * b + 3]},
                                  principal_inertia(b));
 }
 
 Vec3 Model3D::angular_momentum(std::int32_t b) const {
   if (_kind[b] != BodyKind::free) return {0, 0, 0};
-  return rigid::angular_momentum(orientation(b), {_p[4 * b], _p[4 * b + 1], _p[4 * b + 2], _p[4 * b + 3]});
+  return rigid::angular_momentum(orientation(b),
+                                 {_p[4 * b], _p[4 * b + 1], _p[4 * b + 2], _p[4 * b + 3]});
 }
 
 void Model3D::set_velocity(std::int32_t b, const Vec3& v, const Vec3& w) {
@@ -359,8 +367,8 @@ solve::Energies Model3D::energies() const {
                                           {_p[4 * b], _p[4 * b + 1], _p[4 * b + 2], _p[4 * b + 3]},
                                           principal_inertia(b));
     const double* x = &_x[3 * b];
-    e.gravity -= _mass[b] * (_setup.gravity[0] * x[0] + _setup.gravity[1] * x[1] +
-                             _setup.gravity[2] * x[2]);
+    e.gravity -=
+        _mass[b] * (_setup.gravity[0] * x[0] + _setup.gravity[1] * x[1] + _setup.gravity[2] * x[2]);
   }
   e.contact = _contact_energy;
   e.buoyancy = _buoyancy_energy;

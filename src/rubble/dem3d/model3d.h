@@ -94,8 +94,8 @@ struct PlaneSpec {
   std::int32_t material = 0;
   Vec3 velocity{}; ///< prescribed translation [m/s]
   PlateShape shape = PlateShape::none;
-  Vec3 axis{1, 0, 0};          ///< the outline's first axis (projected into the plane)
-  double size[2] = {0, 0};     ///< outline extents [m] (disc: diameter in size[0])
+  Vec3 axis{1, 0, 0};      ///< the outline's first axis (projected into the plane)
+  double size[2] = {0, 0}; ///< outline extents [m] (disc: diameter in size[0])
   PlateShape hole = PlateShape::none;
   double hole_size[2] = {0, 0};   ///< [m] (disc: diameter in hole_size[0])
   double hole_centre[2] = {0, 0}; ///< along axis and normal x axis from point [m]
@@ -135,10 +135,10 @@ struct Setup3D {
 
 /// The stable-step bound (issue 22): dt <= (2 / omega)(sqrt(1 + xi^2) - xi).
 struct StepBound3D {
-  double dt = 0;          ///< the bound [s] (no safety factor)
-  double omega = 0;       ///< omega_max [rad/s]
-  double xi = 0;          ///< the damping ratio used [-]
-  std::int32_t body = -1; ///< the block that sets omega_max
+  double dt = 0;             ///< the bound [s] (no safety factor)
+  double omega = 0;          ///< omega_max [rad/s]
+  double xi = 0;             ///< the damping ratio used [-]
+  std::int32_t body = -1;    ///< the block that sets omega_max
   std::int32_t contacts = 0; ///< its contacts counted (2 before any contact: both faces)
 };
 
@@ -258,6 +258,13 @@ private:
   /// springs advance over (0 at t = 0).
   void compute_loads(double dt_law);
   void body_contacts(double dt_law);
+  /// The body-pair law of one contact (laws3d.h) with the pair's law and
+  /// face stiffness, its energies and dissipation booked; row: the pair's
+  /// history row (stick-slip), or null (dynamic).
+  contact::law3d::PairLawResult apply_law(const contact::BodyPairResult& pen,
+                                          const contact::law3d::BodyMotion& a,
+                                          const contact::law3d::BodyMotion& b, const Law3D& lw,
+                                          double k_face, double dt_law, double* row);
   void plane_contacts(double dt_law);
   void water_loads();
   void check_state() const;
@@ -284,8 +291,8 @@ private:
   std::vector<int> _tets, _tris;
   std::vector<std::int32_t> _tet_global, _tet_body;
   std::vector<std::vector<contact::TetFrame>> _frames; // per block, when in contact
-  std::vector<std::int64_t> _frame_step;                // evaluation of each block's frames
-  std::vector<contact::Box3> _box;                      // of each block now
+  std::vector<std::int64_t> _frame_step;               // evaluation of each block's frames
+  std::vector<contact::Box3> _box;                     // of each block now
 
   // Planes.
   std::vector<std::string> _plane_name;
@@ -327,8 +334,8 @@ private:
   double _slip = 0;                   // friction slip of the last load evaluation [J]
   double _contact_energy = 0, _buoyancy_energy = 0;
   double _power_in = 0, _power_in_prev = 0; // power of the prescribed motion on the blocks [W]
-  std::int64_t _evaluations = 0;             // load evaluations (frame stamps)
-  bool _check_overlap = false;               // refuse overlaps (the loads at t = 0)
+  std::int64_t _evaluations = 0;            // load evaluations (frame stamps)
+  bool _check_overlap = false;              // refuse overlaps (the loads at t = 0)
 };
 
 } // namespace rubble::dem3d

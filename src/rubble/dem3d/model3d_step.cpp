@@ -21,14 +21,8 @@ using contact::law3d::history_width;
 // for the shipped penalties), far below an overlap placed by mistake.
 constexpr double overlap_phi = 0.05;
 
-inline void cross(const double* a, const double* b, double* c) {
-  c[0] = a[1] * b[2] - a[2] * b[1];
-  c[1] = a[2] * b[0] - a[0] * b[2];
-  c[2] = a[0] * b[1] - a[1] * b[0];
-}
-inline double dot(const double* a, const double* b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
+using contact::detail3d::cross;
+using contact::detail3d::dot;
 
 } // namespace
 
@@ -86,8 +80,9 @@ void Model3D::step(double dt) {
     } else {
       const Vec3 w = get3(_omega_pres, b);
       const double wn = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
-      if (wn > 0) q = rigid::quat_normalized(rigid::quat_mul(
-                      rigid::quat_from_axis_angle({w[0] / wn, w[1] / wn, w[2] / wn}, wn * dt), q));
+      if (wn > 0)
+        q = rigid::quat_normalized(rigid::quat_mul(
+            rigid::quat_from_axis_angle({w[0] / wn, w[1] / wn, w[2] / wn}, wn * dt), q));
     }
     std::copy(q.begin(), q.end(), &_q[4 * b]);
   }
@@ -150,7 +145,8 @@ void Model3D::compute_loads(double dt_law) {
 void Model3D::water_loads() {
   const double gn = std::sqrt(dot(_setup.gravity.data(), _setup.gravity.data()));
   const double n[3] = {gn > 0 ? -_setup.gravity[0] / gn : 0.0,
-                       gn > 0 ? -_setup.gravity[1] / gn : 0.0, gn > 0 ? -_setup.gravity[2] / gn : 1.0};
+                       gn > 0 ? -_setup.gravity[1] / gn : 0.0,
+                       gn > 0 ? -_setup.gravity[2] / gn : 1.0};
   const double o[3] = {n[0] * _setup.water_level, n[1] * _setup.water_level,
                        n[2] * _setup.water_level};
   const double k = _setup.water_density * gn;
@@ -159,7 +155,7 @@ void Model3D::water_loads() {
     if (_kind[b] != BodyKind::free) continue;
     const double* c = &_x[3 * b];
     const double depth_c = dot(o, n) - dot(c, n); // depth of the centre
-    if (depth_c < -_radius[b]) continue;           // above the water
+    if (depth_c < -_radius[b]) continue;          // above the water
     double* f = &_f[3 * b];
     double* tau = &_tau[3 * b];
     const bool whole = depth_c > _radius[b];
@@ -211,6 +207,28 @@ void Model3D::water_loads() {
   }
 }
 
+contact::law3d::PairLawResult Model3D::apply_law(const contact::BodyPairResult& pen,
+                                                 const contact::law3d::BodyMotion& a,
+                                                 const contact::law3d::BodyMotion& b,
+                                                 const Law3D& lw, double k_face, double dt_law,
+                                                 double* row) {
+  contact::law3d::PairLawParams pp;
+  pp.damping = lw.damping;
+  pp.friction = lw.friction;
+  pp.model = _setup.friction_model;
+  pp.kt_ratio = _setup.kt_ratio;
+  pp.face_stiffness = k_face;
+  pp.dt = dt_law;
+  std::span<double> span;
+  if (row) span = std::span<double>(row, history_width);
+  const contact::law3d::PairLawResult r = contact::law3d::body_pair_law(pen, a, b, pp, span);
+  _contact_energy += r.penalty_energy + r.spring_energy;
+  // Stick-slip books its slip per step; the dynamic model its power.
+  _power += r.damping_power + (row ? 0.0 : r.friction_power);
+  _slip += r.slip;
+  return r;
+}
+
 void Model3D::body_contacts(double dt_law) {
   using contact::law3d::BodyMotion;
   using contact::law3d::FrictionModel;
@@ -247,7 +265,8 @@ void Model3D::body_contacts(double dt_law) {
     // The pair's volume reference: the centre of the boxes' overlap.
     std::array<double, 3> origin;
     for (int d = 0; d < 3; ++d)
-      origin[d] = 0.5 * (std::max(_box[a].lo[d], _box[b].lo[d]) + std::min(_box[a].hi[d], _box[b].hi[d]));
+      origin[d] =
+          0.5 * (std::max(_box[a].lo[d], _box[b].lo[d]) + std::min(_box[a].hi[d], _box[b].hi[d]));
     const Law3D& lw = law(_material[a], _material[b]);
     const contact::BodyPairResult pen = contact::body_pair_contact(
         va, vb, _units.a_in_b, _units.b_in_a, origin, lw.penalty, frames(a), frames(b));
@@ -266,28 +285,18 @@ void Model3D::body_contacts(double dt_law) {
     _stats.phi_max = std::max(_stats.phi_max, pen.phi_max);
     BodyMotion ma{{_x[3 * a], _x[3 * a + 1], _x[3 * a + 2]}, velocity(a), omega(a)};
     BodyMotion mb{{_x[3 * b], _x[3 * b + 1], _x[3 * b + 2]}, velocity(b), omega(b)};
-    contact::law3d::PairLawParams pp;
-    pp.damping = lw.damping;
-    pp.friction = lw.friction;
-    pp.model = _setup.friction_model;
-    pp.kt_ratio = _setup.kt_ratio;
-    pp.face_stiffness = contact::law3d::face_contact_stiffness(lw.penalty, _face[a], _face[b]);
-    pp.dt = dt_law;
-    std::span<double> row;
-    if (sticky) row = std::span<double>(rows + history_width * k, history_width);
-    const contact::law3d::PairLawResult r = contact::law3d::body_pair_law(pen, ma, mb, pp, row);
+    const double k_face = contact::law3d::face_contact_stiffness(lw.penalty, _face[a], _face[b]);
+    const contact::law3d::PairLawResult r =
+        apply_law(pen, ma, mb, lw, k_face, dt_law, sticky ? rows + history_width * k : nullptr);
     for (int d = 0; d < 3; ++d) {
       _f[3 * a + d] += r.force_a[d];
       _tau[3 * a + d] += r.torque_a[d];
       _f[3 * b + d] -= r.force_a[d];
       _tau[3 * b + d] += r.torque_b[d];
     }
-    _contact_energy += r.penalty_energy + r.spring_energy;
-    _power += r.damping_power + (sticky ? 0.0 : r.friction_power);
-    _slip += r.slip;
     if (r.active) {
       ++_stats.active_pairs;
-      _live.push_back({a, b, pp.face_stiffness});
+      _live.push_back({a, b, k_face});
     }
   }
 }
@@ -316,7 +325,8 @@ void Model3D::plane_contacts(double dt_law) {
       }
     const contact::LateralCut* outer = _cut_scratch.data();
     const contact::LateralCut* hole = outer + pc.outer.size();
-    const int n_outer = static_cast<int>(pc.outer.size()), n_hole = static_cast<int>(pc.hole.size());
+    const int n_outer = static_cast<int>(pc.outer.size()),
+              n_hole = static_cast<int>(pc.hole.size());
     for (std::int32_t b = 0; b < nb; ++b) {
       if (_kind[b] != BodyKind::free) continue;
       double* row = &_plane_rows[(static_cast<std::size_t>(p) * nb + b) * history_width];
@@ -327,13 +337,14 @@ void Model3D::plane_contacts(double dt_law) {
       if (!apart && pc.shape != PlateShape::none) { // beside the outline, or within the hole
         const double rel[3] = {c[0] - o[0], c[1] - o[1], c[2] - o[2]};
         const double cu = dot(rel, pc.u), cv = dot(rel, pc.v);
-        apart = pc.shape == PlateShape::disc ? std::hypot(cu, cv) > pc.half[0] + r
-                                             : std::abs(cu) > pc.half[0] + r ||
-                                                   std::abs(cv) > pc.half[1] + r;
+        apart = pc.shape == PlateShape::disc
+                    ? std::hypot(cu, cv) > pc.half[0] + r
+                    : std::abs(cu) > pc.half[0] + r || std::abs(cv) > pc.half[1] + r;
         if (!apart && pc.hole_shape != PlateShape::none) {
           const double hu = cu - pc.hole_centre[0], hv = cv - pc.hole_centre[1];
           apart = pc.hole_shape == PlateShape::disc
-                      ? std::hypot(hu, hv) < pc.hole_half[0] * std::cos(M_PI / contact::max_lateral_cuts) - r
+                      ? std::hypot(hu, hv) <
+                            pc.hole_half[0] * std::cos(M_PI / contact::max_lateral_cuts) - r
                       : std::abs(hu) < pc.hole_half[0] - r && std::abs(hv) < pc.hole_half[1] - r;
         }
       }
@@ -405,37 +416,28 @@ void Model3D::plane_contacts(double dt_law) {
                              _plane_name[p], "' (", vol, " m^3 inside; more than ", overlap_phi,
                              " L_b)"));
       if (pen.phi_max > 0.5)
-        throw RunError(cat("3D DEM: block ", b, " and plane '", _plane_name[p], "' at t = ",
-                           _time + dt_law, " s: the penetration ", dmax, " m passed L_b / 2 = ",
-                           0.5 * _boundary_length,
+        throw RunError(cat("3D DEM: block ", b, " and plane '", _plane_name[p],
+                           "' at t = ", _time + dt_law, " s: the penetration ", dmax,
+                           " m passed L_b / 2 = ", 0.5 * _boundary_length,
                            " m; reduce the time step or the loads, or raise the penalty"));
       _stats.phi_max = std::max(_stats.phi_max, pen.phi_max);
       BodyMotion ma{{c[0], c[1], c[2]}, velocity(b), omega(b)};
-      BodyMotion mp{{o[0], o[1], o[2]},
-                    {_plane_velocity[3 * p], _plane_velocity[3 * p + 1], _plane_velocity[3 * p + 2]},
-                    {0, 0, 0}};
-      contact::law3d::PairLawParams pp;
-      pp.damping = lw.damping;
-      pp.friction = lw.friction;
-      pp.model = _setup.friction_model;
-      pp.kt_ratio = _setup.kt_ratio;
-      pp.face_stiffness = k * _face[b].largest_face_area;
-      pp.dt = dt_law;
-      std::span<double> rspan;
-      if (sticky) rspan = std::span<double>(row, history_width);
-      const contact::law3d::PairLawResult res = contact::law3d::body_pair_law(pen, ma, mp, pp, rspan);
+      BodyMotion mp{
+          {o[0], o[1], o[2]},
+          {_plane_velocity[3 * p], _plane_velocity[3 * p + 1], _plane_velocity[3 * p + 2]},
+          {0, 0, 0}};
+      const double k_face = k * _face[b].largest_face_area;
+      const contact::law3d::PairLawResult res =
+          apply_law(pen, ma, mp, lw, k_face, dt_law, sticky ? row : nullptr);
       for (int d = 0; d < 3; ++d) {
         _f[3 * b + d] += res.force_a[d];
         _tau[3 * b + d] += res.torque_a[d];
         _plane_force[3 * p + d] -= res.force_a[d];
         _plane_moment[3 * p + d] += res.torque_b[d];
       }
-      _contact_energy += res.penalty_energy + res.spring_energy;
-      _power += res.damping_power + (sticky ? 0.0 : res.friction_power);
-      _slip += res.slip;
       if (res.active) {
         ++_stats.plane_contacts;
-        _live.push_back({b, -1 - p, pp.face_stiffness});
+        _live.push_back({b, -1 - p, k_face});
       }
     }
   }

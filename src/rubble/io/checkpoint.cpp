@@ -117,4 +117,41 @@ Checkpoint read_checkpoint(const std::filesystem::path& file) {
   return c;
 }
 
+const std::vector<double>& CheckpointReader::reals(const std::string& name) const {
+  auto it = c.reals.find(name);
+  if (it == c.reals.end())
+    throw InputError(cat(file.string(), ": the checkpoint has no dataset 'reals/", name, "'"));
+  return it->second;
+}
+
+const std::vector<std::int64_t>& CheckpointReader::integers(const std::string& name) const {
+  auto it = c.integers.find(name);
+  if (it == c.integers.end())
+    throw InputError(cat(file.string(), ": the checkpoint has no dataset 'integers/", name, "'"));
+  return it->second;
+}
+
+double CheckpointReader::real(const std::string& name) const {
+  const auto& v = reals(name);
+  if (v.size() != 1)
+    throw InputError(cat(file.string(), ": the checkpoint's 'reals/", name, "' holds ", v.size(),
+                         " values, not one"));
+  return v[0];
+}
+
+std::int64_t CheckpointReader::integer(const std::string& name) const {
+  const auto& v = integers(name);
+  if (v.size() != 1)
+    throw InputError(cat(file.string(), ": the checkpoint's 'integers/", name, "' holds ", v.size(),
+                         " values, not one"));
+  return v[0];
+}
+
+const std::string& CheckpointReader::string(const std::string& name) const {
+  auto it = c.strings.find(name);
+  if (it == c.strings.end())
+    throw InputError(cat(file.string(), ": the checkpoint has no '", name, "'"));
+  return it->second;
+}
+
 } // namespace rubble::io

@@ -21,6 +21,18 @@ struct Checkpoint {
   std::map<std::string, std::string> strings;
 };
 
+/// Reads the datasets of a checkpoint, naming the file and the dataset in
+/// every refusal (rubble::InputError).
+struct CheckpointReader {
+  const Checkpoint& c;
+  const std::filesystem::path& file;
+  const std::vector<double>& reals(const std::string& name) const;
+  const std::vector<std::int64_t>& integers(const std::string& name) const;
+  double real(const std::string& name) const;          ///< a dataset of one value
+  std::int64_t integer(const std::string& name) const; ///< a dataset of one value
+  const std::string& string(const std::string& name) const;
+};
+
 /// Writes the checkpoint atomically. Throws rubble::InputError naming the file.
 void write_checkpoint(const std::filesystem::path& file, const Checkpoint& c);
 /// Reads a checkpoint. Throws rubble::InputError naming the file when it is

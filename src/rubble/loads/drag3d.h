@@ -24,9 +24,9 @@ namespace rubble::loads {
 
 /// Drag integrals of one triangle (relative to the body centre c).
 struct DragMoments {
-  double v2 = 0;            ///< int v_n^2 dA [m^4/s^2]
+  double v2 = 0;             ///< int v_n^2 dA [m^4/s^2]
   double v2r[3] = {0, 0, 0}; ///< int v_n^2 (x - c) dA [m^5/s^2]
-  double v3 = 0;            ///< int v_n^3 dA [m^5/s^3]
+  double v3 = 0;             ///< int v_n^3 dA [m^5/s^3]
 };
 
 namespace detail_drag {

@@ -33,8 +33,7 @@ void finish_block(Block& b);
 /// each split into 6 tetrahedra around its main diagonal (split = 6) or
 /// into 5 (split = 5: a central tetrahedron and four corners, mirrored in
 /// alternate cells so that the faces match).
-Block cuboid_block(double a, double b, double c, int split = 6, int nx = 1, int ny = 1,
-                   int nz = 1);
+Block cuboid_block(double a, double b, double c, int split = 6, int nx = 1, int ny = 1, int nz = 1);
 
 /// One tetrahedron (12 coordinates) as a block.
 Block tetrahedron_block(const std::array<double, 12>& x);

@@ -295,18 +295,10 @@ Scene parse_scene(const std::string& text, const std::string& source,
         Reader p = pairs.table(name);
         ContactPairSpec pair;
         pair.name = name;
-        const auto mats = p.strings("materials", 2);
-        for (int k = 0; k < 2; ++k) {
-          if (!s.materials.count(mats[k]))
-            throw InputError(cat(p.where("materials"), ": the scene has no material '", mats[k],
-                                 "' ([materials.", mats[k], "])"));
-          pair.materials[k] = mats[k];
-        }
-        for (const auto& other : s.contact.pairs)
-          if ((other.materials[0] == mats[0] && other.materials[1] == mats[1]) ||
-              (other.materials[0] == mats[1] && other.materials[1] == mats[0]))
-            throw InputError(cat(p.where("materials"), ": contact.pairs.", other.name,
-                                 " already sets the law of '", mats[0], "' and '", mats[1], "'"));
+        const auto mats = read_pair_materials(
+            p, [&](const std::string& m) { return s.materials.count(m) > 0; }, s.contact.pairs);
+        pair.materials[0] = mats[0];
+        pair.materials[1] = mats[1];
         pair.penalty = p.number("penalty", s.contact.penalty, Range::non_negative(), "Pa");
         pair.friction = p.number("friction", s.contact.friction, Range::non_negative(), "-");
         pair.damping = p.number("damping", s.contact.damping, Range::non_negative(), "N s/m^4");

@@ -19,6 +19,18 @@ std::vector<double> vector_or(Reader& r, const std::string& key, const double* f
   return r.vector(key, 3, unit);
 }
 
+// Three whole numbers in [1, hi] (default 1 each).
+void whole_numbers(Reader& r, const std::string& key, int hi, int* out) {
+  const double ones[3] = {1, 1, 1};
+  const auto v = vector_or(r, key, ones, "-");
+  for (int d = 0; d < 3; ++d) {
+    if (!(v[d] >= 1 && v[d] <= hi && v[d] == std::floor(v[d])))
+      throw InputError(
+          cat(r.where(key), ": each must be a whole number in [1, ", hi, "] (got ", v[d], ")"));
+    out[d] = static_cast<int>(v[d]);
+  }
+}
+
 } // namespace
 
 void read_dem3d(Reader& top, Dem3DSpec& s) {
@@ -78,16 +90,7 @@ void read_dem3d(Reader& top, Dem3DSpec& s) {
         spec.size[d] = size[d];
       }
       copy3(b.vector("centre", 3, "m"), spec.centre);
-      const double ones[3] = {1, 1, 1};
-      const auto count = vector_or(b, "count", ones, "-");
-      for (int d = 0; d < 3; ++d) {
-        if (!(count[d] >= 1 && count[d] <= 1000 && count[d] == std::floor(count[d])))
-          throw InputError(cat(b.where("count"),
-                               ": each count must be a whole number in [1, "
-                               "1000] (got ",
-                               count[d], ")"));
-        spec.count[d] = static_cast<int>(count[d]);
-      }
+      whole_numbers(b, "count", 1000, spec.count);
       const auto spacing = vector_or(b, "spacing", spec.size, "m");
       for (int d = 0; d < 3; ++d) {
         if (spec.count[d] > 1 && !(spacing[d] >= spec.size[d]))
@@ -99,14 +102,7 @@ void read_dem3d(Reader& top, Dem3DSpec& s) {
       const double zero[3] = {0, 0, 0};
       copy3(vector_or(b, "rotation", zero, "degrees"), spec.rotation);
       spec.jitter = b.number("jitter", 0.0, Range::closed(0, 180), "degrees");
-      const auto div = vector_or(b, "divisions", ones, "-");
-      for (int d = 0; d < 3; ++d) {
-        if (!(div[d] >= 1 && div[d] <= 20 && div[d] == std::floor(div[d])))
-          throw InputError(cat(b.where("divisions"),
-                               ": each division must be a whole number in [1, 20] (got ", div[d],
-                               ")"));
-        spec.divisions[d] = static_cast<int>(div[d]);
-      }
+      whole_numbers(b, "divisions", 20, spec.divisions);
       copy3(vector_or(b, "velocity", zero, "m/s"), spec.velocity);
       copy3(vector_or(b, "omega", zero, "rad/s"), spec.omega);
       b.finish();
@@ -132,8 +128,9 @@ void read_dem3d(Reader& top, Dem3DSpec& s) {
       // Plates: an outline and a hole (docs/theory/boundaries3d.md, "Plates").
       spec.shape = p.string("shape", std::string("infinite"));
       if (spec.shape != "infinite" && spec.shape != "rectangle" && spec.shape != "disc")
-        throw InputError(cat(p.where("shape"), ": must be \"infinite\", \"rectangle\" or "
-                                               "\"disc\", not \"",
+        throw InputError(cat(p.where("shape"),
+                             ": must be \"infinite\", \"rectangle\" or "
+                             "\"disc\", not \"",
                              spec.shape, "\""));
       const bool plate = spec.shape != "infinite";
       auto only_plate = [&](const char* key) {
@@ -141,8 +138,8 @@ void read_dem3d(Reader& top, Dem3DSpec& s) {
           throw InputError(cat(p.where(key), ": only for a plate (shape = \"rectangle\" or "
                                              "\"disc\")"));
       };
-      for (const char* k : {"axis", "size", "diameter", "hole", "hole_size", "hole_diameter",
-                            "hole_centre"})
+      for (const char* k :
+           {"axis", "size", "diameter", "hole", "hole_size", "hole_diameter", "hole_centre"})
         only_plate(k);
       if (plate) {
         const double x_axis[3] = {1, 0, 0};
@@ -185,7 +182,8 @@ void read_dem3d(Reader& top, Dem3DSpec& s) {
       if (auto it = s.materials.find(name); it != s.materials.end() && it->second.motion != "free")
         throw InputError(cat(top.where("planes"), ": plane '", name,
                              "' has the name of a fixed or moving material; their force columns "
-                             "(F_", name, "_x [N], ...) would clash"));
+                             "(F_",
+                             name, "_x [N], ...) would clash"));
       s.planes.push_back(spec);
     }
     r.finish();
@@ -208,18 +206,10 @@ void read_dem3d(Reader& top, Dem3DSpec& s) {
       Reader p = pairs.table(name);
       ContactPair3DSpec pair;
       pair.name = name;
-      const auto mats = p.strings("materials", 2);
-      for (int k = 0; k < 2; ++k) {
-        if (!s.materials.count(mats[k]))
-          throw InputError(cat(p.where("materials"), ": the scene has no material '", mats[k],
-                               "' ([materials.", mats[k], "])"));
-        pair.materials[k] = mats[k];
-      }
-      for (const auto& other : s.pairs)
-        if ((other.materials[0] == mats[0] && other.materials[1] == mats[1]) ||
-            (other.materials[0] == mats[1] && other.materials[1] == mats[0]))
-          throw InputError(cat(p.where("materials"), ": contact.pairs.", other.name,
-                               " already sets the law of '", mats[0], "' and '", mats[1], "'"));
+      const auto mats = read_pair_materials(
+          p, [&](const std::string& m) { return s.materials.count(m) > 0; }, s.pairs);
+      pair.materials[0] = mats[0];
+      pair.materials[1] = mats[1];
       pair.penalty = p.number("penalty", s.penalty, Range::positive(), "Pa");
       pair.friction = p.number("friction", s.friction, Range::non_negative(), "-");
       pair.damping = p.number("damping", s.damping, Range::non_negative(), "N s/m^4");

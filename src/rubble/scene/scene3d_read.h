@@ -5,7 +5,31 @@
 #include "rubble/scene/reader.h"
 #include "rubble/scene/scene3d.h"
 
+#include "rubble/common/format.h"
+
+#include <string>
+#include <vector>
+
 namespace rubble::scene {
+
+/// contact.pairs.NAME.materials: two material names the scene has
+/// (`known`), not a pair another law of `others` (each with name and
+/// materials[2]) already sets, in either order; refusals name the key.
+template <class Known, class Pair>
+std::vector<std::string> read_pair_materials(Reader& p, const Known& known,
+                                             const std::vector<Pair>& others) {
+  const auto mats = p.strings("materials", 2);
+  for (int k = 0; k < 2; ++k)
+    if (!known(mats[k]))
+      throw InputError(cat(p.where("materials"), ": the scene has no material '", mats[k],
+                           "' ([materials.", mats[k], "])"));
+  for (const auto& other : others)
+    if ((other.materials[0] == mats[0] && other.materials[1] == mats[1]) ||
+        (other.materials[0] == mats[1] && other.materials[1] == mats[0]))
+      throw InputError(cat(p.where("materials"), ": contact.pairs.", other.name,
+                           " already sets the law of '", mats[0], "' and '", mats[1], "'"));
+  return mats;
+}
 
 /// Reads [materials], [blocks], [planes], [contact] and [environment] of a
 /// 3D DEM scene into s, and refuses the tables of 2D scenes by name.

@@ -707,20 +707,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   // A stop is taken only at a step boundary where no phase change is
   // pending, so the checkpoint is a state the uninterrupted run also passes.
   auto stop_requested = [&] {
-    if (stop_asked()) {
-      stop_reason = stop_cause();
-      return true;
-    }
-    if (options.stop_at_step >= 0 && model.steps() >= options.stop_at_step) {
-      stop_reason = "request";
-      return true;
-    }
-    if (options.max_wall_time > 0 &&
-        std::chrono::duration<double>(clock::now() - wall0).count() >= options.max_wall_time) {
-      stop_reason = "max_wall_time";
-      return true;
-    }
-    return false;
+    return detail::stop_due(options, model.steps(), wall0, stop_reason);
   };
   auto failure_summary = [&](const std::string& what) {
     io::Json summary = io::Json::object({{"status", "failed"},

@@ -66,49 +66,38 @@ io::Checkpoint to_checkpoint(const dem3d::Model3D::Snapshot& s) {
   c.reals["plane_force"] = s.plane_force;
   c.reals["plane_moment"] = s.plane_moment;
   c.reals["plane_history"] = s.plane_rows;
-  c.integers["friction_pairs"] = std::vector<std::int64_t>(s.history_pairs.begin(),
-                                                           s.history_pairs.end());
+  c.integers["friction_pairs"] =
+      std::vector<std::int64_t>(s.history_pairs.begin(), s.history_pairs.end());
   c.reals["friction_history"] = s.history_values;
-  c.reals["ledger"] = {s.work_in,    s.dissipated,     s.energy0,        s.power,
-                       s.power_in,   s.contact_energy, s.buoyancy_energy};
+  c.reals["ledger"] = {s.work_in,  s.dissipated,     s.energy0,        s.power,
+                       s.power_in, s.contact_energy, s.buoyancy_energy};
   c.integers["energy0_set"] = {s.energy0_set ? 1 : 0};
   return c;
 }
 
-dem3d::Model3D::Snapshot from_checkpoint(const io::Checkpoint& c, const std::string& file) {
-  auto reals = [&](const char* name) -> const std::vector<double>& {
-    auto it = c.reals.find(name);
-    if (it == c.reals.end())
-      throw InputError(cat(file, ": the checkpoint has no dataset '", name, "'"));
-    return it->second;
-  };
-  auto ints = [&](const char* name) -> const std::vector<std::int64_t>& {
-    auto it = c.integers.find(name);
-    if (it == c.integers.end())
-      throw InputError(cat(file, ": the checkpoint has no dataset '", name, "'"));
-    return it->second;
-  };
+dem3d::Model3D::Snapshot from_checkpoint(const io::Checkpoint& c,
+                                         const std::filesystem::path& file) {
+  const io::CheckpointReader in{c, file};
   dem3d::Model3D::Snapshot s;
-  const auto& t = reals("time");
-  const auto& n = ints("steps");
-  const auto& ledger = reals("ledger");
-  const auto& e0 = ints("energy0_set");
-  if (t.size() != 1 || n.size() != 1 || ledger.size() != 7 || e0.size() != 1)
-    throw InputError(cat(file, ": the checkpoint's time, steps or ledger has the wrong size"));
-  s.time = t[0];
-  s.steps = n[0];
-  s.x = reals("body_centre");
-  s.v = reals("body_velocity");
-  s.q = reals("body_quaternion");
-  s.p = reals("body_momentum");
-  s.f = reals("body_force");
-  s.tau = reals("body_torque");
-  s.plane_point = reals("plane_point");
-  s.plane_force = reals("plane_force");
-  s.plane_moment = reals("plane_moment");
-  s.plane_rows = reals("plane_history");
-  for (const std::int64_t v : ints("friction_pairs")) s.history_pairs.push_back(static_cast<std::int32_t>(v));
-  s.history_values = reals("friction_history");
+  const auto& ledger = in.reals("ledger");
+  if (ledger.size() != 7)
+    throw InputError(cat(file.string(), ": the checkpoint's 'reals/ledger' holds ", ledger.size(),
+                         " values, not 7"));
+  s.time = in.real("time");
+  s.steps = in.integer("steps");
+  s.x = in.reals("body_centre");
+  s.v = in.reals("body_velocity");
+  s.q = in.reals("body_quaternion");
+  s.p = in.reals("body_momentum");
+  s.f = in.reals("body_force");
+  s.tau = in.reals("body_torque");
+  s.plane_point = in.reals("plane_point");
+  s.plane_force = in.reals("plane_force");
+  s.plane_moment = in.reals("plane_moment");
+  s.plane_rows = in.reals("plane_history");
+  for (const std::int64_t v : in.integers("friction_pairs"))
+    s.history_pairs.push_back(static_cast<std::int32_t>(v));
+  s.history_values = in.reals("friction_history");
   s.work_in = ledger[0];
   s.dissipated = ledger[1];
   s.energy0 = ledger[2];
@@ -116,15 +105,8 @@ dem3d::Model3D::Snapshot from_checkpoint(const io::Checkpoint& c, const std::str
   s.power_in = ledger[4];
   s.contact_energy = ledger[5];
   s.buoyancy_energy = ledger[6];
-  s.energy0_set = e0[0] != 0;
+  s.energy0_set = in.integer("energy0_set") != 0;
   return s;
-}
-
-std::string checkpoint_text(const io::Checkpoint& c, const char* key, const std::string& file) {
-  auto it = c.strings.find(key);
-  if (it == c.strings.end())
-    throw InputError(cat(file, ": the checkpoint has no '", key, "' (not a rubble 3D checkpoint)"));
-  return it->second;
 }
 
 } // namespace
@@ -232,14 +214,15 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   if (resume) {
     const std::string file = options.resume.string();
     cp = io::read_checkpoint(options.resume);
-    if (cp.format != checkpoint_format3d || checkpoint_text(cp, "model", file) != "dem3d")
+    const io::CheckpointReader in{cp, options.resume};
+    if (cp.format != checkpoint_format3d || in.string("model") != "dem3d")
       throw InputError(cat(file, ": not a checkpoint of a 3D run of this format (format ",
                            cp.format, ", this build reads ", checkpoint_format3d, ")"));
-    run_id = checkpoint_text(cp, "run_id", file);
-    if (checkpoint_text(cp, "status", file) == "failed")
+    run_id = in.string("run_id");
+    if (in.string("status") == "failed")
       throw InputError(cat(file, ": this is the state at which the run failed, kept for "
                                  "inspection; it cannot be resumed"));
-    const std::string old_scene = checkpoint_text(cp, "scene", file);
+    const std::string old_scene = in.string("scene");
     for (const auto& key : scene::differing_keys(old_scene, file, s.resolved_toml, s.source))
       if (!scene::may_change_on_resume(key))
         throw InputError(cat(s.source, ": key '", key, "' differs from the run ", file,
@@ -256,9 +239,9 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
     throw InputError(cat(s.source, ": no contact can limit the time step (a single block "
                                    "without planes, or no free block); set time.dt"));
   if (s.time.dt > bound.dt && !s.time.allow_unstable)
-    throw InputError(cat(s.source, ": key 'time.dt' = ", s.time.dt,
-                         " s is above the stable bound ", bound.dt, " s (set by block ",
-                         bound.body, " pressed on its largest face from both sides); lower it "
+    throw InputError(cat(s.source, ": key 'time.dt' = ", s.time.dt, " s is above the stable bound ",
+                         bound.dt, " s (set by block ", bound.body,
+                         " pressed on its largest face from both sides); lower it "
                          "or set time.allow_unstable = true"));
   const double total = s.time.duration;
 
@@ -330,14 +313,18 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   std::int64_t rows_written = 0, frames_written = 0;
   double next_hist = 0, next_frame = 0, next_checkpoint = 0;
   if (resume) {
-    model.restore(from_checkpoint(cp, options.resume.string()));
-    const auto& d = cp.integers.at("driver_counts");
-    const auto& r = cp.reals.at("driver_times");
-    rows_written = d.at(0);
-    frames_written = d.at(1);
-    next_hist = r.at(0);
-    next_frame = r.at(1);
-    next_checkpoint = r.at(2);
+    model.restore(from_checkpoint(cp, options.resume));
+    const io::CheckpointReader in{cp, options.resume};
+    const auto& d = in.integers("driver_counts");
+    const auto& r = in.reals("driver_times");
+    if (d.size() != 2 || r.size() != 3)
+      throw InputError(
+          cat(options.resume.string(), ": the checkpoint's driver state is malformed"));
+    rows_written = d[0];
+    frames_written = d[1];
+    next_hist = r[0];
+    next_frame = r[1];
+    next_checkpoint = r[2];
   }
   const double hist_dt = s.output.history_interval > 0 ? s.output.history_interval
                          : total > 0                   ? total / 100
@@ -349,8 +336,8 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
 
   // VTK: the tetrahedra at their current positions, with body and material
   // ids, displacement and velocity (mesh::Mesh of the initial positions).
-  std::vector<std::int32_t> offsets = {0}, cells, cell_body(model.tet_body().begin(),
-                                                            model.tet_body().end());
+  std::vector<std::int32_t> offsets = {0}, cells,
+                            cell_body(model.tet_body().begin(), model.tet_body().end());
   for (std::size_t t = 0; t < model.tets().size() / 4; ++t) {
     for (int k = 0; k < 4; ++k) cells.push_back(model.tets()[4 * t + k]);
     offsets.push_back(static_cast<std::int32_t>(cells.size()));
@@ -359,10 +346,9 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   for (std::int32_t b = 0; b < model.num_bodies(); ++b) body_material.push_back(model.material(b));
   std::vector<std::string> names;
   for (const auto& [n, m] : s.dem3d->materials) names.push_back(n);
-  const mesh::Mesh vtk_mesh(3, mesh::CellType::tet4,
-                            std::vector<double>(model.nodes().begin(), model.nodes().end()),
-                            graph::AdjacencyList<std::int32_t>(cells, offsets), cell_body,
-                            body_material, names);
+  const mesh::Mesh vtk_mesh(
+      3, mesh::CellType::tet4, std::vector<double>(model.nodes().begin(), model.nodes().end()),
+      graph::AdjacencyList<std::int32_t>(cells, offsets), cell_body, body_material, names);
   std::filesystem::create_directories(result.dir / "vtk");
   io::PvdSeries series = resume ? io::PvdSeries::resume(result.dir / "rubble.pvd", frames_written)
                                 : io::PvdSeries(result.dir / "rubble.pvd");
@@ -437,26 +423,13 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
 
   if (!options.quiet)
     log << "3D DEM: " << model.num_bodies() << " blocks, " << model.tets().size() / 4
-        << " tetrahedra, " << model.num_planes() << " planes; dt = " << fmt_g(dt)
-        << " s (bound " << fmt_g(bound.dt) << " s), " << fmt_g(total) << " s to run" << std::endl;
+        << " tetrahedra, " << model.num_planes() << " planes; dt = " << fmt_g(dt) << " s (bound "
+        << fmt_g(bound.dt) << " s), " << fmt_g(total) << " s to run" << std::endl;
   summary("running", "");
   detail::StopHandler stop_handler;
   std::string stop_reason;
   auto stop_requested = [&] {
-    if (detail::stop_asked()) {
-      stop_reason = detail::stop_cause();
-      return true;
-    }
-    if (options.stop_at_step >= 0 && model.steps() >= options.stop_at_step) {
-      stop_reason = "request";
-      return true;
-    }
-    if (options.max_wall_time > 0 &&
-        std::chrono::duration<double>(clock::now() - wall0).count() >= options.max_wall_time) {
-      stop_reason = "max_wall_time";
-      return true;
-    }
-    return false;
+    return detail::stop_due(options, model.steps(), wall0, stop_reason);
   };
   const double frame_dt = s.output.interval > 0 ? s.output.interval : total > 0 ? total : 1.0;
   const double checkpoint_dt = s.output.checkpoint_interval;
@@ -481,8 +454,9 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
       if (model.steps() % 16 == 0 && !s.time.allow_unstable) {
         const dem3d::StepBound3D live = model.step_bound();
         if (live.dt < dt)
-          throw RunError(cat("3D DEM: at t = ", model.time(), " s the stable bound of the live "
-                                                              "contacts fell to ",
+          throw RunError(cat("3D DEM: at t = ", model.time(),
+                             " s the stable bound of the live "
+                             "contacts fell to ",
                              live.dt, " s, below dt = ", dt, " s (block ", live.body, ", ",
                              live.contacts, " contacts); lower time.dt or time.safety"));
       }
@@ -502,7 +476,8 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
       }
       if (!options.quiet) {
         const auto now = clock::now();
-        if (std::chrono::duration<double>(now - last_progress).count() > s.output.progress_interval) {
+        if (std::chrono::duration<double>(now - last_progress).count() >
+            s.output.progress_interval) {
           last_progress = now;
           const double el = std::chrono::duration<double>(now - steps_wall0).count();
           const double rate = static_cast<double>(model.steps() - start_steps) / std::max(el, 1e-9);
@@ -528,9 +503,9 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   if (result.stopped) {
     result.stop_reason = stop_reason;
     if (!options.quiet)
-      log << "stopped (" << stop_reason << ") at step " << model.steps() << ", t = "
-          << fmt_g(model.time()) << " s; resume with --resume " << (result.dir / "checkpoint.h5").string()
-          << std::endl;
+      log << "stopped (" << stop_reason << ") at step " << model.steps()
+          << ", t = " << fmt_g(model.time()) << " s; resume with --resume "
+          << (result.dir / "checkpoint.h5").string() << std::endl;
   }
   summary(result.stopped ? "stopped" : "complete", "");
   if (!options.quiet && !result.stopped) {

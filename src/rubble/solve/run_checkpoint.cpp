@@ -25,38 +25,9 @@ void put_energies(io::Checkpoint& c, const std::string& prefix, const Energies& 
   for (const auto& [name, m] : energy_fields) c.reals[prefix + name] = {e.*m};
 }
 
-// Reads the datasets of a checkpoint, naming the file and the dataset in
-// every refusal.
-struct Reader {
-  const io::Checkpoint& c;
-  const std::filesystem::path& file;
-
-  const std::vector<double>& reals(const std::string& name) const {
-    auto it = c.reals.find(name);
-    if (it == c.reals.end())
-      throw InputError(cat(file.string(), ": the checkpoint has no dataset 'reals/", name, "'"));
-    return it->second;
-  }
-  const std::vector<std::int64_t>& integers(const std::string& name) const {
-    auto it = c.integers.find(name);
-    if (it == c.integers.end())
-      throw InputError(cat(file.string(), ": the checkpoint has no dataset 'integers/", name, "'"));
-    return it->second;
-  }
-  double real(const std::string& name) const {
-    const auto& v = reals(name);
-    if (v.size() != 1)
-      throw InputError(cat(file.string(), ": the checkpoint's 'reals/", name, "' holds ", v.size(),
-                           " values, not one"));
-    return v[0];
-  }
-  std::int64_t integer(const std::string& name) const {
-    const auto& v = integers(name);
-    if (v.size() != 1)
-      throw InputError(cat(file.string(), ": the checkpoint's 'integers/", name, "' holds ",
-                           v.size(), " values, not one"));
-    return v[0];
-  }
+// Reads the datasets of a checkpoint (io::CheckpointReader) and the
+// energy ledger's.
+struct Reader : io::CheckpointReader {
   Energies energies(const std::string& prefix) const {
     Energies e;
     for (const auto& [name, m] : energy_fields) e.*m = real(prefix + name);

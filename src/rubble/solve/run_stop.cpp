@@ -44,6 +44,25 @@ const char* stop_cause() {
   return g_signal == SIGTERM ? "SIGTERM" : g_signal == SIGINT ? "SIGINT" : "request";
 }
 
+bool stop_due(const RunOptions& options, std::int64_t steps,
+              std::chrono::steady_clock::time_point wall0, std::string& reason) {
+  if (stop_asked()) {
+    reason = stop_cause();
+    return true;
+  }
+  if (options.stop_at_step >= 0 && steps >= options.stop_at_step) {
+    reason = "request";
+    return true;
+  }
+  if (options.max_wall_time > 0 &&
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() >=
+          options.max_wall_time) {
+    reason = "max_wall_time";
+    return true;
+  }
+  return false;
+}
+
 } // namespace detail
 
 } // namespace rubble::solve
