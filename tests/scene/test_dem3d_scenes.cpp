@@ -100,15 +100,15 @@ TEST(Dem3DScenes, TheFloatingBlockSceneRunsAndFloats) {
   EXPECT_EQ(sum["dimension"], 3);
 }
 
-// A run of scenes/settle3d.toml stopped at step 20,000 (t = 0.19 s, the
-// first layer on the floor) and resumed writes the history of the run that
-// never stopped, bit for bit.
+// A run of scenes/settle3d.toml (settling only, cut to 0.25 s) stopped at
+// step 20,000 (t = 0.19 s, the first layer on the floor) and resumed writes
+// the history of the run that never stopped, bit for bit.
 TEST(Dem3DScenes, AStoppedAndResumedRunIsTheUninterruptedRun) {
   test::TempDir dir("settle3d");
   auto scene_in = [&](const std::string& sub) {
     return scene_file("settle3d.toml",
-                      {"time.duration=0.25", "output.history_interval=0.005", "output.vtk=false",
-                       "output.dir=\"" + dir.string() + "/" + sub + "\""});
+                      {"settle.max_duration=0.25", "output.history_interval=0.005",
+                       "output.vtk=false", "output.dir=\"" + dir.string() + "/" + sub + "\""});
   };
   std::ostringstream log;
   solve::RunOptions o;
@@ -128,6 +128,49 @@ TEST(Dem3DScenes, AStoppedAndResumedRunIsTheUninterruptedRun) {
   ASSERT_EQ(a.values.size(), b.values.size());
   EXPECT_EQ(std::memcmp(a.values.data(), b.values.data(), a.values.size() * sizeof(double)), 0);
   EXPECT_GT(a.column("contacts [-]").back() + a.column("plane_contacts [-]").back(), 0);
+}
+
+// scenes/punch3d.toml with a short settling (0.3 s, the rubble released 1
+// to 2 cm under the covers) and test (0.05 s):
+// the platen waits while the rubble settles (no work in), the phase column
+// turns from 0 to 1 at the test's start, settled.h5 holds that state, and a
+// run resumed from it writes the test's rows of the first run bit for bit.
+TEST(Dem3DScenes, SettlingHoldsThePlatenAndItsStateRerunsTheTest) {
+  test::TempDir dir("punch3d");
+  auto scene_in = [&](const std::string& sub) {
+    return scene_file("punch3d.toml",
+                      {"settle.max_duration=0.3", "time.duration=0.05", "output.vtk=false",
+                       "blocks.rubble.centre=[-0.44, -0.22, -0.25]", "output.history_interval=0.01",
+                       "output.dir=\"" + dir.string() + "/" + sub + "\""});
+  };
+  std::ostringstream log;
+  solve::RunOptions o;
+  o.quiet = true;
+  solve::run_scene(scene_in("run"), o, log);
+  ASSERT_TRUE(std::filesystem::exists(dir / "run" / "settled.h5"));
+  const test::History a = test::read_history(dir / "run" / "history.h5");
+  const auto phase = a.column("phase [-]"), w = a.column("W_in [J]"), t = a.column("t [s]");
+  const auto por = a.column("porosity [-]");
+  std::size_t first_test = 0;
+  while (first_test < phase.size() && phase[first_test] == 0) ++first_test;
+  ASSERT_GT(first_test, 0u);
+  ASSERT_LT(first_test, phase.size());
+  EXPECT_NEAR(t[first_test], 0.3, 1e-3);
+  for (std::size_t i = 0; i < first_test; ++i) EXPECT_EQ(w[i], 0) << i;
+  EXPECT_GT(w.back(), 0); // the platen pushes in the test
+  for (const double p : por) {
+    EXPECT_GT(p, 0);
+    EXPECT_LT(p, 1);
+  }
+  // Rerun the test from the settled state.
+  solve::RunOptions again = o;
+  again.resume = dir / "run" / "settled.h5";
+  const test::History before = a;
+  solve::run_scene(scene_in("run"), again, log);
+  const test::History b = test::read_history(dir / "run" / "history.h5");
+  ASSERT_EQ(before.values.size(), b.values.size());
+  EXPECT_EQ(std::memcmp(before.values.data(), b.values.data(), b.values.size() * sizeof(double)),
+            0);
 }
 
 std::string refusal(const std::string& text) {

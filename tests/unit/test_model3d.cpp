@@ -524,6 +524,23 @@ TEST(Model3D, ABlockTipsOverAPlateEdgeOnlyWhenItsCentreIsBeyondIt) {
   EXPECT_GT(extent_after(1.1), 0.168);
 }
 
+// The solid volume of the blocks inside a control box (porosity) is exact:
+// a unit cube [0, 1]^3 in the box [0.5, 2] x [-1, 2] x [0.25, 0.75] has 0.25
+// m^3 in it, whatever its split; a box holding the whole of a tilted block
+// has its whole volume; 1e-14 (round-off).
+TEST(Model3D, TheSolidVolumeInABoxIsExact) {
+  Setup3D s = ice();
+  s.gravity = {0, 0, 0};
+  BodySpec b;
+  b.block = rubble::mesh::cuboid_block(1, 1, 1, 5, 3, 3, 2);
+  Model3D m({b}, {}, s);
+  EXPECT_NEAR(m.solid_volume_in_box({0.5, -1, 0.25}, {2, 2, 0.75}), 0.25, 1e-14);
+  BodySpec t = cuboid(0.4, 0.3, 0.2, {0, 0, 0});
+  rubble::mesh::rotate_block(t.block, {0.8, -0.6, 0, 0.6, 0.8, 0, 0, 0, 1}, {0, 0, 0});
+  Model3D n({t}, {}, s);
+  EXPECT_NEAR(n.solid_volume_in_box({-1, -1, -1}, {1, 1, 1}), 0.4 * 0.3 * 0.2, 1e-14);
+}
+
 // Bad input is refused with a message naming what is wrong.
 TEST(Model3D, BadInputIsRefusedByName) {
   Setup3D s = ice();

@@ -328,7 +328,10 @@ contact::RigidMeshView Model3D::view(std::int32_t b) const {
 }
 
 Vec3 Model3D::omega(std::int32_t b) const {
-  if (_kind[b] != BodyKind::free) return get3(_omega_pres, b);
+  if (_kind[b] != BodyKind::free) {
+    const Vec3 w = get3(_omega_pres, b);
+    return {_motion_scale * w[0], _motion_scale * w[1], _motion_scale * w[2]};
+  }
   return rigid::angular_velocity(orientation(b),
                                  {_p[4 * b], _p[4 * b + 1], _p[4 * b + 2], _p[4 * b + 3]},
                                  principal_inertia(b));
@@ -350,6 +353,42 @@ void Model3D::set_velocity(std::int32_t b, const Vec3& v, const Vec3& w) {
     compute_loads(0);
     reset_energy_balance();
   }
+}
+
+double Model3D::solid_volume_in_box(const Vec3& lo, const Vec3& hi) const {
+  contact::LateralCut cuts[4];
+  const double w[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+  const double q[4][2] = {{lo[0], 0}, {hi[0], 0}, {0, lo[1]}, {0, hi[1]}};
+  for (int k = 0; k < 4; ++k) {
+    cuts[k].q[0] = q[k][0];
+    cuts[k].q[1] = q[k][1];
+    cuts[k].q[2] = 0;
+    cuts[k].w[0] = w[k][0];
+    cuts[k].w[1] = w[k][1];
+    cuts[k].w[2] = 0;
+  }
+  const double n[3] = {0, 0, 1};
+  const double top[3] = {0, 0, hi[2]}, bottom[3] = {0, 0, lo[2]};
+  contact::Box3 box;
+  for (int d = 0; d < 3; ++d) {
+    box.lo[d] = lo[d];
+    box.hi[d] = hi[d];
+  }
+  double volume = 0;
+  for (std::int32_t b = 0; b < num_bodies(); ++b) {
+    if (_kind[b] != BodyKind::free || !contact::boxes_within(_box[b], box, 0)) continue;
+    for (std::int32_t t = _tri_begin[b]; t < _tri_begin[b + 1]; ++t) {
+      const int* tri = &_tris[3 * static_cast<std::size_t>(t)];
+      const double* x0 = &_nodes[3 * static_cast<std::size_t>(_node_begin[b] + tri[0])];
+      const double* x1 = &_nodes[3 * static_cast<std::size_t>(_node_begin[b] + tri[1])];
+      const double* x2 = &_nodes[3 * static_cast<std::size_t>(_node_begin[b] + tri[2])];
+      contact::HalfspaceMoments m;
+      // Below the top less below the bottom, within the sides: -(n . n_T) int d dA.
+      if (contact::region_moments(x0, x1, x2, top, n, cuts, 4, m)) volume -= m.normal[2] * m.d;
+      if (contact::region_moments(x0, x1, x2, bottom, n, cuts, 4, m)) volume += m.normal[2] * m.d;
+    }
+  }
+  return volume;
 }
 
 double Model3D::face_stiffness(std::int32_t a, std::int32_t b) const {

@@ -185,7 +185,13 @@ public:
   double volume(std::int32_t b) const { return _volume[b]; }
   Vec3 principal_inertia(std::int32_t b) const { return get3(_inertia, b); }
   Vec3 centre(std::int32_t b) const { return get3(_x, b); }
-  Vec3 velocity(std::int32_t b) const { return get3(_v, b); }
+  /// Velocity of the centre [m/s] (of a moving block: its prescribed one
+  /// times the motion scale).
+  Vec3 velocity(std::int32_t b) const {
+    const Vec3 v = get3(_v, b);
+    if (_kind[b] == BodyKind::free) return v;
+    return {_motion_scale * v[0], _motion_scale * v[1], _motion_scale * v[2]};
+  }
   Quat orientation(std::int32_t b) const {
     return {_q[4 * b], _q[4 * b + 1], _q[4 * b + 2], _q[4 * b + 3]};
   }
@@ -202,6 +208,19 @@ public:
 
   /// Sets a free block's velocity and angular velocity (initial conditions).
   void set_velocity(std::int32_t b, const Vec3& v, const Vec3& omega);
+
+  /// Scales the prescribed motion of the moving blocks and planes (0 holds
+  /// them: a settling phase; 1 their given velocities).
+  void set_motion_scale(double s) { _motion_scale = s; }
+  double motion_scale() const { return _motion_scale; }
+  /// Mass-proportional damping of the free blocks [1/s] (settling): the
+  /// force -rate m v and the torque -rate L on each, their power booked as
+  /// dissipation. 0 = off.
+  void set_mass_damping(double rate) { _mass_damping = rate; }
+  /// Solid volume of the free blocks inside the axis-aligned box [lo, hi]
+  /// [m^3], exact (each block's surface clipped by the box's prism,
+  /// contact::region_moments): porosity = 1 - it / the box's volume.
+  double solid_volume_in_box(const Vec3& lo, const Vec3& hi) const;
 
   const std::string& plane_name(std::int32_t p) const { return _plane_name[p]; }
   Vec3 plane_point(std::int32_t p) const { return get3(_plane_point, p); }
@@ -334,8 +353,9 @@ private:
   double _slip = 0;                   // friction slip of the last load evaluation [J]
   double _contact_energy = 0, _buoyancy_energy = 0;
   double _power_in = 0, _power_in_prev = 0; // power of the prescribed motion on the blocks [W]
-  std::int64_t _evaluations = 0;            // load evaluations (frame stamps)
-  bool _check_overlap = false;              // refuse overlaps (the loads at t = 0)
+  double _motion_scale = 1, _mass_damping = 0;
+  std::int64_t _evaluations = 0; // load evaluations (frame stamps)
+  bool _check_overlap = false;   // refuse overlaps (the loads at t = 0)
 };
 
 } // namespace rubble::dem3d

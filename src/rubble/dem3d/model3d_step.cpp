@@ -71,14 +71,15 @@ void Model3D::step(double dt) {
   kick(0.5 * dt);
   for (std::int32_t b = 0; b < num_bodies(); ++b) {
     if (_kind[b] == BodyKind::fixed) continue;
-    for (int d = 0; d < 3; ++d) _x[3 * b + d] += dt * _v[3 * b + d];
+    const double s = _kind[b] == BodyKind::free ? 1.0 : _motion_scale;
+    for (int d = 0; d < 3; ++d) _x[3 * b + d] += s * dt * _v[3 * b + d];
     Quat q = orientation(b);
     if (_kind[b] == BodyKind::free) {
       Quat p = {_p[4 * b], _p[4 * b + 1], _p[4 * b + 2], _p[4 * b + 3]};
       rigid::free_rotation(q, p, principal_inertia(b), dt);
       std::copy(p.begin(), p.end(), &_p[4 * b]);
     } else {
-      const Vec3 w = get3(_omega_pres, b);
+      const Vec3 w = omega(b);
       const double wn = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
       if (wn > 0)
         q = rigid::quat_normalized(rigid::quat_mul(
@@ -86,7 +87,8 @@ void Model3D::step(double dt) {
     }
     std::copy(q.begin(), q.end(), &_q[4 * b]);
   }
-  for (std::size_t k = 0; k < _plane_point.size(); ++k) _plane_point[k] += dt * _plane_velocity[k];
+  for (std::size_t k = 0; k < _plane_point.size(); ++k)
+    _plane_point[k] += _motion_scale * dt * _plane_velocity[k];
   place_nodes();
   update_broad_phase();
   _power_prev = _power;
@@ -129,6 +131,16 @@ void Model3D::compute_loads(double dt_law) {
     for (std::int32_t b = 0; b < num_bodies(); ++b)
       if (_kind[b] == BodyKind::free)
         for (int d = 0; d < 3; ++d) _f[3 * b + d] += _mass[b] * g[d];
+  if (_mass_damping > 0) // settling: -rate m v and -rate L
+    for (std::int32_t b = 0; b < num_bodies(); ++b) {
+      if (_kind[b] != BodyKind::free) continue;
+      const Vec3 l = angular_momentum(b), w = omega(b);
+      for (int d = 0; d < 3; ++d) {
+        _f[3 * b + d] -= _mass_damping * _mass[b] * _v[3 * b + d];
+        _tau[3 * b + d] -= _mass_damping * l[d];
+      }
+      _power += _mass_damping * (_mass[b] * dot(&_v[3 * b], &_v[3 * b]) + dot(w.data(), l.data()));
+    }
   if (_setup.water) water_loads();
   if (num_bodies() > 1) body_contacts(dt_law);
   if (!_plane_name.empty()) plane_contacts(dt_law);
@@ -137,9 +149,10 @@ void Model3D::compute_loads(double dt_law) {
   _power_in = 0;
   for (std::int32_t b = 0; b < num_bodies(); ++b)
     if (_kind[b] == BodyKind::prescribed)
-      _power_in -= dot(&_f[3 * b], &_v[3 * b]) + dot(&_tau[3 * b], &_omega_pres[3 * b]);
+      _power_in -=
+          _motion_scale * (dot(&_f[3 * b], &_v[3 * b]) + dot(&_tau[3 * b], &_omega_pres[3 * b]));
   for (std::int32_t p = 0; p < num_planes(); ++p)
-    _power_in -= dot(&_plane_force[3 * p], &_plane_velocity[3 * p]);
+    _power_in -= _motion_scale * dot(&_plane_force[3 * p], &_plane_velocity[3 * p]);
 }
 
 void Model3D::water_loads() {
@@ -422,10 +435,11 @@ void Model3D::plane_contacts(double dt_law) {
                            " m; reduce the time step or the loads, or raise the penalty"));
       _stats.phi_max = std::max(_stats.phi_max, pen.phi_max);
       BodyMotion ma{{c[0], c[1], c[2]}, velocity(b), omega(b)};
-      BodyMotion mp{
-          {o[0], o[1], o[2]},
-          {_plane_velocity[3 * p], _plane_velocity[3 * p + 1], _plane_velocity[3 * p + 2]},
-          {0, 0, 0}};
+      BodyMotion mp{{o[0], o[1], o[2]},
+                    {_motion_scale * _plane_velocity[3 * p],
+                     _motion_scale * _plane_velocity[3 * p + 1],
+                     _motion_scale * _plane_velocity[3 * p + 2]},
+                    {0, 0, 0}};
       const double k_face = k * _face[b].largest_face_area;
       const contact::law3d::PairLawResult res =
           apply_law(pen, ma, mp, lw, k_face, dt_law, sticky ? row : nullptr);

@@ -34,8 +34,8 @@ void whole_numbers(Reader& r, const std::string& key, int hi, int* out) {
 } // namespace
 
 void read_dem3d(Reader& top, Dem3DSpec& s) {
-  for (const char* t : {"ridge", "mesh", "domain", "sleep", "boundaries", "interfaces", "bonds",
-                        "settle", "indentor"})
+  for (const char* t :
+       {"ridge", "mesh", "domain", "sleep", "boundaries", "interfaces", "bonds", "indentor"})
     if (top.has(t))
       throw InputError(cat(top.where(t), ": the [", t,
                            "] table is for 2D scenes; a 3D DEM scene (scene.dimension = 3) has "
@@ -217,6 +217,31 @@ void read_dem3d(Reader& top, Dem3DSpec& s) {
       s.pairs.push_back(pair);
     }
     pairs.finish();
+    r.finish();
+  }
+  {
+    Reader r = top.table("settle");
+    s.settle = r.boolean("enabled", false);
+    s.settle_max_duration = r.number("max_duration", 10.0, Range::positive(), "s");
+    s.settle_min_duration = r.number("min_duration", 0.1, Range::non_negative(), "s");
+    s.settle_kinetic = r.number("kinetic_threshold", 1e-3, Range::positive(), "J");
+    s.settle_damping = r.number("damping", 0.0, Range::non_negative(), "1/s");
+    if (s.settle_min_duration > s.settle_max_duration)
+      throw InputError(cat(r.where("min_duration"), " = ", s.settle_min_duration,
+                           " s is longer than settle.max_duration = ", s.settle_max_duration,
+                           " s"));
+    r.finish();
+  }
+  {
+    Reader r = top.table("porosity");
+    s.porosity = r.has("min") || r.has("max");
+    if (s.porosity) {
+      copy3(r.vector("min", 3, "m"), s.porosity_min);
+      copy3(r.vector("max", 3, "m"), s.porosity_max);
+      for (int d = 0; d < 3; ++d)
+        if (!(s.porosity_max[d] > s.porosity_min[d]))
+          throw InputError(cat(r.where("max"), ": must exceed porosity.min along every axis"));
+    }
     r.finish();
   }
   {

@@ -73,6 +73,16 @@ struct Dem3DSpec {
   double water_density = 1025; ///< [kg/m^3]
   double water_level = 0;      ///< [m]
   double drag_coefficient = 0; ///< C_d [-]
+  // [settle]: the preparation phase (moving blocks and planes held, optional
+  // mass damping), ended when the blocks are at rest.
+  bool settle = false;
+  double settle_max_duration = 10;  ///< [s]
+  double settle_min_duration = 0.1; ///< [s]
+  double settle_kinetic = 1e-3;     ///< E_kin [J] below which the blocks are at rest
+  double settle_damping = 0;        ///< mass-proportional damping rate [1/s]
+  // [porosity]: a control box whose porosity the history records.
+  bool porosity = false;
+  double porosity_min[3] = {0, 0, 0}, porosity_max[3] = {0, 0, 0}; ///< [m]
 };
 
 } // namespace rubble::scene

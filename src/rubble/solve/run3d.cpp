@@ -265,8 +265,13 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   // The history's columns, each defined once with its value.
   io::ColumnRegistry cols;
   solve::Energies e = model.energies();
+  const scene::Dem3DSpec& d3 = *s.dem3d;
+  double phase = d3.settle ? 0 : 1; // 0 settling, 1 test
+  double t_offset = 0;              // the test's start [s]
+  std::int64_t test_start = 0;      // its first step
   cols.add("t [s]", [&] { return model.time(); });
   cols.add("step [-]", [&] { return static_cast<double>(model.steps()); });
+  cols.add("phase [-]", [&] { return phase; });
   cols.add("E_kin [J]", [&] { return e.kinetic; });
   cols.add("E_contact [J]", [&] { return e.contact; });
   cols.add("E_grav [J]", [&] { return e.gravity; });
@@ -278,6 +283,13 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   cols.add("plane_contacts [-]", [&] { return double(model.contact_stats().plane_contacts); });
   cols.add("phi_max [-]", [&] { return model.contact_stats().phi_max; });
   cols.add("V_submerged [m^3]", [&] { return model.contact_stats().submerged_volume; });
+  if (d3.porosity) {
+    const dem3d::Vec3 lo = {d3.porosity_min[0], d3.porosity_min[1], d3.porosity_min[2]};
+    const dem3d::Vec3 hi = {d3.porosity_max[0], d3.porosity_max[1], d3.porosity_max[2]};
+    const double box = (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
+    cols.add("porosity [-]",
+             [&model, lo, hi, box] { return 1 - model.solid_volume_in_box(lo, hi) / box; });
+  }
   // Each plane's force and moment (about its point), then each prescribed
   // or fixed material's force on its blocks (the blocks' loads on them).
   for (std::int32_t p = 0; p < model.num_planes(); ++p) {
@@ -317,18 +329,22 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
     const io::CheckpointReader in{cp, options.resume};
     const auto& d = in.integers("driver_counts");
     const auto& r = in.reals("driver_times");
-    if (d.size() != 2 || r.size() != 3)
+    if (d.size() != 3 || r.size() != 5)
       throw InputError(
           cat(options.resume.string(), ": the checkpoint's driver state is malformed"));
     rows_written = d[0];
     frames_written = d[1];
+    test_start = d[2];
     next_hist = r[0];
     next_frame = r[1];
     next_checkpoint = r[2];
+    t_offset = r[3];
+    phase = r[4];
   }
-  const double hist_dt = s.output.history_interval > 0 ? s.output.history_interval
-                         : total > 0                   ? total / 100
-                                                       : dt;
+  // Records and frames: by default 100 records and one frame over the test,
+  // or over the longest settling of a scene that only settles.
+  const double span = total > 0 ? total : s.dem3d->settle ? s.dem3d->settle_max_duration : dt;
+  const double hist_dt = s.output.history_interval > 0 ? s.output.history_interval : span / 100;
   io::HistoryWriter history =
       resume ? io::HistoryWriter::resume(result.dir / "history", cols.names(), rows_written)
              : io::HistoryWriter(result.dir / "history", cols.names(),
@@ -381,8 +397,8 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
     c.strings["run_id"] = run_id;
     c.strings["scene"] = s.resolved_toml;
     c.strings["status"] = status;
-    c.integers["driver_counts"] = {rows_written, frames_written};
-    c.reals["driver_times"] = {next_hist, next_frame, next_checkpoint};
+    c.integers["driver_counts"] = {rows_written, frames_written, test_start};
+    c.reals["driver_times"] = {next_hist, next_frame, next_checkpoint, t_offset, phase};
     io::write_checkpoint(result.dir / file, c);
   };
   auto summary = [&](const std::string& status, const std::string& error) {
@@ -404,6 +420,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
         {"dt_bound [s]", bound.dt},
         {"steps", model.steps()},
         {"t_end [s]", model.time()},
+        {"t_test_start [s]", t_offset},
         {"wall_time [s]", wall},
         {"cpu_time [s]", static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC},
         {"block_steps_per_second",
@@ -431,12 +448,21 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   auto stop_requested = [&] {
     return detail::stop_due(options, model.steps(), wall0, stop_reason);
   };
-  const double frame_dt = s.output.interval > 0 ? s.output.interval : total > 0 ? total : 1.0;
+  const double frame_dt = s.output.interval > 0 ? s.output.interval : span;
   const double checkpoint_dt = s.output.checkpoint_interval;
   const auto steps_wall0 = clock::now();
   const std::int64_t start_steps = model.steps();
   auto last_progress = clock::now();
-  const std::int64_t steps_total = static_cast<std::int64_t>(std::llround(total / dt));
+  const std::int64_t test_steps = static_cast<std::int64_t>(std::llround(total / dt));
+  // Settling: the moving blocks and planes wait, mass damping (if any) on;
+  // it ends when the blocks are at rest (E_kin below the threshold after
+  // the minimum time) or at its longest, and the test starts from there
+  // with its energy balance, saved in settled.h5.
+  auto hold = [&](bool settling) {
+    model.set_motion_scale(settling ? 0 : 1);
+    model.set_mass_damping(settling ? d3.settle_damping : 0);
+  };
+  hold(phase == 0);
   try {
     if (!resume) {
       record();
@@ -445,7 +471,27 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
       next_frame = frame_dt;
       next_checkpoint = checkpoint_dt;
     }
-    while (model.steps() < steps_total) {
+    while (true) {
+      if (phase == 0 && model.steps() % 16 == 0) {
+        const double t = model.time();
+        const bool rest =
+            t >= d3.settle_min_duration - 0.5 * dt && model.energies().kinetic < d3.settle_kinetic;
+        if (rest || t >= d3.settle_max_duration - 0.5 * dt) {
+          phase = 1;
+          t_offset = t;
+          test_start = model.steps();
+          hold(false);
+          model.reset_energy_balance();
+          if (!options.quiet)
+            log << "settled at t = " << fmt_g(t) << " s ("
+                << (rest ? "at rest" : "at settle.max_duration")
+                << ", E_kin = " << fmt_g(model.energies().kinetic, 3) << " J); the test starts"
+                << std::endl;
+          record();
+          checkpoint("settled.h5", "settled");
+        }
+      }
+      if (phase == 1 && model.steps() - test_start >= test_steps) break;
       if (stop_requested()) {
         result.stopped = true;
         break;
@@ -461,7 +507,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
                              live.contacts, " contacts); lower time.dt or time.safety"));
       }
       const double t = model.time();
-      const bool last = model.steps() == steps_total;
+      const bool last = phase == 1 && model.steps() - test_start == test_steps;
       if (t >= next_hist - 0.5 * dt || last) {
         record();
         next_hist += hist_dt;
@@ -481,10 +527,17 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
           last_progress = now;
           const double el = std::chrono::duration<double>(now - steps_wall0).count();
           const double rate = static_cast<double>(model.steps() - start_steps) / std::max(el, 1e-9);
-          log << "step " << model.steps() << "  t = " << fmt_g(t) << " s  ("
-              << fmt_g(100 * t / std::max(total, 1e-300), 3) << "%)  "
-              << fmt_g(rate * model.num_bodies(), 3) << " block-steps/s  left ~"
-              << hms(static_cast<double>(steps_total - model.steps()) / std::max(rate, 1e-300))
+          const double left = phase == 0
+                                  ? (d3.settle_max_duration - t + total) / dt
+                                  : static_cast<double>(test_steps - (model.steps() - test_start));
+          log << "step " << model.steps() << "  t = " << fmt_g(t) << " s  ";
+          if (phase == 0)
+            log << "(settling, at most " << fmt_g(d3.settle_max_duration) << " s)  ";
+          else
+            log << "(" << fmt_g(100 * (t - t_offset) / std::max(total, 1e-300), 3)
+                << "% of the test)  ";
+          log << fmt_g(rate * model.num_bodies(), 3) << " block-steps/s  left "
+              << (phase == 0 ? "at most ~" : "~") << hms(left / std::max(rate, 1e-300))
               << std::endl;
         }
       }
