@@ -408,7 +408,8 @@ TEST(Model3D, RestoreContinuesBitForBit) {
   const Model3D::Snapshot x = m.snapshot(), y = r.snapshot();
   EXPECT_GT(x.history_values.size() + x.plane_rows.size(), 0u);
   auto same = [](const std::vector<double>& u, const std::vector<double>& v) {
-    return u.size() == v.size() && std::memcmp(u.data(), v.data(), u.size() * sizeof(double)) == 0;
+    return u.size() == v.size() &&
+           (u.empty() || std::memcmp(u.data(), v.data(), u.size() * sizeof(double)) == 0);
   };
   EXPECT_TRUE(same(x.x, y.x));
   EXPECT_TRUE(same(x.v, y.v));

@@ -22,18 +22,8 @@
 #endif
 
 namespace rubble::solve {
-namespace {
-
-using detail::align_blocks;
-using detail::blocks;
-using detail::entries_in;
-using detail::min_altitude;
-using detail::node_slots;
-using detail::owned_nodes;
-
-constexpr double inf = std::numeric_limits<double>::infinity();
-
-} // namespace
+// The parts shared by the model's files (model2d_parts.h).
+using namespace detail;
 
 Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup(std::move(setup)) {
   if (mesh.gdim() != 2 || mesh.cell_type() != mesh::CellType::tri3)

@@ -22,18 +22,8 @@
 #endif
 
 namespace rubble::solve {
-namespace {
-
-using detail::align_blocks;
-using detail::blocks;
-using detail::entries_in;
-using detail::min_altitude;
-using detail::node_slots;
-using detail::owned_nodes;
-
-constexpr double inf = std::numeric_limits<double>::infinity();
-
-} // namespace
+// The parts shared by the model's files (model2d_parts.h).
+using namespace detail;
 
 void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buoy_g,
                            const ContactArgs* contact, NodeStep* ns) {

@@ -9,11 +9,14 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <utility>
 #include <vector>
 
 namespace rubble::solve::detail {
+
+inline constexpr double inf = std::numeric_limits<double>::infinity();
 
 // The part of a node list sorted by node id (a list of the node loops)
 // whose nodes have ids in [first, last): a thread's own nodes (owned_nodes),
