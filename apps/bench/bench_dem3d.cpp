@@ -34,8 +34,9 @@ Model3D pile(int nx, int ny, int nz, double squeeze, int split) {
       for (int i = 0; i < nx; ++i) {
         BodySpec s;
         s.block = rubble::mesh::cuboid_block(a, b, c, split);
-        rubble::mesh::move_block(s.block, {1, 0, 0, 0, 1, 0, 0, 0, 1},
-                                 {i * (a - squeeze), j * (b - squeeze), k * (c - squeeze) - squeeze});
+        rubble::mesh::move_block(
+            s.block, {1, 0, 0, 0, 1, 0, 0, 0, 1},
+            {i * (a - squeeze), j * (b - squeeze), k * (c - squeeze) - squeeze});
         bodies.push_back(std::move(s));
       }
   PlaneSpec floor;
@@ -49,9 +50,10 @@ Model3D pile(int nx, int ny, int nz, double squeeze, int split) {
   return Model3D(std::move(bodies), {floor}, setup);
 }
 
-void run(benchmark::State& state, double squeeze, int split) {
+void run(benchmark::State& state, double squeeze, int split, int threads = 1) {
   const int n = static_cast<int>(state.range(0));
   Model3D m = pile(2 * n, 2 * n, n / 2 > 0 ? n / 2 : 1, squeeze, split);
+  m.set_threads(threads);
   const double dt = 0.5 * m.step_bound().dt;
   for (int i = 0; i < 5; ++i) m.step(dt); // warm: lists, frames, histories
   std::int64_t contacts = 0, steps = 0;
@@ -74,8 +76,14 @@ void run(benchmark::State& state, double squeeze, int split) {
 void BM_Dem3DPackedPile(benchmark::State& state) {
   run(state, 1e-4, static_cast<int>(state.range(1)));
 }
+// The packed 6-tetrahedron pile with the body-pair pass on two threads.
+void BM_Dem3DPackedPileTwoThreads(benchmark::State& state) {
+  run(state, 1e-4, 6, 2);
+}
 // Loose: 5 cm gaps (no contacts): the step's cost per block alone.
-void BM_Dem3DLoosePile(benchmark::State& state) { run(state, -0.05, 5); }
+void BM_Dem3DLoosePile(benchmark::State& state) {
+  run(state, -0.05, 5);
+}
 
 BENCHMARK(BM_Dem3DPackedPile)
     ->Args({4, 6})
@@ -83,6 +91,11 @@ BENCHMARK(BM_Dem3DPackedPile)
     ->Args({4, 5})
     ->Args({10, 5})
     ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Dem3DPackedPileTwoThreads)
+    ->Arg(4)
+    ->Arg(10)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_Dem3DLoosePile)->Arg(4)->Arg(10)->Unit(benchmark::kMillisecond);
 
 } // namespace

@@ -420,6 +420,36 @@ TEST(Model3D, RestoreContinuesBitForBit) {
   EXPECT_EQ(x.dissipated, y.dissipated);
 }
 
+// The body-pair pass on two threads gives the same bits as on one: a pile
+// of 18 spinning blocks on a floor with friction, 5,000 steps. (Without
+// OpenMP set_threads keeps one thread and the test compares one with one.)
+TEST(Model3D, TwoThreadsGiveTheSameBits) {
+  Setup3D s = ice();
+  s.contact.friction = 0.3;
+  s.contact.damping = 1e8;
+  auto run = [&](int threads) {
+    std::vector<BodySpec> bodies;
+    for (int k = 0; k < 2; ++k)
+      for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < 3; ++i) {
+          BodySpec b = cuboid(0.4, 0.3, 0.1, {0.405 * i + 0.05 * k, 0.305 * j, 0.0502 + 0.102 * k});
+          b.omega = {0.1 * i, 0.2 * j, 0.3 * k};
+          bodies.push_back(b);
+        }
+    Model3D m(bodies, {floor_plane()}, s);
+    m.set_threads(threads);
+    for (int i = 0; i < 5000; ++i) m.step(2e-5);
+    return m.snapshot();
+  };
+  const Model3D::Snapshot a = run(1), b = run(2);
+  ASSERT_EQ(a.x.size(), b.x.size());
+  EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(a.p.data(), b.p.data(), a.p.size() * sizeof(double)), 0);
+  EXPECT_EQ(a.history_values, b.history_values);
+  EXPECT_EQ(a.dissipated, b.dissipated);
+  EXPECT_GT(a.history_values.size(), 0u); // the blocks touched each other
+}
+
 // The step bound: a 0.4 x 0.4 x 0.1 m slab resting on a fixed one (the
 // face contact the bound is written for), rocking a little, runs stably at
 // 0.9 of the bound (its energy residual below 1e-3 of m g times its

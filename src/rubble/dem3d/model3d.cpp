@@ -158,7 +158,6 @@ Model3D::Model3D(std::vector<BodySpec> bodies, std::vector<PlaneSpec> planes, Se
   _face.resize(nb);
   _extent_min.assign(nb, 0);
   _frames.resize(nb);
-  _frame_step.assign(nb, -1);
   _box.resize(nb);
   _node_begin.assign(nb + 1, 0);
   _tet_begin.assign(nb + 1, 0);

@@ -217,6 +217,13 @@ public:
   /// force -rate m v and the torque -rate L on each, their power booked as
   /// dissipation. 0 = off.
   void set_mass_damping(double rate) { _mass_damping = rate; }
+  /// Threads of the body-pair penalty pass (OpenMP; 1 without it). The
+  /// pairs' penalty results are computed in parallel into one slot per
+  /// pair, and the laws, histories and loads applied in pair order by one
+  /// thread: the results are bit-identical for any count.
+  void set_threads(int n);
+  int threads() const { return _threads; }
+
   /// Solid volume of the free blocks inside the axis-aligned box [lo, hi]
   /// [m^3], exact (each block's surface clipped by the box's prism,
   /// contact::region_moments): porosity = 1 - it / the box's volume.
@@ -310,7 +317,6 @@ private:
   std::vector<int> _tets, _tris;
   std::vector<std::int32_t> _tet_global, _tet_body;
   std::vector<std::vector<contact::TetFrame>> _frames; // per block, when in contact
-  std::vector<std::int64_t> _frame_step;               // evaluation of each block's frames
   std::vector<contact::Box3> _box;                     // of each block now
 
   // Planes.
@@ -335,7 +341,15 @@ private:
   // Contact.
   double _margin = 0;
   contact::BroadPhase3D _broad;
-  contact::UnitCandidates _units;
+  std::vector<contact::UnitCandidates> _units; // per thread
+  int _threads = 1;
+  // Per candidate pair of the last evaluation: 0 skipped (two non-free
+  // bodies), 1 apart (release its spring), 2 its penalty result in
+  // _pair_pen; and the blocks whose frames the pairs need.
+  std::vector<std::uint8_t> _pair_state;
+  std::vector<contact::BodyPairResult> _pair_pen;
+  std::vector<std::int64_t> _pair_units;
+  std::vector<std::uint8_t> _needs_frames;
   contact::FrictionHistory _history{contact::law3d::history_width};
   struct LiveContact {
     std::int32_t a, b; // b < 0: plane -1 - b
@@ -354,8 +368,7 @@ private:
   double _contact_energy = 0, _buoyancy_energy = 0;
   double _power_in = 0, _power_in_prev = 0; // power of the prescribed motion on the blocks [W]
   double _motion_scale = 1, _mass_damping = 0;
-  std::int64_t _evaluations = 0; // load evaluations (frame stamps)
-  bool _check_overlap = false;   // refuse overlaps (the loads at t = 0)
+  bool _check_overlap = false; // refuse overlaps (the loads at t = 0)
 };
 
 } // namespace rubble::dem3d

@@ -9,6 +9,10 @@
 #include <algorithm>
 #include <cmath>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace rubble::dem3d {
 
 namespace {
@@ -115,7 +119,6 @@ void Model3D::check_state() const {
 }
 
 void Model3D::compute_loads(double dt_law) {
-  ++_evaluations;
   std::fill(_f.begin(), _f.end(), 0.0);
   std::fill(_tau.begin(), _tau.end(), 0.0);
   std::fill(_plane_force.begin(), _plane_force.end(), 0.0);
@@ -242,48 +245,93 @@ contact::law3d::PairLawResult Model3D::apply_law(const contact::BodyPairResult& 
   return r;
 }
 
+void Model3D::set_threads(int n) {
+  if (n < 1) throw InputError(cat("3D DEM: ", n, " threads"));
+#ifdef _OPENMP
+  _threads = n;
+#else
+  _threads = 1;
+#endif
+}
+
 void Model3D::body_contacts(double dt_law) {
   using contact::law3d::BodyMotion;
   using contact::law3d::FrictionModel;
   const auto pairs = _broad.pairs();
-  _stats.body_pairs = static_cast<std::int32_t>(pairs.size());
+  const std::size_t np = pairs.size();
+  _stats.body_pairs = static_cast<std::int32_t>(np);
   double* rows = _history.values();
   const bool sticky = _setup.friction_model == FrictionModel::stick_slip;
-  auto release = [&](std::size_t k) {
-    if (!sticky) return;
-    double* row = rows + history_width * k;
-    if (row[3] > 0) _slip += (row[0] * row[0] + row[1] * row[1] + row[2] * row[2]) / (2 * row[3]);
-    std::fill_n(row, history_width, 0.0);
-  };
-  auto frames = [&](std::int32_t b) -> std::span<const contact::TetFrame> {
-    if (_frame_step[b] != _evaluations) {
-      contact::tet_frames(view(b), _frames[b]);
-      _frame_step[b] = _evaluations;
-    }
-    return _frames[b];
-  };
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
+  // 1. Which pairs may touch (boxes within 0), and the blocks whose
+  // tetrahedron frames they need.
+  _pair_state.assign(np, 0);
+  _pair_pen.resize(np);
+  _pair_units.assign(np, 0);
+  _needs_frames.assign(static_cast<std::size_t>(num_bodies()), 0);
+  for (std::size_t k = 0; k < np; ++k) {
     const std::int32_t a = pairs[k].first, b = pairs[k].second;
     if (_kind[a] != BodyKind::free && _kind[b] != BodyKind::free) continue;
     if (!contact::boxes_within(_box[a], _box[b], 0)) {
-      release(k);
+      _pair_state[k] = 1;
       continue;
     }
-    const contact::RigidMeshView va = view(a), vb = view(b);
-    contact::candidate_units(va, vb, 0, _units);
-    if (_units.a_in_b.empty() && _units.b_in_a.empty()) {
-      release(k);
+    _pair_state[k] = 2;
+    _needs_frames[a] = _needs_frames[b] = 1;
+  }
+  // 2. The gather and kernel, in parallel: frames per block, then each
+  // pair's units and penalty result into its own slot.
+  const int team =
+      static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(_threads), np > 0 ? np : 1));
+  if (_units.size() < static_cast<std::size_t>(team)) _units.resize(static_cast<std::size_t>(team));
+  const auto nb = static_cast<std::int64_t>(num_bodies());
+  const auto npairs = static_cast<std::int64_t>(np);
+#pragma omp parallel num_threads(team) if (team > 1)
+  {
+#ifdef _OPENMP
+    const int t = omp_get_thread_num();
+#else
+    const int t = 0;
+#endif
+#pragma omp for schedule(static)
+    for (std::int64_t b = 0; b < nb; ++b)
+      if (_needs_frames[b]) contact::tet_frames(view(static_cast<std::int32_t>(b)), _frames[b]);
+#pragma omp for schedule(dynamic, 16)
+    for (std::int64_t k = 0; k < npairs; ++k) {
+      if (_pair_state[k] != 2) continue;
+      const std::int32_t a = pairs[k].first, b = pairs[k].second;
+      const contact::RigidMeshView va = view(a), vb = view(b);
+      contact::UnitCandidates& units = _units[static_cast<std::size_t>(t)];
+      contact::candidate_units(va, vb, 0, units);
+      if (units.a_in_b.empty() && units.b_in_a.empty()) {
+        _pair_state[k] = 1;
+        continue;
+      }
+      // The pair's volume reference: the centre of the boxes' overlap.
+      std::array<double, 3> origin;
+      for (int d = 0; d < 3; ++d)
+        origin[d] =
+            0.5 * (std::max(_box[a].lo[d], _box[b].lo[d]) + std::min(_box[a].hi[d], _box[b].hi[d]));
+      _pair_pen[k] = contact::body_pair_contact(va, vb, units.a_in_b, units.b_in_a, origin,
+                                                law(_material[a], _material[b]).penalty, _frames[a],
+                                                _frames[b]);
+      _pair_units[k] = static_cast<std::int64_t>(units.a_in_b.size() + units.b_in_a.size());
+    }
+  }
+  // 3. Laws, histories and loads in pair order (one thread).
+  for (std::size_t k = 0; k < np; ++k) {
+    if (_pair_state[k] == 0) continue;
+    const std::int32_t a = pairs[k].first, b = pairs[k].second;
+    if (_pair_state[k] == 1) {
+      if (sticky) {
+        double* row = rows + history_width * k;
+        if (row[3] > 0)
+          _slip += (row[0] * row[0] + row[1] * row[1] + row[2] * row[2]) / (2 * row[3]);
+        std::fill_n(row, history_width, 0.0);
+      }
       continue;
     }
-    // The pair's volume reference: the centre of the boxes' overlap.
-    std::array<double, 3> origin;
-    for (int d = 0; d < 3; ++d)
-      origin[d] =
-          0.5 * (std::max(_box[a].lo[d], _box[b].lo[d]) + std::min(_box[a].hi[d], _box[b].hi[d]));
-    const Law3D& lw = law(_material[a], _material[b]);
-    const contact::BodyPairResult pen = contact::body_pair_contact(
-        va, vb, _units.a_in_b, _units.b_in_a, origin, lw.penalty, frames(a), frames(b));
-    _stats.units += static_cast<std::int64_t>(_units.a_in_b.size() + _units.b_in_a.size());
+    const contact::BodyPairResult& pen = _pair_pen[k];
+    _stats.units += _pair_units[k];
     if (_check_overlap && pen.phi_max > overlap_phi)
       throw InputError(cat("3D DEM: blocks ", a, " and ", b, " overlap at the start by ",
                            pen.volume, " m^3, ", pen.depth, " m deep (centres at ", _x[3 * a], ", ",
@@ -296,6 +344,7 @@ void Model3D::body_contacts(double dt_law) {
                          " m), beyond which the potential's force falls; reduce the time step or "
                          "the loads, or raise the penalty"));
     _stats.phi_max = std::max(_stats.phi_max, pen.phi_max);
+    const Law3D& lw = law(_material[a], _material[b]);
     BodyMotion ma{{_x[3 * a], _x[3 * a + 1], _x[3 * a + 2]}, velocity(a), omega(a)};
     BodyMotion mb{{_x[3 * b], _x[3 * b + 1], _x[3 * b + 2]}, velocity(b), omega(b)};
     const double k_face = contact::law3d::face_contact_stiffness(lw.penalty, _face[a], _face[b]);

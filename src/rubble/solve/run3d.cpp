@@ -233,6 +233,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   // Everything is built and checked before the run directory is touched.
   Model3DInput in = model3d_input(s);
   dem3d::Model3D model(std::move(in.bodies), std::move(in.planes), std::move(in.setup));
+  model.set_threads(options.threads);
   const dem3d::StepBound3D bound = model.initial_step_bound();
   double dt = s.time.dt > 0 ? s.time.dt : s.time.safety * bound.dt;
   if (!std::isfinite(dt) || !(dt > 0))
@@ -423,6 +424,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
         {"t_test_start [s]", t_offset},
         {"wall_time [s]", wall},
         {"cpu_time [s]", static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC},
+        {"threads", model.threads()},
         {"block_steps_per_second",
          wall > 0 ? static_cast<double>(model.steps()) * model.num_bodies() / wall : 0.0},
         {"E_kinetic [J]", e.kinetic},
