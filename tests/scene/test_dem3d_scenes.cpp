@@ -173,6 +173,62 @@ TEST(Dem3DScenes, SettlingHoldsThePlatenAndItsStateRerunsTheTest) {
             0);
 }
 
+// Blocks from a gmsh mesh: the builtin basin3d.geo (nine 0.2 x 0.1 x 0.04
+// m boxes, rotated, and an ice sheet), meshed by gmsh into tetrahedra; each
+// volume of the block:ice group is a free block whose mass is exactly
+// 917 x 0.2 x 0.1 x 0.04 kg (1e-12: the tetrahedra fill the box), the sheet
+// is a fixed block, and a short run under water keeps its energy balance
+// (1e-6 of the kinetic energy the blocks gain rising: round-off of the
+// exact buoyancy, no contact yet).
+TEST(Dem3DScenes, BlocksFromAGmshMesh) {
+  const std::string text = R"(
+[scene]
+dimension = 3
+[mesh]
+file = "builtin:basin3d.geo"
+[materials.ice]
+density = 917.0
+[materials.sheet]
+motion = "fixed"
+[environment]
+water = true
+[time]
+duration = 0.01
+)";
+  const scene::Scene s = scene::parse_scene(text, "basin.toml", ".");
+  dem3d::Model3D m = model_of(s);
+  ASSERT_EQ(m.num_bodies(), 10);
+  int free_blocks = 0;
+  for (std::int32_t b = 0; b < m.num_bodies(); ++b) {
+    if (m.kind(b) != dem3d::BodyKind::free) continue;
+    ++free_blocks;
+    EXPECT_NEAR(m.mass(b) / (917 * 0.2 * 0.1 * 0.04), 1.0, 1e-12) << b;
+  }
+  EXPECT_EQ(free_blocks, 9);
+  const double dt = 0.5 * m.initial_step_bound().dt;
+  for (int i = 0; i < 2000; ++i) m.step(dt);
+  const auto e = m.energies();
+  EXPECT_GT(e.kinetic, 0); // the blocks rise
+  EXPECT_LT(std::abs(e.residual), 1e-6 * e.kinetic + 1e-12);
+  // A 2D mesh in a 3D scene is refused by its dimension.
+  const std::string flat = R"(
+[scene]
+dimension = 3
+[mesh]
+file = "builtin:stack2d.geo"
+[materials.ice]
+density = 917.0
+[time]
+duration = 0.01
+)";
+  try {
+    (void)solve::model3d_input(scene::parse_scene(flat, "flat.toml", "."));
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("scene.dimension"), std::string::npos) << e.what();
+  }
+}
+
 std::string refusal(const std::string& text) {
   try {
     const scene::Scene s = scene::parse_scene(text, "bad3d.toml", ".");

@@ -73,6 +73,34 @@ std::filesystem::path resolve_path(const std::string& p, const std::filesystem::
   return path.is_absolute() ? path : base / path;
 }
 
+// mesh.file and its meshing keys (a .msh mesh or a .geo script, builtin or
+// a file), shared by 2D and 3D scenes.
+void read_mesh_file(Reader& r, MeshSpec& m, const std::filesystem::path& base_dir) {
+  const std::string file = r.string("file", std::nullopt);
+  if (file.rfind("builtin:", 0) == 0) {
+    m.builtin = true;
+    m.file = file.substr(8);
+    if (!mesh::builtin_geo(m.file.string()))
+      throw InputError(cat(r.where("file"), ": no builtin geometry '", m.file.string(),
+                           "' (builtin: ", mesh::builtin_geo_names(), ")"));
+  } else {
+    m.file = resolve_path(file, base_dir);
+    if (const auto problem = io::input_file_problem(m.file, ""); !problem.empty())
+      throw InputError(cat(r.where("file"), " = '", m.file.string(), "': ", problem));
+    // The effective scene names the file absolutely: the run directory's
+    // scene.toml reruns from anywhere.
+    r.resolve("file", std::filesystem::absolute(m.file).lexically_normal().string());
+  }
+  const auto ext = m.file.extension();
+  if (ext != ".msh" && ext != ".geo")
+    throw InputError(cat(r.where("file"), ": expected a .msh mesh or a .geo script, got '",
+                         m.file.filename().string(), "'"));
+  m.element_size = r.number("element_size", 0.0, Range::non_negative(), "m");
+  m.order = static_cast<int>(r.integer("order", 1, 1, 2));
+  m.bond_tolerance = r.number("bond_tolerance", 1e-6, Range::non_negative(), "m");
+  m.numbering = read_numbering(r);
+}
+
 } // namespace
 
 double IndentorSpec::speed() const {
@@ -100,8 +128,17 @@ Scene parse_scene(const std::string& text, const std::string& source,
     r.finish();
   }
   if (s.dimension == 3) {
+    // Blocks from a tet4 mesh (one body per volume of a block:NAME group)
+    // and/or [blocks.NAME] cuboids.
+    if (top.has("mesh")) {
+      Reader r = top.table("mesh");
+      read_mesh_file(r, s.mesh, base_dir);
+      if (s.mesh.order != 1)
+        throw InputError(cat(r.where("order"), ": the 3D DEM takes linear tetrahedra (order 1)"));
+      r.finish();
+    }
     s.dem3d.emplace();
-    read_dem3d(top, *s.dem3d);
+    read_dem3d(top, *s.dem3d, !s.mesh.file.empty());
   }
   if (s.dimension == 2) {
     {
@@ -123,29 +160,7 @@ Scene parse_scene(const std::string& text, const std::string& source,
         s.mesh.numbering = read_numbering(r);
         r.finish();
       } else {
-        const std::string file = r.string("file", std::nullopt);
-        if (file.rfind("builtin:", 0) == 0) {
-          s.mesh.builtin = true;
-          s.mesh.file = file.substr(8);
-          if (!mesh::builtin_geo(s.mesh.file.string()))
-            throw InputError(cat(r.where("file"), ": no builtin geometry '", s.mesh.file.string(),
-                                 "' (builtin: ", mesh::builtin_geo_names(), ")"));
-        } else {
-          s.mesh.file = resolve_path(file, base_dir);
-          if (const auto problem = io::input_file_problem(s.mesh.file, ""); !problem.empty())
-            throw InputError(cat(r.where("file"), " = '", s.mesh.file.string(), "': ", problem));
-          // The effective scene names the file absolutely: the run directory's
-          // scene.toml reruns from anywhere.
-          r.resolve("file", std::filesystem::absolute(s.mesh.file).lexically_normal().string());
-        }
-        const auto ext = s.mesh.file.extension();
-        if (ext != ".msh" && ext != ".geo")
-          throw InputError(cat(r.where("file"), ": expected a .msh mesh or a .geo script, got '",
-                               s.mesh.file.filename().string(), "'"));
-        s.mesh.element_size = r.number("element_size", 0.0, Range::non_negative(), "m");
-        s.mesh.order = static_cast<int>(r.integer("order", 1, 1, 2));
-        s.mesh.bond_tolerance = r.number("bond_tolerance", 1e-6, Range::non_negative(), "m");
-        s.mesh.numbering = read_numbering(r);
+        read_mesh_file(r, s.mesh, base_dir);
         r.finish();
       }
     }

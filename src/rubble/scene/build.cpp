@@ -63,7 +63,7 @@ mesh::Mesh build_mesh(const Scene& s, const std::filesystem::path& run_dir, Gene
   mesh::check_cells(m, where);
   mesh::check_bond_facets(m, s.mesh.bond_tolerance, where);
   for (const auto& name : m.material_names())
-    if (!s.materials.count(name))
+    if (s.dem3d ? !s.dem3d->materials.count(name) : !s.materials.count(name))
       throw InputError(cat(s.source, ": the mesh ", where, " has blocks of material '", name,
                            "' (physical group 'block:", name, "') but the scene has no [materials.",
                            name, "]"));

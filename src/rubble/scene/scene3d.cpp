@@ -33,14 +33,14 @@ void whole_numbers(Reader& r, const std::string& key, int hi, int* out) {
 
 } // namespace
 
-void read_dem3d(Reader& top, Dem3DSpec& s) {
+void read_dem3d(Reader& top, Dem3DSpec& s, bool has_mesh) {
   for (const char* t :
-       {"ridge", "mesh", "domain", "sleep", "boundaries", "interfaces", "bonds", "indentor"})
+       {"ridge", "domain", "sleep", "boundaries", "interfaces", "bonds", "indentor"})
     if (top.has(t))
       throw InputError(cat(top.where(t), ": the [", t,
                            "] table is for 2D scenes; a 3D DEM scene (scene.dimension = 3) has "
-                           "[materials], [blocks], [planes], [contact], [environment], [time] "
-                           "and [output] (docs/scenes.md)"));
+                           "[materials], [blocks] or [mesh], [planes], [contact], [environment], "
+                           "[settle], [porosity], [time] and [output] (docs/scenes.md)"));
   {
     Reader r = top.table("materials");
     for (const auto& name : r.keys()) {
@@ -108,8 +108,8 @@ void read_dem3d(Reader& top, Dem3DSpec& s) {
       b.finish();
       s.blocks.push_back(spec);
     }
-    if (s.blocks.empty())
-      throw InputError(cat(top.file(), ": a 3D scene needs at least one [blocks.NAME] table"));
+    if (s.blocks.empty() && !has_mesh)
+      throw InputError(cat(top.file(), ": a 3D scene needs [blocks.NAME] tables or a [mesh]"));
     r.finish();
   }
   {

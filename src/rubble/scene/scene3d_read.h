@@ -32,7 +32,8 @@ std::vector<std::string> read_pair_materials(Reader& p, const Known& known,
 }
 
 /// Reads [materials], [blocks], [planes], [contact] and [environment] of a
-/// 3D DEM scene into s, and refuses the tables of 2D scenes by name.
-void read_dem3d(Reader& top, Dem3DSpec& s);
+/// 3D DEM scene into s, and refuses the tables of 2D scenes by name;
+/// has_mesh: the scene's [mesh] gives blocks (then [blocks] may be absent).
+void read_dem3d(Reader& top, Dem3DSpec& s, bool has_mesh);
 
 } // namespace rubble::scene

@@ -14,6 +14,7 @@
 #include "rubble/io/run_dir.h"
 #include "rubble/io/vtk.h"
 #include "rubble/rigid/rotation3d.h"
+#include "rubble/scene/build.h"
 #include "rubble/scene/compare.h"
 #include "rubble/solve/run_stop.h"
 
@@ -136,6 +137,31 @@ Model3DInput model3d_input(const scene::Scene& s) {
   in.setup.water_density = d.water_density;
   in.setup.water_level = d.water_level;
   in.setup.drag_coefficient = d.drag_coefficient;
+  auto kind_of = [&](const std::string& material) {
+    const std::string& motion = d.materials.at(material).motion;
+    return motion == "free"    ? dem3d::BodyKind::free
+           : motion == "fixed" ? dem3d::BodyKind::fixed
+                               : dem3d::BodyKind::prescribed;
+  };
+  // Blocks of the mesh: one body per volume of a block:NAME group.
+  if (!s.mesh.file.empty()) {
+    const mesh::Mesh m = scene::build_mesh(s);
+    std::vector<mesh::Block> blocks = mesh::blocks_of_mesh(m);
+    for (std::size_t b = 0; b < blocks.size(); ++b) {
+      const std::string& name = m.material_names()[static_cast<std::size_t>(m.body_material()[b])];
+      const scene::Material3DSpec& mat = d.materials.at(name);
+      dem3d::BodySpec body;
+      body.block = std::move(blocks[b]);
+      body.material = index.at(name);
+      body.kind = kind_of(name);
+      if (body.kind == dem3d::BodyKind::prescribed) {
+        body.velocity = {mat.velocity[0], mat.velocity[1], mat.velocity[2]};
+        body.omega = {mat.omega[0], mat.omega[1], mat.omega[2]};
+      }
+      in.bodies.push_back(std::move(body));
+      in.block_table.push_back("mesh:" + name);
+    }
+  }
   Random rng(s.seed);
   for (const scene::Block3DSpec& b : d.blocks) {
     const scene::Material3DSpec& mat = d.materials.at(b.material);
@@ -145,9 +171,7 @@ Model3DInput model3d_input(const scene::Scene& s) {
         for (int i = 0; i < b.count[0]; ++i) {
           dem3d::BodySpec body;
           body.material = index.at(b.material);
-          body.kind = mat.motion == "free"    ? dem3d::BodyKind::free
-                      : mat.motion == "fixed" ? dem3d::BodyKind::fixed
-                                              : dem3d::BodyKind::prescribed;
+          body.kind = kind_of(b.material);
           body.block = mesh::cuboid_block(b.size[0], b.size[1], b.size[2], 6, b.divisions[0],
                                           b.divisions[1], b.divisions[2]);
           Mat3 r = r0;
