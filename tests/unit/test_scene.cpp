@@ -178,12 +178,13 @@ TEST(Scene, DefaultSceneBuildsItsMesh) {
     EXPECT_THAT(e.what(), HasSubstr("has blocks of material 'ice' (physical group 'block:ice') but "
                                     "the scene has no [materials.ice]"));
   }
-  // A 3D scene has no [mesh] table (its blocks are [blocks.NAME] tables).
+  // The 2D scene read as a 3D one is refused by the first 2D key the 3D
+  // tables do not have (a material's elastic constants).
   try {
     scene::parse_scene(good, "s.toml", source_dir, {"scene.dimension=3"});
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("the [mesh] table is for 2D scenes"));
+    EXPECT_THAT(e.what(), HasSubstr("unknown key 'materials.ice."));
   }
 }
 
