@@ -229,6 +229,70 @@ duration = 0.01
   }
 }
 
+// The mean of a column over the rows of the test phase.
+double test_mean(const test::History& h, const std::string& column) {
+  const auto phase = h.column("phase [-]"), v = h.column(column);
+  double sum = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (phase[i] == 1) {
+      sum += v[i];
+      ++n;
+    }
+  return n > 0 ? sum / n : std::nan("");
+}
+
+// Load balances of settled rubble (issue 22). Dry: scenes/settle3d.toml's
+// 48 blocks settled to rest (E_kin < 0.01 J), then 0.2 s without damping:
+// the floor carries their weight, 48 x 917 x 0.012 x 9.81 N, within 1e-3
+// over the test's records (the blocks' momentum changes by about 0.5 kg m/s
+// over it: 1 N of 5,182); the walls carry no net vertical load.
+TEST(Dem3DScenes, ASettledDryPileRestsOnTheFloor) {
+  test::TempDir dir("balance_dry");
+  const scene::Scene s = scene_file("settle3d.toml", {"time.duration=0.2", "output.vtk=false",
+                                                      "output.history_interval=0.002",
+                                                      "output.dir=\"" + dir.string() + "/run\""});
+  std::ostringstream log;
+  solve::RunOptions o;
+  o.quiet = true;
+  solve::run_scene(s, o, log);
+  const test::History h = test::read_history(dir / "run" / "history.h5");
+  const double weight = 48 * 917 * 0.4 * 0.3 * 0.1 * 9.81;
+  EXPECT_NEAR(-test_mean(h, "F_floor_z [N]") / weight, 1.0, 1e-3);
+  EXPECT_LT(std::abs(h.column("E_residual [J]").back()), 0.01 * weight * 0.1);
+}
+
+// Under a cover: scenes/punch3d.toml's 30 blocks risen against its covers
+// and the platen held (velocity 0), settled to E_kin < 1e-4 J, then 0.5 s:
+// the covers, the platen and (by friction) the walls carry the net
+// buoyancy (rho_w - rho_i) V g = 108 x 0.12 x 9.81 N within 1e-3 over the
+// test's records (means over each record's interval; with E_kin at 1e-2 J
+// the blocks' remaining motion left 5e-3).
+TEST(Dem3DScenes, SettledRubbleUnderACoverPressesItsNetBuoyancyOnIt) {
+  test::TempDir dir("balance_cover");
+  const scene::Scene s = scene_file(
+      "punch3d.toml", {"materials.platen.velocity=[0.0, 0.0, 0.0]", "time.duration=0.5",
+                       "settle.kinetic_threshold=1e-4",
+                       "blocks.rubble.centre=[-0.44, -0.22, -0.25]", "output.vtk=false",
+                       "output.history_interval=0.002", "output.dir=\"" + dir.string() + "/run\""});
+  std::ostringstream log;
+  solve::RunOptions o;
+  o.quiet = true;
+  solve::run_scene(s, o, log);
+  const test::History h = test::read_history(dir / "run" / "history.h5");
+  const double net = (1025 - 917) * 30 * 0.2 * 0.2 * 0.1 * 9.81;
+  // Every boundary's vertical load: covers, platen, and the friction of the
+  // walls the outer blocks press on.
+  double up = 0, walls = 0;
+  for (const auto& c : h.columns)
+    if (c.rfind("F_", 0) == 0 && c.size() > 6 && c.substr(c.size() - 6) == "_z [N]") {
+      up += test_mean(h, c);
+      if (c != "F_cover_west_z [N]" && c != "F_cover_east_z [N]" && c != "F_platen_z [N]")
+        walls += test_mean(h, c);
+    }
+  EXPECT_NEAR(up / net, 1.0, 1e-3) << "walls " << walls << " N";
+}
+
 std::string refusal(const std::string& text) {
   try {
     const scene::Scene s = scene::parse_scene(text, "bad3d.toml", ".");

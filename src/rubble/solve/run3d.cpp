@@ -316,34 +316,56 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
              [&model, lo, hi, box] { return 1 - model.solid_volume_in_box(lo, hi) / box; });
   }
   // Each plane's force and moment (about its point), then each prescribed
-  // or fixed material's force on its blocks (the blocks' loads on them).
+  // or fixed material's force on its blocks (the blocks' loads on them):
+  // the means over the record interval (the steps' trapezoid impulses over
+  // the interval's time, so that the momentum balance of a record holds
+  // exactly), the current values at the first record.
+  std::vector<std::int32_t> load_materials;
+  std::vector<std::string> load_names;
   for (std::int32_t p = 0; p < model.num_planes(); ++p) {
     const std::string n = model.plane_name(p);
-    cols.add({"F_" + n + "_x [N]", "F_" + n + "_y [N]", "F_" + n + "_z [N]", "M_" + n + "_x [N m]",
-              "M_" + n + "_y [N m]", "M_" + n + "_z [N m]"},
-             [&model, p](std::vector<double>& row) {
-               const auto f = model.plane_force(p), m = model.plane_moment(p);
-               row.insert(row.end(), f.begin(), f.end());
-               row.insert(row.end(), m.begin(), m.end());
-             });
+    for (const char* q : {"F_", "M_"})
+      for (const char* c : {"_x", "_y", "_z"})
+        load_names.push_back(q + n + c + (q[0] == 'F' ? " [N]" : " [N m]"));
   }
   {
     std::int32_t mi = 0;
     for (const auto& [name, mat] : s.dem3d->materials) {
       const std::int32_t id = mi++;
       if (mat.motion == "free") continue;
-      cols.add({"F_" + name + "_x [N]", "F_" + name + "_y [N]", "F_" + name + "_z [N]"},
-               [&model, id](std::vector<double>& row) {
-                 double f[3] = {0, 0, 0};
-                 for (std::int32_t b = 0; b < model.num_bodies(); ++b)
-                   if (model.material(b) == id) {
-                     const auto fb = model.force(b);
-                     for (int d = 0; d < 3; ++d) f[d] += fb[d];
-                   }
-                 row.insert(row.end(), f, f + 3);
-               });
+      load_materials.push_back(id);
+      for (const char* c : {"_x", "_y", "_z"}) load_names.push_back("F_" + name + c + " [N]");
     }
   }
+  auto loads_now = [&model, &load_materials](std::vector<double>& out) {
+    out.clear();
+    for (std::int32_t p = 0; p < model.num_planes(); ++p) {
+      const auto f = model.plane_force(p), m = model.plane_moment(p);
+      out.insert(out.end(), f.begin(), f.end());
+      out.insert(out.end(), m.begin(), m.end());
+    }
+    for (const std::int32_t id : load_materials) {
+      double f[3] = {0, 0, 0};
+      for (std::int32_t b = 0; b < model.num_bodies(); ++b)
+        if (model.material(b) == id) {
+          const auto fb = model.force(b);
+          for (int d = 0; d < 3; ++d) f[d] += fb[d];
+        }
+      out.insert(out.end(), f, f + 3);
+    }
+  };
+  std::vector<double> impulse(load_names.size(), 0.0), load_prev, load_cur;
+  double impulse_time = 0;
+  loads_now(load_prev);
+  if (!load_names.empty())
+    cols.add(load_names, [&](std::vector<double>& r) {
+      if (impulse_time > 0) {
+        for (const double i : impulse) r.push_back(i / impulse_time);
+      } else {
+        loads_now(load_cur);
+        r.insert(r.end(), load_cur.begin(), load_cur.end());
+      }
+    });
   std::vector<double> row;
 
   // The state a resumed run continues from.
@@ -354,7 +376,8 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
     const io::CheckpointReader in{cp, options.resume};
     const auto& d = in.integers("driver_counts");
     const auto& r = in.reals("driver_times");
-    if (d.size() != 3 || r.size() != 5)
+    const auto& imp = in.reals("driver_impulse");
+    if (d.size() != 3 || r.size() != 6 || imp.size() != impulse.size())
       throw InputError(
           cat(options.resume.string(), ": the checkpoint's driver state is malformed"));
     rows_written = d[0];
@@ -365,6 +388,9 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
     next_checkpoint = r[2];
     t_offset = r[3];
     phase = r[4];
+    impulse_time = r[5];
+    impulse = imp;
+    loads_now(load_prev); // the restored state's loads
   }
   // Records and frames: by default 100 records and one frame over the test,
   // or over the longest settling of a scene that only settles.
@@ -416,6 +442,8 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
     cols.fill(row);
     history.record(row);
     ++rows_written;
+    std::fill(impulse.begin(), impulse.end(), 0.0);
+    impulse_time = 0;
   };
   auto checkpoint = [&](const std::string& file, const std::string& status) {
     io::Checkpoint c = to_checkpoint(model.snapshot());
@@ -423,7 +451,9 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
     c.strings["scene"] = s.resolved_toml;
     c.strings["status"] = status;
     c.integers["driver_counts"] = {rows_written, frames_written, test_start};
-    c.reals["driver_times"] = {next_hist, next_frame, next_checkpoint, t_offset, phase};
+    c.reals["driver_times"] = {next_hist, next_frame, next_checkpoint,
+                               t_offset,  phase,      impulse_time};
+    c.reals["driver_impulse"] = impulse;
     io::write_checkpoint(result.dir / file, c);
   };
   auto summary = [&](const std::string& status, const std::string& error) {
@@ -523,6 +553,13 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
         break;
       }
       model.step(dt);
+      if (!impulse.empty()) {
+        loads_now(load_cur);
+        for (std::size_t i = 0; i < impulse.size(); ++i)
+          impulse[i] += 0.5 * (load_prev[i] + load_cur[i]) * dt;
+        impulse_time += dt;
+        load_prev.swap(load_cur);
+      }
       if (model.steps() % 16 == 0 && !s.time.allow_unstable) {
         const dem3d::StepBound3D live = model.step_bound();
         if (live.dt < dt)
