@@ -377,10 +377,7 @@ double Model3D::solid_volume_in_box(const Vec3& lo, const Vec3& hi) const {
   for (std::int32_t b = 0; b < num_bodies(); ++b) {
     if (_kind[b] != BodyKind::free || !contact::boxes_within(_box[b], box, 0)) continue;
     for (std::int32_t t = _tri_begin[b]; t < _tri_begin[b + 1]; ++t) {
-      const int* tri = &_tris[3 * static_cast<std::size_t>(t)];
-      const double* x0 = &_nodes[3 * static_cast<std::size_t>(_node_begin[b] + tri[0])];
-      const double* x1 = &_nodes[3 * static_cast<std::size_t>(_node_begin[b] + tri[1])];
-      const double* x2 = &_nodes[3 * static_cast<std::size_t>(_node_begin[b] + tri[2])];
+      const auto [x0, x1, x2] = triangle(b, t);
       contact::HalfspaceMoments m;
       // Below the top less below the bottom, within the sides: -(n . n_T) int d dA.
       if (contact::region_moments(x0, x1, x2, top, n, cuts, 4, m)) volume -= m.normal[2] * m.d;

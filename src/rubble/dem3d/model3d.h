@@ -275,6 +275,12 @@ private:
     return {a[3 * i], a[3 * i + 1], a[3 * i + 2]};
   }
   contact::RigidMeshView view(std::int32_t b) const;
+  /// The world positions of the corners of surface triangle t of block b.
+  std::array<const double*, 3> triangle(std::int32_t b, std::int32_t t) const {
+    const int* tri = &_tris[3 * static_cast<std::size_t>(t)];
+    const auto n0 = static_cast<std::size_t>(_node_begin[b]);
+    return {&_nodes[3 * (n0 + tri[0])], &_nodes[3 * (n0 + tri[1])], &_nodes[3 * (n0 + tri[2])]};
+  }
   const Law3D& law(std::int32_t ma, std::int32_t mb) const {
     return _laws[static_cast<std::size_t>(ma * _num_materials + mb)];
   }

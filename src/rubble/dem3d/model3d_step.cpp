@@ -184,10 +184,7 @@ void Model3D::water_loads() {
     const Vec3 w = omega(b);
     const double* v = &_v[3 * b];
     for (std::int32_t t = _tri_begin[b]; t < _tri_begin[b + 1]; ++t) {
-      const int* tri = &_tris[3 * static_cast<std::size_t>(t)];
-      const double* x0 = &_nodes[3 * static_cast<std::size_t>(_node_begin[b] + tri[0])];
-      const double* x1 = &_nodes[3 * static_cast<std::size_t>(_node_begin[b] + tri[1])];
-      const double* x2 = &_nodes[3 * static_cast<std::size_t>(_node_begin[b] + tri[2])];
+      const auto [x0, x1, x2] = triangle(b, t);
       contact::HalfspaceMoments m;
       const bool in = contact::halfspace_moments(x0, x1, x2, o, n, m);
       if (!in) continue;
@@ -420,10 +417,7 @@ void Model3D::plane_contacts(double dt_law) {
       double i1 = 0, ix[3] = {0, 0, 0}, i2 = 0, dmax = 0;
       int units = 0;
       for (std::int32_t t = _tri_begin[b]; t < _tri_begin[b + 1]; ++t) {
-        const int* tri = &_tris[3 * static_cast<std::size_t>(t)];
-        const double* x0 = &_nodes[3 * static_cast<std::size_t>(_node_begin[b] + tri[0])];
-        const double* x1 = &_nodes[3 * static_cast<std::size_t>(_node_begin[b] + tri[1])];
-        const double* x2 = &_nodes[3 * static_cast<std::size_t>(_node_begin[b] + tri[2])];
+        const auto [x0, x1, x2] = triangle(b, t);
         contact::HalfspaceMoments m;
         if (!contact::region_moments(x0, x1, x2, o, n, outer, n_outer, m)) continue;
         double sg = dot(n, m.normal);
