@@ -6,6 +6,7 @@
 
 #include "rubble/common/error.h"
 #include "rubble/io/json.h"
+#include "rubble/io/vtk.h"
 #include "rubble/scene/Scene.h"
 #include "rubble/solve/run.h"
 #include "rubble/solve/run3d.h"
@@ -291,6 +292,33 @@ TEST(Dem3DScenes, SettledRubbleUnderACoverPressesItsNetBuoyancyOnIt) {
         walls += test_mean(h, c);
     }
   EXPECT_NEAR(up / net, 1.0, 1e-3) << "walls " << walls << " N";
+}
+
+// The planes and plates are drawn: planes.pvd beside rubble.pvd, a frame
+// each, with one polygon per plane (the five walls as squares, the two
+// covers as their rectangles), cell data plane_id and hole.
+TEST(Dem3DScenes, PlanesAndPlatesHaveTheirOwnVtkSeries) {
+  test::TempDir dir("planes3d");
+  const scene::Scene s = scene_file("punch3d.toml", {"settle.enabled=false", "time.duration=0.002",
+                                                     "output.interval=0.001",
+                                                     "output.dir=\"" + dir.string() + "/run\""});
+  std::ostringstream log;
+  solve::RunOptions o;
+  o.quiet = true;
+  solve::run_scene(s, o, log);
+  ASSERT_TRUE(std::filesystem::exists(dir / "run" / "planes.pvd"));
+  const io::VtuGrid g = io::read_vtu(dir / "run" / "vtk" / "planes_0.vtu");
+  EXPECT_EQ(g.num_cells(), 7);
+  EXPECT_EQ(g.num_points(), 28);
+  const io::VtuArray* id = g.cell_array("plane_id");
+  const io::VtuArray* hole = g.cell_array("hole");
+  ASSERT_TRUE(id && hole);
+  for (int c = 0; c < 7; ++c) {
+    EXPECT_EQ(id->values[c], c);
+    EXPECT_EQ(hole->values[c], 0);
+  }
+  EXPECT_EQ(test::read_text(dir / "run" / "planes.pvd").find("planes_2.vtu") != std::string::npos,
+            test::read_text(dir / "run" / "rubble.pvd").find("state_2.vtu") != std::string::npos);
 }
 
 std::string refusal(const std::string& text) {

@@ -572,6 +572,49 @@ TEST(Model3D, TheSolidVolumeInABoxIsExact) {
   EXPECT_NEAR(n.solid_volume_in_box({-1, -1, -1}, {1, 1, 1}), 0.4 * 0.3 * 0.2, 1e-14);
 }
 
+// Outlines for drawing: a 4 x 4 m plate with a round hole is its four
+// corners and the hole's 64-gon (of the disc's area, centred on the hole);
+// an infinite plane a square of the given half side about the projection
+// of the given centre.
+TEST(Model3D, PlaneOutlinesForDrawing) {
+  Setup3D s = ice();
+  PlaneSpec plate = floor_plane();
+  plate.shape = rubble::dem3d::PlateShape::rectangle;
+  plate.size[0] = plate.size[1] = 4.0;
+  plate.hole = rubble::dem3d::PlateShape::disc;
+  plate.hole_size[0] = 1.0;
+  plate.hole_centre[0] = 0.5;
+  PlaneSpec wall;
+  wall.name = "wall";
+  wall.point = {3, 0, 0};
+  wall.normal = {-1, 0, 0};
+  Model3D m({cuboid(0.4, 0.4, 0.1, {0, 0, 0.5})}, {plate, wall}, s);
+  std::vector<double> outer, hole;
+  m.plane_outline(0, {0, 0, 0}, 1.0, outer, hole);
+  ASSERT_EQ(outer.size(), 12u);
+  for (std::size_t k = 0; k < 12; k += 3) {
+    EXPECT_NEAR(std::abs(outer[k]), 2, 1e-15);
+    EXPECT_NEAR(std::abs(outer[k + 1]), 2, 1e-15);
+    EXPECT_EQ(outer[k + 2], 0);
+  }
+  ASSERT_EQ(hole.size(), 3u * 64);
+  double cx = 0, area = 0;
+  for (std::size_t k = 0; k < 64; ++k) {
+    const std::size_t j = (k + 1) % 64;
+    cx += hole[3 * k] / 64;
+    area += 0.5 * (hole[3 * k] * hole[3 * j + 1] - hole[3 * j] * hole[3 * k + 1]);
+  }
+  EXPECT_NEAR(cx, 0.5, 1e-12);
+  EXPECT_NEAR(area, M_PI / 4, 1e-12);
+  m.plane_outline(1, {0, 1, 2}, 1.5, outer, hole);
+  ASSERT_EQ(outer.size(), 12u);
+  EXPECT_TRUE(hole.empty());
+  for (std::size_t k = 0; k < 12; k += 3) {
+    EXPECT_NEAR(outer[k], 3, 1e-15);
+    EXPECT_NEAR(std::abs(outer[k + 1] - 1) + std::abs(outer[k + 2] - 2), 3, 1e-12);
+  }
+}
+
 // Bad input is refused with a message naming what is wrong.
 TEST(Model3D, BadInputIsRefusedByName) {
   Setup3D s = ice();

@@ -354,6 +354,65 @@ void Model3D::set_velocity(std::int32_t b, const Vec3& v, const Vec3& w) {
   }
 }
 
+void Model3D::plane_outline(std::int32_t p, const Vec3& centre, double half,
+                            std::vector<double>& outer, std::vector<double>& hole) const {
+  outer.clear();
+  hole.clear();
+  const PlateCuts& pc = _plates[p];
+  const double* o = &_plane_point[3 * p];
+  const double* n = &_plane_normal[3 * p];
+  double u[3], v[3];
+  if (pc.shape == PlateShape::none) {
+    // Any in-plane axes: u from the world axis least along n.
+    const int k = std::abs(n[0]) <= std::abs(n[1]) && std::abs(n[0]) <= std::abs(n[2]) ? 0
+                  : std::abs(n[1]) <= std::abs(n[2])                                   ? 1
+                                                                                       : 2;
+    double e[3] = {0, 0, 0};
+    e[k] = 1;
+    const double en = e[0] * n[0] + e[1] * n[1] + e[2] * n[2];
+    for (int d = 0; d < 3; ++d) u[d] = e[d] - en * n[d];
+    const double ul = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    for (double& c : u) c /= ul;
+  } else {
+    std::copy_n(pc.u, 3, u);
+  }
+  v[0] = n[1] * u[2] - n[2] * u[1];
+  v[1] = n[2] * u[0] - n[0] * u[2];
+  v[2] = n[0] * u[1] - n[1] * u[0];
+  double c0[3];
+  if (pc.shape == PlateShape::none) {
+    const double dn =
+        (centre[0] - o[0]) * n[0] + (centre[1] - o[1]) * n[1] + (centre[2] - o[2]) * n[2];
+    for (int d = 0; d < 3; ++d) c0[d] = centre[d] - dn * n[d];
+  } else {
+    std::copy_n(o, 3, c0);
+  }
+  auto polygon = [&](PlateShape shape, double cu, double cv, double a, double b,
+                     std::vector<double>& out) {
+    auto add = [&](double pu, double pv) {
+      for (int d = 0; d < 3; ++d) out.push_back(c0[d] + (cu + pu) * u[d] + (cv + pv) * v[d]);
+    };
+    if (shape == PlateShape::disc) {
+      const int m = contact::max_lateral_cuts;
+      const double rho = a * std::sqrt(2 * M_PI / (m * std::sin(2 * M_PI / m)));
+      for (int k = 0; k < m; ++k)
+        add(rho * std::cos(2 * M_PI * k / m), rho * std::sin(2 * M_PI * k / m));
+    } else {
+      add(-a, -b);
+      add(a, -b);
+      add(a, b);
+      add(-a, b);
+    }
+  };
+  if (pc.shape == PlateShape::none)
+    polygon(PlateShape::rectangle, 0, 0, half, half, outer);
+  else
+    polygon(pc.shape, 0, 0, pc.half[0], pc.half[1], outer);
+  if (pc.hole_shape != PlateShape::none)
+    polygon(pc.hole_shape, pc.hole_centre[0], pc.hole_centre[1], pc.hole_half[0], pc.hole_half[1],
+            hole);
+}
+
 double Model3D::solid_volume_in_box(const Vec3& lo, const Vec3& hi) const {
   contact::LateralCut cuts[4];
   const double w[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};

@@ -237,6 +237,12 @@ public:
   Vec3 plane_force(std::int32_t p) const { return get3(_plane_force, p); }
   Vec3 plane_moment(std::int32_t p) const { return get3(_plane_moment, p); }
   double boundary_length() const { return _boundary_length; }
+  /// The outline of plane p at its current place, for drawing: a plate's
+  /// rectangle or 64-gon (outer) and its hole's (hole, empty without one);
+  /// an infinite plane as a square of half side `half` [m] centred on the
+  /// projection of `centre` onto it. 3 coordinates per corner, in order.
+  void plane_outline(std::int32_t p, const Vec3& centre, double half, std::vector<double>& outer,
+                     std::vector<double>& hole) const;
   double margin() const { return _margin; }
 
   /// World node positions (3 per node), block after block, and the node

@@ -98,12 +98,13 @@ std::string new_run_id() {
 
 const std::vector<std::string>& run_outputs() {
   static const std::vector<std::string> outputs = {
-      "scene.toml",       "summary.json",      "history.csv",
-      "history.h5",       "checkpoint.h5",     "settled.h5",
-      "failed.h5",        "rubble.pvd",        "bonds.pvd",
-      "vtk/state_*.vtu",  "vtk/bonds_*.vtu",   "keel.msh",
-      "mesh.msh",         "analysis.json",     "force_displacement.png",
-      "bonds_failed.png", "displaced_area.png"};
+      "scene.toml",       "summary.json",       "history.csv",
+      "history.h5",       "checkpoint.h5",      "settled.h5",
+      "failed.h5",        "rubble.pvd",         "bonds.pvd",
+      "vtk/state_*.vtu",  "vtk/bonds_*.vtu",    "keel.msh",
+      "mesh.msh",         "analysis.json",      "force_displacement.png",
+      "bonds_failed.png", "displaced_area.png", "planes.pvd",
+      "vtk/planes_*.vtu"};
   return outputs;
 }
 

@@ -33,7 +33,7 @@ enum class RunDirMode {
 /// A new run id: a random (version 4) UUID.
 std::string new_run_id();
 
-/// The outputs every 2D run may write, as manifest entries (relative
+/// The outputs every run (2D or 3D) may write, as manifest entries (relative
 /// paths; '*' matches within a file name).
 const std::vector<std::string>& run_outputs();
 

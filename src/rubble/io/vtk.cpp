@@ -310,6 +310,30 @@ void write_vtu(const std::filesystem::path& path, const mesh::Mesh& mesh,
   write_grid(path, grid);
 }
 
+void write_polygons_vtu(const std::filesystem::path& path, std::span<const double> points,
+                        std::span<const std::int64_t> offsets,
+                        std::span<const std::pair<std::string, std::vector<std::int32_t>>> ints) {
+  if (offsets.empty() || offsets.front() != 0 ||
+      3 * static_cast<std::size_t>(offsets.back()) != points.size())
+    throw std::invalid_argument("write_polygons_vtu: offsets do not match the points");
+  const std::size_t nc = offsets.size() - 1;
+  vtkNew<vtkUnstructuredGrid> grid;
+  vtkNew<vtkPoints> pts;
+  pts->SetData(double_array("Points", 3, points));
+  grid->SetPoints(pts);
+  std::vector<vtkIdType> off(offsets.begin(), offsets.end()), conn(offsets.back());
+  for (std::size_t i = 0; i < conn.size(); ++i) conn[i] = static_cast<vtkIdType>(i);
+  vtkNew<vtkUnsignedCharArray> types;
+  types->SetNumberOfTuples(static_cast<vtkIdType>(nc));
+  std::fill_n(types->GetPointer(0), nc, static_cast<unsigned char>(VTK_POLYGON));
+  grid->SetCells(types, cell_array(std::move(off), std::move(conn)));
+  for (const auto& [name, values] : ints) {
+    check_size(values.size(), nc, cat("write_polygons_vtu: '", name, "'"));
+    grid->GetCellData()->AddArray(int_array(name, values));
+  }
+  write_grid(path, grid);
+}
+
 void write_bond_facets_vtu(const std::filesystem::path& path, const mesh::Mesh& mesh,
                            std::span<const double> x_current,
                            std::span<const std::int32_t> bond_state, std::span<const double> damage,

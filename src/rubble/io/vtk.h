@@ -22,6 +22,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace rubble::io {
@@ -56,6 +57,14 @@ void write_bond_facets_vtu(const std::filesystem::path& path, const mesh::Mesh& 
                            std::span<const double> x_current,
                            std::span<const std::int32_t> bond_state, std::span<const double> damage,
                            std::span<const Field> cell_fields = {});
+
+/// Writes polygons (VTK_POLYGON cells): points 3 per point [m], polygon k
+/// the points offsets[k] .. offsets[k + 1], with integer cell data (each
+/// named array one value per polygon), e.g. the 3D DEM's planes and plates.
+/// Errors as for write_vtu.
+void write_polygons_vtu(const std::filesystem::path& path, std::span<const double> points,
+                        std::span<const std::int64_t> offsets,
+                        std::span<const std::pair<std::string, std::vector<std::int32_t>>> ints);
 
 /// One data array of a grid read back, its values converted to double
 /// (exact for the Int32 and Float64 arrays rubble writes).

@@ -22,6 +22,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <optional>
 #include <ostream>
 
 namespace rubble::solve {
@@ -419,8 +420,53 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   std::filesystem::create_directories(result.dir / "vtk");
   io::PvdSeries series = resume ? io::PvdSeries::resume(result.dir / "rubble.pvd", frames_written)
                                 : io::PvdSeries(result.dir / "rubble.pvd");
+  // The planes and plates as polygons of their own series (planes.pvd):
+  // plates by their outline and hole, infinite planes as squares reaching
+  // past the blocks' initial box by half its largest extent.
+  std::optional<io::PvdSeries> plane_series;
+  dem3d::Vec3 box_centre{};
+  double box_half = 1;
+  if (model.num_planes() > 0) {
+    plane_series = resume ? io::PvdSeries::resume(result.dir / "planes.pvd", frames_written)
+                          : io::PvdSeries(result.dir / "planes.pvd");
+    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+    for (std::size_t i = 0; i < model.nodes().size(); ++i) {
+      lo[i % 3] = std::min(lo[i % 3], model.nodes()[i]);
+      hi[i % 3] = std::max(hi[i % 3], model.nodes()[i]);
+    }
+    double ext = 0;
+    for (int d = 0; d < 3; ++d) {
+      box_centre[d] = 0.5 * (lo[d] + hi[d]);
+      ext = std::max(ext, hi[d] - lo[d]);
+    }
+    box_half = ext > 0 ? ext : 1.0;
+  }
+  std::vector<double> outline, hole, plane_points;
+  std::vector<std::int64_t> plane_offsets;
+  std::vector<std::pair<std::string, std::vector<std::int32_t>>> plane_ints = {{"plane_id", {}},
+                                                                               {"hole", {}}};
+  auto plane_frame = [&] {
+    plane_points.clear();
+    plane_offsets.assign(1, 0);
+    plane_ints[0].second.clear();
+    plane_ints[1].second.clear();
+    for (std::int32_t p = 0; p < model.num_planes(); ++p) {
+      model.plane_outline(p, box_centre, box_half, outline, hole);
+      for (const auto* poly : {&outline, &hole}) {
+        if (poly->empty()) continue;
+        plane_points.insert(plane_points.end(), poly->begin(), poly->end());
+        plane_offsets.push_back(static_cast<std::int64_t>(plane_points.size() / 3));
+        plane_ints[0].second.push_back(p);
+        plane_ints[1].second.push_back(poly == &hole ? 1 : 0);
+      }
+    }
+    const std::string name = cat("vtk/planes_", frames_written, ".vtu");
+    io::write_polygons_vtu(result.dir / name, plane_points, plane_offsets, plane_ints);
+    plane_series->add(model.time(), name);
+  };
   std::vector<double> node_velocity(model.nodes().size());
   auto frame = [&] {
+    if (plane_series) plane_frame();
     for (std::int32_t b = 0; b < model.num_bodies(); ++b) {
       const auto c = model.centre(b), v = model.velocity(b), w = model.omega(b);
       for (std::int32_t n = model.node_begin(b); n < model.node_end(b); ++n) {
