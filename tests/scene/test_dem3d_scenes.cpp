@@ -30,6 +30,13 @@ scene::Scene scene_file(const std::string& name, const std::vector<std::string>&
   return scene::load_scene(scenes_dir() / name, sets);
 }
 
+// Runs a scene quietly (options.quiet set), its log discarded.
+solve::RunResult run_quiet(const scene::Scene& s, solve::RunOptions o = {}) {
+  o.quiet = true;
+  std::ostringstream log;
+  return solve::run_scene(s, o, log);
+}
+
 dem3d::Model3D model_of(const scene::Scene& s) {
   solve::Model3DInput in = solve::model3d_input(s);
   return dem3d::Model3D(std::move(in.bodies), std::move(in.planes), std::move(in.setup));
@@ -73,10 +80,7 @@ TEST(Dem3DScenes, TheFloatingBlockSceneRunsAndFloats) {
   test::TempDir dir("float3d");
   const scene::Scene s =
       scene_file("float3d.toml", {"time.duration=4.0", "output.dir=\"" + dir.string() + "/run\""});
-  std::ostringstream log;
-  solve::RunOptions o;
-  o.quiet = true;
-  const solve::RunResult r = solve::run_scene(s, o, log);
+  const solve::RunResult r = run_quiet(s);
   EXPECT_FALSE(r.stopped);
   for (const char* f : {"history.csv", "history.h5", "summary.json", "checkpoint.h5", "rubble.pvd",
                         "scene.toml", "manifest.json", "vtk/state_8.vtu"})
@@ -111,17 +115,14 @@ TEST(Dem3DScenes, AStoppedAndResumedRunIsTheUninterruptedRun) {
                       {"settle.max_duration=0.25", "output.history_interval=0.005",
                        "output.vtk=false", "output.dir=\"" + dir.string() + "/" + sub + "\""});
   };
-  std::ostringstream log;
-  solve::RunOptions o;
-  o.quiet = true;
-  solve::run_scene(scene_in("whole"), o, log);
-  solve::RunOptions stop = o;
+  run_quiet(scene_in("whole"));
+  solve::RunOptions stop;
   stop.stop_at_step = 20000;
-  const solve::RunResult r1 = solve::run_scene(scene_in("split"), stop, log);
+  const solve::RunResult r1 = run_quiet(scene_in("split"), stop);
   ASSERT_TRUE(r1.stopped);
-  solve::RunOptions again = o;
+  solve::RunOptions again;
   again.resume = dir / "split" / "checkpoint.h5";
-  const solve::RunResult r2 = solve::run_scene(scene_in("split"), again, log);
+  const solve::RunResult r2 = run_quiet(scene_in("split"), again);
   EXPECT_FALSE(r2.stopped);
   const test::History a = test::read_history(dir / "whole" / "history.h5");
   const test::History b = test::read_history(dir / "split" / "history.h5");
@@ -144,10 +145,7 @@ TEST(Dem3DScenes, SettlingHoldsThePlatenAndItsStateRerunsTheTest) {
                        "blocks.rubble.centre=[-0.44, -0.22, -0.25]", "output.history_interval=0.01",
                        "output.dir=\"" + dir.string() + "/" + sub + "\""});
   };
-  std::ostringstream log;
-  solve::RunOptions o;
-  o.quiet = true;
-  solve::run_scene(scene_in("run"), o, log);
+  run_quiet(scene_in("run"));
   ASSERT_TRUE(std::filesystem::exists(dir / "run" / "settled.h5"));
   const test::History a = test::read_history(dir / "run" / "history.h5");
   const auto phase = a.column("phase [-]"), w = a.column("W_in [J]"), t = a.column("t [s]");
@@ -164,10 +162,10 @@ TEST(Dem3DScenes, SettlingHoldsThePlatenAndItsStateRerunsTheTest) {
     EXPECT_LT(p, 1);
   }
   // Rerun the test from the settled state.
-  solve::RunOptions again = o;
+  solve::RunOptions again;
   again.resume = dir / "run" / "settled.h5";
   const test::History before = a;
-  solve::run_scene(scene_in("run"), again, log);
+  run_quiet(scene_in("run"), again);
   const test::History b = test::read_history(dir / "run" / "history.h5");
   ASSERT_EQ(before.values.size(), b.values.size());
   EXPECT_EQ(std::memcmp(before.values.data(), b.values.data(), b.values.size() * sizeof(double)),
@@ -253,10 +251,7 @@ TEST(Dem3DScenes, ASettledDryPileRestsOnTheFloor) {
   const scene::Scene s = scene_file("settle3d.toml", {"time.duration=0.2", "output.vtk=false",
                                                       "output.history_interval=0.002",
                                                       "output.dir=\"" + dir.string() + "/run\""});
-  std::ostringstream log;
-  solve::RunOptions o;
-  o.quiet = true;
-  solve::run_scene(s, o, log);
+  run_quiet(s);
   const test::History h = test::read_history(dir / "run" / "history.h5");
   const double weight = 48 * 917 * 0.4 * 0.3 * 0.1 * 9.81;
   EXPECT_NEAR(-test_mean(h, "F_floor_z [N]") / weight, 1.0, 1e-3);
@@ -276,10 +271,7 @@ TEST(Dem3DScenes, SettledRubbleUnderACoverPressesItsNetBuoyancyOnIt) {
                        "settle.kinetic_threshold=1e-4",
                        "blocks.rubble.centre=[-0.44, -0.22, -0.25]", "output.vtk=false",
                        "output.history_interval=0.002", "output.dir=\"" + dir.string() + "/run\""});
-  std::ostringstream log;
-  solve::RunOptions o;
-  o.quiet = true;
-  solve::run_scene(s, o, log);
+  run_quiet(s);
   const test::History h = test::read_history(dir / "run" / "history.h5");
   const double net = (1025 - 917) * 30 * 0.2 * 0.2 * 0.1 * 9.81;
   // Every boundary's vertical load: covers, platen, and the friction of the
@@ -302,10 +294,7 @@ TEST(Dem3DScenes, PlanesAndPlatesHaveTheirOwnVtkSeries) {
   const scene::Scene s = scene_file("punch3d.toml", {"settle.enabled=false", "time.duration=0.002",
                                                      "output.interval=0.001",
                                                      "output.dir=\"" + dir.string() + "/run\""});
-  std::ostringstream log;
-  solve::RunOptions o;
-  o.quiet = true;
-  solve::run_scene(s, o, log);
+  run_quiet(s);
   ASSERT_TRUE(std::filesystem::exists(dir / "run" / "planes.pvd"));
   const io::VtuGrid g = io::read_vtu(dir / "run" / "vtk" / "planes_0.vtu");
   EXPECT_EQ(g.num_cells(), 7);
@@ -387,11 +376,8 @@ TEST(Dem3DScenes, AStepAboveTheBoundIsRefused) {
   test::TempDir dir("dt3d");
   const scene::Scene s =
       scene_file("settle3d.toml", {"time.dt=1e-3", "output.dir=\"" + dir.string() + "/run\""});
-  std::ostringstream log;
-  solve::RunOptions o;
-  o.quiet = true;
   try {
-    solve::run_scene(s, o, log);
+    run_quiet(s);
     FAIL() << "accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("'time.dt' = 0.001 s is above the stable bound"),

@@ -296,6 +296,9 @@ private:
   /// springs advance over (0 at t = 0).
   void compute_loads(double dt_law);
   void body_contacts(double dt_law);
+  /// Ends a contact's stick-slip spring: its energy counted as slip, its
+  /// history row zeroed (the next touch is a first touch).
+  void release_spring(double* row);
   /// The body-pair law of one contact (laws3d.h) with the pair's law and
   /// face stiffness, its energies and dissipation booked; row: the pair's
   /// history row (stick-slip), or null (dynamic).

@@ -242,6 +242,11 @@ contact::law3d::PairLawResult Model3D::apply_law(const contact::BodyPairResult& 
   return r;
 }
 
+void Model3D::release_spring(double* row) {
+  if (row[3] > 0) _slip += (row[0] * row[0] + row[1] * row[1] + row[2] * row[2]) / (2 * row[3]);
+  std::fill_n(row, history_width, 0.0);
+}
+
 void Model3D::set_threads(int n) {
   if (n < 1) throw InputError(cat("3D DEM: ", n, " threads"));
 #ifdef _OPENMP
@@ -319,12 +324,7 @@ void Model3D::body_contacts(double dt_law) {
     if (_pair_state[k] == 0) continue;
     const std::int32_t a = pairs[k].first, b = pairs[k].second;
     if (_pair_state[k] == 1) {
-      if (sticky) {
-        double* row = rows + history_width * k;
-        if (row[3] > 0)
-          _slip += (row[0] * row[0] + row[1] * row[1] + row[2] * row[2]) / (2 * row[3]);
-        std::fill_n(row, history_width, 0.0);
-      }
+      if (sticky) release_spring(rows + history_width * k);
       continue;
     }
     const contact::BodyPairResult& pen = _pair_pen[k];
@@ -366,10 +366,7 @@ void Model3D::plane_contacts(double dt_law) {
   const bool sticky = _setup.friction_model == FrictionModel::stick_slip;
   const std::int32_t nb = num_bodies();
   auto release = [&](double* row) {
-    if (sticky && row[3] > 0) {
-      _slip += (row[0] * row[0] + row[1] * row[1] + row[2] * row[2]) / (2 * row[3]);
-      std::fill_n(row, history_width, 0.0);
-    }
+    if (sticky) release_spring(row);
   };
   for (std::int32_t p = 0; p < num_planes(); ++p) {
     const double* o = &_plane_point[3 * p];
