@@ -137,6 +137,36 @@ TEST(Model3D, FloatingCuboidDraftAndHeavePeriod) {
   EXPECT_LT(std::abs(m.energies().residual), 1e-6 * m.mass(0) * g0 * 0.002);
 }
 
+// Dropped 5 cm above the water, turned by 3 degrees, and settled by mass
+// damping (2 /s, the [settle] pass) with pressure drag: the cuboid comes
+// to rest at the draft r a, level. The heave decays as e^-t (half the
+// damping rate): from about 1 m/s at the water to below 1e-6 m/s after 16
+// s, an amplitude of 1e-7 m. Draft within 1e-4 of r a (relative), the
+// height of the lowest over the highest node within 1e-4 of a (level).
+TEST(Model3D, FloatingCuboidSettlesToItsDraft) {
+  Setup3D s = ice();
+  s.water = true;
+  s.water_density = 1025;
+  s.drag_coefficient = 1;
+  const double a = 0.2, r = 917.0 / 1025.0;
+  BodySpec b = cuboid(1.0, 0.6, a, {0, 0, 0});
+  const double t = 3 * M_PI / 180;
+  rubble::mesh::move_block(b.block, {1, 0, 0, 0, std::cos(t), -std::sin(t), 0, std::sin(t), std::cos(t)},
+                           {0, 0, a / 2 + 0.05});
+  Model3D m({b}, {}, s);
+  m.set_mass_damping(2.0);
+  while (m.time() < 16.0) m.step(1e-3);
+  // The lowest node's depth is the draft when level.
+  double bottom = 0, top = -1;
+  for (std::int32_t n = m.node_begin(0); n < m.node_end(0); ++n) {
+    bottom = std::min(bottom, m.nodes()[3 * n + 2]);
+    top = std::max(top, m.nodes()[3 * n + 2]);
+  }
+  EXPECT_NEAR(-bottom / (r * a), 1.0, 1e-4);
+  EXPECT_LT(std::abs(top - bottom - a), 1e-4 * a) << "heeled";
+  EXPECT_LT(norm(m.velocity(0)), 1e-6);
+}
+
 // The righting arm of a 1.0 x 0.5 x 0.5 m cuboid heeled by 5 and 10
 // degrees about its long axis, the waterline through the same centreline
 // point: displacement unchanged (wall-sided; the deck edge and the bilge

@@ -102,6 +102,11 @@ void read_dem3d(Reader& top, Dem3DSpec& s, bool has_mesh) {
       const double zero[3] = {0, 0, 0};
       copy3(vector_or(b, "rotation", zero, "degrees"), spec.rotation);
       spec.jitter = b.number("jitter", 0.0, Range::closed(0, 180), "degrees");
+      copy3(vector_or(b, "shift", zero, "m"), spec.shift);
+      for (int d = 0; d < 3; ++d)
+        if (!(spec.shift[d] >= 0))
+          throw InputError(cat(b.where("shift"), ": every component must be >= 0 m (got ",
+                               spec.shift[d], ")"));
       whole_numbers(b, "divisions", 20, spec.divisions);
       copy3(vector_or(b, "velocity", zero, "m/s"), spec.velocity);
       copy3(vector_or(b, "omega", zero, "rad/s"), spec.omega);

@@ -27,6 +27,7 @@ struct Block3DSpec {
   double spacing[3] = {0, 0, 0};  ///< centre to centre [m]; default: size
   double rotation[3] = {0, 0, 0}; ///< about x, then y, then z [degrees]
   double jitter = 0;              ///< random extra rotation of each block, up to [degrees]
+  double shift[3] = {0, 0, 0};    ///< random displacement of each centre, up to +- [m]
   int divisions[3] = {1, 1, 1};   ///< grid cells per edge, 6 tetrahedra each
   double velocity[3] = {0, 0, 0}; ///< initial [m/s]
   double omega[3] = {0, 0, 0};    ///< initial angular velocity [rad/s]

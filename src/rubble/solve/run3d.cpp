@@ -186,9 +186,11 @@ Model3DInput model3d_input(const scene::Scene& s) {
           }
           mesh::move_block(body.block, {1, 0, 0, 0, 1, 0, 0, 0, 1},
                            {-b.size[0] / 2, -b.size[1] / 2, -b.size[2] / 2});
-          const std::array<double, 3> c = {b.centre[0] + i * b.spacing[0],
-                                           b.centre[1] + j * b.spacing[1],
-                                           b.centre[2] + k * b.spacing[2]};
+          std::array<double, 3> c = {b.centre[0] + i * b.spacing[0],
+                                     b.centre[1] + j * b.spacing[1],
+                                     b.centre[2] + k * b.spacing[2]};
+          for (int e = 0; e < 3; ++e) // drawn only when asked: other scenes keep their bits
+            if (b.shift[e] > 0) c[e] += rng.uniform(-b.shift[e], b.shift[e]);
           mesh::move_block(body.block, r, c);
           if (body.kind == dem3d::BodyKind::prescribed) {
             body.velocity = {mat.velocity[0], mat.velocity[1], mat.velocity[2]};
