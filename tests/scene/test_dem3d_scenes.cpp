@@ -241,49 +241,72 @@ double test_mean(const test::History& h, const std::string& column) {
   return n > 0 ? sum / n : std::nan("");
 }
 
-// Load balances of settled rubble (issue 22). Dry: scenes/settle3d.toml's
-// 48 blocks settled to rest (E_kin < 0.01 J), then 0.2 s without damping:
-// the floor carries their weight, 48 x 917 x 0.012 x 9.81 N, within 1e-3
-// over the test's records (the blocks' momentum changes by about 0.5 kg m/s
-// over it: 1 N of 5,182); the walls carry no net vertical load.
-TEST(Dem3DScenes, ASettledDryPileRestsOnTheFloor) {
-  test::TempDir dir("balance_dry");
-  const scene::Scene s = scene_file("settle3d.toml", {"time.duration=0.2", "output.vtk=false",
-                                                      "output.history_interval=0.002",
-                                                      "output.dir=\"" + dir.string() + "/run\""});
-  run_quiet(s);
-  const test::History h = test::read_history(dir / "run" / "history.h5");
-  const double weight = 48 * 917 * 0.4 * 0.3 * 0.1 * 9.81;
-  EXPECT_NEAR(-test_mean(h, "F_floor_z [N]") / weight, 1.0, 1e-3);
-  EXPECT_LT(std::abs(h.column("E_residual [J]").back()), 0.01 * weight * 0.1);
+// Load balances of a settled pile of 200 blocks (tests/data/pile200_3d.toml:
+// two seeded layers of 0.3 x 0.2 x 0.1 m ice blocks in a 3.5 x 2.6 m basin
+// of frictionless walls, settled with mass damping (5 s afloat, 3 s dry or
+// under the cover), then 0.2 s without). Each case is run through run_scene with the overrides
+// given; the loads are means over the test's records (each record the mean over its 2 ms). In every
+// case the energy residual stays below 1 % of the energy dissipated while settling (measured 1e-4
+// to 5e-4).
+test::History settled_pile(const std::string& name, std::vector<std::string> sets) {
+  test::TempDir dir(name);
+  sets.push_back("output.dir=\"" + dir.string() + "/run\"");
+  run_quiet(scene::load_scene(
+      std::filesystem::path(RUBBLE_SOURCE_DIR) / "tests" / "data" / "pile200_3d.toml", sets));
+  test::History h = test::read_history(dir / "run" / "history.h5");
+  const auto phase = h.column("phase [-]"), res = h.column("E_residual [J]"),
+             diss = h.column("E_diss [J]");
+  double worst = 0, dissipated = 0;
+  for (std::size_t i = 0; i < phase.size(); ++i)
+    if (phase[i] == 0) {
+      worst = std::max(worst, std::abs(res[i]));
+      dissipated = diss[i];
+    }
+  EXPECT_GT(dissipated, 10.0) << name << ": the settling dissipated the fall";
+  EXPECT_LT(worst, 0.01 * dissipated) << name;
+  return h;
 }
 
-// Under a cover: scenes/punch3d.toml's 30 blocks risen against its covers
-// and the platen held (velocity 0), settled to E_kin < 1e-4 J, then 0.5 s:
-// the covers, the platen and (by friction) the walls carry the net
-// buoyancy (rho_w - rho_i) V g = 108 x 0.12 x 9.81 N within 1e-3 over the
-// test's records (means over each record's interval; with E_kin at 1e-2 J
-// the blocks' remaining motion left 5e-3).
+constexpr double pile_weight = 200 * 917 * 0.3 * 0.2 * 0.1 * 9.81; // N
+constexpr double pile_volume = 200 * 0.3 * 0.2 * 0.1;              // m^3
+
+// Dry, on a floor at z = 0: the floor carries the weight within 1e-3 (the
+// blocks' remaining motion, E_kin about 1e-3 J, changes their momentum by
+// far less; measured 2e-6).
+TEST(Dem3DScenes, ASettledDryPileRestsOnTheFloor) {
+  const test::History h =
+      settled_pile("pile_dry", {"environment.water=false", "settle.max_duration=3.0",
+                                "planes.floor.point=[0.0, 0.0, 0.0]",
+                                "blocks.pile.centre=[-1.53, -1.125, 0.06]"});
+  EXPECT_NEAR(-test_mean(h, "F_floor_z [N]") / pile_weight, 1.0, 1e-3);
+}
+
+// Free floating: the buoyancy rho_w g V_submerged carries the weight within
+// 1e-4 (the walls are frictionless and the floor 2 m down, so nothing
+// else can; the mean over 0.2 s of rafted blocks still creeping at E_kin
+// about 0.05 J, measured 4e-5).
+TEST(Dem3DScenes, ASettledFloatingPileIsCarriedByItsBuoyancy) {
+  const test::History h = settled_pile("pile_float", {});
+  EXPECT_NEAR(1025 * 9.81 * test_mean(h, "V_submerged [m^3]") / pile_weight, 1.0, 1e-4);
+  for (const char* wall : {"F_floor_z [N]", "F_west_z [N]", "F_north_z [N]"})
+    EXPECT_EQ(test_mean(h, wall), 0.0) << wall;
+}
+
+// Under a cover at the water line (a plane at z = 0 facing down): the
+// cover carries the net buoyancy rho_w g V_submerged - W within 1e-3
+// (measured 2e-5). The blocks pressed on it reach above z = 0 by the
+// plane's overlap d = p L_b / s (a pressure p of 200 Pa: 3.5e-5 m), out of
+// the water: V_submerged falls short of the blocks' volume by 1.7e-4
+// (within 5e-4 here), which is 1.6e-3 of the net buoyancy.
 TEST(Dem3DScenes, SettledRubbleUnderACoverPressesItsNetBuoyancyOnIt) {
-  test::TempDir dir("balance_cover");
-  const scene::Scene s = scene_file(
-      "punch3d.toml", {"materials.platen.velocity=[0.0, 0.0, 0.0]", "time.duration=0.5",
-                       "settle.kinetic_threshold=1e-4",
-                       "blocks.rubble.centre=[-0.44, -0.22, -0.25]", "output.vtk=false",
-                       "output.history_interval=0.002", "output.dir=\"" + dir.string() + "/run\""});
-  run_quiet(s);
-  const test::History h = test::read_history(dir / "run" / "history.h5");
-  const double net = (1025 - 917) * 30 * 0.2 * 0.2 * 0.1 * 9.81;
-  // Every boundary's vertical load: covers, platen, and the friction of the
-  // walls the outer blocks press on.
-  double up = 0, walls = 0;
-  for (const auto& c : h.columns)
-    if (c.rfind("F_", 0) == 0 && c.size() > 6 && c.substr(c.size() - 6) == "_z [N]") {
-      up += test_mean(h, c);
-      if (c != "F_cover_west_z [N]" && c != "F_cover_east_z [N]" && c != "F_platen_z [N]")
-        walls += test_mean(h, c);
-    }
-  EXPECT_NEAR(up / net, 1.0, 1e-3) << "walls " << walls << " N";
+  const test::History h = settled_pile(
+      "pile_cover", {"settle.max_duration=3.0", "planes.cover.point=[0.0, 0.0, 0.0]",
+                     "planes.cover.normal=[0.0, 0.0, -1.0]", "planes.cover.material=\"wall\"",
+                     "blocks.pile.centre=[-1.53, -1.125, -0.2]"});
+  const double v = test_mean(h, "V_submerged [m^3]");
+  EXPECT_NEAR(v / pile_volume, 1.0, 5e-4);
+  const double net = 1025 * 9.81 * v - pile_weight;
+  EXPECT_NEAR(test_mean(h, "F_cover_z [N]") / net, 1.0, 1e-3);
 }
 
 // The planes and plates are drawn: planes.pvd beside rubble.pvd, a frame

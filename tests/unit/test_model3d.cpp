@@ -151,7 +151,8 @@ TEST(Model3D, FloatingCuboidSettlesToItsDraft) {
   const double a = 0.2, r = 917.0 / 1025.0;
   BodySpec b = cuboid(1.0, 0.6, a, {0, 0, 0});
   const double t = 3 * M_PI / 180;
-  rubble::mesh::move_block(b.block, {1, 0, 0, 0, std::cos(t), -std::sin(t), 0, std::sin(t), std::cos(t)},
+  rubble::mesh::move_block(b.block,
+                           {1, 0, 0, 0, std::cos(t), -std::sin(t), 0, std::sin(t), std::cos(t)},
                            {0, 0, a / 2 + 0.05});
   Model3D m({b}, {}, s);
   m.set_mass_damping(2.0);

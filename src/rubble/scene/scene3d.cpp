@@ -105,8 +105,8 @@ void read_dem3d(Reader& top, Dem3DSpec& s, bool has_mesh) {
       copy3(vector_or(b, "shift", zero, "m"), spec.shift);
       for (int d = 0; d < 3; ++d)
         if (!(spec.shift[d] >= 0))
-          throw InputError(cat(b.where("shift"), ": every component must be >= 0 m (got ",
-                               spec.shift[d], ")"));
+          throw InputError(
+              cat(b.where("shift"), ": every component must be >= 0 m (got ", spec.shift[d], ")"));
       whole_numbers(b, "divisions", 20, spec.divisions);
       copy3(vector_or(b, "velocity", zero, "m/s"), spec.velocity);
       copy3(vector_or(b, "omega", zero, "rad/s"), spec.omega);

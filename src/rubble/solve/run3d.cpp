@@ -186,8 +186,7 @@ Model3DInput model3d_input(const scene::Scene& s) {
           }
           mesh::move_block(body.block, {1, 0, 0, 0, 1, 0, 0, 0, 1},
                            {-b.size[0] / 2, -b.size[1] / 2, -b.size[2] / 2});
-          std::array<double, 3> c = {b.centre[0] + i * b.spacing[0],
-                                     b.centre[1] + j * b.spacing[1],
+          std::array<double, 3> c = {b.centre[0] + i * b.spacing[0], b.centre[1] + j * b.spacing[1],
                                      b.centre[2] + k * b.spacing[2]};
           for (int e = 0; e < 3; ++e) // drawn only when asked: other scenes keep their bits
             if (b.shift[e] > 0) c[e] += rng.uniform(-b.shift[e], b.shift[e]);
