@@ -13,6 +13,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -67,6 +68,10 @@ void run(benchmark::State& state, double squeeze, int split, int threads = 1) {
   state.counters["contacts_per_step"] = static_cast<double>(contacts) / steps;
   state.counters["block_steps_per_s"] =
       benchmark::Counter(blocks * steps, benchmark::Counter::kIsRate);
+  const Model3D::Memory mem = m.memory();
+  state.counters["B_per_block"] = static_cast<double>(mem.bodies + mem.meshes) / blocks;
+  state.counters["B_per_pair"] = static_cast<double>(mem.contact) /
+                                 static_cast<double>(std::max<std::int64_t>(1, mem.num_pairs));
   state.counters["s_per_contact"] = benchmark::Counter(
       static_cast<double>(contacts), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }

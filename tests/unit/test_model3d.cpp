@@ -168,6 +168,33 @@ TEST(Model3D, FloatingCuboidSettlesToItsDraft) {
   EXPECT_LT(norm(m.velocity(0)), 1e-6);
 }
 
+// Model3D::memory counts at least the state and meshes it must hold (per
+// body: centre, velocity, force, torque, inertia 3 each, quaternion and
+// momentum 4 each, mass; per node: reference and world positions; 4 ints
+// per tetrahedron), grows linearly with the blocks (per block within 25 %
+// from 8 to 32 blocks: vector growth may round capacities up), and counts
+// the contact arrays once the blocks touch.
+TEST(Model3D, MemoryIsCountedPerBlock) {
+  auto model = [](int n, double gap) {
+    std::vector<BodySpec> b;
+    for (int i = 0; i < n; ++i) b.push_back(cuboid(0.4, 0.3, 0.1, {i * (0.4 + gap), 0, 0.05}));
+    return Model3D(std::move(b), {floor_plane()}, ice());
+  };
+  const Model3D m8 = model(8, 0.01), m32 = model(32, 0.01);
+  const Model3D::Memory a = m8.memory(), b = m32.memory();
+  const double need = 8 * (6 * 3 + 2 * 4 + 1) * 8.0 + 8 * 8 * 2 * 3 * 8.0 + 8 * 6 * 4 * 4.0;
+  EXPECT_GE(static_cast<double>(a.bodies + a.meshes), need);
+  const double per8 = static_cast<double>(a.bodies + a.meshes) / 8;
+  const double per32 = static_cast<double>(b.bodies + b.meshes) / 32;
+  EXPECT_NEAR(per32 / per8, 1.0, 0.25);
+  EXPECT_EQ(a.num_bodies, 8);
+  EXPECT_EQ(a.num_tets, 48);
+  Model3D touching = model(8, -1e-4);
+  touching.step(1e-5);
+  EXPECT_GT(touching.memory().num_pairs, 0);
+  EXPECT_GT(touching.memory().contact, a.contact);
+}
+
 // The righting arm of a 1.0 x 0.5 x 0.5 m cuboid heeled by 5 and 10
 // degrees about its long axis, the waterline through the same centreline
 // point: displacement unchanged (wall-sided; the deck edge and the bilge

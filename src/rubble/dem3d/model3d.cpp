@@ -603,4 +603,32 @@ void Model3D::restore(const Snapshot& s) {
   update_broad_phase();
 }
 
+namespace {
+template <class T>
+std::size_t bytes(const std::vector<T>& v) {
+  return v.capacity() * sizeof(T);
+}
+} // namespace
+
+Model3D::Memory Model3D::memory() const {
+  Memory m;
+  m.bodies = bytes(_kind) + bytes(_material) + bytes(_mass) + bytes(_volume) + bytes(_inertia) +
+             bytes(_radius) + bytes(_x) + bytes(_v) + bytes(_q) + bytes(_p) + bytes(_f) +
+             bytes(_tau) + bytes(_omega_pres) + bytes(_face) + bytes(_extent_min) + bytes(_box) +
+             bytes(_needs_frames);
+  m.meshes = bytes(_node_begin) + bytes(_tet_begin) + bytes(_tri_begin) + bytes(_ref) +
+             bytes(_nodes) + bytes(_tets) + bytes(_tris) + bytes(_tet_global) + bytes(_tet_body) +
+             bytes(_frames);
+  for (const auto& f : _frames) m.meshes += bytes(f);
+  m.contact = _broad.memory() + bytes(_units) + bytes(_pair_state) + bytes(_pair_pen) +
+              bytes(_pair_units) + _history.memory() + bytes(_live) + bytes(_plane_rows);
+  for (const auto& u : _units)
+    m.contact += bytes(u.a_in_b) + bytes(u.b_in_a) + bytes(u.tri_box) + bytes(u.tet_box) +
+                 bytes(u.tri_id) + bytes(u.tet_id);
+  m.num_bodies = num_bodies();
+  m.num_tets = static_cast<std::int64_t>(_tet_body.size());
+  m.num_pairs = static_cast<std::int64_t>(_broad.pairs().size());
+  return m;
+}
+
 } // namespace rubble::dem3d

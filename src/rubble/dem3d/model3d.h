@@ -261,6 +261,17 @@ public:
   /// The face-contact stiffness k_face of blocks a and b [N/m] (laws3d.h).
   double face_stiffness(std::int32_t a, std::int32_t b) const;
 
+  /// Bytes the model holds (vector capacities): per body (state, mass
+  /// properties, laws' scales), per mesh (reference and world nodes,
+  /// tetrahedra, triangles, frames), and for contact (broad phase, unit
+  /// lists, per-pair results, friction histories, plane rows).
+  struct Memory {
+    std::size_t bodies = 0, meshes = 0, contact = 0;
+    std::int64_t num_bodies = 0, num_tets = 0, num_pairs = 0; ///< candidate pairs
+    std::size_t total() const { return bodies + meshes + contact; }
+  };
+  Memory memory() const;
+
   /// Everything a run needs to continue bit for bit.
   struct Snapshot {
     double time = 0;

@@ -232,6 +232,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   using clock = std::chrono::steady_clock;
   const auto wall0 = clock::now();
   const std::clock_t cpu0 = std::clock();
+  std::int64_t run_steps0 = 0; // the model's step count when this process's steps start
   RunResult result;
   result.dir = s.output.dir;
   const bool resume = !options.resume.empty();
@@ -526,8 +527,11 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
         {"wall_time [s]", wall},
         {"cpu_time [s]", static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC},
         {"threads", model.threads()},
+        {"steps_run", model.steps() - run_steps0},
         {"block_steps_per_second",
-         wall > 0 ? static_cast<double>(model.steps()) * model.num_bodies() / wall : 0.0},
+         wall > 0 ? static_cast<double>(model.steps() - run_steps0) * model.num_bodies() / wall
+                  : 0.0},
+        {"model_memory [B]", static_cast<std::int64_t>(model.memory().total())},
         {"E_kinetic [J]", e.kinetic},
         {"E_residual [J]", e.residual},
         {"work_in [J]", e.work_in},
@@ -555,6 +559,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   const double checkpoint_dt = s.output.checkpoint_interval;
   const auto steps_wall0 = clock::now();
   const std::int64_t start_steps = model.steps();
+  run_steps0 = start_steps;
   auto last_progress = clock::now();
   const std::int64_t test_steps = static_cast<std::int64_t>(std::llround(total / dt));
   // Settling: the moving blocks and planes wait, mass damping (if any) on;
