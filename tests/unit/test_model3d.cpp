@@ -545,11 +545,16 @@ TEST(Model3D, TheStepBoundSeparatesStableFromUnstable) {
 }
 
 // Plates carry a block over their area only: a 2 x 2 x 0.2 m block at the
-// depth where a support of area A carries its weight, m g / ((s / L_b) A),
+// depth d where a support of area A carries its weight, m g / ((s / L_b) A),
 // on a disc plate of diameter 1 m (A = pi / 4: the disc's 64-gon has its
 // area) and on a 4 x 4 m plate with a disc hole of diameter 1 m under the
-// block's centre (A = 4 - pi / 4): the plate's force equals the weight to
-// 1e-12 (exact integrals; round-off).
+// block's centre (A = 4 - pi / 4). phi = min(d, e) / L_b falls to zero
+// across the band of width d along the outline or rim (e the distance
+// inside it), which takes (d - e)^2 / 2 per area from the depth integral
+// d^2 / 2: the force is (s / L_b)(A d - P d^2 / 2), P the 64-gon's
+// perimeter, to O(P d^3 / r) (the band's strips narrow or widen by e / r):
+// within 1e-8 of the weight (the term is 3e-9 here; the integrals are
+// exact).
 TEST(Model3D, PlatesCarryABlockOverTheirArea) {
   Setup3D s = ice();
   s.boundary_length = 0.05;
@@ -563,24 +568,25 @@ TEST(Model3D, PlatesCarryABlockOverTheirArea) {
   holed.hole = rubble::dem3d::PlateShape::disc;
   holed.hole_size[0] = 1.0;
   const std::pair<PlaneSpec, double> cases[] = {{disc, M_PI / 4}, {holed, 4 - M_PI / 4}};
+  const double perimeter = 2 * std::sqrt(M_PI / 4 * 64 * std::tan(M_PI / 64));
   for (const auto& [plate, area] : cases) {
     const double depth = mass * g0 / (k * area);
+    const double carried = k * (area * depth - perimeter * depth * depth / 2);
     BodySpec b = cuboid(2, 2, 0.2, {0, 0, 0.1 - depth});
     b.block = rubble::mesh::cuboid_block(2, 2, 0.2, 6, 4, 4, 1);
     rubble::mesh::move_block(b.block, {1, 0, 0, 0, 1, 0, 0, 0, 1}, {-1, -1, -depth});
     Model3D m({b}, {plate}, s);
     EXPECT_NEAR(m.mass(0), mass, 1e-9);
-    EXPECT_NEAR(-m.plane_force(0)[2] / (mass * g0), 1.0, 1e-12) << area;
+    EXPECT_NEAR(-m.plane_force(0)[2] / carried, 1.0, 1e-8) << area;
     EXPECT_LT(norm(m.torque(0)), 1e-9 * mass * g0);
   }
 }
 
 // A block whose centre of mass lies 0.1 m inside the edge of a plate stays
 // on it; 0.1 m beyond the edge it tips over the edge (turns by more than 10
-// degrees in 0.12 s), while on an infinite plane it would not move. (Later
-// it falls past the edge; a part of it that reaches under the plate's face
-// within its outline is pushed along the normal only and stops the run at
-// the depth L_b / 2: docs/theory/boundaries3d.md, "Plates".)
+// degrees in 0.12 s), while on an infinite plane it would not move; then
+// it slides off past the edge, pushed out of the plate's side where it
+// reaches under it, and falls (its centre 0.3 m down after 0.6 s, no stop).
 TEST(Model3D, ABlockTipsOverAPlateEdgeOnlyWhenItsCentreIsBeyondIt) {
   Setup3D s = ice();
   s.contact.friction = 0.5;
@@ -594,14 +600,16 @@ TEST(Model3D, ABlockTipsOverAPlateEdgeOnlyWhenItsCentreIsBeyondIt) {
   const double depth = 917 * a * a * c * g0 / (s.contact.penalty / 0.05 * a * a / 2);
   // The block's vertical extent: c upright, a sin(t) + c cos(t) tilted by t
   // (0.168 m at 10 degrees).
-  auto extent_after = [&](double x) {
+  double centre_z = 0;
+  auto extent_after = [&](double x, double t_end = 0.12) {
     Model3D m({cuboid(a, a, c, {x, 0, c / 2 - 0.5 * depth})}, {plate}, s);
     const double dt = 0.5 * m.step_bound().dt;
     try {
-      while (m.time() < 0.12) m.step(dt);
+      while (m.time() < t_end) m.step(dt);
     } catch (const rubble::RunError& e) {
       ADD_FAILURE() << "x = " << x << ": " << e.what();
     }
+    centre_z = m.centre(0)[2];
     double lo = 1e300, hi = -1e300;
     for (std::size_t n = 2; n < m.nodes().size(); n += 3) {
       lo = std::min(lo, m.nodes()[n]);
@@ -611,6 +619,8 @@ TEST(Model3D, ABlockTipsOverAPlateEdgeOnlyWhenItsCentreIsBeyondIt) {
   };
   EXPECT_LT(extent_after(0.9), 0.102);
   EXPECT_GT(extent_after(1.1), 0.168);
+  extent_after(1.1, 0.6);
+  EXPECT_LT(centre_z, -0.3);
 }
 
 // The solid volume of the blocks inside a control box (porosity) is exact:

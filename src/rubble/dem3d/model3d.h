@@ -44,6 +44,7 @@
 #include "rubble/contact/friction_history.h"
 #include "rubble/contact/halfspace3d.h"
 #include "rubble/contact/laws3d.h"
+#include "rubble/contact/plate_band3d.h"
 #include "rubble/contact/potential3d.h"
 #include "rubble/mesh/blocks3d.h"
 #include "rubble/rigid/rotation3d.h"
@@ -318,6 +319,16 @@ private:
                                           const contact::law3d::BodyMotion& b, const Law3D& lw,
                                           double k_face, double dt_law, double* row);
   void plane_contacts(double dt_law);
+  /// Block b against the region (o, n) less the hole by its surface
+  /// triangles (f = d on its part inside); false without a positive volume.
+  bool plane_penetration(std::int32_t b, const double* o, const double* n,
+                         const contact::LateralCut* outer, int n_outer,
+                         const contact::LateralCut* hole, int n_hole, double k,
+                         contact::BodyPairResult& pen) const;
+  /// Block b against plate p where it reaches the band along the outline
+  /// or the hole's rim (contact/plate_band3d.h); false when it does not
+  /// (then plane_penetration is exact) or has no volume inside.
+  bool plate_band(std::int32_t b, std::int32_t p, double k, contact::BodyPairResult& pen);
   void water_loads();
   void check_state() const;
   void kick(double h);
@@ -361,6 +372,11 @@ private:
   std::vector<PlateCuts> _plates;
   static PlateCuts plate_cuts(const PlaneSpec& pl, double normal_length);
   std::vector<contact::LateralCut> _cut_scratch;
+  // plate_band's scratch (allocation-free once warm).
+  std::vector<contact::LinearField> _band_fields, _band_hole, _band_s1, _band_extra, _band_cons;
+  std::vector<contact::ClipTet> _band_tets;
+  std::vector<std::uint8_t> _band_wedge;
+  contact::BandScratch _band_scratch;
   std::vector<double> _plane_rows; // history rows per (plane, block), law3d::history_width each
   double _boundary_length = 0;
 

@@ -4,10 +4,12 @@
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
 #include "rubble/contact/halfspace3d.h"
+#include "rubble/contact/plate_band3d.h"
 #include "rubble/loads/drag3d.h"
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -360,6 +362,184 @@ void Model3D::body_contacts(double dt_law) {
   }
 }
 
+bool Model3D::plane_penetration(std::int32_t b, const double* o, const double* n,
+                                const contact::LateralCut* outer, int n_outer,
+                                const contact::LateralCut* hole, int n_hole, double k,
+                                contact::BodyPairResult& pen) const {
+  const double* c = &_x[3 * b];
+  // Flux sums over the surface inside the region (outline less hole):
+  // I1 = sum (n . n_T) int d dA, Ix = sum (n . n_T) int d (x - o) dA,
+  // I2 = sum (n . n_T) int d^2 dA.
+  double i1 = 0, ix[3] = {0, 0, 0}, i2 = 0, dmax = 0;
+  int units = 0;
+  for (std::int32_t t = _tri_begin[b]; t < _tri_begin[b + 1]; ++t) {
+    const auto [x0, x1, x2] = triangle(b, t);
+    contact::HalfspaceMoments m;
+    if (!contact::region_moments(x0, x1, x2, o, n, outer, n_outer, m)) continue;
+    double sg = dot(n, m.normal);
+    i1 += sg * m.d;
+    i2 += sg * m.d2;
+    for (int d = 0; d < 3; ++d) ix[d] += sg * m.dy[d];
+    dmax = std::max(dmax, m.d_max);
+    ++units;
+    if (n_hole > 0) {
+      contact::HalfspaceMoments h;
+      if (contact::region_moments(x0, x1, x2, o, n, hole, n_hole, h)) {
+        i1 -= sg * h.d;
+        i2 -= sg * h.d2;
+        for (int d = 0; d < 3; ++d) ix[d] -= sg * h.dy[d];
+      }
+    }
+  }
+  const double vol = -i1;
+  if (!(vol > 0) || units == 0) return false;
+  const double dvol = -i2 / 2; // int d dV
+  // The centroid of the part inside: int (x - o) dV = -Ix + n int d dV.
+  double xc[3], force[3];
+  for (int d = 0; d < 3; ++d) {
+    xc[d] = o[d] + (-ix[d] + n[d] * dvol) / vol;
+    force[d] = k * vol * n[d];
+  }
+  const double arm_a[3] = {xc[0] - c[0], xc[1] - c[1], xc[2] - c[2]};
+  const double arm_o[3] = {xc[0] - o[0], xc[1] - o[1], xc[2] - o[2]};
+  double ta[3], to[3];
+  cross(arm_a, force, ta);
+  cross(arm_o, force, to);
+  for (int d = 0; d < 3; ++d) {
+    pen.force[d] = force[d];
+    pen.torque_a[d] = ta[d];
+    pen.torque_b[d] = -to[d];
+    pen.point[d] = xc[d];
+  }
+  pen.volume = vol;
+  pen.energy = k * dvol;
+  pen.phi_area = vol / _boundary_length;
+  pen.phi_max = dmax / _boundary_length;
+  pen.depth = dmax;
+  pen.units = units;
+  return true;
+}
+
+bool Model3D::plate_band(std::int32_t b, std::int32_t p, double k, contact::BodyPairResult& pen) {
+  using contact::LinearField;
+  const double* o = &_plane_point[3 * p];
+  const double* n = &_plane_normal[3 * p];
+  const PlateCuts& pc = _plates[p];
+  // The block's nodes relative to o, and the fields over them.
+  const std::int32_t n0 = _node_begin[b], n1 = _node_begin[b + 1];
+  auto node = [&](std::int32_t i, double* y) {
+    for (int d = 0; d < 3; ++d) y[d] = _nodes[3 * i + d] - o[d];
+  };
+  auto range = [&](const LinearField& f, double& lo, double& hi) {
+    lo = std::numeric_limits<double>::infinity();
+    hi = -lo;
+    for (std::int32_t i = n0; i < n1; ++i) {
+      double y[3];
+      node(i, y);
+      const double v = f.at(y);
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+  };
+  const LinearField depth{{-n[0], -n[1], -n[2]}, 0};
+  double dlo, dmax;
+  range(depth, dlo, dmax);
+  if (!(dmax > 0)) return false;
+  // The outline's sides within dmax of the block (the others are farther
+  // inside than any depth), and the hole's: inactive when the block lies
+  // beyond one side of it by dmax or more.
+  std::vector<LinearField>& s0 = _band_fields;
+  s0.assign(1, depth);
+  for (const contact::LateralCut& cut : pc.outer) {
+    const LinearField e{{cut.w[0], cut.w[1], cut.w[2]}, -dot(cut.q, cut.w)};
+    double lo, hi;
+    range(e, lo, hi);
+    if (lo < dmax) s0.push_back(e);
+  }
+  std::vector<LinearField>& hole = _band_hole;
+  hole.clear();
+  bool hole_near = !pc.hole.empty();
+  for (const contact::LateralCut& cut : pc.hole) {
+    const LinearField h{{-cut.w[0], -cut.w[1], -cut.w[2]}, dot(cut.q, cut.w)};
+    double lo, hi;
+    range(h, lo, hi);
+    if (lo >= dmax) hole_near = false;
+    hole.push_back(h);
+  }
+  if (s0.size() == 1 && !hole_near) return false; // f = d: the surface integrals hold
+  // The block's tetrahedra relative to o.
+  _band_tets.clear();
+  for (std::int32_t t = _tet_begin[b]; t < _tet_begin[b + 1]; ++t) {
+    contact::ClipTet ct;
+    for (int v = 0; v < 4; ++v) node(n0 + _tets[4 * t + v], ct.x[v]);
+    _band_tets.push_back(ct);
+  }
+  const std::span<const contact::ClipTet> tets(_band_tets);
+  const std::size_t nh = hole.size();
+  // The hole's wedges the block may reach: h_k within dmax somewhere, and
+  // h_k not below both neighbours everywhere.
+  _band_wedge.assign(nh, 0);
+  if (hole_near)
+    for (std::size_t kk = 0; kk < nh; ++kk) {
+      double lo, hi;
+      range(hole[kk], lo, hi);
+      if (lo > dmax) continue;
+      double l1, h1, l2, h2;
+      range(contact::difference(hole[kk], hole[(kk + 1) % nh]), l1, h1);
+      range(contact::difference(hole[kk], hole[(kk + nh - 1) % nh]), l2, h2);
+      if (h1 >= 0 && h2 >= 0) _band_wedge[kk] = 1;
+    }
+  auto in_chosen_wedge = [&](const double* y) {
+    std::size_t best = 0;
+    double hb = -std::numeric_limits<double>::infinity();
+    for (std::size_t kk = 0; kk < nh; ++kk) {
+      const double v = hole[kk].at(y);
+      if (v > hb) {
+        hb = v;
+        best = kk;
+      }
+    }
+    return nh > 0 && _band_wedge[best] != 0;
+  };
+  contact::BandMoments m;
+  const std::span<const LinearField> none;
+  contact::band_min(tets, std::span<const LinearField>(s0), none, depth, 1.0, _band_cons,
+                    _band_scratch, m, [&](const double* y) { return !in_chosen_wedge(y); });
+  for (std::size_t kk = 0; kk < nh; ++kk) {
+    if (!_band_wedge[kk]) continue;
+    _band_extra.clear();
+    for (std::size_t l = 0; l < nh; ++l)
+      if (l != kk) _band_extra.push_back(contact::difference(hole[kk], hole[l]));
+    _band_s1.assign(s0.begin(), s0.end());
+    _band_s1.push_back(hole[kk]);
+    contact::band_min(tets, std::span<const LinearField>(_band_s1),
+                      std::span<const LinearField>(_band_extra), depth, 1.0, _band_cons,
+                      _band_scratch, m, [](const double*) { return true; });
+    contact::band_min(tets, std::span<const LinearField>(s0),
+                      std::span<const LinearField>(_band_extra), depth, -1.0, _band_cons,
+                      _band_scratch, m, [](const double*) { return false; });
+  }
+  if (!(m.volume > 0) || m.pieces == 0) return false;
+  const double* c = &_x[3 * b];
+  const double co[3] = {c[0] - o[0], c[1] - o[1], c[2] - o[2]};
+  double cg[3];
+  cross(co, m.grad, cg);
+  for (int d = 0; d < 3; ++d) {
+    pen.force[d] = -k * m.grad[d];
+    // About the centre: -k int (x - c) x grad f = -k (int x x g - (c - o) x int g).
+    pen.torque_a[d] = -k * (m.moment_grad[d] - cg[d]);
+    pen.torque_b[d] = k * m.moment_grad[d]; // the plate's, about o
+    pen.point[d] = o[d] + m.moment[d] / m.volume;
+  }
+  pen.volume = m.volume;
+  pen.energy = k * m.f;
+  pen.phi_area = m.volume / _boundary_length;
+  pen.phi_max = m.f_max / _boundary_length;
+  pen.depth = m.d_max;
+  pen.units = m.pieces;
+  return true;
+}
+
 void Model3D::plane_contacts(double dt_law) {
   using contact::law3d::BodyMotion;
   using contact::law3d::FrictionModel;
@@ -408,69 +588,21 @@ void Model3D::plane_contacts(double dt_law) {
         release(row);
         continue;
       }
-      // Flux sums over the surface inside the region (outline less hole):
-      // I1 = sum (n . n_T) int d dA, Ix = sum (n . n_T) int d (x - o) dA,
-      // I2 = sum (n . n_T) int d^2 dA.
-      double i1 = 0, ix[3] = {0, 0, 0}, i2 = 0, dmax = 0;
-      int units = 0;
-      for (std::int32_t t = _tri_begin[b]; t < _tri_begin[b + 1]; ++t) {
-        const auto [x0, x1, x2] = triangle(b, t);
-        contact::HalfspaceMoments m;
-        if (!contact::region_moments(x0, x1, x2, o, n, outer, n_outer, m)) continue;
-        double sg = dot(n, m.normal);
-        i1 += sg * m.d;
-        i2 += sg * m.d2;
-        for (int d = 0; d < 3; ++d) ix[d] += sg * m.dy[d];
-        dmax = std::max(dmax, m.d_max);
-        ++units;
-        if (n_hole > 0) {
-          contact::HalfspaceMoments h;
-          if (contact::region_moments(x0, x1, x2, o, n, hole, n_hole, h)) {
-            i1 -= sg * h.d;
-            i2 -= sg * h.d2;
-            for (int d = 0; d < 3; ++d) ix[d] -= sg * h.dy[d];
-          }
-        }
-      }
-      const double vol = -i1;
-      if (!(vol > 0) || units == 0) {
+      const Law3D& lw = law(_material[b], _plane_material[p]);
+      const double k = lw.penalty / _boundary_length;
+      contact::BodyPairResult pen;
+      if (!(pc.shape != PlateShape::none && plate_band(b, p, k, pen)) &&
+          !plane_penetration(b, o, n, outer, n_outer, hole, n_hole, k, pen)) {
         release(row);
         continue;
       }
-      const Law3D& lw = law(_material[b], _plane_material[p]);
-      const double k = lw.penalty / _boundary_length;
-      const double dvol = -i2 / 2; // int d dV
-      // The centroid of the part inside: int (x - o) dV = -Ix + n int d dV.
-      double xc[3], force[3];
-      for (int d = 0; d < 3; ++d) {
-        xc[d] = o[d] + (-ix[d] + n[d] * dvol) / vol;
-        force[d] = k * vol * n[d];
-      }
-      contact::BodyPairResult pen;
-      const double arm_a[3] = {xc[0] - c[0], xc[1] - c[1], xc[2] - c[2]};
-      const double arm_o[3] = {xc[0] - o[0], xc[1] - o[1], xc[2] - o[2]};
-      double ta[3], to[3];
-      cross(arm_a, force, ta);
-      cross(arm_o, force, to);
-      for (int d = 0; d < 3; ++d) {
-        pen.force[d] = force[d];
-        pen.torque_a[d] = ta[d];
-        pen.torque_b[d] = -to[d];
-        pen.point[d] = xc[d];
-      }
-      pen.volume = vol;
-      pen.energy = k * dvol;
-      pen.phi_area = vol / _boundary_length;
-      pen.phi_max = dmax / _boundary_length;
-      pen.depth = dmax;
-      pen.units = units;
       if (_check_overlap && pen.phi_max > overlap_phi)
-        throw InputError(cat("3D DEM: block ", b, " starts ", dmax, " m deep in plane '",
-                             _plane_name[p], "' (", vol, " m^3 inside; more than ", overlap_phi,
-                             " L_b)"));
+        throw InputError(cat("3D DEM: block ", b, " starts ", pen.phi_max * _boundary_length,
+                             " m deep in plane '", _plane_name[p], "' (", pen.volume,
+                             " m^3 inside; more than ", overlap_phi, " L_b)"));
       if (pen.phi_max > 0.5)
-        throw RunError(cat("3D DEM: block ", b, " and plane '", _plane_name[p],
-                           "' at t = ", _time + dt_law, " s: the penetration ", dmax,
+        throw RunError(cat("3D DEM: block ", b, " and plane '", _plane_name[p], "' at t = ",
+                           _time + dt_law, " s: the penetration ", pen.phi_max * _boundary_length,
                            " m passed L_b / 2 = ", 0.5 * _boundary_length,
                            " m; reduce the time step or the loads, or raise the penalty"));
       _stats.phi_max = std::max(_stats.phi_max, pen.phi_max);
