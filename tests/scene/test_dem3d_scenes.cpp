@@ -241,6 +241,29 @@ double test_mean(const test::History& h, const std::string& column) {
   return n > 0 ? sum / n : std::nan("");
 }
 
+// blocks.NAME.shift moves each block's centre by a seeded random amount up
+// to the shift along each axis: the same scene gives the same centres bit
+// for bit, every centre lies within (0.01, 0.01, 0) m of its grid point,
+// and they are not all on it.
+TEST(Dem3DScenes, BlocksAreShiftedAtRandomBySeed) {
+  const scene::Scene s = scene::load_scene(
+      std::filesystem::path(RUBBLE_SOURCE_DIR) / "tests" / "data" / "pile200_3d.toml", {});
+  const dem3d::Model3D a = model_of(s), b = model_of(s);
+  ASSERT_EQ(a.num_bodies(), 200);
+  double largest = 0;
+  for (std::int32_t i = 0; i < a.num_bodies(); ++i) {
+    const int gi = i % 10, gj = (i / 10) % 10, gk = i / 100;
+    const double grid[3] = {-1.53 + 0.34 * gi, -1.125 + 0.25 * gj, -0.04 + 0.14 * gk};
+    for (int d = 0; d < 3; ++d) {
+      EXPECT_EQ(a.centre(i)[d], b.centre(i)[d]);
+      const double off = std::abs(a.centre(i)[d] - grid[d]);
+      EXPECT_LE(off, d < 2 ? 0.01 + 1e-12 : 1e-12) << "block " << i << " axis " << d;
+      largest = std::max(largest, off);
+    }
+  }
+  EXPECT_GT(largest, 0.005);
+}
+
 // Load balances of a settled pile of 200 blocks (tests/data/pile200_3d.toml:
 // two seeded layers of 0.3 x 0.2 x 0.1 m ice blocks in a 3.5 x 2.6 m basin
 // of frictionless walls, settled with mass damping (5 s afloat, 3 s dry or
@@ -380,6 +403,9 @@ TEST(Dem3DScenes, BadInputIsRefusedNamingTheKey) {
   m = refusal(b + "[blocks.b]\nmaterial = \"ice\"\nsize = [0.4, 0.4, 0.1]\ncentre = [0.0, 0.0, "
                   "0.0]\ncount = [2, 1, 1]\nspacing = [0.3, 0.4, 0.1]\n");
   EXPECT_TRUE(has(m, "blocks.b.spacing")) << m;
+  m = refusal(b + "[blocks.b]\nmaterial = \"ice\"\nsize = [0.4, 0.4, 0.1]\ncentre = [0.0, 0.0, "
+                  "0.0]\nshift = [0.01, -0.01, 0.0]\n");
+  EXPECT_TRUE(has(m, "blocks.b.shift")) << m;
   m = refusal(b + "[planes.floor]\nmaterial = \"ice\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, "
                   "0.0, 0.0]\n");
   EXPECT_TRUE(has(m, "planes.floor.normal")) << m;
