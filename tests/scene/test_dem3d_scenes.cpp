@@ -141,8 +141,9 @@ TEST(Dem3DScenes, SettlingHoldsThePlatenAndItsStateRerunsTheTest) {
   test::TempDir dir("punch3d");
   auto scene_in = [&](const std::string& sub) {
     return scene_file("punch3d.toml",
-                      {"settle.max_duration=0.3", "time.duration=0.05", "output.vtk=false",
-                       "blocks.rubble.centre=[-0.44, -0.22, -0.25]", "output.history_interval=0.01",
+                      {"settle.max_duration=0.3", "indentor.stroke=0.0", "time.duration=0.05",
+                       "output.vtk=false", "blocks.rubble.centre=[-0.44, -0.22, -0.25]",
+                       "output.history_interval=0.01",
                        "output.dir=\"" + dir.string() + "/" + sub + "\""});
   };
   run_quiet(scene_in("run"));
@@ -157,6 +158,24 @@ TEST(Dem3DScenes, SettlingHoldsThePlatenAndItsStateRerunsTheTest) {
   EXPECT_NEAR(t[first_test], 0.3, 1e-3);
   for (std::size_t i = 0; i < first_test; ++i) EXPECT_EQ(w[i], 0) << i;
   EXPECT_GT(w.back(), 0); // the platen pushes in the test
+  // The indentor's columns: y_I = v tau^2 / (2 ramp) while it accelerates
+  // over indentor.ramp = 0.2 s (the ramp's scale at each step's midpoint
+  // integrates it exactly: 1e-10 m of round-off), 0 while settling; F_I is the rubble's
+  // force on the platen against its travel (down), F_platen_z, the same
+  // bits; the volumes moving down faster than 0.2, 0.5 and 0.9 of the
+  // speed are ordered and within the blocks' volume.
+  const auto y = a.column("y_I [m]"), fi = a.column("F_I [N]"), fz = a.column("F_platen_z [N]");
+  const auto v1 = a.column("V_down_0.01 [m^3]"), v2 = a.column("V_down_0.025 [m^3]"),
+             v3 = a.column("V_down_0.045 [m^3]");
+  for (std::size_t i = 0; i < y.size(); ++i) {
+    const double tau = phase[i] == 1 ? t[i] - t[first_test] : 0.0;
+    EXPECT_NEAR(y[i], 0.05 * tau * tau / (2 * 0.2), 1e-10) << i;
+    EXPECT_EQ(fi[i], fz[i]) << i;
+    EXPECT_GE(v1[i], v2[i]);
+    EXPECT_GE(v2[i], v3[i]);
+    EXPECT_GE(v3[i], 0.0);
+    EXPECT_LE(v1[i], 30 * 0.2 * 0.2 * 0.1 * (1 + 1e-12));
+  }
   for (const double p : por) {
     EXPECT_GT(p, 0);
     EXPECT_LT(p, 1);
@@ -170,6 +189,63 @@ TEST(Dem3DScenes, SettlingHoldsThePlatenAndItsStateRerunsTheTest) {
   ASSERT_EQ(before.values.size(), b.values.size());
   EXPECT_EQ(std::memcmp(before.values.data(), b.values.data(), b.values.size() * sizeof(double)),
             0);
+}
+
+// A plate as the indentor: scenes/float3d.toml's floe settled at its draft,
+// then a 2 x 2 m plate 2 cm above it pushed down at 0.02 m/s over a stroke
+// of 4 cm (ramp 0.2 s). F_I is the plate's load against its travel
+// (-F_press_z: the same bits), y_I its travel, v (tau - ramp / 2) at the
+// end (the ramp's midpoint scale integrates exactly; 1e-10 m is the
+// round-off of some 1e4 position increments). Once the
+// plate presses the floe, F_I carries the floe's excess buoyancy
+// rho_w g V_submerged - m g: their impulses over the last second agree
+// within 1 % (F_I is each record's mean, the excess is taken at the
+// records and integrated by the trapezoid rule; the rest is the heave's
+// change of momentum and the drag: measured 4e-4).
+TEST(Dem3DScenes, APlateIndentorPushesAFloeUnder) {
+  test::TempDir dir("press3d");
+  const scene::Scene s = scene_file("float3d.toml", {"blocks.floe.rotation=[0.0, 0.0, 0.0]",
+                                                     "blocks.floe.centre=[0.0, 0.0, -0.075]",
+                                                     "time.duration=0.0",
+                                                     "time.dt=0.0",
+                                                     "contact.penalty=1e6",
+                                                     "contact.damping=1e7",
+                                                     "materials.steel.motion=\"fixed\"",
+                                                     "planes.press.material=\"steel\"",
+                                                     "planes.press.point=[0.0, 0.0, 0.04]",
+                                                     "planes.press.normal=[0.0, 0.0, -1.0]",
+                                                     "planes.press.velocity=[0.0, 0.0, -0.02]",
+                                                     "planes.press.shape=\"rectangle\"",
+                                                     "planes.press.size=[2.0, 2.0]",
+                                                     "indentor.name=\"press\"",
+                                                     "indentor.stroke=0.04",
+                                                     "indentor.ramp=0.2",
+                                                     "settle.enabled=true",
+                                                     "settle.damping=2.0",
+                                                     "settle.max_duration=12.0",
+                                                     "settle.kinetic_threshold=1e-8",
+                                                     "output.vtk=false",
+                                                     "output.history_interval=0.005",
+                                                     "output.dir=\"" + dir.string() + "/run\""});
+  run_quiet(s);
+  const test::History h = test::read_history(dir / "run" / "history.h5");
+  const auto t = h.column("t [s]"), phase = h.column("phase [-]"), y = h.column("y_I [m]"),
+             fi = h.column("F_I [N]"), fz = h.column("F_press_z [N]"),
+             v = h.column("V_submerged [m^3]");
+  for (std::size_t i = 0; i < y.size(); ++i) EXPECT_EQ(fi[i], fz[i]) << i;
+  std::size_t first = 0;
+  while (phase[first] == 0) ++first;
+  EXPECT_NEAR(y.back(), 0.02 * (t.back() - t[first] - 0.1), 1e-10);
+  const double weight = 917 * 1.0 * 0.6 * 0.2 * 9.81;
+  double load = 0, excess = 0;
+  for (std::size_t i = first + 1; i < t.size(); ++i)
+    if (t[i] > t.back() - 1.0) {
+      const double dt = t[i] - t[i - 1];
+      load += fi[i] * dt;
+      excess += (0.5 * 1025 * 9.81 * (v[i] + v[i - 1]) - weight) * dt;
+    }
+  EXPECT_GT(excess, 30.0) << "the floe is pushed under";
+  EXPECT_NEAR(load / excess, 1.0, 0.01);
 }
 
 // Blocks from a gmsh mesh: the builtin basin3d.geo (nine 0.2 x 0.1 x 0.04
@@ -337,8 +413,8 @@ TEST(Dem3DScenes, SettledRubbleUnderACoverPressesItsNetBuoyancyOnIt) {
 // covers as their rectangles), cell data plane_id and hole.
 TEST(Dem3DScenes, PlanesAndPlatesHaveTheirOwnVtkSeries) {
   test::TempDir dir("planes3d");
-  const scene::Scene s = scene_file("punch3d.toml", {"settle.enabled=false", "time.duration=0.002",
-                                                     "output.interval=0.001",
+  const scene::Scene s = scene_file("punch3d.toml", {"settle.enabled=false", "indentor.stroke=0.0",
+                                                     "time.duration=0.002", "output.interval=0.001",
                                                      "output.dir=\"" + dir.string() + "/run\""});
   run_quiet(s);
   ASSERT_TRUE(std::filesystem::exists(dir / "run" / "planes.pvd"));
@@ -413,6 +489,18 @@ TEST(Dem3DScenes, BadInputIsRefusedNamingTheKey) {
   EXPECT_TRUE(has(m, "contact.friction_model")) << m;
   m = refusal(b + "[environment]\ndrag_quadratic = 1.0\n");
   EXPECT_TRUE(has(m, "environment.drag_quadratic")) << m;
+  // The indentor: a plane or material that moves; its keys only with a name.
+  m = refusal(b + "[indentor]\nname = \"platen\"\n");
+  EXPECT_TRUE(has(m, "indentor.name") && has(m, "no [planes.NAME] or [materials.NAME]")) << m;
+  m = refusal(b + "[planes.floor]\nmaterial = \"ice\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, "
+                  "0.0, 1.0]\n[indentor]\nname = \"floor\"\n");
+  EXPECT_TRUE(has(m, "indentor.name") && has(m, "must move")) << m;
+  m = refusal(b + "[indentor]\nstroke = 0.1\n");
+  EXPECT_TRUE(has(m, "indentor.stroke") && has(m, "set indentor.name first")) << m;
+  m = refusal(b + "[planes.top]\nmaterial = \"ice\"\npoint = [0.0, 0.0, 0.6]\nnormal = [0.0, "
+                  "0.0, -1.0]\nvelocity = [0.0, 0.0, -0.1]\n[indentor]\nname = \"top\"\n"
+                  "stroke = 0.01\n");
+  EXPECT_TRUE(has(m, "indentor.stroke") && has(m, "not both")) << m;
   // Overlapping blocks at the start, named.
   m = refusal(b + "[blocks.b]\nmaterial = \"ice\"\nsize = [0.4, 0.4, 0.1]\ncentre = [0.1, 0.0, "
                   "0.5]\n");

@@ -208,6 +208,7 @@ Scene parse_scene(const std::string& text, const std::string& source,
     s.time.mass_scale = r.number("mass_scale", 1.0, {1.0, 1e8, false, false}, "-");
     r.finish();
   }
+  if (s.dimension == 3) read_indentor3d(top, *s.dem3d, s.time.duration, too_short);
   if (s.dimension == 2) {
     {
       Reader r = top.table("domain");

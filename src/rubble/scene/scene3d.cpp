@@ -2,6 +2,7 @@
 
 #include "rubble/common/format.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace rubble::scene {
@@ -34,13 +35,13 @@ void whole_numbers(Reader& r, const std::string& key, int hi, int* out) {
 } // namespace
 
 void read_dem3d(Reader& top, Dem3DSpec& s, bool has_mesh) {
-  for (const char* t :
-       {"ridge", "domain", "sleep", "boundaries", "interfaces", "bonds", "indentor"})
+  for (const char* t : {"ridge", "domain", "sleep", "boundaries", "interfaces", "bonds"})
     if (top.has(t))
       throw InputError(cat(top.where(t), ": the [", t,
                            "] table is for 2D scenes; a 3D DEM scene (scene.dimension = 3) has "
                            "[materials], [blocks] or [mesh], [planes], [contact], [environment], "
-                           "[settle], [porosity], [time] and [output] (docs/scenes.md)"));
+                           "[settle], [porosity], [indentor], [time] and [output] "
+                           "(docs/scenes.md)"));
   {
     Reader r = top.table("materials");
     for (const auto& name : r.keys()) {
@@ -262,6 +263,65 @@ void read_dem3d(Reader& top, Dem3DSpec& s, bool has_mesh) {
                                          "environment.drag_coefficient"));
     r.finish();
   }
+}
+
+double Indentor3DSpec::speed() const {
+  return std::hypot(velocity[0], velocity[1], velocity[2]);
+}
+
+void read_indentor3d(Reader& top, Dem3DSpec& s, double& duration, std::string& too_short) {
+  Reader r = top.table("indentor");
+  Indentor3DSpec& ind = s.indentor;
+  ind.name = r.string("name", std::string());
+  const bool has = !ind.name.empty();
+  for (const char* key : {"stroke", "ramp", "velocity_thresholds"})
+    if (!has && r.has(key))
+      throw InputError(cat(r.where(key), ": set indentor.name first (the indentor it is about)"));
+  if (has) {
+    const double* v = nullptr;
+    bool found = false;
+    for (const Plane3DSpec& p : s.planes)
+      if (p.name == ind.name) {
+        v = p.velocity;
+        found = ind.is_plane = true;
+      }
+    if (auto m = s.materials.find(ind.name); !found && m != s.materials.end()) {
+      found = true;
+      if (m->second.motion == "velocity") v = m->second.velocity;
+      bool used = false;
+      for (const Block3DSpec& b : s.blocks) used = used || b.material == ind.name;
+      if (!used)
+        throw InputError(
+            cat(r.where("name"), " = \"", ind.name, "\": no [blocks.NAME] is of this material"));
+    }
+    if (!found)
+      throw InputError(cat(r.where("name"), " = \"", ind.name,
+                           "\": no [planes.NAME] or [materials.NAME] of that name"));
+    if (!v || std::hypot(v[0], v[1], v[2]) == 0)
+      throw InputError(cat(r.where("name"), " = \"", ind.name,
+                           "\": the indentor must move: give the plane a velocity, or the "
+                           "material motion = \"velocity\" and a non-zero velocity"));
+    std::copy_n(v, 3, ind.velocity);
+    const double speed = ind.speed();
+    ind.ramp = r.number("ramp", 0.3, Range::non_negative(), "s");
+    ind.stroke = r.number("stroke", 0.0, Range::non_negative(), "m");
+    if (ind.stroke > 0) {
+      if (duration > 0)
+        throw InputError(cat(r.where("stroke"),
+                             ": give the test's length as indentor.stroke or time.duration, "
+                             "not both"));
+      if (ind.stroke < 0.5 * speed * ind.ramp)
+        throw InputError(cat(r.where("stroke"), " = ", ind.stroke,
+                             " m is shorter than the acceleration ramp's travel (",
+                             0.5 * speed * ind.ramp, " m); lower indentor.ramp"));
+      duration = ind.stroke / speed + 0.5 * ind.ramp;
+      too_short =
+          cat(r.where("stroke"), " = ", ind.stroke, " m gives a test of ", duration, " s, shorter");
+    }
+    ind.thresholds = r.numbers("velocity_thresholds", {0.2 * speed, 0.5 * speed, 0.9 * speed},
+                               Range::positive(), "m/s");
+  }
+  r.finish();
 }
 
 } // namespace rubble::scene

@@ -55,6 +55,18 @@ struct ContactPair3DSpec {
   double penalty = 0, damping = 0, friction = 0;
 };
 
+/// [indentor] of a 3D scene: the plane, plate or material pushed through
+/// the rubble, and what the history records of it.
+struct Indentor3DSpec {
+  std::string name;               ///< a [planes.NAME] or [materials.NAME] that moves; "" = none
+  bool is_plane = false;          ///< name is a plane (else a material)
+  double velocity[3] = {0, 0, 0}; ///< its prescribed velocity [m/s]
+  double stroke = 0;              ///< y_I at which the test ends [m]; 0 = time.duration
+  double ramp = 0.3;              ///< time over which it accelerates from rest [s]
+  std::vector<double> thresholds; ///< speeds along the travel [m/s] of the V_down columns
+  double speed() const;           ///< |velocity| [m/s]
+};
+
 struct Dem3DSpec {
   std::map<std::string, Material3DSpec> materials;
   std::vector<Block3DSpec> blocks;
@@ -81,6 +93,7 @@ struct Dem3DSpec {
   double settle_min_duration = 0.1; ///< [s]
   double settle_kinetic = 1e-3;     ///< E_kin [J] below which the blocks are at rest
   double settle_damping = 0;        ///< mass-proportional damping rate [1/s]
+  Indentor3DSpec indentor;
   // [porosity]: a control box whose porosity the history records.
   bool porosity = false;
   double porosity_min[3] = {0, 0, 0}, porosity_max[3] = {0, 0, 0}; ///< [m]

@@ -36,4 +36,9 @@ std::vector<std::string> read_pair_materials(Reader& p, const Known& known,
 /// has_mesh: the scene's [mesh] gives blocks (then [blocks] may be absent).
 void read_dem3d(Reader& top, Dem3DSpec& s, bool has_mesh);
 
+/// Reads [indentor] of a 3D scene (after [time]): the stroke sets
+/// duration (stroke / speed + ramp / 2); too_short names the key that set
+/// the test's length.
+void read_indentor3d(Reader& top, Dem3DSpec& s, double& duration, std::string& too_short);
+
 } // namespace rubble::scene

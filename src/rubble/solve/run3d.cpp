@@ -272,6 +272,47 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
                          " pressed on its largest face from both sides); lower it "
                          "or set time.allow_unstable = true"));
   const double total = s.time.duration;
+  // The indentor ([indentor]): its direction of travel, its plane or
+  // material, and where it starts (it does not move while settling).
+  const scene::Indentor3DSpec& ind = s.dem3d->indentor;
+  const bool has_indentor = !ind.name.empty();
+  double ind_dir[3] = {0, 0, 0}, ind_origin[3] = {0, 0, 0};
+  std::int32_t ind_plane = -1, ind_material = -1;
+  if (has_indentor) {
+    for (int d = 0; d < 3; ++d) ind_dir[d] = ind.velocity[d] / ind.speed();
+    if (ind.is_plane) {
+      for (std::int32_t p = 0; p < model.num_planes(); ++p)
+        if (model.plane_name(p) == ind.name) ind_plane = p;
+      const auto o = model.plane_point(ind_plane);
+      std::copy(o.begin(), o.end(), ind_origin);
+    } else {
+      std::int32_t mi = 0;
+      for (const auto& entry : s.dem3d->materials) {
+        if (entry.first == ind.name) ind_material = mi;
+        ++mi;
+      }
+      for (std::int32_t b = model.num_bodies() - 1; b >= 0; --b)
+        if (model.material(b) == ind_material) {
+          const auto c = model.centre(b);
+          std::copy(c.begin(), c.end(), ind_origin);
+        }
+    }
+  }
+  // The indentor's displacement along its travel [m].
+  auto indentor_travel = [&]() {
+    double x[3];
+    if (ind_plane >= 0) {
+      const auto o = model.plane_point(ind_plane);
+      std::copy(o.begin(), o.end(), x);
+    } else {
+      std::int32_t first = 0;
+      while (model.material(first) != ind_material) ++first;
+      const auto c = model.centre(first);
+      std::copy(c.begin(), c.end(), x);
+    }
+    return (x[0] - ind_origin[0]) * ind_dir[0] + (x[1] - ind_origin[1]) * ind_dir[1] +
+           (x[2] - ind_origin[2]) * ind_dir[2];
+  };
 
   io::RunDirectory rundir(result.dir,
                           resume              ? io::RunDirMode::resume
@@ -369,6 +410,45 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
         r.insert(r.end(), load_cur.begin(), load_cur.end());
       }
     });
+  // The indentor's columns: y_I, F_I (the mean over the record interval of
+  // the rubble's force on it against its travel, from the same impulses),
+  // and the volume of blocks moving along its travel faster than each
+  // threshold.
+  if (has_indentor) {
+    std::size_t at = 0;
+    if (ind_plane >= 0) {
+      at = 6 * static_cast<std::size_t>(ind_plane);
+    } else {
+      at = 6 * static_cast<std::size_t>(model.num_planes());
+      for (const std::int32_t id : load_materials) {
+        if (id == ind_material) break;
+        at += 3;
+      }
+    }
+    cols.add("y_I [m]", [&] { return phase == 1 ? indentor_travel() : 0.0; });
+    cols.add("F_I [N]", [&, at] {
+      double f[3];
+      if (impulse_time > 0) {
+        for (int d = 0; d < 3; ++d) f[d] = impulse[at + d] / impulse_time;
+      } else {
+        loads_now(load_cur);
+        for (int d = 0; d < 3; ++d) f[d] = load_cur[at + d];
+      }
+      // Both the plane's and the material's columns hold the rubble's force
+      // on the indentor; against the travel it is positive.
+      return -(f[0] * ind_dir[0] + f[1] * ind_dir[1] + f[2] * ind_dir[2]);
+    });
+    for (const double thr : ind.thresholds)
+      cols.add(cat("V_down_", thr, " [m^3]"), [&, thr] {
+        double v = 0;
+        for (std::int32_t b = 0; b < model.num_bodies(); ++b) {
+          if (model.kind(b) != dem3d::BodyKind::free) continue;
+          const auto u = model.velocity(b);
+          if (u[0] * ind_dir[0] + u[1] * ind_dir[1] + u[2] * ind_dir[2] > thr) v += model.volume(b);
+        }
+        return v;
+      });
+  }
   std::vector<double> row;
 
   // The state a resumed run continues from.
@@ -604,6 +684,8 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
         result.stopped = true;
         break;
       }
+      if (has_indentor && phase == 1 && ind.ramp > 0) // the prescribed motions' ramp
+        model.set_motion_scale(std::min(1.0, (model.time() + 0.5 * dt - t_offset) / ind.ramp));
       model.step(dt);
       if (!impulse.empty()) {
         loads_now(load_cur);
