@@ -8,8 +8,10 @@
 # (WORK defaults to build/bench-basin3d) and reused; each round then runs its test phase
 # for DURATION seconds (default 0.02) on one and two threads from that state, and the
 # punch-through on one and two threads. Prints per run the steps, the wall time of the
-# run [s], block-steps (or element-steps) per second, contacts and plane contacts at the
-# end, and the model's memory, and per round the two gains.
+# run [s], block-steps per second, contacts and plane contacts at the end, the coordination
+# number (2 x body contacts per block), the wall time per step per contact (all contacts,
+# and body contacts only: all the time charged to them), the model's memory per block, the
+# punch-through's step time, and per round the two gains.
 set -e
 R=${1:-3}
 B=${2:-build/release/apps/rubble}
@@ -28,6 +30,7 @@ for r in $(seq "$R"); do
     cp -r "$W/prep" "$W/t$t"
     "$B" run apps/bench/basin3d.toml --resume "$W/t$t/settled.h5" --set "time.duration=$D" \
       --set output.vtk=false --threads "$t" -q >/dev/null
+    rm -rf "$W/p$t"
     # shellcheck disable=SC2086
     "$B" run $P --threads "$t" -q --out "$W/p$t" >/dev/null 2>&1
   done
@@ -40,7 +43,8 @@ for t, s in zip((1, 2), b):
     print('round $r basin threads', t, 'steps', s['steps_run'], 'wall', round(s['wall_time [s]'], 3),
           'block-steps/s', '%.3g' % s['block_steps_per_second'], 'contacts', s['contacts'],
           'plane_contacts', s['plane_contacts'], 'coordination', round(2 * s['contacts'] / n, 2),
-          'us/contact', round(1e6 * s['wall_time [s]'] / s['steps_run'] / (s['contacts'] + s['plane_contacts']) , 2),
+          'us/contact', round(1e6 * s['wall_time [s]'] / s['steps_run'] / (s['contacts'] + s['plane_contacts']), 2),
+          'us/body-contact', round(1e6 * s['wall_time [s]'] / s['steps_run'] / s['contacts'], 2),
           'memory B/block', round(s['model_memory [B]'] / n))
 for t, s in zip((1, 2), p):
     print('round $r punch2d threads', t, 'step_time', round(s['step_time [s]'], 3))
