@@ -379,21 +379,7 @@ Scene parse_scene(const std::string& text, const std::string& source,
         need_name(key);
       if (has) {
         const double speed = ind.speed();
-        ind.ramp = r.number("ramp", 0.3, Range::non_negative(), "s");
-        ind.stroke = r.number("stroke", 0.0, Range::non_negative(), "m");
-        if (ind.stroke > 0) {
-          if (s.time.duration > 0)
-            throw InputError(cat(r.where("stroke"),
-                                 ": give the test's length as indentor.stroke or time.duration, "
-                                 "not both"));
-          if (ind.stroke < 0.5 * speed * ind.ramp)
-            throw InputError(cat(r.where("stroke"), " = ", ind.stroke,
-                                 " m is shorter than the acceleration ramp's travel (",
-                                 0.5 * speed * ind.ramp, " m); lower indentor.ramp"));
-          s.time.duration = ind.stroke / speed + 0.5 * ind.ramp;
-          too_short = cat(r.where("stroke"), " = ", ind.stroke, " m gives a test of ",
-                          s.time.duration, " s, shorter");
-        }
+        read_stroke(r, speed, ind.ramp, ind.stroke, s.time.duration, too_short);
         ind.snapshots = r.numbers("snapshots", {}, Range::non_negative(), "m");
         ind.thresholds = r.numbers("velocity_thresholds", {0.2 * speed, 0.5 * speed, 0.9 * speed},
                                    Range::positive(), "m/s");

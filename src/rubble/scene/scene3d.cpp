@@ -269,6 +269,23 @@ double Indentor3DSpec::speed() const {
   return std::hypot(velocity[0], velocity[1], velocity[2]);
 }
 
+void read_stroke(Reader& r, double speed, double& ramp, double& stroke, double& duration,
+                 std::string& too_short) {
+  ramp = r.number("ramp", 0.3, Range::non_negative(), "s");
+  stroke = r.number("stroke", 0.0, Range::non_negative(), "m");
+  if (!(stroke > 0)) return;
+  if (duration > 0)
+    throw InputError(cat(r.where("stroke"),
+                         ": give the test's length as indentor.stroke or time.duration, "
+                         "not both"));
+  if (stroke < 0.5 * speed * ramp)
+    throw InputError(cat(r.where("stroke"), " = ", stroke,
+                         " m is shorter than the acceleration ramp's travel (", 0.5 * speed * ramp,
+                         " m); lower indentor.ramp"));
+  duration = stroke / speed + 0.5 * ramp;
+  too_short = cat(r.where("stroke"), " = ", stroke, " m gives a test of ", duration, " s, shorter");
+}
+
 void read_indentor3d(Reader& top, Dem3DSpec& s, double& duration, std::string& too_short) {
   Reader r = top.table("indentor");
   Indentor3DSpec& ind = s.indentor;
@@ -303,21 +320,7 @@ void read_indentor3d(Reader& top, Dem3DSpec& s, double& duration, std::string& t
                            "material motion = \"velocity\" and a non-zero velocity"));
     std::copy_n(v, 3, ind.velocity);
     const double speed = ind.speed();
-    ind.ramp = r.number("ramp", 0.3, Range::non_negative(), "s");
-    ind.stroke = r.number("stroke", 0.0, Range::non_negative(), "m");
-    if (ind.stroke > 0) {
-      if (duration > 0)
-        throw InputError(cat(r.where("stroke"),
-                             ": give the test's length as indentor.stroke or time.duration, "
-                             "not both"));
-      if (ind.stroke < 0.5 * speed * ind.ramp)
-        throw InputError(cat(r.where("stroke"), " = ", ind.stroke,
-                             " m is shorter than the acceleration ramp's travel (",
-                             0.5 * speed * ind.ramp, " m); lower indentor.ramp"));
-      duration = ind.stroke / speed + 0.5 * ind.ramp;
-      too_short =
-          cat(r.where("stroke"), " = ", ind.stroke, " m gives a test of ", duration, " s, shorter");
-    }
+    read_stroke(r, speed, ind.ramp, ind.stroke, duration, too_short);
     ind.thresholds = r.numbers("velocity_thresholds", {0.2 * speed, 0.5 * speed, 0.9 * speed},
                                Range::positive(), "m/s");
   }

@@ -36,6 +36,13 @@ std::vector<std::string> read_pair_materials(Reader& p, const Known& known,
 /// has_mesh: the scene's [mesh] gives blocks (then [blocks] may be absent).
 void read_dem3d(Reader& top, Dem3DSpec& s, bool has_mesh);
 
+/// indentor.ramp [s] and indentor.stroke [m] of r (2D and 3D): a stroke > 0
+/// sets duration to stroke / speed + ramp / 2 (refused beside a duration
+/// already given, or shorter than the ramp's travel), and too_short to the
+/// key that set the test's length.
+void read_stroke(Reader& r, double speed, double& ramp, double& stroke, double& duration,
+                 std::string& too_short);
+
 /// Reads [indentor] of a 3D scene (after [time]): the stroke sets
 /// duration (stroke / speed + ramp / 2); too_short names the key that set
 /// the test's length.
