@@ -441,6 +441,16 @@ bool Model3D::plate_band(std::int32_t b, std::int32_t p, double k, contact::Body
       hi = std::max(hi, v);
     }
   };
+  // Whether a side's distance field (|grad| = 1) falls below `bound` on the
+  // block: first from its centre and radius, then from its nodes.
+  double c_rel[3];
+  for (int d = 0; d < 3; ++d) c_rel[d] = _x[3 * b + d] - o[d];
+  auto below = [&](const LinearField& f, double bound) {
+    if (f.at(c_rel) - _radius[b] >= bound) return false;
+    double lo, hi;
+    range(f, lo, hi);
+    return lo < bound;
+  };
   const LinearField depth{{-n[0], -n[1], -n[2]}, 0};
   double dlo, dmax;
   range(depth, dlo, dmax);
@@ -452,18 +462,14 @@ bool Model3D::plate_band(std::int32_t b, std::int32_t p, double k, contact::Body
   s0.assign(1, depth);
   for (const contact::LateralCut& cut : pc.outer) {
     const LinearField e{{cut.w[0], cut.w[1], cut.w[2]}, -dot(cut.q, cut.w)};
-    double lo, hi;
-    range(e, lo, hi);
-    if (lo < dmax) s0.push_back(e);
+    if (below(e, dmax)) s0.push_back(e);
   }
   std::vector<LinearField>& hole = _band_hole;
   hole.clear();
   bool hole_near = !pc.hole.empty();
   for (const contact::LateralCut& cut : pc.hole) {
     const LinearField h{{-cut.w[0], -cut.w[1], -cut.w[2]}, dot(cut.q, cut.w)};
-    double lo, hi;
-    range(h, lo, hi);
-    if (lo >= dmax) hole_near = false;
+    if (hole_near && !below(h, dmax)) hole_near = false;
     hole.push_back(h);
   }
   if (s0.size() == 1 && !hole_near) return false; // f = d: the surface integrals hold

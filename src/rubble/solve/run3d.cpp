@@ -272,44 +272,35 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
                          " pressed on its largest face from both sides); lower it "
                          "or set time.allow_unstable = true"));
   const double total = s.time.duration;
-  // The indentor ([indentor]): its direction of travel, its plane or
-  // material, and where it starts (it does not move while settling).
+  // The indentor ([indentor]): its direction of travel, its plane, or its
+  // material and that material's first block (which the travel follows).
   const scene::Indentor3DSpec& ind = s.dem3d->indentor;
   const bool has_indentor = !ind.name.empty();
-  double ind_dir[3] = {0, 0, 0}, ind_origin[3] = {0, 0, 0};
-  std::int32_t ind_plane = -1, ind_material = -1;
+  double ind_dir[3] = {0, 0, 0};
+  std::int32_t ind_plane = -1, ind_material = -1, ind_body = -1;
   if (has_indentor) {
     for (int d = 0; d < 3; ++d) ind_dir[d] = ind.velocity[d] / ind.speed();
     if (ind.is_plane) {
       for (std::int32_t p = 0; p < model.num_planes(); ++p)
         if (model.plane_name(p) == ind.name) ind_plane = p;
-      const auto o = model.plane_point(ind_plane);
-      std::copy(o.begin(), o.end(), ind_origin);
     } else {
       std::int32_t mi = 0;
       for (const auto& entry : s.dem3d->materials) {
         if (entry.first == ind.name) ind_material = mi;
         ++mi;
       }
-      for (std::int32_t b = model.num_bodies() - 1; b >= 0; --b)
-        if (model.material(b) == ind_material) {
-          const auto c = model.centre(b);
-          std::copy(c.begin(), c.end(), ind_origin);
-        }
+      while (model.material(++ind_body) != ind_material) {
+      }
     }
   }
-  // The indentor's displacement along its travel [m].
+  auto indentor_point = [&]() {
+    return ind_plane >= 0 ? model.plane_point(ind_plane) : model.centre(ind_body);
+  };
+  // Where it starts (it does not move while settling), and its
+  // displacement along its travel [m].
+  const dem3d::Vec3 ind_origin = has_indentor ? indentor_point() : dem3d::Vec3{};
   auto indentor_travel = [&]() {
-    double x[3];
-    if (ind_plane >= 0) {
-      const auto o = model.plane_point(ind_plane);
-      std::copy(o.begin(), o.end(), x);
-    } else {
-      std::int32_t first = 0;
-      while (model.material(first) != ind_material) ++first;
-      const auto c = model.centre(first);
-      std::copy(c.begin(), c.end(), x);
-    }
+    const dem3d::Vec3 x = indentor_point();
     return (x[0] - ind_origin[0]) * ind_dir[0] + (x[1] - ind_origin[1]) * ind_dir[1] +
            (x[2] - ind_origin[2]) * ind_dir[2];
   };
@@ -398,17 +389,23 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
       out.insert(out.end(), f, f + 3);
     }
   };
-  std::vector<double> impulse(load_names.size(), 0.0), load_prev, load_cur;
+  std::vector<double> impulse(load_names.size(), 0.0), load_prev, load_cur, means;
   double impulse_time = 0;
+  // The loads' means over the record interval into `means` (the current
+  // values at a record without steps since the last).
+  auto load_means = [&] {
+    if (impulse_time > 0) {
+      means.resize(impulse.size());
+      for (std::size_t i = 0; i < impulse.size(); ++i) means[i] = impulse[i] / impulse_time;
+    } else {
+      loads_now(means);
+    }
+  };
   loads_now(load_prev);
   if (!load_names.empty())
     cols.add(load_names, [&](std::vector<double>& r) {
-      if (impulse_time > 0) {
-        for (const double i : impulse) r.push_back(i / impulse_time);
-      } else {
-        loads_now(load_cur);
-        r.insert(r.end(), load_cur.begin(), load_cur.end());
-      }
+      load_means();
+      r.insert(r.end(), means.begin(), means.end());
     });
   // The indentor's columns: y_I, F_I (the mean over the record interval of
   // the rubble's force on it against its travel, from the same impulses),
@@ -427,15 +424,10 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
     }
     cols.add("y_I [m]", [&] { return phase == 1 ? indentor_travel() : 0.0; });
     cols.add("F_I [N]", [&, at] {
-      double f[3];
-      if (impulse_time > 0) {
-        for (int d = 0; d < 3; ++d) f[d] = impulse[at + d] / impulse_time;
-      } else {
-        loads_now(load_cur);
-        for (int d = 0; d < 3; ++d) f[d] = load_cur[at + d];
-      }
       // Both the plane's and the material's columns hold the rubble's force
-      // on the indentor; against the travel it is positive.
+      // on the indentor (filled just before, in the same row); against the
+      // travel it is positive.
+      const double* f = &means[at];
       return -(f[0] * ind_dir[0] + f[1] * ind_dir[1] + f[2] * ind_dir[2]);
     });
     for (const double thr : ind.thresholds)
