@@ -6,6 +6,7 @@
 #include "cli_checks.h"
 #include "meshing/ridge.h"
 #include "rubble/analysis/punch.h"
+#include "rubble/analysis/punch3d.h"
 #include "rubble/analysis/sweep.h"
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
@@ -180,9 +181,14 @@ int main(int argc, char** argv) {
   auto* analyze = app.add_subcommand(
       "analyze",
       "Analyse a punch-through run: peak, drop, residual, Eq. 2.1 shear strength, plots");
-  std::string analyze_dir;
+  std::vector<std::string> analyze_dirs;
+  std::string analyze_reference, analyze_mean;
   bool no_plots = false;
-  analyze->add_option("RUN_DIR", analyze_dir, "the run directory")->required();
+  analyze->add_option("RUN_DIR", analyze_dirs, "the run directories (one or more)")->required();
+  analyze->add_option("--reference", analyze_reference,
+                      "a 3D reference run (open water or block): F_R = F_I - its F_I");
+  analyze->add_option("--mean", analyze_mean,
+                      "write the 3D runs' mean records with their spread to this CSV file");
   analyze->add_flag("--no-plots", no_plots, "write analysis.json only (no PNG plots)");
 
   auto* sweep = app.add_subcommand(
@@ -230,7 +236,7 @@ int main(int argc, char** argv) {
       std::cout << "wrote " << out_msh << ": " << m.num_bodies() << " bodies, " << m.num_cells()
                 << " cells, " << m.bonds().size() << " bond facets\n";
     } else if (*analyze) {
-      analysis::analyze_run(analyze_dir, !no_plots, std::cout);
+      analysis::analyze_runs(analyze_dirs, analyze_reference, analyze_mean, !no_plots, std::cout);
     } else if (*sweep) {
       auto spec = analysis::load_sweep(sweep_file, sweep_sets);
       if (sweep_jobs > 0) spec.jobs = sweep_jobs;

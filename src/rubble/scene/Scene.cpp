@@ -403,6 +403,8 @@ Scene parse_scene(const std::string& text, const std::string& source,
     s.output.interval = r.number("interval", 0.0, Range::non_negative(), "s");
     s.output.history_interval = r.number("history_interval", 0.0, Range::non_negative(), "s");
     s.output.checkpoint_interval = r.number("checkpoint_interval", 0.0, Range::non_negative(), "s");
+    s.output.checkpoint_wall_interval =
+        r.number("checkpoint_wall_interval", 600.0, Range::non_negative(), "s");
     s.output.displacement_interval =
         r.number("displacement_interval", 0.0, Range::non_negative(), "m");
     s.output.displacement_of = r.string("displacement_of", std::string());

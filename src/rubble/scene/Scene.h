@@ -135,6 +135,7 @@ struct OutputSpec {
   double displacement_interval = 0; ///< snapshot every this much travel of displacement_of [m]
   std::string displacement_of;      ///< a material with motion = "velocity" (the indentor)
   double checkpoint_interval = 0;   ///< [s]; 0 = only at the end and on a stop request
+  double checkpoint_wall_interval = 600; ///< wall-clock time between checkpoints [s]; 0 = none
   bool vtk = true;
   double progress_interval = 2.0; ///< wall-clock seconds between progress lines
 };

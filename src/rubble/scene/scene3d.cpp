@@ -291,7 +291,8 @@ void read_indentor3d(Reader& top, Dem3DSpec& s, double& duration, std::string& t
   Indentor3DSpec& ind = s.indentor;
   ind.name = r.string("name", std::string());
   const bool has = !ind.name.empty();
-  for (const char* key : {"stroke", "ramp", "velocity_thresholds"})
+  for (const char* key : {"stroke", "ramp", "velocity_thresholds", "wall", "rubble_thickness",
+                          "failure_perimeter"})
     if (!has && r.has(key))
       throw InputError(cat(r.where(key), ": set indentor.name first (the indentor it is about)"));
   if (has) {
@@ -323,6 +324,18 @@ void read_indentor3d(Reader& top, Dem3DSpec& s, double& duration, std::string& t
     read_stroke(r, speed, ind.ramp, ind.stroke, duration, too_short);
     ind.thresholds = r.numbers("velocity_thresholds", {0.2 * speed, 0.5 * speed, 0.9 * speed},
                                Range::positive(), "m/s");
+    ind.wall = r.string("wall", std::string());
+    if (!ind.wall.empty()) {
+      bool found = false;
+      for (const Plane3DSpec& p : s.planes) found = found || p.name == ind.wall;
+      if (!found)
+        throw InputError(cat(r.where("wall"), " = \"", ind.wall, "\": no [planes.NAME] of that name"));
+      if (ind.wall == ind.name)
+        throw InputError(cat(r.where("wall"), " = \"", ind.wall,
+                             "\": the instrumented wall cannot be the indentor"));
+    }
+    ind.rubble_thickness = r.number("rubble_thickness", 0.0, Range::non_negative(), "m");
+    ind.failure_perimeter = r.number("failure_perimeter", 0.0, Range::non_negative(), "m");
   }
   r.finish();
 }

@@ -64,6 +64,9 @@ struct Indentor3DSpec {
   double stroke = 0;              ///< y_I at which the test ends [m]; 0 = time.duration
   double ramp = 0.3;              ///< time over which it accelerates from rest [s]
   std::vector<double> thresholds; ///< speeds along the travel [m/s] of the V_down columns
+  std::string wall;               ///< the instrumented wall (a plane) whose F_x is recorded; ""
+  double rubble_thickness = 0;    ///< h of Eq. 2.1 [m]; 0 = not given
+  double failure_perimeter = 0;   ///< the failure surface's length in plan [m]; 0 = not given
   double speed() const;           ///< |velocity| [m/s]
 };
 

@@ -656,6 +656,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     st.next_hist = st.next_frame = model.time();
   }
   auto last_progress = clock::now();
+  auto last_cp_wall = clock::now(); // output.checkpoint_wall_interval
   // Progress lines: step, simulated time, the step rate since stepping
   // began, and the time left from that rate and the steps still to come
   // (settling: at most until settle.max_duration, then the test).
@@ -802,6 +803,12 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       if (model.time() >= st.next_cp) {
         st.next_cp += s.output.checkpoint_interval;
         save_checkpoint("interval", "running", result.dir / "checkpoint.h5");
+        last_cp_wall = clock::now();
+      } else if (s.output.checkpoint_wall_interval > 0 && model.steps() % 64 == 0 &&
+                 std::chrono::duration<double>(clock::now() - last_cp_wall).count() >=
+                     s.output.checkpoint_wall_interval) {
+        save_checkpoint("wall-clock interval", "running", result.dir / "checkpoint.h5");
+        last_cp_wall = clock::now();
       }
       progress(false);
     }

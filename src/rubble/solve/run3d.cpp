@@ -5,7 +5,6 @@
 
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
-#include "rubble/common/random.h"
 #include "rubble/io/checkpoint.h"
 #include "rubble/io/columns.h"
 #include "rubble/io/fs.h"
@@ -13,9 +12,9 @@
 #include "rubble/io/json.h"
 #include "rubble/io/run_dir.h"
 #include "rubble/io/vtk.h"
-#include "rubble/rigid/rotation3d.h"
 #include "rubble/scene/build.h"
 #include "rubble/scene/compare.h"
+#include "rubble/solve/indentor3d.h"
 #include "rubble/solve/run_stop.h"
 
 #include <algorithm>
@@ -29,28 +28,9 @@ namespace rubble::solve {
 
 namespace {
 
-using Mat3 = std::array<double, 9>;
-
-Mat3 mul(const Mat3& a, const Mat3& b) {
-  Mat3 c{};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      for (int k = 0; k < 3; ++k) c[3 * i + j] += a[3 * i + k] * b[3 * k + j];
-  return c;
-}
-
-// R = Rz Ry Rx for rotations [degrees] about x, then y, then z.
-Mat3 rotation_xyz(const double* deg) {
-  const double ax = deg[0] * M_PI / 180, ay = deg[1] * M_PI / 180, az = deg[2] * M_PI / 180;
-  const Mat3 rx = {1, 0, 0, 0, std::cos(ax), -std::sin(ax), 0, std::sin(ax), std::cos(ax)};
-  const Mat3 ry = {std::cos(ay), 0, std::sin(ay), 0, 1, 0, -std::sin(ay), 0, std::cos(ay)};
-  const Mat3 rz = {std::cos(az), -std::sin(az), 0, std::sin(az), std::cos(az), 0, 0, 0, 1};
-  return mul(rz, mul(ry, rx));
-}
-
 // The checkpoint layout of a 3D run (its own datasets beside the 2D ones'
 // names; docs/output.md).
-constexpr std::int64_t checkpoint_format3d = 2;
+constexpr std::int64_t checkpoint_format3d = 3;
 
 io::Checkpoint to_checkpoint(const dem3d::Model3D::Snapshot& s) {
   io::Checkpoint c;
@@ -113,121 +93,6 @@ dem3d::Model3D::Snapshot from_checkpoint(const io::Checkpoint& c,
 
 } // namespace
 
-Model3DInput model3d_input(const scene::Scene& s) {
-  if (!s.dem3d) throw InputError(cat(s.source, ": not a 3D DEM scene (scene.dimension = 3)"));
-  const scene::Dem3DSpec& d = *s.dem3d;
-  Model3DInput in;
-  std::map<std::string, std::int32_t> index;
-  for (const auto& [name, m] : d.materials) {
-    index[name] = static_cast<std::int32_t>(in.setup.material_names.size());
-    in.setup.material_names.push_back(name);
-    in.setup.density.push_back(m.density);
-  }
-  in.setup.contact = {d.penalty, d.damping, d.friction};
-  for (const auto& p : d.pairs)
-    in.setup.pair_laws.push_back(
-        {{index.at(p.materials[0]), index.at(p.materials[1])}, {p.penalty, p.damping, p.friction}});
-  in.setup.friction_model = d.friction_model == "dynamic"
-                                ? contact::law3d::FrictionModel::dynamic
-                                : contact::law3d::FrictionModel::stick_slip;
-  in.setup.kt_ratio = d.kt_ratio;
-  in.setup.margin = d.margin;
-  in.setup.boundary_length = d.boundary_length;
-  in.setup.gravity = {0, 0, -d.gravity};
-  in.setup.water = d.water;
-  in.setup.water_density = d.water_density;
-  in.setup.water_level = d.water_level;
-  in.setup.drag_coefficient = d.drag_coefficient;
-  auto kind_of = [&](const std::string& material) {
-    const std::string& motion = d.materials.at(material).motion;
-    return motion == "free"    ? dem3d::BodyKind::free
-           : motion == "fixed" ? dem3d::BodyKind::fixed
-                               : dem3d::BodyKind::prescribed;
-  };
-  // Blocks of the mesh: one body per volume of a block:NAME group.
-  if (!s.mesh.file.empty()) {
-    const mesh::Mesh m = scene::build_mesh(s);
-    std::vector<mesh::Block> blocks = mesh::blocks_of_mesh(m);
-    for (std::size_t b = 0; b < blocks.size(); ++b) {
-      const std::string& name = m.material_names()[static_cast<std::size_t>(m.body_material()[b])];
-      const scene::Material3DSpec& mat = d.materials.at(name);
-      dem3d::BodySpec body;
-      body.block = std::move(blocks[b]);
-      body.material = index.at(name);
-      body.kind = kind_of(name);
-      if (body.kind == dem3d::BodyKind::prescribed) {
-        body.velocity = {mat.velocity[0], mat.velocity[1], mat.velocity[2]};
-        body.omega = {mat.omega[0], mat.omega[1], mat.omega[2]};
-      }
-      in.bodies.push_back(std::move(body));
-      in.block_table.push_back("mesh:" + name);
-    }
-  }
-  Random rng(s.seed);
-  for (const scene::Block3DSpec& b : d.blocks) {
-    const scene::Material3DSpec& mat = d.materials.at(b.material);
-    const Mat3 r0 = rotation_xyz(b.rotation);
-    for (int k = 0; k < b.count[2]; ++k)
-      for (int j = 0; j < b.count[1]; ++j)
-        for (int i = 0; i < b.count[0]; ++i) {
-          dem3d::BodySpec body;
-          body.material = index.at(b.material);
-          body.kind = kind_of(b.material);
-          body.block = mesh::cuboid_block(b.size[0], b.size[1], b.size[2], 6, b.divisions[0],
-                                          b.divisions[1], b.divisions[2]);
-          Mat3 r = r0;
-          if (b.jitter > 0) { // a random axis, an angle up to the jitter (seeded)
-            const double z = rng.uniform(-1, 1), phi = rng.uniform(0, 2 * M_PI);
-            const double rho = std::sqrt(std::max(0.0, 1 - z * z));
-            const double angle = rng.uniform(0, b.jitter) * M_PI / 180;
-            const rigid::Quat q =
-                rigid::quat_from_axis_angle({rho * std::cos(phi), rho * std::sin(phi), z}, angle);
-            r = mul(rigid::rotation_matrix(q), r0);
-          }
-          mesh::move_block(body.block, {1, 0, 0, 0, 1, 0, 0, 0, 1},
-                           {-b.size[0] / 2, -b.size[1] / 2, -b.size[2] / 2});
-          std::array<double, 3> c = {b.centre[0] + i * b.spacing[0], b.centre[1] + j * b.spacing[1],
-                                     b.centre[2] + k * b.spacing[2]};
-          for (int e = 0; e < 3; ++e) // drawn only when asked: other scenes keep their bits
-            if (b.shift[e] > 0) c[e] += rng.uniform(-b.shift[e], b.shift[e]);
-          mesh::move_block(body.block, r, c);
-          if (body.kind == dem3d::BodyKind::prescribed) {
-            body.velocity = {mat.velocity[0], mat.velocity[1], mat.velocity[2]};
-            body.omega = {mat.omega[0], mat.omega[1], mat.omega[2]};
-          } else if (body.kind == dem3d::BodyKind::free) {
-            body.velocity = {b.velocity[0], b.velocity[1], b.velocity[2]};
-            body.omega = {b.omega[0], b.omega[1], b.omega[2]};
-          }
-          in.bodies.push_back(std::move(body));
-          in.block_table.push_back(b.name);
-        }
-  }
-  for (const scene::Plane3DSpec& p : d.planes) {
-    dem3d::PlaneSpec plane;
-    plane.name = p.name;
-    plane.material = index.at(p.material);
-    plane.point = {p.point[0], p.point[1], p.point[2]};
-    plane.normal = {p.normal[0], p.normal[1], p.normal[2]};
-    plane.velocity = {p.velocity[0], p.velocity[1], p.velocity[2]};
-    auto shape = [](const std::string& v) {
-      return v == "rectangle" ? dem3d::PlateShape::rectangle
-             : v == "disc"    ? dem3d::PlateShape::disc
-                              : dem3d::PlateShape::none;
-    };
-    plane.shape = shape(p.shape);
-    plane.axis = {p.axis[0], p.axis[1], p.axis[2]};
-    plane.size[0] = p.shape == "disc" ? p.diameter : p.size[0];
-    plane.size[1] = p.size[1];
-    plane.hole = shape(p.hole);
-    plane.hole_size[0] = p.hole == "disc" ? p.hole_diameter : p.hole_size[0];
-    plane.hole_size[1] = p.hole_size[1];
-    plane.hole_centre[0] = p.hole_centre[0];
-    plane.hole_centre[1] = p.hole_centre[1];
-    in.planes.push_back(plane);
-  }
-  return in;
-}
-
 RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ostream& log) {
   using clock = std::chrono::steady_clock;
   const auto wall0 = clock::now();
@@ -272,38 +137,11 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
                          " pressed on its largest face from both sides); lower it "
                          "or set time.allow_unstable = true"));
   const double total = s.time.duration;
-  // The indentor ([indentor]): its direction of travel, its plane, or its
-  // material and that material's first block (which the travel follows).
+  // The indentor ([indentor]) and what is measured of it.
   const scene::Indentor3DSpec& ind = s.dem3d->indentor;
-  const bool has_indentor = !ind.name.empty();
-  double ind_dir[3] = {0, 0, 0};
-  std::int32_t ind_plane = -1, ind_material = -1, ind_body = -1;
-  if (has_indentor) {
-    for (int d = 0; d < 3; ++d) ind_dir[d] = ind.velocity[d] / ind.speed();
-    if (ind.is_plane) {
-      for (std::int32_t p = 0; p < model.num_planes(); ++p)
-        if (model.plane_name(p) == ind.name) ind_plane = p;
-    } else {
-      std::int32_t mi = 0;
-      for (const auto& entry : s.dem3d->materials) {
-        if (entry.first == ind.name) ind_material = mi;
-        ++mi;
-      }
-      while (model.material(++ind_body) != ind_material) {
-      }
-    }
-  }
-  auto indentor_point = [&]() {
-    return ind_plane >= 0 ? model.plane_point(ind_plane) : model.centre(ind_body);
-  };
-  // Where it starts (it does not move while settling), and its
-  // displacement along its travel [m].
-  const dem3d::Vec3 ind_origin = has_indentor ? indentor_point() : dem3d::Vec3{};
-  auto indentor_travel = [&]() {
-    const dem3d::Vec3 x = indentor_point();
-    return (x[0] - ind_origin[0]) * ind_dir[0] + (x[1] - ind_origin[1]) * ind_dir[1] +
-           (x[2] - ind_origin[2]) * ind_dir[2];
-  };
+  IndentorGauge3D gauge(*s.dem3d, model);
+  const bool has_indentor = gauge.active();
+  const dem3d::Vec3 ind_dir = gauge.direction();
 
   io::RunDirectory rundir(result.dir,
                           resume              ? io::RunDirMode::resume
@@ -412,34 +250,47 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   // and the volume of blocks moving along its travel faster than each
   // threshold.
   if (has_indentor) {
+    // Where the indentor's load (the rubble's force on it) is among the
+    // loads: its plane's columns or its material's.
     std::size_t at = 0;
-    if (ind_plane >= 0) {
-      at = 6 * static_cast<std::size_t>(ind_plane);
+    if (gauge.plane() >= 0) {
+      at = 6 * static_cast<std::size_t>(gauge.plane());
     } else {
       at = 6 * static_cast<std::size_t>(model.num_planes());
+      std::int32_t mi = 0;
+      for (const auto& entry : s.dem3d->materials) {
+        if (entry.first == ind.name) break;
+        ++mi;
+      }
       for (const std::int32_t id : load_materials) {
-        if (id == ind_material) break;
+        if (id == mi) break;
         at += 3;
       }
     }
-    cols.add("y_I [m]", [&] { return phase == 1 ? indentor_travel() : 0.0; });
+    cols.add("y_I [m]", [&] { return phase == 1 ? gauge.travel(model) : 0.0; });
     cols.add("F_I [N]", [&, at] {
-      // Both the plane's and the material's columns hold the rubble's force
-      // on the indentor (filled just before, in the same row); against the
-      // travel it is positive.
+      // The loads' columns were filled just before, in the same row; against
+      // the travel the indentor's load is positive.
       const double* f = &means[at];
       return -(f[0] * ind_dir[0] + f[1] * ind_dir[1] + f[2] * ind_dir[2]);
     });
-    for (const double thr : ind.thresholds)
-      cols.add(cat("V_down_", thr, " [m^3]"), [&, thr] {
-        double v = 0;
-        for (std::int32_t b = 0; b < model.num_bodies(); ++b) {
-          if (model.kind(b) != dem3d::BodyKind::free) continue;
-          const auto u = model.velocity(b);
-          if (u[0] * ind_dir[0] + u[1] * ind_dir[1] + u[2] * ind_dir[2] > thr) v += model.volume(b);
-        }
-        return v;
+    if (gauge.wall() >= 0) // the rubble's push on the wall, along its outward normal
+      cols.add("F_x [N]", [&, w = gauge.wall()] {
+        const double* f = &means[6 * static_cast<std::size_t>(w)];
+        const auto n = model.plane_normal(w);
+        return -(f[0] * n[0] + f[1] * n[1] + f[2] * n[2]);
       });
+    for (const double thr : ind.thresholds)
+      cols.add(cat("V_down_", thr, " [m^3]"), [&, thr] { return gauge.volume_faster(model, thr); });
+    if (gauge.round())
+      cols.add(std::vector<std::string>{"V_displaced [m^3]", "alpha_t [deg]"},
+               [&](std::vector<double>& r) {
+                 const auto d = gauge.displaced(model);
+                 r.push_back(d.volume);
+                 r.push_back(d.cone_angle);
+               });
+    else
+      cols.add("V_displaced [m^3]", [&] { return gauge.displaced(model).volume; });
   }
   std::vector<double> row;
 
@@ -466,6 +317,11 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
     impulse_time = r[5];
     impulse = imp;
     loads_now(load_prev); // the restored state's loads
+    auto c0 = in.reals("driver_test_centres");
+    if (has_indentor && c0.size() != 3 * static_cast<std::size_t>(model.num_bodies()))
+      throw InputError(cat(options.resume.string(), ": the checkpoint's 'reals/driver_test_centres' "
+                           "holds ", c0.size(), " values, not ", 3 * model.num_bodies()));
+    gauge.restore_test_centres(std::move(c0));
   }
   // Records and frames: by default 100 records and one frame over the test,
   // or over the longest settling of a scene that only settles.
@@ -539,6 +395,8 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
     plane_series->add(model.time(), name);
   };
   std::vector<double> node_velocity(model.nodes().size());
+  std::vector<double> body_ratio, cell_ratio(model.tet_body().size()),
+      cell_displacement(3 * model.tet_body().size());
   auto frame = [&] {
     if (plane_series) plane_frame();
     for (std::int32_t b = 0; b < model.num_bodies(); ++b) {
@@ -553,7 +411,25 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
       }
     }
     const std::string name = cat("vtk/state_", frames_written, ".vtu");
-    io::write_vtu(result.dir / name, vtk_mesh, model.nodes(), node_velocity);
+    if (has_indentor) {
+      // Each block's displacement since the test started and its ratio R
+      // to the indentor's (Fig. 4.4), on the block's tetrahedra.
+      gauge.displacement_ratio(model, body_ratio);
+      const auto& c0 = gauge.test_centres();
+      const auto tb = model.tet_body();
+      for (std::size_t t = 0; t < tb.size(); ++t) {
+        const std::int32_t b = tb[t];
+        const auto c = model.centre(b);
+        cell_ratio[t] = body_ratio[b];
+        for (int d = 0; d < 3; ++d)
+          cell_displacement[3 * t + d] = c[d] - c0[3 * static_cast<std::size_t>(b) + d];
+      }
+      const io::Field fields[] = {{"R [-]", 1, cell_ratio},
+                                  {"test_displacement [m]", 3, cell_displacement}};
+      io::write_vtu(result.dir / name, vtk_mesh, model.nodes(), node_velocity, {}, fields);
+    } else {
+      io::write_vtu(result.dir / name, vtk_mesh, model.nodes(), node_velocity);
+    }
     series.add(model.time(), name);
     ++frames_written;
   };
@@ -574,6 +450,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
     c.reals["driver_times"] = {next_hist, next_frame, next_checkpoint,
                                t_offset,  phase,      impulse_time};
     c.reals["driver_impulse"] = impulse;
+    c.reals["driver_test_centres"] = gauge.test_centres();
     io::write_checkpoint(result.dir / file, c);
   };
   auto summary = [&](const std::string& status, const std::string& error) {
@@ -613,6 +490,24 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
         {"boundary_length [m]", model.boundary_length()},
         {"margin [m]", model.margin()},
     });
+    if (has_indentor) {
+      // What the analysis of the test needs (rubble analyze).
+      io::Json i = io::Json::object({
+          {"name", ind.name},
+          {"kind", gauge.plane() >= 0 ? "plane" : "material"},
+          {"round", gauge.round()},
+          {"velocity [m/s]", ind.speed()},
+          {"direction", io::Json::array({ind_dir[0], ind_dir[1], ind_dir[2]})},
+          {"stroke [m]", ind.stroke},
+          {"ramp [s]", ind.ramp},
+          {"wall", ind.wall},
+          {"rubble_thickness [m]", ind.rubble_thickness},
+          {"failure_perimeter [m]", ind.failure_perimeter},
+          {"water_density [kg/m^3]", d3.water ? d3.water_density : 0.0},
+          {"gravity [m/s^2]", d3.gravity},
+      });
+      j["indentor"] = i;
+    }
     if (!error.empty()) j["error"] = error;
     io::write_json(result.dir / "summary.json", j);
   };
@@ -633,6 +528,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   const std::int64_t start_steps = model.steps();
   run_steps0 = start_steps;
   auto last_progress = clock::now();
+  auto last_cp_wall = clock::now(); // output.checkpoint_wall_interval
   const std::int64_t test_steps = static_cast<std::int64_t>(std::llround(total / dt));
   // Settling: the moving blocks and planes wait, mass damping (if any) on;
   // it ends when the blocks are at rest (E_kin below the threshold after
@@ -660,6 +556,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
           phase = 1;
           t_offset = t;
           test_start = model.steps();
+          if (has_indentor) gauge.start_test(model);
           hold(false);
           model.reset_energy_balance();
           if (!options.quiet)
@@ -708,6 +605,12 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
       if (checkpoint_dt > 0 && t >= next_checkpoint - 0.5 * dt) {
         next_checkpoint += checkpoint_dt;
         checkpoint("checkpoint.h5", "running");
+        last_cp_wall = clock::now();
+      } else if (s.output.checkpoint_wall_interval > 0 && model.steps() % 64 == 0 &&
+                 std::chrono::duration<double>(clock::now() - last_cp_wall).count() >=
+                     s.output.checkpoint_wall_interval) {
+        checkpoint("checkpoint.h5", "running");
+        last_cp_wall = clock::now();
       }
       if (!options.quiet) {
         const auto now = clock::now();
