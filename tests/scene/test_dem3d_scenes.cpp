@@ -4,6 +4,7 @@
 // resumed run against the uninterrupted one, and bad 3D input refused by
 // key.
 
+#include "rubble/analysis/punch3d.h"
 #include "rubble/common/error.h"
 #include "rubble/io/json.h"
 #include "rubble/io/vtk.h"
@@ -246,6 +247,87 @@ TEST(Dem3DScenes, APlateIndentorPushesAFloeUnder) {
     }
   EXPECT_GT(excess, 30.0) << "the floe is pushed under";
   EXPECT_NEAR(load / excess, 1.0, 0.01);
+}
+
+// scenes/lab3d_small.toml, the laboratory basin at a third of its size,
+// run as shipped (settled, then the platen from 50 mm above the water to 60
+// mm below it at 50 mm/s): the load rises with y_I (over the first quarter
+// of the stroke, where the platen meets the layer's freeboard, F_I's mean
+// is below 0.6 of its mean over the last quarter, and the level after the
+// rise is above 3 N: the layer's net buoyancy under the platen is about 10
+// N; measured 0.3 and 11 N); the instrumented wall's F_x is recorded and
+// positive (the floating layer presses on it from the start); the test's
+// energy residual is below 1% of the work done (measured 1e-4). The open-
+// water reference (no rubble: blocks.rubble.count = [0, 0, 0]) loads the
+// platen with nothing (no flow; a prescribed body carries no buoyancy), so
+// F_R = F_I. The last frame's R field is 1 on the platen (it moves y_I
+// exactly: 1e-12 is round-off) and its test displacement is -y_I along z.
+TEST(Dem3DScenes, ASmallBasinPunchLoadsTheRubbleAndTheWall) {
+  test::TempDir dir("lab3d_small");
+  solve::RunOptions o;
+  o.threads = 2;
+  run_quiet(scene_file("lab3d_small.toml", {"output.dir=\"" + dir.string() + "/run\""}), o);
+  run_quiet(scene_file("lab3d_small.toml", {"blocks.rubble.count=[0, 0, 0]", "time.dt=4e-5",
+                                            "output.dir=\"" + dir.string() + "/open\""}));
+  std::ostringstream log;
+  const analysis::Punch3DAnalysis a =
+      analysis::analyze_run3d(dir / "run", dir / "open", false, log);
+  EXPECT_EQ(a.run_status, "complete");
+  EXPECT_NEAR(a.stroke, 0.11, 1e-5);
+  double first = 0, last = 0;
+  int n_first = 0, n_last = 0;
+  for (std::size_t i = 0; i < a.y.size(); ++i) {
+    if (a.y[i] < 0.25 * a.stroke) {
+      first += a.f[i];
+      ++n_first;
+    } else if (a.y[i] > 0.75 * a.stroke) {
+      last += a.f[i];
+      ++n_last;
+    }
+  }
+  ASSERT_GT(n_first, 10);
+  ASSERT_GT(n_last, 10);
+  EXPECT_GT(a.level.mean, 3.0);
+  EXPECT_LT(first / n_first, 0.6 * last / n_last) << log.str();
+  ASSERT_TRUE(a.has_reference);
+  for (std::size_t i = 0; i < a.y.size(); ++i) {
+    EXPECT_EQ(a.f_ref[i], 0.0) << i;
+    EXPECT_EQ(a.f_rubble[i], a.f[i]) << i;
+  }
+  ASSERT_TRUE(a.has_wall);
+  EXPECT_GT(a.wall_initial, 0.0);
+  const test::History h = test::read_history(dir / "run" / "history.h5");
+  const auto phase = h.column("phase [-]"), fx = h.column("F_x [N]"), w = h.column("W_in [J]"),
+             res = h.column("E_residual [J]"), fw = h.column("F_west_x [N]");
+  int rows = 0, positive = 0;
+  for (std::size_t i = 0; i < phase.size(); ++i) {
+    EXPECT_EQ(fx[i], -fw[i]) << i; // the west wall's normal is +x
+    if (phase[i] != 1) continue;
+    ++rows;
+    positive += fx[i] > 0;
+  }
+  EXPECT_GT(positive, 0.95 * rows);
+  EXPECT_GT(w.back(), 0.1);
+  EXPECT_LT(std::abs(res.back()), 0.01 * w.back());
+  // The deformation ratio on the last frame.
+  int frame = 0;
+  while (std::filesystem::exists(dir / "run" / "vtk" /
+                                 ("state_" + std::to_string(frame + 1) + ".vtu")))
+    ++frame;
+  const io::VtuGrid g =
+      io::read_vtu(dir / "run" / "vtk" / ("state_" + std::to_string(frame) + ".vtu"));
+  const auto* r = g.cell_array("R [-]");
+  const auto* u = g.cell_array("test_displacement [m]");
+  const auto* mat = g.cell_array("material_id");
+  ASSERT_TRUE(r && u && mat);
+  int platen_cells = 0;
+  for (std::int64_t c = 0; c < g.num_cells(); ++c) {
+    if (mat->values[c] != 2) continue; // acrylic, pe, platen
+    ++platen_cells;
+    EXPECT_NEAR(r->values[c], 1.0, 1e-12) << c;
+    EXPECT_NEAR(u->values[3 * c + 2], -a.y.back(), 1e-12) << c;
+  }
+  EXPECT_EQ(platen_cells, 2 * 4 * 6);
 }
 
 // Blocks from a gmsh mesh: the builtin basin3d.geo (nine 0.2 x 0.1 x 0.04

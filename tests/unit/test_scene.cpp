@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <regex>
 #include <sstream>
 
@@ -340,4 +341,46 @@ friction = 0.1
               HasSubstr("expected an array of 2 strings"));
   EXPECT_THAT(error_of(replace(two, "friction = 0.1", "friction = -0.1")),
               HasSubstr("contact.pairs.ice_floor.friction"));
+}
+
+// scene.base: the base file's tables with this file's keys over them
+// (tables merged key by key, values replaced), the base's scene.name not
+// inherited, bases of bases, --set applied to this file's keys (scene.base
+// among them) before the merge; a missing base, a base that is not a
+// string and a cycle are refused naming the key.
+TEST(Scene, ABaseSceneUnderItsKeys) {
+  const test::TempDir tmp;
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(tmp / name) << text;
+    return tmp / name;
+  };
+  write("base.toml", replace(good, "duration = 0.5", "duration = 0.5\ndt = 1e-5"));
+  write("mid.toml", "[scene]\nbase = \"base.toml\"\n\n[materials.ice]\ndensity = 900.0\n");
+  const auto top = write("top.toml", "[scene]\nbase = \"mid.toml\"\n\n[time]\nduration = 0.25\n");
+  const scene::Scene s = scene::load_scene(top);
+  EXPECT_EQ(s.name, "top"); // not the base's "t"
+  EXPECT_EQ(s.seed, 7u);
+  EXPECT_DOUBLE_EQ(s.time.duration, 0.25);
+  EXPECT_DOUBLE_EQ(s.time.dt, 1e-5);
+  EXPECT_DOUBLE_EQ(s.materials.at("ice").density, 900.0);
+  EXPECT_DOUBLE_EQ(s.materials.at("ice").young, 5e9);
+  EXPECT_THAT(s.resolved_toml, ::testing::Not(HasSubstr("base")));
+  // --set scene.base picks another base.
+  const auto other = scene::load_scene(top, {"scene.base=\"base.toml\""});
+  EXPECT_DOUBLE_EQ(other.materials.at("ice").density, 920.0);
+  EXPECT_DOUBLE_EQ(other.time.duration, 0.25);
+  auto refusal = [&](const std::filesystem::path& f) {
+    try {
+      scene::load_scene(f);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_THAT(refusal(write("none.toml", "[scene]\nbase = \"absent.toml\"\n")),
+              HasSubstr("absent.toml"));
+  EXPECT_THAT(refusal(write("num.toml", "[scene]\nbase = 3\n")), HasSubstr("'scene.base'"));
+  write("a.toml", "[scene]\nbase = \"b.toml\"\n");
+  EXPECT_THAT(refusal(write("b.toml", "[scene]\nbase = \"a.toml\"\n")),
+              HasSubstr("more than 8 bases"));
 }

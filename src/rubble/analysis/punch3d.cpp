@@ -171,7 +171,8 @@ Punch3DAnalysis analyze_punch3d(const Table& h, const Punch3DParameters& p,
     v.end = vol.back();
     a.moving.push_back(v);
   }
-  if (h.find("V_displaced [m^3]") >= 0) a.displaced_volume_end = pick(h, "V_displaced [m^3]", t).back();
+  if (h.find("V_displaced [m^3]") >= 0)
+    a.displaced_volume_end = pick(h, "V_displaced [m^3]", t).back();
   if (h.find("alpha_t [deg]") >= 0) {
     const auto al = pick(h, "alpha_t [deg]", t);
     a.cone_angle_end = al.back();
@@ -212,10 +213,13 @@ Punch3DParameters read_punch3d_parameters(const std::filesystem::path& dir) {
     throw InputError(cat(file, ": the run has no [indentor]: there is no punch-through to "
                                "analyse"));
   Punch3DParameters p;
-  auto num = [&](const char* k) { return io::number_member(*ind, k, file, "indentor").value_or(0); };
+  auto num = [&](const char* k) {
+    return io::number_member(*ind, k, file, "indentor").value_or(0);
+  };
   p.velocity = num("velocity [m/s]");
   p.rubble_thickness = num("rubble_thickness [m]");
   p.failure_perimeter = num("failure_perimeter [m]");
+  p.initial_depth = num("initial_depth [m]");
   if (const auto* r = io::member(*ind, "round"); r && r->is_boolean()) p.round = r->get<bool>();
   if (const auto* w = io::string_member(*ind, "wall")) p.wall = *w;
   return p;
@@ -272,12 +276,12 @@ std::string to_json(const Punch3DAnalysis& a) {
 
 std::string describe(const Punch3DAnalysis& a) {
   std::ostringstream o;
-  o << "3D punch-through: " << a.records << " test records, stroke " << fmt_g(a.stroke, 4)
-    << " m\n"
-    << "  F_I peak (smoothed over 5% of the stroke) " << fmt_g(a.peak.force, 4) << " N at y_I = "
-    << fmt_g(a.peak.y, 4) << " m; largest record " << fmt_g(a.max_force, 4) << " N\n"
-    << "  F_I^m (level after the rise, from y_I = " << fmt_g(a.level.from_y, 4)
-    << " m) " << fmt_g(a.level.mean, 4) << " +- " << fmt_g(a.level.spread, 3) << " N\n";
+  o << "3D punch-through: " << a.records << " test records, stroke " << fmt_g(a.stroke, 4) << " m\n"
+    << "  F_I peak (smoothed over 5% of the stroke) " << fmt_g(a.peak.force, 4)
+    << " N at y_I = " << fmt_g(a.peak.y, 4) << " m; largest record " << fmt_g(a.max_force, 4)
+    << " N\n"
+    << "  F_I^m (level after the rise, from y_I = " << fmt_g(a.level.from_y, 4) << " m) "
+    << fmt_g(a.level.mean, 4) << " +- " << fmt_g(a.level.spread, 3) << " N\n";
   if (a.has_reference)
     o << "  F_R^m (against " << a.reference << ") " << fmt_g(a.rubble_peak.force, 4)
       << " N at y_I = " << fmt_g(a.rubble_peak.y, 4) << " m\n";
@@ -296,8 +300,8 @@ std::string describe(const Punch3DAnalysis& a) {
   if (a.shear_area > 0)
     o << "  tau over the failure surface (" << fmt_g(a.shear_area, 4) << " m^2) "
       << fmt_g(a.tau_surface, 4) << " Pa; buoyant load " << fmt_g(a.buoyant_load, 4) << " N ("
-      << fmt_g(100 * a.buoyant_fraction, 3) << "% of F_I^m); Eq. 2.1 tau "
-      << fmt_g(a.tau_eq21, 4) << " Pa\n";
+      << fmt_g(100 * a.buoyant_fraction, 3) << "% of F_I^m); Eq. 2.1 tau " << fmt_g(a.tau_eq21, 4)
+      << " Pa\n";
   return o.str();
 }
 
@@ -323,7 +327,8 @@ Table mean_records(const std::vector<Table>& histories, const std::vector<std::s
     out.rows[i][0] = stroke * static_cast<double>(i) / static_cast<double>(m - 1);
   for (std::size_t c = 0; c < columns.size(); ++c) {
     std::vector<std::vector<double>> v;
-    for (std::size_t k = 0; k < histories.size(); ++k) v.push_back(pick(histories[k], columns[c], rows[k]));
+    for (std::size_t k = 0; k < histories.size(); ++k)
+      v.push_back(pick(histories[k], columns[c], rows[k]));
     for (std::size_t i = 0; i < m; ++i) {
       double sum = 0, sq = 0, lo = std::numeric_limits<double>::infinity(), hi = -lo;
       for (std::size_t k = 0; k < v.size(); ++k) {
@@ -381,7 +386,7 @@ Punch3DAnalysis analyze_run3d(const std::filesystem::path& dir,
         << "\"): this analyses the " << h.rows.size() << " records written before it ended\n";
   // The test rows with the rubble load: what mean records and plots read.
   Table rec;
-  rec.columns = {"phase [-]", "y_I [m]", "F_I [N]", "F_ref [N]", "F_R [N]"};
+  rec.columns = {"phase [-]", "y_I [m]", "depth_I [m]", "F_I [N]", "F_ref [N]", "F_R [N]"};
   std::vector<std::string> extra;
   for (const auto& c : h.columns)
     if (c == "F_x [N]" || c.starts_with("V_down_") || c == "V_displaced [m^3]" ||
@@ -392,14 +397,19 @@ Punch3DAnalysis analyze_run3d(const std::filesystem::path& dir,
   std::vector<std::vector<double>> cols;
   for (const auto& c : extra) cols.push_back(pick(h, c, t));
   for (std::size_t i = 0; i < a.y.size(); ++i) {
-    std::vector<double> r = {1.0, a.y[i], a.f[i], a.has_reference ? a.f_ref[i] : 0.0,
+    std::vector<double> r = {1.0,
+                             a.y[i],
+                             p.initial_depth + a.y[i],
+                             a.f[i],
+                             a.has_reference ? a.f_ref[i] : 0.0,
                              a.has_reference ? a.f_rubble[i] : a.f[i]};
     for (const auto& c : cols) r.push_back(c[i]);
     rec.rows.push_back(std::move(r));
   }
   write_table(dir / "records.csv", rec,
-              a.has_reference ? cat("test records; F_R = F_I - F_I of ", reference_dir.string())
-                              : std::string("test records; no reference run: F_ref = 0, F_R = F_I"));
+              a.has_reference
+                  ? cat("test records; F_R = F_I - F_I of ", reference_dir.string())
+                  : std::string("test records; no reference run: F_ref = 0, F_R = F_I"));
   io::write_file_atomic(dir / "analysis.json", to_json(a));
   log << describe(a) << "wrote " << (dir / "analysis.json").string() << " and "
       << (dir / "records.csv").string() << "\n";
@@ -427,7 +437,7 @@ void analyze_runs(const std::vector<std::string>& dirs, const std::string& refer
   // The columns every run has.
   std::vector<std::string> cols;
   for (const auto& c : records.front().columns) {
-    if (c == "phase [-]" || c == "y_I [m]") continue;
+    if (c == "phase [-]" || c == "y_I [m]" || c == "depth_I [m]") continue;
     bool all = true;
     for (const auto& r : records) all = all && r.find(c) >= 0;
     if (all) cols.push_back(c);

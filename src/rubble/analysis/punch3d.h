@@ -9,8 +9,9 @@
 // displaced rubble's buoyant load removed; the cone angle alpha_t (Fig.
 // 4.8); and mean records with their spread over repetitions.
 //
-// The input is a run directory's history.csv (docs/output.md, "3D indentor
-// columns") and summary.json ("indentor"). Units: SI, forces in N.
+// The input is a run directory's history.csv (docs/output.md, "3D DEM
+// runs") and summary.json ("indentor"); the outputs: docs/output.md, "3D
+// analysis". Units: SI, forces in N.
 
 #include "rubble/analysis/punch.h"
 
@@ -30,6 +31,9 @@ struct Punch3DParameters {
   double failure_perimeter = 0; ///< the failure surface's length in plan [m]; 0 = not given
   bool round = false;           ///< a round indentor (alpha_t recorded)
   std::string wall;             ///< the instrumented wall; "" = none
+  /// The depth of the indentor's lowest point below the water surface at
+  /// the start (negative above) [m]: depth_I = initial_depth + y_I.
+  double initial_depth = 0;
 };
 
 /// A record's stretch after its rise: the rows from the first at which the
@@ -85,10 +89,10 @@ struct Punch3DAnalysis {
   double cone_angle_mean = NAN;    ///< its mean over the second half of the stroke [deg]
   double porosity_initial = NAN;   ///< at the test's start (porosity [-] column) [-]
   // Shear strength.
-  double shear_area = 0;     ///< A = h x failure perimeter [m^2]; 0: not given
-  double tau_surface = NAN;  ///< F_I^m / A, buoyancy not removed (Publication I) [Pa]
-  double buoyant_load = NAN; ///< F_b: the rate of potential energy over the level's stretch [N]
-  double tau_eq21 = NAN;     ///< (F_I^m - F_b) / A (Eq. 2.1, F_H = 0) [Pa]
+  double shear_area = 0;         ///< A = h x failure perimeter [m^2]; 0: not given
+  double tau_surface = NAN;      ///< F_I^m / A, buoyancy not removed (Publication I) [Pa]
+  double buoyant_load = NAN;     ///< F_b: the rate of potential energy over the level's stretch [N]
+  double tau_eq21 = NAN;         ///< (F_I^m - F_b) / A (Eq. 2.1, F_H = 0) [Pa]
   double buoyant_fraction = NAN; ///< F_b / F_I^m [-]
   // The records, on the test rows: y_I, F_I, F_ref, F_R (reference only).
   std::vector<double> y, f, f_ref, f_rubble;
@@ -110,7 +114,8 @@ std::string to_json(const Punch3DAnalysis& a);
 std::string describe(const Punch3DAnalysis& a);
 
 /// Analyses a 3D RUN_DIR (with REFERENCE_DIR's record when not empty):
-/// writes analysis.json and records.csv (y_I, F_I, F_ref, F_R), and plots
+/// writes analysis.json and records.csv (y_I, depth_I, F_I, F_ref, F_R and
+/// the wall's, volumes' and cone's columns of the test rows), and plots
 /// with `plots`.
 Punch3DAnalysis analyze_run3d(const std::filesystem::path& run_dir,
                               const std::filesystem::path& reference_dir, bool plots,

@@ -25,6 +25,7 @@
 #include <fcntl.h>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <ostream>
 #include <sstream>
 #include <sys/wait.h>
@@ -345,12 +346,63 @@ std::vector<std::string> sweep_scenes(const SweepSpec& spec) {
 
 namespace {
 
+// The table of a 3D sweep: each run's analysis.json (analysis/punch3d.h).
+std::filesystem::path write_table3d(const SweepSpec& spec, const std::vector<std::string>& scenes,
+                                    std::ostringstream& out, std::ostream& log) {
+  static const char* const keys[] = {"peak_force [N]",        "peak_y [m]",
+                                     "level_force [N]",       "rubble_peak_force [N]",
+                                     "wall_initial [N]",      "wall_rise_at_peak [-]",
+                                     "wall_rise_max [-]",     "displaced_volume_end [m^3]",
+                                     "cone_angle_mean [deg]", "porosity_initial [-]",
+                                     "tau_surface [Pa]",      "tau_eq_2_1 [Pa]",
+                                     "buoyant_fraction [-]"};
+  out << "run";
+  for (const auto& c : spec.columns) out << "," << c;
+  out << ",status";
+  for (const char* k : keys) out << "," << k;
+  out << ",wall_time [s],error\n";
+  for (std::size_t i = 0; i < spec.runs.size(); ++i) {
+    const SweepRun& run = spec.runs[i];
+    const auto dir = spec.dir / run.name;
+    const Row st = row_state(spec, dir, scenes[i]);
+    out << run.name;
+    for (const auto& v : run.values) out << "," << plain(v);
+    out << "," << st.status;
+    std::optional<io::Json> a;
+    if (st.numbers) try {
+        a = io::read_json(dir / "analysis.json");
+      } catch (const InputError&) {
+      }
+    const auto file = (dir / "analysis.json").string();
+    for (const char* k : keys)
+      out << "," << fmt_g(a ? io::number_member(*a, k, file).value_or(NAN) : NAN, 8);
+    out << "," << fmt_g(st.wall, 8);
+    std::string err = st.error;
+    std::replace(err.begin(), err.end(), '"', '\'');
+    std::replace(err.begin(), err.end(), '\n', ' ');
+    out << ",\"" << err << "\"\n";
+  }
+  const auto table = spec.dir / "sweep.csv";
+  io::write_file_atomic(table, out.str());
+  log << "wrote " << table.string() << "\n";
+  return table;
+}
+
 std::filesystem::path write_table(const SweepSpec& spec, const std::vector<std::string>& scenes,
                                   std::ostream& log) {
   io::ensure_directory(spec.dir);
   std::ostringstream out;
   out << "# rubble sweep '" << spec.name << "' from " << spec.source << "; scene "
       << (spec.scene.empty() ? std::string("<default scene>") : spec.scene.string()) << "\n";
+  // A sweep of 3D punch-throughs has the 3D analysis's columns.
+  bool three = false;
+  for (const auto& text : scenes)
+    if (!text.empty()) {
+      const toml::table t = scene::parse_toml(text, spec.source);
+      three = t["scene"]["dimension"].value_or<std::int64_t>(2) == 3;
+      break;
+    }
+  if (three) return write_table3d(spec, scenes, out, log);
   out << "run";
   for (const auto& c : spec.columns) out << "," << c;
   out << ",status,peak_force [N/m],peak_y [m],max_force [N/m],residual_force [N/m],drop [-],"

@@ -107,11 +107,53 @@ double IndentorSpec::speed() const {
   return std::hypot(velocity[0], velocity[1]);
 }
 
+namespace {
+
+// Merges `over` into `into`: tables key by key, other values replaced.
+void merge_tables(toml::table& into, const toml::table& over) {
+  for (const auto& [key, node] : over) {
+    if (const toml::table* t = node.as_table()) {
+      if (toml::node* old = into.get(key); old && old->is_table()) {
+        merge_tables(*old->as_table(), *t);
+        continue;
+      }
+    }
+    into.insert_or_assign(key, node);
+  }
+}
+
+// scene.base: the scene is its base file's tables with this file's keys
+// over them (bases may have bases, up to 8 deep). The base's scene.name is
+// not inherited.
+toml::table with_base(toml::table root, const std::string& source,
+                      const std::filesystem::path& base_dir, int depth) {
+  toml::table* sc = root["scene"].as_table();
+  const toml::node* b = sc ? sc->get("base") : nullptr;
+  if (!b) return root;
+  const auto* name = b->as_string();
+  if (!name) throw InputError(cat(source, ": key 'scene.base' must be a string (a scene file)"));
+  if (depth >= 8)
+    throw InputError(cat(source, ": key 'scene.base': more than 8 bases in a chain (a cycle?)"));
+  std::filesystem::path file = name->get();
+  if (file.is_relative()) file = base_dir / file;
+  toml::table base = with_base(parse_toml(read_input_file(file, "scene.base"), file.string()),
+                               file.string(), file.parent_path(), depth + 1);
+  if (toml::table* bs = base["scene"].as_table()) bs->erase("name");
+  sc->erase("base");
+  merge_tables(base, root);
+  return base;
+}
+
+} // namespace
+
 Scene parse_scene(const std::string& text, const std::string& source,
                   const std::filesystem::path& base_dir,
                   const std::vector<std::string>& overrides) {
+  // The overrides apply to this file's keys (scene.base among them), which
+  // apply over its base's.
   toml::table root = parse_toml(text, source);
   for (const auto& o : overrides) apply_override(root, o);
+  root = with_base(std::move(root), source, base_dir, 0);
 
   Scene s;
   s.source = source;

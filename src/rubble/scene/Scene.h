@@ -132,9 +132,9 @@ struct OutputSpec {
   std::filesystem::path dir;   ///< run directory
   double interval = 0;         ///< snapshot interval in simulated time [s]; 0 = start and end only
   double history_interval = 0; ///< history record interval [s]; 0 = 1/100 of the duration
-  double displacement_interval = 0; ///< snapshot every this much travel of displacement_of [m]
-  std::string displacement_of;      ///< a material with motion = "velocity" (the indentor)
-  double checkpoint_interval = 0;   ///< [s]; 0 = only at the end and on a stop request
+  double displacement_interval = 0;      ///< snapshot every this much travel of displacement_of [m]
+  std::string displacement_of;           ///< a material with motion = "velocity" (the indentor)
+  double checkpoint_interval = 0;        ///< [s]; 0 = only at the end and on a stop request
   double checkpoint_wall_interval = 600; ///< wall-clock time between checkpoints [s]; 0 = none
   bool vtk = true;
   double progress_interval = 2.0; ///< wall-clock seconds between progress lines

@@ -21,13 +21,13 @@ std::vector<double> vector_or(Reader& r, const std::string& key, const double* f
 }
 
 // Three whole numbers in [1, hi] (default 1 each).
-void whole_numbers(Reader& r, const std::string& key, int hi, int* out) {
+void whole_numbers(Reader& r, const std::string& key, int lo, int hi, int* out) {
   const double ones[3] = {1, 1, 1};
   const auto v = vector_or(r, key, ones, "-");
   for (int d = 0; d < 3; ++d) {
-    if (!(v[d] >= 1 && v[d] <= hi && v[d] == std::floor(v[d])))
-      throw InputError(
-          cat(r.where(key), ": each must be a whole number in [1, ", hi, "] (got ", v[d], ")"));
+    if (!(v[d] >= lo && v[d] <= hi && v[d] == std::floor(v[d])))
+      throw InputError(cat(r.where(key), ": each must be a whole number in [", lo, ", ", hi,
+                           "] (got ", v[d], ")"));
     out[d] = static_cast<int>(v[d]);
   }
 }
@@ -91,7 +91,7 @@ void read_dem3d(Reader& top, Dem3DSpec& s, bool has_mesh) {
         spec.size[d] = size[d];
       }
       copy3(b.vector("centre", 3, "m"), spec.centre);
-      whole_numbers(b, "count", 1000, spec.count);
+      whole_numbers(b, "count", 0, 1000, spec.count); // 0: none (a reference run)
       const auto spacing = vector_or(b, "spacing", spec.size, "m");
       for (int d = 0; d < 3; ++d) {
         if (spec.count[d] > 1 && !(spacing[d] >= spec.size[d]))
@@ -108,7 +108,7 @@ void read_dem3d(Reader& top, Dem3DSpec& s, bool has_mesh) {
         if (!(spec.shift[d] >= 0))
           throw InputError(
               cat(b.where("shift"), ": every component must be >= 0 m (got ", spec.shift[d], ")"));
-      whole_numbers(b, "divisions", 20, spec.divisions);
+      whole_numbers(b, "divisions", 1, 20, spec.divisions);
       copy3(vector_or(b, "velocity", zero, "m/s"), spec.velocity);
       copy3(vector_or(b, "omega", zero, "rad/s"), spec.omega);
       b.finish();
@@ -291,8 +291,8 @@ void read_indentor3d(Reader& top, Dem3DSpec& s, double& duration, std::string& t
   Indentor3DSpec& ind = s.indentor;
   ind.name = r.string("name", std::string());
   const bool has = !ind.name.empty();
-  for (const char* key : {"stroke", "ramp", "velocity_thresholds", "wall", "rubble_thickness",
-                          "failure_perimeter"})
+  for (const char* key :
+       {"stroke", "ramp", "velocity_thresholds", "wall", "rubble_thickness", "failure_perimeter"})
     if (!has && r.has(key))
       throw InputError(cat(r.where(key), ": set indentor.name first (the indentor it is about)"));
   if (has) {
@@ -307,7 +307,8 @@ void read_indentor3d(Reader& top, Dem3DSpec& s, double& duration, std::string& t
       found = true;
       if (m->second.motion == "velocity") v = m->second.velocity;
       bool used = false;
-      for (const Block3DSpec& b : s.blocks) used = used || b.material == ind.name;
+      for (const Block3DSpec& b : s.blocks)
+        used = used || (b.material == ind.name && b.count[0] * b.count[1] * b.count[2] > 0);
       if (!used)
         throw InputError(
             cat(r.where("name"), " = \"", ind.name, "\": no [blocks.NAME] is of this material"));
@@ -329,7 +330,8 @@ void read_indentor3d(Reader& top, Dem3DSpec& s, double& duration, std::string& t
       bool found = false;
       for (const Plane3DSpec& p : s.planes) found = found || p.name == ind.wall;
       if (!found)
-        throw InputError(cat(r.where("wall"), " = \"", ind.wall, "\": no [planes.NAME] of that name"));
+        throw InputError(
+            cat(r.where("wall"), " = \"", ind.wall, "\": no [planes.NAME] of that name"));
       if (ind.wall == ind.name)
         throw InputError(cat(r.where("wall"), " = \"", ind.wall,
                              "\": the instrumented wall cannot be the indentor"));

@@ -48,9 +48,15 @@ IndentorGauge3D::IndentorGauge3D(const scene::Dem3DSpec& spec, const dem3d::Mode
       if (entry.first == ind.name) break;
       ++material;
     }
-    for (std::int32_t b = 0; b < model.num_bodies() && _body < 0; ++b)
-      if (model.material(b) == material) _body = b;
+    _bottom0 = std::numeric_limits<double>::infinity();
+    for (std::int32_t b = 0; b < model.num_bodies(); ++b) {
+      if (model.material(b) != material) continue;
+      if (_body < 0) _body = b;
+      for (std::int32_t n = model.node_begin(b); n < model.node_end(b); ++n)
+        _bottom0 = std::min(_bottom0, model.nodes()[3 * static_cast<std::size_t>(n) + 2]);
+    }
   }
+  if (_plane >= 0) _bottom0 = model.plane_point(_plane)[2];
   if (!ind.wall.empty())
     for (std::int32_t p = 0; p < model.num_planes(); ++p)
       if (model.plane_name(p) == ind.wall) _wall = p;
@@ -108,8 +114,8 @@ IndentorGauge3D::Displaced IndentorGauge3D::displaced(const dem3d::Model3D& mode
       if (model.kind(b) != dem3d::BodyKind::free) continue;
       const auto c = model.centre(b);
       const double* c0 = &_c0[3 * static_cast<std::size_t>(b)];
-      const double u = (c[0] - c0[0]) * _dir[0] + (c[1] - c0[1]) * _dir[1] +
-                       (c[2] - c0[2]) * _dir[2];
+      const double u =
+          (c[0] - c0[0]) * _dir[0] + (c[1] - c0[1]) * _dir[1] + (c[2] - c0[2]) * _dir[2];
       if (u <= 0.1 * y) continue;
       _centres.insert(_centres.end(), c.begin(), c.end());
       _volumes.push_back(model.volume(b));

@@ -41,6 +41,9 @@ public:
   std::int32_t plane() const { return _plane; }
   /// The instrumented wall (indentor.wall), or -1.
   std::int32_t wall() const { return _wall; }
+  /// The height of the indentor's lowest point (a plane's point) when the
+  /// model was built [m].
+  double initial_bottom() const { return _bottom0; }
   /// The indentor's displacement along its travel since the model was built
   /// (it does not move while settling) [m].
   double travel(const dem3d::Model3D& model) const;
@@ -76,6 +79,7 @@ private:
   std::int32_t _plane = -1, _body = -1, _wall = -1;
   dem3d::Vec3 _origin{};
   double _radius = 0;
+  double _bottom0 = 0;
   std::vector<double> _c0;
   std::vector<double> _centres, _volumes; // scratch of displaced()
 };

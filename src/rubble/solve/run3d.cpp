@@ -319,8 +319,10 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
     loads_now(load_prev); // the restored state's loads
     auto c0 = in.reals("driver_test_centres");
     if (has_indentor && c0.size() != 3 * static_cast<std::size_t>(model.num_bodies()))
-      throw InputError(cat(options.resume.string(), ": the checkpoint's 'reals/driver_test_centres' "
-                           "holds ", c0.size(), " values, not ", 3 * model.num_bodies()));
+      throw InputError(cat(options.resume.string(),
+                           ": the checkpoint's 'reals/driver_test_centres' "
+                           "holds ",
+                           c0.size(), " values, not ", 3 * model.num_bodies()));
     gauge.restore_test_centres(std::move(c0));
   }
   // Records and frames: by default 100 records and one frame over the test,
@@ -503,6 +505,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
           {"wall", ind.wall},
           {"rubble_thickness [m]", ind.rubble_thickness},
           {"failure_perimeter [m]", ind.failure_perimeter},
+          {"initial_depth [m]", d3.water_level - gauge.initial_bottom()},
           {"water_density [kg/m^3]", d3.water ? d3.water_density : 0.0},
           {"gravity [m/s^2]", d3.gravity},
       });
