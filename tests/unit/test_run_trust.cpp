@@ -395,3 +395,17 @@ TEST(RunTrust, TheRunDirectorysSceneRerunsWithItsGeometry) {
   run(s2);
   EXPECT_EQ(read_text(dir / "history.csv"), read_text(again / "history.csv"));
 }
+
+// output.checkpoint_wall_interval: with a tiny interval every 64th step
+// writes checkpoint.h5 (the log says so), and the run's history is the
+// same bytes as without them (a checkpoint changes nothing).
+TEST(RunTrust, WallClockCheckpointsChangeNothing) {
+  const test::TempDir tmp;
+  const auto with = tmp / "with", without = tmp / "without";
+  solve::RunOptions o;
+  std::ostringstream log;
+  solve::run_scene(stack_scene(with, {"output.checkpoint_wall_interval=1e-9"}), o, log);
+  EXPECT_THAT(log.str(), HasSubstr("checkpoint (wall-clock interval)"));
+  run(stack_scene(without, {"output.checkpoint_wall_interval=0.0"}));
+  EXPECT_EQ(read_text(with / "history.csv"), read_text(without / "history.csv"));
+}
