@@ -20,6 +20,7 @@
 #include "rubble/scene/Scene.h"
 #include "rubble/scene/reader.h"
 #include "rubble/solve/run.h"
+#include "rubble/solve/run3d.h"
 #include "threads_env.h"
 
 #include <CLI/CLI.hpp>
@@ -289,6 +290,40 @@ int main(int argc, char** argv) {
         }
       }
       apps::choose_wait_policy(threads, wait, argv);
+      if (estimate && s.dimension == 3) {
+        const auto e = solve::estimate_run3d(s, threads, resume);
+        std::cout << "scene " << s.name << ": " << e.blocks << " blocks (" << e.free_blocks
+                  << " free)\n"
+                  << "time step        " << fmt_g(e.dt) << " s (stable bound " << fmt_g(e.bound)
+                  << " s)\n"
+                  << "steps            " << e.steps << " (settling at most "
+                  << fmt_g(s.dem3d->settle ? s.dem3d->settle_max_duration : 0.0) << " s, test "
+                  << fmt_g(s.time.duration) << " s)\n"
+                  << "block-steps      " << fmt_g(static_cast<double>(e.steps * e.blocks), 4)
+                  << "\n"
+                  << "measured         " << fmt_g(1e6 * e.initial_step, 4) << " us per step from "
+                  << (e.from_checkpoint ? "the checkpoint's" : "the initial") << " state ("
+                  << e.initial_contacts << " body contacts, " << e.sample_steps << " steps)"
+                  << (e.from_checkpoint ? std::string()
+                                        : cat("; ", fmt_g(1e6 * e.contact_cost, 3),
+                                              " us per body contact (a packed array of ",
+                                              e.calibration_pairs, " contacts)"))
+                  << "\n"
+                  << (e.from_checkpoint
+                          ? std::string("from the checkpoint: its contacts, as they are\n")
+                          : cat("settled          ", fmt_g(1e6 * e.settled_step, 4),
+                                " us per step with ",
+                                fmt_g(0.5 * e.coordination * static_cast<double>(e.free_blocks), 4),
+                                " body contacts (coordination ", fmt_g(e.coordination, 3),
+                                "; after settling, --estimate --resume RUN/settled.h5 times the "
+                                "real ones)\n"))
+                  << "memory           " << fmt_g(e.memory.total() / 1048576.0, 3) << " MiB\n"
+                  << "estimated time   " << fmt_g(e.wall / 3600, 3) << " h on " << threads
+                  << (threads == 1 ? " thread" : " threads")
+                  << (e.from_checkpoint ? " for the rest of the run\n"
+                                        : " (settled throughout; less if settling ends early)\n");
+        return exit_success;
+      }
       if (estimate) {
         const auto e = solve::estimate_run(s, threads);
         std::cout << "scene " << s.name << ": " << e.cells << " cells\n"

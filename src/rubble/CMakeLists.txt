@@ -8,12 +8,12 @@
 #   rubble           the scene builder (scene/build.cpp: a scene with [ridge]
 #                    tables generates its keel with rubble_meshing) and the
 #                    run drivers that call it (solve/run.cpp, solve/run3d.cpp,
-#                    solve/input3d.cpp), on both.
+#                    solve/input3d.cpp, solve/estimate3d.cpp), on both.
 # Programs and tests link rubble.
 file(GLOB_RECURSE RUBBLE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 set(RUBBLE_TOP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/scene/build.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/solve/run.cpp ${CMAKE_CURRENT_SOURCE_DIR}/solve/run3d.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/solve/input3d.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/solve/input3d.cpp ${CMAKE_CURRENT_SOURCE_DIR}/solve/estimate3d.cpp)
 list(REMOVE_ITEM RUBBLE_SOURCES ${RUBBLE_TOP_SOURCES})
 
 add_library(rubble_core STATIC ${RUBBLE_SOURCES})

@@ -328,6 +328,21 @@ TEST(Dem3DScenes, ASmallBasinPunchLoadsTheRubbleAndTheWall) {
     EXPECT_NEAR(u->values[3 * c + 2], -a.y.back(), 1e-12) << c;
   }
   EXPECT_EQ(platen_cells, 2 * 4 * 6);
+  // The run's estimate: the steps of settling (at most) and test, and from
+  // settled.h5 the test's steps (the run's own count, within the one step
+  // of rounding); the contact cost is measured on the packed array.
+  const scene::Scene s = scene_file("lab3d_small.toml");
+  const solve::RunEstimate3D e = solve::estimate_run3d(s, 1);
+  EXPECT_EQ(e.steps, static_cast<std::int64_t>(std::ceil((4.0 + s.time.duration) / e.dt)));
+  EXPECT_GT(e.calibration_pairs, 0);
+  EXPECT_GT(e.contact_cost, 0.0);
+  EXPECT_GE(e.settled_step, e.initial_step);
+  const solve::RunEstimate3D rest = solve::estimate_run3d(s, 1, dir / "run" / "settled.h5");
+  EXPECT_TRUE(rest.from_checkpoint);
+  const auto steps = h.column("step [-]");
+  std::size_t first_test = 0;
+  while (phase[first_test] == 0) ++first_test;
+  EXPECT_NEAR(static_cast<double>(rest.steps), steps.back() - steps[first_test], 1.0);
 }
 
 // Blocks from a gmsh mesh: the builtin basin3d.geo (nine 0.2 x 0.1 x 0.04

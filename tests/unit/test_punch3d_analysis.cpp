@@ -21,8 +21,8 @@ namespace {
 analysis::Table record(double F, double L, double fx0, double fx1, double b, int n = 1001) {
   analysis::Table t;
   t.source = "<synthetic>";
-  t.columns = {"t [s]",      "phase [-]",  "y_I [m]",          "F_I [N]",
-               "F_x [N]",    "E_grav [J]", "E_buoy [J]",       "V_down_0.002 [m^3]",
+  t.columns = {"t [s]",       "phase [-]",  "y_I [m]",    "F_I [N]",
+               "F_x [N]",     "E_grav [J]", "E_buoy [J]", "V_down_0.002 [m^3]",
                "porosity [-]"};
   t.rows.push_back({0, 0, 0, 5 * F, fx0, 0, 0, 0, 0.4});
   t.rows.push_back({0.1, 0, 0, 5 * F, fx0, 0, 0, 0, 0.4});

@@ -93,6 +93,22 @@ dem3d::Model3D::Snapshot from_checkpoint(const io::Checkpoint& c,
 
 } // namespace
 
+Checkpoint3D read_checkpoint3d(const std::filesystem::path& file) {
+  const io::Checkpoint cp = io::read_checkpoint(file);
+  const io::CheckpointReader in{cp, file};
+  if (cp.format != checkpoint_format3d || in.string("model") != "dem3d")
+    throw InputError(cat(file.string(), ": not a checkpoint of a 3D run of this format (format ",
+                         cp.format, ", this build reads ", checkpoint_format3d, ")"));
+  Checkpoint3D c;
+  c.state = from_checkpoint(cp, file);
+  const auto& r = in.reals("driver_times");
+  if (r.size() != 6)
+    throw InputError(cat(file.string(), ": the checkpoint's driver state is malformed"));
+  c.test_start = r[3];
+  c.phase = r[4];
+  return c;
+}
+
 RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ostream& log) {
   using clock = std::chrono::steady_clock;
   const auto wall0 = clock::now();
