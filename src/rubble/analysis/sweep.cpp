@@ -346,6 +346,33 @@ std::vector<std::string> sweep_scenes(const SweepSpec& spec) {
 
 namespace {
 
+// A table row's first cells: the run's name, swept values and status.
+Row row_start(const SweepSpec& spec, const std::vector<std::string>& scenes, std::size_t i,
+              std::ostringstream& out) {
+  const SweepRun& run = spec.runs[i];
+  const Row st = row_state(spec, spec.dir / run.name, scenes[i]);
+  out << run.name;
+  for (const auto& v : run.values) out << "," << plain(v);
+  out << "," << st.status;
+  return st;
+}
+
+// A run's error as one quoted CSV cell.
+std::string quoted_error(std::string err) {
+  std::replace(err.begin(), err.end(), '"', '\'');
+  std::replace(err.begin(), err.end(), '\n', ' ');
+  return "\"" + err + "\"";
+}
+
+// Writes DIR/sweep.csv.
+std::filesystem::path write_out(const SweepSpec& spec, const std::ostringstream& out,
+                                std::ostream& log) {
+  const auto table = spec.dir / "sweep.csv";
+  io::write_file_atomic(table, out.str());
+  log << "wrote " << table.string() << "\n";
+  return table;
+}
+
 // The table of a 3D sweep: each run's analysis.json (analysis/punch3d.h).
 std::filesystem::path write_table3d(const SweepSpec& spec, const std::vector<std::string>& scenes,
                                     std::ostringstream& out, std::ostream& log) {
@@ -362,12 +389,8 @@ std::filesystem::path write_table3d(const SweepSpec& spec, const std::vector<std
   for (const char* k : keys) out << "," << k;
   out << ",wall_time [s],error\n";
   for (std::size_t i = 0; i < spec.runs.size(); ++i) {
-    const SweepRun& run = spec.runs[i];
-    const auto dir = spec.dir / run.name;
-    const Row st = row_state(spec, dir, scenes[i]);
-    out << run.name;
-    for (const auto& v : run.values) out << "," << plain(v);
-    out << "," << st.status;
+    const auto dir = spec.dir / spec.runs[i].name;
+    const Row st = row_start(spec, scenes, i, out);
     std::optional<io::Json> a;
     if (st.numbers) try {
         a = io::read_json(dir / "analysis.json");
@@ -377,14 +400,9 @@ std::filesystem::path write_table3d(const SweepSpec& spec, const std::vector<std
     for (const char* k : keys)
       out << "," << fmt_g(a ? io::number_member(*a, k, file).value_or(NAN) : NAN, 8);
     out << "," << fmt_g(st.wall, 8);
-    std::string err = st.error;
-    std::replace(err.begin(), err.end(), '"', '\'');
-    std::replace(err.begin(), err.end(), '\n', ' ');
-    out << ",\"" << err << "\"\n";
+    out << "," << quoted_error(st.error) << "\n";
   }
-  const auto table = spec.dir / "sweep.csv";
-  io::write_file_atomic(table, out.str());
-  log << "wrote " << table.string() << "\n";
+  const auto table = write_out(spec, out, log);
   return table;
 }
 
@@ -409,12 +427,8 @@ std::filesystem::path write_table(const SweepSpec& spec, const std::vector<std::
          "tau_alpha0 [Pa],tau_displaced [Pa],tau_motion [Pa],failed_tensile [-],"
          "failed_shear [-],wall_time [s],error\n";
   for (std::size_t i = 0; i < spec.runs.size(); ++i) {
-    const SweepRun& run = spec.runs[i];
-    const auto dir = spec.dir / run.name;
-    const Row st = row_state(spec, dir, scenes[i]);
-    out << run.name;
-    for (const auto& v : run.values) out << "," << plain(v);
-    out << "," << st.status;
+    const auto dir = spec.dir / spec.runs[i].name;
+    const Row st = row_start(spec, scenes, i, out);
     double pf = NAN, py = NAN, mf = NAN, res = NAN, drop = NAN, ta = NAN, td = NAN, tm = NAN,
            ft = NAN, fsh = NAN;
     if (st.numbers) {
@@ -444,14 +458,9 @@ std::filesystem::path write_table(const SweepSpec& spec, const std::vector<std::
     }
     for (double v : {pf, py, mf, res, drop, ta, td, tm, ft, fsh, st.wall})
       out << "," << fmt_g(v, 8);
-    std::string err = st.error;
-    std::replace(err.begin(), err.end(), '"', '\'');
-    std::replace(err.begin(), err.end(), '\n', ' ');
-    out << ",\"" << err << "\"\n";
+    out << "," << quoted_error(st.error) << "\n";
   }
-  const auto table = spec.dir / "sweep.csv";
-  io::write_file_atomic(table, out.str());
-  log << "wrote " << table.string() << "\n";
+  const auto table = write_out(spec, out, log);
   log << run_plot_script("plot_sweep.py", {table.string()});
   return table;
 }

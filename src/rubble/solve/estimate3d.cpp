@@ -41,8 +41,8 @@ dem3d::Model3D array_of(const scene::Block3DSpec& b, const double* spacing,
         dem3d::BodySpec body;
         body.material = material;
         const bool interior = i > 0 && i < 4 && j > 0 && j < 4 && k > 0 && k < 4;
-        body.kind = interior && (i + j + k) % 2 == 0 ? dem3d::BodyKind::free
-                                                     : dem3d::BodyKind::fixed;
+        body.kind =
+            interior && (i + j + k) % 2 == 0 ? dem3d::BodyKind::free : dem3d::BodyKind::fixed;
         body.block = mesh::cuboid_block(b.size[0], b.size[1], b.size[2], 6, b.divisions[0],
                                         b.divisions[1], b.divisions[2]);
         mesh::move_block(body.block, {1, 0, 0, 0, 1, 0, 0, 0, 1},
@@ -124,9 +124,8 @@ RunEstimate3D estimate_run3d(const scene::Scene& s, int threads,
     a.set_threads(threads);
     f.set_threads(threads);
     std::int64_t na = 0, nf = 0, pairs = 0;
-    const double ta = time_steps(a, e.dt, na, [&](const dem3d::Model3D& m) {
-      pairs += m.contact_stats().active_pairs;
-    });
+    const double ta = time_steps(
+        a, e.dt, na, [&](const dem3d::Model3D& m) { pairs += m.contact_stats().active_pairs; });
     const double tf = time_steps(f, e.dt, nf, [](const dem3d::Model3D&) {});
     e.calibration_pairs = pairs / std::max<std::int64_t>(1, na);
     if (e.calibration_pairs > 0)
