@@ -4,11 +4,16 @@
 // records), and the cone angle alpha_t of hand-placed blocks.
 #include "rubble/analysis/punch3d.h"
 #include "rubble/common/error.h"
+#include "rubble/io/json.h"
 #include "rubble/solve/indentor3d.h"
+#include "tests/support/support.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 using namespace rubble;
 
@@ -156,4 +161,44 @@ TEST(Punch3DAnalysis, MeanRecordsWithTheirSpread) {
     EXPECT_NEAR(r[4], 3 * r[0], 1e-12);
   }
   EXPECT_THROW(analysis::mean_records({linear(1, 1, 11)}, {"F_x [N]"}), InputError);
+}
+
+// `rubble analyze` on run directories: a 3D run (summary.json dimension 3
+// with an indentor) is analysed as 3D, writing analysis.json (kind
+// punch3d) and records.csv; two of them give mean records; --mean with a
+// 2D run is refused; a 3D summary without an indentor is refused by name.
+TEST(Punch3DAnalysis, RunDirectoriesAreAnalysedAsTheirDimensionSays) {
+  const test::TempDir tmp;
+  auto write_run = [&](const std::string& name, double F, const std::string& indentor) {
+    const auto dir = tmp / name;
+    std::filesystem::create_directories(dir);
+    const analysis::Table t = record(F, 0.3, 20, 30, 40);
+    std::ofstream h(dir / "history.csv");
+    for (std::size_t c = 0; c < t.columns.size(); ++c) h << (c ? "," : "") << t.columns[c];
+    h << "\n";
+    for (const auto& r : t.rows) {
+      for (std::size_t c = 0; c < r.size(); ++c) h << (c ? "," : "") << r[c];
+      h << "\n";
+    }
+    std::ofstream(dir / "summary.json")
+        << "{\"status\": \"complete\", \"dimension\": 3" << indentor << "}\n";
+    return dir.string();
+  };
+  const std::string ind = ", \"indentor\": {\"velocity [m/s]\": 0.01, \"rubble_thickness [m]\": "
+                          "0.5, \"failure_perimeter [m]\": 2.0, \"initial_depth [m]\": -0.05}";
+  const auto a = write_run("a", 100, ind), b = write_run("b", 300, ind);
+  std::ostringstream log;
+  analysis::analyze_runs({a, b}, "", (tmp / "mean.csv").string(), false, log);
+  const io::Json j = io::read_json(std::filesystem::path(a) / "analysis.json");
+  EXPECT_EQ(j.value("kind", ""), "punch3d");
+  EXPECT_NEAR(j.value("level_force [N]", 0.0), 100, 0.5);
+  const analysis::Table rec = analysis::read_csv(std::filesystem::path(a) / "records.csv");
+  ASSERT_GE(rec.find("depth_I [m]"), 0);
+  EXPECT_NEAR(rec.rows.back()[rec.find("depth_I [m]")], 0.25, 1e-12);
+  const analysis::Table m = analysis::read_csv(tmp / "mean.csv");
+  ASSERT_GE(m.find("F_I_mean [N]"), 0);
+  EXPECT_NEAR(m.rows.back()[m.find("F_I_mean [N]")], 200, 1e-9);
+  EXPECT_NEAR(m.rows.back()[m.find("F_I_std [N]")], 100, 1e-6);
+  const auto none = write_run("none", 100, "");
+  EXPECT_THROW(analysis::analyze_runs({none}, "", "", false, log), InputError);
 }

@@ -2,6 +2,7 @@
 
 #include "rubble/analysis/plots.h"
 #include "rubble/analysis/punch.h"
+#include "rubble/analysis/punch3d.h"
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
 #include "rubble/continuum/run.h"
@@ -543,7 +544,7 @@ std::string analyse(const std::filesystem::path& dir) {
   std::filesystem::remove(dir / "analysis.json", ec);
   try {
     std::ostringstream discard;
-    analyze_run(dir, false, discard);
+    analyze_runs({dir.string()}, "", "", false, discard); // 2D or 3D, as the run says
     return {};
   } catch (const std::exception& e) {
     const std::string message = e.what();
