@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -91,4 +92,24 @@ TEST_F(Sweep, BadFilesAreNamed) {
   EXPECT_THAT(error_of("[sweep]\nscene = \"/no/such.toml\"\n[sweep.grid]\n\"a\" = [1]\n"),
               HasSubstr("no such scene file"));
   EXPECT_THAT(error_of("[sweep]\njobs = -1\n[sweep.grid]\n\"a\" = [1]\n"), HasSubstr("sweep.jobs"));
+}
+
+// The table of a 3D sweep over scene files (a swept scene.base) with an
+// array value: before any run, one row per run with every cell in place
+// (the array quoted, one cell), the 3D analysis's columns, status missing.
+TEST_F(Sweep, ThreeDTableKeepsArrayValuesInOneCell) {
+  const std::string scenes = std::string(RUBBLE_SOURCE_DIR) + "/scenes/";
+  const auto file =
+      write("lab.toml", "[sweep]\nname = \"lab\"\nscene = \"" + scenes +
+                            "lab3d_case.toml\"\ndir = \"" + (tmp / "out").string() +
+                            "\"\n[[sweep.runs]]\n\"scene.base\" = \"lab3d_small.toml\"\n"
+                            "\"blocks.rubble.count\" = [0, 0, 0]\n\"time.dt\" = 4e-5\n"
+                            "[[sweep.runs]]\n\"scene.base\" = \"lab3d_small.toml\"\n");
+  const auto spec = analysis::load_sweep(file);
+  std::ostringstream log;
+  const auto table = analysis::write_sweep_table(spec, log);
+  const std::string text = test::read_text(table);
+  EXPECT_THAT(text, HasSubstr(",status,peak_force [N],peak_y [m],level_force [N],"));
+  EXPECT_THAT(text, HasSubstr("r001,\"[0, 0, 0]\",lab3d_small.toml,4e-05,missing"));
+  EXPECT_THAT(text, HasSubstr("r002,,lab3d_small.toml,,missing"));
 }

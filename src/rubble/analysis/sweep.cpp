@@ -66,10 +66,12 @@ std::string toml_text(const toml::node& n, const std::string& where) {
 }
 
 // A short form of a value for run names and tables.
+// A swept value as a CSV cell: a TOML string without its quotes; a value
+// with commas (an array) quoted, so that it stays one cell.
 std::string plain(const std::string& v) {
   std::string s = v;
   s.erase(std::remove(s.begin(), s.end(), '"'), s.end());
-  return s;
+  return s.find(',') == std::string::npos ? s : "\"" + s + "\"";
 }
 
 struct RunState {
