@@ -17,6 +17,7 @@
 #include "rubble/solve/model2d.h"
 #include "rubble/solve/run_checkpoint.h"
 #include "rubble/solve/run_checks.h"
+#include "rubble/solve/run_columns.h"
 
 #include <algorithm>
 #include <atomic>
@@ -429,97 +430,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   // The history's columns, each defined once with its value
   // (docs/output.md lists them).
   io::ColumnRegistry columns;
-  {
-    const Energies& e = model.energies(); // a reference: read at each record
-    columns.add("t [s]", [&] { return model.energy_time(); });
-    columns.add("step [-]", [&] { return static_cast<double>(model.energy_step()); });
-    columns.add("phase [-]", [&] { return st.phase; });
-    columns.add("E_kin [J/m]", [&e] { return e.kinetic; });
-    columns.add("E_strain [J/m]", [&e] { return e.strain; });
-    columns.add("E_contact [J/m]", [&e] { return e.contact; });
-    columns.add("E_grav [J/m]", [&e] { return e.gravity; });
-    columns.add("E_buoy [J/m]", [&e] { return e.buoyancy; });
-    columns.add("W_in [J/m]", [&e] { return e.work_in; });
-    columns.add("E_diss [J/m]", [&e] { return e.dissipated; });
-    columns.add("E_residual [J/m]", [&e] { return e.residual; });
-    columns.add("overlap_max [-]", [&] { return model.max_overlap_ratio(); });
-    columns.add("contacts [-]", [&] { return static_cast<double>(model.active_pairs()); });
-    // Forces on prescribed blocks, by material, and on moving boundaries.
-    for (std::size_t m = 0; m < mesh.material_names().size(); ++m)
-      if (s.materials.at(mesh.material_names()[m]).prescribed())
-        columns.add({cat("F_", mesh.material_names()[m], "_x [N/m]"),
-                     cat("F_", mesh.material_names()[m], "_y [N/m]")},
-                    [&, m](std::vector<double>& row) {
-                      row.push_back(model.material_force()[m][0]);
-                      row.push_back(model.material_force()[m][1]);
-                    });
-    std::size_t b = 0;
-    for (const auto& [name, spec] : s.boundaries) {
-      columns.add({cat("F_", name, "_x [N/m]"), cat("F_", name, "_y [N/m]")},
-                  [&, b](std::vector<double>& row) {
-                    row.push_back(model.boundary_force()[b][0]);
-                    row.push_back(model.boundary_force()[b][1]);
-                  });
-      ++b;
-    }
-    if (bonds_on)
-      columns.add(
-          {"bonds_intact [-]", "bonds_softening [-]", "bonds_broken [-]", "E_bond [J/m]",
-           "E_bond_diss [J/m]", "bonds_failed_tensile [-]", "bonds_failed_shear [-]"},
-          [&](std::vector<double>& row) {
-            const Energies& en = model.energies();
-            const auto c = model.bond_counts();
-            const auto modes = bonds::failure_modes(model.bond_points(), model.bond_strengths(),
-                                                    model.bond_history());
-            row.insert(row.end(),
-                       {static_cast<double>(c.intact), static_cast<double>(c.softening),
-                        static_cast<double>(c.broken), en.bond, en.bond_dissipated,
-                        static_cast<double>(modes.tensile), static_cast<double>(modes.shear)});
-          });
-    if (model.sleeping_enabled())
-      columns.add({"bodies_asleep [-]", "cells_asleep [-]"}, [&](std::vector<double>& row) {
-        row.push_back(static_cast<double>(model.sleep_stats().bodies));
-        row.push_back(static_cast<double>(model.sleep_stats().cells));
-      });
-    if (probe.on) {
-      std::vector<std::string> names = {"y_I [m]", "F_I [N/m]"};
-      for (double thr : s.indentor.thresholds) names.push_back(cat("A_down_", thr, " [m^2/m]"));
-      names.push_back("A_plug [m^2/m]");
-      columns.add(std::move(names), [&](std::vector<double>& row) {
-        // The mean force over the record interval (impulse / time), as a
-        // load cell with an averaging filter would read it: the explicit
-        // dynamics make the instantaneous force noisy.
-        last_raw = impulse_time > 0 ? impulse / impulse_time : indentor_force();
-        impulse = impulse_time = 0;
-        row.push_back(indentor_y(model.energy_time()));
-        row.push_back(last_raw - (phase > 0 ? tare : 0.0));
-        // Displaced area: rubble cells whose centroid moves along the
-        // indentor's travel faster than each threshold. The plug: rubble
-        // displaced along the travel by more than half the indentor's
-        // displacement (it moves with the indentor).
-        const auto v = model.v();
-        const auto x = model.x();
-        const auto X = model.reference();
-        const double yi = indentor_y(model.energy_time());
-        std::vector<double> area(s.indentor.thresholds.size() + 1, 0.0);
-        for (std::size_t k = 0; k < probe.rubble_cells.size(); ++k) {
-          const auto nodes = mesh.cells().links(probe.rubble_cells[k]);
-          double vd = 0, ud = 0;
-          for (auto n : nodes) {
-            vd += v[2 * n] * probe.dir[0] + v[2 * n + 1] * probe.dir[1];
-            ud +=
-                (x[2 * n] - X[2 * n]) * probe.dir[0] + (x[2 * n + 1] - X[2 * n + 1]) * probe.dir[1];
-          }
-          vd /= static_cast<double>(nodes.size());
-          ud /= static_cast<double>(nodes.size());
-          for (std::size_t j = 0; j + 1 < area.size(); ++j)
-            if (vd > s.indentor.thresholds[j]) area[j] += probe.cell_area[k];
-          if (yi > 0 && ud > 0.5 * yi) area.back() += probe.cell_area[k];
-        }
-        row.insert(row.end(), area.begin(), area.end());
-      });
-    }
-  }
+  detail::add_history_columns(columns, {s, mesh, model, probe, st, indentor_force, indentor_y});
   const std::size_t overlap_column = columns.index("overlap_max [-]");
 
   // Outputs. A resumed run keeps the rows and frames written before its
