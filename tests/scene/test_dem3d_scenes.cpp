@@ -200,9 +200,11 @@ TEST(Dem3DScenes, SettlingHoldsThePlatenAndItsStateRerunsTheTest) {
 // round-off of some 1e4 position increments). Once the
 // plate presses the floe, F_I carries the floe's excess buoyancy
 // rho_w g V_submerged - m g: their impulses over the last second agree
-// within 1 % (F_I is each record's mean, the excess is taken at the
+// within 1 % of the excess plus the floe's change of momentum (F_I is each
+// record's mean, the excess is taken at the
 // records and integrated by the trapezoid rule; the rest is the heave's
-// change of momentum and the drag: measured 4e-4).
+// change of momentum, bounded by the kinetic energy at the window's ends,
+// and the drag).
 TEST(Dem3DScenes, APlateIndentorPushesAFloeUnder) {
   test::TempDir dir("press3d");
   const scene::Scene s = scene_file("float3d.toml", {"blocks.floe.rotation=[0.0, 0.0, 0.0]",
@@ -237,16 +239,51 @@ TEST(Dem3DScenes, APlateIndentorPushesAFloeUnder) {
   std::size_t first = 0;
   while (phase[first] == 0) ++first;
   EXPECT_NEAR(y.back(), 0.02 * (t.back() - t[first] - 0.1), 1e-10);
-  const double weight = 917 * 1.0 * 0.6 * 0.2 * 9.81;
+  const double mass = 917 * 1.0 * 0.6 * 0.2, weight = mass * 9.81;
+  const auto ek = h.column("E_kin [J]");
   double load = 0, excess = 0;
+  std::size_t from = 0;
   for (std::size_t i = first + 1; i < t.size(); ++i)
     if (t[i] > t.back() - 1.0) {
+      if (from == 0) from = i - 1;
       const double dt = t[i] - t[i - 1];
       load += fi[i] * dt;
       excess += (0.5 * 1025 * 9.81 * (v[i] + v[i - 1]) - weight) * dt;
     }
   EXPECT_GT(excess, 30.0) << "the floe is pushed under";
-  EXPECT_NEAR(load / excess, 1.0, 0.01);
+  // The balance's rest: the floe's change of momentum over the window (the
+  // pressed floe chatters against the plate), at most m (|v_0| + |v_1|)
+  // with |v| <= sqrt(2 E_kin / m) at the window's ends, and the drag.
+  const double momentum = mass * (std::sqrt(2 * ek[from] / mass) + std::sqrt(2 * ek.back() / mass));
+  EXPECT_LT(std::abs(load - excess), momentum + 0.01 * excess)
+      << "load " << load << " N s, excess " << excess << " N s, momentum bound " << momentum;
+}
+
+// Settling's rest test over settle.rest_time: scenes/float3d.toml's floe
+// dropped into water heaves (E_kin up to 35 J); without damping its
+// kinetic energy passes below 0.5 J at the heave's turning points. With
+// rest_time = 0 the first such point ends the settling (at 0.64 s, the
+// known flaw of an instantaneous test); with 0.5 s (longer than half the
+// heave period, 0.3 s) the floe is never at rest and settling runs to its
+// longest, 4 s.
+TEST(Dem3DScenes, SettlingEndsAtRestOnlyAfterTheRestTime) {
+  test::TempDir dir("rest");
+  auto first_test_time = [&](const std::string& rest_time) {
+    run_quiet(scene_file("float3d.toml",
+                         {"settle.enabled=true", "settle.max_duration=4.0",
+                          "settle.min_duration=0.2", "settle.kinetic_threshold=0.5",
+                          "settle.rest_time=" + rest_time, "time.duration=0.1", "output.vtk=false",
+                          "output.dir=\"" + dir.string() + "/r" + rest_time + "\""}));
+    const test::History h = test::read_history(dir / ("r" + rest_time) / "history.h5");
+    const auto phase = h.column("phase [-]"), t = h.column("t [s]");
+    std::size_t i = 0;
+    while (i < phase.size() && phase[i] == 0) ++i;
+    return i < t.size() ? t[i] : -1.0;
+  };
+  const double instant = first_test_time("0.0");
+  EXPECT_GT(instant, 0.2);
+  EXPECT_LT(instant, 1.0);
+  EXPECT_NEAR(first_test_time("0.5"), 4.0, 0.02);
 }
 
 // scenes/lab3d_small.toml, the laboratory basin at a third of its size,

@@ -231,6 +231,7 @@ void read_dem3d(Reader& top, Dem3DSpec& s, bool has_mesh) {
     s.settle_max_duration = r.number("max_duration", 10.0, Range::positive(), "s");
     s.settle_min_duration = r.number("min_duration", 0.1, Range::non_negative(), "s");
     s.settle_kinetic = r.number("kinetic_threshold", 1e-3, Range::positive(), "J");
+    s.settle_rest_time = r.number("rest_time", 0.5, Range::non_negative(), "s");
     s.settle_damping = r.number("damping", 0.0, Range::non_negative(), "1/s");
     if (s.settle_min_duration > s.settle_max_duration)
       throw InputError(cat(r.where("min_duration"), " = ", s.settle_min_duration,

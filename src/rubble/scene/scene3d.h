@@ -95,6 +95,7 @@ struct Dem3DSpec {
   double settle_max_duration = 10;  ///< [s]
   double settle_min_duration = 0.1; ///< [s]
   double settle_kinetic = 1e-3;     ///< E_kin [J] below which the blocks are at rest
+  double settle_rest_time = 0.5;    ///< E_kin stays below settle_kinetic this long [s]
   double settle_damping = 0;        ///< mass-proportional damping rate [1/s]
   Indentor3DSpec indentor;
   // [porosity]: a control box whose porosity the history records.

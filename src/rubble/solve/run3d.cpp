@@ -30,7 +30,7 @@ namespace {
 
 // The checkpoint layout of a 3D run (its own datasets beside the 2D ones'
 // names; docs/output.md).
-constexpr std::int64_t checkpoint_format3d = 3;
+constexpr std::int64_t checkpoint_format3d = 4;
 
 io::Checkpoint to_checkpoint(const dem3d::Model3D::Snapshot& s) {
   io::Checkpoint c;
@@ -182,6 +182,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   const scene::Dem3DSpec& d3 = *s.dem3d;
   double phase = d3.settle ? 0 : 1; // 0 settling, 1 test
   double t_offset = 0;              // the test's start [s]
+  double rest_since = -1;           // settling: since when E_kin is below the threshold [s]
   std::int64_t test_start = 0;      // its first step
   cols.add("t [s]", [&] { return model.time(); });
   cols.add("step [-]", [&] { return static_cast<double>(model.steps()); });
@@ -340,6 +341,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
                            "holds ",
                            c0.size(), " values, not ", 3 * model.num_bodies()));
     gauge.restore_test_centres(std::move(c0));
+    rest_since = in.real("driver_rest_since");
   }
   // Records and frames: by default 100 records and one frame over the test,
   // or over the longest settling of a scene that only settles.
@@ -469,6 +471,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
                                t_offset,  phase,      impulse_time};
     c.reals["driver_impulse"] = impulse;
     c.reals["driver_test_centres"] = gauge.test_centres();
+    c.reals["driver_rest_since"] = {rest_since};
     io::write_checkpoint(result.dir / file, c);
   };
   auto summary = [&](const std::string& status, const std::string& error) {
@@ -568,9 +571,16 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
     }
     while (true) {
       if (phase == 0 && model.steps() % 16 == 0) {
+        // At rest: E_kin below the threshold at every check (every 16
+        // steps) for settle.rest_time, so that blocks passing a turning
+        // point of a heave or a rocking together do not count as at rest.
         const double t = model.time();
-        const bool rest =
-            t >= d3.settle_min_duration - 0.5 * dt && model.energies().kinetic < d3.settle_kinetic;
+        if (!(model.energies().kinetic < d3.settle_kinetic))
+          rest_since = -1;
+        else if (rest_since < 0)
+          rest_since = t;
+        const bool rest = t >= d3.settle_min_duration - 0.5 * dt && rest_since >= 0 &&
+                          t - rest_since >= d3.settle_rest_time - 0.5 * dt;
         if (rest || t >= d3.settle_max_duration - 0.5 * dt) {
           phase = 1;
           t_offset = t;
