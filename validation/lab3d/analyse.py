@@ -74,8 +74,8 @@ def main(rubble, sweep_dir, out_dir, wall):
             basins.setdefault(r[col["scene.base"]], []).append(run)
     lines = ["# Laboratory punch-through (thesis section 4.2.1): the last result", ""]
     lines.append("Rerun: `validation/lab3d/run.sh` (scenes/lab3d_sweep.toml; the sweep's "
-                 "wall time this time: %.1f h). Scenes and assumed values: docs/scenes.md, "
-                 "\"The laboratory basin: assumed values\". Each figure is the mean over the "
+                 "wall time this time: %.1f h). Scenes and assumed values: the section "
+                 "The laboratory basin: assumed values of docs/scenes.md. Each figure is the mean over the "
                  "seeds +- their standard deviation." % (wall / 3600.0))
     lines.append("")
     if open_water is None:

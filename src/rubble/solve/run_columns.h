@@ -1,7 +1,7 @@
 #pragma once
-// The history columns of a 2D run (docs/output.md, "history.csv and
-// history.h5"), each defined once beside the code that gives its value: the
-// registry the 2D driver (solve/run.cpp) records from.
+// The history columns of a 2D run (docs/output.md, "History columns"),
+// each defined once beside the code that gives its value: the registry the
+// 2D driver (solve/run.cpp) records from.
 
 #include "rubble/io/columns.h"
 #include "rubble/mesh/Mesh.h"
