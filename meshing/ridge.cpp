@@ -137,8 +137,16 @@ RidgeResult generate_ridge(const RidgeSpec& s, const std::filesystem::path& out)
   validate(s);
   if (out.empty()) throw InputError("ridge generator: no output file given");
   if (s.dimension == 2) {
-    const Keel2D keel = deposit_keel(s);
-    const KeelCheck check = check_keel(keel, s);
+    Keel2D keel = deposit_keel(s);
+    KeelCheck check = check_keel(keel, s);
+    const auto attached = attached_blocks(keel, check, s);
+    const auto unattached =
+        static_cast<std::int32_t>(std::count(attached.begin(), attached.end(), 0));
+    const double porosity_deposited = keel.porosity;
+    if (s.remove_unattached && unattached > 0) {
+      keel = keep_blocks(keel, attached);
+      check = check_keel(keel, s);
+    }
     if (check.max_overlap > s.tolerance) {
       const auto nb = keel.num_blocks();
       throw RunError(cat("ridge generator: bodies ", check.overlap_a, " and ",
@@ -147,7 +155,11 @@ RidgeResult generate_ridge(const RidgeSpec& s, const std::filesystem::path& out)
                          check.max_overlap, " m (ridge.tolerance = ", s.tolerance, " m)"));
     }
     const auto groups = detail::mesh_keel(keel, s, out);
-    return finish_2d(s, keel, check, groups, out);
+    RidgeResult r = finish_2d(s, keel, check, groups, out);
+    r.report.unattached = unattached;
+    r.report.unattached_removed = s.remove_unattached && unattached > 0;
+    r.report.porosity_before_removal = porosity_deposited;
+    return r;
   }
   const Basin3D basin = place_basin(s);
   const double gap = basin_min_gap(basin, s.tolerance);
@@ -186,6 +198,13 @@ std::string describe(const RidgeReport& r) {
       << r.bond_facets << " bond facets\n"
       << "  short contacts   " << r.short_contacts << " (bond:short, below ridge.min_bond_length)\n"
       << "  point contacts   " << r.point_contacts << " (no bond)\n"
+      << "  unattached       " << r.unattached << " blocks (no chain of freeze bonds to the layer)"
+      << (r.unattached_removed
+              ? cat(": removed, porosity ", fmt_g(r.porosity_before_removal, 4), " -> ",
+                    fmt_g(r.porosity, 4))
+              : std::string(r.unattached > 0 ? ": kept (ridge.unattached = \"remove\" drops them)"
+                                             : ""))
+      << "\n"
       << "  largest overlap  " << fmt_g(r.max_overlap, 3) << " m\n";
   } else {
     o << "  bonds            none (3D blocks do not touch; rigid DEM bodies)\n";

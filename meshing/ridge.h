@@ -80,6 +80,12 @@ struct KeelCheck {
 Keel2D deposit_keel(const RidgeSpec& spec);
 /// Overlaps and contacts of the final geometry against spec.tolerance (CGAL).
 KeelCheck check_keel(const Keel2D& keel, const RidgeSpec& spec);
+/// Per block: 1 when a chain of contacts at least spec.min_bond_length long
+/// (freeze bonds) joins it to a section of the consolidated layer.
+std::vector<std::uint8_t> attached_blocks(const Keel2D& keel, const KeelCheck& check,
+                                          const RidgeSpec& spec);
+/// The keel without the blocks whose flag is 0 (areas and porosity updated).
+Keel2D keep_blocks(const Keel2D& keel, const std::vector<std::uint8_t>& keep);
 
 /// The 3D basin after random sequential placement.
 struct Basin3D {
@@ -106,6 +112,11 @@ struct RidgeReport {
   double bond_length = 0;          ///< their total length [m] (2D)
   std::int32_t short_contacts = 0; ///< pairs touching along less than min_bond_length
   std::int32_t point_contacts = 0;
+  /// 2D: blocks no chain of freeze bonds joins to the layer (removed with
+  /// ridge.unattached = "remove"), and the porosity before their removal.
+  std::int32_t unattached = 0;
+  bool unattached_removed = false;
+  double porosity_before_removal = 0;
   std::size_t bond_facets = 0; ///< facets of interface "freeze" in the mesh
   double max_overlap = 0;      ///< [m]
   std::int64_t attempts = 0;

@@ -143,3 +143,52 @@ KeelCheck check_keel(const Keel2D& keel, const RidgeSpec& spec) {
 }
 
 } // namespace rubble::meshing
+
+namespace rubble::meshing {
+
+std::vector<std::uint8_t> attached_blocks(const Keel2D& keel, const KeelCheck& check,
+                                          const RidgeSpec& spec) {
+  const std::int32_t nb = keel.num_blocks();
+  const auto nl = static_cast<std::int32_t>(keel.layer.size() / 8);
+  // Bodies: blocks 0..nb-1, then the layer's sections; edges: contacts that
+  // are freeze bonds (mesh_keel groups those at least min_bond_length long).
+  std::vector<std::vector<std::int32_t>> near(static_cast<std::size_t>(nb + nl));
+  for (const auto& c : check.contacts)
+    if (c.length >= spec.min_bond_length) {
+      near[c.a].push_back(c.b);
+      near[c.b].push_back(c.a);
+    }
+  std::vector<std::uint8_t> reached(static_cast<std::size_t>(nb + nl), 0);
+  std::vector<std::int32_t> queue;
+  for (std::int32_t k = 0; k < nl; ++k) {
+    reached[nb + k] = 1;
+    queue.push_back(nb + k);
+  }
+  for (std::size_t q = 0; q < queue.size(); ++q)
+    for (const std::int32_t o : near[queue[q]])
+      if (!reached[o]) {
+        reached[o] = 1;
+        queue.push_back(o);
+      }
+  reached.resize(static_cast<std::size_t>(nb));
+  return reached;
+}
+
+Keel2D keep_blocks(const Keel2D& keel, const std::vector<std::uint8_t>& keep) {
+  Keel2D out = keel;
+  out.blocks.clear();
+  out.block_area = 0;
+  for (std::int32_t i = 0; i < keel.num_blocks(); ++i) {
+    if (!keep[i]) continue;
+    const double* p = keel.blocks.data() + 8 * i;
+    out.blocks.insert(out.blocks.end(), p, p + 8);
+    double a = 0; // the shoelace area of the rectangle
+    for (int k = 0; k < 4; ++k)
+      a += p[2 * k] * p[2 * ((k + 1) % 4) + 1] - p[2 * ((k + 1) % 4)] * p[2 * k + 1];
+    out.block_area += 0.5 * std::abs(a);
+  }
+  out.porosity = 1 - out.block_area / out.keel_area;
+  return out;
+}
+
+} // namespace rubble::meshing

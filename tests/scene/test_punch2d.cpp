@@ -51,8 +51,15 @@ TEST(Punch2D, DemoRisesPeaksAndDrops) {
   EXPECT_GT(a.drop, 0.25);
   EXPECT_GT(a.failed_tensile + a.failed_shear, 5);
   EXPECT_GT(broken.back() + soft.back(), broken[0] + soft[0]);
-  ASSERT_EQ(a.estimates.size(), 3u);
+  // Eq. 2.1's four buoyant loads: alpha = 0, the displaced plug, the
+  // bonded plug and the recorded motion.
+  ASSERT_EQ(a.estimates.size(), 4u);
   for (const auto& e : a.estimates) EXPECT_GT(e.tau, 0.0) << e.method;
+  // The bonded plug at the drop's end is rubble joined to the indentor:
+  // some area, none of it more than the rubble there is, and detached.
+  EXPECT_GT(a.bonded_plug_area, 0.0);
+  EXPECT_LT(a.bonded_plug_area, 10 * 2.5);
+  EXPECT_GE(a.bonded_plug_y, a.peak_y);
   // Energy balance of the test phase: the residual stays below 5% of the
   // work done by the indentor and the energy dissipated (friction,
   // damping, bonds). The bound is loose because the regularised friction and

@@ -334,6 +334,53 @@ TEST(RidgeDeposition, KeelsForSeveralSeedsPassTheChecks) {
   }
 }
 
+// The blocks a chain of freeze bonds joins to the layer, against a
+// breadth-first search of our own over the CGAL contacts; with
+// ridge.unattached = "remove" the mesh holds exactly those, and every one
+// of them is then attached.
+TEST(RidgeDeposition, UnattachedBlocksAreFoundAndRemoved) {
+  const test::TempDir dir;
+  RidgeSpec s = small_keel(2);
+  const Keel2D keel = deposit_keel(s);
+  const KeelCheck check = check_keel(keel, s);
+  const auto attached = attached_blocks(keel, check, s);
+  const std::int32_t nb = keel.num_blocks();
+  ASSERT_EQ(static_cast<std::int32_t>(attached.size()), nb);
+  // Our own: repeat "a block with a bond to the layer or an attached block
+  // is attached" until nothing changes.
+  std::vector<std::uint8_t> mine(static_cast<std::size_t>(nb), 0);
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (const auto& c : check.contacts) {
+      if (c.length < s.min_bond_length) continue;
+      const bool a_in = c.a >= nb || mine[c.a], b_in = c.b >= nb || mine[c.b];
+      if (a_in && c.b < nb && !mine[c.b]) mine[c.b] = 1, changed = true;
+      if (b_in && c.a < nb && !mine[c.a]) mine[c.a] = 1, changed = true;
+    }
+  }
+  EXPECT_EQ(attached, mine);
+  const auto loose = std::count(attached.begin(), attached.end(), 0);
+  ASSERT_GT(loose, 0) << "the test needs a keel with loose blocks";
+  ASSERT_LT(loose, nb);
+
+  const RidgeResult kept = generate_ridge(s, dir / "kept.msh");
+  EXPECT_EQ(kept.report.unattached, loose);
+  EXPECT_FALSE(kept.report.unattached_removed);
+  s.remove_unattached = true;
+  const RidgeResult r = generate_ridge(s, dir / "removed.msh");
+  EXPECT_TRUE(r.report.unattached_removed);
+  EXPECT_EQ(r.report.blocks, nb - loose);
+  EXPECT_EQ(r.mesh.num_bodies(), nb - loose + 1);
+  EXPECT_GT(r.report.porosity, kept.report.porosity);
+  // The kept blocks' area: the keel's less the removed blocks' (l t each).
+  const Keel2D left = keep_blocks(keel, attached);
+  EXPECT_NEAR(left.porosity, r.report.porosity, 1e-4);
+  const KeelCheck again = check_keel(left, s);
+  const auto all = attached_blocks(left, again, s);
+  EXPECT_EQ(std::count(all.begin(), all.end(), 0), 0);
+  EXPECT_NE(describe(r.report).find("removed, porosity"), std::string::npos);
+}
+
 TEST(RidgeDeposition, SameSeedSameFileByteForByte) {
   const test::TempDir dir;
   const RidgeSpec s = small_keel(7);

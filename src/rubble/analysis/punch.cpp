@@ -239,6 +239,17 @@ PunchAnalysis analyze_punch(const Table& h, const PunchParameters& p) {
     a.plug_y = y[k];
     a.plug_area = h.rows[rows[k]][iplug];
   }
+  // The plug by its bonds (Publication IV): the rubble still joined to the
+  // indentor's section by unbroken bond points at the end of the drop.
+  const auto iba = h.find("A_bonded [m^2/m]"), ibl = h.find("F_b_bonded [N/m]"),
+             ibt = h.find("bonded_attached [-]");
+  if (iba >= 0 && ibl >= 0) {
+    const auto& row = h.rows[rows[id]];
+    a.bonded_plug_y = y[id];
+    a.bonded_plug_area = row[iba];
+    a.bonded_plug_load = row[ibl];
+    a.bonded_plug_attached = ibt >= 0 && row[ibt] > 0;
+  }
   // First bond failure.
   const auto it = h.find("bonds_failed_tensile [-]"), is = h.find("bonds_failed_shear [-]");
   if (it >= 0 && is >= 0) {
@@ -274,6 +285,11 @@ PunchAnalysis analyze_punch(const Table& h, const PunchParameters& p) {
     if (iplug >= 0)
       add(cat("displaced rubble (the plug at y_I = ", fmt_g(a.plug_y, 3), " m)"),
           drho_g * a.plug_area + own);
+    if (a.bonded_plug_y >= 0)
+      add(cat("bonded plug (joined to the indentor by unbroken bonds at y_I = ",
+              fmt_g(a.bonded_plug_y, 3), " m", a.bonded_plug_attached ? ", still attached" : "",
+              ")"),
+          a.bonded_plug_load + own);
     // (A continuum run has one of the two: the potential of its body force.)
     const auto ig = h.find("E_grav [J/m]"), ib = h.find("E_buoy [J/m]");
     if (ig >= 0 || ib >= 0) {
@@ -352,6 +368,10 @@ std::string to_json(const PunchAnalysis& a) {
       {"plug_area [m^2/m]", a.plug_area},
       {"first_failure_y [m]", a.first_failure_y},
       {"plug_area_first_failure [m^2/m]", a.plug_area_first_failure},
+      {"bonded_plug_y [m]", a.bonded_plug_y},
+      {"bonded_plug_area [m^2/m]", a.bonded_plug_area},
+      {"bonded_plug_load [N/m]", a.bonded_plug_load},
+      {"bonded_plug_attached", a.bonded_plug_attached},
       {"plug_load_first_failure [N/m]", a.plug_load_first_failure},
       {"failed_tensile [-]", a.failed_tensile},
       {"failed_shear [-]", a.failed_shear},
@@ -382,6 +402,11 @@ std::string describe(const PunchAnalysis& a) {
     o << "  plug                 " << fmt_g(a.plug_area, 4)
       << " m^2/m of rubble displaced by more than y_I / 2 at y_I = " << fmt_g(a.plug_y, 3)
       << " m\n";
+  if (a.bonded_plug_y >= 0)
+    o << "  bonded plug          " << fmt_g(a.bonded_plug_area, 4)
+      << " m^2/m joined to the indentor by unbroken bonds at y_I = " << fmt_g(a.bonded_plug_y, 3)
+      << " m (the drop's end), buoyant load " << fmt_g(a.bonded_plug_load, 4) << " N/m"
+      << (a.bonded_plug_attached ? " (still attached to the fixed structure)" : "") << "\n";
   if (a.first_failure_y >= 0)
     o << "  first bond failure   at y_I = " << fmt_g(a.first_failure_y, 4) << " m; plug "
       << fmt_g(a.plug_area_first_failure, 4) << " m^2/m, buoyant load "

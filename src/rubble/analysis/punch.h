@@ -88,6 +88,13 @@ struct PunchAnalysis {
   double first_failure_y = -1;        ///< y_I of the first bond failure [m]; -1: none
   double plug_area_first_failure = 0; ///< [m^2/m]
   double plug_load_first_failure = 0; ///< its buoyant load [N/m]
+  // The plug by its bonds at the end of the drop (columns A_bonded,
+  // F_b_bonded, bonded_attached): the rubble joined to the indentor's
+  // section by bond points that have not broken.
+  double bonded_plug_y = -1;         ///< [m]; -1: the record has no such columns
+  double bonded_plug_area = 0;       ///< [m^2/m]
+  double bonded_plug_load = 0;       ///< its buoyant load sum (rho_w A_sub - rho A) g [N/m]
+  bool bonded_plug_attached = false; ///< still joined to the fixed structure
   // Bonds.
   std::int32_t failed_tensile = 0, failed_shear = 0; ///< at the end of the record
   // Eq. 2.1.

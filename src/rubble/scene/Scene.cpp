@@ -373,6 +373,8 @@ Scene parse_scene(const std::string& text, const std::string& source,
       s.settle.max_duration = r.number("max_duration", 10.0, Range::positive(), "s");
       s.settle.damping = r.number("damping", 0.0, Range::non_negative(), "1/s");
       s.settle.kinetic_threshold = r.number("kinetic_threshold", 1e-3, Range::positive(), "J/m");
+      s.settle.rest_time = r.number("rest_time", 0.0, Range::non_negative(), "s");
+      s.settle.release_time = r.number("release_time", 0.0, Range::non_negative(), "s");
       if (s.settle.max_duration < s.settle.ramp)
         throw InputError(cat(r.where("max_duration"), " = ", s.settle.max_duration,
                              " s is shorter than settle.ramp = ", s.settle.ramp, " s"));

@@ -88,6 +88,14 @@ struct SettleSpec {
   double max_duration = 10.0;      ///< the settling phase ends at the latest here [s]
   double damping = 0.0;            ///< mass-proportional damping rate [1/s]; 0 = 2 / ramp
   double kinetic_threshold = 1e-3; ///< ends when E_kin [J/m] falls below this (after the ramp)
+  /// ... and stays below it at every record for this long [s]; 0: the first
+  /// record below it.
+  double rest_time = 0.0;
+  /// After settling, the bonds become breakable for this long [s] while the
+  /// prescribed motions still wait and the damping still acts, so that bonds
+  /// the keel's own load overstresses fail before the indentor moves; 0:
+  /// they become breakable when the test starts.
+  double release_time = 0.0;
 };
 
 struct TimeSpec {

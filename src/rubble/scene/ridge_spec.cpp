@@ -158,6 +158,12 @@ RidgeSpec read_ridge(Reader& top, const std::string& source) {
     s.max_failures =
         static_cast<std::int32_t>(r.integer("max_failures", s.max_failures, 1, INT32_MAX));
     s.max_blocks = static_cast<std::int32_t>(r.integer("max_blocks", s.max_blocks, 1, INT32_MAX));
+    loc["ridge.unattached"] = r.where("unattached");
+    const std::string un = r.string("unattached", "keep");
+    if (un != "keep" && un != "remove")
+      throw InputError(
+          cat(r.where("unattached"), " = \"", un, "\": expected \"keep\" or \"remove\""));
+    s.remove_unattached = un == "remove";
     loc["ridge.candidates"] = r.where("candidates");
     s.candidates =
         static_cast<std::int32_t>(r.integer("candidates", s.candidates, INT32_MIN, INT32_MAX));

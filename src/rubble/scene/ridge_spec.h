@@ -58,6 +58,11 @@ struct RidgeSpec {
   /// 2D: positions tried per block; the one resting highest wins (more: denser keel).
   std::int32_t candidates = 8;
   std::int32_t max_blocks = 100000;
+  /// 2D: remove the blocks that no chain of freeze bonds (contacts of at
+  /// least min_bond_length) joins to the consolidated layer: loose blocks
+  /// resting on corners, which slide off along the keel's underside when
+  /// the keel settles. false: keep them (and report their count).
+  bool remove_unattached = false;
 
   // 2D keel (thesis Fig. 4.9): x in [0, width], the consolidated layer in
   // 0 <= y <= consolidated_thickness, the keel in -depth <= y <= 0.

@@ -573,6 +573,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   // (settling: at most until settle.max_duration, then the test).
   const auto step_wall0 = clock::now();
   const std::int64_t start_steps = model.steps();
+  const std::vector<std::int32_t> node_body = mesh.node_body();
   auto progress = [&](bool settling) {
     if (options.quiet) return;
     const auto now = clock::now();
@@ -593,6 +594,25 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     log << fmt_g(rate * mesh.num_cells() / 1e6, 3) << " M element-steps/s  left "
         << (settling ? "at most ~" : "~") << hms(steps_left / std::max(rate, 1e-300));
     if (model.sleeping_enabled()) log << "  (" << model.sleep_stats().bodies << " blocks asleep)";
+    if (settling) {
+      // What keeps the keel from rest: E_kin and the fastest node's block.
+      const auto v = model.v();
+      const auto x = model.x();
+      double vmax = -1;
+      std::int32_t nmax = -1;
+      for (std::int32_t n = 0; n < mesh.num_nodes(); ++n) {
+        const double sp = std::hypot(v[2 * n], v[2 * n + 1]);
+        if (sp > vmax) {
+          vmax = sp;
+          nmax = n;
+        }
+      }
+      log << "\n    E_kin " << fmt_g(model.energies().kinetic, 3) << " J/m";
+      if (nmax >= 0)
+        log << ", fastest: block " << node_body[nmax] << " at " << fmt_g(vmax, 3)
+            << " m/s (x = " << fmt_g(x[2 * nmax], 4) << ", y = " << fmt_g(x[2 * nmax + 1], 4)
+            << " m)";
+    }
     log << std::endl;
   };
   // Settled: the physical kinetic energy (mass scaling multiplies the
@@ -648,27 +668,84 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   try {
     if (!resume) write_frame(0.0);
     if (phase == 0) enter_settling();
+    if (phase == 0 && st.release_end >= 0) model.set_bonds_breakable(true);
+    // The checkpoint schedule in simulated time, past the present (a phase
+    // change restarts the record schedule, not this one).
+    auto skip_past_checkpoints = [&] {
+      if (s.output.checkpoint_interval > 0)
+        while (st.next_cp <= model.time()) st.next_cp += s.output.checkpoint_interval;
+    };
+    auto maybe_checkpoint = [&] {
+      if (model.time() >= st.next_cp) {
+        skip_past_checkpoints();
+        save_checkpoint("interval", "running", result.dir / "checkpoint.h5");
+        last_cp_wall = clock::now();
+      } else if (s.output.checkpoint_wall_interval > 0 && model.steps() % 64 == 0 &&
+                 std::chrono::duration<double>(clock::now() - last_cp_wall).count() >=
+                     s.output.checkpoint_wall_interval) {
+        save_checkpoint("wall-clock interval", "running", result.dir / "checkpoint.h5");
+        last_cp_wall = clock::now();
+      }
+    };
+    // The test begins: the energy balance restarts, the indentor's force is
+    // tared with its mean over the last settling record interval (the keel's
+    // preload on it), the prescribed motions start.
+    auto begin_test = [&](bool keep_settled) {
+      leave_settling();
+      model.reset_energy_balance();
+      tare = last_raw;
+      tared = true;
+      phase = 1.0;
+      t_offset = model.time();
+      st.next_hist = st.next_frame = model.time();
+      st.release_end = -1;
+      skip_past_checkpoints();
+      save_checkpoint("settled", "running", result.dir / "checkpoint.h5");
+      if (keep_settled)
+        std::filesystem::copy_file(result.dir / "checkpoint.h5", result.dir / "settled.h5",
+                                   std::filesystem::copy_options::overwrite_existing);
+    };
     for (;;) {
-      if (phase == 0 && (st.settle_done || model.time() >= s.settle.max_duration)) {
-        leave_settling();
+      if (phase == 0 && st.release_end < 0 &&
+          (st.settle_done || model.time() >= s.settle.max_duration)) {
         if (!options.quiet)
           log << "settled at t = " << fmt_g(model.time())
               << " s, E_kin = " << fmt_g(model.energies().kinetic) << " J/m"
-              << (!st.settle_done ? cat(" (settle.max_duration reached before E_kin fell below ",
-                                        fmt_g(s.settle.kinetic_threshold), " J/m)")
-                                  : std::string())
+              << (!st.settle_done
+                      ? cat(" (settle.max_duration reached before E_kin fell below ",
+                            fmt_g(s.settle.kinetic_threshold), " J/m",
+                            s.settle.rest_time > 0 ? cat(" for ", fmt_g(s.settle.rest_time), " s")
+                                                   : std::string(),
+                            ")")
+                      : std::string())
               << "\n";
-        model.reset_energy_balance();
-        // The indentor's force is tared with its mean over the last settling
-        // record interval (the keel's preload on it).
-        tare = last_raw;
-        tared = true;
-        phase = 1.0;
-        t_offset = model.time();
-        st.next_hist = st.next_frame = model.time();
-        save_checkpoint("settled", "running", result.dir / "checkpoint.h5");
-        std::filesystem::copy_file(result.dir / "checkpoint.h5", result.dir / "settled.h5",
-                                   std::filesystem::copy_options::overwrite_existing);
+        if (s.settle.release_time > 0 && model.has_bonds()) {
+          // The release: the bonds may fail under the keel's own load while
+          // the indentor still waits and the damping still acts. settled.h5
+          // holds the state before it (a resumed test releases again).
+          model.set_load_scale(1);
+          model.set_bonds_breakable(true);
+          st.release_end = model.time() + s.settle.release_time;
+          st.release_intact = model.bond_counts().intact;
+          skip_past_checkpoints();
+          save_checkpoint("settled", "running", result.dir / "checkpoint.h5");
+          std::filesystem::copy_file(result.dir / "checkpoint.h5", result.dir / "settled.h5",
+                                     std::filesystem::copy_options::overwrite_existing);
+          continue;
+        }
+        begin_test(true);
+        continue;
+      }
+      if (phase == 0 && st.release_end >= 0 && model.time() >= st.release_end - 0.5 * dt) {
+        const bonds::BondCounts c = model.bond_counts();
+        const std::int64_t failed = st.release_intact - c.intact;
+        st.release_failed = failed;
+        if (!options.quiet)
+          log << "bonds released for " << fmt_g(s.settle.release_time)
+              << " s before the test: " << failed << " of " << st.release_intact
+              << " intact bond points failed under the keel's own load (" << c.softening
+              << " softening now), E_kin = " << fmt_g(model.energies().kinetic) << " J/m\n";
+        begin_test(false);
         continue;
       }
       if (phase > 0 && model.time() >= t_offset + total - 0.5 * dt) break;
@@ -686,8 +763,19 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
         if (rec) {
           record();
           st.next_hist += hist_dt;
-          if (model.time() > s.settle.ramp && at_rest()) st.settle_done = true;
+          // At rest: below the threshold at every record for settle.rest_time
+          // (after the ramp; not while the bonds are released).
+          if (st.release_end < 0) {
+            if (model.time() > s.settle.ramp && at_rest()) {
+              if (st.rest_since < 0) st.rest_since = model.time();
+              if (model.time() - st.rest_since >= s.settle.rest_time - 0.5 * dt)
+                st.settle_done = true;
+            } else {
+              st.rest_since = -1;
+            }
+          }
         }
+        maybe_checkpoint();
         progress(true);
         continue;
       }
@@ -711,16 +799,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       }
       if (frame_due || snap_due) write_frame(model.time());
       if (frame_due) st.next_frame += s.output.interval;
-      if (model.time() >= st.next_cp) {
-        st.next_cp += s.output.checkpoint_interval;
-        save_checkpoint("interval", "running", result.dir / "checkpoint.h5");
-        last_cp_wall = clock::now();
-      } else if (s.output.checkpoint_wall_interval > 0 && model.steps() % 64 == 0 &&
-                 std::chrono::duration<double>(clock::now() - last_cp_wall).count() >=
-                     s.output.checkpoint_wall_interval) {
-        save_checkpoint("wall-clock interval", "running", result.dir / "checkpoint.h5");
-        last_cp_wall = clock::now();
-      }
+      maybe_checkpoint();
       progress(false);
     }
     if (!stopped && total > 0 && test_steps == 0 && !resume)
@@ -772,6 +851,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       {"steps", model.steps()},
       {"t_end [s]", model.time()},
       {"t_test_start [s]", t_offset},
+      {"settled_at_rest", st.settle_done},
       {"wall_time [s]", wall},
       // Processor time of all threads: on a shared machine the figure to
       // compare with one thread's wall time.
@@ -807,6 +887,12 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   // The steps alone (the threaded part of a run): the figure to compare
   // thread counts on.
   summary["step_time [s]"] = pt.total();
+  // Bond points that failed under the keel's own load before the test
+  // (settle.release_time), with the points intact when the release began.
+  if (st.release_failed >= 0)
+    summary["release"] = io::Json::object({{"time [s]", s.settle.release_time},
+                                           {"bond_points_intact", st.release_intact},
+                                           {"bond_points_failed", st.release_failed}});
   if (model.threads() > 1) {
     io::Json shares = io::Json::array();
     for (double w : model.thread_shares()) shares.push_back(w);

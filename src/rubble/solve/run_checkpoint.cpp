@@ -180,6 +180,10 @@ void put_state(io::Checkpoint& c, const DriverState& d) {
   put_energies(c, "driver_first_energy_", d.first);
   put_int("tared", d.tared ? 1 : 0);
   put_int("settle_done", d.settle_done ? 1 : 0);
+  put("rest_since", d.rest_since);
+  put("release_end", d.release_end);
+  put_int("release_intact", d.release_intact);
+  put_int("release_failed", d.release_failed);
   put_int("next_snapshot", d.next_snap);
   put_int("have_first", d.have_first ? 1 : 0);
   put_int("rows", d.rows);
@@ -203,6 +207,14 @@ DriverState get_state(const io::Checkpoint& c, const std::filesystem::path& file
   d.first = in.energies("driver_first_energy_");
   d.tared = in.integer("driver_tared") != 0;
   d.settle_done = in.integer("driver_settle_done") != 0;
+  // Written since settle.rest_time and settle.release_time: a checkpoint
+  // without them was written with neither (their defaults, 0).
+  if (c.reals.count("driver_rest_since")) d.rest_since = in.real("driver_rest_since");
+  if (c.reals.count("driver_release_end")) d.release_end = in.real("driver_release_end");
+  if (c.integers.count("driver_release_intact"))
+    d.release_intact = in.integer("driver_release_intact");
+  if (c.integers.count("driver_release_failed"))
+    d.release_failed = in.integer("driver_release_failed");
   d.next_snap = in.integer("driver_next_snapshot");
   d.have_first = in.integer("driver_have_first") != 0;
   d.rows = in.integer("driver_rows");

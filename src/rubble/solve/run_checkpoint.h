@@ -30,6 +30,12 @@ struct DriverState {
   double tare = 0;     ///< indentor force at the test's start [N/m]
   bool tared = false;
   bool settle_done = false; ///< settling found at rest at a record; the test begins next
+  double rest_since = -1;   ///< settling: since when E_kin is below the threshold [s]; -1: not
+  /// The end of the bonds' release after settling [s] (settle.release_time);
+  /// -1 while settling or without a release.
+  double release_end = -1;
+  std::int64_t release_intact = 0;  ///< intact bond points when the release began
+  std::int64_t release_failed = -1; ///< bond points that failed in it; -1: no release
   double next_hist = 0, next_frame = 0, next_cp = std::numeric_limits<double>::infinity(); ///< [s]
   std::int64_t next_snap = 0;                         ///< index into the sorted snapshots
   double impulse = 0, impulse_time = 0, last_raw = 0; ///< indentor force over the record interval

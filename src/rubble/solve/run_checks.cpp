@@ -1,5 +1,7 @@
 #include "rubble/solve/run_checks.h"
 
+#include "rubble/loads/body_forces.h"
+
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
 
@@ -48,13 +50,83 @@ IndentorProbe make_probe(const scene::Scene& s, const mesh::Mesh& mesh, const Mo
     const double bx = X[2 * nodes[2]] - X[2 * nodes[0]],
                  by = X[2 * nodes[2] + 1] - X[2 * nodes[0] + 1];
     const double area = 0.5 * std::abs(ax * by - ay * bx);
+    const double rho = s.materials.at(mesh.material_names()[mesh.body_material()[b]]).density;
     p.rubble_cells.push_back(c);
     p.cell_area.push_back(area);
+    p.cell_density.push_back(rho);
     p.rubble_area += area;
-    mass += area * s.materials.at(mesh.material_names()[mesh.body_material()[b]]).density;
+    mass += area * rho;
   }
   p.rubble_density = p.rubble_area > 0 ? mass / p.rubble_area : 0;
+  // The section the indentor pushes, and the fixed structure.
+  p.node_body = node_body;
+  p.section.assign(structure.size(), 0);
+  p.fixed = structure;
+  if (p.boundary >= 0) {
+    if (const auto* g = mesh.find_boundary(s.indentor.name))
+      for (const auto& f : g->facets)
+        for (auto n : mesh.facet_node_ids(f)) p.section[node_body[n]] = 1;
+  } else {
+    for (std::int32_t b = 0; b < mesh.num_bodies(); ++b)
+      if (mesh.body_material()[b] == p.material) p.section[b] = 1;
+  }
+  for (std::size_t b = 0; b < structure.size(); ++b)
+    if (p.section[b]) p.fixed[b] = 0;
   return p;
+}
+
+BondedPlug bonded_plug(const IndentorProbe& p, const mesh::Mesh& mesh, const Model2D& model,
+                       const scene::Scene& s) {
+  BondedPlug out;
+  const auto nb = static_cast<std::size_t>(mesh.num_bodies());
+  // Bodies joined by a bond point that has not broken, found from the
+  // section outward (a union of the bodies reached, breadth first).
+  const auto& pts = model.bond_points();
+  const auto& state = model.bond_history().state;
+  std::vector<std::int32_t> head(nb, -1), next, other;
+  next.reserve(2 * state.size());
+  other.reserve(2 * state.size());
+  for (std::int32_t k = 0; k < pts.size(); ++k) {
+    if (state[k] == bonds::BondState::broken) continue;
+    const std::int32_t a = p.node_body[pts.node_a[k]], b = p.node_body[pts.node_b[k]];
+    if (a == b) continue;
+    for (const auto& [u, w] : {std::pair{a, b}, std::pair{b, a}}) {
+      next.push_back(head[u]);
+      other.push_back(w);
+      head[u] = static_cast<std::int32_t>(other.size() - 1);
+    }
+  }
+  std::vector<std::uint8_t> in(nb, 0);
+  std::vector<std::int32_t> queue;
+  for (std::size_t b = 0; b < nb; ++b)
+    if (p.section[b]) {
+      in[b] = 1;
+      queue.push_back(static_cast<std::int32_t>(b));
+    }
+  for (std::size_t q = 0; q < queue.size(); ++q)
+    for (std::int32_t e = head[queue[q]]; e >= 0; e = next[e])
+      if (p.fixed[other[e]]) {
+        out.attached = true; // the fixed structure ends the chain
+      } else if (!in[other[e]]) {
+        in[other[e]] = 1;
+        queue.push_back(other[e]);
+      }
+  const auto x = model.x();
+  const double rho_w = s.environment.water ? s.environment.water_density : 0.0;
+  for (std::size_t k = 0; k < p.rubble_cells.size(); ++k) {
+    const std::int32_t c = p.rubble_cells[k];
+    if (!in[mesh.cell_body()[c]]) continue;
+    const auto nodes = mesh.cells().links(c);
+    double xc[6];
+    for (int i = 0; i < 3; ++i) {
+      xc[2 * i] = x[2 * nodes[i]];
+      xc[2 * i + 1] = x[2 * nodes[i] + 1];
+    }
+    const double sub = rho_w > 0 ? loads::submerged_part(xc, s.environment.water_level).area : 0.0;
+    out.area += p.cell_area[k];
+    out.buoyant_load += (rho_w * sub - p.cell_density[k] * p.cell_area[k]) * s.environment.gravity;
+  }
+  return out;
 }
 
 void check_initial_overlap(const scene::Scene& s, const mesh::Mesh& mesh, const Model2D& model) {

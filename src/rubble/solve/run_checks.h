@@ -19,10 +19,27 @@ struct IndentorProbe {
   double dir[2] = {0, 0};                    // unit direction of travel
   double speed = 0;                          // [m/s]
   std::vector<std::int32_t> rubble_cells;
-  std::vector<double> cell_area; // reference area of each rubble cell [m^2/m]
-  double rubble_density = 0;     // area-weighted density of the rubble [kg/m^3]
-  double rubble_area = 0;        // [m^2/m]
+  std::vector<double> cell_area;    // reference area of each rubble cell [m^2/m]
+  double rubble_density = 0;        // area-weighted density of the rubble [kg/m^3]
+  double rubble_area = 0;           // [m^2/m]
+  std::vector<double> cell_density; // density of each rubble cell [kg/m^3]
+  // The bonded plug (bonded_plug): the bodies pushed by the indentor (its
+  // boundary's or material's), the bodies holding another boundary or
+  // prescribed, and the body of each node.
+  std::vector<std::uint8_t> section, fixed;
+  std::vector<std::int32_t> node_body;
 };
+
+/// The rubble joined to the indentor's section by bond points that have
+/// not broken (intact or softening), through any chain of blocks: the plug
+/// of Publication IV once the bonds around it have failed.
+struct BondedPlug {
+  double area = 0;         ///< its area [m^2/m]
+  double buoyant_load = 0; ///< sum over its cells of (rho_w A_submerged - rho A) g [N/m]
+  bool attached = false;   ///< the chain reaches a fixed body (the plug has not detached)
+};
+BondedPlug bonded_plug(const IndentorProbe& p, const mesh::Mesh& mesh, const Model2D& model,
+                       const scene::Scene& s);
 
 /// The indentor of the scene's [indentor] table (off without one).
 IndentorProbe make_probe(const scene::Scene& s, const mesh::Mesh& mesh, const Model2D& model);

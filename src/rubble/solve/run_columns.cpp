@@ -98,6 +98,16 @@ void add_history_columns(io::ColumnRegistry& columns, const Columns2D& c) {
       }
       row.insert(row.end(), area.begin(), area.end());
     });
+    // The plug by its bonds: the rubble still joined to the indentor's
+    // section by bond points that have not broken (Publication IV's plug
+    // at the end of the load drop), its area and buoyant load.
+    if (c.model.has_bonds())
+      columns.add(
+          {"A_bonded [m^2/m]", "F_b_bonded [N/m]", "bonded_attached [-]"},
+          [c](std::vector<double>& row) {
+            const BondedPlug plug = bonded_plug(c.probe, c.mesh, c.model, c.scene);
+            row.insert(row.end(), {plug.area, plug.buoyant_load, plug.attached ? 1.0 : 0.0});
+          });
   }
 }
 
