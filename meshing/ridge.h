@@ -78,6 +78,9 @@ struct KeelCheck {
 /// Sequential deposition (no meshing). Throws rubble::InputError when the
 /// porosity target cannot be reached, naming the achieved value.
 Keel2D deposit_keel(const RidgeSpec& spec);
+/// Length [m] over which edges of the rectangles a and b (4 corners each)
+/// lie on each other within tol: their contact length.
+double contact_length(const double* a, const double* b, double tol);
 /// Overlaps and contacts of the final geometry against spec.tolerance (CGAL).
 KeelCheck check_keel(const Keel2D& keel, const RidgeSpec& spec);
 /// Per block: 1 when a chain of contacts at least spec.min_bond_length long

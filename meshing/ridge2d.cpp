@@ -147,6 +147,7 @@ private:
     const auto& b = _s.blocks;
     const double l = draw(rng, b.length, b.law), t = draw(rng, b.thickness, b.law);
     double best[8], best_low = -geo2d::inf;
+    double best_bonded[8], bonded_low = -geo2d::inf; // ridge.prefer = "bonded"
     for (std::int32_t k = 0; k < _s.candidates; ++k) {
       const double theta = b.orientation_spread > 0
                                ? rng.uniform(-b.orientation_spread, b.orientation_spread) * deg
@@ -157,8 +158,11 @@ private:
       double box[4];
       geo2d::bbox(a, 4, box);
       if (box[1] > best_low) best_low = box[1], std::copy(a, a + 8, best);
+      if (_s.prefer_bonded && box[1] > bonded_low && bonded_to_attached(a))
+        bonded_low = box[1], std::copy(a, a + 8, best_bonded);
     }
     if (best_low == -geo2d::inf) return Outcome::failed;
+    if (bonded_low > -geo2d::inf) std::copy(best_bonded, best_bonded + 8, best);
     // At the porosity target: stop with or without this block, whichever
     // lands closer (within half a block's share of the keel area).
     if (_s.porosity) {
@@ -167,14 +171,59 @@ private:
       if (after<*_s.porosity&& * _s.porosity - after> before - *_s.porosity) return Outcome::stop;
     }
     const auto id = num_blocks();
+    const bool attached = _s.prefer_bonded && bonded_to_attached(best);
     _keel.blocks.insert(_keel.blocks.end(), best, best + 8);
     double box[4];
     geo2d::bbox(best, 4, box);
     _grid.insert(id, box);
+    if (_s.prefer_bonded) {
+      _attached.push_back(0);
+      if (attached) attach_from(id);
+    }
     _keel.block_area += l * t;
     if (_s.porosity && 1.0 - _keel.block_area / _keel.keel_area <= *_s.porosity)
       return Outcome::stop;
     return Outcome::placed;
+  }
+
+  // True when the pose a has a bond (a contact of at least min_bond_length)
+  // with the layer or with a block joined to it.
+  bool bonded_to_attached(const double* a) {
+    double box[4];
+    geo2d::bbox(a, 4, box);
+    const double tc = _s.consolidated_thickness;
+    const std::vector<double>& cuts = _ceiling_points; // 0, w and the indentor's cuts
+    std::vector<double> xs(cuts);
+    std::sort(xs.begin(), xs.end());
+    for (std::size_t k = 0; k + 1 < xs.size(); ++k) {
+      const double r[8] = {xs[k], 0, xs[k + 1], 0, xs[k + 1], tc, xs[k], tc};
+      if (contact_length(a, r, _tol) >= _s.min_bond_length) return true;
+    }
+    const double q[4] = {box[0] - _tol, box[1] - _tol, box[2] + _tol, box[3] + _tol};
+    _grid.query(q, _near);
+    for (auto j : _near)
+      if (_attached[j] && contact_length(a, block(j), _tol) >= _s.min_bond_length) return true;
+    return false;
+  }
+
+  // Marks block id joined to the layer, and every block bonded to it that
+  // was not (blocks placed before their link to the layer was).
+  void attach_from(std::int32_t id) {
+    std::vector<std::int32_t> queue = {id};
+    _attached[id] = 1;
+    std::vector<std::int32_t> near;
+    for (std::size_t k = 0; k < queue.size(); ++k) {
+      const double* a = block(queue[k]);
+      double box[4];
+      geo2d::bbox(a, 4, box);
+      const double q[4] = {box[0] - _tol, box[1] - _tol, box[2] + _tol, box[3] + _tol};
+      _grid.query(q, near);
+      for (auto j : near)
+        if (!_attached[j] && contact_length(a, block(j), _tol) >= _s.min_bond_length) {
+          _attached[j] = 1;
+          queue.push_back(j);
+        }
+    }
   }
 
   // Rise, turn and snap one block of length l, thickness t, tilt theta at
@@ -403,6 +452,8 @@ private:
   double _walls[12]; ///< left wall, right wall, ceiling: segments (x0, y0, x1, y1)
   Keel2D _keel;
   std::vector<std::int32_t> _near;
+  std::vector<std::uint8_t>
+      _attached; ///< ridge.prefer = "bonded": per block, joined to the layer by bonds
   std::vector<std::array<double, 2>> _points;
   std::vector<const double*> _faces;
   std::vector<std::array<double, 3>> _shifts; ///< (length, dx, dy)

@@ -41,7 +41,8 @@ double min_width(const std::vector<std::array<double, 2>>& p) {
   return std::isfinite(w) ? w : 0.0;
 }
 
-// Length over which edges of a and b lie on each other within tol.
+} // namespace
+
 double contact_length(const double* a, const double* b, double tol) {
   double total = 0;
   for (int j = 0; j < 4; ++j) {
@@ -69,8 +70,6 @@ double contact_length(const double* a, const double* b, double tol) {
   }
   return total;
 }
-
-} // namespace
 
 KeelCheck check_keel(const Keel2D& keel, const RidgeSpec& spec) {
   const double tol = spec.tolerance;

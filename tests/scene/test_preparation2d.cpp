@@ -72,7 +72,7 @@ TEST(Preparation2D, ReleasedBondsFailBeforeTheTest) {
   EXPECT_EQ(ha.column("bonds_intact [-]").back(), 0) << "and fails in the test";
 
   const std::string log = run(hanging_scene(b, {"settle.release_time=0.05"}));
-  EXPECT_NE(log.find("bonds released for 0.05 s before the test"), std::string::npos) << log;
+  EXPECT_NE(log.find("11 of 11 intact bond points failed"), std::string::npos) << log;
   const auto hb = test::read_history(b / "history.h5");
   const std::size_t tb = first_test_row(hb);
   ASSERT_LT(tb, hb.num_rows());
@@ -82,11 +82,13 @@ TEST(Preparation2D, ReleasedBondsFailBeforeTheTest) {
   ASSERT_NE(release, nullptr);
   EXPECT_EQ((*release)["bond_points_intact"].get<double>(), intact0);
   EXPECT_EQ((*release)["bond_points_failed"].get<double>(), intact0);
-  // The test starts after the release, release_time later (to the step
-  // on which the release ends).
+  // The block falls away and never comes to rest: the release ends
+  // settle.max_duration (0.1 s) after its release time, not at rest.
+  EXPECT_FALSE((*release)["at_rest"].get<bool>());
+  EXPECT_NE(log.find("(not at rest"), std::string::npos) << log;
   EXPECT_NEAR(summary["t_test_start [s]"].get<double>() -
                   io::read_json(a / "summary.json")["t_test_start [s]"].get<double>(),
-              0.05, summary["dt [s]"].get<double>());
+              0.05 + 0.1, summary["dt [s]"].get<double>());
   // settled.h5 holds the state before the release: a test resumed from it
   // releases again and records the same rows, bit for bit.
   const auto first = test::read_text(b / "history.csv");
@@ -94,15 +96,27 @@ TEST(Preparation2D, ReleasedBondsFailBeforeTheTest) {
   EXPECT_TRUE(first == test::read_text(b / "history.csv")) << "resumed from settled.h5";
 }
 
-// Strong bonds: the release fails none and changes nothing but the test's
-// start (no point fails in it, and the test phase records the same bond
-// counts as without it).
+// Strong bonds: the release fails none, the hanging block stays at rest
+// and the release ends at its release time (rest_time 0: the first record
+// at rest after it).
 TEST(Preparation2D, ReleaseOfStrongBondsFailsNone) {
-  test::TempDir d;
-  run(hanging_scene(d, {"settle.release_time=0.02", "interfaces.freeze.sigma_cr=1e6",
-                        "interfaces.freeze.tau_cr=1e6"}));
+  test::TempDir d, held("held");
+  const std::vector<std::string> strong = {"interfaces.freeze.sigma_cr=1e6",
+                                           "interfaces.freeze.tau_cr=1e6",
+                                           "settle.kinetic_threshold=1e-4"};
+  run(hanging_scene(held, strong), {}, true);
+  auto keys = strong;
+  keys.push_back("settle.release_time=0.02");
+  run(hanging_scene(d, keys), {}, true);
   const io::Json summary = io::read_json(d / "summary.json");
   EXPECT_EQ(summary["release"]["bond_points_failed"].get<double>(), 0);
+  EXPECT_TRUE(summary["release"]["at_rest"].get<bool>());
+  // Ends at the first record at rest from its release time on: within one
+  // record interval (0.005 s) of it.
+  const double extra = summary["t_test_start [s]"].get<double>() -
+                       io::read_json(held / "summary.json")["t_test_start [s]"].get<double>();
+  EXPECT_GE(extra, 0.02 - summary["dt [s]"].get<double>());
+  EXPECT_LE(extra, 0.02 + 0.005 + summary["dt [s]"].get<double>());
   const auto h = test::read_history(d / "history.h5");
   EXPECT_EQ(h.column("bonds_intact [-]").back(),
             summary["release"]["bond_points_intact"].get<double>());

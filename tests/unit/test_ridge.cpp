@@ -381,6 +381,39 @@ TEST(RidgeDeposition, UnattachedBlocksAreFoundAndRemoved) {
   EXPECT_NE(describe(r.report).find("removed, porosity"), std::string::npos);
 }
 
+// ridge.prefer = "bonded": the deposition keeps the highest pose bonded to
+// the keel, so (nearly) every block is joined to the layer by freeze bonds,
+// where the highest-resting pose leaves many on corners; the porosity
+// target is still met and the mesh passes every check of generate_ridge.
+TEST(RidgeDeposition, PreferringBondedPosesJoinsTheBlocksToTheLayer) {
+  const test::TempDir dir;
+  for (std::uint64_t seed : {1, 2, 3}) {
+    SCOPED_TRACE(cat("seed ", seed));
+    RidgeSpec s = small_keel(seed);
+    s.candidates = 32;
+    const Keel2D highest = deposit_keel(s);
+    const auto a0 = attached_blocks(highest, check_keel(highest, s), s);
+    s.prefer_bonded = true;
+    const Keel2D bonded = deposit_keel(s);
+    const auto a1 = attached_blocks(bonded, check_keel(bonded, s), s);
+    const auto loose0 = std::count(a0.begin(), a0.end(), 0);
+    const auto loose1 = std::count(a1.begin(), a1.end(), 0);
+    EXPECT_LE(loose1, loose0);
+    // At most one block in twenty left loose (none in these keels).
+    EXPECT_LE(20 * loose1, bonded.num_blocks());
+    EXPECT_NEAR(bonded.porosity, *s.porosity, s.porosity_tolerance);
+    const RidgeResult r = generate_ridge(s, dir / cat("bonded_", seed, ".msh"));
+    EXPECT_EQ(r.report.unattached, loose1);
+  }
+  // At least one of the keels has loose blocks without the preference, so
+  // that the comparison above means something.
+  RidgeSpec s = small_keel(1);
+  s.candidates = 8;
+  const Keel2D k = deposit_keel(s);
+  const auto a = attached_blocks(k, check_keel(k, s), s);
+  EXPECT_GT(std::count(a.begin(), a.end(), 0), 0);
+}
+
 TEST(RidgeDeposition, SameSeedSameFileByteForByte) {
   const test::TempDir dir;
   const RidgeSpec s = small_keel(7);

@@ -164,6 +164,12 @@ RidgeSpec read_ridge(Reader& top, const std::string& source) {
       throw InputError(
           cat(r.where("unattached"), " = \"", un, "\": expected \"keep\" or \"remove\""));
     s.remove_unattached = un == "remove";
+    loc["ridge.prefer"] = r.where("prefer");
+    const std::string pref = r.string("prefer", "highest");
+    if (pref != "highest" && pref != "bonded")
+      throw InputError(
+          cat(r.where("prefer"), " = \"", pref, "\": expected \"highest\" or \"bonded\""));
+    s.prefer_bonded = pref == "bonded";
     loc["ridge.candidates"] = r.where("candidates");
     s.candidates =
         static_cast<std::int32_t>(r.integer("candidates", s.candidates, INT32_MIN, INT32_MAX));

@@ -63,6 +63,11 @@ struct RidgeSpec {
   /// resting on corners, which slide off along the keel's underside when
   /// the keel settles. false: keep them (and report their count).
   bool remove_unattached = false;
+  /// 2D: among a block's candidate poses, prefer those bonded (a contact of
+  /// at least min_bond_length) to the layer or to a block already joined to
+  /// it, the highest of them; none bonded: the highest (as without). false:
+  /// the highest always.
+  bool prefer_bonded = false;
 
   // 2D keel (thesis Fig. 4.9): x in [0, width], the consolidated layer in
   // 0 <= y <= consolidated_thickness, the keel in -depth <= y <= 0.

@@ -727,6 +727,9 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
           model.set_bonds_breakable(true);
           st.release_end = model.time() + s.settle.release_time;
           st.release_intact = model.bond_counts().intact;
+          // At rest again before the test: the rest check starts afresh.
+          st.settle_done = false;
+          st.rest_since = -1;
           skip_past_checkpoints();
           save_checkpoint("settled", "running", result.dir / "checkpoint.h5");
           std::filesystem::copy_file(result.dir / "checkpoint.h5", result.dir / "settled.h5",
@@ -736,15 +739,22 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
         begin_test(true);
         continue;
       }
-      if (phase == 0 && st.release_end >= 0 && model.time() >= st.release_end - 0.5 * dt) {
+      // The release ends at rest (as settling does) once it has lasted
+      // settle.release_time, at the latest settle.max_duration after that.
+      if (phase == 0 && st.release_end >= 0 && model.time() >= st.release_end - 0.5 * dt &&
+          (st.settle_done || model.time() >= st.release_end + s.settle.max_duration - 0.5 * dt)) {
         const bonds::BondCounts c = model.bond_counts();
         const std::int64_t failed = st.release_intact - c.intact;
         st.release_failed = failed;
         if (!options.quiet)
-          log << "bonds released for " << fmt_g(s.settle.release_time)
+          log << "bonds released for "
+              << fmt_g(model.time() - (st.release_end - s.settle.release_time))
               << " s before the test: " << failed << " of " << st.release_intact
               << " intact bond points failed under the keel's own load (" << c.softening
-              << " softening now), E_kin = " << fmt_g(model.energies().kinetic) << " J/m\n";
+              << " softening now), E_kin = " << fmt_g(model.energies().kinetic) << " J/m"
+              << (st.settle_done ? " (at rest)"
+                                 : " (not at rest: settle.max_duration after the release time)")
+              << "\n";
         begin_test(false);
         continue;
       }
@@ -764,15 +774,14 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
           record();
           st.next_hist += hist_dt;
           // At rest: below the threshold at every record for settle.rest_time
-          // (after the ramp; not while the bonds are released).
-          if (st.release_end < 0) {
-            if (model.time() > s.settle.ramp && at_rest()) {
-              if (st.rest_since < 0) st.rest_since = model.time();
-              if (model.time() - st.rest_since >= s.settle.rest_time - 0.5 * dt)
-                st.settle_done = true;
-            } else {
-              st.rest_since = -1;
-            }
+          // (after the ramp; in the release too).
+          if (model.time() > s.settle.ramp && at_rest()) {
+            if (st.rest_since < 0) st.rest_since = model.time();
+            if (model.time() - st.rest_since >= s.settle.rest_time - 0.5 * dt)
+              st.settle_done = true;
+          } else {
+            st.rest_since = -1;
+            if (st.release_end >= 0) st.settle_done = false;
           }
         }
         maybe_checkpoint();
@@ -890,7 +899,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   // Bond points that failed under the keel's own load before the test
   // (settle.release_time), with the points intact when the release began.
   if (st.release_failed >= 0)
-    summary["release"] = io::Json::object({{"time [s]", s.settle.release_time},
+    summary["release"] = io::Json::object({{"at_rest", st.settle_done},
+                                           {"time [s]", s.settle.release_time},
                                            {"bond_points_intact", st.release_intact},
                                            {"bond_points_failed", st.release_failed}});
   if (model.threads() > 1) {
