@@ -96,6 +96,32 @@ TEST(Preparation2D, ReleasedBondsFailBeforeTheTest) {
   EXPECT_TRUE(first == test::read_text(b / "history.csv")) << "resumed from settled.h5";
 }
 
+// settle.rest_over = "bonded": a block the release frees and that falls
+// away no longer keeps the keel from rest; the release ends at rest at its
+// release time (the first record after it), where with every body counted
+// it runs to its cap (ReleasedBondsFailBeforeTheTest).
+TEST(Preparation2D, RestOverTheBondedBodiesIgnoresFreedBlocks) {
+  test::TempDir a("held"), b("released");
+  run(hanging_scene(a, {"settle.kinetic_threshold=1e-4"}), {}, true);
+  run(hanging_scene(b, {"settle.kinetic_threshold=1e-4", "settle.release_time=0.05",
+                        "settle.rest_over=\"bonded\""}),
+      {}, true);
+  const io::Json summary = io::read_json(b / "summary.json");
+  EXPECT_EQ(summary["release"]["bond_points_failed"].get<double>(),
+            summary["release"]["bond_points_intact"].get<double>());
+  EXPECT_TRUE(summary["release"]["at_rest"].get<bool>());
+  const double extra = summary["t_test_start [s]"].get<double>() -
+                       io::read_json(a / "summary.json")["t_test_start [s]"].get<double>();
+  const double dt = summary["dt [s]"].get<double>();
+  EXPECT_GE(extra, 0.05 - dt);
+  EXPECT_LE(extra, 0.05 + 0.005 + dt) << "one record interval (0.005 s) at most";
+  // The falling block itself is not at rest: the history's E_kin is not small.
+  const auto h = test::read_history(b / "history.h5");
+  const std::size_t t0 = first_test_row(h);
+  ASSERT_GT(t0, 0u);
+  EXPECT_GT(h.at(t0 - 1, "E_kin [J/m]"), 1e-4);
+}
+
 // Strong bonds: the release fails none, the hanging block stays at rest
 // and the release ends at its release time (rest_time 0: the first record
 // at rest after it).

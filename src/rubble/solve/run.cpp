@@ -618,7 +618,10 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   // Settled: the physical kinetic energy (mass scaling multiplies the
   // inertia) below the threshold.
   auto at_rest = [&] {
-    return model.energies().kinetic / s.time.mass_scale < s.settle.kinetic_threshold;
+    const double e = s.settle.rest_bonded && model.has_bonds()
+                         ? joined_kinetic_energy(mesh, model, s)
+                         : model.energies().kinetic;
+    return e / s.time.mass_scale < s.settle.kinetic_threshold;
   };
   // Settling: gravity and buoyancy ramp in with mass-proportional damping;
   // bonds hold, indentors and moving boundaries wait.

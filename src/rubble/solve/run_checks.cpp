@@ -75,6 +75,44 @@ IndentorProbe make_probe(const scene::Scene& s, const mesh::Mesh& mesh, const Mo
   return p;
 }
 
+double joined_kinetic_energy(const mesh::Mesh& mesh, const Model2D& model, const scene::Scene& s) {
+  const auto nb = static_cast<std::size_t>(mesh.num_bodies());
+  const auto node_body = mesh.node_body();
+  std::vector<std::uint8_t> in(nb, 0), structure(nb, 0);
+  for (const auto& [name, spec] : s.boundaries)
+    if (const auto* g = mesh.find_boundary(name))
+      for (const auto& f : g->facets)
+        for (auto n : mesh.facet_node_ids(f)) structure[node_body[n]] = 1;
+  for (std::size_t b = 0; b < nb; ++b)
+    if (s.materials.at(mesh.material_names()[mesh.body_material()[b]]).prescribed())
+      structure[b] = 1;
+  // Bodies joined by unbroken bond points, from the structure outward
+  // (repeated sweeps over the points: the bond graph is small).
+  in = structure;
+  const auto& pts = model.bond_points();
+  const auto& state = model.bond_history().state;
+  for (bool grew = true; grew;) {
+    grew = false;
+    for (std::int32_t k = 0; k < pts.size(); ++k) {
+      if (state[k] == bonds::BondState::broken) continue;
+      const std::int32_t a = node_body[pts.node_a[k]], b = node_body[pts.node_b[k]];
+      if (in[a] != in[b]) {
+        in[a] = in[b] = 1;
+        grew = true;
+      }
+    }
+  }
+  const auto v = model.v();
+  const auto m = model.mass();
+  double e = 0;
+  for (std::int32_t n = 0; n < mesh.num_nodes(); ++n) {
+    const std::int32_t b = node_body[n];
+    if (in[b] && !structure[b])
+      e += 0.5 * m[n] * (v[2 * n] * v[2 * n] + v[2 * n + 1] * v[2 * n + 1]);
+  }
+  return e;
+}
+
 BondedPlug bonded_plug(const IndentorProbe& p, const mesh::Mesh& mesh, const Model2D& model,
                        const scene::Scene& s) {
   BondedPlug out;
