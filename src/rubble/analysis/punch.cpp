@@ -250,12 +250,15 @@ PunchAnalysis analyze_punch(const Table& h, const PunchParameters& p) {
     a.bonded_plug_load = row[ibl];
     a.bonded_plug_attached = ibt >= 0 && row[ibt] > 0;
   }
-  // First bond failure.
+  // First bond failure in the test: beyond the count of the last record
+  // before it (points that failed in the bonds' release after settling).
   const auto it = h.find("bonds_failed_tensile [-]"), is = h.find("bonds_failed_shear [-]");
   if (it >= 0 && is >= 0) {
+    const double before =
+        n > 0 && rows[0] > 0 ? h.rows[rows[0] - 1][it] + h.rows[rows[0] - 1][is] : 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       const auto& row = h.rows[rows[i]];
-      if (row[it] + row[is] > 0) {
+      if (row[it] + row[is] > before) {
         a.first_failure_y = y[i];
         if (area_col >= 0) {
           a.plug_area_first_failure = row[area_col];

@@ -97,7 +97,7 @@ struct SettleSpec {
   /// they become breakable when the test starts.
   double release_time = 0.0;
   /// At rest by the kinetic energy of the bodies joined to the fixed
-  /// structure by unbroken bonds only (blocks the release frees and that
+  /// structure by intact bond points only (blocks the release frees and that
   /// drift away do not count); false: of every body.
   bool rest_bonded = false;
 };

@@ -86,15 +86,17 @@ double joined_kinetic_energy(const mesh::Mesh& mesh, const Model2D& model, const
   for (std::size_t b = 0; b < nb; ++b)
     if (s.materials.at(mesh.material_names()[mesh.body_material()[b]]).prescribed())
       structure[b] = 1;
-  // Bodies joined by unbroken bond points, from the structure outward
-  // (repeated sweeps over the points: the bond graph is small).
+  // Bodies joined by intact bond points, from the structure outward
+  // (repeated sweeps over the points: the bond graph is small). A block
+  // held by softening points only is failing, not part of the keel at rest
+  // (one hinged on a softening corner turns for seconds under buoyancy).
   in = structure;
   const auto& pts = model.bond_points();
   const auto& state = model.bond_history().state;
   for (bool grew = true; grew;) {
     grew = false;
     for (std::int32_t k = 0; k < pts.size(); ++k) {
-      if (state[k] == bonds::BondState::broken) continue;
+      if (state[k] != bonds::BondState::intact) continue;
       const std::int32_t a = node_body[pts.node_a[k]], b = node_body[pts.node_b[k]];
       if (in[a] != in[b]) {
         in[a] = in[b] = 1;

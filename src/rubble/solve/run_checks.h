@@ -40,8 +40,8 @@ struct BondedPlug {
 };
 /// The kinetic energy [J/m] of the free bodies joined to the fixed
 /// structure (bodies holding a boundary's nodes or of a prescribed
-/// material) through bond points that have not broken: what settle.rest_over
-/// = "bonded" measures rest by.
+/// material) through intact bond points: what settle.rest_over = "bonded"
+/// measures rest by.
 double joined_kinetic_energy(const mesh::Mesh& mesh, const Model2D& model, const scene::Scene& s);
 
 BondedPlug bonded_plug(const IndentorProbe& p, const mesh::Mesh& mesh, const Model2D& model,
