@@ -105,6 +105,11 @@ public:
       const double xl = 0.5 * (w - s.indentor_width);
       _ceiling_points.insert(_ceiling_points.end(), {xl, xl + s.indentor_width});
     }
+    // The layer's sections as rectangles (ridge.prefer = "bonded").
+    std::vector<double> xs = _ceiling_points;
+    std::sort(xs.begin(), xs.end());
+    for (std::size_t k = 0; k + 1 < xs.size(); ++k)
+      _sections.insert(_sections.end(), {xs[k], 0, xs[k + 1], 0, xs[k + 1], tc, xs[k], tc});
   }
 
   Keel2D run() {
@@ -191,14 +196,8 @@ private:
   bool bonded_to_attached(const double* a) {
     double box[4];
     geo2d::bbox(a, 4, box);
-    const double tc = _s.consolidated_thickness;
-    const std::vector<double>& cuts = _ceiling_points; // 0, w and the indentor's cuts
-    std::vector<double> xs(cuts);
-    std::sort(xs.begin(), xs.end());
-    for (std::size_t k = 0; k + 1 < xs.size(); ++k) {
-      const double r[8] = {xs[k], 0, xs[k + 1], 0, xs[k + 1], tc, xs[k], tc};
-      if (contact_length(a, r, _tol) >= _s.min_bond_length) return true;
-    }
+    for (std::size_t k = 0; k < _sections.size(); k += 8)
+      if (contact_length(a, _sections.data() + k, _tol) >= _s.min_bond_length) return true;
     const double q[4] = {box[0] - _tol, box[1] - _tol, box[2] + _tol, box[3] + _tol};
     _grid.query(q, _near);
     for (auto j : _near)
@@ -460,6 +459,7 @@ private:
   std::vector<std::array<double, 3>> _pts;    ///< (x, y, 1 if of the new block)
   std::vector<const std::array<double, 3>*> _on;
   std::vector<double> _ceiling_points; ///< x of the layer's corners on y = 0
+  std::vector<double> _sections;       ///< the layer's sections, 8 corner coordinates each
 };
 
 } // namespace

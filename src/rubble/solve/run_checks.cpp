@@ -8,8 +8,69 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <span>
 
 namespace rubble::solve::detail {
+
+namespace {
+
+// Bodies holding a boundary's nodes or of a prescribed material: the
+// structure (the consolidated layer, indentors, walls).
+std::vector<std::uint8_t> structure_bodies(const scene::Scene& s, const mesh::Mesh& mesh,
+                                           std::span<const std::int32_t> node_body) {
+  std::vector<std::uint8_t> structure(static_cast<std::size_t>(mesh.num_bodies()), 0);
+  for (const auto& [name, spec] : s.boundaries)
+    if (const auto* g = mesh.find_boundary(name))
+      for (const auto& f : g->facets)
+        for (auto n : mesh.facet_node_ids(f)) structure[node_body[n]] = 1;
+  for (std::int32_t b = 0; b < mesh.num_bodies(); ++b)
+    if (s.materials.at(mesh.material_names()[mesh.body_material()[b]]).prescribed())
+      structure[b] = 1;
+  return structure;
+}
+
+// The bodies joined to the `seeds` through bond points (intact ones only,
+// or every one not broken), breadth first; chains end at the `stop`
+// bodies, which are not entered (reached_stop says whether one was met).
+std::vector<std::uint8_t> joined_bodies(const Model2D& model,
+                                        std::span<const std::int32_t> node_body,
+                                        std::vector<std::uint8_t> seeds,
+                                        const std::vector<std::uint8_t>* stop, bool intact_only,
+                                        bool* reached_stop) {
+  const std::size_t nb = seeds.size();
+  const auto& pts = model.bond_points();
+  const auto& state = model.bond_history().state;
+  std::vector<std::int32_t> head(nb, -1), next, other;
+  next.reserve(2 * state.size());
+  other.reserve(2 * state.size());
+  for (std::int32_t k = 0; k < pts.size(); ++k) {
+    if (intact_only ? state[k] != bonds::BondState::intact : state[k] == bonds::BondState::broken)
+      continue;
+    const std::int32_t a = node_body[pts.node_a[k]], b = node_body[pts.node_b[k]];
+    if (a == b) continue;
+    for (const auto& [u, w] : {std::pair{a, b}, std::pair{b, a}}) {
+      next.push_back(head[u]);
+      other.push_back(w);
+      head[u] = static_cast<std::int32_t>(other.size() - 1);
+    }
+  }
+  std::vector<std::int32_t> queue;
+  for (std::size_t b = 0; b < nb; ++b)
+    if (seeds[b]) queue.push_back(static_cast<std::int32_t>(b));
+  for (std::size_t q = 0; q < queue.size(); ++q)
+    for (std::int32_t e = head[queue[q]]; e >= 0; e = next[e]) {
+      const std::int32_t o = other[e];
+      if (stop && (*stop)[o]) {
+        if (reached_stop) *reached_stop = true;
+      } else if (!seeds[o]) {
+        seeds[o] = 1;
+        queue.push_back(o);
+      }
+    }
+  return seeds;
+}
+
+} // namespace
 
 IndentorProbe make_probe(const scene::Scene& s, const mesh::Mesh& mesh, const Model2D& model) {
   IndentorProbe p;
@@ -30,15 +91,8 @@ IndentorProbe make_probe(const scene::Scene& s, const mesh::Mesh& mesh, const Mo
   }
   // Rubble: free bodies none of whose nodes are prescribed (the consolidated
   // layer holds the boundaries, the indentor is prescribed).
-  std::vector<std::uint8_t> structure(static_cast<std::size_t>(mesh.num_bodies()), 0);
   const auto node_body = mesh.node_body();
-  for (const auto& [name, spec] : s.boundaries)
-    if (const auto* g = mesh.find_boundary(name))
-      for (const auto& f : g->facets)
-        for (auto n : mesh.facet_node_ids(f)) structure[node_body[n]] = 1;
-  for (std::int32_t b = 0; b < mesh.num_bodies(); ++b)
-    if (s.materials.at(mesh.material_names()[mesh.body_material()[b]]).prescribed())
-      structure[b] = 1;
+  const std::vector<std::uint8_t> structure = structure_bodies(s, mesh, node_body);
   const auto X = model.reference();
   double mass = 0;
   for (std::int32_t c = 0; c < mesh.num_cells(); ++c) {
@@ -76,34 +130,13 @@ IndentorProbe make_probe(const scene::Scene& s, const mesh::Mesh& mesh, const Mo
 }
 
 double joined_kinetic_energy(const mesh::Mesh& mesh, const Model2D& model, const scene::Scene& s) {
-  const auto nb = static_cast<std::size_t>(mesh.num_bodies());
   const auto node_body = mesh.node_body();
-  std::vector<std::uint8_t> in(nb, 0), structure(nb, 0);
-  for (const auto& [name, spec] : s.boundaries)
-    if (const auto* g = mesh.find_boundary(name))
-      for (const auto& f : g->facets)
-        for (auto n : mesh.facet_node_ids(f)) structure[node_body[n]] = 1;
-  for (std::size_t b = 0; b < nb; ++b)
-    if (s.materials.at(mesh.material_names()[mesh.body_material()[b]]).prescribed())
-      structure[b] = 1;
-  // Bodies joined by intact bond points, from the structure outward
-  // (repeated sweeps over the points: the bond graph is small). A block
-  // held by softening points only is failing, not part of the keel at rest
-  // (one hinged on a softening corner turns for seconds under buoyancy).
-  in = structure;
-  const auto& pts = model.bond_points();
-  const auto& state = model.bond_history().state;
-  for (bool grew = true; grew;) {
-    grew = false;
-    for (std::int32_t k = 0; k < pts.size(); ++k) {
-      if (state[k] != bonds::BondState::intact) continue;
-      const std::int32_t a = node_body[pts.node_a[k]], b = node_body[pts.node_b[k]];
-      if (in[a] != in[b]) {
-        in[a] = in[b] = 1;
-        grew = true;
-      }
-    }
-  }
+  const std::vector<std::uint8_t> structure = structure_bodies(s, mesh, node_body);
+  // Bodies joined by intact bond points: a block held by softening points
+  // only is failing, not part of the keel at rest (one hinged on a
+  // softening corner turns for seconds under buoyancy).
+  const std::vector<std::uint8_t> in =
+      joined_bodies(model, node_body, structure, nullptr, true, nullptr);
   const auto v = model.v();
   const auto m = model.mass();
   double e = 0;
@@ -118,39 +151,10 @@ double joined_kinetic_energy(const mesh::Mesh& mesh, const Model2D& model, const
 BondedPlug bonded_plug(const IndentorProbe& p, const mesh::Mesh& mesh, const Model2D& model,
                        const scene::Scene& s) {
   BondedPlug out;
-  const auto nb = static_cast<std::size_t>(mesh.num_bodies());
-  // Bodies joined by a bond point that has not broken, found from the
-  // section outward (a union of the bodies reached, breadth first).
-  const auto& pts = model.bond_points();
-  const auto& state = model.bond_history().state;
-  std::vector<std::int32_t> head(nb, -1), next, other;
-  next.reserve(2 * state.size());
-  other.reserve(2 * state.size());
-  for (std::int32_t k = 0; k < pts.size(); ++k) {
-    if (state[k] == bonds::BondState::broken) continue;
-    const std::int32_t a = p.node_body[pts.node_a[k]], b = p.node_body[pts.node_b[k]];
-    if (a == b) continue;
-    for (const auto& [u, w] : {std::pair{a, b}, std::pair{b, a}}) {
-      next.push_back(head[u]);
-      other.push_back(w);
-      head[u] = static_cast<std::int32_t>(other.size() - 1);
-    }
-  }
-  std::vector<std::uint8_t> in(nb, 0);
-  std::vector<std::int32_t> queue;
-  for (std::size_t b = 0; b < nb; ++b)
-    if (p.section[b]) {
-      in[b] = 1;
-      queue.push_back(static_cast<std::int32_t>(b));
-    }
-  for (std::size_t q = 0; q < queue.size(); ++q)
-    for (std::int32_t e = head[queue[q]]; e >= 0; e = next[e])
-      if (p.fixed[other[e]]) {
-        out.attached = true; // the fixed structure ends the chain
-      } else if (!in[other[e]]) {
-        in[other[e]] = 1;
-        queue.push_back(other[e]);
-      }
+  // Bodies joined to the section by bond points that have not broken; the
+  // fixed structure ends a chain.
+  const std::vector<std::uint8_t> in =
+      joined_bodies(model, p.node_body, p.section, &p.fixed, false, &out.attached);
   const auto x = model.x();
   const double rho_w = s.environment.water ? s.environment.water_density : 0.0;
   for (std::size_t k = 0; k < p.rubble_cells.size(); ++k) {
