@@ -1,4 +1,5 @@
 #include "rubble/analysis/sweep.h"
+#include "rubble/analysis/sweep_rows.h"
 
 #include "rubble/analysis/plots.h"
 #include "rubble/analysis/punch.h"
@@ -34,6 +35,14 @@
 #include <unistd.h>
 
 namespace rubble::analysis {
+
+using detail::analysis_error_file;
+using detail::read_state;
+using detail::Row;
+using detail::row_state;
+using detail::RunState;
+using detail::write_table;
+
 namespace {
 
 // A TOML value as the text `--set key=value` reads back to the same value
@@ -63,131 +72,6 @@ std::string toml_text(const toml::node& n, const std::string& where) {
     return out + "]";
   }
   throw InputError(cat(where, ": sweep values must be numbers, strings, booleans or arrays"));
-}
-
-// A short form of a value for run names and tables.
-// A swept value as a CSV cell: a TOML string without its quotes; a value
-// with commas (an array) quoted, so that it stays one cell.
-std::string plain(const std::string& v) {
-  std::string s = v;
-  s.erase(std::remove(s.begin(), s.end(), '"'), s.end());
-  return s.find(',') == std::string::npos ? s : "\"" + s + "\"";
-}
-
-struct RunState {
-  std::string status; // "complete", "failed", "stopped", "missing"
-  std::string error;
-  double wall = NAN;
-};
-
-RunState read_state(const std::filesystem::path& dir) {
-  RunState st{"missing", "", NAN};
-  std::error_code ec;
-  if (!std::filesystem::exists(dir / "summary.json", ec)) return st;
-  try {
-    const io::Json j = io::read_json(dir / "summary.json");
-    const auto file = (dir / "summary.json").string();
-    if (const auto* s = io::string_member(j, "status")) st.status = *s;
-    if (const auto* e = io::string_member(j, "error")) st.error = *e;
-    st.wall = io::number_member(j, "wall_time [s]", file).value_or(NAN);
-  } catch (const InputError& e) {
-    st.status = "failed";
-    st.error = e.what();
-  }
-  return st;
-}
-
-// In a run directory: the message of the sweep's last failed analysis of
-// the run (removed when an analysis succeeds or the run runs again).
-constexpr const char* analysis_error_file = "analysis_error.txt";
-
-std::string read_text(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// A value of scene::flatten_toml for people: floats in their shortest form.
-std::string short_value(const std::string& v) {
-  if (v.find_first_of(".eE") == std::string::npos || v.front() == '"' || v.front() == '[') return v;
-  double d = 0;
-  const auto r = std::from_chars(v.data(), v.data() + v.size(), d);
-  if (r.ec != std::errc() || r.ptr != v.data() + v.size()) return v;
-  char buf[64];
-  const auto w = std::to_chars(buf, buf + sizeof buf, d);
-  std::string s(buf, w.ptr);
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
-}
-
-// Why the run directory does not hold a run of the effective scene
-// `expected` (its scene.toml differs in a key other than output.dir, which
-// the sweep sets, or a finished run has no scene.toml); empty when it holds
-// a run of that scene or no run.
-std::string other_scene(const std::filesystem::path& dir, const std::string& expected,
-                        const std::string& status) {
-  const auto file = dir / "scene.toml";
-  std::error_code ec;
-  if (!std::filesystem::exists(file, ec))
-    return status == "complete" || status == "stopped"
-               ? cat("it holds a ", status, " run without a scene.toml to compare")
-               : std::string();
-  try {
-    const std::string text = scene::read_input_file(file, "scene");
-    const std::string sweep_source = "the sweep's scene";
-    std::vector<std::string> keys =
-        scene::differing_keys(text, file.string(), expected, sweep_source);
-    std::erase(keys, std::string("output.dir"));
-    if (keys.empty()) return {};
-    const auto there = scene::flatten_toml(text, file.string());
-    const auto here = scene::flatten_toml(expected, sweep_source);
-    auto value = [](const std::vector<std::pair<std::string, std::string>>& flat,
-                    const std::string& key) {
-      const auto it = std::lower_bound(flat.begin(), flat.end(), key,
-                                       [](const std::pair<std::string, std::string>& kv,
-                                          const std::string& k) { return kv.first < k; });
-      return it != flat.end() && it->first == key ? short_value(it->second)
-                                                  : std::string("(absent)");
-    };
-    std::string out =
-        cat(file.string(), " differs in ", keys.size(), keys.size() == 1 ? " key: " : " keys: ");
-    const std::size_t shown = std::min<std::size_t>(3, keys.size());
-    for (std::size_t k = 0; k < shown; ++k)
-      out += cat(k ? "; " : "", keys[k], " = ", value(there, keys[k]), " there, ",
-                 value(here, keys[k]), " in the sweep");
-    if (keys.size() > shown) out += "; ...";
-    return out;
-  } catch (const InputError& e) {
-    return cat(file.string(), " cannot be compared: ", e.what());
-  }
-}
-
-// A run directory as the table reports it. status: a summary's ("complete",
-// "failed", "stopped"), "missing", "other_scene", "unanalysed" or
-// "analysis_failed".
-struct Row {
-  std::string status;
-  std::string error;
-  double wall = NAN;
-  bool numbers = false; // the analysis belongs to this run
-};
-
-Row row_state(const SweepSpec& spec, const std::filesystem::path& dir,
-              const std::string& expected) {
-  const RunState st = read_state(dir);
-  if (std::string why = other_scene(dir, expected, st.status); !why.empty())
-    return {"other_scene", std::move(why), NAN, false};
-  std::error_code ec;
-  const bool analysed = std::filesystem::exists(dir / "analysis.json", ec);
-  if (st.status == "complete" && spec.analyze && !analysed) {
-    std::string err = read_text(dir / analysis_error_file);
-    while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
-    if (err.empty())
-      return {"unanalysed", "not analysed yet: the next sweep analyses the run", st.wall, false};
-    return {"analysis_failed", cat("analysis: ", err), st.wall, false};
-  }
-  return {st.status, st.error, st.wall, st.status == "complete" && analysed};
 }
 
 // The swept values of a run for messages: " (key = value, ...)".
@@ -345,133 +229,6 @@ std::vector<std::string> sweep_scenes(const SweepSpec& spec) {
             bad > 1 ? cat(" (", bad, " of the ", spec.runs.size(), " runs are not valid scenes)")
                     : std::string()));
   return out;
-}
-
-namespace {
-
-// A table row's first cells: the run's name, swept values and status.
-Row row_start(const SweepSpec& spec, const std::vector<std::string>& scenes, std::size_t i,
-              std::ostringstream& out) {
-  const SweepRun& run = spec.runs[i];
-  const Row st = row_state(spec, spec.dir / run.name, scenes[i]);
-  out << run.name;
-  for (const auto& v : run.values) out << "," << plain(v);
-  out << "," << st.status;
-  return st;
-}
-
-// A run's error as one quoted CSV cell.
-std::string quoted_error(std::string err) {
-  std::replace(err.begin(), err.end(), '"', '\'');
-  std::replace(err.begin(), err.end(), '\n', ' ');
-  return "\"" + err + "\"";
-}
-
-// Writes DIR/sweep.csv.
-std::filesystem::path write_out(const SweepSpec& spec, const std::ostringstream& out,
-                                std::ostream& log) {
-  const auto table = spec.dir / "sweep.csv";
-  io::write_file_atomic(table, out.str());
-  log << "wrote " << table.string() << "\n";
-  return table;
-}
-
-// The table of a 3D sweep: each run's analysis.json (analysis/punch3d.h).
-std::filesystem::path write_table3d(const SweepSpec& spec, const std::vector<std::string>& scenes,
-                                    std::ostringstream& out, std::ostream& log) {
-  static const char* const keys[] = {"peak_force [N]",        "peak_y [m]",
-                                     "level_force [N]",       "rubble_peak_force [N]",
-                                     "wall_initial [N]",      "wall_rise_at_peak [-]",
-                                     "wall_rise_max [-]",     "displaced_volume_end [m^3]",
-                                     "cone_angle_mean [deg]", "porosity_initial [-]",
-                                     "tau_surface [Pa]",      "tau_eq_2_1 [Pa]",
-                                     "buoyant_fraction [-]"};
-  out << "run";
-  for (const auto& c : spec.columns) out << "," << c;
-  out << ",status";
-  for (const char* k : keys) out << "," << k;
-  out << ",wall_time [s],error\n";
-  for (std::size_t i = 0; i < spec.runs.size(); ++i) {
-    const auto dir = spec.dir / spec.runs[i].name;
-    const Row st = row_start(spec, scenes, i, out);
-    std::optional<io::Json> a;
-    if (st.numbers) try {
-        a = io::read_json(dir / "analysis.json");
-      } catch (const InputError&) {
-      }
-    const auto file = (dir / "analysis.json").string();
-    for (const char* k : keys)
-      out << "," << fmt_g(a ? io::number_member(*a, k, file).value_or(NAN) : NAN, 8);
-    out << "," << fmt_g(st.wall, 8);
-    out << "," << quoted_error(st.error) << "\n";
-  }
-  const auto table = write_out(spec, out, log);
-  return table;
-}
-
-std::filesystem::path write_table(const SweepSpec& spec, const std::vector<std::string>& scenes,
-                                  std::ostream& log) {
-  io::ensure_directory(spec.dir);
-  std::ostringstream out;
-  out << "# rubble sweep '" << spec.name << "' from " << spec.source << "; scene "
-      << (spec.scene.empty() ? std::string("<default scene>") : spec.scene.string()) << "\n";
-  // A sweep of 3D punch-throughs has the 3D analysis's columns.
-  bool three = false;
-  for (const auto& text : scenes)
-    if (!text.empty()) {
-      const toml::table t = scene::parse_toml(text, spec.source);
-      three = t["scene"]["dimension"].value_or<std::int64_t>(2) == 3;
-      break;
-    }
-  if (three) return write_table3d(spec, scenes, out, log);
-  out << "run";
-  for (const auto& c : spec.columns) out << "," << c;
-  out << ",status,peak_force [N/m],peak_y [m],max_force [N/m],residual_force [N/m],drop [-],"
-         "tau_alpha0 [Pa],tau_displaced [Pa],tau_motion [Pa],failed_tensile [-],"
-         "failed_shear [-],wall_time [s],error\n";
-  for (std::size_t i = 0; i < spec.runs.size(); ++i) {
-    const auto dir = spec.dir / spec.runs[i].name;
-    const Row st = row_start(spec, scenes, i, out);
-    double pf = NAN, py = NAN, mf = NAN, res = NAN, drop = NAN, ta = NAN, td = NAN, tm = NAN,
-           ft = NAN, fsh = NAN;
-    if (st.numbers) {
-      try {
-        const io::Json a = io::read_json(dir / "analysis.json");
-        // Absent or null (not finite when written): NaN, an empty cell.
-        const auto file = (dir / "analysis.json").string();
-        auto num = [&](const char* k) { return io::number_member(a, k, file).value_or(NAN); };
-        pf = num("peak_force [N/m]");
-        py = num("peak_y [m]");
-        mf = num("max_force [N/m]");
-        res = num("residual_force [N/m]");
-        drop = num("drop [-]");
-        ft = num("failed_tensile [-]");
-        fsh = num("failed_shear [-]");
-        if (const auto* e = io::member(a, "eq_2_1"); e && e->is_array())
-          for (const auto& est : *e) {
-            const auto* m = io::string_member(est, "method");
-            const auto tau = io::number_member(est, "tau [Pa]", file, "eq_2_1");
-            if (!m || !tau) continue;
-            if (m->starts_with("plug")) ta = *tau;
-            if (m->starts_with("displaced")) td = *tau;
-            if (m->starts_with("recorded")) tm = *tau;
-          }
-      } catch (const InputError&) {
-      }
-    }
-    for (double v : {pf, py, mf, res, drop, ta, td, tm, ft, fsh, st.wall})
-      out << "," << fmt_g(v, 8);
-    out << "," << quoted_error(st.error) << "\n";
-  }
-  const auto table = write_out(spec, out, log);
-  log << run_plot_script("plot_sweep.py", {table.string()});
-  return table;
-}
-
-} // namespace
-
-std::filesystem::path write_sweep_table(const SweepSpec& spec, std::ostream& log) {
-  return write_table(spec, sweep_scenes(spec), log);
 }
 
 int sweep_exit_code(const SweepResult& r) {

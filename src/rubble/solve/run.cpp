@@ -2,7 +2,6 @@
 #include "rubble/solve/run3d.h"
 #include "rubble/solve/run_stop.h"
 
-#include "rubble/bonds/failure_mode.h"
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
 #include "rubble/io/checkpoint.h"
@@ -11,162 +10,27 @@
 #include "rubble/io/history.h"
 #include "rubble/io/json.h"
 #include "rubble/io/run_dir.h"
-#include "rubble/io/vtk.h"
 #include "rubble/scene/build.h"
 #include "rubble/scene/compare.h"
 #include "rubble/solve/model2d.h"
 #include "rubble/solve/run_checkpoint.h"
 #include "rubble/solve/run_checks.h"
 #include "rubble/solve/run_columns.h"
+#include "rubble/solve/run_frames2d.h"
+#include "rubble/solve/run_report2d.h"
+#include "rubble/solve/run_resume.h"
 
 #include <algorithm>
-#include <atomic>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdlib>
-#include <cstring>
 #include <ctime>
-#include <fstream>
-#include <limits>
 #include <ostream>
 
 namespace rubble::solve {
 
 using namespace detail;
-
-ModelSetup model_setup(const scene::Scene& s, const mesh::Mesh& mesh) {
-  ModelSetup m;
-  double max_young = 0;
-  for (const auto& name : mesh.material_names()) {
-    const auto& spec = s.materials.at(name);
-    m.materials.push_back(
-        fem::plane_strain(spec.young, spec.poisson, spec.viscosity, spec.density));
-    m.kind.push_back(spec.prescribed() ? BodyKind::prescribed
-                     : spec.rigid      ? BodyKind::rigid
-                                       : BodyKind::deformable);
-    m.velocity.push_back({spec.motion == "velocity" ? spec.velocity[0] : 0.0,
-                          spec.motion == "velocity" ? spec.velocity[1] : 0.0});
-    if (!spec.prescribed()) max_young = std::max(max_young, spec.young);
-  }
-  m.penalty = s.contact.penalty > 0 ? s.contact.penalty : 10 * max_young;
-  m.friction = s.contact.friction;
-  m.v_reg = s.contact.v_reg;
-  m.friction_model = s.contact.friction_model == "regularized" ? contact::FrictionModel::regularized
-                                                               : contact::FrictionModel::stick_slip;
-  m.contact_damping = s.contact.damping;
-  m.margin = s.contact.margin;
-  // Pair laws of materials the mesh has (a scene may name a material its
-  // mesh does not use).
-  for (const auto& pair : s.contact.pairs) {
-    const auto& names = mesh.material_names();
-    const auto a = std::find(names.begin(), names.end(), pair.materials[0]);
-    const auto b = std::find(names.begin(), names.end(), pair.materials[1]);
-    if (a == names.end() || b == names.end()) continue;
-    m.pair_laws.push_back({{static_cast<std::int32_t>(a - names.begin()),
-                            static_cast<std::int32_t>(b - names.begin())},
-                           pair.penalty > 0 ? pair.penalty : m.penalty,
-                           pair.friction,
-                           pair.damping});
-  }
-  for (const auto& [name, spec] : s.boundaries) {
-    const mesh::BoundaryGroup* g = mesh.find_boundary(name);
-    if (!g) {
-      std::string known;
-      for (const auto& b : mesh.boundaries()) known += (known.empty() ? "" : ", ") + b.name;
-      throw InputError(cat(s.source, ": [boundaries.", name, "]: the mesh has no group 'boundary:",
-                           name, "' (it has: ", known.empty() ? "none" : known, ")"));
-    }
-    BoundaryMotion bm{name, {}, {spec.velocity[0], spec.velocity[1]}};
-    for (const auto& f : g->facets)
-      for (auto n : mesh.facet_node_ids(f)) bm.nodes.push_back(n);
-    std::sort(bm.nodes.begin(), bm.nodes.end());
-    bm.nodes.erase(std::unique(bm.nodes.begin(), bm.nodes.end()), bm.nodes.end());
-    m.boundaries.push_back(std::move(bm));
-  }
-  for (const auto& [name, spec] : s.interfaces) {
-    bonds::InterfaceProperties p;
-    p.bonded = spec.bonded;
-    p.sigma_cr = spec.sigma_cr;
-    p.tau_cr = spec.tau_cr;
-    p.fracture_energy = spec.fracture_energy;
-    p.spread = spec.spread == "lognormal" ? bonds::Spread::lognormal
-               : spec.spread == "uniform" ? bonds::Spread::uniform
-                                          : bonds::Spread::none;
-    p.spread_width = spec.spread_width;
-    m.interfaces[name] = p;
-  }
-  m.bond_law.law = s.bonds.law == "work_conjugate" ? bonds::CohesiveLaw::work_conjugate
-                                                   : bonds::CohesiveLaw::as_printed;
-  m.bond_law.shift_fraction = s.bonds.shift_fraction;
-  m.seed = s.seed;
-  m.gravity = s.environment.gravity;
-  m.water = s.environment.water;
-  m.water_density = s.environment.water_density;
-  m.water_level = s.environment.water_level;
-  m.drag_linear = s.environment.drag_linear;
-  m.drag_quadratic = s.environment.drag_quadratic;
-  m.mass_scale = s.time.mass_scale;
-  m.sleep.enabled = s.sleep.enabled;
-  m.sleep.speed = s.sleep.speed;
-  m.sleep.time = s.sleep.time;
-  m.sleep.distance = s.sleep.distance;
-  m.sleep.interval = static_cast<std::int32_t>(s.sleep.interval);
-  return m;
-}
-
-RunEstimate estimate_run(const scene::Scene& s, int threads) {
-  if (s.dimension == 3)
-    throw InputError(cat(s.source, ": --estimate is for 2D scenes; a 3D run prints its step and "
-                                   "rate as it starts"));
-  using clock = std::chrono::steady_clock;
-  const auto mesh = scene::build_mesh(s);
-  Model2D model(mesh, model_setup(s, mesh));
-  model.set_threads(threads);
-  check_initial_overlap(s, mesh, model);
-  RunEstimate e;
-  const StepLimits lim = model.step_limits();
-  e.limit = lim.limit();
-  e.dt = s.time.dt > 0 ? s.time.dt : s.time.safety * e.limit;
-  if (!std::isfinite(e.dt) || e.dt <= 0)
-    throw InputError(cat(s.source, ": no stable time step can be computed: set time.dt"));
-  if (s.time.dt > e.limit && !s.time.allow_unstable)
-    throw InputError(cat(s.source, ": key 'time.dt' = ", s.time.dt, " s is above the stable limit ",
-                         e.limit, " s"));
-  const double settle = s.settle.enabled ? s.settle.max_duration : 0.0;
-  e.steps = static_cast<std::int64_t>(std::ceil((settle + s.time.duration) / e.dt));
-  e.cells = mesh.num_cells();
-  e.element_steps = static_cast<double>(e.steps) * static_cast<double>(e.cells);
-  // A sample under the run's loads (gravity and buoyancy on, bonds held):
-  // at least 20 steps and 0.3 s of wall time, at most 2000 steps.
-  model.set_bonds_breakable(false);
-  if (s.settle.enabled)
-    model.set_mass_damping(s.settle.damping > 0 ? s.settle.damping : 2.0 / s.settle.ramp);
-  const auto t0 = clock::now();
-  double wall = 0;
-  while (e.sample_steps < 2000 && (e.sample_steps < 20 || wall < 0.3)) {
-    model.step(e.dt);
-    ++e.sample_steps;
-    wall = std::chrono::duration<double>(clock::now() - t0).count();
-  }
-  e.seconds_per_step = wall / static_cast<double>(e.sample_steps);
-  e.memory = model.memory();
-  e.wall = e.seconds_per_step * static_cast<double>(e.steps);
-  return e;
-}
-
-namespace {
-
-// A value of the flattened scene for a message.
-std::string scene_value(const std::vector<std::pair<std::string, std::string>>& flat,
-                        const std::string& key) {
-  for (const auto& [k, v] : flat)
-    if (k == key) return v;
-  return "(absent)";
-}
-
-} // namespace
 
 RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostream& log) {
   if (s.dimension == 3) return run_scene3d(s, options, log);
@@ -189,22 +53,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       throw InputError(cat(options.resume.string(),
                            ": this is the state at which the run failed, kept for inspection; it "
                            "cannot be resumed (resume from checkpoint.h5 or settled.h5)"));
-    const std::string old_scene = checkpoint_string(cp, "scene", options.resume);
-    const auto before = scene::flatten_toml(old_scene, options.resume.string());
-    const auto now = scene::flatten_toml(s.resolved_toml, s.source);
-    io::Json changed = io::Json::object();
-    for (const auto& key :
-         scene::differing_keys(old_scene, options.resume.string(), s.resolved_toml, s.source)) {
-      if (!scene::may_change_on_resume(key))
-        throw InputError(
-            cat(s.source, ": key '", key, "' = ", scene_value(now, key), " differs from the run ",
-                options.resume.string(), " was written by (", scene_value(before, key),
-                "); a resumed run may change only time.duration, indentor.stroke and output.*: "
-                "resume with --set ",
-                key, "=", scene_value(before, key)));
-      if (key != "output.dir")
-        changed[key] = io::Json::array({scene_value(before, key), scene_value(now, key)});
-    }
+    const io::Json changed =
+        check_resume_scene(checkpoint_string(cp, "scene", options.resume), options.resume, s);
     resume_event = io::Json::object({{"from", options.resume.string()}, {"changed", changed}});
   }
 
@@ -274,10 +124,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
                            fmt_g(model.time() - st.t_offset + total, 6), " (now ", total, " s)",
                            probe.on ? " or a longer indentor.stroke" : ""));
     // A changed checkpoint interval starts its schedule afresh.
-    const auto old_cp = scene::flatten_toml(checkpoint_string(cp, "scene", options.resume),
-                                            options.resume.string());
-    if (scene_value(old_cp, "output.checkpoint_interval") !=
-        scene_value(scene::flatten_toml(s.resolved_toml, s.source), "output.checkpoint_interval"))
+    if (resume_event["changed"].contains("output.checkpoint_interval"))
       st.next_cp =
           s.output.checkpoint_interval > 0 ? model.time() + s.output.checkpoint_interval : INFINITY;
     resume_event["t [s]"] = model.time();
@@ -297,19 +144,9 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   std::vector<std::string> outputs = io::run_outputs();
   io::Json resumes = io::Json::array();
   if (resume) {
-    if (rundir.run_id() != run_id)
-      throw InputError(cat(options.resume.string(), ": the checkpoint is of run ", run_id, ", but ",
-                           result.dir.string(), " holds run ",
-                           rundir.run_id().empty() ? std::string("(none)") : rundir.run_id(),
-                           "; resume into the checkpoint's own run directory (--out)"));
+    check_resume_directory(run_id, options.resume, rundir.run_id(), result.dir);
     // Earlier resumes of this run, from its last summary.
-    std::error_code ec;
-    if (std::filesystem::exists(result.dir / "summary.json", ec)) try {
-        const io::Json old = io::read_json(result.dir / "summary.json");
-        if (const auto* r = io::member(old, "resumes"); r && r->is_array())
-          for (const auto& e : *r) resumes.push_back(e);
-      } catch (const InputError&) {
-      }
+    resumes = earlier_resumes(result.dir);
     resumes.push_back(resume_event);
     // The effective scene now (only durations and outputs may differ).
     io::write_file_atomic(result.dir / "scene.toml", s.resolved_toml);
@@ -436,38 +273,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   // Outputs. A resumed run keeps the rows and frames written before its
   // checkpoint and drops the rest (a stopped run's final row and frame
   // among them), so its history is the uninterrupted run's.
-  const std::filesystem::path pvd_path = result.dir / "rubble.pvd";
-  std::error_code exists_ec;
-  const bool continue_series = resume && std::filesystem::exists(pvd_path, exists_ec);
-  if (s.output.vtk && resume && !continue_series && st.frames > 0)
-    throw InputError(cat(pvd_path.string(), ": missing, but the checkpoint was written after ",
-                         st.frames, " frames"));
-  if (!s.output.vtk) {
-    // Frames off in this part: the earlier part's series still ends at the
-    // checkpoint.
-    if (continue_series) {
-      io::PvdSeries::resume(pvd_path, static_cast<std::size_t>(st.frames));
-      if (std::filesystem::exists(result.dir / "bonds.pvd", exists_ec))
-        io::PvdSeries::resume(result.dir / "bonds.pvd", static_cast<std::size_t>(st.frames));
-    } else {
-      st.frames = 0;
-    }
-  }
-  std::unique_ptr<io::PvdSeries> pvd;
-  if (s.output.vtk) {
-    io::ensure_directory(result.dir / "vtk");
-    pvd = std::make_unique<io::PvdSeries>(
-        continue_series ? io::PvdSeries::resume(pvd_path, static_cast<std::size_t>(st.frames))
-                        : io::PvdSeries(pvd_path));
-  }
-  std::unique_ptr<io::PvdSeries> bonds_pvd;
-  if (pvd && bonds_on) {
-    const auto p = result.dir / "bonds.pvd";
-    bonds_pvd = std::make_unique<io::PvdSeries>(
-        continue_series && std::filesystem::exists(p, exists_ec)
-            ? io::PvdSeries::resume(p, static_cast<std::size_t>(st.frames))
-            : io::PvdSeries(p));
-  }
+  FrameWriter2D frames(result.dir, s.output.vtk, bonds_on, resume, st.frames);
   io::HistoryMetadata meta{s.seed, s.name};
   io::HistoryWriter history =
       resume ? io::HistoryWriter::resume(result.dir / "history", columns.names(), st.rows)
@@ -476,46 +282,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   double& max_overlap = st.max_overlap;
   Energies& first = st.first;
   bool& have_first = st.have_first;
-  std::int64_t& frame = st.frames;
-  auto write_frame = [&](double t) {
-    if (!pvd) return;
-    const auto n = mesh.num_nodes();
-    std::vector<double> x3(3 * static_cast<std::size_t>(n), 0.0), v3(x3.size(), 0.0),
-        fc3(x3.size(), 0.0);
-    const auto fc = model.contact_force_field();
-    for (std::int32_t i = 0; i < n; ++i)
-      for (int d = 0; d < 2; ++d) {
-        x3[3 * i + d] = model.x()[2 * i + d];
-        v3[3 * i + d] = model.v()[2 * i + d];
-        fc3[3 * i + d] = fc[2 * i + d];
-      }
-    const io::Field point_fields[] = {{"contact_force [N/m]", 3, fc3}};
-    const auto stress = model.cell_stress();
-    std::vector<double> comp[5];
-    for (int k = 0; k < 5; ++k) comp[k].resize(mesh.num_cells());
-    for (std::int32_t c = 0; c < mesh.num_cells(); ++c)
-      for (int k = 0; k < 5; ++k) comp[k][c] = stress[5 * c + k];
-    std::vector<double> asleep(static_cast<std::size_t>(mesh.num_cells()), 0.0);
-    for (std::int32_t c = 0; c < mesh.num_cells(); ++c)
-      asleep[c] = model.body_asleep(mesh.cell_body()[c]) ? 1.0 : 0.0;
-    const io::Field cell_fields[] = {{"sigma_xx [Pa]", 1, comp[0]},  {"sigma_yy [Pa]", 1, comp[1]},
-                                     {"sigma_xy [Pa]", 1, comp[2]},  {"sigma_zz [Pa]", 1, comp[3]},
-                                     {"von_mises [Pa]", 1, comp[4]}, {"asleep [-]", 1, asleep}};
-    const std::string name = cat(
-        "vtk/state_", std::string(6 - std::min<std::size_t>(6, std::to_string(frame).size()), '0'),
-        frame, ".vtu");
-    io::write_vtu(result.dir / name, mesh, x3, v3, point_fields, cell_fields);
-    pvd->add(t, name);
-    if (bonds_pvd) {
-      std::vector<std::int32_t> state(mesh.bonds().size());
-      std::vector<double> damage(mesh.bonds().size());
-      bonds::facet_states(model.bond_points(), model.bond_history(), state, damage);
-      const std::string bname = cat("vtk/bonds_", name.substr(10));
-      io::write_bond_facets_vtu(result.dir / bname, mesh, x3, state, damage);
-      bonds_pvd->add(t, bname);
-    }
-    ++frame;
-  };
+  auto write_frame = [&](double t) { frames.write(t, mesh, model); };
   std::vector<double> row;
   auto record = [&]() {
     const Energies& e = model.energies();
@@ -877,28 +644,6 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       {"overlap_max [-]", max_overlap},
       {"passes", model.describe_passes()},
   });
-  // Where the wall time went: setup (mesh, model, initial checks), the
-  // steps' passes (Model2D::PassTimes), and the rest of the run loop
-  // (records, frames, checkpoints, domain checks, progress).
-  const Model2D::PassTimes& pt = model.pass_times();
-  const double setup = std::chrono::duration<double>(step_wall0 - wall0).count();
-  const std::pair<const char*, double> passes[] = {
-      {"elements", pt.elements},
-      {"broad_phase", pt.broad_phase},
-      {"contact", pt.contact},
-      {"bonds", pt.bonds},
-      {"body_loads", pt.body_loads},
-      {"update", pt.update},
-      {"energies", pt.energies},
-      {"other", pt.other},
-      {"setup", setup},
-      {"output", std::max(0.0, wall - setup - pt.total())}};
-  io::Json pass_time = io::Json::object();
-  for (const auto& [name, t] : passes) pass_time[name] = t;
-  summary["pass_time [s]"] = pass_time;
-  // The steps alone (the threaded part of a run): the figure to compare
-  // thread counts on.
-  summary["step_time [s]"] = pt.total();
   // Bond points that failed under the keel's own load before the test
   // (settle.release_time), with the points intact when the release began.
   if (st.release_failed >= 0)
@@ -906,67 +651,11 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
                                            {"time [s]", s.settle.release_time},
                                            {"bond_points_intact", st.release_intact},
                                            {"bond_points_failed", st.release_failed}});
-  if (model.threads() > 1) {
-    io::Json shares = io::Json::array();
-    for (double w : model.thread_shares()) shares.push_back(w);
-    summary["thread_shares [-]"] = shares;
-    io::Json contact_shares = io::Json::array();
-    for (double w : model.contact_shares()) contact_shares.push_back(w);
-    summary["contact_shares [-]"] = contact_shares;
-    summary["repartitions"] = model.repartitions();
-    // Per thread: its work by phase and its waits in the threaded steps'
-    // regions (how well the parts are balanced).
-    io::Json threads = io::Json::array();
-    for (const auto& tt : model.thread_times()) {
-      io::Json o = io::Json::object();
-      o["cells [s]"] = tt.cells;
-      o["buoyancy [s]"] = tt.buoyancy;
-      o["contact [s]"] = tt.contact;
-      o["gather [s]"] = tt.gather;
-      o["loads [s]"] = tt.loads;
-      o["ties [s]"] = tt.ties;
-      o["update [s]"] = tt.update;
-      o["wait [s]"] = tt.wait;
-      o["regions"] = tt.regions;
-      threads.push_back(o);
-    }
-    summary["thread_time"] = threads;
-  }
-  if (!options.quiet) {
-    log << "wall time " << fmt_g(wall, 3) << " s:";
-    for (const auto& [name, t] : passes)
-      if (t >= 0.0005 * wall)
-        log << "  " << name << " " << fmt_g(100 * t / std::max(wall, 1e-300), 2) << "%";
-    log << "\n";
-    const auto tts = model.thread_times();
-    if (!tts.empty() && tts[0].regions > 0) {
-      log << "threads' waits in the threaded steps:";
-      for (std::size_t t = 0; t < tts.size(); ++t)
-        log << "  " << t << ": "
-            << fmt_g(100 * tts[t].wait / std::max(tts[t].wait + tts[t].busy(), 1e-300), 2) << "%";
-      log << "\n";
-    }
-  }
-  if (model.sleeping_enabled()) {
-    const auto& st = model.sleep_stats();
-    const double all = static_cast<double>(model.steps()) * mesh.num_cells();
-    summary["sleep"] = io::Json::object({
-        {"speed [m/s]", s.sleep.speed},
-        {"time [s]", s.sleep.time},
-        {"distance [m]", model.sleep_distance()},
-        {"interval [steps]", s.sleep.interval},
-        {"cell_steps_skipped", st.cell_steps_skipped},
-        {"cell_steps_skipped_fraction [-]",
-         all > 0 ? static_cast<double>(st.cell_steps_skipped) / all : 0.0},
-        {"sleeps", st.sleeps},
-        {"wakes", st.wakes},
-        {"bodies_asleep_at_end", st.bodies},
-        {"kinetic_energy_removed [J/m]", st.kinetic_removed},
-    });
-  }
+  report_run_time(summary, model, mesh, s, wall,
+                  std::chrono::duration<double>(step_wall0 - wall0).count(), options.quiet, log);
   describe_scene(summary);
   summary["history_rows"] = history.num_rows();
-  summary["frames"] = frame;
+  summary["frames"] = st.frames;
   if (stopped) summary["stop_reason"] = stop_reason;
   if (!resumes.empty()) summary["resumes"] = resumes;
   io::write_json(result.dir / "summary.json", summary);

@@ -15,6 +15,7 @@
 #include "rubble/scene/build.h"
 #include "rubble/scene/compare.h"
 #include "rubble/solve/indentor3d.h"
+#include "rubble/solve/run_resume.h"
 #include "rubble/solve/run_stop.h"
 
 #include <algorithm>
@@ -130,12 +131,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
     if (in.string("status") == "failed")
       throw InputError(cat(file, ": this is the state at which the run failed, kept for "
                                  "inspection; it cannot be resumed"));
-    const std::string old_scene = in.string("scene");
-    for (const auto& key : scene::differing_keys(old_scene, file, s.resolved_toml, s.source))
-      if (!scene::may_change_on_resume(key))
-        throw InputError(cat(s.source, ": key '", key, "' differs from the run ", file,
-                             " was written by; a resumed run may change only time.duration and "
-                             "output.*"));
+    detail::check_resume_scene(in.string("scene"), options.resume, s);
   }
 
   // Everything is built and checked before the run directory is touched.
@@ -165,10 +161,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
                                               : io::RunDirMode::fresh,
                           log);
   if (resume) {
-    if (rundir.run_id() != run_id)
-      throw InputError(cat(options.resume.string(), ": the checkpoint is of run ", run_id, ", but ",
-                           result.dir.string(), " holds run ",
-                           rundir.run_id().empty() ? std::string("(none)") : rundir.run_id()));
+    detail::check_resume_directory(run_id, options.resume, rundir.run_id(), result.dir);
   } else {
     run_id = io::new_run_id();
     rundir.write_manifest(run_id, io::run_outputs());
