@@ -8,6 +8,7 @@
 #include "rubble/analysis/punch.h"
 #include "rubble/analysis/punch3d.h"
 #include "rubble/analysis/sweep.h"
+#include "rubble/common/build_info.h"
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
 #include "rubble/common/sanitizer_support.h"
@@ -117,7 +118,8 @@ void print_info(const std::string& name, const mesh::Mesh& m) {
 int main(int argc, char** argv) {
   CLI::App app{
       "rubble: sea-ice rubble with the discrete and combined finite-discrete element method"};
-  app.set_version_flag("--version", std::string(RUBBLE_VERSION));
+  app.set_version_flag("--version",
+                       std::string(RUBBLE_VERSION) + " (commit " + rubble::build_commit() + ")");
   app.require_subcommand(1);
 
   auto* info =

@@ -16,7 +16,18 @@ set(RUBBLE_TOP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/scene/build.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/solve/input3d.cpp ${CMAKE_CURRENT_SOURCE_DIR}/solve/estimate3d.cpp)
 list(REMOVE_ITEM RUBBLE_SOURCES ${RUBBLE_TOP_SOURCES})
 
-add_library(rubble_core STATIC ${RUBBLE_SOURCES})
+# The sources' git commit (rubble::build_commit, common/build_info.h),
+# checked at every build and rewritten only when it changes.
+set(RUBBLE_COMMIT_SOURCE ${CMAKE_CURRENT_BINARY_DIR}/build_commit.cpp)
+add_custom_target(rubble_commit
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${RUBBLE_COMMIT_SOURCE}
+          -P ${PROJECT_SOURCE_DIR}/cmake/commit.cmake
+  BYPRODUCTS ${RUBBLE_COMMIT_SOURCE}
+  COMMENT "Recording the sources' git commit"
+  VERBATIM)
+
+add_library(rubble_core STATIC ${RUBBLE_SOURCES} ${RUBBLE_COMMIT_SOURCE})
+add_dependencies(rubble_core rubble_commit)
 target_include_directories(rubble_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(rubble_core PUBLIC RUBBLE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rubble_core

@@ -250,7 +250,8 @@ jobs = 2
     const auto f = fingerprint(dir / "runs" / run);
     out[std::string(run) + " history"] = f.at("history");
   }
-  // The table without its wall-time and path columns.
+  // The table without its wall-time, path and binary (rubble_commit)
+  // columns.
   std::ifstream in(dir / "runs/sweep.csv");
   std::string line, header;
   Hash table;
@@ -263,7 +264,8 @@ jobs = 2
     if (keep.empty()) {
       for (const auto& c : cells)
         keep.push_back(c.find("wall") == std::string::npos && c.find("dir") == std::string::npos &&
-                       c.find("run_id") == std::string::npos);
+                       c.find("run_id") == std::string::npos &&
+                       c.find("rubble_commit") == std::string::npos);
     }
     for (std::size_t i = 0; i < cells.size() && i < keep.size(); ++i)
       if (keep[i]) table.add(cells[i]);

@@ -5,6 +5,7 @@
 // by unbroken bonds (history columns A_bonded, F_b_bonded,
 // bonded_attached). Small scenes (a bonded pair of blocks, the floating
 // block), a few seconds each.
+#include "rubble/common/error.h"
 #include "rubble/io/checkpoint.h"
 #include "rubble/io/json.h"
 #include "rubble/scene/Scene.h"
@@ -240,5 +241,48 @@ TEST(Preparation2D, TheBondedPlugIsTheRubbleJoinedToTheIndentor) {
       EXPECT_NEAR(h.at(last, "A_bonded [m^2/m]"), 0.5, 1e-12);
       EXPECT_NEAR(h.at(last, "F_b_bonded [N/m]"), (1000.0 - 900.0) * 9.81 * 0.5, 5e-4 * 9.81 * 500);
     }
+  }
+}
+
+// settle.freeze = "rest": the bonds freeze when settling ends, carrying
+// what they hold then (the hanging block's weight, twice their strength)
+// as locked in. The release fails none, the block hangs through the test,
+// and the summary counts the points that held more than their strength at
+// rest; a test resumed from settled.h5 (which holds the locked forces)
+// records the same rows, bit for bit.
+TEST(Preparation2D, BondsFrozenAtRestCarryTheLoadTheyHoldThen) {
+  test::TempDir a("frozen");
+  const std::vector<std::string> keys = {"settle.freeze=\"rest\"", "settle.release_time=0.05"};
+  const std::string log = run(hanging_scene(a, keys));
+  EXPECT_NE(log.find("0 of 11 intact bond points failed"), std::string::npos) << log;
+  const io::Json summary = io::read_json(a / "summary.json");
+  EXPECT_EQ(summary["release"]["bond_points_failed"].get<double>(), 0);
+  EXPECT_TRUE(summary["release"]["at_rest"].get<bool>());
+  const double over = summary["freeze"]["bond_points_over_strength_at_rest"].get<double>();
+  EXPECT_GT(over, 0) << "the weight overloads the bond";
+  EXPECT_LE(over, 11);
+  const auto h = test::read_history(a / "history.h5");
+  EXPECT_EQ(h.column("bonds_intact [-]").back(), 11) << "the block still hangs at the end";
+  EXPECT_EQ(io::read_checkpoint(a / "settled.h5").reals.count("bond_locked"), 1u);
+  const auto first = test::read_text(a / "history.csv");
+  run(hanging_scene(a, keys), a / "settled.h5", true);
+  EXPECT_TRUE(first == test::read_text(a / "history.csv")) << "resumed from settled.h5";
+}
+
+// A scene cannot freeze its bonds at the end of a settling it does not run.
+TEST(Preparation2D, FreezingAtRestNeedsSettling) {
+  test::TempDir a("no_settle");
+  try {
+    hanging_scene(a, {"settle.freeze=\"rest\"", "settle.enabled=false"});
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("settle.freeze"), std::string::npos) << e.what();
+  }
+  try {
+    hanging_scene(a, {"settle.freeze=\"later\""});
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected \"start\" or \"rest\""), std::string::npos)
+        << e.what();
   }
 }

@@ -5,6 +5,7 @@
 // bad scenes refused before any run, failed analyses reported and retried,
 // and a stopped sweep stopping and resuming its runs. The sweep files
 // alone are tests/unit/test_sweep.cpp.
+#include "rubble/io/json.h"
 #include "tests/support/support.h"
 
 #include <gmock/gmock.h>
@@ -312,4 +313,32 @@ TEST_F(Sweep, StoppedSweepStopsItsRunsAndResumesThem) {
   EXPECT_THAT(again.out, HasSubstr("2 to run (2 resumed from a checkpoint)"));
   EXPECT_THAT(again.out, HasSubstr("2 complete, 0 skipped (finished before), 0 stopped, 0 failed"));
   EXPECT_THAT(read_text(tmp / "stop/sweep.csv"), HasSubstr("r001,0.1,complete"));
+}
+
+// Every run records the commit of the binary that wrote it; a sweep that
+// would add runs of this binary to runs of another refuses before it starts
+// any, and its table names each run's commit.
+TEST_F(Sweep, RunsOfAnotherBinaryAreNotMixed) {
+  const auto file = friction_sweep("mix", "0.1, 0.2");
+  test::CliResult r = run_cli("sweep " + file.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string commit = io::read_json(tmp / "mix/r001/summary.json")["rubble_commit"];
+  EXPECT_FALSE(commit.empty());
+  EXPECT_EQ(io::read_json(tmp / "mix/r001/manifest.json")["rubble_commit"], commit);
+  EXPECT_THAT(read_text(tmp / "mix/sweep.csv"), HasSubstr("," + commit + ","));
+  // r001 as if another binary had written it, r002 to be run again.
+  const auto summary = tmp / "mix/r001/summary.json";
+  io::Json j = io::read_json(summary);
+  j["rubble_commit"] = "0123456789ab";
+  io::write_json(summary, j);
+  fs::remove_all(tmp / "mix/r002");
+  r = run_cli("sweep " + file.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("written by rubble commit 0123456789ab"));
+  EXPECT_THAT(r.out, HasSubstr("does not mix binaries"));
+  EXPECT_FALSE(fs::exists(tmp / "mix/r002")) << "no run was started";
+  // Gathering the table mixes nothing: each row names its binary.
+  r = run_cli("sweep --table-only " + file.string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(read_text(tmp / "mix/sweep.csv"), HasSubstr(",0123456789ab,"));
 }

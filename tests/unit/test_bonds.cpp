@@ -640,6 +640,105 @@ TEST(BondShear, FailureUnderCompression) {
   }
 }
 
+// Bonds frozen at rest (BondHistory::locked): the failure check acts on the
+// change of the holding force since the lock; the released point softens
+// from its whole holding force.
+TEST(BondFrozen, TheCheckActsOnTheChangeOfTheHoldingForce) {
+  Rig rig(single_point(n30, l_point), properties(), LawParameters{}, {mass_a, mass_b}, 1e-5);
+  const double s_l = sigma_cr * l_point;
+  // Tension T: the tie pulls node b back towards a, g = -T n.
+  auto tension = [&](double T) { return std::vector<double>{-T * n30[0], -T * n30[1]}; };
+  const std::vector<double> m = {mass_a, mass_b};
+  {
+    // Unlocked, 1.5 sigma_cr l fails at once.
+    BondHistory h(rig.points, rig.strengths);
+    EXPECT_EQ(release_failed(rig.points, rig.strengths, rig.law, tension(1.5 * s_l), m, 1e-5, h),
+              1);
+  }
+  {
+    // Locked at 1.5 sigma_cr l: holds, also 0.99 sigma_cr l more; fails at
+    // 1.01 sigma_cr l more and softens from the whole force, 2.51 sigma_cr l.
+    BondHistory h(rig.points, rig.strengths);
+    h.locked = tension(1.5 * s_l);
+    EXPECT_EQ(overstressed_points(rig.points, rig.strengths, rig.law, h.locked, h), 1);
+    EXPECT_EQ(release_failed(rig.points, rig.strengths, rig.law, tension(1.5 * s_l), m, 1e-5, h),
+              0);
+    EXPECT_EQ(release_failed(rig.points, rig.strengths, rig.law, tension(2.49 * s_l), m, 1e-5, h),
+              0);
+    EXPECT_EQ(release_failed(rig.points, rig.strengths, rig.law, tension(2.51 * s_l), m, 1e-5, h),
+              1);
+    ASSERT_EQ(h.state[0], BondState::softening);
+    const V2 f0 = {h.f0[0], h.f0[1]};
+    // Not scaled (to round-off): the tension it holds, F0 = |f_c0|, delta_f
+    // = 2 G l / F0 (Eq. 3.12).
+    EXPECT_NEAR(dot(f0, n30), -2.51 * s_l, 1e-12 * s_l);
+    EXPECT_NEAR(dot(f0, tangent(n30)), 0.0, 1e-12 * s_l);
+    EXPECT_NEAR(h.force0[0], 2.51 * s_l, 1e-12 * s_l);
+    EXPECT_NEAR(h.delta_f[0], 2 * G * l_point / (2.51 * s_l), 1e-12 * h.delta_f[0]);
+  }
+  {
+    // Locked under a compression of 5 sigma_cr l: a tension change of
+    // 1.01 sigma_cr l fails it while the whole force still compresses
+    // without shear; it softens from the change, scaled to sigma_cr l.
+    BondHistory h(rig.points, rig.strengths);
+    h.locked = tension(-5 * s_l);
+    EXPECT_EQ(overstressed_points(rig.points, rig.strengths, rig.law, h.locked, h), 0);
+    EXPECT_EQ(release_failed(rig.points, rig.strengths, rig.law, tension(-3.99 * s_l), m, 1e-5, h),
+              1);
+    const V2 f0 = {h.f0[0], h.f0[1]};
+    EXPECT_NEAR(dot(f0, n30), -s_l, 1e-12 * s_l);
+    EXPECT_GT(h.force0[0], 0.0);
+  }
+}
+
+TEST(BondFrozen, APreloadedBondFailsOnTheAddedLoadAndDissipatesGl) {
+  // Two nodes pulled apart by a preload of 1.5 sigma_cr l (above strength),
+  // locked in, then by an added load ramped slowly: the point releases when
+  // the added load reaches sigma_cr l, and from there until it breaks the
+  // work on it is its stored energy plus its dissipation, G l at break.
+  for (const CohesiveLaw form : {CohesiveLaw::as_printed, CohesiveLaw::work_conjugate}) {
+    LawParameters law;
+    law.law = form;
+    Rig rig(single_point(n30, l_point), properties(), law, {mass_a, mass_b}, 2e-6);
+    const double s_l = sigma_cr * l_point, P0 = 1.5 * s_l;
+    auto load = [&](double P) {
+      for (int d = 0; d < 2; ++d) {
+        rig.fext[2 + d] = P * n30[d] - 2000 * rig.m[1] * rig.v[2 + d];
+        rig.fext[d] = -P * n30[d] - 2000 * rig.m[0] * rig.v[d];
+      }
+    };
+    load(P0);
+    // The lock: the tie's holding force under the preload.
+    std::vector<double> f = rig.fext, a(4), hold(2);
+    tie_pass(rig.points, rig.h.state, rig.m, f, a, hold, rig.ws);
+    rig.h.locked = hold;
+    const double rate = 5.0; // N/m per step: 1e-3 of sigma_cr l
+    double added = -1;
+    WorkMeter meter;
+    double max_error = 0;
+    for (int it = 0; it < 400000 && rig.h.state[0] != BondState::broken; ++it) {
+      const double P = P0 + rate * it; // on past the release, so that it opens
+      load(P);
+      rig.step();
+      if (added < 0 && rig.h.state[0] != BondState::intact) added = P - P0;
+      if (rig.h.state[0] != BondState::intact) {
+        meter.add(rig.cohesive(0), rig.opening(0));
+        max_error = std::max(max_error, std::abs(meter.work - rig.stored() - rig.h.dissipated[0]));
+      }
+    }
+    ASSERT_EQ(rig.h.state[0], BondState::broken) << "form " << int(form);
+    // Within one ramp step of sigma_cr l (the first step at or above it).
+    EXPECT_GE(added, s_l - 1e-9 * s_l);
+    EXPECT_LE(added, s_l + rate);
+    // G l to 2% (as BondPull: trapezoidal work, the last step across
+    // delta_f), and the balance at every step to 0.1% of G l (trapezoidal
+    // work of a fast opening: 0.008% at this step, 0.1% at 5e-6 s).
+    EXPECT_NEAR(rig.h.dissipated[0], G * l_point, 0.02 * G * l_point) << "form " << int(form);
+    EXPECT_NEAR(meter.work, G * l_point, 0.02 * G * l_point) << "form " << int(form);
+    EXPECT_LT(max_error, 1e-3 * G * l_point) << "form " << int(form);
+  }
+}
+
 TEST(BondShear, APointsOwnFrictionOverridesTheLaws) {
   // PointStrengths::friction (a contact law of the point's two materials)
   // replaces LawParameters::friction in Eq. 3.7: the point releases at

@@ -4,6 +4,7 @@
 #include "rubble/analysis/plots.h"
 #include "rubble/analysis/punch.h"
 #include "rubble/analysis/punch3d.h"
+#include "rubble/common/build_info.h"
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
 #include "rubble/continuum/run.h"
@@ -343,7 +344,7 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& exe, s
   // What each run directory needs.
   enum class Action { skip, analyse, run, resume, overwrite };
   std::vector<Action> action(spec.runs.size(), Action::run);
-  std::vector<std::size_t> conflicts, todo, to_analyse;
+  std::vector<std::size_t> conflicts, todo, to_analyse, other_binary;
   std::string first_conflict;
   std::int32_t resumed = 0, overwritten = 0;
   SweepResult result;
@@ -372,6 +373,10 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& exe, s
       action[i] = Action::resume;
       ++resumed;
     }
+    // A run another binary wrote (kept or continued) and runs this one
+    // would write cannot share a table.
+    if (!row.commit.empty() && row.commit != build_commit() && action[i] != Action::overwrite)
+      other_binary.push_back(i);
     if (action[i] == Action::skip)
       ++result.skipped;
     else if (action[i] == Action::analyse)
@@ -393,6 +398,19 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& exe, s
                          first_conflict, ")", more,
                          ". No run was started: give the sweep another sweep.name or sweep.dir, "
                          "or run it again with `rubble sweep --overwrite` to replace such runs"));
+  }
+  if (!other_binary.empty() && !todo.empty()) {
+    const SweepRun& run = spec.runs[other_binary[0]];
+    throw InputError(
+        cat(spec.source, ": run ", run.name, describe_values(run), " in ", spec.dir.string(),
+            " was written by rubble commit ",
+            row_state(spec, spec.dir / run.name, scenes[other_binary[0]]).commit,
+            other_binary.size() > 1
+                ? cat(" (", other_binary.size(), " runs were written by other binaries)")
+                : std::string(),
+            ", this binary is commit ", build_commit(),
+            ": a sweep does not mix binaries. No run was started: run the sweep with the binary "
+            "that wrote its runs, or give it another sweep.dir"));
   }
   log << "sweep " << spec.name << ": " << spec.runs.size() << " runs, " << result.skipped
       << " already finished, ";
@@ -500,7 +518,7 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& exe, s
     const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     // Only a summary the run wrote now tells how it ended.
     const bool wrote = summary_stamp(dir) != stamp[i];
-    const RunState st = wrote ? read_state(dir) : RunState{"missing", "", NAN};
+    const RunState st = wrote ? read_state(dir) : RunState{"missing", "", NAN, ""};
     const char* outcome = "done";
     auto record = [&](const char* status_text) {
       // The run left no summary (bad input refused before the run, killed):
@@ -511,6 +529,7 @@ SweepResult run_sweep(const SweepSpec& spec, const std::filesystem::path& exe, s
           dir / "summary.json",
           io::Json::object({{"status", status_text},
                             {"exit_code", code},
+                            {"rubble_commit", build_commit()},
                             {"error", cat("exit code ", code, ": ", last_line(dir / "log.txt"))}}));
     };
     if (code == 0 && st.status == "complete") {

@@ -18,6 +18,9 @@ struct RunState {
   std::string status; // "complete", "failed", "stopped", "missing"
   std::string error;
   double wall = NAN;
+  /// The binary that wrote the run (summary.json's rubble_commit, "(not
+  /// recorded)" in summaries without one); empty without a summary.
+  std::string commit;
 };
 
 /// The state summary.json in `dir` records ("missing" without one, "failed"
@@ -36,6 +39,7 @@ struct Row {
   std::string error;
   double wall = NAN;
   bool numbers = false; // the analysis belongs to this run
+  std::string commit;   // RunState::commit
 };
 
 /// The row of the run in `dir`, whose effective scene should be `expected`.

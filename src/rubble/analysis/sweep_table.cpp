@@ -131,7 +131,7 @@ std::filesystem::path write_table3d(const SweepSpec& spec, const std::vector<std
   for (const auto& c : spec.columns) out << "," << c;
   out << ",status";
   for (const char* k : keys) out << "," << k;
-  out << ",wall_time [s],error\n";
+  out << ",wall_time [s],rubble_commit,error\n";
   for (std::size_t i = 0; i < spec.runs.size(); ++i) {
     const auto dir = spec.dir / spec.runs[i].name;
     const Row st = row_start(spec, scenes, i, out);
@@ -143,7 +143,7 @@ std::filesystem::path write_table3d(const SweepSpec& spec, const std::vector<std
     const auto file = (dir / "analysis.json").string();
     for (const char* k : keys)
       out << "," << fmt_g(a ? io::number_member(*a, k, file).value_or(NAN) : NAN, 8);
-    out << "," << fmt_g(st.wall, 8);
+    out << "," << fmt_g(st.wall, 8) << "," << st.commit;
     out << "," << quoted_error(st.error) << "\n";
   }
   const auto table = write_out(spec, out, log);
@@ -153,7 +153,7 @@ std::filesystem::path write_table3d(const SweepSpec& spec, const std::vector<std
 } // namespace
 
 RunState read_state(const std::filesystem::path& dir) {
-  RunState st{"missing", "", NAN};
+  RunState st{"missing", "", NAN, ""};
   std::error_code ec;
   if (!std::filesystem::exists(dir / "summary.json", ec)) return st;
   try {
@@ -162,6 +162,8 @@ RunState read_state(const std::filesystem::path& dir) {
     if (const auto* s = io::string_member(j, "status")) st.status = *s;
     if (const auto* e = io::string_member(j, "error")) st.error = *e;
     st.wall = io::number_member(j, "wall_time [s]", file).value_or(NAN);
+    const auto* c = io::string_member(j, "rubble_commit");
+    st.commit = c ? *c : "(not recorded)";
   } catch (const InputError& e) {
     st.status = "failed";
     st.error = e.what();
@@ -173,17 +175,18 @@ Row row_state(const SweepSpec& spec, const std::filesystem::path& dir,
               const std::string& expected) {
   const RunState st = read_state(dir);
   if (std::string why = other_scene(dir, expected, st.status); !why.empty())
-    return {"other_scene", std::move(why), NAN, false};
+    return {"other_scene", std::move(why), NAN, false, st.commit};
   std::error_code ec;
   const bool analysed = std::filesystem::exists(dir / "analysis.json", ec);
   if (st.status == "complete" && spec.analyze && !analysed) {
     std::string err = read_text(dir / analysis_error_file);
     while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
     if (err.empty())
-      return {"unanalysed", "not analysed yet: the next sweep analyses the run", st.wall, false};
-    return {"analysis_failed", cat("analysis: ", err), st.wall, false};
+      return {"unanalysed", "not analysed yet: the next sweep analyses the run", st.wall, false,
+              st.commit};
+    return {"analysis_failed", cat("analysis: ", err), st.wall, false, st.commit};
   }
-  return {st.status, st.error, st.wall, st.status == "complete" && analysed};
+  return {st.status, st.error, st.wall, st.status == "complete" && analysed, st.commit};
 }
 
 std::filesystem::path write_table(const SweepSpec& spec, const std::vector<std::string>& scenes,
@@ -205,7 +208,7 @@ std::filesystem::path write_table(const SweepSpec& spec, const std::vector<std::
   for (const auto& c : spec.columns) out << "," << c;
   out << ",status,peak_force [N/m],peak_y [m],max_force [N/m],residual_force [N/m],drop [-],"
          "tau_alpha0 [Pa],tau_displaced [Pa],tau_motion [Pa],failed_tensile [-],"
-         "failed_shear [-],wall_time [s],error\n";
+         "failed_shear [-],wall_time [s],rubble_commit,error\n";
   for (std::size_t i = 0; i < spec.runs.size(); ++i) {
     const auto dir = spec.dir / spec.runs[i].name;
     const Row st = row_start(spec, scenes, i, out);
@@ -238,7 +241,7 @@ std::filesystem::path write_table(const SweepSpec& spec, const std::vector<std::
     }
     for (double v : {pf, py, mf, res, drop, ta, td, tm, ft, fsh, st.wall})
       out << "," << fmt_g(v, 8);
-    out << "," << quoted_error(st.error) << "\n";
+    out << "," << st.commit << "," << quoted_error(st.error) << "\n";
   }
   const auto table = write_out(spec, out, log);
   log << run_plot_script("plot_sweep.py", {table.string()});

@@ -194,11 +194,19 @@ inline bool release_point(const BondPoints& points, const PointStrengths& streng
   const Strength s = strengths[p];
   const double l = points.length[p];
   const double mu = strengths.friction.empty() ? law.friction : strengths.friction[p];
-  const double te = hold_effective_traction<D>(g, n, l, s.beta(), mu);
+  const bool locked = !h.locked.empty();
+  Vec<D> change = g;
+  if (locked)
+    for (int d = 0; d < D; ++d) change[d] -= h.locked[D * p + d];
+  const double te = hold_effective_traction<D>(change, n, l, s.beta(), mu);
   if (!(te >= s.sigma_cr)) return false;
   const double k_max = dt > 0.0 ? max_stiffness(m[points.node_a[p]], m[points.node_b[p]], dt)
                                 : std::numeric_limits<double>::infinity();
-  const CohesiveState<D> c = release<D>(g, n, l, te, s, law, k_max);
+  // Frozen at rest: the point softens from the whole force it holds (t_e =
+  // sigma_cr: no scaling), the locked-in part with it; under a compression
+  // without shear (nothing of it to soften) from the change, as unlocked.
+  CohesiveState<D> c = release<D>(g, n, l, locked ? s.sigma_cr : te, s, law, k_max);
+  if (locked && !(c.force0 > 0.0)) c = release<D>(change, n, l, te, s, law, k_max);
   h.state[p] = BondState::softening;
   for (int d = 0; d < D; ++d) h.f0[D * p + d] = c.f0[d];
   h.force0[p] = c.force0;
@@ -503,6 +511,27 @@ void validate(const LawParameters& law) {
     throw InputError(cat("bond law: friction ", law.friction, " must be >= 0"));
   if (!(law.shift_fraction > 0.0 && law.shift_fraction <= 0.5))
     throw InputError(cat("bond law: shift_fraction ", law.shift_fraction, " must be in (0, 0.5]"));
+}
+
+std::int32_t overstressed_points(const BondPoints& points, const PointStrengths& strengths,
+                                 const LawParameters& law, std::span<const double> hold,
+                                 const BondHistory& h) {
+  if (hold.size() != static_cast<std::size_t>(points.gdim) * points.size() ||
+      h.size() != points.size())
+    throw std::invalid_argument("overstressed_points: hold or history does not match the points");
+  std::int32_t over = 0;
+  for (std::int32_t p = 0; p < points.size(); ++p) {
+    if (h.state[p] != BondState::intact) continue;
+    const Strength s = strengths[p];
+    const double mu = strengths.friction.empty() ? law.friction : strengths.friction[p];
+    const double te = points.gdim == 2
+                          ? hold_effective_traction<2>(load<2>(hold, p), load<2>(points.normal, p),
+                                                       points.length[p], s.beta(), mu)
+                          : hold_effective_traction<3>(load<3>(hold, p), load<3>(points.normal, p),
+                                                       points.length[p], s.beta(), mu);
+    over += te >= s.sigma_cr;
+  }
+  return over;
 }
 
 std::int32_t release_failed(const BondPoints& points, const PointStrengths& strengths,

@@ -138,6 +138,12 @@ struct BondHistory {
   std::vector<double> delta_m;    ///< [m]
   std::vector<double> mix;        ///< [-] (-1 after an un-/reloading evaluation)
   std::vector<double> dissipated; ///< [J/m]
+  /// gdim per point: the holding force (on node b) locked in when the bonds
+  /// froze at rest (lock_holding_forces), or empty: none. The failure check
+  /// (Eq. 3.6-3.7) of an intact point acts on the change of its holding
+  /// force since then; a released point softens from its whole holding
+  /// force (docs/theory/bonds.md, "Bonds frozen at rest").
+  std::vector<double> locked;
 
   std::int32_t size() const { return static_cast<std::int32_t>(state.size()); }
   /// (delta_m - delta_0) / (delta_f - delta_0): 0 intact or just
@@ -280,11 +286,19 @@ std::int32_t release_groups(const BondPoints& points, const PointStrengths& stre
 /// (friction >= 0, 0 < shift_fraction <= 0.5).
 void validate(const LawParameters& law);
 
+/// The intact points whose holding force `hold` (gdim per point) is at or
+/// above their strength (Eq. 3.6-3.7), whatever is locked in: those the
+/// check would fail at once without BondHistory::locked.
+std::int32_t overstressed_points(const BondPoints& points, const PointStrengths& strengths,
+                                 const LawParameters& law, std::span<const double> hold,
+                                 const BondHistory& h);
+
 /// The failure check (Eq. 3.6-3.7) of every intact point from its holding
-/// force, and the release (Eq. 3.8, scaled to t_e = sigma_cr) of those that
-/// fail, with the stiffness bound max_stiffness(m_a, m_b, dt) (dt <= 0: no
-/// bound; the release shift is then shift_fraction delta_f). Returns the
-/// number of points released; validates law first.
+/// force (its change since BondHistory::locked, when that is set), and the
+/// release (Eq. 3.8, scaled to t_e = sigma_cr; frozen at rest: from the
+/// whole holding force) of those that fail, with the stiffness bound max_stiffness(m_a, m_b, dt)
+/// (dt <= 0: no bound; the release shift is then shift_fraction delta_f). Returns the number of
+/// points released; validates law first.
 std::int32_t release_failed(const BondPoints& points, const PointStrengths& strengths,
                             const LawParameters& law, std::span<const double> hold,
                             std::span<const double> m, double dt, BondHistory& h, int threads = 1);

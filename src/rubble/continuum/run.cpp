@@ -1,5 +1,6 @@
 #include "rubble/continuum/run.h"
 
+#include "rubble/common/build_info.h"
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
 #include "rubble/continuum/model.h"
@@ -458,6 +459,7 @@ RunResult run(const Scene& s, bool quiet, std::ostream& log, bool overwrite) {
         {"status", status},
         {"scene", s.name},
         {"rubble_version", RUBBLE_VERSION},
+        {"rubble_commit", build_commit()},
         {"model", cat("continuum: ", axi ? "axisymmetric" : "plane strain",
                       ", Mohr-Coulomb (perfect plasticity), Newton (PETSc SNES newtonls, halving "
                       "line search)")},

@@ -1,5 +1,7 @@
 #include "rubble/io/run_dir.h"
 
+#include "rubble/common/build_info.h"
+
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
 #include "rubble/io/fs.h"
@@ -262,9 +264,10 @@ void RunDirectory::write_manifest(const std::string& run_id,
                                   const std::vector<std::string>& outputs) {
   Json list = Json::array();
   for (const auto& o : outputs) list.push_back(o);
-  write_json(
-      _dir / "manifest.json",
-      Json::object({{"run_id", run_id}, {"rubble_version", RUBBLE_VERSION}, {"outputs", list}}));
+  write_json(_dir / "manifest.json", Json::object({{"run_id", run_id},
+                                                   {"rubble_version", RUBBLE_VERSION},
+                                                   {"rubble_commit", build_commit()},
+                                                   {"outputs", list}}));
   _run_id = run_id;
 }
 

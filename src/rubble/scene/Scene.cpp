@@ -382,6 +382,17 @@ Scene parse_scene(const std::string& text, const std::string& source,
               cat(r.where("rest_over"), " = \"", over, "\": expected \"all\" or \"bonded\""));
         s.settle.rest_bonded = over == "bonded";
       }
+      {
+        const std::string freeze = r.string("freeze", "start");
+        if (freeze != "start" && freeze != "rest")
+          throw InputError(
+              cat(r.where("freeze"), " = \"", freeze, "\": expected \"start\" or \"rest\""));
+        s.settle.freeze_at_rest = freeze == "rest";
+        if (s.settle.freeze_at_rest && !s.settle.enabled)
+          throw InputError(cat(r.where("freeze"),
+                               " = \"rest\": the bonds freeze when settling ends, but "
+                               "settle.enabled is false"));
+      }
       if (s.settle.max_duration < s.settle.ramp)
         throw InputError(cat(r.where("max_duration"), " = ", s.settle.max_duration,
                              " s is shorter than settle.ramp = ", s.settle.ramp, " s"));

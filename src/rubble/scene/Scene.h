@@ -100,6 +100,12 @@ struct SettleSpec {
   /// structure by intact bond points only (blocks the release frees and that
   /// drift away do not count); false: of every body.
   bool rest_bonded = false;
+  /// When the freeze bonds form: false ("start"), with the mesh, so that
+  /// they carry the keel's own load as generated; true ("rest"), when
+  /// settling ends: the force each bond point holds then is locked in (as
+  /// carried by the contact the blocks rested on when they froze together)
+  /// and the failure check acts on its change (docs/theory/bonds.md).
+  bool freeze_at_rest = false;
 };
 
 struct TimeSpec {

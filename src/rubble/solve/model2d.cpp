@@ -374,6 +374,19 @@ bonds::BondCounts Model2D::bond_counts() const {
   return _bond_pass ? bonds::count_states(_bond_history) : bonds::BondCounts{};
 }
 
+std::int32_t Model2D::lock_bond_forces() {
+  if (!_bond_pass) return 0;
+  // The holding forces of the last step's forces, recomputed serially (the
+  // threaded step keeps them in per-part arrays); the model's accelerations
+  // are left as they are.
+  std::vector<double> a(_a.size()), hold(_hold.size());
+  bonds::tie_pass(_points, _bond_history.state, _m, _f, a, hold, _tie_ws, 1);
+  const std::int32_t over =
+      bonds::overstressed_points(_points, _strengths, _setup.bond_law, hold, _bond_history);
+  _bond_history.locked = std::move(hold);
+  return over;
+}
+
 void Model2D::rebuild_contacts() {
   _broad.build(_surface_nodes, _x, _surface_body, _margin);
   remap_friction_history();
@@ -421,7 +434,8 @@ void Model2D::restore(const Snapshot& s) {
     _rigid[r].omega = q[5];
   }
   if (_bond_pass) {
-    if (s.bonds.size() != _bond_history.size())
+    if (s.bonds.size() != _bond_history.size() ||
+        (!s.bonds.locked.empty() && s.bonds.locked.size() != _hold.size()))
       throw InputError("checkpoint does not match the model (different bonds)");
     _bond_history = s.bonds;
     _softening = std::count(_bond_history.state.begin(), _bond_history.state.end(),

@@ -146,6 +146,13 @@ public:
   void set_mass_damping(double alpha) { _alpha = alpha; }
   /// While false, intact bonds do not fail (settling).
   void set_bonds_breakable(bool b) { _bonds_breakable = b; }
+  /// Freezes the bonds at rest: the force each intact bond point holds in
+  /// the last step is locked in, and from now on the failure check acts on
+  /// the change of its holding force (bonds::BondHistory::locked; settle.freeze
+  /// = "rest"). Call after a step. Returns the number of intact points
+  /// whose locked force is at or above their strength (those that would
+  /// fail at once unlocked); nothing and 0 without bonds.
+  std::int32_t lock_bond_forces();
   /// Bond points: intact, softening, broken.
   bonds::BondCounts bond_counts() const;
   bool has_bonds() const { return _bond_pass; }

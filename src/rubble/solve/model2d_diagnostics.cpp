@@ -254,10 +254,10 @@ Model2D::Memory Model2D::memory() const {
              bytes(_bond_history.state) + bytes(_bond_history.f0) + bytes(_bond_history.force0) +
              bytes(_bond_history.delta_f) + bytes(_bond_history.delta_0) +
              bytes(_bond_history.delta_m) + bytes(_bond_history.mix) +
-             bytes(_bond_history.dissipated) + bytes(_coh_ws.nodes) + bytes(_coh_ws.node_points) +
-             bytes(_coh_ws.g) + bytes(_coh_ws.push) + bytes(_coh_ws.exclusive) +
-             bytes(_thread_groups) + bytes(_tie_part) + bytes(_tie_cross) + bytes(_coh_pts) +
-             bytes(_coh_role);
+             bytes(_bond_history.dissipated) + bytes(_bond_history.locked) + bytes(_coh_ws.nodes) +
+             bytes(_coh_ws.node_points) + bytes(_coh_ws.g) + bytes(_coh_ws.push) +
+             bytes(_coh_ws.exclusive) + bytes(_thread_groups) + bytes(_tie_part) +
+             bytes(_tie_cross) + bytes(_coh_pts) + bytes(_coh_role);
   for (const auto& d : _coh_deferred) m.cells += bytes(d);
   m.pairs = bp.pairs + _friction.memory() + bytes(_chunk_cost) + bytes(_chunk_split);
   for (const auto& o : _pair_out) m.pairs += bytes(o.v);

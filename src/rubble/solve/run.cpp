@@ -2,6 +2,7 @@
 #include "rubble/solve/run3d.h"
 #include "rubble/solve/run_stop.h"
 
+#include "rubble/common/build_info.h"
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
 #include "rubble/io/checkpoint.h"
@@ -207,7 +208,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
                                          {"scene", s.name},
                                          {"scene_hash", scene_hash},
                                          {"seed", s.seed},
-                                         {"rubble_version", RUBBLE_VERSION}});
+                                         {"rubble_version", RUBBLE_VERSION},
+                                         {"rubble_commit", build_commit()}});
     describe_scene(running);
     io::write_json(result.dir / "summary.json", running);
   }
@@ -415,6 +417,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     io::Json summary = io::Json::object({{"status", "failed"},
                                          {"error", what},
                                          {"run_id", run_id},
+                                         {"rubble_commit", build_commit()},
                                          {"scene_hash", scene_hash},
                                          {"seed", s.seed},
                                          {"scene", s.name},
@@ -489,6 +492,15 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
                             ")")
                       : std::string())
               << "\n";
+        if (s.settle.freeze_at_rest && model.has_bonds() && st.frozen_over < 0) {
+          // The bonds freeze at rest: what they hold now is locked in.
+          st.frozen_over = model.lock_bond_forces();
+          if (!options.quiet)
+            log << "bonds frozen at rest: the holding forces of " << model.bond_counts().intact
+                << " intact bond points locked in; " << st.frozen_over
+                << " of them hold more than their strength (with settle.freeze = \"start\" "
+                   "they would fail at once)\n";
+        }
         if (s.settle.release_time > 0 && model.has_bonds()) {
           // The release: the bonds may fail under the keel's own load while
           // the indentor still waits and the damping still acts. settled.h5
@@ -620,6 +632,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       {"scene_hash", scene_hash},
       {"seed", s.seed},
       {"rubble_version", RUBBLE_VERSION},
+      {"rubble_commit", build_commit()},
       {"bodies", mesh.num_bodies()},
       {"cells", mesh.num_cells()},
       {"nodes", mesh.num_nodes()},
@@ -646,6 +659,9 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
   });
   // Bond points that failed under the keel's own load before the test
   // (settle.release_time), with the points intact when the release began.
+  if (st.frozen_over >= 0)
+    summary["freeze"] = io::Json::object(
+        {{"at_rest", true}, {"bond_points_over_strength_at_rest", st.frozen_over}});
   if (st.release_failed >= 0)
     summary["release"] = io::Json::object({{"at_rest", st.settle_done},
                                            {"time [s]", s.settle.release_time},

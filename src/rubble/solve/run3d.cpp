@@ -3,6 +3,7 @@
 // writer, the VTK series, the checkpoint file, the stop requests.
 #include "rubble/solve/run3d.h"
 
+#include "rubble/common/build_info.h"
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
 #include "rubble/io/checkpoint.h"
@@ -477,6 +478,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
         {"scene_hash", scene_hash},
         {"seed", s.seed},
         {"rubble_version", RUBBLE_VERSION},
+        {"rubble_commit", build_commit()},
         {"dimension", 3},
         {"model", "3D DEM"},
         {"blocks", model.num_bodies()},

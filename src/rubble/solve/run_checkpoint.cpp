@@ -79,6 +79,7 @@ io::Checkpoint to_checkpoint(const Model2D::Snapshot& s, const std::string& phas
   c.reals["bond_delta_m"] = h.delta_m;
   c.reals["bond_mix"] = h.mix;
   c.reals["bond_dissipated"] = h.dissipated;
+  if (!h.locked.empty()) c.reals["bond_locked"] = h.locked;
   c.integers["friction_pairs"] =
       std::vector<std::int64_t>(s.friction_pairs.begin(), s.friction_pairs.end());
   c.reals["friction_force"] = s.friction_force;
@@ -137,6 +138,8 @@ Model2D::Snapshot from_checkpoint(const io::Checkpoint& c, const std::filesystem
   h.delta_m = in.reals("bond_delta_m");
   h.mix = in.reals("bond_mix");
   h.dissipated = in.reals("bond_dissipated");
+  // Bonds frozen at rest (settle.freeze = "rest"): their locked-in forces.
+  if (c.reals.count("bond_locked")) h.locked = in.reals("bond_locked");
   for (std::int64_t v : in.integers("friction_pairs")) {
     if (v < 0 || v > std::numeric_limits<std::int32_t>::max())
       throw InputError(
@@ -184,6 +187,7 @@ void put_state(io::Checkpoint& c, const DriverState& d) {
   put("release_end", d.release_end);
   put_int("release_intact", d.release_intact);
   put_int("release_failed", d.release_failed);
+  if (d.frozen_over >= 0) put_int("frozen_over", d.frozen_over); // only when frozen at rest
   put_int("next_snapshot", d.next_snap);
   put_int("have_first", d.have_first ? 1 : 0);
   put_int("rows", d.rows);
@@ -215,6 +219,7 @@ DriverState get_state(const io::Checkpoint& c, const std::filesystem::path& file
     d.release_intact = in.integer("driver_release_intact");
   if (c.integers.count("driver_release_failed"))
     d.release_failed = in.integer("driver_release_failed");
+  if (c.integers.count("driver_frozen_over")) d.frozen_over = in.integer("driver_frozen_over");
   d.next_snap = in.integer("driver_next_snapshot");
   d.have_first = in.integer("driver_have_first") != 0;
   d.rows = in.integer("driver_rows");

@@ -36,6 +36,9 @@ struct DriverState {
   double release_end = -1;
   std::int64_t release_intact = 0;  ///< intact bond points when the release began
   std::int64_t release_failed = -1; ///< bond points that failed in it; -1: no release
+  /// Bonds frozen at rest (settle.freeze = "rest"): the intact points that
+  /// held more than their strength then; -1: not frozen yet.
+  std::int64_t frozen_over = -1;
   double next_hist = 0, next_frame = 0, next_cp = std::numeric_limits<double>::infinity(); ///< [s]
   std::int64_t next_snap = 0;                         ///< index into the sorted snapshots
   double impulse = 0, impulse_time = 0, last_raw = 0; ///< indentor force over the record interval
