@@ -146,6 +146,31 @@ TEST(PunchAnalysis, FailurePeakIsNotALaterSpike) {
   EXPECT_NEAR(a.max_y, 0.15, 1e-9);
 }
 
+TEST(PunchAnalysis, SpikesAfterTheDropAreCountedOnceEach) {
+  // On the post-peak line: three excursions above it after the drop's end,
+  // by 9 kN/m (0.3 F_I^m, a spike) over five records, by 45 kN/m (above
+  // F_I^m) at one record, and by 3 kN/m (0.1 F_I^m: below the threshold of
+  // 0.2 F_I^m, no spike). The analysis finds two, the larger at 0.15 m.
+  auto t = synthetic(30e3, 0.005, 12e3, -20e3, 0.2, 0);
+  const auto iy = t.find("y_I [m]"), iF = t.find("F_I [N/m]");
+  for (auto& row : t.rows) {
+    if (row[1] < 0.5) continue;
+    const double y = row[iy];
+    if (y > 0.0795 && y < 0.0805) row[iF] += 9e3; // 0.0796 .. 0.0804: five records
+    if (std::abs(y - 0.15) < 1e-9) row[iF] += 45e3;
+    if (std::abs(y - 0.12) < 1e-9) row[iF] += 3e3;
+  }
+  const auto a = analysis::analyze_punch(t, params());
+  EXPECT_EQ(a.spikes, 2);
+  EXPECT_EQ(a.spikes_above_peak, 1);
+  EXPECT_NEAR(a.spike_max_y, 0.15, 1e-9);
+  EXPECT_NEAR(a.spike_max_force, 12e3 - 20e3 * (0.15 - 0.025) + 45e3, 1e-6);
+  // The record without them has none.
+  const auto clean = analysis::analyze_punch(synthetic(30e3, 0.005, 12e3, -20e3, 0.2, 0), params());
+  EXPECT_EQ(clean.spikes, 0);
+  EXPECT_EQ(clean.spike_max_y, -1);
+}
+
 TEST(PunchAnalysis, ReadsAContinuumRecord) {
   // A continuum run's record (docs/continuum.md): "stage [-]" and "u_I [m]"
   // instead of "phase [-]" and "y_I [m]", no time, the body force's

@@ -211,6 +211,31 @@ PunchAnalysis analyze_punch(const Table& h, const PunchParameters& p) {
     a.residual_force = k > 0 ? s / k : f.back();
   }
   a.post_peak_slope = post_slope;
+  // Spikes: excursions above the post-peak line by more than spike_fraction
+  // F_I^m after the drop's end.
+  {
+    bool in = false;
+    double top = 0, top_y = 0;
+    auto close = [&] {
+      ++a.spikes;
+      a.spikes_above_peak += top > a.peak_force;
+      if (top > a.spike_max_force) {
+        a.spike_max_force = top;
+        a.spike_max_y = top_y;
+      }
+    };
+    for (std::size_t i = id + 1; i < n; ++i) {
+      const double line = post_level + post_slope * (y[i] - y[id]);
+      const bool above = f[i] - line > spike_fraction * a.peak_force;
+      if (above && (!in || f[i] > top)) {
+        top = f[i];
+        top_y = y[i];
+      }
+      if (!above && in) close();
+      in = above;
+    }
+    if (in) close();
+  }
 
   // Displaced areas: the middle threshold.
   std::vector<std::pair<double, std::int32_t>> thresholds;
@@ -376,6 +401,10 @@ std::string to_json(const PunchAnalysis& a) {
       {"bonded_plug_load [N/m]", a.bonded_plug_load},
       {"bonded_plug_attached", a.bonded_plug_attached},
       {"plug_load_first_failure [N/m]", a.plug_load_first_failure},
+      {"spikes [-]", a.spikes},
+      {"spikes_above_peak [-]", a.spikes_above_peak},
+      {"spike_max_force [N/m]", a.spike_max_force},
+      {"spike_max_y [m]", a.spike_max_y},
       {"failed_tensile [-]", a.failed_tensile},
       {"failed_shear [-]", a.failed_shear},
       {"shear_area [m^2/m]", a.shear_area},
@@ -400,7 +429,14 @@ std::string describe(const PunchAnalysis& a) {
     << "  residual load F_I^r  " << fmt_g(a.residual_force, 5)
     << " N/m (last fifth of the stroke)\n"
     << "  post-peak trend      " << fmt_g(a.post_peak_slope, 4) << " N/m^2 ("
-    << (a.post_peak_slope < 0 ? "falling" : "not falling") << ")\n";
+    << (a.post_peak_slope < 0 ? "falling" : "not falling") << ")\n"
+    << "  spikes after drop    " << a.spikes << " more than " << fmt_g(100 * spike_fraction, 2)
+    << "% of the peak above the post-peak line";
+  if (a.spikes > 0)
+    o << ", the largest " << fmt_g(a.spike_max_force, 5)
+      << " N/m at y_I = " << fmt_g(a.spike_max_y, 4) << " m; " << a.spikes_above_peak
+      << " above F_I^m";
+  o << "\n";
   if (a.plug_y > 0)
     o << "  plug                 " << fmt_g(a.plug_area, 4)
       << " m^2/m of rubble displaced by more than y_I / 2 at y_I = " << fmt_g(a.plug_y, 3)

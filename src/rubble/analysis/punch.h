@@ -95,6 +95,14 @@ struct PunchAnalysis {
   double bonded_plug_area = 0;       ///< [m^2/m]
   double bonded_plug_load = 0;       ///< its buoyant load sum (rho_w A_sub - rho A) g [N/m]
   bool bonded_plug_attached = false; ///< still joined to the fixed structure
+  // Spikes after the drop (blocks wedging between the indentor and the
+  // rubble, a 2D effect, not in F_I^m): excursions of F_I more than
+  // spike_fraction F_I^m above the post-peak line, each counted once at its
+  // largest load.
+  std::int32_t spikes = 0;
+  std::int32_t spikes_above_peak = 0; ///< those whose largest load exceeds F_I^m
+  double spike_max_force = 0;         ///< the largest spike's load [N/m]; 0: none
+  double spike_max_y = -1;            ///< [m]; -1: none
   // Bonds.
   std::int32_t failed_tensile = 0, failed_shear = 0; ///< at the end of the record
   // Eq. 2.1.
@@ -103,6 +111,10 @@ struct PunchAnalysis {
   /// Largest over smallest tau of the estimates [-].
   double tau_spread = 0;
 };
+
+/// A spike after the drop rises above the post-peak line by more than this
+/// fraction of the peak load F_I^m.
+inline constexpr double spike_fraction = 0.2;
 
 /// Analyses a record with columns t [s], phase [-], y_I [m], F_I [N/m] and,
 /// when present, E_grav/E_buoy [J/m], A(v>X) [m^2/m], bonds_failed_*.

@@ -208,12 +208,15 @@ std::filesystem::path write_table(const SweepSpec& spec, const std::vector<std::
   for (const auto& c : spec.columns) out << "," << c;
   out << ",status,peak_force [N/m],peak_y [m],max_force [N/m],residual_force [N/m],drop [-],"
          "tau_alpha0 [Pa],tau_displaced [Pa],tau_motion [Pa],failed_tensile [-],"
-         "failed_shear [-],wall_time [s],rubble_commit,error\n";
+         "failed_shear [-],tau_bonded [Pa],bonded_plug_area [m^2/m],bonded_plug_load [N/m],"
+         "bonded_plug_attached [-],first_failure_y [m],spikes [-],spike_max_force [N/m],"
+         "wall_time [s],rubble_commit,error\n";
   for (std::size_t i = 0; i < spec.runs.size(); ++i) {
     const auto dir = spec.dir / spec.runs[i].name;
     const Row st = row_start(spec, scenes, i, out);
     double pf = NAN, py = NAN, mf = NAN, res = NAN, drop = NAN, ta = NAN, td = NAN, tm = NAN,
-           ft = NAN, fsh = NAN;
+           ft = NAN, fsh = NAN, tb = NAN, ba = NAN, bl = NAN, batt = NAN, ffy = NAN, spk = NAN,
+           spm = NAN;
     if (st.numbers) {
       try {
         const io::Json a = io::read_json(dir / "analysis.json");
@@ -227,6 +230,16 @@ std::filesystem::path write_table(const SweepSpec& spec, const std::vector<std::
         drop = num("drop [-]");
         ft = num("failed_tensile [-]");
         fsh = num("failed_shear [-]");
+        // The bonded plug (2D runs with bonds; absent: NaN).
+        if (num("bonded_plug_y [m]") >= 0) {
+          ba = num("bonded_plug_area [m^2/m]");
+          bl = num("bonded_plug_load [N/m]");
+          if (const auto* at = io::member(a, "bonded_plug_attached"); at && at->is_boolean())
+            batt = at->get<bool>() ? 1 : 0;
+        }
+        ffy = num("first_failure_y [m]");
+        spk = num("spikes [-]");
+        spm = num("spike_max_force [N/m]");
         if (const auto* e = io::member(a, "eq_2_1"); e && e->is_array())
           for (const auto& est : *e) {
             const auto* m = io::string_member(est, "method");
@@ -235,11 +248,13 @@ std::filesystem::path write_table(const SweepSpec& spec, const std::vector<std::
             if (m->starts_with("plug")) ta = *tau;
             if (m->starts_with("displaced")) td = *tau;
             if (m->starts_with("recorded")) tm = *tau;
+            if (m->starts_with("bonded")) tb = *tau;
           }
       } catch (const InputError&) {
       }
     }
-    for (double v : {pf, py, mf, res, drop, ta, td, tm, ft, fsh, st.wall})
+    for (double v :
+         {pf, py, mf, res, drop, ta, td, tm, ft, fsh, tb, ba, bl, batt, ffy, spk, spm, st.wall})
       out << "," << fmt_g(v, 8);
     out << "," << st.commit << "," << quoted_error(st.error) << "\n";
   }
