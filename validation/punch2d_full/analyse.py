@@ -144,22 +144,35 @@ def study(rep, runs, out_dir):
     rows = ok_rows(all_rows)
     rep("## The study\n")
     n_total, n_done = len(all_rows), len(rows)
-    wall = sum(num(r["wall_time [s]"]) for r in rows if math.isfinite(num(r["wall_time [s]"])))
-    rep(f"{n_done} of {n_total} runs complete; their wall time {wall / 3600:.2f} core-hours "
-        f"(mean {wall / max(n_done, 1) / 60:.1f} min per run).\n")
+    cpu = 0.0
+    for r in rows:
+        with open(os.path.join(d, r["run"], "summary.json")) as f:
+            cpu += json.load(f).get("cpu_time [s]", float("nan"))
+    rep(f"{n_done} of {n_total} runs complete; their processor time {cpu / 3600:.2f} core-hours "
+        f"(mean {cpu / max(n_done, 1) / 60:.1f} min per run, one thread each).\n")
     if not rows:
         return None
+    # Where the bonded plug detaches: the first test record at which no
+    # chain of intact bonds joins it to the fixed structure any more.
+    for r in rows:
+        h = test_record(os.path.join(d, r["run"]))
+        r["detach_y [m]"] = "nan"
+        if "bonded_attached [-]" in h:
+            off = np.nonzero(h["bonded_attached [-]"] < 0.5)[0]
+            if len(off):
+                r["detach_y [m]"] = str(h["y_I [m]"][off[0]])
     # The table, per run.
     out = []
     for r in rows:
         out.append([r["run"], int(num(r[SEED])), num(r[MU]), kpa(num(r[TAU])), kpa(num(r[SIG])),
                     f"{num(r['peak_force [N/m]']) / 1e3:.1f}", f"{num(r['peak_y [m]']) * 1e3:.3f}",
                     f"{100 * num(r['drop [-]']):.0f}", f"{num(r['residual_force [N/m]']) / 1e3:.2f}",
-                    f"{num(r['bonded_plug_load [N/m]']) / 1e3:.2f}", kpa(num(r["tau_alpha0 [Pa]"])),
+                    f"{num(r['bonded_plug_load [N/m]']) / 1e3:.2f}", f"{num(r['detach_y [m]']) * 1e3:.1f}",
+                    kpa(num(r["tau_alpha0 [Pa]"])),
                     kpa(num(r["tau_bonded [Pa]"])), int(num(r["failed_tensile [-]"])),
                     int(num(r["failed_shear [-]"])), int(num(r["spikes [-]"])) if math.isfinite(num(r["spikes [-]"])) else ""])
     rep.table(["run", "seed", "mu", "tau_cr", "sigma_cr", "F_I^m [kN/m]", "y at peak [mm]", "drop [%]",
-               "F_I^r [kN/m]", "F_b bonded plug [kN/m]", "tau alpha=0 [kPa]", "tau bonded plug [kPa]",
+               "F_I^r [kN/m]", "F_b bonded plug [kN/m]", "plug detached at y [mm]", "tau alpha=0 [kPa]", "tau bonded plug [kPa]",
                "failed tensile", "failed shear", "spikes"], out)
     with open(os.path.join(out_dir, "study.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
