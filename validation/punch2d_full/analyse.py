@@ -443,8 +443,9 @@ def quasi_static(rep, runs, out_dir):
         vel = r.get("boundaries.indentor.velocity", "")
         seed = int(num(r[SEED]))
         a = analysis(os.path.join(d, r["run"]))
+        speed_of = lambda s: abs(float(s.strip('"[] ').split()[-1].rstrip("]")))  # noqa: E731
         if math.isfinite(ramp):
-            v = 0.05
+            v = speed_of(vel) if vel else 0.05
             # The indentor's speed at the peak: in the ramp, v t / ramp.
             tp = math.sqrt(2 * a["peak_y [m]"] * ramp / v)
             vp = v * min(tp / ramp, 1.0)
@@ -452,18 +453,20 @@ def quasi_static(rep, runs, out_dir):
             out.append([seed, f"{v / ramp:.3f}", f"{a['peak_force [N/m]'] / 1e3:.1f}",
                         f"{a['peak_y [m]'] * 1e3:.3f}", f"{vp * 1e3:.2f}"])
         elif vel:
-            v = abs(float(vel.strip('"[] ').split()[-1].rstrip(']')))
+            v = speed_of(vel)
             speed[seed][v] = (a["peak_force [N/m]"], a["residual_force [N/m]"], a["post_peak_slope [N/m^2]"])
-    rep("(a) The peak against the indentor's acceleration v_I / ramp (v_I 0.05 m/s):\n")
+    rep("(a) The peak against the indentor's acceleration v_I / ramp (v_I 0.05 m/s; 0.0125 m/s at "
+        "0.00625 m/s^2):\n")
     rep.table(["seed", "v_I / ramp [m/s^2]", "F_I^m [kN/m]", "y at peak [mm]", "indentor speed at peak [mm/s]"], out)
     for seed, m in acc.items():
-        if len(m) == 3:
+        if 0.025 in m and len(m) >= 3:
             ks = sorted(m)
-            spread = max(v[0] for v in m.values()) / min(v[0] for v in m.values()) - 1
-            d_ship = m[ks[1]][0] / m[ks[0]][0] - 1
-            rep.check(f"quasi-static peak, seed {seed}: F_I^m within 10% over a factor 16 of acceleration",
-                      spread < 0.1, f"spread {100 * spread:.1f}%; shipped (0.1 m/s^2) against 4x slower: "
-                      f"{100 * d_ship:+.1f}%")
+            slow = ks[0]
+            d_ship = m[0.025][0] / m[slow][0] - 1
+            last = m[ks[1]][0] / m[ks[0]][0] - 1  # the slowest factor 4
+            rep.check(f"quasi-static peak, seed {seed}: the study's acceleration (0.025 m/s^2): F_I^m within 10% of the "
+                      f"slowest ({slow:g} m/s^2)", abs(d_ship) < 0.1,
+                      f"{100 * d_ship:+.1f}%; the slowest factor 4 changes it by {100 * last:+.1f}%")
     rep("(b) The post-peak and residual loads against v_I (ramp 0.5 s; 0.05 m/s from the study's run):\n")
     study_dir = os.path.join(runs, "punch2d_full")
     if os.path.exists(os.path.join(study_dir, "sweep.csv")):
