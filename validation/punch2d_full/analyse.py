@@ -463,10 +463,11 @@ def quasi_static(rep, runs, out_dir):
             ks = sorted(m)
             slow = ks[0]
             d_ship = m[0.025][0] / m[slow][0] - 1
-            last = m[ks[1]][0] / m[ks[0]][0] - 1  # the slowest factor 4
+            last = m[ks[1]][0] / m[ks[0]][0] - 1  # the two slowest
             rep.check(f"quasi-static peak, seed {seed}: the study's acceleration (0.025 m/s^2): F_I^m within 10% of the "
                       f"slowest ({slow:g} m/s^2)", abs(d_ship) < 0.1,
-                      f"{100 * d_ship:+.1f}%; the slowest factor 4 changes it by {100 * last:+.1f}%")
+                      f"{100 * d_ship:+.1f}%; the two slowest ({ks[1]:g}, {ks[0]:g} m/s^2) differ by "
+                      f"{100 * last:+.1f}%")
     rep("(b) The post-peak and residual loads against v_I (ramp 0.5 s; 0.05 m/s from the study's run):\n")
     study_dir = os.path.join(runs, "punch2d_full")
     if os.path.exists(os.path.join(study_dir, "sweep.csv")):
