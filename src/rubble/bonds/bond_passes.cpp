@@ -182,6 +182,16 @@ Vec<D> load(std::span<const double> v, std::int32_t i) {
   return r;
 }
 
+/// Eq. 3.6-3.7's effective traction t_e of point p under the holding force
+/// g (compared with sigma_cr by the failure check).
+template <int D>
+inline double point_traction(const BondPoints& points, const PointStrengths& strengths,
+                             const LawParameters& law, const Vec<D>& g, std::int32_t p) {
+  const double mu = strengths.friction.empty() ? law.friction : strengths.friction[p];
+  return hold_effective_traction<D>(g, load<D>(points.normal, p), points.length[p],
+                                    strengths[p].beta(), mu);
+}
+
 /// The failure check of intact point p and its release: reads hold and the
 /// history of p only, writes the history of p only. True when released.
 template <int D>
@@ -193,12 +203,11 @@ inline bool release_point(const BondPoints& points, const PointStrengths& streng
   const Vec<D> n = load<D>(points.normal, p);
   const Strength s = strengths[p];
   const double l = points.length[p];
-  const double mu = strengths.friction.empty() ? law.friction : strengths.friction[p];
   const bool locked = !h.locked.empty();
   Vec<D> change = g;
   if (locked)
     for (int d = 0; d < D; ++d) change[d] -= h.locked[D * p + d];
-  const double te = hold_effective_traction<D>(change, n, l, s.beta(), mu);
+  const double te = point_traction<D>(points, strengths, law, change, p);
   if (!(te >= s.sigma_cr)) return false;
   const double k_max = dt > 0.0 ? max_stiffness(m[points.node_a[p]], m[points.node_b[p]], dt)
                                 : std::numeric_limits<double>::infinity();
@@ -522,14 +531,10 @@ std::int32_t overstressed_points(const BondPoints& points, const PointStrengths&
   std::int32_t over = 0;
   for (std::int32_t p = 0; p < points.size(); ++p) {
     if (h.state[p] != BondState::intact) continue;
-    const Strength s = strengths[p];
-    const double mu = strengths.friction.empty() ? law.friction : strengths.friction[p];
     const double te = points.gdim == 2
-                          ? hold_effective_traction<2>(load<2>(hold, p), load<2>(points.normal, p),
-                                                       points.length[p], s.beta(), mu)
-                          : hold_effective_traction<3>(load<3>(hold, p), load<3>(points.normal, p),
-                                                       points.length[p], s.beta(), mu);
-    over += te >= s.sigma_cr;
+                          ? point_traction<2>(points, strengths, law, load<2>(hold, p), p)
+                          : point_traction<3>(points, strengths, law, load<3>(hold, p), p);
+    over += te >= strengths[p].sigma_cr;
   }
   return over;
 }
