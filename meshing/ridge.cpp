@@ -154,8 +154,36 @@ RidgeResult generate_ridge(const RidgeSpec& s, const std::filesystem::path& out)
                          check.overlap_b < nb ? "" : " (layer section)", " overlap by ",
                          check.max_overlap, " m (ridge.tolerance = ", s.tolerance, " m)"));
     }
+    // The rubble under the indentor: joined to the fixed layer, or hanging
+    // from the indentor's section alone (refused with ridge.anchor = "fixed").
+    std::int32_t section_blocks = -1, section_attached = -1;
+    if (const auto nb = keel.num_blocks(); keel.layer.size() == 24) {
+      RidgeSpec fixed = s;
+      fixed.anchor_fixed = true;
+      const auto joined = attached_blocks(keel, check, fixed);
+      std::vector<std::uint8_t> on_section(static_cast<std::size_t>(nb), 0);
+      for (const auto& c : check.contacts)
+        if (c.length >= s.min_bond_length && (c.a == nb + 1 || c.b == nb + 1)) {
+          const auto o = c.a == nb + 1 ? c.b : c.a;
+          if (o < nb) on_section[o] = 1; // not the cut to a fixed section
+        }
+      section_blocks = section_attached = 0;
+      for (std::int32_t i = 0; i < nb; ++i) {
+        section_blocks += on_section[i];
+        section_attached += on_section[i] && joined[i];
+      }
+      if (s.anchor_fixed && section_attached == 0)
+        throw InputError(cat(
+            "ridge generator: none of the ", section_blocks,
+            " blocks bonded to the indentor's section is joined to the fixed layer by freeze "
+            "bonds (ridge.anchor = \"fixed\", seed ",
+            s.seed,
+            "): a punch-through of this keel meets no bonded rubble; choose another ridge.seed"));
+    }
     const auto groups = detail::mesh_keel(keel, s, out);
     RidgeResult r = finish_2d(s, keel, check, groups, out);
+    r.report.section_blocks = section_blocks;
+    r.report.section_blocks_attached = section_attached;
     r.report.unattached = unattached;
     r.report.unattached_removed = s.remove_unattached && unattached > 0;
     r.report.porosity_before_removal = porosity_deposited;
@@ -204,8 +232,16 @@ std::string describe(const RidgeReport& r) {
                     fmt_g(r.porosity, 4))
               : std::string(r.unattached > 0 ? ": kept (ridge.unattached = \"remove\" drops them)"
                                              : ""))
-      << "\n"
-      << "  largest overlap  " << fmt_g(r.max_overlap, 3) << " m\n";
+      << "\n";
+    if (r.section_blocks >= 0) {
+      o << "  indentor section " << r.section_blocks << " blocks bonded to it, "
+        << r.section_blocks_attached << " of them joined to the fixed layer without it\n";
+      if (r.section_blocks_attached == 0)
+        o << "  warning: the rubble under the indentor hangs from its section alone (or there is "
+             "none): a punch-through of this keel meets no bonded rubble; ridge.anchor = "
+             "\"fixed\" refuses such a keel\n";
+    }
+    o << "  largest overlap  " << fmt_g(r.max_overlap, 3) << " m\n";
   } else {
     o << "  bonds            none (3D blocks do not touch; rigid DEM bodies)\n";
   }

@@ -120,6 +120,12 @@ struct RidgeReport {
   std::int32_t unattached = 0;
   bool unattached_removed = false;
   double porosity_before_removal = 0;
+  /// 2D with an indentor: the blocks bonded to the indentor's section, and
+  /// those of them joined to the fixed sections by a chain of bonds that
+  /// does not pass through the indentor's (0 of N: the rubble under the
+  /// indentor hangs from it alone, and a punch meets no bonded keel); -1:
+  /// no indentor.
+  std::int32_t section_blocks = -1, section_blocks_attached = -1;
   std::size_t bond_facets = 0; ///< facets of interface "freeze" in the mesh
   double max_overlap = 0;      ///< [m]
   std::int64_t attempts = 0;

@@ -159,9 +159,13 @@ std::vector<std::uint8_t> attached_blocks(const Keel2D& keel, const KeelCheck& c
     }
   std::vector<std::uint8_t> reached(static_cast<std::size_t>(nb + nl), 0);
   std::vector<std::int32_t> queue;
+  // ridge.anchor = "fixed": the indentor's section (the middle one of three)
+  // neither anchors nor passes a chain on; marked reached so the search
+  // never enters it.
+  const std::int32_t section = spec.anchor_fixed && nl == 3 ? nb + 1 : -1;
   for (std::int32_t k = 0; k < nl; ++k) {
     reached[nb + k] = 1;
-    queue.push_back(nb + k);
+    if (nb + k != section) queue.push_back(nb + k);
   }
   for (std::size_t q = 0; q < queue.size(); ++q)
     for (const std::int32_t o : near[queue[q]])

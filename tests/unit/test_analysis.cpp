@@ -171,6 +171,40 @@ TEST(PunchAnalysis, SpikesAfterTheDropAreCountedOnceEach) {
   EXPECT_EQ(clean.spike_max_y, -1);
 }
 
+TEST(PunchAnalysis, WhereTheBondedPlugDetachesAndAKeelWithoutOne) {
+  // The synthetic record with the bonded-plug columns: the plug (2 m^2/m,
+  // buoyant load 1.8 kN/m) is joined to the fixed structure until y_I =
+  // 0.05 m and free afterwards. The analysis finds the first free record,
+  // and no warning. The same record attached at no record is a keel whose
+  // punch meets no bonded rubble: a warning, and no detachment.
+  auto t = synthetic(30e3, 0.005, 12e3, -20e3, 0.2, 0);
+  t.columns.insert(t.columns.end(),
+                   {"A_bonded [m^2/m]", "F_b_bonded [N/m]", "bonded_attached [-]"});
+  const auto iy = t.find("y_I [m]");
+  for (auto& row : t.rows) {
+    const bool on = row[1] > 0.5 && row[iy] < 0.05 - 1e-12;
+    row.insert(row.end(), {2.0, 1.8e3, on || row[1] < 0.5 ? 1.0 : 0.0});
+  }
+  const auto a = analysis::analyze_punch(t, params());
+  EXPECT_TRUE(a.bonded_attached_at_start);
+  EXPECT_NEAR(a.bonded_plug_detach_y, 0.05, 1e-12); // y = 0.2 i / 2000: 0.05 is a record
+  EXPECT_TRUE(a.warnings.empty());
+  EXPECT_THAT(analysis::to_json(a), HasSubstr("\"bonded_plug_detach_y [m]\": 0.05"));
+
+  const auto ia = t.find("bonded_attached [-]");
+  for (auto& row : t.rows) row[ia] = 0;
+  const auto b = analysis::analyze_punch(t, params());
+  EXPECT_FALSE(b.bonded_attached_at_start);
+  EXPECT_EQ(b.bonded_plug_detach_y, -1);
+  ASSERT_EQ(b.warnings.size(), 1u);
+  EXPECT_THAT(b.warnings[0], HasSubstr("not joined to the fixed structure"));
+  EXPECT_THAT(analysis::describe(b), HasSubstr("warning: the rubble under the indentor"));
+  // A record without the columns (no bonds) has neither.
+  const auto c = analysis::analyze_punch(synthetic(30e3, 0.005, 12e3, -20e3, 0.2, 0), params());
+  EXPECT_TRUE(c.warnings.empty());
+  EXPECT_EQ(c.bonded_plug_detach_y, -1);
+}
+
 TEST(PunchAnalysis, ReadsAContinuumRecord) {
   // A continuum run's record (docs/continuum.md): "stage [-]" and "u_I [m]"
   // instead of "phase [-]" and "y_I [m]", no time, the body force's

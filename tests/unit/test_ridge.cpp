@@ -30,6 +30,7 @@
 using namespace rubble;
 using namespace rubble::meshing;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 namespace {
 
@@ -231,6 +232,8 @@ TEST(RidgeSpec, ImpossibleParametersAreRefusedWithTheKey) {
               HasSubstr("set basin.count (> 0) or ridge.porosity"));
   EXPECT_THAT(err(replace(ridge_toml, "tolerance = 1.0e-4", "tolerance = -1.0")),
               HasSubstr("key 'ridge.tolerance' = -1 [m] is out of range: must be > 0"));
+  EXPECT_THAT(err(replace(ridge_toml, "dimension = 2", "dimension = 2\nanchor = \"indentor\"")),
+              HasSubstr("key 'ridge.anchor' = \"indentor\": expected \"layer\" or \"fixed\""));
   // Specs built in code are checked the same way, naming the key.
   RidgeSpec s = small_keel(1);
   s.blocks.thickness.mean = -0.4;
@@ -243,7 +246,8 @@ TEST(RidgeSpec, EveryKeyIsDocumented) {
   const std::string all2 =
       replace(ridge_toml, "candidates = 8",
               "candidates = 8\nplacement = \"deposition\"\nporosity_tolerance = "
-              "0.02\nmax_failures = 50\nmax_blocks = 1000") +
+              "0.02\nmax_failures = 50\nmax_blocks = 1000\nprefer = \"bonded\"\nunattached = "
+              "\"remove\"\nanchor = \"fixed\"") +
       "distribution = \"uniform\"\n";
   EXPECT_NO_THROW(parse_ridge(all2, "all2.toml"));
   const std::string all3 =
@@ -412,6 +416,78 @@ TEST(RidgeDeposition, PreferringBondedPosesJoinsTheBlocksToTheLayer) {
   const Keel2D k = deposit_keel(s);
   const auto a = attached_blocks(k, check_keel(k, s), s);
   EXPECT_GT(std::count(a.begin(), a.end(), 0), 0);
+}
+
+// ridge.anchor: the keel of scenes/punch2d.toml (20 m x 4 m, 2 m indentor)
+// for seeds 2 and 5, whose rubble under the indentor hangs from the
+// indentor's section alone (seed 2: one block bonded to it, joined to
+// nothing else) or is not bonded to it at all (seed 5). With every section
+// an anchor ("layer") the report counts them and warns; with "fixed" the
+// deposition prefers poses joined to the fixed sections, so seed 2's keel
+// holds a block bonded to the indentor's section and, by a chain that
+// avoids it, to the fixed layer (checked by a search of our own over the
+// CGAL contacts), and seed 5's keel, which still has none, is refused.
+TEST(RidgeDeposition, FixedAnchorsJoinThePlugToTheFixedLayer) {
+  const test::TempDir dir;
+  RidgeSpec s;
+  s.width = 20;
+  s.depth = 4;
+  s.consolidated_thickness = 0.6;
+  s.indentor_width = 2;
+  s.blocks.length = {1.2, 0.3};
+  s.blocks.thickness = {0.4, 0.05};
+  s.blocks.orientation_spread = 30;
+  s.element_size = 0.25;
+  s.porosity = 0.35;
+  s.candidates = 32;
+  s.prefer_bonded = true;
+  s.remove_unattached = true;
+  s.min_bond_length = 0.15;
+  s.seed = 2;
+  // Our own: the blocks joined to sections 0 and 2 (not 1, the indentor's)
+  // by bonds between blocks; and those bonded to section 1.
+  auto joined_and_on_section = [&](const Keel2D& k) {
+    const KeelCheck c = check_keel(k, s);
+    const std::int32_t nb = k.num_blocks();
+    std::vector<std::uint8_t> in(static_cast<std::size_t>(nb), 0), on(in);
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (const auto& e : c.contacts) {
+        if (e.length < s.min_bond_length) continue;
+        auto anchored = [&](std::int32_t x) { return x == nb || x == nb + 2 || (x < nb && in[x]); };
+        for (auto [x, y] : {std::pair{e.a, e.b}, std::pair{e.b, e.a}})
+          if (y < nb && !in[y] && anchored(x)) in[y] = 1, changed = true;
+        if (e.a == nb + 1 && e.b < nb) on[e.b] = 1;
+        if (e.b == nb + 1 && e.a < nb) on[e.a] = 1;
+      }
+    }
+    std::int32_t n_on = 0, n_joined = 0;
+    for (std::int32_t i = 0; i < nb; ++i) n_on += on[i], n_joined += on[i] && in[i];
+    return std::pair{n_on, n_joined};
+  };
+  const RidgeResult layer = generate_ridge(s, dir / "layer.msh");
+  EXPECT_EQ(layer.report.section_blocks, 1);
+  EXPECT_EQ(layer.report.section_blocks_attached, 0);
+  EXPECT_THAT(describe(layer.report), HasSubstr("warning: the rubble under the indentor hangs"));
+  s.anchor_fixed = true;
+  const Keel2D fixed_keel = deposit_keel(s);
+  const auto [on, joined] = joined_and_on_section(fixed_keel);
+  EXPECT_GT(joined, 0);
+  const RidgeResult fixed = generate_ridge(s, dir / "fixed.msh");
+  EXPECT_EQ(fixed.report.section_blocks, on);
+  EXPECT_EQ(fixed.report.section_blocks_attached, joined);
+  EXPECT_THAT(describe(fixed.report), Not(HasSubstr("warning")));
+  // The "layer" keel checked the same way: its one block on the section
+  // is joined to nothing else.
+  s.anchor_fixed = false;
+  const auto [on0, joined0] = joined_and_on_section(deposit_keel(s));
+  EXPECT_EQ(on0, 1);
+  EXPECT_EQ(joined0, 0);
+  s.anchor_fixed = true;
+  s.seed = 5;
+  EXPECT_THAT(input_error([&] { generate_ridge(s, dir / "five.msh"); }),
+              HasSubstr("none of the 0 blocks bonded to the indentor's section is joined to the "
+                        "fixed layer by freeze bonds (ridge.anchor = \"fixed\", seed 5)"));
 }
 
 TEST(RidgeDeposition, SameSeedSameFileByteForByte) {

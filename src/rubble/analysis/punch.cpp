@@ -275,6 +275,23 @@ PunchAnalysis analyze_punch(const Table& h, const PunchParameters& p) {
     a.bonded_plug_load = row[ibl];
     a.bonded_plug_attached = ibt >= 0 && row[ibt] > 0;
   }
+  if (ibt >= 0) {
+    a.bonded_attached_at_start = h.rows[rows[0]][ibt] > 0.5;
+    if (a.bonded_attached_at_start) {
+      for (std::size_t i = 1; i < n; ++i)
+        if (!(h.rows[rows[i]][ibt] > 0.5)) {
+          a.bonded_plug_detach_y = y[i];
+          break;
+        }
+    } else {
+      a.warnings.push_back(
+          "the rubble under the indentor is not joined to the fixed structure by unbroken bonds "
+          "when the test starts (bonded_attached = 0 at the first test record): it hangs from "
+          "the indentor section alone, or there is none, so the punch meets no bonded keel and "
+          "F_I^m and the Eq. 2.1 estimates say nothing of the bonds' strength (a keel whose "
+          "generator counted the indentor section as layer: ridge.anchor = \"fixed\")");
+    }
+  }
   // First bond failure in the test: beyond the count of the last record
   // before it (points that failed in the bonds' release after settling).
   const auto it = h.find("bonds_failed_tensile [-]"), is = h.find("bonds_failed_shear [-]");
@@ -400,6 +417,8 @@ std::string to_json(const PunchAnalysis& a) {
       {"bonded_plug_area [m^2/m]", a.bonded_plug_area},
       {"bonded_plug_load [N/m]", a.bonded_plug_load},
       {"bonded_plug_attached", a.bonded_plug_attached},
+      {"bonded_attached_at_start", a.bonded_attached_at_start},
+      {"bonded_plug_detach_y [m]", a.bonded_plug_detach_y},
       {"plug_load_first_failure [N/m]", a.plug_load_first_failure},
       {"spikes [-]", a.spikes},
       {"spikes_above_peak [-]", a.spikes_above_peak},
@@ -411,6 +430,9 @@ std::string to_json(const PunchAnalysis& a) {
       {"tau_spread [-]", a.tau_spread},
       {"eq_2_1", est},
   });
+  io::Json w = io::Json::array();
+  for (const auto& m : a.warnings) w.push_back(m);
+  j["warnings"] = w;
   return io::dump_json(j) + "\n";
 }
 
@@ -446,6 +468,9 @@ std::string describe(const PunchAnalysis& a) {
       << " m^2/m joined to the indentor by unbroken bonds at y_I = " << fmt_g(a.bonded_plug_y, 3)
       << " m (the drop's end), buoyant load " << fmt_g(a.bonded_plug_load, 4) << " N/m"
       << (a.bonded_plug_attached ? " (still attached to the fixed structure)" : "") << "\n";
+  if (a.bonded_plug_detach_y >= 0)
+    o << "  bonded plug detaches at y_I = " << fmt_g(a.bonded_plug_detach_y, 4)
+      << " m (no longer joined to the fixed structure)\n";
   if (a.first_failure_y >= 0)
     o << "  first bond failure   at y_I = " << fmt_g(a.first_failure_y, 4) << " m; plug "
       << fmt_g(a.plug_area_first_failure, 4) << " m^2/m, buoyant load "
@@ -459,6 +484,7 @@ std::string describe(const PunchAnalysis& a) {
         << " N/m, tau = " << fmt_g(e.tau / 1e3, 4) << " kPa\n";
     if (a.tau_spread > 0) o << "    largest / smallest tau: " << fmt_g(a.tau_spread, 3) << "\n";
   }
+  for (const auto& m : a.warnings) o << "warning: " << m << "\n";
   return o.str();
 }
 

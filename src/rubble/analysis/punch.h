@@ -95,6 +95,14 @@ struct PunchAnalysis {
   double bonded_plug_area = 0;       ///< [m^2/m]
   double bonded_plug_load = 0;       ///< its buoyant load sum (rho_w A_sub - rho A) g [N/m]
   bool bonded_plug_attached = false; ///< still joined to the fixed structure
+  /// At the test's first record: the rubble under the indentor is joined
+  /// to the fixed structure by unbroken bonds (false: the punch meets rubble
+  /// that hangs from the indentor section alone, or none; see warnings).
+  bool bonded_attached_at_start = false;
+  /// y_I of the first record at which the bonded plug is no longer joined
+  /// to the fixed structure: where it detaches [m]; -1: it never does (or
+  /// was never attached, or the record has no bonded_attached column).
+  double bonded_plug_detach_y = -1;
   // Spikes after the drop (blocks wedging between the indentor and the
   // rubble, a 2D effect, not in F_I^m): excursions of F_I more than
   // spike_fraction F_I^m above the post-peak line, each counted once at its
@@ -110,6 +118,9 @@ struct PunchAnalysis {
   std::vector<ShearEstimate> estimates;
   /// Largest over smallest tau of the estimates [-].
   double tau_spread = 0;
+  /// What makes the record unfit for the thesis's analysis, for people
+  /// (e.g. a plug not bonded to the keel when the test starts).
+  std::vector<std::string> warnings;
 };
 
 /// A spike after the drop rises above the post-peak line by more than this

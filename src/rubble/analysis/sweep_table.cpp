@@ -209,14 +209,16 @@ std::filesystem::path write_table(const SweepSpec& spec, const std::vector<std::
   out << ",status,peak_force [N/m],peak_y [m],max_force [N/m],residual_force [N/m],drop [-],"
          "tau_alpha0 [Pa],tau_displaced [Pa],tau_motion [Pa],failed_tensile [-],"
          "failed_shear [-],tau_bonded [Pa],bonded_plug_area [m^2/m],bonded_plug_load [N/m],"
-         "bonded_plug_attached [-],first_failure_y [m],spikes [-],spike_max_force [N/m],"
+         "bonded_plug_attached [-],bonded_at_start [-],bonded_plug_detach_y [m],first_failure_y "
+         "[m],"
+         "spikes [-],spike_max_force [N/m],"
          "wall_time [s],rubble_commit,error\n";
   for (std::size_t i = 0; i < spec.runs.size(); ++i) {
     const auto dir = spec.dir / spec.runs[i].name;
     const Row st = row_start(spec, scenes, i, out);
     double pf = NAN, py = NAN, mf = NAN, res = NAN, drop = NAN, ta = NAN, td = NAN, tm = NAN,
-           ft = NAN, fsh = NAN, tb = NAN, ba = NAN, bl = NAN, batt = NAN, ffy = NAN, spk = NAN,
-           spm = NAN;
+           ft = NAN, fsh = NAN, tb = NAN, ba = NAN, bl = NAN, batt = NAN, bst = NAN, bdy = NAN,
+           ffy = NAN, spk = NAN, spm = NAN;
     if (st.numbers) {
       try {
         const io::Json a = io::read_json(dir / "analysis.json");
@@ -236,6 +238,9 @@ std::filesystem::path write_table(const SweepSpec& spec, const std::vector<std::
           bl = num("bonded_plug_load [N/m]");
           if (const auto* at = io::member(a, "bonded_plug_attached"); at && at->is_boolean())
             batt = at->get<bool>() ? 1 : 0;
+          if (const auto* at = io::member(a, "bonded_attached_at_start"); at && at->is_boolean())
+            bst = at->get<bool>() ? 1 : 0;
+          bdy = num("bonded_plug_detach_y [m]");
         }
         ffy = num("first_failure_y [m]");
         spk = num("spikes [-]");
@@ -253,8 +258,8 @@ std::filesystem::path write_table(const SweepSpec& spec, const std::vector<std::
       } catch (const InputError&) {
       }
     }
-    for (double v :
-         {pf, py, mf, res, drop, ta, td, tm, ft, fsh, tb, ba, bl, batt, ffy, spk, spm, st.wall})
+    for (double v : {pf, py, mf, res,  drop, ta,  td,  tm,  ft,  fsh,
+                     tb, ba, bl, batt, bst,  bdy, ffy, spk, spm, st.wall})
       out << "," << fmt_g(v, 8);
     out << "," << st.commit << "," << quoted_error(st.error) << "\n";
   }

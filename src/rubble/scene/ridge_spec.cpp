@@ -170,6 +170,12 @@ RidgeSpec read_ridge(Reader& top, const std::string& source) {
       throw InputError(
           cat(r.where("prefer"), " = \"", pref, "\": expected \"highest\" or \"bonded\""));
     s.prefer_bonded = pref == "bonded";
+    loc["ridge.anchor"] = r.where("anchor");
+    const std::string anchor = r.string("anchor", "layer");
+    if (anchor != "layer" && anchor != "fixed")
+      throw InputError(
+          cat(r.where("anchor"), " = \"", anchor, "\": expected \"layer\" or \"fixed\""));
+    s.anchor_fixed = anchor == "fixed";
     loc["ridge.candidates"] = r.where("candidates");
     s.candidates =
         static_cast<std::int32_t>(r.integer("candidates", s.candidates, INT32_MIN, INT32_MAX));

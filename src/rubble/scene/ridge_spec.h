@@ -68,6 +68,14 @@ struct RidgeSpec {
   /// it, the highest of them; none bonded: the highest (as without). false:
   /// the highest always.
   bool prefer_bonded = false;
+  /// 2D with an indentor (ridge.anchor = "fixed"): the indentor's section
+  /// of the layer is no anchor: a block counts as joined to the layer (for
+  /// prefer_bonded, remove_unattached and the report) only through a chain
+  /// of bonds to the fixed sections that does not pass through the
+  /// indentor's, and a keel in which no block bonded to the indentor's
+  /// section is so joined is refused (its punch would meet no bonded keel).
+  /// false ("layer"): every section anchors.
+  bool anchor_fixed = false;
 
   // 2D keel (thesis Fig. 4.9): x in [0, width], the consolidated layer in
   // 0 <= y <= consolidated_thickness, the keel in -depth <= y <= 0.
