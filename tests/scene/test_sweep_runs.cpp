@@ -10,6 +10,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <toml++/toml.h>
 
 #include <fcntl.h>
 #include <sys/wait.h>
@@ -341,4 +342,22 @@ TEST_F(Sweep, RunsOfAnotherBinaryAreNotMixed) {
   r = run_cli("sweep --table-only " + file.string());
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_THAT(read_text(tmp / "mix/sweep.csv"), HasSubstr(",0123456789ab,"));
+  // A key newer than r001's binary is absent from its scene.toml: no
+  // difference where the sweep leaves it at its default (contact.v_reg), a
+  // difference where the sweep sets it (output.vtk, in sweep.set).
+  const auto scene_file = tmp / "mix/r001/scene.toml";
+  const std::string original = read_text(scene_file);
+  auto without = [&](const char* table, const char* key) {
+    toml::table t = toml::parse(original);
+    ASSERT_TRUE(t[table].as_table() && t[table].as_table()->erase(key)) << table << "." << key;
+    std::ofstream(scene_file) << t << "\n";
+  };
+  without("contact", "v_reg");
+  r = run_cli("sweep --table-only " + file.string());
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(read_text(tmp / "mix/sweep.csv"), HasSubstr("r001,0.1,complete,"));
+  without("output", "vtk");
+  r = run_cli("sweep --table-only " + file.string());
+  EXPECT_THAT(read_text(tmp / "mix/sweep.csv"), HasSubstr("r001,0.1,other_scene,"));
+  EXPECT_THAT(read_text(tmp / "mix/sweep.csv"), HasSubstr("output.vtk = (absent) there"));
 }

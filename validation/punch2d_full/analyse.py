@@ -152,15 +152,33 @@ def study(rep, runs, out_dir):
         f"(mean {cpu / max(n_done, 1) / 60:.1f} min per run, one thread each).\n")
     if not rows:
         return None
-    # Where the bonded plug detaches: the first test record at which no
-    # chain of intact bonds joins it to the fixed structure any more.
+    # The preparation: at rest, no bond failed in the release before the
+    # indentor moved, and the plug bonded to the keel when the test starts.
+    at_rest = failed = over = 0
+    unbonded = []
     for r in rows:
-        h = test_record(os.path.join(d, r["run"]))
-        r["detach_y [m]"] = "nan"
-        if "bonded_attached [-]" in h:
-            off = np.nonzero(h["bonded_attached [-]"] < 0.5)[0]
-            if len(off):
-                r["detach_y [m]"] = str(h["y_I [m]"][off[0]])
+        with open(os.path.join(d, r["run"], "summary.json")) as f:
+            s = json.load(f)
+        rel = s.get("release") or {}
+        at_rest += bool(s.get("settled_at_rest")) and bool(rel.get("at_rest"))
+        failed += int(rel.get("bond_points_failed", 0))
+        over += int((s.get("freeze") or {}).get("bond_points_over_strength_at_rest", 0))
+        if num(r.get("bonded_at_start [-]", "nan")) < 0.5:
+            unbonded.append(r["run"])
+    rep(f"Preparation: {at_rest} of {n_done} keels at rest after settling and after the bonds' release; "
+        f"{failed} bond points failed in the releases (before the indentor moved); {over} points "
+        f"would have been over their strength at rest had the bonds not been frozen there "
+        f"(settle.freeze = \"rest\"); runs whose plug is not bonded to the keel when the test starts: "
+        f"{', '.join(unbonded) if unbonded else 'none'}.\n")
+    rep.check("no bond fails before the indentor moves (every strength, both series)", failed == 0,
+              f"{failed} points failed in {n_done} releases")
+    rep.check("every keel at rest before the test, its plug bonded to the keel", at_rest == n_done and not unbonded,
+              f"{at_rest} of {n_done} at rest; plug not bonded: {len(unbonded)}")
+    # Where the bonded plug detaches (rubble analyze: the first test record
+    # at which no chain of intact bonds joins it to the fixed structure).
+    for r in rows:
+        y = num(r.get("bonded_plug_detach_y [m]", "nan"))
+        r["detach_y [m]"] = str(y) if y >= 0 else "nan"
     # The table, per run.
     out = []
     for r in rows:
@@ -468,7 +486,8 @@ def quasi_static(rep, runs, out_dir):
                       f"slowest ({slow:g} m/s^2)", abs(d_ship) < 0.1,
                       f"{100 * d_ship:+.1f}%; the two slowest ({ks[1]:g}, {ks[0]:g} m/s^2) differ by "
                       f"{100 * last:+.1f}%")
-    rep("(b) The post-peak and residual loads against v_I (ramp 0.5 s; 0.05 m/s from the study's run):\n")
+    rep("(b) The post-peak and residual loads against v_I (the study's 2 s ramp; 0.05 m/s is the study's run at "
+        "sigma_cr 100 kPa, tau_cr 50 kPa, mu 0.3):\n")
     study_dir = os.path.join(runs, "punch2d_full")
     if os.path.exists(os.path.join(study_dir, "sweep.csv")):
         for r in ok_rows(read_sweep(study_dir)):

@@ -40,12 +40,32 @@ std::string short_value(const std::string& v) {
   return s;
 }
 
+// The keys a sweep's run sets itself: those of the base scene file and its
+// --set overrides (the rest of its effective scene are defaults).
+std::vector<std::string> explicit_keys(const SweepSpec& spec, const std::filesystem::path& dir) {
+  std::vector<std::string> keys;
+  if (!spec.scene.empty()) try {
+      for (auto& [k, v] :
+           scene::flatten_toml(scene::read_input_file(spec.scene, "scene"), spec.scene.string()))
+        keys.push_back(k);
+    } catch (const InputError&) {
+    }
+  for (const auto& run : spec.runs)
+    if (run.name == dir.filename().string())
+      for (const auto& o : run.overrides) keys.push_back(o.substr(0, o.find('=')));
+  std::sort(keys.begin(), keys.end());
+  return keys;
+}
+
 // Why the run directory does not hold a run of the effective scene
 // `expected` (its scene.toml differs in a key other than output.dir, which
 // the sweep sets, or a finished run has no scene.toml); empty when it holds
-// a run of that scene or no run.
+// a run of that scene or no run. A key absent from the run's scene.toml
+// that the sweep leaves at its default is no difference: the run's binary
+// is older than the key, and a key added to rubble defaults to the
+// behaviour from before it (docs/sweeps.md).
 std::string other_scene(const std::filesystem::path& dir, const std::string& expected,
-                        const std::string& status) {
+                        const std::string& status, const std::vector<std::string>& explicit_set) {
   const auto file = dir / "scene.toml";
   std::error_code ec;
   if (!std::filesystem::exists(file, ec))
@@ -58,9 +78,19 @@ std::string other_scene(const std::filesystem::path& dir, const std::string& exp
     std::vector<std::string> keys =
         scene::differing_keys(text, file.string(), expected, sweep_source);
     std::erase(keys, std::string("output.dir"));
-    if (keys.empty()) return {};
     const auto there = scene::flatten_toml(text, file.string());
     const auto here = scene::flatten_toml(expected, sweep_source);
+    auto has = [](const std::vector<std::pair<std::string, std::string>>& flat,
+                  const std::string& key) {
+      return std::binary_search(flat.begin(), flat.end(),
+                                std::pair<std::string, std::string>{key, ""},
+                                [](const auto& x, const auto& y) { return x.first < y.first; });
+    };
+    std::erase_if(keys, [&](const std::string& k) {
+      return !has(there, k) && has(here, k) &&
+             !std::binary_search(explicit_set.begin(), explicit_set.end(), k);
+    });
+    if (keys.empty()) return {};
     auto value = [](const std::vector<std::pair<std::string, std::string>>& flat,
                     const std::string& key) {
       const auto it = std::lower_bound(flat.begin(), flat.end(), key,
@@ -174,7 +204,8 @@ RunState read_state(const std::filesystem::path& dir) {
 Row row_state(const SweepSpec& spec, const std::filesystem::path& dir,
               const std::string& expected) {
   const RunState st = read_state(dir);
-  if (std::string why = other_scene(dir, expected, st.status); !why.empty())
+  if (std::string why = other_scene(dir, expected, st.status, explicit_keys(spec, dir));
+      !why.empty())
     return {"other_scene", std::move(why), NAN, false, st.commit};
   std::error_code ec;
   const bool analysed = std::filesystem::exists(dir / "analysis.json", ec);
