@@ -126,12 +126,12 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
                            probe.on ? " or a longer indentor.stroke" : ""));
     // A changed checkpoint interval starts its schedule afresh.
     if (resume_event["changed"].contains("output.checkpoint_interval"))
-      st.next_cp =
+      st.cp.next =
           s.output.checkpoint_interval > 0 ? model.time() + s.output.checkpoint_interval : INFINITY;
     resume_event["t [s]"] = model.time();
     resume_event["step"] = model.steps();
   } else {
-    st.next_cp = s.output.checkpoint_interval > 0 ? s.output.checkpoint_interval : INFINITY;
+    st.cp.next = s.output.checkpoint_interval > 0 ? s.output.checkpoint_interval : INFINITY;
   }
 
   // The run directory: locked for the run's life; a new run refuses one
@@ -332,36 +332,29 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
                          : total > 0                   ? total / 100
                                                        : dt;
   StopHandler stop_handler;
+  st.hist.interval = hist_dt;
+  st.frame.interval = s.output.interval;
+  st.cp.interval = s.output.checkpoint_interval;
   if (!resume) {
-    st.next_hist = st.next_frame = model.time();
+    st.hist.next = st.frame.next = model.time();
   }
-  auto last_progress = clock::now();
-  auto last_cp_wall = clock::now(); // output.checkpoint_wall_interval
+  WallInterval wall_cp(s.output.checkpoint_wall_interval);
   // Progress lines: step, simulated time, the step rate since stepping
   // began, and the time left from that rate and the steps still to come
   // (settling: at most until settle.max_duration, then the test).
   const auto step_wall0 = clock::now();
   const std::int64_t start_steps = model.steps();
+  Progress progress_clock(s.output.progress_interval, start_steps, options.quiet);
   const std::vector<std::int32_t> node_body = mesh.node_body();
   auto progress = [&](bool settling) {
-    if (options.quiet) return;
-    const auto now = clock::now();
-    if (std::chrono::duration<double>(now - last_progress).count() <= s.output.progress_interval)
-      return;
-    last_progress = now;
-    const double elapsed = std::chrono::duration<double>(now - step_wall0).count();
-    const double rate = static_cast<double>(model.steps() - start_steps) / std::max(elapsed, 1e-9);
+    if (!progress_clock.due()) return;
+    const double rate = progress_clock.rate(model.steps());
     const double t_left = settling ? std::max(s.settle.max_duration - model.time(), 0.0) + total
                                    : std::max(t_offset + total - model.time(), 0.0);
-    const double steps_left = t_left / dt;
-    log << "step " << model.steps() << "  t = " << fmt_g(model.time()) << " s  ";
-    if (settling)
-      log << "(settling, at most " << fmt_g(s.settle.max_duration) << " s)  ";
-    else
-      log << "(" << fmt_g(100 * (model.time() - t_offset) / std::max(total, 1e-300), 3)
-          << "% of the test)  ";
-    log << fmt_g(rate * mesh.num_cells() / 1e6, 3) << " M element-steps/s  left "
-        << (settling ? "at most ~" : "~") << hms(steps_left / std::max(rate, 1e-300));
+    Progress::head(log, model.steps(), model.time(), settling, s.settle.max_duration, t_offset,
+                   total);
+    Progress::tail(log, rate * mesh.num_cells() / 1e6, "M element-steps/s", t_left / dt, rate,
+                   settling);
     if (model.sleeping_enabled()) log << "  (" << model.sleep_stats().bodies << " blocks asleep)";
     if (settling) {
       // What keeps the keel from rest: E_kin and the fastest node's block.
@@ -444,20 +437,15 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
     if (phase == 0 && st.release_end >= 0) model.set_bonds_breakable(true);
     // The checkpoint schedule in simulated time, past the present (a phase
     // change restarts the record schedule, not this one).
-    auto skip_past_checkpoints = [&] {
-      if (s.output.checkpoint_interval > 0)
-        while (st.next_cp <= model.time()) st.next_cp += s.output.checkpoint_interval;
-    };
+    auto skip_past_checkpoints = [&] { st.cp.skip_past(model.time()); };
     auto maybe_checkpoint = [&] {
-      if (model.time() >= st.next_cp) {
+      if (st.cp.due(model.time())) {
         skip_past_checkpoints();
         save_checkpoint("interval", "running", result.dir / "checkpoint.h5");
-        last_cp_wall = clock::now();
-      } else if (s.output.checkpoint_wall_interval > 0 && model.steps() % 64 == 0 &&
-                 std::chrono::duration<double>(clock::now() - last_cp_wall).count() >=
-                     s.output.checkpoint_wall_interval) {
+        wall_cp.reset();
+      } else if (wall_cp.due(model.steps())) {
         save_checkpoint("wall-clock interval", "running", result.dir / "checkpoint.h5");
-        last_cp_wall = clock::now();
+        wall_cp.reset();
       }
     };
     // The test begins: the energy balance restarts, the indentor's force is
@@ -470,7 +458,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       tared = true;
       phase = 1.0;
       t_offset = model.time();
-      st.next_hist = st.next_frame = model.time();
+      st.hist.next = st.frame.next = model.time();
       st.release_end = -1;
       skip_past_checkpoints();
       save_checkpoint("settled", "running", result.dir / "checkpoint.h5");
@@ -547,14 +535,14 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       }
       if (phase == 0) {
         model.set_load_scale(std::min(1.0, model.time() / s.settle.ramp));
-        const bool rec = model.time() >= st.next_hist;
+        const bool rec = st.hist.due(model.time());
         if (rec) model.request_energy();
         model.step(dt);
         if (rec || model.steps() % domain_check_every == 0) check_domain(domain, s, mesh, model);
         accumulate(dt);
         if (rec) {
           record();
-          st.next_hist += hist_dt;
+          st.hist.advance();
           // At rest: below the threshold at every record for settle.rest_time
           // (after the ramp; in the release too).
           if (model.time() > s.settle.ramp && at_rest()) {
@@ -570,8 +558,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
         progress(true);
         continue;
       }
-      const bool rec = model.time() >= st.next_hist - 0.5 * dt;
-      const bool frame_due = s.output.interval > 0 && model.time() >= st.next_frame - 0.5 * dt;
+      const bool rec = st.hist.due(model.time(), 0.5 * dt);
+      const bool frame_due = s.output.interval > 0 && st.frame.due(model.time(), 0.5 * dt);
       if (rec) model.request_energy();
       if (ramp > 0) model.set_motion_scale(motion_scale(model.time() + 0.5 * dt));
       model.step(dt);
@@ -580,7 +568,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
       accumulate(dt);
       if (rec) {
         record();
-        st.next_hist += hist_dt;
+        st.hist.advance();
       }
       bool snap_due = false;
       while (static_cast<std::size_t>(st.next_snap) < snaps.size() &&
@@ -589,7 +577,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& options, std::ostre
         ++st.next_snap;
       }
       if (frame_due || snap_due) write_frame(model.time());
-      if (frame_due) st.next_frame += s.output.interval;
+      if (frame_due) st.frame.advance();
       maybe_checkpoint();
       progress(false);
     }

@@ -17,6 +17,7 @@
 #include "rubble/scene/compare.h"
 #include "rubble/solve/indentor3d.h"
 #include "rubble/solve/run_resume.h"
+#include "rubble/solve/run_schedule.h"
 #include "rubble/solve/run_stop.h"
 
 #include <algorithm>
@@ -307,7 +308,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
 
   // The state a resumed run continues from.
   std::int64_t rows_written = 0, frames_written = 0;
-  double next_hist = 0, next_frame = 0, next_checkpoint = 0;
+  detail::Periodic rec_sched, frame_sched, cp_sched; // the record, frame and checkpoint schedules
   if (resume) {
     model.restore(from_checkpoint(cp, options.resume));
     const io::CheckpointReader in{cp, options.resume};
@@ -320,9 +321,9 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
     rows_written = d[0];
     frames_written = d[1];
     test_start = d[2];
-    next_hist = r[0];
-    next_frame = r[1];
-    next_checkpoint = r[2];
+    rec_sched.next = r[0];
+    frame_sched.next = r[1];
+    cp_sched.next = r[2];
     t_offset = r[3];
     phase = r[4];
     impulse_time = r[5];
@@ -461,8 +462,8 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
     c.strings["scene"] = s.resolved_toml;
     c.strings["status"] = status;
     c.integers["driver_counts"] = {rows_written, frames_written, test_start};
-    c.reals["driver_times"] = {next_hist, next_frame, next_checkpoint,
-                               t_offset,  phase,      impulse_time};
+    c.reals["driver_times"] = {rec_sched.next, frame_sched.next, cp_sched.next, t_offset,
+                               phase,          impulse_time};
     c.reals["driver_impulse"] = impulse;
     c.reals["driver_test_centres"] = gauge.test_centres();
     c.reals["driver_rest_since"] = {rest_since};
@@ -541,11 +542,10 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   };
   const double frame_dt = s.output.interval > 0 ? s.output.interval : span;
   const double checkpoint_dt = s.output.checkpoint_interval;
-  const auto steps_wall0 = clock::now();
   const std::int64_t start_steps = model.steps();
   run_steps0 = start_steps;
-  auto last_progress = clock::now();
-  auto last_cp_wall = clock::now(); // output.checkpoint_wall_interval
+  detail::Progress progress(s.output.progress_interval, start_steps, options.quiet);
+  detail::WallInterval wall_cp(s.output.checkpoint_wall_interval);
   const std::int64_t test_steps = static_cast<std::int64_t>(std::llround(total / dt));
   // Settling: the moving blocks and planes wait, mass damping (if any) on;
   // it ends when the blocks are at rest (E_kin below the threshold after
@@ -559,11 +559,14 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   try {
     if (!resume) {
       record();
-      next_hist = hist_dt;
+      rec_sched.next = hist_dt;
       if (s.output.vtk) frame();
-      next_frame = frame_dt;
-      next_checkpoint = checkpoint_dt;
+      frame_sched.next = frame_dt;
+      cp_sched.next = checkpoint_dt;
     }
+    rec_sched.interval = hist_dt;
+    frame_sched.interval = frame_dt;
+    cp_sched.interval = checkpoint_dt;
     while (true) {
       if (phase == 0 && model.steps() % 16 == 0) {
         // At rest: E_kin below the threshold at every check (every 16
@@ -618,44 +621,32 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
       }
       const double t = model.time();
       const bool last = phase == 1 && model.steps() - test_start == test_steps;
-      if (t >= next_hist - 0.5 * dt || last) {
+      if (rec_sched.due(t, 0.5 * dt) || last) {
         record();
-        next_hist += hist_dt;
+        rec_sched.advance();
       }
-      if (s.output.vtk && (t >= next_frame - 0.5 * dt || last)) {
+      if (s.output.vtk && (frame_sched.due(t, 0.5 * dt) || last)) {
         frame();
-        next_frame += frame_dt;
+        frame_sched.advance();
       }
-      if (checkpoint_dt > 0 && t >= next_checkpoint - 0.5 * dt) {
-        next_checkpoint += checkpoint_dt;
+      if (checkpoint_dt > 0 && cp_sched.due(t, 0.5 * dt)) {
+        cp_sched.advance();
         checkpoint("checkpoint.h5", "running");
-        last_cp_wall = clock::now();
-      } else if (s.output.checkpoint_wall_interval > 0 && model.steps() % 64 == 0 &&
-                 std::chrono::duration<double>(clock::now() - last_cp_wall).count() >=
-                     s.output.checkpoint_wall_interval) {
+        wall_cp.reset();
+      } else if (wall_cp.due(model.steps())) {
         checkpoint("checkpoint.h5", "running");
-        last_cp_wall = clock::now();
+        wall_cp.reset();
       }
-      if (!options.quiet) {
-        const auto now = clock::now();
-        if (std::chrono::duration<double>(now - last_progress).count() >
-            s.output.progress_interval) {
-          last_progress = now;
-          const double el = std::chrono::duration<double>(now - steps_wall0).count();
-          const double rate = static_cast<double>(model.steps() - start_steps) / std::max(el, 1e-9);
-          const double left = phase == 0
-                                  ? (d3.settle_max_duration - t + total) / dt
-                                  : static_cast<double>(test_steps - (model.steps() - test_start));
-          log << "step " << model.steps() << "  t = " << fmt_g(t) << " s  ";
-          if (phase == 0)
-            log << "(settling, at most " << fmt_g(d3.settle_max_duration) << " s)  ";
-          else
-            log << "(" << fmt_g(100 * (t - t_offset) / std::max(total, 1e-300), 3)
-                << "% of the test)  ";
-          log << fmt_g(rate * model.num_bodies(), 3) << " block-steps/s  left "
-              << (phase == 0 ? "at most ~" : "~") << hms(left / std::max(rate, 1e-300))
-              << std::endl;
-        }
+      if (progress.due()) {
+        const double rate = progress.rate(model.steps());
+        const double left = phase == 0
+                                ? (d3.settle_max_duration - t + total) / dt
+                                : static_cast<double>(test_steps - (model.steps() - test_start));
+        detail::Progress::head(log, model.steps(), t, phase == 0, d3.settle_max_duration, t_offset,
+                               total);
+        detail::Progress::tail(log, rate * model.num_bodies(), "block-steps/s", left, rate,
+                               phase == 0);
+        log << std::endl;
       }
     }
   } catch (const RunError& err) {

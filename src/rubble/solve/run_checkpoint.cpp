@@ -173,9 +173,9 @@ void put_state(io::Checkpoint& c, const DriverState& d) {
   put("phase", d.phase);
   put("t_offset", d.t_offset);
   put("tare", d.tare);
-  put("next_history", d.next_hist);
-  put("next_frame", d.next_frame);
-  put("next_checkpoint", d.next_cp);
+  put("next_history", d.hist.next);
+  put("next_frame", d.frame.next);
+  put("next_checkpoint", d.cp.next);
   put("impulse", d.impulse);
   put("impulse_time", d.impulse_time);
   put("last_raw_force", d.last_raw);
@@ -201,9 +201,9 @@ DriverState get_state(const io::Checkpoint& c, const std::filesystem::path& file
   d.phase = in.real("driver_phase");
   d.t_offset = in.real("driver_t_offset");
   d.tare = in.real("driver_tare");
-  d.next_hist = in.real("driver_next_history");
-  d.next_frame = in.real("driver_next_frame");
-  d.next_cp = in.real("driver_next_checkpoint");
+  d.hist.next = in.real("driver_next_history");
+  d.frame.next = in.real("driver_next_frame");
+  d.cp.next = in.real("driver_next_checkpoint");
   d.impulse = in.real("driver_impulse");
   d.impulse_time = in.real("driver_impulse_time");
   d.last_raw = in.real("driver_last_raw_force");

@@ -5,6 +5,7 @@
 
 #include "rubble/io/checkpoint.h"
 #include "rubble/solve/model2d.h"
+#include "rubble/solve/run_schedule.h"
 
 #include <cstdint>
 #include <filesystem>
@@ -39,7 +40,9 @@ struct DriverState {
   /// Bonds frozen at rest (settle.freeze = "rest"): the intact points that
   /// held more than their strength then; -1: not frozen yet.
   std::int64_t frozen_over = -1;
-  double next_hist = 0, next_frame = 0, next_cp = std::numeric_limits<double>::infinity(); ///< [s]
+  /// The record, frame and checkpoint schedules (a checkpoint holds their
+  /// next instants; the driver sets their intervals).
+  Periodic hist, frame, cp{std::numeric_limits<double>::infinity()};
   std::int64_t next_snap = 0;                         ///< index into the sorted snapshots
   double impulse = 0, impulse_time = 0, last_raw = 0; ///< indentor force over the record interval
   double max_overlap = 0;
