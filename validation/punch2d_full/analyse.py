@@ -462,7 +462,10 @@ def quasi_static(rep, runs, out_dir):
         seed = int(num(r[SEED]))
         a = analysis(os.path.join(d, r["run"]))
         speed_of = lambda s: abs(float(s.strip('"[] ').split()[-1].rstrip("]")))  # noqa: E731
+        stroke = num(r.get("indentor.stroke", "nan"))
         if math.isfinite(ramp):
+            # Every run's peak is a point of (a); the full-stroke runs at a
+            # lower v_I are (b) as well.
             v = speed_of(vel) if vel else 0.05
             # The indentor's speed at the peak: in the ramp, v t / ramp.
             tp = math.sqrt(2 * a["peak_y [m]"] * ramp / v)
@@ -470,7 +473,7 @@ def quasi_static(rep, runs, out_dir):
             acc[seed][v / ramp] = (a["peak_force [N/m]"], vp)
             out.append([seed, f"{v / ramp:.3f}", f"{a['peak_force [N/m]'] / 1e3:.1f}",
                         f"{a['peak_y [m]'] * 1e3:.3f}", f"{vp * 1e3:.2f}"])
-        elif vel:
+        if vel and not math.isfinite(stroke):
             v = speed_of(vel)
             speed[seed][v] = (a["peak_force [N/m]"], a["residual_force [N/m]"], a["post_peak_slope [N/m^2]"])
     rep("(a) The peak against the indentor's acceleration v_I / ramp (v_I 0.05 m/s; 0.0125 m/s at "
