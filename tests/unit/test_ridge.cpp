@@ -429,21 +429,17 @@ TEST(RidgeDeposition, PreferringBondedPosesJoinsTheBlocksToTheLayer) {
 // CGAL contacts), and seed 5's keel, which still has none, is refused.
 TEST(RidgeDeposition, FixedAnchorsJoinThePlugToTheFixedLayer) {
   const test::TempDir dir;
-  RidgeSpec s;
+  RidgeSpec s = small_keel(2); // its blocks, in the scene's keel
   s.width = 20;
   s.depth = 4;
   s.consolidated_thickness = 0.6;
   s.indentor_width = 2;
-  s.blocks.length = {1.2, 0.3};
-  s.blocks.thickness = {0.4, 0.05};
-  s.blocks.orientation_spread = 30;
   s.element_size = 0.25;
   s.porosity = 0.35;
   s.candidates = 32;
   s.prefer_bonded = true;
   s.remove_unattached = true;
   s.min_bond_length = 0.15;
-  s.seed = 2;
   // Our own: the blocks joined to sections 0 and 2 (not 1, the indentor's)
   // by bonds between blocks; and those bonded to section 1.
   auto joined_and_on_section = [&](const Keel2D& k) {

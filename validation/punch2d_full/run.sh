@@ -3,12 +3,12 @@
 # analysis:
 #   validation/punch2d_full/run.sh [RUBBLE_BINARY [ANALYSIS_BINARY]]
 # RUBBLE_BINARY runs the three sweeps: the mesh check (6 runs), the study
-# (56 runs) and the quasi-static checks (10 runs), each refusing to mix
+# (56 runs) and the quasi-static checks (12 runs), each refusing to mix
 # binaries (build the tag study2d-1 for the recorded results). ANALYSIS_BINARY
 # (default: RUBBLE_BINARY) analyses every run again and gathers the tables,
 # so that a newer analysis reads the same runs. Writes runs/punch2d_full*/
 # under the working directory and, in this folder, summary.md, the tables
-# and the plots. About 3.5 core-hours on the machine of summary.md.
+# and the plots. About 3.7 core-hours on one core per run (discussion.md).
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 rubble=${1:-$here/../../build/release/apps/rubble}
