@@ -8,7 +8,7 @@
 # (default: RUBBLE_BINARY) analyses every run again and gathers the tables,
 # so that a newer analysis reads the same runs. Writes runs/punch2d_full*/
 # under the working directory and, in this folder, summary.md, the tables
-# and the plots. About 3.7 core-hours on one core per run (discussion.md).
+# and the plots. About 3.6 core-hours on one core per run (discussion.md).
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 rubble=${1:-$here/../../build/release/apps/rubble}
