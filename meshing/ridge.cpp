@@ -157,14 +157,15 @@ RidgeResult generate_ridge(const RidgeSpec& s, const std::filesystem::path& out)
     // The rubble under the indentor: joined to the fixed layer, or hanging
     // from the indentor's section alone (refused with ridge.anchor = "fixed").
     std::int32_t section_blocks = -1, section_attached = -1;
-    if (const auto nb = keel.num_blocks(); keel.layer.size() == 24) {
+    if (const auto under = indentor_section(keel.layer.size() / 8); under >= 0) {
+      const auto nb = keel.num_blocks(), section = nb + under;
       RidgeSpec fixed = s;
       fixed.anchor_fixed = true;
       const auto joined = attached_blocks(keel, check, fixed);
       std::vector<std::uint8_t> on_section(static_cast<std::size_t>(nb), 0);
       for (const auto& c : check.contacts)
-        if (c.length >= s.min_bond_length && (c.a == nb + 1 || c.b == nb + 1)) {
-          const auto o = c.a == nb + 1 ? c.b : c.a;
+        if (c.length >= s.min_bond_length && (c.a == section || c.b == section)) {
+          const auto o = c.a == section ? c.b : c.a;
           if (o < nb) on_section[o] = 1; // not the cut to a fixed section
         }
       section_blocks = section_attached = 0;

@@ -83,6 +83,12 @@ Keel2D deposit_keel(const RidgeSpec& spec);
 double contact_length(const double* a, const double* b, double tol);
 /// Overlaps and contacts of the final geometry against spec.tolerance (CGAL).
 KeelCheck check_keel(const Keel2D& keel, const RidgeSpec& spec);
+/// Of a 2D keel's `sections` layer sections (keel.layer holds 8 numbers
+/// each), the one under the indentor: the middle one when the layer is cut
+/// into three; -1 without an indentor.
+inline std::int32_t indentor_section(std::size_t sections) {
+  return sections == 3 ? 1 : -1;
+}
 /// Per block: 1 when a chain of contacts at least spec.min_bond_length long
 /// (freeze bonds) joins it to a section of the consolidated layer.
 std::vector<std::uint8_t> attached_blocks(const Keel2D& keel, const KeelCheck& check,

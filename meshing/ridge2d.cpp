@@ -197,7 +197,8 @@ private:
     double box[4];
     geo2d::bbox(a, 4, box);
     for (std::size_t k = 0; k < _sections.size(); k += 8)
-      if (!(_s.anchor_fixed && k == 8 && _sections.size() == 24) && // the indentor's section
+      if (!(_s.anchor_fixed &&
+            static_cast<std::int32_t>(k / 8) == indentor_section(_sections.size() / 8)) &&
           contact_length(a, _sections.data() + k, _tol) >= _s.min_bond_length)
         return true;
     const double q[4] = {box[0] - _tol, box[1] - _tol, box[2] + _tol, box[3] + _tol};

@@ -159,10 +159,10 @@ std::vector<std::uint8_t> attached_blocks(const Keel2D& keel, const KeelCheck& c
     }
   std::vector<std::uint8_t> reached(static_cast<std::size_t>(nb + nl), 0);
   std::vector<std::int32_t> queue;
-  // ridge.anchor = "fixed": the indentor's section (the middle one of three)
-  // neither anchors nor passes a chain on; marked reached so the search
-  // never enters it.
-  const std::int32_t section = spec.anchor_fixed && nl == 3 ? nb + 1 : -1;
+  // ridge.anchor = "fixed": the indentor's section neither anchors nor
+  // passes a chain on; marked reached so the search never enters it.
+  const std::int32_t under = indentor_section(static_cast<std::size_t>(nl));
+  const std::int32_t section = spec.anchor_fixed && under >= 0 ? nb + under : -1;
   for (std::int32_t k = 0; k < nl; ++k) {
     reached[nb + k] = 1;
     if (nb + k != section) queue.push_back(nb + k);

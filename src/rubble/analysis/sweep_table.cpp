@@ -80,24 +80,23 @@ std::string other_scene(const std::filesystem::path& dir, const std::string& exp
     std::erase(keys, std::string("output.dir"));
     const auto there = scene::flatten_toml(text, file.string());
     const auto here = scene::flatten_toml(expected, sweep_source);
-    auto has = [](const std::vector<std::pair<std::string, std::string>>& flat,
-                  const std::string& key) {
-      return std::binary_search(flat.begin(), flat.end(),
-                                std::pair<std::string, std::string>{key, ""},
-                                [](const auto& x, const auto& y) { return x.first < y.first; });
-    };
-    std::erase_if(keys, [&](const std::string& k) {
-      return !has(there, k) && has(here, k) &&
-             !std::binary_search(explicit_set.begin(), explicit_set.end(), k);
-    });
-    if (keys.empty()) return {};
-    auto value = [](const std::vector<std::pair<std::string, std::string>>& flat,
-                    const std::string& key) {
+    // The value of `key` in a flattened (sorted) scene; null if absent.
+    auto find = [](const std::vector<std::pair<std::string, std::string>>& flat,
+                   const std::string& key) -> const std::string* {
       const auto it = std::lower_bound(flat.begin(), flat.end(), key,
                                        [](const std::pair<std::string, std::string>& kv,
                                           const std::string& k) { return kv.first < k; });
-      return it != flat.end() && it->first == key ? short_value(it->second)
-                                                  : std::string("(absent)");
+      return it != flat.end() && it->first == key ? &it->second : nullptr;
+    };
+    std::erase_if(keys, [&](const std::string& k) {
+      return !find(there, k) && find(here, k) &&
+             !std::binary_search(explicit_set.begin(), explicit_set.end(), k);
+    });
+    if (keys.empty()) return {};
+    auto value = [&](const std::vector<std::pair<std::string, std::string>>& flat,
+                     const std::string& key) {
+      const std::string* v = find(flat, key);
+      return v ? short_value(*v) : std::string("(absent)");
     };
     std::string out =
         cat(file.string(), " differs in ", keys.size(), keys.size() == 1 ? " key: " : " keys: ");

@@ -375,24 +375,12 @@ Scene parse_scene(const std::string& text, const std::string& source,
       s.settle.kinetic_threshold = r.number("kinetic_threshold", 1e-3, Range::positive(), "J/m");
       s.settle.rest_time = r.number("rest_time", 0.0, Range::non_negative(), "s");
       s.settle.release_time = r.number("release_time", 0.0, Range::non_negative(), "s");
-      {
-        const std::string over = r.string("rest_over", "all");
-        if (over != "all" && over != "bonded")
-          throw InputError(
-              cat(r.where("rest_over"), " = \"", over, "\": expected \"all\" or \"bonded\""));
-        s.settle.rest_bonded = over == "bonded";
-      }
-      {
-        const std::string freeze = r.string("freeze", "start");
-        if (freeze != "start" && freeze != "rest")
-          throw InputError(
-              cat(r.where("freeze"), " = \"", freeze, "\": expected \"start\" or \"rest\""));
-        s.settle.freeze_at_rest = freeze == "rest";
-        if (s.settle.freeze_at_rest && !s.settle.enabled)
-          throw InputError(cat(r.where("freeze"),
-                               " = \"rest\": the bonds freeze when settling ends, but "
-                               "settle.enabled is false"));
-      }
+      s.settle.rest_bonded = r.choice("rest_over", "all", {"all", "bonded"}) == "bonded";
+      s.settle.freeze_at_rest = r.choice("freeze", "start", {"start", "rest"}) == "rest";
+      if (s.settle.freeze_at_rest && !s.settle.enabled)
+        throw InputError(cat(r.where("freeze"),
+                             " = \"rest\": the bonds freeze when settling ends, but "
+                             "settle.enabled is false"));
       if (s.settle.max_duration < s.settle.ramp)
         throw InputError(cat(r.where("max_duration"), " = ", s.settle.max_duration,
                              " s is shorter than settle.ramp = ", s.settle.ramp, " s"));

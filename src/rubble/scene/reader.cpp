@@ -171,6 +171,19 @@ std::string Reader::string(const std::string& key, std::optional<std::string> fa
   return v;
 }
 
+std::string Reader::choice(const std::string& key, const std::string& fallback,
+                           std::initializer_list<const char*> options) {
+  std::string v = string(key, fallback);
+  std::string list;
+  std::size_t k = 0;
+  for (const char* o : options) {
+    if (v == o) return v;
+    list += cat(k == 0 ? "" : k + 1 == options.size() ? " or " : ", ", "\"", o, "\"");
+    ++k;
+  }
+  throw InputError(cat(where(key), " = \"", v, "\": expected ", list));
+}
+
 std::string Reader::file_name(const std::string& key, std::optional<std::string> fallback) {
   const std::string v = string(key, std::move(fallback));
   const bool control = std::any_of(

@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <initializer_list>
 #include <limits>
 #include <optional>
 #include <set>
@@ -49,6 +50,10 @@ public:
   std::int64_t integer(const std::string& key, std::optional<std::int64_t> fallback,
                        std::int64_t lo, std::int64_t hi);
   std::string string(const std::string& key, std::optional<std::string> fallback);
+  /// A string that must be one of `options`: rubble::InputError
+  /// "FILE:L:C: key 'a.b' = "v": expected "x" or "y"" otherwise.
+  std::string choice(const std::string& key, const std::string& fallback,
+                     std::initializer_list<const char*> options);
   /// A string that names a file or directory (scene.name names the run
   /// directory runs/NAME): refused unless it is one plain path component,
   /// not empty, "." or "..", without '/', '\\' or control characters.

@@ -159,23 +159,11 @@ RidgeSpec read_ridge(Reader& top, const std::string& source) {
         static_cast<std::int32_t>(r.integer("max_failures", s.max_failures, 1, INT32_MAX));
     s.max_blocks = static_cast<std::int32_t>(r.integer("max_blocks", s.max_blocks, 1, INT32_MAX));
     loc["ridge.unattached"] = r.where("unattached");
-    const std::string un = r.string("unattached", "keep");
-    if (un != "keep" && un != "remove")
-      throw InputError(
-          cat(r.where("unattached"), " = \"", un, "\": expected \"keep\" or \"remove\""));
-    s.remove_unattached = un == "remove";
+    s.remove_unattached = r.choice("unattached", "keep", {"keep", "remove"}) == "remove";
     loc["ridge.prefer"] = r.where("prefer");
-    const std::string pref = r.string("prefer", "highest");
-    if (pref != "highest" && pref != "bonded")
-      throw InputError(
-          cat(r.where("prefer"), " = \"", pref, "\": expected \"highest\" or \"bonded\""));
-    s.prefer_bonded = pref == "bonded";
+    s.prefer_bonded = r.choice("prefer", "highest", {"highest", "bonded"}) == "bonded";
     loc["ridge.anchor"] = r.where("anchor");
-    const std::string anchor = r.string("anchor", "layer");
-    if (anchor != "layer" && anchor != "fixed")
-      throw InputError(
-          cat(r.where("anchor"), " = \"", anchor, "\": expected \"layer\" or \"fixed\""));
-    s.anchor_fixed = anchor == "fixed";
+    s.anchor_fixed = r.choice("anchor", "layer", {"layer", "fixed"}) == "fixed";
     loc["ridge.candidates"] = r.where("candidates");
     s.candidates =
         static_cast<std::int32_t>(r.integer("candidates", s.candidates, INT32_MIN, INT32_MAX));
@@ -217,14 +205,9 @@ RidgeSpec read_ridge(Reader& top, const std::string& source) {
       loc["blocks." + key] = r.where(key);
       return r.number(key, fallback, any, unit);
     };
-    const std::string law = r.string("distribution", "uniform");
-    if (law == "uniform")
-      s.blocks.law = SizeLaw::uniform;
-    else if (law == "normal")
-      s.blocks.law = SizeLaw::normal;
-    else
-      throw InputError(
-          cat(r.where("distribution"), " = \"", law, "\": expected \"uniform\" or \"normal\""));
+    s.blocks.law = r.choice("distribution", "uniform", {"uniform", "normal"}) == "normal"
+                       ? SizeLaw::normal
+                       : SizeLaw::uniform;
     auto size = [&](SizeSpec& z, const std::string& name) {
       z.mean = num(name, z.mean, "m");
       z.spread = num(name + "_spread", z.spread, "m");
