@@ -641,6 +641,86 @@ TEST(Dem3DScenes, BadInputIsRefusedNamingTheKey) {
   EXPECT_TRUE(has(m, "blocks 0 and 1 overlap")) << m;
 }
 
+// scenes/settle3d.toml at time.safety = 1: dt is the bound of two face
+// contacts per block, and as the rain lands blocks gather more contacts
+// and the live bound falls below it (at t = 0.61 s, a block with three).
+// With the step adapting (the default) the run goes on at 0.8 of the live
+// bound, and its energy residual is that of a constant step of its size:
+// at a constant step the residual over the dissipated energy grows in
+// proportion to the step (measured 3.6e-4 at safety 0.4, 4.5e-4 at 0.5,
+// so 9e-4 at 1), and the adapted run measures 9.0e-4 (within 1.5e-3).
+// Stopped after the step fell and resumed, it is the uninterrupted run bit
+// for bit. With time.adaptive = false the run stops, naming the block and
+// its contacts.
+TEST(Dem3DScenes, TheStepFollowsTheLiveContactsBound) {
+  test::TempDir dir("adapt3d");
+  auto scene_in = [&](const std::string& sub, const std::vector<std::string>& more = {}) {
+    std::vector<std::string> sets = {"settle.max_duration=0.8", "time.safety=1.0",
+                                     "output.history_interval=0.005", "output.vtk=false",
+                                     "output.dir=\"" + dir.string() + "/" + sub + "\""};
+    sets.insert(sets.end(), more.begin(), more.end());
+    return scene_file("settle3d.toml", sets);
+  };
+  const solve::RunResult whole = run_quiet(scene_in("whole"));
+  const io::Json sum = io::read_json(dir / "whole" / "summary.json");
+  EXPECT_EQ(sum["status"], "complete");
+  const double dt = sum["dt [s]"].get<double>();
+  const double dt_min = sum["dt_min [s]"].get<double>();
+  EXPECT_GT(sum["dt_changes"].get<double>(), 0);
+  EXPECT_LT(dt_min, 0.8 * dt);
+  const test::History a = test::read_history(dir / "whole" / "history.h5");
+  const std::vector<double> steps = a.column("dt [s]");
+  EXPECT_EQ(steps.front(), dt);
+  EXPECT_GE(*std::min_element(steps.begin(), steps.end()), dt_min);
+  EXPECT_LT(*std::min_element(steps.begin(), steps.end()), dt);
+  // The settling's last record (the run's last row starts the test, its
+  // ledger reset).
+  const std::size_t last = a.values.size() / a.columns.size() - 2;
+  ASSERT_EQ(a.at(last, "phase [-]"), 0);
+  const double dissipated = a.at(last, "E_diss [J]");
+  EXPECT_GT(dissipated, 1.0);
+  EXPECT_LT(std::abs(a.at(last, "E_residual [J]")), 1.5e-3 * dissipated);
+  // The time is the sum of the steps: the settling ends at its longest
+  // within the 16 steps between checks.
+  EXPECT_NEAR(whole.time, 0.8, 16 * dt);
+
+  // Stopped 100 steps after the record at which the step has fallen.
+  std::size_t fall = 0;
+  while (fall < steps.size() && steps[fall] == dt) ++fall;
+  ASSERT_LT(fall, steps.size());
+  solve::RunOptions stop;
+  stop.stop_at_step = static_cast<std::int64_t>(a.at(fall, "step [-]")) + 100;
+  ASSERT_TRUE(run_quiet(scene_in("split"), stop).stopped);
+  solve::RunOptions again;
+  again.resume = dir / "split" / "checkpoint.h5";
+  run_quiet(scene_in("split"), again);
+  const test::History b = test::read_history(dir / "split" / "history.h5");
+  ASSERT_EQ(a.columns, b.columns);
+  ASSERT_EQ(a.values.size(), b.values.size());
+  EXPECT_EQ(std::memcmp(a.values.data(), b.values.data(), a.values.size() * sizeof(double)), 0);
+
+  try {
+    run_quiet(scene_in("fixed", {"time.adaptive=false"}));
+    FAIL() << "ran on";
+  } catch (const RunError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("the stable bound of the live contacts fell to"), std::string::npos) << m;
+    EXPECT_NE(m.find("contacts); lower time.dt"), std::string::npos) << m;
+  }
+  const io::Json failed = io::read_json(dir / "fixed" / "summary.json");
+  EXPECT_EQ(failed["status"], "failed");
+}
+
+// A 2D scene has a fixed step limit: time.adaptive is not one of its keys.
+TEST(Dem3DScenes, TimeAdaptiveIsA3DKey) {
+  try {
+    scene::load_scene(scenes_dir() / "stack.toml", {"time.adaptive=true"});
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("adaptive"), std::string::npos) << e.what();
+  }
+}
+
 // A time step above the stable bound is refused by run_scene, naming
 // time.dt and the bound.
 TEST(Dem3DScenes, AStepAboveTheBoundIsRefused) {

@@ -544,6 +544,37 @@ TEST(Model3D, TheStepBoundSeparatesStableFromUnstable) {
   EXPECT_GT(run(8.0), 1e-2);
 }
 
+// A step that changes (solve/step_control.h lowers and raises it between
+// steps): the slab of the test above, rocking on the fixed one, stepped at
+// 0.9 and 0.45 of the bound in turns of 16 and 48 steps keeps its energy
+// balance to 1e-3 of m g c over 2 x 10^4 steps as a constant step does (the
+// ledger's trapezoids take each step's own size; measured 1e-7, against
+// 6e-7 at a constant 0.9 of the bound), and
+// its time is the sum of the steps to rounding.
+TEST(Model3D, AStepThatChangesKeepsTheEnergyBalance) {
+  Setup3D s = ice();
+  s.contact.friction = 0.5;
+  const double a = 0.4, c = 0.1;
+  BodySpec base = cuboid(a, a, c, {0, 0, -c / 2});
+  base.kind = BodyKind::fixed;
+  Model3D probe({cuboid(a, a, c, {0, 0, c / 2 + 0.01}), base}, {}, s);
+  const double depth = probe.mass(0) * g0 / probe.face_stiffness(0, 1);
+  BodySpec b = cuboid(a, a, c, {0, 0, c / 2 - depth});
+  b.omega = {0.01, 0.02, 0};
+  Model3D m({b, base}, {}, s);
+  const double bound = m.step_bound().dt;
+  double worst = 0, t = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const double dt = (i % 64) < 16 ? 0.9 * bound : 0.45 * bound;
+    m.step(dt);
+    t += dt;
+    worst = std::max(worst, std::abs(m.energies().residual));
+  }
+  EXPECT_LT(worst / (m.mass(0) * g0 * c), 1e-3);
+  EXPECT_NEAR(m.time(), t, 1e-12 * t);
+  EXPECT_GT(m.energies().dissipated, 0); // the damping acted
+}
+
 // Plates carry a block over their area only: a 2 x 2 x 0.2 m block at the
 // depth d where a support of area A carries its weight, m g / ((s / L_b) A),
 // on a disc plate of diameter 1 m (A = pi / 4: the disc's 64-gon has its

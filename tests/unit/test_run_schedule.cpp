@@ -1,7 +1,9 @@
 // The run loops' schedule (solve/run_schedule.h): events at intervals of
 // simulated time, checkpoints at intervals of wall-clock time, and the
-// progress line's parts, against hand-made cases.
+// progress line's parts, and the adaptive step (solve/step_control.h),
+// against hand-made cases.
 #include "rubble/solve/run_schedule.h"
+#include "rubble/solve/step_control.h"
 
 #include <gtest/gtest.h>
 
@@ -9,6 +11,7 @@
 #include <sstream>
 #include <thread>
 
+using rubble::solve::StepControl;
 using rubble::solve::detail::Periodic;
 using rubble::solve::detail::Progress;
 using rubble::solve::detail::WallInterval;
@@ -62,4 +65,53 @@ TEST(RunSchedule, ProgressLinesAreRateLimitedAndSayWhatIsLeft) {
   Progress::tail(test, 12.5, "M element-steps/s", 3600, 1, false);
   EXPECT_EQ(test.str(),
             "step 5000  t = 1.5 s  (25% of the test)  12.5 M element-steps/s  left ~1h0m");
+}
+
+// The step against a sequence of live bounds, for a scene step of 1e-4 s:
+// a bound below the step lowers it to 0.8 of the bound; a bound between the
+// step and 1.25 / 0.8 of it leaves it; a larger one raises it, never above
+// the scene's; no contact (an infinite bound) returns it to the scene's.
+TEST(StepControl, TheStepFollowsTheLiveBoundWithinItsBand) {
+  using C = StepControl::Change;
+  StepControl s(1e-4, true);
+  EXPECT_EQ(s.update(2e-4), C::none); // at the scene's step already
+  EXPECT_EQ(s.dt(), 1e-4);
+  EXPECT_EQ(s.update(0.9e-4), C::lowered);
+  EXPECT_DOUBLE_EQ(s.dt(), 0.72e-4);
+  EXPECT_EQ(s.update(0.8e-4), C::none); // above the step: no cut
+  EXPECT_EQ(s.update(1.1e-4), C::none); // 0.88e-4 < 1.25 x 0.72e-4 = 0.9e-4
+  EXPECT_EQ(s.update(1.2e-4), C::raised);
+  EXPECT_DOUBLE_EQ(s.dt(), 0.96e-4);
+  // Near the scene's step: up to it once 0.8 of the bound reaches it.
+  EXPECT_EQ(s.update(1.24e-4), C::none); // 0.992e-4
+  EXPECT_EQ(s.update(1.25e-4), C::raised);
+  EXPECT_EQ(s.dt(), 1e-4);
+  EXPECT_EQ(s.update(0.5e-4), C::lowered);
+  EXPECT_EQ(s.update(INFINITY), C::raised);
+  EXPECT_EQ(s.dt(), 1e-4);
+  EXPECT_DOUBLE_EQ(s.dt_min(), 0.4e-4);
+  EXPECT_EQ(s.changes(), 5);
+}
+
+// Below the floor (1e-2 of the scene's step) the step is refused and
+// stays; a step that may not adapt reports the bound's fall and stays.
+TEST(StepControl, AFallBelowTheFloorOrWithoutAdaptingIsReported) {
+  using C = StepControl::Change;
+  StepControl s(1e-4, true);
+  EXPECT_EQ(s.update(1e-6), C::too_small); // 0.8e-6 < 1e-6
+  EXPECT_EQ(s.dt(), 1e-4);
+  EXPECT_EQ(s.update(1.3e-6), C::lowered); // 1.04e-6
+  StepControl fixed(1e-4, false);
+  EXPECT_EQ(fixed.update(0.99e-4), C::violated);
+  EXPECT_EQ(fixed.dt(), 1e-4);
+  EXPECT_EQ(fixed.update(1e-4), C::none); // at the bound: allowed
+  EXPECT_EQ(fixed.changes(), 0);
+  // A checkpoint's state restored.
+  StepControl r(1e-4, true);
+  r.restore(0.5e-4, 0.3e-4, 7);
+  EXPECT_EQ(r.dt(), 0.5e-4);
+  EXPECT_EQ(r.dt_min(), 0.3e-4);
+  EXPECT_EQ(r.update(0.7e-4), C::none);   // 0.56e-4 < 1.25 x 0.5e-4
+  EXPECT_EQ(r.update(0.8e-4), C::raised); // 0.64e-4
+  EXPECT_EQ(r.changes(), 8);
 }

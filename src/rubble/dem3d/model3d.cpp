@@ -516,8 +516,10 @@ StepBound3D Model3D::step_bound() const {
   using contact::law3d::FrictionModel;
   const double kt = _setup.friction_model == FrictionModel::stick_slip ? _setup.kt_ratio : 0.0;
   StepBound3D r = initial_step_bound();
-  std::vector<double> w2(static_cast<std::size_t>(num_bodies()), 0.0);
-  std::vector<std::int32_t> count(static_cast<std::size_t>(num_bodies()), 0);
+  std::vector<double>& w2 = _bound_w2;
+  std::vector<std::int32_t>& count = _bound_count;
+  w2.assign(static_cast<std::size_t>(num_bodies()), 0.0);
+  count.assign(static_cast<std::size_t>(num_bodies()), 0);
   auto add = [&](std::int32_t b, double k) {
     if (b < 0 || _kind[b] != BodyKind::free) return;
     const double i_min = std::min({_inertia[3 * b], _inertia[3 * b + 1], _inertia[3 * b + 2]});

@@ -398,6 +398,9 @@ private:
     double k_face;
   };
   std::vector<LiveContact> _live;
+  // step_bound's scratch: per block the summed omega^2 and contact count.
+  mutable std::vector<double> _bound_w2;
+  mutable std::vector<std::int32_t> _bound_count;
   ContactStats3D _stats;
 
   // Time and the ledger.

@@ -247,6 +247,9 @@ Scene parse_scene(const std::string& text, const std::string& source,
     s.time.dt = r.number("dt", 0.0, Range::non_negative(), "s");
     s.time.safety = r.number("safety", 0.5, Range::open_closed(0, 1), "-");
     s.time.allow_unstable = r.boolean("allow_unstable", false);
+    // The 3D DEM's bound changes with its contacts (solve/step_control.h);
+    // the 2D step limit is that of the elements and fixed.
+    if (s.dimension == 3) s.time.adaptive = r.boolean("adaptive", true);
     s.time.mass_scale = r.number("mass_scale", 1.0, {1.0, 1e8, false, false}, "-");
     r.finish();
   }

@@ -113,6 +113,9 @@ struct TimeSpec {
   double dt = 0;       ///< time step [s]; 0 = safety x the stable limit
   double safety = 0.5; ///< fraction of the stable limit [-]
   bool allow_unstable = false;
+  /// 3D: the step follows the live contacts' bound, at most dt
+  /// (solve/step_control.h); false: a run whose bound falls below dt stops.
+  bool adaptive = true;
   /// Mass scaling for quasi-static runs: the inertia (lumped masses, rigid
   /// mass and moment) is this many times the physical one; weight and
   /// buoyancy keep the physical mass [-]. 1 = off.

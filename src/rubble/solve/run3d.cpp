@@ -19,6 +19,7 @@
 #include "rubble/solve/run_resume.h"
 #include "rubble/solve/run_schedule.h"
 #include "rubble/solve/run_stop.h"
+#include "rubble/solve/step_control.h"
 
 #include <algorithm>
 #include <chrono>
@@ -151,6 +152,9 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
                          " pressed on its largest face from both sides); lower it "
                          "or set time.allow_unstable = true"));
   const double total = s.time.duration;
+  // The step in use: dt, lowered while the live contacts' bound is below it.
+  StepControl step(dt, s.time.adaptive);
+  double logged_dt = dt; // the smallest step the log has told of [s]
   // The indentor ([indentor]) and what is measured of it.
   const scene::Indentor3DSpec& ind = s.dem3d->indentor;
   IndentorGauge3D gauge(*s.dem3d, model);
@@ -182,6 +186,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   cols.add("t [s]", [&] { return model.time(); });
   cols.add("step [-]", [&] { return static_cast<double>(model.steps()); });
   cols.add("phase [-]", [&] { return phase; });
+  cols.add("dt [s]", [&] { return step.dt(); });
   cols.add("E_kin [J]", [&] { return e.kinetic; });
   cols.add("E_contact [J]", [&] { return e.contact; });
   cols.add("E_grav [J]", [&] { return e.gravity; });
@@ -337,6 +342,15 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
                            c0.size(), " values, not ", 3 * model.num_bodies()));
     gauge.restore_test_centres(std::move(c0));
     rest_since = in.real("driver_rest_since");
+    // The step in use (a checkpoint written before the step adapted has none:
+    // its run stepped at dt throughout).
+    if (cp.reals.count("driver_step")) {
+      const auto& st = in.reals("driver_step");
+      if (st.size() != 3 || !(st[0] > 0) || !(st[0] <= dt) || !(st[1] <= st[0]) || st[2] < 0)
+        throw InputError(
+            cat(options.resume.string(), ": the checkpoint's 'reals/driver_step' is malformed"));
+      step.restore(st[0], st[1], static_cast<std::int64_t>(st[2]));
+    }
   }
   // Records and frames: by default 100 records and one frame over the test,
   // or over the longest settling of a scene that only settles.
@@ -467,6 +481,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
     c.reals["driver_impulse"] = impulse;
     c.reals["driver_test_centres"] = gauge.test_centres();
     c.reals["driver_rest_since"] = {rest_since};
+    c.reals["driver_step"] = {step.dt(), step.dt_min(), static_cast<double>(step.changes())};
     io::write_checkpoint(result.dir / file, c);
   };
   auto summary = [&](const std::string& status, const std::string& error) {
@@ -486,6 +501,8 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
         {"planes", model.num_planes()},
         {"tetrahedra", static_cast<std::int64_t>(model.tets().size() / 4)},
         {"dt [s]", dt},
+        {"dt_min [s]", step.dt_min()},
+        {"dt_changes", step.changes()},
         {"dt_bound [s]", bound.dt},
         {"steps", model.steps()},
         {"t_end [s]", model.time()},
@@ -546,7 +563,9 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   run_steps0 = start_steps;
   detail::Progress progress(s.output.progress_interval, start_steps, options.quiet);
   detail::WallInterval wall_cp(s.output.checkpoint_wall_interval);
-  const std::int64_t test_steps = static_cast<std::int64_t>(std::llround(total / dt));
+  // The test ends at the step nearest its duration (steps of the same size:
+  // after llround(total / dt) of them).
+  auto test_done = [&] { return phase == 1 && model.time() - t_offset >= total - 0.5 * step.dt(); };
   // Settling: the moving blocks and planes wait, mass damping (if any) on;
   // it ends when the blocks are at rest (E_kin below the threshold after
   // the minimum time) or at its longest, and the test starts from there
@@ -577,9 +596,10 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
           rest_since = -1;
         else if (rest_since < 0)
           rest_since = t;
-        const bool rest = t >= d3.settle_min_duration - 0.5 * dt && rest_since >= 0 &&
-                          t - rest_since >= d3.settle_rest_time - 0.5 * dt;
-        if (rest || t >= d3.settle_max_duration - 0.5 * dt) {
+        const double tol = 0.5 * step.dt();
+        const bool rest = t >= d3.settle_min_duration - tol && rest_since >= 0 &&
+                          t - rest_since >= d3.settle_rest_time - tol;
+        if (rest || t >= d3.settle_max_duration - tol) {
           phase = 1;
           t_offset = t;
           test_start = model.steps();
@@ -595,41 +615,60 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
           checkpoint("settled.h5", "settled");
         }
       }
-      if (phase == 1 && model.steps() - test_start >= test_steps) break;
+      if (test_done()) break;
       if (stop_requested()) {
         result.stopped = true;
         break;
       }
       if (has_indentor && phase == 1 && ind.ramp > 0) // the prescribed motions' ramp
-        model.set_motion_scale(std::min(1.0, (model.time() + 0.5 * dt - t_offset) / ind.ramp));
-      model.step(dt);
+        model.set_motion_scale(
+            std::min(1.0, (model.time() + 0.5 * step.dt() - t_offset) / ind.ramp));
+      const double h = step.dt();
+      model.step(h);
       if (!impulse.empty()) {
         loads_now(load_cur);
         for (std::size_t i = 0; i < impulse.size(); ++i)
-          impulse[i] += 0.5 * (load_prev[i] + load_cur[i]) * dt;
-        impulse_time += dt;
+          impulse[i] += 0.5 * (load_prev[i] + load_cur[i]) * h;
+        impulse_time += h;
         load_prev.swap(load_cur);
       }
       if (model.steps() % 16 == 0 && !s.time.allow_unstable) {
         const dem3d::StepBound3D live = model.step_bound();
-        if (live.dt < dt)
+        auto where = [&] { return cat(" (block ", live.body, ", ", live.contacts, " contacts)"); };
+        switch (step.update(live.dt)) {
+        case StepControl::Change::violated:
           throw RunError(cat("3D DEM: at t = ", model.time(),
-                             " s the stable bound of the live "
-                             "contacts fell to ",
-                             live.dt, " s, below dt = ", dt, " s (block ", live.body, ", ",
-                             live.contacts, " contacts); lower time.dt or time.safety"));
+                             " s the stable bound of the live contacts fell to ", live.dt,
+                             " s, below dt = ", h, " s", where(),
+                             "; lower time.dt or time.safety, or set time.adaptive = true"));
+        case StepControl::Change::too_small:
+          throw RunError(cat("3D DEM: at t = ", model.time(),
+                             " s the stable bound of the live contacts fell to ", live.dt, " s",
+                             where(), ", below ", StepControl::floor_ratio, " of dt = ", dt,
+                             " s: overlaps far beyond the penalty's scale"));
+        case StepControl::Change::lowered:
+          if (!options.quiet && step.dt() <= 0.9 * logged_dt) {
+            log << "t = " << fmt_g(model.time()) << " s: the step falls to " << fmt_g(step.dt())
+                << " s (the live bound " << fmt_g(live.dt) << " s" << where() << ")" << std::endl;
+            logged_dt = step.dt();
+          }
+          break;
+        case StepControl::Change::raised:
+        case StepControl::Change::none:
+          break;
+        }
       }
       const double t = model.time();
-      const bool last = phase == 1 && model.steps() - test_start == test_steps;
-      if (rec_sched.due(t, 0.5 * dt) || last) {
+      const bool last = test_done();
+      if (rec_sched.due(t, 0.5 * h) || last) {
         record();
         rec_sched.advance();
       }
-      if (s.output.vtk && (frame_sched.due(t, 0.5 * dt) || last)) {
+      if (s.output.vtk && (frame_sched.due(t, 0.5 * h) || last)) {
         frame();
         frame_sched.advance();
       }
-      if (checkpoint_dt > 0 && cp_sched.due(t, 0.5 * dt)) {
+      if (checkpoint_dt > 0 && cp_sched.due(t, 0.5 * h)) {
         cp_sched.advance();
         checkpoint("checkpoint.h5", "running");
         wall_cp.reset();
@@ -639,9 +678,9 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
       }
       if (progress.due()) {
         const double rate = progress.rate(model.steps());
-        const double left = phase == 0
-                                ? (d3.settle_max_duration - t + total) / dt
-                                : static_cast<double>(test_steps - (model.steps() - test_start));
+        // At the step in use.
+        const double left = phase == 0 ? (d3.settle_max_duration - t + total) / step.dt()
+                                       : (total - (t - t_offset)) / step.dt();
         detail::Progress::head(log, model.steps(), t, phase == 0, d3.settle_max_duration, t_offset,
                                total);
         detail::Progress::tail(log, rate * model.num_bodies(), "block-steps/s", left, rate,
@@ -673,6 +712,9 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
     log << "done: " << model.steps() << " steps, t = " << fmt_g(model.time())
         << " s; energy residual " << fmt_g(e.residual, 3) << " J of " << fmt_g(e.work_in, 3)
         << " J work in and " << fmt_g(e.dissipated, 3) << " J dissipated" << std::endl;
+    if (step.changes() > 0)
+      log << "the step adapted " << step.changes() << " times to the live contacts, down to "
+          << fmt_g(step.dt_min()) << " s (dt = " << fmt_g(dt) << " s)" << std::endl;
   }
   return result;
 }
