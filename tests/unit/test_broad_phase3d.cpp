@@ -306,9 +306,11 @@ TEST(BroadPhase3D, CandidateUnitsEqualBruteForceAndKeepThePairSums) {
   // The units of both orderings equal the brute-force box test over every
   // (surface triangle, tetrahedron); the pair evaluated on them (with and
   // without cached tetrahedron frames) gives the bits of the reference
-  // loops over all units; they are a small part of all units.
+  // loops over all units; they are a small part of all units. The units
+  // from boxes computed per block first are the same.
   rubble::Random rng(31);
   rubble::contact::UnitCandidates uc;
+  rubble::contact::BlockBoxes ba, bb;
   std::vector<rubble::contact::TetFrame> fa, fb;
   std::size_t listed = 0, all = 0;
   int contacts = 0;
@@ -319,6 +321,13 @@ TEST(BroadPhase3D, CandidateUnitsEqualBruteForceAndKeepThePairSums) {
       rubble::contact::candidate_units(va, vb, margin, uc);
       EXPECT_EQ(uc.a_in_b, brute_units(va, vb, margin));
       EXPECT_EQ(uc.b_in_a, brute_units(vb, va, margin));
+      // The same on the blocks' boxes computed once (a model's per step).
+      rubble::contact::block_boxes(va, ba);
+      rubble::contact::block_boxes(vb, bb);
+      rubble::contact::UnitCandidates boxed;
+      rubble::contact::candidate_units(ba, bb, margin, boxed);
+      EXPECT_EQ(boxed.a_in_b, uc.a_in_b);
+      EXPECT_EQ(boxed.b_in_a, uc.b_in_a);
     }
     listed += uc.a_in_b.size() + uc.b_in_a.size();
     all +=
@@ -344,6 +353,91 @@ TEST(BroadPhase3D, CandidateUnitsEqualBruteForceAndKeepThePairSums) {
   rubble::contact::candidate_units(view(p.a, p.ca), view(p.b, p.cb), 0.1, uc);
   EXPECT_TRUE(uc.a_in_b.empty());
   EXPECT_TRUE(uc.b_in_a.empty());
+}
+
+// An L-shaped block (not convex): a 1 x 1 x 0.2 m slab of 2 x 2 cells
+// without the cell at x, y > 0.5 m, about its middle.
+Block l_block() {
+  Block full = rubble::test3d::cuboid(1.0, 1.0, 0.2, 6, 2, 2, 1);
+  Block b;
+  b.nodes = full.nodes;
+  for (std::size_t t = 0; t < full.tets.size(); t += 4) {
+    double c[2] = {0, 0};
+    for (int k = 0; k < 4; ++k)
+      for (int d = 0; d < 2; ++d)
+        c[d] += 0.25 * full.nodes[3 * static_cast<std::size_t>(full.tets[t + k]) + d];
+    if (c[0] > 0.5 && c[1] > 0.5) continue;
+    b.tets.insert(b.tets.end(), full.tets.begin() + t, full.tets.begin() + t + 4);
+  }
+  rubble::test3d::finish(b);
+  rubble::test3d::move(b, {1, 0, 0, 0, 1, 0, 0, 0, 1}, {-0.5, -0.5, -0.1});
+  return b;
+}
+
+TEST(BroadPhase3D, FacePlaneCullsKeepThePairSums) {
+  // The culls by face planes (potential3d.h) skip only units the kernel
+  // finds empty: over poses from overlapping to apart (centres 0.3 to
+  // 1.1 m), a cuboid against a cuboid and against an L-shaped block, the
+  // pair evaluated with the planes gives the bits of the pair without them;
+  // a pair that one block's face plane separates has no unit that overlaps.
+  // The L-block, not convex, has no planes (its notch's planes do not bound
+  // it); a cuboid has its six.
+  rubble::Random rng(47);
+  rubble::contact::UnitCandidates uc;
+  std::vector<rubble::contact::TetFrame> fa, fb;
+  std::vector<rubble::contact::FacePlane> pa, pb;
+  const Block l = l_block();
+  EXPECT_TRUE(rubble::contact::convex_face_triangles(view(l, {0, 0, 0})).empty());
+  int separated = 0, touching = 0, both = 0;
+  for (int n = 0; n < 400; ++n) {
+    Pose p = random_pose(rng);
+    if (n % 2) {
+      // The L-block at B's pose: turned at random about its middle, moved to B's centre.
+      p.b = l;
+      rubble::test3d::move(p.b,
+                           rubble::rigid::rotation_matrix(rubble::rigid::quat_normalized(
+                               {rng.normal(), rng.normal(), rng.normal(), rng.normal()})),
+                           p.cb);
+    }
+    // Centres 0.3 to 1.1 m apart along B's direction.
+    const double r = rng.uniform(0.3, 1.1);
+    const double l0 = std::sqrt(p.cb[0] * p.cb[0] + p.cb[1] * p.cb[1] + p.cb[2] * p.cb[2]);
+    const V3 shift = {p.cb[0] * (r / l0 - 1), p.cb[1] * (r / l0 - 1), p.cb[2] * (r / l0 - 1)};
+    rubble::test3d::move(p.b, {1, 0, 0, 0, 1, 0, 0, 0, 1}, shift);
+    for (int d = 0; d < 3; ++d)
+      p.cb[static_cast<std::size_t>(d)] += shift[static_cast<std::size_t>(d)];
+    const RigidMeshView va = view(p.a, p.ca), vb = view(p.b, p.cb);
+    const std::vector<int> ta = rubble::contact::convex_face_triangles(va),
+                           tb = rubble::contact::convex_face_triangles(vb);
+    EXPECT_EQ(ta.size(), 6u);
+    EXPECT_EQ(tb.size(), n % 2 ? 0u : 6u);
+    rubble::contact::face_planes(va, ta, pa);
+    rubble::contact::face_planes(vb, tb, pb);
+    rubble::contact::candidate_units(va, vb, 0, uc);
+    rubble::contact::tet_frames(va, fa);
+    rubble::contact::tet_frames(vb, fb);
+    const V3 o = {0.5 * p.cb[0], 0.5 * p.cb[1], 0.5 * p.cb[2]};
+    const BodyPairResult ref =
+        rubble::contact::body_pair_contact(va, vb, uc.a_in_b, uc.b_in_a, o, 1e6, fa, fb);
+    expect_same_bits(
+        rubble::contact::body_pair_contact(va, vb, uc.a_in_b, uc.b_in_a, o, 1e6, fa, fb, pa, pb),
+        ref);
+    const bool apart = rubble::contact::outside_a_face(pa, vb.nodes) ||
+                       rubble::contact::outside_a_face(pb, va.nodes);
+    if (apart) {
+      ++separated;
+      EXPECT_EQ(ref.units, 0) << n;
+    }
+    if (ref.units > 0) ++touching;
+    if (!apart && ref.units == 0 && !(uc.a_in_b.empty() && uc.b_in_a.empty())) ++both;
+  }
+  // Every kind of pose occurs: separated by a face, overlapping, and boxes
+  // overlapping without contact that no face plane separates.
+  EXPECT_GT(separated, 50);
+  EXPECT_GT(touching, 50);
+  RecordProperty("separated", separated);
+  RecordProperty("touching", touching);
+  RecordProperty("unseparated_without_contact", both);
 }
 
 TEST(TetFrame3D, KernelOnAFrameGivesTheSameBits) {

@@ -248,7 +248,46 @@ void one_ordering(const RigidMeshView& c, const RigidMeshView& t, const Box3& bo
         out.emplace_back(s.tri_id[i], s.tet_id[j]);
 }
 
+/// one_ordering on boxes computed before.
+void boxed_ordering(const BlockBoxes& c, const BlockBoxes& t, double margin, UnitCandidates& s,
+                    std::vector<IndexPair>& out) {
+  out.clear();
+  s.tri_id.clear();
+  s.tet_id.clear();
+  for (std::size_t i = 0; i < c.tri.size(); ++i)
+    if (boxes_within(c.tri[i], t.block, margin)) s.tri_id.push_back(static_cast<std::int32_t>(i));
+  if (s.tri_id.empty()) return;
+  for (std::size_t j = 0; j < t.tet.size(); ++j)
+    if (boxes_within(t.tet[j], c.block, margin)) s.tet_id.push_back(static_cast<std::int32_t>(j));
+  for (const std::int32_t i : s.tri_id)
+    for (const std::int32_t j : s.tet_id)
+      if (boxes_within(c.tri[static_cast<std::size_t>(i)], t.tet[static_cast<std::size_t>(j)],
+                       margin))
+        out.emplace_back(i, j);
+}
+
 } // namespace
+
+void block_boxes(const RigidMeshView& v, BlockBoxes& out) {
+  out.block = box_of_points(v.nodes);
+  const std::size_t ntri = v.surface.size() / 3, ntet = v.tets.size() / 4;
+  out.tri.resize(ntri);
+  out.tet.resize(ntet);
+  for (std::size_t i = 0; i < ntri; ++i)
+    out.tri[i] = box_of_nodes(v.nodes, v.surface.subspan(3 * i, 3));
+  for (std::size_t j = 0; j < ntet; ++j)
+    out.tet[j] = box_of_nodes(v.nodes, v.tets.subspan(4 * j, 4));
+}
+
+void candidate_units(const BlockBoxes& a, const BlockBoxes& b, double margin, UnitCandidates& out) {
+  if (!boxes_within(a.block, b.block, margin)) {
+    out.a_in_b.clear();
+    out.b_in_a.clear();
+    return;
+  }
+  boxed_ordering(a, b, margin, out, out.a_in_b);
+  boxed_ordering(b, a, margin, out, out.b_in_a);
+}
 
 void candidate_units(const RigidMeshView& a, const RigidMeshView& b, double margin,
                      UnitCandidates& out) {

@@ -128,4 +128,17 @@ struct UnitCandidates {
 void candidate_units(const RigidMeshView& a, const RigidMeshView& b, double margin,
                      UnitCandidates& out);
 
+/// A block's boxes at one set of positions: its own, each surface
+/// triangle's and each tetrahedron's, computed once per step for all the
+/// block's pairs.
+struct BlockBoxes {
+  Box3 block;
+  std::vector<Box3> tri, tet;
+};
+void block_boxes(const RigidMeshView& v, BlockBoxes& out);
+
+/// candidate_units on the blocks' boxes (block_boxes at the same
+/// positions): the same units.
+void candidate_units(const BlockBoxes& a, const BlockBoxes& b, double margin, UnitCandidates& out);
+
 } // namespace rubble::contact

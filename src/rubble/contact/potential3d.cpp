@@ -5,6 +5,7 @@
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
 
+#include <cmath>
 #include <cstddef>
 #include <map>
 
@@ -81,17 +82,49 @@ void gather_tet(const RigidMeshView& v, std::size_t j, double* tet) {
       tet[3 * k + d] = v.nodes[3 * static_cast<std::size_t>(v.tets[4 * j + k]) + d];
 }
 
-/// Adds the listed units of contactor c's surface in target t's tetrahedra.
+/// True when all the target's nodes lie more than cull_tolerance on one
+/// side of the triangle's plane (a degenerate triangle: false).
+bool plane_clears(const double* tri, const RigidMeshView& t) {
+  using detail3d::cross;
+  using detail3d::dot;
+  double e1[3], e2[3], n[3];
+  for (int d = 0; d < 3; ++d) {
+    e1[d] = tri[3 + d] - tri[d];
+    e2[d] = tri[6 + d] - tri[d];
+  }
+  cross(e1, e2, n);
+  const double len = std::sqrt(dot(n, n));
+  if (!(len > 0)) return false;
+  const double tol = cull_tolerance * len;
+  bool above = true, below = true;
+  for (std::size_t i = 0; i < t.nodes.size() / 3 && (above || below); ++i) {
+    const double r[3] = {t.nodes[3 * i] - tri[0], t.nodes[3 * i + 1] - tri[1],
+                         t.nodes[3 * i + 2] - tri[2]};
+    const double s = dot(r, n);
+    above = above && s > tol;
+    below = below && s < -tol;
+  }
+  return above || below;
+}
+
+/// Adds the listed units of contactor c's surface in target t's tetrahedra
+/// (t_planes: t's face planes where t is convex, else empty).
 void listed_units(const RigidMeshView& c, const RigidMeshView& t, std::span<const IndexPair> units,
-                  std::span<const TetFrame> frames, bool c_is_a, std::span<const double, 3> origin,
-                  double penalty, const double* ca, const double* cb, BodyPairResult& r) {
+                  std::span<const TetFrame> frames, std::span<const FacePlane> t_planes,
+                  bool c_is_a, std::span<const double, 3> origin, double penalty, const double* ca,
+                  const double* cb, BodyPairResult& r) {
   double tri[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
   std::int32_t last = -1;
+  bool skip = false;
+  const bool small = t.nodes.size() / 3 <= small_target_nodes;
   for (const IndexPair& u : units) {
     if (u.first != last) {
       gather_tri(c, static_cast<std::size_t>(u.first), tri);
       last = u.first;
+      skip = outside_a_face(t_planes, std::span<const double>(tri, 9)) ||
+             (small && plane_clears(tri, t));
     }
+    if (skip) continue;
     const auto j = static_cast<std::size_t>(u.second);
     TriTetResult res;
     bool hit;
@@ -108,18 +141,84 @@ void listed_units(const RigidMeshView& c, const RigidMeshView& t, std::span<cons
 
 } // namespace
 
-BodyPairResult body_pair_contact(const RigidMeshView& a, const RigidMeshView& b,
-                                 std::span<const IndexPair> a_in_b,
-                                 std::span<const IndexPair> b_in_a,
-                                 std::span<const double, 3> origin, double penalty,
-                                 std::span<const TetFrame> frames_a,
-                                 std::span<const TetFrame> frames_b) {
+BodyPairResult
+body_pair_contact(const RigidMeshView& a, const RigidMeshView& b, std::span<const IndexPair> a_in_b,
+                  std::span<const IndexPair> b_in_a, std::span<const double, 3> origin,
+                  double penalty, std::span<const TetFrame> frames_a,
+                  std::span<const TetFrame> frames_b, std::span<const FacePlane> planes_a,
+                  std::span<const FacePlane> planes_b) {
   BodyPairResult r;
   const double *ca = a.centre.data(), *cb = b.centre.data();
-  listed_units(a, b, a_in_b, frames_b, true, origin, penalty, ca, cb, r);
-  listed_units(b, a, b_in_a, frames_a, false, origin, penalty, ca, cb, r);
+  listed_units(a, b, a_in_b, frames_b, planes_b, true, origin, penalty, ca, cb, r);
+  listed_units(b, a, b_in_a, frames_a, planes_a, false, origin, penalty, ca, cb, r);
   finish(r, ca, cb);
   return r;
+}
+
+namespace {
+
+FacePlane plane_of(const RigidMeshView& v, std::size_t i, bool& ok) {
+  using detail3d::cross;
+  using detail3d::dot;
+  double tri[9];
+  gather_tri(v, i, tri);
+  double e1[3], e2[3], n[3];
+  for (int d = 0; d < 3; ++d) {
+    e1[d] = tri[3 + d] - tri[d];
+    e2[d] = tri[6 + d] - tri[d];
+  }
+  cross(e1, e2, n);
+  const double len = std::sqrt(dot(n, n));
+  ok = len > 0;
+  FacePlane p{};
+  if (!ok) return p;
+  for (int d = 0; d < 3; ++d) p.n[d] = n[d] / len;
+  p.offset = dot(p.n, tri);
+  return p;
+}
+
+} // namespace
+
+std::vector<int> convex_face_triangles(const RigidMeshView& v) {
+  std::vector<int> tris;
+  std::vector<FacePlane> kept;
+  const std::size_t ns = v.surface.size() / 3, nn = v.nodes.size() / 3;
+  for (std::size_t i = 0; i < ns; ++i) {
+    bool ok = false;
+    const FacePlane p = plane_of(v, i, ok);
+    if (!ok) return {};
+    for (std::size_t j = 0; j < nn; ++j)
+      if (detail3d::dot(p.n, &v.nodes[3 * j]) - p.offset > cull_tolerance) return {};
+    bool seen = false;
+    for (const FacePlane& q : kept)
+      seen = seen || (detail3d::dot(p.n, q.n) > 1 - 1e-12 &&
+                      std::abs(p.offset - q.offset) <= cull_tolerance);
+    if (!seen) {
+      kept.push_back(p);
+      tris.push_back(static_cast<int>(i));
+    }
+  }
+  return tris;
+}
+
+void face_planes(const RigidMeshView& v, std::span<const int> triangles,
+                 std::vector<FacePlane>& planes) {
+  planes.resize(triangles.size());
+  for (std::size_t k = 0; k < triangles.size(); ++k) {
+    bool ok = false;
+    planes[k] = plane_of(v, static_cast<std::size_t>(triangles[k]), ok);
+  }
+}
+
+bool outside_a_face(std::span<const FacePlane> planes, std::span<const double> points) {
+  const std::size_t np = points.size() / 3;
+  for (const FacePlane& p : planes) {
+    bool all = np > 0;
+    for (std::size_t i = 0; i < np && all; ++i)
+      all = detail3d::dot(p.n, &points[3 * i]) - p.offset > cull_tolerance;
+    if (all) return true;
+  }
+  return false;
 }
 
 void tet_frames(const RigidMeshView& v, std::vector<TetFrame>& frames) {

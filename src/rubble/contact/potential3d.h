@@ -522,6 +522,35 @@ inline void finish(BodyPairResult& r, const double* ca, const double* cb) {
     r.point[d] = r.phi_area > 0 ? r.phi_moment[d] / r.phi_area : 0.5 * (ca[d] + cb[d]);
 }
 
+/// A plane n . x = offset of a block's face: n the outward unit normal [-],
+/// offset [m].
+struct FacePlane {
+  double n[3];
+  double offset;
+};
+
+/// Exact culls of the units before their kernels (convex blocks only: a
+/// face plane bounds a block only where the block is convex). Points more
+/// than cull_tolerance outside a plane count as outside it: far above the
+/// round-off of coordinates of O(100 m) (1e-14 m), far below any overlap
+/// the kernel resolves, so that every unit culled is one the kernel finds
+/// empty.
+inline constexpr double cull_tolerance = 1e-9; // m
+
+/// One surface triangle per distinct plane of a convex block's surface, or
+/// nothing when the block is not convex (a node more than cull_tolerance
+/// outside one of its triangles' planes).
+std::vector<int> convex_face_triangles(const RigidMeshView& v);
+
+/// The planes of those triangles at the view's node positions.
+void face_planes(const RigidMeshView& v, std::span<const int> triangles,
+                 std::vector<FacePlane>& planes);
+
+/// True when all the points (x y z each) lie more than cull_tolerance
+/// outside one of the planes: they, and their convex hull, miss the convex
+/// block the planes bound. False for no planes.
+bool outside_a_face(std::span<const FacePlane> planes, std::span<const double> points);
+
 /// Every (surface triangle, tetrahedron) unit of both orderings, summed
 /// (the reference reduction, quadratic in the mesh sizes: a model narrows
 /// the units by a broad phase first, the sums being unchanged since units
@@ -537,12 +566,18 @@ BodyPairResult body_pair_contact(const RigidMeshView& a, const RigidMeshView& b,
 /// nothing. In the order of body_pair_contact's loops the sums are the same
 /// bits. frames_a and frames_b: the tetrahedra's frames (tet_frame) in
 /// A's and B's tetrahedron order, or empty to compute each unit's.
-BodyPairResult body_pair_contact(const RigidMeshView& a, const RigidMeshView& b,
-                                 std::span<const IndexPair> a_in_b,
-                                 std::span<const IndexPair> b_in_a,
-                                 std::span<const double, 3> origin, double penalty,
-                                 std::span<const TetFrame> frames_a = {},
-                                 std::span<const TetFrame> frames_b = {});
+/// planes_a and planes_b: the blocks' face planes (face_planes) where they
+/// are convex, or empty. A contactor triangle whose vertices lie outside one
+/// of the target's planes, or whose plane has all the target's nodes (of at
+/// most small_target_nodes) more than cull_tolerance on one side, meets none
+/// of the target's tetrahedra: its units are skipped, the sums unchanged.
+inline constexpr std::size_t small_target_nodes = 32;
+BodyPairResult
+body_pair_contact(const RigidMeshView& a, const RigidMeshView& b, std::span<const IndexPair> a_in_b,
+                  std::span<const IndexPair> b_in_a, std::span<const double, 3> origin,
+                  double penalty, std::span<const TetFrame> frames_a = {},
+                  std::span<const TetFrame> frames_b = {}, std::span<const FacePlane> planes_a = {},
+                  std::span<const FacePlane> planes_b = {});
 
 /// The frames of all tetrahedra of a block (tet_frame), in its order: once
 /// per block and step, for body_pair_contact's units.

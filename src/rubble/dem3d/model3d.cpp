@@ -267,9 +267,13 @@ Model3D::Model3D(std::vector<BodySpec> bodies, std::vector<PlaneSpec> planes, Se
   }
   _nodes.assign(_ref.size(), 0);
   place_nodes();
+  _face_tris.resize(nb);
+  _planes.resize(nb);
+  _unit_boxes.resize(nb);
   for (std::int32_t b = 0; b < nb; ++b) {
     _face[b] = contact::block_face_scale(view(b));
     height_sum += _face[b].mean_height;
+    _face_tris[b] = contact::convex_face_triangles(view(b));
   }
   for (std::int32_t b = 0; b < nb; ++b)
     if (bodies[b].kind == BodyKind::free) {

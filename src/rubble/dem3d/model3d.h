@@ -354,7 +354,12 @@ private:
   std::vector<int> _tets, _tris;
   std::vector<std::int32_t> _tet_global, _tet_body;
   std::vector<std::vector<contact::TetFrame>> _frames; // per block, when in contact
-  std::vector<contact::Box3> _box;                     // of each block now
+  // Per block: one surface triangle per face plane where the block is convex
+  // (else none), and those planes at the step's positions, when in contact.
+  std::vector<std::vector<int>> _face_tris;
+  std::vector<std::vector<contact::FacePlane>> _planes;
+  std::vector<contact::BlockBoxes> _unit_boxes; // per block, when in contact
+  std::vector<contact::Box3> _box;              // of each block now
 
   // Planes.
   std::vector<std::string> _plane_name;

@@ -298,14 +298,26 @@ void Model3D::body_contacts(double dt_law) {
 #endif
 #pragma omp for schedule(static)
     for (std::int64_t b = 0; b < nb; ++b)
-      if (_needs_frames[b]) contact::tet_frames(view(static_cast<std::int32_t>(b)), _frames[b]);
+      if (_needs_frames[b]) {
+        const contact::RigidMeshView v = view(static_cast<std::int32_t>(b));
+        contact::tet_frames(v, _frames[b]);
+        contact::face_planes(v, _face_tris[b], _planes[b]);
+        contact::block_boxes(v, _unit_boxes[b]);
+      }
 #pragma omp for schedule(dynamic, 16)
     for (std::int64_t k = 0; k < npairs; ++k) {
       if (_pair_state[k] != 2) continue;
       const std::int32_t a = pairs[k].first, b = pairs[k].second;
       const contact::RigidMeshView va = view(a), vb = view(b);
+      // Apart by a face plane of either block (where convex): no unit can
+      // overlap, and the laws take the pair as one without units.
+      if (contact::outside_a_face(_planes[a], vb.nodes) ||
+          contact::outside_a_face(_planes[b], va.nodes)) {
+        _pair_state[k] = 1;
+        continue;
+      }
       contact::UnitCandidates& units = _units[static_cast<std::size_t>(t)];
-      contact::candidate_units(va, vb, 0, units);
+      contact::candidate_units(_unit_boxes[a], _unit_boxes[b], 0, units);
       if (units.a_in_b.empty() && units.b_in_a.empty()) {
         _pair_state[k] = 1;
         continue;
@@ -317,7 +329,7 @@ void Model3D::body_contacts(double dt_law) {
             0.5 * (std::max(_box[a].lo[d], _box[b].lo[d]) + std::min(_box[a].hi[d], _box[b].hi[d]));
       _pair_pen[k] = contact::body_pair_contact(va, vb, units.a_in_b, units.b_in_a, origin,
                                                 law(_material[a], _material[b]).penalty, _frames[a],
-                                                _frames[b]);
+                                                _frames[b], _planes[a], _planes[b]);
       _pair_units[k] = static_cast<std::int64_t>(units.a_in_b.size() + units.b_in_a.size());
     }
   }
