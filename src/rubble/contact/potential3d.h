@@ -379,8 +379,10 @@ inline bool tri_tet_clipped(const TriPlane& tp, const TetFrame& tf,
     }
     if (empty) continue;
     if (all_in) {
+      // lambda_k is the least at every vertex: each later piece k' would
+      // need lambda_k >= lambda_k' somewhere, so it is empty.
       detail3d::integrate_piece(q, n, k, h[k], m);
-      continue;
+      break;
     }
     detail3d::Vertex piece[2][detail3d::max_vertices];
     int np = n, pc = 0;

@@ -359,6 +359,7 @@ private:
   std::vector<std::vector<int>> _face_tris;
   std::vector<std::vector<contact::FacePlane>> _planes;
   std::vector<contact::BlockBoxes> _unit_boxes; // per block, when in contact
+  std::vector<double> _omega_now;               // the law pass's angular velocities [rad/s]
   std::vector<contact::Box3> _box;              // of each block now
 
   // Planes.

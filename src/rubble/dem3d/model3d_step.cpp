@@ -333,7 +333,17 @@ void Model3D::body_contacts(double dt_law) {
       _pair_units[k] = static_cast<std::int64_t>(units.a_in_b.size() + units.b_in_a.size());
     }
   }
-  // 3. Laws, histories and loads in pair order (one thread).
+  // 3. Laws, histories and loads in pair order (one thread), with each
+  // block's angular velocity once.
+  _omega_now.resize(3 * static_cast<std::size_t>(num_bodies()));
+  for (std::int32_t b = 0; b < num_bodies(); ++b) {
+    const Vec3 w = omega(b);
+    std::copy(w.begin(), w.end(), &_omega_now[3 * static_cast<std::size_t>(b)]);
+  }
+  auto omega_now = [this](std::int32_t b) {
+    const double* w = &_omega_now[3 * static_cast<std::size_t>(b)];
+    return Vec3{w[0], w[1], w[2]};
+  };
   for (std::size_t k = 0; k < np; ++k) {
     if (_pair_state[k] == 0) continue;
     const std::int32_t a = pairs[k].first, b = pairs[k].second;
@@ -356,8 +366,8 @@ void Model3D::body_contacts(double dt_law) {
                          "the loads, or raise the penalty"));
     _stats.phi_max = std::max(_stats.phi_max, pen.phi_max);
     const Law3D& lw = law(_material[a], _material[b]);
-    BodyMotion ma{{_x[3 * a], _x[3 * a + 1], _x[3 * a + 2]}, velocity(a), omega(a)};
-    BodyMotion mb{{_x[3 * b], _x[3 * b + 1], _x[3 * b + 2]}, velocity(b), omega(b)};
+    BodyMotion ma{{_x[3 * a], _x[3 * a + 1], _x[3 * a + 2]}, velocity(a), omega_now(a)};
+    BodyMotion mb{{_x[3 * b], _x[3 * b + 1], _x[3 * b + 2]}, velocity(b), omega_now(b)};
     const double k_face = contact::law3d::face_contact_stiffness(lw.penalty, _face[a], _face[b]);
     const contact::law3d::PairLawResult r =
         apply_law(pen, ma, mb, lw, k_face, dt_law, sticky ? rows + history_width * k : nullptr);

@@ -551,6 +551,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
     log << "3D DEM: " << model.num_bodies() << " blocks, " << model.tets().size() / 4
         << " tetrahedra, " << model.num_planes() << " planes; dt = " << fmt_g(dt) << " s (bound "
         << fmt_g(bound.dt) << " s), " << fmt_g(total) << " s to run" << std::endl;
+  run_steps0 = model.steps(); // a resumed run's from its checkpoint
   summary("running", "");
   detail::StopHandler stop_handler;
   std::string stop_reason;
@@ -560,7 +561,6 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   const double frame_dt = s.output.interval > 0 ? s.output.interval : span;
   const double checkpoint_dt = s.output.checkpoint_interval;
   const std::int64_t start_steps = model.steps();
-  run_steps0 = start_steps;
   detail::Progress progress(s.output.progress_interval, start_steps, options.quiet);
   detail::WallInterval wall_cp(s.output.checkpoint_wall_interval);
   // The test ends at the step nearest its duration (steps of the same size:
