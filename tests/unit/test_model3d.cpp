@@ -515,7 +515,9 @@ TEST(Model3D, TwoThreadsGiveTheSameBits) {
 // above 1e-2 of it) at 8 times it: the bound is safe, with a margin of 4
 // to 6 (it counts two face contacts with k_n + k_t added, and the largest
 // radius for the rocking; docs/theory/rigid3d.md).
-TEST(Model3D, TheStepBoundSeparatesStableFromUnstable) {
+// A 0.4 x 0.4 x 0.1 m slab of ice (friction 0.5) resting on a fixed one at
+// the depth that carries its weight, rocking a little.
+Model3D rocking_slab() {
   Setup3D s = ice();
   s.contact.friction = 0.5;
   const double a = 0.4, c = 0.1;
@@ -523,10 +525,15 @@ TEST(Model3D, TheStepBoundSeparatesStableFromUnstable) {
   base.kind = BodyKind::fixed;
   Model3D probe({cuboid(a, a, c, {0, 0, c / 2 + 0.01}), base}, {}, s);
   const double depth = probe.mass(0) * g0 / probe.face_stiffness(0, 1);
+  BodySpec b = cuboid(a, a, c, {0, 0, c / 2 - depth});
+  b.omega = {0.01, 0.02, 0};
+  return Model3D({b, base}, {}, s);
+}
+
+TEST(Model3D, TheStepBoundSeparatesStableFromUnstable) {
+  const double c = 0.1;
   auto run = [&](double factor) {
-    BodySpec b = cuboid(a, a, c, {0, 0, c / 2 - depth});
-    b.omega = {0.01, 0.02, 0};
-    Model3D m({b, base}, {}, s);
+    Model3D m = rocking_slab();
     const double dt = factor * m.step_bound().dt;
     double worst = 0;
     try {
@@ -552,16 +559,8 @@ TEST(Model3D, TheStepBoundSeparatesStableFromUnstable) {
 // 6e-7 at a constant 0.9 of the bound), and
 // its time is the sum of the steps to rounding.
 TEST(Model3D, AStepThatChangesKeepsTheEnergyBalance) {
-  Setup3D s = ice();
-  s.contact.friction = 0.5;
-  const double a = 0.4, c = 0.1;
-  BodySpec base = cuboid(a, a, c, {0, 0, -c / 2});
-  base.kind = BodyKind::fixed;
-  Model3D probe({cuboid(a, a, c, {0, 0, c / 2 + 0.01}), base}, {}, s);
-  const double depth = probe.mass(0) * g0 / probe.face_stiffness(0, 1);
-  BodySpec b = cuboid(a, a, c, {0, 0, c / 2 - depth});
-  b.omega = {0.01, 0.02, 0};
-  Model3D m({b, base}, {}, s);
+  const double c = 0.1;
+  Model3D m = rocking_slab();
   const double bound = m.step_bound().dt;
   double worst = 0, t = 0;
   for (int i = 0; i < 20000; ++i) {

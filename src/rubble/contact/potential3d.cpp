@@ -82,18 +82,23 @@ void gather_tet(const RigidMeshView& v, std::size_t j, double* tet) {
       tet[3 * k + d] = v.nodes[3 * static_cast<std::size_t>(v.tets[4 * j + k]) + d];
 }
 
-/// True when all the target's nodes lie more than cull_tolerance on one
-/// side of the triangle's plane (a degenerate triangle: false).
-bool plane_clears(const double* tri, const RigidMeshView& t) {
-  using detail3d::cross;
-  using detail3d::dot;
-  double e1[3], e2[3], n[3];
+/// (x1 - x0) x (x2 - x0) of a triangle (9 coordinates) into n; its length.
+double tri_normal(const double* tri, double* n) {
+  double e1[3], e2[3];
   for (int d = 0; d < 3; ++d) {
     e1[d] = tri[3 + d] - tri[d];
     e2[d] = tri[6 + d] - tri[d];
   }
-  cross(e1, e2, n);
-  const double len = std::sqrt(dot(n, n));
+  detail3d::cross(e1, e2, n);
+  return std::sqrt(detail3d::dot(n, n));
+}
+
+/// True when all the target's nodes lie more than cull_tolerance on one
+/// side of the triangle's plane (a degenerate triangle: false).
+bool plane_clears(const double* tri, const RigidMeshView& t) {
+  using detail3d::dot;
+  double n[3];
+  const double len = tri_normal(tri, n);
   if (!(len > 0)) return false;
   const double tol = cull_tolerance * len;
   bool above = true, below = true;
@@ -158,17 +163,11 @@ body_pair_contact(const RigidMeshView& a, const RigidMeshView& b, std::span<cons
 namespace {
 
 FacePlane plane_of(const RigidMeshView& v, std::size_t i, bool& ok) {
-  using detail3d::cross;
   using detail3d::dot;
   double tri[9];
   gather_tri(v, i, tri);
-  double e1[3], e2[3], n[3];
-  for (int d = 0; d < 3; ++d) {
-    e1[d] = tri[3 + d] - tri[d];
-    e2[d] = tri[6 + d] - tri[d];
-  }
-  cross(e1, e2, n);
-  const double len = std::sqrt(dot(n, n));
+  double n[3];
+  const double len = tri_normal(tri, n);
   ok = len > 0;
   FacePlane p{};
   if (!ok) return p;
