@@ -38,8 +38,12 @@ if(RUBBLE_SCENE_TESTS)
   target_link_libraries(rubble_scene_tests PRIVATE rubble_test_support rubble rubble_meshing
     GTest::gtest GTest::gmock GTest::gtest_main)
   add_dependencies(rubble_scene_tests rubble_cli)
+  # Threads that wait passively: the README's ctest -j2 runs a two-thread
+  # scene beside another test, and a spinning waiter then takes the working
+  # thread's core (a 2-thread scene ran 7 times slower beside one busy core;
+  # docs/performance.md, "The waiting policy"). Results do not depend on it.
   gtest_discover_tests(rubble_scene_tests
-    PROPERTIES LABELS scene
+    PROPERTIES LABELS scene ENVIRONMENT OMP_WAIT_POLICY=passive
     DISCOVERY_MODE PRE_TEST
     DISCOVERY_TIMEOUT 60)
 endif()
