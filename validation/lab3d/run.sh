@@ -36,4 +36,14 @@ start=$(date +%s)
 end=$(date +%s)
 name=$(/usr/bin/python3 -c "import tomllib,sys; print(tomllib.load(open(sys.argv[1],'rb'))['sweep']['name'])" "$sweep" 2>/dev/null \
   || sed -n 's/^name *= *"\(.*\)".*/\1/p' "$sweep" | head -1)
-/usr/bin/python3 "$here/analyse.py" "$rubble" "$here/runs/$name" "$out" "$((end - start))"
+# The analysis once every run has ended (complete or failed); while runs are
+# stopped or not started, summary.md keeps the study's status.
+if /usr/bin/python3 -c "
+import csv, sys
+rows = [r for r in csv.DictReader(l for l in open(sys.argv[1]) if not l.startswith('#'))]
+sys.exit(0 if rows and all(r['status'] in ('complete', 'failed') for r in rows) else 1)" \
+  "$here/runs/$name/sweep.csv"; then
+  /usr/bin/python3 "$here/analyse.py" "$rubble" "$here/runs/$name" "$out" "$((end - start))"
+else
+  echo "run.sh: runs of the sweep are stopped or not started; rerun to resume them"
+fi
