@@ -216,39 +216,8 @@ std::size_t BroadPhase3D::memory() const {
 
 namespace {
 
-/// The units (surface triangle of c, tetrahedron of t) with boxes within
-/// margin, sorted.
-void one_ordering(const RigidMeshView& c, const RigidMeshView& t, const Box3& box_c,
-                  const Box3& box_t, double margin, UnitCandidates& s,
-                  std::vector<IndexPair>& out) {
-  out.clear();
-  s.tri_box.clear();
-  s.tri_id.clear();
-  s.tet_box.clear();
-  s.tet_id.clear();
-  const std::size_t ntri = c.surface.size() / 3, ntet = t.tets.size() / 4;
-  for (std::size_t i = 0; i < ntri; ++i) {
-    const Box3 b = box_of_nodes(c.nodes, c.surface.subspan(3 * i, 3));
-    if (boxes_within(b, box_t, margin)) {
-      s.tri_box.push_back(b);
-      s.tri_id.push_back(static_cast<std::int32_t>(i));
-    }
-  }
-  if (s.tri_id.empty()) return;
-  for (std::size_t j = 0; j < ntet; ++j) {
-    const Box3 b = box_of_nodes(t.nodes, t.tets.subspan(4 * j, 4));
-    if (boxes_within(b, box_c, margin)) {
-      s.tet_box.push_back(b);
-      s.tet_id.push_back(static_cast<std::int32_t>(j));
-    }
-  }
-  for (std::size_t i = 0; i < s.tri_id.size(); ++i)
-    for (std::size_t j = 0; j < s.tet_id.size(); ++j)
-      if (boxes_within(s.tri_box[i], s.tet_box[j], margin))
-        out.emplace_back(s.tri_id[i], s.tet_id[j]);
-}
-
-/// one_ordering on boxes computed before.
+/// The units (surface triangle of c, tetrahedron of t) whose boxes are
+/// within margin, sorted.
 void boxed_ordering(const BlockBoxes& c, const BlockBoxes& t, double margin, UnitCandidates& s,
                     std::vector<IndexPair>& out) {
   out.clear();
@@ -291,14 +260,16 @@ void candidate_units(const BlockBoxes& a, const BlockBoxes& b, double margin, Un
 
 void candidate_units(const RigidMeshView& a, const RigidMeshView& b, double margin,
                      UnitCandidates& out) {
-  const Box3 box_a = box_of_points(a.nodes), box_b = box_of_points(b.nodes);
-  if (!boxes_within(box_a, box_b, margin)) {
+  out.box_a.block = box_of_points(a.nodes);
+  out.box_b.block = box_of_points(b.nodes);
+  if (!boxes_within(out.box_a.block, out.box_b.block, margin)) {
     out.a_in_b.clear();
     out.b_in_a.clear();
     return;
   }
-  one_ordering(a, b, box_a, box_b, margin, out, out.a_in_b);
-  one_ordering(b, a, box_b, box_a, margin, out, out.b_in_a);
+  block_boxes(a, out.box_a);
+  block_boxes(b, out.box_b);
+  candidate_units(out.box_a, out.box_b, margin, out);
 }
 
 } // namespace rubble::contact

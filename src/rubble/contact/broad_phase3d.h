@@ -114,20 +114,6 @@ private:
   std::vector<double> _ref_centre, _ref_quat, _radius;
 };
 
-/// Candidate units of one body pair (see the header comment).
-struct UnitCandidates {
-  std::vector<IndexPair> a_in_b; ///< (surface triangle of A, tetrahedron of B), sorted
-  std::vector<IndexPair> b_in_a; ///< (surface triangle of B, tetrahedron of A), sorted
-  // Scratch (kept to avoid allocations once warm).
-  std::vector<Box3> tri_box, tet_box;
-  std::vector<std::int32_t> tri_id, tet_id;
-};
-
-/// Fills out with the units of the pair (a, b) whose boxes are within
-/// margin (>= 0) [m].
-void candidate_units(const RigidMeshView& a, const RigidMeshView& b, double margin,
-                     UnitCandidates& out);
-
 /// A block's boxes at one set of positions: its own, each surface
 /// triangle's and each tetrahedron's, computed once per step for all the
 /// block's pairs.
@@ -136,6 +122,20 @@ struct BlockBoxes {
   std::vector<Box3> tri, tet;
 };
 void block_boxes(const RigidMeshView& v, BlockBoxes& out);
+
+/// Candidate units of one body pair (see the header comment).
+struct UnitCandidates {
+  std::vector<IndexPair> a_in_b; ///< (surface triangle of A, tetrahedron of B), sorted
+  std::vector<IndexPair> b_in_a; ///< (surface triangle of B, tetrahedron of A), sorted
+  // Scratch (kept to avoid allocations once warm).
+  BlockBoxes box_a, box_b; // candidate_units on views
+  std::vector<std::int32_t> tri_id, tet_id;
+};
+
+/// Fills out with the units of the pair (a, b) whose boxes are within
+/// margin (>= 0) [m].
+void candidate_units(const RigidMeshView& a, const RigidMeshView& b, double margin,
+                     UnitCandidates& out);
 
 /// candidate_units on the blocks' boxes (block_boxes at the same
 /// positions): the same units.

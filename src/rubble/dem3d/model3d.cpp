@@ -621,16 +621,19 @@ Model3D::Memory Model3D::memory() const {
   m.bodies = bytes(_kind) + bytes(_material) + bytes(_mass) + bytes(_volume) + bytes(_inertia) +
              bytes(_radius) + bytes(_x) + bytes(_v) + bytes(_q) + bytes(_p) + bytes(_f) +
              bytes(_tau) + bytes(_omega_pres) + bytes(_face) + bytes(_extent_min) + bytes(_box) +
-             bytes(_needs_frames);
+             bytes(_needs_frames) + bytes(_omega_now) + bytes(_bound_w2) + bytes(_bound_count);
   m.meshes = bytes(_node_begin) + bytes(_tet_begin) + bytes(_tri_begin) + bytes(_ref) +
              bytes(_nodes) + bytes(_tets) + bytes(_tris) + bytes(_tet_global) + bytes(_tet_body) +
-             bytes(_frames);
+             bytes(_frames) + bytes(_face_tris) + bytes(_planes) + bytes(_unit_boxes);
   for (const auto& f : _frames) m.meshes += bytes(f);
+  for (const auto& f : _face_tris) m.meshes += bytes(f);
+  for (const auto& p : _planes) m.meshes += bytes(p);
+  for (const auto& u : _unit_boxes) m.meshes += bytes(u.tri) + bytes(u.tet);
   m.contact = _broad.memory() + bytes(_units) + bytes(_pair_state) + bytes(_pair_pen) +
               bytes(_pair_units) + _history.memory() + bytes(_live) + bytes(_plane_rows);
   for (const auto& u : _units)
-    m.contact += bytes(u.a_in_b) + bytes(u.b_in_a) + bytes(u.tri_box) + bytes(u.tet_box) +
-                 bytes(u.tri_id) + bytes(u.tet_id);
+    m.contact += bytes(u.a_in_b) + bytes(u.b_in_a) + bytes(u.box_a.tri) + bytes(u.box_a.tet) +
+                 bytes(u.box_b.tri) + bytes(u.box_b.tet) + bytes(u.tri_id) + bytes(u.tet_id);
   m.num_bodies = num_bodies();
   m.num_tets = static_cast<std::int64_t>(_tet_body.size());
   m.num_pairs = static_cast<std::int64_t>(_broad.pairs().size());
