@@ -15,6 +15,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -106,9 +107,9 @@ TEST(Dem3DScenes, TheFloatingBlockSceneRunsAndFloats) {
   EXPECT_EQ(sum["dimension"], 3);
 }
 
-// A run of scenes/settle3d.toml (settling only, cut to 0.25 s) stopped at
-// step 20,000 (t = 0.19 s, the first layer on the floor) and resumed writes
-// the history of the run that never stopped, bit for bit.
+// A run of scenes/settle3d.toml (settling only, cut to 0.25 s) stopped
+// between records near t = 0.19 s (the first layer on the floor) and
+// resumed writes the history of the run that never stopped, bit for bit.
 TEST(Dem3DScenes, AStoppedAndResumedRunIsTheUninterruptedRun) {
   test::TempDir dir("settle3d");
   auto scene_in = [&](const std::string& sub) {
@@ -117,8 +118,13 @@ TEST(Dem3DScenes, AStoppedAndResumedRunIsTheUninterruptedRun) {
                        "output.vtk=false", "output.dir=\"" + dir.string() + "/" + sub + "\""});
   };
   run_quiet(scene_in("whole"));
+  const test::History whole = test::read_history(dir / "whole" / "history.h5");
+  const std::vector<double> t = whole.column("t [s]");
+  std::size_t row = 0;
+  while (row + 1 < t.size() && t[row] < 0.19) ++row;
+  ASSERT_LT(row + 1, t.size());
   solve::RunOptions stop;
-  stop.stop_at_step = 20000;
+  stop.stop_at_step = static_cast<std::int64_t>(whole.at(row, "step [-]")) + 7;
   const solve::RunResult r1 = run_quiet(scene_in("split"), stop);
   ASSERT_TRUE(r1.stopped);
   solve::RunOptions again;
@@ -366,8 +372,11 @@ TEST(Dem3DScenes, ASmallBasinPunchLoadsTheRubbleAndTheWall) {
   }
   EXPECT_EQ(platen_cells, 2 * 4 * 6);
   // The run's estimate: the steps of settling (at most) and test, and from
-  // settled.h5 the test's steps (the run's own count, within the one step
-  // of rounding); the contact cost is measured on the packed array.
+  // settled.h5 the test's steps at the step in use there: the run's own
+  // count within the one step of rounding while its step stays, more by at
+  // most the ratio of the steps where the live bound lowered it (here as
+  // the platen presses the layer); the contact cost is measured on the
+  // packed array.
   const scene::Scene s = scene_file("lab3d_small.toml");
   const solve::RunEstimate3D e = solve::estimate_run3d(s, 1);
   EXPECT_EQ(e.steps, static_cast<std::int64_t>(std::ceil((4.0 + s.time.duration) / e.dt)));
@@ -379,7 +388,12 @@ TEST(Dem3DScenes, ASmallBasinPunchLoadsTheRubbleAndTheWall) {
   const auto steps = h.column("step [-]");
   std::size_t first_test = 0;
   while (phase[first_test] == 0) ++first_test;
-  EXPECT_NEAR(static_cast<double>(rest.steps), steps.back() - steps[first_test], 1.0);
+  const auto dts = h.column("dt [s]");
+  const double dt_low = *std::min_element(dts.begin() + first_test, dts.end());
+  const double run_steps = steps.back() - steps[first_test];
+  EXPECT_GE(run_steps, static_cast<double>(rest.steps) - 1);
+  EXPECT_LE(run_steps, static_cast<double>(rest.steps) * rest.dt / dt_low + 1);
+  EXPECT_EQ(rest.dt, dts[first_test]);
 }
 
 // Blocks from a gmsh mesh: the builtin basin3d.geo (nine 0.2 x 0.1 x 0.04
@@ -643,15 +657,16 @@ TEST(Dem3DScenes, BadInputIsRefusedNamingTheKey) {
 
 // scenes/settle3d.toml at time.safety = 1: dt is the bound of two face
 // contacts per block, and as the rain lands blocks gather more contacts
-// and the live bound falls below it (at t = 0.61 s, a block with three).
-// With the step adapting (the default) the run goes on at 0.8 of the live
-// bound, and its energy residual is that of a constant step of its size:
-// at a constant step the residual over the dissipated energy grows in
-// proportion to the step (measured 3.6e-4 at safety 0.4, 4.5e-4 at 0.5,
-// so 9e-4 at 1), and the adapted run measures 9.0e-4 (within 1.5e-3).
-// Stopped after the step fell and resumed, it is the uninterrupted run bit
-// for bit. With time.adaptive = false the run stops, naming the block and
-// its contacts.
+// and the live bound falls below it (between t = 0.24 and 0.28 s, as the
+// first layer forms on the floor). With the step adapting (the default)
+// the run goes on at 0.8 of the live bound, and its energy residual is that
+// of a constant step of its size: at a constant step the residual over the
+// dissipated energy grows in proportion to the step (the impacts' error;
+// measured 8.9e-4 at safety 0.4, 1.12e-3 at 0.5, 49 per second of step),
+// and the adapted run, mostly at 3.6e-5 s, measures 1.87e-3 (within
+// 2.5e-3). Stopped after the step fell and resumed, it is the
+// uninterrupted run bit for bit. With time.adaptive = false the run
+// stops, naming the block and its contacts.
 TEST(Dem3DScenes, TheStepFollowsTheLiveContactsBound) {
   test::TempDir dir("adapt3d");
   auto scene_in = [&](const std::string& sub, const std::vector<std::string>& more = {}) {
@@ -679,7 +694,7 @@ TEST(Dem3DScenes, TheStepFollowsTheLiveContactsBound) {
   ASSERT_EQ(a.at(last, "phase [-]"), 0);
   const double dissipated = a.at(last, "E_diss [J]");
   EXPECT_GT(dissipated, 1.0);
-  EXPECT_LT(std::abs(a.at(last, "E_residual [J]")), 1.5e-3 * dissipated);
+  EXPECT_LT(std::abs(a.at(last, "E_residual [J]")), 2.5e-3 * dissipated);
   // The time is the sum of the steps: the settling ends at its longest
   // within the 16 steps between checks.
   EXPECT_NEAR(whole.time, 0.8, 16 * dt);

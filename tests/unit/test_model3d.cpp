@@ -512,9 +512,10 @@ TEST(Model3D, TwoThreadsGiveTheSameBits) {
 // face contact the bound is written for), rocking a little, runs stably at
 // 0.9 of the bound (its energy residual below 1e-3 of m g times its
 // thickness over 2 x 10^4 steps) and fails (a blow-up or an energy error
-// above 1e-2 of it) at 8 times it: the bound is safe, with a margin of 4
-// to 6 (it counts two face contacts with k_n + k_t added, and the largest
-// radius for the rocking; docs/theory/rigid3d.md).
+// above 1e-2 of it) at 4 times it: the bound is safe, with a margin of 2.5
+// to 4 (it counts the slab as pressed on both faces by free blocks, each
+// contact twice, where the fixed slab below is one contact counted once;
+// docs/theory/boundaries3d.md#the-step-bound).
 // A 0.4 x 0.4 x 0.1 m slab of ice (friction 0.5) resting on a fixed one at
 // the depth that carries its weight, rocking a little.
 Model3D rocking_slab() {
@@ -546,17 +547,18 @@ TEST(Model3D, TheStepBoundSeparatesStableFromUnstable) {
     }
     return worst / (m.mass(0) * g0 * c);
   };
-  // Measured: 6e-7 at 0.9, 1e-3 at 4, 0.1 at 6, 1.2 at 8.
+  // Measured: 1.4e-4 at 0.9, 6e-3 at 1.5, 2e-3 at 2, 0.14 at 2.5, 0.22 at 3,
+  // 2.5 at 4.
   EXPECT_LT(run(0.9), 1e-3);
-  EXPECT_GT(run(8.0), 1e-2);
+  EXPECT_GT(run(4.0), 1e-2);
 }
 
 // A step that changes (solve/step_control.h lowers and raises it between
 // steps): the slab of the test above, rocking on the fixed one, stepped at
 // 0.9 and 0.45 of the bound in turns of 16 and 48 steps keeps its energy
 // balance to 1e-3 of m g c over 2 x 10^4 steps as a constant step does (the
-// ledger's trapezoids take each step's own size; measured 1e-7, against
-// 6e-7 at a constant 0.9 of the bound), and
+// ledger's trapezoids take each step's own size; measured 6.5e-5, against
+// 1.4e-4 at a constant 0.9 of the bound), and
 // its time is the sum of the steps to rounding.
 TEST(Model3D, AStepThatChangesKeepsTheEnergyBalance) {
   const double c = 0.1;

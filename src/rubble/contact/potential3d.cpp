@@ -248,6 +248,7 @@ BlockFaceScale block_face_scale(const RigidMeshView& v) {
   struct Face {
     double n[3];
     double area = 0, inv_h_area = 0;
+    double moment[3] = {0, 0, 0}; // sum of area x centroid
   };
   std::vector<Face> faces;
   BlockFaceScale out;
@@ -291,6 +292,7 @@ BlockFaceScale block_face_scale(const RigidMeshView& v) {
     }
     f->area += area;
     f->inv_h_area += area / hmax;
+    for (int d = 0; d < 3; ++d) f->moment[d] += area * (tri[d] + tri[3 + d] + tri[6 + d]) / 3;
   }
   out.faces = static_cast<int>(faces.size());
   // The largest face; ties to the first in surface order (deterministic).
@@ -298,6 +300,10 @@ BlockFaceScale block_face_scale(const RigidMeshView& v) {
     if (f.area > out.largest_face_area * (1 + 1e-12)) {
       out.largest_face_area = f.area;
       out.face_inverse_height = f.inv_h_area / f.area;
+      for (int d = 0; d < 3; ++d) {
+        out.largest_face_normal[d] = f.n[d];
+        out.largest_face_centroid[d] = f.moment[d] / f.area;
+      }
     }
   out.mean_height = area_sum > 0 ? h_area / area_sum : 0.0;
   return out;

@@ -594,6 +594,8 @@ struct BlockFaceScale {
   /// of its triangles' tetrahedron over it [1/m]: a face pressed by d into
   /// a rigid flat feels 4 s d times it per area (potential3d's face_stiffness).
   double face_inverse_height = 0;
+  double largest_face_normal[3] = {0, 0, 0};   ///< its outward unit normal [-]
+  double largest_face_centroid[3] = {0, 0, 0}; ///< its centroid [m] (the view's coordinates)
   double mean_height = 0; ///< area-weighted mean of h over the whole surface [m]
 };
 

@@ -270,10 +270,20 @@ Model3D::Model3D(std::vector<BodySpec> bodies, std::vector<PlaneSpec> planes, Se
   _face_tris.resize(nb);
   _planes.resize(nb);
   _unit_boxes.resize(nb);
+  _face_axes.assign(6 * static_cast<std::size_t>(nb), 0.0);
   for (std::int32_t b = 0; b < nb; ++b) {
     _face[b] = contact::block_face_scale(view(b));
     height_sum += _face[b].mean_height;
     _face_tris[b] = contact::convex_face_triangles(view(b));
+    const contact::BlockFaceScale& f = _face[b];
+    const Quat q = orientation(b);
+    const Vec3 n = rigid::rotate_back(
+        q, {f.largest_face_normal[0], f.largest_face_normal[1], f.largest_face_normal[2]});
+    const Vec3 r = rigid::rotate_back(q, {f.largest_face_centroid[0] - _x[3 * b],
+                                          f.largest_face_centroid[1] - _x[3 * b + 1],
+                                          f.largest_face_centroid[2] - _x[3 * b + 2]});
+    std::copy(n.begin(), n.end(), &_face_axes[6 * b]);
+    std::copy(r.begin(), r.end(), &_face_axes[6 * b + 3]);
   }
   for (std::int32_t b = 0; b < nb; ++b)
     if (bodies[b].kind == BodyKind::free) {
@@ -486,9 +496,16 @@ void Model3D::reset_energy_balance() {
 
 namespace {
 
-// omega^2 contribution of one contact of stiffness k_n on block i.
-double omega2(double k_n, double kt_ratio, double mass, double rho, double i_min) {
-  return 2 * (k_n + kt_ratio * k_n) * (1 / mass + rho * rho / i_min);
+// The spread of a contact patch on a block (modes3d.h), at most the mean
+// squared distance from the centre over the block, (I1 + I2 + I3) / (2 m):
+// a cuboid's (a^2 + b^2 + c^2) / 12, that of its widest (diagonal) section.
+double patch_spread2(double mass, const Vec3& inertia) {
+  return (inertia[0] + inertia[1] + inertia[2]) / (2 * mass);
+}
+
+// The leapfrog's bound with the damping ratio xi.
+double damped_bound(double omega, double xi) {
+  return 2 / omega * (std::sqrt(1 + xi * xi) - xi);
 }
 
 } // namespace
@@ -501,48 +518,83 @@ StepBound3D Model3D::initial_step_bound() const {
   StepBound3D r;
   r.dt = std::numeric_limits<double>::infinity();
   if (num_bodies() < 2 && num_planes() == 0) return r; // nothing to touch
+  rigid::BlockStiffness k6;
   for (std::int32_t b = 0; b < num_bodies(); ++b) {
     if (_kind[b] != BodyKind::free) continue;
-    const double i_min = std::min({_inertia[3 * b], _inertia[3 * b + 1], _inertia[3 * b + 2]});
+    const Vec3 in = principal_inertia(b);
+    const double i_min = std::min({in[0], in[1], in[2]});
     const double k = face_stiffness(b, b);
-    const double w2 = 2 * omega2(k, kt, _mass[b], _radius[b], i_min);
+    // Pressed on its largest face and on the mirror of it through the
+    // centre by blocks like it (principal frame).
+    const double* fa = &_face_axes[6 * static_cast<std::size_t>(b)];
+    const Vec3 n{fa[0], fa[1], fa[2]}, x{fa[3], fa[4], fa[5]};
+    const double spread2 = patch_spread2(_mass[b], in);
+    k6.clear();
+    rigid::add_contact_stiffness(k6, x, n, k, kt * k, spread2, 2);
+    rigid::add_contact_stiffness(k6, {-x[0], -x[1], -x[2]}, {-n[0], -n[1], -n[2]}, k, kt * k,
+                                 spread2, 2);
+    const double w = std::sqrt(rigid::largest_frequency2(k6, _mass[b], in, {1, 0, 0, 0}));
+    // The damping ratio of Eq. 3.3 at an overlap of h/8 over the face.
     const double m_eff = 1 / (1 / _mass[b] + _radius[b] * _radius[b] / i_min);
     const double h = _face[b].face_inverse_height > 0 ? 1 / _face[b].face_inverse_height : 0.0;
     const double xi = c_max * _face[b].largest_face_area * h / 8 / (2 * std::sqrt(k * m_eff));
-    const double w = std::sqrt(w2);
-    const double dt = 2 / w * (std::sqrt(1 + xi * xi) - xi);
+    const double dt = damped_bound(w, xi);
     if (dt < r.dt) r = StepBound3D{dt, w, xi, b, 2};
   }
   return r;
 }
 
 StepBound3D Model3D::step_bound() const {
-  using contact::law3d::FrictionModel;
-  const double kt = _setup.friction_model == FrictionModel::stick_slip ? _setup.kt_ratio : 0.0;
   StepBound3D r = initial_step_bound();
-  std::vector<double>& w2 = _bound_w2;
-  std::vector<std::int32_t>& count = _bound_count;
-  w2.assign(static_cast<std::size_t>(num_bodies()), 0.0);
-  count.assign(static_cast<std::size_t>(num_bodies()), 0);
-  auto add = [&](std::int32_t b, double k) {
-    if (b < 0 || _kind[b] != BodyKind::free) return;
-    const double i_min = std::min({_inertia[3 * b], _inertia[3 * b + 1], _inertia[3 * b + 2]});
-    w2[b] += omega2(k, kt, _mass[b], _radius[b], i_min);
-    ++count[b];
+  const std::size_t nb = static_cast<std::size_t>(num_bodies());
+  _bound_k.resize(nb);
+  for (rigid::BlockStiffness& k6 : _bound_k) k6.clear();
+  _bound_count.assign(nb, 0);
+  auto free_block = [&](std::int32_t b) { return b >= 0 && _kind[b] == BodyKind::free; };
+  auto add = [&](std::int32_t b, std::int32_t other, const LiveContact& c) {
+    if (!free_block(b)) return;
+    const Vec3 in = principal_inertia(b);
+    double spread2 = patch_spread2(_mass[b], in);
+    if (other >= 0)
+      spread2 = std::min(spread2, patch_spread2(_mass[other], principal_inertia(other)));
+    const Vec3 arm{c.point[0] - _x[3 * b], c.point[1] - _x[3 * b + 1], c.point[2] - _x[3 * b + 2]};
+    rigid::add_contact_stiffness(_bound_k[static_cast<std::size_t>(b)], arm, c.normal, c.k_n, c.k_t,
+                                 spread2, free_block(other) ? 2.0 : 1.0);
+    ++_bound_count[static_cast<std::size_t>(b)];
   };
   for (const LiveContact& c : _live) {
-    add(c.a, c.k_face);
-    add(c.b, c.k_face);
+    add(c.a, c.b, c);
+    add(c.b, c.a, c);
   }
-  for (std::int32_t b = 0; b < num_bodies(); ++b) {
-    if (count[b] <= 2) continue; // the initial bound covers two face contacts
-    const double w = std::sqrt(w2[b]);
-    // The damping ratio of the initial bound, scaled to the stiffer sum.
-    const StepBound3D& r0 = r;
-    const double xi = r0.xi * r0.omega / w;
-    const double dt = 2 / w * (std::sqrt(1 + xi * xi) - xi);
-    if (dt < r.dt) r = StepBound3D{dt, w, xi, b, count[b]};
+  // The blocks by their Gershgorin bound, largest first: the eigenvalues
+  // are needed only until the bound falls below the largest found.
+  _bound_order.clear();
+  for (std::int32_t b = 0; b < num_bodies(); ++b)
+    if (_bound_count[static_cast<std::size_t>(b)] > 0)
+      _bound_order.emplace_back(rigid::frequency2_bound(_bound_k[static_cast<std::size_t>(b)],
+                                                        _mass[b], principal_inertia(b),
+                                                        orientation(b)),
+                                b);
+  std::sort(_bound_order.begin(), _bound_order.end(), [](const auto& x, const auto& y) {
+    return x.first > y.first || (x.first == y.first && x.second < y.second);
+  });
+  double w2_max = 0;
+  std::int32_t body = -1;
+  for (const auto& [g, b] : _bound_order) {
+    if (g <= w2_max) break;
+    const double w2 = rigid::largest_frequency2(_bound_k[static_cast<std::size_t>(b)], _mass[b],
+                                                principal_inertia(b), orientation(b));
+    if (w2 > w2_max) {
+      w2_max = w2;
+      body = b;
+    }
   }
+  if (body < 0) return r;
+  const double w = std::sqrt(w2_max);
+  // The damping ratio of the initial bound, scaled to the stiffer block.
+  const double xi = r.xi * r.omega / w;
+  const double dt = damped_bound(w, xi);
+  if (dt < r.dt) r = StepBound3D{dt, w, xi, body, _bound_count[static_cast<std::size_t>(body)]};
   return r;
 }
 
@@ -621,7 +673,8 @@ Model3D::Memory Model3D::memory() const {
   m.bodies = bytes(_kind) + bytes(_material) + bytes(_mass) + bytes(_volume) + bytes(_inertia) +
              bytes(_radius) + bytes(_x) + bytes(_v) + bytes(_q) + bytes(_p) + bytes(_f) +
              bytes(_tau) + bytes(_omega_pres) + bytes(_face) + bytes(_extent_min) + bytes(_box) +
-             bytes(_needs_frames) + bytes(_omega_now) + bytes(_bound_w2) + bytes(_bound_count);
+             bytes(_needs_frames) + bytes(_omega_now) + bytes(_bound_k) + bytes(_bound_count) +
+             bytes(_bound_order) + bytes(_face_axes);
   m.meshes = bytes(_node_begin) + bytes(_tet_begin) + bytes(_tri_begin) + bytes(_ref) +
              bytes(_nodes) + bytes(_tets) + bytes(_tris) + bytes(_tet_global) + bytes(_tet_body) +
              bytes(_frames) + bytes(_face_tris) + bytes(_planes) + bytes(_unit_boxes);

@@ -47,6 +47,7 @@
 #include "rubble/contact/plate_band3d.h"
 #include "rubble/contact/potential3d.h"
 #include "rubble/mesh/blocks3d.h"
+#include "rubble/rigid/modes3d.h"
 #include "rubble/rigid/rotation3d.h"
 #include "rubble/solve/energies.h"
 
@@ -399,14 +400,23 @@ private:
   std::vector<std::int64_t> _pair_units;
   std::vector<std::uint8_t> _needs_frames;
   contact::FrictionHistory _history{contact::law3d::history_width};
+  // A contact of the last load evaluation, for the step bound: its blocks,
+  // normal and tangential stiffness [N/m], normal (on a) and point [m].
   struct LiveContact {
     std::int32_t a, b; // b < 0: plane -1 - b
-    double k_face;
+    double k_n, k_t;
+    Vec3 normal, point;
   };
   std::vector<LiveContact> _live;
-  // step_bound's scratch: per block the summed omega^2 and contact count.
-  mutable std::vector<double> _bound_w2;
+  // The largest face of each block in its principal frame: outward normal,
+  // then its centroid from the centre of mass (6 per block; the initial
+  // bound's two face contacts).
+  std::vector<double> _face_axes;
+  // step_bound's scratch: per block its stiffness, contact count and
+  // frequency bound.
+  mutable std::vector<rigid::BlockStiffness> _bound_k;
   mutable std::vector<std::int32_t> _bound_count;
+  mutable std::vector<std::pair<double, std::int32_t>> _bound_order;
   ContactStats3D _stats;
 
   // Time and the ledger.

@@ -379,7 +379,7 @@ void Model3D::body_contacts(double dt_law) {
     }
     if (r.active) {
       ++_stats.active_pairs;
-      _live.push_back({a, b, k_face});
+      _live.push_back({a, b, k_face, r.k_t, r.normal, r.point});
     }
   }
 }
@@ -651,7 +651,7 @@ void Model3D::plane_contacts(double dt_law) {
       }
       if (res.active) {
         ++_stats.plane_contacts;
-        _live.push_back({b, -1 - p, k_face});
+        _live.push_back({b, -1 - p, k_face, res.k_t, res.normal, res.point});
       }
     }
   }

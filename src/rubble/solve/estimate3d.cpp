@@ -85,6 +85,7 @@ RunEstimate3D estimate_run3d(const scene::Scene& s, int threads,
     model.restore(cp.state);
     phase = cp.phase;
     const double end = phase == 0 ? settle + s.time.duration : cp.test_start + s.time.duration;
+    if (cp.step > 0) e.dt = std::min(e.dt, cp.step); // the step the run goes on with
     e.steps = static_cast<std::int64_t>(std::ceil(std::max(0.0, end - model.time()) / e.dt));
     e.from_checkpoint = true;
   }

@@ -110,6 +110,12 @@ Checkpoint3D read_checkpoint3d(const std::filesystem::path& file) {
     throw InputError(cat(file.string(), ": the checkpoint's driver state is malformed"));
   c.test_start = r[3];
   c.phase = r[4];
+  if (cp.reals.count("driver_step")) {
+    const auto& st = in.reals("driver_step");
+    if (st.empty() || !(st[0] > 0))
+      throw InputError(cat(file.string(), ": the checkpoint's 'reals/driver_step' is malformed"));
+    c.step = st[0];
+  }
   return c;
 }
 

@@ -58,8 +58,8 @@ struct RunEstimate3D {
 
 /// With `from` (a run's checkpoint.h5 or settled.h5) the sample starts from
 /// that state instead and times its real contacts: the estimate of the rest
-/// of the run (its steps from the checkpoint's time), which needs no
-/// assumed coordination.
+/// of the run (its steps from the checkpoint's time at the step in use
+/// there), which needs no assumed coordination.
 RunEstimate3D estimate_run3d(const scene::Scene& scene, int threads = 1,
                              const std::filesystem::path& from = {});
 
@@ -69,6 +69,7 @@ RunEstimate3D estimate_run3d(const scene::Scene& scene, int threads = 1,
 struct Checkpoint3D {
   dem3d::Model3D::Snapshot state;
   double phase = 0, test_start = 0;
+  double step = 0; ///< the step in use [s] (0: a checkpoint from before the step adapted)
 };
 Checkpoint3D read_checkpoint3d(const std::filesystem::path& file);
 
