@@ -1,9 +1,10 @@
 #!/bin/sh
 # Reruns the laboratory punch-through study of thesis section 4.2.1
 # (scenes/lab3d_sweep.toml: the four basins over four seeds and the
-# open-water and block reference runs; about 3.6 core-hours a basin run,
-# two runs at a time; stopped, it resumes where it was) and its analysis:
-#   validation/lab3d/run.sh [RUBBLE_BINARY] [SWEEP_FILE] [OUT_DIR]
+# open-water and block reference runs; about 2 core-hours a basin run,
+# two runs at a time, JOBS=1 for one; stopped, it resumes where it was) and
+# its analysis:
+#   [JOBS=N] validation/lab3d/run.sh [RUBBLE_BINARY] [SWEEP_FILE] [OUT_DIR]
 # The study's runs are those of one binary, built from commit $STUDY_COMMIT
 # (below): without RUBBLE_BINARY that commit is checked out into
 # build/study3d/src and its rubble built there, once. The sweep's runs are
@@ -12,7 +13,7 @@
 # checkpoints); OUT_DIR (this folder by default) gets summary.md, the mean
 # records (mean_<basin>.csv) and the plots.
 set -eu
-STUDY_COMMIT=2036cee64900
+STUDY_COMMIT=c61c48897125
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 if [ -n "${1:-}" ]; then
@@ -32,7 +33,7 @@ case $sweep in /*) ;; *) sweep=$(pwd)/$sweep ;; esac
 out=${3:-$here}
 cd "$here"   # the sweep writes runs/<name> under the working directory
 start=$(date +%s)
-"$rubble" sweep "$sweep" || true   # failed or stopped runs are in the table
+"$rubble" sweep ${JOBS:+-j "$JOBS"} "$sweep" || true   # failed or stopped runs are in the table
 end=$(date +%s)
 name=$(/usr/bin/python3 -c "import tomllib,sys; print(tomllib.load(open(sys.argv[1],'rb'))['sweep']['name'])" "$sweep" 2>/dev/null \
   || sed -n 's/^name *= *"\(.*\)".*/\1/p' "$sweep" | head -1)
