@@ -11,9 +11,7 @@ writes OUT_DIR/summary.md with the thesis's findings (section 4.2.1)
 checked against the numbers, and the plots fr_mean.png, fx_mean.png,
 vdown_mean.png.
 """
-import csv
 import json
-import math
 import os
 import statistics
 import subprocess
@@ -25,36 +23,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-
-def read_csv(path):
-    with open(path) as f:
-        rows = list(csv.reader(line for line in f if not line.startswith("#")))
-    return rows[0], rows[1:]
-
-
-def columns(path):
-    head, rows = read_csv(path)
-    out = {h: [] for h in head}
-    for r in rows:
-        for h, v in zip(head, r):
-            try:
-                out[h].append(float(v))
-            except ValueError:
-                out[h].append(float("nan"))
-    return out
-
-
-def mean_std(values):
-    v = [x for x in values if x is not None and math.isfinite(x)]
-    if not v:
-        return float("nan"), float("nan"), 0
-    return statistics.fmean(v), (statistics.stdev(v) if len(v) > 1 else 0.0), len(v)
-
-
-def fmt(m, s, n, scale=1.0, digits=3):
-    if n == 0:
-        return "-"
-    return "%.*g +- %.*g (n = %d)" % (digits, m * scale, 2, s * scale, n)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from study import columns, fmt, mean_std, read_csv  # noqa: E402
 
 
 def main(rubble, sweep_dir, out_dir, wall):
