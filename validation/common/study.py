@@ -63,3 +63,13 @@ def fmt(m, s, n, scale=1.0, digits=3):
     if n == 0:
         return "-"
     return "%.*g +- %.*g (n = %d)" % (digits, m * scale, 2, s * scale, n)
+
+
+def save_plot(fig, ax, xlabel, ylabel, path):
+    """Labels, grid and legend of a study's plot, written to path."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)

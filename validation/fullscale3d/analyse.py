@@ -25,7 +25,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
-from study import columns, sweep_runs  # noqa: E402
+from study import columns, save_plot, sweep_runs  # noqa: E402
 
 
 def run_facts(rubble, path):
@@ -38,6 +38,12 @@ def run_facts(rubble, path):
     width = abs(walls[0]["point"][0] - walls[1]["point"][0]) if len(walls) == 2 else float("nan")
     rec = columns(os.path.join(path, "records.csv"))
     return dict(path=path, a=a, friction=sc["contact"]["friction"], pool=width, rec=rec)
+
+
+def val(a, key):
+    """An analysis value, nan where it is missing or null (NaN in JSON)."""
+    v = a.get(key)
+    return float("nan") if v is None else v
 
 
 def ratio(x, y):
@@ -54,12 +60,7 @@ def plot(runs, key, label, ylabel, png, out_dir):
         ax.plot(rec["y_I [m]"], rec[key], label=label(r))
         drawn = True
     if drawn:
-        ax.set_xlabel("indentor displacement y_I [m]")
-        ax.set_ylabel(ylabel)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-        fig.tight_layout()
-        fig.savefig(os.path.join(out_dir, png), dpi=120)
+        save_plot(fig, ax, "indentor displacement y_I [m]", ylabel, os.path.join(out_dir, png))
     plt.close(fig)
 
 
@@ -86,23 +87,23 @@ def main(rubble, friction_dir, pools_dir, out_dir, wall):
         a = r["a"]
         lines.append("| %s | %.3g | %.2g | %.3g | %.4g | %.3g | %.4g | %.4g | %.3g | %.3g |" % (
             os.path.join(*r["path"].split(os.sep)[-2:]), r["pool"], r["friction"],
-            a.get("porosity_initial [-]", float("nan")), a.get("level_force [N]", float("nan")),
-            a.get("buoyant_fraction [-]", float("nan")), a.get("tau_surface [Pa]", float("nan")),
-            a.get("tau_eq_2_1 [Pa]", float("nan")), a.get("cone_angle_mean [deg]", float("nan")),
-            a.get("cone_angle_end [deg]", float("nan"))))
+            val(a, "porosity_initial [-]"), val(a, "level_force [N]"),
+            val(a, "buoyant_fraction [-]"), val(a, "tau_surface [Pa]"),
+            val(a, "tau_eq_2_1 [Pa]"), val(a, "cone_angle_mean [deg]"),
+            val(a, "cone_angle_end [deg]")))
     lines.append("")
     lines.append("## The thesis's findings against these runs")
     lines.append("")
     if len(fr) >= 2:
         lo, hi = fr[0]["a"], fr[-1]["a"]
-        g1 = 100 * (ratio(hi.get("tau_surface [Pa]"), lo.get("tau_surface [Pa]")) - 1)
-        g2 = 100 * (ratio(hi.get("tau_eq_2_1 [Pa]"), lo.get("tau_eq_2_1 [Pa]")) - 1)
+        g1 = 100 * (ratio(val(hi, "tau_surface [Pa]"), val(lo, "tau_surface [Pa]")) - 1)
+        g2 = 100 * (ratio(val(hi, "tau_eq_2_1 [Pa]"), val(lo, "tau_eq_2_1 [Pa]")) - 1)
         lines.append("- tau grows by about 20%% as mu goes from 0.1 to 0.3: here from mu = %.2g to "
                      "%.2g by %.3g%% (over the failure surface) and %.3g%% (Eq. 2.1, buoyancy "
                      "removed): %s." % (fr[0]["friction"], fr[-1]["friction"], g1, g2,
                                         "agrees" if 10 <= g1 <= 30 else "differs"))
-        por = [r["a"].get("porosity_initial [-]") for r in fr]
-        tau = [r["a"].get("tau_surface [Pa]") for r in fr]
+        por = [val(r["a"], "porosity_initial [-]") for r in fr]
+        tau = [val(r["a"], "tau_surface [Pa]") for r in fr]
         inverse = all((p2 - p1) * (t2 - t1) < 0 for p1, p2, t1, t2 in
                       zip(por, por[1:], tau, tau[1:]))
         lines.append("- Porosity and tau are inversely related: porosity %s against tau %s Pa "
@@ -116,12 +117,12 @@ def main(rubble, friction_dir, pools_dir, out_dir, wall):
         lines.append("- mu = %.2g: alpha_t %.3g deg over the second half of the stroke, %.3g deg "
                      "at the end (the thesis: quick growth, then near 40 deg); the displaced "
                      "rubble's buoyancy carries %.3g%% of F_I^m (the thesis: most of it)." % (
-                         r["friction"], a.get("cone_angle_mean [deg]", float("nan")),
-                         a.get("cone_angle_end [deg]", float("nan")),
-                         100 * a.get("buoyant_fraction [-]", float("nan"))))
+                         r["friction"], val(a, "cone_angle_mean [deg]"),
+                         val(a, "cone_angle_end [deg]"),
+                         100 * val(a, "buoyant_fraction [-]")))
     if len(pools) > 1:
         lines.append("- Pool size (friction 0.3): F_I^m %s N in the %s m pools." % (
-            ", ".join("%.4g" % p["a"].get("level_force [N]", float("nan")) for p in pools),
+            ", ".join("%.4g" % val(p["a"], "level_force [N]") for p in pools),
             ", ".join("%.3g" % p["pool"] for p in pools)))
     with open(os.path.join(out_dir, "summary.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
@@ -133,16 +134,12 @@ def main(rubble, friction_dir, pools_dir, out_dir, wall):
          "fi_pools.png", out_dir)
     if fr:
         fig, ax = plt.subplots(figsize=(5, 4))
-        ax.plot([r["a"].get("porosity_initial [-]") for r in fr],
-                [r["a"].get("tau_surface [Pa]") for r in fr], "o-", label="over the surface")
-        ax.plot([r["a"].get("porosity_initial [-]") for r in fr],
-                [r["a"].get("tau_eq_2_1 [Pa]") for r in fr], "s--", label="Eq. 2.1")
-        ax.set_xlabel("settled porosity [-]")
-        ax.set_ylabel("shear strength tau [Pa]")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-        fig.tight_layout()
-        fig.savefig(os.path.join(out_dir, "tau_porosity.png"), dpi=120)
+        ax.plot([val(r["a"], "porosity_initial [-]") for r in fr],
+                [val(r["a"], "tau_surface [Pa]") for r in fr], "o-", label="over the surface")
+        ax.plot([val(r["a"], "porosity_initial [-]") for r in fr],
+                [val(r["a"], "tau_eq_2_1 [Pa]") for r in fr], "s--", label="Eq. 2.1")
+        save_plot(fig, ax, "settled porosity [-]", "shear strength tau [Pa]",
+                  os.path.join(out_dir, "tau_porosity.png"))
         plt.close(fig)
     print("wrote", os.path.join(out_dir, "summary.md"))
 

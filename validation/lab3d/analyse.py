@@ -24,7 +24,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
-from study import columns, fmt, mean_std, read_csv  # noqa: E402
+from study import columns, fmt, mean_std, read_csv, save_plot  # noqa: E402
 
 
 def main(rubble, sweep_dir, out_dir, wall):
@@ -158,12 +158,7 @@ def main(rubble, sweep_dir, out_dir, wall):
                             alpha=0.25)
             drawn = True
         if drawn:
-            ax.set_xlabel("indentor displacement y_I [m]")
-            ax.set_ylabel(label)
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize=8)
-            fig.tight_layout()
-            fig.savefig(os.path.join(out_dir, png), dpi=120)
+            save_plot(fig, ax, "indentor displacement y_I [m]", label, os.path.join(out_dir, png))
         plt.close(fig)
     print("wrote", os.path.join(out_dir, "summary.md"))
 
