@@ -511,6 +511,14 @@ double damped_bound(double omega, double xi) {
 } // namespace
 
 StepBound3D Model3D::initial_step_bound() const {
+  // Masses, inertia, faces and laws are fixed at construction: computed once.
+  if (_initial_bound_set) return _initial_bound;
+  _initial_bound = compute_initial_step_bound();
+  _initial_bound_set = true;
+  return _initial_bound;
+}
+
+StepBound3D Model3D::compute_initial_step_bound() const {
   using contact::law3d::FrictionModel;
   const double kt = _setup.friction_model == FrictionModel::stick_slip ? _setup.kt_ratio : 0.0;
   double c_max = _setup.contact.damping;

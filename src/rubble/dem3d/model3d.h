@@ -417,6 +417,9 @@ private:
   mutable std::vector<rigid::BlockStiffness> _bound_k;
   mutable std::vector<std::int32_t> _bound_count;
   mutable std::vector<std::pair<double, std::int32_t>> _bound_order;
+  mutable StepBound3D _initial_bound;
+  mutable bool _initial_bound_set = false;
+  StepBound3D compute_initial_step_bound() const;
   ContactStats3D _stats;
 
   // Time and the ledger.
