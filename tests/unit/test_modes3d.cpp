@@ -58,6 +58,15 @@ TEST(Modes3D, APatchRocksTheBlockAboutTheAxesInItsPlane) {
   EXPECT_NEAR(largest_frequency2(s2, mass, inertia, identity) / (2 * expected), 1, tol);
 }
 
+// A contact without a normal (none can be defined) adds nothing, and the
+// frequency of no contact is 0.
+TEST(Modes3D, AContactWithoutANormalAddsNothing) {
+  BlockStiffness s;
+  add_contact_stiffness(s, {0.01, 0.02, 0.03}, {0, 0, 0}, 1e6, 1e6, 1e-3, 2);
+  EXPECT_EQ(largest_frequency2(s, mass, inertia, identity), 0.0);
+  for (double k : s.k) EXPECT_EQ(k, 0.0);
+}
+
 // Random contacts on the block: the frequency does not depend on the frame
 // (contacts and block turned together), and the Gershgorin bound is above it.
 TEST(Modes3D, TheFrequencyIsFrameFreeAndUnderItsBound) {

@@ -48,6 +48,7 @@ Eigen::Matrix<double, 6, 6> normalised(const BlockStiffness& s, double mass, con
 
 void add_contact_stiffness(BlockStiffness& s, const V3& r, const V3& n, double k_n, double k_t,
                            double spread2, double weight) {
+  if (!(n[0] * n[0] + n[1] * n[1] + n[2] * n[2] > 0)) return;
   add_direction(s, r, n, weight * k_n);
   // The patch: k_n spread2 (I - n n^T) on the rotations.
   const double w = weight * k_n * spread2;

@@ -39,7 +39,8 @@ struct BlockStiffness {
 
 /// Adds the contact at r (from the block's centre [m]) with unit normal n,
 /// normal and tangential stiffness k_n, k_t [N/m] and patch spread2 [m^2],
-/// counted `weight` times (2 against another free block, 1 otherwise).
+/// counted `weight` times (2 against another free block, 1 otherwise). A
+/// zero n adds nothing.
 void add_contact_stiffness(BlockStiffness& s, const std::array<double, 3>& r,
                            const std::array<double, 3>& n, double k_n, double k_t, double spread2,
                            double weight);
