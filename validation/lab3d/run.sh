@@ -1,13 +1,13 @@
 #!/bin/sh
 # Reruns the laboratory punch-through study of thesis section 4.2.1
 # (scenes/lab3d_sweep.toml: the four basins over four seeds and the
-# open-water and block reference runs; about 2 core-hours a basin run,
+# open-water and block reference runs; about 2.6 hours a basin run,
 # two runs at a time, JOBS=1 for one; stopped, it resumes where it was) and
 # its analysis:
 #   [JOBS=N] validation/lab3d/run.sh [RUBBLE_BINARY] [SWEEP_FILE] [OUT_DIR]
 # The study's runs are those of one binary, built from commit $STUDY_COMMIT
-# (below): without RUBBLE_BINARY that commit is checked out into
-# build/study3d/src and its rubble built there, once. The sweep's runs are
+# (below): without RUBBLE_BINARY it is built, once, by
+# validation/common/study_binary.sh. The sweep's runs are
 # kept in validation/lab3d/runs/<sweep name>/ (committed without their VTK
 # frames, so that a study stopped on one machine resumes on another from its
 # checkpoints); OUT_DIR (this folder by default) gets summary.md, the mean
@@ -16,18 +16,8 @@ set -eu
 STUDY_COMMIT=c61c48897125
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
-if [ -n "${1:-}" ]; then
-  rubble=$1
-else
-  src=$root/build/study3d/src
-  if [ ! -x "$src/build/release/apps/rubble" ]; then
-    rm -rf "$src"
-    git -C "$root" worktree prune
-    git -C "$root" worktree add --detach "$src" "$STUDY_COMMIT"
-    (cd "$src" && cmake --preset release >/dev/null && cmake --build --preset release -j2 --target rubble_cli)
-  fi
-  rubble=$src/build/release/apps/rubble
-fi
+. "$root/validation/common/study_binary.sh"
+rubble=${1:-$(study_binary "$root" "$STUDY_COMMIT")}
 sweep=${2:-$root/scenes/lab3d_sweep.toml}
 case $sweep in /*) ;; *) sweep=$(pwd)/$sweep ;; esac
 out=${3:-$here}
@@ -40,10 +30,9 @@ name=$(/usr/bin/python3 -c "import tomllib,sys; print(tomllib.load(open(sys.argv
 # The analysis once every run has ended (complete or failed); while runs are
 # stopped or not started, summary.md keeps the study's status.
 if /usr/bin/python3 -c "
-import csv, sys
-rows = [r for r in csv.DictReader(l for l in open(sys.argv[1]) if not l.startswith('#'))]
-sys.exit(0 if rows and all(r['status'] in ('complete', 'failed') for r in rows) else 1)" \
-  "$here/runs/$name/sweep.csv"; then
+import sys; sys.path.insert(0, sys.argv[1])
+from study import all_ended
+sys.exit(0 if all_ended(sys.argv[2]) else 1)" "$root/validation/common" "$here/runs/$name"; then
   /usr/bin/python3 "$here/analyse.py" "$rubble" "$here/runs/$name" "$out" "$((end - start))"
 else
   echo "run.sh: runs of the sweep are stopped or not started; rerun to resume them"
