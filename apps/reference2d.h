@@ -235,8 +235,10 @@ inline constexpr double pile_step_fraction = 0.2;
 // weak = 0 the bonds are strong enough that none fails (tie pass and
 // failure check every step); with weak = 1 they are weak (sigma_cr 20 kPa,
 // G 1 J/m^2, lognormal spread 0.5) and the timed steps start after 200
-// steps, with points softening and breaking in the timed steps too
-// (cohesive pass).
+// steps, with points softening in the timed steps (cohesive pass). The
+// block velocities are merged at the tied nodes before the first step
+// (Model2D::set_body_velocity), which strains the blocks and releases most
+// points within 400 steps.
 inline mesh::Mesh bonded_pile_mesh(int n) {
   const auto file =
       std::filesystem::temp_directory_path() /

@@ -1328,3 +1328,60 @@ TEST(BondOutput, FacetStates) {
 }
 
 } // namespace
+
+TEST(BondTies, MergedVelocitiesKeepMomentumAndLeaveEqualOnesAlone) {
+  // A three-node junction (points 0-1, 1-2, 0-2) and a separate pair 3-4.
+  // The tie pass gives a component one acceleration, so its nodes must
+  // start with one velocity: the merge gives unequal ones the
+  // mass-weighted mean (momentum kept, kinetic energy lost as in a
+  // perfectly inelastic collision) and leaves equal ones bit for bit.
+  const std::int32_t na[] = {0, 1, 0, 3}, nb[] = {1, 2, 2, 4};
+  const BondPoints p =
+      make_bond_points(2, 5, na, nb, {0.5, 0.5, 0.5, 0.5}, {1, 0, 0, 1, 0, 1, 1, 0}, {0, 0, 0, 0});
+  ASSERT_EQ(p.num_groups(), 2);
+  TieWorkspace ws(p);
+  const std::vector<double> m = {1.0, 2.0, 3.0, 0.7, 0.7};
+  const double third = 1.0 / 3.0;
+  const std::vector<double> v0 = {1.0, -2.0, 0.5, 0.25, third, 4.0, 0.1, third, 0.1, third};
+  const auto ke = [&](const std::vector<double>& v) {
+    double e = 0;
+    for (std::size_t n = 0; n < m.size(); ++n)
+      e += 0.5 * m[n] * (v[2 * n] * v[2 * n] + v[2 * n + 1] * v[2 * n + 1]);
+    return e;
+  };
+  // All intact: the junction merges, the pair (equal velocities) does not.
+  std::vector<BondState> state(4, BondState::intact);
+  std::vector<double> v = v0;
+  const TieMerge all = merge_tied_velocities(p, state, m, v, ws);
+  EXPECT_EQ(all.components, 1);
+  for (int d = 0; d < 2; ++d) {
+    const double mean = (m[0] * v0[d] + m[1] * v0[2 + d] + m[2] * v0[4 + d]) / 6.0;
+    for (int n = 0; n < 3; ++n) EXPECT_NEAR(v[2 * n + d], mean, 1e-15) << n;
+    EXPECT_EQ(v[d], v[2 + d]); // one division: the same bits
+    EXPECT_EQ(v[d], v[4 + d]);
+    EXPECT_EQ(v[6 + d], v0[6 + d]);
+    EXPECT_EQ(v[8 + d], v0[8 + d]);
+  }
+  // The energy lost is the relative motion's: sum m |v - mean|^2 / 2.
+  EXPECT_NEAR(all.kinetic_energy, ke(v0) - ke(v), 1e-14);
+  EXPECT_GT(all.kinetic_energy, 0.1);
+  // Points 1-2 and 0-2 released: node 2 is free and keeps its velocity,
+  // nodes 0-1 merge.
+  state[1] = BondState::softening;
+  state[2] = BondState::broken;
+  v = v0;
+  const TieMerge part = merge_tied_velocities(p, state, m, v, ws);
+  EXPECT_EQ(part.components, 1);
+  for (int d = 0; d < 2; ++d) {
+    EXPECT_NEAR(v[d], (m[0] * v0[d] + m[1] * v0[2 + d]) / 3.0, 1e-15);
+    EXPECT_EQ(v[d], v[2 + d]);
+    EXPECT_EQ(v[4 + d], v0[4 + d]);
+  }
+  // A second merge finds nothing to do.
+  const auto once = v;
+  EXPECT_EQ(merge_tied_velocities(p, state, m, v, ws).components, 0);
+  EXPECT_EQ(v, once);
+  // Sizes that do not match the points are refused.
+  std::vector<double> short_v(6);
+  EXPECT_THROW(merge_tied_velocities(p, state, m, short_v, ws), rubble::InputError);
+}

@@ -1,6 +1,7 @@
 // The 2D model on small scenes with analytical answers: conservation in a
 // collision, free fall, rigid blocks, prescribed bodies.
 #include "rubble/mesh/gmsh_io.h"
+#include "rubble/mesh/split.h"
 #include "rubble/mesh/structured.h"
 #include "rubble/solve/model2d.h"
 
@@ -213,4 +214,142 @@ TEST(Model2D, ContactActsAcrossAPartlyFailedBond) {
   // element size = 1e9 x 2e-3 x 0.1 = 2e5 N/m; anything clearly above zero
   // shows the contact acts (the neighbours' ties would give exactly 0).
   EXPECT_GT(push, 1e3) << "no contact force pushes the released node out";
+}
+
+namespace {
+
+/// 2 x 2 unit squares, each its own body (two triangles), every shared edge
+/// a bond facet of the interface "default": at the centre one tie group of
+/// four nodes whose diagonal blocks no point joins.
+mesh::Mesh cross_mesh() {
+  mesh::ConformingMesh c;
+  c.gdim = 2;
+  c.type = mesh::CellType::tri3;
+  for (int j = 0; j <= 2; ++j)
+    for (int i = 0; i <= 2; ++i) c.x.insert(c.x.end(), {1.0 * i, 1.0 * j, 0.0});
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 2; ++i) {
+      const std::int32_t n00 = 3 * j + i, n10 = n00 + 1, n01 = n00 + 3, n11 = n01 + 1;
+      c.cells.insert(c.cells.end(), {n00, n10, n11, n00, n11, n01});
+      c.cell_body.insert(c.cell_body.end(), 2, 2 * j + i);
+    }
+  c.body_material.assign(4, 0);
+  c.material_names = {"ice"};
+  return mesh::split_by_body(c);
+}
+
+ModelSetup cross_setup(double strength) {
+  auto s = setup_for(1);
+  bonds::InterfaceProperties props;
+  props.sigma_cr = props.tau_cr = strength;
+  props.fracture_energy = 1.0;
+  props.spread = bonds::Spread::lognormal; // unequal points fail one by one
+  props.spread_width = 0.5;
+  s.interfaces["default"] = props;
+  return s;
+}
+
+bool has_pair_of_bodies(const Model2D& m, const std::vector<contact::IndexPair>& pairs,
+                        std::int32_t a, std::int32_t b) {
+  const auto body = m.surface_body();
+  for (const auto& [i, j] : pairs)
+    if ((body[i] == a && body[j] == b) || (body[i] == b && body[j] == a)) return true;
+  return false;
+}
+
+} // namespace
+
+TEST(Model2D, BondedBlocksGivenUnequalVelocitiesMoveAsOne) {
+  // The tie pass gives tied nodes one acceleration; given unequal
+  // velocities they would drift apart with their bonds holding nothing.
+  // Before the first step the model merges them (momentum kept, the
+  // inelastic loss reported), and from then on every tied pair stays
+  // together to the last bit.
+  const auto mesh =
+      mesh::mesh_geo(std::filesystem::path(RUBBLE_SOURCE_DIR) / "meshing/bond_pair.geo", {0.1, 1});
+  auto setup = setup_for(mesh.material_names().size(), 1e8, 900);
+  bonds::InterfaceProperties strong;
+  strong.sigma_cr = strong.tau_cr = 1e12;
+  strong.fracture_energy = 1.0;
+  for (const auto& name : mesh.interface_names()) setup.interfaces[name] = strong;
+  Model2D model(mesh, setup);
+  ASSERT_TRUE(model.has_bonds());
+  model.set_body_velocity(0, 0.5, 0.0);
+  model.set_body_velocity(1, -0.5, 0.2);
+  const Momentum p0 = momentum(model);
+  const double dt = 0.5 * model.step_limits().limit();
+  model.step(dt);
+  const auto& pts = model.bond_points();
+  EXPECT_EQ(model.tie_merge().components, pts.num_groups());
+  EXPECT_GT(model.tie_merge().kinetic_energy, 0.0);
+  for (int k = 1; k < 400; ++k) {
+    if (k == 399) model.request_energy();
+    model.step(dt);
+  }
+  for (std::int32_t p = 0; p < pts.size(); ++p)
+    for (int d = 0; d < 2; ++d) {
+      ASSERT_EQ(model.x()[2 * pts.node_a[p] + d], model.x()[2 * pts.node_b[p] + d]) << p;
+      ASSERT_EQ(model.v()[2 * pts.node_a[p] + d], model.v()[2 * pts.node_b[p] + d]) << p;
+    }
+  // No external force: the merge and the steps keep the momentum (to the
+  // round-off of sums of about 1e3 nodal terms of size 1e1 kg m/s).
+  const Momentum p1 = momentum(model);
+  EXPECT_NEAR(p1.px, p0.px, 1e-10);
+  EXPECT_NEAR(p1.py, p0.py, 1e-10);
+  // The balance starts after the merge: the residual is the leapfrog's,
+  // small against the kinetic energy left (undamped elastic blocks, 400
+  // steps at half the element limit: below 1e-3 of it).
+  const auto& e = model.energies();
+  EXPECT_LT(std::abs(e.residual), 1e-3 * e.kinetic);
+}
+
+TEST(Model2D, CornerPairsOfAnIntactTieGroupDoNotContact) {
+  // The diagonal blocks of a 2 x 2 cross meet only at the centre's tie
+  // group: excluded from contact while the group is intact, released at
+  // its first failure; the exclusions the steps release are those a model
+  // rebuilt from the same bond states excludes.
+  const auto mesh = cross_mesh();
+  Model2D model(mesh, cross_setup(1e12));
+  ASSERT_TRUE(model.has_bonds());
+  const auto ex = model.contact_exclusions();
+  EXPECT_TRUE(has_pair_of_bodies(model, ex, 0, 3));
+  EXPECT_TRUE(has_pair_of_bodies(model, ex, 1, 2));
+  EXPECT_TRUE(has_pair_of_bodies(model, ex, 0, 1));
+  // One centre point broken: the group's corner pairs are released, the
+  // pairs its other points join directly stay excluded.
+  const auto& pts = model.bond_points();
+  std::int32_t centre = -1;
+  for (std::int32_t g = 0; g < pts.num_groups(); ++g)
+    if (pts.group_nodes.num_links(g) == 4) centre = g;
+  ASSERT_GE(centre, 0);
+  auto snap = model.snapshot();
+  const std::int32_t first = pts.group_points.links(centre)[0];
+  snap.bonds.state[first] = bonds::BondState::broken;
+  model.restore(snap);
+  const auto after = model.contact_exclusions();
+  EXPECT_FALSE(has_pair_of_bodies(model, after, 0, 3));
+  EXPECT_FALSE(has_pair_of_bodies(model, after, 1, 2));
+  const auto node_body = mesh.node_body();
+  const std::int32_t ba = node_body[pts.node_a[first]], bb = node_body[pts.node_b[first]];
+  for (const std::int32_t q : pts.group_points.links(centre)) {
+    if (q == first) continue;
+    const std::int32_t qa = node_body[pts.node_a[q]], qb = node_body[pts.node_b[q]];
+    // A pair joined by an intact point at the centre and at the other end
+    // of their shared edge stays excluded.
+    if ((qa == ba && qb == bb) || (qa == bb && qb == ba)) continue;
+    EXPECT_TRUE(has_pair_of_bodies(model, after, qa, qb)) << qa << "-" << qb;
+  }
+
+  // Weak bonds, one block pulled away: points fail in the steps, and the exclusions
+  // released step by step equal the rebuild's.
+  Model2D weak(mesh, cross_setup(1e4));
+  weak.set_body_velocity(3, 0.5, 0.5);
+  const double dt = 0.5 * weak.step_limits().limit();
+  for (int k = 0; k < 2000 && weak.bond_counts().intact == 8; ++k) weak.step(dt);
+  for (int k = 0; k < 5; ++k) weak.step(dt);
+  ASSERT_GT(weak.bond_counts().softening + weak.bond_counts().broken, 0);
+  ASSERT_GT(weak.bond_counts().intact, 0);
+  Model2D rebuilt(mesh, cross_setup(1e4));
+  rebuilt.restore(weak.snapshot());
+  EXPECT_EQ(weak.contact_exclusions(), rebuilt.contact_exclusions());
 }

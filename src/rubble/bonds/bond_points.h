@@ -219,6 +219,24 @@ void tie_pass(const BondPoints& points, std::span<const BondState> state, std::s
               std::span<const double> f, std::span<double> a, std::span<double> hold,
               TieWorkspace& ws, int threads = 1);
 
+/// What merge_tied_velocities changed.
+struct TieMerge {
+  std::int32_t components = 0; ///< tie components whose nodes had unequal velocities
+  double kinetic_energy = 0.0; ///< kinetic energy the merge removed [J/m] (>= 0)
+};
+
+/// Velocities consistent with the ties: the tie pass gives the nodes of a
+/// component of intact points one acceleration, not one velocity, so nodes
+/// that start apart in velocity would drift apart while their bond holds no
+/// force. Every component whose nodes' velocities v (gdim per node) are not
+/// all equal gets the mass-weighted mean, which keeps its momentum (a
+/// perfectly inelastic joining: the kinetic energy falls by the returned
+/// amount); components already moving as one are left bit for bit. m: mass
+/// per node; ws from the same points. Throws rubble::InputError on sizes
+/// that do not match the points.
+TieMerge merge_tied_velocities(const BondPoints& points, std::span<const BondState> state,
+                               std::span<const double> m, std::span<double> v, TieWorkspace& ws);
+
 /// The tie pass and then the failure check and release (release_failed) of
 /// the listed tie groups only, group by group, on the calling thread (no
 /// OpenMP call): for a caller's own threads, each with its part of the

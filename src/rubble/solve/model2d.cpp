@@ -309,6 +309,7 @@ void Model2D::set_body_velocity(std::int32_t body, double vx, double vy) {
     _v[2 * n] = vx;
     _v[2 * n + 1] = vy;
   }
+  _merge_ties = _bond_pass;
   if (const std::int32_t r = _rigid.index_of(body); r >= 0) {
     _rigid[r].vc[0] = vx;
     _rigid[r].vc[1] = vy;
@@ -325,6 +326,12 @@ void Model2D::update_contact_exclusions() {
   // sink into the other block unresisted while a neighbouring point still
   // holds the pair excluded, and the contact would then appear at once with
   // all that overlap when the last point failed.
+  // Triangles of two bodies that meet only at a tie group, which no point
+  // joins directly (a corner where several blocks meet), are excluded while
+  // every point of the group is intact: the group's nodes then move as one
+  // (one acceleration, and one velocity: merge_tie_velocities), so the pair
+  // cannot overlap at that corner; at the group's first failure they are
+  // released.
   // The broad phase keeps the excluded pairs in its list, marked: setting
   // or releasing them moves no pair, so the stick-slip history stays
   // aligned with it.
@@ -335,6 +342,11 @@ void Model2D::update_contact_exclusions() {
     _ex_intact[p] = intact;
     add_point_pairs(p, intact ? ex : released);
   }
+  _ex_group.assign(static_cast<std::size_t>(_points.num_groups()), 1);
+  for (std::int32_t p = 0; p < _points.size(); ++p)
+    if (!_ex_intact[p]) _ex_group[_points.group[p]] = 0;
+  for (std::int32_t g = 0; g < _points.num_groups(); ++g)
+    add_corner_pairs(g, _ex_group[g] ? ex : released);
   for (auto* v : {&ex, &released}) {
     std::sort(v->begin(), v->end());
     v->erase(std::unique(v->begin(), v->end()), v->end());
@@ -350,13 +362,34 @@ void Model2D::add_point_pairs(std::int32_t p, std::vector<contact::IndexPair>& o
       out.emplace_back(std::min(i, j), std::max(i, j));
 }
 
+void Model2D::add_corner_pairs(std::int32_t g, std::vector<contact::IndexPair>& out) const {
+  // The pairs of the group's triangles on two bodies, less those its points
+  // join directly (both lists sorted).
+  auto& all = _ex_corner;
+  all.clear();
+  const auto nodes = _points.group_nodes.links(g);
+  for (std::size_t u = 0; u < nodes.size(); ++u)
+    for (std::size_t w = u + 1; w < nodes.size(); ++w)
+      for (auto i : _node_surface.links(nodes[u]))
+        for (auto j : _node_surface.links(nodes[w]))
+          if (_surface_body[i] != _surface_body[j])
+            all.emplace_back(std::min(i, j), std::max(i, j));
+  if (all.empty()) return;
+  const std::size_t n_all = all.size();
+  for (const std::int32_t p : _points.group_points.links(g)) add_point_pairs(p, all);
+  const auto mid = all.begin() + static_cast<std::ptrdiff_t>(n_all);
+  std::sort(all.begin(), mid);
+  std::sort(mid, all.end());
+  std::set_difference(all.begin(), mid, mid, all.end(), std::back_inserter(out));
+}
+
 void Model2D::release_contact_exclusions() {
   // Points only fail (intact -> softening -> broken), so the excluded pairs
-  // only leave: those of the points that failed since the last call, their
-  // marks cleared in the broad phase's list (no pair moves, nothing is
-  // remapped; nothing is allocated once the vectors are warm). A point
-  // found intact again (not a path the bond law has) would need the full
-  // rebuild, which it then gets.
+  // only leave: those of the points that failed since the last call and the
+  // corner pairs of their groups, their marks cleared in the broad phase's
+  // list (no pair moves, nothing is remapped; nothing is allocated once the
+  // vectors are warm). A point found intact again (not a path the bond law
+  // has) would need the full rebuild, which it then gets.
   _ex_drop.clear();
   for (std::int32_t p = 0; p < _points.size(); ++p) {
     const bool intact = _bond_history.state[p] == bonds::BondState::intact;
@@ -364,10 +397,23 @@ void Model2D::release_contact_exclusions() {
     if (intact) return update_contact_exclusions();
     _ex_intact[p] = 0;
     add_point_pairs(p, _ex_drop);
+    if (std::uint8_t& whole = _ex_group[_points.group[p]]; whole) {
+      whole = 0;
+      add_corner_pairs(_points.group[p], _ex_drop);
+    }
   }
   if (_ex_drop.empty()) return;
   std::sort(_ex_drop.begin(), _ex_drop.end());
   _broad.release_excluded_pairs(_ex_drop);
+}
+
+void Model2D::merge_tie_velocities() {
+  _merge_ties = false;
+  const auto merged = bonds::merge_tied_velocities(_points, _bond_history.state, _m, _v, _tie_ws);
+  _tie_merge.components += merged.components;
+  _tie_merge.kinetic_energy += merged.kinetic_energy;
+  // After the balance's reference state the loss is dissipation.
+  if (_energy0_set) _energy.dissipated += merged.kinetic_energy;
 }
 
 bonds::BondCounts Model2D::bond_counts() const {
@@ -441,6 +487,7 @@ void Model2D::restore(const Snapshot& s) {
     _softening = std::count(_bond_history.state.begin(), _bond_history.state.end(),
                             bonds::BondState::softening);
     if (_contact_pass) update_contact_exclusions();
+    _merge_ties = true;
   }
   _energy = s.energy;
   _energy0 = s.energy0;

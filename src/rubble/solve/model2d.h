@@ -53,7 +53,14 @@ public:
   void step(double dt);
 
   /// Sets the velocity [m/s] of every node of a free body (initial conditions).
+  /// With bonds, the next step first gives the nodes of each intact tie
+  /// component their mass-weighted mean velocity where they differ
+  /// (bonds::merge_tied_velocities; tie_merge() says what it changed).
   void set_body_velocity(std::int32_t body, double vx, double vy);
+  /// What the merges of tied velocities changed so far (components and the
+  /// kinetic energy removed, which the energy balance counts as dissipated
+  /// once its reference state is set).
+  bonds::TieMerge tie_merge() const { return _tie_merge; }
 
   /// Mass-proportional damping rate alpha [1/s]: f -= alpha m v (settling).
   void set_mass_damping(double alpha) { _alpha = alpha; }
@@ -70,9 +77,13 @@ public:
   bonds::BondCounts bond_counts() const;
   bool has_bonds() const { return _bond_pass; }
   const bonds::BondPoints& bond_points() const { return _points; }
-  /// Surface-triangle pairs that do not contact: joined by bond points that
-  /// are all intact (sorted; a copy, for tests and diagnostics).
+  /// Surface-triangle pairs that do not contact (sorted; a copy, for tests
+  /// and diagnostics): those of two bodies whose every bond point joining
+  /// them is intact, and those that meet only at a tie group (no point joins
+  /// them directly) while every point of the group is intact.
   std::vector<contact::IndexPair> contact_exclusions() const { return _broad.excluded_pairs(); }
+  /// Body of each surface triangle (the indices of contact_exclusions()).
+  std::span<const std::int32_t> surface_body() const { return _surface_body; }
   const bonds::BondHistory& bond_history() const { return _bond_history; }
   const bonds::PointStrengths& bond_strengths() const { return _strengths; }
 
@@ -527,7 +538,13 @@ private:
   void update_contact_exclusions();                 // from all bond states (construction, restore)
   void release_contact_exclusions(); // after a step: drop the pairs of the points that failed
   void add_point_pairs(std::int32_t point, std::vector<contact::IndexPair>& out) const;
-  std::vector<std::uint8_t> _ex_intact;     // per bond point: intact at the last update
+  std::vector<std::uint8_t> _ex_intact; // per bond point: intact at the last update
+  std::vector<std::uint8_t> _ex_group;  // per tie group: all its points intact then
+  void add_corner_pairs(std::int32_t group, std::vector<contact::IndexPair>& out) const;
+  mutable std::vector<contact::IndexPair> _ex_corner; // scratch of add_corner_pairs
+  bool _merge_ties = false;                           // merge tied velocities before the next step
+  bonds::TieMerge _tie_merge;                         // what the merges changed so far
+  void merge_tie_velocities();
   std::vector<contact::IndexPair> _ex_drop; // the pairs of the points failed since (sorted)
 
   // Sleeping (model2d_sleep.cpp). The hot loops run over the _act_ lists:

@@ -285,6 +285,7 @@ void Model2D::node_part(NodeStep& ns, int t, int team, bool joined) {
 }
 
 void Model2D::step(double dt) {
+  if (_merge_ties) merge_tie_velocities();
   Lap lap;
   PassTimes& pt = _pass_times;
   const bool want_energy = _want_energy || !_energy0_set;
