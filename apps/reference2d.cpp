@@ -219,8 +219,10 @@ int problem_c(std::int64_t cells, std::int64_t steps) {
               1e9 * pt.bonds / static_cast<double>(t.steps) /
                   std::max(1, model.bond_points().size()),
               model.bond_points().size(), static_cast<long long>(c.intact));
-  std::printf("contacts at the end    %lld active pairs\n",
-              static_cast<long long>(model.active_pairs()));
+  std::printf("contacts at the end    %lld active pairs; %zu candidate pairs, %zu of them "
+              "excluded (joined by intact bonds)\n",
+              static_cast<long long>(model.active_pairs()), model.candidate_pairs(),
+              model.excluded_candidates());
   print_energy(model);
   print_checksum(model);
   print_memory(model);

@@ -1385,3 +1385,85 @@ TEST(BondTies, MergedVelocitiesKeepMomentumAndLeaveEqualOnesAlone) {
   std::vector<double> short_v(6);
   EXPECT_THROW(merge_tied_velocities(p, state, m, short_v, ws), rubble::InputError);
 }
+
+TEST(BondTies, PrecomputedMapsMatchTheGeneralPath) {
+  // Groups of more than one point take a precomputed map while all their
+  // points are intact (TieMaps): the accelerations must be the general
+  // path's bit for bit, the holding forces equal to round-off; a group
+  // with a released point falls back to the general path (bit for bit).
+  // Groups: a three-node junction, a four-cycle, a six-node ring with one
+  // chord (the ring around a vertex of a fully jointed mesh, plus a cycle
+  // of its own), a three-node chain, and a plain pair.
+  const std::vector<std::int32_t> na = {0, 1, 0, 3, 4, 5, 3, 7, 8, 9, 10, 11, 12, 7, 13, 14, 16},
+                                  nb = {1, 2, 2, 4, 5, 6, 6, 8, 9, 10, 11, 12, 7, 10, 14, 15, 17};
+  const auto np = na.size();
+  std::vector<double> nrm;
+  for (std::size_t i = 0; i < np; ++i) nrm.insert(nrm.end(), {1.0, 0.0});
+  const BondPoints p = make_bond_points(2, 18, na, nb, std::vector<double>(np, 0.5), nrm,
+                                        std::vector<std::int32_t>(np, 0));
+  ASSERT_EQ(p.num_groups(), 5);
+  rubble::Random rng(5);
+  std::vector<double> m(18), f(36);
+  for (double& v : m) v = rng.uniform(0.1, 10);
+  TieWorkspace plain(p), mapped(p);
+  mapped.maps = std::make_shared<const TieMaps>(tie_maps(p, m));
+  for (int trial = 0; trial < 20; ++trial) {
+    for (double& v : f) v = rng.uniform(-1e4, 1e4);
+    std::vector<BondState> state(np, BondState::intact);
+    if (trial % 2) state[static_cast<std::size_t>(rng.uniform() * np)] = BondState::softening;
+    std::vector<double> a0(36), h0(2 * np), a1(36), h1(2 * np);
+    tie_pass(p, state, m, f, a0, h0, plain);
+    tie_pass(p, state, m, f, a1, h1, mapped);
+    EXPECT_EQ(a0, a1) << trial;
+    // Pair forces of size |f| = 1e4 through a few divisions: 1e-11 of it.
+    for (std::size_t k = 0; k < h0.size(); ++k) EXPECT_NEAR(h0[k], h1[k], 1e-11 * 1e4) << k;
+    EXPECT_LT(equilibrium_error(p, state, m, f, a1, h1), 1e-11 * 1e4);
+    // A group with a released point: the general path's bits.
+    for (std::int32_t g = 0; g < p.num_groups(); ++g) {
+      bool whole = true;
+      for (const std::int32_t q : p.group_points.links(g)) whole &= state[q] == BondState::intact;
+      if (whole) continue;
+      for (const std::int32_t q : p.group_points.links(g))
+        for (int d = 0; d < 2; ++d) EXPECT_EQ(h0[2 * q + d], h1[2 * q + d]) << g;
+    }
+  }
+  // The threads' copies share the maps: the same bits on 2 threads.
+  std::vector<BondState> all(np, BondState::intact);
+  std::vector<double> a1(36), h1(2 * np), a2(36), h2(2 * np);
+  tie_pass(p, all, m, f, a1, h1, mapped, 1);
+  tie_pass(p, all, m, f, a2, h2, mapped, 2);
+  EXPECT_EQ(a1, a2);
+  EXPECT_EQ(h1, h2);
+  ASSERT_GE(mapped.extra.size(), 1u);
+  EXPECT_EQ(mapped.extra[0].maps, mapped.maps);
+}
+
+TEST(BondFailure, TheQuietBoundNeverSkipsAFailure) {
+  // The failure check is skipped below quiet_hold2 (t_e <= |t| / min(1,
+  // beta)); the bound must hold in both branches of Eq. 3.7 and at every
+  // beta, and be tight: a pure tension (beta >= 1) or a pure shear
+  // (beta < 1) holding force just above it fails.
+  rubble::Random rng(17);
+  const std::int32_t na[] = {0}, nb[] = {1};
+  for (const double beta : {0.25, 0.5, 1.0, 2.0}) {
+    const BondPoints p = make_bond_points(2, 2, na, nb, {0.3}, {1, 0}, {0});
+    auto props = properties();
+    props["default"].tau_cr = beta * props["default"].sigma_cr;
+    const std::vector<std::string> names = {"default"};
+    const PointStrengths s = assign_strengths(p, names, props, 1);
+    ASSERT_EQ(s.quiet_hold2.size(), 1u);
+    const double g_quiet = std::sqrt(s.quiet_hold2[0]);
+    for (const double mu : {0.0, 0.3, 1.0})
+      for (int k = 0; k < 2000; ++k) {
+        const double angle = rng.uniform(0, 2 * pi), r = rng.uniform(0, 1) * g_quiet;
+        const V2 g = {r * std::cos(angle), r * std::sin(angle)};
+        EXPECT_LT(hold_effective_traction<2>(g, {1, 0}, 0.3, beta, mu), s.sigma_cr[0])
+            << "beta " << beta << " mu " << mu;
+      }
+    // Tight: the worst direction at 1 + 1e-6 of the bound fails. Tension
+    // pulls node b away (g along -n); shear is tangential.
+    const double over = (1 + 1e-6) * g_quiet;
+    const V2 worst = beta >= 1 ? V2{-over, 0} : V2{0, over};
+    EXPECT_GE(hold_effective_traction<2>(worst, {1, 0}, 0.3, beta, 0.3), s.sigma_cr[0]);
+  }
+}

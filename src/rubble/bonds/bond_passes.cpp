@@ -149,8 +149,32 @@ inline void tie_group(const BondPoints& points, std::span<const BondState> state
     }
     return;
   }
-  tie_group_general<D, Ranged>(points, state, m, f, a, hold, ws, points.group_nodes.links(g), pts,
-                               own);
+  const auto nodes = points.group_nodes.links(g);
+  if (ws.maps && ws.maps->offset[g] >= 0 &&
+      std::all_of(pts.begin(), pts.end(),
+                  [&](std::int32_t p) { return state[p] == BondState::intact; })) {
+    // All intact: one component, the precomputed map (TieMaps).
+    const double* H = ws.maps->h.data() + ws.maps->offset[g];
+    const double M = ws.maps->mass[g];
+    const auto G = nodes.size();
+    double F[D] = {};
+    for (const std::int32_t n : nodes)
+      for (int d = 0; d < D; ++d) F[d] += f[D * n + d];
+    for (int d = 0; d < D; ++d) {
+      const double ac = F[d] / M;
+      for (const std::int32_t n : nodes)
+        if (!Ranged || own.has(n)) a[D * n + d] = ac;
+    }
+    for (const std::int32_t p : pts) {
+      double g_p[D] = {};
+      for (std::size_t i = 0; i < G; ++i)
+        for (int d = 0; d < D; ++d) g_p[d] += H[i] * f[D * nodes[i] + d];
+      for (int d = 0; d < D; ++d) hold[D * p + d] = g_p[d];
+      H += G;
+    }
+    return;
+  }
+  tie_group_general<D, Ranged>(points, state, m, f, a, hold, ws, nodes, pts, own);
 }
 
 template <int D>
@@ -164,8 +188,7 @@ void tie_pass_impl(const BondPoints& points, std::span<const BondState> state,
   }
   // Groups are independent (disjoint nodes and points); a general group
   // uses its thread's scratch.
-  if (ws.extra.size() < static_cast<std::size_t>(threads - 1))
-    ws.extra.resize(static_cast<std::size_t>(threads - 1), TieWorkspace(points));
+  ws.reserve_extra(points, static_cast<std::size_t>(threads - 1));
 #pragma omp parallel num_threads(threads)
   {
     const int t = thread_id();
@@ -200,13 +223,18 @@ inline bool release_point(const BondPoints& points, const PointStrengths& streng
                           std::span<const double> m, double dt, BondHistory& h, std::int32_t p) {
   if (h.state[p] != BondState::intact) return false;
   const Vec<D> g = load<D>(hold, p);
-  const Vec<D> n = load<D>(points.normal, p);
-  const Strength s = strengths[p];
-  const double l = points.length[p];
   const bool locked = !h.locked.empty();
   Vec<D> change = g;
   if (locked)
     for (int d = 0; d < D; ++d) change[d] -= h.locked[D * p + d];
+  if (!strengths.quiet_hold2.empty()) {
+    double c2 = 0.0;
+    for (int d = 0; d < D; ++d) c2 += change[d] * change[d];
+    if (c2 < strengths.quiet_hold2[p]) return false;
+  }
+  const Vec<D> n = load<D>(points.normal, p);
+  const Strength s = strengths[p];
+  const double l = points.length[p];
   const double te = point_traction<D>(points, strengths, law, change, p);
   if (!(te >= s.sigma_cr)) return false;
   const double k_max = dt > 0.0 ? max_stiffness(m[points.node_a[p]], m[points.node_b[p]], dt)

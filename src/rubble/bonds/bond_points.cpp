@@ -263,6 +263,12 @@ PointStrengths assign_strengths(const BondPoints& points,
     s.tau_cr[p] = prop->bonded ? factor * prop->tau_cr : 0.0;
     s.fracture_energy[p] = prop->bonded ? factor * prop->fracture_energy : 0.0;
   }
+  s.quiet_hold2.assign(static_cast<std::size_t>(np), 0.0);
+  for (std::int32_t p = 0; p < np; ++p) {
+    if (!s.bonded[p]) continue;
+    const double g = s.sigma_cr[p] * points.length[p] * std::min(1.0, s[p].beta());
+    s.quiet_hold2[p] = (1.0 - 1e-9) * g * g;
+  }
   return s;
 }
 
@@ -326,6 +332,85 @@ TieWorkspace::TieWorkspace(const BondPoints& points) {
   force.resize(3 * g);
   rhs.resize(3 * g);
   matrix.resize(g * g);
+}
+
+void TieWorkspace::reserve_extra(const BondPoints& points, std::size_t n) {
+  while (extra.size() < n) {
+    extra.emplace_back(points);
+    extra.back().maps = maps;
+  }
+}
+
+std::size_t TieMaps::bytes() const {
+  return offset.capacity() * sizeof(std::int64_t) +
+         (h.capacity() + mass.capacity()) * sizeof(double);
+}
+
+TieMaps tie_maps(const BondPoints& points, std::span<const double> m) {
+  if (m.size() != points.node_group.size())
+    throw InputError(
+        cat("tie_maps: ", m.size(), " masses for ", points.node_group.size(), " nodes"));
+  TieMaps t;
+  const std::int32_t ng = points.num_groups();
+  t.offset.assign(static_cast<std::size_t>(ng), -1);
+  t.mass.assign(static_cast<std::size_t>(ng), 0.0);
+  std::vector<double> L, X;
+  for (std::int32_t g = 0; g < ng; ++g) {
+    const auto nodes = points.group_nodes.links(g);
+    const auto pts = points.group_points.links(g);
+    for (const std::int32_t node : nodes) t.mass[g] += m[node];
+    if (pts.size() < 2) continue; // the two-node formula
+    const auto G = static_cast<std::int32_t>(nodes.size()), n = G - 1;
+    const double M = t.mass[g];
+    // The grounded Laplacian of all points (node 0, the union-find root,
+    // grounded) and R: the rows m_i / M - delta_ij of nodes 1..G-1.
+    L.assign(static_cast<std::size_t>(n) * n, 0.0);
+    for (const std::int32_t p : pts) {
+      const std::int32_t sa = points.local[2 * p] - 1, sb = points.local[2 * p + 1] - 1;
+      if (sa >= 0) L[sa * n + sa] += 1.0;
+      if (sb >= 0) L[sb * n + sb] += 1.0;
+      if (sa >= 0 && sb >= 0) {
+        L[sa * n + sb] -= 1.0;
+        L[sb * n + sa] -= 1.0;
+      }
+    }
+    X.assign(static_cast<std::size_t>(n) * G, 0.0);
+    for (std::int32_t i = 0; i < n; ++i)
+      for (std::int32_t j = 0; j < G; ++j)
+        X[i * G + j] = m[nodes[i + 1]] / M - (j == i + 1 ? 1.0 : 0.0);
+    // Cholesky L = C C^T, then X = L^-1 R column by column.
+    for (std::int32_t j = 0; j < n; ++j) {
+      double djj = L[j * n + j];
+      for (std::int32_t k = 0; k < j; ++k) djj -= L[j * n + k] * L[j * n + k];
+      if (!(djj > 0))
+        throw InputError(cat("tie_maps: tie group ", g, " is not connected by its points"));
+      L[j * n + j] = std::sqrt(djj);
+      for (std::int32_t i = j + 1; i < n; ++i) {
+        double v = L[i * n + j];
+        for (std::int32_t k = 0; k < j; ++k) v -= L[i * n + k] * L[j * n + k];
+        L[i * n + j] = v / L[j * n + j];
+      }
+    }
+    for (std::int32_t c = 0; c < G; ++c) {
+      for (std::int32_t i = 0; i < n; ++i) {
+        double v = X[i * G + c];
+        for (std::int32_t k = 0; k < i; ++k) v -= L[i * n + k] * X[k * G + c];
+        X[i * G + c] = v / L[i * n + i];
+      }
+      for (std::int32_t i = n - 1; i >= 0; --i) {
+        double v = X[i * G + c];
+        for (std::int32_t k = i + 1; k < n; ++k) v -= L[k * n + i] * X[k * G + c];
+        X[i * G + c] = v / L[i * n + i];
+      }
+    }
+    t.offset[g] = static_cast<std::int64_t>(t.h.size());
+    for (const std::int32_t p : pts) {
+      const std::int32_t sa = points.local[2 * p] - 1, sb = points.local[2 * p + 1] - 1;
+      for (std::int32_t j = 0; j < G; ++j)
+        t.h.push_back((sb >= 0 ? X[sb * G + j] : 0.0) - (sa >= 0 ? X[sa * G + j] : 0.0));
+    }
+  }
+  return t;
 }
 
 CohesiveWorkspace::CohesiveWorkspace(const BondPoints& points) {

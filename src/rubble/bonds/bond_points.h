@@ -35,6 +35,7 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -104,6 +105,12 @@ struct PointStrengths {
   /// Per point the friction mu of Eq. 3.7, where its materials' contact
   /// law sets one; empty: LawParameters::friction for every point.
   std::vector<double> friction;
+  /// Per point a squared holding force [N^2/m^2] below which the failure
+  /// check cannot fail, so that it is skipped: Eq. 3.7 gives
+  /// t_e <= |t| / min(1, beta), so |g| < sigma_cr l min(1, beta) keeps
+  /// t_e < sigma_cr; less 1e-9 of it for the round-off of t_e (the skip
+  /// changes no result). Empty: every point checked in full.
+  std::vector<double> quiet_hold2;
   Strength operator[](std::int32_t p) const { return {sigma_cr[p], tau_cr[p], fracture_energy[p]}; }
   std::int32_t size() const { return static_cast<std::int32_t>(sigma_cr.size()); }
 };
@@ -176,15 +183,41 @@ double total_dissipated(const BondHistory& h);
 //   adds the forces of its points in point order, the same additions in the
 //   same order as the serial scatter. Histories are updated in place.
 
+/// The holding forces of every tie group of more than one point while all
+/// its points are intact, as a precomputed linear map of the nodes' forces:
+/// hold_p = sum_i H_pi f_i per component, H = B L^-1 R (R the rows
+/// m_i / M - delta_ij of the non-root nodes, L their grounded Laplacian, B
+/// the points' incidence). The pass then costs P G multiply-adds per
+/// dimension instead of a union-find, a Cholesky factorisation and two
+/// solves; the accelerations are those of the general path bit for bit
+/// (the same sums and division), the holding forces agree with it to
+/// round-off.
+struct TieMaps {
+  std::vector<std::int64_t> offset; ///< per group: its H in h (points x nodes), or -1
+  std::vector<double> h;
+  std::vector<double> mass; ///< per group: sum of its nodes' masses, in node order [kg/m]
+  /// Memory of the arrays [bytes].
+  std::size_t bytes() const;
+};
+
+/// The maps of the groups of more than one point, from the nodes' masses m.
+TieMaps tie_maps(const BondPoints& points, std::span<const double> m);
+
 /// Scratch buffers of tie_pass, sized once from the largest group.
 struct TieWorkspace {
   TieWorkspace() = default;
   explicit TieWorkspace(const BondPoints& points);
   std::vector<std::int32_t> parent, slot;
   std::vector<double> mass, force, rhs, matrix;
+  /// The tie maps the passes use for all-intact groups (shared by the
+  /// threads' copies), or none: every group by the general path. They must
+  /// be those of the masses the passes are given.
+  std::shared_ptr<const TieMaps> maps;
   /// Threaded tie_pass: the scratch of threads 1, 2, ... (copies of this
-  /// one, made at the first pass with that many threads).
+  /// one, sharing its maps).
   std::vector<TieWorkspace> extra;
+  /// At least n extra workspaces, each with this one's maps.
+  void reserve_extra(const BondPoints& points, std::size_t n);
 };
 
 /// Scratch of the threaded cohesive_pass (built once from the points).

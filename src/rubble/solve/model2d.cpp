@@ -227,6 +227,7 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
     _softening = std::count(_bond_history.state.begin(), _bond_history.state.end(),
                             bonds::BondState::softening);
     _tie_ws = bonds::TieWorkspace(_points);
+    _tie_ws.maps = std::make_shared<const bonds::TieMaps>(bonds::tie_maps(_points, _m));
     _hold.assign(2 * static_cast<std::size_t>(_points.size()), 0.0);
     _bond_pass = true;
     // Node -> surface triangles, for the contact exclusions across intact bonds.

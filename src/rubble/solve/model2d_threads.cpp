@@ -57,8 +57,7 @@ void Model2D::set_threads(int n) {
   _share_next.assign(static_cast<std::size_t>(n), 0.0);
   _part_stats.assign(static_cast<std::size_t>(n), PartStats{});
   _thread_clock.assign(static_cast<std::size_t>(n), ThreadClock{});
-  if (_tie_ws.extra.size() < static_cast<std::size_t>(n - 1) && _bond_pass)
-    _tie_ws.extra.resize(static_cast<std::size_t>(n - 1), bonds::TieWorkspace(_points));
+  if (_bond_pass) _tie_ws.reserve_extra(_points, static_cast<std::size_t>(n - 1));
   if (_part_hold.size() < static_cast<std::size_t>(n - 1) && _bond_pass)
     _part_hold.resize(static_cast<std::size_t>(n - 1), std::vector<double>(_hold.size(), 0.0));
   _broad.set_threads(n, _min_par_cells, _min_par_nodes);
