@@ -100,18 +100,28 @@ std::vector<Box2> boxes(const Soup& s) {
   return out;
 }
 
-// O(n^2): every pair of different bodies whose boxes are within `margin` along both axes,
-// minus the excluded pairs; in lexicographic order by construction.
+// O(n^2): every pair of different bodies whose boxes are within `margin` along both axes and
+// which no edge's axis shows more than `margin` apart, minus the excluded pairs; in
+// lexicographic order by construction.
 std::vector<IndexPair> brute_pairs(const Soup& s, double margin,
                                    const std::vector<IndexPair>& excluded = {}) {
   const auto b = boxes(s);
+  const auto corners = [&s](std::int32_t t, double* out) {
+    for (int c = 0; c < 3; ++c)
+      for (int d = 0; d < 2; ++d)
+        out[2 * c + d] = s.x[2 * static_cast<std::size_t>(s.tri[3 * t + c]) + d];
+  };
   std::vector<IndexPair> out;
   for (std::int32_t i = 0; i < s.num_tri(); ++i)
     for (std::int32_t j = i + 1; j < s.num_tri(); ++j) {
       const Box2 &p = b[static_cast<std::size_t>(i)], &q = b[static_cast<std::size_t>(j)];
       const bool near = p.lo_x <= q.hi_x + margin && q.lo_x <= p.hi_x + margin &&
                         p.lo_y <= q.hi_y + margin && q.lo_y <= p.hi_y + margin;
+      double ti[6], tj[6];
+      corners(i, ti);
+      corners(j, tj);
       if (near && s.body[static_cast<std::size_t>(i)] != s.body[static_cast<std::size_t>(j)] &&
+          !rubble::contact::triangles_apart(ti, tj, margin) &&
           !std::binary_search(excluded.begin(), excluded.end(), IndexPair{i, j}))
         out.push_back({i, j});
     }
@@ -248,6 +258,76 @@ TEST(BroadPhaseKernel, SegmentMeetsBoxMatchesClipping) {
         << "case " << i;
   }
   EXPECT_GT(tested, 19000);
+}
+
+namespace {
+
+// Exact distance of two triangles: 0 when they meet (an edge crosses an
+// edge, or a corner lies inside the other), else the least corner-to-edge
+// distance.
+double point_segment(double px, double py, const double* p, const double* q) {
+  const double ex = q[0] - p[0], ey = q[1] - p[1];
+  const double t =
+      std::clamp(((px - p[0]) * ex + (py - p[1]) * ey) / (ex * ex + ey * ey), 0.0, 1.0);
+  return std::hypot(px - p[0] - t * ex, py - p[1] - t * ey);
+}
+double cross(const double* o, const double* a, const double* b) {
+  return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+}
+bool inside(const double* p, const double* t) {
+  const double c0 = cross(t, t + 2, p), c1 = cross(t + 2, t + 4, p), c2 = cross(t + 4, t, p);
+  return (c0 >= 0 && c1 >= 0 && c2 >= 0) || (c0 <= 0 && c1 <= 0 && c2 <= 0);
+}
+double triangle_distance(const double* a, const double* b) {
+  for (int i = 0; i < 3; ++i) {
+    if (inside(a + 2 * i, b) || inside(b + 2 * i, a)) return 0.0;
+    for (int j = 0; j < 3; ++j) {
+      const double *p = a + 2 * i, *q = a + 2 * ((i + 1) % 3), *r = b + 2 * j,
+                   *u = b + 2 * ((j + 1) % 3);
+      if (cross(p, q, r) * cross(p, q, u) < 0 && cross(r, u, p) * cross(r, u, q) < 0) return 0.0;
+    }
+  }
+  double d = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      d = std::min(d, point_segment(a[2 * i], a[2 * i + 1], b + 2 * j, b + 2 * ((j + 1) % 3)));
+      d = std::min(d, point_segment(b[2 * i], b[2 * i + 1], a + 2 * j, a + 2 * ((j + 1) % 3)));
+    }
+  return d;
+}
+
+} // namespace
+
+TEST(BroadPhaseKernel, TrianglesApartIsALowerBoundOfTheDistance) {
+  // Random pairs: a pair reported apart is farther than the margin (it may
+  // be dropped from the candidates), symmetric to the bit; and the test is
+  // not vacuous: it drops most pairs whose distance exceeds the margin.
+  rubble::Random rng(9);
+  int apart = 0, far = 0;
+  for (int k = 0; k < 20000; ++k) {
+    double a[6], b[6];
+    for (double& v : a) v = rng.uniform(0, 1);
+    for (double& v : b) v = rng.uniform(0, 1) + rng.uniform(-0.5, 1.5);
+    const double margin = rng.uniform(0, 0.3);
+    const bool ab = rubble::contact::triangles_apart(a, b, margin);
+    ASSERT_EQ(ab, rubble::contact::triangles_apart(b, a, margin)) << k;
+    const double d = triangle_distance(a, b);
+    if (ab) {
+      EXPECT_GT(d, margin) << k;
+    }
+    apart += ab;
+    far += d > margin;
+  }
+  EXPECT_GT(apart, far / 2);
+  // Tight for parallel edges: the diagonals of two neighbouring squares'
+  // far triangles, 1/sqrt(2) apart.
+  const double t2[] = {0, 0, 1, 1, 0, 1}, t3[] = {1, 0, 2, 0, 2, 1};
+  EXPECT_TRUE(rubble::contact::triangles_apart(t2, t3, 0.7));
+  EXPECT_FALSE(rubble::contact::triangles_apart(t2, t3, 0.71));
+  // Touching triangles are never apart, whatever the margin.
+  const double t1[] = {0, 0, 1, 0, 1, 1};
+  EXPECT_FALSE(rubble::contact::triangles_apart(t1, t2, 0.0));
+  EXPECT_FALSE(rubble::contact::triangles_apart(t1, t3, 0.0));
 }
 
 TEST(BroadPhase, RandomMatchesBruteForce) {

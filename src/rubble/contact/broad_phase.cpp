@@ -143,6 +143,7 @@ void BroadPhase2D::build(std::span<const std::int32_t> tri_nodes, std::span<cons
         [this](std::int64_t ix, std::int64_t iy) { return hashed_bin(ix, iy); });
   }
   sort_pairs();
+  drop_apart(tri_nodes, x);
   apply_exclusions();
   find_segment_pairs();
 
@@ -395,6 +396,25 @@ void BroadPhase2D::sort_pairs() {
   const std::size_t n = _box.size();
   counting_sort(_raw, _scratch, _count, n, [](const IndexPair& p) { return p.second; });
   counting_sort(_scratch, _candidates, _count, n, [](const IndexPair& p) { return p.first; });
+}
+
+void BroadPhase2D::drop_apart(std::span<const std::int32_t> tri_nodes, std::span<const double> x) {
+  // Pairs whose boxes are near but which an edge's axis shows more than the
+  // margin apart cannot touch before the next build either (no node moves
+  // half the margin), so they leave the list: neighbours of neighbours in a
+  // block of many bodies, near misses along the diagonals of a pile. In
+  // place, keeping the order.
+  std::size_t kept = 0;
+  double a[6], b[6];
+  for (const IndexPair& pair : _candidates) {
+    for (int c = 0; c < 3; ++c)
+      for (int d = 0; d < 2; ++d) {
+        a[2 * c + d] = x[2 * static_cast<std::size_t>(tri_nodes[3 * pair.first + c]) + d];
+        b[2 * c + d] = x[2 * static_cast<std::size_t>(tri_nodes[3 * pair.second + c]) + d];
+      }
+    if (!triangles_apart(a, b, _margin)) _candidates[kept++] = pair;
+  }
+  _candidates.resize(kept);
 }
 
 void BroadPhase2D::apply_exclusions() {

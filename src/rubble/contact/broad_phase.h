@@ -37,6 +37,33 @@ inline bool boxes_within(const Box2& a, const Box2& b, double margin) {
          b.lo_y <= a.hi_y + margin;
 }
 
+/// True when triangles a and b (x, y of their three corners each) are more than `margin` apart
+/// along the normal of one of their six edges: a lower bound of their distance (separating
+/// axes), so a pair it reports is more than `margin` apart and one it does not may still be.
+/// Symmetric in a and b to the last bit. A degenerate edge gives no axis.
+inline bool triangles_apart(const double* a, const double* b, double margin) {
+  const auto apart_along = [margin](const double* e, int i, const double* p, const double* q) {
+    const int j = (i + 1) % 3;
+    const double nx = e[2 * i + 1] - e[2 * j + 1], ny = e[2 * j] - e[2 * i]; // not unit
+    const double n2 = nx * nx + ny * ny;
+    if (!(n2 > 0)) return false;
+    double lo_p = 0, hi_p = 0, lo_q = 0, hi_q = 0;
+    for (int c = 0; c < 3; ++c) {
+      const double u = nx * p[2 * c] + ny * p[2 * c + 1], w = nx * q[2 * c] + ny * q[2 * c + 1];
+      lo_p = c == 0 ? u : std::fmin(lo_p, u);
+      hi_p = c == 0 ? u : std::fmax(hi_p, u);
+      lo_q = c == 0 ? w : std::fmin(lo_q, w);
+      hi_q = c == 0 ? w : std::fmax(hi_q, w);
+    }
+    const double gap = std::fmax(lo_q - hi_p, lo_p - hi_q);
+    return gap > 0 && gap * gap > margin * margin * n2;
+  };
+  // Each edge's axis sees the two triangles in the same order, whichever is a.
+  for (int i = 0; i < 3; ++i)
+    if (apart_along(a, i, a, b) || apart_along(b, i, a, b)) return true;
+  return false;
+}
+
 /// True when the closed segment p-q meets the closed box b. Separating axes: the box's two axes
 /// (bounding-box test) and the segment's normal (the box's projection radius on the normal
 /// against the distance of its centre from the line). A zero-length segment is a point test.
@@ -98,8 +125,9 @@ public:
   /// segments changed or x has another size.
   bool needs_rebuild_part(std::span<const double> x, int t, int team) const;
 
-  /// Candidate triangle pairs (i < j) of different bodies, sorted; the excluded ones among them
-  /// are marked in excluded().
+  /// Candidate triangle pairs (i < j) of different bodies, sorted: boxes at most the margin
+  /// apart along both axes, and no edge's normal separating the two triangles by more than the
+  /// margin (triangles_apart); the excluded ones among them are marked in excluded().
   std::span<const IndexPair> pairs() const { return _candidates; }
   /// Per pair of pairs(): 1 where it is excluded (no contact is to be evaluated), else 0.
   std::span<const std::uint8_t> excluded() const { return _pair_excluded; }
@@ -165,6 +193,7 @@ private:
   void find_pairs_in(std::int32_t b, Coords& coords, BinAt& bin_at,
                      std::vector<IndexPair>& out) const;
   void sort_pairs();
+  void drop_apart(std::span<const std::int32_t> tri_nodes, std::span<const double> x);
   void apply_exclusions();
   void find_segment_pairs();
   template <typename Visit>

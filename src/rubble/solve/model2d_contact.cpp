@@ -14,6 +14,7 @@
 #include <bit>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <omp.h>
 #include <stdexcept>
 
@@ -37,8 +38,20 @@ inline bool boxes_apart(const double* a, const double* b) {
 
 // The pairs of [k0, k0 + n) (n <= 32) not joined by intact bonds, as bits
 // (bit q: pair k0 + q): built without branches, so that a list mostly of
-// excluded pairs (an intact bonded pile's) costs no mispredicted skips.
+// excluded pairs (an intact bonded pile's) costs no mispredicted skips. A
+// full block packs its 0/1 marks eight at a time: the multiplication moves
+// bit 0 of byte i of a word to bit 56 + i.
 std::uint32_t live_pairs(const std::uint8_t* excluded, std::size_t k0, std::size_t n) {
+  if (n == 32 && std::endian::native == std::endian::little) {
+    std::uint32_t ex = 0;
+    for (int w = 0; w < 4; ++w) {
+      std::uint64_t v;
+      std::memcpy(&v, excluded + k0 + 8 * w, 8);
+      ex |= static_cast<std::uint32_t>(((v & 0x0101010101010101ull) * 0x0102040810204080ull) >> 56)
+            << (8 * w);
+    }
+    return ~ex;
+  }
   std::uint32_t live = 0;
   for (std::size_t q = 0; q < n; ++q)
     live |= static_cast<std::uint32_t>(excluded[k0 + q] == 0) << q;
