@@ -40,6 +40,24 @@ Momentum momentum(const Model2D& m) {
   return p;
 }
 
+/// The two blocks of meshing/bond_pair.geo, bonded along their face with
+/// strength `strength` [Pa] (sigma_cr = tau_cr, G = 1 J/m^2).
+struct BondPair {
+  mesh::Mesh mesh;
+  ModelSetup setup;
+};
+BondPair bond_pair(double strength) {
+  BondPair b{
+      mesh::mesh_geo(std::filesystem::path(RUBBLE_SOURCE_DIR) / "meshing/bond_pair.geo", {0.1, 1}),
+      {}};
+  b.setup = setup_for(b.mesh.material_names().size(), 1e8, 900);
+  bonds::InterfaceProperties strong;
+  strong.sigma_cr = strong.tau_cr = strength;
+  strong.fracture_energy = 1.0;
+  for (const auto& name : b.mesh.interface_names()) b.setup.interfaces[name] = strong;
+  return b;
+}
+
 } // namespace
 
 TEST(Model2D, CollisionConservesMomentumAndEnergyConverges) {
@@ -182,14 +200,8 @@ TEST(Model2D, ContactActsAcrossAPartlyFailedBond) {
   // (regression: the pair stayed excluded from contact while any point
   // joining it was intact, the node sank unresisted, and the whole overlap's
   // contact force appeared at once when the last point failed).
-  const auto mesh =
-      mesh::mesh_geo(std::filesystem::path(RUBBLE_SOURCE_DIR) / "meshing/bond_pair.geo", {0.1, 1});
-  auto setup = setup_for(mesh.material_names().size(), 1e8, 900);
-  bonds::InterfaceProperties strong;
-  strong.sigma_cr = strong.tau_cr = 1e9;
-  strong.fracture_energy = 1.0;
-  for (const auto& name : mesh.interface_names()) setup.interfaces[name] = strong;
-  Model2D model(mesh, setup);
+  const auto pair = bond_pair(1e9);
+  Model2D model(pair.mesh, pair.setup);
   ASSERT_TRUE(model.has_bonds());
   const auto& pts = model.bond_points();
   // The point nearest the middle of the face.
@@ -265,14 +277,8 @@ TEST(Model2D, BondedBlocksGivenUnequalVelocitiesMoveAsOne) {
   // Before the first step the model merges them (momentum kept, the
   // inelastic loss reported), and from then on every tied pair stays
   // together to the last bit.
-  const auto mesh =
-      mesh::mesh_geo(std::filesystem::path(RUBBLE_SOURCE_DIR) / "meshing/bond_pair.geo", {0.1, 1});
-  auto setup = setup_for(mesh.material_names().size(), 1e8, 900);
-  bonds::InterfaceProperties strong;
-  strong.sigma_cr = strong.tau_cr = 1e12;
-  strong.fracture_energy = 1.0;
-  for (const auto& name : mesh.interface_names()) setup.interfaces[name] = strong;
-  Model2D model(mesh, setup);
+  const auto pair = bond_pair(1e12);
+  Model2D model(pair.mesh, pair.setup);
   ASSERT_TRUE(model.has_bonds());
   model.set_body_velocity(0, 0.5, 0.0);
   model.set_body_velocity(1, -0.5, 0.2);

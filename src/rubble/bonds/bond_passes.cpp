@@ -6,6 +6,7 @@
 #include "rubble/bonds/bond_points.h"
 #include "rubble/common/threads.h"
 #include "rubble/graph/union_find.h"
+#include "rubble/la/small_spd.h"
 
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
@@ -85,30 +86,14 @@ void tie_group_general(const BondPoints& points, std::span<const BondState> stat
     }
   }
   // Cholesky L = C C^T in the lower triangle (SPD: a connected graph with
-  // one node grounded per component).
-  for (std::int32_t j = 0; j < n; ++j) {
-    double djj = L[j * n + j];
-    for (std::int32_t k = 0; k < j; ++k) djj -= L[j * n + k] * L[j * n + k];
-    const double cjj = std::sqrt(djj);
-    L[j * n + j] = cjj;
-    for (std::int32_t i = j + 1; i < n; ++i) {
-      double s = L[i * n + j];
-      for (std::int32_t k = 0; k < j; ++k) s -= L[i * n + k] * L[j * n + k];
-      L[i * n + j] = s / cjj;
-    }
-  }
-  for (int d = 0; d < D; ++d) {
-    for (std::int32_t i = 0; i < n; ++i) {
-      double s = rhs[D * i + d];
-      for (std::int32_t k = 0; k < i; ++k) s -= L[i * n + k] * rhs[D * k + d];
-      rhs[D * i + d] = s / L[i * n + i];
-    }
-    for (std::int32_t i = n - 1; i >= 0; --i) {
-      double s = rhs[D * i + d];
-      for (std::int32_t k = i + 1; k < n; ++k) s -= L[k * n + i] * rhs[D * k + d];
-      rhs[D * i + d] = s / L[i * n + i];
-    }
-  }
+  // one node grounded per component), then each dimension's solve. A
+  // pivot that is not positive cannot occur; were it to, the holding
+  // forces would be NaN, as the square root would make them.
+  if (la::cholesky_lower(L, n))
+    for (int d = 0; d < D; ++d) la::cholesky_solve(L, n, rhs + d, D);
+  else
+    std::fill(rhs, rhs + static_cast<std::ptrdiff_t>(D) * n,
+              std::numeric_limits<double>::quiet_NaN());
   for (const std::int32_t p : pts) {
     const std::int32_t sa = slot[points.local[2 * p]], sb = slot[points.local[2 * p + 1]];
     const bool intact = state[p] == BondState::intact;

@@ -1,6 +1,7 @@
 #include "rubble/bonds/bond_points.h"
 #include "rubble/common/threads.h"
 #include "rubble/graph/union_find.h"
+#include "rubble/la/small_spd.h"
 
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
@@ -379,30 +380,9 @@ TieMaps tie_maps(const BondPoints& points, std::span<const double> m) {
       for (std::int32_t j = 0; j < G; ++j)
         X[i * G + j] = m[nodes[i + 1]] / M - (j == i + 1 ? 1.0 : 0.0);
     // Cholesky L = C C^T, then X = L^-1 R column by column.
-    for (std::int32_t j = 0; j < n; ++j) {
-      double djj = L[j * n + j];
-      for (std::int32_t k = 0; k < j; ++k) djj -= L[j * n + k] * L[j * n + k];
-      if (!(djj > 0))
-        throw InputError(cat("tie_maps: tie group ", g, " is not connected by its points"));
-      L[j * n + j] = std::sqrt(djj);
-      for (std::int32_t i = j + 1; i < n; ++i) {
-        double v = L[i * n + j];
-        for (std::int32_t k = 0; k < j; ++k) v -= L[i * n + k] * L[j * n + k];
-        L[i * n + j] = v / L[j * n + j];
-      }
-    }
-    for (std::int32_t c = 0; c < G; ++c) {
-      for (std::int32_t i = 0; i < n; ++i) {
-        double v = X[i * G + c];
-        for (std::int32_t k = 0; k < i; ++k) v -= L[i * n + k] * X[k * G + c];
-        X[i * G + c] = v / L[i * n + i];
-      }
-      for (std::int32_t i = n - 1; i >= 0; --i) {
-        double v = X[i * G + c];
-        for (std::int32_t k = i + 1; k < n; ++k) v -= L[k * n + i] * X[k * G + c];
-        X[i * G + c] = v / L[i * n + i];
-      }
-    }
+    if (!la::cholesky_lower(L.data(), n))
+      throw InputError(cat("tie_maps: tie group ", g, " is not connected by its points"));
+    for (std::int32_t c = 0; c < G; ++c) la::cholesky_solve(L.data(), n, X.data() + c, G);
     t.offset[g] = static_cast<std::int64_t>(t.h.size());
     for (const std::int32_t p : pts) {
       const std::int32_t sa = points.local[2 * p] - 1, sb = points.local[2 * p + 1] - 1;
