@@ -260,7 +260,7 @@ Model2D::Memory Model2D::memory() const {
              bytes(_tie_cross) + bytes(_coh_pts) + bytes(_coh_role);
   for (const auto& d : _coh_deferred) m.cells += bytes(d);
   if (_tie_ws.maps) m.cells += _tie_ws.maps->bytes();
-  m.cells += bytes(_strengths.quiet_hold2) + bytes(_ex_intact) + bytes(_ex_group);
+  m.cells += bytes(_strengths.quiet_hold2) + bytes(_ex_group) + bytes(_ex_corner);
   m.pairs = bp.pairs + _friction.memory() + bytes(_chunk_cost) + bytes(_chunk_split);
   for (const auto& o : _pair_out) m.pairs += bytes(o.v);
   for (const auto& o : _pair_export) m.pairs += bytes(o.v);
