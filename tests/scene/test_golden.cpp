@@ -195,7 +195,7 @@ std::map<std::string, std::string> reference_case(bool pile, int threads) {
 }
 
 // The bonded pile of apps/reference2d.h (6 x 6 blocks, weak bonds: points
-// soften and break), stepped as its benchmark steps it; the state, the
+// soften), stepped as its benchmark steps it; the state, the
 // energies and the bond counts after 400 steps, hashed.
 std::map<std::string, std::string> bonded_pile_case(int threads) {
   const auto mesh = reference::bonded_pile_mesh(6);
