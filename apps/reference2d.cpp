@@ -220,9 +220,10 @@ int problem_c(std::int64_t cells, std::int64_t steps) {
                   std::max(1, model.bond_points().size()),
               model.bond_points().size(), static_cast<long long>(c.intact));
   std::printf("contacts at the end    %lld active pairs; %zu candidate pairs, %zu of them "
-              "excluded (joined by intact bonds)\n",
+              "skipped: %zu joined by intact bonds, %zu apart at the last build\n",
               static_cast<long long>(model.active_pairs()), model.candidate_pairs(),
-              model.excluded_candidates());
+              model.skipped_candidates(), model.skipped_candidates() - model.apart_candidates(),
+              model.apart_candidates());
   print_energy(model);
   print_checksum(model);
   print_memory(model);

@@ -100,28 +100,18 @@ std::vector<Box2> boxes(const Soup& s) {
   return out;
 }
 
-// O(n^2): every pair of different bodies whose boxes are within `margin` along both axes and
-// which no edge's axis shows more than `margin` apart, minus the excluded pairs; in
-// lexicographic order by construction.
+// O(n^2): every pair of different bodies whose boxes are within `margin` along both axes,
+// minus the excluded pairs; in lexicographic order by construction.
 std::vector<IndexPair> brute_pairs(const Soup& s, double margin,
                                    const std::vector<IndexPair>& excluded = {}) {
   const auto b = boxes(s);
-  const auto corners = [&s](std::int32_t t, double* out) {
-    for (int c = 0; c < 3; ++c)
-      for (int d = 0; d < 2; ++d)
-        out[2 * c + d] = s.x[2 * static_cast<std::size_t>(s.tri[3 * t + c]) + d];
-  };
   std::vector<IndexPair> out;
   for (std::int32_t i = 0; i < s.num_tri(); ++i)
     for (std::int32_t j = i + 1; j < s.num_tri(); ++j) {
       const Box2 &p = b[static_cast<std::size_t>(i)], &q = b[static_cast<std::size_t>(j)];
       const bool near = p.lo_x <= q.hi_x + margin && q.lo_x <= p.hi_x + margin &&
                         p.lo_y <= q.hi_y + margin && q.lo_y <= p.hi_y + margin;
-      double ti[6], tj[6];
-      corners(i, ti);
-      corners(j, tj);
       if (near && s.body[static_cast<std::size_t>(i)] != s.body[static_cast<std::size_t>(j)] &&
-          !rubble::contact::triangles_apart(ti, tj, margin) &&
           !std::binary_search(excluded.begin(), excluded.end(), IndexPair{i, j}))
         out.push_back({i, j});
     }
@@ -346,6 +336,23 @@ TEST(BroadPhase, RandomMatchesBruteForce) {
         // with most others.
         EXPECT_GT(expected.size(), 100u);
         EXPECT_LT(expected.size(), 100u * static_cast<std::size_t>(s.num_tri()));
+        // Marked: exactly the pairs an edge's normal shows more than the margin apart.
+        std::size_t apart = 0;
+        for (std::size_t k = 0; k < expected.size(); ++k) {
+          double ti[6], tj[6];
+          for (int c = 0; c < 3; ++c)
+            for (int d = 0; d < 2; ++d) {
+              ti[2 * c + d] =
+                  s.x[2 * static_cast<std::size_t>(s.tri[3 * expected[k].first + c]) + d];
+              tj[2 * c + d] =
+                  s.x[2 * static_cast<std::size_t>(s.tri[3 * expected[k].second + c]) + d];
+            }
+          const bool a = rubble::contact::triangles_apart(ti, tj, margin);
+          ASSERT_EQ(bp.excluded()[k], a ? 1 : 0) << k;
+          apart += a;
+        }
+        EXPECT_EQ(bp.num_apart(), apart);
+        EXPECT_EQ(bp.num_excluded(), apart);
       }
     }
   }
@@ -422,6 +429,7 @@ TEST(BroadPhase, ExcludedPairsAreMarkedAndReleased) {
   std::sort(excluded.begin(), excluded.end());
 
   BroadPhase2D bp;
+  bp.set_mark_apart(false); // the exclusions alone (the apart marks: RandomMatchesBruteForce)
   bp.set_excluded_pairs(excluded);
   build(bp, s, margin);
   // Every candidate stays in the list; the excluded ones are marked.

@@ -143,7 +143,7 @@ void BroadPhase2D::build(std::span<const std::int32_t> tri_nodes, std::span<cons
         [this](std::int64_t ix, std::int64_t iy) { return hashed_bin(ix, iy); });
   }
   sort_pairs();
-  drop_apart(tri_nodes, x);
+  mark_apart(tri_nodes, x);
   apply_exclusions();
   find_segment_pairs();
 
@@ -398,23 +398,30 @@ void BroadPhase2D::sort_pairs() {
   counting_sort(_scratch, _candidates, _count, n, [](const IndexPair& p) { return p.first; });
 }
 
-void BroadPhase2D::drop_apart(std::span<const std::int32_t> tri_nodes, std::span<const double> x) {
+void BroadPhase2D::mark_apart(std::span<const std::int32_t> tri_nodes, std::span<const double> x) {
   // Pairs whose boxes are near but which an edge's axis shows more than the
   // margin apart cannot touch before the next build either (no node moves
-  // half the margin), so they leave the list: neighbours of neighbours in a
-  // block of many bodies, near misses along the diagonals of a pile. In
-  // place, keeping the order.
-  std::size_t kept = 0;
+  // half the margin): neighbours of neighbours in a block of many bodies,
+  // near misses along the diagonals of a pile. They stay in the list (so
+  // that the list, the friction history's keys and the fixed blocks of the
+  // contact sums do not depend on where the build happened), marked with
+  // the excluded pairs (apply_exclusions): the contact pass skips them.
+  _pair_apart.assign(_candidates.size(), 0);
+  _num_apart = 0;
+  if (!_mark_apart) return;
   double a[6], b[6];
-  for (const IndexPair& pair : _candidates) {
+  for (std::size_t k = 0; k < _candidates.size(); ++k) {
+    const IndexPair& pair = _candidates[k];
     for (int c = 0; c < 3; ++c)
       for (int d = 0; d < 2; ++d) {
         a[2 * c + d] = x[2 * static_cast<std::size_t>(tri_nodes[3 * pair.first + c]) + d];
         b[2 * c + d] = x[2 * static_cast<std::size_t>(tri_nodes[3 * pair.second + c]) + d];
       }
-    if (!triangles_apart(a, b, _margin)) _candidates[kept++] = pair;
+    if (triangles_apart(a, b, _margin)) {
+      _pair_apart[k] = 1;
+      ++_num_apart;
+    }
   }
-  _candidates.resize(kept);
 }
 
 void BroadPhase2D::apply_exclusions() {
@@ -428,13 +435,14 @@ void BroadPhase2D::apply_exclusions() {
     _excluded.swap(_excluded_next);
     _released.clear();
   }
-  // Both lists sorted: one merge marks the excluded pairs.
-  _pair_excluded.assign(_candidates.size(), 0);
-  _num_excluded = 0;
+  // Both lists sorted: one merge marks the excluded pairs, and the pairs
+  // shown apart at the build are marked with them.
+  _pair_excluded.assign(_pair_apart.begin(), _pair_apart.end());
+  _num_excluded = _num_apart;
   auto ex = _excluded.begin();
   for (std::size_t k = 0; k < _candidates.size() && ex != _excluded.end(); ++k) {
     while (ex != _excluded.end() && *ex < _candidates[k]) ++ex;
-    if (ex != _excluded.end() && *ex == _candidates[k]) {
+    if (ex != _excluded.end() && *ex == _candidates[k] && !_pair_excluded[k]) {
       _pair_excluded[k] = 1;
       ++_num_excluded;
     }
@@ -544,8 +552,8 @@ BroadPhase2D::Memory BroadPhase2D::memory() const {
                 bytes(_hash_val) + bytes(_seg) + bytes(_ref_nodes) + bytes(_ref_x) +
                 bytes(_node_mark) + bytes(_count);
   m.pairs = bytes(_raw) + bytes(_scratch) + bytes(_candidates) + bytes(_pair_excluded) +
-            bytes(_excluded) + bytes(_released) + bytes(_excluded_next) + bytes(_seg_raw) +
-            bytes(_seg_pairs);
+            bytes(_pair_apart) + bytes(_excluded) + bytes(_released) + bytes(_excluded_next) +
+            bytes(_seg_raw) + bytes(_seg_pairs);
   for (const auto& v : _raw_thread) m.pairs += bytes(v);
   return m;
 }
@@ -630,8 +638,9 @@ std::size_t BroadPhase2D::release_excluded_pairs(std::span<const IndexPair> rele
     if (!_built) continue;
     const auto it = std::lower_bound(_candidates.begin(), _candidates.end(), released[i]);
     if (it == _candidates.end() || *it != released[i]) continue;
-    std::uint8_t& mark = _pair_excluded[static_cast<std::size_t>(it - _candidates.begin())];
-    if (!mark) continue;
+    const auto k = static_cast<std::size_t>(it - _candidates.begin());
+    std::uint8_t& mark = _pair_excluded[k];
+    if (!mark || _pair_apart[k]) continue; // apart: skipped until the next build all the same
     mark = 0;
     --_num_excluded;
     ++cleared;

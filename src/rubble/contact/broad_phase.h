@@ -125,14 +125,21 @@ public:
   /// segments changed or x has another size.
   bool needs_rebuild_part(std::span<const double> x, int t, int team) const;
 
-  /// Candidate triangle pairs (i < j) of different bodies, sorted: boxes at most the margin
-  /// apart along both axes, and no edge's normal separating the two triangles by more than the
-  /// margin (triangles_apart); the excluded ones among them are marked in excluded().
+  /// Candidate triangle pairs (i < j) of different bodies whose boxes are at most the margin
+  /// apart along both axes, sorted; those not to be evaluated are marked in excluded().
   std::span<const IndexPair> pairs() const { return _candidates; }
-  /// Per pair of pairs(): 1 where it is excluded (no contact is to be evaluated), else 0.
+  /// Per pair of pairs(): 1 where no contact is to be evaluated, else 0: the excluded pairs
+  /// (set_excluded_pairs) and those an edge's normal showed more than the margin apart at the
+  /// build (triangles_apart), which cannot touch before the next build.
   std::span<const std::uint8_t> excluded() const { return _pair_excluded; }
-  /// The pairs of pairs() marked excluded.
+  /// The pairs of pairs() marked in excluded().
   std::size_t num_excluded() const { return _num_excluded; }
+  /// Of those, the pairs marked at the last build because an edge's normal showed them apart.
+  std::size_t num_apart() const { return _num_apart; }
+  /// Whether builds mark the pairs shown apart (on by default; off: every pair not excluded is
+  /// evaluated, for tests of the exclusions alone and for comparisons). Takes effect at the
+  /// next build.
+  void set_mark_apart(bool on) { _mark_apart = on; }
 
   /// Fixed boundaries: 4 numbers per segment (x0, y0, x1, y1) [m]; a segment's id is its index.
   /// Segments do not enter the bin size. They take effect at the next build (needs_rebuild()
@@ -193,7 +200,7 @@ private:
   void find_pairs_in(std::int32_t b, Coords& coords, BinAt& bin_at,
                      std::vector<IndexPair>& out) const;
   void sort_pairs();
-  void drop_apart(std::span<const std::int32_t> tri_nodes, std::span<const double> x);
+  void mark_apart(std::span<const std::int32_t> tri_nodes, std::span<const double> x);
   void apply_exclusions();
   void find_segment_pairs();
   template <typename Visit>
@@ -222,7 +229,9 @@ private:
   // exclusion marks; the excluded pairs (sorted) and those released since the last build.
   std::vector<IndexPair> _raw, _scratch, _candidates;
   std::vector<std::uint8_t> _pair_excluded;
-  std::size_t _num_excluded = 0;
+  std::size_t _num_excluded = 0, _num_apart = 0;
+  std::vector<std::uint8_t> _pair_apart; // per candidate: shown apart at the build
+  bool _mark_apart = true;
   std::vector<std::int64_t> _count;
   std::vector<IndexPair> _excluded, _released, _excluded_next;
   // Threads: per thread, the raw pairs of its bins.

@@ -198,10 +198,12 @@ public:
   Penetration deepest_penetration() const;
   /// Number of contacting pairs at the last step.
   std::int64_t active_pairs() const { return _active_pairs; }
-  /// Candidate pairs of the broad phase's list, and those of them excluded
-  /// from contact (joined by intact bonds).
+  /// Candidate pairs of the broad phase's list, those of them the contact
+  /// pass skips, and of those the pairs shown apart at the last build (the
+  /// others are joined by intact bonds).
   std::size_t candidate_pairs() const { return _broad.pairs().size(); }
-  std::size_t excluded_candidates() const { return _broad.num_excluded(); }
+  std::size_t skipped_candidates() const { return _broad.num_excluded(); }
+  std::size_t apart_candidates() const { return _broad.num_apart(); }
   /// Contact forces [N/m] on every node (2 per node) at the current state.
   std::vector<double> contact_force_field() const;
   /// Cauchy stress per cell (5 values: xx, yy, xy, zz, von Mises) [Pa];
