@@ -402,10 +402,12 @@ void BroadPhase2D::mark_apart(std::span<const std::int32_t> tri_nodes, std::span
   // Pairs whose boxes are near but which an edge's axis shows more than the
   // margin apart cannot touch before the next build either (no node moves
   // half the margin): neighbours of neighbours in a block of many bodies,
-  // near misses along the diagonals of a pile. They stay in the list (so
-  // that the list, the friction history's keys and the fixed blocks of the
-  // contact sums do not depend on where the build happened), marked with
-  // the excluded pairs (apply_exclusions): the contact pass skips them.
+  // near misses along the diagonals of a pile. They stay in the list,
+  // marked with the excluded pairs (apply_exclusions), and the contact pass
+  // skips them: removed, they would pack the touching pairs into other
+  // fixed blocks of the contact sums, and a resumed run (whose list is
+  // rebuilt at its checkpoint) would no longer repeat the energy sums to
+  // the bit.
   _pair_apart.assign(_candidates.size(), 0);
   _num_apart = 0;
   if (!_mark_apart) return;
