@@ -122,7 +122,7 @@ fs::path discrete(const std::string& name, scene::Scene s, int threads) {
 // The cases: the punch-through demo (bonds, buoyancy, friction, settling,
 // the indentor), the dropping stack, the floating block, the rubble push
 // with sleeping blocks, the continuum Prandtl footing and the sliding block
-// on the incline.
+// on the incline, and the 3D DEM's settling basin and covered punch.
 std::map<std::string, fs::path> run_cases() {
   std::map<std::string, fs::path> dirs;
   const std::vector<std::string> demo = {
@@ -162,6 +162,20 @@ std::map<std::string, fs::path> run_cases() {
                1);
   dirs["incline slide"] = discrete(
       "incline", scene::load_scene(source / "scenes/incline_slide.toml", {"time.duration=0.1"}), 1);
+  // 3D DEM: blocks rained into a dry basin (contact, friction, mass
+  // damping, settling), on 1 and 2 threads; the platen pushed into rubble
+  // under covers (buoyancy, drag, plates, the indentor's measurements).
+  const std::vector<std::string> settle3d = {"settle.max_duration=0.3", "settle.min_duration=0.3",
+                                             "time.duration=0.1"};
+  dirs["3D settle, 1 thread"] =
+      discrete("settle3d1", scene::load_scene(source / "scenes/settle3d.toml", settle3d), 1);
+  dirs["3D settle, 2 threads"] =
+      discrete("settle3d2", scene::load_scene(source / "scenes/settle3d.toml", settle3d), 2);
+  dirs["3D punch"] = discrete(
+      "punch3d", scene::load_scene(source / "scenes/punch3d.toml",
+                                   {"settle.max_duration=0.3", "settle.min_duration=0.3",
+                                    "indentor.stroke=0.01", "indentor.ramp=0.05"}),
+      1);
   return dirs;
 }
 
