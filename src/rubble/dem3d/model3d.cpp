@@ -144,15 +144,12 @@ Model3D::Model3D(std::vector<BodySpec> bodies, std::vector<PlaneSpec> planes, Se
   const auto nb = static_cast<std::int32_t>(bodies.size());
   _kind.resize(nb);
   _material.resize(nb);
-  _mass.assign(nb, 0);
+  _bodies.resize(nb);
   _volume.assign(nb, 0);
   _inertia.assign(3 * nb, 0);
   _radius.assign(nb, 0);
-  _x.assign(3 * nb, 0);
-  _v.assign(3 * nb, 0);
   _q.assign(4 * nb, 0);
   _p.assign(4 * nb, 0);
-  _f.assign(3 * nb, 0);
   _tau.assign(3 * nb, 0);
   _omega_pres.assign(3 * nb, 0);
   _face.resize(nb);
@@ -188,9 +185,9 @@ Model3D::Model3D(std::vector<BodySpec> bodies, std::vector<PlaneSpec> planes, Se
     }
     const rigid::PrincipalAxes ax = rigid::principal_axes(mp.inertia);
     _volume[b] = mp.volume;
-    _mass[b] = density > 0 ? mp.mass : 0.0;
+    _bodies.m[b] = density > 0 ? mp.mass : 0.0;
     for (int d = 0; d < 3; ++d) {
-      _x[3 * b + d] = mp.centre[d];
+      _bodies.x[3 * b + d] = mp.centre[d];
       _inertia[3 * b + d] = density > 0 ? ax.moments[d] : 0.0;
     }
     const Quat q = rigid::quat_normalized(rigid::quat_from_matrix(ax.axes));
@@ -263,8 +260,9 @@ Model3D::Model3D(std::vector<BodySpec> bodies, std::vector<PlaneSpec> planes, Se
     if (s.kind == BodyKind::prescribed)
       for (int d = 0; d < 3; ++d) _omega_pres[3 * b + d] = s.omega[d];
     if (s.kind != BodyKind::fixed)
-      for (int d = 0; d < 3; ++d) _v[3 * b + d] = s.velocity[d];
+      for (int d = 0; d < 3; ++d) _bodies.v[3 * b + d] = s.velocity[d];
   }
+  _bodies.set_masses(_bodies.m);
   _nodes.assign(_ref.size(), 0);
   place_nodes();
   _face_tris.resize(nb);
@@ -279,9 +277,9 @@ Model3D::Model3D(std::vector<BodySpec> bodies, std::vector<PlaneSpec> planes, Se
     const Quat q = orientation(b);
     const Vec3 n = rigid::rotate_back(
         q, {f.largest_face_normal[0], f.largest_face_normal[1], f.largest_face_normal[2]});
-    const Vec3 r = rigid::rotate_back(q, {f.largest_face_centroid[0] - _x[3 * b],
-                                          f.largest_face_centroid[1] - _x[3 * b + 1],
-                                          f.largest_face_centroid[2] - _x[3 * b + 2]});
+    const Vec3 r = rigid::rotate_back(q, {f.largest_face_centroid[0] - _bodies.x[3 * b],
+                                          f.largest_face_centroid[1] - _bodies.x[3 * b + 1],
+                                          f.largest_face_centroid[2] - _bodies.x[3 * b + 2]});
     std::copy(n.begin(), n.end(), &_face_axes[6 * b]);
     std::copy(r.begin(), r.end(), &_face_axes[6 * b + 3]);
   }
@@ -336,7 +334,7 @@ contact::RigidMeshView Model3D::view(std::int32_t b) const {
   const auto s0 = static_cast<std::size_t>(_tri_begin[b]),
              s1 = static_cast<std::size_t>(_tri_begin[b + 1]);
   v.surface = std::span<const int>(_tris).subspan(3 * s0, 3 * (s1 - s0));
-  v.centre = {_x[3 * b], _x[3 * b + 1], _x[3 * b + 2]};
+  v.centre = {_bodies.x[3 * b], _bodies.x[3 * b + 1], _bodies.x[3 * b + 2]};
   return v;
 }
 
@@ -359,7 +357,7 @@ Vec3 Model3D::angular_momentum(std::int32_t b) const {
 void Model3D::set_velocity(std::int32_t b, const Vec3& v, const Vec3& w) {
   if (b < 0 || b >= num_bodies() || _kind[b] != BodyKind::free)
     throw InputError(cat("3D DEM: set_velocity: block ", b, " is not a free block"));
-  for (int d = 0; d < 3; ++d) _v[3 * b + d] = v[d];
+  for (int d = 0; d < 3; ++d) _bodies.v[3 * b + d] = v[d];
   const Quat p = rigid::conjugate_momentum_from_velocity(orientation(b), principal_inertia(b), w);
   std::copy(p.begin(), p.end(), &_p[4 * b]);
   if (_steps == 0) { // the loads at t = 0 see the new velocities
@@ -469,14 +467,14 @@ solve::Energies Model3D::energies() const {
   solve::Energies e;
   for (std::int32_t b = 0; b < num_bodies(); ++b) {
     if (_kind[b] != BodyKind::free) continue;
-    const double* v = &_v[3 * b];
-    e.kinetic += 0.5 * _mass[b] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    const double* v = &_bodies.v[3 * b];
+    e.kinetic += 0.5 * _bodies.m[b] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
     e.kinetic += rigid::rotational_energy(orientation(b),
                                           {_p[4 * b], _p[4 * b + 1], _p[4 * b + 2], _p[4 * b + 3]},
                                           principal_inertia(b));
-    const double* x = &_x[3 * b];
-    e.gravity -=
-        _mass[b] * (_setup.gravity[0] * x[0] + _setup.gravity[1] * x[1] + _setup.gravity[2] * x[2]);
+    const double* x = &_bodies.x[3 * b];
+    e.gravity -= _bodies.m[b] *
+                 (_setup.gravity[0] * x[0] + _setup.gravity[1] * x[1] + _setup.gravity[2] * x[2]);
   }
   e.contact = _contact_energy;
   e.buoyancy = _buoyancy_energy;
@@ -536,14 +534,14 @@ StepBound3D Model3D::compute_initial_step_bound() const {
     // centre by blocks like it (principal frame).
     const double* fa = &_face_axes[6 * static_cast<std::size_t>(b)];
     const Vec3 n{fa[0], fa[1], fa[2]}, x{fa[3], fa[4], fa[5]};
-    const double spread2 = patch_spread2(_mass[b], in);
+    const double spread2 = patch_spread2(_bodies.m[b], in);
     k6.clear();
     rigid::add_contact_stiffness(k6, x, n, k, kt * k, spread2, 2);
     rigid::add_contact_stiffness(k6, {-x[0], -x[1], -x[2]}, {-n[0], -n[1], -n[2]}, k, kt * k,
                                  spread2, 2);
-    const double w = std::sqrt(rigid::largest_frequency2(k6, _mass[b], in, {1, 0, 0, 0}));
+    const double w = std::sqrt(rigid::largest_frequency2(k6, _bodies.m[b], in, {1, 0, 0, 0}));
     // The damping ratio of Eq. 3.3 at an overlap of h/8 over the face.
-    const double m_eff = 1 / (1 / _mass[b] + _radius[b] * _radius[b] / i_min);
+    const double m_eff = 1 / (1 / _bodies.m[b] + _radius[b] * _radius[b] / i_min);
     const double h = _face[b].face_inverse_height > 0 ? 1 / _face[b].face_inverse_height : 0.0;
     const double xi = c_max * _face[b].largest_face_area * h / 8 / (2 * std::sqrt(k * m_eff));
     const double dt = damped_bound(w, xi);
@@ -562,10 +560,11 @@ StepBound3D Model3D::step_bound() const {
   auto add = [&](std::int32_t b, std::int32_t other, const LiveContact& c) {
     if (!free_block(b)) return;
     const Vec3 in = principal_inertia(b);
-    double spread2 = patch_spread2(_mass[b], in);
+    double spread2 = patch_spread2(_bodies.m[b], in);
     if (other >= 0)
-      spread2 = std::min(spread2, patch_spread2(_mass[other], principal_inertia(other)));
-    const Vec3 arm{c.point[0] - _x[3 * b], c.point[1] - _x[3 * b + 1], c.point[2] - _x[3 * b + 2]};
+      spread2 = std::min(spread2, patch_spread2(_bodies.m[other], principal_inertia(other)));
+    const Vec3 arm{c.point[0] - _bodies.x[3 * b], c.point[1] - _bodies.x[3 * b + 1],
+                   c.point[2] - _bodies.x[3 * b + 2]};
     rigid::add_contact_stiffness(_bound_k[static_cast<std::size_t>(b)], arm, c.normal, c.k_n, c.k_t,
                                  spread2, free_block(other) ? 2.0 : 1.0);
     ++_bound_count[static_cast<std::size_t>(b)];
@@ -580,7 +579,7 @@ StepBound3D Model3D::step_bound() const {
   for (std::int32_t b = 0; b < num_bodies(); ++b)
     if (_bound_count[static_cast<std::size_t>(b)] > 0)
       _bound_order.emplace_back(rigid::frequency2_bound(_bound_k[static_cast<std::size_t>(b)],
-                                                        _mass[b], principal_inertia(b),
+                                                        _bodies.m[b], principal_inertia(b),
                                                         orientation(b)),
                                 b);
   std::sort(_bound_order.begin(), _bound_order.end(), [](const auto& x, const auto& y) {
@@ -590,7 +589,7 @@ StepBound3D Model3D::step_bound() const {
   std::int32_t body = -1;
   for (const auto& [g, b] : _bound_order) {
     if (g <= w2_max) break;
-    const double w2 = rigid::largest_frequency2(_bound_k[static_cast<std::size_t>(b)], _mass[b],
+    const double w2 = rigid::largest_frequency2(_bound_k[static_cast<std::size_t>(b)], _bodies.m[b],
                                                 principal_inertia(b), orientation(b));
     if (w2 > w2_max) {
       w2_max = w2;
@@ -610,11 +609,11 @@ Model3D::Snapshot Model3D::snapshot() const {
   Snapshot s;
   s.time = _time;
   s.steps = _steps;
-  s.x = _x;
-  s.v = _v;
+  s.x = _bodies.x;
+  s.v = _bodies.v;
   s.q = _q;
   s.p = _p;
-  s.f = _f;
+  s.f = _bodies.f;
   s.tau = _tau;
   s.plane_point = _plane_point;
   s.plane_force = _plane_force;
@@ -633,8 +632,8 @@ Model3D::Snapshot Model3D::snapshot() const {
 }
 
 void Model3D::restore(const Snapshot& s) {
-  if (s.x.size() != _x.size() || s.v.size() != _v.size() || s.q.size() != _q.size() ||
-      s.p.size() != _p.size() || s.f.size() != _f.size() || s.tau.size() != _tau.size() ||
+  if (s.x.size() != _bodies.x.size() || s.v.size() != _bodies.v.size() || s.q.size() != _q.size() ||
+      s.p.size() != _p.size() || s.f.size() != _bodies.f.size() || s.tau.size() != _tau.size() ||
       s.plane_point.size() != _plane_point.size() || s.plane_rows.size() != _plane_rows.size() ||
       s.history_pairs.size() % 2 != 0 ||
       s.history_values.size() !=
@@ -645,11 +644,11 @@ void Model3D::restore(const Snapshot& s) {
       throw InputError("3D DEM: the snapshot's friction history names a block out of range");
   _time = s.time;
   _steps = s.steps;
-  _x = s.x;
-  _v = s.v;
+  _bodies.x = s.x;
+  _bodies.v = s.v;
   _q = s.q;
   _p = s.p;
-  _f = s.f;
+  _bodies.f = s.f;
   _tau = s.tau;
   _plane_point = s.plane_point;
   _plane_force = s.plane_force;
@@ -678,11 +677,11 @@ std::size_t bytes(const std::vector<T>& v) {
 
 Model3D::Memory Model3D::memory() const {
   Memory m;
-  m.bodies = bytes(_kind) + bytes(_material) + bytes(_mass) + bytes(_volume) + bytes(_inertia) +
-             bytes(_radius) + bytes(_x) + bytes(_v) + bytes(_q) + bytes(_p) + bytes(_f) +
-             bytes(_tau) + bytes(_omega_pres) + bytes(_face) + bytes(_extent_min) + bytes(_box) +
-             bytes(_needs_frames) + bytes(_omega_now) + bytes(_bound_k) + bytes(_bound_count) +
-             bytes(_bound_order) + bytes(_face_axes);
+  m.bodies = bytes(_kind) + bytes(_material) + bytes(_bodies.m) + bytes(_volume) + bytes(_inertia) +
+             bytes(_radius) + bytes(_bodies.x) + bytes(_bodies.v) + bytes(_q) + bytes(_p) +
+             bytes(_bodies.f) + bytes(_tau) + bytes(_omega_pres) + bytes(_face) +
+             bytes(_extent_min) + bytes(_box) + bytes(_needs_frames) + bytes(_omega_now) +
+             bytes(_bound_k) + bytes(_bound_count) + bytes(_bound_order) + bytes(_face_axes);
   m.meshes = bytes(_node_begin) + bytes(_tet_begin) + bytes(_tri_begin) + bytes(_ref) +
              bytes(_nodes) + bytes(_tets) + bytes(_tris) + bytes(_tet_global) + bytes(_tet_body) +
              bytes(_frames) + bytes(_face_tris) + bytes(_planes) + bytes(_unit_boxes);

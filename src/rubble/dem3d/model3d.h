@@ -50,6 +50,7 @@
 #include "rubble/rigid/modes3d.h"
 #include "rubble/rigid/rotation3d.h"
 #include "rubble/solve/energies.h"
+#include "rubble/solve/point_state.h"
 
 #include <array>
 #include <cstdint>
@@ -183,14 +184,14 @@ public:
 
   BodyKind kind(std::int32_t b) const { return _kind[b]; }
   std::int32_t material(std::int32_t b) const { return _material[b]; }
-  double mass(std::int32_t b) const { return _mass[b]; }
+  double mass(std::int32_t b) const { return _bodies.m[b]; }
   double volume(std::int32_t b) const { return _volume[b]; }
   Vec3 principal_inertia(std::int32_t b) const { return get3(_inertia, b); }
-  Vec3 centre(std::int32_t b) const { return get3(_x, b); }
+  Vec3 centre(std::int32_t b) const { return get3(_bodies.x, b); }
   /// Velocity of the centre [m/s] (of a moving block: its prescribed one
   /// times the motion scale).
   Vec3 velocity(std::int32_t b) const {
-    const Vec3 v = get3(_v, b);
+    const Vec3 v = get3(_bodies.v, b);
     if (_kind[b] == BodyKind::free) return v;
     return {_motion_scale * v[0], _motion_scale * v[1], _motion_scale * v[2]};
   }
@@ -203,7 +204,7 @@ public:
   Vec3 angular_momentum(std::int32_t b) const;
   /// Force and torque (about the centre) of the current positions [N, N m]:
   /// on a prescribed or fixed body, what the free blocks put on it.
-  Vec3 force(std::int32_t b) const { return get3(_f, b); }
+  Vec3 force(std::int32_t b) const { return get3(_bodies.f, b); }
   Vec3 torque(std::int32_t b) const { return get3(_tau, b); }
   /// Largest centre-to-vertex distance [m].
   double radius(std::int32_t b) const { return _radius[b]; }
@@ -341,9 +342,10 @@ private:
   // Bodies.
   std::vector<BodyKind> _kind;
   std::vector<std::int32_t> _material;
-  std::vector<double> _mass, _volume, _inertia, _radius; // inertia: principal, 3 per body
-  std::vector<double> _x, _v, _q, _p, _f, _tau;          // 3 or 4 per body
-  std::vector<double> _omega_pres;                       // prescribed angular velocity, 3 per body
+  solve::PointState<3> _bodies;                   // centres, their velocities, forces, masses
+  std::vector<double> _volume, _inertia, _radius; // inertia: principal, 3 per body
+  std::vector<double> _q, _p, _tau;               // quaternion, its momentum, torque: 4, 4, 3
+  std::vector<double> _omega_pres;                // prescribed angular velocity, 3 per body
   std::vector<contact::BlockFaceScale> _face;
   std::vector<double> _extent_min; // smallest extent of each block [m]
   std::int32_t _num_free = 0;

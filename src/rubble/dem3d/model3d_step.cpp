@@ -35,7 +35,7 @@ using contact::detail3d::dot;
 void Model3D::place_nodes() {
   for (std::int32_t b = 0; b < num_bodies(); ++b) {
     const std::array<double, 9> r = rigid::rotation_matrix(orientation(b));
-    const double* c = &_x[3 * b];
+    const double* c = &_bodies.x[3 * b];
     contact::Box3& box = _box[b];
     for (int d = 0; d < 3; ++d) {
       box.lo[d] = c[d];
@@ -55,16 +55,16 @@ void Model3D::place_nodes() {
 
 void Model3D::update_broad_phase() {
   if (num_bodies() < 2) return;
-  if (!_broad.needs_rebuild(_x, _q)) return;
-  _broad.build(_box, _x, _q, _radius, _margin);
+  if (!_broad.needs_rebuild(_bodies.x, _q)) return;
+  _broad.build(_box, _bodies.x, _q, _radius, _margin);
   _history.remap(_broad.pairs());
 }
 
 void Model3D::kick(double h) {
   for (std::int32_t b = 0; b < num_bodies(); ++b) {
     if (_kind[b] != BodyKind::free) continue;
-    const double s = h / _mass[b];
-    for (int d = 0; d < 3; ++d) _v[3 * b + d] += s * _f[3 * b + d];
+    const double s = h / _bodies.m[b];
+    solve::points::kick<3>(_bodies.vp(b), _bodies.fp(b), s);
     Quat p = {_p[4 * b], _p[4 * b + 1], _p[4 * b + 2], _p[4 * b + 3]};
     rigid::torque_kick(orientation(b), p, torque(b), h);
     std::copy(p.begin(), p.end(), &_p[4 * b]);
@@ -78,7 +78,7 @@ void Model3D::step(double dt) {
   for (std::int32_t b = 0; b < num_bodies(); ++b) {
     if (_kind[b] == BodyKind::fixed) continue;
     const double s = _kind[b] == BodyKind::free ? 1.0 : _motion_scale;
-    for (int d = 0; d < 3; ++d) _x[3 * b + d] += s * dt * _v[3 * b + d];
+    solve::points::drift<3>(_bodies.xp(b), _bodies.vp(b), s * dt);
     Quat q = orientation(b);
     if (_kind[b] == BodyKind::free) {
       Quat p = {_p[4 * b], _p[4 * b + 1], _p[4 * b + 2], _p[4 * b + 3]};
@@ -112,7 +112,8 @@ void Model3D::check_state() const {
   for (std::int32_t b = 0; b < num_bodies(); ++b) {
     if (_kind[b] != BodyKind::free) continue;
     bool ok = true;
-    for (int d = 0; d < 3; ++d) ok &= std::isfinite(_x[3 * b + d]) && std::isfinite(_v[3 * b + d]);
+    for (int d = 0; d < 3; ++d)
+      ok &= std::isfinite(_bodies.x[3 * b + d]) && std::isfinite(_bodies.v[3 * b + d]);
     for (int d = 0; d < 4; ++d) ok &= std::isfinite(_q[4 * b + d]) && std::isfinite(_p[4 * b + d]);
     if (!ok)
       throw RunError(cat("3D DEM: block ", b, " has a non-finite state at t = ", _time, " s (step ",
@@ -121,7 +122,7 @@ void Model3D::check_state() const {
 }
 
 void Model3D::compute_loads(double dt_law) {
-  std::fill(_f.begin(), _f.end(), 0.0);
+  std::fill(_bodies.f.begin(), _bodies.f.end(), 0.0);
   std::fill(_tau.begin(), _tau.end(), 0.0);
   std::fill(_plane_force.begin(), _plane_force.end(), 0.0);
   std::fill(_plane_moment.begin(), _plane_moment.end(), 0.0);
@@ -135,16 +136,16 @@ void Model3D::compute_loads(double dt_law) {
   if (g[0] != 0 || g[1] != 0 || g[2] != 0)
     for (std::int32_t b = 0; b < num_bodies(); ++b)
       if (_kind[b] == BodyKind::free)
-        for (int d = 0; d < 3; ++d) _f[3 * b + d] += _mass[b] * g[d];
+        for (int d = 0; d < 3; ++d) _bodies.f[3 * b + d] += _bodies.m[b] * g[d];
   if (_mass_damping > 0) // settling: -rate m v and -rate L
     for (std::int32_t b = 0; b < num_bodies(); ++b) {
       if (_kind[b] != BodyKind::free) continue;
       const Vec3 l = angular_momentum(b), w = omega(b);
-      for (int d = 0; d < 3; ++d) {
-        _f[3 * b + d] -= _mass_damping * _mass[b] * _v[3 * b + d];
-        _tau[3 * b + d] -= _mass_damping * l[d];
-      }
-      _power += _mass_damping * (_mass[b] * dot(&_v[3 * b], &_v[3 * b]) + dot(w.data(), l.data()));
+      solve::points::damp<3>(_bodies.fp(b), _bodies.vp(b), _mass_damping * _bodies.m[b]);
+      for (int d = 0; d < 3; ++d) _tau[3 * b + d] -= _mass_damping * l[d];
+      // The translation's and the rotation's dissipation rates together.
+      _power += _mass_damping *
+                (_bodies.m[b] * dot(_bodies.vp(b), _bodies.vp(b)) + dot(w.data(), l.data()));
     }
   if (_setup.water) water_loads();
   if (num_bodies() > 1) body_contacts(dt_law);
@@ -154,8 +155,8 @@ void Model3D::compute_loads(double dt_law) {
   _power_in = 0;
   for (std::int32_t b = 0; b < num_bodies(); ++b)
     if (_kind[b] == BodyKind::prescribed)
-      _power_in -=
-          _motion_scale * (dot(&_f[3 * b], &_v[3 * b]) + dot(&_tau[3 * b], &_omega_pres[3 * b]));
+      _power_in -= _motion_scale * (dot(&_bodies.f[3 * b], &_bodies.v[3 * b]) +
+                                    dot(&_tau[3 * b], &_omega_pres[3 * b]));
   for (std::int32_t p = 0; p < num_planes(); ++p)
     _power_in -= _motion_scale * dot(&_plane_force[3 * p], &_plane_velocity[3 * p]);
 }
@@ -171,10 +172,10 @@ void Model3D::water_loads() {
   const double drag = 0.5 * _setup.water_density * _setup.drag_coefficient;
   for (std::int32_t b = 0; b < num_bodies(); ++b) {
     if (_kind[b] != BodyKind::free) continue;
-    const double* c = &_x[3 * b];
+    const double* c = &_bodies.x[3 * b];
     const double depth_c = dot(o, n) - dot(c, n); // depth of the centre
     if (depth_c < -_radius[b]) continue;          // above the water
-    double* f = &_f[3 * b];
+    double* f = &_bodies.f[3 * b];
     double* tau = &_tau[3 * b];
     const bool whole = depth_c > _radius[b];
     if (whole) { // wholly submerged: rho_w g V at the centroid (= the centre of mass)
@@ -184,7 +185,7 @@ void Model3D::water_loads() {
       if (!(drag > 0)) continue;
     }
     const Vec3 w = omega(b);
-    const double* v = &_v[3 * b];
+    const double* v = &_bodies.v[3 * b];
     for (std::int32_t t = _tri_begin[b]; t < _tri_begin[b + 1]; ++t) {
       const auto [x0, x1, x2] = triangle(b, t);
       contact::HalfspaceMoments m;
@@ -355,9 +356,10 @@ void Model3D::body_contacts(double dt_law) {
     _stats.units += _pair_units[k];
     if (_check_overlap && pen.phi_max > overlap_phi)
       throw InputError(cat("3D DEM: blocks ", a, " and ", b, " overlap at the start by ",
-                           pen.volume, " m^3, ", pen.depth, " m deep (centres at ", _x[3 * a], ", ",
-                           _x[3 * a + 1], ", ", _x[3 * a + 2], " and ", _x[3 * b], ", ",
-                           _x[3 * b + 1], ", ", _x[3 * b + 2], " m)"));
+                           pen.volume, " m^3, ", pen.depth, " m deep (centres at ",
+                           _bodies.x[3 * a], ", ", _bodies.x[3 * a + 1], ", ", _bodies.x[3 * a + 2],
+                           " and ", _bodies.x[3 * b], ", ", _bodies.x[3 * b + 1], ", ",
+                           _bodies.x[3 * b + 2], " m)"));
     if (pen.phi_max > 0.5)
       throw RunError(cat("3D DEM: blocks ", a, " and ", b, " at t = ", _time + dt_law,
                          " s: a penetration passed h/8 of a tetrahedron (phi = ", pen.phi_max,
@@ -366,15 +368,17 @@ void Model3D::body_contacts(double dt_law) {
                          "the loads, or raise the penalty"));
     _stats.phi_max = std::max(_stats.phi_max, pen.phi_max);
     const Law3D& lw = law(_material[a], _material[b]);
-    BodyMotion ma{{_x[3 * a], _x[3 * a + 1], _x[3 * a + 2]}, velocity(a), omega_now(a)};
-    BodyMotion mb{{_x[3 * b], _x[3 * b + 1], _x[3 * b + 2]}, velocity(b), omega_now(b)};
+    BodyMotion ma{
+        {_bodies.x[3 * a], _bodies.x[3 * a + 1], _bodies.x[3 * a + 2]}, velocity(a), omega_now(a)};
+    BodyMotion mb{
+        {_bodies.x[3 * b], _bodies.x[3 * b + 1], _bodies.x[3 * b + 2]}, velocity(b), omega_now(b)};
     const double k_face = contact::law3d::face_contact_stiffness(lw.penalty, _face[a], _face[b]);
     const contact::law3d::PairLawResult r =
         apply_law(pen, ma, mb, lw, k_face, dt_law, sticky ? rows + history_width * k : nullptr);
     for (int d = 0; d < 3; ++d) {
-      _f[3 * a + d] += r.force_a[d];
+      _bodies.f[3 * a + d] += r.force_a[d];
       _tau[3 * a + d] += r.torque_a[d];
-      _f[3 * b + d] -= r.force_a[d];
+      _bodies.f[3 * b + d] -= r.force_a[d];
       _tau[3 * b + d] += r.torque_b[d];
     }
     if (r.active) {
@@ -388,7 +392,7 @@ bool Model3D::plane_penetration(std::int32_t b, const double* o, const double* n
                                 const contact::LateralCut* outer, int n_outer,
                                 const contact::LateralCut* hole, int n_hole, double k,
                                 contact::BodyPairResult& pen) const {
-  const double* c = &_x[3 * b];
+  const double* c = &_bodies.x[3 * b];
   // Flux sums over the surface inside the region (outline less hole):
   // I1 = sum (n . n_T) int d dA, Ix = sum (n . n_T) int d (x - o) dA,
   // I2 = sum (n . n_T) int d^2 dA.
@@ -466,7 +470,7 @@ bool Model3D::plate_band(std::int32_t b, std::int32_t p, double k, contact::Body
   // Whether a side's distance field (|grad| = 1) falls below `bound` on the
   // block: first from its centre and radius, then from its nodes.
   double c_rel[3];
-  for (int d = 0; d < 3; ++d) c_rel[d] = _x[3 * b + d] - o[d];
+  for (int d = 0; d < 3; ++d) c_rel[d] = _bodies.x[3 * b + d] - o[d];
   auto below = [&](const LinearField& f, double bound) {
     if (f.at(c_rel) - _radius[b] >= bound) return false;
     double lo, hi;
@@ -548,7 +552,7 @@ bool Model3D::plate_band(std::int32_t b, std::int32_t p, double k, contact::Body
                       _band_scratch, m, [](const double*) { return false; });
   }
   if (!(m.volume > 0) || m.pieces == 0) return false;
-  const double* c = &_x[3 * b];
+  const double* c = &_bodies.x[3 * b];
   const double co[3] = {c[0] - o[0], c[1] - o[1], c[2] - o[2]};
   double cg[3];
   cross(co, m.grad, cg);
@@ -594,7 +598,7 @@ void Model3D::plane_contacts(double dt_law) {
     for (std::int32_t b = 0; b < nb; ++b) {
       if (_kind[b] != BodyKind::free) continue;
       double* row = &_plane_rows[(static_cast<std::size_t>(p) * nb + b) * history_width];
-      const double* c = &_x[3 * b];
+      const double* c = &_bodies.x[3 * b];
       const double r = _radius[b];
       const double lift = dot(c, n) - dot(o, n); // height of the centre over the plane
       bool apart = lift > r;
@@ -644,7 +648,7 @@ void Model3D::plane_contacts(double dt_law) {
       const contact::law3d::PairLawResult res =
           apply_law(pen, ma, mp, lw, k_face, dt_law, sticky ? row : nullptr);
       for (int d = 0; d < 3; ++d) {
-        _f[3 * b + d] += res.force_a[d];
+        _bodies.f[3 * b + d] += res.force_a[d];
         _tau[3 * b + d] += res.torque_a[d];
         _plane_force[3 * p + d] -= res.force_a[d];
         _plane_moment[3 * p + d] += res.torque_b[d];

@@ -40,9 +40,8 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
     _X[2 * n] = mesh.x()[3 * n];
     _X[2 * n + 1] = mesh.x()[3 * n + 1];
   }
-  _x = _X;
-  _v.assign(_X.size(), 0.0);
-  _f.assign(_X.size(), 0.0);
+  _nodes.resize(nn);
+  _nodes.x = _X;
   _cells = mesh.cells().array();
   _cell_material.resize(nc);
   for (std::int32_t c = 0; c < nc; ++c)
@@ -54,12 +53,11 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
     _body_kind[b] = _setup.kind[_body_material[b]];
 
   _geometry = fem::precompute_cst(_X, _cells);
-  _m = fem::lumped_mass(_geometry, _cells, _cell_material, _setup.materials, nn);
   if (!(_setup.mass_scale >= 1))
     throw InputError(cat("mass scale ", _setup.mass_scale, " must be at least 1"));
-  for (double& m : _m) m *= _setup.mass_scale;
-  _inv_m.resize(_m.size());
-  for (std::size_t i = 0; i < _m.size(); ++i) _inv_m[i] = _m[i] > 0 ? 1.0 / _m[i] : 0.0;
+  auto masses = fem::lumped_mass(_geometry, _cells, _cell_material, _setup.materials, nn);
+  for (double& m : masses) m *= _setup.mass_scale;
+  _nodes.set_masses(std::move(masses));
 
   for (std::int32_t c = 0; c < nc; ++c) {
     const BodyKind k = _body_kind[mesh.cell_body()[c]];
@@ -92,7 +90,7 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
   _boundary_force.assign(_setup.boundaries.size(), {0.0, 0.0});
   for (std::size_t i = 0; i < _bc_nodes.size(); ++i)
     for (int d = 0; d < 2; ++d)
-      _v[2 * _bc_nodes[i] + d] = _setup.boundaries[_bc_index[i]].velocity[d];
+      _nodes.v[2 * _bc_nodes[i] + d] = _setup.boundaries[_bc_index[i]].velocity[d];
   for (std::int32_t n = 0; n < nn; ++n) {
     const BodyKind k = _body_kind[_node_body[n]];
     if (k == BodyKind::deformable && bc_of[n] < 0) _free_nodes.push_back(n);
@@ -149,7 +147,7 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
     const std::int32_t body = _surface_body[t];
     double m = inf;
     if (_body_kind[body] == BodyKind::deformable)
-      for (int i = 0; i < 3; ++i) m = std::min(m, _m[_surface_nodes[3 * t + i]]);
+      for (int i = 0; i < 3; ++i) m = std::min(m, _nodes.m[_surface_nodes[3 * t + i]]);
     _surface_mass.push_back(m);
   }
   for (std::size_t r = 0; r < _rigid.size(); ++r) {
@@ -196,7 +194,7 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
         mesh.interface_names().end())
       throw InputError(cat("[interfaces.", name, "]: the mesh has no bond interface '", name,
                            "' (physical group 'bond:", name, "')"));
-  _a.assign(_x.size(), 0.0);
+  _a.assign(_nodes.x.size(), 0.0);
   if (any_bonded) {
     _points = bonds::bond_points(mesh);
     auto props = _setup.interfaces;
@@ -227,7 +225,7 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
     _softening = std::count(_bond_history.state.begin(), _bond_history.state.end(),
                             bonds::BondState::softening);
     _tie_ws = bonds::TieWorkspace(_points);
-    _tie_ws.maps = std::make_shared<const bonds::TieMaps>(bonds::tie_maps(_points, _m));
+    _tie_ws.maps = std::make_shared<const bonds::TieMaps>(bonds::tie_maps(_points, _nodes.m));
     _hold.assign(2 * static_cast<std::size_t>(_points.size()), 0.0);
     _bond_pass = true;
     // Node -> surface triangles, for the contact exclusions across intact bonds.
@@ -276,10 +274,10 @@ void Model2D::set_motion_scale(double s) {
   if (_sleep_on && changed) apply_sleep_set();
   for (std::size_t i = 0; i < _bc_nodes.size(); ++i)
     for (int d = 0; d < 2; ++d)
-      _v[2 * _bc_nodes[i] + d] = s * _setup.boundaries[_bc_index[i]].velocity[d];
+      _nodes.v[2 * _bc_nodes[i] + d] = s * _setup.boundaries[_bc_index[i]].velocity[d];
   for (auto n : _kinematic_nodes)
     for (int d = 0; d < 2; ++d)
-      _v[2 * n + d] = s * _setup.velocity[_body_material[_node_body[n]]][d];
+      _nodes.v[2 * n + d] = s * _setup.velocity[_body_material[_node_body[n]]][d];
 }
 
 void Model2D::set_body_velocity(std::int32_t body, double vx, double vy) {
@@ -307,8 +305,8 @@ void Model2D::set_body_velocity(std::int32_t body, double vx, double vy) {
     _body_nodes = graph::AdjacencyList<std::int32_t>(std::move(ids), std::move(count));
   }
   for (const std::int32_t n : _body_nodes.links(body)) {
-    _v[2 * n] = vx;
-    _v[2 * n + 1] = vy;
+    _nodes.v[2 * n] = vx;
+    _nodes.v[2 * n + 1] = vy;
   }
   _merge_ties = _bond_pass;
   if (const std::int32_t r = _rigid.index_of(body); r >= 0) {
@@ -410,7 +408,8 @@ void Model2D::release_contact_exclusions() {
 
 void Model2D::merge_tie_velocities() {
   _merge_ties = false;
-  const auto merged = bonds::merge_tied_velocities(_points, _bond_history.state, _m, _v, _tie_ws);
+  const auto merged =
+      bonds::merge_tied_velocities(_points, _bond_history.state, _nodes.m, _nodes.v, _tie_ws);
   _tie_merge.components += merged.components;
   _tie_merge.kinetic_energy += merged.kinetic_energy;
   // After the balance's reference state the loss is dissipation.
@@ -427,7 +426,7 @@ std::int32_t Model2D::lock_bond_forces() {
   // threaded step keeps them in per-part arrays); the model's accelerations
   // are left as they are.
   std::vector<double> a(_a.size()), hold(_hold.size());
-  bonds::tie_pass(_points, _bond_history.state, _m, _f, a, hold, _tie_ws, 1);
+  bonds::tie_pass(_points, _bond_history.state, _nodes.m, _nodes.f, a, hold, _tie_ws, 1);
   const std::int32_t over =
       bonds::overstressed_points(_points, _strengths, _setup.bond_law, hold, _bond_history);
   _bond_history.locked = std::move(hold);
@@ -435,7 +434,7 @@ std::int32_t Model2D::lock_bond_forces() {
 }
 
 void Model2D::rebuild_contacts() {
-  _broad.build(_surface_nodes, _x, _surface_body, _margin);
+  _broad.build(_surface_nodes, _nodes.x, _surface_body, _margin);
   remap_friction_history();
 }
 
@@ -448,8 +447,9 @@ std::int64_t Model2D::stuck_keys() const {
 }
 
 Model2D::Snapshot Model2D::snapshot() const {
-  Snapshot s{_time, _steps, _x, _v, {}, _bond_history, _energy, _energy0, _energy0_set, {},
-             {},    0.0,    {}, {}, {}, 0.0,           {}};
+  Snapshot s{_time,   _steps,   _nodes.x,     _nodes.v, {}, _bond_history,
+             _energy, _energy0, _energy0_set, {},       {}, 0.0,
+             {},      {},       {},           0.0,      {}};
   for (const auto& r : _rigid.bodies())
     s.rigid.insert(s.rigid.end(), {r.c[0], r.c[1], r.theta, r.vc[0], r.vc[1], r.omega});
   _friction.save(s.friction_pairs, s.friction_force);
@@ -465,12 +465,13 @@ Model2D::Snapshot Model2D::snapshot() const {
 }
 
 void Model2D::restore(const Snapshot& s) {
-  if (s.x.size() != _x.size() || s.v.size() != _v.size() || s.rigid.size() != 6 * _rigid.size())
+  if (s.x.size() != _nodes.x.size() || s.v.size() != _nodes.v.size() ||
+      s.rigid.size() != 6 * _rigid.size())
     throw InputError("checkpoint does not match the model (different mesh or scene)");
   _time = s.time;
   _steps = s.steps;
-  _x = s.x;
-  _v = s.v;
+  _nodes.x = s.x;
+  _nodes.v = s.v;
   for (std::size_t r = 0; r < _rigid.size(); ++r) {
     const double* q = &s.rigid[6 * r];
     _rigid[r].c[0] = q[0];

@@ -29,6 +29,7 @@
 #include "rubble/rigid/rigid2d.h"
 #include "rubble/solve/energies.h"
 #include "rubble/solve/model2d_setup.h"
+#include "rubble/solve/point_state.h"
 
 #include <array>
 #include <atomic>
@@ -152,13 +153,13 @@ public:
   // --- state --------------------------------------------------------------
   double time() const { return _time; }
   std::int64_t steps() const { return _steps; }
-  std::int32_t num_nodes() const { return static_cast<std::int32_t>(_m.size()); }
-  std::span<const double> x() const { return _x; }
-  std::span<const double> v() const { return _v; }
+  std::int32_t num_nodes() const { return static_cast<std::int32_t>(_nodes.m.size()); }
+  std::span<const double> x() const { return _nodes.x; }
+  std::span<const double> v() const { return _nodes.v; }
   std::span<const double> reference() const { return _X; }
   /// Lumped nodal masses [kg/m]: the inertia, i.e. mass_scale x the
   /// physical masses.
-  std::span<const double> mass() const { return _m; }
+  std::span<const double> mass() const { return _nodes.m; }
   double mass_scale() const { return _setup.mass_scale; }
   const mesh::Mesh& mesh() const { return _mesh; }
 
@@ -360,25 +361,16 @@ private:
   bool fused_step(bool want_energy) const;
   /// Weight of node n (gm: g over the mass scale) and its mass-proportional
   /// damping (returns its dissipation rate [W/m]), as every node loop adds them.
-  void weigh_node(std::int32_t n, double gm) { _f[2 * n + 1] -= _m[n] * gm; }
-  /// Node n's acceleration from its force, and its update (with the
-  /// acceleration first when accelerate; returns vx + vy for the blow-up check).
+  void weigh_node(std::int32_t n, double gm) { _nodes.f[2 * n + 1] -= _nodes.m[n] * gm; }
   void accelerate_node(std::int32_t n) {
-    _a[2 * n] = _f[2 * n] * _inv_m[n];
-    _a[2 * n + 1] = _f[2 * n + 1] * _inv_m[n];
+    points::accelerate<2>(&_a[2 * n], _nodes.fp(n), _nodes.inv_m[n]);
   }
   double update_node(std::int32_t n, double dt, bool accelerate) {
     if (accelerate) accelerate_node(n);
-    _v[2 * n] += dt * _a[2 * n];
-    _v[2 * n + 1] += dt * _a[2 * n + 1];
-    _x[2 * n] += dt * _v[2 * n];
-    _x[2 * n + 1] += dt * _v[2 * n + 1];
-    return _v[2 * n] + _v[2 * n + 1];
+    return points::leapfrog<2>(_nodes.xp(n), _nodes.vp(n), &_a[2 * n], dt);
   }
   double damp_node(std::int32_t n) {
-    _f[2 * n] -= _alpha * _m[n] * _v[2 * n];
-    _f[2 * n + 1] -= _alpha * _m[n] * _v[2 * n + 1];
-    return _alpha * _m[n] * (_v[2 * n] * _v[2 * n] + _v[2 * n + 1] * _v[2 * n + 1]);
+    return points::damp<2>(_nodes.fp(n), _nodes.vp(n), _alpha * _nodes.m[n]);
   }
   bool elements_threaded() const {
     return _threads > 1 && !_act_cells.empty() && _act_cells.size() >= _min_par_cells;
@@ -440,11 +432,11 @@ private:
                      double* points) const;
   void add_pair_forces(std::size_t k, const contact::PairResult& r, std::span<double> f,
                        std::int32_t n0, std::int32_t n1) const;
-  /// The cells' internal forces into _f. Threaded, the same region also
+  /// The cells' internal forces into _nodes.f. Threaded, the same region also
   /// checks the broad phase when check_broad (into _broad_far) and computes
   /// the cells' buoyancy loads when buoy_g != 0 (buoyancy_cells(), the
   /// buoyancy energy into _buoyancy_energy) and, with contact, the threaded
-  /// contact pass into _f after the cells' forces (_contact_sums,
+  /// contact pass into _nodes.f after the cells' forces (_contact_sums,
   /// _contact_done) unless the check asks for a rebuild first; lap: thread 0
   /// times its parts.
   struct ContactArgs {
@@ -466,8 +458,9 @@ private:
   const mesh::Mesh& _mesh;
   ModelSetup _setup;
 
-  std::vector<double> _X, _x, _v, _f, _m, _inv_m;
-  std::vector<std::int32_t> _cells;         // 3 per cell
+  std::vector<double> _X;           // reference positions [m], 2 per node
+  PointState<2> _nodes;             // x(n), v(n-1/2), forces, lumped masses (times mass_scale)
+  std::vector<std::int32_t> _cells; // 3 per cell
   std::vector<std::int32_t> _cell_material; // per cell
   std::vector<std::int32_t> _node_body;
   std::vector<BodyKind> _body_kind;

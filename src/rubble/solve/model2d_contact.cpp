@@ -83,8 +83,8 @@ bool Model2D::eval_pair(std::size_t k, double dt, contact::ContactParams& p, dou
   const std::int32_t* nb = &_surface_nodes[3 * j];
   for (int c = 0; c < 3; ++c)
     for (int d = 0; d < 2; ++d) {
-      xa[2 * c + d] = _x[2 * na[c] + d];
-      xb[2 * c + d] = _x[2 * nb[c] + d];
+      xa[2 * c + d] = _nodes.x[2 * na[c] + d];
+      xb[2 * c + d] = _nodes.x[2 * nb[c] + d];
     }
   // Most candidates of a pile have boxes apart: the kernel's first test,
   // done here before the velocities are gathered (the same outcome: no
@@ -96,8 +96,8 @@ bool Model2D::eval_pair(std::size_t k, double dt, contact::ContactParams& p, dou
   }
   for (int c = 0; c < 3; ++c)
     for (int d = 0; d < 2; ++d) {
-      va[2 * c + d] = _v[2 * na[c] + d];
-      vb[2 * c + d] = _v[2 * nb[c] + d];
+      va[2 * c + d] = _nodes.v[2 * na[c] + d];
+      vb[2 * c + d] = _nodes.v[2 * nb[c] + d];
     }
   // Eq. 3.3 damping acts where a rigid block takes part; deformable
   // blocks dissipate through their material damping (thesis 3.2).
@@ -355,7 +355,7 @@ void Model2D::contact_join_part(int t, int team, std::span<double> f, ContactSum
 }
 
 std::vector<double> Model2D::contact_force_field() const {
-  std::vector<double> f(_x.size(), 0.0);
+  std::vector<double> f(_nodes.x.size(), 0.0);
   if (_contact_pass) contact_pass(0.0, f, nullptr, true);
   return f;
 }

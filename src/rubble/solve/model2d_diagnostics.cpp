@@ -68,7 +68,7 @@ StepLimits Model2D::step_limits() const {
     double penalty = 0;
     for (const auto& law : _laws) penalty = std::max(penalty, law.penalty);
     const double k = 16 * penalty;
-    for (auto n : _free_nodes) lim.contact = std::min(lim.contact, 2 * std::sqrt(_m[n] / k));
+    for (auto n : _free_nodes) lim.contact = std::min(lim.contact, 2 * std::sqrt(_nodes.m[n] / k));
     for (std::size_t r = 0; r < _rigid.size(); ++r) {
       double hmin = inf, perimeter = 0;
       for (std::size_t s = 0; s < _surface.size(); ++s)
@@ -114,8 +114,8 @@ Model2D::Penetration Model2D::deepest_penetration() const {
     body_edges[_node_body[e.first]].push_back(id);
   }
   auto edge_distance = [&](const double* p, std::int32_t id) {
-    const double* q = &_x[2 * edges[id][0]];
-    const double* r = &_x[2 * edges[id][1]];
+    const double* q = &_nodes.x[2 * edges[id][0]];
+    const double* r = &_nodes.x[2 * edges[id][1]];
     const double ex = r[0] - q[0], ey = r[1] - q[1];
     const double t =
         std::clamp((ex * (p[0] - q[0]) + ey * (p[1] - q[1])) / (ex * ex + ey * ey), 0.0, 1.0);
@@ -124,21 +124,21 @@ Model2D::Penetration Model2D::deepest_penetration() const {
   std::vector<std::int32_t> cell_body(static_cast<std::size_t>(nc));
   for (std::int32_t c = 0; c < nc; ++c) cell_body[c] = _node_body[_cells[3 * c]];
   contact::BroadPhase2D broad;
-  broad.build(_cells, _x, cell_body, 0.0);
+  broad.build(_cells, _nodes.x, cell_body, 0.0);
   int deep_searches = 0; // whole-boundary searches, for nodes in cells off the boundary
   // The nodes of cell `from` inside cell `into` (of another body, edges
   // included): their distance to the boundary of into's body, from the
   // boundary edges at into's corners (all of the body's edges when none).
   auto look = [&](std::int32_t from, std::int32_t into) {
     const std::int32_t* tn = &_cells[3 * into];
-    const double* v[3] = {&_x[2 * tn[0]], &_x[2 * tn[1]], &_x[2 * tn[2]]};
+    const double* v[3] = {&_nodes.x[2 * tn[0]], &_nodes.x[2 * tn[1]], &_nodes.x[2 * tn[2]]};
     const double area2 =
         (v[1][0] - v[0][0]) * (v[2][1] - v[0][1]) - (v[1][1] - v[0][1]) * (v[2][0] - v[0][0]);
     if (area2 == 0) return;
     const double tol = -1e-12 * _cell_h[into];
     for (int k = 0; k < 3; ++k) {
       const std::int32_t n = _cells[3 * from + k];
-      const double* p = &_x[2 * n];
+      const double* p = &_nodes.x[2 * n];
       bool inside = true;
       for (int e = 0; e < 3 && inside; ++e) {
         const double* q = v[e];
@@ -195,8 +195,8 @@ double Model2D::max_overlap_ratio() const {
     const std::int32_t* nb = &_surface_nodes[3 * j];
     for (int k = 0; k < 3; ++k)
       for (int d = 0; d < 2; ++d) {
-        xa[2 * k + d] = _x[2 * na[k] + d];
-        xb[2 * k + d] = _x[2 * nb[k] + d];
+        xa[2 * k + d] = _nodes.x[2 * na[k] + d];
+        xb[2 * k + d] = _nodes.x[2 * nb[k] + d];
       }
     const double a = contact::overlap_area(xa, xb);
     if (a <= 0) continue;
@@ -210,7 +210,8 @@ std::vector<double> Model2D::cell_stress() const {
   std::vector<double> stress(static_cast<std::size_t>(fem::cst_stress_size) * _mesh.num_cells(),
                              0.0);
   if (_deformable_cells.empty()) return stress;
-  fem::cst_cauchy_stress(_geometry, _cells, _cell_material, _setup.materials, _x, _v, stress);
+  fem::cst_cauchy_stress(_geometry, _cells, _cell_material, _setup.materials, _nodes.x, _nodes.v,
+                         stress);
   for (std::int32_t c = 0; c < _mesh.num_cells(); ++c)
     if (_body_kind[_mesh.cell_body()[c]] != BodyKind::deformable)
       for (int k = 0; k < fem::cst_stress_size; ++k) stress[fem::cst_stress_size * c + k] = 0.0;
@@ -233,11 +234,11 @@ Model2D::Memory Model2D::memory() const {
   m.num_nodes = num_nodes();
   m.num_cells = _mesh.num_cells();
   m.num_pairs = static_cast<std::int64_t>(_broad.pairs().size());
-  m.nodes = bytes(_X) + bytes(_x) + bytes(_v) + bytes(_f) + bytes(_m) + bytes(_inv_m) + bytes(_a) +
-            bytes(_node_body) + bytes(_free_nodes) + bytes(_kinematic_nodes) +
-            bytes(_loaded_nodes) + _rigid.memory() + bytes(_bc_nodes) + bytes(_bc_index) +
-            bytes(_node_surface) + bytes(_ex_intact) + bytes(_ex_drop) + bytes(_act_free) +
-            bytes(_act_loaded_nodes) + bytes(_sleep_nodes);
+  m.nodes = bytes(_X) + bytes(_nodes.x) + bytes(_nodes.v) + bytes(_nodes.f) + bytes(_nodes.m) +
+            bytes(_nodes.inv_m) + bytes(_a) + bytes(_node_body) + bytes(_free_nodes) +
+            bytes(_kinematic_nodes) + bytes(_loaded_nodes) + _rigid.memory() + bytes(_bc_nodes) +
+            bytes(_bc_index) + bytes(_node_surface) + bytes(_ex_intact) + bytes(_ex_drop) +
+            bytes(_act_free) + bytes(_act_loaded_nodes) + bytes(_sleep_nodes);
   const auto bp = _broad.memory();
   m.cells = bytes(_cells) + bytes(_cell_material) + bytes(_geometry.dm_inv) +
             bytes(_geometry.area0) + bytes(_deformable_cells) + bytes(_loaded_cells) +

@@ -36,12 +36,12 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
   const bool soften = _bond_pass && _softening > 0;
   if (buoy_g != 0) _buoy_sum.assign(blocks(_act_loaded_tri.size() / 3, sum_block), 0.0);
   if (!elements_threaded()) {
-    std::fill(_f.begin(), _f.end(), 0.0);
+    std::fill(_nodes.f.begin(), _nodes.f.end(), 0.0);
     for (std::size_t b = 0; b < nb; ++b) {
       const std::size_t begin = b * sum_block, n = std::min(sum_block, cells.size() - begin);
       _block_bad[b] = fem::cst_internal_forces(_geometry, _cells, _cell_material, _setup.materials,
-                                               cells.subspan(begin, n), _x, _v, _f,
-                                               power ? &_block_sum[b] : nullptr);
+                                               cells.subspan(begin, n), _nodes.x, _nodes.v,
+                                               _nodes.f, power ? &_block_sum[b] : nullptr);
     }
   } else {
     const auto nn = static_cast<std::int64_t>(num_nodes());
@@ -58,10 +58,10 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
       clock_start(t);
       if (t == 0) region_team = team;
       auto block = [&](std::size_t b) {
-        _block_bad[b] =
-            fem::cst_element_forces(_geometry, _cells, _cell_material, _setup.materials, cells,
-                                    b * sum_block, std::min(cells.size(), (b + 1) * sum_block), _x,
-                                    _v, _fe.data(), power ? &_block_sum[b] : nullptr);
+        _block_bad[b] = fem::cst_element_forces(
+            _geometry, _cells, _cell_material, _setup.materials, cells, b * sum_block,
+            std::min(cells.size(), (b + 1) * sum_block), _nodes.x, _nodes.v, _fe.data(),
+            power ? &_block_sum[b] : nullptr);
         if (_block_bad[b] >= 0) _thread_bad[static_cast<std::size_t>(t)] = 1;
       };
       // The broad phase's check reads the positions only: its part here
@@ -69,7 +69,7 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
       // lets the contact pairs follow the cells without a barrier.
       if (check_broad) {
         FarFlag& flag = _far_flag[static_cast<std::size_t>(t)];
-        flag.far = _broad.needs_rebuild_part(_x, t, team);
+        flag.far = _broad.needs_rebuild_part(_nodes.x, t, team);
         flag.region.store(region, std::memory_order_release);
         if (t == 0 && lap) lap->to(_pass_times.broad_phase);
       }
@@ -125,8 +125,8 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
           fx += _fe[2 * static_cast<std::size_t>(slot[q])];
           fy += _fe[2 * static_cast<std::size_t>(slot[q]) + 1];
         }
-        _f[2 * n] = fx;
-        _f[2 * n + 1] = fy;
+        _nodes.f[2 * n] = fx;
+        _nodes.f[2 * n + 1] = fy;
       }
       if (eval && t == 0) _contact_done = true; // joined in the node region
       // The node work in the same region, unless the cells or the broad
@@ -145,11 +145,11 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
             const auto c0 = static_cast<std::size_t>(_coh_off[uq]),
                        c1 = static_cast<std::size_t>(_coh_off[uq + 1]);
             _coh_deferred[uq].clear();
-            _thread_broke[static_cast<std::size_t>(t)] +=
-                bonds::cohesive_part(_points, _strengths, _setup.bond_law, _x, _bond_history, _f,
-                                     std::span<const std::int32_t>(_coh_pts).subspan(c0, c1 - c0),
-                                     std::span<const std::uint8_t>(_coh_role).subspan(c0, c1 - c0),
-                                     {_node_split[uq], _node_split[uq + 1]}, _coh_deferred[uq]);
+            _thread_broke[static_cast<std::size_t>(t)] += bonds::cohesive_part(
+                _points, _strengths, _setup.bond_law, _nodes.x, _bond_history, _nodes.f,
+                std::span<const std::int32_t>(_coh_pts).subspan(c0, c1 - c0),
+                std::span<const std::uint8_t>(_coh_role).subspan(c0, c1 - c0),
+                {_node_split[uq], _node_split[uq + 1]}, _coh_deferred[uq]);
           }
           // (And after them: a smaller team joins the contact forces on
           // other nodes than the parts'.)
@@ -188,9 +188,10 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
   if (bad >= 0) {
     const std::int32_t* cn = &_cells[3 * bad];
     throw RunError(cat("cell ", bad, " (body ", _mesh.cell_body()[bad], ") inverted at t = ", _time,
-                       " s (step ", _steps, "), corners (", _x[2 * cn[0]], ", ", _x[2 * cn[0] + 1],
-                       ") (", _x[2 * cn[1]], ", ", _x[2 * cn[1] + 1], ") (", _x[2 * cn[2]], ", ",
-                       _x[2 * cn[2] + 1],
+                       " s (step ", _steps, "), corners (", _nodes.x[2 * cn[0]], ", ",
+                       _nodes.x[2 * cn[0] + 1], ") (", _nodes.x[2 * cn[1]], ", ",
+                       _nodes.x[2 * cn[1] + 1], ") (", _nodes.x[2 * cn[2]], ", ",
+                       _nodes.x[2 * cn[2] + 1],
                        "): the time step or the penalty may be too large for "
                        "this deformation, or the material too soft"));
   }
@@ -204,7 +205,8 @@ double Model2D::buoyancy_pass(double g) {
   if (_threads <= 1 || nc < _min_par_cells) {
     for (std::size_t b = 0; b < nb; ++b) {
       const std::size_t begin = b * sum_block, n = std::min(sum_block, nc - begin);
-      _buoy_sum[b] = loads::add_buoyancy(tri.subspan(3 * begin, 3 * n), _x, rho_w, g, yw, _f);
+      _buoy_sum[b] =
+          loads::add_buoyancy(tri.subspan(3 * begin, 3 * n), _nodes.x, rho_w, g, yw, _nodes.f);
     }
   } else {
     const auto nn = static_cast<std::int64_t>(num_nodes());
@@ -229,7 +231,7 @@ void Model2D::buoyancy_cells(int t, int team, double g) {
       double energy = 0;
       loads::Submerged s;
       for (std::size_t c = b * sum_block; c < std::min(nc, (b + 1) * sum_block); ++c) {
-        if (!loads::cell_submerged(tri, c, _x, yw, s)) {
+        if (!loads::cell_submerged(tri, c, _nodes.x, yw, s)) {
           _wb[3 * c] = _wb[3 * c + 1] = _wb[3 * c + 2] = 0.0;
           continue;
         }
@@ -245,7 +247,7 @@ void Model2D::buoyancy_scatter(std::int64_t n0, std::int64_t n1) {
   const std::int32_t* off = _buoy_slots.offsets().data();
   const std::int32_t* slot = _buoy_slots.array().data();
   for (std::int64_t n = n0; n < n1; ++n)
-    for (std::int32_t q = off[n]; q < off[n + 1]; ++q) _f[2 * n + 1] += _wb[slot[q]];
+    for (std::int32_t q = off[n]; q < off[n + 1]; ++q) _nodes.f[2 * n + 1] += _wb[slot[q]];
 }
 
 double Model2D::buoyancy_energy_sum() const {

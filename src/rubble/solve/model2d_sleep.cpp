@@ -114,11 +114,12 @@ void Model2D::check_sleep() {
   const std::int32_t nb = _mesh.num_bodies(), nn = num_nodes();
 
   // Per body: the bounding box and the largest node speed.
-  body_boxes(_x, _node_body, nb, _body_box);
+  body_boxes(_nodes.x, _node_body, nb, _body_box);
   _body_v2.assign(static_cast<std::size_t>(nb), 0.0);
   for (std::int32_t n = 0; n < nn; ++n)
     _body_v2[_node_body[n]] =
-        std::max(_body_v2[_node_body[n]], _v[2 * n] * _v[2 * n] + _v[2 * n + 1] * _v[2 * n + 1]);
+        std::max(_body_v2[_node_body[n]],
+                 _nodes.v[2 * n] * _nodes.v[2 * n] + _nodes.v[2 * n + 1] * _nodes.v[2 * n + 1]);
 
   // Rest timers and the moving bodies: awake free bodies faster than the
   // speed, prescribed bodies in motion (a deformable body with a moving
@@ -202,10 +203,10 @@ void Model2D::check_sleep() {
   for (std::int32_t n = 0; n < nn; ++n) {
     const std::int32_t b = _node_body[n];
     if (!_asleep[b] || _body_kind[b] != BodyKind::deformable) continue;
-    const double v2 = _v[2 * n] * _v[2 * n] + _v[2 * n + 1] * _v[2 * n + 1];
+    const double v2 = _nodes.v[2 * n] * _nodes.v[2 * n] + _nodes.v[2 * n + 1] * _nodes.v[2 * n + 1];
     if (v2 == 0) continue;
-    removed += 0.5 * _m[n] * v2;
-    _v[2 * n] = _v[2 * n + 1] = 0.0;
+    removed += 0.5 * _nodes.m[n] * v2;
+    _nodes.v[2 * n] = _nodes.v[2 * n + 1] = 0.0;
     _a[2 * n] = _a[2 * n + 1] = 0.0;
   }
   for (std::size_t r = 0; r < _rigid.size(); ++r) {
@@ -214,7 +215,7 @@ void Model2D::check_sleep() {
     removed += 0.5 * (rb.mass * (rb.vc[0] * rb.vc[0] + rb.vc[1] * rb.vc[1]) +
                       rb.inertia * rb.omega * rb.omega);
     rb.vc[0] = rb.vc[1] = rb.omega = 0.0;
-    for (auto n : _rigid.nodes(r)) _v[2 * n] = _v[2 * n + 1] = 0;
+    for (auto n : _rigid.nodes(r)) _nodes.v[2 * n] = _nodes.v[2 * n + 1] = 0;
   }
   _sleep_stats.kinetic_removed += removed;
   if (_energy0_set) _energy.dissipated += removed;
@@ -286,9 +287,9 @@ void Model2D::apply_sleep_set() {
     }
   }
   if (_setup.water && !still_tri.empty()) {
-    std::vector<double> scratch(_x.size(), 0.0);
-    _frozen_buoyancy_per_g =
-        loads::add_buoyancy(still_tri, _x, _setup.water_density, 1.0, _setup.water_level, scratch);
+    std::vector<double> scratch(_nodes.x.size(), 0.0);
+    _frozen_buoyancy_per_g = loads::add_buoyancy(still_tri, _nodes.x, _setup.water_density, 1.0,
+                                                 _setup.water_level, scratch);
   }
 }
 

@@ -54,7 +54,7 @@ void Model2D::compute_forces(double dt, Lap& lap, bool fused, NodeStep* ns) {
   _buoyancy_energy = 0;
   _contact_done = false;
   if (_deformable_cells.empty())
-    std::fill(_f.begin(), _f.end(), 0.0);
+    std::fill(_nodes.f.begin(), _nodes.f.end(), 0.0);
   else
     // The element region also runs the node work (the step in one parallel
     // region), the cohesive forces by each thread on its own nodes.
@@ -67,19 +67,20 @@ void Model2D::compute_forces(double dt, Lap& lap, bool fused, NodeStep* ns) {
   // The forces: the cells', the cohesive ones, then the contact forces
   // (the same order on any number of threads).
   if (_bond_pass && !(ns && ns->done)) {
-    _softening -= bonds::cohesive_pass(_points, _strengths, _setup.bond_law, _x, _bond_history, _f,
-                                       _coh_ws, _bond_threads);
+    _softening -= bonds::cohesive_pass(_points, _strengths, _setup.bond_law, _nodes.x,
+                                       _bond_history, _nodes.f, _coh_ws, _bond_threads);
     lap.to(pt.bonds);
   }
   _contact_energy = 0;
   _slip_work = 0;
   _active_pairs = 0;
   if (_contact_pass) {
-    if (check_broad ? _broad_far : _broad.needs_rebuild(_x)) rebuild_contacts();
+    if (check_broad ? _broad_far : _broad.needs_rebuild(_nodes.x)) rebuild_contacts();
     lap.to(pt.broad_phase);
     if (!_contact_done) {
       std::fill(_points_next.begin(), _points_next.end(), 0.0);
-      take_contact_sums(contact_pass(dt, _f, _sticky ? _friction.values() : nullptr), dissipation);
+      take_contact_sums(contact_pass(dt, _nodes.f, _sticky ? _friction.values() : nullptr),
+                        dissipation);
     }
     lap.to(pt.contact);
   }
@@ -89,7 +90,7 @@ void Model2D::compute_forces(double dt, Lap& lap, bool fused, NodeStep* ns) {
     return;
   }
   const double power_in = kinematic_loads();
-  // Weight from the physical mass: _m is the (scaled) inertia.
+  // Weight from the physical mass: _nodes.m is the (scaled) inertia.
   const double gm = g / _setup.mass_scale;
   const std::int32_t* ln = _act_loaded_nodes.data();
   const auto nl = static_cast<std::int64_t>(_act_loaded_nodes.size());
@@ -137,8 +138,8 @@ void Model2D::compute_forces(double dt, Lap& lap, bool fused, NodeStep* ns) {
   if (buoyant) _buoyancy_energy = buoyancy_pass(g);
   if (_setup.water && (_setup.drag_linear > 0 || _setup.drag_quadratic > 0))
     dissipation +=
-        loads::add_drag(_act_loaded_tri, _x, _v, _setup.water_density, _setup.water_level,
-                        _setup.drag_linear, _setup.drag_quadratic, _f);
+        loads::add_drag(_act_loaded_tri, _nodes.x, _nodes.v, _setup.water_density,
+                        _setup.water_level, _setup.drag_linear, _setup.drag_quadratic, _nodes.f);
   if (wet) node_loads(false, true);
   close_loads(dissipation, power_in, element_power);
   lap.to(pt.body_loads);
@@ -162,9 +163,9 @@ double Model2D::kinematic_loads() {
   double power_in = 0;
   for (auto n : _kinematic_nodes) {
     const std::int32_t mat = _body_material[_node_body[n]];
-    _material_force[mat][0] += _f[2 * n];
-    _material_force[mat][1] += _f[2 * n + 1];
-    power_in -= _f[2 * n] * _v[2 * n] + _f[2 * n + 1] * _v[2 * n + 1];
+    _material_force[mat][0] += _nodes.f[2 * n];
+    _material_force[mat][1] += _nodes.f[2 * n + 1];
+    power_in -= _nodes.f[2 * n] * _nodes.v[2 * n] + _nodes.f[2 * n + 1] * _nodes.v[2 * n + 1];
   }
   return power_in;
 }
@@ -175,9 +176,9 @@ void Model2D::close_loads(double dissipation, double power_in, double element_po
   for (std::size_t i = 0; i < _bc_nodes.size(); ++i) {
     const std::int32_t n = _bc_nodes[i];
     const auto& vp = _setup.boundaries[_bc_index[i]].velocity;
-    _boundary_force[_bc_index[i]][0] += _f[2 * n];
-    _boundary_force[_bc_index[i]][1] += _f[2 * n + 1];
-    power_in -= _motion_scale * (_f[2 * n] * vp[0] + _f[2 * n + 1] * vp[1]);
+    _boundary_force[_bc_index[i]][0] += _nodes.f[2 * n];
+    _boundary_force[_bc_index[i]][1] += _nodes.f[2 * n + 1];
+    power_in -= _motion_scale * (_nodes.f[2 * n] * vp[0] + _nodes.f[2 * n + 1] * vp[1]);
   }
   if (_has_viscosity) dissipation += element_power;
   _dissipation_rate = dissipation;
@@ -189,7 +190,7 @@ void Model2D::close_loads(double dissipation, double power_in, double element_po
     _buoyancy_energy += _frozen_buoyancy_per_g * (_setup.gravity * _load_scale);
     for (std::size_t m = 0; m < _material_force.size(); ++m)
       for (int d = 0; d < 2; ++d) _material_force[m][d] += _frozen_material_force[m][d];
-    for (auto n : _sleep_nodes) _f[2 * n] = _f[2 * n + 1] = 0.0;
+    for (auto n : _sleep_nodes) _nodes.f[2 * n] = _nodes.f[2 * n + 1] = 0.0;
   }
 }
 
@@ -217,7 +218,7 @@ void Model2D::node_part(NodeStep& ns, int t, int team, bool joined) {
   const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, num_nodes());
   const auto [lo, hi] = entries_in(fn, nf, n0, n1);
   if (joined) { // the element region's contact pairs, on the thread's own nodes
-    contact_join_part(t, team, _f, _contact_sums);
+    contact_join_part(t, team, _nodes.f, _contact_sums);
     if (t == 0) ns.lap->to(pt.contact);
   }
   if (ns.loads) {
@@ -262,9 +263,9 @@ void Model2D::node_part(NodeStep& ns, int t, int team, bool joined) {
                  o1 = static_cast<std::size_t>(_tie_part_off[2 * uq + 1]),
                  o2 = static_cast<std::size_t>(_tie_part_off[2 * uq + 2]);
       released +=
-          bonds::tie_and_release(_points, _strengths, _setup.bond_law, _m, _f, _a, hold, ns.dt,
-                                 ns.release, _bond_history, ws, part.subspan(o0, o1 - o0));
-      bonds::tie_owned(_points, _bond_history.state, _m, _f, _a, hold, ws,
+          bonds::tie_and_release(_points, _strengths, _setup.bond_law, _nodes.m, _nodes.f, _a, hold,
+                                 ns.dt, ns.release, _bond_history, ws, part.subspan(o0, o1 - o0));
+      bonds::tie_owned(_points, _bond_history.state, _nodes.m, _nodes.f, _a, hold, ws,
                        part.subspan(o1, o2 - o1), {_node_split[uq], _node_split[uq + 1]});
     }
     _thread_released[static_cast<std::size_t>(t)] = released;
@@ -322,16 +323,16 @@ void Model2D::step(double dt) {
     _energy.strain =
         _deformable_cells.empty()
             ? 0.0
-            : fem::cst_strain_energy(_geometry, _cells, _cell_material, _setup.materials, _x);
+            : fem::cst_strain_energy(_geometry, _cells, _cell_material, _setup.materials, _nodes.x);
     if (_bond_pass) {
       _energy.bond =
-          bonds::stored_energy(_points, _strengths, _setup.bond_law, _x, _bond_history) -
+          bonds::stored_energy(_points, _strengths, _setup.bond_law, _nodes.x, _bond_history) -
           bonds::total_release_energy(_points, _strengths, _setup.bond_law, _bond_history);
       _energy.bond_dissipated = bonds::total_dissipated(_bond_history);
     }
     double gravity = 0;
     const double gm = _setup.gravity * _load_scale / _setup.mass_scale;
-    for (auto n : _loaded_nodes) gravity += _m[n] * gm * _x[2 * n + 1];
+    for (auto n : _loaded_nodes) gravity += _nodes.m[n] * gm * _nodes.x[2 * n + 1];
     _energy.gravity = gravity;
     lap.to(pt.energies);
   }
@@ -362,10 +363,11 @@ void Model2D::step(double dt) {
   }
   lap.to(pt.update);
   if (_bond_pass && !region) {
-    bonds::tie_pass(_points, _bond_history.state, _m, _f, _a, _hold, _tie_ws, _bond_threads);
+    bonds::tie_pass(_points, _bond_history.state, _nodes.m, _nodes.f, _a, _hold, _tie_ws,
+                    _bond_threads);
     const std::int32_t released =
-        release_now ? bonds::release_failed(_points, _strengths, _setup.bond_law, _hold, _m, dt,
-                                            _bond_history, _bond_threads)
+        release_now ? bonds::release_failed(_points, _strengths, _setup.bond_law, _hold, _nodes.m,
+                                            dt, _bond_history, _bond_threads)
                     : 0;
     _softening += released;
     if (released > 0 && _contact_pass) release_contact_exclusions();
@@ -381,8 +383,8 @@ void Model2D::step(double dt) {
   if (want_energy)
     for (auto n : _act_free)
       for (int d = 0; d < 2; ++d) {
-        const double vn = _v[2 * n + d] + kick * _a[2 * n + d];
-        kinetic += 0.5 * _m[n] * vn * vn;
+        const double vn = _nodes.v[2 * n + d] + kick * _a[2 * n + d];
+        kinetic += 0.5 * _nodes.m[n] * vn * vn;
       }
   lap.to(pt.energies);
 
@@ -419,8 +421,8 @@ void Model2D::step(double dt) {
       const auto uq = static_cast<std::size_t>(q);
       released += bonds::release_groups(
           _points, _strengths, _setup.bond_law,
-          q == 0 ? std::span<const double>(_hold) : std::span<const double>(_part_hold[uq - 1]), _m,
-          dt, _bond_history,
+          q == 0 ? std::span<const double>(_hold) : std::span<const double>(_part_hold[uq - 1]),
+          _nodes.m, dt, _bond_history,
           std::span<const std::int32_t>(_tie_cross)
               .subspan(static_cast<std::size_t>(_tie_cross_off[uq]),
                        static_cast<std::size_t>(_tie_cross_off[uq + 1] - _tie_cross_off[uq])));
@@ -443,28 +445,26 @@ void Model2D::step(double dt) {
     rigid::Body2D& rb = _rigid[r];
     if (_sleep_on && _asleep[rb.body]) continue;
     const auto nodes = _rigid.nodes(r);
-    rigid::Wrench2D w = rigid::reduce(rb, nodes, _x.data(), _f.data());
+    rigid::Wrench2D w = rigid::reduce(rb, nodes, _nodes.x.data(), _nodes.f.data());
     if (_alpha > 0) _dissipation_rate += rigid::damp(rb, _alpha, w);
     if (want_energy) rigid::add_kinetic(rb, w, kick, kinetic);
     vsum += rigid::advance(rb, w, dt);
-    rigid::place_nodes(rb, nodes, _rigid.offsets(r), _x.data(), _v.data());
+    rigid::place_nodes(rb, nodes, _rigid.offsets(r), _nodes.x.data(), _nodes.v.data());
   }
   // Prescribed boundary nodes and bodies.
   const double ms = _motion_scale;
   for (std::size_t i = 0; i < _bc_nodes.size(); ++i) {
     const std::int32_t n = _bc_nodes[i];
     const auto& vp = _setup.boundaries[_bc_index[i]].velocity;
-    _v[2 * n] = ms * vp[0];
-    _v[2 * n + 1] = ms * vp[1];
-    _x[2 * n] += dt * ms * vp[0];
-    _x[2 * n + 1] += dt * ms * vp[1];
+    _nodes.v[2 * n] = ms * vp[0];
+    _nodes.v[2 * n + 1] = ms * vp[1];
+    points::drift<2>(_nodes.xp(n), vp.data(), dt * ms);
   }
   for (auto n : _kinematic_nodes) {
     const auto& vp = _setup.velocity[_body_material[_node_body[n]]];
-    _v[2 * n] = ms * vp[0];
-    _v[2 * n + 1] = ms * vp[1];
-    _x[2 * n] += dt * ms * vp[0];
-    _x[2 * n + 1] += dt * ms * vp[1];
+    _nodes.v[2 * n] = ms * vp[0];
+    _nodes.v[2 * n + 1] = ms * vp[1];
+    points::drift<2>(_nodes.xp(n), vp.data(), dt * ms);
   }
   lap.to(pt.update);
 
@@ -496,8 +496,8 @@ void Model2D::step(double dt) {
   if (!std::isfinite(vsum) || !std::isfinite(kinetic) || !std::isfinite(_contact_energy)) {
     std::int32_t bad = -1;
     for (std::int32_t n = 0; n < num_nodes() && bad < 0; ++n)
-      if (!std::isfinite(_x[2 * n]) || !std::isfinite(_x[2 * n + 1]) || !std::isfinite(_v[2 * n]) ||
-          !std::isfinite(_v[2 * n + 1]))
+      if (!std::isfinite(_nodes.x[2 * n]) || !std::isfinite(_nodes.x[2 * n + 1]) ||
+          !std::isfinite(_nodes.v[2 * n]) || !std::isfinite(_nodes.v[2 * n + 1]))
         bad = n;
     throw RunError(cat("the solution blew up at t = ", _time, " s (step ", _steps, "): ",
                        bad >= 0 ? cat("node ", bad, " (body ", _node_body[bad], ") is not finite")
