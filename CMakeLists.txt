@@ -36,9 +36,13 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(RubbleDependencies)
-# Threads of the 2D FEM-DEM step (solve/model2d.cpp): GCC's libgomp, part of
-# Debian's gcc; without OpenMP the step runs single-threaded.
-find_package(OpenMP COMPONENTS CXX)
+# Threads (common/parallel.h, the only place the library uses OpenMP): GCC's
+# libgomp, part of Debian's gcc. Without OpenMP (not found, or
+# -DRUBBLE_OPENMP=OFF) every pass runs on one thread, with the same results.
+option(RUBBLE_OPENMP "Threads through OpenMP" ON)
+if(RUBBLE_OPENMP)
+  find_package(OpenMP COMPONENTS CXX)
+endif()
 if(NOT OpenMP_CXX_FOUND)
   # The `#pragma omp` lines are then plain loops (-Wall would warn of each).
   add_compile_options(-Wno-unknown-pragmas)

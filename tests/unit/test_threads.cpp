@@ -5,6 +5,7 @@
 // and require the states, energies and friction histories to be equal to
 // the last bit (EXPECT_EQ on doubles: no tolerance, none is needed).
 #include "rubble/bonds/bond_points.h"
+#include "rubble/common/parallel.h"
 #include "rubble/common/random.h"
 #include "rubble/mesh/gmsh_io.h"
 #include "rubble/solve/model2d_parts.h"
@@ -616,4 +617,56 @@ TEST(Threads, ThresholdsFollowTheWaitPolicy) {
     setenv("GOMP_SPINCOUNT", sc.c_str(), 1);
   else
     unsetenv("GOMP_SPINCOUNT");
+}
+
+// The threads layer (common/parallel.h): a region runs its body once per
+// thread with distinct ids below the team size; for_static gives every
+// index to exactly one thread, in contiguous ranges in thread order (the
+// broad phase joins its threads' lists in that order); for_dynamic gives
+// every index once; Count adds the threads' parts; the barrier orders a
+// write before every thread's read. One thread: the calling thread, team 1.
+TEST(ThreadsLayer, RegionsLoopsAndCountsCoverEveryIndexOnce) {
+  for (const int threads : {1, 2, 3}) {
+    constexpr std::int64_t n = 1000;
+    std::vector<int> owner(n, -1), seen(n, 0);
+    std::vector<int> ids(static_cast<std::size_t>(threads), 0);
+    std::vector<int> after(static_cast<std::size_t>(threads), -1);
+    int team_seen = 0;
+    std::int64_t flag = 0;
+    par::Count count;
+    par::region(threads, [&](int t, int team) {
+      EXPECT_TRUE(t >= 0 && t < team && team <= threads) << t << " of " << team;
+      ++ids[static_cast<std::size_t>(t)];
+      if (t == 0) team_seen = team;
+      std::int64_t mine = 0;
+      par::for_static(n, [&](std::int64_t i) {
+        owner[static_cast<std::size_t>(i)] = t;
+        ++mine;
+      });
+      par::for_dynamic(n, 16, [&](std::int64_t i) { ++seen[static_cast<std::size_t>(i)]; });
+      count.add(mine);
+      if (t == 0) flag = 42;
+      par::barrier();
+      after[static_cast<std::size_t>(t)] = static_cast<int>(flag);
+    });
+    ASSERT_GE(team_seen, 1);
+#ifdef _OPENMP
+    EXPECT_EQ(team_seen, threads) << "OpenMP gave fewer threads than asked";
+#else
+    EXPECT_EQ(team_seen, 1);
+#endif
+    for (int t = 0; t < team_seen; ++t) {
+      EXPECT_EQ(ids[static_cast<std::size_t>(t)], 1) << "thread " << t;
+      EXPECT_EQ(after[static_cast<std::size_t>(t)], 42) << "thread " << t;
+    }
+    EXPECT_EQ(count.value(), n);
+    for (std::int64_t i = 0; i < n; ++i) {
+      EXPECT_EQ(seen[static_cast<std::size_t>(i)], 1) << i;
+      ASSERT_GE(owner[static_cast<std::size_t>(i)], 0) << i;
+      if (i > 0) { // contiguous ranges in thread order
+        EXPECT_GE(owner[static_cast<std::size_t>(i)], owner[static_cast<std::size_t>(i - 1)]) << i;
+      }
+    }
+    EXPECT_EQ(owner.back(), team_seen - 1);
+  }
 }

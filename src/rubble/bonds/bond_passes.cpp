@@ -4,7 +4,7 @@
 // points, strengths, histories and workspaces they act on are built in
 // bond_points.cpp.
 #include "rubble/bonds/bond_points.h"
-#include "rubble/common/threads.h"
+#include "rubble/common/parallel.h"
 #include "rubble/graph/union_find.h"
 #include "rubble/la/small_spd.h"
 
@@ -15,10 +15,6 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace rubble::bonds {
 
@@ -174,13 +170,12 @@ void tie_pass_impl(const BondPoints& points, std::span<const BondState> state,
   // Groups are independent (disjoint nodes and points); a general group
   // uses its thread's scratch.
   ws.reserve_extra(points, static_cast<std::size_t>(threads - 1));
-#pragma omp parallel num_threads(threads)
-  {
-    const int t = thread_id();
+  par::region(threads, [&](int t, int) {
     TieWorkspace& w = t == 0 ? ws : ws.extra[static_cast<std::size_t>(t - 1)];
-#pragma omp for schedule(static)
-    for (std::int32_t g = 0; g < ng; ++g) tie_group<D>(points, state, m, f, a, hold, w, g);
-  }
+    par::for_static(ng, [&](std::int64_t g) {
+      tie_group<D>(points, state, m, f, a, hold, w, static_cast<std::int32_t>(g));
+    });
+  });
 }
 
 template <int D>
@@ -244,19 +239,25 @@ template <int D>
 std::int32_t release_impl(const BondPoints& points, const PointStrengths& strengths,
                           const LawParameters& law, std::span<const double> hold,
                           std::span<const double> m, double dt, BondHistory& h, int threads) {
-  std::int32_t released = 0;
   const std::int32_t np = points.size();
   if (threads <= 1) {
+    std::int32_t released = 0;
     for (std::int32_t p = 0; p < np; ++p)
       released += release_point<D>(points, strengths, law, hold, m, dt, h, p);
     return released;
   }
   // Points are independent (see bond_points.h): the same releases in any
   // order; an integer count.
-#pragma omp parallel for schedule(static) num_threads(threads) reduction(+ : released)
-  for (std::int32_t p = 0; p < np; ++p)
-    released += release_point<D>(points, strengths, law, hold, m, dt, h, p);
-  return released;
+  par::Count count;
+  par::region(threads, [&](int, int) {
+    std::int32_t mine = 0;
+    par::for_static(np, [&](std::int64_t p) {
+      mine +=
+          release_point<D>(points, strengths, law, hold, m, dt, h, static_cast<std::int32_t>(p));
+    });
+    count.add(mine);
+  });
+  return static_cast<std::int32_t>(count.value());
 }
 
 template <int D>
@@ -330,9 +331,7 @@ std::int32_t cohesive_impl(const BondPoints& points, const PointStrengths& stren
 template <int D>
 std::int32_t cohesive_threaded(const BondPoints& points, const PointStrengths& strengths,
                                const LawParameters& law, std::span<const double> x, BondHistory& h,
-                               std::span<double> f, CohesiveWorkspace& ws,
-                               [[maybe_unused]] int threads) {
-  std::int32_t broke = 0;
+                               std::span<double> f, CohesiveWorkspace& ws, int threads) {
   const std::int32_t np = points.size();
   const auto nn = static_cast<std::int32_t>(ws.nodes.size());
   double* gbuf = ws.g.data();
@@ -340,16 +339,17 @@ std::int32_t cohesive_threaded(const BondPoints& points, const PointStrengths& s
   const std::uint8_t* exclusive = ws.exclusive.data();
   const std::int32_t* nodes = ws.nodes.data();
   const auto& np_list = ws.node_points;
-#pragma omp parallel num_threads(threads) reduction(+ : broke)
-  {
-#pragma omp for schedule(static)
-    for (std::int32_t p = 0; p < np; ++p) {
+  par::Count count;
+  par::region(threads, [&](int, int) {
+    std::int32_t broke = 0;
+    par::for_static(np, [&](std::int64_t pp) {
+      const auto p = static_cast<std::int32_t>(pp);
       push[p] = 0;
-      if (h.state[p] != BondState::softening) continue;
+      if (h.state[p] != BondState::softening) return;
       Vec<D> g;
       if (!cohesive_point<D>(points, strengths, law, x, h, p, g)) {
         ++broke;
-        continue;
+        return;
       }
       if (exclusive[p]) {
         const std::int32_t ia = points.node_a[p], ib = points.node_b[p];
@@ -357,14 +357,14 @@ std::int32_t cohesive_threaded(const BondPoints& points, const PointStrengths& s
           f[D * ib + d] += g[d];
           f[D * ia + d] -= g[d];
         }
-        continue;
+        return;
       }
       for (int d = 0; d < D; ++d) gbuf[D * p + d] = g[d];
       push[p] = 1;
-    }
+    });
     // (the loop's barrier: every point's force is in the buffer)
-#pragma omp for schedule(static)
-    for (std::int32_t i = 0; i < nn; ++i) {
+    par::for_static(nn, [&](std::int64_t ii) {
+      const auto i = static_cast<std::int32_t>(ii);
       const std::int32_t node = nodes[i];
       for (const std::int32_t e : np_list.links(i)) {
         const std::int32_t p = e >> 1;
@@ -374,9 +374,10 @@ std::int32_t cohesive_threaded(const BondPoints& points, const PointStrengths& s
         else
           for (int d = 0; d < D; ++d) f[D * node + d] -= gbuf[D * p + d];
       }
-    }
-  }
-  return broke;
+    });
+    count.add(broke);
+  });
+  return static_cast<std::int32_t>(count.value());
 }
 
 template <int D>

@@ -14,9 +14,6 @@
 #include <numeric>
 #include <unordered_map>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace rubble::bonds {
 namespace {

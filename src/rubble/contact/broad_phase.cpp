@@ -10,7 +10,7 @@
 // apart; then the final test is the exact kernel, so the result equals the brute-force test.
 
 #include "rubble/contact/broad_phase.h"
-#include "rubble/common/threads.h"
+#include "rubble/common/parallel.h"
 
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
@@ -20,10 +20,6 @@
 #include <iterator>
 #include <limits>
 #include <stdexcept>
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace rubble::contact {
 
@@ -359,20 +355,14 @@ void BroadPhase2D::find_pairs(Coords coords, BinAt bin_at) {
   if (_raw_thread.size() < static_cast<std::size_t>(_threads))
     _raw_thread.resize(static_cast<std::size_t>(_threads));
   int team = 1;
-#pragma omp parallel num_threads(_threads)
-  {
-    const int t = thread_id();
+  par::region(_threads, [&](int t, int size) {
     std::vector<IndexPair>& out = _raw_thread[static_cast<std::size_t>(t)];
     out.clear();
-#pragma omp single
-    {
-#ifdef _OPENMP
-      team = team_size();
-#endif
-    }
-#pragma omp for schedule(static)
-    for (std::int32_t b = 0; b < nb; ++b) find_pairs_in(b, coords, bin_at, out);
-  }
+    if (t == 0) team = size;
+    par::for_static(nb, [&](std::int64_t b) {
+      find_pairs_in(static_cast<std::int32_t>(b), coords, bin_at, out);
+    });
+  });
   std::size_t total = 0;
   for (int t = 0; t < team; ++t) total += _raw_thread[static_cast<std::size_t>(t)].size();
   _raw.resize(total);
@@ -563,10 +553,9 @@ BroadPhase2D::Memory BroadPhase2D::memory() const {
 bool BroadPhase2D::needs_rebuild(std::span<const double> x) const {
   if (!_built || _segments_changed || x.size() != _x_size) return true;
   if (_threads > 1 && _ref_nodes.size() >= _min_par_nodes) {
-    int far = 0;
-#pragma omp parallel num_threads(_threads) reduction(| : far)
-    far |= needs_rebuild_part(x, thread_id(), team_size());
-    return far != 0;
+    par::Count far;
+    par::region(_threads, [&](int t, int team) { far.add(needs_rebuild_part(x, t, team)); });
+    return far.value() != 0;
   }
   return needs_rebuild_part(x, 0, 1);
 }

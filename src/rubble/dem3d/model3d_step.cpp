@@ -3,6 +3,7 @@
 
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
+#include "rubble/common/parallel.h"
 #include "rubble/contact/halfspace3d.h"
 #include "rubble/contact/plate_band3d.h"
 #include "rubble/loads/drag3d.h"
@@ -10,10 +11,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace rubble::dem3d {
 
@@ -290,24 +287,17 @@ void Model3D::body_contacts(double dt_law) {
   if (_units.size() < static_cast<std::size_t>(team)) _units.resize(static_cast<std::size_t>(team));
   const auto nb = static_cast<std::int64_t>(num_bodies());
   const auto npairs = static_cast<std::int64_t>(np);
-#pragma omp parallel num_threads(team) if (team > 1)
-  {
-#ifdef _OPENMP
-    const int t = omp_get_thread_num();
-#else
-    const int t = 0;
-#endif
-#pragma omp for schedule(static)
-    for (std::int64_t b = 0; b < nb; ++b)
+  par::region(team, [&](int t, int) {
+    par::for_static(nb, [&](std::int64_t b) {
       if (_needs_frames[b]) {
         const contact::RigidMeshView v = view(static_cast<std::int32_t>(b));
         contact::tet_frames(v, _frames[b]);
         contact::face_planes(v, _face_tris[b], _planes[b]);
         contact::block_boxes(v, _unit_boxes[b]);
       }
-#pragma omp for schedule(dynamic, 16)
-    for (std::int64_t k = 0; k < npairs; ++k) {
-      if (_pair_state[k] != 2) continue;
+    });
+    par::for_dynamic(npairs, 16, [&](std::int64_t k) {
+      if (_pair_state[k] != 2) return;
       const std::int32_t a = pairs[k].first, b = pairs[k].second;
       const contact::RigidMeshView va = view(a), vb = view(b);
       // Apart by a face plane of either block (where convex): no unit can
@@ -315,13 +305,13 @@ void Model3D::body_contacts(double dt_law) {
       if (contact::outside_a_face(_planes[a], vb.nodes) ||
           contact::outside_a_face(_planes[b], va.nodes)) {
         _pair_state[k] = 1;
-        continue;
+        return;
       }
       contact::UnitCandidates& units = _units[static_cast<std::size_t>(t)];
       contact::candidate_units(_unit_boxes[a], _unit_boxes[b], 0, units);
       if (units.a_in_b.empty() && units.b_in_a.empty()) {
         _pair_state[k] = 1;
-        continue;
+        return;
       }
       // The pair's volume reference: the centre of the boxes' overlap.
       std::array<double, 3> origin;
@@ -332,8 +322,8 @@ void Model3D::body_contacts(double dt_law) {
                                                 law(_material[a], _material[b]).penalty, _frames[a],
                                                 _frames[b], _planes[a], _planes[b]);
       _pair_units[k] = static_cast<std::int64_t>(units.a_in_b.size() + units.b_in_a.size());
-    }
-  }
+    });
+  });
   // 3. Laws, histories and loads in pair order (one thread), with each
   // block's angular velocity once.
   _omega_now.resize(3 * static_cast<std::size_t>(num_bodies()));

@@ -5,7 +5,7 @@
 // model2d.cpp, its growth cost the punch-through's contact pass 2-4 % on
 // one thread).
 
-#include "rubble/common/threads.h"
+#include "rubble/common/parallel.h"
 #include "rubble/solve/model2d.h"
 
 #include "rubble/solve/model2d_parts.h"
@@ -15,7 +15,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-#include <omp.h>
 #include <stdexcept>
 
 namespace rubble::solve {
@@ -189,13 +188,11 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
     return sums;
   }
   contact_prepare_parts(false);
-#pragma omp parallel num_threads(_threads)
-  {
-    const int t = thread_id(), team = team_size();
+  par::region(_threads, [&](int t, int team) {
     contact_eval_part(t, team, dt, p, hist);
-#pragma omp barrier
+    par::barrier();
     contact_join_part(t, team, f, sums);
-  }
+  });
   return sums;
 }
 

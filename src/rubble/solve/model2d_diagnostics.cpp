@@ -17,10 +17,6 @@
 #include <stdexcept>
 #include <thread>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 namespace rubble::solve {
 // The parts shared by the model's files (model2d_parts.h).
 using namespace detail;

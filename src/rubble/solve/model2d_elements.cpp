@@ -1,4 +1,4 @@
-#include "rubble/common/threads.h"
+#include "rubble/common/parallel.h"
 #include "rubble/solve/model2d.h"
 #include "rubble/solve/model2d_parts.h"
 
@@ -16,10 +16,6 @@
 #include <numeric>
 #include <stdexcept>
 #include <thread>
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace rubble::solve {
 // The parts shared by the model's files (model2d_parts.h).
@@ -50,11 +46,9 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
     int region_team = 1;
     const std::int64_t region = ++_far_region;
     const auto fork = std::chrono::steady_clock::now();
-#pragma omp parallel num_threads(_threads)
-    {
+    par::region(_threads, [&](int t, int team) {
       // Each thread a contiguous range of the blocks, aligned with the nodes
       // it owns (build_thread_slots); a smaller team shares them out.
-      const int t = thread_id(), team = team_size();
       clock_start(t);
       if (t == 0) region_team = team;
       auto block = [&](std::size_t b) {
@@ -114,7 +108,7 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
         if (t == 0 && lap) lap->to(_pass_times.contact);
         tick(t, &ThreadTimes::contact);
       }
-#pragma omp barrier
+      par::barrier();
       tick(t, &ThreadTimes::wait);
       // Each node sums its cells' loads in cell order, as the serial scatter;
       // each thread its own nodes (the same ones in every node loop).
@@ -138,7 +132,7 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
         // (a smaller team's own nodes are not the parts': a barrier first).
         if (soften) {
           if (team != _threads) {
-#pragma omp barrier
+            par::barrier();
           }
           for (int q = t; q < _threads; q += team) {
             const auto uq = static_cast<std::size_t>(q);
@@ -154,7 +148,7 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
           // (And after them: a smaller team joins the contact forces on
           // other nodes than the parts'.)
           if (team != _threads) {
-#pragma omp barrier
+            par::barrier();
           }
           if (t == 0 && lap) lap->to(_pass_times.bonds);
         }
@@ -164,7 +158,7 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
       } else {
         tick(t, &ThreadTimes::gather);
       }
-    }
+    });
     clock_close(region_team);
     if (check_broad) {
       _broad_far = false;
@@ -210,14 +204,12 @@ double Model2D::buoyancy_pass(double g) {
     }
   } else {
     const auto nn = static_cast<std::int64_t>(num_nodes());
-#pragma omp parallel num_threads(_threads)
-    {
-      const int t = thread_id(), team = team_size();
+    par::region(_threads, [&](int t, int team) {
       buoyancy_cells(t, team, g);
-#pragma omp barrier
+      par::barrier();
       const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
       buoyancy_scatter(n0, n1);
-    }
+    });
   }
   return buoyancy_energy_sum();
 }

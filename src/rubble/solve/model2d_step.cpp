@@ -1,4 +1,4 @@
-#include "rubble/common/threads.h"
+#include "rubble/common/parallel.h"
 #include "rubble/solve/model2d.h"
 #include "rubble/solve/model2d_parts.h"
 
@@ -16,10 +16,6 @@
 #include <numeric>
 #include <stdexcept>
 #include <thread>
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace rubble::solve {
 // The parts shared by the model's files (model2d_parts.h).
@@ -114,20 +110,16 @@ void Model2D::compute_forces(double dt, Lap& lap, bool fused, NodeStep* ns) {
       // One team for both loops (a parallel region costs a wake-up of the
       // other threads); the barrier between them keeps a node's weight
       // before its damping, as in the serial order.
-#pragma omp parallel num_threads(_threads)
-      {
-        if (team_size() == _threads) {
-          const int t = thread_id();
+      par::region(_threads, [&](int t, int team) {
+        if (team == _threads) {
           const auto [lo, hi] = entries_in(ln, nw, _node_split[t], _node_split[t + 1]);
           for (std::int64_t i = lo; i < hi; ++i) weigh(i);
-#pragma omp barrier
+          par::barrier();
         } else {
-#pragma omp for schedule(static)
-          for (std::int64_t i = 0; i < nw; ++i) weigh(i);
+          par::for_static(nw, weigh);
         }
-#pragma omp for schedule(static)
-        for (std::int64_t b = 0; b < nd; ++b) damp(b);
-      }
+        par::for_static(nd, damp);
+      });
     } else {
       for (std::int64_t i = 0; i < nw; ++i) weigh(i);
       for (std::int64_t b = 0; b < nd; ++b) damp(b);
@@ -244,7 +236,7 @@ void Model2D::node_part(NodeStep& ns, int t, int team, bool joined) {
   tick(t, &ThreadTimes::loads);
   if (_bond_pass) {
     if (ns.loads) {
-#pragma omp barrier
+      par::barrier();
       tick(t, &ThreadTimes::wait);
     }
     const std::int32_t* group = _points.node_group.data();
@@ -273,7 +265,7 @@ void Model2D::node_part(NodeStep& ns, int t, int team, bool joined) {
     tick(t, &ThreadTimes::ties);
     // A smaller team's own nodes are not the parts' nodes.
     if (team != _threads) {
-#pragma omp barrier
+      par::barrier();
       tick(t, &ThreadTimes::wait);
     }
   }
@@ -345,13 +337,11 @@ void Model2D::step(double dt) {
   const auto nn = static_cast<std::int64_t>(num_nodes());
   // Each thread its own nodes, as in the other node loops.
   auto owned_loop = [&](const auto& f) {
-#pragma omp parallel num_threads(_threads)
-    {
-      const int t = thread_id(), team = team_size();
+    par::region(_threads, [&](int t, int team) {
       const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
       const auto [lo, hi] = entries_in(fn, nf, n0, n1);
       f(t, lo, hi);
-    }
+    });
   };
   if (!fused && !region) {
     if (_parallel_nodes)
@@ -396,11 +386,10 @@ void Model2D::step(double dt) {
   auto update = [&](std::int64_t i) { return update_node(fn[i], dt, fused); };
   if (region) {
     if (!ns.done) {
-#pragma omp parallel num_threads(_threads)
-      {
-        clock_start(thread_id());
-        node_part(ns, thread_id(), team_size(), _contact_done);
-      }
+      par::region(_threads, [&](int t, int team) {
+        clock_start(t);
+        node_part(ns, t, team, _contact_done);
+      });
       clock_close(ns.team);
     }
     const auto unf = static_cast<std::size_t>(nf);
