@@ -478,18 +478,12 @@ solve::Energies Model3D::energies() const {
   }
   e.contact = _contact_energy;
   e.buoyancy = _buoyancy_energy;
-  e.work_in = _work_in;
-  e.dissipated = _dissipated;
-  e.residual = e.total() - _energy0 - _work_in + _dissipated;
-  return e;
+  return _ledger.closed(e);
 }
 
 void Model3D::reset_energy_balance() {
-  _work_in = 0;
-  _dissipated = 0;
-  _energy0_set = false;
-  _energy0 = energies().total();
-  _energy0_set = true;
+  _ledger.clear();
+  _ledger.start(energies().total());
 }
 
 namespace {
@@ -620,10 +614,10 @@ Model3D::Snapshot Model3D::snapshot() const {
   s.plane_moment = _plane_moment;
   s.plane_rows = _plane_rows;
   _history.save(s.history_pairs, s.history_values);
-  s.work_in = _work_in;
-  s.dissipated = _dissipated;
-  s.energy0 = _energy0;
-  s.energy0_set = _energy0_set;
+  s.work_in = _ledger.work_in();
+  s.dissipated = _ledger.dissipated();
+  s.energy0 = _ledger.reference();
+  s.energy0_set = _ledger.started();
   s.power = _power;
   s.power_in = _power_in;
   s.contact_energy = _contact_energy;
@@ -654,10 +648,7 @@ void Model3D::restore(const Snapshot& s) {
   _plane_force = s.plane_force;
   _plane_moment = s.plane_moment;
   _plane_rows = s.plane_rows;
-  _work_in = s.work_in;
-  _dissipated = s.dissipated;
-  _energy0 = s.energy0;
-  _energy0_set = s.energy0_set;
+  _ledger.restore(s.energy0, s.energy0_set, s.work_in, s.dissipated);
   _power = s.power;
   _power_in = s.power_in;
   _contact_energy = s.contact_energy;

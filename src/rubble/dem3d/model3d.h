@@ -49,7 +49,7 @@
 #include "rubble/mesh/blocks3d.h"
 #include "rubble/rigid/modes3d.h"
 #include "rubble/rigid/rotation3d.h"
-#include "rubble/solve/energies.h"
+#include "rubble/solve/energy_ledger.h"
 #include "rubble/solve/point_state.h"
 
 #include <array>
@@ -427,8 +427,7 @@ private:
   // Time and the ledger.
   double _time = 0;
   std::int64_t _steps = 0;
-  double _work_in = 0, _dissipated = 0, _energy0 = 0;
-  bool _energy0_set = false;
+  solve::EnergyLedger _ledger;        // E(0), work and dissipation
   double _power = 0, _power_prev = 0; // dissipative power of the last two load evaluations [W]
   double _slip = 0;                   // friction slip of the last load evaluation [J]
   double _contact_energy = 0, _buoyancy_energy = 0;

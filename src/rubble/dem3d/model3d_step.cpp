@@ -100,8 +100,9 @@ void Model3D::step(double dt) {
   kick(0.5 * dt);
   _time += dt;
   ++_steps;
-  _work_in += 0.5 * (_power_in_prev + _power_in) * dt;
-  _dissipated += 0.5 * (_power_prev + _power) * dt + _slip;
+  // The work and dissipation of the step: trapezoids of the rates at its ends.
+  _ledger.add_work(0.5 * (_power_in_prev + _power_in) * dt);
+  _ledger.add_dissipation(0.5 * (_power_prev + _power) * dt + _slip);
   check_state();
 }
 

@@ -409,7 +409,7 @@ void Model2D::merge_tie_velocities() {
   _tie_merge.components += merged.components;
   _tie_merge.kinetic_energy += merged.kinetic_energy;
   // After the balance's reference state the loss is dissipation.
-  if (_energy0_set) _energy.dissipated += merged.kinetic_energy;
+  _ledger.add_loss(merged.kinetic_energy);
 }
 
 bonds::BondCounts Model2D::bond_counts() const {
@@ -443,9 +443,23 @@ std::int64_t Model2D::stuck_keys() const {
 }
 
 Model2D::Snapshot Model2D::snapshot() const {
-  Snapshot s{_time,   _steps,   _nodes.x,     _nodes.v, {}, _bond_history,
-             _energy, _energy0, _energy0_set, {},       {}, 0.0,
-             {},      {},       {},           0.0,      {}};
+  Snapshot s{_time,
+             _steps,
+             _nodes.x,
+             _nodes.v,
+             {},
+             _bond_history,
+             energies(),
+             _ledger.reference(),
+             _ledger.started(),
+             {},
+             {},
+             0.0,
+             {},
+             {},
+             {},
+             0.0,
+             {}};
   for (const auto& r : _rigid.bodies())
     s.rigid.insert(s.rigid.end(), {r.c[0], r.c[1], r.theta, r.vc[0], r.vc[1], r.omega});
   _friction.save(s.friction_pairs, s.friction_force);
@@ -488,8 +502,7 @@ void Model2D::restore(const Snapshot& s) {
     _merge_ties = true;
   }
   _energy = s.energy;
-  _energy0 = s.energy0;
-  _energy0_set = s.energy0_set;
+  _ledger.restore(s.energy0, s.energy0_set, s.energy.work_in, s.energy.dissipated);
   _last_dt = s.last_dt;
   if (!s.body_points.empty()) {
     if (s.body_points.size() != _body_points.size())

@@ -28,6 +28,7 @@
 #include "rubble/mesh/Mesh.h"
 #include "rubble/rigid/rigid2d.h"
 #include "rubble/solve/energies.h"
+#include "rubble/solve/energy_ledger.h"
 #include "rubble/solve/model2d_setup.h"
 #include "rubble/solve/point_state.h"
 
@@ -168,14 +169,20 @@ public:
   void request_energy() { _want_energy = true; }
   /// Energies at the start of the last step that asked for them, time
   /// energy_time(), with v(n) = v(n-1/2) + dt/2 a(n). Work and dissipation
-  /// are accumulated every step.
-  const Energies& energies() const { return _energy; }
+  /// are accumulated every step (work_in and dissipated are their values
+  /// now).
+  Energies energies() const {
+    Energies e = _energy;
+    e.work_in = _ledger.work_in();
+    e.dissipated = _ledger.dissipated();
+    return e;
+  }
   double energy_time() const { return _energy_time; }
   std::int64_t energy_step() const { return _energy_step; }
   /// Restart the energy balance from the current state (after settling).
   void reset_energy_balance() {
     _energy = Energies{};
-    _energy0_set = false;
+    _ledger.clear();
   }
   /// Contact force [N/m] of the other bodies on the bodies of each material
   /// (zero for materials that are not prescribed), at the last step.
@@ -354,6 +361,13 @@ private:
   /// The forces on the prescribed bodies' nodes (_material_force) and the
   /// power they put in [W/m].
   double kinematic_loads();
+  // The body loads after the cells', bonds' and contact forces, outside
+  // the threaded step's node region (model2d_loads.cpp).
+  void body_loads(double g, bool buoyant, double dissipation, double element_power);
+  // Rigid blocks and prescribed motion after the deformable nodes' update
+  // (model2d_bodies.cpp): their kinetic energy at v(n) into `kinetic` when
+  // asked, their velocities' sum into `vsum` (the blow-up check).
+  void move_bodies(double dt, double kick, bool want_energy, double& kinetic, double& vsum);
   /// Whether a step fuses the body loads into step()'s node region (and the
   /// cells' buoyancy loads into the element region): threaded cells and
   /// node loops, and nothing between the loads and the update (no energy
@@ -724,9 +738,8 @@ private:
   mutable std::size_t _chunk_size = 0;           // pairs per chunk at the last step
   mutable std::vector<std::size_t> _chunk_split; // ranges: chunks [split[r], split[r + 1])
 
-  Energies _energy;
-  double _energy0 = 0;
-  bool _energy0_set = false;
+  Energies _energy;     // state energies of the last step that asked for them
+  EnergyLedger _ledger; // E(0), work and dissipation
   double _contact_energy = 0, _buoyancy_energy = 0, _dissipation_rate = 0, _power_in = 0;
 };
 

@@ -218,7 +218,7 @@ void Model2D::check_sleep() {
     for (auto n : _rigid.nodes(r)) _nodes.v[2 * n] = _nodes.v[2 * n + 1] = 0;
   }
   _sleep_stats.kinetic_removed += removed;
-  if (_energy0_set) _energy.dissipated += removed;
+  _ledger.add_loss(removed);
   apply_sleep_set();
 }
 

@@ -9,18 +9,17 @@
 namespace rubble::solve::detail {
 
 void add_history_columns(io::ColumnRegistry& columns, const Columns2D& c) {
-  const Energies& e = c.model.energies(); // a reference: read at each record
   columns.add("t [s]", [c] { return c.model.energy_time(); });
   columns.add("step [-]", [c] { return static_cast<double>(c.model.energy_step()); });
   columns.add("phase [-]", [c] { return c.state.phase; });
-  columns.add("E_kin [J/m]", [&e] { return e.kinetic; });
-  columns.add("E_strain [J/m]", [&e] { return e.strain; });
-  columns.add("E_contact [J/m]", [&e] { return e.contact; });
-  columns.add("E_grav [J/m]", [&e] { return e.gravity; });
-  columns.add("E_buoy [J/m]", [&e] { return e.buoyancy; });
-  columns.add("W_in [J/m]", [&e] { return e.work_in; });
-  columns.add("E_diss [J/m]", [&e] { return e.dissipated; });
-  columns.add("E_residual [J/m]", [&e] { return e.residual; });
+  columns.add("E_kin [J/m]", [c] { return c.model.energies().kinetic; });
+  columns.add("E_strain [J/m]", [c] { return c.model.energies().strain; });
+  columns.add("E_contact [J/m]", [c] { return c.model.energies().contact; });
+  columns.add("E_grav [J/m]", [c] { return c.model.energies().gravity; });
+  columns.add("E_buoy [J/m]", [c] { return c.model.energies().buoyancy; });
+  columns.add("W_in [J/m]", [c] { return c.model.energies().work_in; });
+  columns.add("E_diss [J/m]", [c] { return c.model.energies().dissipated; });
+  columns.add("E_residual [J/m]", [c] { return c.model.energies().residual; });
   columns.add("overlap_max [-]", [c] { return c.model.max_overlap_ratio(); });
   columns.add("contacts [-]", [c] { return static_cast<double>(c.model.active_pairs()); });
   // Forces on prescribed blocks, by material, and on moving boundaries.
