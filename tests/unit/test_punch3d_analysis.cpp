@@ -127,6 +127,24 @@ TEST(Punch3DAnalysis, SyntheticRecordWithKnownAnswers) {
   EXPECT_FALSE(none.has_reference);
 }
 
+// A layer that does not press the instrumented wall at the start (F_x0 =
+// 0, as a covered basin's can settle): the rises and Eq. 4.1's
+// overstatement are undefined (NaN, null in the JSON), and the report says
+// why instead of printing a percentage.
+TEST(Punch3DAnalysis, AWallNotPressedAtTheStartHasNoRise) {
+  const auto a = analysis::analyze_punch3d(record(100, 0.3, 0, 12, 0), {});
+  ASSERT_TRUE(a.has_wall);
+  EXPECT_EQ(a.wall_initial, 0.0);
+  EXPECT_GT(a.wall_at_peak, 0.0);
+  EXPECT_TRUE(std::isnan(a.wall_rise_at_peak));
+  EXPECT_TRUE(std::isnan(a.wall_rise_max));
+  const std::string text = analysis::describe(a);
+  EXPECT_NE(text.find("does not press the wall"), std::string::npos) << text;
+  EXPECT_EQ(text.find("nan"), std::string::npos) << text;
+  const io::Json j = io::parse_json(analysis::to_json(a), "<analysis>");
+  EXPECT_TRUE(j["wall_rise_at_peak [-]"].is_null());
+}
+
 TEST(Punch3DAnalysis, ShortOrIncompleteRecordsAreRefused) {
   analysis::Table h = record(100, 0.3, 1, 2, 0, 4);
   EXPECT_THROW(analysis::analyze_punch3d(h, {}), InputError);

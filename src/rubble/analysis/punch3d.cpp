@@ -285,11 +285,17 @@ std::string describe(const Punch3DAnalysis& a) {
   if (a.has_reference)
     o << "  F_R^m (against " << a.reference << ") " << fmt_g(a.rubble_peak.force, 4)
       << " N at y_I = " << fmt_g(a.rubble_peak.y, 4) << " m\n";
-  if (a.has_wall)
+  if (a.has_wall && a.wall_initial > 0)
     o << "  F_x: " << fmt_g(a.wall_initial, 4) << " N at the start, " << fmt_g(a.wall_at_peak, 4)
       << " N at the peak (rise " << fmt_g(100 * a.wall_rise_at_peak, 3) << "%: Eq. 4.1 with "
       << "F_x0 overstates tan(phi) by this), largest " << fmt_g(a.wall_max, 4) << " N (rise "
       << fmt_g(100 * a.wall_rise_max, 3) << "%)\n";
+  else if (a.has_wall)
+    // A layer that does not press the wall at the start (a covered basin's
+    // can rest clear of it): no confinement to rise from.
+    o << "  F_x: " << fmt_g(a.wall_initial, 4) << " N at the start (the layer does not press "
+      << "the wall: the rise and Eq. 4.1's overstatement are undefined), "
+      << fmt_g(a.wall_at_peak, 4) << " N at the peak, largest " << fmt_g(a.wall_max, 4) << " N\n";
   for (const auto& v : a.moving)
     o << "  volume moving faster than " << fmt_g(v.threshold, 3) << " m/s: peak "
       << fmt_g(v.peak, 4) << " m^3 at y_I = " << fmt_g(v.peak_y, 4) << " m, " << fmt_g(v.end, 4)

@@ -78,7 +78,9 @@ struct Punch3DAnalysis {
   double wall_end = 0;
   /// F_x,peak / F_x0 - 1: the rise at the peak, which is also how much
   /// taking the confinement from F_x0 instead of its value at the peak
-  /// overstates tan(phi) in Eq. 4.1 with c = 0 [-].
+  /// overstates tan(phi) in Eq. 4.1 with c = 0 [-]. The rises are NaN
+  /// (null in analysis.json) when F_x0 = 0: a layer that does not press
+  /// the wall at the start has no confinement to rise from.
   double wall_rise_at_peak = 0;
   double wall_rise_max = 0; ///< F_x,max / F_x0 - 1 [-]
   double wall_rise_end = 0; ///< F_x,end / F_x0 - 1 [-]
