@@ -784,3 +784,41 @@ TEST(Model3D, APenetrationPastAnEighthOfTheHeightStopsTheRun) {
 }
 
 } // namespace
+
+// The load passes are listed once from what the scene has, in their
+// order, and only those run: a lone block in vacuum has gravity alone;
+// two blocks on a floor in water have gravity, water, block pairs and
+// planes, with mass damping in second place while it is set; without
+// gravity a lone block has no pass and keeps its velocity exactly.
+TEST(Model3D, LoadPassesFollowWhatTheSceneHas) {
+  using P = Model3D::LoadPass;
+  auto list = [](const Model3D& m) { return std::vector<P>(m.passes().begin(), m.passes().end()); };
+  Setup3D s = ice();
+  {
+    const Model3D m({cuboid(0.4, 0.3, 0.2, {0, 0, 1})}, {}, s);
+    EXPECT_EQ(list(m), (std::vector<P>{P::gravity}));
+    EXPECT_EQ(m.describe_passes(), "gravity");
+  }
+  Setup3D w = s;
+  w.water = true;
+  Model3D m({cuboid(0.4, 0.3, 0.2, {0, 0, 0.5}), cuboid(0.4, 0.3, 0.2, {1, 0, 0.5})},
+            {floor_plane()}, w);
+  EXPECT_EQ(list(m), (std::vector<P>{P::gravity, P::water, P::block_pairs, P::planes}));
+  m.set_mass_damping(2.0);
+  EXPECT_EQ(list(m),
+            (std::vector<P>{P::gravity, P::mass_damping, P::water, P::block_pairs, P::planes}));
+  EXPECT_NE(m.describe_passes().find("mass damping (2 1/s)"), std::string::npos)
+      << m.describe_passes();
+  m.set_mass_damping(0);
+  EXPECT_EQ(list(m), (std::vector<P>{P::gravity, P::water, P::block_pairs, P::planes}));
+  Setup3D vacuum = s;
+  vacuum.gravity = {0, 0, 0};
+  BodySpec b = cuboid(0.4, 0.3, 0.2, {0, 0, 1});
+  b.velocity = {0.25, -0.5, 1.0};
+  Model3D free({b}, {}, vacuum);
+  EXPECT_TRUE(free.passes().empty());
+  EXPECT_EQ(free.describe_passes(), "none");
+  for (int i = 0; i < 100; ++i) free.step(1e-3);
+  EXPECT_EQ(free.velocity(0)[0], 0.25);
+  EXPECT_EQ(free.velocity(0)[2], 1.0);
+}

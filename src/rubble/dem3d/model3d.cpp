@@ -316,6 +316,7 @@ Model3D::Model3D(std::vector<BodySpec> bodies, std::vector<PlaneSpec> planes, Se
   _plane_rows.assign(
       _plane_material.size() * static_cast<std::size_t>(nb) * contact::law3d::history_width, 0.0);
 
+  list_passes();
   update_broad_phase();
   _check_overlap = true;
   compute_loads(0);

@@ -219,7 +219,17 @@ public:
   /// Mass-proportional damping of the free blocks [1/s] (settling): the
   /// force -rate m v and the torque -rate L on each, their power booked as
   /// dissipation. 0 = off.
-  void set_mass_damping(double rate) { _mass_damping = rate; }
+  void set_mass_damping(double rate) {
+    _mass_damping = rate;
+    list_passes();
+  }
+  /// The load passes of a step, in their order, from what the scene has:
+  /// gravity (g != 0), mass damping (while set), water (buoyancy and
+  /// drag), block pairs (more than one block), planes (any).
+  enum class LoadPass : std::uint8_t { gravity, mass_damping, water, block_pairs, planes };
+  std::span<const LoadPass> passes() const { return _passes; }
+  /// The passes by name, for logs and summaries.
+  std::string describe_passes() const;
   /// Threads of the body-pair penalty pass (OpenMP; 1 without it). The
   /// pairs' penalty results are computed in parallel into one slot per
   /// pair, and the laws, histories and loads applied in pair order by one
@@ -309,6 +319,10 @@ private:
   /// Loads at the current positions; dt_law is the step the friction
   /// springs advance over (0 at t = 0).
   void compute_loads(double dt_law);
+  void list_passes();
+  void gravity_loads();
+  void damping_loads();
+  std::vector<LoadPass> _passes;
   void body_contacts(double dt_law);
   /// Ends a contact's stick-slip spring: its energy counted as slip, its
   /// history row zeroed (the next touch is a first touch).

@@ -130,24 +130,23 @@ void Model3D::compute_loads(double dt_law) {
   _slip = 0;
   _contact_energy = 0;
   _buoyancy_energy = 0;
-  const Vec3& g = _setup.gravity;
-  if (g[0] != 0 || g[1] != 0 || g[2] != 0)
-    for (std::int32_t b = 0; b < num_bodies(); ++b)
-      if (_kind[b] == BodyKind::free)
-        for (int d = 0; d < 3; ++d) _bodies.f[3 * b + d] += _bodies.m[b] * g[d];
-  if (_mass_damping > 0) // settling: -rate m v and -rate L
-    for (std::int32_t b = 0; b < num_bodies(); ++b) {
-      if (_kind[b] != BodyKind::free) continue;
-      const Vec3 l = angular_momentum(b), w = omega(b);
-      solve::points::damp<3>(_bodies.fp(b), _bodies.vp(b), _mass_damping * _bodies.m[b]);
-      for (int d = 0; d < 3; ++d) _tau[3 * b + d] -= _mass_damping * l[d];
-      // The translation's and the rotation's dissipation rates together.
-      _power += _mass_damping *
-                (_bodies.m[b] * dot(_bodies.vp(b), _bodies.vp(b)) + dot(w.data(), l.data()));
+  for (const LoadPass p : _passes) switch (p) {
+    case LoadPass::gravity:
+      gravity_loads();
+      break;
+    case LoadPass::mass_damping:
+      damping_loads();
+      break;
+    case LoadPass::water:
+      water_loads();
+      break;
+    case LoadPass::block_pairs:
+      body_contacts(dt_law);
+      break;
+    case LoadPass::planes:
+      plane_contacts(dt_law);
+      break;
     }
-  if (_setup.water) water_loads();
-  if (num_bodies() > 1) body_contacts(dt_law);
-  if (!_plane_name.empty()) plane_contacts(dt_law);
   // Power of the prescribed motion on the blocks: minus the blocks' loads on
   // the moving bodies and planes times their velocities.
   _power_in = 0;
@@ -157,6 +156,60 @@ void Model3D::compute_loads(double dt_law) {
                                     dot(&_tau[3 * b], &_omega_pres[3 * b]));
   for (std::int32_t p = 0; p < num_planes(); ++p)
     _power_in -= _motion_scale * dot(&_plane_force[3 * p], &_plane_velocity[3 * p]);
+}
+
+void Model3D::list_passes() {
+  _passes.clear();
+  const Vec3& g = _setup.gravity;
+  if (g[0] != 0 || g[1] != 0 || g[2] != 0) _passes.push_back(LoadPass::gravity);
+  if (_mass_damping > 0) _passes.push_back(LoadPass::mass_damping);
+  if (_setup.water) _passes.push_back(LoadPass::water);
+  if (num_bodies() > 1) _passes.push_back(LoadPass::block_pairs);
+  if (!_plane_name.empty()) _passes.push_back(LoadPass::planes);
+}
+
+std::string Model3D::describe_passes() const {
+  std::string s;
+  for (const LoadPass p : _passes) {
+    if (!s.empty()) s += ", ";
+    switch (p) {
+    case LoadPass::gravity:
+      s += "gravity";
+      break;
+    case LoadPass::mass_damping:
+      s += cat("mass damping (", _mass_damping, " 1/s)");
+      break;
+    case LoadPass::water:
+      s += _setup.drag_coefficient > 0 ? "buoyancy and drag" : "buoyancy";
+      break;
+    case LoadPass::block_pairs:
+      s += cat("block pairs (", num_bodies(), " blocks)");
+      break;
+    case LoadPass::planes:
+      s += cat("planes (", num_planes(), ")");
+      break;
+    }
+  }
+  return s.empty() ? "none" : s;
+}
+
+void Model3D::gravity_loads() {
+  const Vec3& g = _setup.gravity;
+  for (std::int32_t b = 0; b < num_bodies(); ++b)
+    if (_kind[b] == BodyKind::free)
+      for (int d = 0; d < 3; ++d) _bodies.f[3 * b + d] += _bodies.m[b] * g[d];
+}
+
+void Model3D::damping_loads() { // settling: -rate m v and -rate L
+  for (std::int32_t b = 0; b < num_bodies(); ++b) {
+    if (_kind[b] != BodyKind::free) continue;
+    const Vec3 l = angular_momentum(b), w = omega(b);
+    solve::points::damp<3>(_bodies.fp(b), _bodies.vp(b), _mass_damping * _bodies.m[b]);
+    for (int d = 0; d < 3; ++d) _tau[3 * b + d] -= _mass_damping * l[d];
+    // The translation's and the rotation's dissipation rates together.
+    _power += _mass_damping *
+              (_bodies.m[b] * dot(_bodies.vp(b), _bodies.vp(b)) + dot(w.data(), l.data()));
+  }
 }
 
 void Model3D::water_loads() {

@@ -503,6 +503,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
         {"rubble_commit", build_commit()},
         {"dimension", 3},
         {"model", "3D DEM"},
+        {"passes", model.describe_passes()},
         {"blocks", model.num_bodies()},
         {"planes", model.num_planes()},
         {"tetrahedra", static_cast<std::int64_t>(model.tets().size() / 4)},
@@ -556,7 +557,8 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   if (!options.quiet)
     log << "3D DEM: " << model.num_bodies() << " blocks, " << model.tets().size() / 4
         << " tetrahedra, " << model.num_planes() << " planes; dt = " << fmt_g(dt) << " s (bound "
-        << fmt_g(bound.dt) << " s), " << fmt_g(total) << " s to run" << std::endl;
+        << fmt_g(bound.dt) << " s), " << fmt_g(total) << " s to run\n"
+        << "passes: " << model.describe_passes() << std::endl;
   run_steps0 = model.steps(); // a resumed run's from its checkpoint
   summary("running", "");
   detail::StopHandler stop_handler;
