@@ -171,11 +171,12 @@ std::map<std::string, fs::path> run_cases() {
       discrete("settle3d1", scene::load_scene(source / "scenes/settle3d.toml", settle3d), 1);
   dirs["3D settle, 2 threads"] =
       discrete("settle3d2", scene::load_scene(source / "scenes/settle3d.toml", settle3d), 2);
-  dirs["3D punch"] = discrete(
-      "punch3d", scene::load_scene(source / "scenes/punch3d.toml",
-                                   {"settle.max_duration=0.3", "settle.min_duration=0.3",
-                                    "indentor.stroke=0.01", "indentor.ramp=0.05"}),
-      1);
+  dirs["3D punch"] =
+      discrete("punch3d",
+               scene::load_scene(source / "scenes/punch3d.toml",
+                                 {"settle.max_duration=0.3", "settle.min_duration=0.3",
+                                  "indentor.stroke=0.01", "indentor.ramp=0.05"}),
+               1);
   return dirs;
 }
 
