@@ -67,23 +67,6 @@ inline void for_dynamic(std::int64_t n, int chunk, Fn&& fn) {
   for (std::int64_t i = 0; i < n; ++i) fn(i);
 }
 
-/// Inside a region, on one thread only (the first to arrive), then a
-/// barrier: what the other threads need before they go on.
-template <class Fn>
-inline void single(Fn&& fn) {
-#ifdef _OPENMP
-#pragma omp single
-#endif
-  fn();
-}
-
-/// fn(i) for i = 0 .. n-1 on up to `threads` threads (a region of its
-/// own, static ranges).
-template <class Fn>
-inline void parallel_for(int threads, std::int64_t n, Fn&& fn) {
-  region(threads, [&](int, int) { for_static(n, fn); });
-}
-
 /// A total that threads add to: each thread adds its part once (add),
 /// so the result is the same in any order (integer counts; bitwise or).
 class Count {

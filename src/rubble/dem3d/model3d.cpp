@@ -669,11 +669,11 @@ std::size_t bytes(const std::vector<T>& v) {
 
 Model3D::Memory Model3D::memory() const {
   Memory m;
-  m.bodies = bytes(_kind) + bytes(_material) + bytes(_bodies.m) + bytes(_volume) + bytes(_inertia) +
-             bytes(_radius) + bytes(_bodies.x) + bytes(_bodies.v) + bytes(_q) + bytes(_p) +
-             bytes(_bodies.f) + bytes(_tau) + bytes(_omega_pres) + bytes(_face) +
-             bytes(_extent_min) + bytes(_box) + bytes(_needs_frames) + bytes(_omega_now) +
-             bytes(_bound_k) + bytes(_bound_count) + bytes(_bound_order) + bytes(_face_axes);
+  m.bodies = bytes(_kind) + bytes(_material) + _bodies.bytes() + bytes(_volume) + bytes(_inertia) +
+             bytes(_radius) + bytes(_q) + bytes(_p) + bytes(_tau) + bytes(_omega_pres) +
+             bytes(_face) + bytes(_extent_min) + bytes(_box) + bytes(_needs_frames) +
+             bytes(_omega_now) + bytes(_bound_k) + bytes(_bound_count) + bytes(_bound_order) +
+             bytes(_face_axes);
   m.meshes = bytes(_node_begin) + bytes(_tet_begin) + bytes(_tri_begin) + bytes(_ref) +
              bytes(_nodes) + bytes(_tets) + bytes(_tris) + bytes(_tet_global) + bytes(_tet_body) +
              bytes(_frames) + bytes(_face_tris) + bytes(_planes) + bytes(_unit_boxes);

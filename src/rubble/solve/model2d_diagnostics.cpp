@@ -230,8 +230,7 @@ Model2D::Memory Model2D::memory() const {
   m.num_nodes = num_nodes();
   m.num_cells = _mesh.num_cells();
   m.num_pairs = static_cast<std::int64_t>(_broad.pairs().size());
-  m.nodes = bytes(_X) + bytes(_nodes.x) + bytes(_nodes.v) + bytes(_nodes.f) + bytes(_nodes.m) +
-            bytes(_nodes.inv_m) + bytes(_a) + bytes(_node_body) + bytes(_free_nodes) +
+  m.nodes = bytes(_X) + _nodes.bytes() + bytes(_a) + bytes(_node_body) + bytes(_free_nodes) +
             bytes(_kinematic_nodes) + bytes(_loaded_nodes) + _rigid.memory() + bytes(_bc_nodes) +
             bytes(_bc_index) + bytes(_node_surface) + bytes(_ex_intact) + bytes(_ex_drop) +
             bytes(_act_free) + bytes(_act_loaded_nodes) + bytes(_sleep_nodes);
