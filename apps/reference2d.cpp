@@ -86,11 +86,6 @@ void print_rate(const char* what, std::int64_t cells, const Timing& t) {
 void print_passes(const solve::Model2D& m, std::int64_t steps) {
   const auto& p = m.pass_times();
   const double k = 1e3 / static_cast<double>(std::max<std::int64_t>(steps, 1));
-  if (m.threads() > 1) {
-    std::printf("thread shares          ");
-    for (double w : m.thread_shares()) std::printf("%.3f ", w);
-    std::printf("(%lld repartitions)\n", static_cast<long long>(m.repartitions()));
-  }
   std::printf("pass times [ms/step]   elements %.4f, broad phase %.4f, contact %.4f, bonds %.4f, "
               "body loads %.4f, update %.4f, energies %.4f, other %.4f\n",
               k * p.elements, k * p.broad_phase, k * p.contact, k * p.bonds, k * p.body_loads,

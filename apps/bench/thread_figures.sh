@@ -20,8 +20,7 @@ for r in $(seq "$R"); do
 import json; s = json.load(open('$d/summary.json')); tt = s['thread_time']
 r3 = lambda v: [round(x, 3) for x in v]
 print('$b', $r, 'step', round(s['step_time [s]'], 3), 'wait', r3(t['wait [s]'] for t in tt),
-      'busy', r3(sum(v for k, v in t.items() if k not in ('regions', 'wait [s]')) for t in tt),
-      'shares', r3(s['thread_shares [-]']), 'contact', r3(s['contact_shares [-]']))"
+      'busy', r3(sum(v for k, v in t.items() if k not in ('regions', 'wait [s]')) for t in tt))"
     rm -rf "$d"
   done
 done

@@ -54,7 +54,7 @@ Final run_pile(int threads, bool wet = true, std::vector<double> shares = {}, bo
   solve::Model2D model(mesh, setup);
   model.set_parallel_thresholds(0, 0, 0);
   model.set_threads(threads);
-  if (!shares.empty()) model.set_thread_shares(shares, true);
+  if (!shares.empty()) model.set_thread_shares(shares);
   reference::set_pile_velocities(model, o);
   // (Rigid blocks have no element limit: their contact limit instead.)
   const auto lim = model.step_limits();
@@ -154,9 +154,9 @@ TEST(Threads, RigidPileIsBitIdenticalOnOneTwoAndThreeThreads) {
   }
 }
 
-// The threads' parts (node ranges, cell blocks, tie groups) follow their
-// shares, which the model moves towards the threads' measured speeds while
-// it runs: lopsided parts, either way, give the same results too.
+// The threads' parts (node ranges, cell blocks, tie groups, contact
+// ranges) follow their shares: lopsided parts, either way, give the same
+// results too.
 TEST(Threads, LopsidedPartsAgreeToo) {
   const Final a = run_pile(1);
   for (const auto& shares : {std::vector<double>{0.8, 0.2}, std::vector<double>{0.2, 0.8},
@@ -175,47 +175,11 @@ TEST(Threads, SharesAreCheckedAndNormalised) {
   const auto mesh = reference::pile_mesh(o);
   solve::Model2D model(mesh, reference::pile_setup(o));
   model.set_threads(2);
-  EXPECT_EQ(model.thread_shares()[0], 0.5); // equal at first
-  EXPECT_EQ(model.contact_shares()[0], 0.5);
+  EXPECT_EQ(model.thread_shares()[0], 0.5); // equal unless set
   model.set_thread_shares(std::vector<double>{3, 1});
   EXPECT_DOUBLE_EQ(model.thread_shares()[0], 0.75);
-  EXPECT_DOUBLE_EQ(model.contact_shares()[0], 0.75); // the contact pass's follow
   EXPECT_THROW(model.set_thread_shares(std::vector<double>{1}), std::invalid_argument);
   EXPECT_THROW(model.set_thread_shares(std::vector<double>{1, 0}), std::invalid_argument);
-}
-
-// The contact ranges of a fused step: each thread's share of the pairs'
-// cost so that every thread, starting its pairs at its own time, ends them
-// at once. Tolerance 1e-12 relative: a few roundings of the closed form.
-TEST(Threads, BarrierSharesEndEveryPartAtOnce) {
-  using solve::detail::barrier_shares;
-  auto check = [](std::vector<double> speed, std::vector<double> start, double total) {
-    std::vector<double> share(speed.size());
-    barrier_shares(speed, start, total, share);
-    double sum = 0, end = -1;
-    for (std::size_t t = 0; t < share.size(); ++t) {
-      EXPECT_GE(share[t], 0.0);
-      sum += share[t];
-      if (share[t] == 0) continue;
-      const double e = start[t] + share[t] * total / speed[t];
-      if (end < 0) end = e;
-      EXPECT_NEAR(e, end, 1e-12 * end) << "thread " << t;
-    }
-    EXPECT_NEAR(sum, 1.0, 1e-12);
-    return share;
-  };
-  // Equal threads: equal shares.
-  const auto eq = check({1e6, 1e6}, {20e-6, 20e-6}, 300);
-  EXPECT_NEAR(eq[0], 0.5, 1e-12);
-  // (2e6 (T - 10 us), 1e6 (T - 30 us)) summing to 300: T = 350 / 3e6 s.
-  const auto two = check({2e6, 1e6}, {10e-6, 30e-6}, 300);
-  EXPECT_NEAR(two[0], 2e6 * (350 / 3e6 - 10e-6) / 300, 1e-12);
-  check({1e6, 2e6, 1.5e6}, {5e-6, 20e-6, 12e-6}, 1000);
-  // A thread that reaches the pairs after the others could finish them
-  // all gets none (T drawn again without it).
-  const auto late = check({1, 1, 1}, {0, 0, 10}, 4);
-  EXPECT_EQ(late[2], 0.0);
-  EXPECT_NEAR(late[0], 0.5, 1e-12);
 }
 
 TEST(Threads, ThreeThreadsAgreeToo) {

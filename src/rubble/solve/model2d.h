@@ -33,11 +33,9 @@
 #include "rubble/solve/point_state.h"
 
 #include <array>
-#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <map>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -96,25 +94,13 @@ public:
   /// (docs/performance.md, "Threads").
   void set_threads(int n);
   int threads() const { return _threads; }
-  /// Each thread's share of the cells and free nodes (sums to 1): equal at
-  /// first, then every 64 steps moved towards the threads' measured speeds
-  /// in the element pass, or in the node loops when the contact pairs
-  /// followed the cells in one region (processors need not be equally
-  /// fast); results do not depend on it. repartitions(): how often the parts were redrawn.
+  /// Each thread's share of the cells, free nodes and contact pairs' cost
+  /// (sums to 1): equal unless set. set_thread_shares: one share per
+  /// thread, each > 0, normalised to sum 1 (processors of known unequal
+  /// speed; tests of lopsided parts); call after set_threads. Results do
+  /// not depend on the shares.
   std::span<const double> thread_shares() const { return _share; }
-  /// Each thread's share of the contact pairs' modelled cost at the last
-  /// step: the same at first, then moved towards the threads' measured
-  /// speeds in the contact pass (its ranges need not follow the nodes a
-  /// thread owns) and, when the pairs follow the cells in one region, drawn
-  /// so that every thread reaches the barrier after them at once (the
-  /// threads' measured times before the pairs: contact_prepare_parts).
-  std::span<const double> contact_shares() const { return _contact_cut; }
-  /// Sets the shares (one per thread, each > 0; normalised to sum 1), the
-  /// contact shares to the same, e.g. for processors of known unequal
-  /// speed; call after set_threads. The rebalancing goes on from them
-  /// unless `fixed`.
-  void set_thread_shares(std::span<const double> shares, bool fixed = false);
-  std::int64_t repartitions() const { return _repartitions; }
+  void set_thread_shares(std::span<const double> shares);
   /// The smallest pass that runs threaded: cells (element and buoyancy
   /// passes; bond points for the bond passes, triangles for the broad
   /// phase's pair search), free nodes (node loops, the broad phase's
@@ -421,9 +407,7 @@ private:
   /// thread t's part of the join (its own nodes' forces, in pair order;
   /// thread 0 also the sums).
   bool contact_threaded(bool frozen) const;
-  // fused: the pairs follow the cells in the element region, and the
-  // ranges absorb the threads' different times before them.
-  void contact_prepare_parts(bool fused) const;
+  void contact_prepare_parts() const;
   void contact_eval_part(int t, int team, double dt, const contact::ContactParams& p,
                          double* hist) const;
   void contact_join_part(int t, int team, std::span<double> f, ContactSums& sums) const;
@@ -620,35 +604,8 @@ private:
   // Per thread its first block of the element / buoyancy pass's cells
   // (threads + 1 entries), aligned with the node split.
   std::vector<std::size_t> _elem_split, _buoy_split;
-  // Speed-weighted parts: each thread's share of the work (sums to 1; equal
-  // at first), its measured element-pass work and time since the last
-  // rebalance (a cache line per thread), and the parts redrawn from them
-  // every rebalance_interval steps (the processors of a machine need not be
-  // equally fast: docs/developer/benchmarks.md, "Unequal processors").
-  // The contact pass has shares of its own (_contact_share), from each
-  // thread's pair evaluation time against its ranges' modelled cost: its
-  // ranges are not tied to the nodes a thread owns, and the cost model
-  // (pairs and touching pairs) is not the time.
-  // In a region where the pairs follow the cells, each thread's time from
-  // the fork to its first pair (pre_time, over pre_steps such regions).
-  struct alignas(64) PartStats {
-    double time = 0;
-    std::int64_t cells = 0;
-    double contact_time = 0, contact_cost = 0;
-    double pre_time = 0;
-    std::int64_t pre_steps = 0;
-  };
-  static constexpr std::int64_t rebalance_interval = 64;
-  std::vector<double> _share, _share_scratch, _share_next, _contact_share;
-  // Per thread, averaged over the rebalance intervals (0: not measured
-  // yet): its contact speed (modelled cost per second) and its time before
-  // the pairs per fused region [s].
-  std::vector<double> _contact_speed, _pre_time;
-  mutable std::vector<double> _contact_cut; // the shares the last step's ranges were cut by
-  // Per thread its node loops' busy time (ThreadTimes gather, loads, ties,
-  // update) at the last rebalance.
-  std::vector<double> _node_busy_mark;
-  mutable std::vector<PartStats> _part_stats; // (the contact pass's are written by a const pass)
+  // Each thread's share of the work (sums to 1; equal unless set).
+  std::vector<double> _share;
   // ThreadTimes per thread with the clock of its current phase, a cache
   // line each. tick(t, slot): the time since the last tick goes to slot.
   struct alignas(64) ThreadClock {
@@ -675,10 +632,7 @@ private:
       c.times.wait += std::chrono::duration<double>(now - c.t).count();
     }
   }
-  std::int64_t _repartitions = 0;
-  bool _shares_fixed = false;
   void partition();
-  void rebalance();
   // Threaded contact pass: per range of chunks its touching pairs' results,
   // for the join of its thread's own nodes.
   struct PairEntry { // a touching pair
@@ -713,17 +667,8 @@ private:
   std::vector<double> _thread_sum;                // per thread: the update's velocity sum
   std::vector<std::int32_t> _thread_released;     // per thread: bond points it released
   std::vector<std::uint8_t> _thread_bad;          // per thread: an inverted cell in its blocks
-  // Per thread its broad-phase check in the element region, published
-  // without a barrier: thread t writes its flag, then its region's number (release);
-  // a reader waits for the number (acquire). The check comes first in the
-  // region and is read after the cells, so the wait is almost never felt.
-  struct alignas(64) FarFlag {
-    std::atomic<std::int64_t> region{-1};
-    bool far = false;
-  };
-  std::unique_ptr<FarFlag[]> _far_flag;
-  std::int64_t _far_region = 0;             // the element regions run
-  std::vector<std::int32_t> _thread_groups; // tie groups in the order of their first nodes
+  std::vector<std::uint8_t> _thread_far;          // per thread: its part of the broad-phase check
+  std::vector<std::int32_t> _thread_groups;       // tie groups in the order of their first nodes
   std::vector<std::int32_t>
       _tie_part; // part q's own groups, then its shared ones; part q + 1's ...
   std::vector<std::int32_t>

@@ -12,7 +12,6 @@
 
 #include <algorithm>
 #include <bit>
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -187,7 +186,7 @@ Model2D::ContactSums Model2D::contact_pass(double dt, std::span<double> f, doubl
     }
     return sums;
   }
-  contact_prepare_parts(false);
+  contact_prepare_parts();
   par::region(_threads, [&](int t, int team) {
     contact_eval_part(t, team, dt, p, hist);
     par::barrier();
@@ -201,7 +200,7 @@ bool Model2D::contact_threaded(bool frozen) const {
   return _threads > 1 && n >= _min_par_pairs && n > 0 && !frozen;
 }
 
-void Model2D::contact_prepare_parts(bool fused) const {
+void Model2D::contact_prepare_parts() const {
   const auto pairs = _broad.pairs();
   // Each thread takes a contiguous range of chunks, the ranges balanced by
   // the cost the chunks had at the last step (a pair that touches costs
@@ -223,18 +222,10 @@ void Model2D::contact_prepare_parts(bool fused) const {
   _chunk_size = chunk;
   _chunk_split.assign(nt + 1, nch);
   {
-    // The ranges' costs in proportion to the threads' contact shares (their
-    // measured speeds in this pass: rebalance()). When the pairs follow the
-    // cells in one region, thread t, at speed s_t, starts its pairs a_t
-    // after the fork, and the barrier after them waits for the last: the
-    // ranges' costs c_t = s_t (T - a_t), with T such that they sum to the
-    // total, end every thread's pairs at T (detail::barrier_shares).
+    // The ranges' costs in proportion to the threads' shares.
     double total = 0;
     for (double c : _chunk_cost) total += c;
-    std::copy(_contact_share.begin(), _contact_share.end(), _contact_cut.begin());
-    if (fused && _pre_time[0] > 0 && total > 0)
-      detail::barrier_shares(_contact_speed, _pre_time, total, _contact_cut);
-    double run = 0, want = _contact_cut[0];
+    double run = 0, want = _share[0];
     std::size_t t = 1;
     _chunk_split[0] = 0;
     // Each cut at the chunk boundary nearest its target (a cut always after
@@ -245,7 +236,7 @@ void Model2D::contact_prepare_parts(bool fused) const {
       while (t < nt && run >= total * want) {
         const double target = total * want;
         _chunk_split[t] = run - target <= target - before ? c + 1 : c;
-        want += _contact_cut[t++];
+        want += _share[t++];
       }
     }
     for (std::size_t u = 1; u <= nt; ++u)
@@ -274,8 +265,6 @@ void Model2D::contact_eval_part(int t, int team, double dt, const contact::Conta
   // contact pass 20 % slower on two threads for that alone).
   PairEntry e;
   const std::uint8_t* excluded = _broad.excluded().data();
-  const auto clock0 = std::chrono::steady_clock::now();
-  double cost = 0;
   for (auto r = static_cast<std::size_t>(t); r < nt; r += static_cast<std::size_t>(team)) {
     auto& out = _pair_out[r].v;
     out.clear();
@@ -313,14 +302,7 @@ void Model2D::contact_eval_part(int t, int team, double dt, const contact::Conta
       // (A skipped pair costs about a tenth of a near miss.)
       _chunk_cost[c] = static_cast<double>(k1 - k0 - skipped) + 0.1 * static_cast<double>(skipped) +
                        10.0 * static_cast<double>(out.size() - begin);
-      cost += _chunk_cost[c];
     }
-  }
-  if (team == _threads) { // the thread's speed, for rebalance()
-    PartStats& ps = _part_stats[static_cast<std::size_t>(t)];
-    ps.contact_time +=
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
-    ps.contact_cost += cost;
   }
 }
 

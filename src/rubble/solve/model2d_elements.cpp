@@ -15,7 +15,6 @@
 #include <map>
 #include <numeric>
 #include <stdexcept>
-#include <thread>
 
 namespace rubble::solve {
 // The parts shared by the model's files (model2d_parts.h).
@@ -44,8 +43,6 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
     const std::int32_t* off = _elem_slots.offsets().data();
     const std::int32_t* slot = _elem_slots.array().data();
     int region_team = 1;
-    const std::int64_t region = ++_far_region;
-    const auto fork = std::chrono::steady_clock::now();
     par::region(_threads, [&](int t, int team) {
       // Each thread a contiguous range of the blocks, aligned with the nodes
       // it owns (build_thread_slots); a smaller team shares them out.
@@ -59,24 +56,15 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
         if (_block_bad[b] >= 0) _thread_bad[static_cast<std::size_t>(t)] = 1;
       };
       // The broad phase's check reads the positions only: its part here
-      // saves the check its own region, and its flag, published at once,
-      // lets the contact pairs follow the cells without a barrier.
+      // saves the check its own region; every thread's flag is read after
+      // the barrier that follows it.
       if (check_broad) {
-        FarFlag& flag = _far_flag[static_cast<std::size_t>(t)];
-        flag.far = _broad.needs_rebuild_part(_nodes.x, t, team);
-        flag.region.store(region, std::memory_order_release);
+        _thread_far[static_cast<std::size_t>(t)] = _broad.needs_rebuild_part(_nodes.x, t, team);
         if (t == 0 && lap) lap->to(_pass_times.broad_phase);
+        par::barrier();
       }
-      const auto c0 = std::chrono::steady_clock::now();
       for (int q = t; q < _threads; q += team)
         for (std::size_t b = _elem_split[q]; b < _elem_split[q + 1]; ++b) block(b);
-      if (team == _threads) { // the thread's speed, for rebalance()
-        PartStats& ps = _part_stats[static_cast<std::size_t>(t)];
-        ps.time += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
-        ps.cells +=
-            static_cast<std::int64_t>(std::min(cells.size(), _elem_split[t + 1] * sum_block) -
-                                      std::min(cells.size(), _elem_split[t] * sum_block));
-      }
       tick(t, &ThreadTimes::cells);
       if (buoy_g != 0) {
         if (t == 0 && lap) lap->to(_pass_times.elements);
@@ -89,20 +77,10 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
       // velocities only: the barrier after them serves the cells' loads
       // (the gather and the buoyancy scatter read other threads' cells) and
       // the join (other threads' exports) alike.
+      // (contact: only with check_broad, whose flags it reads.)
       bool eval = contact != nullptr;
-      for (int u = 0; eval && u < team; ++u) {
-        FarFlag& flag = _far_flag[static_cast<std::size_t>(u)];
-        for (int spin = 0; flag.region.load(std::memory_order_acquire) != region; ++spin)
-          if (spin > 1000) std::this_thread::yield(); // (its processor taken from it)
-        eval = !flag.far;
-      }
+      for (int u = 0; eval && u < team; ++u) eval = _thread_far[static_cast<std::size_t>(u)] == 0;
       if (eval) {
-        if (team == _threads) { // its time to the pairs, for contact_prepare_parts
-          PartStats& ps = _part_stats[static_cast<std::size_t>(t)];
-          ps.pre_time +=
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - fork).count();
-          ++ps.pre_steps;
-        }
         if (t == 0 && lap) lap->to(_pass_times.elements);
         contact_eval_part(t, team, contact->dt, contact->params, contact->hist);
         if (t == 0 && lap) lap->to(_pass_times.contact);
@@ -162,7 +140,7 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
     clock_close(region_team);
     if (check_broad) {
       _broad_far = false;
-      for (int u = 0; u < region_team; ++u) _broad_far = _broad_far || _far_flag[u].far;
+      for (int u = 0; u < region_team; ++u) _broad_far = _broad_far || _thread_far[u] != 0;
     }
   }
   if (soften && ns && ns->done) {

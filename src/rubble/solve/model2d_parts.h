@@ -45,29 +45,6 @@ inline int owner_of(std::span<const std::int32_t> split, int threads, int team, 
   return team - 1;
 }
 
-// The shares of a work of `total` cost units that end every thread's part
-// at once, when thread t starts it `start[t]` seconds after the others'
-// clock zero and does speed[t] units per second (each > 0): share_t =
-// speed_t (T - start_t) / total, T such that the shares sum to 1. A
-// thread that starts at or after T gets none, and T is drawn again for
-// the others. share: one entry per thread (written).
-inline void barrier_shares(std::span<const double> speed, std::span<const double> start,
-                           double total, std::span<double> share) {
-  std::fill(share.begin(), share.end(), 1.0); // (> 0: still in)
-  for (bool again = true; again;) {
-    double s = 0, sa = 0;
-    for (std::size_t u = 0; u < share.size(); ++u)
-      if (share[u] > 0) s += speed[u], sa += speed[u] * start[u];
-    const double end = (total + sa) / s;
-    again = false;
-    for (std::size_t u = 0; u < share.size(); ++u) {
-      if (share[u] <= 0) continue;
-      share[u] = speed[u] * (end - start[u]) / total;
-      if (share[u] <= 0) share[u] = 0, again = true;
-    }
-  }
-}
-
 // Number of blocks of b entries that hold n entries.
 inline std::size_t blocks(std::size_t n, std::size_t b) {
   return (n + b - 1) / b;

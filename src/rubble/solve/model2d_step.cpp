@@ -43,7 +43,7 @@ void Model2D::compute_forces(double dt, Lap& lap, bool fused, NodeStep* ns) {
   if (with_contact) {
     if (_sticky && !_friction.matches(_broad.pairs().size()))
       throw std::logic_error("Model2D: the friction history does not follow the pair list");
-    contact_prepare_parts(true);
+    contact_prepare_parts();
     std::fill(_points_next.begin(), _points_next.end(), 0.0);
     _contact_sums = ContactSums{};
   }
@@ -375,7 +375,6 @@ void Model2D::step(double dt) {
     _sleep_stats.cell_steps_skipped += _sleep_stats.cells;
     if (_steps % _setup.sleep.interval == 0) check_sleep();
   }
-  if (_threads > 1 && _steps % rebalance_interval == 0 && dt > 0) rebalance();
   lap.to(pt.other);
 }
 

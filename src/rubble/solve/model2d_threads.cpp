@@ -39,19 +39,11 @@ void Model2D::set_threads(int n) {
   for (auto& c : _thread_points) c.v.assign(static_cast<std::size_t>(_mesh.num_bodies()), 0.0);
   _thread_sum.assign(static_cast<std::size_t>(n), 0.0);
   _thread_released.assign(static_cast<std::size_t>(n), 0);
-  _far_flag = std::make_unique<FarFlag[]>(static_cast<std::size_t>(n));
+  _thread_far.assign(static_cast<std::size_t>(n), 0);
   _thread_bad.assign(static_cast<std::size_t>(n), 0);
   _thread_broke.assign(static_cast<std::size_t>(n), 0);
   _thread_lo.assign(static_cast<std::size_t>(n), 0);
   _share.assign(static_cast<std::size_t>(n), 1.0 / n);
-  _contact_share.assign(static_cast<std::size_t>(n), 1.0 / n);
-  _contact_cut = _contact_share;
-  _contact_speed.assign(static_cast<std::size_t>(n), 0.0);
-  _pre_time.assign(static_cast<std::size_t>(n), 0.0);
-  _node_busy_mark.assign(static_cast<std::size_t>(n), 0.0);
-  _share_scratch.assign(static_cast<std::size_t>(n), 0.0);
-  _share_next.assign(static_cast<std::size_t>(n), 0.0);
-  _part_stats.assign(static_cast<std::size_t>(n), PartStats{});
   _thread_clock.assign(static_cast<std::size_t>(n), ThreadClock{});
   if (_bond_pass) _tie_ws.reserve_extra(_points, static_cast<std::size_t>(n - 1));
   if (_part_hold.size() < static_cast<std::size_t>(n - 1) && _bond_pass)
@@ -65,10 +57,9 @@ void Model2D::set_threads(int n) {
 
 void Model2D::partition() {
   const int n = _threads;
-  // Node ownership for the node loops: ranges of node ids holding shares
-  // of the free nodes (the prescribed ones cost nothing in them) in
-  // proportion to the threads' measured speeds (rebalance(); equal at
-  // first).
+  // Node ownership for the node loops: ranges of node ids holding the
+  // threads' shares of the free nodes (the prescribed ones cost nothing in
+  // them): equal unless set_thread_shares() says otherwise.
   _node_split.assign(static_cast<std::size_t>(n) + 1, num_nodes());
   _node_split[0] = 0;
   double cum = 0;
@@ -168,7 +159,7 @@ void Model2D::partition() {
   }
 }
 
-void Model2D::set_thread_shares(std::span<const double> shares, bool fixed) {
+void Model2D::set_thread_shares(std::span<const double> shares) {
   if (shares.size() != static_cast<std::size_t>(_threads))
     throw std::invalid_argument(
         cat("Model2D::set_thread_shares: ", shares.size(), " shares for ", _threads, " threads"));
@@ -178,97 +169,7 @@ void Model2D::set_thread_shares(std::span<const double> shares, bool fixed) {
       throw std::invalid_argument(cat("Model2D::set_thread_shares: share ", w, " is not > 0"));
     sum += w;
   }
-  for (std::size_t t = 0; t < shares.size(); ++t)
-    _contact_cut[t] = _contact_share[t] = _share[t] = shares[t] / sum;
-  std::fill(_contact_speed.begin(), _contact_speed.end(), 0.0);
-  std::fill(_pre_time.begin(), _pre_time.end(), 0.0);
-  _shares_fixed = fixed;
-  std::fill(_part_stats.begin(), _part_stats.end(), PartStats{});
-  partition();
-}
-
-namespace {
-
-// Each share moved halfway towards its thread's part of the total speed
-// (at least half an equal share); false when no share moved by more than
-// min_move (or a speed is unknown), and then the shares stay.
-bool move_shares(std::span<double> share, std::span<const double> speed, std::span<double> next,
-                 double min_move) {
-  const std::size_t n = share.size();
-  double total = 0;
-  for (std::size_t t = 0; t < n; ++t) {
-    if (!(speed[t] > 0) || !std::isfinite(speed[t])) return false;
-    total += speed[t];
-  }
-  double sum = 0;
-  for (std::size_t t = 0; t < n; ++t) {
-    next[t] = std::max(0.5 / static_cast<double>(n), 0.5 * (share[t] + speed[t] / total));
-    sum += next[t];
-  }
-  bool moved = false;
-  for (std::size_t t = 0; t < n; ++t) {
-    next[t] /= sum;
-    moved = moved || std::abs(next[t] - share[t]) > min_move;
-  }
-  if (moved) std::copy(next.begin(), next.end(), share.begin());
-  return moved;
-}
-
-} // namespace
-
-void Model2D::rebalance() {
-  if (_shares_fixed) return;
-  // Each thread's speed in the element pass (cells per second over the
-  // steps since the last look) and in the contact pass (modelled pair cost
-  // per second); the parts are redrawn when a share moved by 3 % (only
-  // who computes what changes: the results stay the same). The contact
-  // ranges are drawn at every step from their shares, which move always.
-  const auto n = static_cast<std::size_t>(_threads);
-  std::vector<double>& speed = _share_scratch; // (sized by set_threads: no allocation here)
-  for (std::size_t t = 0; t < n; ++t) {
-    const PartStats& ps = _part_stats[t];
-    speed[t] = ps.contact_time > 0 ? ps.contact_cost / ps.contact_time : 0.0;
-  }
-  move_shares(_contact_share, speed, _share_next, 0.0); // (nothing to redraw)
-  // The same speeds and the times before the pairs, for the fused ranges
-  // (each halfway towards its new measurement; all or none measured).
-  bool pre = true;
-  for (std::size_t t = 0; t < n; ++t) pre = pre && speed[t] > 0 && _part_stats[t].pre_steps > 0;
-  for (std::size_t t = 0; t < n && pre; ++t) {
-    const PartStats& ps = _part_stats[t];
-    const double a = ps.pre_time / static_cast<double>(ps.pre_steps);
-    _contact_speed[t] = _contact_speed[t] > 0 ? 0.5 * (_contact_speed[t] + speed[t]) : speed[t];
-    _pre_time[t] = _pre_time[t] > 0 ? 0.5 * (_pre_time[t] + a) : a;
-  }
-  // The parts: by the threads' cell speeds, or, when the pairs followed
-  // the cells (whose ranges then take up the threads' different times
-  // before the barrier after them), by their speeds in the node loops
-  // after it (free nodes per second): those loops are memory-bound, where
-  // two processors of a virtual machine differ most
-  // (docs/developer/benchmarks.md, "Unequal processors").
-  for (std::size_t t = 0; t < n; ++t) {
-    const PartStats& ps = _part_stats[t];
-    speed[t] = ps.time > 0 ? static_cast<double>(ps.cells) / ps.time : 0.0;
-  }
-  {
-    const std::int32_t* fn = _act_free.data();
-    const auto nf = static_cast<std::int64_t>(_act_free.size());
-    std::vector<double>& node_speed = _share_next; // (scratch until move_shares)
-    bool known = pre;
-    for (std::size_t t = 0; t < n; ++t) {
-      const ThreadTimes& tt = _thread_clock[t].times;
-      const double busy = tt.gather + tt.loads + tt.ties + tt.update;
-      const double dt_busy = busy - _node_busy_mark[t];
-      _node_busy_mark[t] = busy;
-      const auto [lo, hi] = entries_in(fn, nf, _node_split[t], _node_split[t + 1]);
-      node_speed[t] = dt_busy > 0 ? static_cast<double>(hi - lo) / dt_busy : 0.0;
-      known = known && node_speed[t] > 0;
-    }
-    if (known) std::copy_n(node_speed.begin(), n, speed.begin());
-  }
-  std::fill(_part_stats.begin(), _part_stats.end(), PartStats{});
-  if (!move_shares(_share, speed, _share_next, 0.03)) return;
-  ++_repartitions;
+  for (std::size_t t = 0; t < shares.size(); ++t) _share[t] = shares[t] / sum;
   partition();
 }
 

@@ -32,13 +32,6 @@ void report_run_time(io::Json& summary, const Model2D& model, const mesh::Mesh& 
   // thread counts on.
   summary["step_time [s]"] = pt.total();
   if (model.threads() > 1) {
-    io::Json shares = io::Json::array();
-    for (double w : model.thread_shares()) shares.push_back(w);
-    summary["thread_shares [-]"] = shares;
-    io::Json contact_shares = io::Json::array();
-    for (double w : model.contact_shares()) contact_shares.push_back(w);
-    summary["contact_shares [-]"] = contact_shares;
-    summary["repartitions"] = model.repartitions();
     // Per thread: its work by phase and its waits in the threaded steps'
     // regions (how well the parts are balanced).
     io::Json threads = io::Json::array();
