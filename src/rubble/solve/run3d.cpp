@@ -12,10 +12,10 @@
 #include "rubble/io/history.h"
 #include "rubble/io/json.h"
 #include "rubble/io/run_dir.h"
-#include "rubble/io/vtk.h"
 #include "rubble/scene/build.h"
 #include "rubble/scene/compare.h"
 #include "rubble/solve/indentor3d.h"
+#include "rubble/solve/run_parts3d.h"
 #include "rubble/solve/run_resume.h"
 #include "rubble/solve/run_schedule.h"
 #include "rubble/solve/run_stop.h"
@@ -25,99 +25,10 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
-#include <optional>
 #include <ostream>
+#include <stdexcept>
 
 namespace rubble::solve {
-
-namespace {
-
-// The checkpoint layout of a 3D run (its own datasets beside the 2D ones'
-// names; docs/output.md).
-constexpr std::int64_t checkpoint_format3d = 4;
-
-io::Checkpoint to_checkpoint(const dem3d::Model3D::Snapshot& s) {
-  io::Checkpoint c;
-  c.format = checkpoint_format3d;
-  c.strings["model"] = "dem3d";
-  c.reals["time"] = {s.time};
-  c.integers["steps"] = {s.steps};
-  c.reals["body_centre"] = s.x;
-  c.reals["body_velocity"] = s.v;
-  c.reals["body_quaternion"] = s.q;
-  c.reals["body_momentum"] = s.p;
-  c.reals["body_force"] = s.f;
-  c.reals["body_torque"] = s.tau;
-  c.reals["plane_point"] = s.plane_point;
-  c.reals["plane_force"] = s.plane_force;
-  c.reals["plane_moment"] = s.plane_moment;
-  c.reals["plane_history"] = s.plane_rows;
-  c.integers["friction_pairs"] =
-      std::vector<std::int64_t>(s.history_pairs.begin(), s.history_pairs.end());
-  c.reals["friction_history"] = s.history_values;
-  c.reals["ledger"] = {s.work_in,  s.dissipated,     s.energy0,        s.power,
-                       s.power_in, s.contact_energy, s.buoyancy_energy};
-  c.integers["energy0_set"] = {s.energy0_set ? 1 : 0};
-  return c;
-}
-
-dem3d::Model3D::Snapshot from_checkpoint(const io::Checkpoint& c,
-                                         const std::filesystem::path& file) {
-  const io::CheckpointReader in{c, file};
-  dem3d::Model3D::Snapshot s;
-  const auto& ledger = in.reals("ledger");
-  if (ledger.size() != 7)
-    throw InputError(cat(file.string(), ": the checkpoint's 'reals/ledger' holds ", ledger.size(),
-                         " values, not 7"));
-  s.time = in.real("time");
-  s.steps = in.integer("steps");
-  s.x = in.reals("body_centre");
-  s.v = in.reals("body_velocity");
-  s.q = in.reals("body_quaternion");
-  s.p = in.reals("body_momentum");
-  s.f = in.reals("body_force");
-  s.tau = in.reals("body_torque");
-  s.plane_point = in.reals("plane_point");
-  s.plane_force = in.reals("plane_force");
-  s.plane_moment = in.reals("plane_moment");
-  s.plane_rows = in.reals("plane_history");
-  for (const std::int64_t v : in.integers("friction_pairs"))
-    s.history_pairs.push_back(static_cast<std::int32_t>(v));
-  s.history_values = in.reals("friction_history");
-  s.work_in = ledger[0];
-  s.dissipated = ledger[1];
-  s.energy0 = ledger[2];
-  s.power = ledger[3];
-  s.power_in = ledger[4];
-  s.contact_energy = ledger[5];
-  s.buoyancy_energy = ledger[6];
-  s.energy0_set = in.integer("energy0_set") != 0;
-  return s;
-}
-
-} // namespace
-
-Checkpoint3D read_checkpoint3d(const std::filesystem::path& file) {
-  const io::Checkpoint cp = io::read_checkpoint(file);
-  const io::CheckpointReader in{cp, file};
-  if (cp.format != checkpoint_format3d || in.string("model") != "dem3d")
-    throw InputError(cat(file.string(), ": not a checkpoint of a 3D run of this format (format ",
-                         cp.format, ", this build reads ", checkpoint_format3d, ")"));
-  Checkpoint3D c;
-  c.state = from_checkpoint(cp, file);
-  const auto& r = in.reals("driver_times");
-  if (r.size() != 6)
-    throw InputError(cat(file.string(), ": the checkpoint's driver state is malformed"));
-  c.test_start = r[3];
-  c.phase = r[4];
-  if (cp.reals.count("driver_step")) {
-    const auto& st = in.reals("driver_step");
-    if (st.empty() || !(st[0] > 0))
-      throw InputError(cat(file.string(), ": the checkpoint's 'reals/driver_step' is malformed"));
-    c.step = st[0];
-  }
-  return c;
-}
 
 RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ostream& log) {
   using clock = std::chrono::steady_clock;
@@ -132,10 +43,8 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   if (resume) {
     const std::string file = options.resume.string();
     cp = io::read_checkpoint(options.resume);
+    detail::check_format3d(cp, options.resume);
     const io::CheckpointReader in{cp, options.resume};
-    if (cp.format != checkpoint_format3d || in.string("model") != "dem3d")
-      throw InputError(cat(file, ": not a checkpoint of a 3D run of this format (format ",
-                           cp.format, ", this build reads ", checkpoint_format3d, ")"));
     run_id = in.string("run_id");
     if (in.string("status") == "failed")
       throw InputError(cat(file, ": this is the state at which the run failed, kept for "
@@ -211,62 +120,13 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
     cols.add("porosity [-]",
              [&model, lo, hi, box] { return 1 - model.solid_volume_in_box(lo, hi) / box; });
   }
-  // Each plane's force and moment (about its point), then each prescribed
-  // or fixed material's force on its blocks (the blocks' loads on them):
-  // the means over the record interval (the steps' trapezoid impulses over
-  // the interval's time, so that the momentum balance of a record holds
-  // exactly), the current values at the first record.
-  std::vector<std::int32_t> load_materials;
-  std::vector<std::string> load_names;
-  for (std::int32_t p = 0; p < model.num_planes(); ++p) {
-    const std::string n = model.plane_name(p);
-    for (const char* q : {"F_", "M_"})
-      for (const char* c : {"_x", "_y", "_z"})
-        load_names.push_back(q + n + c + (q[0] == 'F' ? " [N]" : " [N m]"));
-  }
-  {
-    std::int32_t mi = 0;
-    for (const auto& [name, mat] : s.dem3d->materials) {
-      const std::int32_t id = mi++;
-      if (mat.motion == "free") continue;
-      load_materials.push_back(id);
-      for (const char* c : {"_x", "_y", "_z"}) load_names.push_back("F_" + name + c + " [N]");
-    }
-  }
-  auto loads_now = [&model, &load_materials](std::vector<double>& out) {
-    out.clear();
-    for (std::int32_t p = 0; p < model.num_planes(); ++p) {
-      const auto f = model.plane_force(p), m = model.plane_moment(p);
-      out.insert(out.end(), f.begin(), f.end());
-      out.insert(out.end(), m.begin(), m.end());
-    }
-    for (const std::int32_t id : load_materials) {
-      double f[3] = {0, 0, 0};
-      for (std::int32_t b = 0; b < model.num_bodies(); ++b)
-        if (model.material(b) == id) {
-          const auto fb = model.force(b);
-          for (int d = 0; d < 3; ++d) f[d] += fb[d];
-        }
-      out.insert(out.end(), f, f + 3);
-    }
-  };
-  std::vector<double> impulse(load_names.size(), 0.0), load_prev, load_cur, means;
-  double impulse_time = 0;
-  // The loads' means over the record interval into `means` (the current
-  // values at a record without steps since the last).
-  auto load_means = [&] {
-    if (impulse_time > 0) {
-      means.resize(impulse.size());
-      for (std::size_t i = 0; i < impulse.size(); ++i) means[i] = impulse[i] / impulse_time;
-    } else {
-      loads_now(means);
-    }
-  };
-  loads_now(load_prev);
-  if (!load_names.empty())
-    cols.add(load_names, [&](std::vector<double>& r) {
-      load_means();
-      r.insert(r.end(), means.begin(), means.end());
+  // The planes' and the prescribed or fixed materials' loads, as means
+  // over the record interval (Loads3D).
+  detail::Loads3D loads(model, d3);
+  if (!loads.empty())
+    cols.add(loads.names(), [&](std::vector<double>& r) {
+      const auto& m = loads.means(model);
+      r.insert(r.end(), m.begin(), m.end());
     });
   // The indentor's columns: y_I, F_I (the mean over the record interval of
   // the rubble's force on it against its travel, from the same impulses),
@@ -277,29 +137,27 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
     // loads: its plane's columns or its material's.
     std::size_t at = 0;
     if (gauge.plane() >= 0) {
-      at = 6 * static_cast<std::size_t>(gauge.plane());
+      at = loads.plane_column(gauge.plane());
     } else {
-      at = 6 * static_cast<std::size_t>(model.num_planes());
       std::int32_t mi = 0;
       for (const auto& entry : s.dem3d->materials) {
         if (entry.first == ind.name) break;
         ++mi;
       }
-      for (const std::int32_t id : load_materials) {
-        if (id == mi) break;
-        at += 3;
-      }
+      at = loads.material_column(mi);
+      if (at >= loads.names().size())
+        throw std::logic_error(cat("3D run: the indentor '", ind.name, "' has no load columns"));
     }
     cols.add("y_I [m]", [&] { return phase == 1 ? gauge.travel(model) : 0.0; });
     cols.add("F_I [N]", [&, at] {
       // The loads' columns were filled just before, in the same row; against
       // the travel the indentor's load is positive.
-      const double* f = &means[at];
+      const double* f = &loads.last_means()[at];
       return -(f[0] * ind_dir[0] + f[1] * ind_dir[1] + f[2] * ind_dir[2]);
     });
     if (gauge.wall() >= 0) // the rubble's push on the wall, along its outward normal
       cols.add("F_x [N]", [&, w = gauge.wall()] {
-        const double* f = &means[6 * static_cast<std::size_t>(w)];
+        const double* f = &loads.last_means()[loads.plane_column(w)];
         const auto n = model.plane_normal(w);
         return -(f[0] * n[0] + f[1] * n[1] + f[2] * n[2]);
       });
@@ -321,12 +179,12 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
   std::int64_t rows_written = 0, frames_written = 0;
   detail::Periodic rec_sched, frame_sched, cp_sched; // the record, frame and checkpoint schedules
   if (resume) {
-    model.restore(from_checkpoint(cp, options.resume));
+    model.restore(detail::from_checkpoint3d(cp, options.resume));
     const io::CheckpointReader in{cp, options.resume};
     const auto& d = in.integers("driver_counts");
     const auto& r = in.reals("driver_times");
-    const auto& imp = in.reals("driver_impulse");
-    if (d.size() != 3 || r.size() != 6 || imp.size() != impulse.size())
+    auto imp = in.reals("driver_impulse");
+    if (d.size() != 3 || r.size() != 6 || imp.size() != loads.impulse().size())
       throw InputError(
           cat(options.resume.string(), ": the checkpoint's driver state is malformed"));
     rows_written = d[0];
@@ -337,9 +195,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
     cp_sched.next = r[2];
     t_offset = r[3];
     phase = r[4];
-    impulse_time = r[5];
-    impulse = imp;
-    loads_now(load_prev); // the restored state's loads
+    loads.restore(model, std::move(imp), r[5]); // with the restored state's loads
     auto c0 = in.reals("driver_test_centres");
     if (has_indentor && c0.size() != 3 * static_cast<std::size_t>(model.num_bodies()))
       throw InputError(cat(options.resume.string(),
@@ -367,124 +223,24 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
              : io::HistoryWriter(result.dir / "history", cols.names(),
                                  io::HistoryMetadata{s.seed, s.name, RUBBLE_VERSION});
 
-  // VTK: the tetrahedra at their current positions, with body and material
-  // ids, displacement and velocity (mesh::Mesh of the initial positions).
-  std::vector<std::int32_t> offsets = {0}, cells,
-                            cell_body(model.tet_body().begin(), model.tet_body().end());
-  for (std::size_t t = 0; t < model.tets().size() / 4; ++t) {
-    for (int k = 0; k < 4; ++k) cells.push_back(model.tets()[4 * t + k]);
-    offsets.push_back(static_cast<std::int32_t>(cells.size()));
-  }
-  std::vector<std::int32_t> body_material;
-  for (std::int32_t b = 0; b < model.num_bodies(); ++b) body_material.push_back(model.material(b));
-  std::vector<std::string> names;
-  for (const auto& [n, m] : s.dem3d->materials) names.push_back(n);
-  const mesh::Mesh vtk_mesh(
-      3, mesh::CellType::tet4, std::vector<double>(model.nodes().begin(), model.nodes().end()),
-      graph::AdjacencyList<std::int32_t>(cells, offsets), cell_body, body_material, names);
-  std::filesystem::create_directories(result.dir / "vtk");
-  io::PvdSeries series = resume ? io::PvdSeries::resume(result.dir / "rubble.pvd", frames_written)
-                                : io::PvdSeries(result.dir / "rubble.pvd");
-  // The planes and plates as polygons of their own series (planes.pvd):
-  // plates by their outline and hole, infinite planes as squares reaching
-  // past the blocks' initial box by half its largest extent.
-  std::optional<io::PvdSeries> plane_series;
-  dem3d::Vec3 box_centre{};
-  double box_half = 1;
-  if (model.num_planes() > 0) {
-    plane_series = resume ? io::PvdSeries::resume(result.dir / "planes.pvd", frames_written)
-                          : io::PvdSeries(result.dir / "planes.pvd");
-    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
-    for (std::size_t i = 0; i < model.nodes().size(); ++i) {
-      lo[i % 3] = std::min(lo[i % 3], model.nodes()[i]);
-      hi[i % 3] = std::max(hi[i % 3], model.nodes()[i]);
-    }
-    double ext = 0;
-    for (int d = 0; d < 3; ++d) {
-      box_centre[d] = 0.5 * (lo[d] + hi[d]);
-      ext = std::max(ext, hi[d] - lo[d]);
-    }
-    box_half = ext > 0 ? ext : 1.0;
-  }
-  std::vector<double> outline, hole, plane_points;
-  std::vector<std::int64_t> plane_offsets;
-  std::vector<std::pair<std::string, std::vector<std::int32_t>>> plane_ints = {{"plane_id", {}},
-                                                                               {"hole", {}}};
-  auto plane_frame = [&] {
-    plane_points.clear();
-    plane_offsets.assign(1, 0);
-    plane_ints[0].second.clear();
-    plane_ints[1].second.clear();
-    for (std::int32_t p = 0; p < model.num_planes(); ++p) {
-      model.plane_outline(p, box_centre, box_half, outline, hole);
-      for (const auto* poly : {&outline, &hole}) {
-        if (poly->empty()) continue;
-        plane_points.insert(plane_points.end(), poly->begin(), poly->end());
-        plane_offsets.push_back(static_cast<std::int64_t>(plane_points.size() / 3));
-        plane_ints[0].second.push_back(p);
-        plane_ints[1].second.push_back(poly == &hole ? 1 : 0);
-      }
-    }
-    const std::string name = cat("vtk/planes_", frames_written, ".vtu");
-    io::write_polygons_vtu(result.dir / name, plane_points, plane_offsets, plane_ints);
-    plane_series->add(model.time(), name);
-  };
-  std::vector<double> node_velocity(model.nodes().size());
-  std::vector<double> body_ratio, cell_ratio(model.tet_body().size()),
-      cell_displacement(3 * model.tet_body().size());
-  auto frame = [&] {
-    if (plane_series) plane_frame();
-    for (std::int32_t b = 0; b < model.num_bodies(); ++b) {
-      const auto c = model.centre(b), v = model.velocity(b), w = model.omega(b);
-      for (std::int32_t n = model.node_begin(b); n < model.node_end(b); ++n) {
-        const double* x = &model.nodes()[3 * static_cast<std::size_t>(n)];
-        const double r[3] = {x[0] - c[0], x[1] - c[1], x[2] - c[2]};
-        double* u = &node_velocity[3 * static_cast<std::size_t>(n)];
-        u[0] = v[0] + w[1] * r[2] - w[2] * r[1];
-        u[1] = v[1] + w[2] * r[0] - w[0] * r[2];
-        u[2] = v[2] + w[0] * r[1] - w[1] * r[0];
-      }
-    }
-    const std::string name = cat("vtk/state_", frames_written, ".vtu");
-    if (has_indentor) {
-      // Each block's displacement since the test started and its ratio R
-      // to the indentor's (Fig. 4.4), on the block's tetrahedra.
-      gauge.displacement_ratio(model, body_ratio);
-      const auto& c0 = gauge.test_centres();
-      const auto tb = model.tet_body();
-      for (std::size_t t = 0; t < tb.size(); ++t) {
-        const std::int32_t b = tb[t];
-        const auto c = model.centre(b);
-        cell_ratio[t] = body_ratio[b];
-        for (int d = 0; d < 3; ++d)
-          cell_displacement[3 * t + d] = c[d] - c0[3 * static_cast<std::size_t>(b) + d];
-      }
-      const io::Field fields[] = {{"R [-]", 1, cell_ratio},
-                                  {"test_displacement [m]", 3, cell_displacement}};
-      io::write_vtu(result.dir / name, vtk_mesh, model.nodes(), node_velocity, {}, fields);
-    } else {
-      io::write_vtu(result.dir / name, vtk_mesh, model.nodes(), node_velocity);
-    }
-    series.add(model.time(), name);
-    ++frames_written;
-  };
+  detail::Frames3D frames(model, d3, result.dir, resume, frames_written);
+  auto frame = [&] { frames.write(model, has_indentor ? &gauge : nullptr); };
   auto record = [&] {
     e = model.energies();
     cols.fill(row);
     history.record(row);
     ++rows_written;
-    std::fill(impulse.begin(), impulse.end(), 0.0);
-    impulse_time = 0;
+    loads.clear();
   };
   auto checkpoint = [&](const std::string& file, const std::string& status) {
-    io::Checkpoint c = to_checkpoint(model.snapshot());
+    io::Checkpoint c = detail::to_checkpoint3d(model.snapshot());
     c.strings["run_id"] = run_id;
     c.strings["scene"] = s.resolved_toml;
     c.strings["status"] = status;
-    c.integers["driver_counts"] = {rows_written, frames_written, test_start};
-    c.reals["driver_times"] = {rec_sched.next, frame_sched.next, cp_sched.next, t_offset,
-                               phase,          impulse_time};
-    c.reals["driver_impulse"] = impulse;
+    c.integers["driver_counts"] = {rows_written, frames.written(), test_start};
+    c.reals["driver_times"] = {rec_sched.next, frame_sched.next,    cp_sched.next, t_offset,
+                               phase,          loads.impulse_time()};
+    c.reals["driver_impulse"] = loads.impulse();
     c.reals["driver_test_centres"] = gauge.test_centres();
     c.reals["driver_rest_since"] = {rest_since};
     c.reals["driver_step"] = {step.dt(), step.dt_min(), static_cast<double>(step.changes())};
@@ -633,13 +389,7 @@ RunResult run_scene3d(const scene::Scene& s, const RunOptions& options, std::ost
             std::min(1.0, (model.time() + 0.5 * step.dt() - t_offset) / ind.ramp));
       const double h = step.dt();
       model.step(h);
-      if (!impulse.empty()) {
-        loads_now(load_cur);
-        for (std::size_t i = 0; i < impulse.size(); ++i)
-          impulse[i] += 0.5 * (load_prev[i] + load_cur[i]) * h;
-        impulse_time += h;
-        load_prev.swap(load_cur);
-      }
+      loads.add_step(model, h);
       if (model.steps() % 16 == 0 && !s.time.allow_unstable) {
         const dem3d::StepBound3D live = model.step_bound();
         auto where = [&] { return cat(" (block ", live.body, ", ", live.contacts, " contacts)"); };
