@@ -26,4 +26,14 @@ inline int team_size() {
 #endif
 }
 
+/// The threads a pass can run of n asked for: n, or 1 in a build without
+/// OpenMP.
+inline int usable_threads(int n) {
+#ifdef _OPENMP
+  return n;
+#else
+  return n > 0 ? 1 : n;
+#endif
+}
+
 } // namespace rubble

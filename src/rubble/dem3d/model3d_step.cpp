@@ -4,6 +4,7 @@
 
 #include "rubble/common/error.h"
 #include "rubble/common/format.h"
+#include "rubble/common/threads.h"
 #include "rubble/contact/halfspace3d.h"
 #include "rubble/loads/drag3d.h"
 
@@ -266,11 +267,7 @@ void Model3D::water_loads() {
 
 void Model3D::set_threads(int n) {
   if (n < 1) throw InputError(cat("3D DEM: ", n, " threads"));
-#ifdef _OPENMP
-  _threads = n;
-#else
-  _threads = 1;
-#endif
+  _threads = usable_threads(n);
 }
 
 } // namespace rubble::dem3d
