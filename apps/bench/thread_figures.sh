@@ -3,8 +3,8 @@
 # Model2D::ThreadTimes), for one or more builds in alternating rounds:
 # docs/developer/benchmarks.md, "Each thread's time".
 #   sh apps/bench/thread_figures.sh [ROUNDS] [program ...]   (source directory)
-# Prints per round and program the steps' wall time [s], each thread's waits and busy time [s]
-# (its phases' sum), the thread shares and the contact shares at the end. EXTRA adds options.
+# Prints per round and program the steps' wall time [s] and each thread's waits and busy time
+# [s] (its phases' sum). EXTRA adds options.
 set -e
 R=${1:-3}
 [ $# -gt 0 ] && shift
