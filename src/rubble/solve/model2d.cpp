@@ -261,6 +261,7 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup
     _surface_frozen.assign(_surface.size(), 0);
     apply_sleep_set();
   }
+  list_passes();
 }
 
 void Model2D::set_motion_scale(double s) {

@@ -30,7 +30,9 @@
 #include "rubble/solve/energies.h"
 #include "rubble/solve/energy_ledger.h"
 #include "rubble/solve/model2d_setup.h"
+#include "rubble/solve/model2d_threading.h"
 #include "rubble/solve/point_state.h"
+#include "rubble/solve/step_plan2d.h"
 
 #include <array>
 #include <chrono>
@@ -63,7 +65,10 @@ public:
   bonds::TieMerge tie_merge() const { return _tie_merge; }
 
   /// Mass-proportional damping rate alpha [1/s]: f -= alpha m v (settling).
-  void set_mass_damping(double alpha) { _alpha = alpha; }
+  void set_mass_damping(double alpha) {
+    _alpha = alpha;
+    list_passes();
+  }
   /// While false, intact bonds do not fail (settling).
   void set_bonds_breakable(bool b) { _bonds_breakable = b; }
   /// Freezes the bonds at rest: the force each intact bond point holds in
@@ -99,7 +104,7 @@ public:
   /// thread, each > 0, normalised to sum 1 (processors of known unequal
   /// speed; tests of lopsided parts); call after set_threads. Results do
   /// not depend on the shares.
-  std::span<const double> thread_shares() const { return _share; }
+  std::span<const double> thread_shares() const { return _par.share; }
   void set_thread_shares(std::span<const double> shares);
   /// The smallest pass that runs threaded: cells (element and buoyancy
   /// passes; bond points for the bond passes, triangles for the broad
@@ -114,6 +119,7 @@ public:
     _min_par_nodes = nodes;
     _min_par_pairs = pairs;
     _thresholds_set = true;
+    list_passes();
   }
   /// The thresholds set_threads takes without set_parallel_thresholds():
   /// a pass pays threaded only where it outweighs the parallel region that
@@ -203,6 +209,10 @@ public:
   /// Cauchy stress per cell (5 values: xx, yy, xy, zz, von Mises) [Pa];
   /// zero for rigid and prescribed cells.
   std::vector<double> cell_stress() const;
+  /// The passes of a step and their schedule (step_plan2d.h), from what
+  /// the scene has; computed again when the threads, the mass damping or
+  /// the sleeping set change.
+  const StepPlan& plan() const { return _plan; }
   /// The passes the model runs, for the log.
   std::string describe_passes() const;
   /// Wall time [s] the steps spent in each pass since the model was built,
@@ -231,18 +241,8 @@ public:
   /// and its time waiting for the others (at the barriers and the regions'
   /// ends). What the balance of the threads' parts is judged by; the pass
   /// times above are thread 0's. Empty on one thread.
-  struct ThreadTimes {
-    double cells = 0;         ///< broad-phase check, cell forces
-    double buoyancy = 0;      ///< buoyancy of the cells
-    double contact = 0;       ///< contact pairs
-    double gather = 0;        ///< the cells' forces on the thread's nodes, cohesive forces
-    double loads = 0;         ///< the contact join and the body loads of the thread's nodes
-    double ties = 0;          ///< accelerations and tie groups (with bonds)
-    double update = 0;        ///< velocities and positions of the thread's nodes
-    double wait = 0;          ///< waiting for the other threads
-    std::int64_t regions = 0; ///< parallel regions timed
-    double busy() const { return cells + buoyancy + contact + gather + loads + ties + update; }
-  };
+  /// (model2d_threading.h)
+  using ThreadTimes = ThreadTimes2D;
   std::vector<ThreadTimes> thread_times() const;
   /// Stick-slip tangential spring stiffness k_t of one contact key [Pa]
   /// (ContactParams::k_t): friction_stiffness_factor x the penalty.
@@ -334,13 +334,13 @@ private:
   // joined: the element region's contact pairs to join (_contact_done,
   // which that region's thread 0 sets for after it).
   void node_part(NodeStep& ns, int t, int team, bool joined);
-  /// The damping dissipation of block b of sum_block free nodes (_dnode).
+  /// The damping dissipation of block b of sum_block free nodes (_par.dnode).
   void damp_block(std::size_t b);
   /// The forces of a step. fused: the body loads are left to step()'s node
-  /// work (fused_step()), which then calls close_loads(); ns: that work,
+  /// work (StepSchedule::fused), which then calls close_loads(); ns: that work,
   /// which the element region then runs itself when it can (the step in one
   /// parallel region: ns->done).
-  void compute_forces(double dt, Lap& lap, bool fused, NodeStep* ns = nullptr);
+  void compute_forces(double dt, Lap& lap, const StepSchedule& sched, NodeStep* ns = nullptr);
   /// The sums of the loads (damping, boundaries, viscosity, still bodies)
   /// into _dissipation_rate and _power_in, after the body loads.
   void close_loads(double dissipation, double power_in, double element_power);
@@ -354,11 +354,9 @@ private:
   // (model2d_bodies.cpp): their kinetic energy at v(n) into `kinetic` when
   // asked, their velocities' sum into `vsum` (the blow-up check).
   void move_bodies(double dt, double kick, bool want_energy, double& kinetic, double& vsum);
-  /// Whether a step fuses the body loads into step()'s node region (and the
-  /// cells' buoyancy loads into the element region): threaded cells and
-  /// node loops, and nothing between the loads and the update (no energy
-  /// record in the step, no sleeping, no drag).
-  bool fused_step(bool want_energy) const;
+  /// The plan from the scene's state (_plan).
+  void list_passes();
+  StepPlan _plan;
   /// Weight of node n (gm: g over the mass scale) and its mass-proportional
   /// damping (returns its dissipation rate [W/m]), as every node loop adds them.
   void weigh_node(std::int32_t n, double gm) { _nodes.f[2 * n + 1] -= _nodes.m[n] * gm; }
@@ -372,24 +370,8 @@ private:
   double damp_node(std::int32_t n) {
     return points::damp<2>(_nodes.fp(n), _nodes.vp(n), _alpha * _nodes.m[n]);
   }
-  bool elements_threaded() const {
-    return _threads > 1 && !_act_cells.empty() && _act_cells.size() >= _min_par_cells;
-  }
-  /// The contact pass's sums. Summed in blocks of pair_sum_block pairs of
-  /// the pair list, the blocks then in order, on any number of threads (a
-  /// thread sums the blocks of its own chunks: the entries it keeps need no
-  /// other processor's reading).
-  struct ContactSums {
-    double energy = 0, dissipation = 0, spring = 0, slip = 0;
-    std::int64_t pairs = 0;
-    void add(const ContactSums& b) {
-      energy += b.energy;
-      dissipation += b.dissipation;
-      spring += b.spring;
-      slip += b.slip;
-      pairs += b.pairs;
-    }
-  };
+  /// The contact pass's sums, in blocks of pair_sum_block pairs (model2d_threading.h).
+  using ContactSums = detail::ContactSums;
   static constexpr std::size_t pair_sum_block = 32;
   /// Adds the contact forces of the current pair list into f.
   /// hist: the stick-slip history to update (nullptr: read it, keep it).
@@ -445,7 +427,7 @@ private:
   void element_pass(double* power, Lap* lap = nullptr, bool check_broad = false, double buoy_g = 0,
                     const ContactArgs* contact = nullptr, NodeStep* ns = nullptr);
   double buoyancy_pass(double g);
-  /// Threaded buoyancy: thread t of a team its blocks' cell loads (_wb) and
+  /// Threaded buoyancy: thread t of a team its blocks' cell loads (_par.wb) and
   /// energies (_buoy_sum); then each node's loads added in cell order.
   void buoyancy_cells(int t, int team, double g);
   void buoyancy_scatter(std::int64_t n0, std::int64_t n1);
@@ -526,11 +508,6 @@ private:
   bonds::TieWorkspace _tie_ws;
   std::vector<double> _a, _hold;
   std::int64_t _softening = 0; // bond points softening (the cohesive pass has work)
-  // The holding forces of the threaded step's tie parts 1, 2, ... (part 0:
-  // _hold): each part's own array (the points of two parts interleave in
-  // _hold's lines), read by its own groups' failure checks at once and by
-  // those of the groups it shares as their first part, after the region.
-  std::vector<std::vector<double>> _part_hold;
   graph::AdjacencyList<std::int32_t> _node_surface; // node -> surface triangles
   void update_contact_exclusions();                 // from all bond states (construction, restore)
   void release_contact_exclusions(); // after a step: drop the pairs of the points that failed
@@ -584,104 +561,18 @@ private:
   bool _thresholds_set = false; // set_parallel_thresholds() called
   int _bond_threads = 1;        // threads of the bond passes (bond points >= _min_par_cells)
   PassTimes _pass_times;
-  bonds::CohesiveWorkspace _coh_ws; // threaded cohesive pass
   std::vector<double> _block_sum;
-  std::vector<double> _damp_sum;        // mass-damping dissipation per block of free nodes
-  std::vector<double> _buoy_sum;        // buoyancy energy per block of loaded cells
-  std::vector<double> _dnode;           // fused step: damping dissipation per free node
-  std::vector<std::int64_t> _thread_lo; // fused step: per thread its first free-node entry
-  bool _broad_far = false;              // the element region's broad-phase check
-  bool _contact_done = false;           // the element region evaluated the contact pairs
-  ContactSums _contact_sums;            // its sums
+  std::vector<double> _damp_sum; // mass-damping dissipation per block of free nodes
+  std::vector<double> _buoy_sum; // buoyancy energy per block of loaded cells
+  bool _broad_far = false;       // the element region's broad-phase check
+  bool _contact_done = false;    // the element region evaluated the contact pairs
+  ContactSums _contact_sums;     // its sums
   // Fused step: compute_forces()'s sums for close_loads() after the node region.
   double _pending_dissipation = 0, _pending_element_power = 0;
   std::vector<std::int32_t> _block_bad;
-  // Threaded element and buoyancy passes: per-cell nodal loads (fe: 6 per
-  // deformable cell; wb: 3 per loaded cell, y only), gathered per node in
-  // cell order through node -> slot (3 i + corner) lists.
-  graph::AdjacencyList<std::int32_t> _elem_slots, _buoy_slots;
-  std::vector<double> _fe, _wb;
-  // Per thread its first block of the element / buoyancy pass's cells
-  // (threads + 1 entries), aligned with the node split.
-  std::vector<std::size_t> _elem_split, _buoy_split;
-  // Each thread's share of the work (sums to 1; equal unless set).
-  std::vector<double> _share;
-  // ThreadTimes per thread with the clock of its current phase, a cache
-  // line each. tick(t, slot): the time since the last tick goes to slot.
-  struct alignas(64) ThreadClock {
-    ThreadTimes times;
-    std::chrono::steady_clock::time_point t;
-  };
-  mutable std::vector<ThreadClock> _thread_clock;
-  void tick(int t, double ThreadTimes::*slot) {
-    ThreadClock& c = _thread_clock[static_cast<std::size_t>(t)];
-    const auto now = std::chrono::steady_clock::now();
-    c.times.*slot += std::chrono::duration<double>(now - c.t).count();
-    c.t = now;
-  }
-  void clock_start(int t) {
-    ThreadClock& c = _thread_clock[static_cast<std::size_t>(t)];
-    c.t = std::chrono::steady_clock::now();
-    ++c.times.regions;
-  }
-  // After a region: each thread's time from its last tick to the region's end.
-  void clock_close(int team) {
-    const auto now = std::chrono::steady_clock::now();
-    for (int t = 0; t < team; ++t) {
-      ThreadClock& c = _thread_clock[static_cast<std::size_t>(t)];
-      c.times.wait += std::chrono::duration<double>(now - c.t).count();
-    }
-  }
   void partition();
-  // Threaded contact pass: per range of chunks its touching pairs' results,
-  // for the join of its thread's own nodes.
-  struct PairEntry { // a touching pair
-    std::int32_t k;
-    contact::PairResult r;
-  };
-  // Per range of chunks (one per thread), each list on its own cache line
-  // (the threads' vector headers side by side would share the line that
-  // every push_back writes).
-  struct alignas(64) PairList {
-    std::vector<PairEntry> v;
-  };
-  mutable std::vector<PairList> _pair_out;
-  // The forces of range r's touching pairs on thread u's nodes, in pair
-  // and node order (list r * threads + u; u of the team that evaluated):
-  // the only part of another thread's pairs a thread reads in the join.
-  struct ForceOnNode {
-    std::int32_t node;
-    double f[2];
-  };
-  struct alignas(64) ExportList {
-    std::vector<ForceOnNode> v;
-  };
-  mutable std::vector<ExportList> _pair_export;
-  mutable std::vector<ContactSums> _pair_block_sums; // per block of pair_sum_block pairs
-  struct alignas(64) BodyCounts {
-    std::vector<double> v;
-  };
-  mutable std::vector<BodyCounts> _thread_points; // per thread: contact points per body
-  mutable std::vector<double> _chunk_cost;        // per chunk, at the last step
-  std::vector<std::int32_t> _node_split;          // thread t owns node ids [split[t], split[t + 1])
-  std::vector<double> _thread_sum;                // per thread: the update's velocity sum
-  std::vector<std::int32_t> _thread_released;     // per thread: bond points it released
-  std::vector<std::uint8_t> _thread_bad;          // per thread: an inverted cell in its blocks
-  std::vector<std::uint8_t> _thread_far;          // per thread: its part of the broad-phase check
-  std::vector<std::int32_t> _thread_groups;       // tie groups in the order of their first nodes
-  std::vector<std::int32_t>
-      _tie_part; // part q's own groups, then its shared ones; part q + 1's ...
-  std::vector<std::int32_t>
-      _tie_part_off;                    // part q: own [off[2q], off[2q + 1]), shared to off[2q + 2]
-  std::vector<std::int32_t> _tie_cross; // shared groups by their first part, for the checks
-  std::vector<std::int32_t> _tie_cross_off; // first part q: [off[q], off[q + 1])
-  std::vector<std::int32_t> _coh_pts;  // bond points by part (partition()), part q's in point order
-  std::vector<std::uint8_t> _coh_role; // per entry: bonds::cohesive_own, _first or _other
-  std::vector<std::int32_t> _coh_off;  // part q: [off[q], off[q + 1])
-  std::vector<std::vector<bonds::CohesiveDeferred>> _coh_deferred; // per part, this step's
-  std::vector<std::int32_t> _thread_broke;       // per thread: points its cohesive part broke
-  mutable std::size_t _chunk_size = 0;           // pairs per chunk at the last step
-  mutable std::vector<std::size_t> _chunk_split; // ranges: chunks [split[r], split[r + 1])
+  // The threads' parts and the threaded passes' results (model2d_threading.h).
+  detail::ThreadParts2D _par;
 
   Energies _energy;     // state energies of the last step that asked for them
   EnergyLedger _ledger; // E(0), work and dissipation

@@ -217,30 +217,30 @@ void Model2D::contact_prepare_parts() const {
   const std::size_t chunk =
       std::clamp<std::size_t>(pairs.size() / (8 * nt), 32, 256) / pair_sum_block * pair_sum_block;
   const std::size_t nch = blocks(pairs.size(), chunk);
-  _pair_block_sums.resize(blocks(pairs.size(), pair_sum_block));
-  if (_chunk_cost.size() != nch || _chunk_size != chunk) _chunk_cost.assign(nch, 1.0);
-  _chunk_size = chunk;
-  _chunk_split.assign(nt + 1, nch);
+  _par.pair_block_sums.resize(blocks(pairs.size(), pair_sum_block));
+  if (_par.chunk_cost.size() != nch || _par.chunk_size != chunk) _par.chunk_cost.assign(nch, 1.0);
+  _par.chunk_size = chunk;
+  _par.chunk_split.assign(nt + 1, nch);
   {
     // The ranges' costs in proportion to the threads' shares.
     double total = 0;
-    for (double c : _chunk_cost) total += c;
-    double run = 0, want = _share[0];
+    for (double c : _par.chunk_cost) total += c;
+    double run = 0, want = _par.share[0];
     std::size_t t = 1;
-    _chunk_split[0] = 0;
+    _par.chunk_split[0] = 0;
     // Each cut at the chunk boundary nearest its target (a cut always after
     // the chunk that crosses it gave thread 0 half a chunk too much).
     for (std::size_t c = 0; c < nch && t < nt; ++c) {
       const double before = run;
-      run += _chunk_cost[c];
+      run += _par.chunk_cost[c];
       while (t < nt && run >= total * want) {
         const double target = total * want;
-        _chunk_split[t] = run - target <= target - before ? c + 1 : c;
-        want += _share[t++];
+        _par.chunk_split[t] = run - target <= target - before ? c + 1 : c;
+        want += _par.share[t++];
       }
     }
     for (std::size_t u = 1; u <= nt; ++u)
-      _chunk_split[u] = std::max(_chunk_split[u], _chunk_split[u - 1]);
+      _par.chunk_split[u] = std::max(_par.chunk_split[u], _par.chunk_split[u - 1]);
   }
 }
 
@@ -248,14 +248,14 @@ void Model2D::contact_eval_part(int t, int team, double dt, const contact::Conta
                                 double* hist) const {
   const auto pairs = _broad.pairs();
   const auto nt = static_cast<std::size_t>(_threads);
-  const std::size_t chunk = _chunk_size;
+  const std::size_t chunk = _par.chunk_size;
   const std::int64_t nn = num_nodes();
-  const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
+  const auto [n0, n1] = owned_nodes(_par.node_split, _threads, t, team, nn);
   contact::ContactParams q = p;
   double h[contact::keys_per_pair];
   // The thread's own count of the contact points per body (summed over
   // the threads in the join: whole numbers, so in any order).
-  std::vector<double>& points = _thread_points[static_cast<std::size_t>(t)].v;
+  std::vector<double>& points = _par.thread_points[static_cast<std::size_t>(t)].v;
   std::fill(points.begin(), points.end(), 0.0);
   // Evaluated in place; the sums taken here, block by block; a touching
   // pair kept for the join of the thread's own nodes, its forces on other
@@ -263,18 +263,18 @@ void Model2D::contact_eval_part(int t, int team, double dt, const contact::Conta
   // otherwise be read by the other processor in the join and, at the next
   // step's writing, taken back from it (the shortened punch-through's
   // contact pass 20 % slower on two threads for that alone).
-  PairEntry e;
+  detail::ThreadParts2D::PairEntry e;
   const std::uint8_t* excluded = _broad.excluded().data();
   for (auto r = static_cast<std::size_t>(t); r < nt; r += static_cast<std::size_t>(team)) {
-    auto& out = _pair_out[r].v;
+    auto& out = _par.pair_out[r].v;
     out.clear();
-    ExportList* ex = &_pair_export[r * nt];
+    detail::ThreadParts2D::ExportList* ex = &_par.pair_export[r * nt];
     for (int u = 0; u < team; ++u) ex[u].v.clear();
     auto send = [&](std::int32_t node, const double* fn) {
       if (node >= n0 && node < n1) return;
-      ex[owner_of(_node_split, _threads, team, nn, node)].v.push_back({node, {fn[0], fn[1]}});
+      ex[owner_of(_par.node_split, _threads, team, nn, node)].v.push_back({node, {fn[0], fn[1]}});
     };
-    for (std::size_t c = _chunk_split[r]; c < _chunk_split[r + 1]; ++c) {
+    for (std::size_t c = _par.chunk_split[r]; c < _par.chunk_split[r + 1]; ++c) {
       const std::size_t begin = out.size(), k0 = c * chunk,
                         k1 = std::min(pairs.size(), (c + 1) * chunk);
       std::size_t skipped = 0; // joined by intact bonds: they would add nothing
@@ -297,11 +297,12 @@ void Model2D::contact_eval_part(int t, int team, double dt, const contact::Conta
             send(_surface_nodes[3 * j + d], &e.r.f[6 + 2 * d]);
           }
         }
-        _pair_block_sums[kb / pair_sum_block] = block;
+        _par.pair_block_sums[kb / pair_sum_block] = block;
       }
       // (A skipped pair costs about a tenth of a near miss.)
-      _chunk_cost[c] = static_cast<double>(k1 - k0 - skipped) + 0.1 * static_cast<double>(skipped) +
-                       10.0 * static_cast<double>(out.size() - begin);
+      _par.chunk_cost[c] = static_cast<double>(k1 - k0 - skipped) +
+                           0.1 * static_cast<double>(skipped) +
+                           10.0 * static_cast<double>(out.size() - begin);
     }
   }
 }
@@ -313,22 +314,22 @@ void Model2D::contact_join_part(int t, int team, std::span<double> f, ContactSum
   // by range; so a node's force stays in its owner's cache for the node
   // loops. Thread 0 also takes the sums (the blocks in order).
   const auto nt = static_cast<std::size_t>(_threads);
-  const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, num_nodes());
+  const auto [n0, n1] = owned_nodes(_par.node_split, _threads, t, team, num_nodes());
   for (std::size_t r = 0; r < nt; ++r)
     if (r % static_cast<std::size_t>(team) == static_cast<std::size_t>(t)) {
-      for (const auto& o : _pair_out[r].v)
+      for (const auto& o : _par.pair_out[r].v)
         add_pair_forces(static_cast<std::size_t>(o.k), o.r, f, n0, n1);
     } else {
-      for (const auto& o : _pair_export[r * nt + static_cast<std::size_t>(t)].v) {
+      for (const auto& o : _par.pair_export[r * nt + static_cast<std::size_t>(t)].v) {
         f[2 * static_cast<std::size_t>(o.node)] += o.f[0];
         f[2 * static_cast<std::size_t>(o.node) + 1] += o.f[1];
       }
     }
   if (t != 0) return;
-  for (const auto& b : _pair_block_sums) sums.add(b);
+  for (const auto& b : _par.pair_block_sums) sums.add(b);
   for (std::size_t b = 0; b < _points_next.size(); ++b) {
     double n = 0;
-    for (int u = 0; u < team; ++u) n += _thread_points[static_cast<std::size_t>(u)].v[b];
+    for (int u = 0; u < team; ++u) n += _par.thread_points[static_cast<std::size_t>(u)].v[b];
     _points_next[b] = n;
   }
 }

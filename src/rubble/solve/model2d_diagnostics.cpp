@@ -239,30 +239,30 @@ Model2D::Memory Model2D::memory() const {
             bytes(_geometry.area0) + bytes(_deformable_cells) + bytes(_loaded_cells) +
             bytes(_cell_h) + bytes(_surface) + bytes(_surface_nodes) + bytes(_surface_body) +
             bytes(_surface_kinematic) + bytes(_surface_rigid) + bytes(_surface_mass) +
-            bytes(_elem_slots) + bytes(_buoy_slots) + bytes(_fe) + bytes(_wb) + bytes(_block_sum) +
-            bytes(_damp_sum) + bytes(_block_bad) + bp.triangles + bytes(_act_cells) +
-            bytes(_act_loaded_tri) + bytes(_surface_frozen);
+            bytes(_par.elem_slots) + bytes(_par.buoy_slots) + bytes(_par.fe) + bytes(_par.wb) +
+            bytes(_block_sum) + bytes(_damp_sum) + bytes(_block_bad) + bp.triangles +
+            bytes(_act_cells) + bytes(_act_loaded_tri) + bytes(_surface_frozen);
   // Bonds: per bond point (counted with the cells they sit on).
-  m.cells += bytes(_points.node_a) + bytes(_points.node_b) + bytes(_points.length) +
-             bytes(_points.normal) + bytes(_points.interface_id) + bytes(_points.group) +
-             bytes(_points.local) + bytes(_points.group_nodes) + bytes(_points.group_points) +
-             bytes(_points.node_group) + bytes(_points.facet_points) + bytes(_hold) +
-             bytes(_bond_history.state) + bytes(_bond_history.f0) + bytes(_bond_history.force0) +
-             bytes(_bond_history.delta_f) + bytes(_bond_history.delta_0) +
-             bytes(_bond_history.delta_m) + bytes(_bond_history.mix) +
-             bytes(_bond_history.dissipated) + bytes(_bond_history.locked) + bytes(_coh_ws.nodes) +
-             bytes(_coh_ws.node_points) + bytes(_coh_ws.g) + bytes(_coh_ws.push) +
-             bytes(_coh_ws.exclusive) + bytes(_thread_groups) + bytes(_tie_part) +
-             bytes(_tie_cross) + bytes(_coh_pts) + bytes(_coh_role);
-  for (const auto& d : _coh_deferred) m.cells += bytes(d);
+  m.cells +=
+      bytes(_points.node_a) + bytes(_points.node_b) + bytes(_points.length) +
+      bytes(_points.normal) + bytes(_points.interface_id) + bytes(_points.group) +
+      bytes(_points.local) + bytes(_points.group_nodes) + bytes(_points.group_points) +
+      bytes(_points.node_group) + bytes(_points.facet_points) + bytes(_hold) +
+      bytes(_bond_history.state) + bytes(_bond_history.f0) + bytes(_bond_history.force0) +
+      bytes(_bond_history.delta_f) + bytes(_bond_history.delta_0) + bytes(_bond_history.delta_m) +
+      bytes(_bond_history.mix) + bytes(_bond_history.dissipated) + bytes(_bond_history.locked) +
+      bytes(_par.coh_ws.nodes) + bytes(_par.coh_ws.node_points) + bytes(_par.coh_ws.g) +
+      bytes(_par.coh_ws.push) + bytes(_par.coh_ws.exclusive) + bytes(_par.thread_groups) +
+      bytes(_par.tie_part) + bytes(_par.tie_cross) + bytes(_par.coh_pts) + bytes(_par.coh_role);
+  for (const auto& d : _par.coh_deferred) m.cells += bytes(d);
   if (_tie_ws.maps) m.cells += _tie_ws.maps->bytes();
   m.cells += bytes(_strengths.quiet_hold2) + bytes(_ex_group) + bytes(_ex_corner);
-  m.pairs = bp.pairs + _friction.memory() + bytes(_chunk_cost) + bytes(_chunk_split);
-  for (const auto& o : _pair_out) m.pairs += bytes(o.v);
-  for (const auto& o : _pair_export) m.pairs += bytes(o.v);
-  for (const auto& h : _part_hold) m.cells += bytes(h);
-  m.pairs += bytes(_pair_block_sums);
-  for (const auto& c : _thread_points)
+  m.pairs = bp.pairs + _friction.memory() + bytes(_par.chunk_cost) + bytes(_par.chunk_split);
+  for (const auto& o : _par.pair_out) m.pairs += bytes(o.v);
+  for (const auto& o : _par.pair_export) m.pairs += bytes(o.v);
+  for (const auto& h : _par.part_hold) m.cells += bytes(h);
+  m.pairs += bytes(_par.pair_block_sums);
+  for (const auto& c : _par.thread_points)
     m.nodes += bytes(c.v); // per body, with the rigid blocks' node lists
   m.mesh = _mesh.x().size() * sizeof(double) + bytes(_mesh.cells()) +
            _mesh.cell_body().size() * sizeof(std::int32_t);
@@ -270,31 +270,62 @@ Model2D::Memory Model2D::memory() const {
 }
 
 std::string Model2D::describe_passes() const {
+  // The step's passes in their order (step_plan2d.h), each with what it
+  // acts on; the threaded schedule's regions where there are threads.
   std::string s;
   auto add = [&](const std::string& p) { s += (s.empty() ? "" : ", ") + p; };
-  if (!_deformable_cells.empty())
-    add(cat("elements (", _deformable_cells.size(), " CST", _has_viscosity ? ", viscous" : "",
-            ")"));
-  if (!_rigid.empty()) add(cat("rigid blocks (", _rigid.size(), ")"));
-  if (!_kinematic_nodes.empty()) add("prescribed bodies");
-  if (!_bc_nodes.empty()) add(cat("prescribed boundaries (", _bc_nodes.size(), " nodes)"));
-  if (_contact_pass)
-    add(cat("contact (", _surface.size(), " surface triangles, margin ", _margin, " m",
-            std::any_of(_laws.begin(), _laws.end(), [](const Law& l) { return l.friction > 0; })
-                ? (_sticky ? ", stick-slip friction" : ", regularised friction")
-                : "",
-            _pair_laws ? cat(", ", _laws.size() - 1, " material-pair laws") : std::string(), ")"));
-  if (_bond_pass) {
-    const auto c = bonds::count_states(_bond_history);
-    add(cat("freeze bonds (", _points.size(), " bond points, ", c.intact, " intact)"));
+  const StepSchedule& sched = _plan.step;
+  auto where = [&](Pass2D p) -> std::string {
+    switch (sched.where(p)) {
+    case Region::cells:
+      return " [cells region]";
+    case Region::nodes:
+      return " [node region]";
+    case Region::own:
+      break;
+    }
+    return "";
+  };
+  for (const Pass2D p : _plan.passes) {
+    std::string d;
+    switch (p) {
+    case Pass2D::elements:
+      d = cat("elements (", _deformable_cells.size(), " CST", _has_viscosity ? ", viscous" : "",
+              ")");
+      break;
+    case Pass2D::cohesive: {
+      const auto c = bonds::count_states(_bond_history);
+      d = cat("freeze bonds (", _points.size(), " bond points, ", c.intact, " intact)");
+      break;
+    }
+    case Pass2D::broad_phase:
+      d = "broad phase";
+      break;
+    case Pass2D::contact:
+      d = cat("contact (", _surface.size(), " surface triangles, margin ", _margin, " m",
+              std::any_of(_laws.begin(), _laws.end(), [](const Law& l) { return l.friction > 0; })
+                  ? (_sticky ? ", stick-slip friction" : ", regularised friction")
+                  : "",
+              _pair_laws ? cat(", ", _laws.size() - 1, " material-pair laws") : std::string(), ")");
+      break;
+    case Pass2D::prescribed_loads:
+      d = cat("prescribed loads (", _kinematic_nodes.size(), " body nodes, ", _bc_nodes.size(),
+              " boundary nodes)");
+      break;
+    case Pass2D::sleeping:
+      d = cat("sleeping (below ", _setup.sleep.speed, " m/s for ", _setup.sleep.time, " s, ",
+              _sleep_distance, " m from moving bodies)");
+      break;
+    case Pass2D::rigid_blocks:
+      d = cat("rigid blocks (", _rigid.size(), ")");
+      break;
+    default:
+      d = std::string(pass_name(p));
+      break;
+    }
+    add(d + where(p));
   }
-  if (_setup.gravity > 0) add("gravity");
-  if (_setup.water && _setup.gravity > 0) add("buoyancy");
-  if (_setup.water && (_setup.drag_linear > 0 || _setup.drag_quadratic > 0)) add("drag");
   if (_setup.mass_scale != 1) add(cat("mass scaling x", _setup.mass_scale, " (inertia only)"));
-  if (_sleep_on)
-    add(cat("sleeping (below ", _setup.sleep.speed, " m/s for ", _setup.sleep.time, " s, ",
-            _sleep_distance, " m from moving bodies)"));
   return s.empty() ? "none" : s;
 }
 

@@ -26,11 +26,11 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
   const std::size_t nb = blocks(cells.size(), sum_block);
   _block_sum.assign(nb, 0.0);
   _block_bad.assign(nb, -1);
-  std::fill(_thread_bad.begin(), _thread_bad.end(), 0);
-  std::fill(_thread_broke.begin(), _thread_broke.end(), 0);
+  std::fill(_par.thread_bad.begin(), _par.thread_bad.end(), 0);
+  std::fill(_par.thread_broke.begin(), _par.thread_broke.end(), 0);
   const bool soften = _bond_pass && _softening > 0;
   if (buoy_g != 0) _buoy_sum.assign(blocks(_act_loaded_tri.size() / 3, sum_block), 0.0);
-  if (!elements_threaded()) {
+  if (_plan.step.where(Pass2D::elements) != Region::cells) {
     std::fill(_nodes.f.begin(), _nodes.f.end(), 0.0);
     for (std::size_t b = 0; b < nb; ++b) {
       const std::size_t begin = b * sum_block, n = std::min(sum_block, cells.size() - begin);
@@ -40,38 +40,38 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
     }
   } else {
     const auto nn = static_cast<std::int64_t>(num_nodes());
-    const std::int32_t* off = _elem_slots.offsets().data();
-    const std::int32_t* slot = _elem_slots.array().data();
+    const std::int32_t* off = _par.elem_slots.offsets().data();
+    const std::int32_t* slot = _par.elem_slots.array().data();
     int region_team = 1;
     par::region(_threads, [&](int t, int team) {
       // Each thread a contiguous range of the blocks, aligned with the nodes
       // it owns (build_thread_slots); a smaller team shares them out.
-      clock_start(t);
+      _par.clock_start(t);
       if (t == 0) region_team = team;
       auto block = [&](std::size_t b) {
         _block_bad[b] = fem::cst_element_forces(
             _geometry, _cells, _cell_material, _setup.materials, cells, b * sum_block,
-            std::min(cells.size(), (b + 1) * sum_block), _nodes.x, _nodes.v, _fe.data(),
+            std::min(cells.size(), (b + 1) * sum_block), _nodes.x, _nodes.v, _par.fe.data(),
             power ? &_block_sum[b] : nullptr);
-        if (_block_bad[b] >= 0) _thread_bad[static_cast<std::size_t>(t)] = 1;
+        if (_block_bad[b] >= 0) _par.thread_bad[static_cast<std::size_t>(t)] = 1;
       };
       // The broad phase's check reads the positions only: its part here
       // saves the check its own region; every thread's flag is read after
       // the barrier that follows it.
       if (check_broad) {
-        _thread_far[static_cast<std::size_t>(t)] = _broad.needs_rebuild_part(_nodes.x, t, team);
+        _par.thread_far[static_cast<std::size_t>(t)] = _broad.needs_rebuild_part(_nodes.x, t, team);
         if (t == 0 && lap) lap->to(_pass_times.broad_phase);
         par::barrier();
       }
       for (int q = t; q < _threads; q += team)
-        for (std::size_t b = _elem_split[q]; b < _elem_split[q + 1]; ++b) block(b);
-      tick(t, &ThreadTimes::cells);
+        for (std::size_t b = _par.elem_split[q]; b < _par.elem_split[q + 1]; ++b) block(b);
+      _par.tick(t, &ThreadTimes::cells);
       if (buoy_g != 0) {
         if (t == 0 && lap) lap->to(_pass_times.elements);
         buoyancy_cells(t, team, buoy_g);
         if (t == 0 && lap) lap->to(_pass_times.body_loads);
       }
-      tick(t, &ThreadTimes::buoyancy);
+      _par.tick(t, &ThreadTimes::buoyancy);
       // The contact pass too, unless the broad phase must be rebuilt first
       // (every thread reads the same flags). The pairs read positions and
       // velocities only: the barrier after them serves the cells' loads
@@ -79,23 +79,24 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
       // the join (other threads' exports) alike.
       // (contact: only with check_broad, whose flags it reads.)
       bool eval = contact != nullptr;
-      for (int u = 0; eval && u < team; ++u) eval = _thread_far[static_cast<std::size_t>(u)] == 0;
+      for (int u = 0; eval && u < team; ++u)
+        eval = _par.thread_far[static_cast<std::size_t>(u)] == 0;
       if (eval) {
         if (t == 0 && lap) lap->to(_pass_times.elements);
         contact_eval_part(t, team, contact->dt, contact->params, contact->hist);
         if (t == 0 && lap) lap->to(_pass_times.contact);
-        tick(t, &ThreadTimes::contact);
+        _par.tick(t, &ThreadTimes::contact);
       }
       par::barrier();
-      tick(t, &ThreadTimes::wait);
+      _par.tick(t, &ThreadTimes::wait);
       // Each node sums its cells' loads in cell order, as the serial scatter;
       // each thread its own nodes (the same ones in every node loop).
-      const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
+      const auto [n0, n1] = owned_nodes(_par.node_split, _threads, t, team, nn);
       for (std::int64_t n = n0; n < n1; ++n) {
         double fx = 0, fy = 0;
         for (std::int32_t q = off[n]; q < off[n + 1]; ++q) {
-          fx += _fe[2 * static_cast<std::size_t>(slot[q])];
-          fy += _fe[2 * static_cast<std::size_t>(slot[q]) + 1];
+          fx += _par.fe[2 * static_cast<std::size_t>(slot[q])];
+          fy += _par.fe[2 * static_cast<std::size_t>(slot[q]) + 1];
         }
         _nodes.f[2 * n] = fx;
         _nodes.f[2 * n + 1] = fy;
@@ -104,7 +105,7 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
       // The node work in the same region, unless the cells or the broad
       // phase stop the step first (the rebuild, the inverted cell's error).
       bool go = ns != nullptr && eval;
-      for (int u = 0; go && u < team; ++u) go = _thread_bad[static_cast<std::size_t>(u)] == 0;
+      for (int u = 0; go && u < team; ++u) go = _par.thread_bad[static_cast<std::size_t>(u)] == 0;
       if (go) {
         // The cohesive forces on the thread's own nodes, after their cells'
         // (a smaller team's own nodes are not the parts': a barrier first).
@@ -114,14 +115,14 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
           }
           for (int q = t; q < _threads; q += team) {
             const auto uq = static_cast<std::size_t>(q);
-            const auto c0 = static_cast<std::size_t>(_coh_off[uq]),
-                       c1 = static_cast<std::size_t>(_coh_off[uq + 1]);
-            _coh_deferred[uq].clear();
-            _thread_broke[static_cast<std::size_t>(t)] += bonds::cohesive_part(
+            const auto c0 = static_cast<std::size_t>(_par.coh_off[uq]),
+                       c1 = static_cast<std::size_t>(_par.coh_off[uq + 1]);
+            _par.coh_deferred[uq].clear();
+            _par.thread_broke[static_cast<std::size_t>(t)] += bonds::cohesive_part(
                 _points, _strengths, _setup.bond_law, _nodes.x, _bond_history, _nodes.f,
-                std::span<const std::int32_t>(_coh_pts).subspan(c0, c1 - c0),
-                std::span<const std::uint8_t>(_coh_role).subspan(c0, c1 - c0),
-                {_node_split[uq], _node_split[uq + 1]}, _coh_deferred[uq]);
+                std::span<const std::int32_t>(_par.coh_pts).subspan(c0, c1 - c0),
+                std::span<const std::uint8_t>(_par.coh_role).subspan(c0, c1 - c0),
+                {_par.node_split[uq], _par.node_split[uq + 1]}, _par.coh_deferred[uq]);
           }
           // (And after them: a smaller team joins the contact forces on
           // other nodes than the parts'.)
@@ -130,24 +131,24 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
           }
           if (t == 0 && lap) lap->to(_pass_times.bonds);
         }
-        tick(t, &ThreadTimes::gather);
+        _par.tick(t, &ThreadTimes::gather);
         if (t == 0) ns->done = true;
         node_part(*ns, t, team, true);
       } else {
-        tick(t, &ThreadTimes::gather);
+        _par.tick(t, &ThreadTimes::gather);
       }
     });
-    clock_close(region_team);
+    _par.clock_close(region_team);
     if (check_broad) {
       _broad_far = false;
-      for (int u = 0; u < region_team; ++u) _broad_far = _broad_far || _thread_far[u] != 0;
+      for (int u = 0; u < region_team; ++u) _broad_far = _broad_far || _par.thread_far[u] != 0;
     }
   }
   if (soften && ns && ns->done) {
     // The shared points' history, written after the region (every thread
     // read the same state meanwhile).
-    for (const auto& d : _coh_deferred) bonds::apply_deferred(_bond_history, d);
-    for (const auto b : _thread_broke) _softening -= b;
+    for (const auto& d : _par.coh_deferred) bonds::apply_deferred(_bond_history, d);
+    for (const auto b : _par.thread_broke) _softening -= b;
   }
   if (power) {
     double sum = 0;
@@ -185,7 +186,7 @@ double Model2D::buoyancy_pass(double g) {
     par::region(_threads, [&](int t, int team) {
       buoyancy_cells(t, team, g);
       par::barrier();
-      const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
+      const auto [n0, n1] = owned_nodes(_par.node_split, _threads, t, team, nn);
       buoyancy_scatter(n0, n1);
     });
   }
@@ -197,15 +198,15 @@ void Model2D::buoyancy_cells(int t, int team, double g) {
   const std::span<const std::int32_t> tri(_act_loaded_tri);
   const std::size_t nc = tri.size() / 3;
   for (int q = t; q < _threads; q += team)
-    for (std::size_t b = _buoy_split[q]; b < _buoy_split[q + 1]; ++b) {
+    for (std::size_t b = _par.buoy_split[q]; b < _par.buoy_split[q + 1]; ++b) {
       double energy = 0;
       loads::Submerged s;
       for (std::size_t c = b * sum_block; c < std::min(nc, (b + 1) * sum_block); ++c) {
         if (!loads::cell_submerged(tri, c, _nodes.x, yw, s)) {
-          _wb[3 * c] = _wb[3 * c + 1] = _wb[3 * c + 2] = 0.0;
+          _par.wb[3 * c] = _par.wb[3 * c + 1] = _par.wb[3 * c + 2] = 0.0;
           continue;
         }
-        for (int i = 0; i < 3; ++i) _wb[3 * c + i] = rho_w * g * s.w[i];
+        for (int i = 0; i < 3; ++i) _par.wb[3 * c + i] = rho_w * g * s.w[i];
         energy += rho_w * g * s.depth_moment;
       }
       _buoy_sum[b] = energy;
@@ -214,10 +215,10 @@ void Model2D::buoyancy_cells(int t, int team, double g) {
 
 void Model2D::buoyancy_scatter(std::int64_t n0, std::int64_t n1) {
   // As loads::add_buoyancy: each node adds its cells' loads in cell order.
-  const std::int32_t* off = _buoy_slots.offsets().data();
-  const std::int32_t* slot = _buoy_slots.array().data();
+  const std::int32_t* off = _par.buoy_slots.offsets().data();
+  const std::int32_t* slot = _par.buoy_slots.array().data();
   for (std::int64_t n = n0; n < n1; ++n)
-    for (std::int32_t q = off[n]; q < off[n + 1]; ++q) _nodes.f[2 * n + 1] += _wb[slot[q]];
+    for (std::int32_t q = off[n]; q < off[n + 1]; ++q) _nodes.f[2 * n + 1] += _par.wb[slot[q]];
 }
 
 double Model2D::buoyancy_energy_sum() const {

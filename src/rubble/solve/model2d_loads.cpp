@@ -22,7 +22,8 @@ void Model2D::body_loads(double g, bool buoyant, double dissipation, double elem
   auto weigh = [&](std::int64_t i) { weigh_node(ln[i], gm); };
   // Mass-proportional damping, its dissipation summed in blocks, then over
   // the blocks in order.
-  const std::size_t nf = _act_free.size(), nbf = _alpha > 0 ? blocks(nf, sum_block) : 0;
+  const std::size_t nf = _act_free.size(),
+                    nbf = _plan.has(Pass2D::mass_damping) ? blocks(nf, sum_block) : 0;
   _damp_sum.assign(nbf, 0.0);
   auto damp = [&](std::int64_t b) {
     double d = 0;
@@ -41,7 +42,7 @@ void Model2D::body_loads(double g, bool buoyant, double dissipation, double elem
       // before its damping, as in the serial order.
       par::region(_threads, [&](int t, int team) {
         if (team == _threads) {
-          const auto [lo, hi] = entries_in(ln, nw, _node_split[t], _node_split[t + 1]);
+          const auto [lo, hi] = entries_in(ln, nw, _par.node_split[t], _par.node_split[t + 1]);
           for (std::int64_t i = lo; i < hi; ++i) weigh(i);
           par::barrier();
         } else {
@@ -107,7 +108,8 @@ void Model2D::damp_block(std::size_t b) {
   // entries summed in order, whoever computed them).
   const std::size_t nf = _act_free.size();
   double d = 0;
-  for (std::size_t i = b * sum_block; i < std::min(nf, (b + 1) * sum_block); ++i) d += _dnode[i];
+  for (std::size_t i = b * sum_block; i < std::min(nf, (b + 1) * sum_block); ++i)
+    d += _par.dnode[i];
   _damp_sum[b] = d;
 }
 

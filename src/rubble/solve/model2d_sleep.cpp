@@ -248,6 +248,7 @@ void Model2D::apply_sleep_set() {
   _sleep_stats.bodies = 0;
   for (auto a : _asleep) _sleep_stats.bodies += a;
   if (_threads > 1) build_thread_slots();
+  list_passes(); // the cells threaded or not
 
   // Still surfaces: sleeping bodies, and prescribed bodies at rest.
   for (std::size_t t = 0; t < _surface.size(); ++t) {

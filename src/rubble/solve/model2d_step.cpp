@@ -21,24 +21,38 @@ namespace rubble::solve {
 // The parts shared by the model's files (model2d_parts.h).
 using namespace detail;
 
-bool Model2D::fused_step(bool want_energy) const {
-  return _parallel_nodes && !want_energy && !_sleep_on && elements_threaded() &&
-         !(_setup.water && (_setup.drag_linear > 0 || _setup.drag_quadratic > 0));
+void Model2D::list_passes() {
+  StepPlanInputs in;
+  in.deformable = !_deformable_cells.empty();
+  in.contact = _contact_pass;
+  in.bonds = _bond_pass;
+  in.rigid = !_rigid.empty();
+  in.prescribed = !_kinematic_nodes.empty() || !_bc_nodes.empty();
+  in.gravity = _setup.gravity != 0;
+  in.water = _setup.water;
+  in.drag = _setup.drag_linear > 0 || _setup.drag_quadratic > 0;
+  in.mass_damping = _alpha > 0;
+  in.sleeping = _sleep_on;
+  in.cells_threaded = _threads > 1 && !_act_cells.empty() && _act_cells.size() >= _min_par_cells;
+  in.nodes_threaded = _parallel_nodes;
+  _plan = plan_step(in);
 }
 
-void Model2D::compute_forces(double dt, Lap& lap, bool fused, NodeStep* ns) {
+void Model2D::compute_forces(double dt, Lap& lap, const StepSchedule& sched, NodeStep* ns) {
   PassTimes& pt = _pass_times;
+  const bool fused = sched.fused;
   const double g = _setup.gravity * _load_scale;
   const bool buoyant = _setup.water && g != 0;
   // Viscous dissipation rate of the cells, from the force pass itself.
   // Threaded, the element region also takes the broad phase's check and,
   // in a fused step, the cells' buoyancy loads (a region less each).
   double element_power = 0;
-  const bool check_broad = _contact_pass && elements_threaded();
+  const bool check_broad = sched.where(Pass2D::broad_phase) == Region::cells;
   // And, in a fused step, the contact pass's pairs (threaded: its parts
   // drawn first) when the check asks for no rebuild; their forces join the
   // nodes in the node region (contact_join_part), after the cohesive ones.
-  const bool with_contact = fused && check_broad && contact_threaded(false);
+  const bool with_contact =
+      sched.where(Pass2D::contact) == Region::cells && contact_threaded(false);
   ContactArgs args{dt, contact_params(dt), _sticky ? _friction.values() : nullptr};
   if (with_contact) {
     if (_sticky && !_friction.matches(_broad.pairs().size()))
@@ -64,7 +78,7 @@ void Model2D::compute_forces(double dt, Lap& lap, bool fused, NodeStep* ns) {
   // (the same order on any number of threads).
   if (_bond_pass && !(ns && ns->done)) {
     _softening -= bonds::cohesive_pass(_points, _strengths, _setup.bond_law, _nodes.x,
-                                       _bond_history, _nodes.f, _coh_ws, _bond_threads);
+                                       _bond_history, _nodes.f, _par.coh_ws, _bond_threads);
     lap.to(pt.bonds);
   }
   _contact_energy = 0;
@@ -113,7 +127,7 @@ void Model2D::node_part(NodeStep& ns, int t, int team, bool joined) {
   if (t == 0) ns.team = team;
   const std::int32_t* fn = _act_free.data();
   const auto nf = static_cast<std::int64_t>(_act_free.size());
-  const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, num_nodes());
+  const auto [n0, n1] = owned_nodes(_par.node_split, _threads, t, team, num_nodes());
   const auto [lo, hi] = entries_in(fn, nf, n0, n1);
   if (joined) { // the element region's contact pairs, on the thread's own nodes
     contact_join_part(t, team, _nodes.f, _contact_sums);
@@ -128,22 +142,23 @@ void Model2D::node_part(NodeStep& ns, int t, int team, bool joined) {
     }
     if (ns.buoyant) buoyancy_scatter(n0, n1);
     if (ns.damped) {
-      for (std::int64_t i = lo; i < hi; ++i) _dnode[static_cast<std::size_t>(i)] = damp_node(fn[i]);
+      for (std::int64_t i = lo; i < hi; ++i)
+        _par.dnode[static_cast<std::size_t>(i)] = damp_node(fn[i]);
       // The blocks wholly in the thread's entries (the others after the region).
       const auto ulo = static_cast<std::size_t>(lo), uhi = static_cast<std::size_t>(hi);
       const auto unf = static_cast<std::size_t>(nf);
-      _thread_lo[static_cast<std::size_t>(t)] = lo;
+      _par.thread_lo[static_cast<std::size_t>(t)] = lo;
       for (std::size_t b = (ulo + sum_block - 1) / sum_block;
            b * sum_block < uhi && std::min(unf, (b + 1) * sum_block) <= uhi; ++b)
         damp_block(b);
     }
     if (t == 0) ns.lap->to(pt.body_loads);
   }
-  tick(t, &ThreadTimes::loads);
+  _par.tick(t, &ThreadTimes::loads);
   if (_bond_pass) {
     if (ns.loads) {
       par::barrier();
-      tick(t, &ThreadTimes::wait);
+      _par.tick(t, &ThreadTimes::wait);
     }
     const std::int32_t* group = _points.node_group.data();
     for (std::int64_t i = lo; i < hi; ++i)
@@ -154,33 +169,33 @@ void Model2D::node_part(NodeStep& ns, int t, int team, bool joined) {
     std::int32_t released = 0;
     for (int q = t; q < _threads; q += team) {
       const auto uq = static_cast<std::size_t>(q);
-      std::span<double> hold = q == 0 ? std::span<double>(_hold) : _part_hold[uq - 1];
+      std::span<double> hold = q == 0 ? std::span<double>(_hold) : _par.part_hold[uq - 1];
       bonds::TieWorkspace& ws = q == 0 ? _tie_ws : _tie_ws.extra[uq - 1];
-      const std::span<const std::int32_t> part(_tie_part);
-      const auto o0 = static_cast<std::size_t>(_tie_part_off[2 * uq]),
-                 o1 = static_cast<std::size_t>(_tie_part_off[2 * uq + 1]),
-                 o2 = static_cast<std::size_t>(_tie_part_off[2 * uq + 2]);
+      const std::span<const std::int32_t> part(_par.tie_part);
+      const auto o0 = static_cast<std::size_t>(_par.tie_part_off[2 * uq]),
+                 o1 = static_cast<std::size_t>(_par.tie_part_off[2 * uq + 1]),
+                 o2 = static_cast<std::size_t>(_par.tie_part_off[2 * uq + 2]);
       released +=
           bonds::tie_and_release(_points, _strengths, _setup.bond_law, _nodes.m, _nodes.f, _a, hold,
                                  ns.dt, ns.release, _bond_history, ws, part.subspan(o0, o1 - o0));
       bonds::tie_owned(_points, _bond_history.state, _nodes.m, _nodes.f, _a, hold, ws,
-                       part.subspan(o1, o2 - o1), {_node_split[uq], _node_split[uq + 1]});
+                       part.subspan(o1, o2 - o1), {_par.node_split[uq], _par.node_split[uq + 1]});
     }
-    _thread_released[static_cast<std::size_t>(t)] = released;
+    _par.thread_released[static_cast<std::size_t>(t)] = released;
     if (t == 0) ns.lap->to(pt.bonds);
-    tick(t, &ThreadTimes::ties);
+    _par.tick(t, &ThreadTimes::ties);
     // A smaller team's own nodes are not the parts' nodes.
     if (team != _threads) {
       par::barrier();
-      tick(t, &ThreadTimes::wait);
+      _par.tick(t, &ThreadTimes::wait);
     }
   }
   // vsum: a NaN anywhere in the velocities reaches it (the blow-up check).
   double sum = 0;
   for (std::int64_t i = lo; i < hi; ++i) sum += update_node(fn[i], ns.dt, ns.accelerate);
-  _thread_sum[static_cast<std::size_t>(t)] = sum;
+  _par.thread_sum[static_cast<std::size_t>(t)] = sum;
   if (t == 0) ns.lap->to(pt.update);
-  tick(t, &ThreadTimes::update);
+  _par.tick(t, &ThreadTimes::update);
 }
 
 void Model2D::step(double dt) {
@@ -189,12 +204,13 @@ void Model2D::step(double dt) {
   PassTimes& pt = _pass_times;
   const bool want_energy = _want_energy || !_ledger.started();
   _want_energy = false;
-  const bool fused_loads = fused_step(want_energy);
+  const StepSchedule& sched = _plan.schedule(want_energy);
+  const bool fused_loads = sched.fused;
   // Threaded node loops without energies: one parallel region for the
   // node work of the step (node_part()), or none of its own when the
   // element region runs it. Without ties nothing stands between a node's
   // acceleration and its update: one loop does both.
-  const bool region = _parallel_nodes && !want_energy;
+  const bool region = sched.where(Pass2D::update) == Region::nodes;
   const bool fused = !_bond_pass && !want_energy;
   const bool release_now = _bonds_breakable && dt > 0;
   NodeStep ns;
@@ -205,17 +221,17 @@ void Model2D::step(double dt) {
     ns.loads = fused_loads;
     ns.weight = fused_loads && g != 0;
     ns.buoyant = fused_loads && _setup.water && g != 0;
-    ns.damped = fused_loads && _alpha > 0;
+    ns.damped = fused_loads && _plan.has(Pass2D::mass_damping);
     ns.accelerate = fused;
     ns.release = release_now;
     ns.lap = &lap;
-    std::fill(_thread_sum.begin(), _thread_sum.end(), 0.0);
-    std::fill(_thread_released.begin(), _thread_released.end(), 0);
+    std::fill(_par.thread_sum.begin(), _par.thread_sum.end(), 0.0);
+    std::fill(_par.thread_released.begin(), _par.thread_released.end(), 0);
     if (fused_loads) // (else summed in compute_forces)
       _damp_sum.assign(ns.damped ? blocks(_act_free.size(), sum_block) : 0, 0.0);
-    if (ns.damped) _dnode.resize(_act_free.size());
+    if (ns.damped) _par.dnode.resize(_act_free.size());
   }
-  compute_forces(dt, lap, fused_loads, region && fused_loads ? &ns : nullptr);
+  compute_forces(dt, lap, sched, region && fused_loads ? &ns : nullptr);
   if (want_energy) {
     // Strain and gravitational energy at x(n), before the update.
     _energy.strain =
@@ -244,7 +260,7 @@ void Model2D::step(double dt) {
   // Each thread its own nodes, as in the other node loops.
   auto owned_loop = [&](const auto& f) {
     par::region(_threads, [&](int t, int team) {
-      const auto [n0, n1] = owned_nodes(_node_split, _threads, t, team, nn);
+      const auto [n0, n1] = owned_nodes(_par.node_split, _threads, t, team, nn);
       const auto [lo, hi] = entries_in(fn, nf, n0, n1);
       f(t, lo, hi);
     });
@@ -258,7 +274,7 @@ void Model2D::step(double dt) {
       for (std::int64_t i = 0; i < nf; ++i) accelerate(i);
   }
   lap.to(pt.update);
-  if (_bond_pass && !region) {
+  if (_bond_pass && sched.where(Pass2D::ties) == Region::own) {
     bonds::tie_pass(_points, _bond_history.state, _nodes.m, _nodes.f, _a, _hold, _tie_ws,
                     _bond_threads);
     const std::int32_t released =
@@ -293,45 +309,46 @@ void Model2D::step(double dt) {
   if (region) {
     if (!ns.done) {
       par::region(_threads, [&](int t, int team) {
-        clock_start(t);
+        _par.clock_start(t);
         node_part(ns, t, team, _contact_done);
       });
-      clock_close(ns.team);
+      _par.clock_close(ns.team);
     }
     const auto unf = static_cast<std::size_t>(nf);
     if (fused_loads) {
       // The damping blocks that straddle two threads' entries.
       for (int t = 1; ns.damped && t < ns.team; ++t) {
-        const auto lo = static_cast<std::size_t>(_thread_lo[static_cast<std::size_t>(t)]);
+        const auto lo = static_cast<std::size_t>(_par.thread_lo[static_cast<std::size_t>(t)]);
         if (lo % sum_block != 0 && lo < unf) damp_block(lo / sum_block);
       }
       if (_contact_done) take_contact_sums(_contact_sums, _pending_dissipation);
       close_loads(_pending_dissipation, kinematic_loads(), _pending_element_power);
     }
-    for (double v : _thread_sum) vsum += v;
+    for (double v : _par.thread_sum) vsum += v;
     std::int32_t released = 0;
-    for (auto r : _thread_released) released += r;
+    for (auto r : _par.thread_released) released += r;
     // The shared groups' failure checks, from the hold of their first part.
     for (int q = 0; _bond_pass && release_now && q < _threads; ++q) {
       const auto uq = static_cast<std::size_t>(q);
       released += bonds::release_groups(
           _points, _strengths, _setup.bond_law,
-          q == 0 ? std::span<const double>(_hold) : std::span<const double>(_part_hold[uq - 1]),
+          q == 0 ? std::span<const double>(_hold) : std::span<const double>(_par.part_hold[uq - 1]),
           _nodes.m, dt, _bond_history,
-          std::span<const std::int32_t>(_tie_cross)
-              .subspan(static_cast<std::size_t>(_tie_cross_off[uq]),
-                       static_cast<std::size_t>(_tie_cross_off[uq + 1] - _tie_cross_off[uq])));
+          std::span<const std::int32_t>(_par.tie_cross)
+              .subspan(
+                  static_cast<std::size_t>(_par.tie_cross_off[uq]),
+                  static_cast<std::size_t>(_par.tie_cross_off[uq + 1] - _par.tie_cross_off[uq])));
     }
     _softening += released;
     if (released > 0 && _contact_pass) release_contact_exclusions();
   } else if (_parallel_nodes) {
-    std::fill(_thread_sum.begin(), _thread_sum.end(), 0.0);
+    std::fill(_par.thread_sum.begin(), _par.thread_sum.end(), 0.0);
     owned_loop([&](int t, std::int64_t lo, std::int64_t hi) {
       double sum = 0;
       for (std::int64_t i = lo; i < hi; ++i) sum += update(i);
-      _thread_sum[static_cast<std::size_t>(t)] = sum;
+      _par.thread_sum[static_cast<std::size_t>(t)] = sum;
     });
-    for (double v : _thread_sum) vsum += v;
+    for (double v : _par.thread_sum) vsum += v;
   } else {
     for (std::int64_t i = 0; i < nf; ++i) vsum += update(i);
   }
