@@ -21,7 +21,8 @@ namespace rubble::solve {
 // The parts shared by the model's files (model2d_parts.h).
 using namespace detail;
 
-Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup) : _mesh(mesh), _setup(std::move(setup)) {
+Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup)
+    : detail::Model2DData(mesh, std::move(setup)) {
   if (mesh.gdim() != 2 || mesh.cell_type() != mesh::CellType::tri3)
     throw InputError(cat("the 2D FEM-DEM needs a 2D mesh of 3-node triangles, not ",
                          mesh::to_string(mesh.cell_type()), " (use mesh.order = 1)"));
