@@ -241,25 +241,25 @@ Model2D::Model2D(const mesh::Mesh& mesh, ModelSetup setup)
   _material_force.assign(nmat, {0.0, 0.0});
 
   // Sleeping: the hot loops run over the awake part of these lists.
-  _act_cells = _deformable_cells;
-  _act_free = _free_nodes;
-  _act_loaded_nodes = _loaded_nodes;
-  _act_loaded_tri = _loaded_cells;
-  _frozen_material_force.assign(nmat, {0.0, 0.0});
+  _sleep.awake.cells = _deformable_cells;
+  _sleep.awake.free = _free_nodes;
+  _sleep.awake.loaded_nodes = _loaded_nodes;
+  _sleep.awake.loaded_tri = _loaded_cells;
+  _sleep.frozen_material_force.assign(nmat, {0.0, 0.0});
   const auto& sp = _setup.sleep;
   if (sp.enabled) {
     if (!(sp.speed > 0) || !(sp.time >= 0) || !(sp.distance >= 0) || sp.interval < 1)
       throw InputError(cat("sleep: speed ", sp.speed, " m/s must be positive, time ", sp.time,
                            " s and distance ", sp.distance, " m non-negative, interval ",
                            sp.interval, " steps at least 1"));
-    _sleep_on = true;
+    _sleep.on = true;
     const std::int32_t nb = mesh.num_bodies();
-    _asleep.assign(nb, 0);
-    _rest.assign(nb, 0.0);
-    _body_anchored.assign(nb, 0);
-    for (auto n : _bc_nodes) _body_anchored[_node_body[n]] = 1;
-    _sleep_distance = sp.distance > 0 ? sp.distance : default_sleep_distance();
-    _surface_frozen.assign(_surface.size(), 0);
+    _sleep.asleep.assign(nb, 0);
+    _sleep.rest.assign(nb, 0.0);
+    _sleep.anchored.assign(nb, 0);
+    for (auto n : _bc_nodes) _sleep.anchored[_node_body[n]] = 1;
+    _sleep.distance = sp.distance > 0 ? sp.distance : default_sleep_distance();
+    _sleep.surface_frozen.assign(_surface.size(), 0);
     apply_sleep_set();
   }
   list_passes();
@@ -269,7 +269,7 @@ void Model2D::set_motion_scale(double s) {
   // Prescribed bodies are still at a zero scale (while settling).
   const bool changed = (s == 0) != (_motion_scale == 0);
   _motion_scale = s;
-  if (_sleep_on && changed) apply_sleep_set();
+  if (_sleep.on && changed) apply_sleep_set();
   for (std::size_t i = 0; i < _bc_nodes.size(); ++i)
     for (int d = 0; d < 2; ++d)
       _nodes.v[2 * _bc_nodes[i] + d] = s * _setup.boundaries[_bc_index[i]].velocity[d];
@@ -284,9 +284,9 @@ void Model2D::set_body_velocity(std::int32_t body, double vx, double vy) {
   if (body_asleep(body)) {
     // Its cluster wakes with it.
     for (std::int32_t b = 0; b < _mesh.num_bodies(); ++b)
-      if (_cluster[b] == _cluster[body]) _asleep[b] = 0;
-    _rest[body] = 0;
-    ++_sleep_stats.wakes;
+      if (_sleep.cluster[b] == _sleep.cluster[body]) _sleep.asleep[b] = 0;
+    _sleep.rest[body] = 0;
+    ++_sleep.stats.wakes;
     apply_sleep_set();
   }
   // Body -> nodes and body -> rigid block, built at the first call: a scan
@@ -467,11 +467,11 @@ Model2D::Snapshot Model2D::snapshot() const {
   _friction.save(s.friction_pairs, s.friction_force);
   s.last_dt = _last_dt;
   s.body_points = _body_points;
-  if (_sleep_on) {
-    s.asleep = _asleep;
-    s.rest = _rest;
-    s.sleep_check_time = _sleep_check_time;
-    s.sleep = _sleep_stats;
+  if (_sleep.on) {
+    s.asleep = _sleep.asleep;
+    s.rest = _sleep.rest;
+    s.sleep_check_time = _sleep.check_time;
+    s.sleep = _sleep.stats;
   }
   return s;
 }
@@ -533,20 +533,20 @@ void Model2D::restore(const Snapshot& s) {
   _friction.clear();
   if (_sticky) _friction.load(s.friction_pairs, s.friction_force);
   if (_contact_pass) rebuild_contacts();
-  if (_sleep_on) {
+  if (_sleep.on) {
     // A checkpoint written without sleeping starts with every body awake.
-    const std::size_t nb = _asleep.size();
+    const std::size_t nb = _sleep.asleep.size();
     if (!s.asleep.empty() && (s.asleep.size() != nb || s.rest.size() != nb))
       throw InputError("checkpoint does not match the model (different number of bodies)");
     if (!s.asleep.empty()) {
-      _asleep = s.asleep;
-      _rest = s.rest;
-      _sleep_check_time = s.sleep_check_time;
-      _sleep_stats = s.sleep;
+      _sleep.asleep = s.asleep;
+      _sleep.rest = s.rest;
+      _sleep.check_time = s.sleep_check_time;
+      _sleep.stats = s.sleep;
     } else {
-      std::fill(_asleep.begin(), _asleep.end(), 0);
-      std::fill(_rest.begin(), _rest.end(), 0.0);
-      _sleep_check_time = _time;
+      std::fill(_sleep.asleep.begin(), _sleep.asleep.end(), 0);
+      std::fill(_sleep.rest.begin(), _sleep.rest.end(), 0.0);
+      _sleep.check_time = _time;
     }
     compute_clusters();
     apply_sleep_set();

@@ -252,11 +252,11 @@ public:
 
   /// Sleeping (SleepParameters): what sleeps now and what it saved.
   using SleepStats = SleepStats2D;
-  const SleepStats& sleep_stats() const { return _sleep_stats; }
-  bool sleeping_enabled() const { return _sleep_on; }
-  bool body_asleep(std::int32_t b) const { return _sleep_on && _asleep[b] != 0; }
+  const SleepStats& sleep_stats() const { return _sleep.stats; }
+  bool sleeping_enabled() const { return _sleep.on; }
+  bool body_asleep(std::int32_t b) const { return _sleep.on && _sleep.asleep[b] != 0; }
   /// The distance [m] within which a moving body wakes a sleeping one.
-  double sleep_distance() const { return _sleep_distance; }
+  double sleep_distance() const { return _sleep.distance; }
 
   /// Everything needed to continue bit for bit (checkpoint).
   struct Snapshot {
@@ -423,7 +423,7 @@ private:
   void check_sleep();        // every interval steps
   void apply_sleep_set();    // after a change: lists, flags, caches
   void build_thread_slots(); // node -> slot lists of the threaded passes
-  void compute_clusters();   // _cluster from the bond points not broken
+  void compute_clusters();   // _sleep.cluster from the bond points not broken
   double default_sleep_distance() const;
   void partition();
 };

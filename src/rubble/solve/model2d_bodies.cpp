@@ -11,7 +11,7 @@ void Model2D::move_bodies(double dt, double kick, bool want_energy, double& kine
   // Rigid blocks: force and torque about the centre.
   for (std::size_t r = 0; r < _rigid.size(); ++r) {
     rigid::Body2D& rb = _rigid[r];
-    if (_sleep_on && _asleep[rb.body]) continue;
+    if (_sleep.on && _sleep.asleep[rb.body]) continue;
     const auto nodes = _rigid.nodes(r);
     rigid::Wrench2D w = rigid::reduce(rb, nodes, _nodes.x.data(), _nodes.f.data());
     if (_alpha > 0) _dissipation_rate += rigid::damp(rb, _alpha, w);

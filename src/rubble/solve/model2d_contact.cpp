@@ -65,7 +65,7 @@ bool Model2D::eval_pair(std::size_t k, double dt, contact::ContactParams& p, dou
   if (_surface_kinematic[i] && _surface_kinematic[j]) return false;
   // Two still bodies: the step skips them (their part is held in the
   // _frozen_ caches), their stick-slip history stays as it is.
-  if (_sleep_on && !frozen && _surface_frozen[i] && _surface_frozen[j]) return false;
+  if (_sleep.on && !frozen && _sleep.surface_frozen[i] && _sleep.surface_frozen[j]) return false;
   double damping = _setup.contact_damping;
   if (_pair_laws) {
     const Law& law =

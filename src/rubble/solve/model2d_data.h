@@ -17,6 +17,7 @@
 #include "rubble/solve/model2d_setup.h"
 #include "rubble/solve/model2d_threading.h"
 #include "rubble/solve/point_state.h"
+#include "rubble/solve/sleep2d.h"
 #include "rubble/solve/step_plan2d.h"
 
 #include <array>
@@ -42,16 +43,6 @@ struct PassTimes2D {
   double total() const {
     return elements + broad_phase + contact + bonds + body_loads + update + energies + other;
   }
-};
-
-/// Sleeping (SleepParameters): what sleeps now and what it saved
-/// (Model2D::sleep_stats()).
-struct SleepStats2D {
-  std::int32_t bodies = 0;             ///< bodies asleep now
-  std::int64_t cells = 0;              ///< deformable cells asleep now
-  std::int64_t cell_steps_skipped = 0; ///< deformable cells x steps not computed
-  std::int64_t sleeps = 0, wakes = 0;  ///< clusters put to sleep and woken
-  double kinetic_removed = 0;          ///< kinetic energy set to zero [J/m]
 };
 
 namespace detail {
@@ -140,28 +131,9 @@ struct Model2DData {
   bonds::TieMerge _tie_merge;                         // what the merges changed so far
   std::vector<contact::IndexPair> _ex_drop; // the pairs of the points failed since (sorted)
 
-  // Sleeping (model2d_sleep.cpp). The hot loops run over the _act_ lists:
-  // the deformable cells, free nodes, loaded nodes and loaded cells (3
-  // nodes each) of awake bodies (copies of the full lists while nothing
-  // sleeps).
-  bool _sleep_on = false;
-  double _sleep_distance = 0;
-  std::vector<std::uint8_t> _asleep, _body_anchored; // per body
-  std::vector<double> _rest;                         // per body [s]
-  double _sleep_check_time = 0;
-  SleepStats2D _sleep_stats;
-  std::vector<std::int32_t> _act_cells, _act_free, _act_loaded_nodes, _act_loaded_tri;
-  std::vector<std::int32_t> _sleep_nodes;    // free nodes of sleeping bodies
-  std::vector<std::uint8_t> _surface_frozen; // sleeping, or prescribed and still
-  std::vector<std::int32_t> _cluster;        // per body: its cluster's root body
-  std::vector<double> _body_v2, _body_box;   // check scratch: per body
-  std::vector<std::uint8_t> _cluster_flags;  // check scratch: per cluster root
-  std::vector<std::int32_t> _moving;         // check scratch: moving bodies
-  // The still pairs' part of the contact (constant while their bodies
-  // stay still), and the sleeping cells' buoyancy energy per unit g.
-  double _frozen_contact_energy = 0, _frozen_buoyancy_per_g = 0;
-  std::int64_t _frozen_pairs = 0;
-  std::vector<std::array<double, 2>> _frozen_material_force;
+  // Sleeping (model2d_sleep.cpp): what sleeps, and the awake lists the
+  // hot loops run over (sleep2d.h).
+  Sleep2D _sleep;
 
   // Threads. Sums over cells and nodes are taken in blocks of sum_block
   // entries, then over the blocks in order, whatever the thread count.

@@ -233,7 +233,8 @@ Model2D::Memory Model2D::memory() const {
   m.nodes = bytes(_X) + _nodes.bytes() + bytes(_a) + bytes(_node_body) + bytes(_free_nodes) +
             bytes(_kinematic_nodes) + bytes(_loaded_nodes) + _rigid.memory() + bytes(_bc_nodes) +
             bytes(_bc_index) + bytes(_node_surface) + bytes(_ex_intact) + bytes(_ex_drop) +
-            bytes(_act_free) + bytes(_act_loaded_nodes) + bytes(_sleep_nodes);
+            bytes(_sleep.awake.free) + bytes(_sleep.awake.loaded_nodes) +
+            bytes(_sleep.sleeping_free);
   const auto bp = _broad.memory();
   m.cells = bytes(_cells) + bytes(_cell_material) + bytes(_geometry.dm_inv) +
             bytes(_geometry.area0) + bytes(_deformable_cells) + bytes(_loaded_cells) +
@@ -241,7 +242,8 @@ Model2D::Memory Model2D::memory() const {
             bytes(_surface_kinematic) + bytes(_surface_rigid) + bytes(_surface_mass) +
             bytes(_par.elem_slots) + bytes(_par.buoy_slots) + bytes(_par.fe) + bytes(_par.wb) +
             bytes(_block_sum) + bytes(_damp_sum) + bytes(_block_bad) + bp.triangles +
-            bytes(_act_cells) + bytes(_act_loaded_tri) + bytes(_surface_frozen);
+            bytes(_sleep.awake.cells) + bytes(_sleep.awake.loaded_tri) +
+            bytes(_sleep.surface_frozen);
   // Bonds: per bond point (counted with the cells they sit on).
   m.cells +=
       bytes(_points.node_a) + bytes(_points.node_b) + bytes(_points.length) +
@@ -314,7 +316,7 @@ std::string Model2D::describe_passes() const {
       break;
     case Pass2D::sleeping:
       d = cat("sleeping (below ", _setup.sleep.speed, " m/s for ", _setup.sleep.time, " s, ",
-              _sleep_distance, " m from moving bodies)");
+              _sleep.distance, " m from moving bodies)");
       break;
     case Pass2D::rigid_blocks:
       d = cat("rigid blocks (", _rigid.size(), ")");

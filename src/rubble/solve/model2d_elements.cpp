@@ -22,14 +22,14 @@ using namespace detail;
 
 void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buoy_g,
                            const ContactArgs* contact, NodeStep* ns) {
-  const std::span<const std::int32_t> cells(_act_cells);
+  const std::span<const std::int32_t> cells(_sleep.awake.cells);
   const std::size_t nb = blocks(cells.size(), sum_block);
   _block_sum.assign(nb, 0.0);
   _block_bad.assign(nb, -1);
   std::fill(_par.thread_bad.begin(), _par.thread_bad.end(), 0);
   std::fill(_par.thread_broke.begin(), _par.thread_broke.end(), 0);
   const bool soften = _bond_pass && _softening > 0;
-  if (buoy_g != 0) _buoy_sum.assign(blocks(_act_loaded_tri.size() / 3, sum_block), 0.0);
+  if (buoy_g != 0) _buoy_sum.assign(blocks(_sleep.awake.loaded_tri.size() / 3, sum_block), 0.0);
   if (_plan.step.where(Pass2D::elements) != Region::cells) {
     std::fill(_nodes.f.begin(), _nodes.f.end(), 0.0);
     for (std::size_t b = 0; b < nb; ++b) {
@@ -172,7 +172,7 @@ void Model2D::element_pass(double* power, Lap* lap, bool check_broad, double buo
 
 double Model2D::buoyancy_pass(double g) {
   const double rho_w = _setup.water_density, yw = _setup.water_level;
-  const std::span<const std::int32_t> tri(_act_loaded_tri);
+  const std::span<const std::int32_t> tri(_sleep.awake.loaded_tri);
   const std::size_t nc = tri.size() / 3, nb = blocks(nc, sum_block);
   _buoy_sum.assign(nb, 0.0);
   if (_threads <= 1 || nc < _min_par_cells) {
@@ -195,7 +195,7 @@ double Model2D::buoyancy_pass(double g) {
 
 void Model2D::buoyancy_cells(int t, int team, double g) {
   const double rho_w = _setup.water_density, yw = _setup.water_level;
-  const std::span<const std::int32_t> tri(_act_loaded_tri);
+  const std::span<const std::int32_t> tri(_sleep.awake.loaded_tri);
   const std::size_t nc = tri.size() / 3;
   for (int q = t; q < _threads; q += team)
     for (std::size_t b = _par.buoy_split[q]; b < _par.buoy_split[q + 1]; ++b) {

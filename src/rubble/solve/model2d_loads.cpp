@@ -17,19 +17,19 @@ void Model2D::body_loads(double g, bool buoyant, double dissipation, double elem
   const double power_in = kinematic_loads();
   // Weight from the physical mass: _nodes.m is the (scaled) inertia.
   const double gm = g / _setup.mass_scale;
-  const std::int32_t* ln = _act_loaded_nodes.data();
-  const auto nl = static_cast<std::int64_t>(_act_loaded_nodes.size());
+  const std::int32_t* ln = _sleep.awake.loaded_nodes.data();
+  const auto nl = static_cast<std::int64_t>(_sleep.awake.loaded_nodes.size());
   auto weigh = [&](std::int64_t i) { weigh_node(ln[i], gm); };
   // Mass-proportional damping, its dissipation summed in blocks, then over
   // the blocks in order.
-  const std::size_t nf = _act_free.size(),
+  const std::size_t nf = _sleep.awake.free.size(),
                     nbf = _plan.has(Pass2D::mass_damping) ? blocks(nf, sum_block) : 0;
   _damp_sum.assign(nbf, 0.0);
   auto damp = [&](std::int64_t b) {
     double d = 0;
     const auto ub = static_cast<std::size_t>(b);
     for (std::size_t i = ub * sum_block; i < std::min(nf, (ub + 1) * sum_block); ++i)
-      d += damp_node(_act_free[i]);
+      d += damp_node(_sleep.awake.free[i]);
     _damp_sum[ub] = d;
   };
   const auto nbd = static_cast<std::int64_t>(nbf);
@@ -60,7 +60,7 @@ void Model2D::body_loads(double g, bool buoyant, double dissipation, double elem
   if (buoyant) _buoyancy_energy = buoyancy_pass(g);
   if (_setup.water && (_setup.drag_linear > 0 || _setup.drag_quadratic > 0))
     dissipation +=
-        loads::add_drag(_act_loaded_tri, _nodes.x, _nodes.v, _setup.water_density,
+        loads::add_drag(_sleep.awake.loaded_tri, _nodes.x, _nodes.v, _setup.water_density,
                         _setup.water_level, _setup.drag_linear, _setup.drag_quadratic, _nodes.f);
   if (wet) node_loads(false, true);
   close_loads(dissipation, power_in, element_power);
@@ -92,21 +92,21 @@ void Model2D::close_loads(double dissipation, double power_in, double element_po
   if (_has_viscosity) dissipation += element_power;
   _dissipation_rate = dissipation;
   _power_in = power_in;
-  if (_sleep_on) {
+  if (_sleep.on) {
     // Still pairs (constant), and no force moves a sleeping node.
-    _contact_energy += _frozen_contact_energy;
-    _active_pairs += _frozen_pairs;
-    _buoyancy_energy += _frozen_buoyancy_per_g * (_setup.gravity * _load_scale);
+    _contact_energy += _sleep.frozen_contact_energy;
+    _active_pairs += _sleep.frozen_pairs;
+    _buoyancy_energy += _sleep.frozen_buoyancy_per_g * (_setup.gravity * _load_scale);
     for (std::size_t m = 0; m < _material_force.size(); ++m)
-      for (int d = 0; d < 2; ++d) _material_force[m][d] += _frozen_material_force[m][d];
-    for (auto n : _sleep_nodes) _nodes.f[2 * n] = _nodes.f[2 * n + 1] = 0.0;
+      for (int d = 0; d < 2; ++d) _material_force[m][d] += _sleep.frozen_material_force[m][d];
+    for (auto n : _sleep.sleeping_free) _nodes.f[2 * n] = _nodes.f[2 * n + 1] = 0.0;
   }
 }
 
 void Model2D::damp_block(std::size_t b) {
   // The damping dissipation of block b of the free nodes (the block's
   // entries summed in order, whoever computed them).
-  const std::size_t nf = _act_free.size();
+  const std::size_t nf = _sleep.awake.free.size();
   double d = 0;
   for (std::size_t i = b * sum_block; i < std::min(nf, (b + 1) * sum_block); ++i)
     d += _par.dnode[i];

@@ -32,8 +32,9 @@ void Model2D::list_passes() {
   in.water = _setup.water;
   in.drag = _setup.drag_linear > 0 || _setup.drag_quadratic > 0;
   in.mass_damping = _alpha > 0;
-  in.sleeping = _sleep_on;
-  in.cells_threaded = _threads > 1 && !_act_cells.empty() && _act_cells.size() >= _min_par_cells;
+  in.sleeping = _sleep.on;
+  in.cells_threaded =
+      _threads > 1 && !_sleep.awake.cells.empty() && _sleep.awake.cells.size() >= _min_par_cells;
   in.nodes_threaded = _parallel_nodes;
   _plan = plan_step(in);
 }
@@ -125,8 +126,8 @@ void Model2D::node_part(NodeStep& ns, int t, int team, bool joined) {
   // nodes take their accelerations from the tie pass only); then the update.
   PassTimes& pt = _pass_times;
   if (t == 0) ns.team = team;
-  const std::int32_t* fn = _act_free.data();
-  const auto nf = static_cast<std::int64_t>(_act_free.size());
+  const std::int32_t* fn = _sleep.awake.free.data();
+  const auto nf = static_cast<std::int64_t>(_sleep.awake.free.size());
   const auto [n0, n1] = owned_nodes(_par.node_split, _threads, t, team, num_nodes());
   const auto [lo, hi] = entries_in(fn, nf, n0, n1);
   if (joined) { // the element region's contact pairs, on the thread's own nodes
@@ -135,9 +136,9 @@ void Model2D::node_part(NodeStep& ns, int t, int team, bool joined) {
   }
   if (ns.loads) {
     if (ns.weight) {
-      const std::int32_t* ln = _act_loaded_nodes.data();
+      const std::int32_t* ln = _sleep.awake.loaded_nodes.data();
       const auto [l0, l1] =
-          entries_in(ln, static_cast<std::int64_t>(_act_loaded_nodes.size()), n0, n1);
+          entries_in(ln, static_cast<std::int64_t>(_sleep.awake.loaded_nodes.size()), n0, n1);
       for (std::int64_t i = l0; i < l1; ++i) weigh_node(ln[i], ns.gm);
     }
     if (ns.buoyant) buoyancy_scatter(n0, n1);
@@ -228,8 +229,8 @@ void Model2D::step(double dt) {
     std::fill(_par.thread_sum.begin(), _par.thread_sum.end(), 0.0);
     std::fill(_par.thread_released.begin(), _par.thread_released.end(), 0);
     if (fused_loads) // (else summed in compute_forces)
-      _damp_sum.assign(ns.damped ? blocks(_act_free.size(), sum_block) : 0, 0.0);
-    if (ns.damped) _par.dnode.resize(_act_free.size());
+      _damp_sum.assign(ns.damped ? blocks(_sleep.awake.free.size(), sum_block) : 0, 0.0);
+    if (ns.damped) _par.dnode.resize(_sleep.awake.free.size());
   }
   compute_forces(dt, lap, sched, region && fused_loads ? &ns : nullptr);
   if (want_energy) {
@@ -253,8 +254,8 @@ void Model2D::step(double dt) {
 
   // Accelerations of the deformable nodes; tied nodes (intact freeze
   // bonds) move as one, and the force that holds them decides failure.
-  const std::int32_t* fn = _act_free.data();
-  const auto nf = static_cast<std::int64_t>(_act_free.size());
+  const std::int32_t* fn = _sleep.awake.free.data();
+  const auto nf = static_cast<std::int64_t>(_sleep.awake.free.size());
   auto accelerate = [&](std::int64_t i) { accelerate_node(fn[i]); };
   const auto nn = static_cast<std::int64_t>(num_nodes());
   // Each thread its own nodes, as in the other node loops.
@@ -293,7 +294,7 @@ void Model2D::step(double dt) {
   const double kick = 0.5 * (dt > 0 ? dt : std::max(_last_dt, 0.0));
   double kinetic = 0;
   if (want_energy)
-    for (auto n : _act_free)
+    for (auto n : _sleep.awake.free)
       for (int d = 0; d < 2; ++d) {
         const double vn = _nodes.v[2 * n + d] + kick * _a[2 * n + d];
         kinetic += 0.5 * _nodes.m[n] * vn * vn;
@@ -388,8 +389,8 @@ void Model2D::step(double dt) {
                                 : std::string("the energy is not finite"),
                        "; is the time step above the stable limit?"));
   }
-  if (_sleep_on && dt > 0) {
-    _sleep_stats.cell_steps_skipped += _sleep_stats.cells;
+  if (_sleep.on && dt > 0) {
+    _sleep.stats.cell_steps_skipped += _sleep.stats.cells;
     if (_steps % _setup.sleep.interval == 0) check_sleep();
   }
   lap.to(pt.other);

@@ -156,11 +156,12 @@ void Model2D::partition() {
   _broad.set_node_split(_par.node_split);
   if (n > 1) {
     align_blocks(
-        _act_cells.size(), sum_block, [&](std::size_t i) { return _cells[3 * _act_cells[i]]; },
-        _par.node_split, _par.share, _par.elem_split);
+        _sleep.awake.cells.size(), sum_block,
+        [&](std::size_t i) { return _cells[3 * _sleep.awake.cells[i]]; }, _par.node_split,
+        _par.share, _par.elem_split);
     align_blocks(
-        _act_loaded_tri.size() / 3, sum_block,
-        [&](std::size_t i) { return _act_loaded_tri[3 * i]; }, _par.node_split, _par.share,
+        _sleep.awake.loaded_tri.size() / 3, sum_block,
+        [&](std::size_t i) { return _sleep.awake.loaded_tri[3 * i]; }, _par.node_split, _par.share,
         _par.buoy_split);
   }
 }
@@ -194,12 +195,12 @@ Model2D::ParallelThresholds Model2D::default_thresholds() {
 
 void Model2D::build_thread_slots() {
   std::vector<std::int32_t> tri;
-  tri.reserve(3 * _act_cells.size());
-  for (auto c : _act_cells) tri.insert(tri.end(), &_cells[3 * c], &_cells[3 * c] + 3);
+  tri.reserve(3 * _sleep.awake.cells.size());
+  for (auto c : _sleep.awake.cells) tri.insert(tri.end(), &_cells[3 * c], &_cells[3 * c] + 3);
   _par.elem_slots = node_slots(tri, num_nodes());
   _par.fe.assign(2 * tri.size(), 0.0);
-  _par.buoy_slots = node_slots(_act_loaded_tri, num_nodes());
-  _par.wb.assign(_act_loaded_tri.size(), 0.0);
+  _par.buoy_slots = node_slots(_sleep.awake.loaded_tri, num_nodes());
+  _par.wb.assign(_sleep.awake.loaded_tri.size(), 0.0);
   partition(); // the parts, the blocks' ranges over the (new) cell lists
 }
 

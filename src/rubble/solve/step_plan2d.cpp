@@ -1,7 +1,5 @@
 #include "rubble/solve/step_plan2d.h"
 
-#include <algorithm>
-
 namespace rubble::solve {
 
 std::string_view pass_name(Pass2D p) {
@@ -38,14 +36,12 @@ std::string_view pass_name(Pass2D p) {
   return "?";
 }
 
-bool StepPlan::has(Pass2D p) const {
-  return std::find(passes.begin(), passes.end(), p) != passes.end();
-}
-
 StepPlan plan_step(const StepPlanInputs& in) {
   StepPlan plan;
   auto add = [&](bool present, Pass2D p) {
-    if (present) plan.passes.push_back(p);
+    if (!present) return;
+    plan.passes.push_back(p);
+    plan.mask |= 1u << static_cast<unsigned>(p);
   };
   add(in.deformable, Pass2D::elements);
   add(in.bonds, Pass2D::cohesive);

@@ -85,9 +85,10 @@ struct StepSchedule {
 
 struct StepPlan {
   std::vector<Pass2D> passes;
-  StepSchedule step;   ///< a step without an energy record
-  StepSchedule record; ///< a step that records the energies
-  bool has(Pass2D p) const;
+  StepSchedule step;      ///< a step without an energy record
+  StepSchedule record;    ///< a step that records the energies
+  std::uint32_t mask = 0; ///< bit p: pass p is in the list
+  bool has(Pass2D p) const { return (mask >> static_cast<unsigned>(p)) & 1u; }
   const StepSchedule& schedule(bool record_energy) const { return record_energy ? record : step; }
 };
 
