@@ -64,37 +64,48 @@ void Model2D::compute_forces(double dt, Lap& lap, const StepSchedule& sched, Nod
   }
   _buoyancy_energy = 0;
   _contact_done = false;
-  if (_deformable_cells.empty())
-    std::fill(_nodes.f.begin(), _nodes.f.end(), 0.0);
-  else
-    // The element region also runs the node work (the step in one parallel
-    // region), the cohesive forces by each thread on its own nodes.
-    element_pass(_has_viscosity ? &element_power : nullptr, &lap, check_broad,
-                 fused && buoyant ? g : 0.0, with_contact ? &args : nullptr,
-                 with_contact ? ns : nullptr);
-  lap.to(pt.elements);
-  double dissipation = 0;
-
-  // The forces: the cells', the cohesive ones, then the contact forces
-  // (the same order on any number of threads).
-  if (_bond_pass && !(ns && ns->done)) {
-    _softening -= bonds::cohesive_pass(_points, _strengths, _setup.bond_law, _nodes.x,
-                                       _bond_history, _nodes.f, _par.coh_ws, _bond_threads);
-    lap.to(pt.bonds);
-  }
   _contact_energy = 0;
   _slip_work = 0;
   _active_pairs = 0;
-  if (_contact_pass) {
-    if (check_broad ? _broad_far : _broad.needs_rebuild(_nodes.x)) rebuild_contacts();
-    lap.to(pt.broad_phase);
-    if (!_contact_done) {
-      std::fill(_points_next.begin(), _points_next.end(), 0.0);
-      take_contact_sums(contact_pass(dt, _nodes.f, _sticky ? _friction.values() : nullptr),
-                        dissipation);
-    }
-    lap.to(pt.contact);
+  double dissipation = 0;
+  if (!_plan.has(Pass2D::elements)) {
+    std::fill(_nodes.f.begin(), _nodes.f.end(), 0.0);
+    lap.to(pt.elements);
   }
+  // The force passes in the list's order, the same on any number of
+  // threads: the cells', the cohesive ones, then the contact forces. The
+  // load passes follow as one unit (body_loads(), or the node region of a
+  // fused step), the update passes in step().
+  for (const Pass2D p : _plan.passes) switch (p) {
+    case Pass2D::elements:
+      // The element region also runs the node work (the step in one
+      // parallel region), the cohesive forces by each thread on its own nodes.
+      element_pass(_has_viscosity ? &element_power : nullptr, &lap, check_broad,
+                   fused && buoyant ? g : 0.0, with_contact ? &args : nullptr,
+                   with_contact ? ns : nullptr);
+      lap.to(pt.elements);
+      break;
+    case Pass2D::cohesive:
+      if (ns && ns->done) break; // in the element region
+      _softening -= bonds::cohesive_pass(_points, _strengths, _setup.bond_law, _nodes.x,
+                                         _bond_history, _nodes.f, _par.coh_ws, _bond_threads);
+      lap.to(pt.bonds);
+      break;
+    case Pass2D::broad_phase:
+      if (check_broad ? _broad_far : _broad.needs_rebuild(_nodes.x)) rebuild_contacts();
+      lap.to(pt.broad_phase);
+      break;
+    case Pass2D::contact:
+      if (!_contact_done) {
+        std::fill(_points_next.begin(), _points_next.end(), 0.0);
+        take_contact_sums(contact_pass(dt, _nodes.f, _sticky ? _friction.values() : nullptr),
+                          dissipation);
+      }
+      lap.to(pt.contact);
+      break;
+    default:
+      break;
+    }
   if (fused) { // the body loads (and the contact forces) in step()'s node region
     _pending_dissipation = dissipation;
     _pending_element_power = element_power;
