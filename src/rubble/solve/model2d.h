@@ -5,39 +5,25 @@
 // explicit central-difference (leapfrog) step (thesis chapter 3).
 //
 // State: positions x(n) and velocities v(n-1/2), 2 values per node, in flat
-// arrays; lumped nodal masses. A step is built from the passes the model
-// needs (no element pass without deformable cells, no contact pass with a
-// single body, no buoyancy without water):
-//   1. broad phase, only when some node moved more than half the margin;
-//   2. forces at x(n): internal (deformable cells), contact (surface
-//      triangles of different bodies), gravity and buoyancy (free bodies),
-//      mass-proportional damping (settling);
-//   3. deformable nodes: v += dt f/m, x += dt v; rigid blocks: the nodal
-//      forces reduce to a force and a torque on the block, which moves as a
-//      rigid body; prescribed bodies follow their velocity, and the contact
-//      force on them is measured.
+// arrays; lumped nodal masses. A step runs the passes the scene needs
+// (plan(): no element pass without deformable cells, no contact pass with a
+// single body, no buoyancy without water; step_plan2d.h): the forces at
+// x(n) (internal, cohesive, contact after the broad phase's check, then
+// gravity, buoyancy, drag and mass damping on the free bodies), the ties of
+// intact bond points, the update of the deformable nodes (v += dt f/m,
+// x += dt v), the rigid blocks (their nodes' forces reduced to a force and
+// a torque, the block moved as a rigid body), and the prescribed bodies
+// (moved at their velocity, the forces on them measured).
+// The model's arrays are in model2d_data.h, the threads' parts in
+// model2d_threading.h, the sleeping unit in sleep2d.h.
 // Units: SI, per metre of out-of-plane thickness (forces N/m, energies J/m,
 // masses kg/m).
 
-#include "rubble/bonds/bond_points.h"
-#include "rubble/contact/broad_phase.h"
-#include "rubble/contact/friction_history.h"
-#include "rubble/contact/potential2d.h"
-#include "rubble/fem/cst.h"
-#include "rubble/fem/material.h"
-#include "rubble/mesh/Mesh.h"
-#include "rubble/rigid/rigid2d.h"
-#include "rubble/solve/energies.h"
-#include "rubble/solve/energy_ledger.h"
 #include "rubble/solve/model2d_data.h"
-#include "rubble/solve/model2d_setup.h"
-#include "rubble/solve/point_state.h"
-#include "rubble/solve/step_plan2d.h"
 
-#include <array>
 #include <chrono>
 #include <cstdint>
-#include <map>
+#include <span>
 #include <string>
 #include <vector>
 
