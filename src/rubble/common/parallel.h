@@ -27,7 +27,7 @@ namespace rubble::par {
 /// (OpenMP may give fewer; body must work with any team from 1 to
 /// threads). threads <= 1: body(0, 1) on the calling thread, no region.
 template <class Body>
-inline void region(int threads, Body&& body) {
+inline void region([[maybe_unused]] int threads, Body&& body) {
 #ifdef _OPENMP
   if (threads > 1) {
 #pragma omp parallel num_threads(threads)
@@ -60,7 +60,7 @@ inline void for_static(std::int64_t n, Fn&& fn) {
 /// As for_static, but a thread that finishes its chunk of `chunk` entries
 /// takes the next one free (entries of uneven cost); then a barrier.
 template <class Fn>
-inline void for_dynamic(std::int64_t n, int chunk, Fn&& fn) {
+inline void for_dynamic(std::int64_t n, [[maybe_unused]] int chunk, Fn&& fn) {
 #ifdef _OPENMP
 #pragma omp for schedule(dynamic, chunk)
 #endif
