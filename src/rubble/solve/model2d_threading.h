@@ -3,8 +3,8 @@
 // bond points, tie groups and contact pairs are split among the threads
 // (Model2D::partition, build_thread_slots), the per-cell and per-thread
 // results the threaded passes write and then gather in a fixed order, and
-// the per-thread clocks. Nothing here is part of the model's state: a
-// model on one thread leaves it empty, and results do not depend on it.
+// the per-thread clocks. Nothing here is part of the model's state (its
+// Snapshot), and results do not depend on it.
 
 #include "rubble/bonds/bond_points.h"
 #include "rubble/contact/potential2d.h"

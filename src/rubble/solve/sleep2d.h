@@ -25,11 +25,11 @@ struct SleepStats2D {
 struct Sleep2D {
   /// The lists of the hot loops, over awake bodies only: the deformable
   /// cells, free nodes, loaded (non-prescribed) nodes and loaded cells (3
-  /// nodes each), and the free nodes of sleeping bodies (no force moves them).
+  /// nodes each).
   struct Awake {
     std::vector<std::int32_t> cells, free, loaded_nodes, loaded_tri;
   } awake;
-  std::vector<std::int32_t> sleeping_free;
+  std::vector<std::int32_t> sleeping_free; // free nodes of sleeping bodies (no force moves them)
 
   bool on = false;
   double distance = 0;                        // a moving body wakes those this close [m]
