@@ -13,14 +13,13 @@
 // two regions, not one per pass (docs/performance.md, "Threads").
 //
 // The plan is computed from what the scene has (StepPlanInputs) when the
-// model is built and again when an input changes: the thread count, the
-// mass damping, the sleeping set. A step that records energies has a
+// model is built and again when an input changes: the thread count and
+// thresholds, the mass damping, the sleeping set. A step that records energies has a
 // schedule of its own: its state energies stand between the loads and the
 // update, which then runs on the calling thread's node loops.
 
 #include <array>
 #include <cstdint>
-#include <span>
 #include <string_view>
 #include <vector>
 
@@ -99,10 +98,10 @@ struct StepPlan {
 ///     the region at a step whose pairs are many enough to thread and whose
 ///     check asks for no rebuild);
 ///   - the node region (node loops threaded, no energy record): the
-///     update, with bonds the ties; the body loads and the prescribed
-///     bodies' forces too when the step fuses its loads (cells region as
-///     well, no sleeping: the sleeping set changes the lists between steps,
-///     no drag: its pass runs over the cells on one thread);
+///     update, with bonds the ties; the body loads too when the step fuses
+///     its loads (cells region as well, no sleeping: the sleeping set
+///     changes the lists between steps, no drag: its pass runs over the
+///     cells on one thread);
 ///   - the rest on the calling thread, in the list's order (the prescribed
 ///     loads after the node region that holds the body loads).
 StepPlan plan_step(const StepPlanInputs& in);
