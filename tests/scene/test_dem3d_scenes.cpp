@@ -657,13 +657,14 @@ TEST(Dem3DScenes, BadInputIsRefusedNamingTheKey) {
 
 // scenes/settle3d.toml at time.safety = 1: dt is the bound of two face
 // contacts per block, and as the rain lands blocks gather more contacts
-// and the live bound falls below it (between t = 0.24 and 0.28 s, as the
-// first layer forms on the floor). With the step adapting (the default)
+// and the live bound falls below it (at t = 0.34 s, as the first layer
+// forms on the floor; at 0.26 s when every live contact counted as a whole
+// face). With the step adapting (the default)
 // the run goes on at 0.8 of the live bound, and its energy residual is that
 // of a constant step of its size: at a constant step the residual over the
 // dissipated energy grows in proportion to the step (the impacts' error;
 // measured 8.9e-4 at safety 0.4, 1.12e-3 at 0.5, 49 per second of step),
-// and the adapted run, mostly at 3.6e-5 s, measures 1.87e-3 (within
+// and the adapted run, mostly at 3.6e-5 s, measures 2.08e-3 (within
 // 2.5e-3). Stopped after the step fell and resumed, it is the
 // uninterrupted run bit for bit. With time.adaptive = false the run
 // stops, naming the block and its contacts.

@@ -12,11 +12,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <functional>
+#include <limits>
 
 namespace {
 
@@ -574,6 +576,148 @@ TEST(Model3D, AStepThatChangesKeepsTheEnergyBalance) {
   EXPECT_LT(worst / (m.mass(0) * g0 * c), 1e-3);
   EXPECT_NEAR(m.time(), t, 1e-12 * t);
   EXPECT_GT(m.energies().dissipated, 0); // the damping acted
+}
+
+// A cuboid a x b x c turned by r about its centre, then moved so that its
+// lowest point is `depth` below z = 0 (over x, y = 0).
+BodySpec pressed_in(double a, double b, double c, const std::array<double, 9>& r, double depth) {
+  BodySpec s = cuboid(a, b, c, {0, 0, 0});
+  rubble::mesh::rotate_block(s.block, r, {0, 0, 0});
+  double lowest = 1e300;
+  for (std::size_t n = 2; n < s.block.nodes.size(); n += 3)
+    lowest = std::min(lowest, s.block.nodes[n]);
+  rubble::mesh::move_block(s.block, {1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, -depth - lowest});
+  return s;
+}
+
+std::array<double, 9> turned(double about_x, double about_y) {
+  const double cx = std::cos(about_x), sx = std::sin(about_x);
+  const double cy = std::cos(about_y), sy = std::sin(about_y);
+  // R_y R_x
+  return {cy, sy * sx, sy * cx, 0, cx, -sx, -sy, cy * sx, cy * cx};
+}
+
+// The live contacts' normal stiffness (laws3d.h live_normal_stiffness,
+// min(k_face, F^2 / E)) bounds each contact's tangent stiffness dF/dd,
+// measured by central differences (+-1e-3 of the depth: their error is
+// O(1e-6) of dF/dd): a 0.4 x 0.3 x 0.1 m block pressed 0.2 mm into a fixed
+// 1 x 1 x 0.2 m one face on face (F^2 / E = 2 dF/dd, so k_face, 0.998 of
+// dF/dd above it from the face's edge strips), with one edge (turned 10
+// degrees: p = 2, 1.5 dF/dd), with one corner (turned 10 and 10 degrees:
+// p = 3, 4/3 dF/dd), a 0.8 x 0.1 x 0.1 m beam across a fixed one (a tenth
+// of its largest face in contact: 2 dF/dd, a fifth of k_face), and the
+// corner against the floor plane. In every case dF/dd is at least half the
+// live stiffness (F^2 / E is at most twice dF/dd for p >= 1); for the
+// edge, the corner and the crossed beams the live stiffness is below half
+// of k_face: the contacts the bound no longer counts as whole faces.
+TEST(Model3D, TheLiveStiffnessBoundsEachContactsTangent) {
+  using rubble::contact::law3d::live_normal_stiffness;
+  Setup3D s = ice();
+  s.gravity = {0, 0, 0};
+  s.boundary_length = 0.05;
+  const double d = 2e-4, h = 1e-3 * d;
+  struct Case {
+    const char* name;
+    double a, b, c;
+    std::array<double, 9> r;
+    bool beam_base, plane;
+    bool partial; // expect the live stiffness below half of k_face
+  };
+  const Case cases[] = {
+      {"face", 0.4, 0.3, 0.1, turned(0, 0), false, false, false},
+      {"edge", 0.4, 0.3, 0.1, turned(0.1745, 0), false, false, true},
+      {"corner", 0.4, 0.3, 0.1, turned(0.1745, 0.1745), false, false, true},
+      {"crossed beams", 0.8, 0.1, 0.1, turned(0, 0), true, false, true},
+      {"corner on the floor", 0.4, 0.3, 0.1, turned(0.1745, 0.1745), false, true, true},
+  };
+  for (const Case& k : cases) {
+    auto model = [&](double depth) {
+      std::vector<BodySpec> bodies{pressed_in(k.a, k.b, k.c, k.r, depth)};
+      std::vector<PlaneSpec> planes;
+      if (k.plane) {
+        planes.push_back(floor_plane());
+      } else {
+        BodySpec base =
+            k.beam_base ? cuboid(0.1, 0.8, 0.1, {0, 0, -0.05}) : cuboid(1, 1, 0.2, {0, 0, -0.1});
+        base.kind = BodyKind::fixed;
+        bodies.push_back(base);
+      }
+      return Model3D(bodies, planes, s);
+    };
+    const Model3D m = model(d);
+    const double f = norm(m.force(0)), e = m.energies().contact;
+    const double k_face =
+        k.plane ? s.contact.penalty / s.boundary_length * 0.4 * 0.3 : m.face_stiffness(0, 1);
+    const double live = live_normal_stiffness(k_face, f, e);
+    const double tangent = (model(d + h).force(0)[2] - model(d - h).force(0)[2]) / (2 * h);
+    ASSERT_GT(f, 0) << k.name;
+    EXPECT_LE(tangent, live) << k.name;
+    EXPECT_GE(tangent, 0.45 * live) << k.name;
+    std::printf("%s: dF/dd = %.4g N/m, F^2 / E = %.4g dF/dd, live = %.4g k_face\n", k.name, tangent,
+                f * f / e / tangent, live / k_face);
+    if (k.partial)
+      EXPECT_LT(live, 0.5 * k_face) << k.name;
+    else
+      EXPECT_EQ(live, k_face) << k.name;
+  }
+}
+
+// The live bound on a block that rests on partial faces: a 0.4 x 0.4 x
+// 0.1 m slab over the joint of four fixed ones (a quarter of its face on
+// each) at the depth that carries its weight, rocking a little. Each
+// contact counts F^2 / E = 2 dF/dd = k_face / 2 (not k_face), so the live
+// bound is sqrt(2) times the one that counted whole faces; the slab still
+// runs stably at 0.9 of it (energy residual below 1e-3 of m g c over 2 x
+// 10^4 steps) and fails at 4 times it.
+TEST(Model3D, TheLiveBoundOnPartialFacesSeparatesStableFromUnstable) {
+  const double a = 0.4, c = 0.1;
+  auto slab = [&] {
+    Setup3D s = ice();
+    s.contact.friction = 0.5;
+    std::vector<BodySpec> bases;
+    for (int j = 0; j < 2; ++j)
+      for (int i = 0; i < 2; ++i) {
+        BodySpec base = cuboid(a, a, c, {(i - 0.5) * a, (j - 0.5) * a, -c / 2});
+        base.kind = BodyKind::fixed;
+        bases.push_back(base);
+      }
+    std::vector<BodySpec> probe_bodies{cuboid(a, a, c, {0, 0, c / 2 + 0.01}), bases[0]};
+    Model3D probe(probe_bodies, {}, s);
+    // Four quarters of the face carry the weight: together one face.
+    const double depth = probe.mass(0) * g0 / probe.face_stiffness(0, 1);
+    BodySpec b = cuboid(a, a, c, {0, 0, c / 2 - depth});
+    b.omega = {0.01, 0.02, 0};
+    std::vector<BodySpec> bodies{b};
+    bodies.insert(bodies.end(), bases.begin(), bases.end());
+    return Model3D(bodies, {}, s);
+  };
+  {
+    const Model3D m = slab();
+    EXPECT_EQ(m.contact_stats().active_pairs, 4);
+    const rubble::dem3d::StepBound3D live = m.live_step_bound();
+    EXPECT_EQ(live.body, 0);
+    EXPECT_EQ(live.contacts, 4);
+    EXPECT_TRUE(std::isfinite(live.dt));
+  }
+  auto run = [&](double factor) {
+    Model3D m = slab();
+    const double dt = factor * m.live_step_bound().dt;
+    double worst = 0;
+    try {
+      for (int i = 0; i < 20000; ++i) {
+        m.step(dt);
+        worst = std::max(worst, std::abs(m.energies().residual));
+      }
+    } catch (const rubble::RunError&) {
+      return std::numeric_limits<double>::infinity();
+    }
+    return worst / (m.mass(0) * g0 * c);
+  };
+  const double stable = run(0.9), unstable = run(4.0);
+  std::printf("partial faces: energy error %.3g at 0.9 of the live bound, %.3g at 4\n", stable,
+              unstable);
+  EXPECT_LT(stable, 1e-3);
+  EXPECT_GT(unstable, 1e-2);
 }
 
 // Plates carry a block over their area only: a 2 x 2 x 0.2 m block at the

@@ -146,6 +146,20 @@ inline double face_contact_stiffness(double penalty, const BlockFaceScale& a,
          std::min(a.largest_face_area, b.largest_face_area);
 }
 
+/// The normal stiffness [N/m] a live contact brings to the step bound:
+/// min(k_face, F^2 / E), F = |F_p| [N] its penalty force and E [J] its
+/// penalty energy. Under the potential's pressure, proportional to the
+/// depth, a contact whose force grows as F = c d^p from its first touch (a
+/// face p = 1, an edge p = 2, a corner p = 3) has E = F d / (p + 1), so
+/// F^2 / E = (1 + 1/p) dF/dd: above the contact's tangent stiffness by 4/3
+/// to 2, where k_face (the face contact's) counts a corner or a sliver of a
+/// face as a whole face (docs/theory/boundaries3d.md#the-step-bound).
+/// k_face without a positive energy.
+inline double live_normal_stiffness(double k_face, double force, double energy) {
+  if (!(energy > 0)) return k_face;
+  return std::min(k_face, force * force / energy);
+}
+
 /// v turned by the minimal rotation taking the unit vector n0 to the unit
 /// vector n1 (Rodrigues about n0 x n1). False (v untouched) when n1 is
 /// within 1e-8 of -n0 in 1 + n0 . n1, where the rotation is undefined.

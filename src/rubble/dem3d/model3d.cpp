@@ -546,7 +546,15 @@ StepBound3D Model3D::compute_initial_step_bound() const {
 }
 
 StepBound3D Model3D::step_bound() const {
-  StepBound3D r = initial_step_bound();
+  const StepBound3D initial = initial_step_bound(), live = live_step_bound();
+  return live.dt < initial.dt ? live : initial;
+}
+
+StepBound3D Model3D::live_step_bound() const {
+  // The damping ratio of the initial bound, scaled to the stiffer block.
+  const StepBound3D initial = initial_step_bound();
+  StepBound3D r;
+  r.dt = std::numeric_limits<double>::infinity();
   const std::size_t nb = static_cast<std::size_t>(num_bodies());
   _bound_k.resize(nb);
   for (rigid::BlockStiffness& k6 : _bound_k) k6.clear();
@@ -593,11 +601,9 @@ StepBound3D Model3D::step_bound() const {
   }
   if (body < 0) return r;
   const double w = std::sqrt(w2_max);
-  // The damping ratio of the initial bound, scaled to the stiffer block.
-  const double xi = r.xi * r.omega / w;
-  const double dt = damped_bound(w, xi);
-  if (dt < r.dt) r = StepBound3D{dt, w, xi, body, _bound_count[static_cast<std::size_t>(body)]};
-  return r;
+  const double xi = std::isfinite(initial.dt) ? initial.xi * initial.omega / w : 0.0;
+  return StepBound3D{damped_bound(w, xi), w, xi, body,
+                     _bound_count[static_cast<std::size_t>(body)]};
 }
 
 Model3D::Snapshot Model3D::snapshot() const {

@@ -170,9 +170,13 @@ public:
   /// non-finite state.
   void step(double dt);
 
-  /// The stable-step bound of the live contacts (each block without
-  /// contact counted as pressed on its largest face from both sides).
+  /// The stable-step bound: the smaller of initial_step_bound() and
+  /// live_step_bound().
   StepBound3D step_bound() const;
+  /// The bound of the last load evaluation's contacts alone, each with the
+  /// normal stiffness min(k_face, F^2 / E) of its penalty force and energy
+  /// (laws3d.h live_normal_stiffness); infinite without contacts.
+  StepBound3D live_step_bound() const;
   /// The bound before any contact (infinite for a single block without
   /// planes: nothing to touch).
   StepBound3D initial_step_bound() const;
@@ -428,7 +432,7 @@ private:
   // then its centroid from the centre of mass (6 per block; the initial
   // bound's two face contacts).
   std::vector<double> _face_axes;
-  // step_bound's scratch: per block its stiffness, contact count and
+  // live_step_bound's scratch: per block its stiffness, contact count and
   // frequency bound.
   mutable std::vector<rigid::BlockStiffness> _bound_k;
   mutable std::vector<std::int32_t> _bound_count;

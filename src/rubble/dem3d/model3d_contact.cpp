@@ -173,7 +173,9 @@ void Model3D::body_contacts(double dt_law) {
     }
     if (r.active) {
       ++_stats.active_pairs;
-      _live.push_back({a, b, k_face, r.k_t, r.normal, r.point});
+      _live.push_back(
+          {a, b, contact::law3d::live_normal_stiffness(k_face, r.penalty_normal, r.penalty_energy),
+           r.k_t, r.normal, r.point});
     }
   }
 }
@@ -445,7 +447,10 @@ void Model3D::plane_contacts(double dt_law) {
       }
       if (res.active) {
         ++_stats.plane_contacts;
-        _live.push_back({b, -1 - p, k_face, res.k_t, res.normal, res.point});
+        _live.push_back(
+            {b, -1 - p,
+             contact::law3d::live_normal_stiffness(k_face, res.penalty_normal, res.penalty_energy),
+             res.k_t, res.normal, res.point});
       }
     }
   }
