@@ -339,6 +339,7 @@ TEST(Dem3DScenes, ASmallBasinPunchLoadsTheRubbleAndTheWall) {
   }
   ASSERT_TRUE(a.has_wall);
   EXPECT_GT(a.wall_initial, 0.0);
+  EXPECT_TRUE(a.wall_pressed); // F_x0 at least 1% of the largest F_x
   const test::History h = test::read_history(dir / "run" / "history.h5");
   const auto phase = h.column("phase [-]"), fx = h.column("F_x [N]"), w = h.column("W_in [J]"),
              res = h.column("E_residual [J]"), fw = h.column("F_west_x [N]");

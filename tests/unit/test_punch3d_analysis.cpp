@@ -138,10 +138,30 @@ TEST(Punch3DAnalysis, AWallNotPressedAtTheStartHasNoRise) {
   EXPECT_GT(a.wall_at_peak, 0.0);
   EXPECT_TRUE(std::isnan(a.wall_rise_at_peak));
   EXPECT_TRUE(std::isnan(a.wall_rise_max));
+  EXPECT_FALSE(a.wall_pressed);
   const std::string text = analysis::describe(a);
   EXPECT_NE(text.find("does not press the wall"), std::string::npos) << text;
   EXPECT_EQ(text.find("nan"), std::string::npos) << text;
   const io::Json j = io::parse_json(analysis::to_json(a), "<analysis>");
+  EXPECT_TRUE(j["wall_rise_at_peak [-]"].is_null());
+}
+
+// F_x0 of a block touching the wall, not the layer pressing it: 2.7 mN
+// against a largest F_x of 12 N (a covered basin's layer, settled clear of
+// the walls, measured 0 to 3 mN) gives no rise, where 1% of the largest
+// (0.12 N) is the least F_x0 that counts; at 0.2 N the rise is defined.
+TEST(Punch3DAnalysis, AWallBarelyTouchedAtTheStartHasNoRise) {
+  const auto touched = analysis::analyze_punch3d(record(100, 0.3, 2.7e-3, 12, 0), {});
+  EXPECT_EQ(touched.wall_initial, 2.7e-3);
+  EXPECT_FALSE(touched.wall_pressed);
+  EXPECT_TRUE(std::isnan(touched.wall_rise_at_peak));
+  EXPECT_TRUE(std::isnan(touched.wall_rise_end));
+  EXPECT_NE(analysis::describe(touched).find("does not press the wall"), std::string::npos);
+  const auto pressed = analysis::analyze_punch3d(record(100, 0.3, 0.2, 12, 0), {});
+  EXPECT_TRUE(pressed.wall_pressed);
+  EXPECT_NEAR(pressed.wall_rise_max, pressed.wall_max / 0.2 - 1, 1e-12);
+  const io::Json j = io::parse_json(analysis::to_json(touched), "<analysis>");
+  EXPECT_FALSE(j["wall_pressed"].get<bool>());
   EXPECT_TRUE(j["wall_rise_at_peak [-]"].is_null());
 }
 

@@ -27,6 +27,21 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from study import columns, fmt, mean_std, read_csv, save_plot  # noqa: E402
 
 
+# The layer presses the instrumented wall at the start when F_x0 is at least
+# 1% of the stroke's largest F_x (analysis/punch3d.h, wall_pressed_fraction):
+# a smaller F_x0 is a block touching the wall, and a rise from it would be
+# thousands of per cent. analysis.json holds `wall_pressed` from builds that
+# write it; the rule is applied here for the earlier ones.
+WALL_PRESSED_FRACTION = 0.01
+
+
+def pressed(x):
+    if "wall_pressed" in x:
+        return bool(x["wall_pressed"])
+    f0, fmax = x.get("wall_initial [N]"), x.get("wall_max [N]")
+    return f0 is not None and fmax is not None and f0 > 0 and f0 >= WALL_PRESSED_FRACTION * fmax
+
+
 def main(rubble, sweep_dir, out_dir, wall):
     head, rows = read_csv(os.path.join(sweep_dir, "sweep.csv"))
     col = {h: i for i, h in enumerate(head)}
@@ -90,8 +105,8 @@ def main(rubble, sweep_dir, out_dir, wall):
         peak = mean_std([x[key] for x in a])
         depth = mean_std([x[ykey] + d for x, d in zip(a, depth0)])
         fx0 = mean_std([x.get("wall_initial [N]") for x in a])
-        rise = mean_std([x.get("wall_rise_at_peak [-]") for x in a])
-        rmax = mean_std([x.get("wall_rise_max [-]") for x in a])
+        rise = mean_std([x.get("wall_rise_at_peak [-]") if pressed(x) else None for x in a])
+        rmax = mean_std([x.get("wall_rise_max [-]") if pressed(x) else None for x in a])
         vpk = mean_std([min(x["moving_volumes"], key=lambda v: v["threshold [m/s]"])["peak_y [m]"] + d
                         for x, d in zip(a, depth0)])
         ends = []

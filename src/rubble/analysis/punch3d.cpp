@@ -153,7 +153,8 @@ Punch3DAnalysis analyze_punch3d(const Table& h, const Punch3DParameters& p,
     a.wall_max_y = m.y;
     a.wall_end = fxs.back();
     const double f0 = a.wall_initial;
-    auto rise = [f0](double v) { return f0 > 0 ? v / f0 - 1 : nan; };
+    a.wall_pressed = f0 > 0 && f0 >= wall_pressed_fraction * a.wall_max;
+    auto rise = [&a, f0](double v) { return a.wall_pressed ? v / f0 - 1 : nan; };
     a.wall_rise_at_peak = rise(a.wall_at_peak);
     a.wall_rise_max = rise(a.wall_max);
     a.wall_rise_end = rise(a.wall_end);
@@ -252,6 +253,7 @@ std::string to_json(const Punch3DAnalysis& a) {
   }
   if (a.has_wall) {
     j["wall_initial [N]"] = a.wall_initial;
+    j["wall_pressed"] = a.wall_pressed;
     j["wall_at_peak [N]"] = a.wall_at_peak;
     j["wall_max [N]"] = a.wall_max;
     j["wall_max_y [m]"] = a.wall_max_y;
@@ -285,7 +287,7 @@ std::string describe(const Punch3DAnalysis& a) {
   if (a.has_reference)
     o << "  F_R^m (against " << a.reference << ") " << fmt_g(a.rubble_peak.force, 4)
       << " N at y_I = " << fmt_g(a.rubble_peak.y, 4) << " m\n";
-  if (a.has_wall && a.wall_initial > 0)
+  if (a.has_wall && a.wall_pressed)
     o << "  F_x: " << fmt_g(a.wall_initial, 4) << " N at the start, " << fmt_g(a.wall_at_peak, 4)
       << " N at the peak (rise " << fmt_g(100 * a.wall_rise_at_peak, 3) << "%: Eq. 4.1 with "
       << "F_x0 overstates tan(phi) by this), largest " << fmt_g(a.wall_max, 4) << " N (rise "
@@ -294,7 +296,8 @@ std::string describe(const Punch3DAnalysis& a) {
     // A layer that does not press the wall at the start (a covered basin's
     // can rest clear of it): no confinement to rise from.
     o << "  F_x: " << fmt_g(a.wall_initial, 4) << " N at the start (the layer does not press "
-      << "the wall: the rise and Eq. 4.1's overstatement are undefined), "
+      << "the wall, F_x0 below " << fmt_g(100 * wall_pressed_fraction, 2)
+      << "% of its largest: the rise and Eq. 4.1's overstatement are undefined), "
       << fmt_g(a.wall_at_peak, 4) << " N at the peak, largest " << fmt_g(a.wall_max, 4) << " N\n";
   for (const auto& v : a.moving)
     o << "  volume moving faster than " << fmt_g(v.threshold, 3) << " m/s: peak "

@@ -58,6 +58,10 @@ struct MovingVolume {
   double end = 0;       ///< at the end of the record [m^3]
 };
 
+/// The least F_x0, as a fraction of the stroke's largest F_x, that counts
+/// as the layer pressing the instrumented wall (Punch3DAnalysis::wall_pressed).
+inline constexpr double wall_pressed_fraction = 0.01;
+
 struct Punch3DAnalysis {
   std::string run_status = "complete";
   std::int32_t records = 0;
@@ -73,14 +77,20 @@ struct Punch3DAnalysis {
   // The instrumented wall.
   bool has_wall = false;
   double wall_initial = 0; ///< F_x0: at the test's first record [N]
+  /// F_x0 at least wall_pressed_fraction of the stroke's largest F_x: a
+  /// smaller F_x0 is a block touching the wall, not the layer's
+  /// confinement (a covered basin's layer settles clear of the walls, F_x0
+  /// 0 to 3 mN against tens of newtons later), and a rise from it would
+  /// be thousands of per cent.
+  bool wall_pressed = false;
   double wall_at_peak = 0; ///< at the (rubble) load's peak [N]
   double wall_max = 0, wall_max_y = 0;
   double wall_end = 0;
   /// F_x,peak / F_x0 - 1: the rise at the peak, which is also how much
   /// taking the confinement from F_x0 instead of its value at the peak
   /// overstates tan(phi) in Eq. 4.1 with c = 0 [-]. The rises are NaN
-  /// (null in analysis.json) when F_x0 = 0: a layer that does not press
-  /// the wall at the start has no confinement to rise from.
+  /// (null in analysis.json) when the layer does not press the wall at the
+  /// start (wall_pressed false): it has no confinement to rise from.
   double wall_rise_at_peak = 0;
   double wall_rise_max = 0; ///< F_x,max / F_x0 - 1 [-]
   double wall_rise_end = 0; ///< F_x,end / F_x0 - 1 [-]
