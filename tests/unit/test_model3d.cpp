@@ -758,6 +758,46 @@ TEST(Model3D, PlatesCarryABlockOverTheirArea) {
   }
 }
 
+// A block inside a plate's hole touches nothing: a 7.2 x 7.2 m plate with
+// a disc hole of 4.2 m (the full-scale sheet's), its surface at z = 0,
+// and a 0.9 x 0.7 x 0.35 m block reaching 5 cm below it inside the hole,
+// at 16 places around it, its corners 1 cm inside the rim (so that the
+// band along the rim is integrated), and at 9 places about the hole's
+// centre. The band's pieces or the outline's part less the hole's cancel
+// to rounding there, whose centroid lay hundreds of metres away: counted
+// as a contact it set the live step bound 50 times lower (blocks under the
+// full-scale sheet's hole). No plane contact, no plane force, and no live
+// bound.
+TEST(Model3D, ABlockInsideAPlatesHoleTouchesNothing) {
+  Setup3D s = ice();
+  s.boundary_length = 0.1;
+  PlaneSpec holed = floor_plane();
+  holed.shape = rubble::dem3d::PlateShape::rectangle;
+  holed.size[0] = holed.size[1] = 7.2;
+  holed.hole = rubble::dem3d::PlateShape::disc;
+  holed.hole_size[0] = 4.2;
+  // The hole's 64-gon has the disc's area; its inscribed radius.
+  const double r_poly = 2.1 * std::sqrt(M_PI / (32 * std::sin(M_PI / 32)));
+  const double r_in = r_poly * std::cos(M_PI / 64);
+  const double rho = std::sqrt((r_in - 0.01) * (r_in - 0.01) - 0.35 * 0.35) - 0.45;
+  auto check = [&](double x, double y, double turn, const std::string& where) {
+    const double c = std::cos(turn), sn = std::sin(turn);
+    BodySpec b = pressed_in(0.9, 0.7, 0.35, {c, -sn, 0, sn, c, 0, 0, 0, 1}, 0.05);
+    rubble::mesh::move_block(b.block, {1, 0, 0, 0, 1, 0, 0, 0, 1}, {x, y, 0});
+    const Model3D m({b}, {holed}, s);
+    EXPECT_EQ(m.contact_stats().plane_contacts, 0) << where;
+    EXPECT_EQ(norm(m.plane_force(0)), 0.0) << where;
+    EXPECT_FALSE(std::isfinite(m.live_step_bound().dt)) << where;
+  };
+  for (int k = 0; k < 16; ++k) {
+    const double a = k * M_PI / 8 + 0.1;
+    check(rho * std::cos(a), rho * std::sin(a), a, "at the rim, " + std::to_string(k));
+  }
+  for (int i = -1; i <= 1; ++i)
+    for (int j = -1; j <= 1; ++j)
+      check(0.3 * i, 0.2 * j, 0.4 * i + 0.3 * j, "inside, " + std::to_string(3 * i + j));
+}
+
 // A block whose centre of mass lies 0.1 m inside the edge of a plate stays
 // on it; 0.1 m beyond the edge it tips over the edge (turns by more than 10
 // degrees in 0.12 s), while on an infinite plane it would not move; then

@@ -16,6 +16,16 @@ namespace rubble::dem3d {
 
 namespace {
 
+// The least volume of a block inside a holed plate, relative to the
+// block's, that is a contact. A block within the hole, or in the band along
+// its rim, has the outline's part less the hole's, or the band's pieces
+// added and taken away: they cancel to rounding (1e-17 of the block's
+// volume), whose centroid lies hundreds of metres away, and counted as a
+// contact it would set the live step bound 50 times lower. 1e-10 of a
+// block's volume carries 1e-10 of the force of its whole volume pressed
+// in. Without a hole nothing is taken away, and the least overlap counts.
+constexpr double plate_rounding = 1e-10;
+
 using contact::law3d::history_width;
 
 // The largest phi a contact may have at the start: a tenth of the h/8
@@ -210,7 +220,7 @@ bool Model3D::plane_penetration(std::int32_t b, const double* o, const double* n
     }
   }
   const double vol = -i1;
-  if (!(vol > 0) || units == 0) return false;
+  if (!(vol > (n_hole > 0 ? plate_rounding * _volume[b] : 0.0)) || units == 0) return false;
   const double dvol = -i2 / 2; // int d dV
   // The centroid of the part inside: int (x - o) dV = -Ix + n int d dV.
   double xc[3], force[3];
@@ -343,7 +353,7 @@ bool Model3D::plate_band(std::int32_t b, std::int32_t p, double k, contact::Body
                       std::span<const LinearField>(_band_extra), depth, -1.0, _band_cons,
                       _band_scratch, m, [](const double*) { return false; });
   }
-  if (!(m.volume > 0) || m.pieces == 0) return false;
+  if (!(m.volume > (hole_near ? plate_rounding * _volume[b] : 0.0)) || m.pieces == 0) return false;
   const double* c = &_bodies.x[3 * b];
   const double co[3] = {c[0] - o[0], c[1] - o[1], c[2] - o[2]};
   double cg[3];
