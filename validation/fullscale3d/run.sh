@@ -14,7 +14,7 @@
 # checkpoints); OUT_DIR (this folder by default) gets summary.md and the
 # plots, once every run of the sweeps has ended (complete or failed).
 set -eu
-STUDY_COMMIT=e5fdeb39f466
+STUDY_COMMIT=7acc16154b1c
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 . "$root/validation/common/study_binary.sh"
