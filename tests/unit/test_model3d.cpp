@@ -533,21 +533,26 @@ Model3D rocking_slab() {
   return Model3D({b, base}, {}, s);
 }
 
+// The largest |energy residual| of m over 2 x 10^4 steps of dt, over m g c
+// of block 0 (infinite when the run fails).
+double energy_error(Model3D& m, double dt, double c) {
+  double worst = 0;
+  try {
+    for (int i = 0; i < 20000; ++i) {
+      m.step(dt);
+      worst = std::max(worst, std::abs(m.energies().residual));
+    }
+  } catch (const rubble::RunError&) {
+    return std::numeric_limits<double>::infinity();
+  }
+  return worst / (m.mass(0) * g0 * c);
+}
+
 TEST(Model3D, TheStepBoundSeparatesStableFromUnstable) {
   const double c = 0.1;
   auto run = [&](double factor) {
     Model3D m = rocking_slab();
-    const double dt = factor * m.step_bound().dt;
-    double worst = 0;
-    try {
-      for (int i = 0; i < 20000; ++i) {
-        m.step(dt);
-        worst = std::max(worst, std::abs(m.energies().residual));
-      }
-    } catch (const rubble::RunError&) {
-      return std::numeric_limits<double>::infinity();
-    }
-    return worst / (m.mass(0) * g0 * c);
+    return energy_error(m, factor * m.step_bound().dt, c);
   };
   // Measured: 1.4e-4 at 0.9, 6e-3 at 1.5, 2e-3 at 2, 0.14 at 2.5, 0.22 at 3,
   // 2.5 at 4.
@@ -701,17 +706,7 @@ TEST(Model3D, TheLiveBoundOnPartialFacesSeparatesStableFromUnstable) {
   }
   auto run = [&](double factor) {
     Model3D m = slab();
-    const double dt = factor * m.live_step_bound().dt;
-    double worst = 0;
-    try {
-      for (int i = 0; i < 20000; ++i) {
-        m.step(dt);
-        worst = std::max(worst, std::abs(m.energies().residual));
-      }
-    } catch (const rubble::RunError&) {
-      return std::numeric_limits<double>::infinity();
-    }
-    return worst / (m.mass(0) * g0 * c);
+    return energy_error(m, factor * m.live_step_bound().dt, c);
   };
   const double stable = run(0.9), unstable = run(4.0);
   std::printf("partial faces: energy error %.3g at 0.9 of the live bound, %.3g at 4\n", stable,
