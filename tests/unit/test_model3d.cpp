@@ -4,7 +4,9 @@
 // terminal velocity under pressure drag, a block on an incline (stick and
 // slide, both friction models), the restitution of a face-on drop against
 // the Hunt-Crossley relation of Eq. 3.3, momentum and energy in a
-// collision, restart bit for bit, the step bound, and bad input.
+// collision, restart bit for bit, the step bound and the live contacts'
+// stiffness against central differences, plates and their holes, and bad
+// input.
 
 #include "rubble/common/error.h"
 #include "rubble/dem3d/model3d.h"
