@@ -608,15 +608,17 @@ std::array<double, 9> turned(double about_x, double about_y) {
 // min(k_face, F^2 / E)) bounds each contact's tangent stiffness dF/dd,
 // measured by central differences (+-1e-3 of the depth: their error is
 // O(1e-6) of dF/dd): a 0.4 x 0.3 x 0.1 m block pressed 0.2 mm into a fixed
-// 1 x 1 x 0.2 m one face on face (F^2 / E = 2 dF/dd, so k_face, 0.998 of
-// dF/dd above it from the face's edge strips), with one edge (turned 10
-// degrees: p = 2, 1.5 dF/dd), with one corner (turned 10 and 10 degrees:
-// p = 3, 4/3 dF/dd), a 0.8 x 0.1 x 0.1 m beam across a fixed one (a tenth
-// of its largest face in contact: 2 dF/dd, a fifth of k_face), and the
-// corner against the floor plane. In every case dF/dd is at least half the
-// live stiffness (F^2 / E is at most twice dF/dd for p >= 1); for the
-// edge, the corner and the crossed beams the live stiffness is below half
-// of k_face: the contacts the bound no longer counts as whole faces.
+// 1 x 1 x 0.2 m one face on face (F^2 / E = 2 dF/dd, so k_face, measured
+// 1.014 dF/dd: the face's edge strips carry less), with one edge (turned
+// 10 degrees: p = 2, 1.5 dF/dd), with one corner (turned 10 and 10
+// degrees: p = 3, 4/3 dF/dd), a 0.8 x 0.1 x 0.1 m beam across a fixed one
+// (an eighth of its largest face in contact: 2 dF/dd, a quarter of
+// k_face), and the corner against the floor plane. In every case dF/dd is
+// at least 0.49 of the live stiffness: F^2 / E is at most twice dF/dd for
+// p >= 1, and the edge strips, whose force grows a little slower than d,
+// take it to 2.009 (face on face) and 2.007 (the beams). For the edge, the
+// corner and the crossed beams the live stiffness is below half of k_face:
+// the contacts the bound no longer counts as whole faces.
 TEST(Model3D, TheLiveStiffnessBoundsEachContactsTangent) {
   using rubble::contact::law3d::live_normal_stiffness;
   Setup3D s = ice();
@@ -659,7 +661,7 @@ TEST(Model3D, TheLiveStiffnessBoundsEachContactsTangent) {
     const double tangent = (model(d + h).force(0)[2] - model(d - h).force(0)[2]) / (2 * h);
     ASSERT_GT(f, 0) << k.name;
     EXPECT_LE(tangent, live) << k.name;
-    EXPECT_GE(tangent, 0.45 * live) << k.name;
+    EXPECT_GE(tangent, 0.49 * live) << k.name;
     std::printf("%s: dF/dd = %.4g N/m, F^2 / E = %.4g dF/dd, live = %.4g k_face\n", k.name, tangent,
                 f * f / e / tangent, live / k_face);
     if (k.partial)
@@ -672,8 +674,9 @@ TEST(Model3D, TheLiveStiffnessBoundsEachContactsTangent) {
 // The live bound on a block that rests on partial faces: a 0.4 x 0.4 x
 // 0.1 m slab over the joint of four fixed ones (a quarter of its face on
 // each) at the depth that carries its weight, rocking a little. Each
-// contact counts F^2 / E = 2 dF/dd = k_face / 2 (not k_face), so the live
-// bound is sqrt(2) times the one that counted whole faces; the slab still
+// contact counts F^2 / E = 2 dF/dd = k_face / 2 (not k_face): every
+// contact's stiffness halves, so the live bound is sqrt(2) times the one
+// that counted whole faces; the slab still
 // runs stably at 0.9 of it (energy residual below 1e-3 of m g c over 2 x
 // 10^4 steps) and fails at 4 times it.
 TEST(Model3D, TheLiveBoundOnPartialFacesSeparatesStableFromUnstable) {

@@ -551,7 +551,6 @@ StepBound3D Model3D::step_bound() const {
 }
 
 StepBound3D Model3D::live_step_bound() const {
-  // The damping ratio of the initial bound, scaled to the stiffer block.
   const StepBound3D initial = initial_step_bound();
   StepBound3D r;
   r.dt = std::numeric_limits<double>::infinity();
@@ -601,6 +600,7 @@ StepBound3D Model3D::live_step_bound() const {
   }
   if (body < 0) return r;
   const double w = std::sqrt(w2_max);
+  // The damping ratio of the initial bound, scaled to the stiffer block.
   const double xi = std::isfinite(initial.dt) ? initial.xi * initial.omega / w : 0.0;
   return StepBound3D{damped_bound(w, xi), w, xi, body,
                      _bound_count[static_cast<std::size_t>(body)]};
