@@ -58,11 +58,12 @@ def mean_std(values):
     return statistics.fmean(v), (statistics.stdev(v) if len(v) > 1 else 0.0), len(v)
 
 
-def fmt(m, s, n, scale=1.0, digits=3):
-    """'mean +- spread (n = N)', or '-' without values."""
+def fmt(m, s, n, scale=1.0, digits=3, unit=""):
+    """'mean +- spread [unit] (n = N)', or '-' without values."""
     if n == 0:
         return "-"
-    return "%.*g +- %.*g (n = %d)" % (digits, m * scale, 2, s * scale, n)
+    return "%.*g +- %.*g%s (n = %d)" % (digits, m * scale, 2, s * scale,
+                                         " " + unit if unit else "", n)
 
 
 def save_plot(fig, ax, xlabel, ylabel, path):
