@@ -40,6 +40,27 @@ def run_facts(rubble, path):
     return dict(path=path, a=a, friction=sc["contact"]["friction"], pool=width, rec=rec)
 
 
+# Thesis Fig. 4.8: alpha_t grows quickly and settles near 40 degrees. Agrees
+# when its mean over the second half of the stroke is within 5 degrees of
+# 40 (the thesis's "near", read off a figure) and it has come within 10% of
+# that mean in the first quarter of the stroke ("quickly").
+THESIS_CONE_ANGLE = 40.0
+CONE_ANGLE_TOLERANCE = 5.0
+QUICK_FRACTION = 0.25
+
+
+def quick_growth(rec, mean):
+    """The fraction of the stroke at which alpha_t first reaches 90% of
+    mean, or None."""
+    y, al = rec.get("y_I [m]"), rec.get("alpha_t [deg]")
+    if not y or not al or not mean == mean or y[-1] <= 0:
+        return None
+    for yi, ai in zip(y, al):
+        if ai == ai and ai >= 0.9 * mean:
+            return yi / y[-1]
+    return None
+
+
 def val(a, key):
     """An analysis value, nan where it is missing or null (NaN in JSON)."""
     v = a.get(key)
@@ -114,12 +135,18 @@ def main(rubble, friction_dir, pools_dir, out_dir, wall):
         lines.append("- tau and porosity against friction: fewer than two complete runs.")
     for r in fr:
         a = r["a"]
+        alpha, end = val(a, "cone_angle_mean [deg]"), val(a, "cone_angle_end [deg]")
+        quick = quick_growth(r["rec"], alpha)
+        share = val(a, "buoyant_fraction [-]")
         lines.append("- mu = %.2g: alpha_t %.3g deg over the second half of the stroke, %.3g deg "
-                     "at the end (the thesis: quick growth, then near 40 deg); the displaced "
-                     "rubble's buoyancy carries %.3g%% of F_I^m (the thesis: most of it)." % (
-                         r["friction"], val(a, "cone_angle_mean [deg]"),
-                         val(a, "cone_angle_end [deg]"),
-                         100 * val(a, "buoyant_fraction [-]")))
+                     "at the end, and it first reaches 90%% of the second half's mean at %s of "
+                     "the stroke (the thesis: quick growth, then near 40 deg): %s. The displaced "
+                     "rubble's buoyancy carries %.3g%% of F_I^m (the thesis: most of it): %s." % (
+                         r["friction"], alpha, end,
+                         "-" if quick is None else "%.2g" % quick,
+                         "agrees" if abs(alpha - THESIS_CONE_ANGLE) <= CONE_ANGLE_TOLERANCE
+                         and quick is not None and quick <= QUICK_FRACTION else "differs",
+                         100 * share, "agrees" if share > 0.5 else "differs"))
     if len(pools) > 1:
         lines.append("- Pool size (friction 0.3): F_I^m %s N in the %s m pools." % (
             ", ".join("%.4g" % val(p["a"], "level_force [N]") for p in pools),
