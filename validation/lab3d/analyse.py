@@ -146,7 +146,10 @@ def findings(means):
                    N(m(c, "peak")), N(m(cw, "peak")), 100 * rel2,
                    "Not yet decided: a basin has fewer than two seeds." if None in (w1, w2) else
                    "Agrees: the differences are within the seeds' spread."
-                   if not (w1 or w2) else "Differs: a difference beyond the seeds' spread."))
+                   if not (w1 or w2) else "Differs: beyond the seeds' spread in the %s." % (
+                       "uncovered and the covered basins" if w1 and w2 else
+                       "uncovered basins (within it covered)" if w1 else
+                       "covered basins (within it uncovered)")))
     out.append("- F_x rises on average by 63%% (w_b 1.5 m) and 51%% (2.3 m) from its initial "
                "value during the stroke. Here, where the layer presses the wall at the start, "
                "the largest rise is %s and %s uncovered, from F_x0 = %s and %s. The "
