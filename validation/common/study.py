@@ -58,6 +58,14 @@ def mean_std(values):
     return statistics.fmean(v), (statistics.stdev(v) if len(v) > 1 else 0.0), len(v)
 
 
+def first_reach(xs, ys, level):
+    """The x at which the record y(x) first reaches level, or None."""
+    for x, y in zip(xs, ys):
+        if y == y and y >= level:
+            return x
+    return None
+
+
 def fmt(m, s, n, scale=1.0, digits=3, unit=""):
     """'mean +- spread [unit] (n = N)', or '-' without values."""
     if n == 0:

@@ -25,7 +25,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
-from study import columns, save_plot, sweep_runs  # noqa: E402
+from study import columns, first_reach, save_plot, sweep_runs  # noqa: E402
 
 
 def run_facts(rubble, path):
@@ -55,10 +55,8 @@ def quick_growth(rec, mean):
     y, al = rec.get("y_I [m]"), rec.get("alpha_t [deg]")
     if not y or not al or not mean == mean or y[-1] <= 0:
         return None
-    for yi, ai in zip(y, al):
-        if ai == ai and ai >= 0.9 * mean:
-            return yi / y[-1]
-    return None
+    at = first_reach(y, al, 0.9 * mean)
+    return None if at is None else at / y[-1]
 
 
 def val(a, key):
@@ -144,9 +142,11 @@ def main(rubble, friction_dir, pools_dir, out_dir, wall):
                      "rubble's buoyancy carries %.3g%% of F_I^m (the thesis: most of it): %s." % (
                          r["friction"], alpha, end,
                          "-" if quick is None else "%.2g" % quick,
-                         "agrees" if abs(alpha - THESIS_CONE_ANGLE) <= CONE_ANGLE_TOLERANCE
+                         "not computed" if alpha != alpha else "agrees"
+                         if abs(alpha - THESIS_CONE_ANGLE) <= CONE_ANGLE_TOLERANCE
                          and quick is not None and quick <= QUICK_FRACTION else "differs",
-                         100 * share, "agrees" if share > 0.5 else "differs"))
+                         100 * share, "not computed" if share != share else
+                         "agrees" if share > 0.5 else "differs"))
     if len(pools) > 1:
         lines.append("- Pool size (friction 0.3): F_I^m %s N in the %s m pools." % (
             ", ".join("%.4g" % val(p["a"], "level_force [N]") for p in pools),

@@ -24,7 +24,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
-from study import columns, fmt, mean_std, read_csv, save_plot  # noqa: E402
+from study import columns, first_reach, fmt, mean_std, read_csv, save_plot  # noqa: E402
 
 
 # The layer presses the instrumented wall at the start when F_x0 is at least
@@ -52,17 +52,15 @@ RISE_FRACTION = 0.9
 THESIS_PEAK_DEPTH = 0.045
 
 
-def first_reach_depth(rec, level, column="F_R [N]", at="depth_I [m]"):
-    """The platen's depth below the water [m] (or another record, at) where
-    a record first reaches level."""
-    for d, f in zip(rec[at], rec[column]):
-        if f >= level:
-            return d
-    return None
-
-
 # Fig. 4.5's thresholds of the downward centroid velocity [m/s].
 THRESHOLDS = ("0.002", "0.005", "0.009")
+
+NONE = (float("nan"), float("nan"), 0)  # a mean_std without values
+
+
+def slowest(x):
+    """An analysis's moving volume of the lowest threshold (2 mm/s)."""
+    return min(x["moving_volumes"], key=lambda v: v["threshold [m/s]"])
 
 
 def differ_by(a, b):
@@ -86,8 +84,8 @@ def rise_verdict(rise90, peak_depth):
     risen = all(x[0] <= THESIS_PEAK_DEPTH for x in rise90)
     deeper = all(x[0] - x[1] > THESIS_PEAK_DEPTH for x in peak_depth)
     if risen and deeper:
-        return ("Partly: F_R has risen by the thesis's peak depth, but it then holds a level "
-                "with a slowly growing crest, whose highest point comes deeper.")
+        return ("Partly: F_R has risen by the thesis's peak depth, but F_R^m itself comes "
+                "deeper.")
     if risen:
         return "Agrees: F_R has risen by the thesis's peak depth and peaks about there."
     return "Differs: F_R rises more slowly than the thesis's."
@@ -101,21 +99,26 @@ def fx_verdict(rise15, rise23):
     near = all(abs(x[0] - t) <= max(x[1], 0.1 * t) for x, t in ((rise15, 0.63), (rise23, 0.51)))
     if near:
         return "Agrees: within the seeds' spread (or 10%) of the thesis's rises."
-    return ("Differs: the rise is %.2g and %.2g times the thesis's. The floating layer rests on "
-            "the wall at its at-rest pressure, a few newtons, so a rise from it is large; the "
-            "laboratory's initial F_x is not given, and a layer packed against the walls before "
-            "the test would start from more." % (rise15[0] / 0.63, rise23[0] / 0.51))
+    text = "Differs: the rise is %.2g and %.2g times the thesis's." % (rise15[0] / 0.63,
+                                                                     rise23[0] / 0.51)
+    if rise15[0] > 0.63 and rise23[0] > 0.51:
+        text += (" The floating layer rests on the wall at its at-rest pressure (F_x0 above), "
+                 "so a rise from it is large; the laboratory's initial F_x is not given, and a "
+                 "layer packed against the walls before the test would start from more.")
+    return text
 
 
 def findings(means):
     """The thesis's findings (section 4.2.1), each with this study's numbers
-    and whether they agree. A verdict needs the runs it compares: with one
-    seed a basin, two means 'differ' when they differ at all, so the verdicts
-    firm up as the seeds come in."""
+    and whether they agree. A comparison of means against their spread waits
+    for two seeds a basin; the verdicts firm up as the seeds come in."""
     out = ["## The thesis's findings against these runs", ""]
 
     def m(n, k):
-        return means[n][k] if n in means else (float("nan"), float("nan"), 0)
+        return means[n][k] if n in means else NONE
+
+    def count(n, k):
+        return means[n][k] if n in means else 0
 
     def N(x):
         return fmt(*x, unit="N")
@@ -157,15 +160,13 @@ def findings(means):
                "their rise is undefined. %s" % (
                    P(m(u, "rmax")), P(m(uw, "rmax")),
                    N(m(u, "fx0")), N(m(uw, "fx0")),
-                   m(c, "pressed") if c in means else 0, m(c, "runs") if c in means else 0,
-                   m(cw, "pressed") if cw in means else 0, m(cw, "runs") if cw in means else 0,
+                   count(c, "pressed"), count(c, "runs"), count(cw, "pressed"), count(cw, "runs"),
                    N(m(c, "fx0")), N(m(cw, "fx0")),
                    fx_verdict(m(u, "rmax"), m(uw, "rmax"))))
     # The interval over which the volume grows: the stroke y_I at which it
     # first reaches 90% of its peak, for each of Fig. 4.5's thresholds.
     def grow(n, v):
-        return means[n]["grow"].get(v, (float("nan"), 0.0, 0)) if n in means else (
-            float("nan"), float("nan"), 0)
+        return means[n]["grow"][v] if n in means else NONE
 
     pairs = [(c, u, "1.5 m"), (cw, uw, "2.3 m")]
     longer = [grow(cv, v)[0] > grow(un, v)[0] for cv, un, _ in pairs for v in THRESHOLDS]
@@ -195,15 +196,20 @@ def findings(means):
                    *[fmt(*x) for x in ends], *[fmt(*x) for x in vends],
                    "Agrees: both fall in every basin." if falls else
                    "Differs: not both fall in every basin."))
+    rises = [m(u, "rise")[0], m(uw, "rise")[0]]
+    covered_pressed = count(c, "pressed") + count(cw, "pressed")
     out.append("- Eq. 4.1 with c = 0: taking the confinement from F_x0 / (h b) instead of F_x "
                "at the peak overstates tan(phi) by F_x,peak / F_x0 - 1: %s (1.5 m) and %s "
-               "(2.3 m) uncovered, with F_x0 = %s and %s; undefined in the covered basins, "
-               "whose layer does not press the wall at the start. %s" % (
-                   P(m(u, "rise")), P(m(uw, "rise")),
-                   N(m(u, "fx0")), N(m(uw, "fx0")),
+               "(2.3 m) uncovered, with F_x0 = %s and %s; %s. %s" % (
+                   P(m(u, "rise")), P(m(uw, "rise")), N(m(u, "fx0")), N(m(uw, "fx0")),
+                   "undefined in the covered basins, where no layer presses the wall at the start"
+                   if covered_pressed == 0 else "covered %s and %s, from the runs whose layer "
+                   "presses the wall" % (P(m(c, "rise")), P(m(cw, "rise"))),
+                   "Not yet computed: an uncovered basin has no run that presses the wall."
+                   if not all(x == x for x in rises) else
                    "The overstatement is larger than the laboratory's 50%: the thesis's "
-                   "argument holds here more strongly." if min(m(u, "rise")[0], m(uw, "rise")[0]) > 0.5
-                   else "The overstatement is at most the laboratory's 50%."))
+                   "argument holds here more strongly." if min(rises) > 0.5 else
+                   "The overstatement is at most the laboratory's 50%."))
     return out
 
 
@@ -273,23 +279,20 @@ def main(rubble, sweep_dir, out_dir, wall):
         fx0 = mean_std([x.get("wall_initial [N]") for x in a])
         rise = mean_std([x.get("wall_rise_at_peak [-]") if pressed(x) else None for x in a])
         rmax = mean_std([x.get("wall_rise_max [-]") if pressed(x) else None for x in a])
-        vpk = mean_std([min(x["moving_volumes"], key=lambda v: v["threshold [m/s]"])["peak_y [m]"] + d
-                        for x, d in zip(a, depth0)])
+        vpk = mean_std([slowest(x)["peak_y [m]"] + d for x, d in zip(a, depth0)])
         ends, rise90, grow = [], [], {}
         for r, x in zip(runs, a):
             rec = columns(os.path.join(r, "records.csv"))
             fr = rec["F_R [N]"]
             tail = fr[int(0.95 * len(fr)):]
             ends.append(statistics.fmean(tail))
-            rise90.append(first_reach_depth(rec, RISE_FRACTION * x[key]))
+            rise90.append(first_reach(rec["depth_I [m]"], fr, RISE_FRACTION * x[key]))
             for v in THRESHOLDS:
-                col = "V_down_%s [m^3]" % v
-                grow.setdefault(v, []).append(first_reach_depth(
-                    rec, RISE_FRACTION * max(rec[col]), column=col, at="y_I [m]"))
+                col = rec["V_down_%s [m^3]" % v]
+                grow.setdefault(v, []).append(first_reach(rec["y_I [m]"], col,
+                                                          RISE_FRACTION * max(col)))
         ratio = mean_std([e / x[key] for e, x in zip(ends, a)])
-        vend = mean_std([min(x["moving_volumes"], key=lambda v: v["threshold [m/s]"])["end [m^3]"] /
-                         min(x["moving_volumes"], key=lambda v: v["threshold [m/s]"])["peak [m^3]"]
-                         for x in a])
+        vend = mean_std([slowest(x)["end [m^3]"] / slowest(x)["peak [m^3]"] for x in a])
         por = mean_std([x.get("porosity_initial [-]") for x in a])
         n_pressed = sum(1 for x in a if pressed(x))
         means[name] = dict(peak=peak, depth=depth, rise=rise, rmax=rmax, vpk=vpk, ratio=ratio,
@@ -344,7 +347,7 @@ def main(rubble, sweep_dir, out_dir, wall):
                                  squeeze=False)
         for ax, name in zip(axes[:, 0], names):
             m = record(name)
-            for v in ("0.002", "0.005", "0.009"):
+            for v in THRESHOLDS:
                 band(ax, m, "V_down_" + v, "[m^3]", "v_y > %g mm/s" % (1000 * float(v)))
             ax.set_title(name, fontsize=9)
             ax.set_ylabel("V_down [m^3]")
